@@ -1,0 +1,89 @@
+"""The ``sts`` command: one subcommand per pipeline stage.
+
+Each stage lives in its own module ``sts_pipeline.<module>`` that provides
+``add_arguments(parser)`` and ``run(args)``. Modules are imported only when
+their subcommand runs, so ``sts --help`` stays fast.
+
+Exit codes: 0 success, 2 bad input (one line on stderr naming the file and
+the problem), 1 internal error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import logging
+import sys
+import traceback
+
+from sts_pipeline import __version__
+from sts_pipeline.errors import InputError
+
+# (subcommand, module, one-line help); order is the order of the pipeline.
+STAGES: list[tuple[str, str, str]] = [
+    ("synth", "sts_pipeline.synth", "generate the demo cohort (PiG c3d + ground truth)"),
+    ("ingest", "sts_pipeline.ingest", "read one c3d/trc recording into markers, forces, meta"),
+    ("sagittal", "sts_pipeline.sagittal", "sagittal joint centres, link angles, rise detection"),
+    ("model", "sts_pipeline.subject_model", "per-subject segment lengths and Winter model"),
+    ("anthropometry", "sts_pipeline.model.cli", "print Winter anthropometry for given lengths"),
+    ("contact", "sts_pipeline.contact", "chair-contact Gaussian and Kelvin-Voigt fits"),
+    ("invdyn", "sts_pipeline.invdyn", "inverse dynamics with measured and modelled chair force"),
+    ("simulate", "sts_pipeline.simulate", "OSC forward simulation (analytic or QP controller)"),
+    ("baseline", "sts_pipeline.baseline", "Bezier dynamic-optimisation baseline"),
+    ("report", "sts_pipeline.report", "comparison report (HTML, figures, summary.csv)"),
+]
+
+log = logging.getLogger("sts_pipeline")
+
+
+def _build_parser(argv: list[str]) -> tuple[argparse.ArgumentParser, dict[str, object]]:
+    parser = argparse.ArgumentParser(
+        prog="sts",
+        description="Sit-to-stand pipeline: raw c3d -> four-link model -> OSC simulation.",
+        epilog="Run 'sts <stage> --help' for a stage's inputs, outputs and options.",
+    )
+    parser.add_argument("--version", action="version", version=f"sts-pipeline {__version__}")
+    parser.add_argument("-q", "--quiet", action="store_true", help="only warnings and errors")
+    sub = parser.add_subparsers(dest="stage", metavar="<stage>", title="stages")
+    modules: dict[str, object] = {}
+    wanted = next((a for a in argv if not a.startswith("-")), None)
+    for name, module_name, help_text in STAGES:
+        sp = sub.add_parser(name, help=help_text, description=help_text)
+        if name == wanted:
+            module = importlib.import_module(module_name)
+            sp.description = (module.__doc__ or help_text).strip()
+            sp.formatter_class = argparse.RawDescriptionHelpFormatter
+            module.add_arguments(sp)
+            modules[name] = module
+    return parser, modules
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser, modules = _build_parser(argv)
+    args = parser.parse_args(argv)
+    if args.stage is None:
+        parser.print_help()
+        return 0
+    logging.basicConfig(
+        level=logging.WARNING if args.quiet else logging.INFO,
+        format="%(asctime)s %(levelname)s %(name)s: %(message)s",
+        datefmt="%H:%M:%S",
+    )
+    try:
+        modules[args.stage].run(args)
+    except InputError as exc:
+        print(f"sts {args.stage}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"sts {args.stage}: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # an internal error: keep the traceback for the log
+        traceback.print_exc()
+        print(f"sts {args.stage}: internal error: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

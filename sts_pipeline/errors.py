@@ -1,0 +1,41 @@
+"""Exceptions that the command line turns into exit codes.
+
+``InputError`` means the user's input is bad (exit code 2): the message names
+the file and the problem in one line. Anything else escaping a stage is an
+internal error (exit code 1).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+class InputError(Exception):
+    """Bad input: an unreadable file, a missing marker, a singular configuration...
+
+    Parameters
+    ----------
+    path : the offending file, or None when the problem is not tied to one file
+    message : what is wrong, one line, no trailing full stop needed
+    """
+
+    def __init__(self, path: str | Path | None, message: str) -> None:
+        self.path = None if path is None else str(path)
+        self.message = message
+        super().__init__(self.__str__())
+
+    def __str__(self) -> str:
+        return f"{self.path}: {self.message}" if self.path else self.message
+
+
+class SimulationError(InputError):
+    """A simulation that diverged, hit a singular configuration or went non-finite.
+
+    ``time_s`` is the simulation time at which it happened.
+    """
+
+    def __init__(self, path: str | Path | None, message: str, time_s: float | None = None):
+        self.time_s = time_s
+        if time_s is not None:
+            message = f"{message} (at t = {time_s:.4f} s)"
+        super().__init__(path, message)

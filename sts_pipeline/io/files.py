@@ -1,0 +1,168 @@
+"""Atomic writes, provenance-stamped JSON and checked reads of stage files.
+
+Every output is written to a temporary name beside its target and renamed
+into place, so a failing stage leaves no partial file and never clobbers an
+earlier good output with half a new one.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import json
+import os
+import tempfile
+from collections.abc import Iterator, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from sts_pipeline import __version__
+from sts_pipeline.errors import InputError
+
+
+def sha256_file(path: str | Path, chunk: int = 1 << 20) -> str:
+    """Content hash of a file, hex digest."""
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        while block := f.read(chunk):
+            h.update(block)
+    return h.hexdigest()
+
+
+def provenance(inputs: Sequence[str | Path] = ()) -> dict[str, Any]:
+    """The package version and the content hashes of ``inputs``."""
+    return {
+        "package": "sts-pipeline",
+        "package_version": __version__,
+        "inputs": {str(p): sha256_file(p) for p in inputs if Path(p).is_file()},
+    }
+
+
+@contextlib.contextmanager
+def atomic_path(target: str | Path) -> Iterator[Path]:
+    """Yield a temporary path beside ``target``; rename it onto ``target`` on success.
+
+    On an exception the temporary file is removed and ``target`` is untouched.
+    """
+    target = Path(target)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    os.close(fd)
+    tmp_path = Path(tmp)
+    try:
+        yield tmp_path
+        os.replace(tmp_path, target)
+    finally:
+        if tmp_path.exists():
+            tmp_path.unlink()
+
+
+class AtomicGroup:
+    """Write several files that appear together or not at all.
+
+    Files are staged under temporary names; ``commit()`` renames them all.
+    Use as a context manager: leaving it by an exception discards every staged file.
+    """
+
+    def __init__(self) -> None:
+        self._staged: list[tuple[Path, Path]] = []
+
+    def path(self, target: str | Path) -> Path:
+        target = Path(target)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+        os.close(fd)
+        self._staged.append((Path(tmp), target))
+        return Path(tmp)
+
+    def commit(self) -> None:
+        for tmp, target in self._staged:
+            os.replace(tmp, target)
+        self._staged.clear()
+
+    def discard(self) -> None:
+        for tmp, _ in self._staged:
+            if tmp.exists():
+                tmp.unlink()
+        self._staged.clear()
+
+    def __enter__(self) -> AtomicGroup:
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if exc_type is None:
+            self.commit()
+        else:
+            self.discard()
+
+
+def _json_default(obj: Any) -> Any:
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, Path):
+        return str(obj)
+    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+
+
+def _clean_nonfinite(obj: Any) -> Any:
+    """Replace NaN/inf by None so the JSON is standard (RFC 8259)."""
+    if isinstance(obj, float | np.floating):
+        return float(obj) if np.isfinite(obj) else None
+    if isinstance(obj, Mapping):
+        return {k: _clean_nonfinite(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_clean_nonfinite(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _clean_nonfinite(obj.tolist())
+    return obj
+
+
+def dumps_json(data: Mapping[str, Any]) -> str:
+    return json.dumps(_clean_nonfinite(data), indent=2, default=_json_default) + "\n"
+
+
+def write_json(
+    path: str | Path, data: Mapping[str, Any], *, inputs: Sequence[str | Path] = ()
+) -> None:
+    """Write ``data`` plus a ``provenance`` block (version, input hashes) atomically."""
+    payload = dict(data)
+    payload["provenance"] = provenance(inputs)
+    with atomic_path(path) as tmp:
+        tmp.write_text(dumps_json(payload))
+
+
+def write_parquet(path: str | Path, table: pd.DataFrame) -> None:
+    """Write a time-series table atomically (one row per sample, unit-suffixed columns)."""
+    with atomic_path(path) as tmp:
+        table.to_parquet(tmp, index=False)
+
+
+def read_json(path: str | Path) -> dict[str, Any]:
+    """Read a stage JSON; a missing or malformed file is an ``InputError``."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(path, "file not found")
+    try:
+        return json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise InputError(path, f"not valid JSON ({exc})") from None
+
+
+def read_parquet(path: str | Path, *, columns: Sequence[str] = ()) -> pd.DataFrame:
+    """Read a stage parquet table and check that ``columns`` are present."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(path, "file not found")
+    try:
+        table = pd.read_parquet(path)
+    except Exception as exc:  # pyarrow raises several types for corrupt files
+        raise InputError(path, f"not a readable parquet table ({exc})") from None
+    missing = [c for c in columns if c not in table.columns]
+    if missing:
+        raise InputError(path, f"missing column(s) {', '.join(missing)}")
+    return table
