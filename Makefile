@@ -1,0 +1,40 @@
+# Two entry points (see README): `make demo` and `make test`. Both create ./.venv first.
+PYTHON ?= python3.11
+VENV   ?= .venv
+BIN     = $(VENV)/bin
+CORES  ?= 2
+
+.PHONY: demo test lint pytest e2e venv clean
+
+$(BIN)/sts: pyproject.toml
+	@command -v $(PYTHON) >/dev/null || { echo "need $(PYTHON) (set PYTHON=...)"; exit 1; }
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[test]'
+	touch $(BIN)/sts
+
+venv: $(BIN)/sts
+
+## The main job: the whole workflow on the built-in demo cohort, ending in the report.
+demo: venv
+	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/snakemake --cores $(CORES)
+	@echo "report: results/report/index.html"
+
+## The whole test suite: linters, pytest, and an end-to-end run of the small CI cohort.
+test: venv lint pytest e2e
+
+lint: venv
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+	$(BIN)/snakefmt --check Snakefile workflow/
+	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/snakemake --lint --cores 1
+
+pytest: venv
+	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/python -m pytest
+
+e2e: venv
+	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/snakemake --cores $(CORES) --configfile config/ci.yaml
+	test -s results/ci/report/index.html && test -s results/ci/report/summary.csv
+
+clean:
+	rm -rf results logs raw/demo raw/ci .snakemake

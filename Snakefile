@@ -1,0 +1,33 @@
+# sts-pipeline workflow: raw c3d -> sagittal -> subject model -> chair contact -> inverse
+# dynamics -> OSC simulation (every approach and posture inverse) -> Bezier baseline -> report.
+# Every rule only calls `sts <stage>`; the logic lives in the sts_pipeline package.
+from snakemake.utils import min_version, validate
+
+min_version("9.0")
+
+
+# The default config runs the demo cohort; `--configfile other.yaml` replaces it (not merged:
+# a merged config would run the demo subjects too).
+if not workflow.overwrite_configfiles:
+
+    configfile: "config/config.yaml"
+
+
+validate(config, "workflow/schemas/config.schema.yaml")
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/synth.smk"
+include: "workflow/rules/ingest.smk"
+include: "workflow/rules/sagittal.smk"
+include: "workflow/rules/model.smk"
+include: "workflow/rules/contact.smk"
+include: "workflow/rules/invdyn.smk"
+include: "workflow/rules/simulate.smk"
+include: "workflow/rules/baseline.smk"
+include: "workflow/rules/report.smk"
+
+
+rule all:
+    input:
+        f"{RESULTS}/report/index.html",

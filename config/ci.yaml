@@ -1,0 +1,38 @@
+# Small CI cohort: two short trials of the same synthetic subject.
+raw_dir: raw
+results_dir: results/ci
+
+synth:
+  - subject: ci
+    cohort: ci
+    trials: 2
+    seed: 7
+    out: ci/ci
+
+subjects:
+  ci:
+    height_m: 1.59
+    mass_kg: 48.0
+    foot_length_m: 0.17
+    chair_height_m: 0.45
+    head_offset_m: 0.1536
+    chair_plate: 1
+    feet_plate: 2
+    trials:
+      trial01: ci/ci/trial01.c3d
+      trial02: ci/ci/trial02.c3d
+    average_trials: [trial01, trial02]
+    simulate_trials: [trial02]
+
+simulate:
+  approaches: [one, two]
+  postures: [none, inertia, moore_penrose, general]
+  controllers: [analytic]
+  triple_pendulum: true
+  qp:
+    enabled: true
+    what_if_knee_strength: 0.6
+
+baseline:
+  enabled: true
+  max_iterations: 2

@@ -1,0 +1,176 @@
+# Helpers shared by the rules: paths and per-subject parameters read from the validated config.
+import os
+
+RAW = config["raw_dir"]
+RESULTS = config["results_dir"]
+SIM = config["simulate"]
+
+
+wildcard_constraints:
+    subject=r"[A-Za-z0-9_\-]+",
+    trial=r"[A-Za-z0-9_\-]+",
+    approach=r"one|two|triple",
+    posture=r"none|inertia|moore_penrose|general",
+    controller=r"analytic|qp|qpweak",
+
+
+def subject_cfg(wildcards):
+    return config["subjects"][wildcards.subject]
+
+
+def raw_file(wildcards):
+    return os.path.join(RAW, subject_cfg(wildcards)["trials"][wildcards.trial])
+
+
+def plate_arg(value):
+    return "none" if value in (None, "none") else str(value)
+
+
+def has_chair(subject):
+    return plate_arg(config["subjects"][subject].get("chair_plate", "none")) != "none"
+
+
+def average_trials(subject):
+    cfg = config["subjects"][subject]
+    return cfg.get("average_trials") or list(cfg["trials"])
+
+
+def simulate_trials(subject):
+    cfg = config["subjects"][subject]
+    return cfg.get("simulate_trials") or list(cfg["trials"])
+
+
+def sagittal_of(subject, trials):
+    return [f"{RESULTS}/sagittal/{subject}/{t}.parquet" for t in trials]
+
+
+def averaged_sagittal(wildcards):
+    return sagittal_of(wildcards.subject, average_trials(wildcards.subject))
+
+
+def contact_input(wildcards):
+    """The Gaussian contact fit of the subject, or nothing without a chair plate."""
+    if has_chair(wildcards.subject):
+        return f"{RESULTS}/contact/{wildcards.subject}/gaussian.json"
+    return []
+
+
+def contact_arg(wildcards, input):
+    return f"--contact {input.contact}" if input.contact else ""
+
+
+def simulation_runs(subject, trial):
+    """Every simulate output of one trial: approach x posture x controller, plus extras."""
+    runs = [
+        f"{a}_{p}_{c}"
+        for a in SIM["approaches"]
+        for p in SIM["postures"]
+        for c in SIM["controllers"]
+    ]
+    if SIM["triple_pendulum"]:
+        runs.append("triple_none_analytic")
+    if SIM["qp"]["enabled"]:
+        runs += ["one_inertia_qp", "one_inertia_qpweak"]
+    base = f"{RESULTS}/simulate/{subject}/{trial}"
+    return [f"{base}/{run}.json" for run in dict.fromkeys(runs)]
+
+
+def all_simulations(wildcards=None):
+    return [
+        path
+        for subject in config["subjects"]
+        for trial in simulate_trials(subject)
+        for path in simulation_runs(subject, trial)
+    ]
+
+
+def all_baselines(wildcards=None):
+    if not config["baseline"]["enabled"]:
+        return []
+    return [
+        f"{RESULTS}/baseline/{subject}/{trial}.json"
+        for subject in config["subjects"]
+        for trial in simulate_trials(subject)
+    ]
+
+
+def all_models(wildcards=None):
+    return [f"{RESULTS}/model/{subject}.json" for subject in config["subjects"]]
+
+
+def all_contacts(wildcards=None):
+    return [
+        f"{RESULTS}/contact/{subject}/gaussian.json"
+        for subject in config["subjects"]
+        if has_chair(subject)
+    ]
+
+
+def all_invdyn(wildcards=None):
+    return [
+        f"{RESULTS}/invdyn/{subject}/{trial}.parquet"
+        for subject in config["subjects"]
+        for trial in config["subjects"][subject]["trials"]
+    ]
+
+
+def sagittal_params(wildcards):
+    cfg = subject_cfg(wildcards)
+    return (
+        f"--foot-length-m {cfg['foot_length_m']} --head-offset-m {cfg['head_offset_m']} "
+        f"--chair-plate {plate_arg(cfg['chair_plate'])} "
+        f"--feet-plate {plate_arg(cfg['feet_plate'])} --body-mass-kg {cfg['mass_kg']} "
+        f"--rise {cfg['rise']} --forward-axis {cfg['forward_axis']} "
+        f"--seat-off-threshold-bw {config['sagittal']['seat_off_threshold_bw']}"
+    )
+
+
+def model_params(wildcards):
+    cfg = subject_cfg(wildcards)
+    return (
+        f"--height-m {cfg['height_m']} --mass-kg {cfg['mass_kg']} "
+        f"--foot-length-m {cfg['foot_length_m']} --chair-height-m {cfg['chair_height_m']} "
+        f"--b-x-m {cfg['b_x_m']} --b-y-m {cfg['b_y_m']} "
+        f"--eta-seated {config['contact']['eta_seated']} --subject {wildcards.subject}"
+    )
+
+
+def controller_options(wildcards):
+    """Controller flags: the QP what-if weakens the knee (thesis 5.1: Schultz et al.)."""
+    if wildcards.controller == "analytic":
+        return "--controller analytic"
+    rate = f"--control-rate-hz {SIM['qp']['control_rate_hz']}"
+    if wildcards.controller == "qpweak":
+        knee = SIM["qp"]["what_if_knee_strength"]
+        return f"--controller qp {rate} --torque-limit-scale 1 {knee} 1 --label qpweak"
+    return f"--controller qp {rate}"
+
+
+def synth_outputs(entry):
+    folder = os.path.join(RAW, entry["out"])
+    trials = [f"trial{i:02d}" for i in range(1, entry["trials"] + 1)]
+    return [
+        os.path.join(folder, f"{t}{ext}")
+        for t in trials
+        for ext in (".c3d", ".truth.json")
+    ]
+
+
+def output_folder(wildcards, output):
+    """The folder of a rule's first output (for stages that take an output directory)."""
+    return os.path.dirname(output[0])
+
+
+def input_folder(wildcards, input):
+    """The folder of a rule's first input."""
+    return os.path.dirname(input[0])
+
+
+def results_root(wildcards):
+    return RESULTS
+
+
+def config_file(wildcards):
+    """The config file this run was started with (the last --configfile, else the default)."""
+    files = workflow.overwrite_configfiles or ["config/config.yaml"]
+    return files[-1]

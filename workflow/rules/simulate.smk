@@ -1,0 +1,22 @@
+rule simulate:
+    input:
+        sagittal=f"{RESULTS}/sagittal/{{subject}}/{{trial}}.parquet",
+        model=f"{RESULTS}/model/{{subject}}.json",
+        invdyn=f"{RESULTS}/invdyn/{{subject}}/{{trial}}.parquet",
+        contact=contact_input,
+    output:
+        table=f"{RESULTS}/simulate/{{subject}}/{{trial}}/{{approach}}_{{posture}}_{{controller}}.parquet",
+        summary=f"{RESULTS}/simulate/{{subject}}/{{trial}}/{{approach}}_{{posture}}_{{controller}}.json",
+    log:
+        "logs/simulate/{subject}/{trial}/{approach}_{posture}_{controller}.log",
+    conda:
+        "../envs/sts.yaml"
+    params:
+        contact=contact_arg,
+        controller=controller_options,
+        t_end=SIM["t_end_s"],
+    shell:
+        "sts simulate --sagittal {input.sagittal} --model {input.model} {params.contact} "
+        "--invdyn {input.invdyn} --approach {wildcards.approach} "
+        "--posture {wildcards.posture} {params.controller} --t-end-s {params.t_end} "
+        "--out {output.table} > {log} 2>&1"

@@ -1,0 +1,166 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: >-
+  Configuration of the sts-pipeline workflow. Paths are relative to the working
+  directory. Units are SI and carried in the key names.
+type: object
+additionalProperties: false
+properties:
+  raw_dir:
+    type: string
+    description: Folder that holds the recordings; trial files are relative to it.
+    default: raw
+  results_dir:
+    type: string
+    description: Folder that receives every output (never committed).
+    default: results
+  synth:
+    type: array
+    description: >-
+      Synthetic cohorts that `sts synth` generates into raw_dir when their files are
+      absent (the demo cohort). Empty for real recordings.
+    default: []
+    items:
+      type: object
+      additionalProperties: false
+      required: [subject, cohort, trials, seed, out]
+      properties:
+        subject: {type: string, description: "Subject name in `subjects` that these files belong to."}
+        cohort: {type: string, enum: [thesis, ci], description: "Which built-in cohort to generate."}
+        trials: {type: integer, minimum: 1, maximum: 50, description: "Number of trials."}
+        seed: {type: integer, minimum: 0, description: "Seed of the random generator (same seed, same bytes)."}
+        out: {type: string, description: "Output folder relative to raw_dir."}
+  subjects:
+    type: object
+    description: One entry per subject, keyed by subject name.
+    minProperties: 1
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      required: [height_m, mass_kg, foot_length_m, trials]
+      properties:
+        height_m: {type: number, exclusiveMinimum: 0.5, maximum: 2.5, description: "Body height [m]."}
+        mass_kg: {type: number, exclusiveMinimum: 5, maximum: 300, description: "Body mass [kg]."}
+        foot_length_m:
+          type: number
+          exclusiveMinimum: 0.03
+          maximum: 0.4
+          description: Measured toe-joint-to-ankle distance l1 [m] (thesis 3.2.1; Vicon has no toe joint).
+        chair_height_m:
+          type: number
+          minimum: 0.2
+          maximum: 1.0
+          default: 0.45
+          description: Seat height above the floor [m].
+        head_offset_m:
+          type: number
+          minimum: 0
+          maximum: 0.4
+          default: 0.1536
+          description: >-
+            Shift of the Plug-in Gait head origin HEDO toward the hip along the hip-HEDO line,
+            into the middle of the head [m] (thesis 3.2.2).
+        chair_plate:
+          description: 1-based force-plate index under the chair, or "none".
+          oneOf: [{type: integer, minimum: 1}, {const: none}]
+          default: none
+        feet_plate:
+          description: 1-based force-plate index under both feet, or "none".
+          oneOf: [{type: integer, minimum: 1}, {const: none}]
+          default: none
+        forward_axis:
+          type: string
+          enum: [auto, "+x", "-x", "+y", "-y", "+z", "-z"]
+          default: auto
+          description: Direction the subject faces in the lab frame; auto detects it from the markers.
+        rise:
+          description: Which detected rise of each trial the later stages use ("first_complete" or a 0-based index).
+          oneOf: [{const: first_complete}, {type: integer, minimum: 0}]
+          default: first_complete
+        b_x_m:
+          type: number
+          default: 0.3156
+          description: Distance of the F_bx application point from the hip along the thigh [m]; used only without a chair plate.
+        b_y_m:
+          type: number
+          default: 0.0403
+          description: Distance of the F_by application point from the hip along the thigh [m]; used only without a chair plate.
+        trials:
+          type: object
+          minProperties: 1
+          description: Trial name -> recording file (.c3d or .trc) relative to raw_dir.
+          additionalProperties: {type: string, pattern: "\\.(c3d|trc|C3D|TRC)$"}
+        average_trials:
+          type: array
+          items: {type: string}
+          description: Trials that enter the segment-length and chair-force averages (default all).
+        simulate_trials:
+          type: array
+          items: {type: string}
+          description: Trials that are simulated and optimised (default all).
+  ingest:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      max_gap_s: {type: number, minimum: 0, default: 0.1, description: "Longest marker gap filled by cubic interpolation [s]."}
+      cop_min_force_N: {type: number, minimum: 0, default: 20.0, description: "Vertical force below which the COP is undefined (NaN) [N]."}
+  sagittal:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      seat_off_threshold_bw:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 0.5
+        default: 0.02
+        description: Chair vertical force, as a fraction of body weight, below which the buttocks have left the seat.
+  contact:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      eta_seated: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.5, description: "Displacement ratio assigned to quiet sitting (docs/contracts.md)."}
+      starts: {type: integer, minimum: 1, maximum: 100, default: 8, description: "Deterministic starts of the Gaussian least-squares fit."}
+  simulate:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      approaches:
+        type: array
+        items: {enum: [one, two]}
+        default: [one, two]
+        description: Task approaches (one x, y, phi4, eq. 5.2; two y, phi4, eq. 5.3).
+      postures:
+        type: array
+        items: {enum: [none, inertia, moore_penrose, general]}
+        default: [none, inertia, moore_penrose, general]
+        description: Posture pseudo-inverses (eq. 4.31-4.33).
+      controllers:
+        type: array
+        items: {enum: [analytic, qp]}
+        default: [analytic]
+        description: Controllers run for every approach and posture.
+      triple_pendulum:
+        type: boolean
+        default: true
+        description: Also run the fixed-foot (triple pendulum) variant (thesis 5.1, appendix F).
+      t_end_s: {type: number, exclusiveMinimum: 0, default: 7.0, description: "Simulated time, capped at the trial's length [s]."}
+      qp:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          enabled: {type: boolean, default: true, description: "Run the QP controller (approach one, inertia posture) and its what-if."}
+          control_rate_hz: {type: number, exclusiveMinimum: 0, default: 1000, description: "Zero-order-hold control rate [Hz]."}
+          what_if_knee_strength: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.6, description: "Knee strength of the what-if run as a fraction of Schultz et al.'s."}
+  baseline:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      enabled: {type: boolean, default: true, description: "Run the Bezier dynamic-optimisation baseline."}
+      max_iterations: {type: integer, minimum: 1, default: 6, description: "Degree-elevation iterations."}
+      init: {enum: [thesis, measured], default: thesis, description: "Initial Bezier curves (fig. 6.2 or approximated to the measurement, fig. 6.8)."}
+required: [subjects]
