@@ -1,0 +1,26 @@
+"""The numerical core: four-link model, Winter anthropometry, chair-contact geometry and laws.
+
+Public API (docs/model.md, docs/notation.md)::
+
+    from sts_pipeline.model import FourLinkModel, winter_segments, SegmentTable
+    from sts_pipeline.model.contact_geometry import ContactGeometry, stretch_ratio, ...
+    from sts_pipeline.model.contact_laws import GaussianContact, KelvinVoigtContact, gauss5
+    from sts_pipeline.model.kernels import dynamics_terms  # numba, one state
+
+Importing this package does not compile the numba kernels (they live in
+``kernels`` and ``contact_laws`` and compile lazily, cached on disk).
+"""
+
+from sts_pipeline.model.anthropometry import SegmentTable, winter_segments, winter_table
+from sts_pipeline.model.contact_geometry import ContactGeometry
+from sts_pipeline.model.fourlink import EXTENSION_SIGN, JOINT_NAMES, FourLinkModel
+
+__all__ = [
+    "EXTENSION_SIGN",
+    "JOINT_NAMES",
+    "ContactGeometry",
+    "FourLinkModel",
+    "SegmentTable",
+    "winter_segments",
+    "winter_table",
+]
