@@ -1,0 +1,392 @@
+"""Analytic operational-space controller for the sit-to-stand task (thesis 4.4-4.5, 5).
+
+The controller maps the state (q, dq) and the desired task motion to joint
+accelerations (eq. 4.24 / 5.1) and generalised forces (eq. 4.25):
+
+* task law (eq. 4.19): ``ddx_t* = ddx_des + Xi (dx_des - dx) + K (x_des - x)``
+  with diagonal gains, ``x = (x, y, phi4)`` for approach one (eq. 5.2) or
+  ``(y, phi4)`` for approach two (eq. 5.3);
+* posture law (eq. 4.30): ``ddphi_p* = -xi_p dphi1 + k_p (phi1_des - phi1)``
+  on the foot angle, ``J_p = [1, 0, 0, 0]`` (eq. 4.34), ``dJ_p = 0``;
+* task pseudo-inverse inertia-weighted (eq. 4.28) or W-weighted (eq. 4.29);
+* posture pseudo-inverse ``none``, ``inertia`` (eq. 4.31), ``moore_penrose``
+  (eq. 4.32 with W = I) or a tuned ``general`` vector (eq. 4.33);
+* null-space projector ``P = N N^T`` from an orthonormal basis N of the null
+  space of J_t (eq. 4.17);
+* ``ddq = J_t^+ r + P (ddq_p* - J_t^+ r)`` with ``r = ddx_t* - dJ_t dq``
+  (eq. 4.24, 5.1), and ``Gamma = A ddq + b - g - Q`` (eq. 4.25).
+
+"none" means no correction term at all: ``ddq = J_t^+ r`` (eq. 4.14 with
+ddq_corr = 0), the thesis's "without any posture control".
+
+For the fixed-foot triple pendulum (approach ``triple``) J_t is square, the
+null space is empty and the posture term vanishes.
+
+References
+----------
+Thesis chapter 4 (eq. 4.13-4.34), chapter 5 (eq. 5.1-5.3, Tables 5.1-5.2),
+appendix E (dynamic consistency).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg
+
+APPROACHES = ("one", "two", "triple")
+POSTURES = ("none", "inertia", "moore_penrose", "general")
+TASK_INVERSES = ("inertia", "weighted")
+
+# Table 5.1 (approach one) and 5.2 (approach two); triple uses Table 5.1 (appendix F:
+# "identical gain matrices").
+THESIS_GAINS: dict[str, dict[str, tuple[float, ...] | float]] = {
+    "one": {"k": (50.0, 50.0, 50.0), "xi": (20.0, 20.0, 20.0), "k_posture": 100.0,
+            "xi_posture": 70.0},
+    "two": {"k": (30.0, 50.0), "xi": (15.0, 20.0), "k_posture": 150.0, "xi_posture": 140.0},
+    "triple": {"k": (50.0, 50.0, 50.0), "xi": (20.0, 20.0, 20.0), "k_posture": 0.0,
+               "xi_posture": 0.0},
+}  # fmt: skip
+# Tuned general posture pseudo-inverses (thesis 5.1 and 5.2).
+THESIS_GENERAL_INVERSE: dict[str, tuple[float, ...]] = {
+    "one": (1.0, -0.1, 0.1, 0.0),
+    "two": (1.0, -0.3, 0.1, 0.0),
+}
+# Rank threshold: a task Jacobian whose smallest singular value falls below this
+# fraction of its largest is treated as singular.
+SINGULAR_RTOL = 1e-8
+
+
+class SingularConfigurationError(ArithmeticError):
+    """The task Jacobian (or J A^-1 J^T) lost rank: the task cannot be inverted."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class OscSettings:
+    """Controller choices and gains (thesis Tables 5.1, 5.2).
+
+    Attributes
+    ----------
+    approach : "one" (x, y, phi4), "two" (y, phi4) or "triple" (fixed foot, x, y, phi4)
+    posture : "none", "inertia", "moore_penrose" or "general" posture pseudo-inverse
+    k_task_1_s2 : diagonal of K_t, one per task coordinate [1/s^2]
+    xi_task_1_s : diagonal of Xi_t [1/s]
+    k_posture_1_s2 : k_posture of eq. 4.30 [1/s^2]
+    xi_posture_1_s : xi_posture of eq. 4.30 [1/s]
+    phi1_des_rad : posture target, the standing foot angle [rad]
+    general_inverse : the tuned 4-vector of eq. 4.33 (first entry 1 so J_p J_p^+ = 1)
+    task_inverse : "inertia" (eq. 4.28) or "weighted" (eq. 4.29)
+    task_weights : diagonal of W for eq. 4.29 (positive); None = identity
+    """
+
+    approach: str
+    posture: str
+    k_task_1_s2: tuple[float, ...]
+    xi_task_1_s: tuple[float, ...]
+    k_posture_1_s2: float = 0.0
+    xi_posture_1_s: float = 0.0
+    phi1_des_rad: float = np.pi
+    general_inverse: tuple[float, ...] | None = None
+    task_inverse: str = "inertia"
+    task_weights: tuple[float, ...] | None = None
+
+    def __post_init__(self) -> None:
+        if self.approach not in APPROACHES:
+            raise ValueError(f"approach must be one of {APPROACHES}, got {self.approach!r}")
+        if self.posture not in POSTURES:
+            raise ValueError(f"posture must be one of {POSTURES}, got {self.posture!r}")
+        if self.approach == "triple" and self.posture != "none":
+            raise ValueError("the triple pendulum is not redundant: posture must be 'none'")
+        if self.task_inverse not in TASK_INVERSES:
+            raise ValueError(f"task_inverse must be one of {TASK_INVERSES}")
+        m = self.task_dim
+        if len(self.k_task_1_s2) != m or len(self.xi_task_1_s) != m:
+            raise ValueError(f"approach {self.approach!r} needs {m} task gains k and xi")
+        if self.posture == "general":
+            v = self.general_inverse
+            if v is None or len(v) != 4:
+                raise ValueError("posture 'general' needs a 4-vector general_inverse")
+            if abs(v[0] - 1.0) > 1e-12:
+                raise ValueError("general_inverse must satisfy J_p J_p^+ = 1 (first entry 1)")
+        if self.task_weights is not None and min(self.task_weights) <= 0:
+            raise ValueError("task_weights must be positive")
+
+    @property
+    def task_dim(self) -> int:
+        return 2 if self.approach == "two" else 3
+
+    @property
+    def task_rows(self) -> tuple[int, ...]:
+        """Rows of head_pose (x, y, phi4) commanded by this approach."""
+        return (1, 2) if self.approach == "two" else (0, 1, 2)
+
+    @property
+    def model_approach(self) -> str:
+        """The approach name understood by ``FourLinkModel.task_jacobian``."""
+        return "two" if self.approach == "two" else "one"
+
+    @classmethod
+    def thesis_defaults(cls, *, approach: str, posture: str, phi1_des_rad: float,
+                        **overrides) -> OscSettings:  # fmt: skip
+        """Settings with Tables 5.1/5.2 gains and the thesis's tuned general inverses."""
+        g = THESIS_GAINS[approach]
+        kw = {
+            "approach": approach,
+            "posture": posture,
+            "k_task_1_s2": tuple(g["k"]),
+            "xi_task_1_s": tuple(g["xi"]),
+            "k_posture_1_s2": float(g["k_posture"]),
+            "xi_posture_1_s": float(g["xi_posture"]),
+            "phi1_des_rad": float(phi1_des_rad),
+            "general_inverse": THESIS_GENERAL_INVERSE.get(approach)
+            if posture == "general"
+            else None,
+        }
+        kw.update({k: v for k, v in overrides.items() if v is not None})
+        return cls(**kw)
+
+
+# --------------------------------------------------------------------------- linear algebra
+
+
+def weighted_pseudo_inverse(J: np.ndarray, W: np.ndarray) -> np.ndarray:
+    """Right pseudo-inverse ``W^-1 J^T (J W^-1 J^T)^-1`` (eq. 4.28 with W = A, 4.29).
+
+    Parameters
+    ----------
+    J : Jacobian, shape (m, n), full row rank
+    W : symmetric positive definite weight, shape (n, n)
+
+    Returns
+    -------
+    J^+ : shape (n, m), with ``J J^+ = I``.
+    """
+    WinvJt = np.linalg.solve(W, J.T)
+    M = J @ WinvJt
+    _check_rank(M)
+    return WinvJt @ np.linalg.inv(M)
+
+
+def task_pseudo_inverse(J: np.ndarray, A: np.ndarray, settings: OscSettings) -> np.ndarray:
+    """The task pseudo-inverse of eq. 4.28 (inertia) or eq. 4.29 (weighted)."""
+    if J.shape[0] == J.shape[1]:  # triple pendulum: not redundant, J^+ = J^-1
+        _check_rank(J)
+        return np.linalg.inv(J)
+    if settings.task_inverse == "inertia":
+        return weighted_pseudo_inverse(J, A)
+    w = np.ones(J.shape[1]) if settings.task_weights is None else np.asarray(settings.task_weights)
+    return weighted_pseudo_inverse(J, np.diag(w))
+
+
+def posture_jacobian(n: int = 4) -> np.ndarray:
+    """J_p = [1, 0, 0, 0] (eq. 4.34): the posture task is the foot angle phi1."""
+    Jp = np.zeros((1, n))
+    Jp[0, 0] = 1.0
+    return Jp
+
+
+def posture_pseudo_inverse(A: np.ndarray, settings: OscSettings) -> np.ndarray:
+    """Posture pseudo-inverse J_p^+ as a vector of shape (n,).
+
+    ``inertia``: ``A^-1 J_p^T (J_p A^-1 J_p^T)^-1`` (eq. 4.31), i.e. the first
+    column of A^-1 divided by its first entry; ``moore_penrose``: ``e_1``
+    (eq. 4.32 with W = I); ``general``: the tuned vector (eq. 4.33); ``none``: 0.
+    """
+    n = A.shape[0]
+    if settings.posture == "none":
+        return np.zeros(n)
+    if settings.posture == "inertia":
+        return weighted_pseudo_inverse(posture_jacobian(n), A)[:, 0]
+    if settings.posture == "moore_penrose":
+        return posture_jacobian(n)[0].copy()
+    return np.asarray(settings.general_inverse, dtype=float)
+
+
+def null_space_projector(J: np.ndarray) -> np.ndarray:
+    """P = N N^T with N an orthonormal basis of the null space of J (eq. 4.17).
+
+    Computed from the SVD (``scipy.linalg.null_space``); P is the orthogonal
+    projector ``I - J^T (J J^T)^-1 J`` onto N(J). Returns zeros when N(J) = {0}.
+    """
+    N = scipy.linalg.null_space(J)
+    return N @ N.T
+
+
+def _check_rank(M: np.ndarray) -> None:
+    s = np.linalg.svd(M, compute_uv=False)
+    if not np.all(np.isfinite(s)) or s[-1] <= SINGULAR_RTOL * s[0]:
+        raise SingularConfigurationError(
+            f"singular task Jacobian (condition number {s[0] / max(s[-1], 1e-300):.3g})"
+        )
+
+
+# --------------------------------------------------------------------------- control laws
+
+
+def task_acceleration(
+    x_des: np.ndarray,
+    dx_des: np.ndarray,
+    ddx_des: np.ndarray,
+    x: np.ndarray,
+    dx: np.ndarray,
+    K: np.ndarray,
+    Xi: np.ndarray,
+) -> np.ndarray:
+    """Operational-space task law, thesis eq. (4.19) with diagonal gains K, Xi (vectors)."""
+    return ddx_des + Xi * (dx_des - dx) + K * (x_des - x)
+
+
+def posture_acceleration(phi1: float, dphi1: float, settings: OscSettings) -> float:
+    """Scalar posture law on the foot angle, thesis eq. (4.30)."""
+    return -settings.xi_posture_1_s * dphi1 + settings.k_posture_1_s2 * (
+        settings.phi1_des_rad - phi1
+    )
+
+
+@dataclass(frozen=True, kw_only=True)
+class OscTerms:
+    """One evaluation of the controller at a state.
+
+    Attributes
+    ----------
+    ddq : commanded joint accelerations (eq. 4.24) [rad/s^2]
+    ddq_task : J_t^+ r, the task part [rad/s^2]
+    ddq_posture : P (ddq_p* - J_t^+ r), the posture part (eq. 5.1) [rad/s^2]
+    ddx_star : task law output ddx_t* (eq. 4.19)
+    ddq_p_star : J_p^+ ddx_p* (eq. 4.22) [rad/s^2]
+    r : ddx_t* - dJ_t dq, the acceleration the task demands of J ddq
+    P : null-space projector N N^T, shape (n, n)
+    Jt : task Jacobian
+    """
+
+    ddq: np.ndarray
+    ddq_task: np.ndarray
+    ddq_posture: np.ndarray
+    ddx_star: np.ndarray
+    ddq_p_star: np.ndarray
+    r: np.ndarray
+    P: np.ndarray
+    Jt: np.ndarray = field(repr=False)
+
+
+def osc_accelerations(
+    *,
+    A: np.ndarray,
+    Jt: np.ndarray,
+    Jt_dot_dq: np.ndarray,
+    x: np.ndarray,
+    x_des: np.ndarray,
+    dx_des: np.ndarray,
+    ddx_des: np.ndarray,
+    dq: np.ndarray,
+    phi1: float,
+    settings: OscSettings,
+) -> OscTerms:
+    """Joint accelerations of the operational-space controller, eq. (4.24) / (5.1).
+
+    Parameters
+    ----------
+    A : mass matrix at q, shape (n, n)
+    Jt : task Jacobian at q, shape (m, n) (eq. 5.2 / 5.3)
+    Jt_dot_dq : dJ_t/dt dq, shape (m,)
+    x : actual task coordinates, shape (m,)
+    x_des, dx_des, ddx_des : desired task motion, shape (m,)
+    dq : joint rates, shape (n,) [rad/s]
+    phi1 : foot angle (posture coordinate) [rad]; ignored for the triple pendulum
+    settings : gains and pseudo-inverse choices
+    """
+    K = np.asarray(settings.k_task_1_s2, dtype=float)
+    Xi = np.asarray(settings.xi_task_1_s, dtype=float)
+    dx = Jt @ dq
+    ddx_star = task_acceleration(x_des, dx_des, ddx_des, x, dx, K, Xi)
+    r = ddx_star - Jt_dot_dq
+    Jt_pinv = task_pseudo_inverse(Jt, A, settings)
+    ddq_task = Jt_pinv @ r
+    n = A.shape[0]
+    if settings.posture == "none" or n == Jt.shape[0]:
+        P = np.zeros((n, n))
+        ddq_p_star = np.zeros(n)
+        ddq_posture = np.zeros(n)
+    else:
+        P = null_space_projector(Jt)
+        ddx_p_star = posture_acceleration(phi1, dq[0], settings)
+        # J_p^+ (ddx_p* - dJ_p dq) with dJ_p = 0 (J_p constant, eq. 4.34)
+        ddq_p_star = posture_pseudo_inverse(A, settings) * ddx_p_star
+        ddq_posture = P @ (ddq_p_star - ddq_task)
+    return OscTerms(
+        ddq=ddq_task + ddq_posture,
+        ddq_task=ddq_task,
+        ddq_posture=ddq_posture,
+        ddx_star=ddx_star,
+        ddq_p_star=ddq_p_star,
+        r=r,
+        P=P,
+        Jt=Jt,
+    )
+
+
+def osc_torques(
+    *, A: np.ndarray, b: np.ndarray, g: np.ndarray, Q: np.ndarray, ddq: np.ndarray
+) -> np.ndarray:
+    """Generalised forces of eq. (4.25): ``Gamma = A ddq + b - g - Q``.
+
+    Gamma_task + Gamma_posture of eq. 4.25 sum to this with ddq from eq. 4.24.
+    """
+    return A @ ddq + b - g - Q
+
+
+# --------------------------------------------------------------------------- bound controller
+
+
+@dataclass(frozen=True, kw_only=True)
+class AnalyticController:
+    """The analytic controller bound to a model, a task reference and a contact law.
+
+    Attributes
+    ----------
+    model : FourLinkModel, or its fixed-foot variant for approach "triple"
+    reference : TaskReference (task rows as ``settings.task_rows``)
+    settings : OscSettings
+    contact : chair-contact law with ``.forces(model, q, dq) -> (F_bx, F_by)``, or None
+    """
+
+    model: object
+    reference: object
+    settings: OscSettings
+    contact: object | None = None
+
+    def chair_generalised_forces(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        """Q = J_b^T F_b of the modelled chair force (eq. 3.2); zeros without a contact law."""
+        if self.contact is None:
+            return np.zeros(len(q))
+        F_bx, F_by = self.contact.forces(self.model, q, dq)
+        return np.asarray(self.model.chair_forces(q, F_bx, F_by), dtype=float)
+
+    def terms(self, t: float, q: np.ndarray, dq: np.ndarray) -> OscTerms:
+        """Controller terms at time t and state (q, dq) (eq. 4.19, 4.24, 4.30)."""
+        s = self.settings
+        A = np.asarray(self.model.mass_matrix(q))
+        Jt = np.asarray(self.model.task_jacobian(q, s.model_approach))
+        Jd = np.asarray(self.model.task_bias(q, dq, s.model_approach))
+        x = np.asarray(self.model.head_pose(q))[list(s.task_rows)]
+        x_des, dx_des, ddx_des = self.reference.task(t)
+        return osc_accelerations(
+            A=A, Jt=Jt, Jt_dot_dq=Jd, x=x, x_des=x_des, dx_des=dx_des, ddx_des=ddx_des,
+            dq=dq, phi1=q[0], settings=s,
+        )  # fmt: skip
+
+    def accelerations(self, t: float, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        """Commanded joint accelerations ddq (eq. 4.24) [rad/s^2]."""
+        return self.terms(t, q, dq).ddq
+
+    def torques(self, t: float, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        """Generalised forces Gamma of eq. 4.25 with the modelled chair force [N m]."""
+        ddq = self.accelerations(t, q, dq)
+        return osc_torques(
+            A=np.asarray(self.model.mass_matrix(q)),
+            b=np.asarray(self.model.bias_forces(q, dq)),
+            g=np.asarray(self.model.gravity_forces(q)),
+            Q=self.chair_generalised_forces(q, dq),
+            ddq=ddq,
+        )

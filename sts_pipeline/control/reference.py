@@ -1,0 +1,177 @@
+"""Desired task trajectory from measured link angles (thesis 4.5.1).
+
+The measured angles come as samples of phi_i with their quintic-spline rates
+and accelerations (sagittal stage). Between samples q(t) is the quintic
+Hermite polynomial through (phi, dphi, ddphi) at both ends: for a quintic
+spline on the sample knots this reproduces the spline exactly (a quintic is
+fixed by value, slope and curvature at both ends). The task reference follows
+from the subject model at the samples,
+
+    x_des = head_pose(q),  dx_des = J_t(q) dq,  ddx_des = J_t(q) ddq + dJ_t dq,
+
+and is again stored as a quintic Hermite piecewise polynomial, so x_des,
+dx_des and ddx_des are exactly consistent (derivatives of one polynomial) and
+the same coefficients feed the scipy path and the numba fast path.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.interpolate import PPoly, make_interp_spline
+
+
+def quintic_hermite(t: np.ndarray, y: np.ndarray, dy: np.ndarray, ddy: np.ndarray) -> PPoly:
+    """Piecewise quintic through values, first and second derivatives at the knots.
+
+    Parameters
+    ----------
+    t : knots, strictly increasing, shape (k,)
+    y, dy, ddy : values and derivatives at the knots, shape (k,) or (k, d)
+
+    Returns
+    -------
+    PPoly with coefficients of shape (6, k - 1[, d]), C2 continuous.
+    """
+    t = np.asarray(t, dtype=float)
+    if np.any(np.diff(t) <= 0):
+        raise ValueError("knots must be strictly increasing")
+    y, dy, ddy = (np.asarray(a, dtype=float) for a in (y, dy, ddy))
+    h = np.diff(t).reshape((-1,) + (1,) * (y.ndim - 1))
+    y0, y1, v0, v1, a0, a1 = y[:-1], y[1:], dy[:-1], dy[1:], ddy[:-1], ddy[1:]
+    d = y1 - y0
+    c5 = (12 * d - 6 * (v0 + v1) * h + (a1 - a0) * h**2) / (2 * h**5)
+    c4 = (-30 * d + (16 * v0 + 14 * v1) * h + (3 * a0 - 2 * a1) * h**2) / (2 * h**4)
+    c3 = (20 * d - (12 * v0 + 8 * v1) * h - (3 * a0 - a1) * h**2) / (2 * h**3)
+    c = np.stack([c5, c4, c3, a0 / 2, v0, y0])
+    return PPoly(c, t, extrapolate=False)
+
+
+@dataclass(frozen=True, kw_only=True)
+class TaskReference:
+    """Desired joint and task motion over a trial.
+
+    Attributes
+    ----------
+    q : piecewise quintic of the reference link angles (n columns) [rad]
+    x : piecewise quintic of the task coordinates (m columns) [m, rad]
+    rows : which of head_pose (x, y, phi4) the task columns are
+    t_start_s, t_end_s : validity interval [s]
+    """
+
+    q: PPoly
+    x: PPoly
+    rows: tuple[int, ...]
+    t_start_s: float
+    t_end_s: float
+
+    def task(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """x_des, dx_des, ddx_des at t."""
+        return self.x(t), self.x(t, 1), self.x(t, 2)
+
+    def joints(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """q_ref, dq_ref, ddq_ref at t."""
+        return self.q(t), self.q(t, 1), self.q(t, 2)
+
+
+def joint_samples(
+    time_s: np.ndarray,
+    phi: np.ndarray,
+    dphi: np.ndarray | None = None,
+    ddphi: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Angles, rates and accelerations at the samples.
+
+    When rates/accelerations are not given (or not finite), they come from an
+    interpolating quintic spline of phi.
+    """
+    phi = np.asarray(phi, dtype=float)
+    if (
+        dphi is None
+        or ddphi is None
+        or not (np.all(np.isfinite(dphi)) and np.all(np.isfinite(ddphi)))
+    ):
+        spl = make_interp_spline(time_s, phi, k=5)
+        dphi, ddphi = spl(time_s, 1), spl(time_s, 2)
+    return phi, np.asarray(dphi, dtype=float), np.asarray(ddphi, dtype=float)
+
+
+def build_reference(
+    *,
+    model,
+    time_s: np.ndarray,
+    q: np.ndarray,
+    dq: np.ndarray,
+    ddq: np.ndarray,
+    approach: str,
+    rows: tuple[int, ...],
+) -> TaskReference:
+    """Task reference from joint samples through the model's kinematics (thesis 4.5.1).
+
+    Parameters
+    ----------
+    model : FourLinkModel (or its fixed-foot variant; q then has its DOFs)
+    time_s : sample times, shape (k,) [s]
+    q, dq, ddq : link angles, rates, accelerations at the samples, shape (k, n)
+    approach : "one" or "two", passed to ``model.task_jacobian``/``task_bias``
+    rows : the head_pose rows of the task (x, y, phi4) -> e.g. (0, 1, 2) or (1, 2)
+    """
+    time_s = np.asarray(time_s, dtype=float)
+    pose = np.asarray(model.head_pose(q))  # (k, 3)
+    J = np.asarray(model.task_jacobian(q, approach))  # (k, m, n)
+    Jd_dq = np.asarray(model.task_bias(q, dq, approach))  # (k, m)
+    x = pose[:, list(rows)]
+    dx = np.einsum("kmn,kn->km", J, dq)
+    ddx = np.einsum("kmn,kn->km", J, ddq) + Jd_dq
+    return TaskReference(
+        q=quintic_hermite(time_s, q, dq, ddq),
+        x=quintic_hermite(time_s, x, dx, ddx),
+        rows=tuple(rows),
+        t_start_s=float(time_s[0]),
+        t_end_s=float(time_s[-1]),
+    )
+
+
+def synthetic_rise(
+    time_s: np.ndarray,
+    *,
+    q_sit: np.ndarray,
+    q_stand: np.ndarray,
+    t_start_s: float = 0.5,
+    duration_s: float = 1.5,
+    foot_rock_rad: float = 0.0,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A smooth sit-to-stand q(t) with exact rates and accelerations (tests, benchmarks).
+
+    Minimum-jerk blend ``q_sit + (q_stand - q_sit) s(tau)``, ``s = 10 tau^3 - 15 tau^4
+    + 6 tau^5``, ``tau = (t - t_start) / duration`` clipped to [0, 1], plus a foot
+    rocking bump ``foot_rock_rad * 64 tau^3 (1 - tau)^3`` on phi1 (C2, peak at mid-rise).
+
+    Returns
+    -------
+    q, dq, ddq : shape (k, n) [rad, rad/s, rad/s^2]
+    """
+    t = np.asarray(time_s, dtype=float)
+    T = float(duration_s)
+    tau = np.clip((t - t_start_s) / T, 0.0, 1.0)
+    inside = ((t - t_start_s) > 0) & ((t - t_start_s) < T)
+    s = 10 * tau**3 - 15 * tau**4 + 6 * tau**5
+    ds = (30 * tau**2 - 60 * tau**3 + 30 * tau**4) / T * inside
+    dds = (60 * tau - 180 * tau**2 + 120 * tau**3) / T**2 * inside
+    bump = 64 * tau**3 * (1 - tau) ** 3
+    dbump = 64 * (3 * tau**2 * (1 - tau) ** 3 - 3 * tau**3 * (1 - tau) ** 2) / T * inside
+    ddbump = (
+        64
+        * (6 * tau * (1 - tau) ** 3 - 18 * tau**2 * (1 - tau) ** 2 + 6 * tau**3 * (1 - tau))
+        / T**2
+        * inside
+    )
+    dqv = np.asarray(q_stand, dtype=float) - np.asarray(q_sit, dtype=float)
+    q = np.asarray(q_sit, dtype=float) + s[:, None] * dqv
+    dq = ds[:, None] * dqv
+    ddq = dds[:, None] * dqv
+    q[:, 0] += foot_rock_rad * bump
+    dq[:, 0] += foot_rock_rad * dbump
+    ddq[:, 0] += foot_rock_rad * ddbump
+    return q, dq, ddq
