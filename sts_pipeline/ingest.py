@@ -1,0 +1,367 @@
+"""Read one recording (c3d, or OpenSim trc + optional mot) into SI tables.
+
+Input
+  FILE              a .c3d file (Vicon/Plug-in Gait or any c3d ezc3d reads) or an
+                    OpenSim .trc; with --mot, an OpenSim .mot of ground reactions
+
+Outputs (in --out DIR, written together or not at all)
+  markers.parquet   marker rate: time_s (0 at the first frame) and NAME_x_m,
+                    NAME_y_m, NAME_z_m for every position point (raw markers and
+                    modelled points such as LHJC, LKJC, LAJC, HEDO), lab frame of
+                    the file, metres; gaps up to --max-gap-s filled by cubic
+                    interpolation, longer ones NaN
+  forces.parquet    analog rate: time_s, then per plate p fp{p}_F{x,y,z}_N (force on
+                    the body), fp{p}_M{x,y,z}_Nm (about the plate origin = centre of
+                    the working surface), fp{p}_COP{x,y,z}_m (NaN where the vertical
+                    force is below --cop-min-force-n or the COP is more than
+                    --cop-margin-m outside the plate); only time_s without plates
+  meta.json         rates, frames, units, lab frame (vertical and forward axes
+                    detected from the data, with the method), plates, events on the
+                    trial clock, subject data (SI), gap counts, provenance
+
+Bad input (missing, truncated or corrupted file, not a c3d/trc, no point data,
+unknown units, a required marker with a long gap, unresolvable lab frame)
+exits with code 2 and one line on stderr; no output file is left behind.
+See docs/ingest.md and docs/contracts.md (section "ingest").
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from sts_pipeline.errors import InputError
+from sts_pipeline.io.c3d import PlateRecord, Recording, read_c3d
+from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance
+from sts_pipeline.io.gaps import check_required, fill_gaps
+from sts_pipeline.io.labframe import LabFrame, detect_lab_frame
+from sts_pipeline.io.trc import read_trc
+
+log = logging.getLogger(__name__)
+
+DEFAULT_MAX_GAP_S = 0.1
+DEFAULT_COP_MIN_FORCE_N = 20.0
+DEFAULT_COP_MARGIN_M = 0.05
+
+
+@dataclass(frozen=True)
+class IngestResult:
+    """Everything ``sts ingest`` writes, before serialisation.
+
+    Parameters
+    ----------
+    markers : time_s + NAME_{x,y,z}_m columns, marker rate [s, m]
+    forces : time_s + fp{p}_... columns, analog rate [s, N, N m, m]
+    lab_frame : detected vertical/forward/lateral axes
+    recording : the recording as read (rates, plates, events, subject data)
+    gaps_filled : marker -> frames filled
+    gaps_unfilled : marker -> [[t0, t1], ...] spans left NaN [s]
+    force_sign : +1 when the file stores the force on the body, -1 when it
+        stores the force on the plate (negated on output)
+    warnings : remarks for the user (also logged)
+    """
+
+    markers: pd.DataFrame
+    forces: pd.DataFrame
+    lab_frame: LabFrame
+    recording: Recording
+    gaps_filled: dict[str, int]
+    gaps_unfilled: dict[str, list[list[float]]]
+    force_sign: int
+    force_sign_method: str
+    warnings: tuple[str, ...] = field(default=())
+
+    def meta(self, *, subject: str, trial: str, source_file: str) -> dict[str, Any]:
+        """The ``meta.json`` content (without provenance), docs/contracts.md "ingest"."""
+        rec = self.recording
+        return {
+            "subject": subject,
+            "trial": trial,
+            "source_file": source_file,
+            "format": rec.format,
+            "marker_rate_hz": rec.marker_rate_hz,
+            "analog_rate_hz": rec.analog_rate_hz,
+            "n_frames": rec.n_frames,
+            "first_frame": rec.first_frame,
+            "duration_s": (rec.n_frames - 1) / rec.marker_rate_hz,
+            "point_units": rec.point_units,
+            "lab_frame": self.lab_frame.to_json(),
+            "plates": [
+                {
+                    "index": p.index,
+                    "corners_m": p.corners_m,
+                    "origin_m": p.origin_m,
+                    "type": p.type,
+                }
+                for p in rec.plates
+            ],
+            "events": [
+                {"label": e.label, "context": e.context, "time_s": e.time_s} for e in rec.events
+            ],
+            "subject_data": rec.subject_data,
+            "gaps": {"filled": self.gaps_filled, "unfilled": self.gaps_unfilled},
+            "forces_as_read": {
+                "sign": self.force_sign,
+                "stored_force": "on the body" if self.force_sign > 0 else "on the plate",
+                "method": self.force_sign_method,
+            },
+            "notes": list(rec.notes),
+            "warnings": list(self.warnings),
+        }
+
+
+def plate_cop(
+    plate: PlateRecord,
+    force: np.ndarray,
+    moment: np.ndarray,
+    *,
+    vertical: np.ndarray,
+    min_force_n: float,
+    margin_m: float,
+) -> np.ndarray:
+    """Centre of pressure of one plate in the lab frame, NaN where it is not defined.
+
+    With the moment ``M`` about the surface centre ``o`` and the surface
+    normal ``n``, the wrench is ``M = r x F + T_z n`` with ``r`` in the surface,
+    so ``n x M = r (n . F)`` and ``COP = o + (n x M) / (n . F)``.
+
+    Parameters
+    ----------
+    plate : the plate (origin, normal, corners, or a COP given by the source)
+    force : force, shape (n, 3) [N]
+    moment : moment about ``plate.origin_m`` (same sign convention), shape (n, 3) [N m]
+    vertical : unit up vector, shape (3,)
+    min_force_n : COP is NaN where |F . vertical| is below this [N]
+    margin_m : COP is NaN where it lies farther than this outside the plate [m]
+
+    Returns
+    -------
+    cop : shape (n, 3) [m]
+    """
+    fv = force @ vertical
+    with np.errstate(divide="ignore", invalid="ignore"):
+        if plate.cop_m is not None:
+            cop = np.array(plate.cop_m, dtype=float, copy=True)
+        else:
+            n = plate.normal if plate.normal is not None else vertical
+            cop = plate.origin_m + np.cross(n, moment) / (force @ n)[:, None]
+    bad = ~(np.abs(fv) >= min_force_n) | ~np.isfinite(cop).all(axis=1)
+    corners = plate.corners_m
+    if np.isfinite(corners).all() and plate.normal is not None:
+        ax = corners[0] - corners[1]
+        ax /= np.linalg.norm(ax)
+        ay = np.cross(plate.normal, ax)
+        rel_c = corners - plate.origin_m
+        rel = np.nan_to_num(cop - plate.origin_m)
+        for axis in (ax, ay):
+            lo, hi = (rel_c @ axis).min() - margin_m, (rel_c @ axis).max() + margin_m
+            along = rel @ axis
+            bad |= (along < lo) | (along > hi)
+    cop[bad] = np.nan
+    return cop
+
+
+def ingest_recording(
+    rec: Recording,
+    *,
+    max_gap_s: float = DEFAULT_MAX_GAP_S,
+    cop_min_force_n: float = DEFAULT_COP_MIN_FORCE_N,
+    cop_margin_m: float = DEFAULT_COP_MARGIN_M,
+    required_markers: Sequence[str] = (),
+    source: str | None = None,
+) -> IngestResult:
+    """Gap-fill, detect the lab frame, resolve the force sign, build the output tables.
+
+    Parameters
+    ----------
+    rec : the recording as read by :mod:`sts_pipeline.io.c3d` / :mod:`~sts_pipeline.io.trc`
+    max_gap_s : longest interior gap filled by cubic interpolation [s]
+    cop_min_force_n : vertical-force threshold below which the COP is NaN [N]
+    cop_margin_m : COP farther than this outside its plate is NaN [m]
+    required_markers : markers that must exist and have no gap longer than ``max_gap_s``
+    source : file name for error messages
+
+    Returns
+    -------
+    IngestResult
+    """
+    labels = list(rec.labels)
+    gaps = fill_gaps(rec.points_m, labels=labels, rate_hz=rec.marker_rate_hz, max_gap_s=max_gap_s)
+    check_required(
+        gaps, labels=labels, required=required_markers, source=source, max_gap_s=max_gap_s
+    )
+    lab = detect_lab_frame(
+        labels=labels,
+        points=gaps.points_m,
+        plate_forces=[p.force_N for p in rec.plates],
+        plate_normals=[p.normal for p in rec.plates],
+        plate_origins=[p.origin_m for p in rec.plates],
+        force_threshold_n=cop_min_force_n,
+        source=source,
+    )
+    up = lab.vertical_axis
+    warnings: list[str] = []
+
+    # force sign: a plate can only push the body up, so the loaded vertical force is positive
+    sign, sign_method = 1, "no loaded plate: forces kept as read"
+    if rec.plates:
+        total = np.sum([np.nan_to_num(p.force_N) @ up for p in rec.plates], axis=0)
+        loaded = np.abs(total) >= cop_min_force_n
+        if loaded.any():
+            med = float(np.median(total[loaded]))
+            sign = 1 if med > 0 else -1
+            sign_method = (
+                f"median vertical ({lab.vertical_label}) component of the summed plate force over "
+                f"{int(loaded.sum())} loaded samples is {med:+.1f} N as read"
+                + ("" if sign > 0 else ": the file stores the force on the plate, negated")
+            )
+    columns: dict[str, np.ndarray] = {}
+    n_a = rec.n_analog
+    if rec.plates:
+        columns["time_s"] = np.arange(n_a) / rec.analog_rate_hz
+    else:
+        columns["time_s"] = np.zeros(0)
+    for p in rec.plates:
+        f = sign * np.asarray(p.force_N, dtype=float)
+        m = sign * np.asarray(p.moment_Nm, dtype=float)
+        cop = plate_cop(
+            p, f, m, vertical=up, min_force_n=cop_min_force_n, margin_m=cop_margin_m
+        )
+        fv = f @ up
+        if (fv < -cop_min_force_n).sum() > 0.05 * max(1, (np.abs(fv) >= cop_min_force_n).sum()):
+            warnings.append(
+                f"plate {p.index}: vertical force below -{cop_min_force_n:g} N in "
+                f"{int((fv < -cop_min_force_n).sum())} samples (pulling the body down?)"
+            )
+        for k, a in enumerate("xyz"):
+            columns[f"fp{p.index}_F{a}_N"] = f[:, k]
+        for k, a in enumerate("xyz"):
+            columns[f"fp{p.index}_M{a}_Nm"] = m[:, k]
+        for k, a in enumerate("xyz"):
+            columns[f"fp{p.index}_COP{a}_m"] = cop[:, k]
+    forces = pd.DataFrame(columns)
+
+    n = rec.n_frames
+    mcols: dict[str, np.ndarray] = {"time_s": np.arange(n) / rec.marker_rate_hz}
+    for j, name in enumerate(labels):
+        for k, a in enumerate("xyz"):
+            mcols[f"{name}_{a}_m"] = gaps.points_m[:, j, k]
+    markers = pd.DataFrame(mcols)
+    for w in warnings:
+        log.warning("%s: %s", source, w)
+    return IngestResult(
+        markers=markers,
+        forces=forces,
+        lab_frame=lab,
+        recording=rec,
+        gaps_filled=gaps.filled,
+        gaps_unfilled=gaps.unfilled,
+        force_sign=sign,
+        force_sign_method=sign_method,
+        warnings=tuple(warnings),
+    )
+
+
+# ---------------------------------------------------------------- command line
+
+
+def read_recording(path: str | Path, *, mot: str | Path | None = None) -> Recording:
+    """Read a .c3d or .trc file (format from the extension)."""
+    path = Path(path)
+    if not path.exists():
+        raise InputError(path, "file not found")
+    if not path.is_file():
+        raise InputError(path, "not a file")
+    suffix = path.suffix.lower()
+    if suffix == ".c3d":
+        if mot is not None:
+            raise InputError(mot, "--mot is only for .trc recordings (c3d files carry plates)")
+        return read_c3d(path)
+    if suffix == ".trc":
+        return read_trc(path, mot=mot)
+    raise InputError(path, f"not a c3d or trc file (extension {path.suffix or 'none'!r})")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("file", metavar="FILE", help="recording: .c3d, or OpenSim .trc")
+    parser.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    parser.add_argument(
+        "--subject", default=None, help="subject id for meta.json (default: FILE's folder name)"
+    )
+    parser.add_argument("--trial", default=None, help="trial id (default: FILE's stem)")
+    parser.add_argument(
+        "--mot", default=None, metavar="MOT", help="OpenSim .mot of ground reactions (trc only)"
+    )
+    parser.add_argument(
+        "--max-gap-s",
+        type=float,
+        default=DEFAULT_MAX_GAP_S,
+        help="longest marker gap filled by cubic interpolation [s] (default %(default)s)",
+    )
+    parser.add_argument(
+        "--cop-min-force-n",
+        type=float,
+        default=DEFAULT_COP_MIN_FORCE_N,
+        help="COP is NaN where the vertical plate force is below this [N] (default %(default)s)",
+    )
+    parser.add_argument(
+        "--cop-margin-m",
+        type=float,
+        default=DEFAULT_COP_MARGIN_M,
+        help="COP is NaN farther than this outside its plate [m] (default %(default)s)",
+    )
+    parser.add_argument(
+        "--required-markers",
+        nargs="*",
+        default=[],
+        metavar="NAME",
+        help="markers that must be present with no gap longer than --max-gap-s (default none)",
+    )
+
+
+def run(args: argparse.Namespace) -> None:
+    path = Path(args.file)
+    out = Path(args.out)
+    if args.max_gap_s < 0 or args.cop_min_force_n < 0 or args.cop_margin_m < 0:
+        raise InputError(None, "--max-gap-s, --cop-min-force-n and --cop-margin-m must be >= 0")
+    rec = read_recording(path, mot=args.mot)
+    log.info(
+        "%s: %s, %d frames at %g Hz, %d points, %d plates",
+        path,
+        rec.format,
+        rec.n_frames,
+        rec.marker_rate_hz,
+        len(rec.labels),
+        len(rec.plates),
+    )
+    result = ingest_recording(
+        rec,
+        max_gap_s=args.max_gap_s,
+        cop_min_force_n=args.cop_min_force_n,
+        cop_margin_m=args.cop_margin_m,
+        required_markers=args.required_markers,
+        source=str(path),
+    )
+    subject = args.subject or path.resolve().parent.name
+    trial = args.trial or path.stem
+    meta = result.meta(subject=subject, trial=trial, source_file=str(path))
+    inputs = [path] + ([Path(args.mot)] if args.mot else [])
+    meta["provenance"] = provenance(inputs)
+    with AtomicGroup() as group:
+        result.markers.to_parquet(group.path(out / "markers.parquet"), index=False)
+        result.forces.to_parquet(group.path(out / "forces.parquet"), index=False)
+        group.path(out / "meta.json").write_text(dumps_json(meta))
+    log.info(
+        "%s: lab frame vertical %s forward %s; wrote %s",
+        path,
+        result.lab_frame.vertical_label,
+        result.lab_frame.forward_label,
+        out,
+    )
