@@ -232,7 +232,7 @@ class FourLinkModel:
         return self.segments.mass_kg
 
     @property
-    def l(self) -> np.ndarray:
+    def l(self) -> np.ndarray:  # noqa: E743 (the thesis symbol)
         """Link lengths l_i, (4,) [m]."""
         return self.segments.length_m
 
