@@ -1,0 +1,427 @@
+"""Tests of the sagittal stage: round trips from known joint-centre trajectories.
+
+The fixture builds an ingest-format trial (markers in a Z-up lab facing -Y,
+chair and foot plates) from known link angles, lengths and forces, so every
+output can be compared with its truth.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from sts_pipeline import cli
+from sts_pipeline.joint_centres import (
+    MarkerError,
+    harrington_hjc,
+    joint_centres,
+    pelvis_frame,
+)
+from sts_pipeline.sagittal import (
+    SagittalError,
+    SagittalOptions,
+    link_angle,
+    quintic_derivatives,
+    resample_to_frames,
+    sagittal_trial,
+    seat_cop,
+)
+
+G = 9.81
+LENGTHS = np.array([0.17, 0.3717, 0.3771, 0.7742])
+SEATED = np.deg2rad([0.0, 170.4704, 254.7995, 184.6103])
+HEAD_OFFSET = 0.1536
+DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data"
+
+
+def _minjerk(x):
+    x = np.clip(x, 0.0, 1.0)
+    return x**3 * (10 - 15 * x + 6 * x**2)
+
+
+def true_angles(t, *, t_rise=1.5, t_stand=3.5, cycles=1, period=4.0, a0=0.075):
+    """Known link angles (n, 4) [rad]: seated -> standing with a forward trunk lean."""
+    s = np.zeros_like(t)
+    lean = np.zeros_like(t)
+    for c in range(cycles):
+        t0 = t_rise + c * period
+        up = _minjerk((t - t0) / (t_stand - t_rise))
+        down = _minjerk((t - t0 - (t_stand - t_rise) - 0.8) / 1.2) if cycles > 1 else 0 * t
+        s = s + up - down
+        x = np.clip((t - t0 + 0.3) / (t_stand - t_rise), 0, 1)
+        lean = lean + (4 * x * (1 - x)) ** 3 * 0.6
+    a = a0 + 0.004 * np.sin(2 * np.pi * 0.3 * t)
+    phi1 = 1.5 * np.pi - np.arcsin(a / LENGTHS[0])
+    phi = np.column_stack([phi1] + [SEATED[i] + s * (np.pi - SEATED[i]) for i in (1, 2, 3)])
+    phi[:, 3] -= lean
+    return phi
+
+
+def chain(phi):
+    """K0 positions of toe, ankle, knee, hip, head, (n, 5, 2)."""
+    seg = LENGTHS[None, :, None] * np.stack([np.sin(phi), -np.cos(phi)], axis=-1)
+    return np.concatenate([np.zeros((len(phi), 1, 2)), np.cumsum(seg, axis=1)], axis=1)
+
+
+FWD = np.array([0.0, -1.0, 0.0])
+UP = np.array([0.0, 0.0, 1.0])
+LAT = np.cross(FWD, UP)  # subject's right
+ORIGIN = np.array([0.1, 0.3, 0.0])
+
+
+def to_lab(p2, lateral=0.0):
+    return ORIGIN + p2[..., :1] * FWD + p2[..., 1:2] * UP + lateral * LAT
+
+
+def make_trial(
+    *,
+    duration=5.0,
+    rate=100.0,
+    analog=1000.0,
+    t_so=2.4,
+    power=1.0,
+    cycles=1,
+    hedo=True,
+    chair=True,
+    drop=(),
+    t_start=0.0,
+    mass=48.0,
+):
+    """An ingest-format trial with known truth: (markers, forces, meta, truth)."""
+    t = np.arange(int(round(duration * rate))) / rate
+    tt = t + t_start
+    phi = true_angles(tt, cycles=cycles)
+    P = chain(phi)
+    cols = {"time_s": t}
+    widths = {"toe": 0.05, "ankle": 0.08, "knee": 0.08, "hip": 0.08}  # 3-D = sagittal lengths
+    jidx = {"toe": 0, "ankle": 1, "knee": 2, "hip": 3}
+    pig = {"ankle": "AJC", "knee": "KJC", "hip": "HJC"}
+    for side, sgn in (("L", -1.0), ("R", 1.0)):
+        for j, k in jidx.items():
+            p = to_lab(P[:, k], sgn * widths[j])
+            name = f"{side}TOE" if j == "toe" else f"{side}{pig[j]}"
+            if j == "toe":
+                p = p + 0.015 * UP
+            cols.update({f"{name}_{a}_m": p[:, i] for i, a in enumerate("xyz")})
+        kne = to_lab(P[:, 2], sgn * (widths["knee"] + 0.012))
+        cols.update({f"{side}KNE_{a}_m": kne[:, i] for i, a in enumerate("xyz")})
+        hee = to_lab(P[:, 1] + np.array([-0.06, -0.05]), sgn * widths["ankle"])
+        cols.update({f"{side}HEE_{a}_m": hee[:, i] for i, a in enumerate("xyz")})
+    head = P[:, 4]
+    u = (head - P[:, 3]) / np.linalg.norm(head - P[:, 3], axis=1, keepdims=True)
+    if hedo:
+        h = to_lab(head + HEAD_OFFSET * u)
+        cols.update({f"HEDO_{a}_m": h[:, i] for i, a in enumerate("xyz")})
+    c7 = to_lab(head - 0.11 * u)
+    cols.update({f"C7_{a}_m": c7[:, i] for i, a in enumerate("xyz")})
+    markers = pd.DataFrame(cols)
+    markers = markers.drop(columns=[c for c in markers.columns if c.split("_")[0] in drop])
+
+    # forces: chair load falls as ((t_so - t)/(t_so - t1))^power; feet carry the rest
+    W = mass * G
+    ta = np.arange(int(round(duration * analog))) / analog
+    tau = np.clip((t_so - ta) / (t_so - 1.6), 0.0, None)
+    chair_fy = 0.89 * W * np.minimum(tau, 1.0) ** power
+    chair_fx = 0.03 * W * np.minimum(tau, 1.0)
+    seat_x = -0.40 + 0.02 * np.sin(ta)
+    s = 0.45
+    with np.errstate(invalid="ignore", divide="ignore"):
+        plate_x = np.where(chair_fy > 20, seat_x - s * chair_fx / chair_fy, np.nan)
+    feet_fy, feet_fx = W - chair_fy, -chair_fx
+    feet_x = -0.06 + 0.01 * np.sin(ta)
+    fcols = {"time_s": ta}
+    for p, (fx, fy, cx) in enumerate(
+        ((chair_fx, chair_fy, plate_x), (feet_fx, feet_fy, feet_x)), 1
+    ):
+        F = fx[:, None] * FWD + fy[:, None] * UP
+        C = ORIGIN + cx[:, None] * FWD
+        for i, a in enumerate("xyz"):
+            fcols[f"fp{p}_F{a}_N"] = F[:, i]
+        for a in "xyz":
+            fcols[f"fp{p}_M{a}_Nm"] = np.zeros_like(ta)
+        for i, a in enumerate("xyz"):
+            fcols[f"fp{p}_COP{a}_m"] = C[:, i]
+    forces = pd.DataFrame(fcols) if chair else pd.DataFrame({"time_s": ta})
+
+    def corners(cx):
+        return [
+            (ORIGIN + (cx + dx) * FWD + dz * LAT).tolist()
+            for dx, dz in ((0.2, 0.25), (0.2, -0.25), (-0.2, -0.25), (-0.2, 0.25))
+        ]
+
+    meta = {
+        "subject": "fixture",
+        "trial": "t1",
+        "marker_rate_hz": rate,
+        "analog_rate_hz": analog,
+        "lab_frame": {
+            "vertical_axis": UP.tolist(),
+            "forward_axis": FWD.tolist(),
+            "vertical_label": "+z",
+            "forward_label": "-y",
+        },
+        "plates": [
+            {"index": 1, "corners_m": corners(-0.4), "origin_m": [0, 0, 0], "type": 2},
+            {"index": 2, "corners_m": corners(0.0), "origin_m": [0, 0, 0], "type": 2},
+        ]
+        if chair
+        else [],
+        "subject_data": {"body_mass_kg": mass, "height_m": 1.59},
+    }
+    truth = {"t": t, "phi": phi, "P": P, "t_so": t_so, "seat_x": seat_x, "ta": ta}
+    return markers, forces, meta, truth
+
+
+def _run(markers, forces, meta, **kw):
+    opts = {"chair_plate": 1, "feet_plate": 2, **kw}
+    return sagittal_trial(
+        markers=markers, forces=forces, meta=meta, options=SagittalOptions(**opts)
+    )
+
+
+@pytest.fixture(scope="module")
+def trial():
+    return make_trial()
+
+
+@pytest.fixture(scope="module")
+def result(trial):
+    return _run(*trial[:3])
+
+
+def test_joint_centres_round_trip(trial, result):
+    tab, P = result.table, trial[3]["P"]
+    for k, j in enumerate(("toe", "ankle", "knee", "hip", "head")):
+        if j == "toe":
+            assert np.allclose(tab["toe_y_m"], 0.0)
+            assert np.allclose(tab["toe_x_m"], P[:, 0, 0], atol=1e-12)
+            continue
+        assert np.allclose(tab[f"{j}_x_m"], P[:, k, 0], atol=1e-9), j
+        assert np.allclose(tab[f"{j}_y_m"], P[:, k, 1], atol=1e-9), j
+    assert np.allclose(tab["shank_length_m"], LENGTHS[1], atol=1e-9)
+    assert np.allclose(tab["thigh_length_m"], LENGTHS[2], atol=1e-9)
+    assert np.allclose(tab["ankle_height_m"], P[:, 1, 1], atol=1e-9)
+
+
+def test_link_angles_and_rates(trial, result):
+    tab, phi, t = result.table, trial[3]["phi"], trial[3]["t"]
+    for i in range(4):
+        assert np.allclose(tab[f"phi{i + 1}_rad"], phi[:, i], atol=1e-9), i
+    # standing is near pi, seated thigh near 255 deg: no 2 pi offsets
+    assert abs(tab["phi3_rad"].iloc[0] - SEATED[2]) < 1e-9
+    # rates against central differences of the truth (interior frames)
+    h = 1e-5
+    d_true = (true_angles(t + h) - true_angles(t - h)) / (2 * h)
+    dd_true = (true_angles(t + h) - 2 * true_angles(t) + true_angles(t - h)) / h**2
+    inner = slice(5, -5)
+    for i in range(4):
+        assert np.max(np.abs(tab[f"dphi{i + 1}_rad_s"].to_numpy()[inner] - d_true[inner, i])) < 1e-3
+        err = tab[f"ddphi{i + 1}_rad_s2"].to_numpy()[inner] - dd_true[inner, i]
+        assert np.max(np.abs(err)) < 0.05
+
+
+def test_link_angle_convention():
+    lower = np.zeros((3, 2))
+    upper = np.array([[0.0, 1.0], [-1.0, 0.0], [0.1, 1.0]])
+    phi = link_angle(lower[:1], upper[:1])
+    assert phi[0] == pytest.approx(np.pi)
+    # thigh pointing backward-horizontal from knee to hip: 3/2 pi
+    assert link_angle(lower[:2], upper[:2])[1] == pytest.approx(1.5 * np.pi)
+    # leaning forward (upper joint ahead): below pi
+    assert link_angle(lower, upper)[2] < np.pi
+
+
+def test_quintic_derivatives_exact_for_quintics():
+    t = np.linspace(0, 1, 40)
+    y = 1 + t - 2 * t**3 + t**5
+    d1, d2 = quintic_derivatives(t, y)
+    assert np.allclose(d1, 1 - 6 * t**2 + 5 * t**4, atol=1e-9)
+    assert np.allclose(d2, -12 * t + 20 * t**3, atol=1e-7)
+
+
+def test_resample_is_centred_mean():
+    ta = np.arange(0, 2, 0.001)
+    tm = np.arange(0, 2, 0.01)
+    assert np.allclose(resample_to_frames(ta, 3.0 + 0 * ta, tm, 100.0), 3.0)
+    lin = resample_to_frames(ta, 5 * ta, tm, 100.0)
+    assert np.allclose(lin[1:-1], 5 * tm[1:-1], atol=1e-12)  # no half-frame lag
+    y = np.where(ta < 1.0, np.nan, 1.0)
+    out = resample_to_frames(ta, y, tm, 100.0)
+    assert np.isnan(out[:99]).all() and np.allclose(out[101:], 1.0)
+
+
+def test_forces_in_k0(trial, result):
+    tab, ta = result.table, trial[3]["ta"]
+    W = 48 * G
+    tm = trial[3]["t"]
+    tau = np.clip((trial[3]["t_so"] - tm) / (trial[3]["t_so"] - 1.6), 0.0, 1.0)
+    fy = 0.89 * W * tau
+    ok = np.abs(tm - 1.6) > 0.02  # away from the kink
+    ok &= np.abs(tm - trial[3]["t_so"]) > 0.02
+    assert np.allclose(tab["chair_Fy_N"][ok], fy[ok], atol=1e-6)
+    assert np.allclose(tab["feet_Fy_N"] + tab["chair_Fy_N"], W, atol=1e-6)
+    assert np.allclose(tab["feet_Fx_N"] + tab["chair_Fx_N"], 0.0, atol=1e-9)
+    # feet COP on the floor in K0 (origin at the toe joint: lab ORIGIN)
+    fx = resample_to_frames(ta, -0.06 + 0.01 * np.sin(ta), tm, 100.0)
+    assert np.allclose(tab["feet_COPx_m"], fx, atol=1e-12)
+    assert np.allclose(tab["feet_Mz_Nm"], tab["feet_COPx_m"] * tab["feet_Fy_N"], atol=1e-9)
+    seat = tab["chair_seat_COPx_m"].to_numpy()
+    loaded = tab["chair_Fy_N"].to_numpy() > 100
+    sx = -0.40 + 0.02 * np.sin(tm)
+    assert loaded.sum() > 50
+    assert np.allclose(seat[loaded & ok], sx[loaded & ok], atol=2e-4)
+
+
+def test_seat_cop_sign():
+    # body pushed forward by the seat (Fx > 0): the plate COP lies behind the seat COP
+    assert seat_cop(np.array([0.0]), np.array([10.0]), np.array([100.0]), 0.45)[0] == (
+        pytest.approx(0.045)
+    )
+
+
+def test_seat_off_linear_unload_exact(trial, result):
+    ev = result.events
+    assert ev["seat_off_method"] == "chair_force"
+    assert len(ev["rises"]) == 1 and ev["selected_rise"] == 0
+    r = ev["rises"][0]
+    assert r["complete"]
+    assert ev["seat_off_s"] == pytest.approx(trial[3]["t_so"], abs=1e-3)
+    assert r["start_s"] < r["seat_off_s"] < r["standing_s"]
+    assert 1.0 < r["start_s"] < 1.5  # the trunk starts leaning at 1.2 s
+    assert 2.9 < r["standing_s"] < 3.6
+
+
+def test_seat_off_quadratic_unload_within_20ms():
+    m, f, meta, truth = make_trial(power=2.0)
+    ev = _run(m, f, meta).events
+    assert abs(ev["seat_off_s"] - truth["t_so"]) < 0.02
+
+
+def test_kinematic_seat_off_and_multiple_rises():
+    m, f, meta, truth = make_trial(duration=10.0, cycles=2, chair=False)
+    ev = _run(m, f, meta, chair_plate=None, feet_plate=None).events
+    assert ev["seat_off_method"] == "kinematic"
+    assert len(ev["rises"]) == 2
+    assert all(r["complete"] for r in ev["rises"])
+    # the hip starts rising when the rise starts (t = 1.5 s, 5.5 s)
+    for r, t0 in zip(ev["rises"], (1.5, 5.5), strict=True):
+        assert t0 < r["seat_off_s"] < t0 + 0.5
+    assert ev["rises"][1]["start_s"] > ev["rises"][0]["standing_s"]
+
+
+def test_clip_starting_at_seat_off():
+    m, f, meta, _ = make_trial(duration=3.0, t_start=1.9, chair=False)
+    res = _run(m, f, meta, chair_plate=None, feet_plate=None)
+    ev = res.events
+    assert len(ev["rises"]) == 1
+    r = ev["rises"][0]
+    assert not r["complete"]
+    assert r["start_s"] == 0.0
+    assert any("no complete rise" in w for w in ev["warnings"])
+
+
+def test_head_substitute_without_hedo():
+    m, f, meta, truth = make_trial(hedo=False)
+    res = _run(m, f, meta)
+    assert any("no HEDO" in w for w in res.events["warnings"])
+    # C7 lies on the hip->head line: phi4 is unchanged
+    assert np.allclose(res.table["phi4_rad"], truth["phi"][:, 3], atol=1e-9)
+
+
+def test_missing_markers_named():
+    m, f, meta, _ = make_trial(drop=("LKJC", "LKNE"))
+    with pytest.raises(MarkerError, match="L knee"):
+        _run(m, f, meta)
+
+
+def test_knee_from_lateral_marker(trial):
+    m = make_trial(drop=("LKJC", "RKJC"))[0]
+    jc = joint_centres(m, subject_data={"LKneeWidth": 0.010, "RKneeWidth": 0.010})
+    # KNE sits 0.012 m lateral of the joint centre: width/2 + radius = 0.005 + 0.007
+    ref = joint_centres(trial[0])
+    assert np.allclose(jc.left["knee"], ref.left["knee"], atol=1e-12)
+    assert np.allclose(jc.right["knee"], ref.right["knee"], atol=1e-12)
+
+
+def test_forward_axis_contradicting_the_feet():
+    m, f, meta, _ = make_trial()
+    with pytest.raises(SagittalError, match="contradicts the feet"):
+        _run(m, f, meta, forward_axis="+y")
+    meta2 = json.loads(json.dumps(meta))
+    meta2["lab_frame"]["forward_axis"] = None
+    with pytest.raises(SagittalError, match="unresolved"):
+        _run(m, f, meta2)
+    with pytest.raises(SagittalError, match="not horizontal"):
+        _run(m, f, meta, forward_axis="+z")
+    # an explicit, correct override works
+    assert _run(m, f, meta2, forward_axis="-y").events["seat_off_method"] == "chair_force"
+
+
+def test_ankle_higher_than_foot():
+    m, f, meta, _ = make_trial()
+    with pytest.raises(SagittalError, match="exceeds the foot length"):
+        _run(m, f, meta, foot_length_m=0.05)
+
+
+def test_chair_without_load_is_an_error():
+    m, f, meta, _ = make_trial()
+    with pytest.raises(SagittalError, match="no usable chair"):
+        _run(m, f, meta, chair_plate=2, feet_plate=1)
+
+
+def test_harrington_regression():
+    n = 3
+    lasi = np.tile([0.0, 0.0, -0.12], (n, 1))
+    rasi = np.tile([0.0, 0.0, 0.12], (n, 1))
+    psi = np.tile([-0.15, 0.0, 0.0], (n, 1))
+    fr = pelvis_frame(lasi=lasi, rasi=rasi, lpsi=psi + [0, 0, -0.04], rpsi=psi + [0, 0, 0.04])
+    hjc = harrington_hjc(fr, side="R")
+    pw, pd_ = 0.24, 0.15
+    assert np.allclose(
+        hjc, [-0.24 * pd_ - 0.0099, -0.30 * pw - 0.0109, 0.33 * pw + 0.0073], atol=1e-12
+    )
+    # rigid motion of the markers moves the hip with them
+    R = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    off = np.array([1.0, 2.0, 3.0])
+    fr2 = pelvis_frame(
+        lasi=lasi @ R.T + off,
+        rasi=rasi @ R.T + off,
+        lpsi=(psi + [0, 0, -0.04]) @ R.T + off,
+        rpsi=(psi + [0, 0, 0.04]) @ R.T + off,
+    )
+    assert np.allclose(harrington_hjc(fr2, side="R"), hjc @ R.T + off, atol=1e-12)
+    assert harrington_hjc(fr, side="L")[0, 2] == pytest.approx(-hjc[0, 2])
+
+
+def _write_ingest(folder: Path, markers, forces, meta):
+    folder.mkdir(parents=True)
+    markers.to_parquet(folder / "markers.parquet", index=False)
+    forces.to_parquet(folder / "forces.parquet", index=False)
+    (folder / "meta.json").write_text(json.dumps(meta))
+
+
+def test_cli_writes_both_files(tmp_path, trial, capsys):
+    _write_ingest(tmp_path / "ing", *trial[:3])
+    out = tmp_path / "sag" / "t1.parquet"
+    rc = cli.main(["sagittal", "--ingest-dir", str(tmp_path / "ing"), "--out", str(out)])
+    assert rc == 0
+    ev = json.loads((tmp_path / "sag" / "t1.events.json").read_text())
+    assert "provenance" in ev and ev["seat_off_method"] == "chair_force"
+    tab = pd.read_parquet(out)
+    assert list(tab.columns[:3]) == ["time_s", "toe_x_m", "toe_y_m"]
+
+
+def test_cli_error_exit_2_no_output(tmp_path, capsys):
+    m, f, meta, _ = make_trial(drop=("LAJC", "LANK"))
+    _write_ingest(tmp_path / "ing", m, f, meta)
+    out = tmp_path / "sag" / "t1.parquet"
+    rc = cli.main(["sagittal", "--ingest-dir", str(tmp_path / "ing"), "--out", str(out)])
+    assert rc == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "L ankle" in err[0]
+    assert not out.exists() and not (tmp_path / "sag" / "t1.events.json").exists()
+    assert not any((tmp_path / "sag").glob("*")) if (tmp_path / "sag").exists() else True
