@@ -1,0 +1,417 @@
+"""Numba fast path of the analytic closed loop (same result as the scipy path).
+
+A hand-written Dormand-Prince 5(4) integrator with exactly scipy's RK45 step
+control (initial step selection, safety 0.9, factor limits 0.2..10, no growth
+after a rejection, RMS error norm with ``atol + rtol max(|y|, |y_new|)``) and
+scipy's dense output on the output grid; the Butcher tableau and the dense
+output matrix are taken from ``scipy.integrate.RK45`` at run time. The
+right-hand side evaluates the model core's numba kernel
+(``sts_pipeline.model.kernels.dynamics_terms``) and the task reference as
+piecewise quintic polynomials (the same coefficients as the scipy path).
+
+With the exact model the torque of eq. 4.25 cancels in the forward dynamics
+(``A^-1 (Gamma - b + g + Q) = ddq*``), so the fast path integrates the commanded
+accelerations ddq* of eq. 4.24 directly; Gamma is reconstructed on the output
+grid. The scipy path computes Gamma and the forward dynamics in every call,
+so the agreement test (tests/test_simulate.py) also checks this identity.
+
+Small linear algebra (n <= 4) is written out (Cholesky solves) to avoid LAPACK
+call overhead. All kernels use ``cache=True``.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from numba import njit
+from scipy.integrate import RK45
+
+from sts_pipeline.control.integrate import IntegratorSettings, Trajectory, output_grid
+from sts_pipeline.control.osc import SINGULAR_RTOL, OscSettings
+from sts_pipeline.errors import SimulationError
+from sts_pipeline.model.kernels import dynamics_terms, head_pose
+
+_POSTURE_CODE = {"none": 0, "inertia": 1, "moore_penrose": 2, "general": 3}
+# status codes of _dopri
+_OK, _DIVERGED, _NONFINITE, _TOO_SMALL = 0, 1, 2, 3
+
+
+def supports(osc: OscSettings, contact) -> bool:
+    """Whether the fast path can run this setting (every analytic setting can)."""
+    return True
+
+
+# --------------------------------------------------------------------------- small linalg
+
+
+@njit(cache=True)
+def _cholesky(M):
+    n = M.shape[0]
+    L = np.zeros((n, n))
+    for j in range(n):
+        s = M[j, j]
+        for k in range(j):
+            s -= L[j, k] * L[j, k]
+        if not s > 0.0:
+            return L, False
+        L[j, j] = np.sqrt(s)
+        for i in range(j + 1, n):
+            s = M[i, j]
+            for k in range(j):
+                s -= L[i, k] * L[j, k]
+            L[i, j] = s / L[j, j]
+    return L, True
+
+
+@njit(cache=True)
+def _chol_solve(L, b):
+    n = L.shape[0]
+    y = np.empty(n)
+    for i in range(n):
+        s = b[i]
+        for k in range(i):
+            s -= L[i, k] * y[k]
+        y[i] = s / L[i, i]
+    x = np.empty(n)
+    for i in range(n - 1, -1, -1):
+        s = y[i]
+        for k in range(i + 1, n):
+            s -= L[k, i] * x[k]
+        x[i] = s / L[i, i]
+    return x
+
+
+@njit(cache=True)
+def _ppoly_eval(breaks, coefs, t, out):
+    """Value, first and second derivative of a PPoly (coefs (6, m, d)) at t -> out (3, d)."""
+    m = breaks.shape[0] - 1
+    i = np.searchsorted(breaks, t, side="right") - 1
+    if i < 0:
+        i = 0
+    elif i > m - 1:
+        i = m - 1
+    s = t - breaks[i]
+    deg = coefs.shape[0] - 1
+    d = coefs.shape[2]
+    for j in range(d):
+        v = 0.0
+        dv = 0.0
+        ddv = 0.0
+        for k in range(deg + 1):
+            c = coefs[k, i, j]
+            ddv = ddv * s + 2.0 * dv
+            dv = dv * s + v
+            v = v * s + c
+        out[0, j] = v
+        out[1, j] = dv
+        out[2, j] = ddv
+
+
+# --------------------------------------------------------------------------- controller
+
+
+@njit(cache=True)
+def osc_ddq(t, y, params, breaks, coefs, rows, K, Xi, posture, kp, xip, phi1_des, gen,
+            task_w, ref_buf):  # fmt: skip
+    """ddq* of eq. 4.24 at (t, q, dq); NaNs for a singular configuration.
+
+    ``task_w``: None-equivalent is an empty array (inertia-weighted task inverse, eq. 4.28);
+    otherwise the diagonal of W (eq. 4.29).
+    """
+    n = y.shape[0] // 2
+    q = y[:n]
+    dq = y[n:]
+    A, b, g, Jb, Jt3, Jd3 = dynamics_terms(params, q, dq)
+    pose = head_pose(params, q)
+    m = rows.shape[0]
+    J = np.empty((m, n))
+    r = np.empty(m)
+    _ppoly_eval(breaks, coefs, t, ref_buf)
+    for a in range(m):
+        ra = rows[a]
+        dx = 0.0
+        for j in range(n):
+            J[a, j] = Jt3[ra, j]
+            dx += Jt3[ra, j] * dq[j]
+        # eq. 4.19, then r = ddx* - dJ dq
+        ddx_star = ref_buf[2, a] + Xi[a] * (ref_buf[1, a] - dx) + K[a] * (ref_buf[0, a] - pose[ra])
+        r[a] = ddx_star - Jd3[ra]
+    out = np.empty(n)
+    # J J^T (singularity test and projector)
+    JJt = J @ J.T
+    LJ, ok = _cholesky(JJt)
+    big = 0.0
+    for a in range(m):
+        big = max(big, JJt[a, a])
+    small = 1e300
+    for a in range(m):
+        small = min(small, LJ[a, a] * LJ[a, a]) if ok else 0.0
+    if not ok or small <= (SINGULAR_RTOL**2) * big:
+        out[:] = np.nan
+        return out
+    if m == n:  # triple pendulum: J square, ddq = J^-1 r
+        # J^-1 r = J^T (J J^T)^-1 r
+        z = _chol_solve(LJ, r)
+        for j in range(n):
+            s = 0.0
+            for a in range(m):
+                s += J[a, j] * z[a]
+            out[j] = s
+        return out
+    LA, okA = _cholesky(A)
+    if not okA:
+        out[:] = np.nan
+        return out
+    # Y = W^-1 J^T with W = A (eq. 4.28) or diag(task_w) (eq. 4.29)
+    Y = np.empty((n, m))
+    col = np.empty(n)
+    for a in range(m):
+        for j in range(n):
+            col[j] = J[a, j]
+        if task_w.shape[0] == 0:
+            sol = _chol_solve(LA, col)
+            for j in range(n):
+                Y[j, a] = sol[j]
+        else:
+            for j in range(n):
+                Y[j, a] = col[j] / task_w[j]
+    M = J @ Y
+    LM, okM = _cholesky(M)
+    if not okM:
+        out[:] = np.nan
+        return out
+    z = _chol_solve(LM, r)
+    task = Y @ z
+    if posture == 0:
+        return task
+    # ddq_p* = J_p^+ ddx_p*, eq. 4.30 with J_p = e1 (eq. 4.34)
+    ddxp = -xip * dq[0] + kp * (phi1_des - q[0])
+    jp = np.zeros(n)
+    if posture == 1:
+        e1 = np.zeros(n)
+        e1[0] = 1.0
+        u = _chol_solve(LA, e1)
+        for j in range(n):
+            jp[j] = u[j] / u[0]
+    elif posture == 2:
+        jp[0] = 1.0
+    else:
+        for j in range(n):
+            jp[j] = gen[j]
+    v = np.empty(n)
+    for j in range(n):
+        v[j] = jp[j] * ddxp - task[j]
+    # P v = v - J^T (J J^T)^-1 J v  (= N N^T v, eq. 4.17)
+    Jv = J @ v
+    w = _chol_solve(LJ, Jv)
+    for j in range(n):
+        s = 0.0
+        for a in range(m):
+            s += J[a, j] * w[a]
+        out[j] = task[j] + v[j] - s
+    return out
+
+
+@njit(cache=True)
+def _rhs(t, y, args, ref_buf, nfev):
+    params, breaks, coefs, rows, K, Xi, posture, kp, xip, phi1_des, gen, task_w = args
+    n = y.shape[0] // 2
+    ddq = osc_ddq(t, y, params, breaks, coefs, rows, K, Xi, posture, kp, xip, phi1_des, gen,
+                  task_w, ref_buf)  # fmt: skip
+    f = np.empty(2 * n)
+    f[:n] = y[n:]
+    f[n:] = ddq
+    nfev[0] += 1
+    return f
+
+
+@njit(cache=True)
+def _rms(x):
+    s = 0.0
+    for v in x:
+        s += v * v
+    return np.sqrt(s / x.shape[0])
+
+
+@njit(cache=True)
+def _dopri(y0, t_eval, rtol, atol, max_rate, args, TA, TB, TC, TE, TP):
+    """scipy-RK45-identical integration; returns (ys, nfev, nsteps, status, t_fail)."""
+    nn = y0.shape[0]
+    n = nn // 2
+    ref_buf = np.empty((3, args[3].shape[0]))
+    nfev = np.zeros(1, dtype=np.int64)
+    ys = np.full((t_eval.shape[0], nn), np.nan)
+    t = t_eval[0]
+    t_bound = t_eval[-1]
+    y = y0.copy()
+    f = _rhs(t, y, args, ref_buf, nfev)
+    # initial step (scipy select_initial_step, order 4)
+    interval = abs(t_bound - t)
+    scale = atol + np.abs(y) * rtol
+    d0 = _rms(y / scale)
+    d1 = _rms(f / scale)
+    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+    h0 = min(h0, interval)
+    f1 = _rhs(t + h0, y + h0 * f, args, ref_buf, nfev)
+    d2 = _rms((f1 - f) / scale) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / 5.0)
+    h_abs = min(100 * h0, h1, interval)
+    K = np.empty((7, nn))
+    i_out = 0
+    nsteps = 0
+    n_eval = t_eval.shape[0]
+    while t < t_bound:
+        min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
+        if h_abs < min_step:
+            h_abs = min_step
+        accepted = False
+        rejected = False
+        y_new = y
+        f_new = f
+        h = 0.0
+        while not accepted:
+            if h_abs < min_step:
+                return ys, nfev[0], nsteps, _TOO_SMALL, t
+            t_new = t + h_abs
+            if t_new - t_bound > 0:
+                t_new = t_bound
+            h = t_new - t
+            h_abs = abs(h)
+            K[0] = f
+            for s in range(1, 6):
+                dy = np.zeros(nn)
+                for k in range(s):
+                    dy += K[k] * TA[s, k]
+                K[s] = _rhs(t + TC[s] * h, y + dy * h, args, ref_buf, nfev)
+            y_new = y.copy()
+            for k in range(6):
+                y_new += h * TB[k] * K[k]
+            f_new = _rhs(t + h, y_new, args, ref_buf, nfev)
+            K[6] = f_new
+            err = np.zeros(nn)
+            for k in range(7):
+                err += K[k] * TE[k]
+            err *= h
+            sc = atol + np.maximum(np.abs(y), np.abs(y_new)) * rtol
+            en = _rms(err / sc)
+            if en < 1.0:
+                if en == 0.0:
+                    factor = 10.0
+                else:
+                    factor = min(10.0, 0.9 * en ** (-0.2))
+                if rejected:
+                    factor = min(1.0, factor)
+                h_abs *= factor
+                accepted = True
+            else:
+                fac = 0.9 * en ** (-0.2)
+                if not fac > 0.2:  # also catches NaN, like scipy's max(0.2, nan)
+                    fac = 0.2
+                h_abs *= fac
+                rejected = True
+        # dense output on the grid points in (t_old, t_new]
+        Q = K.T @ TP
+        t_old = t
+        t = t_new
+        nsteps += 1
+        j = i_out
+        while j < n_eval and t_eval[j] <= t:
+            x = (t_eval[j] - t_old) / h
+            p = x
+            yv = y.copy()
+            for c in range(4):
+                yv += h * Q[:, c] * p
+                p *= x
+            ys[j] = yv
+            j += 1
+        i_out = j
+        y = y_new
+        f = f_new
+        for v in y:
+            if not np.isfinite(v):
+                return ys, nfev[0], nsteps, _NONFINITE, t
+        for k in range(n, nn):
+            if abs(y[k]) > max_rate:
+                return ys, nfev[0], nsteps, _DIVERGED, t
+    return ys, nfev[0], nsteps, _OK, t
+
+
+def tableau() -> tuple[np.ndarray, ...]:
+    """scipy's Dormand-Prince tableau (A padded to 6x6), B, C, E and dense-output P."""
+    A = np.zeros((6, 6))
+    A[:, :5] = RK45.A
+    return (A, np.asarray(RK45.B, float), np.asarray(RK45.C, float),
+            np.asarray(RK45.E, float), np.asarray(RK45.P, float))  # fmt: skip
+
+
+def pack_arguments(*, model, reference, osc: OscSettings) -> tuple:
+    """The numba argument tuple of the controller for ``model`` and ``reference``."""
+    x = reference.x
+    n = model.n_dof
+    gen = np.zeros(n)
+    if osc.posture == "general":
+        gen = np.asarray(osc.general_inverse, dtype=float)[:n]
+    task_w = np.zeros(0)
+    if osc.task_inverse == "weighted":
+        task_w = np.ones(n) if osc.task_weights is None else np.asarray(osc.task_weights, float)[:n]
+    posture = 0 if model.fixed_foot else _POSTURE_CODE[osc.posture]
+    return (
+        np.asarray(model.params, dtype=float),
+        np.ascontiguousarray(x.x, dtype=float),
+        np.ascontiguousarray(x.c, dtype=float),
+        np.asarray(osc.task_rows, dtype=np.int64),
+        np.asarray(osc.k_task_1_s2, dtype=float),
+        np.asarray(osc.xi_task_1_s, dtype=float),
+        np.int64(posture),
+        float(osc.k_posture_1_s2),
+        float(osc.xi_posture_1_s),
+        float(osc.phi1_des_rad),
+        gen,
+        task_w,
+    )
+
+
+def integrate_fast(
+    *,
+    model,
+    reference,
+    osc: OscSettings,
+    q0: np.ndarray,
+    dq0: np.ndarray,
+    t_end_s: float,
+    settings: IntegratorSettings,
+) -> Trajectory:
+    """Integrate the analytic closed loop with the numba Dormand-Prince (see module doc).
+
+    Raises
+    ------
+    SimulationError : divergence, non-finite state, step size too small (e.g. singular)
+    """
+    args = pack_arguments(model=model, reference=reference, osc=osc)
+    t_eval = output_grid(t_end_s, settings.dt_out_s)
+    y0 = np.concatenate([q0, dq0]).astype(float)
+    wall = time.perf_counter()
+    ys, nfev, nsteps, status, t_fail = _dopri(
+        y0, t_eval, settings.rtol, settings.atol, settings.max_rate_rad_s, args, *tableau()
+    )
+    wall = time.perf_counter() - wall
+    if status == _DIVERGED:
+        raise SimulationError(
+            None, f"simulation stopped: diverged: |dphi| exceeds {settings.max_rate_rad_s:.3g} "
+            "rad/s", float(t_fail))  # fmt: skip
+    if status == _NONFINITE:
+        raise SimulationError(None, "simulation stopped: non-finite state", float(t_fail))
+    if status == _TOO_SMALL:
+        raise SimulationError(
+            None, "integration failed: required step size is less than spacing between numbers "
+            "(singular configuration?)", float(t_fail))  # fmt: skip
+    n = len(q0)
+    return Trajectory(
+        t=t_eval, q=ys[:, :n].copy(), dq=ys[:, n:].copy(), gamma_held=None, nfev=int(nfev),
+        n_steps=int(nsteps), n_control=0, wall_time_s=wall, success=True, status=0,
+        message="the solver successfully reached the end of the integration interval",
+    )  # fmt: skip
