@@ -194,6 +194,12 @@ def test_appendix_c_differs_from_derivation_only_in_A11():
     assert (g_c - gvec).applyfunc(sp.simplify) == sp.zeros(4, 1)
     Q_c = JbT_c * sp.Matrix([syms["Fx"], syms["Fy"]])
     assert (Q_c - Q).applyfunc(sp.simplify) == sp.zeros(4, 1)
+    # the printed A is not even positive definite for the thesis subject
+    model = thesis_model()
+    f_printed = sp.lambdify([*syms["q"]], A_c.subs(_subs_model(syms, model)))
+    q = np.random.default_rng(0).uniform(0, 2 * np.pi, (200, 4))
+    min_eig = [np.linalg.eigvalsh(np.array(f_printed(*qi), float)).min() for qi in q]
+    assert min(min_eig) < -0.1
 
 
 def test_kinetic_energy_from_segments_equals_quadratic_form_and_sympy():
@@ -366,6 +372,20 @@ def test_static_standing_gravity_compensation_and_joint_torques():
     np.testing.assert_allclose(model.joint_torques_per_side(G), tau / 2)
     ext = model.joint_torques_extension_positive(G, per_side=False)
     np.testing.assert_allclose(ext, tau * [1, -1, 1, 1])
+    dorsi = model.joint_torques_extension_positive(G, ankle="dorsiflexion")
+    np.testing.assert_allclose(dorsi, tau / 2 * [1, -1, -1, 1])
+    # standing, leaning forward over the feet: plantarflexor moment at the ankle
+    stand = np.array([4.3, np.pi - 0.05, np.pi, np.pi])
+    t_stand = model.joint_torques_extension_positive(
+        model.inverse_dynamics(stand, np.zeros(4), np.zeros(4))
+    )
+    assert t_stand[2] > 0
+    # seated with the trunk leaning forward and no chair force: hip extensor moment
+    sit = np.array([4.3, np.pi, 1.5 * np.pi, np.pi - 0.3])
+    t_sit = model.joint_torques_extension_positive(
+        model.inverse_dynamics(sit, np.zeros(4), np.zeros(4))
+    )
+    assert t_sit[0] > 0 and t_sit[1] > 0  # hip and knee extensor moments
 
 
 def test_linear_momentum_equals_mass_times_com_velocity():

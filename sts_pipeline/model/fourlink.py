@@ -491,14 +491,29 @@ class FourLinkModel:
         """
         return 0.5 * self.joint_torques(Gamma)
 
-    def joint_torques_extension_positive(self, Gamma, *, per_side: bool = True) -> np.ndarray:
-        """(hip extension, knee extension, ankle plantarflexion, toe heel-lowering) [N m].
+    def joint_torques_extension_positive(
+        self,
+        Gamma,
+        *,
+        per_side: bool = True,
+        ankle: Literal["plantarflexion", "dorsiflexion"] = "plantarflexion",
+    ) -> np.ndarray:
+        """Anatomically signed joint torques (hip, knee, ankle, toe) [N m].
 
-        Signs: hip extension = +tau_hip, knee extension = -tau_knee, ankle
-        plantarflexion = +tau_ankle (dorsiflexion = -tau_ankle), toe = +tau_toe.
+        Signs (x forward, y up, counter-clockwise ``tau`` on the upper link):
+        hip extension = +tau_hip, knee extension = -tau_knee, ankle
+        plantarflexion = +tau_ankle (``ankle="dorsiflexion"``: -tau_ankle, the
+        sign of the thesis's fig. 5.8 labels), toe = +tau_toe (positive presses
+        the heel down / lowers the ankle). Per side (``/2``) unless ``per_side=False``.
+        For the fixed-foot model the toe column is absent.
         """
+        if ankle not in ("plantarflexion", "dorsiflexion"):
+            raise ValueError(f"ankle must be 'plantarflexion' or 'dorsiflexion', got {ankle!r}")
         tau = self.joint_torques_per_side(Gamma) if per_side else self.joint_torques(Gamma)
-        return tau * EXTENSION_SIGN[: tau.shape[-1]]
+        sign = EXTENSION_SIGN.copy()
+        if ankle == "dorsiflexion":
+            sign[2] = -1.0
+        return tau * sign[: tau.shape[-1]]
 
     def kinetic_energy(self, q, dq) -> np.ndarray:
         """Kinetic energy from the segment kinematics (not from A), (...) [J]."""
