@@ -96,7 +96,7 @@ class IngestResult:
             "plates": [
                 {
                     "index": p.index,
-                    "corners_m": p.corners_m,
+                    "corners_m": p.corners_m if np.isfinite(p.corners_m).all() else None,
                     "origin_m": p.origin_m,
                     "type": p.type,
                 }
@@ -231,9 +231,7 @@ def ingest_recording(
     for p in rec.plates:
         f = sign * np.asarray(p.force_N, dtype=float)
         m = sign * np.asarray(p.moment_Nm, dtype=float)
-        cop = plate_cop(
-            p, f, m, vertical=up, min_force_n=cop_min_force_n, margin_m=cop_margin_m
-        )
+        cop = plate_cop(p, f, m, vertical=up, min_force_n=cop_min_force_n, margin_m=cop_margin_m)
         fv = f @ up
         if (fv < -cop_min_force_n).sum() > 0.05 * max(1, (np.abs(fv) >= cop_min_force_n).sum()):
             warnings.append(

@@ -459,11 +459,6 @@ def _events(params: dict, t0: float) -> tuple[Event, ...]:
     return tuple(sorted(out, key=lambda e: e.time_s))
 
 
-def _snake(name: str) -> str:
-    s = re.sub(r"(?<=[a-z0-9])(?=[A-Z])", "_", name)
-    return re.sub(r"[^0-9a-zA-Z]+", "_", s).strip("_").lower()
-
-
 _LENGTH_WORDS = ("length", "width", "distance", "height", "delta")
 
 
@@ -489,7 +484,7 @@ def _subject_data(params: dict) -> dict[str, Any]:
         elif low == "height":
             out["height_m"] = float(v) / 1000.0 if v > 10 else float(v)
         elif any(w in low for w in _LENGTH_WORDS):
-            out[f"{_snake(key)}_m"] = float(v) / 1000.0
+            out[f"{key}_m"] = float(v) / 1000.0  # PiG name + unit suffix: LKneeWidth_m
     if raw:
         out["processing_as_in_file"] = raw
     subj = params.get("SUBJECTS", {})
