@@ -1,0 +1,240 @@
+"""Tests of the `invdyn` stage: exact identities on a synthetic rise with known forces.
+
+The synthetic trial is built through the model core from an analytic motion
+(q, dq, ddq exact) and a known chair law; the foot-plate reaction is what Newton
+and the moment balance about the toe joint require. Then the whole-body residual
+and the eq. 5.4 toe torque vanish, e1 vanishes with the true law, and e1 for a
+perturbed measured force equals the moment of the perturbation about each joint.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from sts_pipeline import invdyn
+from sts_pipeline.cli import main as sts_main
+from sts_pipeline.model import FourLinkModel, winter_segments
+from sts_pipeline.model.contact_geometry import calibrate_geometry
+from sts_pipeline.model.contact_geometry import stretch_ratio as _stretch_ratio
+from sts_pipeline.model.contact_laws import Gauss5, GaussianContact
+
+MASS = 48.0
+W = MASS * 9.81
+PHI1 = 1.5 * np.pi - np.arcsin(0.067 / 0.17)
+Q_SEATED = np.array([PHI1, np.radians(170.4704), np.radians(254.7995), np.radians(184.6103)])
+Q_STAND = np.array([PHI1 + 0.02, np.pi, np.pi, np.pi])
+BUMP = np.array([0.01, 0.25, 0.0, 0.6])  # foot rocking, shank tilt, trunk flexion [rad]
+S_SO = 0.17
+LAW = GaussianContact(
+    vertical=Gauss5(
+        a=np.array([0.62, 0.30, 0.08, 0.0, 0.0]) * W,
+        b=[0.50, 0.66, 0.82, 0.5, 0.5],
+        c=[0.16, 0.12, 0.065, 0.1, 0.1],
+    ),
+    horizontal=Gauss5(
+        a=np.array([0.05, -0.025, 0.0, 0.0, 0.0]) * W,
+        b=[0.55, 0.82, 0.5, 0.5, 0.5],
+        c=[0.12, 0.06, 0.1, 0.1, 0.1],
+    ),
+)
+
+
+def path(s):
+    """q(s), q'(s), q''(s) of the rise path, s in [0, 1]."""
+    s = np.asarray(s, dtype=float)[:, None]
+    sn, cs = np.sin(np.pi * s), np.cos(np.pi * s)
+    q = Q_SEATED + (Q_STAND - Q_SEATED) * s - BUMP * sn**2
+    q1 = (Q_STAND - Q_SEATED) - BUMP * np.pi * 2 * sn * cs
+    q2 = -BUMP * 2 * np.pi**2 * (cs**2 - sn**2)
+    return q, q1, q2
+
+
+@pytest.fixture(scope="module")
+def model():
+    table = winter_segments(height_m=1.59, mass_kg=MASS, lengths_m=[0.17, 0.3717, 0.3771, 0.7742])
+    m = FourLinkModel.from_segments(table, b_x_m=0.3156, b_y_m=0.0403)
+    geom = calibrate_geometry(m, path([0.0])[0], path([S_SO])[0], 0.45)
+    return m.with_contact_geometry(geom)
+
+
+def stretch_ratio(model, q):
+    return _stretch_ratio(model, q, model.contact_geometry)
+
+
+@pytest.fixture(scope="module")
+def trial(model):
+    """Exact synthetic trial: q, dq, ddq, chair force from LAW, consistent foot plate."""
+    dt, t_sit, rise = 0.01, 1.0, 1.6
+    t = np.arange(0.0, t_sit + rise + 1.0 + 1e-9, dt)
+    tau = np.clip((t - t_sit) / rise, 0.0, 1.0)
+    s = 10 * tau**3 - 15 * tau**4 + 6 * tau**5
+    ds = (30 * tau**2 - 60 * tau**3 + 30 * tau**4) / rise
+    dds = (60 * tau - 180 * tau**2 + 120 * tau**3) / rise**2
+    q, q1, q2 = path(s)
+    dq = q1 * ds[:, None]
+    ddq = q2 * ds[:, None] ** 2 + q1 * dds[:, None]
+    fx, fy = LAW.forces(model, q, dq)
+    F_chair, n_gated = invdyn.gate_shear(np.stack([fx, fy], axis=1), stretch_ratio(model, q))
+    assert n_gated > 0  # eta drops below 1 again while standing: the gate matters here
+    fx, fy = F_chair.T
+    Gamma = model.inverse_dynamics(q, dq, ddq, F_bx=fx, F_by=fy)
+    tau_both = model.joint_torques(Gamma)
+    a_com = model.com_acceleration(q, dq, ddq)
+    F_feet = MASS * (a_com - np.array([0.0, -9.81])) - F_chair
+    # the ground's moment about the toe joint is what the virtual toe joint supplies
+    Mz = tau_both[:, 3]
+    seat_off = float(t[np.argmax(stretch_ratio(model, q) >= 1.0)])
+    return dict(
+        t=t, q=q, dq=dq, ddq=ddq, F_chair=F_chair, F_feet=F_feet, Mz=Mz, tau=tau_both / 2,
+        seat_off=seat_off,
+    )  # fmt: skip
+
+
+def test_exact_identities(model, trial):
+    feet = invdyn.FeetReaction(
+        Fx_N=trial["F_feet"][:, 0], Fy_N=trial["F_feet"][:, 1], Mz_origin_Nm=trial["Mz"]
+    )
+    res = invdyn.trial_inverse_dynamics(
+        model,
+        time_s=trial["t"],
+        q=trial["q"],
+        dq=trial["dq"],
+        ddq=trial["ddq"],
+        F_measured_N=trial["F_chair"],
+        F_model_N=trial["F_chair"],
+        feet=feet,
+        residual_mask=np.ones(trial["t"].size, bool),
+    )
+    np.testing.assert_allclose(res.tau_Nm_per_side["measured"], trial["tau"], atol=1e-9)
+    np.testing.assert_allclose(res.e1_Nm_per_side, 0.0, atol=1e-9)
+    np.testing.assert_allclose(res.tau_toe_post_Nm_per_side, 0.0, atol=1e-9)
+    summary = res.residual_summary()
+    assert summary["residual_rms_N"] < 1e-9
+    # joint torques are cumulative sums of Gamma from the top, halved per side
+    G = res.Gamma_Nm["measured"]
+    np.testing.assert_allclose(res.tau_Nm_per_side["measured"][:, 0], G[:, 3] / 2, atol=1e-12)
+    np.testing.assert_allclose(res.tau_Nm_per_side["measured"][:, 3], G.sum(1) / 2, atol=1e-12)
+    # standing at the end: static torques of plausible size (thesis: hip -6, knee -12, ankle 6)
+    assert np.all(np.abs(res.tau_Nm_per_side["measured"][-1, :3]) < 30.0)
+
+
+def test_e1_is_the_moment_of_the_force_difference(model, trial):
+    """e1 = -(moment of dF about each joint) / 2; zero at the hip (thesis 5.1: no difference)."""
+    n = trial["t"].size
+    rng = np.random.default_rng(0)
+    dF = rng.normal(0.0, 20.0, (n, 2))
+    res = invdyn.trial_inverse_dynamics(
+        model,
+        time_s=trial["t"],
+        q=trial["q"],
+        dq=trial["dq"],
+        ddq=trial["ddq"],
+        F_measured_N=trial["F_chair"] + dF,
+        F_model_N=trial["F_chair"],
+        feet=None,
+        residual_mask=np.ones(n, bool),
+    )
+    P_x, P_y = model.chair_points(trial["q"])
+    joints = model.joint_positions(trial["q"])  # toe, ankle, knee, hip, head
+    for j, (name, k) in enumerate((("hip", 3), ("knee", 2), ("ankle", 1), ("toe", 0))):
+        O = joints[:, k]
+        if name == "hip":
+            expected = np.zeros(n)  # both points lie on the thigh, below the hip
+        else:
+            # F_bx acts at P_x, F_by at P_y: M_z = r_x F_y - r_y F_x
+            expected = -((P_y[:, 0] - O[:, 0]) * dF[:, 1] - (P_x[:, 1] - O[:, 1]) * dF[:, 0])
+        np.testing.assert_allclose(res.e1_Nm_per_side[:, j], expected / 2, atol=1e-9)
+    assert res.residual_summary()["residual_rms_N"] is None  # no foot plate, no check
+
+
+def write_trial(tmp: Path, model, trial, *, chair: bool, feet: bool, noise: float = 0.0):
+    rng = np.random.default_rng(1)
+    n = trial["t"].size
+    cols = {"time_s": trial["t"]}
+    for name, key in (("phi{}_rad", "q"), ("dphi{}_rad_s", "dq"), ("ddphi{}_rad_s2", "ddq")):
+        for i in range(4):
+            cols[name.format(i + 1)] = trial[key][:, i]
+    if chair:
+        cols["chair_Fx_N"] = trial["F_chair"][:, 0] + rng.normal(0, noise, n)
+        cols["chair_Fy_N"] = trial["F_chair"][:, 1] + rng.normal(0, noise, n)
+    if feet:
+        cols["feet_Fx_N"] = trial["F_feet"][:, 0] + rng.normal(0, noise, n)
+        cols["feet_Fy_N"] = trial["F_feet"][:, 1] + rng.normal(0, noise, n)
+        cols["feet_COPx_m"] = trial["Mz"] / trial["F_feet"][:, 1]
+        cols["feet_Mz_Nm"] = trial["Mz"]
+    sag = tmp / "sagittal" / "S" / "trial01.parquet"
+    sag.parent.mkdir(parents=True, exist_ok=True)
+    pd.DataFrame(cols).to_parquet(sag, index=False)
+    sag.with_name("trial01.events.json").write_text(json.dumps({"seat_off_s": trial["seat_off"]}))
+    m = tmp / "model" / "S.json"
+    m.parent.mkdir(parents=True, exist_ok=True)
+    m.write_text(json.dumps({"subject": "S", "mass_kg": MASS, **model.to_json_dict()}))
+    c = tmp / "contact" / "S" / "gaussian.json"
+    c.parent.mkdir(parents=True, exist_ok=True)
+    law = {
+        k: {"a_N": list(v.a), "b": list(v.b), "c": list(v.c)}
+        for k, v in (("vertical", LAW.vertical), ("horizontal", LAW.horizontal))
+    }
+    c.write_text(json.dumps({**law, "contact_geometry": model.contact_geometry.to_json_dict()}))
+    return sag, m, c
+
+
+def test_stage_with_all_plates(tmp_path, model, trial):
+    sag, m, c = write_trial(tmp_path, model, trial, chair=True, feet=True, noise=1.5)
+    out = tmp_path / "invdyn" / "S" / "trial01.parquet"
+    argv = ["invdyn", "--sagittal", str(sag), "--model", str(m), "--contact", str(c)]
+    assert sts_main([*argv, "--out", str(out)]) == 0
+    table = pd.read_parquet(out)
+    summary = json.loads(out.with_suffix(".json").read_text())
+    for src in ("measured", "model"):
+        for i in range(1, 5):
+            assert f"Gamma{i}_{src}_Nm" in table
+        for joint in ("hip", "knee", "ankle", "toe"):
+            assert f"tau_{joint}_{src}_Nm_per_side" in table
+            assert f"e1_{joint}_Nm_per_side" in table
+    assert "tau_toe_post_Nm_per_side" in table
+    assert summary["forces_available"] == {
+        "chair_measured": True,
+        "chair_model": "gaussian",
+        "feet": True,
+    }
+    # the residual is the plate noise: sqrt(2) * 1.5 N per component
+    assert summary["residual_rms_N"] == pytest.approx(np.sqrt(2 * 2) * 1.5, rel=0.1)
+    assert summary["e1_rms_Nm_per_side"]["hip"] == pytest.approx(0.0, abs=1e-9)
+    assert 0.0 < summary["e1_rms_Nm_per_side"]["knee"] < 1.0
+    np.testing.assert_allclose(
+        table["tau_knee_model_Nm_per_side"], trial["tau"][:, 1], atol=1e-8
+    )  # the model law is the true law
+
+
+def test_stage_without_chair_plate(tmp_path, model, trial):
+    sag, m, _ = write_trial(tmp_path, model, trial, chair=False, feet=True)
+    out = tmp_path / "invdyn" / "S" / "trial01.parquet"
+    assert sts_main(["invdyn", "--sagittal", str(sag), "--model", str(m), "--out", str(out)]) == 0
+    table = pd.read_parquet(out)
+    summary = json.loads(out.with_suffix(".json").read_text())
+    assert table["Fby_measured_N"].isna().all()  # never invented
+    before = table["time_s"] < trial["seat_off"]
+    assert table.loc[before, "Fby_model_N"].isna().all()
+    assert (table.loc[~before, "Fby_model_N"] == 0.0).all()
+    assert summary["forces_available"]["chair_model"] == "zero_after_seat_off"
+    assert summary["residual_window"].startswith("after seat-off")
+    assert summary["residual_n_samples"] == int((~before).sum())
+    assert summary["residual_rms_N"] < 1e-8  # exact data, chair truly zero after seat-off
+    assert any("no chair plate" in n for n in summary["notes"])
+
+
+def test_stage_bad_input_exits_2(tmp_path, model, trial, capsys):
+    sag, m, _ = write_trial(tmp_path, model, trial, chair=True, feet=True)
+    pd.read_parquet(sag).drop(columns=["ddphi2_rad_s2"]).to_parquet(sag)
+    out = tmp_path / "out.parquet"
+    rc = sts_main(["invdyn", "--sagittal", str(sag), "--model", str(m), "--out", str(out)])
+    assert rc == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "ddphi2_rad_s2" in err[0]
+    assert not out.exists() and not out.with_suffix(".json").exists()
