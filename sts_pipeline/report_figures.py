@@ -1,0 +1,672 @@
+"""Figures of the comparison report (matplotlib, Agg backend, one style throughout).
+
+Every function takes tables and arrays in SI units (radians, metres, N.m), converts
+for display only (degrees, millimetres, % body weight), writes one PNG (or GIF) to
+``path`` and returns nothing. Axis labels carry units; torques are labelled as
+generalised forces (Gamma, both sides) or physical joint torques per side, with
+the extension-positive sign convention of ``FourLinkModel.joint_torques_extension_positive``
+(hip extension, knee extension, ankle plantarflexion, toe positive).
+
+The thesis figures each function mirrors are named in its docstring.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
+
+JOINTS = ("hip", "knee", "ankle", "toe")
+JOINT_LABEL = {
+    "hip": "hip extension",
+    "knee": "knee extension",
+    "ankle": "ankle plantarflexion",
+    "toe": "virtual toe",
+}
+# Display sign per joint: extension-positive (FourLinkModel.EXTENSION_SIGN, same order).
+EXTENSION_SIGN = {"hip": 1.0, "knee": -1.0, "ankle": 1.0, "toe": 1.0}
+LINK_LABEL = {1: "φ1 foot", 2: "φ2 shank", 3: "φ3 thigh", 4: "φ4 HAT"}
+LINK_ORDER = (4, 3, 2, 1)  # top to bottom as in the thesis figures (hip ... toe)
+# Thesis 5.1 (Schultz et al.): per-side joint strengths [N.m].
+SCHULTZ_STRENGTH_NM = {"hip": 126.0, "knee": 160.0, "ankle": 44.0}
+
+REF_STYLE = {"color": "0.35", "linestyle": "--", "linewidth": 1.6}
+PALETTE = ("#1b6ac9", "#d1495b", "#2e8b57", "#e69f00", "#7b3fa0", "#00a3a3", "#8c564b")
+
+STYLE = {
+    "font.size": 11,
+    "axes.titlesize": 11,
+    "axes.labelsize": 10.5,
+    "legend.fontsize": 9,
+    "xtick.labelsize": 9.5,
+    "ytick.labelsize": 9.5,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+    "lines.linewidth": 1.6,
+    "figure.dpi": 100,
+    "savefig.dpi": 100,
+    "savefig.bbox": "tight",
+}
+
+
+def _deg(x) -> np.ndarray:
+    return np.rad2deg(np.asarray(x, dtype=float))
+
+
+def _save(fig: plt.Figure, path: Path) -> None:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def _new(nrows: int, ncols: int, *, width: float = 11.0, row_height: float = 2.3, **kw):
+    with plt.rc_context(STYLE):
+        fig, axes = plt.subplots(
+            nrows, ncols, figsize=(width, row_height * nrows + 0.6), squeeze=False, **kw
+        )
+    return fig, axes
+
+
+def _col(table: pd.DataFrame | None, name: str) -> np.ndarray | None:
+    if table is None or name not in table.columns:
+        return None
+    return table[name].to_numpy(dtype=float)
+
+
+def _mark_seat_off(ax, seat_off_s: float | None) -> None:
+    if seat_off_s is not None and np.isfinite(seat_off_s):
+        ax.axvline(seat_off_s, color="0.6", linewidth=0.9, linestyle=":")
+
+
+def _legend_once(fig, axes) -> None:
+    """One legend for the figure, from the first axes that has labelled lines."""
+    handles, labels = [], []
+    for ax in np.ravel(axes):
+        for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
+            if lab not in labels and not lab.startswith("_"):
+                handles.append(h)
+                labels.append(lab)
+    if handles:
+        fig.legend(
+            handles,
+            labels,
+            loc="upper center",
+            ncol=min(len(labels), 5),
+            frameon=False,
+            bbox_to_anchor=(0.5, 1.0),
+        )
+        fig.tight_layout(rect=(0, 0, 1, 0.95 if len(labels) <= 5 else 0.92))
+    else:
+        fig.tight_layout()
+
+
+def interp_to(t_new: np.ndarray, t: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Linear interpolation, NaN outside [t0, t1] (no extrapolation)."""
+    out = np.interp(t_new, t, y)
+    out[(t_new < t[0] - 1e-12) | (t_new > t[-1] + 1e-12)] = np.nan
+    return out
+
+
+# --------------------------------------------------------------------- at a glance
+def comparison_bars(summary: pd.DataFrame, path: Path) -> None:
+    """Max link-angle error, max head-position error and compute time per method."""
+    rows = summary[summary["status"] == "ok"]
+    labels = [f"{r.trial}: {r.variant}" if r.trial else r.variant for r in rows.itertuples()]
+    fig, axes = _new(1, 3, row_height=0.32 * max(len(rows), 4) + 0.8, width=12.5, sharey=True)
+    y = np.arange(len(rows))
+    quantities = (
+        ("angle_err_max_rad", "max link-angle error [deg]", _deg),
+        ("head_pos_err_max_m", "max head-position error [mm]", lambda v: 1e3 * v),
+        ("compute_time_s", "compute time [s]", lambda v: v),
+    )
+    for ax, (col, label, conv) in zip(axes[0], quantities, strict=True):
+        vals = conv(rows[col].to_numpy(dtype=float)) if col in rows else np.full(len(rows), np.nan)
+        ax.barh(y, np.nan_to_num(vals), color=[PALETTE[i % len(PALETTE)] for i in range(len(rows))])
+        for yi, v in zip(y, vals, strict=True):
+            ax.text(0, yi, "  n/a" if not np.isfinite(v) else "", va="center", fontsize=8)
+        ax.set_xlabel(label)
+        if np.nanmax(np.append(vals, 0)) > 0 and col != "angle_err_max_rad":
+            ax.set_xscale("log")
+    axes[0][0].set_yticks(y, labels)
+    axes[0][0].invert_yaxis()
+    fig.tight_layout()
+    _save(fig, path)
+
+
+# --------------------------------------------------------------------- measurement
+def segment_lengths(
+    trials: Sequence[tuple[str, pd.DataFrame, float]],
+    model_lengths_m: Mapping[str, float],
+    path: Path,
+) -> None:
+    """Shank and thigh length over time per trial, aligned at seat-off (thesis fig. 3.4)."""
+    fig, axes = _new(2, 1, width=9.0, row_height=2.6, sharex=True)
+    for ax, seg in zip(axes[:, 0], ("thigh", "shank"), strict=True):
+        for k, (label, table, seat_off) in enumerate(trials):
+            y = _col(table, f"{seg}_length_m")
+            if y is None:
+                continue
+            t = table["time_s"].to_numpy() - (seat_off if np.isfinite(seat_off) else 0.0)
+            ax.plot(t, 1e3 * y, color=PALETTE[k % len(PALETTE)], linewidth=1.0, label=label)
+        if seg in model_lengths_m:
+            ax.axhline(
+                1e3 * model_lengths_m[seg],
+                color="k",
+                linewidth=1.8,
+                label="model length (mean over trials)",
+            )
+        ax.axvline(0.0, color="0.6", linewidth=0.9, linestyle=":")
+        ax.set_ylabel(f"{seg} length [mm]")
+    axes[-1, 0].set_xlabel("time from seat-off [s]")
+    _legend_once(fig, axes)
+    _save(fig, path)
+
+
+def measured_angles(trials: Sequence[tuple[str, pd.DataFrame, float]], path: Path) -> None:
+    """Measured link angles of every trial, aligned at seat-off."""
+    fig, axes = _new(2, 2, width=11.0, row_height=2.5, sharex=True)
+    for ax, i in zip(axes.ravel(), LINK_ORDER, strict=True):
+        for k, (label, table, seat_off) in enumerate(trials):
+            y = _col(table, f"phi{i}_rad")
+            if y is None:
+                continue
+            t = table["time_s"].to_numpy() - (seat_off if np.isfinite(seat_off) else 0.0)
+            ax.plot(t, _deg(y), color=PALETTE[k % len(PALETTE)], linewidth=1.1, label=label)
+        ax.axvline(0.0, color="0.6", linewidth=0.9, linestyle=":")
+        ax.set_ylabel(f"{LINK_LABEL[i]} [deg]")
+    for ax in axes[-1]:
+        ax.set_xlabel("time from seat-off [s]")
+    _legend_once(fig, axes)
+    _save(fig, path)
+
+
+# ------------------------------------------------------------------------- contact
+def contact_time(
+    mean: pd.DataFrame,
+    models: Mapping[str, tuple[np.ndarray, np.ndarray]],
+    body_weight_n: float,
+    path: Path,
+) -> None:
+    """Mean chair force +- SD with the fitted laws over time, and the ratios (fig. 3.11, 3.14).
+
+    ``models`` maps a label to (F_bx, F_by) [N] evaluated on ``mean``'s rows.
+    """
+    t = mean["time_from_seat_off_s"].to_numpy()
+    fig, axes = _new(3, 2, width=11.5, row_height=2.2, sharex=True)
+    for c, (force, ratio, rate, name) in enumerate(
+        (("Fby", "lambda_mean", "dlambda_mean_1_s", "λ"), ("Fbx", "eta_mean", "deta_mean_1_s", "η"))
+    ):
+        ax = axes[0, c]
+        m = 100 * mean[f"{force}_mean_N"].to_numpy() / body_weight_n
+        s = 100 * mean[f"{force}_std_N"].to_numpy() / body_weight_n
+        ax.fill_between(t, m - s, m + s, color="0.85", label="measured ± SD")
+        ax.plot(t, m, color="0.3", label="measured mean")
+        for k, (label, (fx, fy)) in enumerate(models.items()):
+            f = fy if force == "Fby" else fx
+            ax.plot(
+                t,
+                100 * np.asarray(f) / body_weight_n,
+                color=PALETTE[k + 1],
+                linestyle=("--", "-.", ":")[k % 3],
+                label=label,
+            )
+        ax.set_ylabel(f"F_{force[1:]} [% BW]")
+        ax.set_title("vertical contact force" if force == "Fby" else "horizontal contact force")
+        axes[1, c].plot(t, mean[ratio], color=PALETTE[0])
+        axes[1, c].set_ylabel(f"{name} [-]")
+        if rate in mean:
+            axes[2, c].plot(t, mean[rate], color=PALETTE[0])
+        axes[2, c].set_ylabel(f"d{name}/dt [1/s]")
+        axes[2, c].set_xlabel("time from seat-off [s]")
+        for r in range(3):
+            axes[r, c].axvline(0.0, color="0.6", linewidth=0.9, linestyle=":")
+    _legend_once(fig, axes)
+    _save(fig, path)
+
+
+def contact_ratio(
+    mean: pd.DataFrame,
+    curves: Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]],
+    body_weight_n: float,
+    path: Path,
+) -> None:
+    """Chair force over the stretch / displacement ratio (thesis fig. 3.12, 3.15-3.17).
+
+    ``curves`` maps a label to (lambda grid, F_by, eta grid, F_bx) [-, N, -, N].
+    """
+    fig, axes = _new(1, 2, width=11.5, row_height=3.6)
+    before = mean["time_from_seat_off_s"].to_numpy() <= 0.0
+    for ax, force, ratio, name in (
+        (axes[0, 0], "Fby", "lambda_mean", "stretch ratio λ [-]"),
+        (axes[0, 1], "Fbx", "eta_mean", "displacement ratio η [-]"),
+    ):
+        x = mean[ratio].to_numpy()[before]
+        m = 100 * mean[f"{force}_mean_N"].to_numpy()[before] / body_weight_n
+        s = 100 * mean[f"{force}_std_N"].to_numpy()[before] / body_weight_n
+        order = np.argsort(x)
+        ax.fill_between(
+            x[order],
+            (m - s)[order],
+            (m + s)[order],
+            color="0.85",
+            label="measured ± SD (until seat-off)",
+        )
+        ax.plot(x[order], m[order], color="0.3", label="measured mean")
+        for k, (label, (lg, fy, eg, fx)) in enumerate(curves.items()):
+            xs, f = (lg, fy) if force == "Fby" else (eg, fx)
+            ax.plot(
+                xs,
+                100 * np.asarray(f) / body_weight_n,
+                color=PALETTE[k + 1],
+                linestyle=("--", "-.", ":")[k % 3],
+                label=label,
+            )
+        ax.set_xlabel(name)
+        ax.set_ylabel(f"F_{force[1:]} [% BW]")
+        lo, hi = np.nanmin(m - s), np.nanmax(m + s)
+        pad = 0.15 * (hi - lo + 1e-9)
+        ax.set_ylim(lo - pad, hi + pad)
+    _legend_once(fig, axes)
+    _save(fig, path)
+
+
+# ------------------------------------------------------------------ inverse dynamics
+def chair_forces(
+    inv: pd.DataFrame, body_weight_n: float, seat_off_s: float | None, path: Path
+) -> None:
+    """Chair reaction on the body: measured vs Gaussian model, % body weight."""
+    fig, axes = _new(1, 2, width=11.0, row_height=2.8)
+    t = inv["time_s"].to_numpy()
+    for ax, comp in zip(axes[0], ("Fby", "Fbx"), strict=True):
+        meas, mod = _col(inv, f"{comp}_measured_N"), _col(inv, f"{comp}_model_N")
+        if meas is not None:
+            ax.plot(t, 100 * meas / body_weight_n, color=PALETTE[3], label="measured")
+        if mod is not None:
+            ax.plot(t, 100 * mod / body_weight_n, **REF_STYLE, label="Gaussian model")
+        _mark_seat_off(ax, seat_off_s)
+        ax.set_ylabel(f"F_{comp[1:]} [% BW]")
+        ax.set_xlabel("time [s]")
+    _legend_once(fig, axes)
+    _save(fig, path)
+
+
+def invdyn_torques(inv: pd.DataFrame, seat_off_s: float | None, path: Path) -> None:
+    """Inverse-dynamics joint torques per side, measured vs modelled chair force, and e1."""
+    fig, axes = _new(4, 2, width=11.5, row_height=2.0, sharex=True)
+    t = inv["time_s"].to_numpy()
+    for r, j in enumerate(JOINTS):
+        sgn = EXTENSION_SIGN[j]
+        ax, ax_e = axes[r, 0], axes[r, 1]
+        meas = _col(inv, f"tau_{j}_measured_Nm_per_side")
+        mod = _col(inv, f"tau_{j}_model_Nm_per_side")
+        if meas is not None:
+            ax.plot(t, sgn * meas, color=PALETTE[3], label="inv. dyn., measured chair force")
+        if mod is not None:
+            ax.plot(t, sgn * mod, **REF_STYLE, label="inv. dyn., modelled chair force")
+        post = _col(inv, "tau_toe_post_Nm_per_side") if j == "toe" else None
+        if post is not None:
+            ax.plot(t, sgn * post, color="k", linestyle=":", label="toe, post-processed (eq. 5.4)")
+        e1 = _col(inv, f"e1_{j}_Nm_per_side")
+        if e1 is not None:
+            ax_e.plot(t, sgn * e1, color=PALETTE[3], label="e1 = measured - modelled")
+        else:
+            ax_e.text(
+                0.5,
+                0.5,
+                "no measured chair force: e1 n/a",
+                ha="center",
+                transform=ax_e.transAxes,
+                color="0.4",
+            )
+        for a in (ax, ax_e):
+            _mark_seat_off(a, seat_off_s)
+        ax.set_ylabel(f"{JOINT_LABEL[j]}\n[N·m per side]")
+        ax_e.set_ylabel("e1 [N·m per side]")
+    axes[-1, 0].set_xlabel("time [s]")
+    axes[-1, 1].set_xlabel("time [s]")
+    _legend_once(fig, axes)
+    _save(fig, path)
+
+
+# -------------------------------------------------------------------- simulations
+def posture_comparison(
+    ref: pd.DataFrame,
+    runs: Mapping[str, pd.DataFrame],
+    seat_off_s: float | None,
+    path: Path,
+) -> None:
+    """Link angles for each posture pseudo-inverse vs the reference (thesis fig. 5.3, 5.12)."""
+    fig, axes = _new(4, 2, width=11.5, row_height=2.0, sharex=True)
+    tr = ref["time_s"].to_numpy()
+    styles = (":", "-.", "--", "-")
+    for r, i in enumerate(LINK_ORDER):
+        ax, ax_e = axes[r, 0], axes[r, 1]
+        yr = ref[f"phi{i}_rad"].to_numpy()
+        ax.plot(tr, _deg(yr), color="0.6", linewidth=3.0, alpha=0.7, label="reference (measured)")
+        for k, (label, table) in enumerate(runs.items()):
+            y = _col(table, f"phi{i}_rad")
+            if y is None:
+                continue
+            t = table["time_s"].to_numpy()
+            color = PALETTE[k % len(PALETTE)]
+            ax.plot(t, _deg(y), color=color, linestyle=styles[k % 4], label=label)
+            ax_e.plot(t, _deg(y - interp_to(t, tr, yr)), color=color, linestyle=styles[k % 4])
+        for a in (ax, ax_e):
+            _mark_seat_off(a, seat_off_s)
+        ax.set_ylabel(f"{LINK_LABEL[i]} [deg]")
+        ax_e.set_ylabel("error [deg]")
+    axes[-1, 0].set_xlabel("time [s]")
+    axes[-1, 1].set_xlabel("time [s]")
+    _legend_once(fig, axes)
+    _save(fig, path)
+
+
+def kinematics(
+    ref: pd.DataFrame, sim: pd.DataFrame, seat_off_s: float | None, path: Path, *, errors: bool
+) -> None:
+    """Angles, rates and accelerations: reference vs simulation (thesis fig. 5.5, 5.14).
+
+    With ``errors`` the figure shows simulation - reference instead of the values.
+    """
+    fig, axes = _new(4, 3, width=12.5, row_height=1.9, sharex=True)
+    tr, ts = ref["time_s"].to_numpy(), sim["time_s"].to_numpy()
+    for r, i in enumerate(LINK_ORDER):
+        for c, (prefix, unit) in enumerate(
+            (("phi", "deg"), ("dphi", "deg/s"), ("ddphi", "deg/s²"))
+        ):
+            suffix = {"phi": "_rad", "dphi": "_rad_s", "ddphi": "_rad_s2"}[prefix]
+            ax = axes[r, c]
+            yr, ys = _col(ref, f"{prefix}{i}{suffix}"), _col(sim, f"{prefix}{i}{suffix}")
+            if errors:
+                if yr is not None and ys is not None:
+                    ax.plot(
+                        ts,
+                        _deg(ys - interp_to(ts, tr, yr)),
+                        color=PALETTE[1],
+                        label="simulation - reference",
+                    )
+            else:
+                if yr is not None:
+                    ax.plot(tr, _deg(yr), **REF_STYLE, label="reference (ref.)")
+                if ys is not None:
+                    ax.plot(ts, _deg(ys), color=PALETTE[0], label="simulation (dir.)")
+            _mark_seat_off(ax, seat_off_s)
+            name = {"phi": "", "dphi": "rate ", "ddphi": "acc. "}[prefix]
+            ax.set_ylabel(f"{'Δ' if errors else ''}{LINK_LABEL[i].split()[0]} {name}[{unit}]")
+            if r == 0:
+                ax.set_title(("angle", "angular velocity", "angular acceleration")[c])
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    _legend_once(fig, axes)
+    _save(fig, path)
+
+
+def head_tracking(sim: pd.DataFrame, seat_off_s: float | None, path: Path) -> None:
+    """Head x, y and HAT orientation: desired vs simulated, and errors (fig. 5.6-5.7, 5.15-5.16)."""
+    fig, axes = _new(3, 2, width=11.5, row_height=2.2, sharex=True)
+    t = sim["time_s"].to_numpy()
+    rows = (
+        ("head_x_m", "head x", 1e3, "mm"),
+        ("head_y_m", "head y", 1e3, "mm"),
+        ("head_phi_rad", "HAT orientation φ4", np.rad2deg(1.0), "deg"),
+    )
+    for r, (col, name, scale, unit) in enumerate(rows):
+        ax, ax_e = axes[r, 0], axes[r, 1]
+        y, yd = _col(sim, col), _col(sim, f"{col}_des")
+        if yd is not None:
+            ax.plot(t, scale * yd, **REF_STYLE, label="desired")
+        if y is not None:
+            ax.plot(t, scale * y, color=PALETTE[0], label="simulated")
+        if y is not None and yd is not None:
+            ax_e.plot(t, scale * (y - yd), color=PALETTE[1], label="simulated - desired")
+        for a in (ax, ax_e):
+            _mark_seat_off(a, seat_off_s)
+        ax.set_ylabel(f"{name} [{unit}]")
+        ax_e.set_ylabel(f"error [{unit}]")
+    axes[-1, 0].set_xlabel("time [s]")
+    axes[-1, 1].set_xlabel("time [s]")
+    _legend_once(fig, axes)
+    _save(fig, path)
+
+
+def torques(
+    sims: Mapping[str, pd.DataFrame],
+    inv: pd.DataFrame | None,
+    seat_off_s: float | None,
+    path: Path,
+    *,
+    joints: Sequence[str] = JOINTS,
+    limits: Mapping[str, float] | None = None,
+) -> None:
+    """Physical joint torques per side: simulation(s) vs inverse dynamics, e2 and e3.
+
+    Thesis fig. 5.8/5.10 and 5.17/5.18 (e2 against the modelled, e3 against the
+    measured chair force), 6.7 when several methods are given.
+    """
+    fig, axes = _new(len(joints), 2, width=11.5, row_height=2.0, sharex=True)
+    ti = None if inv is None else inv["time_s"].to_numpy()
+    for r, j in enumerate(joints):
+        sgn = EXTENSION_SIGN[j]
+        ax, ax_e = axes[r, 0], axes[r, 1]
+        mod = _col(inv, f"tau_{j}_model_Nm_per_side")
+        meas = _col(inv, f"tau_{j}_measured_Nm_per_side")
+        if meas is not None:
+            ax.plot(
+                ti,
+                sgn * meas,
+                color=PALETTE[3],
+                linewidth=1.2,
+                label="inv. dyn., measured chair force",
+            )
+        if mod is not None:
+            ax.plot(ti, sgn * mod, **REF_STYLE, label="inv. dyn., modelled chair force")
+        post = _col(inv, "tau_toe_post_Nm_per_side") if j == "toe" else None
+        if post is not None:
+            ax.plot(
+                ti,
+                sgn * post,
+                color="k",
+                linestyle=":",
+                linewidth=1.2,
+                label="toe, post-processed (eq. 5.4)",
+            )
+        for k, (label, sim) in enumerate(sims.items()):
+            y = _col(sim, f"tau_{j}_Nm_per_side")
+            if y is None:
+                continue
+            t = sim["time_s"].to_numpy()
+            color = (PALETTE[0], PALETTE[4], PALETTE[2], PALETTE[5])[k % 4]
+            ax.plot(t, sgn * y, color=color, label=label)
+            if mod is not None:
+                ax_e.plot(
+                    t,
+                    sgn * (y - interp_to(t, ti, mod)),
+                    color=color,
+                    linestyle="-.",
+                    label=f"e2 ({label})" if len(sims) > 1 else "e2 = sim. - inv. dyn. (model)",
+                )
+            if meas is not None:
+                ax_e.plot(
+                    t,
+                    sgn * (y - interp_to(t, ti, meas)),
+                    color=color,
+                    linestyle="--",
+                    alpha=0.8,
+                    label=f"e3 ({label})" if len(sims) > 1 else "e3 = sim. - inv. dyn. (measured)",
+                )
+        if limits and j in limits:
+            for v in (limits[j], -limits[j]):
+                ax.axhline(v, color=PALETTE[1], linewidth=0.9, linestyle=":")
+        for a in (ax, ax_e):
+            _mark_seat_off(a, seat_off_s)
+        ax.set_ylabel(f"{JOINT_LABEL[j]}\n[N·m per side]")
+        ax_e.set_ylabel("error [N·m per side]")
+    axes[-1, 0].set_xlabel("time [s]")
+    axes[-1, 1].set_xlabel("time [s]")
+    _legend_once(fig, axes)
+    _save(fig, path)
+
+
+def generalised_forces(sims: Mapping[str, pd.DataFrame], path: Path) -> None:
+    """Generalised forces Gamma_1..4 (both sides), conjugate to the link angles (eq. 4.25)."""
+    fig, axes = _new(2, 2, width=11.0, row_height=2.4, sharex=True)
+    for ax, i in zip(axes.ravel(), LINK_ORDER, strict=True):
+        for k, (label, sim) in enumerate(sims.items()):
+            y = _col(sim, f"Gamma{i}_Nm")
+            if y is not None:
+                ax.plot(sim["time_s"], y, color=PALETTE[k % len(PALETTE)], label=label)
+        ax.set_ylabel(f"Γ{i} ({LINK_LABEL[i].split()[1]}) [N·m, both sides]")
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    _legend_once(fig, axes)
+    _save(fig, path)
+
+
+def stick_sequence(
+    times_s: np.ndarray,
+    sim_points: np.ndarray,
+    ref_points: np.ndarray | None,
+    path: Path,
+    *,
+    spacing_m: float = 0.55,
+) -> None:
+    """Snapshots of the rise side by side (thesis fig. 5.11, 5.19).
+
+    ``sim_points``, ``ref_points``: (n, 5, 2) toe, ankle, knee, hip, head [m] at ``times_s``.
+    """
+    n = len(times_s)
+    with plt.rc_context(STYLE):
+        fig, ax = plt.subplots(figsize=(min(1.1 * n + 1.5, 14.0), 3.6))
+    for k in range(n):
+        dx = k * spacing_m
+        if ref_points is not None:
+            p = ref_points[k]
+            ax.plot(
+                p[:, 0] + dx,
+                p[:, 1],
+                color="0.55",
+                linewidth=2.2,
+                linestyle="--",
+                label="reference (measured)" if k == 0 else None,
+            )
+        p = sim_points[k]
+        ax.plot(
+            p[:, 0] + dx,
+            p[:, 1],
+            "-o",
+            color=PALETTE[0],
+            linewidth=2.0,
+            markersize=3,
+            label="simulation" if k == 0 else None,
+        )
+        ax.text(dx, -0.12, f"{times_s[k]:.2f} s", ha="center", fontsize=8.5)
+    ax.axhline(0.0, color="k", linewidth=0.8)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m] (snapshots shifted by %.2f m)" % spacing_m)
+    ax.set_ylabel("y [m]")
+    ax.set_ylim(-0.2, 1.75)
+    ax.legend(loc="upper right", frameon=False)
+    fig.tight_layout()
+    _save(fig, path)
+
+
+def rise_animation(
+    times_s: np.ndarray,
+    sim_points: np.ndarray,
+    ref_points: np.ndarray | None,
+    path: Path,
+    *,
+    fps: int = 12,
+    seat_height_m: float | None = None,
+) -> None:
+    """Animated GIF of the rise (PillowWriter), simulation over the reference."""
+    with plt.rc_context({**STYLE, "axes.grid": False, "figure.dpi": 60}):
+        fig, ax = plt.subplots(figsize=(3.6, 3.6))
+    allp = sim_points if ref_points is None else np.concatenate([sim_points, ref_points])
+    x0, x1 = np.nanmin(allp[..., 0]) - 0.15, np.nanmax(allp[..., 0]) + 0.15
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(-0.05, max(1.7, np.nanmax(allp[..., 1]) + 0.05))
+    ax.set_aspect("equal")
+    ax.axhline(0.0, color="k", linewidth=0.8)
+    if seat_height_m is not None:
+        ax.plot([x0, 0.0 + np.nanmin(allp[0, :, 0])], [seat_height_m] * 2, color="0.5", linewidth=3)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    (ref_line,) = ax.plot([], [], color="0.6", linewidth=2, linestyle="--", label="reference")
+    (sim_line,) = ax.plot(
+        [], [], "-o", color=PALETTE[0], linewidth=2, markersize=3, label="simulation"
+    )
+    label = ax.text(0.02, 0.95, "", transform=ax.transAxes, fontsize=9)
+    ax.legend(loc="upper right", fontsize=7, frameon=False)
+    fig.tight_layout()
+
+    def frame(k):
+        sim_line.set_data(sim_points[k, :, 0], sim_points[k, :, 1])
+        if ref_points is not None:
+            ref_line.set_data(ref_points[k, :, 0], ref_points[k, :, 1])
+        label.set_text(f"t = {times_s[k]:.2f} s")
+        return sim_line, ref_line, label
+
+    anim = FuncAnimation(fig, frame, frames=len(times_s), blit=False)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    anim.save(path, writer=PillowWriter(fps=fps))
+    plt.close(fig)
+
+
+def baseline_curves(
+    ref_curves: Mapping[str, tuple[np.ndarray, np.ndarray]],
+    opt_curves: Mapping[str, tuple[np.ndarray, np.ndarray]],
+    init_curves: Mapping[str, tuple[np.ndarray, np.ndarray]] | None,
+    path: Path,
+) -> None:
+    """Control paths of the Bezier baseline: HAT angle, hip Y and hip X (thesis fig. 6.5).
+
+    Each mapping: name in ("hat", "hip_y", "hip_x") -> (time [s], value [rad or m]).
+    """
+    fig, axes = _new(3, 1, width=9.5, row_height=2.2, sharex=True)
+    spec = (
+        ("hat", "HAT inclination φ4 [deg]", _deg),
+        ("hip_y", "hip Y above ankle [m]", np.asarray),
+        ("hip_x", "hip X from ankle [m]", np.asarray),
+    )
+    for ax, (key, label, conv) in zip(axes[:, 0], spec, strict=True):
+        if key in ref_curves:
+            t, v = ref_curves[key]
+            ax.plot(t, conv(v), **REF_STYLE, label="reference (measured)")
+        if init_curves and key in init_curves:
+            t, v = init_curves[key]
+            ax.plot(t, conv(v), color=PALETTE[2], linestyle="-.", label="initial curve")
+        if key in opt_curves:
+            t, v = opt_curves[key]
+            ax.plot(t, conv(v), color=PALETTE[0], label="optimised (Bezier baseline)")
+        ax.set_ylabel(label)
+    axes[-1, 0].set_xlabel("time [s]")
+    _legend_once(fig, axes)
+    _save(fig, path)
+
+
+def cost_history(history: Sequence[float], path: Path, *, thesis: Sequence[float] = ()) -> None:
+    """Cost after each degree-elevation iteration of the Bezier baseline."""
+    with plt.rc_context(STYLE):
+        fig, ax = plt.subplots(figsize=(6.5, 3.2))
+    ax.plot(np.arange(len(history)), history, "-o", color=PALETTE[0], label="this run")
+    if len(thesis) == 2:
+        ax.axhline(thesis[0], color="0.5", linestyle="-.", label="thesis: initial 8.7756e5")
+        ax.axhline(thesis[1], color="0.5", linestyle="--", label="thesis: final 8.0016e5 (32 it.)")
+    ax.set_xlabel("iteration (degree elevation) [-]")
+    ax.set_ylabel("cost (eq. 6.3 + 6.8) [-]")
+    ax.legend(frameon=False)
+    fig.tight_layout()
+    _save(fig, path)
