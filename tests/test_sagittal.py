@@ -43,7 +43,7 @@ def _minjerk(x):
     return x**3 * (10 - 15 * x + 6 * x**2)
 
 
-def true_angles(t, *, t_rise=1.5, t_stand=3.5, cycles=1, period=4.0, a0=0.075):
+def true_angles(t, *, t_rise=1.5, t_stand=3.5, cycles=1, period=4.0, a0=0.075, rock=0.004):
     """Known link angles (n, 4) [rad]: seated -> standing with a forward trunk lean."""
     s = np.zeros_like(t)
     lean = np.zeros_like(t)
@@ -54,7 +54,7 @@ def true_angles(t, *, t_rise=1.5, t_stand=3.5, cycles=1, period=4.0, a0=0.075):
         s = s + up - down
         x = np.clip((t - t0 + 0.3) / (t_stand - t_rise), 0, 1)
         lean = lean + (4 * x * (1 - x)) ** 3 * 0.6
-    a = a0 + 0.004 * np.sin(2 * np.pi * 0.3 * t)
+    a = a0 + rock * np.sin(2 * np.pi * 0.3 * t)
     phi1 = 1.5 * np.pi - np.arcsin(a / LENGTHS[0])
     phi = np.column_stack([phi1] + [SEATED[i] + s * (np.pi - SEATED[i]) for i in (1, 2, 3)])
     phi[:, 3] -= lean
@@ -90,11 +90,14 @@ def make_trial(
     drop=(),
     t_start=0.0,
     mass=48.0,
+    rock=0.004,
+    seat_x=None,
+    seat_h=0.45,
 ):
     """An ingest-format trial with known truth: (markers, forces, meta, truth)."""
     t = np.arange(int(round(duration * rate))) / rate
     tt = t + t_start
-    phi = true_angles(tt, cycles=cycles)
+    phi = true_angles(tt, cycles=cycles, rock=rock)
     P = chain(phi)
     cols = {"time_s": t}
     widths = {"toe": 0.05, "ankle": 0.08, "knee": 0.08, "hip": 0.08}  # 3-D = sagittal lengths
@@ -127,8 +130,8 @@ def make_trial(
     tau = np.clip((t_so - ta) / (t_so - 1.6), 0.0, None)
     chair_fy = 0.89 * W * np.minimum(tau, 1.0) ** power
     chair_fx = 0.03 * W * np.minimum(tau, 1.0)
-    seat_x = -0.40 + 0.02 * np.sin(ta)
-    s = 0.45
+    seat_x = -0.40 + 0.02 * np.sin(ta) if seat_x is None else seat_x + 0 * ta
+    s = seat_h
     with np.errstate(invalid="ignore", divide="ignore"):
         plate_x = np.where(chair_fy > 20, seat_x - s * chair_fx / chair_fy, np.nan)
     feet_fy, feet_fx = W - chair_fy, -chair_fx

@@ -1,0 +1,172 @@
+"""Tests of the `model` stage: lengths, Winter parameters, b_x/b_y and contact geometry
+recovered from sagittal tables built from known truth (fixture of test_sagittal)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+from test_sagittal import LENGTHS, SEATED, _run, make_trial
+
+from sts_pipeline import cli
+from sts_pipeline.model import FourLinkModel, winter_segments
+from sts_pipeline.subject_model import TrialData, build_subject_model
+
+H, M = 1.59, 48.0
+B_X, B_Y = 0.3156, 0.0403
+A0 = 0.075
+
+
+def _seated_geometry():
+    """Hip of the fixture's seated pose and the seat height / COP that put the chair-force
+    points at b_x, b_y (docs/contracts.md), computed independently of the stage."""
+    a = A0
+    phi1 = 1.5 * np.pi - np.arcsin(a / LENGTHS[0])
+    phi = np.array([phi1, *SEATED[1:]])
+    p = np.cumsum(LENGTHS[None, :3] * np.stack([np.sin(phi[:3]), -np.cos(phi[:3])]), axis=1)
+    hip = p[:, 2]
+    seat_h = hip[1] + B_X * np.cos(phi[2])  # thigh line crosses the seat at b_x from the hip
+    seat_x = hip[0] - B_Y * np.sin(phi[2])  # F_by point above the seat COP
+    return hip, seat_h, seat_x, phi
+
+
+@pytest.fixture(scope="module")
+def trials():
+    _, seat_h, seat_x, _ = _seated_geometry()
+    out = []
+    for k, t_so in enumerate((2.3, 2.4, 2.5)):
+        m, f, meta, truth = make_trial(t_so=t_so, rock=0.0, seat_x=seat_x, seat_h=seat_h)
+        res = _run(m, f, meta, chair_height_m=seat_h)
+        out.append((TrialData(name=f"trial{k + 1:02d}", table=res.table, events=res.events), truth))
+    return out, seat_h
+
+
+@pytest.fixture(scope="module")
+def built(trials):
+    data, seat_h = trials
+    return build_subject_model(
+        trials=[d for d, _ in data],
+        subject="fixture",
+        height_m=H,
+        mass_kg=M,
+        foot_length_m=0.17,
+        chair_height_m=seat_h,
+    )
+
+
+def test_lengths_and_hat(built):
+    doc = built.document
+    lengths = [s["length_m"] for s in doc["segments"]]
+    assert lengths[:3] == pytest.approx(LENGTHS[:3].tolist(), abs=1e-9)
+    assert doc["ankle_height_m"] == pytest.approx(A0, abs=1e-9)
+    assert lengths[3] == pytest.approx(H - A0 - LENGTHS[1] - LENGTHS[2], abs=1e-9)
+    assert doc["lengths_std_m"]["shank"] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_winter_parameters_from_the_model_core(built):
+    doc = built.document
+    ref = winter_segments(height_m=H, mass_kg=M, lengths_m=[s["length_m"] for s in doc["segments"]])
+    for i, seg in enumerate(doc["segments"]):
+        assert seg["mass_kg"] == pytest.approx(ref.mass_kg[i], rel=1e-12)
+        assert seg["inertia_kg_m2"] == pytest.approx(ref.inertia_kg_m2[i], rel=1e-12)
+    assert sum(s["mass_kg"] for s in doc["segments"]) == pytest.approx(M, rel=1e-9)
+
+
+def test_b_x_b_y_round_trip(built):
+    doc = built.document
+    assert doc["b_x_m"] == pytest.approx(B_X, abs=1e-6)
+    assert doc["b_y_m"] == pytest.approx(B_Y, abs=1e-6)
+    assert doc["b_source"].startswith("quiet sitting of 3")
+
+
+def test_contact_geometry_independent(built, trials):
+    data, seat_h = trials
+    geo = built.document["contact_geometry"]
+    # L: height of the F_by point above the seat at seat-off, mean over trials
+    ls, xs = [], []
+    for d, _ in data:
+        t = d.table["time_s"].to_numpy()
+        so = d.events["seat_off_s"]
+        hx = np.interp(so, t, d.table["hip_x_m"])
+        hy = np.interp(so, t, d.table["hip_y_m"])
+        p3 = np.interp(so, t, d.table["phi3_rad"])
+        ls.append(hy + B_Y * np.cos(p3) - seat_h)
+        xs.append(hx - B_X * np.sin(p3))
+    assert geo["L_m"] == pytest.approx(np.mean(ls), abs=2e-5)
+    hip, _, _, phi = _seated_geometry()
+    x_sit = hip[0] - B_X * np.sin(phi[2])
+    R = (np.mean(xs) - x_sit) / (1 - 0.5)
+    assert geo["R_m"] == pytest.approx(R, abs=5e-5)
+    assert geo["x_ref_m"] == pytest.approx(np.mean(xs) - R, abs=5e-5)
+
+
+def test_without_chair_keeps_configured_b():
+    m, f, meta, _ = make_trial(chair=False)
+    res = _run(m, f, meta, chair_plate=None, feet_plate=None)
+    out = build_subject_model(
+        trials=[TrialData(name="t", table=res.table, events=res.events)],
+        subject="s",
+        height_m=H,
+        mass_kg=M,
+        foot_length_m=0.17,
+        chair_height_m=0.45,
+        b_x_m=0.3,
+        b_y_m=0.05,
+    )
+    assert (out.document["b_x_m"], out.document["b_y_m"]) == (0.3, 0.05)
+    assert any("not measured" in w for w in out.document["warnings"])
+    assert out.document["contact_geometry_source"].startswith("kinematic")
+
+
+def _write(tmp_path, trials):
+    paths = []
+    for d, _ in trials:
+        p = tmp_path / "sag" / f"{d.name}.parquet"
+        p.parent.mkdir(exist_ok=True)
+        d.table.to_parquet(p, index=False)
+        p.with_name(f"{d.name}.events.json").write_text(json.dumps(d.events))
+        paths.append(str(p))
+    return paths
+
+
+def test_cli_model_and_figure(tmp_path, trials):
+    data, seat_h = trials
+    paths = _write(tmp_path, data)
+    out, fig = tmp_path / "model" / "fx.json", tmp_path / "model" / "fx.png"
+    argv = ["model", "--sagittal", *paths, "--out", str(out), "--figure", str(fig)]
+    argv += ["--height-m", str(H), "--mass-kg", str(M), "--foot-length-m", "0.17"]
+    argv += ["--chair-height-m", str(seat_h), "--subject", "fx"]
+    assert cli.main(argv) == 0
+    model = FourLinkModel.from_json(out)
+    assert model.b_x_m == pytest.approx(B_X, abs=1e-6)
+    assert fig.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    doc = json.loads(out.read_text())
+    assert doc["trials_used"] == ["trial01", "trial02", "trial03"]
+    assert "provenance" in doc and len(doc["provenance"]["inputs"]) == 6
+
+
+def test_cli_missing_events_exit_2(tmp_path, trials, capsys):
+    data, _ = trials
+    paths = _write(tmp_path, data[:1])
+    (tmp_path / "sag" / "trial01.events.json").unlink()
+    out = tmp_path / "model" / "fx.json"
+    argv = ["model", "--sagittal", *paths, "--out", str(out), "--foot-length-m", "0.17"]
+    argv += ["--height-m", "1.59", "--mass-kg", "48"]
+    assert cli.main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "events.json" in err[0]
+    assert not out.exists()
+
+
+def test_cli_hat_not_positive(tmp_path, trials, capsys):
+    data, _ = trials
+    paths = _write(tmp_path, data[:1])
+    out = tmp_path / "model" / "fx.json"
+    argv = ["model", "--sagittal", *paths, "--out", str(out), "--foot-length-m", "0.17"]
+    argv += ["--height-m", "0.8", "--mass-kg", "48"]
+    assert cli.main(argv) == 2
+    assert "HAT length" in capsys.readouterr().err
+    assert not out.exists()
+    assert pd.read_parquet(paths[0]).shape[0] > 0
