@@ -243,7 +243,9 @@ def _post_process(*, model, sim_model, contact, ctl, plant, ref, traj, path, wal
     if traj.gamma_held is not None:
         gamma_s = traj.gamma_held
     else:
-        gamma_s = np.array([ctl.torques(tk, qk, dk) for tk, qk, dk in zip(t, traj.q, traj.dq)])
+        gamma_s = np.array(
+            [ctl.torques(tk, qk, dk) for tk, qk, dk in zip(t, traj.q, traj.dq, strict=True)]
+        )
     ddq_s = plant(traj.q, traj.dq, gamma_s)
     if contact is None:
         F = np.zeros((len(t), 2))
@@ -536,7 +538,7 @@ def settings_from_args(args: argparse.Namespace, *, phi1_des_rad: float) -> Simu
         if args.torque_limit_scale is not None:
             limits = tuple(
                 s * SCHULTZ_STRENGTH_NM_PER_SIDE[j]
-                for s, j in zip(args.torque_limit_scale, ("hip", "knee", "ankle"))
+                for s, j in zip(args.torque_limit_scale, ("hip", "knee", "ankle"), strict=True)
             )
         angles = None
         if args.angle_limits is not None:
