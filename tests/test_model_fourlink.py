@@ -497,6 +497,15 @@ def test_json_round_trip(tmp_path):
     np.testing.assert_array_equal(back.params, model.params)
 
 
+def test_json_segments_in_any_order(tmp_path):
+    model = thesis_model()
+    data = model.to_json_dict()
+    data["segments"] = data["segments"][::-1]
+    path = tmp_path / "m.json"
+    write_json(path, data)
+    np.testing.assert_array_equal(FourLinkModel.from_json(path).m, model.m)
+
+
 def test_json_bad_file_is_input_error(tmp_path):
     path = tmp_path / "bad.json"
     write_json(path, {"segments": [{"name": "foot"}], "b_x_m": 0.3, "b_y_m": 0.04})

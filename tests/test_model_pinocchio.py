@@ -101,6 +101,14 @@ def test_inverse_dynamics_matches_pinocchio(which):
         np.testing.assert_allclose(
             model.com_acceleration(phi, dphi, ddphi), data.acom[0][:2], rtol=1e-9, atol=1e-9
         )
+        # whole body: floor reaction at the toe joint + chair force = M (a_com - g_vec)
+        floor = data.oMi[1].rotation @ data.f[1].linear
+        np.testing.assert_allclose(
+            model.whole_body_external_force(phi, dphi, ddphi),
+            floor[:2] + F,
+            rtol=1e-9,
+            atol=1e-9 * np.abs(floor).max(),
+        )
     assert worst < 1e-9
 
 

@@ -39,7 +39,7 @@ from typing import Literal
 import numpy as np
 
 from sts_pipeline.errors import InputError
-from sts_pipeline.model.anthropometry import SegmentTable
+from sts_pipeline.model.anthropometry import SEGMENT_NAMES, SegmentTable
 from sts_pipeline.model.contact_geometry import ContactGeometry
 
 log = logging.getLogger(__name__)
@@ -171,7 +171,11 @@ class FourLinkModel:
     @classmethod
     def from_json_dict(cls, data: dict) -> FourLinkModel:
         """Model from the parsed model JSON (raises KeyError/ValueError on bad content)."""
-        table = SegmentTable.from_json_list(data["segments"])
+        segments = list(data["segments"])
+        names = [seg.get("name") for seg in segments]
+        if sorted(map(str, names)) == sorted(SEGMENT_NAMES) and names != list(SEGMENT_NAMES):
+            segments = sorted(segments, key=lambda seg: SEGMENT_NAMES.index(seg["name"]))
+        table = SegmentTable.from_json_list(segments)
         table = replace(
             table,
             height_m=float(data.get("height_m", float("nan")) or float("nan")),
@@ -403,6 +407,15 @@ class FourLinkModel:
             [-(k * np.sin(qf) * dqf**2).sum(-1), (k * np.cos(qf) * dqf**2).sum(-1)], axis=-1
         )
         return np.einsum("...ij,...j->...i", self.com_jacobian(q), ddq) + bias
+
+    def whole_body_external_force(self, q, dq, ddq) -> np.ndarray:
+        """Total external force on the body other than gravity, M (a_com - g_vec), (..., 2) [N].
+
+        Equals the toe-joint (floor) reaction plus the chair force; the basis of
+        the whole-body residual check of inverse dynamics.
+        """
+        g_vec = np.array([0.0, -self.g_m_s2])
+        return self.total_mass_kg * (self.com_acceleration(q, dq, ddq) - g_vec)
 
     def head_pose(self, q) -> np.ndarray:
         """End-effector pose (x_head, y_head, phi4), (..., 3) [m, m, rad]."""
