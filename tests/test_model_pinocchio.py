@@ -10,11 +10,10 @@ checks ``FourLinkModel.joint_torques``.
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin  # PyPI "pin", a declared test dependency (must not skip in CI)
 import pytest
 
 from sts_pipeline.model import FourLinkModel, SegmentTable, winter_segments
-
-pin = pytest.importorskip("pinocchio")
 
 T = np.eye(4) - np.eye(4, k=-1)  # theta = T phi
 
