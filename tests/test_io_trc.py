@@ -1,0 +1,147 @@
+"""OpenSim trc / mot reading (sts_pipeline.io.trc)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from c3d_factory import OPENSIM_AXES, standing_points
+
+from sts_pipeline.errors import InputError
+from sts_pipeline.ingest import ingest_recording
+from sts_pipeline.io.trc import read_mot, read_trc
+
+
+def write_trc(path: Path, labels, pts_m, *, rate=100.0, units="mm", t0=0.0, blank=()):
+    """A trc as OpenSim/OpenCap write it; ``blank`` = (frame, marker) cells left empty."""
+    scale = {"mm": 1000.0, "m": 1.0}[units]
+    n = len(pts_m)
+    lines = [
+        f"PathFileType\t4\t(X/Y/Z)\t{path.name}",
+        "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame"
+        "\tOrigNumFrames",
+        f"{rate}\t{rate}\t{n}\t{len(labels)}\t{units}\t{rate}\t1\t{n}",
+        "Frame#\tTime\t" + "\t\t\t".join(labels) + "\t\t\t",
+        "\t\t" + "\t".join(f"X{i + 1}\tY{i + 1}\tZ{i + 1}" for i in range(len(labels))) + "\t",
+        "",
+    ]
+    for k in range(n):
+        cells = []
+        for j in range(len(labels)):
+            if (k, j) in blank:
+                cells += ["", "", ""]
+            else:
+                cells += [f"{v * scale:.9f}" for v in pts_m[k, j]]
+        lines.append(f"{k + 1}\t{t0 + k / rate:.8f}\t" + "\t".join(cells) + "\t")
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def write_mot(path: Path, t, forces, points, torques, prefixes=("ground_", "1_ground_")):
+    cols = ["time"]
+    for pre in prefixes:
+        cols += [f"{pre}force_v{a}" for a in "xyz"] + [f"{pre}force_p{a}" for a in "xyz"]
+    for pre in prefixes:
+        cols += [f"{pre}torque_{a}" for a in "xyz"]
+    rows = np.column_stack(
+        [t] + [np.column_stack([f, p]) for f, p in zip(forces, points, strict=True)] + list(torques)
+    )
+    head = [
+        path.name,
+        "version=1",
+        f"nRows={len(t)}",
+        f"nColumns={len(cols)}",
+        "inDegrees=yes",
+        "endheader",
+    ]
+    body = ["\t".join(cols)] + ["\t".join(f"{v:.8f}" for v in r) for r in rows]
+    path.write_text("\n".join(head + body) + "\n")
+    return path
+
+
+@pytest.mark.parametrize("units", ["mm", "m"])
+def test_trc_round_trip_units_and_blanks(tmp_path, units):
+    labels, pts = standing_points(30, lab_axes=OPENSIM_AXES)
+    path = write_trc(tmp_path / "a.trc", labels, pts, units=units, blank={(5, 0), (6, 0)})
+    rec = read_trc(path)
+    assert rec.format == "trc" and rec.point_units == units and rec.n_frames == 30
+    assert rec.labels == tuple(labels) and rec.marker_rate_hz == 100.0 and rec.first_frame == 1
+    assert np.isnan(rec.points_m[5:7, 0]).all()
+    mask = np.ones(pts.shape[:2], bool)
+    mask[5:7, 0] = False
+    np.testing.assert_allclose(rec.points_m[mask], pts[mask], atol=1e-9)
+    assert rec.plates == () and rec.analog_rate_hz is None
+
+
+def test_trc_blank_gap_filled_and_frame_detected(tmp_path):
+    labels, pts = standing_points(60, lab_axes=OPENSIM_AXES)
+    path = write_trc(tmp_path / "a.trc", labels, pts, blank={(k, 2) for k in range(20, 24)})
+    res = ingest_recording(read_trc(path))
+    assert res.gaps_filled == {labels[2]: 4}
+    assert res.lab_frame.vertical_label == "+y" and res.lab_frame.forward_label == "+x"
+    got = res.markers[[f"{labels[2]}_{a}_m" for a in "xyz"]].to_numpy()
+    np.testing.assert_allclose(got, pts[:, 2], atol=1e-5)  # smooth sway: cubic fill ~ truth
+
+
+def test_trc_errors(tmp_path):
+    labels, pts = standing_points(10, lab_axes=OPENSIM_AXES)
+    good = write_trc(tmp_path / "a.trc", labels, pts).read_text().splitlines()
+    bad_units = good.copy()
+    bad_units[2] = bad_units[2].replace("\tmm\t", "\tin\t")
+    (tmp_path / "u.trc").write_text("\n".join(bad_units))
+    with pytest.raises(InputError, match="unknown point units 'in'"):
+        read_trc(tmp_path / "u.trc")
+    (tmp_path / "short.trc").write_text("\n".join(good[:-3]))
+    with pytest.raises(InputError, match="NumFrames is 10 but the file has 7 rows"):
+        read_trc(tmp_path / "short.trc")
+    (tmp_path / "x.trc").write_text("hello\nworld\n")
+    with pytest.raises(InputError, match="not a trc file"):
+        read_trc(tmp_path / "x.trc")
+    (tmp_path / "b.trc").write_bytes(b"\x00\xff\xfe" * 100)
+    with pytest.raises(InputError, match="not a trc file"):
+        read_trc(tmp_path / "b.trc")
+    cut = good[:8] + [good[8][:30]]
+    (tmp_path / "cut.trc").write_text("\n".join(cut))
+    with pytest.raises(InputError, match="fields, expected"):
+        read_trc(tmp_path / "cut.trc")
+
+
+def test_mot_ground_reactions(tmp_path):
+    labels, pts = standing_points(20, lab_axes=OPENSIM_AXES)
+    trc = write_trc(tmp_path / "a.trc", labels, pts, t0=1.5)
+    t = 1.5 + np.arange(200) / 1000.0
+    f1 = np.tile([10.0, 400.0, -5.0], (200, 1))
+    f2 = np.tile([-10.0, 300.0, 5.0], (200, 1))
+    f2[50:60] = 0.0
+    p1 = np.tile([0.1, 0.0, 0.1], (200, 1))
+    p2 = np.tile([0.1, 0.0, -0.1], (200, 1))
+    tq1 = np.tile([0.0, 1.0, 0.0], (200, 1))
+    tq2 = np.zeros((200, 3))
+    mot = write_mot(tmp_path / "a.mot", t, [f1, f2], [p1, p2], [tq1, tq2])
+    plates, rate, n = read_mot(mot, t0=1.5)
+    assert (len(plates), rate, n) == (2, pytest.approx(1000.0), 200)
+    res = ingest_recording(read_trc(trc, mot=mot))
+    f = res.forces
+    assert res.recording.analog_rate_hz == pytest.approx(1000.0)
+    np.testing.assert_allclose(f["time_s"].to_numpy(), np.arange(200) / 1000.0, atol=1e-12)
+    np.testing.assert_allclose(f[["fp1_Fx_N", "fp1_Fy_N", "fp1_Fz_N"]].to_numpy(), f1)
+    np.testing.assert_allclose(
+        f[["fp2_COPx_m", "fp2_COPy_m", "fp2_COPz_m"]].to_numpy()[:50], p2[:50]
+    )
+    assert np.isnan(f["fp2_COPx_m"].to_numpy()[50:60]).all()
+    m1 = np.cross(p1, f1) + tq1  # about the lab origin
+    np.testing.assert_allclose(f[["fp1_Mx_Nm", "fp1_My_Nm", "fp1_Mz_Nm"]].to_numpy(), m1)
+    meta = res.meta(subject="s", trial="t", source_file=str(trc))
+    assert meta["plates"][0]["corners_m"] is None and meta["plates"][0]["type"] == "mot"
+
+
+def test_mot_clock_mismatch(tmp_path):
+    t = np.arange(10) / 1000.0
+    z = np.zeros((10, 3))
+    mot = write_mot(tmp_path / "a.mot", t, [z], [z], [z], prefixes=("ground_",))
+    with pytest.raises(InputError, match="mot starts at"):
+        read_mot(mot, t0=2.0)
+    (tmp_path / "n.mot").write_text("no header here\n")
+    with pytest.raises(InputError, match="endheader"):
+        read_mot(tmp_path / "n.mot")
