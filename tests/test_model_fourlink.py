@@ -234,6 +234,31 @@ def test_head_position_matches_sympy_and_joint_positions():
     )
 
 
+def test_task_jacobians_and_bias_match_sympy():
+    syms, *_, head, _ = sympy_derivation()
+    q, dq = syms["q"], syms["dq"]
+    Jh = head.jacobian(sp.Matrix(q))
+    Jdqd = sp.Matrix(
+        [
+            sum(sp.diff(Jh[r, :] * sp.Matrix(dq), q[k])[0] * dq[k] for k in range(4))
+            for r in range(3)
+        ]
+    )
+    rng = np.random.default_rng(12)
+    model = random_model(rng)
+    sub = _subs_model(syms, model)
+    fJ = sp.lambdify([*q], Jh.subs(sub))
+    fb = sp.lambdify([*q, *dq], Jdqd.subs(sub))
+    qs, dqs, _ = random_states(rng, n=5)
+    for qi, dqi in zip(qs, dqs, strict=True):
+        J_ref = np.array(fJ(*qi), float)
+        b_ref = np.array(fb(*qi, *dqi), float).ravel()
+        np.testing.assert_allclose(model.task_jacobian(qi, "one"), J_ref, rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(model.task_jacobian(qi, "two"), J_ref[1:], atol=1e-14)
+        np.testing.assert_allclose(model.task_bias(qi, dqi, "one"), b_ref, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(model.task_bias(qi, dqi, "two"), b_ref[1:], atol=1e-12)
+
+
 # --------------------------------------------------------------------------- structure
 def test_mass_matrix_symmetric_positive_definite():
     rng = np.random.default_rng(4)
