@@ -21,7 +21,7 @@ regression, lateral/medial marker midpoints or offsets; see
 docs/sagittal.md). HEDO is moved --head-offset-m toward the hip along the
 hip->HEDO line. Seat-off comes from the chair plate's vertical force (the
 last instant it exceeds --seat-off-threshold-bw x body weight above its
-unloaded baseline, refined by linear extrapolation to the baseline) or, with
+unloaded baseline, refined by a parabola fitted to the unloading tail) or, with
 --chair-plate none, from the hip's vertical velocity (flagged ``kinematic``).
 
 Errors (exit 2, one line, nothing written): missing joint-centre markers, a
@@ -491,10 +491,10 @@ def chair_seat_off(
     """Seat-off from the chair's vertical force on the body, analog rate.
 
     The unloaded baseline b is the median force over the 0.5 s after the first
-    sub-threshold sample following the seated load; seat-off is the last instant
-    in [t_lo, t_hi] at which F_y - b exceeds ``threshold_bw`` x body weight,
-    refined by extrapolating the line through the force at 3x and 1x the
-    threshold down to the baseline (the buttocks' last contact).
+    sub-threshold sample following the seated load; the last sample in
+    [t_lo, t_hi] at which F_y - b exceeds ``threshold_bw`` x body weight is
+    refined by ``_quadratic_zero`` (the zero of a parabola fitted to the
+    unloading tail), the buttocks' last contact.
 
     Raises
     ------
