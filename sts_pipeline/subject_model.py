@@ -244,6 +244,11 @@ def build_subject_model(
         b_x, b_y, b_sd, b_per_trial = b_x_m, b_y_m, None, {}
         b_source = "configured (no trial with a chair plate and quiet sitting)"
         warnings.append(f"b_x, b_y not measured: using the configured {b_x_m}, {b_y_m} m")
+    if b_x >= l3 or b_y >= l3:
+        warnings.append(
+            f"b_x {b_x:.4f} m or b_y {b_y:.4f} m is not shorter than the thigh {l3:.4f} m "
+            "(configured values for another body size? scale them by l3 / 0.3771)"
+        )
     model = FourLinkModel.from_segments(table, b_x_m=b_x, b_y_m=b_y)
 
     geo_trials, geo_source = chair, "chair-force seat-off"

@@ -428,3 +428,56 @@ def test_cli_error_exit_2_no_output(tmp_path, capsys):
     assert len(err) == 1 and "L ankle" in err[0]
     assert not out.exists() and not (tmp_path / "sag" / "t1.events.json").exists()
     assert not any((tmp_path / "sag").glob("*")) if (tmp_path / "sag").exists() else True
+
+
+def _ingest(tmp_path, src: Path, name: str) -> Path:
+    out = tmp_path / "ingest" / name
+    assert cli.main(["-q", "ingest", str(src), "--out", str(out)]) == 0
+    return out
+
+
+def _load(folder: Path):
+    meta = json.loads((folder / "meta.json").read_text())
+    return (
+        pd.read_parquet(folder / "markers.parquet"),
+        pd.read_parquet(folder / "forces.parquet"),
+        meta,
+    )
+
+
+@pytest.mark.realdata
+def test_vaila_child_starts_at_seat_off(tmp_path):
+    src = DATA / "vaila-child-pig" / "C3D_to_CSV_01.c3d"
+    if not src.is_file():
+        pytest.skip(f"real data absent: {src}")
+    m, f, meta = _load(_ingest(tmp_path, src, "vaila"))
+    res = _run(m, f, meta, chair_plate=None, feet_plate=3, foot_length_m=0.115)
+    ev = res.events
+    assert ev["forward_axis_used"] == pytest.approx([0.0, -1.0, 0.0])
+    assert len(ev["rises"]) == 1
+    r = ev["rises"][0]
+    assert r["seat_off_s"] < 0.1 and not r["complete"] and r["standing_s"] < 0.6
+    assert ev["joint_centres"]["L hip"] == "virtual point LHJC"
+    # PROCESSING LegLength (ASIS to medial malleolus) 0.48 m > thigh + shank
+    legs = res.table["shank_length_m"].mean() + res.table["thigh_length_m"].mean()
+    assert 0.38 < legs < 0.48
+
+
+@pytest.mark.realdata
+def test_opencap_five_rises_from_markers(tmp_path):
+    src = DATA / "opencap-sts1" / "STS1_markers.trc"
+    if not src.is_file():
+        pytest.skip(f"real data absent: {src}")
+    m, f, meta = _load(_ingest(tmp_path, src, "opencap"))
+    res = _run(m, f, meta, chair_plate=None, feet_plate=None, foot_length_m=0.16)
+    ev = res.events
+    assert len(ev["rises"]) == 5
+    assert [r["complete"] for r in ev["rises"]][1:] == [True] * 4
+    assert ev["joint_centres"]["R knee"].startswith("r_knee shifted medially")
+    assert any("no HEDO" in w for w in ev["warnings"])
+    t, tab = res.table["time_s"], res.table
+    means = []
+    for r in ev["rises"]:
+        w = (t >= r["start_s"]) & (t <= r["standing_s"])
+        means.append([tab["shank_length_m"][w].mean(), tab["thigh_length_m"][w].mean()])
+    assert np.ptp(np.array(means), axis=0).max() < 0.01  # stable across rises
