@@ -19,6 +19,12 @@ subject's Gaussian contact law (results/contact/S/gaussian.json). It writes
   + chair) against M (a_com - g) from the kinematics, as RMS in N and % of
   body weight.
 
+Before the dynamics the link angles are low-passed (--lowpass-hz, default 6 Hz,
+4th-order zero-lag Butterworth) and their rates re-derived by quintic spline;
+the plate forces get the same filter. The sagittal table's own rates come from
+an unsmoothed interpolating spline (thesis 3.2.2), whose accelerations on noisy
+markers are dominated by noise; --lowpass-hz 0 uses them unchanged.
+
 Without a chair plate (e.g. the vaila recording) no measured chair force is
 invented: the measured-force columns are NaN. The modelled force is the
 Gaussian law where --contact is given, otherwise zero after seat-off (NaN
@@ -160,6 +166,49 @@ class InvdynResult:
         return {"e1_rms_Nm_per_side": rms, "e1_max_abs_Nm_per_side": peak}
 
 
+def smooth_trial(
+    time_s: np.ndarray,
+    phi: np.ndarray,
+    forces: dict[str, np.ndarray],
+    *,
+    cutoff_hz: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+    """Low-pass the link angles and the plate signals, then re-derive rates and accelerations.
+
+    The sagittal table's rates come from an interpolating quintic spline without
+    smoothing (thesis 3.2.2); on recorded (noisy) markers its second derivative is
+    dominated by noise amplified by (sample rate)^2, which makes joint torques
+    unusable (hundreds of N m). Here: 4th-order zero-lag Butterworth
+    (``sagittal.lowpass``) at ``cutoff_hz`` on phi_i, then the same quintic spline
+    (``sagittal.quintic_derivatives``) for dphi, ddphi; the force signals get the
+    same filter so kinematics and kinetics keep the same bandwidth (the usual
+    recommendation for inverse dynamics, e.g. Bisseling and Hof 2006).
+
+    Parameters
+    ----------
+    time_s : (n,) [s], uniform
+    phi : (n, 4) [rad]
+    forces : name -> (n,) plate signals [N or N m]; NaN-containing ones are left alone
+    cutoff_hz : [Hz]
+
+    Returns
+    -------
+    phi, dphi, ddphi (each (n, 4)) and the filtered forces
+    """
+    from sts_pipeline.sagittal import lowpass, quintic_derivatives
+
+    rate = 1.0 / float(np.median(np.diff(time_s)))
+    phi_f = np.column_stack([lowpass(phi[:, i], rate, cutoff_hz) for i in range(phi.shape[1])])
+    dphi = np.empty_like(phi_f)
+    ddphi = np.empty_like(phi_f)
+    for i in range(phi.shape[1]):
+        dphi[:, i], ddphi[:, i] = quintic_derivatives(time_s, phi_f[:, i])
+    out = {
+        k: (lowpass(v, rate, cutoff_hz) if np.isfinite(v).all() else v) for k, v in forces.items()
+    }
+    return phi_f, dphi, ddphi, out
+
+
 def gate_shear(F_N: np.ndarray, lam: np.ndarray) -> tuple[np.ndarray, int]:
     """Zero the horizontal chair force wherever the seat carries no load (lambda >= 1).
 
@@ -285,6 +334,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--json-out", type=Path, default=None, help="summary JSON (default: beside --out)"
     )
+    parser.add_argument(
+        "--lowpass-hz",
+        type=float,
+        default=6.0,
+        help="zero-lag Butterworth cut-off applied to the link angles (rates re-derived by "
+        "quintic spline) and to the plate forces before inverse dynamics [Hz]; 0 uses the "
+        "sagittal table's unsmoothed spline rates as they are (default 6)",
+    )
 
 
 def _events_path(sagittal: Path) -> Path:
@@ -313,8 +370,26 @@ def run(args: argparse.Namespace) -> None:
     seat_off = float(seat_off) if seat_off is not None else None
     notes: list[str] = []
 
+    force_cols = [
+        c
+        for c in ("chair_Fx_N", "chair_Fy_N", "feet_Fx_N", "feet_Fy_N", "feet_COPx_m", "feet_Mz_Nm")
+        if c in table.columns
+    ]
+    signals = {c: table[c].to_numpy(float) for c in force_cols}
+    if args.lowpass_hz and args.lowpass_hz > 0:
+        if not np.isfinite(q).all():
+            raise InputError(args.sagittal, "link angles contain NaN: cannot low-pass them")
+        # COP is not filtered (it is a ratio); the moment about the origin is
+        signals.pop("feet_COPx_m", None)
+        q, dq, ddq, signals = smooth_trial(t, q, signals, cutoff_hz=args.lowpass_hz)
+        if "feet_COPx_m" in table.columns:
+            signals["feet_COPx_m"] = table["feet_COPx_m"].to_numpy(float)
+        smoothing = f"{args.lowpass_hz:g} Hz zero-lag Butterworth on phi and plate forces"
+    else:
+        smoothing = "none (sagittal table's quintic-spline rates)"
+
     has_chair = {"chair_Fx_N", "chair_Fy_N"} <= set(table.columns)
-    F_meas = table[["chair_Fx_N", "chair_Fy_N"]].to_numpy(float) if has_chair else None
+    F_meas = np.stack([signals["chair_Fx_N"], signals["chair_Fy_N"]], axis=1) if has_chair else None
     if not has_chair:
         notes.append("no chair plate: measured chair force unavailable (NaN), not invented")
 
@@ -342,12 +417,11 @@ def run(args: argparse.Namespace) -> None:
     has_feet = {"feet_Fx_N", "feet_Fy_N"} <= set(table.columns)
     feet = None
     if has_feet:
-        fx_f = table["feet_Fx_N"].to_numpy(float)
-        fy_f = table["feet_Fy_N"].to_numpy(float)
-        if "feet_Mz_Nm" in table.columns:
-            mz = table["feet_Mz_Nm"].to_numpy(float)
-        elif "feet_COPx_m" in table.columns:
-            mz = table["feet_COPx_m"].to_numpy(float) * fy_f
+        fx_f, fy_f = signals["feet_Fx_N"], signals["feet_Fy_N"]
+        if "feet_Mz_Nm" in signals:
+            mz = signals["feet_Mz_Nm"]
+        elif "feet_COPx_m" in signals:
+            mz = signals["feet_COPx_m"] * fy_f
         else:
             mz = np.full(t.size, np.nan)
             notes.append("foot plate without COP/moment: eq. 5.4 toe torque unavailable")
@@ -382,6 +456,7 @@ def run(args: argparse.Namespace) -> None:
         "subject": subject,
         "trial": trial,
         "seat_off_s": seat_off,
+        "smoothing": smoothing,
         "forces_available": {
             "chair_measured": has_chair,
             "chair_model": model_source,

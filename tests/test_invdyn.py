@@ -188,7 +188,7 @@ def test_stage_with_all_plates(tmp_path, model, trial):
     sag, m, c = write_trial(tmp_path, model, trial, chair=True, feet=True, noise=1.5)
     out = tmp_path / "invdyn" / "S" / "trial01.parquet"
     argv = ["invdyn", "--sagittal", str(sag), "--model", str(m), "--contact", str(c)]
-    assert sts_main([*argv, "--out", str(out)]) == 0
+    assert sts_main([*argv, "--out", str(out), "--lowpass-hz", "0"]) == 0
     table = pd.read_parquet(out)
     summary = json.loads(out.with_suffix(".json").read_text())
     for src in ("measured", "model"):
@@ -215,7 +215,8 @@ def test_stage_with_all_plates(tmp_path, model, trial):
 def test_stage_without_chair_plate(tmp_path, model, trial):
     sag, m, _ = write_trial(tmp_path, model, trial, chair=False, feet=True)
     out = tmp_path / "invdyn" / "S" / "trial01.parquet"
-    assert sts_main(["invdyn", "--sagittal", str(sag), "--model", str(m), "--out", str(out)]) == 0
+    argv = ["invdyn", "--sagittal", str(sag), "--model", str(m), "--out", str(out)]
+    assert sts_main([*argv, "--lowpass-hz", "0"]) == 0
     table = pd.read_parquet(out)
     summary = json.loads(out.with_suffix(".json").read_text())
     assert table["Fby_measured_N"].isna().all()  # never invented
@@ -238,3 +239,31 @@ def test_stage_bad_input_exits_2(tmp_path, model, trial, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "ddphi2_rad_s2" in err[0]
     assert not out.exists() and not out.with_suffix(".json").exists()
+
+
+def test_lowpass_recovers_torques_from_noisy_angles(tmp_path, model, trial):
+    """Angle noise of 0.5 mrad ruins unsmoothed spline accelerations; 6 Hz fixes it."""
+    from sts_pipeline.sagittal import quintic_derivatives
+
+    noisy = dict(trial)
+    rng = np.random.default_rng(5)
+    noisy["q"] = trial["q"] + rng.normal(0.0, 5e-4, trial["q"].shape)
+    d = [quintic_derivatives(trial["t"], noisy["q"][:, i]) for i in range(4)]
+    noisy["dq"] = np.column_stack([v for v, _ in d])
+    noisy["ddq"] = np.column_stack([a for _, a in d])
+    sag, m, c = write_trial(tmp_path, model, noisy, chair=True, feet=True, noise=1.5)
+    rms = {}
+    for hz in ("0", "6"):
+        out = tmp_path / f"out{hz}.parquet"
+        argv = ["invdyn", "--sagittal", str(sag), "--model", str(m), "--contact", str(c)]
+        assert sts_main([*argv, "--out", str(out), "--lowpass-hz", hz]) == 0
+        table = pd.read_parquet(out)
+        err = [
+            table[f"tau_{j}_measured_Nm_per_side"].to_numpy() - trial["tau"][:, k]
+            for k, j in enumerate(("hip", "knee", "ankle", "toe"))
+        ]
+        rms[hz] = np.sqrt(np.mean(np.square(err), axis=1))
+        summary = json.loads(out.with_suffix(".json").read_text())
+        assert summary["smoothing"].startswith("none" if hz == "0" else "6 Hz")
+    assert np.all(rms["0"] > 10.0)  # unsmoothed: tens of N m of noise
+    assert np.all(rms["6"] < 2.0)  # the acceptance bound per joint
