@@ -9,6 +9,8 @@ hip), the stretch ratio lambda and displacement ratio eta from the measured link
 angles (sts_pipeline.model.contact_geometry) and the COP shift between plate and
 seat surface (Delta r_x = s F_x / F_y, thesis 3.2.3). It then
 
+* low-passes the link angles (--lowpass-hz, default 6 Hz) before the ratios
+  and their rates (the sagittal rates are unsmoothed spline derivatives);
 * averages forces and ratios over trials, aligned at seat-off
   (mean_forces.parquet: mean and SD);
 * fits the Gaussian sum of eq. 3.7 (MATLAB gauss5 form) to F_by(lambda) and
@@ -325,6 +327,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--starts", type=int, default=8, help="deterministic starts per Gaussian fit (default 8)"
     )
     parser.add_argument("--subject", default=None, help="subject name (default: model JSON)")
+    parser.add_argument(
+        "--lowpass-hz",
+        type=float,
+        default=6.0,
+        help="zero-lag Butterworth cut-off on the link angles before lambda, eta and their "
+        "rates are computed (rates re-derived by quintic spline) [Hz]; 0 uses the sagittal "
+        "table's angles and unsmoothed spline rates (default 6); forces are not filtered",
+    )
 
 
 def events_path(sagittal_path: Path) -> Path:
@@ -332,7 +342,7 @@ def events_path(sagittal_path: Path) -> Path:
     return sagittal_path.with_name(sagittal_path.stem + ".events.json")
 
 
-def load_trial(path: Path, model, geometry, *, body_weight_N: float):
+def load_trial(path: Path, model, geometry, *, body_weight_N: float, lowpass_hz: float = 0.0):
     """Read one sagittal table; return (TrialContact, CopShift) or (None, reason)."""
     from sts_pipeline.model.contact_geometry import (
         displacement_ratio,
@@ -364,6 +374,12 @@ def load_trial(path: Path, model, geometry, *, body_weight_N: float):
         return None, f"seat-off {seat_off:.3f} s outside the table's time span"
     q = table[ANGLE_COLUMNS].to_numpy(float)
     dq = table[RATE_COLUMNS].to_numpy(float)
+    if lowpass_hz > 0:
+        if not np.isfinite(q).all():
+            return None, "link angles contain NaN (cannot low-pass them)"
+        from sts_pipeline.invdyn import smooth_trial
+
+        q, dq, _, _ = smooth_trial(t, q, {}, cutoff_hz=lowpass_hz)
     lam = stretch_ratio(model, q, geometry)
     eta = displacement_ratio(model, q, geometry)
     dlam, deta = ratio_rates(model, q, dq, geometry)
@@ -444,7 +460,9 @@ def run(args: argparse.Namespace) -> None:
     skipped: list[dict[str, str]] = []
     dr_sources = set()
     for path in args.sagittal:
-        loaded, reason = load_trial(path, model, geometry, body_weight_N=W)
+        loaded, reason = load_trial(
+            path, model, geometry, body_weight_N=W, lowpass_hz=args.lowpass_hz
+        )
         if loaded is None:
             log.warning("skipping %s: %s", path, reason)
             skipped.append({"trial": path.stem, "file": str(path), "reason": reason})
@@ -491,6 +509,7 @@ def run(args: argparse.Namespace) -> None:
         "body_weight_N": W,
         "contact_geometry": geometry.to_json_dict(),
         "trials_used": [t.name for t in trials],
+        "lowpass_hz": args.lowpass_hz,
         "trials_skipped": skipped,
         "n_trials": len(trials),
         "cop_shift": _cop_summary(shifts, " / ".join(sorted(dr_sources))),
