@@ -165,6 +165,7 @@ class C3DSpec:
     subject: str | None = None
     extra_points: dict[str, tuple[str, np.ndarray]] = field(default_factory=dict)
     write_type_groups: bool = True
+    zero_corners: bool = False  # FORCE_PLATFORM:CORNERS all zero (seen in some exports)
 
 
 _UNIT = {"mm": 1e-3, "cm": 1e-2, "m": 1.0}
@@ -215,6 +216,8 @@ def write_c3d(path: str | Path, spec: C3DSpec) -> Path:
         c["data"]["analogs"] = analogs
         k = len(spec.plates)
         corners = np.stack([plate_geometry(p, up).corners_m.T / scale for p in spec.plates], -1)
+        if spec.zero_corners:
+            corners = np.zeros_like(corners)
         origin = np.stack([np.asarray(p.transducer_offset_m) / scale for p in spec.plates], -1)
         _int_param(c, "FORCE_PLATFORM", "USED", [k])
         _int_param(c, "FORCE_PLATFORM", "TYPE", [2] * k)

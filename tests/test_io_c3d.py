@@ -157,6 +157,14 @@ def test_plate_geometry(tmp_path):
     np.testing.assert_allclose(plate.transducer_offset_m, [0, 0, -0.04], atol=1e-7)
 
 
+def test_degenerate_plate_corners_give_nan_forces_not_a_crash(tmp_path):
+    spec = standing_spec(n_frames=20, zero_corners=True)
+    res = ingest_recording(read_c3d(write_c3d(tmp_path / "s.c3d", spec)))
+    assert res.forces["fp1_Fz_N"].isna().all() and res.forces["fp1_COPx_m"].isna().all()
+    assert any("degenerate" in n for n in res.recording.notes)
+    assert res.lab_frame.vertical_label == "+z"  # from the markers
+
+
 # ------------------------------------------------------------ corrupt files
 
 

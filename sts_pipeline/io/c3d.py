@@ -274,9 +274,11 @@ def read_c3d(path: str | Path) -> Recording:
 
     analog_rate = float(header["analogs"]["frame_rate"]) if header["analogs"]["size"] else None
     n_analog = int(np.asarray(c["data"]["analogs"]).shape[-1]) if analog_rate else 0
-    plates = _plates(path, c, units) if analog_rate else ()
-    if plates and analog_rate is None:
-        raise InputError(path, "force plates without analog data")
+    notes = [
+        "event times converted with t_trial = t_event - (first_frame - 1) / marker_rate",
+        "force-plate moments about the centre of the working surface (mean of corners)",
+    ]
+    plates = _plates(path, c, units, notes) if analog_rate else ()
 
     t0 = (first_frame - 1) / rate  # time of the first frame on the capture clock
     return Recording(
@@ -291,10 +293,7 @@ def read_c3d(path: str | Path) -> Recording:
         plates=plates,
         events=_events(params, t0),
         subject_data=_subject_data(params),
-        notes=(
-            "event times converted with t_trial = t_event - (first_frame - 1) / marker_rate",
-            "force-plate moments about the centre of the working surface (mean of corners)",
-        ),
+        notes=tuple(notes),
     )
 
 
@@ -366,16 +365,22 @@ def _unit_length(unit: str) -> float | None:
     return LENGTH_UNITS_M.get(u[1:])
 
 
-def _plate_frame(corners: np.ndarray) -> np.ndarray:
-    """Rotation plate -> lab from the corners, columns = plate axes (ezc3d's construction)."""
+def _plate_frame(corners: np.ndarray) -> np.ndarray | None:
+    """Rotation plate -> lab from the corners, columns = plate axes (ezc3d's construction).
+
+    None when the corners do not span a plane (e.g. all zero).
+    """
     ax = corners[0] - corners[1]
     ay = corners[0] - corners[3]
     az = np.cross(ax, ay)
     ay = np.cross(az, ax)
-    return np.column_stack([v / np.linalg.norm(v) for v in (ax, ay, az)])
+    norms = [np.linalg.norm(v) for v in (ax, ay, az)]
+    if not np.all(np.isfinite(norms)) or min(norms) < 1e-9 * max(1.0, max(norms)):
+        return None
+    return np.column_stack([v / n for v, n in zip((ax, ay, az), norms, strict=True)])
 
 
-def _plates(path: Path, c: Any, point_units: str) -> tuple[PlateRecord, ...]:
+def _plates(path: Path, c: Any, point_units: str, notes: list[str]) -> tuple[PlateRecord, ...]:
     params = c["parameters"]
     fp = params.get("FORCE_PLATFORM", {})
     n_used = int(np.ravel(fp.get("USED", {}).get("value", [0]))[0]) if fp else 0
@@ -408,6 +413,22 @@ def _plates(path: Path, c: Any, point_units: str) -> tuple[PlateRecord, ...]:
         if m_scale is None:
             raise InputError(path, f"plate {i + 1}: unknown moment units {m_unit!r}")
         rot = _plate_frame(corners_raw)
+        if rot is None:
+            notes.append(f"plate {i + 1}: FORCE_PLATFORM:CORNERS degenerate, its forces are NaN")
+            log.warning("%s: plate %d has degenerate corners; its forces are NaN", path, i + 1)
+            nan = np.full_like(force, np.nan)
+            out.append(
+                PlateRecord(
+                    index=i + 1,
+                    type=ptype,
+                    force_N=nan,
+                    moment_Nm=nan.copy(),
+                    origin_m=corners_raw.mean(axis=0) * p_scale,
+                    corners_m=corners_raw * p_scale,
+                    normal=None,
+                )
+            )
+            continue
         offset_raw = np.asarray(pl["origin"], dtype=float)
         o_lab = rot @ offset_raw  # ezc3d added F x (surface centre - transducer) in point units
         m_sensor = moment - np.cross(force, o_lab)

@@ -15,7 +15,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from sts_pipeline.errors import InputError
 
@@ -106,6 +105,8 @@ def fill_gaps(
             if (b - a) > max_n:
                 long_gaps.setdefault(name, []).append(span)
         if to_fill.any():
+            from scipy.interpolate import CubicSpline  # 0.3 s to import: only when needed
+
             spline = CubicSpline(t[valid], pts[valid, j, :], axis=0)
             pts[to_fill, j, :] = spline(t[to_fill])
             filled[name] = int(to_fill.sum())
