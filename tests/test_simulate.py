@@ -1,0 +1,185 @@
+"""sts simulate: exact-model tracking, fast path == scipy path, failures, CLI contract."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from sts_pipeline.cli import main
+from sts_pipeline.control.osc import OscSettings
+from sts_pipeline.control.reference import demo_trial
+from sts_pipeline.errors import SimulationError
+from sts_pipeline.io.files import write_json
+from sts_pipeline.simulate import JOINTS, SimulationSettings, reference_torques, simulate_trial
+
+DEMO = demo_trial(t_end_s=3.0)
+
+
+def _run(approach, posture, *, fast, contact=DEMO.contact, t_end_s=3.0, **osc_kw):
+    osc = OscSettings.thesis_defaults(
+        approach=approach, posture=posture, phi1_des_rad=float(DEMO.q[-1, 0]), **osc_kw
+    )
+    return simulate_trial(
+        model=DEMO.model, contact=contact, time_s=DEMO.time_s, q=DEMO.q, dq=DEMO.dq,
+        ddq=DEMO.ddq, settings=SimulationSettings(osc=osc, fast=fast, t_end_s=t_end_s),
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize(("approach", "posture"), [("one", "inertia"), ("two", "general"),
+                                                   ("triple", "none")])  # fmt: skip
+def test_fast_path_equals_scipy_path(approach, posture):
+    a = _run(approach, posture, fast=True)
+    b = _run(approach, posture, fast=False)
+    assert a.path == "fast" and b.path == "scipy"
+    assert np.abs(a.q - b.q).max() < 1e-6
+    assert np.abs(a.dq - b.dq).max() < 1e-5
+    # the same step sequence: scipy's RK45 step control reproduced
+    assert a.trajectory.nfev == b.trajectory.nfev
+    np.testing.assert_allclose(a.gamma, b.gamma, atol=1e-5)
+
+
+@pytest.mark.parametrize("approach", ["one", "two", "triple"])
+def test_exact_model_zero_initial_error_tracks_the_task_to_integration_accuracy(approach):
+    posture = "none" if approach == "triple" else "inertia"
+    r = _run(approach, posture, fast=True)
+    rows = [1, 2] if approach == "two" else [0, 1, 2]
+    err = np.abs(r.head - r.head_des)[:, rows].max()
+    assert err < 2e-6  # rtol 1e-5 / atol 1e-9 integration of a ~1 m, ~1 rad task
+    if approach == "two":
+        assert np.abs(r.head[:, 0] - r.head_des[:, 0]).max() > 1e-4  # x is not commanded
+    if approach == "triple":
+        assert np.all(r.q[:, 0] == DEMO.q[0, 0]) and np.all(np.isnan(r.gamma[:, 0]))
+
+
+def test_posture_control_matters():
+    """No posture control drifts the redundant joints far more than the inertia posture."""
+    none = _run("one", "none", fast=True)
+    inert = _run("one", "inertia", fast=True)
+    e_none = np.abs(none.q - none.q_ref).max()
+    e_inert = np.abs(inert.q - inert.q_ref).max()
+    assert e_none > 3 * e_inert
+
+
+def test_chair_force_changes_torques_not_motion():
+    with_chair = _run("one", "inertia", fast=False)
+    without = _run("one", "inertia", fast=False, contact=None)
+    assert np.abs(with_chair.q - without.q).max() < 1e-8
+    seated = with_chair.t < 0.5
+    assert np.abs(with_chair.tau[seated] - without.tau[seated]).max() > 10.0
+
+
+@pytest.mark.parametrize("fast", [True, False])
+def test_diverging_setup_raises_with_the_time(fast):
+    with pytest.raises(SimulationError, match=r"diverged|failed|non-finite") as info:
+        _run("one", "inertia", fast=fast, k_task_1_s2=(-400.0, -400.0, -400.0))
+    assert info.value.time_s is not None and 0.0 < info.value.time_s < 3.0
+
+
+# --------------------------------------------------------------------------- CLI
+
+
+def _write_inputs(tmp_path, *, invdyn: bool):
+    d = DEMO
+    sag = {"time_s": d.time_s}
+    for i in range(4):
+        sag[f"phi{i + 1}_rad"] = d.q[:, i]
+        sag[f"dphi{i + 1}_rad_s"] = d.dq[:, i]
+        sag[f"ddphi{i + 1}_rad_s2"] = d.ddq[:, i]
+    paths = {"sagittal": tmp_path / "sag.parquet", "model": tmp_path / "model.json",
+             "contact": tmp_path / "gaussian.json"}  # fmt: skip
+    pd.DataFrame(sag).to_parquet(paths["sagittal"])
+    write_json(paths["model"], d.model.to_json_dict())
+    law = d.contact
+
+    def part(g):
+        return {"a_N": list(g.a), "b": list(g.b), "c": list(g.c)}
+
+    write_json(
+        paths["contact"],
+        {"vertical": part(law.vertical), "horizontal": part(law.horizontal),
+         "contact_geometry": law.geometry.to_json_dict()},
+    )  # fmt: skip
+    if invdyn:
+        tau = reference_torques(d.model, d.contact, d.time_s, d.q, d.dq, d.ddq)
+        inv = {"time_s": d.time_s}
+        for j, name in enumerate(JOINTS):
+            inv[f"tau_{name}_model_Nm_per_side"] = tau[:, j]
+            inv[f"tau_{name}_measured_Nm_per_side"] = tau[:, j] + 1.0
+        paths["invdyn"] = tmp_path / "invdyn.parquet"
+        pd.DataFrame(inv).to_parquet(paths["invdyn"])
+    return paths
+
+
+def _argv(paths, out, *extra):
+    argv = ["simulate", "--out", str(out)]
+    for k, v in paths.items():
+        argv += [f"--{k}", str(v)]
+    return argv + ["--t-end-s", "2.5", *extra]
+
+
+def test_cli_writes_the_contract_parquet_and_json(tmp_path):
+    paths = _write_inputs(tmp_path, invdyn=True)
+    out = tmp_path / "sim" / "one_inertia_analytic.parquet"
+    assert main(_argv(paths, out, "--approach", "one", "--posture", "inertia")) == 0
+    table = pd.read_parquet(out)
+    expected = ["time_s", "phi1_rad", "dphi4_rad_s", "ddphi2_rad_s2", "head_x_m", "head_x_m_des",
+                "head_phi_rad_des", "Gamma1_Nm", "tau_knee_Nm_per_side", "chair_Fby_N"]  # fmt: skip
+    assert set(expected) <= set(table.columns)
+    assert table["time_s"].iloc[-1] == pytest.approx(2.5)
+    assert np.diff(table["time_s"]).max() == pytest.approx(1e-3)
+    summary = json.loads(out.with_suffix(".json").read_text())
+    assert summary["success"] and summary["controller"] == "analytic"
+    m = summary["metrics"]
+    assert m["head_pos_err_max_m"] < 1e-5
+    assert set(m["e2_rms_Nm_per_side"]) == set(JOINTS)
+    # e3 is e2 shifted by the 1 N m offset of the fake measured torques
+    for j in JOINTS:
+        assert m["e3_max_Nm_per_side"][j] <= m["e2_max_Nm_per_side"][j] + 1.0 + 1e-9
+    assert summary["solver"]["path"] == "fast" and summary["nfev"] > 0
+    assert summary["settings"]["osc"]["k_task_1_s2"] == [50.0, 50.0, 50.0]
+    assert "provenance" in summary
+
+
+def test_cli_without_invdyn_skips_e3_with_a_reason(tmp_path):
+    paths = _write_inputs(tmp_path, invdyn=False)
+    out = tmp_path / "two_general_analytic.parquet"
+    assert main(_argv(paths, out, "--approach", "two", "--posture", "general", "--no-fast")) == 0
+    m = json.loads(out.with_suffix(".json").read_text())["metrics"]
+    assert "e3_skipped" in m and "e2_max_Nm_per_side" in m
+    assert m["head_x_dev_max_m"] > 1e-4
+
+
+def test_cli_divergence_is_one_line_exit_2_and_no_output(tmp_path, capsys):
+    paths = _write_inputs(tmp_path, invdyn=False)
+    out = tmp_path / "bad.parquet"
+    code = main(_argv(paths, out, "--k", "-400", "-400", "-400"))
+    assert code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "at t =" in err[0] and "sag.parquet" in err[0]
+    assert not out.exists() and not out.with_suffix(".json").exists()
+    assert not list(tmp_path.glob(".bad*"))
+
+
+def test_cli_bad_input_missing_angles(tmp_path, capsys):
+    paths = _write_inputs(tmp_path, invdyn=False)
+    pd.DataFrame({"time_s": DEMO.time_s}).to_parquet(paths["sagittal"])
+    out = tmp_path / "x.parquet"
+    assert main(_argv(paths, out)) == 2
+    assert "phi1_rad" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_cli_qp_weak_knee(tmp_path):
+    paths = _write_inputs(tmp_path, invdyn=False)
+    out = tmp_path / "one_inertia_qpweak.parquet"
+    argv = _argv(paths, out, "--controller", "qp", "--torque-limit-scale", "1", "0.45", "3",
+                 "--control-rate-hz", "200")  # fmt: skip
+    assert main(argv) == 0
+    s = json.loads(out.with_suffix(".json").read_text())
+    assert s["controller"] == "qpweak"
+    table = pd.read_parquet(out)
+    assert table["tau_knee_Nm_per_side"].abs().max() <= 0.45 * 160.0 * (1 + 1e-6)
+    assert s["solver"]["qp"]["n_torque_bound_active"] > 0
