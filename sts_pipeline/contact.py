@@ -417,6 +417,16 @@ def load_trial(path: Path, model, geometry, *, body_weight_N: float, lowpass_hz:
     return (trial, shift, dr_source), None
 
 
+def _has_chair_columns(path: Path) -> bool:
+    import pyarrow.parquet as pq
+
+    try:
+        names = set(pq.read_schema(path).names)
+    except Exception:  # unreadable: load_trial reports it properly later
+        return True
+    return set(CHAIR_COLUMNS) <= names
+
+
 def _cop_summary(shifts: list[tuple[str, CopShift]], source: str) -> dict:
     seated = np.array([s.seated_m for _, s in shifts])
     peak = np.array([s.max_before_seat_off_m for _, s in shifts])
@@ -447,9 +457,11 @@ def run(args: argparse.Namespace) -> None:
     model_json = read_json(args.model)
     model = FourLinkModel.from_json(args.model)
     geometry = model.contact_geometry
-    if geometry is None:
-        raise InputError(args.model, "model has no contact_geometry (needed for lambda, eta)")
     subject = args.subject or model_json.get("subject") or args.out_dir.name
+    if geometry is None:
+        if not any(_has_chair_columns(p) for p in args.sagittal):
+            raise InputError(None, f"no trial of subject {subject} has a chair plate")
+        raise InputError(args.model, "model has no contact_geometry (needed for lambda, eta)")
     mass = float(model_json.get("mass_kg") or model.total_mass_kg)
     W = mass * model.g_m_s2
     if args.starts < 1:

@@ -382,3 +382,10 @@ def test_stage_without_any_chair_plate_exits_2(tmp_path, model_geom, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert err == ["sts contact: error: no trial of subject synthetic has a chair plate"]
     assert not out.exists() or not any(out.rglob("*"))
+    # the model stage writes no contact geometry without a chair plate: same message
+    data = json.loads(model_path.read_text())
+    del data["contact_geometry"]
+    model_path.write_text(json.dumps(data))
+    assert sts_main([*argv, "--out-dir", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["sts contact: error: no trial of subject synthetic has a chair plate"]
