@@ -139,7 +139,8 @@ THESIS_ROWS: tuple[dict[str, Any], ...] = (
         "angle_err_max_rad": 8 * _D,
         "e2_max_knee_Nm_per_side": 9.0,
         "e2_max_ankle_Nm_per_side": 10.5,
-        "note": "thesis 5.1 / appendix F: ankle and knee angles up to 8 deg, e2 knee 9, ankle 10.5 N.m",
+        "note": "thesis 5.1 / appendix F: ankle and knee angles up to 8 deg, "
+        "e2 knee 9, ankle 10.5 N.m",
     },
     {
         "method": "thesis",
@@ -776,7 +777,7 @@ class FigurePlan:
 
     def run(self) -> None:
         n = len(self.jobs)
-        for k, (filename, caption, func) in enumerate(self.jobs, start=1):
+        for k, (filename, _caption, func) in enumerate(self.jobs, start=1):
             log.info("figure %d/%d: %s", k, n, filename)
             try:
                 func(self.out_dir / "figures" / filename)
@@ -862,11 +863,14 @@ body{font-family:system-ui,-apple-system,"Segoe UI",Roboto,sans-serif;margin:0;c
  background:#fafbfc;line-height:1.45;font-size:15px}
 header{background:#1f3552;color:#fff;padding:18px 32px}
 header h1{margin:0;font-size:24px} header p{margin:4px 0 0;opacity:.85}
-nav{position:sticky;top:0;background:#fff;border-bottom:1px solid #d9dee6;padding:6px 32px;z-index:5;
+nav{position:sticky;top:0;background:#fff;border-bottom:1px solid #d9dee6;padding:6px 32px;
+ z-index:5;display:flex;flex-wrap:wrap;row-gap:2px;
  font-size:13.5px} nav a{margin-right:14px;color:#1f5fa8;text-decoration:none;white-space:nowrap}
 main{padding:8px 32px 40px;max-width:1400px}
-section{background:#fff;border:1px solid #e3e7ee;border-radius:8px;padding:6px 22px 16px;margin:18px 0}
-h2{font-size:20px;border-bottom:2px solid #e3e7ee;padding-bottom:4px} h3{font-size:16.5px;margin-top:22px}
+section{background:#fff;border:1px solid #e3e7ee;border-radius:8px;padding:6px 22px 16px;
+ margin:18px 0}
+h2{font-size:20px;border-bottom:2px solid #e3e7ee;padding-bottom:4px}
+h3{font-size:16.5px;margin-top:22px}
 table{border-collapse:collapse;margin:8px 0;font-size:13px}
 th,td{border:1px solid #d9dee6;padding:3px 7px;text-align:right;vertical-align:top}
 th{background:#eef2f7;text-align:center;font-size:12px;font-weight:600}
@@ -927,7 +931,11 @@ def _table(
             else:
                 cells.append(f'<td class="{"l" if k < left else ""}">{_e(cell)}</td>')
         body.append(f"<tr{cls}>{''.join(cells)}</tr>")
-    return f'<div class="wide"><table><thead><tr>{head}</tr></thead><tbody>{"".join(body)}</tbody></table></div>'
+    rows_html = "".join(body)
+    return (
+        f'<div class="wide"><table><thead><tr>{head}</tr></thead>'
+        f"<tbody>{rows_html}</tbody></table></div>"
+    )
 
 
 def _fmt(v: Any, digits: int = 3) -> str:
@@ -1246,8 +1254,10 @@ class ReportBuilder:
             parts.append(
                 self._fig(
                     f"{s.name}_segment_lengths.png",
-                    "Frame-by-frame thigh and shank lengths (L/R mean of the joint centres) of every "
-                    "trial, aligned at seat-off, with the model's mean length (thesis fig. 3.4). The "
+                    "Frame-by-frame thigh and shank lengths (L/R mean of the joint centres) of "
+                    "every "
+                    "trial, aligned at seat-off, with the model's mean length (thesis fig. 3.4). "
+                    "The "
                     "variation is soft-tissue artefact and marker noise.",
                     lambda p, tr=trials, ln=lengths: rf.segment_lengths(tr, ln, p),
                 )
@@ -1255,7 +1265,8 @@ class ReportBuilder:
             parts.append(
                 self._fig(
                     f"{s.name}_measured_angles.png",
-                    "Measured link angles φ1..φ4 (absolute, from the downward vertical) of every trial, "
+                    "Measured link angles φ1..φ4 (absolute, from the downward vertical) of every "
+                    "trial, "
                     "aligned at seat-off.",
                     lambda p, tr=trials: rf.measured_angles(tr, p),
                 )
@@ -1317,8 +1328,10 @@ class ReportBuilder:
                 parts.append(
                     self._fig(
                         f"{s.name}_contact_time.png",
-                        "Mean chair force over the trials (± SD) with the fitted contact laws, and the "
-                        "stretch ratio λ and displacement ratio η with their rates, aligned at seat-off "
+                        "Mean chair force over the trials (± SD) with the fitted contact laws, "
+                        "and the "
+                        "stretch ratio λ and displacement ratio η with their rates, aligned at "
+                        "seat-off "
                         "(thesis fig. 3.11, 3.14).",
                         lambda p, m=mean, c=curves_t, w=bw: rf.contact_time(m, c, w, p),
                     )
@@ -1326,7 +1339,8 @@ class ReportBuilder:
                 parts.append(
                     self._fig(
                         f"{s.name}_contact_ratio.png",
-                        "Chair force over λ (vertical) and η (horizontal) until seat-off: measured mean ± "
+                        "Chair force over λ (vertical) and η (horizontal) until seat-off: "
+                        "measured mean ± "
                         "SD and the laws (thesis fig. 3.12, 3.15-3.17).",
                         lambda p, m=mean, c=curves_r, w=bw: rf.contact_ratio(m, c, w, p),
                     )
@@ -1379,7 +1393,14 @@ class ReportBuilder:
         if kjson and geom_json and dlam is not None and deta is not None:
             kc = KelvinVoigtContact.from_json_dict(kjson)
             geom = ContactGeometry.from_json_dict(geom_json)
-            over_time["Kelvin-Voigt fit"] = kc.forces_from_ratios(lam, eta, dlam, deta, geom)
+            fx_kv, fy_kv = kc.forces_from_ratios(lam, eta, dlam, deta, geom)
+            over_time["Kelvin-Voigt fit"] = (fx_kv, fy_kv)
+            over_ratio["Kelvin-Voigt fit (mean rates)"] = (
+                lam[before],
+                fy_kv[before],
+                eta[before],
+                fx_kv[before],
+            )
         tx, ty = THESIS_GAUSSIAN.forces_from_ratios(lg, eg)
         over_ratio["thesis Gaussian (Tables 3.4-3.5)"] = (lg, ty, eg, tx)
         return over_time, over_ratio
@@ -1430,8 +1451,10 @@ class ReportBuilder:
                 parts.append(
                     self._fig(
                         f"{s.name}_{tname}_invdyn.png",
-                        "Joint torques per side from inverse dynamics with the measured and the modelled "
-                        "chair force (left) and their difference e1 (right); dotted line: seat-off.",
+                        "Joint torques per side from inverse dynamics with the measured and the "
+                        "modelled "
+                        "chair force (left) and their difference e1 (right); dotted line: "
+                        "seat-off.",
                         lambda p, i=inv, so=so: rf.invdyn_torques(i, so, p),
                     )
                 )
@@ -1495,7 +1518,8 @@ class ReportBuilder:
                         parts.append(
                             self._fig(
                                 f"{s.name}_{tname}_posture_{approach}.png",
-                                f"{APPROACH_LABEL[approach]}: link angles per posture pseudo-inverse "
+                                f"{APPROACH_LABEL[approach]}: link angles per posture "
+                                f"pseudo-inverse "
                                 "(left) and their error against the reference (right).",
                                 lambda p, r=t.sagittal, tb=tables, so=t.seat_off_s: (
                                     rf.posture_comparison(r, tb, so, p)
@@ -1602,7 +1626,8 @@ class ReportBuilder:
                         parts.append(
                             self._fig(
                                 f"{s.name}_{tname}_{o.method.key}_torques.png",
-                                f"{o.method.label}: joint torques per side and errors e2 (dash-dot), e3 (dashed).",
+                                f"{o.method.label}: joint torques per side and errors e2 "
+                                f"(dash-dot), e3 (dashed).",
                                 lambda p, m=o.table, i=t.invdyn, so=t.seat_off_s: rf.torques(
                                     {"simulation": m}, i, so, p
                                 ),
@@ -1715,7 +1740,7 @@ class ReportBuilder:
                     if o.status != "ok":
                         parts.append(self._status_line(o, ""))
                 tables = {
-                    o.method.label: o.table
+                    _short(o.method): o.table
                     for o in group
                     if o.status == "ok" and o.table is not None
                 }
@@ -1731,13 +1756,15 @@ class ReportBuilder:
                         for o in qp_ok:
                             d = _max_angle_diff(base.table, o.table)
                             diffs.append(
-                                f"{o.method.label}: max |Δφ| vs analytic {_fmt(180 / math.pi * d)} deg"
+                                f"{o.method.label}: max |Δφ| vs analytic "
+                                f"{_fmt(180 / math.pi * d)} deg"
                             )
                         parts.append(f"<p>{_e('; '.join(diffs))}</p>")
                     parts.append(
                         self._fig(
                             f"{s.name}_{tname}_qp_angles.png",
-                            "Link angles: analytic controller, QP and the weakened-knee what-if against the "
+                            "Link angles: analytic controller, QP and the weakened-knee what-if "
+                            "against the "
                             "reference.",
                             lambda p, r=t.sagittal, tb=tables, so=t.seat_off_s: (
                                 rf.posture_comparison(r, tb, so, p)
@@ -1788,7 +1815,7 @@ class ReportBuilder:
                 tables = {"triple pendulum": o.table}
                 one = self.chosen(s.name, tname, "one")
                 if one is not None:
-                    tables[one.method.label] = one.table
+                    tables["OSC approach one"] = one.table
                 parts.append(
                     self._fig(
                         f"{s.name}_{tname}_triple_angles.png",
@@ -1858,7 +1885,8 @@ class ReportBuilder:
                 parts.append(
                     self._fig(
                         f"{s.name}_{tname}_baseline_curves.png",
-                        "Control paths: reference (dashed), initial (dash-dot, when written by the stage) "
+                        "Control paths: reference (dashed), initial (dash-dot, when written by "
+                        "the stage) "
                         "and optimised Bezier curves (thesis fig. 6.5, 6.8).",
                         lambda p, m=model, r=ref, b=base: rf.baseline_curves(
                             _control_curves(m, r),
@@ -1976,6 +2004,15 @@ class ReportBuilder:
                 )
             )
         return "".join(parts)
+
+
+def _short(method: Method) -> str:
+    """A short legend label for the QP figures."""
+    if method.family == "qp_whatif":
+        return "QP what-if (" + method.label.split(",")[0].removeprefix("QP what-if: ") + ")"
+    if method.family == "qp":
+        return "QP (inactive bounds)"
+    return "analytic controller"
 
 
 def _max_angle_diff(a: pd.DataFrame, b: pd.DataFrame) -> float:

@@ -90,25 +90,25 @@ def _mark_seat_off(ax, seat_off_s: float | None) -> None:
 
 
 def _legend_once(fig, axes) -> None:
-    """One legend for the figure, from the first axes that has labelled lines."""
+    """One legend above the panels, from every labelled line (no duplicates)."""
     handles, labels = [], []
     for ax in np.ravel(axes):
         for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
             if lab not in labels and not lab.startswith("_"):
                 handles.append(h)
                 labels.append(lab)
-    if handles:
-        fig.legend(
-            handles,
-            labels,
-            loc="upper center",
-            ncol=min(len(labels), 5),
-            frameon=False,
-            bbox_to_anchor=(0.5, 1.0),
-        )
-        fig.tight_layout(rect=(0, 0, 1, 0.95 if len(labels) <= 5 else 0.92))
-    else:
+    if not handles:
         fig.tight_layout()
+        return
+    width_in, height_in = fig.get_size_inches()
+    chars = width_in * 100 / 7.5  # legend characters that fit on one line
+    ncol = int(max(1, min(len(labels), chars // (max(len(x) for x in labels) + 7))))
+    rows = -(-len(labels) // ncol)
+    top = 1.0 - (0.28 * rows + 0.12) / height_in
+    fig.legend(
+        handles, labels, loc="upper center", ncol=ncol, frameon=False, bbox_to_anchor=(0.5, 1.0)
+    )
+    fig.tight_layout(rect=(0, 0, 1, top))
 
 
 def interp_to(t_new: np.ndarray, t: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -303,11 +303,14 @@ def chair_forces(
 
 def invdyn_torques(inv: pd.DataFrame, seat_off_s: float | None, path: Path) -> None:
     """Inverse-dynamics joint torques per side, measured vs modelled chair force, and e1."""
-    fig, axes = _new(4, 2, width=11.5, row_height=2.0, sharex=True)
+    has_e1 = any(f"e1_{j}_Nm_per_side" in inv.columns for j in JOINTS)
+    fig, axes = _new(
+        4, 2 if has_e1 else 1, width=11.5 if has_e1 else 7.0, row_height=2.0, sharex=True
+    )
     t = inv["time_s"].to_numpy()
     for r, j in enumerate(JOINTS):
         sgn = EXTENSION_SIGN[j]
-        ax, ax_e = axes[r, 0], axes[r, 1]
+        ax, ax_e = axes[r, 0], axes[r, -1]
         meas = _col(inv, f"tau_{j}_measured_Nm_per_side")
         mod = _col(inv, f"tau_{j}_model_Nm_per_side")
         if meas is not None:
@@ -317,24 +320,16 @@ def invdyn_torques(inv: pd.DataFrame, seat_off_s: float | None, path: Path) -> N
         post = _col(inv, "tau_toe_post_Nm_per_side") if j == "toe" else None
         if post is not None:
             ax.plot(t, sgn * post, color="k", linestyle=":", label="toe, post-processed (eq. 5.4)")
-        e1 = _col(inv, f"e1_{j}_Nm_per_side")
-        if e1 is not None:
-            ax_e.plot(t, sgn * e1, color=PALETTE[3], label="e1 = measured - modelled")
-        else:
-            ax_e.text(
-                0.5,
-                0.5,
-                "no measured chair force: e1 n/a",
-                ha="center",
-                transform=ax_e.transAxes,
-                color="0.4",
-            )
-        for a in (ax, ax_e):
-            _mark_seat_off(a, seat_off_s)
         ax.set_ylabel(f"{JOINT_LABEL[j]}\n[N·m per side]")
-        ax_e.set_ylabel("e1 [N·m per side]")
-    axes[-1, 0].set_xlabel("time [s]")
-    axes[-1, 1].set_xlabel("time [s]")
+        _mark_seat_off(ax, seat_off_s)
+        if has_e1:
+            e1 = _col(inv, f"e1_{j}_Nm_per_side")
+            if e1 is not None:
+                ax_e.plot(t, sgn * e1, color=PALETTE[5], label="e1 = measured - modelled")
+            _mark_seat_off(ax_e, seat_off_s)
+            ax_e.set_ylabel("e1 [N·m per side]")
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
     _legend_once(fig, axes)
     _save(fig, path)
 
@@ -496,7 +491,7 @@ def torques(
                     linestyle="-.",
                     label=f"e2 ({label})" if len(sims) > 1 else "e2 = sim. - inv. dyn. (model)",
                 )
-            if meas is not None:
+            if meas is not None and len(sims) == 1:
                 ax_e.plot(
                     t,
                     sgn * (y - interp_to(t, ti, meas)),
@@ -573,10 +568,10 @@ def stick_sequence(
         ax.text(dx, -0.12, f"{times_s[k]:.2f} s", ha="center", fontsize=8.5)
     ax.axhline(0.0, color="k", linewidth=0.8)
     ax.set_aspect("equal")
-    ax.set_xlabel("x [m] (snapshots shifted by %.2f m)" % spacing_m)
+    ax.set_xlabel(f"x [m] (snapshots shifted by {spacing_m:.2f} m)")
     ax.set_ylabel("y [m]")
-    ax.set_ylim(-0.2, 1.75)
-    ax.legend(loc="upper right", frameon=False)
+    ax.set_ylim(-0.2, 1.8)
+    ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=2, frameon=False)
     fig.tight_layout()
     _save(fig, path)
 

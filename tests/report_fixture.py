@@ -106,7 +106,7 @@ def _torques(t: np.ndarray) -> dict[str, np.ndarray]:
     rise = _smoothstep(t, 0.8, 2.4)
     return {
         "hip": 90.0 * _bump(t, 1.25, 0.3) - 6.0 * rise,
-        "knee": 67.0 * _bump(t, 1.35, 0.3) - 12.0 * rise,
+        "knee": -67.0 * _bump(t, 1.35, 0.3) + 12.0 * rise,  # CCW: extension negative
         "ankle": 37.0 * _bump(t, 1.4, 0.35) + 6.0 * rise,
         "toe": 8.0 * _bump(t, 1.4, 0.4),
     }
@@ -201,7 +201,7 @@ def _sim_tables(key: str, t_ref: np.ndarray, invdyn: pd.DataFrame) -> tuple[pd.D
     weak = key.endswith("qpweak")
     tau_sim = {j: tau[j] + 20 * amp * _bump(t, 1.5, 0.4) for j in JOINTS}
     if weak:
-        tau_sim["knee"] = np.minimum(tau_sim["knee"], 0.6 * 160.0 * 0.4)
+        tau_sim["knee"] = np.maximum(tau_sim["knee"], -0.6 * 160.0 * 0.4)
     for name, g in _gamma_from_tau(tau_sim).items():
         cols[f"{name}_Nm"] = g
     for j in JOINTS:

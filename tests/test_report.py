@@ -13,6 +13,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
+from report_fixture import KNOWN_ANGLE_ERR_MAX_RAD, write_results_tree
 
 from sts_pipeline import cli
 from sts_pipeline.errors import InputError
@@ -29,7 +30,6 @@ from sts_pipeline.report import (
     reduce_max,
     reduce_rms,
 )
-from report_fixture import KNOWN_ANGLE_ERR_MAX_RAD, write_results_tree
 
 CHROMIUM = Path("/usr/bin/chromium")
 CHROMIUM_FLAGS = [
@@ -376,7 +376,8 @@ def test_chromium_renders_the_report(built, tmp_path):
         assert f'id="{sid}"' in dom and name in dom
     shot = tmp_path / "report.png"
     subprocess.run(
-        [str(CHROMIUM), *CHROMIUM_FLAGS, f"--user-data-dir={tmp_path / 'profile2'}", f"--screenshot={shot}",
+        [str(CHROMIUM), *CHROMIUM_FLAGS, f"--user-data-dir={tmp_path / 'profile2'}",
+         f"--screenshot={shot}",
          "--window-size=1280,4000", "--hide-scrollbars", (out / "index.html").as_uri()],
         capture_output=True, timeout=120, check=False,
     )  # fmt: skip
