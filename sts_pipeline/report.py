@@ -2064,17 +2064,19 @@ def build_summary(subjects: Sequence[SubjectData], outcomes: Sequence[Outcome]) 
                     invdyn=None if td is None else td.invdyn,
                 )
             metrics, source = combine_metrics(json_metrics(o.summary), comp)
-        rows.append(
-            summary_row(
-                subject=o.subject,
-                trial=o.trial,
-                method=o.method,
-                status=o.status,
-                reason=o.reason,
-                metrics=metrics,
-                source=source,
-            )
+        row = summary_row(
+            subject=o.subject,
+            trial=o.trial,
+            method=o.method,
+            status=o.status,
+            reason=o.reason,
+            metrics=metrics,
+            source=source,
         )
+        e3_reason = _lookup(o.summary or {}, "e3_skipped")
+        if e3_reason:
+            row["note"] = f"e3 not available: {e3_reason}"
+        rows.append(row)
     rows += thesis_rows()
     return pd.DataFrame(rows, columns=list(SUMMARY_COLUMNS))
 
