@@ -1,0 +1,464 @@
+"""Generate a synthetic sit-to-stand cohort: Plug-in Gait c3d files plus their ground truth.
+
+Reads nothing. For the subject ``--subject`` (``thesis``: the thesis's subject
+and protocol, five trials; ``ci``: the same subject, two short trials facing
+lab +X) it writes into ``--out``:
+
+* ``trialNN.c3d`` (NN = 01, 02, ...): Plug-in Gait markers and virtual joint
+  centres (LHJC ... HEDO) at 100 Hz in mm, lab Z up; two TYPE 2 force plates
+  at 1000 Hz (plate 1 under the chair, zeroed with the chair on it; plate 2
+  under the feet), PROCESSING Bodymass/Height, a ``SeatOff`` event
+  (context ``General``; for tests only, the pipeline detects seat-off itself);
+* ``trialNN.truth.json``: true segment lengths, Winter parameters, b_x, b_y,
+  contact geometry and law, seat-off time, lab axes and facing, plate layout,
+  noise levels, the trial's timing/amplitude draw, summary figures;
+* ``trialNN.truth.parquet``: marker-rate ``time_s``, true phi/dphi/ddphi,
+  joint centres and head point in K0, chair and feet reactions, COPs, Gamma,
+  per-side joint torques, lambda, eta;
+* ``cohort.json``: the subject's parameters and the list of trials.
+
+The motion is the project's parametric momentum-transfer rise
+(``sts_pipeline.synth.motion``); seat-off happens where the rising hip brings
+the stretch ratio to 1. Chair forces come from the true gauss5 law through
+``sts_pipeline.model.contact_laws``; the foot plate carries the rest of
+whole-body dynamics with its COP from the moment balance about the toe joint
+(docs/synth.md). The same ``--seed`` gives the same bytes; every trial has
+its own random stream (``numpy.random.SeedSequence(seed).spawn``). All files
+of a trial appear together or not at all.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from scipy.optimize import brentq
+
+from sts_pipeline import __version__
+from sts_pipeline.errors import InputError
+from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, sha256_file
+from sts_pipeline.model import ContactGeometry, FourLinkModel, winter_segments
+from sts_pipeline.model.contact_geometry import calibrate_geometry, displacement_ratio
+from sts_pipeline.synth import forces as F
+from sts_pipeline.synth.cohort import (
+    RAW_MARKERS,
+    SUBJECTS,
+    VIRTUAL_POINTS,
+    SubjectSpec,
+    draw_trial,
+    trial_generators,
+    with_duration,
+)
+from sts_pipeline.synth.markers import add_artefacts, place_markers
+from sts_pipeline.synth.motion import (
+    U_LATE,
+    RiseMotion,
+    RiseParameters,
+    rise_motion,
+    seated_configuration,
+)
+
+log = logging.getLogger(__name__)
+
+JOINTS = ("toe", "ankle", "knee", "hip", "head")
+TORQUE_JOINTS = ("hip", "knee", "ankle", "toe")
+
+
+# ---------------------------------------------------------------------- subject level
+@dataclass(frozen=True)
+class SubjectModel:
+    """The subject's true model, seated pose and contact (the same for all trials).
+
+    Attributes
+    ----------
+    spec : the subject specification
+    model : true four-link model (Winter, thesis convention; Table 3.1 for the thesis subject)
+    ankle_height_m : a, chosen so that the seated F_bx point lies at seat height [m]
+    q_sit : seated configuration (thesis 5.1; phi1 from eq. 3.1) [rad]
+    geometry : true contact geometry (L from the spec, R and x_ref calibrated)
+    law : true gauss5 contact law
+    lab : placement of K0 in the lab
+    plates : (chair plate, foot plate)
+    """
+
+    spec: SubjectSpec
+    model: FourLinkModel
+    ankle_height_m: float
+    q_sit: np.ndarray
+    geometry: ContactGeometry
+    law: object
+    lab: F.LabFrame
+    plates: tuple[F.Plate, F.Plate]
+
+
+def _nominal_params(spec: SubjectSpec) -> RiseParameters:
+    mid = lambda b: 0.5 * (b[0] + b[1])  # noqa: E731
+    return RiseParameters(
+        sit_s=mid(spec.sit_s),
+        rise_s=mid(spec.rise_s),
+        stand_s=mid(spec.stand_s),
+        trunk_flexion_rad=mid(spec.trunk_flexion_rad),
+        trunk_final_rad=mid(spec.trunk_final_rad),
+        shank_final_rad=mid(spec.shank_final_rad),
+        thigh_final_rad=mid(spec.thigh_final_rad),
+    )
+
+
+def _seat_off_time(model: FourLinkModel, motion: RiseMotion, level_m: float) -> float:
+    """First time the F_by point reaches ``level_m`` above the floor [s] (lambda = 1)."""
+
+    def height(t: float) -> float:
+        q = motion.sample(np.array([t])).q
+        return float(model.chair_points(q)[1][0, 1]) - level_m
+
+    t0 = motion.onset_s
+    t1 = motion.onset_s + U_LATE * motion.rise_s
+    if height(t0) >= 0 or height(t1) <= 0:
+        raise ValueError("the leg path does not lift the hip to lambda = 1 before U_LATE")
+    grid = np.linspace(t0, t1, 200)
+    h = np.array([height(t) for t in grid])
+    k = int(np.argmax(h >= 0))
+    return float(brentq(height, grid[k - 1], grid[k], xtol=1e-12, rtol=1e-14))
+
+
+def build_subject(spec: SubjectSpec) -> SubjectModel:
+    """True model, seated pose, contact geometry and lab set-up of ``spec``."""
+    lengths = np.asarray(spec.lengths_m, dtype=float)
+    table = winter_segments(height_m=spec.height_m, mass_kg=spec.mass_kg, lengths_m=lengths)
+    model = FourLinkModel.from_segments(table, b_x_m=spec.b_x_m, b_y_m=spec.b_y_m, g=spec.g_m_s2)
+    # docs/contracts.md: the ankle height puts the seated F_bx point at seat height.
+    q_tmp = seated_configuration(ankle_height_m=0.0, foot_length_m=lengths[0])
+    a = (
+        spec.seat_height_m
+        - lengths[1] * (-np.cos(q_tmp[1]))
+        - (lengths[2] - spec.b_x_m) * (-np.cos(q_tmp[2]))
+    )
+    q_sit = seated_configuration(ankle_height_m=a, foot_length_m=lengths[0])
+    motion = rise_motion(q_sit=q_sit, params=_nominal_params(spec), leg_path=spec.leg_path)
+    t_so = _seat_off_time(model, motion, spec.seat_height_m + spec.stretch_length_m)
+    q_so = motion.sample(np.array([t_so])).q[0]
+    geometry = calibrate_geometry(
+        model, q_sit, q_so, spec.seat_height_m, eta_seated=spec.eta_seated
+    )
+    model = model.with_contact_geometry(geometry)
+    law = F.true_contact_law(spec.vertical_law, spec.horizontal_law, geometry)
+    lab = F.LabFrame(
+        origin_m=np.asarray(spec.origin_lab_m, dtype=float),
+        forward=np.asarray(spec.facing_lab, dtype=float),
+        up=np.array([0.0, 0.0, 1.0]),
+    )
+    return SubjectModel(
+        spec=spec,
+        model=model,
+        ankle_height_m=float(a),
+        q_sit=q_sit,
+        geometry=geometry,
+        law=law,
+        lab=lab,
+        plates=F.plate_layout(lab),
+    )
+
+
+# ---------------------------------------------------------------------- trial level
+@dataclass(frozen=True)
+class SynthTrial:
+    """One generated trial: file content and truth (no paths).
+
+    Attributes
+    ----------
+    c3d : content for :func:`sts_pipeline.io.c3d_write.write_c3d`
+    truth_table : marker-rate truth (unit-suffixed columns)
+    truth : JSON-ready truth dictionary
+    """
+
+    c3d: object
+    truth_table: pd.DataFrame
+    truth: dict
+
+
+def _label_vector(v: np.ndarray) -> str:
+    k = int(np.argmax(np.abs(v)))
+    return ("+" if v[k] > 0 else "-") + "xyz"[k]
+
+
+def generate_trial(
+    subject: SubjectModel, params: RiseParameters, rng: np.random.Generator, *, trial: str
+) -> SynthTrial:
+    """One trial of ``subject``: timing/amplitudes ``params``, noise from ``rng``."""
+    from sts_pipeline.io.c3d_write import C3dContent, PlateSpec
+
+    spec, model = subject.spec, subject.model
+    motion = rise_motion(q_sit=subject.q_sit, params=params, leg_path=spec.leg_path)
+    ratio = int(round(spec.analog_rate_hz / spec.marker_rate_hz))
+    n_frames = int(round(params.duration_s * spec.marker_rate_hz))
+    t_analog = np.arange(n_frames * ratio) / spec.analog_rate_hz
+    traj = motion.sample(t_analog)
+    q, dq, ddq = traj.q, traj.dq, traj.ddq
+
+    # Forces (analog rate)
+    contact = F.chair_contact(model, q, subject.law)
+    chair = F.chair_wrench(model, q, contact)
+    feet, gamma = F.feet_wrench(model, q, dq, ddq, contact)
+    t_so = _seat_off_time(model, motion, spec.seat_height_m + subject.geometry.L_m)
+    q_so = motion.sample(np.array([t_so])).q
+    eta_so = float(displacement_ratio(model, q_so, subject.geometry)[0])
+
+    noise = spec.noise
+    analogs = []
+    for plate, wrench in zip(subject.plates, (chair, feet), strict=True):
+        f_pl, m_pl = F.plate_channels(wrench, subject.lab, plate)
+        f_pl = f_pl + rng.uniform(-1, 1, 3) * noise.plate_force_offset_N
+        f_pl = f_pl + rng.normal(0.0, noise.plate_force_noise_N, f_pl.shape)
+        m_pl = m_pl + rng.uniform(-1, 1, 3) * noise.plate_moment_offset_Nm
+        m_pl = m_pl + rng.normal(0.0, noise.plate_moment_noise_Nm, m_pl.shape)
+        analogs += [f_pl, m_pl]
+    analogs_si = np.concatenate(analogs, axis=1)
+    labels, units, descr = [], [], []
+    for plate in subject.plates:
+        p = plate.index
+        labels += [f"Force.F{c}{p}" for c in "xyz"] + [f"Moment.M{c}{p}" for c in "xyz"]
+        units += ["N"] * 3 + ["Nmm"] * 3
+        descr += [f"AMTI OR6-7 [{p}] {plate.label} plate"] * 6
+    plates = [
+        PlateSpec(
+            corners_m=pl.corners_m,
+            origin_m=np.asarray(F.PLATE_ORIGIN_M),
+            channels=tuple(range(6 * k + 1, 6 * k + 7)),
+        )
+        for k, pl in enumerate(subject.plates)
+    ]
+
+    # Markers (marker rate)
+    sub = slice(None, None, ratio)
+    qm, dqm, ddqm = q[sub], dq[sub], ddq[sub]
+    t_m = np.arange(n_frames) / spec.marker_rate_hz
+    joints = model.joint_positions(qm)
+    true_pts = place_markers(
+        joints=joints,
+        q=qm,
+        q_ref=subject.q_sit,
+        lengths_m=model.l,
+        head_offset_m=spec.head_offset_m,
+    )
+    measured, _ = add_artefacts(true_pts, time_s=t_m, q=qm, noise=noise, rng=rng)
+    names = list(RAW_MARKERS) + list(VIRTUAL_POINTS)
+    points_lab = np.stack([subject.lab.to_lab(measured[nm]) for nm in names], axis=1)
+
+    content = C3dContent(
+        point_labels=names,
+        points_m=points_lab,
+        point_rate_hz=spec.marker_rate_hz,
+        analog_labels=labels,
+        analog_units=units,
+        analogs_si=analogs_si,
+        analog_rate_hz=spec.analog_rate_hz,
+        plates=plates,
+        events=[("SeatOff", "General", t_so)],
+        subject_name=spec.name,
+        body_mass_kg=spec.mass_kg,
+        height_m=spec.height_m,
+        analog_descriptions=descr,
+        software=f"sts synth {__version__}",
+    )
+
+    # Truth table (marker rate)
+    gam = gamma[sub]
+    tau = model.joint_torques_per_side(gam)
+    cols: dict[str, np.ndarray] = {"time_s": t_m}
+    for i in range(4):
+        cols[f"phi{i + 1}_rad"] = qm[:, i]
+    for i in range(4):
+        cols[f"dphi{i + 1}_rad_s"] = dqm[:, i]
+    for i in range(4):
+        cols[f"ddphi{i + 1}_rad_s2"] = ddqm[:, i]
+    for k, jn in enumerate(JOINTS):
+        cols[f"{jn}_x_m"] = joints[:, k, 0]
+        cols[f"{jn}_y_m"] = joints[:, k, 1]
+    com = model.com(qm)
+    cols["com_x_m"], cols["com_y_m"] = com[:, 0], com[:, 1]
+    cols["hedo_x_m"], cols["hedo_y_m"] = true_pts["HEDO"][:, 0], true_pts["HEDO"][:, 1]
+    cols["chair_Fx_N"], cols["chair_Fy_N"] = contact.F_bx[sub], contact.F_by[sub]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        fy = chair.F[sub, 1]
+        cop_chair = np.where(fy > 1e-6, chair.Mz[sub] / fy, np.nan)
+        cols["chair_COPx_m"] = cop_chair
+        cols["chair_seat_COPx_m"] = cop_chair + spec.seat_height_m * chair.F[sub, 0] / fy
+    cols["feet_Fx_N"], cols["feet_Fy_N"] = feet.F[sub, 0], feet.F[sub, 1]
+    cols["feet_COPx_m"] = F.cop_on_floor(feet)[sub]
+    cols["feet_Mz_Nm"] = feet.Mz[sub]
+    for i in range(4):
+        cols[f"Gamma{i + 1}_Nm"] = gam[:, i]
+    for k, jn in enumerate(TORQUE_JOINTS):
+        cols[f"tau_{jn}_Nm_per_side"] = tau[:, k]
+    cols["lambda"] = contact.lam[sub]
+    cols["eta"] = contact.eta[sub]
+    cols["in_contact"] = contact.in_contact[sub]
+    table = pd.DataFrame(cols)
+
+    ext = model.joint_torques_extension_positive(gamma)  # per side
+    still = t_analog >= params.sit_s + params.rise_s
+    lab = subject.lab
+    truth = {
+        "subject": spec.name,
+        "trial": trial,
+        "body_mass_kg": spec.mass_kg,
+        "height_m": spec.height_m,
+        "lengths_m": dict(zip(("foot", "shank", "thigh", "hat"), model.l.tolist(), strict=True)),
+        "ankle_height_m": subject.ankle_height_m,
+        "foot_length_m": float(model.l[0]),
+        "head_offset_m": spec.head_offset_m,
+        "head_offset_direction": "HEDO = true head + head_offset * unit(head - hip)",
+        "model": model.to_json_dict(),
+        "b_x_m": spec.b_x_m,
+        "b_y_m": spec.b_y_m,
+        "contact_geometry": subject.geometry.to_json_dict(),
+        "contact_law": {
+            "form": "gauss5",
+            "vertical": {"variable": "lambda", **spec.vertical_law},
+            "horizontal": {"variable": "eta", **spec.horizontal_law},
+            "zero_when": "lambda >= 1 (both components)",
+        },
+        "seated_q_rad": subject.q_sit.tolist(),
+        "seat_off_s": t_so,
+        "seat_off_q_rad": q_so[0].tolist(),
+        "eta_at_seat_off": eta_so,
+        "rise_onset_s": params.sit_s,
+        "rise_end_s": params.sit_s + params.rise_s,
+        "rise_parameters": params.to_json_dict(),
+        "marker_rate_hz": spec.marker_rate_hz,
+        "analog_rate_hz": spec.analog_rate_hz,
+        "n_frames": n_frames,
+        "duration_s": n_frames / spec.marker_rate_hz,
+        "lab_frame": {
+            "origin_m": lab.origin_m.tolist(),
+            "forward_axis": lab.forward.tolist(),
+            "vertical_axis": lab.up.tolist(),
+            "lateral_axis": lab.lateral.tolist(),
+            "forward_label": _label_vector(lab.forward),
+            "vertical_label": _label_vector(lab.up),
+            "lateral_meaning": "K0 z = forward x vertical, the subject's right",
+        },
+        "plates": [
+            {
+                "index": pl.index,
+                "role": pl.label,
+                "centre_m": pl.centre_m.tolist(),
+                "corners_m": pl.corners_m.tolist(),
+                "origin_m": list(F.PLATE_ORIGIN_M),
+                "records": "force the body (chair) exerts on the plate, plate frame z down",
+            }
+            for pl in subject.plates
+        ],
+        "events": [{"label": "SeatOff", "context": "General", "time_s": t_so}],
+        "noise": spec.noise.__dict__,
+        "summary": {
+            "peak_trunk_flexion_deg": float(np.rad2deg(np.max(np.pi - q[:, 3]))),
+            "seated_chair_load_pct_bw": float(100 * contact.F_by[0] / (spec.mass_kg * spec.g_m_s2)),
+            "peak_tau_extension_Nm_per_side": dict(
+                zip(TORQUE_JOINTS, ext.max(axis=0).tolist(), strict=True)
+            ),
+            "min_tau_extension_Nm_per_side": dict(
+                zip(TORQUE_JOINTS, ext.min(axis=0).tolist(), strict=True)
+            ),
+            "standing_tau_extension_Nm_per_side": dict(
+                zip(TORQUE_JOINTS, ext[still][-1].tolist(), strict=True)
+            ),
+            "torque_sign": "extension-positive (hip ext, knee ext, ankle plantarflexion, toe)",
+            "feet_COPx_range_m": [
+                float(np.nanmin(F.cop_on_floor(feet))),
+                float(np.nanmax(F.cop_on_floor(feet))),
+            ],
+        },
+    }
+    return SynthTrial(c3d=content, truth_table=table, truth=truth)
+
+
+# ---------------------------------------------------------------------- the edge
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--subject",
+        choices=sorted(SUBJECTS),
+        default="thesis",
+        help="cohort: 'thesis' (default, five trials) or 'ci' (two short trials facing +X)",
+    )
+    parser.add_argument(
+        "--trials", type=int, default=None, help="number of trials (default: the cohort's)"
+    )
+    parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    parser.add_argument("--out", type=Path, required=True, help="output folder")
+    parser.add_argument(
+        "--duration-s",
+        type=float,
+        default=None,
+        help="total duration of every trial [s]; the quiet phases are rescaled (default: drawn)",
+    )
+
+
+def _write_trial(out: Path, name: str, trial: SynthTrial) -> None:
+    from sts_pipeline.io.c3d_write import write_c3d
+
+    with AtomicGroup() as group:
+        c3d_tmp = group.path(out / f"{name}.c3d")
+        write_c3d(c3d_tmp, trial.c3d)
+        truth = dict(trial.truth)
+        truth["c3d_sha256"] = sha256_file(c3d_tmp)
+        truth["provenance"] = provenance()
+        group.path(out / f"{name}.truth.json").write_text(dumps_json(truth))
+        trial.truth_table.to_parquet(group.path(out / f"{name}.truth.parquet"), index=False)
+
+
+def run(args: argparse.Namespace) -> None:
+    spec = SUBJECTS[args.subject]
+    n_trials = spec.default_trials if args.trials is None else int(args.trials)
+    if n_trials < 1 or n_trials > 99:
+        raise InputError(None, f"--trials must be between 1 and 99, got {n_trials}")
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise InputError(out, "--out exists and is not a folder")
+    t_start = time.perf_counter()
+    subject = build_subject(spec)
+    rngs = trial_generators(args.seed, n_trials)
+    names = []
+    for k, rng in enumerate(rngs, start=1):
+        t0 = time.perf_counter()
+        params = draw_trial(spec, rng)
+        if args.duration_s is not None:
+            if args.duration_s < params.rise_s + 0.5:
+                raise InputError(
+                    None, f"--duration-s {args.duration_s} is shorter than the rise + 0.5 s"
+                )
+            params = with_duration(params, float(args.duration_s))
+        name = f"trial{k:02d}"
+        trial = generate_trial(subject, params, rng, trial=name)
+        _write_trial(out, name, trial)
+        names.append(name)
+        s = trial.truth["summary"]
+        log.info(
+            "%s: %.2f s, rise %.2f s, seat-off %.3f s, trunk flexion %.1f deg, "
+            "peak hip/knee/ankle %.0f/%.0f/%.0f N m per side (%.2f s)",
+            name,
+            trial.truth["duration_s"],
+            params.rise_s,
+            trial.truth["seat_off_s"],
+            s["peak_trunk_flexion_deg"],
+            *(s["peak_tau_extension_Nm_per_side"][j] for j in ("hip", "knee", "ankle")),
+            time.perf_counter() - t0,
+        )
+    cohort = {
+        "subject": spec.to_json_dict(),
+        "seed": int(args.seed),
+        "trials": names,
+        "ankle_height_m": subject.ankle_height_m,
+        "seated_q_rad": subject.q_sit.tolist(),
+        "contact_geometry": subject.geometry.to_json_dict(),
+        "model": subject.model.to_json_dict(),
+        "provenance": provenance(),
+    }
+    with AtomicGroup() as group:
+        group.path(out / "cohort.json").write_text(dumps_json(cohort))
+    log.info("wrote %d trials to %s in %.2f s", n_trials, out, time.perf_counter() - t_start)

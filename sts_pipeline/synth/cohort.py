@@ -1,0 +1,166 @@
+"""Synthetic subjects and the per-trial random draws of ``sts synth``.
+
+Two cohorts of the same subject (the thesis's: 1.59 m, 48 kg, Table 3.1):
+
+* ``thesis`` (default): five trials, seated 1.5-2.5 s, rise 1.9-2.4 s,
+  standing 1.5-2.5 s, facing lab -Y (Vicon's usual walkway direction);
+* ``ci``: two short trials (1 s seated, 2 s rise, 1 s standing, about 4 s),
+  facing lab +X so that the pipeline's facing detection is exercised.
+
+The true chair-contact law is a gauss5 law (thesis eq. 3.7) shaped like
+Tables 3.4 and 3.5 but smooth and bounded: each Gaussian satisfies
+``(1 - b_i) / c_i >= 3.8`` so that the law is below 1e-3 N at the ratio 1,
+where it is cut to zero (docs/synth.md gives the fitted target shapes).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field, replace
+
+import numpy as np
+
+from sts_pipeline.synth.motion import LegPath, RiseParameters
+
+#: True vertical law F_by(lambda) [N]: seated (lambda = 0.52) ~ 0.89 body weight of
+#: the thesis subject, decreasing smoothly to < 1e-3 N at lambda = 1.
+TRUE_VERTICAL_LAW: dict[str, list[float]] = {
+    "a_N": [402.9837, 285.3991, 254.8378, 139.9616, 56.2392],
+    "b": [0.31433, 0.530703, 0.656626, 0.753692, 0.833735],
+    "c": [0.18044, 0.123499, 0.090362, 0.064818, 0.043754],
+}
+#: True horizontal law F_bx(eta) [N]: ~6.4 N seated (eta = 0.5; thesis 3.2.3: COP shift
+#: 0.007 m at 0.45 m seat height), peak ~23 N (5 % BW) near eta = 0.8, < 1e-4 N at eta = 1.
+TRUE_HORIZONTAL_LAW: dict[str, list[float]] = {
+    "a_N": [6.74207, 5.99633, 15.9047, 16.0016, 12.7992],
+    "b": [0.362979, 0.591455, 0.700458, 0.786284, 0.85],
+    "c": [0.167637, 0.107512, 0.0788269, 0.056241, 0.0394737],
+}
+
+#: Plug-in Gait raw markers written for every trial (arms crossed: no arm markers).
+RAW_MARKERS: tuple[str, ...] = (
+    "LFHD", "RFHD", "LBHD", "RBHD", "C7", "T10", "CLAV", "STRN", "RBAK", "LSHO", "RSHO",
+    "LASI", "RASI", "LPSI", "RPSI", "LTHI", "RTHI", "LKNE", "RKNE", "LTIB", "RTIB",
+    "LANK", "RANK", "LHEE", "RHEE", "LTOE", "RTOE",
+)  # fmt: skip
+#: Plug-in Gait virtual outputs (joint centres and the head origin).
+VIRTUAL_POINTS: tuple[str, ...] = ("LHJC", "RHJC", "LKJC", "RKJC", "LAJC", "RAJC", "HEDO")
+
+
+@dataclass(frozen=True)
+class NoiseLevels:
+    """Measurement effects (docs/synth.md).
+
+    Attributes
+    ----------
+    marker_noise_m : white noise per marker coordinate, standard deviation [m]
+    sta_amplitude_m : soft-tissue artefact: motion-correlated displacement, per
+        coordinate at most this (uniform draw per point, side and axis) [m]
+    sta_drift_m : slow sinusoidal part of the artefact, amplitude [m]
+    plate_force_noise_N : white noise per force channel, standard deviation [N]
+    plate_moment_noise_Nm : white noise per moment channel, standard deviation [N m]
+    plate_force_offset_N : residual offset per force channel after zeroing, at most [N]
+    plate_moment_offset_Nm : residual offset per moment channel, at most [N m]
+    """
+
+    marker_noise_m: float = 0.0007
+    sta_amplitude_m: float = 0.004
+    sta_drift_m: float = 0.001
+    plate_force_noise_N: float = 1.5
+    plate_moment_noise_Nm: float = 0.3
+    plate_force_offset_N: float = 2.0
+    plate_moment_offset_Nm: float = 0.5
+
+
+@dataclass(frozen=True)
+class SubjectSpec:
+    """A synthetic subject, its lab set-up and the ranges of its trial-to-trial variation.
+
+    Lengths [m], masses [kg], angles [rad], durations [s]. Ranges are (low, high)
+    of uniform draws.
+    """
+
+    name: str
+    height_m: float = 1.59
+    mass_kg: float = 48.0
+    lengths_m: tuple[float, float, float, float] = (0.17, 0.3717, 0.3771, 0.7742)
+    b_x_m: float = 0.3156
+    b_y_m: float = 0.0403
+    g_m_s2: float = 9.81
+    seat_height_m: float = 0.45
+    stretch_length_m: float = 0.1388
+    eta_seated: float = 0.5
+    head_offset_m: float = 0.1536
+    facing_lab: tuple[float, float, float] = (0.0, -1.0, 0.0)
+    origin_lab_m: tuple[float, float, float] = (0.25, 0.9, 0.0)
+    marker_rate_hz: float = 100.0
+    analog_rate_hz: float = 1000.0
+    default_trials: int = 5
+    sit_s: tuple[float, float] = (1.5, 2.5)
+    rise_s: tuple[float, float] = (1.9, 2.4)
+    stand_s: tuple[float, float] = (1.5, 2.5)
+    trunk_flexion_rad: tuple[float, float] = (float(np.deg2rad(41.0)), float(np.deg2rad(47.0)))
+    trunk_final_rad: tuple[float, float] = (float(np.deg2rad(0.0)), float(np.deg2rad(2.0)))
+    shank_final_rad: tuple[float, float] = (float(np.deg2rad(-5.0)), float(np.deg2rad(-3.0)))
+    thigh_final_rad: tuple[float, float] = (float(np.deg2rad(-1.0)), float(np.deg2rad(1.0)))
+    leg_path: LegPath = field(default_factory=LegPath)
+    noise: NoiseLevels = field(default_factory=NoiseLevels)
+    vertical_law: dict = field(default_factory=lambda: dict(TRUE_VERTICAL_LAW))
+    horizontal_law: dict = field(default_factory=lambda: dict(TRUE_HORIZONTAL_LAW))
+
+    def to_json_dict(self) -> dict:
+        d = asdict(self)
+        d["leg_path"] = {
+            k: (list(v) if isinstance(v, tuple) else v) for k, v in d["leg_path"].items()
+        }
+        return d
+
+
+SUBJECTS: dict[str, SubjectSpec] = {
+    "thesis": SubjectSpec(name="thesis"),
+    "ci": SubjectSpec(
+        name="ci",
+        facing_lab=(1.0, 0.0, 0.0),
+        origin_lab_m=(-0.4, 0.3, 0.0),
+        default_trials=2,
+        sit_s=(1.0, 1.0),
+        rise_s=(2.0, 2.0),
+        stand_s=(1.0, 1.0),
+    ),
+}
+
+
+def draw_trial(spec: SubjectSpec, rng: np.random.Generator) -> RiseParameters:
+    """Draw one trial's timing and amplitudes (uniform within the subject's ranges)."""
+
+    def u(bounds: tuple[float, float]) -> float:
+        lo, hi = bounds
+        return float(lo if hi == lo else rng.uniform(lo, hi))
+
+    return RiseParameters(
+        sit_s=u(spec.sit_s),
+        rise_s=u(spec.rise_s),
+        stand_s=u(spec.stand_s),
+        trunk_flexion_rad=u(spec.trunk_flexion_rad),
+        trunk_final_rad=u(spec.trunk_final_rad),
+        shank_final_rad=u(spec.shank_final_rad),
+        thigh_final_rad=u(spec.thigh_final_rad),
+    )
+
+
+def with_duration(params: RiseParameters, duration_s: float) -> RiseParameters:
+    """Rescale the quiet phases so that the trial lasts ``duration_s`` [s].
+
+    The seated/standing ratio of the draw is kept; the rise is unchanged.
+    """
+    quiet = duration_s - params.rise_s
+    share = params.sit_s / (params.sit_s + params.stand_s)
+    return replace(params, sit_s=quiet * share, stand_s=quiet * (1.0 - share))
+
+
+def trial_generators(seed: int, n_trials: int) -> list[np.random.Generator]:
+    """One independent generator per trial, from ``numpy.random.SeedSequence(seed)``.
+
+    Trial k's draws do not depend on how many trials are generated.
+    """
+    children = np.random.SeedSequence(int(seed)).spawn(int(n_trials))
+    return [np.random.default_rng(c) for c in children]

@@ -1,0 +1,242 @@
+"""Parametric sit-to-stand motion of the four-link model (momentum-transfer rise, thesis ch. 1).
+
+Every link angle is the seated angle plus a sum of C3 smooth steps
+(septic "smootherstep" polynomials, zero first to third derivative at both
+ends), so angles, rates and accelerations are analytic and the jerk is
+continuous:
+
+    phi_i(t) = phi_i,sit + sum_k A_ik S7((t - t0_ik) / (t1_ik - t0_ik))
+
+The rise is described on a normalised time ``u = (t - t_onset) / T_rise``:
+
+* the legs (phi1..phi3) follow one fixed path in ``u`` up to the end of the
+  unloading phase, so every trial of a subject passes through the same
+  seat-off configuration (the contact geometry is a property of the subject,
+  and seat-off is where the stretch ratio reaches 1: lambda = 1 and eta = 1
+  coincide by construction; see docs/synth.md); per-trial variation of the
+  legs enters only after ``u = U_LATE`` (final standing posture);
+* the trunk (phi4) flexes forward and then extends, with a per-trial
+  amplitude, and ends near the vertical;
+* the feet rock by less than 2 degrees (heel lift around seat-off).
+
+Seat-off is not decreed here: :mod:`sts_pipeline.synth` finds it as the first
+time the stretch ratio of the model's contact geometry reaches 1.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+#: Thesis 5.1 initial configuration (phi2 shank/ankle, phi3 thigh/knee, phi4 HAT/hip) [rad].
+THESIS_PHI2_SIT = np.deg2rad(170.4704)
+THESIS_PHI3_SIT = np.deg2rad(254.7995)
+THESIS_PHI4_SIT = np.deg2rad(184.6103)
+
+#: Normalised rise time after which per-trial variation of the legs may act.
+U_LATE = 0.62
+
+
+def smoothstep7(u) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """C3 smooth step S(u) = 35u^4 - 84u^5 + 70u^6 - 20u^7 on [0, 1], clamped outside.
+
+    Returns
+    -------
+    S, dS/du, d2S/du2, d3S/du3 : arrays of the shape of ``u``
+    """
+    u = np.clip(np.asarray(u, dtype=float), 0.0, 1.0)
+    u2, u3 = u * u, u * u * u
+    s = u2 * u2 * (35.0 - 84.0 * u + 70.0 * u2 - 20.0 * u3)
+    ds = 140.0 * u3 * (1.0 - u) ** 3
+    dds = 420.0 * u2 * (1.0 - u) ** 2 * (1.0 - 2.0 * u)
+    ddds = 840.0 * u * (1.0 - u) * (1.0 - 5.0 * u + 5.0 * u2)
+    return s, ds, dds, ddds
+
+
+@dataclass(frozen=True)
+class Step:
+    """One smooth step of a link angle: ``amplitude_rad`` between ``u0`` and ``u1``.
+
+    ``u0``, ``u1`` are normalised rise times (fractions of ``rise_s`` after the onset).
+    """
+
+    link: int
+    amplitude_rad: float
+    u0: float
+    u1: float
+
+
+@dataclass(frozen=True)
+class RiseParameters:
+    """Timing and amplitudes of one trial.
+
+    Attributes
+    ----------
+    sit_s : quiet sitting before the onset of the rise [s]
+    rise_s : duration of the rise, onset to standing posture reached [s]
+    stand_s : quiet standing after the rise [s]
+    trunk_flexion_rad : amplitude of the forward trunk step (phi4 decreases) [rad]
+    trunk_final_rad : phi4 - pi when standing [rad]
+    shank_final_rad : phi2 - pi when standing [rad]
+    thigh_final_rad : phi3 - pi when standing [rad]
+    """
+
+    sit_s: float
+    rise_s: float
+    stand_s: float
+    trunk_flexion_rad: float
+    trunk_final_rad: float
+    shank_final_rad: float
+    thigh_final_rad: float
+
+    @property
+    def duration_s(self) -> float:
+        return self.sit_s + self.rise_s + self.stand_s
+
+    def to_json_dict(self) -> dict[str, float]:
+        return {k: float(v) for k, v in self.__dict__.items()}
+
+
+@dataclass(frozen=True)
+class LegPath:
+    """The subject's fixed leg path up to ``U_LATE`` (shared by all trials).
+
+    Windows are (u0, u1) in normalised rise time. The defaults were tuned on
+    the thesis subject so that seat-off (lambda = 1) falls at peak trunk
+    flexion (u ~ 0.45) and the per-side peak torques are of the thesis's order
+    (docs/synth.md).
+
+    Attributes
+    ----------
+    shank_forward_rad : forward tilt of the shank during unloading (phi2 decreases) [rad]
+    shank_u : window of the forward tilt
+    thigh_lift_rad : thigh rotation that lifts the hip off the seat (phi3 decreases) [rad]
+    thigh_u : window of the lift
+    rock_rad : heel lift of the feet around seat-off (phi1 decreases) [rad]
+    rock_u : window of the heel lift; it is undone over (``U_LATE``, 0.92)
+    trunk_flexion_u : window of the forward trunk step
+    trunk_extension_u : window of the trunk extension step
+    """
+
+    shank_forward_rad: float = float(np.deg2rad(12.0))
+    shank_u: tuple[float, float] = (0.0, 0.50)
+    thigh_lift_rad: float = float(np.deg2rad(16.0))
+    thigh_u: tuple[float, float] = (0.0, 0.55)
+    rock_rad: float = float(np.deg2rad(1.2))
+    rock_u: tuple[float, float] = (0.18, 0.45)
+    trunk_flexion_u: tuple[float, float] = (0.0, 0.50)
+    trunk_extension_u: tuple[float, float] = (0.40, 1.0)
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Sampled link angles and their derivatives.
+
+    Attributes
+    ----------
+    time_s : (n,) [s]
+    q : (n, 4) link angles [rad]
+    dq : (n, 4) [rad/s]
+    ddq : (n, 4) [rad/s^2]
+    dddq : (n, 4) [rad/s^3]
+    """
+
+    time_s: np.ndarray
+    q: np.ndarray
+    dq: np.ndarray
+    ddq: np.ndarray
+    dddq: np.ndarray
+
+
+@dataclass(frozen=True)
+class RiseMotion:
+    """A complete sit-still / rise / stand-still motion (analytic in time).
+
+    Build with :func:`rise_motion`; evaluate with :meth:`sample`.
+    """
+
+    q_sit: np.ndarray
+    steps: tuple[Step, ...]
+    onset_s: float
+    rise_s: float
+    duration_s: float
+
+    def sample(self, time_s) -> Trajectory:
+        """Angles, rates, accelerations and jerks at ``time_s`` (any 1-D array) [s]."""
+        t = np.atleast_1d(np.asarray(time_s, dtype=float))
+        n = t.shape[0]
+        q = np.tile(self.q_sit, (n, 1))
+        dq = np.zeros((n, 4))
+        ddq = np.zeros((n, 4))
+        dddq = np.zeros((n, 4))
+        for st in self.steps:
+            t0 = self.onset_s + st.u0 * self.rise_s
+            span = (st.u1 - st.u0) * self.rise_s
+            s, ds, dds, ddds = smoothstep7((t - t0) / span)
+            q[:, st.link] += st.amplitude_rad * s
+            dq[:, st.link] += st.amplitude_rad * ds / span
+            ddq[:, st.link] += st.amplitude_rad * dds / span**2
+            dddq[:, st.link] += st.amplitude_rad * ddds / span**3
+        return Trajectory(time_s=t, q=q, dq=dq, ddq=ddq, dddq=dddq)
+
+    @property
+    def q_stand(self) -> np.ndarray:
+        """Final standing configuration [rad]."""
+        q = self.q_sit.copy()
+        for st in self.steps:
+            q[st.link] += st.amplitude_rad
+        return q
+
+
+def seated_configuration(
+    *,
+    ankle_height_m: float,
+    foot_length_m: float,
+    phi2=THESIS_PHI2_SIT,
+    phi3=THESIS_PHI3_SIT,
+    phi4=THESIS_PHI4_SIT,
+) -> np.ndarray:
+    """Seated link angles, phi1 from the ankle height by thesis eq. 3.1 [rad], shape (4,)."""
+    phi1 = 1.5 * np.pi - np.arcsin(ankle_height_m / foot_length_m)
+    return np.array([phi1, phi2, phi3, phi4], dtype=float)
+
+
+def rise_motion(
+    *, q_sit: np.ndarray, params: RiseParameters, leg_path: LegPath = LegPath()
+) -> RiseMotion:
+    """Compose the steps of one trial (see the module docstring for the phases).
+
+    Parameters
+    ----------
+    q_sit : seated link angles, (4,) [rad]
+    params : per-trial timing and amplitudes
+    leg_path : the subject's fixed leg path
+
+    Returns
+    -------
+    RiseMotion, with the onset at ``params.sit_s``.
+    """
+    q_sit = np.asarray(q_sit, dtype=float)
+    lp = leg_path
+    flex = params.trunk_flexion_rad
+    steps = [
+        # Legs: fixed path up to U_LATE (identical for all trials of a subject) ...
+        Step(0, -lp.rock_rad, *lp.rock_u),
+        Step(1, -lp.shank_forward_rad, *lp.shank_u),
+        Step(2, -lp.thigh_lift_rad, *lp.thigh_u),
+        # ... per-trial variation only after U_LATE (standing posture) ...
+        Step(0, +lp.rock_rad, U_LATE, 0.92),
+        Step(1, (np.pi + params.shank_final_rad) - (q_sit[1] - lp.shank_forward_rad), U_LATE, 1.0),
+        Step(2, (np.pi + params.thigh_final_rad) - (q_sit[2] - lp.thigh_lift_rad), U_LATE, 1.0),
+        # ... trunk: forward flexion, then extension to the standing lean.
+        Step(3, -flex, *lp.trunk_flexion_u),
+        Step(3, (np.pi + params.trunk_final_rad) - (q_sit[3] - flex), *lp.trunk_extension_u),
+    ]
+    return RiseMotion(
+        q_sit=q_sit,
+        steps=tuple(steps),
+        onset_s=params.sit_s,
+        rise_s=params.rise_s,
+        duration_s=params.duration_s,
+    )
