@@ -2,7 +2,7 @@
 
 Two cohorts of the same subject (the thesis's: 1.59 m, 48 kg, Table 3.1):
 
-* ``thesis`` (default): five trials, seated 1.5-2.5 s, rise 1.9-2.4 s,
+* ``thesis`` (default): five trials, seated 1.5-2.5 s, rise 1.8-2.2 s,
   standing 1.5-2.5 s, facing lab -Y (Vicon's usual walkway direction);
 * ``ci``: two short trials (1 s seated, 2 s rise, 1 s standing, about 4 s),
   facing lab +X so that the pipeline's facing detection is exercised.
@@ -96,7 +96,7 @@ class SubjectSpec:
     analog_rate_hz: float = 1000.0
     default_trials: int = 5
     sit_s: tuple[float, float] = (1.5, 2.5)
-    rise_s: tuple[float, float] = (1.9, 2.4)
+    rise_s: tuple[float, float] = (1.8, 2.2)
     stand_s: tuple[float, float] = (1.5, 2.5)
     trunk_flexion_rad: tuple[float, float] = (float(np.deg2rad(41.0)), float(np.deg2rad(47.0)))
     trunk_final_rad: tuple[float, float] = (float(np.deg2rad(0.0)), float(np.deg2rad(2.0)))

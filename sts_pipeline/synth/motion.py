@@ -35,7 +35,7 @@ THESIS_PHI3_SIT = np.deg2rad(254.7995)
 THESIS_PHI4_SIT = np.deg2rad(184.6103)
 
 #: Normalised rise time after which per-trial variation of the legs may act.
-U_LATE = 0.62
+U_LATE = 0.45
 
 
 def smoothstep7(u) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -104,7 +104,7 @@ class LegPath:
 
     Windows are (u0, u1) in normalised rise time. The defaults were tuned on
     the thesis subject so that seat-off (lambda = 1) falls at peak trunk
-    flexion (u ~ 0.45) and the per-side peak torques are of the thesis's order
+    flexion (u ~ 0.40) and the per-side peak torques are of the thesis's order
     (docs/synth.md).
 
     Attributes
@@ -122,7 +122,7 @@ class LegPath:
     shank_forward_rad: float = float(np.deg2rad(12.0))
     shank_u: tuple[float, float] = (0.0, 0.50)
     thigh_lift_rad: float = float(np.deg2rad(16.0))
-    thigh_u: tuple[float, float] = (0.0, 0.55)
+    thigh_u: tuple[float, float] = (0.0, 0.50)
     rock_rad: float = float(np.deg2rad(1.2))
     rock_u: tuple[float, float] = (0.18, 0.45)
     trunk_flexion_u: tuple[float, float] = (0.0, 0.50)
