@@ -23,12 +23,13 @@ unusable --results directory is an error (exit 2).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import datetime as _dt
 import hashlib
 import html
-import json
 import logging
 import math
+import re
 import shutil
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -572,14 +573,38 @@ def _skip_reason(data: Mapping[str, Any] | None) -> str | None:
     return None
 
 
+_LOG_ERROR = re.compile(r"^sts [\w-]+: (error|internal error|interrupted)(?:: (.*))?$")
+
+
 @dataclass
 class Loaded:
     """Everything read from the results tree, plus the provenance blocks seen."""
 
     results: Path
+    logs: Path | None = None
     json_cache: dict[Path, dict | None] = field(default_factory=dict)
     table_cache: dict[Path, pd.DataFrame | None] = field(default_factory=dict)
     errors: dict[str, str] = field(default_factory=dict)
+
+    def log_error(self, stage: str, subject: str, trial: str = "", run: str = "") -> str | None:
+        """The error line of the job's workflow log (``sts <stage>: error: ...``), if any."""
+        if self.logs is None:
+            return None
+        candidates = [self.logs / stage / subject / trial / f"{run}.log"] if run else []
+        candidates += [self.logs / stage / subject / f"{trial}.log"] if trial else []
+        candidates += [self.logs / stage / subject / trial / "log"] if trial else []
+        candidates += [self.logs / stage / f"{subject}.log"]
+        for path in candidates:
+            if not path.is_file():
+                continue
+            found = None
+            for line in path.read_text(errors="replace").splitlines():
+                m = _LOG_ERROR.match(line.strip())
+                if m:
+                    found = f"{stage} {m.group(1)}: {m.group(2)}"
+            if found:
+                return f"{found} (log {path})"
+        return None
 
     def rel(self, path: Path) -> str:
         try:
@@ -637,6 +662,9 @@ def _outcome(
     if loaded.rel(js) in loaded.errors:
         return Outcome(subject, trial, method, "failed", loaded.errors[loaded.rel(js)], None, None)
     if summary is None:
+        failure = loaded.log_error(stage, subject, trial, method.key)
+        if failure:
+            return Outcome(subject, trial, method, "failed", failure, None, None)
         return Outcome(
             subject,
             trial,
@@ -699,6 +727,7 @@ def load_subject(
         reasons["model"] = (
             _skip_reason(model)
             or skips.reason("model", name)
+            or loaded.log_error("model", name)
             or f"output not found: model/{name}.json"
         )
         model = None
@@ -711,6 +740,8 @@ def load_subject(
             treasons["sagittal"] = (
                 _skip_reason(events)
                 or skips.reason("sagittal", name, trial)
+                or loaded.log_error("sagittal", name, trial)
+                or loaded.log_error("ingest", name, trial)
                 or f"output not found: sagittal/{name}/{trial}.parquet"
             )
         meta = loaded.json(res / "ingest" / name / trial / "meta.json")
@@ -720,6 +751,7 @@ def load_subject(
             treasons["invdyn"] = (
                 _skip_reason(inv_summary)
                 or skips.reason("invdyn", name, trial)
+                or loaded.log_error("invdyn", name, trial)
                 or f"output not found: invdyn/{name}/{trial}.parquet"
             )
         elif "tau_hip_measured_Nm_per_side" not in inv.columns:
@@ -943,8 +975,10 @@ def _fmt(v: Any, digits: int = 3) -> str:
         return "–"
     if isinstance(v, float | np.floating):
         a = abs(v)
-        if a != 0 and (a >= 1e5 or a < 1e-3):
+        if a != 0 and a >= 1e5:
             return f"{v:.4g}"
+        if a != 0 and a < 1e-3:
+            return f"{v:.2g}"
         return f"{v:.{digits}g}" if a < 100 else f"{v:.0f}"
     return str(v)
 
@@ -1203,11 +1237,16 @@ class ReportBuilder:
                         _fmt(ev.get("seat_off_s")),
                         ev.get("seat_off_method", ""),
                         len(ev.get("rises") or []),
-                        "; ".join(
-                            [
-                                *(ev.get("warnings") or []),
-                                *(f"{k}: {v}" for k, v in t.reasons.items()),
-                            ]
+                        (
+                            _e(
+                                "; ".join(
+                                    [
+                                        *(ev.get("warnings") or []),
+                                        *(f"{k}: {v}" for k, v in t.reasons.items()),
+                                    ]
+                                )
+                            ),
+                            "l",
                         ),
                     ]
                 )
@@ -2048,6 +2087,24 @@ def _control_curves(model: Mapping[str, Any], table: pd.DataFrame, *, suffix: st
 
 
 # =================================================================== entry points
+def _explain_missing(o: Outcome, subjects: Sequence[SubjectData]) -> Outcome:
+    """A missing run whose upstream output is absent says so (the first absent stage)."""
+    if o.status != "missing":
+        return o
+    subject = next((s for s in subjects if s.name == o.subject), None)
+    if subject is None:
+        return o
+    trial = subject.trials.get(o.trial)
+    upstream = [("model", subject.reasons.get("model"))]
+    if trial is not None:
+        upstream = [("sagittal", trial.reasons.get("sagittal")), *upstream,
+                    ("invdyn", trial.reasons.get("invdyn"))]  # fmt: skip
+    for stage, why in upstream:
+        if why:
+            return dataclasses.replace(o, reason=f"not run (no {stage} output): {why}")
+    return o
+
+
 def build_summary(subjects: Sequence[SubjectData], outcomes: Sequence[Outcome]) -> pd.DataFrame:
     """summary.csv as a table: one row per outcome, then the thesis reference rows."""
     trials = {(s.name, t): s.trials.get(t) for s in subjects for t in s.simulate_trials}
@@ -2088,6 +2145,7 @@ def build_report(
     out: Path,
     title: str = "Sit-to-stand: operational-space control vs. measurement",
     skipped_files: Sequence[Path] = (),
+    logs_dir: Path | None = None,
 ) -> tuple[pd.DataFrame, dict[str, str]]:
     """Read the results tree, write index.html, figures/ and summary.csv under ``out``.
 
@@ -2106,7 +2164,7 @@ def build_report(
     if not results.is_dir():
         raise InputError(results, "results directory not found")
     skips = SkipRegistry.from_files(skipped_files)
-    loaded = Loaded(results)
+    loaded = Loaded(results, logs=logs_dir if logs_dir is not None and logs_dir.is_dir() else None)
     methods = configured_methods(config.get("simulate") or {}, config.get("baseline") or {})
     subjects = []
     for name, cfg in config["subjects"].items():
@@ -2118,6 +2176,7 @@ def build_report(
         for t in s.simulate_trials
         for m in methods
     ]
+    outcomes = [_explain_missing(o, subjects) for o in outcomes]
     summary = build_summary(subjects, outcomes)
     n_ok = int((summary["status"] == "ok").sum())
     log.info(
@@ -2229,6 +2288,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="JSON/YAML list of {stage, subject, [trial], [run], reason} for outputs "
         "the workflow skipped (repeatable)",
     )
+    parser.add_argument(
+        "--logs",
+        type=Path,
+        default=Path("logs"),
+        help="the workflow's log directory (logs/<stage>/<subject>/...): the error line of a "
+        "failed job becomes the reason of its missing output (default: logs; ignored if absent)",
+    )
 
 
 def run(args: argparse.Namespace) -> None:
@@ -2239,8 +2305,5 @@ def run(args: argparse.Namespace) -> None:
         out=out,
         title=args.title,
         skipped_files=args.skipped,
+        logs_dir=args.logs,
     )
-
-
-def _dumps(obj: Any) -> str:  # pragma: no cover - debugging helper
-    return json.dumps(obj, indent=2, default=str)

@@ -136,7 +136,8 @@ def comparison_bars(summary: pd.DataFrame, path: Path) -> None:
         for yi, v in zip(y, vals, strict=True):
             ax.text(0, yi, "  n/a" if not np.isfinite(v) else "", va="center", fontsize=8)
         ax.set_xlabel(label)
-        if np.nanmax(np.append(vals, 0)) > 0 and col != "angle_err_max_rad":
+        pos = vals[np.isfinite(vals) & (vals > 0)]
+        if pos.size and pos.max() / pos.min() > 100.0:  # log only across decades
             ax.set_xscale("log")
     axes[0][0].set_yticks(y, labels)
     axes[0][0].invert_yaxis()

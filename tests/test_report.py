@@ -252,7 +252,11 @@ def test_summary_reproduces_known_angle_errors(built):
 def test_report_tolerates_an_empty_results_tree(tmp_path):
     cfg = {
         "subjects": {"s": {"trials": {"t1": "x.c3d"}, "chair_plate": "none", "mass_kg": 60}},
-        "simulate": {"approaches": ["one"], "postures": ["inertia"], "controllers": ["analytic"]},
+        "simulate": {
+            "approaches": ["one"],
+            "postures": ["inertia", "general"],
+            "controllers": ["analytic"],
+        },
         "baseline": {"enabled": True},
     }
     (tmp_path / "config.yaml").write_text(yaml.safe_dump(cfg))
@@ -263,10 +267,32 @@ def test_report_tolerates_an_empty_results_tree(tmp_path):
         out=tmp_path / "results" / "report",
     )
     runs = summary[summary["status"] != "reference"]
-    assert list(runs["status"]) == ["missing", "missing"]
+    assert list(runs["status"]) == ["missing"] * 3
+    assert runs["reason"].str.startswith("not run (no sagittal output)").all()
     assert failed == {}
     page = (tmp_path / "results" / "report" / "index.html").read_text()
     assert "no chair plate" in page
+
+    # the workflow's job logs explain failures: the error line becomes the reason
+    logs = tmp_path / "logs"
+    (logs / "simulate" / "s" / "t1").mkdir(parents=True)
+    (logs / "simulate" / "s" / "t1" / "one_general_analytic.log").write_text(
+        "12:00:00 INFO sts_pipeline.simulate: simulate ...\n"
+        "sts simulate: error: x.parquet: simulation stopped: diverged (at t = 2.2 s)\n"
+    )
+    (logs / "ingest" / "s").mkdir(parents=True)
+    (logs / "ingest" / "s" / "t1.log").write_text("sts ingest: error: x.c3d: file not found\n")
+    summary, _ = build_report(
+        results=tmp_path / "results",
+        config_path=tmp_path / "config.yaml",
+        out=tmp_path / "results" / "report",
+        logs_dir=logs,
+    )
+    runs = summary[summary["status"] != "reference"].set_index("posture")
+    assert runs.loc["general", "status"] == "failed"
+    assert "diverged (at t = 2.2 s)" in runs.loc["general", "reason"]
+    assert runs.loc["inertia", "status"] == "missing"
+    assert "ingest error: x.c3d: file not found" in runs.loc["inertia", "reason"]
 
 
 def test_cli_help_and_bad_config(tmp_path, capsys):
