@@ -270,8 +270,13 @@ def ingest_recording(
 # ---------------------------------------------------------------- command line
 
 
-def read_recording(path: str | Path, *, mot: str | Path | None = None) -> Recording:
-    """Read a .c3d or .trc file (format from the extension)."""
+def read_recording(
+    path: str | Path, *, mot: str | Path | None = None, isolate: bool = False
+) -> Recording:
+    """Read a .c3d or .trc file (format from the extension).
+
+    ``isolate`` reads a c3d in a child process (see :func:`sts_pipeline.io.c3d.read_c3d`).
+    """
     path = Path(path)
     if not path.exists():
         raise InputError(path, "file not found")
@@ -281,7 +286,7 @@ def read_recording(path: str | Path, *, mot: str | Path | None = None) -> Record
     if suffix == ".c3d":
         if mot is not None:
             raise InputError(mot, "--mot is only for .trc recordings (c3d files carry plates)")
-        return read_c3d(path)
+        return read_c3d(path, isolate=isolate)
     if suffix == ".trc":
         return read_trc(path, mot=mot)
     raise InputError(path, f"not a c3d or trc file (extension {path.suffix or 'none'!r})")
@@ -329,7 +334,7 @@ def run(args: argparse.Namespace) -> None:
     out = Path(args.out)
     if args.max_gap_s < 0 or args.cop_min_force_n < 0 or args.cop_margin_m < 0:
         raise InputError(None, "--max-gap-s, --cop-min-force-n and --cop-margin-m must be >= 0")
-    rec = read_recording(path, mot=args.mot)
+    rec = read_recording(path, mot=args.mot, isolate=True)
     log.info(
         "%s: %s, %d frames at %g Hz, %d points, %d plates",
         path,

@@ -206,3 +206,52 @@ def test_text_file_renamed_c3d(tmp_path):
     fake.write_text("this is not a c3d file\n" * 40)
     with pytest.raises(InputError, match="not a c3d file"):
         read_c3d(fake)
+
+
+def _first_scalar_parameter(data: bytes) -> int:
+    """Byte position of the ndims field of the first parameter with 0 dimensions."""
+    pos = (data[0] - 1) * 512 + 4
+    while True:
+        name_len = abs(int.from_bytes(data[pos : pos + 1], "little", signed=True))
+        group_id = int.from_bytes(data[pos + 1 : pos + 2], "little", signed=True)
+        off_pos = pos + 2 + name_len
+        if group_id > 0 and data[off_pos + 3] == 0:
+            return off_pos + 3
+        pos = off_pos + int.from_bytes(data[off_pos : off_pos + 2], "little", signed=True)
+
+
+def test_corrupted_dimension_count_detected(tmp_path):
+    """ndims 0 -> 157 made ezc3d 1.7.2 crash with a segmentation fault (found by fuzzing)."""
+    data = bytearray(small_file(tmp_path).read_bytes())
+    data[_first_scalar_parameter(bytes(data))] = 157
+    bad = tmp_path / "bad.c3d"
+    bad.write_bytes(bytes(data))
+    with pytest.raises(InputError, match="dimensions outside its record"):
+        check_c3d_structure(bad)
+
+
+def test_isolated_read_equals_in_process(tmp_path):
+    path = small_file(tmp_path)
+    a, b = read_c3d(path), read_c3d(path, isolate=True)
+    assert a.labels == b.labels and a.events == b.events and a.subject_data == b.subject_data
+    np.testing.assert_array_equal(a.points_m, b.points_m)
+    np.testing.assert_array_equal(a.plates[0].force_N, b.plates[0].force_N)
+
+
+def test_isolated_read_turns_crash_and_hang_into_input_error(tmp_path, monkeypatch):
+    import subprocess
+
+    path = small_file(tmp_path)
+
+    def crash(cmd, **kw):
+        return subprocess.CompletedProcess(cmd, -11, b"", b"")
+
+    def hang(cmd, **kw):
+        raise subprocess.TimeoutExpired(cmd, kw.get("timeout"))
+
+    monkeypatch.setattr(subprocess, "run", crash)
+    with pytest.raises(InputError, match="ezc3d crashed reading it, signal 11"):
+        read_c3d(path, isolate=True)
+    monkeypatch.setattr(subprocess, "run", hang)
+    with pytest.raises(InputError, match="did not finish reading it in 5 s"):
+        read_c3d(path, isolate=True, timeout_s=5)

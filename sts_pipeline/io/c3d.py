@@ -194,40 +194,123 @@ def _scale_is_negative(b: bytes, proc: int) -> bool:
 
 
 def _walk_parameters(path: Path, block: bytes, end: str) -> None:
-    """Follow the parameter records; every record must lie inside the section."""
+    """Follow the parameter records; every record and its content must lie inside the section.
+
+    A parameter record is: name length (int8, negative = locked), group id
+    (int8, negative for a group), name, offset to the next record (int16,
+    from the offset word), then for a parameter: type (-1 char, 1 byte,
+    2 int16, 4 float), number of dimensions, dimensions (uint8 each), data,
+    description length, description; for a group: description length and
+    description.
+    """
     pos, n_records, size = 0, 0, len(block)
+
+    def bad(what: str) -> InputError:
+        return InputError(path, f"corrupted c3d parameter section ({what})")
+
     while True:
         if pos + 2 > size:
-            raise InputError(path, "corrupted c3d parameter section (record outside the section)")
+            raise bad("record outside the section")
         name_len = abs(struct.unpack("b", block[pos : pos + 1])[0])
+        group_id = struct.unpack("b", block[pos + 1 : pos + 2])[0]
         if name_len == 0:
             return
         if pos + 2 + name_len + 2 > size:
-            raise InputError(path, "corrupted c3d parameter section (record outside the section)")
+            raise bad("record outside the section")
         name = block[pos + 2 : pos + 2 + name_len]
         if not all(32 < c < 127 for c in name):
-            raise InputError(path, "corrupted c3d parameter section (unreadable parameter name)")
+            raise bad("unreadable parameter name")
         off_pos = pos + 2 + name_len
         offset = struct.unpack(end + "h", block[off_pos : off_pos + 2])[0]
         n_records += 1
+        if offset < 0 or off_pos + offset > size:
+            raise bad("record outside the section")
+        limit = off_pos + offset if offset else size
+        q = off_pos + 2
+        if group_id > 0:  # a parameter: type, dimensions, data
+            if q + 2 > limit:
+                raise bad(f"parameter {name.decode()} truncated")
+            ptype = struct.unpack("b", block[q : q + 1])[0]
+            ndims = block[q + 1]
+            if ptype not in (-1, 1, 2, 4):
+                raise bad(f"parameter {name.decode()} has type {ptype}")
+            if q + 2 + ndims > limit:
+                raise bad(f"parameter {name.decode()} dimensions outside its record")
+            dims = block[q + 2 : q + 2 + ndims]
+            q += 2 + ndims + abs(ptype) * int(np.prod(list(dims), dtype=np.int64))
+        elif group_id == 0:
+            raise bad(f"record {name.decode()} has group id 0")
+        if q + 1 > limit or q + 1 + block[q] > limit:
+            raise bad(f"{name.decode()} data outside its record")
         if offset == 0:
             return
-        if offset < 0 or off_pos + offset > size:
-            raise InputError(path, "corrupted c3d parameter section (record outside the section)")
         if n_records > 100_000:
-            raise InputError(path, "corrupted c3d parameter section (too many records)")
+            raise bad("too many records")
         pos = off_pos + offset
 
 
 # ---------------------------------------------------------------- reading
 
+DEFAULT_TIMEOUT_S = 120.0
 
-def read_c3d(path: str | Path) -> Recording:
+
+def _read_isolated(path: Path, timeout_s: float) -> Recording:
+    """Run :func:`read_c3d` in a child interpreter and unpickle its result."""
+    import pickle
+    import subprocess
+    import sys
+    import tempfile
+
+    with tempfile.TemporaryDirectory(prefix="sts_c3d_") as tmp:
+        result = Path(tmp) / "recording.pickle"
+        code = "import sys; from sts_pipeline.io.c3d import _child_main; _child_main(sys.argv[1:])"
+        cmd = [sys.executable, "-c", code, str(path), str(result)]
+        try:
+            proc = subprocess.run(cmd, capture_output=True, timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            raise InputError(
+                path, f"corrupted c3d file (ezc3d did not finish reading it in {timeout_s:g} s)"
+            ) from None
+        if proc.returncode < 0:
+            raise InputError(
+                path, f"corrupted c3d file (ezc3d crashed reading it, signal {-proc.returncode})"
+            )
+        if proc.returncode != 0 or not result.is_file():
+            tail = proc.stderr.decode(errors="replace").strip().splitlines()[-1:] or ["no output"]
+            raise RuntimeError(f"c3d reader child process failed: {tail[0]}")
+        with open(result, "rb") as f:
+            kind, payload = pickle.load(f)
+    if kind == "error":
+        raise InputError(path, payload)
+    return payload
+
+
+def _child_main(argv: list[str]) -> int:
+    """Child side of :func:`_read_isolated`: read FILE, pickle the result (or the error) to OUT."""
+    import pickle
+
+    src, out = argv
+    try:
+        payload: tuple[str, Any] = ("ok", read_c3d(src))
+    except InputError as exc:
+        payload = ("error", exc.message)
+    with open(out, "wb") as f:
+        pickle.dump(payload, f, protocol=pickle.HIGHEST_PROTOCOL)
+    return 0
+
+
+def read_c3d(
+    path: str | Path, *, isolate: bool = False, timeout_s: float = DEFAULT_TIMEOUT_S
+) -> Recording:
     """Read a c3d file into a :class:`Recording` (SI units, lab frame of the file).
 
     Parameters
     ----------
     path : the c3d file
+    isolate : read in a child process, so that a file which crashes ezc3d
+        (segmentation fault) or makes it loop is an ``InputError`` rather than
+        a dead or hung ``sts`` process (costs ~0.1 s); the CLI uses this
+    timeout_s : with ``isolate``, give up after this long [s]
 
     Raises
     ------
@@ -239,6 +322,8 @@ def read_c3d(path: str | Path) -> Recording:
     if not path.is_file():
         raise InputError(path, "file not found")
     check_c3d_structure(path)
+    if isolate:
+        return _read_isolated(path, timeout_s)
     import ezc3d  # imported here so that `sts --help` stays fast
 
     try:
@@ -297,13 +382,18 @@ def read_c3d(path: str | Path) -> Recording:
     )
 
 
+def _text(value: Any) -> str:
+    """A c3d string as valid UTF-8 (ezc3d keeps undecodable bytes as surrogates)."""
+    return str(value).encode("utf-8", errors="replace").decode("utf-8").strip()
+
+
 def _string_param(group: dict, name: str, default: str = "") -> str:
     if name not in group:
         return default
     value = group[name]["value"]
     if isinstance(value, list | tuple):
-        return str(value[0]) if value else default
-    return str(value)
+        return _text(value[0]) if value else default
+    return _text(value)
 
 
 def _list_param(group: dict, name: str) -> list[str]:
@@ -314,7 +404,7 @@ def _list_param(group: dict, name: str) -> list[str]:
             if i > 0:
                 break
             continue
-        out.extend(str(v).strip() for v in group[key]["value"])
+        out.extend(_text(v) for v in group[key]["value"])
     return out
 
 
@@ -325,7 +415,7 @@ def _labels(point: dict, n: int, params: dict) -> list[str]:
     subjects = params.get("SUBJECTS", {})
     uses_prefixes = np.ravel(subjects.get("USES_PREFIXES", {}).get("value", [0]))
     if "NAMES" in subjects and uses_prefixes.size and int(uses_prefixes[0]):
-        prefixes = {f"{s.strip()}:" for s in subjects["NAMES"]["value"] if s.strip()}
+        prefixes = {f"{s}:" for s in _list_param(subjects, "NAMES") if s}
     out = []
     for lab in labels:
         for p in prefixes:
@@ -496,8 +586,8 @@ def _subject_data(params: dict) -> dict[str, Any]:
         if arr.size != 1:
             continue
         v = arr[0].item() if hasattr(arr[0], "item") else arr[0]
-        raw[key] = v
-        if not isinstance(v, int | float):
+        raw[key] = _text(v) if isinstance(v, str) else v
+        if not isinstance(v, int | float) or not np.isfinite(v):
             continue
         low = key.lower()
         if low == "bodymass":
@@ -510,11 +600,11 @@ def _subject_data(params: dict) -> dict[str, Any]:
         out["processing_as_in_file"] = raw
     subj = params.get("SUBJECTS", {})
     if "NAMES" in subj:
-        names = [s.strip() for s in subj["NAMES"]["value"] if s.strip()]
+        names = [s for s in _list_param(subj, "NAMES") if s]
         if names:
             out["name"] = names[0]
     if "MARKER_SETS" in subj:
-        sets = [s.strip() for s in subj["MARKER_SETS"]["value"] if s.strip()]
+        sets = [s for s in _list_param(subj, "MARKER_SETS") if s]
         if sets:
             out["marker_set"] = sets[0]
     return out
