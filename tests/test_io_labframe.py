@@ -108,3 +108,23 @@ def test_side_pairs_recognises_vicon_and_opencap_names():
              "LeftFemurCOM", "RightFemurCOM"]  # fmt: skip
     got = {k for _, _, k in side_pairs(names)}
     assert got == {"asi", "knee", "asis", "femurcom"}
+
+
+def test_seated_with_feet_far_forward_and_no_head():
+    """Foot->pelvis vector 52 deg from the vertical: flat feet still give the vertical."""
+    body = {  # (forward, left, up) [m]
+        "LTOE": (0.75, 0.1, 0.03), "RTOE": (0.75, -0.1, 0.03),
+        "LHEE": (0.55, 0.1, 0.04), "RHEE": (0.55, -0.1, 0.04),
+        "LANK": (0.60, 0.12, 0.08), "RANK": (0.60, -0.12, 0.08),
+        "LHJC": (0.05, 0.09, 0.45), "RHJC": (0.05, -0.09, 0.45),
+        "LASI": (0.12, 0.12, 0.55), "RASI": (0.12, -0.12, 0.55),
+        "LPSI": (-0.08, 0.05, 0.58), "RPSI": (-0.08, -0.05, 0.58),
+        "r_shank_antsup": (0.58, -0.1, 0.35),  # a shank marker, not a foot marker
+    }  # fmt: skip
+    r = body_to_lab(OPENSIM_AXES)
+    labels = list(body)
+    pts = np.tile(np.array([body[n] for n in labels]) @ r.T, (5, 1, 1))
+    lab = detect_lab_frame(labels=labels, points=pts)
+    np.testing.assert_array_equal(lab.vertical_axis, r[:, 2])
+    np.testing.assert_array_equal(lab.forward_axis, r[:, 0])
+    assert "52 deg off" in lab.method and "foot markers (6)" in lab.method

@@ -6,11 +6,13 @@ Vertical (snapped to the nearest coordinate axis, which a levelled lab has):
 the mean vector from the foot markers (toe, heel, ankle, calcaneus,
 metatarsal, ankle joint centre) to the upper-body markers (head, C7,
 shoulders, sternum, ASIS/PSIS, hip joint centres), over all markers and
-frames. Its dominant component must carry at least ``cos 45 deg`` of its
-length. Without such markers, the plates decide: the axis of the plate
-normals, pointing from the plate surfaces to the marker centroid. When both
-markers and loaded plates exist, the axis along which the plate forces act
-must agree with the marker answer (cross-check).
+frames, divided per axis by the spread of the foot markers along that axis
+(feet are long and wide but flat); the best axis must score twice the next
+and the upper body be at least 0.2 m above the feet. Without such markers,
+the plates decide: the axis of the plate normals, pointing from the plate
+surfaces to the marker centroid. When both markers and loaded plates exist,
+the axis along which the plate forces act must agree with the marker answer
+(cross-check).
 
 Forward (direction the body faces): ``forward = left x up`` where *left* is
 the horizontal part of the mean ``L* - R*`` vector over left/right marker
@@ -32,7 +34,7 @@ import numpy as np
 
 from sts_pipeline.errors import InputError
 
-_FOOT = re.compile(r"(toe|hee|heel|calc|meta|mt[1-5]|fm[1-5]|ank|ajc)", re.I)
+_FOOT = re.compile(r"(toe|hee|heel|calc|meta|mt[1-5]|fm[1-5]|(?<!sh)ank|ajc)", re.I)
 _UPPER = re.compile(r"(head|hed|fhd|bhd|c7|shoulder|sho$|clav|strn|stern|asi|psi|hjc|t10)", re.I)
 _TOE = re.compile(r"(toe|5meta|meta|mt[1-5]|fm[1-5])$", re.I)
 _HEEL = re.compile(r"(hee|heel|calc)$", re.I)
@@ -42,7 +44,7 @@ _SIDE = re.compile(r"^(left|right|l|r)([_.\- ]?)(.+)$", re.I)
 
 AXIS_NAMES = ("x", "y", "z")
 SNAP_FORWARD_DEG = 15.0
-MIN_VERTICAL_FRACTION = float(np.cos(np.radians(45.0)))
+MIN_SEPARATION_M = 0.2
 MAX_CUE_DISAGREEMENT_DEG = 60.0
 
 
@@ -121,24 +123,47 @@ def side_pairs(labels: Sequence[str]) -> list[tuple[int, int, str]]:
     return [(left[k], right[k], k) for k in sorted(left) if k in right]
 
 
+def _spread(points: np.ndarray, idx: list[int]) -> np.ndarray:
+    """RMS spread across markers ``idx`` along each axis, averaged over frames, shape (3,) [m]."""
+    sub = points[:, idx, :]
+    ok = np.isfinite(sub).all(axis=2)  # (n_frames, n_idx)
+    n = ok.sum(axis=1)
+    use = n >= 2
+    if not use.any():
+        return np.zeros(3)
+    x = np.where(ok[..., None], sub, 0.0)[use]
+    cnt = n[use][:, None]
+    mean = x.sum(axis=1) / cnt
+    var = (np.where(ok[use][..., None], (x - mean[:, None, :]) ** 2, 0.0)).sum(axis=1) / cnt
+    return np.sqrt(var.mean(axis=0))
+
+
 def _vertical_from_markers(
     labels: Sequence[str], points: np.ndarray
 ) -> tuple[np.ndarray, str] | None:
+    """Up = the axis along which the upper body sits far above feet that lie flat.
+
+    Score per axis: separation of the upper-body and foot markers divided by the
+    spread of the foot markers along it (feet are long and wide but flat), so a
+    seated subject with the feet well forward of the pelvis is still resolved.
+    """
     foot = [i for i, n in enumerate(labels) if _FOOT.search(n)]
     upper = [i for i, n in enumerate(labels) if _UPPER.search(n) and i not in foot]
     lo, hi = _mean_position(points, foot), _mean_position(points, upper)
     if lo is None or hi is None:
         return None
     d = hi - lo
-    k = int(np.argmax(np.abs(d)))
-    frac = abs(d[k]) / np.linalg.norm(d)
-    if frac < MIN_VERTICAL_FRACTION:
+    score = np.abs(d) / (_spread(points, foot) + 0.01)
+    order = np.argsort(score)[::-1]
+    k = int(order[0])
+    if abs(d[k]) < MIN_SEPARATION_M or score[k] < 2.0 * score[order[1]]:
         return None
     up = _unit_axis(k, d[k])
-    tilt = np.degrees(np.arccos(min(1.0, frac)))
+    tilt = np.degrees(np.arccos(min(1.0, abs(d[k]) / np.linalg.norm(d))))
     how = (
-        f"vertical {_axis_label(up)}: foot markers ({len(foot)}) lowest and upper-body markers "
-        f"({len(upper)}) highest along it; foot->upper-body vector {tilt:.0f} deg from the axis"
+        f"vertical {_axis_label(up)}: foot markers ({len(foot)}) lowest and flattest, upper-body "
+        f"markers ({len(upper)}) {abs(d[k]):.2f} m above them (score {score[k]:.0f} vs "
+        f"{score[order[1]]:.0f} for the next axis; foot->upper-body vector {tilt:.0f} deg off)"
     )
     return up, how
 
