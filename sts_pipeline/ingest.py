@@ -224,10 +224,10 @@ def ingest_recording(
             )
     columns: dict[str, np.ndarray] = {}
     n_a = rec.n_analog
-    if rec.plates:
+    if rec.analog_rate_hz:
         columns["time_s"] = np.arange(n_a) / rec.analog_rate_hz
     else:
-        columns["time_s"] = np.zeros(0)
+        columns["time_s"] = np.zeros(0)  # no analog clock: an empty table
     for p in rec.plates:
         f = sign * np.asarray(p.force_N, dtype=float)
         m = sign * np.asarray(p.moment_Nm, dtype=float)

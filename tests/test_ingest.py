@@ -317,3 +317,25 @@ def test_help_documents_inputs_outputs_options(capsys):
     words += ["--required-markers", "--mot", "--subject", "--trial", "--out"]
     for word in words:
         assert word in text
+
+
+def test_trc_with_mot_on_the_cli(tmp_path, capsys):
+    from c3d_factory import OPENSIM_AXES, standing_points
+    from test_io_trc import write_mot, write_trc
+
+    labels, pts = standing_points(20, lab_axes=OPENSIM_AXES)
+    trc = write_trc(tmp_path / "a.trc", labels, pts)
+    t = np.arange(200) / 1000.0
+    f = np.tile([0.0, 700.0, 0.0], (200, 1))
+    p = np.tile([0.05, 0.0, 0.0], (200, 1))
+    mot = write_mot(tmp_path / "a.mot", t, [f], [p], [np.zeros((200, 3))], prefixes=("ground_",))
+    out = tmp_path / "out"
+    assert run_ingest(trc, "--out", out, "--mot", mot) == 0
+    _, forces, meta = read_outputs(out)
+    assert meta["analog_rate_hz"] == pytest.approx(1000.0) and len(forces) == 200
+    assert set(meta["provenance"]["inputs"]) == {str(trc), str(mot)}
+    np.testing.assert_allclose(forces["fp1_COPx_m"], 0.05)
+    c3d = write_c3d(tmp_path / "b.c3d", standing_spec(n_frames=10))
+    capsys.readouterr()
+    assert run_ingest(c3d, "--out", tmp_path / "o2", "--mot", mot) == 2
+    assert "--mot is only for .trc" in capsys.readouterr().err
