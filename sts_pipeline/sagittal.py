@@ -363,6 +363,8 @@ class RiseWindow:
     hi: int  # last frame before the next sit-down (or the clip end)
 
 
+SMOOTH_S = 0.01  # moving-average window for the chair-force noise floor [s]
+NOISE_K = 4.0  # noise-floor level in sigmas of the smoothed unloaded force
 MIN_RISE_M = 0.08  # hip must rise at least this much for a rise
 RISE_LOW, RISE_HIGH = 0.3, 0.7  # hysteresis bands as fractions of the hip range
 
@@ -490,11 +492,14 @@ def chair_seat_off(
 ) -> ChairSeatOff:
     """Seat-off from the chair's vertical force on the body, analog rate.
 
-    The unloaded baseline b is the median force over the 0.5 s after the first
-    sub-threshold sample following the seated load; the last sample in
-    [t_lo, t_hi] at which F_y - b exceeds ``threshold_bw`` x body weight is
-    refined by ``_quadratic_zero`` (the zero of a parabola fitted to the
-    unloading tail), the buttocks' last contact.
+    The unloaded baseline b and the noise sigma (of the 10 ms moving average)
+    come from 0.2-0.7 s after the first sample below ``threshold_bw`` x body
+    weight. The last crossing t1 of that threshold (above b) is refined to the
+    later of (a) the last instant the moving average exceeds b + 4 sigma (the
+    noise floor; at least 1e-4 body weight) and (b) the zero of a parabola
+    fitted to the unloading tail (``_quadratic_zero``): the buttocks' last
+    contact. (a) catches slowly fading (Gaussian-like) tails, (b) extrapolates
+    tangential touch-downs that sink into the noise.
 
     Raises
     ------
@@ -512,16 +517,19 @@ def chair_seat_off(
             "wrong --chair-plate? (use --chair-plate none for kinematic seat-off)"
         )
     thr = threshold_bw * weight_n
-    # unloaded baseline from the span after the coarse crossing
+    rate = 1.0 / np.median(np.diff(ta))
+    # unloaded baseline and noise from 0.2-0.7 s after the coarse crossing
     i_max = int(np.argmax(fa))
     after = np.nonzero(fa[i_max:] < thr)[0]
-    baseline = 0.0
+    n_ma = max(1, int(round(SMOOTH_S * rate)) | 1)
+    f_s = np.convolve(fa, np.ones(n_ma) / n_ma, mode="same")  # centred moving average
+    baseline, noise = 0.0, None
     if after.size:
         i_c = i_max + int(after[0])
-        rate = 1.0 / np.median(np.diff(ta))
-        span = fa[i_c : i_c + int(0.5 * rate)]
-        if span.size > 10:
-            baseline = float(np.median(span))
+        span = slice(i_c + int(0.2 * rate), i_c + int(0.7 * rate))
+        if fa[span].size > 10 * n_ma:
+            baseline = float(np.median(fa[span]))
+            noise = 1.4826 * float(np.median(np.abs(f_s[span] - np.median(f_s[span]))))
     above = np.nonzero(fa - baseline > thr)[0]
     i = int(above[-1])
     if i + 1 >= ta.size:
@@ -531,9 +539,15 @@ def chair_seat_off(
         )
     f = fa - baseline
     t1 = _crossing(ta, f, i, thr)
-    t_so = _quadratic_zero(ta, f, i, lo=thr, hi=max(5 * thr, 0.25 * weight_n))
-    if t_so is None:
-        t_so = t1
+    # (a) the smoothed force reaching the noise floor (4 sigma above the baseline)
+    level = max(NOISE_K * noise, 1e-4 * weight_n) if noise is not None else thr
+    g = f_s - baseline
+    j_end = int(np.searchsorted(ta, t1 + 0.3))
+    idx = np.nonzero(g[:j_end] > level)[0]
+    t_nf = _crossing(ta, g, int(idx[-1]), level) if idx.size else t1
+    # (b) the zero of a parabola through the unloading tail
+    t_q = _quadratic_zero(ta, f, i, lo=thr, hi=max(5 * thr, 0.25 * weight_n))
+    t_so = max(t_nf, t1 if t_q is None else t_q)
     return ChairSeatOff(time_s=t_so, threshold_n=thr, baseline_n=baseline, seated_load_n=seated)
 
 

@@ -292,7 +292,8 @@ def test_seat_off_linear_unload_exact(trial, result):
     assert len(ev["rises"]) == 1 and ev["selected_rise"] == 0
     r = ev["rises"][0]
     assert r["complete"]
-    assert ev["seat_off_s"] == pytest.approx(trial[3]["t_so"], abs=1e-3)
+    # late by at most half the 10 ms moving-average window for a kinked unloading
+    assert 0.0 <= ev["seat_off_s"] - trial[3]["t_so"] < 0.006
     assert r["start_s"] < r["seat_off_s"] < r["standing_s"]
     assert 1.0 < r["start_s"] < 1.5  # the trunk starts leaning at 1.2 s
     assert 2.9 < r["standing_s"] < 3.6
