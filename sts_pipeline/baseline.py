@@ -51,10 +51,8 @@ from scipy import optimize
 from sts_pipeline.bezier import (
     BezierSegment,
     CompositeCurve,
-    bernstein_derivatives,
     evaluate_time_batch,
     fit_values,
-    invert_time_batch,
     segment_sensitivities,
 )
 from sts_pipeline.errors import InputError
@@ -63,6 +61,8 @@ log = logging.getLogger(__name__)
 
 CONTROL_NAMES: tuple[str, str, str] = ("hip_x", "hip_y", "hat_phi")
 JOINTS: tuple[str, str, str, str] = ("hip", "knee", "ankle", "toe")
+#: Standing torques are means over the last this-many seconds (as in simulate) [s]
+STANDING_WINDOW_S = 0.5
 Method = Literal["SLSQP", "trust-constr"]
 Init = Literal["thesis", "measured"]
 
@@ -444,33 +444,48 @@ class ControlProblem:
         return np.array(rows), np.array(rhs)
 
 
+def curve_sensitivities(
+    problem: ControlProblem, theta: np.ndarray
+) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """Per control: (v, dv/dt, d2v/dt2) on the motion grid, (3, N), and their exact
+    gradients with respect to the free values and the free times, (3, N, m_v) and
+    (3, N, m_t) (``bezier.segment_sensitivities`` restricted to the free coordinates)."""
+    lay = problem.layout
+    out = []
+    for k, (times, values) in enumerate(lay.unpack_batch(theta, problem.motion)):
+        n = lay.degrees[k]
+        y, d_values, d_times = segment_sensitivities(
+            problem.safe_times(times)[0], values[0], problem.grid_s
+        )
+        dv_free = d_values[:, :, 2 : n - 1] if n >= 4 else d_values[:, :, :0]
+        out.append((y, dv_free, d_times[:, :, 1:n]))
+    return out
+
+
 def reach_margin_and_jacobian(
-    problem: ControlProblem, theta: np.ndarray, l_max: float, ks_rho: float | None = None
+    problem: ControlProblem,
+    theta: np.ndarray,
+    l_max: float,
+    ks_rho: float | None = None,
+    sens: list[tuple[np.ndarray, np.ndarray, np.ndarray]] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Reach condition l_max - |(X, Y)| >= 0 on the motion grid and its analytic Jacobian.
 
     With ``ks_rho`` [1/m] the N sample conditions are aggregated into one
     (Kreisselmeier-Steinhauser), conservative by at most ln(N) / ks_rho.
-
-    The curve is linear in its values (dv(t)/dv_i = B_i(u)); a control time moves
-    the curve along itself (dv(t)/dt_i = -dv/dt B_i(u), from t(u) = t held).
+    ``sens`` reuses :func:`curve_sensitivities` of the same ``theta``.
     """
     lay = problem.layout
-    g = np.zeros((2, problem.grid_s.size))
-    jac = np.zeros((2, problem.grid_s.size, lay.size))
+    sens = curve_sensitivities(problem, theta) if sens is None else sens
+    N = problem.grid_s.size
+    g = np.zeros((2, N))
+    jac = np.zeros((2, N, lay.size))
     for k in (0, 1):
-        times, values = lay.unpack_batch(theta, problem.motion)[k]
-        times = problem.safe_times(times)
-        n = lay.degrees[k]
-        u = invert_time_batch(times, problem.grid_s)[0]
-        B, dB, _ = bernstein_derivatives(n, u)
-        v = B @ values[0]
-        dv = (dB @ values[0]) / (dB @ times[0])
-        g[k] = v
+        y, dv_free, dt_free = sens[k]
         st, sv = lay.slices(k)
-        jac[k][:, st] = -dv[:, None] * B[:, 1:n]
-        if n >= 4:
-            jac[k][:, sv] = B[:, 2 : n - 1]
+        g[k] = y[0]
+        jac[k][:, st] = dt_free[0]
+        jac[k][:, sv] = dv_free[0]
     d = np.hypot(g[0], g[1])
     dsafe = np.maximum(d, 1e-12)
     dd = (g[0][:, None] * jac[0] + g[1][:, None] * jac[1]) / dsafe[:, None]
@@ -588,6 +603,9 @@ class _RoundObjective:
         self.A, self.b = prob.time_ordering()
         self.bounds = prob.bounds()
         self.cache: dict[bytes, tuple[float, np.ndarray]] = {}
+        self._values: dict[bytes, float] = {}
+        self._sens: dict[bytes, list] = {}
+        self._curves: dict[bytes, list] = {}
         self.nfev = 0
         self.best_cost = np.inf
         self.best_theta = prob.theta()
@@ -598,74 +616,124 @@ class _RoundObjective:
         self.counter["traj"] += theta.shape[0]
         return self.constant_cost + self.objective(self.prob.evaluate_motion_batch(theta))
 
+    def sens(self, theta: np.ndarray) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """Memoised :func:`curve_sensitivities` (SLSQP asks f, g and constraints at one x)."""
+        key = theta.tobytes()
+        if key not in self._sens:
+            if len(self._sens) > 4:
+                self._sens.clear()
+            self._sens[key] = curve_sensitivities(self.prob, theta)
+        return self._sens[key]
+
+    def values(self, theta: np.ndarray) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """Memoised (v, dv/dt, d2v/dt2) of the three controls, each (1, N)."""
+        key = theta.tobytes()
+        if key in self._sens:
+            return [tuple(y[c][None] for c in range(3)) for y, _, _ in self._sens[key]]
+        if key not in self._curves:
+            if len(self._curves) > 4:
+                self._curves.clear()
+            self._curves[key] = self.prob.evaluate_motion_batch(theta[None])
+        return self._curves[key]
+
+    def reach(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return reach_margin_and_jacobian(
+            self.prob, theta, self.l_max, self.settings.reach_ks_rho, self.sens(theta)
+        )
+
+    def reach_margin(self, theta: np.ndarray) -> np.ndarray:
+        """Reach constraint value only (no Jacobian), from the memoised curve values."""
+        ctrl = self.values(theta)
+        d = np.hypot(ctrl[0][0][0], ctrl[1][0][0])
+        rho = self.settings.reach_ks_rho
+        if rho is None:
+            return self.l_max - d
+        dmax = d.max()
+        return np.array([self.l_max - dmax - np.log(np.exp(rho * (d - dmax)).sum()) / rho])
+
     def feasible(self, theta: np.ndarray) -> bool:
         ok = bool(np.all(self.A @ theta - self.b >= -1e-9))
         ok &= bool(np.all(theta >= self.bounds.lb - 1e-12))
         ok &= bool(np.all(theta <= self.bounds.ub + 1e-12))
         if ok and self.l_max is not None:
-            margin = reach_margin_and_jacobian(self.prob, theta, self.l_max)[0]
-            ok &= bool(np.all(margin >= -1e-9))
+            ok &= bool(np.all(self.reach_margin(theta) >= -1e-9))
         return ok
+
+    def _budget(self, n: int) -> None:
+        if self.counter["traj"] - self.start_traj + n > self.settings.maxfev:
+            raise _BudgetExhausted
+
+    def _uses_chain(self) -> bool:
+        return self.settings.gradient == "chain" and hasattr(
+            self.objective, "value_and_sample_gradient"
+        )
+
+    def _value(self, theta: np.ndarray) -> float:
+        self._budget(1)
+        if self._uses_chain():
+            self.counter["traj"] += 1
+            return self.constant_cost + float(self.objective(self.values(theta))[0])
+        return float(self.cost(theta)[0])
 
     def _value_and_grad(self, theta: np.ndarray) -> tuple[float, np.ndarray]:
         m = theta.size
-        h = self.settings.fd_step * np.maximum(1.0, np.abs(theta))
-        sample_grad = getattr(self.objective, "value_and_sample_gradient", None)
-        if self.settings.gradient == "fd" or sample_grad is None:
-            if self.counter["traj"] - self.start_traj + 2 * m + 1 > self.settings.maxfev:
-                raise _BudgetExhausted
+        if not self._uses_chain():
+            h = self.settings.fd_step * np.maximum(1.0, np.abs(theta))
+            self._budget(2 * m + 1)
             stack = np.vstack([theta, theta + np.diag(h), theta - np.diag(h)])
             c = self.cost(stack)
             return float(c[0]), (c[1 : m + 1] - c[m + 1 :]) / (2 * h)
-        if self.counter["traj"] - self.start_traj + 19 > self.settings.maxfev:
-            raise _BudgetExhausted
+        self._budget(19)
         self.counter["traj"] += 19  # one base + 18 sample-input perturbations
         lay = self.prob.layout
+        sens = self.sens(theta)
+        value, G = self.objective.value_and_sample_gradient(
+            [tuple(y[c][None] for c in range(3)) for y, _, _ in sens]
+        )
         grad = np.zeros(m)
-        sens = []
-        for times, values in lay.unpack_batch(theta, self.prob.motion):
-            y, d_values, d_times = segment_sensitivities(
-                self.prob.safe_times(times)[0], values[0], self.prob.grid_s
-            )
-            sens.append((y, d_values, d_times))
-        value, G = sample_grad([tuple(y[c][None] for c in range(3)) for y, _, _ in sens])
-        for k, (_, d_values, d_times) in enumerate(sens):
-            n = lay.degrees[k]
+        for k, (_, dv_free, dt_free) in enumerate(sens):
             st, sv = lay.slices(k)
             for c in range(3):
-                grad[st] += G[k][c] @ d_times[c][:, 1:n]
-                if n >= 4:
-                    grad[sv] += G[k][c] @ d_values[c][:, 2 : n - 1]
+                grad[st] += G[k][c] @ dt_free[c]
+                grad[sv] += G[k][c] @ dv_free[c]
         return self.constant_cost + float(value), grad
 
-    def value_and_grad(self, theta: np.ndarray) -> tuple[float, np.ndarray]:
+    def _record(self, theta: np.ndarray, c: float) -> None:
+        self.nfev += 1
+        if np.isfinite(c) and c < self.best_cost and self.feasible(theta):
+            self.best_cost, self.best_theta = c, theta.copy()
+
+    def f(self, theta: np.ndarray) -> float:
+        """Normalised cost; value only (line searches do not need the gradient)."""
+        key = theta.tobytes()
+        if key in self.cache:
+            return self.cache[key][0]
+        if key not in self._values:
+            if len(self._values) > 8:
+                self._values.clear()
+            c = self._value(theta)
+            self._values[key] = c / self.scale
+            self._record(theta, c)
+        return self._values[key]
+
+    def g(self, theta: np.ndarray) -> np.ndarray:
+        """Gradient of the normalised cost."""
         key = theta.tobytes()
         if key not in self.cache:
             c, g = self._value_and_grad(theta)
             self.cache.clear()
             self.cache[key] = (c / self.scale, g / self.scale)
-            self.nfev += 1
-            if np.isfinite(c) and c < self.best_cost and self.feasible(theta):
-                self.best_cost, self.best_theta = c, theta.copy()
-        return self.cache[key]
+            if key not in self._values:
+                self._record(theta, c)
+        return self.cache[key][1]
 
-    def f(self, theta: np.ndarray) -> float:
-        return self.value_and_grad(theta)[0]
-
-    def g(self, theta: np.ndarray) -> np.ndarray:
-        return self.value_and_grad(theta)[1]
+    def value_and_grad(self, theta: np.ndarray) -> tuple[float, np.ndarray]:
+        return self.f(theta), self.g(theta)
 
     def minimize(self, theta0: np.ndarray) -> optimize.OptimizeResult:
         """One scipy optimisation (SLSQP or trust-constr) from ``theta0``."""
-        prob, l_max, A, b, s = self.prob, self.l_max, self.A, self.b, self.settings
-        memo: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
-
-        def reach(th):
-            key = th.tobytes()
-            if key not in memo:
-                memo.clear()
-                memo[key] = reach_margin_and_jacobian(prob, th, l_max, s.reach_ks_rho)
-            return memo[key]
+        l_max, A, b, s = self.l_max, self.A, self.b, self.settings
+        reach = self.reach
 
         try:
             if s.method == "SLSQP":
@@ -674,7 +742,7 @@ class _RoundObjective:
                     cons.append(
                         {
                             "type": "ineq",
-                            "fun": lambda th: reach(th)[0],
+                            "fun": self.reach_margin,
                             "jac": lambda th: reach(th)[1],
                         }
                     )
@@ -692,7 +760,7 @@ class _RoundObjective:
                 if l_max is not None:
                     cons.append(
                         optimize.NonlinearConstraint(
-                            lambda th: reach(th)[0],
+                            self.reach_margin,
                             0.0,
                             np.inf,
                             jac=lambda th: reach(th)[1],
@@ -1135,60 +1203,78 @@ def _err_stats(err: np.ndarray, names: tuple[str, ...]) -> tuple[dict, dict]:
 def metrics(
     result: BaselineResult,
     reference: TrialReference,
-    invdyn: pd.DataFrame | None,
     *,
-    has_measured: bool | None = None,
+    tau_model_ref: tuple[np.ndarray, np.ndarray] | None,
+    tau_measured_ref: tuple[np.ndarray, np.ndarray] | None,
+    e2_source: str = "",
+    e3_skip_reason: str | None = None,
 ) -> dict[str, Any]:
     """Errors against the reference with the same keys as ``sts simulate``.
 
-    Angle errors per link (phi1..phi4), rate and acceleration errors when the
-    reference has them, torque errors e2 (vs inverse dynamics with the modelled
-    chair force) and e3 (vs the measured chair force) per joint and side, peak
-    and standing (mean over the standing part) torques per side.
+    Angle, rate and acceleration errors per link (phi1..phi4; rates and
+    accelerations when the reference has them), torque errors e2 (against
+    inverse dynamics with the modelled chair force) and e3 (with the measured
+    chair force) per joint and side, peak torques per side (signed value at the
+    largest magnitude) and standing torques (mean over the last
+    ``STANDING_WINDOW_S`` of the trial), as in simulate.
+
+    Parameters
+    ----------
+    result : the baseline trajectories
+    reference : the measured trial
+    tau_model_ref, tau_measured_ref : (time_s, per-side torques (k, 4) hip, knee,
+        ankle, toe) or None
+    e2_source, e3_skip_reason : provenance notes stored in the metrics
     """
     links = ("phi1", "phi2", "phi3", "phi4")
-    out: dict[str, Any] = {}
-    e = result.q - reference.phi
-    out["angle_err_max_rad"], out["angle_err_rms_rad"] = _err_stats(e, links)
+    m: dict[str, Any] = {}
+    m["angle_err_max_rad"], m["angle_err_rms_rad"] = _err_stats(result.q - reference.phi, links)
     if reference.dphi is not None:
-        out["rate_err_max_rad_s"], out["rate_err_rms_rad_s"] = _err_stats(
+        m["rate_err_max_rad_s"], m["rate_err_rms_rad_s"] = _err_stats(
             result.dq - reference.dphi, links
         )
     if reference.ddphi is not None:
-        out["acc_err_max_rad_s2"], out["acc_err_rms_rad_s2"] = _err_stats(
+        m["acc_err_max_rad_s2"], m["acc_err_rms_rad_s2"] = _err_stats(
             result.ddq - reference.ddphi, links
         )
+    t = result.time_s
     tau = result.tau_per_side
-    out["peak_tau_Nm_per_side"] = {
-        j: float(np.max(np.abs(tau[:, i]))) for i, j in enumerate(JOINTS)
+
+    def torque_err(ref):
+        t_ref, tau_ref = ref
+        keep = (t_ref >= t[0]) & (t_ref <= t[-1])
+        ours = np.column_stack([np.interp(t_ref[keep], t, tau[:, j]) for j in range(4)])
+        return _err_stats(ours - tau_ref[keep], JOINTS)
+
+    if tau_model_ref is not None:
+        m["e2_max_Nm_per_side"], m["e2_rms_Nm_per_side"] = torque_err(tau_model_ref)
+        m["e2_source"] = e2_source
+    if tau_measured_ref is not None:
+        m["e3_max_Nm_per_side"], m["e3_rms_Nm_per_side"] = torque_err(tau_measured_ref)
+    else:
+        m["e3_skipped"] = e3_skip_reason or "no measured-force reference torques"
+    m["peak_tau_Nm_per_side"] = {
+        j: float(tau[np.nanargmax(np.abs(tau[:, i])), i]) for i, j in enumerate(JOINTS)
     }
-    stand = result.time_s >= reference.t_standing_s
-    if not np.any(stand):
-        stand = np.zeros_like(stand)
-        stand[-1] = True
-    out["standing_tau_Nm_per_side"] = {
-        j: float(np.mean(tau[stand, i])) for i, j in enumerate(JOINTS)
-    }
-    skipped = {}
-    for key, src in (("e2", "model"), ("e3", "measured")):
-        cols = [f"tau_{j}_{src}_Nm_per_side" for j in JOINTS]
-        if invdyn is None:
-            skipped[key] = "no --invdyn file given"
-            continue
-        if not all(c in invdyn.columns for c in cols):
-            skipped[key] = f"invdyn file has no {src}-force torques"
-            continue
-        ref = np.column_stack([np.interp(result.time_s, invdyn["time_s"], invdyn[c]) for c in cols])
-        if not np.all(np.isfinite(ref)):
-            skipped[key] = f"invdyn {src}-force torques contain NaN"
-            out[f"{key}_max_Nm_per_side"], out[f"{key}_rms_Nm_per_side"] = _err_stats(
-                tau - ref, JOINTS
-            )
-            continue
-        out[f"{key}_max_Nm_per_side"], out[f"{key}_rms_Nm_per_side"] = _err_stats(tau - ref, JOINTS)
-    if skipped:
-        out["skipped"] = skipped
-    return out
+    stand = t >= t[-1] - STANDING_WINDOW_S
+    m["standing_tau_Nm_per_side"] = {j: float(np.mean(tau[stand, i])) for i, j in enumerate(JOINTS)}
+    m["standing_window_s"] = STANDING_WINDOW_S
+    return m
+
+
+def reference_torques(
+    model: Any, contact: Any | None, reference: TrialReference
+) -> np.ndarray | None:
+    """Per-side joint torques (k, 4) of the measured motion with the modelled chair force.
+
+    The e2 reference when no invdyn file is given (as in simulate); None when the
+    reference has no rates / accelerations.
+    """
+    if reference.dphi is None or reference.ddphi is None:
+        return None
+    q, dq, ddq = reference.phi, reference.dphi, reference.ddphi
+    F_bx, F_by = (0.0, 0.0) if contact is None else contact.forces(model, q, dq)
+    return model.joint_torques_per_side(model.inverse_dynamics(q, dq, ddq, F_bx, F_by))
 
 
 def result_table(result: BaselineResult) -> pd.DataFrame:
@@ -1255,7 +1341,6 @@ def summary(result: BaselineResult, metric: dict[str, Any]) -> dict[str, Any]:
             "end": final.t_end_s,
         },
         "metrics": metric,
-        **metric,
         "settings": {
             "max_iterations": s.max_iterations,
             "tol": s.tol,
@@ -1364,18 +1449,43 @@ def run(args: argparse.Namespace) -> None:
     reference = read_reference(args.sagittal)
     model = FourLinkModel.from_json(args.model)
     contact = None
-    if args.contact is not None and settings.use_chair:
+    if args.contact is not None:
         from sts_pipeline.model.contact_laws import GaussianContact
 
         contact = GaussianContact.from_json(args.contact)
     elif settings.use_chair:
         log.warning("no --contact given: the baseline runs without a chair force")
-    invdyn = read_parquet(args.invdyn, columns=["time_s"]) if args.invdyn is not None else None
     try:
         result = run_baseline(model=model, reference=reference, contact=contact, settings=settings)
     except ValueError as exc:
         raise InputError(args.sagittal, str(exc)) from None
-    metric = metrics(result, reference, invdyn)
+    t_ref = reference.time_s
+    tau_measured, e3_reason = None, "no --invdyn file given"
+    if args.invdyn is not None:
+        inv = read_parquet(args.invdyn, columns=["time_s"])
+        mcols = [f"tau_{j}_model_Nm_per_side" for j in JOINTS]
+        if not all(c in inv.columns for c in mcols):
+            raise InputError(args.invdyn, f"missing column(s) among {', '.join(mcols)}")
+        tau_model = (inv["time_s"].to_numpy(float), inv[mcols].to_numpy(float))
+        e2_source = f"invdyn file {args.invdyn}"
+        xcols = [f"tau_{j}_measured_Nm_per_side" for j in JOINTS]
+        if all(c in inv.columns for c in xcols):
+            tau_measured = (inv["time_s"].to_numpy(float), inv[xcols].to_numpy(float))
+            e3_reason = None
+        else:
+            e3_reason = "invdyn file has no measured-force torques (no chair plate)"
+    else:
+        ref_tau = reference_torques(model, contact, reference)
+        tau_model = None if ref_tau is None else (t_ref, ref_tau)
+        e2_source = "inverse dynamics of the reference with the modelled chair force (this stage)"
+    metric = metrics(
+        result,
+        reference,
+        tau_model_ref=tau_model,
+        tau_measured_ref=tau_measured,
+        e2_source=e2_source,
+        e3_skip_reason=e3_reason,
+    )
     data = summary(result, metric)
     data["chair_force"] = "gaussian contact law" if contact is not None else "none"
     inputs = [p for p in (args.sagittal, args.model, args.contact, args.invdyn) if p is not None]
