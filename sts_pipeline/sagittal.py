@@ -961,6 +961,16 @@ def _plate(value: str) -> int | None:
     return p
 
 
+def optional_float(value: str) -> float | None:
+    """argparse type: a float, or None for 'none'/'null' (a config without the value)."""
+    if value.lower() in ("none", "null"):
+        return None
+    try:
+        return float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number or 'none', got {value!r}") from None
+
+
 def _rise(value: str) -> str | int:
     if value == "first_complete":
         return value
@@ -1007,7 +1017,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--body-mass-kg",
-        type=float,
+        type=optional_float,
         default=None,
         help="body mass [kg] (default: meta.json subject_data)",
     )

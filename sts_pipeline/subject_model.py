@@ -40,6 +40,7 @@ import pandas as pd
 
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
+from sts_pipeline.sagittal import optional_float
 
 log = logging.getLogger(__name__)
 
@@ -367,8 +368,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--out", required=True, type=Path, help="model JSON")
     parser.add_argument("--figure", type=Path, default=None, help="segment-length figure (PNG)")
-    parser.add_argument("--height-m", type=float, default=None, help="body height h [m]")
-    parser.add_argument("--mass-kg", type=float, default=None, help="body mass [kg]")
+    parser.add_argument(
+        "--height-m", type=optional_float, default=None, help="body height h [m] (default: events)"
+    )
+    parser.add_argument(
+        "--mass-kg", type=optional_float, default=None, help="body mass [kg] (default: events)"
+    )
     parser.add_argument("--foot-length-m", type=float, required=True, help="l1 [m], measured")
     parser.add_argument(
         "--chair-height-m", type=float, default=0.45, help="seat above the floor [m] (0.45)"

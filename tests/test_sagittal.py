@@ -419,16 +419,34 @@ def test_cli_writes_both_files(tmp_path, trial, capsys):
     assert list(tab.columns[:3]) == ["time_s", "toe_x_m", "toe_y_m"]
 
 
-def test_cli_error_exit_2_no_output(tmp_path, capsys):
-    m, f, meta, _ = make_trial(drop=("LAJC", "LANK"))
+@pytest.mark.parametrize(
+    ("drop", "extra", "expect"),
+    [
+        (("LAJC", "LANK"), [], "L ankle"),
+        ((), ["--forward-axis", "+y"], "cannot be resolved"),
+        ((), ["--chair-plate", "2", "--feet-plate", "1"], "no usable chair"),
+        ((), ["--foot-length-m", "0.05"], "exceeds the foot length"),
+    ],
+)
+def test_cli_error_exit_2_no_output(tmp_path, capsys, drop, extra, expect):
+    m, f, meta, _ = make_trial(drop=drop)
     _write_ingest(tmp_path / "ing", m, f, meta)
     out = tmp_path / "sag" / "t1.parquet"
-    rc = cli.main(["sagittal", "--ingest-dir", str(tmp_path / "ing"), "--out", str(out)])
-    assert rc == 2
+    argv = ["sagittal", "--ingest-dir", str(tmp_path / "ing"), "--out", str(out), *extra]
+    assert cli.main(argv) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "L ankle" in err[0]
-    assert not out.exists() and not (tmp_path / "sag" / "t1.events.json").exists()
-    assert not any((tmp_path / "sag").glob("*")) if (tmp_path / "sag").exists() else True
+    assert len(err) == 1 and expect in err[0]
+    assert not (tmp_path / "sag").exists() or not any((tmp_path / "sag").iterdir())
+
+
+def test_cli_no_rise_exit_2(tmp_path, capsys):
+    m, f, meta, _ = make_trial(duration=1.2)  # still seated: the hip never rises
+    _write_ingest(tmp_path / "ing", m, f, meta)
+    out = tmp_path / "sag" / "t1.parquet"
+    argv = ["sagittal", "--ingest-dir", str(tmp_path / "ing"), "--out", str(out)]
+    assert cli.main(argv + ["--chair-plate", "none"]) == 2
+    assert "no rise found" in capsys.readouterr().err
+    assert not out.exists()
 
 
 def _ingest(tmp_path, src: Path, name: str) -> Path:
