@@ -315,11 +315,13 @@ def computed_metrics(
     *,
     reference: pd.DataFrame | None,
     invdyn: pd.DataFrame | None,
+    model_json: Mapping[str, Any] | None = None,
 ) -> dict[str, float]:
     """Metrics recomputed from a run's time series (fallback and cross-check).
 
     Errors are simulation - reference over the overlap of both clocks, the
-    reference interpolated linearly onto the simulation's samples. Angle errors
+    reference interpolated linearly onto the simulation's samples; a run that
+    wrote its own reference (``phi{i}_ref_rad``) is compared with that one. Angle errors
     use phi_i of the sagittal table; head errors the run's ``*_des`` columns; e2
     and e3 the invdyn torques with the modelled and the measured chair force
     (thesis fig. 5.10).
@@ -329,13 +331,20 @@ def computed_metrics(
     table : run trajectory (simulate or baseline contract), ``time_s`` [s]
     reference : sagittal table (measured link angles) or None
     invdyn : inverse-dynamics table or None
+    model_json : subject model (contracts "model"); with it a run without ``*_des``
+        head columns is compared with the model's head of the reference angles
 
     Returns
     -------
     dict of METRIC_COLUMNS entries [SI units]; absent quantities are left out.
     """
+    from sts_pipeline.report_figures import run_reference
+
     out: dict[str, float] = {}
     t = table["time_s"].to_numpy(dtype=float)
+    own = run_reference(table)
+    if own is not None:  # the run's own reference: the one its stage's metrics use
+        reference = own
     if reference is not None:
         tr = reference["time_s"].to_numpy(dtype=float)
         for prefix, suffix, key in (
@@ -359,6 +368,27 @@ def computed_metrics(
                         out["angle_err_rms_rad"] = float(np.sqrt(np.nanmean(e**2)))
     x, xd = _col(table, "head_x_m"), _col(table, "head_x_m_des")
     y, yd = _col(table, "head_y_m"), _col(table, "head_y_m_des")
+    if xd is None and model_json is not None and reference is not None:
+        # no desired head in the run (the baseline): the model's head of the reference angles
+        try:
+            tr = reference["time_s"].to_numpy(dtype=float)
+            q = _angles(table, _phi1_0(reference))
+            q_ref = np.stack(
+                [
+                    _interp(t, tr, reference[f"phi{i}_rad"].to_numpy(dtype=float))
+                    for i in range(1, 5)
+                ],
+                axis=1,
+            )
+            ok = np.isfinite(q_ref).all(axis=1)
+            head = np.full((t.size, 2), np.nan)
+            head_des = np.full((t.size, 2), np.nan)
+            head[ok] = _model_positions(model_json, q[ok])[:, 4]
+            head_des[ok] = _model_positions(model_json, q_ref[ok])[:, 4]
+            x, y, xd, yd = head[:, 0], head[:, 1], head_des[:, 0], head_des[:, 1]
+            out["head_phi_err_max_rad"] = float(np.nanmax(np.abs(q[:, 3] - q_ref[:, 3])))
+        except KeyError:
+            pass
     if x is not None and xd is not None and y is not None and yd is not None:
         d = np.hypot(x - xd, y - yd)
         out["head_pos_err_max_m"] = float(np.nanmax(d))
@@ -1343,7 +1373,9 @@ class ReportBuilder:
                             _fmt(d.get("rmse_N")),
                             _fmt(d.get("rmse_pct_bw")),
                             _fmt(d.get("r2")),
-                            _e(d.get("fitted_range", "")) if d.get("fitted_range") else "–",
+                            " – ".join(_fmt(float(v)) for v in d["fitted_range"])
+                            if d.get("fitted_range")
+                            else "–",
                         ]
                     )
             if rows:
@@ -1616,13 +1648,22 @@ class ReportBuilder:
                     f"orientation {_fmt(180 / math.pi * r.get('head_phi_err_max_rad', math.nan))} "
                     f"deg, simulation {_fmt(r.get('compute_time_s', math.nan))} s.</p>"
                 )
-                ref, sim, so = t.sagittal, o.table, t.seat_off_s
+                sim, so = o.table, t.seat_off_s
+                own = rf.run_reference(sim)
+                ref = own if own is not None else t.sagittal
                 stem = f"{s.name}_{tname}_{o.method.key}"
                 parts.append(
                     self._fig(
                         f"{stem}_kinematics.png",
                         "Link angles, angular velocities and accelerations: reference "
-                        "(ref., dashed) and forward simulation (dir.).",
+                        "(ref., dashed) and forward simulation (dir.). "
+                        + (
+                            "Reference: the run's own phi_ref columns (the measured angles as "
+                            "the controller tracks them), rates and accelerations by central "
+                            "differences."
+                            if own is not None
+                            else "Reference: the sagittal table's angles, rates, accelerations."
+                        ),
                         lambda p, r=ref, m=sim, so=so: rf.kinematics(r, m, so, p, errors=False),
                     )
                 )
@@ -2108,6 +2149,7 @@ def _explain_missing(o: Outcome, subjects: Sequence[SubjectData]) -> Outcome:
 def build_summary(subjects: Sequence[SubjectData], outcomes: Sequence[Outcome]) -> pd.DataFrame:
     """summary.csv as a table: one row per outcome, then the thesis reference rows."""
     trials = {(s.name, t): s.trials.get(t) for s in subjects for t in s.simulate_trials}
+    models = {s.name: s.model for s in subjects}
     rows = []
     for o in outcomes:
         metrics, source = {}, ""
@@ -2119,6 +2161,7 @@ def build_summary(subjects: Sequence[SubjectData], outcomes: Sequence[Outcome]) 
                     o.table,
                     reference=None if td is None else td.sagittal,
                     invdyn=None if td is None else td.invdyn,
+                    model_json=models.get(o.subject),
                 )
             metrics, source = combine_metrics(json_metrics(o.summary), comp)
         row = summary_row(

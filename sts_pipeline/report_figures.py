@@ -111,6 +111,23 @@ def _legend_once(fig, axes) -> None:
     fig.tight_layout(rect=(0, 0, 1, top))
 
 
+def run_reference(sim: pd.DataFrame) -> pd.DataFrame | None:
+    """The run's own reference (``phi{i}_ref_rad``) with rates and accelerations by differences.
+
+    Returns a table in the sagittal contract's column names on the run's clock, or None.
+    """
+    if not all(f"phi{i}_ref_rad" in sim.columns for i in range(1, 5)):
+        return None
+    t = sim["time_s"].to_numpy(dtype=float)
+    cols: dict[str, np.ndarray] = {"time_s": t}
+    for i in range(1, 5):
+        q = sim[f"phi{i}_ref_rad"].to_numpy(dtype=float)
+        dq = np.gradient(q, t)
+        cols[f"phi{i}_rad"], cols[f"dphi{i}_rad_s"] = q, dq
+        cols[f"ddphi{i}_rad_s2"] = np.gradient(dq, t)
+    return pd.DataFrame(cols)
+
+
 def interp_to(t_new: np.ndarray, t: np.ndarray, y: np.ndarray) -> np.ndarray:
     """Linear interpolation, NaN outside [t0, t1] (no extrapolation)."""
     out = np.interp(t_new, t, y)
@@ -342,7 +359,11 @@ def posture_comparison(
     seat_off_s: float | None,
     path: Path,
 ) -> None:
-    """Link angles for each posture pseudo-inverse vs the reference (thesis fig. 5.3, 5.12)."""
+    """Link angles for each posture pseudo-inverse vs the reference (thesis fig. 5.3, 5.12).
+
+    The grey line is the measured ``ref``; errors are taken against each run's own
+    ``phi{i}_ref_rad`` column when it has one (the reference its metrics use).
+    """
     fig, axes = _new(4, 2, width=11.5, row_height=2.0, sharex=True)
     tr = ref["time_s"].to_numpy()
     styles = (":", "-.", "--", "-")
@@ -357,7 +378,9 @@ def posture_comparison(
             t = table["time_s"].to_numpy()
             color = PALETTE[k % len(PALETTE)]
             ax.plot(t, _deg(y), color=color, linestyle=styles[k % 4], label=label)
-            ax_e.plot(t, _deg(y - interp_to(t, tr, yr)), color=color, linestyle=styles[k % 4])
+            own = _col(table, f"phi{i}_ref_rad")  # the run's own reference, when it wrote one
+            yref = own if own is not None else interp_to(t, tr, yr)
+            ax_e.plot(t, _deg(y - yref), color=color, linestyle=styles[k % 4])
         for a in (ax, ax_e):
             _mark_seat_off(a, seat_off_s)
         ax.set_ylabel(f"{LINK_LABEL[i]} [deg]")
