@@ -170,3 +170,43 @@ def test_cli_hat_not_positive(tmp_path, trials, capsys):
     assert "HAT length" in capsys.readouterr().err
     assert not out.exists()
     assert pd.read_parquet(paths[0]).shape[0] > 0
+
+
+def test_synthetic_cohort_against_truth(tmp_path):
+    """End to end on the project's synthetic `ci` cohort: synth -> ingest -> sagittal -> model."""
+    raw = tmp_path / "raw"
+    assert (
+        cli.main(
+            ["-q", "synth", "--subject", "ci", "--trials", "2", "--seed", "7", "--out", str(raw)]
+        )
+        == 0
+    )
+    sags = []
+    for tr in ("trial01", "trial02"):
+        ing = tmp_path / "ingest" / tr
+        assert cli.main(["-q", "ingest", str(raw / f"{tr}.c3d"), "--out", str(ing)]) == 0
+        out = tmp_path / "sag" / f"{tr}.parquet"
+        assert cli.main(["-q", "sagittal", "--ingest-dir", str(ing), "--out", str(out)]) == 0
+        sags.append(str(out))
+        s, t = pd.read_parquet(out), pd.read_parquet(raw / f"{tr}.truth.parquet")
+        for i in range(1, 5):
+            rms = np.sqrt(np.mean((s[f"phi{i}_rad"] - t[f"phi{i}_rad"]) ** 2))
+            assert np.rad2deg(rms) < 1.0, (tr, i)
+        ev = json.loads(out.with_name(f"{tr}.events.json").read_text())
+        assert ev["forward_axis_used"] == pytest.approx([1.0, 0.0, 0.0])  # ci faces +X
+        # seat-off: where the true chair force has fallen below 1 N (see docs/sagittal.md)
+        f, tt = t["chair_Fy_N"].to_numpy(), t["time_s"].to_numpy()
+        t_1n = tt[np.nonzero(f > 1.0)[0][-1]]
+        assert abs(ev["seat_off_s"] - t_1n) < 0.02
+    out = tmp_path / "model.json"
+    argv = ["-q", "model", "--sagittal", *sags, "--out", str(out), "--height-m", "1.59"]
+    assert cli.main(argv + ["--mass-kg", "48", "--foot-length-m", "0.17"]) == 0
+    doc = json.loads(out.read_text())
+    truth = json.loads((raw / "trial01.truth.json").read_text())
+    for seg, ref in zip(doc["segments"], truth["model"]["segments"], strict=True):
+        tol = 0.005 if seg["name"] == "hat" else 0.003
+        assert abs(seg["length_m"] - ref["length_m"]) < tol, seg["name"]
+        assert seg["mass_kg"] == pytest.approx(ref["mass_kg"], rel=0.01)
+        assert seg["inertia_kg_m2"] == pytest.approx(ref["inertia_kg_m2"], rel=0.01)
+    assert doc["b_x_m"] == pytest.approx(truth["b_x_m"], abs=0.005)
+    assert doc["b_y_m"] == pytest.approx(truth["b_y_m"], abs=0.005)
