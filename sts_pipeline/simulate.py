@@ -105,7 +105,8 @@ class SimulationResult:
     chair_force : modelled chair force (F_bx, F_by), (k, 2) [N]
     trajectory : integrator statistics
     path : "fast", "scipy" or "scipy-zoh"
-    wall_time_s : wall time of the simulation core (integration, incl. controller) [s]
+    wall_time_s : wall time of simulate_trial's integration call, incl. numba cache loading [s];
+        the core alone (integrator + controller) is ``trajectory.wall_time_s``
     qp_stats : QP solver statistics (controller "qp"), else None
     """
 
@@ -399,6 +400,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "model's inverse dynamics of the reference, e3 skipped)",
     )
     io.add_argument(
+        "--lowpass-hz",
+        type=float,
+        default=6.0,
+        help="zero-lag Butterworth cut-off on the measured angles before the reference is "
+        "built, as in the invdyn stage (default 6 Hz); 0 uses the sagittal table's spline "
+        "rates unchanged",
+    )
+    io.add_argument(
         "--out",
         required=True,
         type=Path,
@@ -568,13 +577,19 @@ def _read_inputs(args):
         raise InputError(args.sagittal, "phi1..phi4 must be finite on >= 6 increasing samples")
     rates = [f"dphi{i}_rad_s" for i in range(1, 5)]
     accs = [f"ddphi{i}_rad_s2" for i in range(1, 5)]
-    have = all(c in sag.columns for c in rates + accs)
-    q, dq, ddq = joint_samples(
-        t,
-        q,
-        sag[rates].to_numpy(float) if have else None,
-        sag[accs].to_numpy(float) if have else None,
-    )
+    if args.lowpass_hz > 0:
+        # the invdyn stage's smoothing, so the reference and e2/e3 share one bandwidth
+        from sts_pipeline.invdyn import smooth_trial
+
+        q, dq, ddq, _ = smooth_trial(t, q, {}, cutoff_hz=args.lowpass_hz)
+    else:
+        have = all(c in sag.columns for c in rates + accs)
+        q, dq, ddq = joint_samples(
+            t,
+            q,
+            sag[rates].to_numpy(float) if have else None,
+            sag[accs].to_numpy(float) if have else None,
+        )
     model = FourLinkModel.from_json(args.model)
     contact = None
     if args.contact is not None:
@@ -637,7 +652,8 @@ def run(args: argparse.Namespace) -> None:
         "posture": settings.osc.posture,
         "controller": label,
         "metrics": metrics,
-        "wall_time_s": result.wall_time_s,
+        "wall_time_s": tr.wall_time_s,
+        "wall_time_total_s": result.wall_time_s,
         "nfev": tr.nfev,
         "n_steps": tr.n_steps,
         "solver": {
@@ -648,6 +664,11 @@ def run(args: argparse.Namespace) -> None:
         },
         "t_end_s": float(result.t[-1]),
         "settings": _settings_json(settings),
+        "reference": {
+            "lowpass_hz": args.lowpass_hz,
+            "phi1_des_rad": settings.osc.phi1_des_rad,
+            "initial_state": {"q_rad": q[0], "dq_rad_s": dq[0]},
+        },
     }
     table = result_table(result)
     out = Path(args.out)
@@ -658,7 +679,7 @@ def run(args: argparse.Namespace) -> None:
         group.path(out.with_suffix(".json")).write_text(dumps_json(summary))
     log.info(
         "wrote %s (%d samples, %.3f s wall, head error max %.2f mm, angle error max %.2f deg)",
-        out, len(table), result.wall_time_s, 1e3 * metrics["head_pos_err_max_m"],
+        out, len(table), tr.wall_time_s, 1e3 * metrics["head_pos_err_max_m"],
         np.rad2deg(max(metrics["angle_err_max_rad"].values())),
     )  # fmt: skip
 

@@ -83,6 +83,44 @@ def _chol_solve(L, b):
 
 
 @njit(cache=True)
+def _mm(X, Y):
+    """X @ Y for small matrices."""
+    out = np.zeros((X.shape[0], Y.shape[1]))
+    for i in range(X.shape[0]):
+        for j in range(Y.shape[1]):
+            s = 0.0
+            for k in range(X.shape[1]):
+                s += X[i, k] * Y[k, j]
+            out[i, j] = s
+    return out
+
+
+@njit(cache=True)
+def _mm_t(X, Y):
+    """X @ Y.T for small matrices."""
+    out = np.zeros((X.shape[0], Y.shape[0]))
+    for i in range(X.shape[0]):
+        for j in range(Y.shape[0]):
+            s = 0.0
+            for k in range(X.shape[1]):
+                s += X[i, k] * Y[j, k]
+            out[i, j] = s
+    return out
+
+
+@njit(cache=True)
+def _mv(X, v):
+    """X @ v for a small matrix."""
+    out = np.zeros(X.shape[0])
+    for i in range(X.shape[0]):
+        s = 0.0
+        for k in range(X.shape[1]):
+            s += X[i, k] * v[k]
+        out[i] = s
+    return out
+
+
+@njit(cache=True)
 def _ppoly_eval(breaks, coefs, t, out):
     """Value, first and second derivative of a PPoly (coefs (6, m, d)) at t -> out (3, d)."""
     m = breaks.shape[0] - 1
@@ -138,8 +176,8 @@ def osc_ddq(t, y, params, breaks, coefs, rows, K, Xi, posture, kp, xip, phi1_des
         ddx_star = ref_buf[2, a] + Xi[a] * (ref_buf[1, a] - dx) + K[a] * (ref_buf[0, a] - pose[ra])
         r[a] = ddx_star - Jd3[ra]
     out = np.empty(n)
-    # J J^T (singularity test and projector)
-    JJt = J @ J.T
+    # J J^T (singularity test and projector); explicit loops: no BLAS call overhead
+    JJt = _mm_t(J, J)
     LJ, ok = _cholesky(JJt)
     big = 0.0
     for a in range(m):
@@ -150,66 +188,67 @@ def osc_ddq(t, y, params, breaks, coefs, rows, K, Xi, posture, kp, xip, phi1_des
     if not ok or small <= (SINGULAR_RTOL**2) * big:
         out[:] = np.nan
         return out
-    if m == n:  # triple pendulum: J square, ddq = J^-1 r
-        # J^-1 r = J^T (J J^T)^-1 r
-        z = _chol_solve(LJ, r)
-        for j in range(n):
-            s = 0.0
-            for a in range(m):
-                s += J[a, j] * z[a]
-            out[j] = s
-        return out
-    LA, okA = _cholesky(A)
-    if not okA:
-        out[:] = np.nan
-        return out
-    # Y = W^-1 J^T with W = A (eq. 4.28) or diag(task_w) (eq. 4.29)
-    Y = np.empty((n, m))
-    col = np.empty(n)
-    for a in range(m):
-        for j in range(n):
-            col[j] = J[a, j]
-        if task_w.shape[0] == 0:
-            sol = _chol_solve(LA, col)
-            for j in range(n):
-                Y[j, a] = sol[j]
-        else:
-            for j in range(n):
-                Y[j, a] = col[j] / task_w[j]
-    M = J @ Y
-    LM, okM = _cholesky(M)
-    if not okM:
-        out[:] = np.nan
-        return out
-    z = _chol_solve(LM, r)
-    task = Y @ z
+    # J^# r = J^T (J J^T)^-1 r, the Moore-Penrose (minimum-norm) task solution
+    z = _chol_solve(LJ, r)
+    mp = np.zeros(n)
+    for j in range(n):
+        for a in range(m):
+            mp[j] += J[a, j] * z[a]
+    if m == n:  # triple pendulum: J square, J^# = J^-1
+        return mp
     if posture == 0:
-        return task
+        # no posture control: ddq = J_W^+ r with W = A (eq. 4.28) or diag(task_w) (eq. 4.29)
+        Y = np.empty((n, m))
+        if task_w.shape[0] == 0:
+            LA, okA = _cholesky(A)
+            if not okA:
+                out[:] = np.nan
+                return out
+            col = np.empty(n)
+            for a in range(m):
+                for j in range(n):
+                    col[j] = J[a, j]
+                sol = _chol_solve(LA, col)
+                for j in range(n):
+                    Y[j, a] = sol[j]
+        else:
+            for a in range(m):
+                for j in range(n):
+                    Y[j, a] = J[a, j] / task_w[j]
+        LM, okM = _cholesky(_mm(J, Y))
+        if not okM:
+            out[:] = np.nan
+            return out
+        return _mv(Y, _chol_solve(LM, r))
+    # With posture control eq. 4.24 is J_W^+ r + P (ddq_p* - J_W^+ r) = J^# r + P ddq_p*
+    # for every task weighting W, since (I - P) J_W^+ = J^# (docs/osc.md): the task
+    # pseudo-inverse drops out exactly.
     # ddq_p* = J_p^+ ddx_p*, eq. 4.30 with J_p = e1 (eq. 4.34)
     ddxp = -xip * dq[0] + kp * (phi1_des - q[0])
-    jp = np.zeros(n)
-    if posture == 1:
+    v = np.empty(n)
+    if posture == 1:  # inertia-weighted, eq. 4.31: A^-1 e1 / (A^-1)_11
+        LA, okA = _cholesky(A)
+        if not okA:
+            out[:] = np.nan
+            return out
         e1 = np.zeros(n)
         e1[0] = 1.0
         u = _chol_solve(LA, e1)
         for j in range(n):
-            jp[j] = u[j] / u[0]
-    elif posture == 2:
-        jp[0] = 1.0
-    else:
+            v[j] = u[j] / u[0] * ddxp
+    elif posture == 2:  # Moore-Penrose, eq. 4.32 with W = I
+        v[:] = 0.0
+        v[0] = ddxp
+    else:  # general, eq. 4.33
         for j in range(n):
-            jp[j] = gen[j]
-    v = np.empty(n)
-    for j in range(n):
-        v[j] = jp[j] * ddxp - task[j]
+            v[j] = gen[j] * ddxp
     # P v = v - J^T (J J^T)^-1 J v  (= N N^T v, eq. 4.17)
-    Jv = J @ v
-    w = _chol_solve(LJ, Jv)
+    w = _chol_solve(LJ, _mv(J, v))
     for j in range(n):
         s = 0.0
         for a in range(m):
             s += J[a, j] * w[a]
-        out[j] = task[j] + v[j] - s
+        out[j] = mp[j] + v[j] - s
     return out
 
 
@@ -314,7 +353,7 @@ def _dopri(y0, t_eval, rtol, atol, max_rate, args, TA, TB, TC, TE, TP):
                 h_abs *= fac
                 rejected = True
         # dense output on the grid points in (t_old, t_new]
-        Q = K.T @ TP
+        Q = _mm(K.T.copy(), TP)
         t_old = t
         t = t_new
         nsteps += 1
@@ -394,9 +433,12 @@ def integrate_fast(
     args = pack_arguments(model=model, reference=reference, osc=osc)
     t_eval = output_grid(t_end_s, settings.dt_out_s)
     y0 = np.concatenate([q0, dq0]).astype(float)
+    tab = tableau()
+    # warm-up on a 2-point grid: loads the numba cache (or compiles) outside the timing
+    _dopri(y0, t_eval[:2], settings.rtol, settings.atol, settings.max_rate_rad_s, args, *tab)
     wall = time.perf_counter()
     ys, nfev, nsteps, status, t_fail = _dopri(
-        y0, t_eval, settings.rtol, settings.atol, settings.max_rate_rad_s, args, *tableau()
+        y0, t_eval, settings.rtol, settings.atol, settings.max_rate_rad_s, args, *tab
     )
     wall = time.perf_counter() - wall
     if status == _DIVERGED:

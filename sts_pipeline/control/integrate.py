@@ -85,7 +85,9 @@ class _Abort(Exception):
 def output_grid(t_end_s: float, dt_out_s: float) -> np.ndarray:
     """0, dt, 2 dt, ... up to t_end (included when on the grid)."""
     n = int(np.floor(t_end_s / dt_out_s + 1e-9))
-    return np.arange(n + 1) * dt_out_s
+    t = np.arange(n + 1) * dt_out_s
+    t[-1] = min(t[-1], t_end_s)  # 602 * 0.01 = 6.0200000000000005 > 6.02
+    return t
 
 
 def check_state(t: float, y: np.ndarray, n: int, max_rate: float) -> None:

@@ -1,0 +1,139 @@
+"""Benchmark of ``sts simulate``'s core (prints figures; not a timed test).
+
+    .venv/bin/python benchmarks/bench_simulate.py [--repeats 20] [--batch 1000] [--no-qp]
+
+On the exact-model demo trial (``sts_pipeline.control.reference.demo_trial``,
+7 s, thesis tolerances rtol 1e-5 / atol 1e-9, 1 ms output):
+
+1. fast path (numba Dormand-Prince), approach one, inertia posture inverse:
+   median wall time over ``--repeats`` runs after a warm-up (the thesis's
+   target: <= 10 ms) and the maximum difference to the scipy path [rad];
+2. the plain scipy path (``solve_ivp``-equivalent RK45 with the controller,
+   the chair force and the forward dynamics in every call);
+3. every approach (one, two) x posture inverse (none, inertia, moore_penrose,
+   general), both paths;
+4. one QP run (cvxpy + Clarabel at 1 kHz zero-order hold);
+5. a batch of ``--batch`` fast-path simulations with gains perturbed by up to
+   +-20 % (log-uniform), the wall time of the batch and per run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import time
+
+import numpy as np
+
+from sts_pipeline.control import fast
+from sts_pipeline.control.integrate import IntegratorSettings
+from sts_pipeline.control.osc import OscSettings
+from sts_pipeline.control.qp import QpSettings
+from sts_pipeline.control.reference import demo_trial
+from sts_pipeline.errors import SimulationError
+from sts_pipeline.simulate import SimulationSettings, simulate_trial, trial_reference
+
+
+def _osc(demo, approach, posture, **kw):
+    return OscSettings.thesis_defaults(
+        approach=approach, posture=posture, phi1_des_rad=float(demo.q[-1, 0]), **kw
+    )
+
+
+def _sim(demo, osc, **kw):
+    return simulate_trial(
+        model=demo.model, contact=demo.contact, time_s=demo.time_s, q=demo.q, dq=demo.dq,
+        ddq=demo.ddq, settings=SimulationSettings(osc=osc, t_end_s=7.0, **kw),
+    )  # fmt: skip
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=20)
+    ap.add_argument("--batch", type=int, default=1000)
+    ap.add_argument("--no-qp", action="store_true")
+    args = ap.parse_args()
+    demo = demo_trial(t_end_s=7.0)
+    print(f"demo trial: 7 s, {len(demo.time_s)} samples; cpu count {os.cpu_count()}")
+    integ = IntegratorSettings()
+
+    # 1. fast path, approach one / inertia
+    osc = _osc(demo, "one", "inertia")
+    ref = trial_reference(model=demo.model, time_s=demo.time_s, q=demo.q, dq=demo.dq,
+                          ddq=demo.ddq, osc=osc)  # fmt: skip
+    wall = time.perf_counter()
+    fast.integrate_fast(model=demo.model, reference=ref, osc=osc, q0=demo.q[0], dq0=demo.dq[0],
+                        t_end_s=7.0, settings=integ)  # fmt: skip
+    print(f"fast path first call (load/compile numba cache): {time.perf_counter() - wall:.3f} s")
+    times = []
+    for _ in range(args.repeats):
+        tr = fast.integrate_fast(model=demo.model, reference=ref, osc=osc, q0=demo.q[0],
+                                 dq0=demo.dq[0], t_end_s=7.0, settings=integ)  # fmt: skip
+        times.append(tr.wall_time_s)
+    print(
+        f"[1] fast path, approach one, inertia, 7 s: median {1e3 * statistics.median(times):.2f} ms"
+        f" (min {1e3 * min(times):.2f}, max {1e3 * max(times):.2f}; {tr.nfev} rhs evaluations,"
+        f" {tr.n_steps} steps)"
+    )
+    plain = _sim(demo, osc, fast=False)
+    a = _sim(demo, osc, fast=True)
+    print(
+        f"[2] scipy path, same run: {plain.wall_time_s:.3f} s ({plain.trajectory.nfev} rhs); "
+        f"max |q_fast - q_scipy| = {np.abs(a.q - plain.q).max():.2e} rad"
+    )
+
+    # 3. every combination
+    print("[3] approach x posture (7 s): fast [ms] | scipy [s] | max angle err [deg] | "
+          "max head err [mm] | head x dev [mm]")  # fmt: skip
+    for approach in ("one", "two"):
+        for posture in ("none", "inertia", "moore_penrose", "general"):
+            o = _osc(demo, approach, posture)
+            try:
+                f = _sim(demo, o, fast=True)
+                s = _sim(demo, o, fast=False)
+            except SimulationError as exc:
+                print(f"    {approach:4s} {posture:14s} failed: {exc}")
+                continue
+            rows = [1, 2] if approach == "two" else [0, 1]
+            print(
+                f"    {approach:4s} {posture:14s} {1e3 * f.wall_time_s:8.2f} | "
+                f"{s.wall_time_s:6.3f} | {np.rad2deg(np.abs(f.q - f.q_ref).max()):7.3f} | "
+                f"{1e3 * np.abs(f.head - f.head_des)[:, rows[:2]].max():8.4f} | "
+                f"{1e3 * np.abs(f.head - f.head_des)[:, 0].max():8.2f}"
+            )
+
+    # 4. QP
+    if not args.no_qp:
+        r = _sim(demo, osc, controller="qp", qp=QpSettings(control_rate_hz=1000.0))
+        st = r.qp_stats
+        print(
+            f"[4] QP (cvxpy + Clarabel, 1 kHz ZOH), approach one, inertia, 7 s: "
+            f"{r.wall_time_s:.2f} s wall ({st['n_steps']} QPs, {st['solve_time_s']:.2f} s in "
+            f"cvxpy/Clarabel, max {st['max_iterations']} iterations); "
+            f"max |q_qp - q_analytic| = {np.abs(r.q - a.q).max():.2e} rad"
+        )
+
+    # 5. batch with perturbed gains
+    rng = np.random.default_rng(0)
+    n_fail = 0
+    wall = time.perf_counter()
+    for _ in range(args.batch):
+        scale = np.exp(rng.uniform(np.log(0.8), np.log(1.25), 8))
+        o = _osc(demo, "one", "inertia",
+                 k_task_1_s2=tuple(50.0 * scale[:3]), xi_task_1_s=tuple(20.0 * scale[3:6]),
+                 k_posture_1_s2=100.0 * scale[6], xi_posture_1_s=70.0 * scale[7])  # fmt: skip
+        try:
+            fast.integrate_fast(model=demo.model, reference=ref, osc=o, q0=demo.q[0],
+                                dq0=demo.dq[0], t_end_s=7.0, settings=integ)  # fmt: skip
+        except SimulationError:
+            n_fail += 1
+    wall = time.perf_counter() - wall
+    print(
+        f"[5] batch of {args.batch} fast-path runs with gains x U_log(0.8, 1.25): {wall:.2f} s "
+        f"({1e3 * wall / args.batch:.2f} ms per run, {n_fail} failed)"
+    )
+
+
+if __name__ == "__main__":
+    main()
