@@ -20,9 +20,11 @@ LAJC/RAJC, HEDO) where present, otherwise from raw markers (Harrington hip
 regression, lateral/medial marker midpoints or offsets; see
 docs/sagittal.md). HEDO is moved --head-offset-m toward the hip along the
 hip->HEDO line. Seat-off comes from the chair plate's vertical force (the
-last instant it exceeds --seat-off-threshold-bw x body weight above its
-unloaded baseline, refined by a parabola fitted to the unloading tail) or, with
---chair-plate none, from the hip's vertical velocity (flagged ``kinematic``).
+last crossing of --seat-off-threshold-bw x body weight above its unloaded
+baseline, refined to where the smoothed force reaches the noise floor or a
+parabola fitted to the unloading tail reaches zero, whichever is later) or,
+with --chair-plate none, from the hip's vertical velocity (10 % of its peak;
+flagged ``kinematic``). Several rises per trial are found from the hip height.
 
 Errors (exit 2, one line, nothing written): missing joint-centre markers, a
 forward axis that cannot be resolved or contradicts the feet, no rise, a
