@@ -472,7 +472,11 @@ def json_metrics(summary: Mapping[str, Any]) -> dict[str, float]:
         flat = [float(h["cost"] if isinstance(h, Mapping) else h) for h in history]
         out["cost_initial"] = flat[0]
         out["cost_final"] = flat[-1]
-        out["n_iterations"] = float(summary.get("nit", len(flat) - 1))
+        stages = summary.get("iterations")
+        # degree-elevation iterations (thesis 6.2's "32 iterations"), not optimiser steps
+        out["n_iterations"] = float(len(stages) if isinstance(stages, list) else len(flat) - 1)
+    if summary.get("initial_cost") is not None:
+        out["cost_initial"] = float(summary["initial_cost"])
     final = summary.get("final_cost")
     if final is not None:
         out["cost_final"] = float(final)
@@ -1969,9 +1973,9 @@ class ReportBuilder:
                         "the stage) "
                         "and optimised Bezier curves (thesis fig. 6.5, 6.8).",
                         lambda p, m=model, r=ref, b=base: rf.baseline_curves(
-                            _control_curves(m, r),
+                            _control_curves(m, b, variant="measured") or _control_curves(m, r),
                             _control_curves(m, b),
-                            _control_curves(m, b, suffix="_init"),
+                            _control_curves(m, b, variant="initial"),
                             p,
                         ),
                     )
@@ -2108,13 +2112,27 @@ def _max_angle_diff(a: pd.DataFrame, b: pd.DataFrame) -> float:
     return worst
 
 
-def _control_curves(model: Mapping[str, Any], table: pd.DataFrame, *, suffix: str = ""):
-    """HAT angle and hip X, Y relative to the ankle from a table's link angles [rad, m]."""
-    cols = [f"phi{i}_rad{suffix}" for i in (2, 3, 4)]
-    if not all(c in table.columns for c in cols):
-        return {}
+_BASELINE_CURVES = {"hat": "hat_phi{}_rad", "hip_x": "hip_x_rel_ankle{}_m",
+                    "hip_y": "hip_y_rel_ankle{}_m"}  # fmt: skip
+
+
+def _control_curves(model: Mapping[str, Any], table: pd.DataFrame, *, variant: str = ""):
+    """HAT angle and hip X, Y relative to the ankle [rad, m] of a table.
+
+    ``variant`` "" (the curves themselves), "initial" or "measured" selects the
+    baseline's own columns (``hip_x_rel_ankle_initial_m`` ...); without them the
+    curves are computed from the table's link angles through the model (only
+    for ``variant`` "").
+    """
     t = table["time_s"].to_numpy(dtype=float)
-    p1 = _col(table, f"phi1_rad{suffix}")
+    suffix = f"_{variant}" if variant else ""
+    own = {k: _col(table, c.format(suffix)) for k, c in _BASELINE_CURVES.items()}
+    if all(v is not None for v in own.values()):
+        return {k: (t, v) for k, v in own.items()}
+    cols = [f"phi{i}_rad" for i in (2, 3, 4)]
+    if variant or not all(c in table.columns for c in cols):
+        return {}
+    p1 = _col(table, "phi1_rad")
     q = np.stack(
         [
             p1 if p1 is not None else np.zeros_like(t),

@@ -495,9 +495,12 @@ def write_results_tree(root: str | Path) -> dict:
     phi_b[:, 1:] += np.deg2rad(10.0) * _bump(tb, 1.3, 0.5)[:, None]
     pts_b, pts_r = joint_positions(phi_b), joint_positions(phi_ref)
     cols = {"time_s": tb, **_angle_columns(tb, phi_b)}
-    cols["hip_X_m"] = pts_b[:, 3, 0] - pts_b[:, 1, 0]
-    cols["hip_Y_m"] = pts_b[:, 3, 1] - pts_b[:, 1, 1]
-    cols["hat_angle_rad"] = phi_b[:, 3]
+    # control curves as the baseline stage writes them: optimised, initial, measured
+    for suffix, p, phi in (("", pts_b, phi_b), ("_initial", pts_b, phi_b + 0.05),
+                           ("_measured", pts_r, phi_ref)):  # fmt: skip
+        cols[f"hip_x_rel_ankle{suffix}_m"] = p[:, 3, 0] - p[:, 1, 0]
+        cols[f"hip_y_rel_ankle{suffix}_m"] = p[:, 3, 1] - p[:, 1, 1]
+        cols[f"hat_phi{suffix}_rad"] = phi[:, 3]
     tau = _torques(tb)
     for j in JOINTS:
         cols[f"tau_{j}_Nm_per_side"] = 0.7 * tau[j]
@@ -523,6 +526,8 @@ def write_results_tree(root: str | Path) -> dict:
             "e3_max_Nm_per_side": {j: float(0.35 * np.max(np.abs(tau[j]))) for j in JOINTS},
             "peak_tau_Nm_per_side": {j: float(0.7 * np.max(np.abs(tau[j]))) for j in JOINTS},
             "cost_history": [8.5e5, 8.1e5, 8.0e5],
+            "initial_cost": 8.5e5,
+            "iterations": [{"iteration": 1, "nit": 30}, {"iteration": 2, "nit": 12}],
             "nit": 2,
             "nfev": 900,
             "final_cost": 8.0e5,

@@ -243,6 +243,10 @@ def test_summary_reproduces_known_angle_errors(built):
     for row in ok.to_dict("records"):
         key = f"{row['approach']}_{row['posture']}_{row['controller']}"
         assert row["angle_err_max_rad"] == pytest.approx(KNOWN_ANGLE_ERR_MAX_RAD[key], rel=1e-5)
+    base = csv[csv["method"] == "baseline"].set_index("subject").loc["ci"]
+    # degree-elevation iterations (len of "iterations"), not the optimiser's "nit"
+    assert (base["n_iterations"], base["cost_initial"], base["cost_final"]) == (2, 8.5e5, 8.0e5)
+    assert np.isfinite(base["head_pos_err_max_m"])  # recomputed through the model
     thesis = csv[csv["status"] == "reference"].set_index("variant")
     one = thesis.loc["thesis: OSC approach one, inertia-weighted"]
     assert one["head_pos_err_max_m"] == 0.004
