@@ -81,6 +81,10 @@ class MarkerTable:
     def n(self) -> int:
         return len(self._df)
 
+    def names(self) -> list[str]:
+        """All marker names, as spelled in the table."""
+        return list(self._names.values())
+
     def find(self, *candidates: str) -> str | None:
         """The first candidate name present (case-insensitive), or None."""
         for c in candidates:

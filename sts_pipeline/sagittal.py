@@ -157,10 +157,7 @@ def floor_height(
         return float(np.mean(corners @ vertical)), f"surface of plate {plate.get('index')}"
     heights = []
     used = []
-    for col in markers._df.columns:
-        if not col.endswith("_x_m"):
-            continue
-        name = col[:-4]
+    for name in markers.names():
         if any(name.upper().endswith(s.upper()) for s in FOOT_MARKERS):
             h = markers.get(name) @ vertical
             if np.isfinite(h).any():
