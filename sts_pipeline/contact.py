@@ -9,7 +9,7 @@ hip), the stretch ratio lambda and displacement ratio eta from the measured link
 angles (sts_pipeline.model.contact_geometry) and the COP shift between plate and
 seat surface (Delta r_x = s F_x / F_y, thesis 3.2.3). It then
 
-* low-passes the link angles (--lowpass-hz, default 6 Hz) before the ratios
+* low-passes the link angles (--lowpass-hz, default 3.5 Hz) before the ratios
   and their rates (the sagittal rates are unsmoothed spline derivatives);
 * averages forces and ratios over trials, aligned at seat-off
   (mean_forces.parquet: mean and SD);
@@ -330,10 +330,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--lowpass-hz",
         type=float,
-        default=6.0,
+        default=3.5,
         help="zero-lag Butterworth cut-off on the link angles before lambda, eta and their "
         "rates are computed (rates re-derived by quintic spline) [Hz]; 0 uses the sagittal "
-        "table's angles and unsmoothed spline rates (default 6); forces are not filtered",
+        "table's angles and unsmoothed spline rates (default 3.5); forces are not filtered",
     )
 
 

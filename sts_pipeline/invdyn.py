@@ -19,7 +19,7 @@ subject's Gaussian contact law (results/contact/S/gaussian.json). It writes
   + chair) against M (a_com - g) from the kinematics, as RMS in N and % of
   body weight.
 
-Before the dynamics the link angles are low-passed (--lowpass-hz, default 6 Hz,
+Before the dynamics the link angles are low-passed (--lowpass-hz, default 3.5 Hz,
 4th-order zero-lag Butterworth) and their rates re-derived by quintic spline;
 the plate forces get the same filter. The sagittal table's own rates come from
 an unsmoothed interpolating spline (thesis 3.2.2), whose accelerations on noisy
@@ -337,10 +337,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--lowpass-hz",
         type=float,
-        default=6.0,
+        default=3.5,
         help="zero-lag Butterworth cut-off applied to the link angles (rates re-derived by "
         "quintic spline) and to the plate forces before inverse dynamics [Hz]; 0 uses the "
-        "sagittal table's unsmoothed spline rates as they are (default 6)",
+        "sagittal table's unsmoothed spline rates as they are (default 3.5)",
     )
 
 

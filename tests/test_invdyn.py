@@ -24,6 +24,7 @@ from sts_pipeline.model.contact_geometry import stretch_ratio as _stretch_ratio
 from sts_pipeline.model.contact_laws import Gauss5, GaussianContact
 
 MASS = 48.0
+ANGLES_ = [f"phi{i}_rad" for i in range(1, 5)]
 W = MASS * 9.81
 PHI1 = 1.5 * np.pi - np.arcsin(0.067 / 0.17)
 Q_SEATED = np.array([PHI1, np.radians(170.4704), np.radians(254.7995), np.radians(184.6103)])
@@ -267,3 +268,58 @@ def test_lowpass_recovers_torques_from_noisy_angles(tmp_path, model, trial):
         assert summary["smoothing"].startswith("none" if hz == "0" else "6 Hz")
     assert np.all(rms["0"] > 10.0)  # unsmoothed: tens of N m of noise
     assert np.all(rms["6"] < 2.0)  # the acceptance bound per joint
+
+
+@pytest.mark.slow
+def test_ci_cohort_end_to_end_against_truth(tmp_path):
+    """sts synth (ci) -> ingest -> sagittal -> model -> contact -> invdyn vs the truth files.
+
+    Acceptance of issue 6 on the generator's cohort: the Gaussian law predicts the true
+    chair force within 2 % BW RMS over the seated phase, torques match the true ones
+    within 2 N m RMS per joint, the whole-body residual stays at the noise level.
+    """
+    from sts_pipeline.invdyn import smooth_trial
+
+    raw = tmp_path / "raw"
+    assert sts_main(["-q", "synth", "--subject", "ci", "--seed", "7", "--out", str(raw)]) == 0
+    trials = ["trial01", "trial02"]
+    sag = {}
+    for tr in trials:
+        ing = tmp_path / "ingest" / tr
+        assert sts_main(["-q", "ingest", str(raw / f"{tr}.c3d"), "--out", str(ing)]) == 0
+        sag[tr] = tmp_path / "sagittal" / f"{tr}.parquet"
+        argv = ["-q", "sagittal", "--ingest-dir", str(ing), "--out", str(sag[tr])]
+        argv += ["--foot-length-m", "0.17", "--head-offset-m", "0.1536", "--chair-plate", "1"]
+        assert sts_main([*argv, "--feet-plate", "2", "--chair-height-m", "0.45"]) == 0
+    model_path = tmp_path / "model.json"
+    argv = ["-q", "model", "--sagittal", *map(str, sag.values()), "--out", str(model_path)]
+    argv += ["--height-m", "1.59", "--mass-kg", "48", "--foot-length-m", "0.17"]
+    assert sts_main([*argv, "--chair-height-m", "0.45", "--subject", "ci"]) == 0
+    contact = tmp_path / "contact"
+    argv = ["-q", "contact", "--model", str(model_path), "--sagittal", *map(str, sag.values())]
+    assert sts_main([*argv, "--out-dir", str(contact)]) == 0
+    m = FourLinkModel.from_json(model_path)
+    law = GaussianContact.from_json(contact / "gaussian.json")
+    for tr in trials:
+        out = tmp_path / "invdyn" / f"{tr}.parquet"
+        argv = ["-q", "invdyn", "--sagittal", str(sag[tr]), "--model", str(model_path)]
+        assert (
+            sts_main([*argv, "--contact", str(contact / "gaussian.json"), "--out", str(out)]) == 0
+        )
+        truth = pd.read_parquet(raw / f"{tr}.truth.parquet")
+        truth_json = json.loads((raw / f"{tr}.truth.json").read_text())
+        table = pd.read_parquet(out)
+        summary = json.loads(out.with_suffix(".json").read_text())
+        # the fitted law on the measured kinematics vs the true chair force, seated phase
+        s = pd.read_parquet(sag[tr])
+        assert np.allclose(s["time_s"], truth["time_s"])
+        q, _, _, _ = smooth_trial(s["time_s"].to_numpy(), s[ANGLES_].to_numpy(), {}, cutoff_hz=3.5)
+        fx, fy = law.forces(m, q)
+        seated = truth["time_s"].to_numpy() < truth_json["seat_off_s"]
+        for f, col in ((fy, "chair_Fy_N"), (fx, "chair_Fx_N")):
+            err = f[seated] - truth[col].to_numpy()[seated]
+            assert np.sqrt(np.mean(err**2)) / W < 0.02, (tr, col)
+        for joint in ("hip", "knee", "ankle", "toe"):
+            err = table[f"tau_{joint}_measured_Nm_per_side"] - truth[f"tau_{joint}_Nm_per_side"]
+            assert np.sqrt(np.mean(err**2)) < 2.0, (tr, joint)
+        assert summary["residual_rms_pct_bw"] < 1.5
