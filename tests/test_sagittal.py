@@ -500,3 +500,25 @@ def test_opencap_five_rises_from_markers(tmp_path):
         w = (t >= r["start_s"]) & (t <= r["standing_s"])
         means.append([tab["shank_length_m"][w].mean(), tab["thigh_length_m"][w].mean()])
     assert np.ptp(np.array(means), axis=0).max() < 0.01  # stable across rises
+
+
+def test_gaps_trimmed_at_the_ends_error_inside():
+    m, f, meta, truth = make_trial()
+    m2 = m.copy()
+    m2.loc[:4, ["LKJC_x_m", "LKJC_y_m", "LKJC_z_m"]] = np.nan
+    res = _run(m2, f, meta)
+    assert res.table["time_s"].iloc[0] == pytest.approx(0.05)
+    assert any("5 leading" in w for w in res.events["warnings"])
+    assert np.allclose(res.table["phi3_rad"], truth["phi"][5:, 2], atol=1e-9)
+    m3 = m.copy()
+    m3.loc[200:210, ["RAJC_x_m", "RAJC_y_m", "RAJC_z_m"]] = np.nan
+    with pytest.raises(SagittalError, match=r"R ankle missing at t = 2\.000 s"):
+        _run(m3, f, meta)
+
+
+def test_rise_selection():
+    m, f, meta, _ = make_trial(duration=10.0, cycles=2, chair=False)
+    ev = _run(m, f, meta, chair_plate=None, feet_plate=None, rise=1).events
+    assert ev["selected_rise"] == 1 and ev["seat_off_s"] == ev["rises"][1]["seat_off_s"]
+    with pytest.raises(SagittalError, match="has 2 rise"):
+        _run(m, f, meta, chair_plate=None, feet_plate=None, rise=2)
