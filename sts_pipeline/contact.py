@@ -199,6 +199,10 @@ def _model_curves(fits: ContactFits) -> dict[str, dict[str, np.ndarray]]:
             "thesis_gauss": gauss5(x, tg.a, tg.b, tg.c),
             "thesis_kv": kelvin_voigt(x, dx, tk.mu1_N, tk.mu2_N, tk.c_N_s_m, kfit.length_m),
         }
+    # no shear without seat contact (the same gate as invdyn, docs/contact.md)
+    off = mean.lambda_mean >= 1.0
+    for curve in out["horizontal"].values():
+        curve[off] = 0.0
     return out
 
 
