@@ -2009,11 +2009,14 @@ class ReportBuilder:
                 hist = summ.get("cost_history")
                 if isinstance(hist, list) and len(hist) >= 1:
                     flat = [float(h["cost"] if isinstance(h, Mapping) else h) for h in hist]
+                    units = str(summ.get("cost_units", ""))
                     parts.append(
                         self._fig(
                             f"{s.name}_{tname}_baseline_cost.png",
                             "Cost after each degree-elevation iteration.",
-                            lambda p, h=flat: rf.cost_history(h, p, thesis=(8.7756e5, 8.0016e5)),
+                            lambda p, h=flat, u=units: rf.cost_history(
+                                h, p, thesis=(8.7756e5, 8.0016e5), units=u
+                            ),
                         )
                     )
         return (

@@ -676,16 +676,30 @@ def baseline_curves(
     _save(fig, path)
 
 
-def cost_history(history: Sequence[float], path: Path, *, thesis: Sequence[float] = ()) -> None:
-    """Cost after each degree-elevation iteration of the Bezier baseline."""
+def cost_history(
+    history: Sequence[float], path: Path, *, thesis: Sequence[float] = (), units: str = ""
+) -> None:
+    """Cost after each degree-elevation iteration of the Bezier baseline (thesis 6.2).
+
+    The thesis's initial and final costs are printed as a note, not drawn: its
+    weights and units are not those of this run.
+    """
     with plt.rc_context(STYLE):
         fig, ax = plt.subplots(figsize=(6.5, 3.2))
     ax.plot(np.arange(len(history)), history, "-o", color=PALETTE[0], label="this run")
     if len(thesis) == 2:
-        ax.axhline(thesis[0], color="0.5", linestyle="-.", label="thesis: initial 8.7756e5")
-        ax.axhline(thesis[1], color="0.5", linestyle="--", label="thesis: final 8.0016e5 (32 it.)")
-    ax.set_xlabel("iteration (degree elevation) [-]")
-    ax.set_ylabel("cost (eq. 6.3 + 6.8) [-]")
-    ax.legend(frameon=False)
+        ax.text(
+            0.98,
+            0.95,
+            f"thesis: {thesis[0]:.5g} → {thesis[1]:.5g} over 32 iterations",
+            transform=ax.transAxes,
+            ha="right",
+            va="top",
+            fontsize=9,
+            color="0.35",
+        )
+    ax.set_xlabel("degree-elevation iteration [-]")
+    ax.set_ylabel(f"cost [{units or '-'}]")
+    ax.set_xticks(np.arange(len(history)))
     fig.tight_layout()
     _save(fig, path)
