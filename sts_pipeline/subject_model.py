@@ -228,7 +228,9 @@ def build_subject_model(
     chair = [
         s
         for s in stats
-        if s.seat_off_method == "chair_force" and s.q_seated is not None and s.seat_cop_x_m
+        if s.seat_off_method == "chair_force"
+        and s.q_seated is not None
+        and s.seat_cop_x_m is not None
     ]
     if chair:
         b = np.array(
