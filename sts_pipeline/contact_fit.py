@@ -334,7 +334,7 @@ class Gauss5Fit:
     fitted_range : (lo, hi) of the ratio over the fitted samples [-]
     F_at_one_N : the unclipped sum at x = 1 (continuity at seat-off) [N]
     success, status, message, nfev : of the best start's ``least_squares``
-    cost : 0.5 * sum of squared residuals of the best start (incl. the x = 1 row)
+    cost : 0.5 * sum of squared residuals of the best start (incl. the x = 1 and ridge rows) [N^2]
     n_starts, best_start : starts tried, index of the best
     wall_time_s : total fitting time [s]
     bounds : the bounds used
