@@ -1772,8 +1772,8 @@ class ReportBuilder:
                         parts.append(
                             self._fig(
                                 f"{stem}_rise.gif",
-                                f"{o.method.label}: animation of the rise (10 frames/s "
-                                "of trial time, played at 12 frames/s).",
+                                f"{o.method.label}: animation of the rise (0.1 s of trial "
+                                "time per frame, played in real time).",
                                 lambda p, o=o, t=t, fr=frames, m=s.model, seat=seat: (
                                     rf.rise_animation(
                                         fr,

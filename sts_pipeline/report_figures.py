@@ -606,28 +606,39 @@ def rise_animation(
     ref_points: np.ndarray | None,
     path: Path,
     *,
-    fps: int = 12,
+    fps: int = 10,
     seat_height_m: float | None = None,
 ) -> None:
     """Animated GIF of the rise (PillowWriter), simulation over the reference."""
-    with plt.rc_context({**STYLE, "axes.grid": False, "figure.dpi": 60}):
-        fig, ax = plt.subplots(figsize=(3.6, 3.6))
+    with plt.rc_context({**STYLE, "axes.grid": False, "figure.dpi": 80}):
+        fig, ax = plt.subplots(figsize=(5.0, 4.4))
     allp = sim_points if ref_points is None else np.concatenate([sim_points, ref_points])
-    x0, x1 = np.nanmin(allp[..., 0]) - 0.15, np.nanmax(allp[..., 0]) + 0.15
+    y0, y1 = -0.05, max(1.7, float(np.nanmax(allp[..., 1])) + 0.05)
+    xc = 0.5 * (np.nanmin(allp[..., 0]) + np.nanmax(allp[..., 0]))
+    half = 0.5 * max(np.nanmax(allp[..., 0]) - np.nanmin(allp[..., 0]) + 0.3, 1.05 * (y1 - y0))
+    x0, x1 = xc - half, xc + half
     ax.set_xlim(x0, x1)
-    ax.set_ylim(-0.05, max(1.7, np.nanmax(allp[..., 1]) + 0.05))
+    ax.set_ylim(y0, y1)
     ax.set_aspect("equal")
     ax.axhline(0.0, color="k", linewidth=0.8)
     if seat_height_m is not None:
         ax.plot([x0, 0.0 + np.nanmin(allp[0, :, 0])], [seat_height_m] * 2, color="0.5", linewidth=3)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    (ref_line,) = ax.plot([], [], color="0.6", linewidth=2, linestyle="--", label="reference")
+    (ref_line,) = ax.plot(
+        [],
+        [],
+        color="0.55",
+        linewidth=6,
+        alpha=0.45,
+        solid_capstyle="round",
+        label="reference (measured)",
+    )
     (sim_line,) = ax.plot(
         [], [], "-o", color=PALETTE[0], linewidth=2, markersize=3, label="simulation"
     )
-    label = ax.text(0.02, 0.95, "", transform=ax.transAxes, fontsize=9)
-    ax.legend(loc="upper right", fontsize=7, frameon=False)
+    label = ax.text(0.02, 0.95, "", transform=ax.transAxes, fontsize=10)
+    ax.legend(loc="upper right", fontsize=9, frameon=False)
     fig.tight_layout()
 
     def frame(k):
