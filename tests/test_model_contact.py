@@ -158,3 +158,25 @@ def test_contact_geometry_validation():
         ContactGeometry(seat_height_m=0.4, L_m=0.0, R_m=0.1, x_ref_m=0.0)
     with pytest.raises(ValueError):
         ContactGeometry(seat_height_m=0.4, L_m=0.1, R_m=0.1, x_ref_m=0.0, eta_seated=1.0)
+
+
+def test_no_shear_without_seat_contact():
+    """F_bx vanishes once lambda >= 1 even where eta < 1 (standing), in numpy and numba."""
+    from sts_pipeline.model.contact_laws import (
+        THESIS_KELVIN_VOIGT,
+        gaussian_forces_kernel,
+        kelvin_voigt_forces_kernel,
+    )
+
+    law = THESIS_GAUSSIAN
+    lam = np.array([0.8, 1.0, 1.3])
+    eta = np.array([0.6, 0.6, 0.6])
+    fx, fy = law.forces_from_ratios(lam, eta)
+    assert fx[0] != 0.0 and fx[1] == 0.0 and fx[2] == 0.0
+    assert fy[1] == 0.0 and fy[2] == 0.0
+    packed = law.packed()
+    assert gaussian_forces_kernel(packed, 1.3, 0.6) == (0.0, 0.0)
+    assert gaussian_forces_kernel(packed, 0.8, 0.6)[0] == pytest.approx(fx[0], rel=1e-12)
+    kv = THESIS_KELVIN_VOIGT.packed()
+    assert kelvin_voigt_forces_kernel(kv, 1.2, 0.6, 0.0, 0.0, 0.14, 0.11) == (0.0, 0.0)
+    assert kelvin_voigt_forces_kernel(kv, 0.8, 0.6, 0.0, 0.0, 0.14, 0.11)[0] != 0.0

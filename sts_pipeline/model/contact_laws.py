@@ -141,8 +141,12 @@ class GaussianContact:
         )
 
     def forces_from_ratios(self, lam, eta) -> tuple[np.ndarray, np.ndarray]:
-        """(F_bx, F_by) [N] from eta and lambda."""
-        return self.horizontal(eta), self.vertical(lam)
+        """(F_bx, F_by) [N] from eta and lambda.
+
+        The seat can only shear the body while it carries it: F_bx is zero wherever
+        lambda >= 1 (after seat-off eta may fall below 1 again while standing).
+        """
+        return _shear_gate(lam, self.horizontal(eta)), self.vertical(lam)
 
     def forces(self, model: FourLinkModel, q, dq=None) -> tuple[np.ndarray, np.ndarray]:
         """Chair reaction (F_bx, F_by) on the body [N], each of the leading shape of q.
@@ -157,6 +161,11 @@ class GaussianContact:
     def packed(self) -> np.ndarray:
         """(30,) float64: vertical a, b, c then horizontal a, b, c (``gaussian_forces_kernel``)."""
         return np.concatenate([self.vertical.packed(), self.horizontal.packed()])
+
+
+def _shear_gate(lam, fx) -> np.ndarray:
+    """Horizontal force only while the buttocks touch the seat (lambda < 1)."""
+    return np.where(np.asarray(lam, dtype=float) < 1.0, fx, 0.0)
 
 
 def mooney_rivlin(x, mu1, mu2) -> np.ndarray:
@@ -240,7 +249,7 @@ class KelvinVoigtContact:
         v, h = self.vertical, self.horizontal
         fy = kelvin_voigt(lam, dlam, v.mu1_N, v.mu2_N, v.c_N_s_m, geometry.L_m)
         fx = kelvin_voigt(eta, deta, h.mu1_N, h.mu2_N, h.c_N_s_m, geometry.R_m)
-        return fx, fy
+        return _shear_gate(lam, fx), fy
 
     def forces(self, model: FourLinkModel, q, dq) -> tuple[np.ndarray, np.ndarray]:
         """Chair reaction (F_bx, F_by) on the body [N], each of the leading shape of q."""
@@ -294,7 +303,8 @@ def gauss5_scalar(x, p, offset):
 @njit(cache=True)
 def gaussian_forces_kernel(packed, lam, eta):
     """(F_bx, F_by) from ``GaussianContact.packed()`` at one state's ratios [N]."""
-    return gauss5_scalar(eta, packed, 15), gauss5_scalar(lam, packed, 0)
+    fx = gauss5_scalar(eta, packed, 15) if lam < 1.0 else 0.0
+    return fx, gauss5_scalar(lam, packed, 0)
 
 
 @njit(cache=True)
@@ -313,5 +323,5 @@ def kelvin_voigt_scalar(x, dx, mu1, mu2, c, length):
 def kelvin_voigt_forces_kernel(packed, lam, eta, dlam, deta, L, R):
     """(F_bx, F_by) from ``KelvinVoigtContact.packed()`` at one state [N]."""
     fy = kelvin_voigt_scalar(lam, dlam, packed[0], packed[1], packed[2], L)
-    fx = kelvin_voigt_scalar(eta, deta, packed[3], packed[4], packed[5], R)
+    fx = kelvin_voigt_scalar(eta, deta, packed[3], packed[4], packed[5], R) if lam < 1.0 else 0.0
     return fx, fy
