@@ -242,6 +242,8 @@ class BaselineSettings:
     fd_step : relative central-difference step for the gradient
     reach_ks_rho : sharpness of the aggregated reach constraint [1/m] (None: one
         constraint per grid sample)
+    scale_variables : optimise in variables scaled by the square root of the
+        diagonal of the Hessian (finite differences of the gradient, once per round)
     gradient : "chain" (sample-wise differences chained with the Bezier
         sensitivities; cost independent of the number of control points) or "fd"
         (central differences of the whole cost per control-point coordinate)
@@ -262,6 +264,7 @@ class BaselineSettings:
     fd_step: float = 6e-6
     gradient: Literal["chain", "fd"] = "chain"
     reach_ks_rho: float | None = 2000.0
+    scale_variables: bool = True
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -568,6 +571,7 @@ class OptimisationResult:
     nfev: int
     n_trajectory_evals: int
     wall_time_s: float
+    cpu_time_s: float
 
 
 BatchObjective = Callable[[list[tuple[np.ndarray, np.ndarray, np.ndarray]]], np.ndarray]
@@ -730,53 +734,98 @@ class _RoundObjective:
     def value_and_grad(self, theta: np.ndarray) -> tuple[float, np.ndarray]:
         return self.f(theta), self.g(theta)
 
-    def minimize(self, theta0: np.ndarray) -> optimize.OptimizeResult:
-        """One scipy optimisation (SLSQP or trust-constr) from ``theta0``."""
-        l_max, A, b, s = self.l_max, self.A, self.b, self.settings
-        reach = self.reach
+    def diagonal_scaling(self, theta0: np.ndarray) -> np.ndarray:
+        """Scale factors D = sqrt(|d2f/dtheta_i^2|) from forward differences of the gradient.
 
+        SLSQP starts with an identity Hessian; in the variables z = D (theta -
+        theta0) its first step is a diagonal Newton step instead of a raw gradient
+        step, which after a degree elevation is often orders of magnitude too long
+        (the line search then backtracks to nothing and the ftol test stops the
+        round where it started).
+        """
+        m = theta0.size
+        g0 = self.g(theta0)
+        h = 1e-5 * np.maximum(1.0, np.abs(theta0))
+        lo, hi = self.bounds.lb, self.bounds.ub
+        H = np.empty(m)
+        for i in range(m):
+            step = h[i] if theta0[i] + h[i] <= hi[i] else -h[i]
+            x = theta0.copy()
+            x[i] = np.clip(x[i] + step, lo[i], hi[i])
+            H[i] = (self._value_and_grad(x)[1][i] / self.scale - g0[i]) / (x[i] - theta0[i])
+        H = np.abs(H)
+        good = np.isfinite(H) & (H > 0)
+        floor = 1e-6 * (H[good].max() if np.any(good) else 1.0)
+        return np.sqrt(np.where(good, np.maximum(H, floor), floor if np.any(good) else 1.0))
+
+    def minimize(self, theta0: np.ndarray) -> optimize.OptimizeResult:
+        """One scipy optimisation (SLSQP or trust-constr) from ``theta0``.
+
+        Runs in the scaled variables z = D (theta - theta0) (see
+        :meth:`diagonal_scaling`); the result's ``x`` is mapped back to theta.
+        """
+        l_max, A, b, s = self.l_max, self.A, self.b, self.settings
+        try:
+            D = self.diagonal_scaling(theta0) if s.scale_variables else np.ones(theta0.size)
+        except _BudgetExhausted:
+            D = np.ones(theta0.size)
+
+        def th(z):
+            return theta0 + z / D
+
+        def f(z):
+            return self.f(th(z))
+
+        def g(z):
+            return self.g(th(z)) / D
+
+        As = A / D
+        bs = b - A @ theta0
+        lb = (self.bounds.lb - theta0) * D
+        ub = (self.bounds.ub - theta0) * D
+        bounds = optimize.Bounds(lb, ub)
+
+        def reach_fun(z):
+            return self.reach_margin(th(z))
+
+        def reach_jac(z):
+            return self.reach(th(z))[1] / D
+
+        z0 = np.zeros(theta0.size)
         try:
             if s.method == "SLSQP":
-                cons = [{"type": "ineq", "fun": lambda th: A @ th - b, "jac": lambda th: A}]
+                cons = [{"type": "ineq", "fun": lambda z: As @ z - bs, "jac": lambda z: As}]
                 if l_max is not None:
-                    cons.append(
-                        {
-                            "type": "ineq",
-                            "fun": self.reach_margin,
-                            "jac": lambda th: reach(th)[1],
-                        }
-                    )
-                return optimize.minimize(
-                    self.f,
-                    theta0,
-                    jac=self.g,
+                    cons.append({"type": "ineq", "fun": reach_fun, "jac": reach_jac})
+                res = optimize.minimize(
+                    f,
+                    z0,
+                    jac=g,
                     method="SLSQP",
-                    bounds=self.bounds,
+                    bounds=bounds,
                     constraints=cons,
                     options={"maxiter": s.maxiter, "ftol": s.ftol},
                 )
-            if s.method == "trust-constr":
-                cons = [optimize.LinearConstraint(A, b, np.inf)]
+            elif s.method == "trust-constr":
+                cons = [optimize.LinearConstraint(As, bs, np.inf)]
                 if l_max is not None:
                     cons.append(
                         optimize.NonlinearConstraint(
-                            self.reach_margin,
-                            0.0,
-                            np.inf,
-                            jac=lambda th: reach(th)[1],
-                            hess=optimize.BFGS(),
+                            reach_fun, 0.0, np.inf, jac=reach_jac, hess=optimize.BFGS()
                         )
                     )
-                return optimize.minimize(
-                    self.f,
-                    theta0,
-                    jac=self.g,
+                res = optimize.minimize(
+                    f,
+                    z0,
+                    jac=g,
                     hess=optimize.BFGS(),
                     method="trust-constr",
-                    bounds=self.bounds,
+                    bounds=bounds,
                     constraints=cons,
                     options={"maxiter": s.maxiter, "gtol": 1e-8, "xtol": 1e-10},
                 )
+            else:
+                raise ValueError(f"unknown method {s.method!r}")
         except _BudgetExhausted:
             return optimize.OptimizeResult(
                 x=self.best_theta.copy(),
@@ -785,7 +834,8 @@ class _RoundObjective:
                 status=-2,
                 message=f"maxfev ({s.maxfev} trajectory evaluations) reached",
             )
-        raise ValueError(f"unknown method {s.method!r}")
+        res.x = th(res.x)
+        return res
 
 
 def optimise_controls(
@@ -819,6 +869,7 @@ def optimise_controls(
     start, so the history never increases.
     """
     t_wall = time.perf_counter()
+    t_cpu = time.process_time()
     counter = {"traj": 0}
     initial = problem
     first = _RoundObjective(
@@ -926,6 +977,7 @@ def optimise_controls(
         nfev=total_nfev,
         n_trajectory_evals=counter["traj"],
         wall_time_s=time.perf_counter() - t_wall,
+        cpu_time_s=time.process_time() - t_cpu,
     )
 
 
@@ -1075,7 +1127,13 @@ def build_problem(
         final_values=vf,
         motion=tuple(segs),
         grid_s=motion_grid(ts, te, settings.grid_hz),
-        value_bounds=((None, None), (y_lo, y_hi), (None, None)),
+        # hip height between seated and final height (thesis 6.2 + seated contact); X and
+        # phi4 get wide, never-binding bounds (finite bounds keep SLSQP's subproblem cheap)
+        value_bounds=(
+            (-(l2 + l3), l2 + l3),
+            (y_lo, y_hi),
+            (min(v0[2], vf[2]) - np.pi / 2, max(v0[2], vf[2]) + np.pi / 2),
+        ),
         min_dt_du_s=settings.min_dt_du_fraction * D,
     )
     if settings.init == "measured":
@@ -1173,6 +1231,16 @@ def run_baseline(
         controls[name], controls["d" + name], controls["dd" + name] = ctrl[k]
         controls[name + "_measured"] = measured[name]
     initial = {name: init_ctrl[k][0] for k, name in enumerate(CONTROL_NAMES)}
+    units = {"hip_x": "hip_x_m", "hip_y": "hip_y_m", "hat_phi": "hat_phi_rad"}
+    extra = {
+        "control_err_max": {
+            units[c]: float(np.max(np.abs(controls[c] - measured[c]))) for c in CONTROL_NAMES
+        },
+        "control_err_rms": {
+            units[c]: float(np.sqrt(np.mean((controls[c] - measured[c]) ** 2)))
+            for c in CONTROL_NAMES
+        },
+    }
     return BaselineResult(
         time_s=t,
         controls=controls,
@@ -1190,6 +1258,7 @@ def run_baseline(
         cost_error=c_err,
         ik_crosscheck_max_rad=ik_err,
         settings=settings,
+        extra=extra,
     )
 
 
@@ -1325,6 +1394,9 @@ def summary(result: BaselineResult, metric: dict[str, Any]) -> dict[str, Any]:
         "nit_per_iteration": [r.nit for r in opt.iterations],
         "n_trajectory_evals": opt.n_trajectory_evals,
         "wall_time_s": opt.wall_time_s,
+        "cpu_time_s": opt.cpu_time_s,
+        "control_err_max": result.extra["control_err_max"],
+        "control_err_rms": result.extra["control_err_rms"],
         "phi1_fixed_rad": result.phi1_rad,
         "ik_crosscheck_max_rad": result.ik_crosscheck_max_rad,
         "control_points": {
@@ -1355,6 +1427,9 @@ def summary(result: BaselineResult, metric: dict[str, Any]) -> dict[str, Any]:
             "min_dt_du_fraction": s.min_dt_du_fraction,
             "use_chair": s.use_chair,
             "fd_step": s.fd_step,
+            "gradient": s.gradient,
+            "reach_ks_rho_1_m": s.reach_ks_rho,
+            "scale_variables": s.scale_variables,
         },
     }
 
@@ -1429,6 +1504,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--grid-hz", type=float, default=50.0, help="cost integration grid (50 Hz)")
     parser.add_argument("--no-chair", action="store_true", help="ignore --contact (no chair force)")
+    parser.add_argument(
+        "--min-dt-du-fraction",
+        type=float,
+        default=0.02,
+        help="time-ordering margin: dt/du >= this x motion duration (0.02)",
+    )
+    parser.add_argument(
+        "--gradient",
+        choices=["chain", "fd"],
+        default="chain",
+        help="chain: sample-wise differences x analytic Bezier sensitivities; fd: full",
+    )
 
 
 def run(args: argparse.Namespace) -> None:
@@ -1445,6 +1532,8 @@ def run(args: argparse.Namespace) -> None:
         ftol=args.ftol,
         grid_hz=args.grid_hz,
         use_chair=not args.no_chair,
+        min_dt_du_fraction=args.min_dt_du_fraction,
+        gradient=args.gradient,
     )
     reference = read_reference(args.sagittal)
     model = FourLinkModel.from_json(args.model)
