@@ -788,7 +788,9 @@ def load_subject(
                 or loaded.log_error("invdyn", name, trial)
                 or f"output not found: invdyn/{name}/{trial}.parquet"
             )
-        elif "tau_hip_measured_Nm_per_side" not in inv.columns:
+        elif not _has_values(inv, "tau_hip_measured_Nm_per_side") or (
+            ((inv_summary or {}).get("forces_available") or {}).get("chair_measured") is False
+        ):
             treasons["e1/e3"] = "no measured chair force (no chair plate): e1 and e3 not available"
         trials[trial] = TrialData(trial, sag, events, meta, inv, inv_summary, treasons)
     cdir = res / "contact" / name
@@ -814,6 +816,10 @@ def load_subject(
         }
     sim_trials = [t for t in (cfg.get("simulate_trials") or list(cfg.get("trials", {})))]
     return SubjectData(name, cfg, model, trials, sim_trials, contact, reasons)
+
+
+def _has_values(table: pd.DataFrame, column: str) -> bool:
+    return column in table.columns and bool(np.isfinite(table[column].to_numpy(dtype=float)).any())
 
 
 def _read_mean(loaded: Loaded, path: Path) -> pd.DataFrame | None:
@@ -1276,7 +1282,6 @@ class ReportBuilder:
                                 "; ".join(
                                     [
                                         *(ev.get("warnings") or []),
-                                        *(f"{k}: {v}" for k, v in t.reasons.items()),
                                     ]
                                 )
                             ),
@@ -1296,15 +1301,70 @@ class ReportBuilder:
                         "seat-off [s]",
                         "seat-off method",
                         "rises",
-                        "warnings / skipped",
+                        "warnings",
                     ],
                     rows,
                     left=3,
                 )
             )
-            for stage, reason in s.reasons.items():
-                parts.append(_skip_html(f"{stage} skipped for {s.name}: {reason}"))
+            parts.append("<p>Stages for this subject (✔ ran; otherwise why not):</p>")
+            parts.append(self._stage_table(s))
         return "".join(parts)
+
+    def _stage_table(self, s: SubjectData) -> str:
+        """Which stage ran for which trial of a subject, and why not."""
+        rows = []
+        for t in s.trials.values():
+            inv_js = t.invdyn_summary or {}
+            forces = inv_js.get("forces_available") or {}
+            if t.invdyn is None:
+                inv_cell = t.reasons.get("invdyn", "missing")
+            else:
+                bits = ["✔"]
+                if forces.get("chair_measured") is False or "e1/e3" in t.reasons:
+                    bits.append("no measured chair force")
+                if forces.get("feet") is False:
+                    bits.append("no foot plate (no eq. 5.4 toe torque, no whole-body check)")
+                inv_cell = "; ".join(bits)
+            runs = [o for o in self.outcomes if o.subject == s.name and o.trial == t.name]
+            sim = [o for o in runs if o.method.family != "baseline"]
+            base = [o for o in runs if o.method.family == "baseline"]
+            if t.name not in s.simulate_trials:
+                sim_cell, base_cell = "not a simulated trial", "–"
+            else:
+                n_ok = sum(o.status == "ok" for o in sim)
+                bad = [f"{o.method.key}: {o.status}" for o in sim if o.status != "ok"]
+                if n_ok == 0 and all(o.reason.startswith("not run") for o in sim):
+                    sim_cell = f"none of {len(sim)} runs: {sim[0].reason}" if sim else "–"
+                else:
+                    sim_cell = f"{n_ok} of {len(sim)} runs" + (
+                        f" ({'; '.join(bad)})" if bad else ""
+                    )
+                base_cell = (
+                    "not configured"
+                    if not base
+                    else "✔"
+                    if base[0].status == "ok"
+                    else f"{base[0].status}: {base[0].reason}"
+                )
+            ingest = "✔" if t.meta else (t.reasons.get("sagittal") or "missing")
+            rows.append(
+                [
+                    t.name,
+                    ingest,
+                    "✔" if t.sagittal is not None else t.reasons.get("sagittal", "missing"),
+                    "✔" if s.model else s.reasons.get("model", "missing"),
+                    "✔" if "contact" not in s.reasons else s.reasons["contact"],
+                    inv_cell,
+                    sim_cell,
+                    base_cell,
+                ]
+            )
+        return _table(
+            ["trial", "ingest", "sagittal", "model", "contact", "invdyn", "simulate", "baseline"],
+            [[(_e(c), "l") for c in r] for r in rows],
+            left=8,
+        )
 
     def measurement(self) -> str:
         from sts_pipeline import report_figures as rf
@@ -1515,6 +1575,9 @@ class ReportBuilder:
                     )
                 if facts:
                     parts.append(f"<p>{_e('; '.join(facts))}</p>")
+                notes = [str(n) for n in js.get("notes") or []]
+                if notes:
+                    parts.append("<ul>" + "".join(f"<li>{_e(n)}</li>" for n in notes) + "</ul>")
                 inv, so, bw = t.invdyn, t.seat_off_s, s.body_weight_n
                 parts.append(
                     self._fig(
