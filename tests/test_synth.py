@@ -242,8 +242,18 @@ def test_true_contact_law_is_smooth_bounded_and_thesis_shaped():
     lam = np.linspace(-1.0, 0.999999, 20001)
     fy = gauss5(lam, TRUE_VERTICAL_LAW["a_N"], TRUE_VERTICAL_LAW["b"], TRUE_VERTICAL_LAW["c"])
     fx = gauss5(lam, TRUE_HORIZONTAL_LAW["a_N"], TRUE_HORIZONTAL_LAW["b"], TRUE_HORIZONTAL_LAW["c"])
-    assert fy.max() < 0.92 * BW and fy.min() >= 0  # bounded everywhere
-    assert fy[-1] < 1e-3 and fx[-1] < 1e-3  # vanishes at the ratio 1: no jump at seat-off
+    assert fy.max() < 0.92 * BW and fy.min() > -1e-3  # bounded everywhere
+    below_one = 1.0 - 1e-9
+    jump_y = gauss5(
+        below_one, TRUE_VERTICAL_LAW["a_N"], TRUE_VERTICAL_LAW["b"], TRUE_VERTICAL_LAW["c"]
+    )
+    jump_x = gauss5(
+        below_one, TRUE_HORIZONTAL_LAW["a_N"], TRUE_HORIZONTAL_LAW["b"], TRUE_HORIZONTAL_LAW["c"]
+    )
+    assert abs(jump_y) < 1e-3 and abs(jump_x) < 1e-3  # vanishes at the ratio 1: no jump
+    # F_by reaches zero with a finite slope, so force-based seat-off detection finds lambda = 1
+    slope = (fy[-1] - fy[-1001]) / (lam[-1] - lam[-1001])
+    assert -2500 < slope < -800
     seated = gauss5(0.52, TRUE_VERTICAL_LAW["a_N"], TRUE_VERTICAL_LAW["b"], TRUE_VERTICAL_LAW["c"])
     assert seated / BW == pytest.approx(0.89, abs=0.005)  # thesis 3.2.4: ~89 % while seated
     x_eta = gauss5(

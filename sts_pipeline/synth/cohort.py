@@ -8,9 +8,9 @@ Two cohorts of the same subject (the thesis's: 1.59 m, 48 kg, Table 3.1):
   facing lab +X so that the pipeline's facing detection is exercised.
 
 The true chair-contact law is a gauss5 law (thesis eq. 3.7) shaped like
-Tables 3.4 and 3.5 but smooth and bounded: each Gaussian satisfies
-``(1 - b_i) / c_i >= 3.8`` so that the law is below 1e-3 N at the ratio 1,
-where it is cut to zero (docs/synth.md gives the fitted target shapes).
+Tables 3.4 and 3.5 but smooth and bounded on the whole real line, and zero
+(to 1e-4 N) at the ratio 1 where gauss5 cuts it (docs/synth.md gives the
+fitted target shapes).
 """
 
 from __future__ import annotations
@@ -21,12 +21,14 @@ import numpy as np
 
 from sts_pipeline.synth.motion import LegPath, RiseParameters
 
-#: True vertical law F_by(lambda) [N]: seated (lambda = 0.52) ~ 0.89 body weight of
-#: the thesis subject, decreasing smoothly to < 1e-3 N at lambda = 1.
+#: True vertical law F_by(lambda) [N]: a gauss5 fit (rms 0.1 N) to
+#: 0.89 BW cos(pi/2 (lambda - 0.58) / 0.42) for lambda > 0.58 (0.89 BW below): seated
+#: (lambda = 0.52) 0.89 body weight, and F_by -> 0 at lambda = 1 with a finite slope, so
+#: seat-off (lambda = 1) is also where the force vanishes (docs/synth.md).
 TRUE_VERTICAL_LAW: dict[str, list[float]] = {
-    "a_N": [402.9837, 285.3991, 254.8378, 139.9616, 56.2392],
-    "b": [0.31433, 0.530703, 0.656626, 0.753692, 0.833735],
-    "c": [0.18044, 0.123499, 0.090362, 0.064818, 0.043754],
+    "a_N": [819.96, -572.328, 3.48529, 407.539, -332.762],
+    "b": [0.271372, 0.284484, 0.623487, 0.609053, 1.29812],
+    "c": [0.163403, 0.147251, 0.0633585, 0.35337, 0.294995],
 }
 #: True horizontal law F_bx(eta) [N]: ~6.4 N seated (eta = 0.5; thesis 3.2.3: COP shift
 #: 0.007 m at 0.45 m seat height), peak ~23 N (5 % BW) near eta = 0.8, < 1e-4 N at eta = 1.
@@ -98,7 +100,7 @@ class SubjectSpec:
     sit_s: tuple[float, float] = (1.5, 2.5)
     rise_s: tuple[float, float] = (1.8, 2.2)
     stand_s: tuple[float, float] = (1.5, 2.5)
-    trunk_flexion_rad: tuple[float, float] = (float(np.deg2rad(41.0)), float(np.deg2rad(47.0)))
+    trunk_flexion_rad: tuple[float, float] = (float(np.deg2rad(39.0)), float(np.deg2rad(50.0)))
     trunk_final_rad: tuple[float, float] = (float(np.deg2rad(0.0)), float(np.deg2rad(2.0)))
     shank_final_rad: tuple[float, float] = (float(np.deg2rad(-5.0)), float(np.deg2rad(-3.0)))
     thigh_final_rad: tuple[float, float] = (float(np.deg2rad(-1.0)), float(np.deg2rad(1.0)))
