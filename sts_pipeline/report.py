@@ -849,6 +849,7 @@ class FigurePlan:
 
     def run(self) -> None:
         n = len(self.jobs)
+        (self.out_dir / "figures").mkdir(parents=True, exist_ok=True)
         for k, (filename, _caption, func) in enumerate(self.jobs, start=1):
             log.info("figure %d/%d: %s", k, n, filename)
             try:

@@ -21,6 +21,7 @@ from sts_pipeline.report import (
     METRIC_COLUMNS,
     SECTIONS,
     SUMMARY_COLUMNS,
+    FigurePlan,
     SkipRegistry,
     build_report,
     computed_metrics,
@@ -165,25 +166,49 @@ def test_skip_registry_most_specific_first(tmp_path):
         SkipRegistry.from_files([bad])
 
 
+def test_a_failing_figure_is_reported_not_fatal(tmp_path):
+    plan = FigurePlan(tmp_path)
+    good = plan.add("good.png", "a good one", lambda p: p.write_bytes(b"png"))
+    bad = plan.add("bad.png", "a bad one", lambda p: 1 / 0)
+    plan.run()
+    page = plan.substitute(f"<main>{good}{bad}</main>")
+    assert plan.failed == {"bad.png": "ZeroDivisionError: division by zero"}
+    assert '<img src="figures/good.png"' in page
+    assert "figure not available: ZeroDivisionError" in page and "bad.png" not in page
+    assert "<!--FIG:" not in page
+
+
 # ------------------------------------------------------------- whole report
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
+    """The report of the fixture tree, through the command line as the workflow runs it."""
     root = tmp_path_factory.mktemp("report")
     config = write_results_tree(root)
     out = root / "results" / "report"
-    summary, failed = build_report(
-        results=root / "results",
-        config_path=root / "config.yaml",
-        out=out,
-        skipped_files=[root / "skipped.json"],
+    rc = cli.main(
+        [
+            "-q",
+            "report",
+            "--results",
+            str(root / "results"),
+            "--config",
+            str(root / "config.yaml"),
+            "--out",
+            str(out),
+            "--skipped",
+            str(root / "skipped.json"),
+            "--logs",
+            str(root / "no-logs-here"),
+        ]
     )
-    return {"root": root, "out": out, "summary": summary, "failed": failed, "config": config}
+    assert rc == 0
+    return {"root": root, "out": out, "config": config}
 
 
 def test_report_builds_every_section_and_figure(built):
     out = built["out"]
-    assert built["failed"] == {}
     page = (out / "index.html").read_text()
+    assert "figures that failed" not in page and "figure not available" not in page
     for sid, _ in SECTIONS:
         assert f'<section id="{sid}">' in page, sid
     srcs = re.findall(r'<img src="([^"]+)"', page)
