@@ -217,6 +217,9 @@ def test_report_builds_every_section_and_figure(built):
         assert (out / src).is_file(), src
     assert any(s.endswith(".gif") for s in srcs)
     assert "<!--FIG:" not in page  # every placeholder was substituted
+    for tag in ("section", "table", "tr", "td", "figure", "details", "div", "ul", "p", "a"):
+        opened = len(re.findall(rf"<{tag}[ >]", page))
+        assert opened == page.count(f"</{tag}>"), tag  # balanced markup
     assert not list(out.parent.glob(".report.*"))  # no staging leftovers
 
 
