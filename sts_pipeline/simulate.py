@@ -65,6 +65,8 @@ JOINTS = ("hip", "knee", "ankle", "toe")
 #: thesis 5.1 (hip extension 126, knee extension 160, ankle 44 N m).
 SCHULTZ_STRENGTH_NM_PER_SIDE = {"hip": 126.0, "knee": 160.0, "ankle": 44.0}
 STANDING_WINDOW_S = 0.5
+#: the rise counts as completed when the final head height is within this of the reference
+RISE_TOLERANCE_M = 0.05
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -278,8 +280,11 @@ def _post_process(*, model, sim_model, contact, ctl, plant, ref, traj, path, wal
 
 def _stats(err: np.ndarray, names) -> tuple[dict, dict]:
     err = np.asarray(err, dtype=float)
-    mx = {n: float(np.nanmax(np.abs(err[:, i]))) for i, n in enumerate(names)}
-    rms = {n: float(np.sqrt(np.nanmean(err[:, i] ** 2))) for i, n in enumerate(names)}
+    mx, rms = {}, {}
+    for i, n in enumerate(names):
+        e = err[:, i][np.isfinite(err[:, i])]  # the triple pendulum has no toe torque
+        mx[n] = float(np.max(np.abs(e))) if e.size else None
+        rms[n] = float(np.sqrt(np.mean(e**2))) if e.size else None
     return mx, rms
 
 
@@ -316,6 +321,9 @@ def simulation_metrics(
     m["head_vel_err_max_m_s"] = float(vel.max())
     m["head_acc_err_max_m_s2"] = float(acc.max())
     m["head_phi_err_max_rad"] = float(np.abs(r.head[:, 2] - r.head_des[:, 2]).max())
+    # did the model stand up? (a torque-limited what-if may fail to rise or fall)
+    m["head_y_final_err_m"] = float(r.head[-1, 1] - r.head_des[-1, 1])
+    m["rise_completed"] = bool(abs(m["head_y_final_err_m"]) < RISE_TOLERANCE_M)
     m["head_phi_err_rms_rad"] = float(np.sqrt(np.mean((r.head[:, 2] - r.head_des[:, 2]) ** 2)))
     m["head_phi_rate_err_max_rad_s"] = float(np.abs(r.head_vel[:, 2] - r.head_vel_des[:, 2]).max())
     m["head_phi_acc_err_max_rad_s2"] = float(np.abs(r.head_acc[:, 2] - r.head_acc_des[:, 2]).max())
@@ -504,7 +512,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         metavar=("HIP", "KNEE", "ANKLE"),
         help="bound |tau_j| per side by these fractions of the Schultz et al. "
-        "strengths (hip 126, knee 160, ankle 44 N m); default: no bounds",
+        "strengths (hip 126, knee 160, ankle 44 N m; symmetric bounds); inf leaves a joint "
+        "unbounded; default: no bounds",
     )
     q.add_argument(
         "--angle-limits",
@@ -515,11 +524,25 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="lower/upper joint-angle limits [rad] of toe (phi1), ankle "
         "(phi2-phi1), knee (phi3-phi2), hip (phi4-phi3): lo hi lo hi ...",
     )
-    q.add_argument("--angle-horizon-s", type=float, default=0.05,
-                   help="look-ahead of the joint-angle limits [s]")  # fmt: skip
+    q.add_argument(
+        "--foot-angle-margin-rad",
+        type=float,
+        default=0.035,
+        help="with torque limits and no --angle-limits, keep the toe angle phi1 within its "
+        "measured range +- this margin (the foot stays on the floor; without it a bounded "
+        "ankle lets the light foot link spin); negative: off",
+    )
+    q.add_argument(
+        "--angle-horizon-s", type=float, default=0.05, help="look-ahead of the angle limits [s]"
+    )
 
 
-def settings_from_args(args: argparse.Namespace, *, phi1_des_rad: float) -> SimulationSettings:
+def settings_from_args(
+    args: argparse.Namespace,
+    *,
+    phi1_des_rad: float,
+    phi1_range: tuple[float, float] | None = None,
+) -> SimulationSettings:
     """SimulationSettings from the command line (defaults: thesis)."""
     posture = "none" if args.approach == "triple" else args.posture
     if args.approach == "triple" and args.posture != "none":
@@ -553,6 +576,11 @@ def settings_from_args(args: argparse.Namespace, *, phi1_des_rad: float) -> Simu
         if args.angle_limits is not None:
             a = args.angle_limits
             angles = tuple((a[2 * k], a[2 * k + 1]) for k in range(4))
+        elif limits is not None and args.foot_angle_margin_rad >= 0 and phi1_range is not None:
+            # foot on the floor: the toe angle stays in its measured range (+- margin)
+            m = args.foot_angle_margin_rad
+            inf = float("inf")
+            angles = ((phi1_range[0] - m, phi1_range[1] + m),) + ((-inf, inf),) * 3
         qp = QpSettings(
             control_rate_hz=args.control_rate_hz,
             torque_limits_Nm_per_side=limits,
@@ -605,7 +633,9 @@ def run(args: argparse.Namespace) -> None:
     from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_parquet
 
     sag, t, q, dq, ddq, model, contact = _read_inputs(args)
-    settings = settings_from_args(args, phi1_des_rad=float(q[-1, 0]))
+    settings = settings_from_args(
+        args, phi1_des_rad=float(q[-1, 0]), phi1_range=(float(q[:, 0].min()), float(q[:, 0].max()))
+    )
     label = args.label or (
         "qpweak" if args.controller == "qp" and args.torque_limit_scale is not None
         else args.controller

@@ -199,3 +199,20 @@ def test_quintic_hermite_reproduces_a_quintic_and_the_knot_data():
     tt = np.linspace(0, 1, 97)
     for k in range(3):
         np.testing.assert_allclose(pp(tt, k), p.deriv(k)(tt), rtol=1e-9, atol=1e-9)
+
+
+def test_square_task_inverse_is_exact_away_from_singularity_and_damped_at_it():
+    from sts_pipeline.control.osc import DLS_EPS, dls_damping, square_task_inverse
+
+    fixed = MODEL.with_fixed_foot(float(DEMO.q[0, 0]))
+    J = fixed.task_jacobian(DEMO.q[100, 1:], "one")
+    assert np.linalg.svd(J, compute_uv=False)[-1] > DLS_EPS
+    np.testing.assert_allclose(square_task_inverse(J), np.linalg.inv(J), rtol=1e-12)
+    straight = fixed.task_jacobian(np.array([np.pi, np.pi, np.pi]), "one")  # stretched leg
+    assert np.linalg.svd(straight, compute_uv=False)[-1] < 1e-12
+    inv = square_task_inverse(straight)
+    lam2 = dls_damping(0.0)
+    np.testing.assert_allclose(
+        inv, straight.T @ np.linalg.inv(straight @ straight.T + lam2 * np.eye(3)), rtol=1e-12
+    )
+    assert np.all(np.isfinite(inv))

@@ -175,7 +175,7 @@ def test_cli_bad_input_missing_angles(tmp_path, capsys):
 def test_cli_qp_weak_knee(tmp_path):
     paths = _write_inputs(tmp_path, invdyn=False)
     out = tmp_path / "one_inertia_qpweak.parquet"
-    argv = _argv(paths, out, "--controller", "qp", "--torque-limit-scale", "1", "0.45", "3",
+    argv = _argv(paths, out, "--controller", "qp", "--torque-limit-scale", "1", "0.45", "1",
                  "--control-rate-hz", "200")  # fmt: skip
     assert main(argv) == 0
     s = json.loads(out.with_suffix(".json").read_text())
@@ -183,3 +183,36 @@ def test_cli_qp_weak_knee(tmp_path):
     table = pd.read_parquet(out)
     assert table["tau_knee_Nm_per_side"].abs().max() <= 0.45 * 160.0 * (1 + 1e-6)
     assert s["solver"]["qp"]["n_torque_bound_active"] > 0
+
+
+def test_triple_pendulum_survives_a_head_path_beyond_its_reach():
+    """Straight-leg standing with a rocking foot: the fixed-foot leg cannot reach the measured
+    hip; the singularity-robust inverse keeps the run finite (fast == scipy)."""
+    from sts_pipeline.control.reference import synthetic_rise
+
+    q_sit, q_stand = DEMO.q[0].copy(), np.array([DEMO.q[0, 0], np.pi, np.pi, np.pi])
+    kw = {"q_sit": q_sit, "q_stand": q_stand, "t_start_s": 0.5, "duration_s": 1.5}
+    q, dq, ddq = synthetic_rise(DEMO.time_s, foot_rock_rad=-0.035, **kw)
+    q[:, 0] -= 0.01 * np.clip(DEMO.time_s - 0.5, 0, 1.5) / 1.5  # the foot ends tilted back
+    osc = OscSettings.thesis_defaults(approach="triple", posture="none", phi1_des_rad=q[-1, 0])
+    runs = [
+        simulate_trial(
+            model=DEMO.model,
+            contact=DEMO.contact,
+            time_s=DEMO.time_s,
+            q=q,
+            dq=dq,
+            ddq=ddq,
+            settings=SimulationSettings(osc=osc, fast=fast, t_end_s=3.0),
+        )  # fmt: skip
+        for fast in (True, False)
+    ]
+    fixed = DEMO.model.with_fixed_foot(float(q[0, 0]))
+    hip = DEMO.model.joint_positions(q)[:, 3]
+    reach = np.linalg.norm(hip - fixed.joint_positions(q[0, 1:])[1], axis=1)
+    assert reach.max() > DEMO.model.l[1] + DEMO.model.l[2]  # the target is out of reach
+    a, b = runs
+    # at the stretched-leg singularity the motion is ill-conditioned: round-off differences
+    # of the two paths grow to ~1e-3 rad (regular runs agree to 1e-11, test above)
+    assert np.abs(a.q - b.q).max() < 1e-2
+    assert 1e-4 < np.abs(a.head - a.head_des)[:, :2].max() < 0.05

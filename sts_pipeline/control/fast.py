@@ -28,7 +28,7 @@ from numba import njit
 from scipy.integrate import RK45
 
 from sts_pipeline.control.integrate import IntegratorSettings, Trajectory, output_grid
-from sts_pipeline.control.osc import SINGULAR_RTOL, OscSettings
+from sts_pipeline.control.osc import DLS_EPS, DLS_LAMBDA_MAX, SINGULAR_RTOL, OscSettings
 from sts_pipeline.errors import SimulationError
 from sts_pipeline.model.kernels import dynamics_terms, head_pose
 
@@ -185,9 +185,18 @@ def osc_ddq(t, y, params, breaks, coefs, rows, K, Xi, posture, kp, xip, phi1_des
     small = 1e300
     for a in range(m):
         small = min(small, LJ[a, a] * LJ[a, a]) if ok else 0.0
-    if not ok or small <= (SINGULAR_RTOL**2) * big:
+    if m < n and (not ok or small <= (SINGULAR_RTOL**2) * big):
         out[:] = np.nan
         return out
+    if m == n:
+        # triple pendulum: singularity-robust J^-1 (osc.square_task_inverse); s_min(J)^2 is
+        # the smallest eigenvalue of J J^T
+        s_min = np.sqrt(max(np.linalg.eigvalsh(JJt)[0], 0.0))
+        if s_min < DLS_EPS:
+            lam2 = DLS_LAMBDA_MAX**2 * (1.0 - (s_min / DLS_EPS) ** 2)
+            for a in range(m):
+                JJt[a, a] += lam2
+            LJ, ok = _cholesky(JJt)
     # J^# r = J^T (J J^T)^-1 r, the Moore-Penrose (minimum-norm) task solution
     z = _chol_solve(LJ, r)
     mp = np.zeros(n)

@@ -56,6 +56,13 @@ THESIS_GENERAL_INVERSE: dict[str, tuple[float, ...]] = {
 # Rank threshold: a task Jacobian whose smallest singular value falls below this
 # fraction of its largest is treated as singular.
 SINGULAR_RTOL = 1e-8
+# Singularity-robust inverse of the square (triple-pendulum) task Jacobian: damped least
+# squares J^T (J J^T + lambda^2 I)^-1 with lambda^2 = DLS_LAMBDA_MAX^2 (1 - (s_min/DLS_EPS)^2)
+# only while the smallest singular value s_min < DLS_EPS (Nakamura-Hanafusa / Maciejewski);
+# exact inverse otherwise. Needed where the measured head path leaves the fixed-foot leg's
+# reach (docs/osc.md).
+DLS_EPS = 0.01
+DLS_LAMBDA_MAX = 0.01
 
 
 class SingularConfigurationError(ArithmeticError):
@@ -171,12 +178,31 @@ def weighted_pseudo_inverse(J: np.ndarray, W: np.ndarray) -> np.ndarray:
 def task_pseudo_inverse(J: np.ndarray, A: np.ndarray, settings: OscSettings) -> np.ndarray:
     """The task pseudo-inverse of eq. 4.28 (inertia) or eq. 4.29 (weighted)."""
     if J.shape[0] == J.shape[1]:  # triple pendulum: not redundant, J^+ = J^-1
-        _check_rank(J)
-        return np.linalg.inv(J)
+        return square_task_inverse(J)
     if settings.task_inverse == "inertia":
         return weighted_pseudo_inverse(J, A)
     w = np.ones(J.shape[1]) if settings.task_weights is None else np.asarray(settings.task_weights)
     return weighted_pseudo_inverse(J, np.diag(w))
+
+
+def dls_damping(s_min: float) -> float:
+    """lambda^2 of the singularity-robust inverse for the smallest singular value s_min."""
+    if s_min >= DLS_EPS:
+        return 0.0
+    return DLS_LAMBDA_MAX**2 * (1.0 - (s_min / DLS_EPS) ** 2)
+
+
+def square_task_inverse(J: np.ndarray) -> np.ndarray:
+    """J^-1 of the square (triple-pendulum) task Jacobian, damped near a singularity.
+
+    ``J^T (J J^T + lambda^2 I)^-1`` with ``lambda^2 = dls_damping(s_min(J))``: equal
+    to J^-1 while s_min >= DLS_EPS.
+    """
+    s_min = np.linalg.svd(J, compute_uv=False)[-1]
+    lam2 = dls_damping(s_min)
+    if not np.isfinite(s_min) or (lam2 == 0.0 and s_min <= 0.0):
+        raise SingularConfigurationError("singular task Jacobian")
+    return J.T @ np.linalg.inv(J @ J.T + lam2 * np.eye(J.shape[0]))
 
 
 def posture_jacobian(n: int = 4) -> np.ndarray:

@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import logging
 import time
+import warnings
 from dataclasses import dataclass, field
 
 import cvxpy as cp
@@ -66,8 +67,10 @@ class QpSettings:
     Attributes
     ----------
     control_rate_hz : zero-order-hold rate [Hz]
-    torque_limits_Nm_per_side : (hip, knee, ankle) bounds on |tau| per side [N m], or None
-    angle_limits_rad : ((lo, hi) for toe, ankle, knee, hip joint angles) [rad], or None
+    torque_limits_Nm_per_side : (hip, knee, ankle) bounds on |tau| per side [N m], or None;
+        a non-finite entry leaves that joint unbounded
+    angle_limits_rad : ((lo, hi) for toe phi1, ankle, knee, hip joint angles) [rad], or None;
+        a non-finite pair leaves that joint free
     angle_horizon_s : look-ahead of the joint-angle limits [s]
     """
 
@@ -84,9 +87,9 @@ def torque_map(model) -> np.ndarray:
 
 
 def joint_angle_map(model) -> np.ndarray:
-    """D with ``theta = D @ phi_full`` (toe phi1, ankle, knee, hip relative angles)."""
-    D = np.column_stack([model.relative_angles(e) for e in np.eye(4)])
-    return D if not model.fixed_foot else D[:, 1:]
+    """D with ``theta = D @ phi_full`` (toe phi1, ankle, knee, hip relative angles), (4, 4)."""
+    full = model.without_fixed_foot() if model.fixed_foot else model
+    return np.column_stack([full.relative_angles(e) for e in np.eye(4)])
 
 
 @dataclass(kw_only=True)
@@ -119,18 +122,34 @@ class QpController:
         base = [self._A @ self._ddq + self._bias == self._gam]
         self._T = torque_map(self.model)
         lim = self.qp.torque_limits_Nm_per_side
+        self._bounded = np.zeros(0, dtype=int)
         if lim is not None:
-            T3 = self._T[:3]
-            base += [T3 @ self._gam <= np.asarray(lim), T3 @ self._gam >= -np.asarray(lim)]
-        self._angles = self.qp.angle_limits_rad is not None
-        if self._angles:
-            h = self.qp.angle_horizon_s
+            lim = np.asarray(lim, dtype=float)
+            bounded = np.flatnonzero(np.isfinite(lim))  # a non-finite limit: unbounded joint
+            self._bounded = bounded
+            if bounded.size:
+                Tb = self._T[bounded]
+                base += [Tb @ self._gam <= lim[bounded], Tb @ self._gam >= -lim[bounded]]
+        self._angles = False
+        if self.qp.angle_limits_rad is not None:
+            alim = np.asarray(self.qp.angle_limits_rad, dtype=float).reshape(4, 2)
             D = joint_angle_map(self.model)
-            self._D = D
-            self._lo = cp.Parameter(4, name="angle_lo")
-            self._hi = cp.Parameter(4, name="angle_hi")
-            Dh = 0.5 * h**2 * D
-            base += [Dh @ self._ddq >= self._lo, Dh @ self._ddq <= self._hi]
+            rows = [k for k in range(4) if np.isfinite(alim[k]).any()]
+            if self.model.fixed_foot:
+                rows = [k for k in rows if k != 0]  # the toe angle is fixed
+            if rows:
+                self._angles = True
+                self._angle_rows = np.asarray(rows)
+                self._alim = np.where(
+                    np.isfinite(alim[rows]), alim[rows], np.sign(alim[rows]) * 1e3
+                )
+                self._D = D[rows]
+                cols = slice(1, 4) if self.model.fixed_foot else slice(0, 4)
+                h = self.qp.angle_horizon_s
+                Dh = 0.5 * h**2 * self._D[:, cols]
+                self._lo = cp.Parameter(len(rows), name="angle_lo")
+                self._hi = cp.Parameter(len(rows), name="angle_hi")
+                base += [Dh @ self._ddq >= self._lo, Dh @ self._ddq <= self._hi]
         task_eq = self._J @ self._ddq == self._r + self._w
         self._level2 = cp.Problem(
             cp.Minimize(cp.sum_squares(self._Wsec @ self._ddq - self._c)), [*base, task_eq]
@@ -179,20 +198,17 @@ class QpController:
         self._Wsec.value, self._c.value = Wsec, c
         if self._angles:
             h = self.qp.angle_horizon_s
-            qf = np.concatenate([[0.0], q]) if mdl.fixed_foot else q
-            dqf = np.concatenate([[0.0], dq]) if mdl.fixed_foot else dq
-            D = joint_angle_map(mdl.without_fixed_foot() if mdl.fixed_foot else mdl)
-            pred = D @ (qf + h * dqf)
-            if mdl.fixed_foot:
-                pred[0] = 0.0  # toe angle is fixed: no constraint acts through ddq
-            lim = np.asarray(self.qp.angle_limits_rad, dtype=float)
-            self._lo.value = lim[:, 0] - pred
-            self._hi.value = lim[:, 1] - pred
+            pred = self._D @ (mdl.full_q(q) + h * mdl.full_dq(dq))
+            self._lo.value = self._alim[:, 0] - pred
+            self._hi.value = self._alim[:, 1] - pred
 
     def _solve(self, problem: cp.Problem, t: float) -> str:
         wall = time.perf_counter()
         try:
-            problem.solve(solver=cp.CLARABEL, **CLARABEL_OPTIONS)
+            with warnings.catch_warnings():
+                # "solution may be inaccurate": counted in the statistics instead
+                warnings.simplefilter("ignore", UserWarning)
+                problem.solve(solver=cp.CLARABEL, **CLARABEL_OPTIONS)
         except cp.error.SolverError as exc:
             raise SimulationError(None, f"QP solver error: {exc}", t) from None
         self._stats["solve_time_s"] += time.perf_counter() - wall
@@ -236,10 +252,11 @@ class QpController:
 
     def _finish(self, ddq: np.ndarray, gam: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         lim = self.qp.torque_limits_Nm_per_side
-        if lim is not None:
-            tau = self._T[:3] @ gam
+        if lim is not None and self._bounded.size:
+            b = self._bounded
+            tau = self._T[b] @ gam
             self._stats["n_torque_bound_active"] += bool(
-                np.any(np.abs(tau) >= np.asarray(lim) * (1 - 1e-6))
+                np.any(np.abs(tau) >= np.asarray(lim, dtype=float)[b] * (1 - 1e-6))
             )
         return ddq, gam
 
