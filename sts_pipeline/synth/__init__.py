@@ -41,9 +41,11 @@ from scipy.optimize import brentq
 
 from sts_pipeline import __version__
 from sts_pipeline.errors import InputError
+from sts_pipeline.io.c3d_write import C3dContent, PlateSpec, write_c3d
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, sha256_file
 from sts_pipeline.model import ContactGeometry, FourLinkModel, winter_segments
 from sts_pipeline.model.contact_geometry import calibrate_geometry, displacement_ratio
+from sts_pipeline.model.contact_laws import GaussianContact
 from sts_pipeline.synth import forces as F
 from sts_pipeline.synth.cohort import (
     RAW_MARKERS,
@@ -91,7 +93,7 @@ class SubjectModel:
     ankle_height_m: float
     q_sit: np.ndarray
     geometry: ContactGeometry
-    law: object
+    law: GaussianContact
     lab: F.LabFrame
     plates: tuple[F.Plate, F.Plate]
 
@@ -176,7 +178,7 @@ class SynthTrial:
     truth : JSON-ready truth dictionary
     """
 
-    c3d: object
+    c3d: C3dContent
     truth_table: pd.DataFrame
     truth: dict
 
@@ -190,8 +192,6 @@ def generate_trial(
     subject: SubjectModel, params: RiseParameters, rng: np.random.Generator, *, trial: str
 ) -> SynthTrial:
     """One trial of ``subject``: timing/amplitudes ``params``, noise from ``rng``."""
-    from sts_pipeline.io.c3d_write import C3dContent, PlateSpec
-
     spec, model = subject.spec, subject.model
     motion = rise_motion(q_sit=subject.q_sit, params=params, leg_path=spec.leg_path)
     ratio = int(round(spec.analog_rate_hz / spec.marker_rate_hz))
@@ -400,8 +400,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _write_trial(out: Path, name: str, trial: SynthTrial) -> None:
-    from sts_pipeline.io.c3d_write import write_c3d
-
     with AtomicGroup() as group:
         c3d_tmp = group.path(out / f"{name}.c3d")
         write_c3d(c3d_tmp, trial.c3d)
