@@ -310,6 +310,25 @@ def _col(table: pd.DataFrame | None, name: str) -> np.ndarray | None:
     return table[name].to_numpy(dtype=float)
 
 
+def _maxabs(x: np.ndarray) -> float:
+    """Largest finite magnitude, NaN when there is none (no all-NaN warning)."""
+    a = np.abs(np.asarray(x, dtype=float))
+    a = a[np.isfinite(a)]
+    return float(a.max()) if a.size else math.nan
+
+
+def _rms(x: np.ndarray) -> float:
+    """RMS of the finite values, NaN when there is none."""
+    a = np.asarray(x, dtype=float)
+    a = a[np.isfinite(a)]
+    return float(np.sqrt(np.mean(a**2))) if a.size else math.nan
+
+
+def _put(out: dict[str, float], key: str, value: float) -> None:
+    if np.isfinite(value):
+        out[key] = value
+
+
 def computed_metrics(
     table: pd.DataFrame,
     *,
@@ -362,10 +381,9 @@ def computed_metrics(
                     errs.append(ys - _interp(t, tr, yr))
             if errs:
                 e = np.abs(np.stack(errs, axis=1))
-                if np.isfinite(e).any():
-                    out[f"{key}_max{suffix}"] = float(np.nanmax(e))
-                    if key == "angle_err":
-                        out["angle_err_rms_rad"] = float(np.sqrt(np.nanmean(e**2)))
+                _put(out, f"{key}_max{suffix}", _maxabs(e))
+                if key == "angle_err":
+                    _put(out, "angle_err_rms_rad", _rms(e))
     x, xd = _col(table, "head_x_m"), _col(table, "head_x_m_des")
     y, yd = _col(table, "head_y_m"), _col(table, "head_y_m_des")
     if xd is None and model_json is not None and reference is not None:
@@ -386,22 +404,22 @@ def computed_metrics(
             head[ok] = _model_positions(model_json, q[ok])[:, 4]
             head_des[ok] = _model_positions(model_json, q_ref[ok])[:, 4]
             x, y, xd, yd = head[:, 0], head[:, 1], head_des[:, 0], head_des[:, 1]
-            out["head_phi_err_max_rad"] = float(np.nanmax(np.abs(q[:, 3] - q_ref[:, 3])))
+            _put(out, "head_phi_err_max_rad", _maxabs(q[:, 3] - q_ref[:, 3]))
         except KeyError:
             pass
     if x is not None and xd is not None and y is not None and yd is not None:
         d = np.hypot(x - xd, y - yd)
-        out["head_pos_err_max_m"] = float(np.nanmax(d))
-        out["head_pos_err_rms_m"] = float(np.sqrt(np.nanmean(d**2)))
-        out["head_x_dev_max_m"] = float(np.nanmax(np.abs(x - xd)))
+        _put(out, "head_pos_err_max_m", _maxabs(d))
+        _put(out, "head_pos_err_rms_m", _rms(d))
+        _put(out, "head_x_dev_max_m", _maxabs(x - xd))
     p, pd_ = _col(table, "head_phi_rad"), _col(table, "head_phi_rad_des")
     if p is not None and pd_ is not None:
-        out["head_phi_err_max_rad"] = float(np.nanmax(np.abs(p - pd_)))
+        _put(out, "head_phi_err_max_rad", _maxabs(p - pd_))
     for j in JOINTS:
         tau = _col(table, f"tau_{j}_Nm_per_side")
         if tau is None:
             continue
-        out[f"peak_tau_{j}_Nm_per_side"] = float(np.nanmax(np.abs(tau)))
+        _put(out, f"peak_tau_{j}_Nm_per_side", _maxabs(tau))
         if invdyn is None:
             continue
         ti = invdyn["time_s"].to_numpy(dtype=float)
@@ -410,9 +428,8 @@ def computed_metrics(
             if ref is None:
                 continue
             e = tau - _interp(t, ti, ref)
-            if np.isfinite(e).any():
-                out[f"{err}_max_{j}_Nm_per_side"] = float(np.nanmax(np.abs(e)))
-                out[f"{err}_rms_{j}_Nm_per_side"] = float(np.sqrt(np.nanmean(e**2)))
+            _put(out, f"{err}_max_{j}_Nm_per_side", _maxabs(e))
+            _put(out, f"{err}_rms_{j}_Nm_per_side", _rms(e))
     return out
 
 
@@ -2173,9 +2190,9 @@ def _max_angle_diff(a: pd.DataFrame, b: pd.DataFrame) -> float:
         ya, yb = _col(a, f"phi{i}_rad"), _col(b, f"phi{i}_rad")
         if ya is None or yb is None:
             continue
-        d = np.abs(yb - _interp(tb, ta, ya))
-        if np.isfinite(d).any():
-            worst = max(worst, float(np.nanmax(d)))
+        d = _maxabs(yb - _interp(tb, ta, ya))
+        if np.isfinite(d):
+            worst = max(worst, d)
     return worst
 
 

@@ -204,6 +204,8 @@ def _sim_tables(key: str, t_ref: np.ndarray, invdyn: pd.DataFrame) -> tuple[pd.D
         tau_sim["knee"] = np.maximum(tau_sim["knee"], -0.6 * 160.0 * 0.4)
     for name, g in _gamma_from_tau(tau_sim).items():
         cols[f"{name}_Nm"] = g
+    if key.startswith("triple"):
+        tau_sim["toe"] = np.full_like(t, np.nan)  # as simulate writes it: no toe joint
     for j in JOINTS:
         cols[f"tau_{j}_Nm_per_side"] = tau_sim[j]
     table = pd.DataFrame(cols)

@@ -128,6 +128,7 @@ def test_computed_metrics_known_truth():
             "tau_knee_measured_Nm_per_side": tau_ref - 1,
         }
     )
+    sim["tau_toe_Nm_per_side"] = np.nan  # the triple pendulum has no toe torque
     m = computed_metrics(sim, reference=ref, invdyn=inv)
     assert m["angle_err_max_rad"] == pytest.approx(0.03, rel=1e-12)
     expected_rms = math.sqrt(np.mean(offset**2))
@@ -138,6 +139,7 @@ def test_computed_metrics_known_truth():
     assert m["e3_max_knee_Nm_per_side"] == pytest.approx(3.0, rel=1e-12)
     assert m["peak_tau_knee_Nm_per_side"] == pytest.approx(np.max(np.abs(tau_ref + 2)), rel=1e-12)
     assert "e2_max_hip_Nm_per_side" not in m
+    assert "peak_tau_toe_Nm_per_side" not in m  # all NaN: absent, and no warning
 
 
 def test_skip_registry_most_specific_first(tmp_path):
