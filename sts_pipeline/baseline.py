@@ -237,11 +237,14 @@ class BaselineSettings:
     grid_hz : time grid of the cost integrals [Hz]
     w_h, w_l : weights of eq. 6.8 [N^2/m^2 ... as printed: 1]
     min_dt_du_fraction : lower bound on dt/du of every motion curve as a fraction of
-        the motion duration (time-ordering margin, eq. 6.5)
+        the motion duration (time-ordering margin, eq. 6.5); raised where needed to
+        ``samples_per_gap`` grid steps per control-time gap at the highest degree
     use_chair : include the chair force (contact law) in the inverse dynamics
     fd_step : relative central-difference step for the gradient
     reach_ks_rho : sharpness of the aggregated reach constraint [1/m] (None: one
         constraint per grid sample)
+    samples_per_gap : grid samples per control-time gap at the highest degree (sets
+        the lower bound of dt/du together with ``min_dt_du_fraction``)
     scale_variables : optimise in variables scaled by the square root of the
         diagonal of the Hessian (finite differences of the gradient, once per round)
     gradient : "chain" (sample-wise differences chained with the Bezier
@@ -256,7 +259,7 @@ class BaselineSettings:
     maxiter: int = 200
     maxfev: int = 200_000
     ftol: float = 1e-10
-    grid_hz: float = 50.0
+    grid_hz: float = 100.0
     w_h: float = 1.0
     w_l: float = 1.0
     min_dt_du_fraction: float = 0.02
@@ -265,6 +268,7 @@ class BaselineSettings:
     gradient: Literal["chain", "fd"] = "chain"
     reach_ks_rho: float | None = 2000.0
     scale_variables: bool = True
+    samples_per_gap: float = 4.0
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -1118,6 +1122,18 @@ def build_problem(
             raise ValueError(f"unknown init {settings.init!r}")
         segs.append(BezierSegment(times=times, values=values))
     y_lo, y_hi = min(v0[1], vf[1]), max(v0[1], vf[1])
+    # dt/du >= G keeps every control-time gap >= G / n; G is at least samples_per_gap grid
+    # steps per gap at the highest degree reached, so no curve feature is narrower than the
+    # cost grid can see (otherwise the optimiser hides torque peaks between samples)
+    n_max = segs[0].degree + max(settings.max_iterations - 1, 0)
+    min_dt_du = max(
+        settings.min_dt_du_fraction * D, settings.samples_per_gap * n_max / settings.grid_hz
+    )
+    if min_dt_du * 1.0 >= D:
+        raise ValueError(
+            f"motion part ({D:.3f} s) too short for {settings.max_iterations} elevations at "
+            f"{settings.grid_hz:g} Hz"
+        )
     problem = ControlProblem(
         t_start_s=t0,
         t_end_s=tend,
@@ -1134,7 +1150,7 @@ def build_problem(
             (y_lo, y_hi),
             (min(v0[2], vf[2]) - np.pi / 2, max(v0[2], vf[2]) + np.pi / 2),
         ),
-        min_dt_du_s=settings.min_dt_du_fraction * D,
+        min_dt_du_s=min_dt_du,
     )
     if settings.init == "measured":
         # the fitted values must respect the hip-height bounds
@@ -1231,8 +1247,16 @@ def run_baseline(
         controls[name], controls["d" + name], controls["dd" + name] = ctrl[k]
         controls[name + "_measured"] = measured[name]
     initial = {name: init_ctrl[k][0] for k, name in enumerate(CONTROL_NAMES)}
+    # the optimised cost re-evaluated on a 10x finer grid: a check that no torque peak
+    # hides between the samples of the cost grid
+    fine = replace(
+        final, grid_s=motion_grid(final.t_rise_start_s, final.t_standing_s, 10 * settings.grid_hz)
+    )
+    fine_cost = replace(cost, weights=trapezoid_weights(fine.grid_s))
+    cost_fine = const + float(fine_cost(fine.evaluate_motion_batch(final.theta()[None]))[0])
     units = {"hip_x": "hip_x_m", "hip_y": "hip_y_m", "hat_phi": "hat_phi_rad"}
     extra = {
+        "final_cost_fine_grid": cost_fine,
         "control_err_max": {
             units[c]: float(np.max(np.abs(controls[c] - measured[c]))) for c in CONTROL_NAMES
         },
@@ -1395,6 +1419,7 @@ def summary(result: BaselineResult, metric: dict[str, Any]) -> dict[str, Any]:
         "n_trajectory_evals": opt.n_trajectory_evals,
         "wall_time_s": opt.wall_time_s,
         "cpu_time_s": opt.cpu_time_s,
+        "final_cost_fine_grid": result.extra["final_cost_fine_grid"],
         "control_err_max": result.extra["control_err_max"],
         "control_err_rms": result.extra["control_err_rms"],
         "phi1_fixed_rad": result.phi1_rad,
@@ -1430,6 +1455,7 @@ def summary(result: BaselineResult, metric: dict[str, Any]) -> dict[str, Any]:
             "gradient": s.gradient,
             "reach_ks_rho_1_m": s.reach_ks_rho,
             "scale_variables": s.scale_variables,
+            "samples_per_gap": s.samples_per_gap,
         },
     }
 
@@ -1502,7 +1528,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--ftol", type=float, default=1e-10, help="SLSQP ftol on the normalised cost"
     )
-    parser.add_argument("--grid-hz", type=float, default=50.0, help="cost integration grid (50 Hz)")
+    parser.add_argument(
+        "--grid-hz", type=float, default=100.0, help="cost integration grid (100 Hz)"
+    )
     parser.add_argument("--no-chair", action="store_true", help="ignore --contact (no chair force)")
     parser.add_argument(
         "--min-dt-du-fraction",

@@ -320,6 +320,9 @@ def test_baseline_lowers_the_cost_monotonically_and_reports_status(trial):
     assert opt.status in (0, 1) and isinstance(opt.message, str) and opt.message
     assert opt.nfev == sum(r.nfev for r in opt.iterations) > 0
     assert [r.degrees[0] for r in opt.iterations] == [3, 4, 5][: len(opt.iterations)]
+    # no torque peak hides between the samples of the cost grid
+    fine = res.extra["final_cost_fine_grid"]
+    assert abs(fine - opt.cost) < 0.05 * opt.cost, (fine, opt.cost)
     # the numerical IK agrees with the closed form on the result
     assert res.ik_crosscheck_max_rad < 1e-8
     # hip-height bound and reach hold along the result
