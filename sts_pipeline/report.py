@@ -1192,6 +1192,7 @@ class ReportBuilder:
                     f"<li><b>{_e(row['variant'])}</b> ({_e(row['trial'])}): "
                     f"{_e('; '.join(bits))}</li>"
                 )
+        items += self._glance_extras(ok)
         n_skip = int((self.summary["status"].isin(["skipped", "missing", "failed"])).sum())
         if items:
             parts.append(f'<ul class="glance">{"".join(items)}</ul>')
@@ -1216,6 +1217,55 @@ class ReportBuilder:
             '<p>Full table: <a href="summary.csv">summary.csv</a> (SI units, radians).</p>'
         )
         return "".join(parts)
+
+    def _glance_extras(self, ok: pd.DataFrame) -> list[str]:
+        """One-line findings for the QP, the what-if, the baseline and the compute time."""
+        deg = 180 / math.pi
+        items = []
+        for row in ok.to_dict("records"):
+            where = f" ({_e(row['trial'])})"
+            angle = row.get("angle_err_max_rad", math.nan)
+            if row["method"] == "qp":
+                base = self._outcome_of(row, "one_inertia_analytic")
+                mine = self._outcome_of(row, f"{row['approach']}_{row['posture']}_qp")
+                if base is not None and mine is not None:
+                    d = _max_angle_diff(base.table, mine.table)
+                    items.append(
+                        f"<li><b>{_e(row['variant'])}</b>{where}: max |Δφ| against the analytic "
+                        f"controller {_fmt(deg * d)} deg (inactive torque bounds); "
+                        f"{_fmt(row.get('compute_time_s'))} s</li>"
+                    )
+            elif row["method"] == "qp_whatif":
+                verdict = (
+                    "does not reproduce the measured rise"
+                    if np.isfinite(angle) and angle > math.radians(45.0)
+                    else "still follows the measured rise"
+                )
+                items.append(
+                    f"<li><b>{_e(row['variant'])}</b>{where}: {verdict} (max link-angle error "
+                    f"{_fmt(deg * angle)} deg, peak knee torque "
+                    f"{_fmt(row.get('peak_tau_knee_Nm_per_side'))} N·m per side)</li>"
+                )
+            elif row["method"] == "baseline":
+                items.append(
+                    f"<li><b>{_e(row['variant'])}</b>{where}: cost {_fmt(row.get('cost_initial'))}"
+                    f" → {_fmt(row.get('cost_final'))} over {_fmt(row.get('n_iterations'))} "
+                    f"iteration(s) (thesis 8.7756e5 → 8.0016e5 over 32), max link-angle error "
+                    f"{_fmt(deg * angle)} deg, {_fmt(row.get('compute_time_s'))} s</li>"
+                )
+        osc = ok[ok["method"] == "osc"]["compute_time_s"].to_numpy(dtype=float)
+        osc = osc[np.isfinite(osc)]
+        if osc.size:
+            items.append(
+                f"<li><b>Compute time</b>: OSC forward simulations {_fmt(osc.min())}-"
+                f"{_fmt(osc.max())} s each (thesis, MATLAB: 42 s approach one, 33 s approach "
+                "two)</li>"
+            )
+        return items
+
+    def _outcome_of(self, row: Mapping[str, Any], key: str) -> Outcome | None:
+        o = self._runs(row["subject"], row["trial"]).get(key)
+        return o if o is not None and o.status == "ok" and o.table is not None else None
 
     def data(self) -> str:
         parts = []
