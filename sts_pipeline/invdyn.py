@@ -209,31 +209,6 @@ def smooth_trial(
     return phi_f, dphi, ddphi, out
 
 
-def gate_shear(F_N: np.ndarray, lam: np.ndarray) -> tuple[np.ndarray, int]:
-    """Zero the horizontal chair force wherever the seat carries no load (lambda >= 1).
-
-    The gauss5 law of F_bx is a function of eta alone and is zero only for eta >= 1;
-    with the contract's eta (docs/contracts.md, "Contact geometry") the thigh point
-    P_x moves back behind its seat-off position as the knee extends, so eta drops
-    below 1 again while standing and the ungated law would put a shear force on a
-    standing body. There is no shear without normal contact, so F_bx is set to 0
-    where lambda >= 1 (the vertical law's own seat-off condition).
-
-    Parameters
-    ----------
-    F_N : (F_bx, F_by), shape (n, 2) [N]
-    lam : stretch ratio, shape (n,) [-]
-
-    Returns
-    -------
-    gated copy of F_N, number of frames changed
-    """
-    out = np.array(F_N, dtype=float, copy=True)
-    off = (np.asarray(lam) >= 1.0) & (out[:, 0] != 0.0) & np.isfinite(out[:, 0])
-    out[off, 0] = 0.0
-    return out, int(off.sum())
-
-
 def trial_inverse_dynamics(
     model,
     *,
@@ -397,16 +372,10 @@ def run(args: argparse.Namespace) -> None:
         geom = contact.geometry or model.contact_geometry
         if geom is None:
             raise InputError(args.contact, "no contact_geometry in the contact or model file")
-        from sts_pipeline.model.contact_geometry import stretch_ratio
-
+        # the law itself gives no shear without seat contact (F_bx = 0 where lambda >= 1)
         fx, fy = contact.forces(model.with_contact_geometry(geom), q, dq)
-        F_model, n_gated = gate_shear(np.stack([fx, fy], axis=1), stretch_ratio(model, q, geom))
+        F_model = np.stack([fx, fy], axis=1)
         model_source = "gaussian"
-        if n_gated:
-            notes.append(
-                f"modelled F_bx set to 0 on {n_gated} frame(s) with lambda >= 1 where the "
-                "eta law alone would give shear without seat contact (docs/contact.md)"
-            )
     else:
         if seat_off is None:
             raise InputError(ev_path, "no seat_off_s: cannot place the zero chair force")

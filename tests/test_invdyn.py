@@ -20,6 +20,7 @@ from sts_pipeline import invdyn
 from sts_pipeline.cli import main as sts_main
 from sts_pipeline.model import FourLinkModel, winter_segments
 from sts_pipeline.model.contact_geometry import calibrate_geometry
+from sts_pipeline.model.contact_geometry import displacement_ratio as _displacement_ratio
 from sts_pipeline.model.contact_geometry import stretch_ratio as _stretch_ratio
 from sts_pipeline.model.contact_laws import Gauss5, GaussianContact
 
@@ -80,9 +81,12 @@ def trial(model):
     dq = q1 * ds[:, None]
     ddq = q2 * ds[:, None] ** 2 + q1 * dds[:, None]
     fx, fy = LAW.forces(model, q, dq)
-    F_chair, n_gated = invdyn.gate_shear(np.stack([fx, fy], axis=1), stretch_ratio(model, q))
-    assert n_gated > 0  # eta drops below 1 again while standing: the gate matters here
-    fx, fy = F_chair.T
+    lam = stretch_ratio(model, q)
+    eta = _displacement_ratio(model, q, model.contact_geometry)
+    standing_eta_below_1 = (lam >= 1.0) & (eta < 1.0)
+    assert standing_eta_below_1.any()  # eta drops below 1 again while standing ...
+    assert np.all(fx[lam >= 1.0] == 0.0)  # ... yet the law puts no shear on a standing body
+    F_chair = np.stack([fx, fy], axis=1)
     Gamma = model.inverse_dynamics(q, dq, ddq, F_bx=fx, F_by=fy)
     tau_both = model.joint_torques(Gamma)
     a_com = model.com_acceleration(q, dq, ddq)
