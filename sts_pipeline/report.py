@@ -892,7 +892,7 @@ class FigurePlan:
             else:
                 block = (
                     f'<figure><a href="figures/{html.escape(filename)}">'
-                    f'<img src="figures/{html.escape(filename)}" alt="{alt}" loading="lazy">'
+                    f'<img src="figures/{html.escape(filename)}" alt="{alt}">'
                     f"</a><figcaption>{caption}</figcaption></figure>"
                 )
             page = page[:i] + block + page[j + 3 :]
@@ -1557,8 +1557,8 @@ class ReportBuilder:
                     name = f"{s.name}_contact_stage_{f.name}"
                     shutil.copyfile(f, dest / name)
                     blocks.append(
-                        f'<figure><img src="figures/{_e(name)}" alt="{_e(f.stem)}" '
-                        f'loading="lazy"><figcaption>{_e(f.stem)}</figcaption></figure>'
+                        f'<figure><img src="figures/{_e(name)}" alt="{_e(f.stem)}">'
+                        f"<figcaption>{_e(f.stem)}</figcaption></figure>"
                     )
                 parts.append(
                     f"<details><summary>Figures written by the contact stage ({len(figs)})"

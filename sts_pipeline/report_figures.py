@@ -566,7 +566,8 @@ def stick_sequence(
     """
     n = len(times_s)
     with plt.rc_context(STYLE):
-        fig, ax = plt.subplots(figsize=(min(1.1 * n + 1.5, 14.0), 3.6))
+        x_extent = (n - 1) * spacing_m + 1.0
+        fig, ax = plt.subplots(figsize=(min(1.4 + 3.0 * x_extent / 2.0, 14.0), 3.8))
     for k in range(n):
         dx = k * spacing_m
         if ref_points is not None:
@@ -575,8 +576,9 @@ def stick_sequence(
                 p[:, 0] + dx,
                 p[:, 1],
                 color="0.55",
-                linewidth=2.2,
-                linestyle="--",
+                linewidth=6,
+                alpha=0.45,
+                solid_capstyle="round",
                 label="reference (measured)" if k == 0 else None,
             )
         p = sim_points[k]
