@@ -16,8 +16,11 @@ units and radians, empty where no value exists).
 Missing inputs never stop the report: a stage output that is absent, marked
 ``"skipped": true`` with a ``"reason"`` in its JSON, or listed in a --skipped file
 (JSON or YAML: a list of {stage, subject, [trial], [run], reason}) appears as
-"skipped: <reason>" or "missing: <what>". Only an unreadable config or an
-unusable --results directory is an error (exit 2).
+"skipped: <reason>"; an absent output whose job log (--logs) ends in the CLI's
+error line appears as "failed: <that line>"; otherwise "missing: <what>". The
+page also tabulates, per subject and trial, which stages ran and why not. Only
+an unreadable config or an unusable --results directory is an error (exit 2).
+See docs/report.md.
 """
 
 from __future__ import annotations
