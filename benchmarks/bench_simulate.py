@@ -27,12 +27,17 @@ import time
 import numpy as np
 
 from sts_pipeline.control import fast
-from sts_pipeline.control.integrate import IntegratorSettings
-from sts_pipeline.control.osc import OscSettings
+from sts_pipeline.control.integrate import IntegratorSettings, integrate_zoh
+from sts_pipeline.control.osc import AnalyticController, OscSettings
 from sts_pipeline.control.qp import QpSettings
 from sts_pipeline.control.reference import demo_trial
 from sts_pipeline.errors import SimulationError
-from sts_pipeline.simulate import SimulationSettings, simulate_trial, trial_reference
+from sts_pipeline.simulate import (
+    SimulationSettings,
+    plant_accelerations,
+    simulate_trial,
+    trial_reference,
+)
 
 
 def _osc(demo, approach, posture, **kw):
@@ -48,14 +53,38 @@ def _sim(demo, osc, **kw):
     )  # fmt: skip
 
 
+def _trial_from_files(args):
+    """A recorded trial (sagittal, model, contact files) in the DemoTrial shape."""
+    import pandas as pd
+
+    from sts_pipeline.control.reference import DemoTrial
+    from sts_pipeline.invdyn import smooth_trial
+    from sts_pipeline.model import FourLinkModel
+    from sts_pipeline.model.contact_laws import GaussianContact
+
+    sag = pd.read_parquet(args.sagittal)
+    t = sag["time_s"].to_numpy(float)
+    q = sag[[f"phi{i}_rad" for i in range(1, 5)]].to_numpy(float)
+    q, dq, ddq, _ = smooth_trial(t, q, {}, cutoff_hz=6.0)
+    return DemoTrial(model=FourLinkModel.from_json(args.model),
+                     contact=GaussianContact.from_json(args.contact), time_s=t - t[0], q=q,
+                     dq=dq, ddq=ddq)  # fmt: skip
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=20)
     ap.add_argument("--batch", type=int, default=1000)
     ap.add_argument("--no-qp", action="store_true")
+    ap.add_argument("--sagittal", default=None, help="use this trial instead of the demo")
+    ap.add_argument("--model", default=None)
+    ap.add_argument("--contact", default=None)
     args = ap.parse_args()
     demo = demo_trial(t_end_s=7.0)
     print(f"demo trial: 7 s, {len(demo.time_s)} samples; cpu count {os.cpu_count()}")
+    if args.sagittal is not None:
+        demo = _trial_from_files(args)
+        print(f"trial from files: {args.sagittal}, {demo.time_s[-1]:.2f} s")
     integ = IntegratorSettings()
 
     # 1. fast path, approach one / inertia
@@ -111,7 +140,17 @@ def main() -> None:
             f"[4] QP (cvxpy + Clarabel, 1 kHz ZOH), approach one, inertia, 7 s: "
             f"{r.wall_time_s:.2f} s wall ({st['n_steps']} QPs, {st['solve_time_s']:.2f} s in "
             f"cvxpy/Clarabel, max {st['max_iterations']} iterations); "
-            f"max |q_qp - q_analytic| = {np.abs(r.q - a.q).max():.2e} rad"
+            f"max |q_qp - q_analytic (continuous)| = {np.abs(r.q - a.q).max():.2e} rad"
+        )
+        ctl = AnalyticController(model=demo.model, reference=ref, settings=osc,
+                                 contact=demo.contact)  # fmt: skip
+        z = integrate_zoh(control=ctl.torques, plant=plant_accelerations(demo.model, demo.contact),
+                          q0=demo.q[0], dq0=demo.dq[0], t_end_s=7.0, control_rate_hz=1000.0,
+                          settings=integ)  # fmt: skip
+        print(
+            f"    analytic controller under the same 1 kHz hold: {z.wall_time_s:.2f} s; "
+            f"max |q_qp - q_analytic_zoh| = {np.abs(r.q - z.q).max():.2e} rad (the hold itself "
+            f"moves the redundant joints by {np.abs(z.q - a.q).max():.2e} rad)"
         )
 
     # 5. batch with perturbed gains
