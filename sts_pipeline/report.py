@@ -1786,6 +1786,7 @@ class ReportBuilder:
                     f"orientation {_fmt(180 / math.pi * r.get('head_phi_err_max_rad', math.nan))} "
                     f"deg, simulation {_fmt(r.get('compute_time_s', math.nan))} s.</p>"
                 )
+                parts.append(_detail_table(o.summary or {}, approach))
                 sim, so = o.table, t.seat_off_s
                 own = rf.run_reference(sim)
                 ref = own if own is not None else t.sagittal
@@ -2225,6 +2226,57 @@ class ReportBuilder:
                 )
             )
         return "".join(parts)
+
+
+# Thesis figures quoted in 5.1 / 5.2 for the detail table (display units).
+_THESIS_DETAIL = {
+    "one": {"angle_err_max": 2.0, "rate_err_max": 17.0, "acc_err_max": 114.0,
+            "head_pos_err_max_m": 4.0, "head_vel_err_max_m_s": 16.0,
+            "head_acc_err_max_m_s2": 0.34, "head_phi_err_max_rad": 0.3,
+            "head_phi_rate_err_max_rad_s": 1.5, "head_phi_acc_err_max_rad_s2": 31.0},
+    "two": {"head_x_dev_max_m": 90.0, "head_phi_err_max_rad": 0.3},
+}  # fmt: skip
+
+
+def _detail_table(summary: Mapping[str, Any], approach: str) -> str:
+    """Every error metric of one run in display units, per link where the JSON has them."""
+    deg = 180 / math.pi
+    thesis = _THESIS_DETAIL.get(approach, {})
+    rows = []
+    for key, suffix, name, unit in (
+        ("angle_err", "_rad", "link angle", "deg"),
+        ("rate_err", "_rad_s", "angular velocity", "deg/s"),
+        ("acc_err", "_rad_s2", "angular acceleration", "deg/s²"),
+    ):
+        mx = _lookup(summary, f"{key}_max{suffix}")
+        if not isinstance(mx, Mapping):
+            continue
+        rms = _lookup(summary, f"{key}_rms{suffix}")
+        per_link = [_fmt(deg * reduce_max(mx.get(f"phi{i}"))) for i in (4, 3, 2, 1)]
+        overall = f"{_fmt(deg * reduce_max(mx))} / {_fmt(deg * reduce_rms(rms))}"
+        rows.append([f"{name} [{unit}]", *per_link, overall, _fmt(thesis.get(f"{key}_max"))])
+    for key, name, scale, unit in (
+        ("head_pos_err_max_m", "head position", 1e3, "mm"),
+        ("head_x_dev_max_m", "head x deviation", 1e3, "mm"),
+        ("head_y_err_max_m", "head y", 1e3, "mm"),
+        ("head_vel_err_max_m_s", "head velocity", 1e3, "mm/s"),
+        ("head_acc_err_max_m_s2", "head acceleration", 1.0, "m/s²"),
+        ("head_phi_err_max_rad", "HAT orientation", deg, "deg"),
+        ("head_phi_rate_err_max_rad_s", "HAT angular velocity", deg, "deg/s"),
+        ("head_phi_acc_err_max_rad_s2", "HAT angular acceleration", deg, "deg/s²"),
+    ):
+        v = _lookup(summary, key)
+        if isinstance(v, int | float):
+            rows.append([f"{name} [{unit}]", "", "", "", "", _fmt(scale * float(v)),
+                         _fmt(thesis.get(key))])  # fmt: skip
+    if not rows:
+        return ""
+    headers = ["error (simulation - reference)", "φ4 HAT max", "φ3 thigh max", "φ2 shank max",
+               "φ1 foot max", "max / RMS", "thesis max"]  # fmt: skip
+    return (
+        "<details open><summary>All error metrics of this run (from the stage's JSON)"
+        "</summary>" + _table(headers, rows) + "</details>"
+    )
 
 
 def _short(method: Method) -> str:

@@ -524,6 +524,15 @@ def torques(
                     alpha=0.8,
                     label=f"e3 ({label})" if len(sims) > 1 else "e3 = sim. - inv. dyn. (measured)",
                 )
+        e1 = _col(inv, f"e1_{j}_Nm_per_side") if len(sims) == 1 else None
+        if e1 is not None:  # thesis fig. 5.10 shows e1 beside e2 and e3
+            ax_e.plot(
+                ti,
+                sgn * e1,
+                color=PALETTE[3],
+                linewidth=1.1,
+                label="e1 = inv. dyn. measured - modelled",
+            )
         if limits and j in limits:
             for v in (limits[j], -limits[j]):
                 ax.axhline(v, color=PALETTE[1], linewidth=0.9, linestyle=":")
