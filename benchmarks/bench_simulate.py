@@ -85,6 +85,8 @@ def main() -> None:
     if args.sagittal is not None:
         demo = _trial_from_files(args)
         print(f"trial from files: {args.sagittal}, {demo.time_s[-1]:.2f} s")
+    t_end = min(7.0, float(demo.time_s[-1]))
+    med = "median"
     integ = IntegratorSettings()
 
     # 1. fast path, approach one / inertia
@@ -93,15 +95,16 @@ def main() -> None:
                           ddq=demo.ddq, osc=osc)  # fmt: skip
     wall = time.perf_counter()
     fast.integrate_fast(model=demo.model, reference=ref, osc=osc, q0=demo.q[0], dq0=demo.dq[0],
-                        t_end_s=7.0, settings=integ)  # fmt: skip
+                        t_end_s=t_end, settings=integ)  # fmt: skip
     print(f"fast path first call (load/compile numba cache): {time.perf_counter() - wall:.3f} s")
     times = []
     for _ in range(args.repeats):
         tr = fast.integrate_fast(model=demo.model, reference=ref, osc=osc, q0=demo.q[0],
-                                 dq0=demo.dq[0], t_end_s=7.0, settings=integ)  # fmt: skip
+                                 dq0=demo.dq[0], t_end_s=t_end, settings=integ)  # fmt: skip
         times.append(tr.wall_time_s)
     print(
-        f"[1] fast path, approach one, inertia, 7 s: median {1e3 * statistics.median(times):.2f} ms"
+        f"[1] fast path, approach one, inertia, {t_end:.2f} s: {med} "
+        f"{1e3 * statistics.median(times):.2f} ms"
         f" (min {1e3 * min(times):.2f}, max {1e3 * max(times):.2f}; {tr.nfev} rhs evaluations,"
         f" {tr.n_steps} steps)"
     )
@@ -113,7 +116,7 @@ def main() -> None:
     )
 
     # 3. every combination
-    print("[3] approach x posture (7 s): fast [ms] | scipy [s] | max angle err [deg] | "
+    print(f"[3] approach x posture ({t_end:.2f} s): fast [ms] | scipy [s] | max angle err [deg] | "
           "max head err [mm] | head x dev [mm]")  # fmt: skip
     for approach in ("one", "two"):
         for posture in ("none", "inertia", "moore_penrose", "general"):
@@ -137,7 +140,7 @@ def main() -> None:
         r = _sim(demo, osc, controller="qp", qp=QpSettings(control_rate_hz=1000.0))
         st = r.qp_stats
         print(
-            f"[4] QP (cvxpy + Clarabel, 1 kHz ZOH), approach one, inertia, 7 s: "
+            f"[4] QP (cvxpy + Clarabel, 1 kHz ZOH), approach one, inertia, {t_end:.2f} s: "
             f"{r.wall_time_s:.2f} s wall ({st['n_steps']} QPs, {st['solve_time_s']:.2f} s in "
             f"cvxpy/Clarabel, max {st['max_iterations']} iterations); "
             f"max |q_qp - q_analytic (continuous)| = {np.abs(r.q - a.q).max():.2e} rad"
@@ -145,7 +148,7 @@ def main() -> None:
         ctl = AnalyticController(model=demo.model, reference=ref, settings=osc,
                                  contact=demo.contact)  # fmt: skip
         z = integrate_zoh(control=ctl.torques, plant=plant_accelerations(demo.model, demo.contact),
-                          q0=demo.q[0], dq0=demo.dq[0], t_end_s=7.0, control_rate_hz=1000.0,
+                          q0=demo.q[0], dq0=demo.dq[0], t_end_s=t_end, control_rate_hz=1000.0,
                           settings=integ)  # fmt: skip
         print(
             f"    analytic controller under the same 1 kHz hold: {z.wall_time_s:.2f} s; "
@@ -164,7 +167,7 @@ def main() -> None:
                  k_posture_1_s2=100.0 * scale[6], xi_posture_1_s=70.0 * scale[7])  # fmt: skip
         try:
             fast.integrate_fast(model=demo.model, reference=ref, osc=o, q0=demo.q[0],
-                                dq0=demo.dq[0], t_end_s=7.0, settings=integ)  # fmt: skip
+                                dq0=demo.dq[0], t_end_s=t_end, settings=integ)  # fmt: skip
         except SimulationError:
             n_fail += 1
     wall = time.perf_counter() - wall

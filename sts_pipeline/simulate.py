@@ -213,12 +213,12 @@ def simulate_trial(
                 )  # fmt: skip
                 path = "fast"
         if traj is None:
-
-            def accel(t, qq, dd):
-                return plant(qq, dd, ctl.torques(t, qq, dd))
-
             traj = integrate_continuous(
-                accel=accel, q0=q0, dq0=dq0, t_end_s=t_end, settings=settings.integrator
+                accel=ctl.closed_loop_accelerations,
+                q0=q0,
+                dq0=dq0,
+                t_end_s=t_end,
+                settings=settings.integrator,
             )
             path = "scipy"
     elif settings.controller == "qp":

@@ -389,17 +389,29 @@ class AnalyticController:
         F_bx, F_by = self.contact.forces(self.model, q, dq)
         return np.asarray(self.model.chair_forces(q, F_bx, F_by), dtype=float)
 
+    def _dynamics(self, q: np.ndarray, dq: np.ndarray):
+        """A, b, g, J_b and the task rows of J_t, dJ_t dq, head pose at one state.
+
+        From the model core's numba kernel (one call instead of six numpy evaluations).
+        """
+        from sts_pipeline.model.kernels import dynamics_terms, head_pose
+
+        params = self.model.params
+        A, b, g, Jb, Jt3, Jd3 = dynamics_terms(params, q, dq)
+        rows = list(self.settings.task_rows)
+        return A, b, g, Jb, Jt3[rows], Jd3[rows], head_pose(params, q)[rows]
+
     def terms(self, t: float, q: np.ndarray, dq: np.ndarray) -> OscTerms:
         """Controller terms at time t and state (q, dq) (eq. 4.19, 4.24, 4.30)."""
-        s = self.settings
-        A = np.asarray(self.model.mass_matrix(q))
-        Jt = np.asarray(self.model.task_jacobian(q, s.model_approach))
-        Jd = np.asarray(self.model.task_bias(q, dq, s.model_approach))
-        x = np.asarray(self.model.head_pose(q))[list(s.task_rows)]
+        q, dq = np.asarray(q, float), np.asarray(dq, float)
+        A, _, _, _, Jt, Jd, x = self._dynamics(q, dq)
+        return self._terms(t, q, dq, A, Jt, Jd, x)
+
+    def _terms(self, t, q, dq, A, Jt, Jd, x) -> OscTerms:
         x_des, dx_des, ddx_des = self.reference.task(t)
         return osc_accelerations(
             A=A, Jt=Jt, Jt_dot_dq=Jd, x=x, x_des=x_des, dx_des=dx_des, ddx_des=ddx_des,
-            dq=dq, phi1=q[0], settings=s,
+            dq=dq, phi1=q[0], settings=self.settings,
         )  # fmt: skip
 
     def accelerations(self, t: float, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
@@ -416,3 +428,20 @@ class AnalyticController:
             Q=self.chair_generalised_forces(q, dq),
             ddq=ddq,
         )
+
+    def closed_loop_accelerations(self, t: float, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        """One closed-loop step: Gamma of eq. 4.25, then the plant's forward dynamics.
+
+        ``A^-1 (Gamma - b + g + Q)`` with the chair force of the contact law at (q, dq);
+        A, b, g and Q are evaluated once and shared by controller and plant.
+        """
+        q, dq = np.asarray(q, float), np.asarray(dq, float)
+        A, b, g, Jb, Jt, Jd, x = self._dynamics(q, dq)
+        if self.contact is None:
+            Q = np.zeros(len(q))
+        else:
+            F_bx, F_by = self.contact.forces(self.model, q, dq)
+            Q = Jb[0] * F_bx + Jb[1] * F_by  # J_b^T F_b (eq. 3.2)
+        ddq = self._terms(t, q, dq, A, Jt, Jd, x).ddq
+        gamma = osc_torques(A=A, b=b, g=g, Q=Q, ddq=ddq)
+        return np.linalg.solve(A, gamma - b + g + Q)
