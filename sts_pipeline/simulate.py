@@ -4,7 +4,8 @@ Reads the trial's sagittal angles (``--sagittal``), the subject model
 (``--model``), the Gaussian chair-contact law (``--contact``) and optionally the
 trial's inverse dynamics (``--invdyn``). The desired head trajectory (x, y and
 HAT orientation phi4 with rates and accelerations) follows from the measured
-angles through the model's kinematics (thesis 4.5.1). The operational-space
+angles, low-passed like the invdyn stage (--lowpass-hz, default 6 Hz), through the
+model's kinematics (thesis 4.5.1). The operational-space
 controller (task law eq. 4.19, posture law eq. 4.30 on the foot angle,
 joint accelerations eq. 4.24 / 5.1, torques eq. 4.25 with the modelled chair
 force) drives the four-link model from the measured initial state; RK45 at
