@@ -894,7 +894,7 @@ def optimise_controls(
     total_nit = total_nfev = 0
     message = "not run"
     stalled = 0
-    converged = False
+    converged = stalled_out = False
 
     for it in range(1, settings.max_iterations + 1):
         t_it = time.perf_counter()
@@ -959,9 +959,14 @@ def optimise_controls(
         )
         rel = (start_cost - end_cost) / max(abs(start_cost), 1e-300)
         stalled = stalled + 1 if rel < settings.tol else 0
-        if it > 1 and rel < settings.tol and (rec.success or stalled >= 2):
+        if it > 1 and rel < settings.tol and rec.success:
             message = f"converged: relative cost decrease {rel:.3g} < tol {settings.tol:g}"
             converged = True
+            break
+        if stalled >= 2:
+            message = f"stalled: two rounds without a decrease of tol {settings.tol:g}; last: "
+            message += rec.message
+            stalled_out = True
             break
         if it < settings.max_iterations:
             problem = problem.elevated()
@@ -975,7 +980,7 @@ def optimise_controls(
         cost_history=tuple(history),
         iterations=tuple(records),
         success=bool(records) and history[-1] < history[0] and (converged or records[-1].success),
-        status=0 if converged else 1,
+        status=0 if converged else (2 if stalled_out else 1),
         message=message,
         nit=total_nit,
         nfev=total_nfev,

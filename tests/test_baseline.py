@@ -430,3 +430,12 @@ def test_cli_bad_events_exit_2_and_no_output(tmp_path, trial, capsys):
     assert cli.main(argv) == 2
     assert "events.json" in capsys.readouterr().err
     assert not out.exists() and not out.with_suffix(".json").exists()
+
+
+def test_exhausted_budget_is_reported_not_hidden(trial):
+    model, ref, contact = trial
+    s = BaselineSettings(max_iterations=3, grid_hz=40.0, maxfev=30)
+    opt = run_baseline(model=model, reference=ref, contact=None, settings=s).optimisation
+    assert not opt.success and opt.status == 2
+    assert all(r.status == -2 and "maxfev" in r.message for r in opt.iterations)
+    assert opt.cost_history[0] == opt.cost_history[-1]
