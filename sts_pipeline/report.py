@@ -2468,7 +2468,7 @@ def build_report(
         page = _page(title, bodies, subjects)
         page = plan.substitute(page)
         (staging / "index.html").write_text(page, encoding="utf-8")
-        summary.to_csv(staging / "summary.csv", index=False, na_rep="", float_format="%.6g")
+        summary.to_csv(staging / "summary.csv", index=False, na_rep="", float_format="%.9g")
         if out.exists():
             old = out.parent / f".{out.name}.old"
             if old.exists():
