@@ -244,7 +244,7 @@ def test_summary_one_row_per_configured_method(built):
 
 
 def test_summary_no_nan_where_a_value_exists(built):
-    """Every metric a stage JSON gives is in summary.csv, equal to 6 significant digits."""
+    """Every metric a stage JSON gives is in summary.csv, equal to 9 significant digits."""
     res = built["root"] / "results"
     csv = pd.read_csv(built["out"] / "summary.csv")
     ok = csv[(csv["status"] == "ok")]
@@ -258,7 +258,7 @@ def test_summary_no_nan_where_a_value_exists(built):
         assert expected, row["variant"]
         for col, value in expected.items():
             assert np.isfinite(row[col]), (row["variant"], col)
-            assert row[col] == pytest.approx(value, rel=1e-5), (row["variant"], col)
+            assert row[col] == pytest.approx(value, rel=1e-8), (row["variant"], col)
         # quantities the time series hold are filled even where the JSON is silent
         for col in ("angle_err_max_rad", "angle_err_rms_rad", "peak_tau_hip_Nm_per_side"):
             assert np.isfinite(row[col]), (row["variant"], col)
