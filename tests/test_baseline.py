@@ -434,7 +434,7 @@ def test_cli_bad_events_exit_2_and_no_output(tmp_path, trial, capsys):
 
 def test_exhausted_budget_is_reported_not_hidden(trial):
     model, ref, contact = trial
-    s = BaselineSettings(max_iterations=3, grid_hz=40.0, maxfev=30)
+    s = BaselineSettings(max_iterations=3, grid_hz=40.0, maxfev=1)
     opt = run_baseline(model=model, reference=ref, contact=None, settings=s).optimisation
     assert not opt.success and opt.status == 2
     assert all(r.status == -2 and "maxfev" in r.message for r in opt.iterations)
