@@ -1544,6 +1544,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="time-ordering margin: dt/du >= this x motion duration (0.02)",
     )
     parser.add_argument(
+        "--samples-per-gap",
+        type=float,
+        default=4.0,
+        help="grid samples per control-time gap at the highest degree (4)",
+    )
+    parser.add_argument(
         "--gradient",
         choices=["chain", "fd"],
         default="chain",
@@ -1566,6 +1572,7 @@ def run(args: argparse.Namespace) -> None:
         grid_hz=args.grid_hz,
         use_chair=not args.no_chair,
         min_dt_du_fraction=args.min_dt_du_fraction,
+        samples_per_gap=args.samples_per_gap,
         gradient=args.gradient,
     )
     reference = read_reference(args.sagittal)
