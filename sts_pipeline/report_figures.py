@@ -16,6 +16,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import matplotlib
+import matplotlib.ticker
 
 matplotlib.use("Agg")
 
@@ -139,7 +140,11 @@ def interp_to(t_new: np.ndarray, t: np.ndarray, y: np.ndarray) -> np.ndarray:
 def comparison_bars(summary: pd.DataFrame, path: Path) -> None:
     """Max link-angle error, max head-position error and compute time per method."""
     rows = summary[summary["status"] == "ok"]
-    labels = [f"{r.trial}: {r.variant}" if r.trial else r.variant for r in rows.itertuples()]
+    several = rows["subject"].nunique() > 1
+    labels = [
+        f"{r.subject}/{r.trial}: {r.variant}" if several else f"{r.trial}: {r.variant}"
+        for r in rows.itertuples()
+    ]
     fig, axes = _new(1, 3, row_height=0.32 * max(len(rows), 4) + 0.8, width=12.5, sharey=True)
     y = np.arange(len(rows))
     quantities = (
@@ -153,6 +158,7 @@ def comparison_bars(summary: pd.DataFrame, path: Path) -> None:
         for yi, v in zip(y, vals, strict=True):
             ax.text(0, yi, "  n/a" if not np.isfinite(v) else "", va="center", fontsize=8)
         ax.set_xlabel(label)
+        ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(4))
         pos = vals[np.isfinite(vals) & (vals > 0)]
         if pos.size and pos.max() / pos.min() > 100.0:  # log only across decades
             ax.set_xscale("log")
