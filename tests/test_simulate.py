@@ -64,8 +64,8 @@ def test_posture_control_matters():
 
 
 def test_chair_force_changes_torques_not_motion():
-    with_chair = _run("one", "inertia", fast=False)
-    without = _run("one", "inertia", fast=False, contact=None)
+    with_chair = _run("one", "inertia", fast=False, t_end_s=1.5)
+    without = _run("one", "inertia", fast=False, contact=None, t_end_s=1.5)
     assert np.abs(with_chair.q - without.q).max() < 1e-8
     seated = with_chair.t < 0.5
     assert np.abs(with_chair.tau[seated] - without.tau[seated]).max() > 10.0
