@@ -223,7 +223,9 @@ def posture_pseudo_inverse(A: np.ndarray, settings: OscSettings) -> np.ndarray:
     if settings.posture == "none":
         return np.zeros(n)
     if settings.posture == "inertia":
-        return weighted_pseudo_inverse(posture_jacobian(n), A)[:, 0]
+        # A^-1 J_p^T (J_p A^-1 J_p^T)^-1 with J_p = e1: the first column of A^-1 over its top
+        u = np.linalg.solve(A, posture_jacobian(n)[0])
+        return u / u[0]
     if settings.posture == "moore_penrose":
         return posture_jacobian(n)[0].copy()
     return np.asarray(settings.general_inverse, dtype=float)
@@ -240,10 +242,12 @@ def null_space_projector(J: np.ndarray) -> np.ndarray:
 
 
 def _check_rank(M: np.ndarray) -> None:
-    s = np.linalg.svd(M, compute_uv=False)
-    if not np.all(np.isfinite(s)) or s[-1] <= SINGULAR_RTOL * s[0]:
+    """Raise for a (numerically) singular symmetric positive definite M = J W^-1 J^T."""
+    s = np.linalg.eigvalsh(M)
+    if not np.all(np.isfinite(s)) or s[0] <= SINGULAR_RTOL**2 * s[-1]:
         raise SingularConfigurationError(
-            f"singular task Jacobian (condition number {s[0] / max(s[-1], 1e-300):.3g})"
+            "singular task Jacobian (condition number of J W^-1 J^T "
+            f"{s[-1] / max(s[0], 1e-300):.3g})"
         )
 
 

@@ -68,7 +68,29 @@ class TaskReference:
 
     def task(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """x_des, dx_des, ddx_des at t."""
+        if np.ndim(t) == 0:  # one PPoly call for all three (the ODE right-hand side)
+            xs = self._stacked(t)
+            m = xs.shape[-1] // 3
+            return xs[:m], xs[m : 2 * m], xs[2 * m :]
         return self.x(t), self.x(t, 1), self.x(t, 2)
+
+    @property
+    def _stacked(self) -> PPoly:
+        """[x, dx, ddx] as one PPoly (derivatives padded to degree 5), built once."""
+        cached = self.__dict__.get("_stacked_ppoly")
+        if cached is None:
+            parts = [self.x, self.x.derivative(1), self.x.derivative(2)]
+            k = self.x.c.shape[0]
+            c = np.concatenate(
+                [
+                    np.concatenate([np.zeros((k - p.c.shape[0],) + p.c.shape[1:]), p.c])
+                    for p in parts
+                ],
+                axis=-1,
+            )
+            cached = PPoly(c, self.x.x, extrapolate=True)
+            object.__setattr__(self, "_stacked_ppoly", cached)
+        return cached
 
     def joints(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """q_ref, dq_ref, ddq_ref at t."""
