@@ -309,6 +309,7 @@ def _dopri(y0, t_eval, rtol, atol, max_rate, args, TA, TB, TC, TE, TP):
         h1 = (0.01 / max(d1, d2)) ** (1.0 / 5.0)
     h_abs = min(100 * h0, h1, interval)
     K = np.empty((7, nn))
+    ytmp = np.empty(nn)
     i_out = 0
     nsteps = 0
     n_eval = t_eval.shape[0]
@@ -331,21 +332,29 @@ def _dopri(y0, t_eval, rtol, atol, max_rate, args, TA, TB, TC, TE, TP):
             h_abs = abs(h)
             K[0] = f
             for s in range(1, 6):
-                dy = np.zeros(nn)
-                for k in range(s):
-                    dy += K[k] * TA[s, k]
-                K[s] = _rhs(t + TC[s] * h, y + dy * h, args, ref_buf, nfev)
-            y_new = y.copy()
-            for k in range(6):
-                y_new += h * TB[k] * K[k]
+                for i in range(nn):
+                    acc = 0.0
+                    for k in range(s):
+                        acc += K[k, i] * TA[s, k]
+                    ytmp[i] = y[i] + acc * h
+                K[s] = _rhs(t + TC[s] * h, ytmp, args, ref_buf, nfev)
+            y_new = np.empty(nn)
+            for i in range(nn):
+                acc = 0.0
+                for k in range(6):
+                    acc += K[k, i] * TB[k]
+                y_new[i] = y[i] + h * acc
             f_new = _rhs(t + h, y_new, args, ref_buf, nfev)
             K[6] = f_new
-            err = np.zeros(nn)
-            for k in range(7):
-                err += K[k] * TE[k]
-            err *= h
-            sc = atol + np.maximum(np.abs(y), np.abs(y_new)) * rtol
-            en = _rms(err / sc)
+            ss = 0.0
+            for i in range(nn):
+                acc = 0.0
+                for k in range(7):
+                    acc += K[k, i] * TE[k]
+                sc = atol + max(abs(y[i]), abs(y_new[i])) * rtol
+                e = acc * h / sc
+                ss += e * e
+            en = np.sqrt(ss / nn)
             if en < 1.0:
                 if en == 0.0:
                     factor = 10.0
