@@ -36,7 +36,10 @@ simulate:
   triple_pendulum: true
   qp:
     enabled: true
-    what_if_knee_strength: 0.6
+    what_if_knee_strength: 0.4   # of 160 N m per side; the demo needs ~70 N m, so 0.6 would not bind
 
 baseline:
   enabled: true
+
+kinematics:
+  lowpass_hz: 3.5   # zero-lag Butterworth on the link angles before differentiation (0: thesis, none)

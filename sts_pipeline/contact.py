@@ -57,6 +57,7 @@ from sts_pipeline.contact_fit import (
 )
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
+from sts_pipeline.sagittal import KINEMATICS_LOWPASS_HZ
 
 log = logging.getLogger(__name__)
 
@@ -334,7 +335,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--lowpass-hz",
         type=float,
-        default=3.5,
+        default=KINEMATICS_LOWPASS_HZ,
         help="zero-lag Butterworth cut-off on the link angles before lambda, eta and their "
         "rates are computed (rates re-derived by quintic spline) [Hz]; 0 uses the sagittal "
         "table's angles and unsmoothed spline rates (default 3.5); forces are not filtered",

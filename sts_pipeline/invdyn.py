@@ -49,6 +49,7 @@ import pandas as pd
 
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
+from sts_pipeline.sagittal import KINEMATICS_LOWPASS_HZ
 
 log = logging.getLogger(__name__)
 
@@ -312,7 +313,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--lowpass-hz",
         type=float,
-        default=3.5,
+        default=KINEMATICS_LOWPASS_HZ,
         help="zero-lag Butterworth cut-off applied to the link angles (rates re-derived by "
         "quintic spline) and to the plate forces before inverse dynamics [Hz]; 0 uses the "
         "sagittal table's unsmoothed spline rates as they are (default 3.5)",

@@ -316,6 +316,13 @@ def seat_cop(cop_x: np.ndarray, fx: np.ndarray, fy: np.ndarray, seat_above_plate
 # --------------------------------------------------------------------------- events
 
 
+# Default cut-off [Hz] of the zero-lag Butterworth applied to the link angles before the
+# dynamics stages (contact, invdyn, simulate) differentiate them: one value for all, so
+# that simulated and inverse-dynamics torques share one bandwidth (docs/contact.md has the
+# trade-off; the workflow passes config `kinematics.lowpass_hz`).
+KINEMATICS_LOWPASS_HZ = 3.5
+
+
 def lowpass(y: np.ndarray, rate_hz: float, cutoff_hz: float = EVENT_FILTER_HZ) -> np.ndarray:
     """4th-order zero-lag Butterworth low-pass (event detection only)."""
     if len(y) < 16 or cutoff_hz >= 0.5 * rate_hz:

@@ -4,7 +4,7 @@ Reads the trial's sagittal angles (``--sagittal``), the subject model
 (``--model``), the Gaussian chair-contact law (``--contact``) and optionally the
 trial's inverse dynamics (``--invdyn``). The desired head trajectory (x, y and
 HAT orientation phi4 with rates and accelerations) follows from the measured
-angles, low-passed like the invdyn stage (--lowpass-hz, default 6 Hz), through the
+angles, low-passed like the invdyn stage (--lowpass-hz, default 3.5 Hz), through the
 model's kinematics (thesis 4.5.1). The operational-space
 controller (task law eq. 4.19, posture law eq. 4.30 on the foot angle,
 joint accelerations eq. 4.24 / 5.1, torques eq. 4.25 with the modelled chair
@@ -58,6 +58,7 @@ from sts_pipeline.control.osc import (
 )
 from sts_pipeline.control.reference import TaskReference, build_reference, joint_samples
 from sts_pipeline.errors import InputError, SimulationError
+from sts_pipeline.sagittal import KINEMATICS_LOWPASS_HZ
 
 log = logging.getLogger(__name__)
 
@@ -411,10 +412,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     io.add_argument(
         "--lowpass-hz",
         type=float,
-        default=6.0,
+        default=KINEMATICS_LOWPASS_HZ,
         help="zero-lag Butterworth cut-off on the measured angles before the reference is "
-        "built, as in the invdyn stage (default 6 Hz); 0 uses the sagittal table's spline "
-        "rates unchanged",
+        "built, the same as the invdyn stage's (default %(default)s Hz); 0 uses the sagittal "
+        "table's spline rates unchanged",
     )
     io.add_argument(
         "--out",

@@ -143,7 +143,9 @@ def controller_options(wildcards):
     rate = f"--control-rate-hz {SIM['qp']['control_rate_hz']}"
     if wildcards.controller == "qpweak":
         knee = SIM["qp"]["what_if_knee_strength"]
-        return f"--controller qp {rate} --torque-limit-scale 1 {knee} 1 --label qpweak"
+        return (
+            f"--controller qp {rate} --torque-limit-scale 1 {knee} inf --label qpweak"
+        )
     return f"--controller qp {rate}"
 
 

@@ -19,7 +19,8 @@ rule contact:
     params:
         out=output_folder,
         starts=config["contact"]["starts"],
+        lowpass=config["kinematics"]["lowpass_hz"],
     shell:
         "sts contact --model {input.model} --sagittal {input.sagittal} "
         "--out-dir {params.out} --figures-dir {output.figures} "
-        "--starts {params.starts} > {log} 2>&1"
+        "--starts {params.starts} --lowpass-hz {params.lowpass} > {log} 2>&1"

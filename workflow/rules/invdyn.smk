@@ -12,6 +12,7 @@ rule invdyn:
         "../envs/sts.yaml"
     params:
         contact=contact_arg,
+        lowpass=config["kinematics"]["lowpass_hz"],
     shell:
         "sts invdyn --sagittal {input.sagittal} --model {input.model} {params.contact} "
-        "--out {output.table} > {log} 2>&1"
+        "--out {output.table} --lowpass-hz {params.lowpass} > {log} 2>&1"

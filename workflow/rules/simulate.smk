@@ -15,8 +15,9 @@ rule simulate:
         contact=contact_arg,
         controller=controller_options,
         t_end=SIM["t_end_s"],
+        lowpass=config["kinematics"]["lowpass_hz"],
     shell:
         "sts simulate --sagittal {input.sagittal} --model {input.model} {params.contact} "
         "--invdyn {input.invdyn} --approach {wildcards.approach} "
         "--posture {wildcards.posture} {params.controller} --t-end-s {params.t_end} "
-        "--out {output.table} > {log} 2>&1"
+        "--out {output.table} --lowpass-hz {params.lowpass} > {log} 2>&1"

@@ -115,6 +115,20 @@ properties:
         maximum: 0.5
         default: 0.02
         description: Chair vertical force, as a fraction of body weight, below which the buttocks have left the seat.
+  kinematics:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      lowpass_hz:
+        type: number
+        minimum: 0
+        default: 3.5
+        description: >-
+          Cut-off of the zero-lag 4th-order Butterworth applied to the link angles before the
+          contact, invdyn and simulate stages differentiate them [Hz]; one value for all so that
+          simulated and inverse-dynamics torques share one bandwidth. 0 uses the thesis's
+          unsmoothed quintic splines (3.2.2), whose accelerations are dominated by marker noise.
   contact:
     type: object
     additionalProperties: false
@@ -154,7 +168,7 @@ properties:
         properties:
           enabled: {type: boolean, default: true, description: "Run the QP controller (approach one, inertia posture) and its what-if."}
           control_rate_hz: {type: number, exclusiveMinimum: 0, default: 1000, description: "Zero-order-hold control rate [Hz]."}
-          what_if_knee_strength: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.6, description: "Knee strength of the what-if run as a fraction of Schultz et al.'s."}
+          what_if_knee_strength: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.4, description: "Knee strength of the what-if run as a fraction of Schultz et al.'s 160 N m per side (hip at 126 N m, ankle unbounded, so that only the knee is weakened)."}
   baseline:
     type: object
     additionalProperties: false
