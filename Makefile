@@ -24,8 +24,8 @@ demo: venv
 test: venv lint pytest e2e
 
 lint: venv
-	$(BIN)/ruff check .
-	$(BIN)/ruff format --check .
+	$(BIN)/ruff check sts_pipeline tests benchmarks
+	$(BIN)/ruff format --check sts_pipeline tests benchmarks
 	$(BIN)/snakefmt --check Snakefile workflow/
 	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/snakemake --lint --cores 1
 
