@@ -10,7 +10,12 @@ controller (task law eq. 4.19, posture law eq. 4.30 on the foot angle,
 joint accelerations eq. 4.24 / 5.1, torques eq. 4.25 with the modelled chair
 force) drives the four-link model from the measured initial state; RK45 at
 rtol 1e-5 / atol 1e-9 with 1 ms output over 0..min(7 s, trial length)
-(thesis 4.5.3).
+(thesis 4.5.3). The simulated window comes from the events JSON beside the
+sagittal table (--events): the whole trial when its selected rise is the only
+rise in that span (the thesis's case); on a multi-rise trial from shortly before
+the selected rise's start (--window-pre-s) to shortly after standing
+(--window-post-s), capped by the neighbouring rises and sit-downs (docs/osc.md);
+output times stay on the trial's clock and the JSON records ``window_s``.
 
 Approaches: ``one`` commands (x, y, phi4) (eq. 5.2), ``two`` commands (y, phi4)
 (eq. 5.3), ``triple`` fixes the foot at the measured initial phi1 (triple
@@ -29,7 +34,10 @@ acceleration, orientation), torque errors e2 (vs inverse dynamics with the
 modelled chair force) and e3 (vs the measured force; skipped with a reason
 without --invdyn), peak and standing torques per side, wall time of the
 simulation core, solver statistics and settings. A diverging or singular run
-exits with status 2 and one line naming the time; no output is written.
+exits with status 2 and one line naming the time; no output is written. With
+--record-failure it is a result instead: the JSON says success false, status -1,
+"<kind> at t = ... s (...)" and failure_time_s, the parquet holds the trajectory
+up to the failure ("partial": true), exit 0.
 """
 
 from __future__ import annotations
@@ -37,7 +45,7 @@ from __future__ import annotations
 import argparse
 import logging
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -56,7 +64,15 @@ from sts_pipeline.control.osc import (
     AnalyticController,
     OscSettings,
 )
-from sts_pipeline.control.reference import TaskReference, build_reference, joint_samples
+from sts_pipeline.control.reference import (
+    WINDOW_POST_S,
+    WINDOW_PRE_S,
+    SimulationWindow,
+    TaskReference,
+    build_reference,
+    joint_samples,
+    simulation_window,
+)
 from sts_pipeline.errors import InputError, SimulationError
 from sts_pipeline.sagittal import KINEMATICS_LOWPASS_HZ
 
@@ -184,7 +200,9 @@ def simulate_trial(
     ----------
     model : FourLinkModel (four-link; the triple pendulum is derived here)
     contact : chair-contact law (``GaussianContact``) or None (no chair)
-    time_s : sample times of the measurement, starting at 0, shape (k,) [s]
+    time_s : sample times of the measurement (the simulated window), shape (k,) [s]; the
+        integration runs from time_s[0] for min(t_end_s, time_s[-1] - time_s[0]), and the
+        result's ``t`` is on the same clock (``trajectory.t`` starts at 0)
     q, dq, ddq : measured link angles, rates, accelerations, shape (k, 4)
     settings : SimulationSettings
 
@@ -193,7 +211,8 @@ def simulate_trial(
     SimulationError : divergence, singular configuration, non-finite state, QP failure
     """
     osc = settings.osc
-    time_s = np.asarray(time_s, dtype=float) - float(time_s[0])
+    t_first = float(time_s[0])
+    time_s = np.asarray(time_s, dtype=float) - t_first
     t_end = min(float(settings.t_end_s), float(time_s[-1]))
     ref = trial_reference(model=model, time_s=time_s, q=q, dq=dq, ddq=ddq, osc=osc)
     sim_model = model.with_fixed_foot(float(q[0, 0])) if osc.approach == "triple" else model
@@ -237,10 +256,11 @@ def simulate_trial(
     else:
         raise ValueError(f"controller must be 'analytic' or 'qp', got {settings.controller!r}")
     wall = time.perf_counter() - wall
-    return _post_process(
+    result = _post_process(
         model=model, sim_model=sim_model, contact=contact, ctl=ctl, plant=plant, ref=ref,
         traj=traj, path=path, wall=wall, qp_stats=qp_stats,
     )  # fmt: skip
+    return replace(result, t=result.t + t_first) if t_first != 0.0 else result
 
 
 def _post_process(*, model, sim_model, contact, ctl, plant, ref, traj, path, wall, qp_stats):
@@ -418,6 +438,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "table's spline rates unchanged",
     )
     io.add_argument(
+        "--events",
+        type=Path,
+        default=None,
+        help="the trial's events JSON (rises, selected_rise; default: the .events.json beside "
+        "--sagittal, the whole trial when absent) for the simulated window",
+    )
+    io.add_argument(
+        "--record-failure",
+        action="store_true",
+        help="a run that diverges (or hits a singular / non-finite state) is a result: write "
+        "the JSON with success false, status -1, the message and failure_time_s, and the "
+        "parquet with the trajectory up to the failure (JSON 'partial': true), exit 0; "
+        "without it such a run exits 2 and writes nothing",
+    )
+    io.add_argument(
         "--out",
         required=True,
         type=Path,
@@ -487,7 +522,34 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="diagonal of W for --task-inverse weighted (default: identity)",
     )
     i = parser.add_argument_group("integration (thesis 4.5.3)")
-    i.add_argument("--t-end-s", type=float, default=7.0, help="end time, capped by the trial")
+    i.add_argument(
+        "--t-end-s",
+        type=float,
+        default=7.0,
+        help="longest simulated duration from the window start, capped by the trial [s]",
+    )
+    i.add_argument(
+        "--window",
+        choices=("auto", "whole"),
+        default="auto",
+        help="auto: the whole trial when its selected rise is the only rise in 0..t_end, "
+        "else a window around the selected rise (docs/osc.md); whole: always from the "
+        "first sample",
+    )
+    i.add_argument(
+        "--window-pre-s",
+        type=float,
+        default=WINDOW_PRE_S,
+        help="window start before the selected rise's start_s (default %(default)s s; also "
+        "capped by the trial start and the end of the previous sit-down)",
+    )
+    i.add_argument(
+        "--window-post-s",
+        type=float,
+        default=WINDOW_POST_S,
+        help="window end after the selected rise's standing_s (default %(default)s s; also "
+        "capped by --t-end-s, the next rise and the onset of the next sit-down)",
+    )
     i.add_argument("--rtol", type=float, default=1e-5)
     i.add_argument("--atol", type=float, default=1e-9)
     i.add_argument("--dt-out-s", type=float, default=1e-3, help="output grid [s]")
@@ -631,10 +693,95 @@ def _read_inputs(args):
     return sag, t, q, dq, ddq, model, contact
 
 
+def events_path_for(sagittal: Path) -> Path:
+    """The events JSON beside a sagittal table (``T.parquet`` -> ``T.events.json``)."""
+    sagittal = Path(sagittal)
+    return sagittal.with_name(sagittal.name.removesuffix(".parquet") + ".events.json")
+
+
+def _window(args, sag: pd.DataFrame, t: np.ndarray) -> SimulationWindow:
+    """The simulated window from the events JSON (contracts "sagittal"), or the whole trial."""
+    from sts_pipeline.io.files import read_json
+
+    events_file = args.events if args.events is not None else events_path_for(args.sagittal)
+    rises = selected = None
+    if args.window == "auto":
+        if args.events is None and not events_file.is_file():
+            log.warning("no events file %s: simulating from the first sample", events_file)
+        else:
+            events = read_json(events_file)
+            rises, selected = events.get("rises"), events.get("selected_rise", 0)
+            if not isinstance(rises, list) or not all(
+                isinstance(r, dict) and "start_s" in r and "standing_s" in r for r in rises
+            ):
+                raise InputError(events_file, "'rises' must be a list of {start_s, standing_s}")
+    hip_y = sag["hip_y_m"].to_numpy(float) if "hip_y_m" in sag.columns else None
+    try:
+        window = simulation_window(
+            time_s=t, rises=rises, selected=selected, t_end_s=args.t_end_s,
+            pre_s=args.window_pre_s, post_s=args.window_post_s, hip_y_m=hip_y,
+        )  # fmt: skip
+    except ValueError as exc:
+        raise InputError(events_file, str(exc)) from None
+    if args.window == "whole":
+        window = replace(window, mode="whole_trial", caps=(), reason="--window whole")
+    return window
+
+
+def _failure_kind(message: str) -> str:
+    for key, kind in (("diverged", "diverged"), ("non-finite", "non-finite state"),
+                      ("singular", "singular configuration")):  # fmt: skip
+        if key in message:
+            return kind
+    return "stopped"
+
+
+def partial_simulation(*, t_fail_s: float, simulate, dt_out_s: float, attempts: int = 6):
+    """The run up to just before a failure: re-run to the last output sample before it.
+
+    ``simulate(t_end_s)`` repeats the failed run (deterministic) to ``t_end_s`` on the
+    clock that starts at 0. RK45 takes the same steps up to the last accepted one before
+    the failure, so the re-run reproduces the failed run's trajectory up to there; should
+    the (shortened) last step diverge again, the end moves back by 10 output samples.
+
+    Returns
+    -------
+    (SimulationResult, t_end_s) or (None, None) when no sample before the failure remains
+    """
+    t_cut = np.floor(t_fail_s / dt_out_s - 1e-9) * dt_out_s - dt_out_s
+    for _ in range(attempts):
+        if t_cut < 2 * dt_out_s:
+            return None, None
+        try:
+            return simulate(float(t_cut)), float(t_cut)
+        except SimulationError as exc:
+            t_next = exc.time_s if exc.time_s is not None else t_cut
+            t_cut = min(t_cut, np.floor(t_next / dt_out_s) * dt_out_s) - 10 * dt_out_s
+    return None, None
+
+
+def empty_table() -> pd.DataFrame:
+    """The trajectory parquet's columns with no rows (a run that failed at its start)."""
+    z = np.empty((0, 4))
+    z3, z2 = np.empty((0, 3)), np.empty((0, 2))
+    r = SimulationResult(
+        t=np.empty(0), q=z, dq=z, ddq=z, q_ref=z, dq_ref=z, ddq_ref=z, head=z3, head_des=z3,
+        head_vel=z3, head_vel_des=z3, head_acc=z3, head_acc_des=z3, gamma=z, tau=z,
+        chair_force=z2, trajectory=None, path="", wall_time_s=0.0,
+    )  # fmt: skip
+    return result_table(r)
+
+
 def run(args: argparse.Namespace) -> None:
     from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_parquet
 
-    sag, t, q, dq, ddq, model, contact = _read_inputs(args)
+    sag, t_all, q_all, dq_all, ddq_all, model, contact = _read_inputs(args)
+    window = _window(args, sag, t_all)
+    keep = (t_all >= window.start_s - 1e-9) & (t_all <= window.end_s + 1e-9)
+    t, q, dq, ddq = t_all[keep], q_all[keep], dq_all[keep], ddq_all[keep]
+    log.info(
+        "window %.3f..%.3f s (%s): %s", window.start_s, window.end_s, window.mode, window.reason
+    )
     settings = settings_from_args(
         args, phi1_des_rad=float(q[-1, 0]), phi1_range=(float(q[:, 0].min()), float(q[:, 0].max()))
     )
@@ -646,13 +793,33 @@ def run(args: argparse.Namespace) -> None:
         "simulate %s: approach %s, posture %s, controller %s (%s)",
         args.sagittal, settings.osc.approach, settings.osc.posture, args.controller, label,
     )  # fmt: skip
+
+    def simulate(t_end_s: float) -> SimulationResult:
+        return simulate_trial(
+            model=model, contact=contact, time_s=t, q=q, dq=dq, ddq=ddq,
+            settings=replace(settings, t_end_s=t_end_s),
+        )  # fmt: skip
+
+    failure = None
     try:
-        result = simulate_trial(
-            model=model, contact=contact, time_s=t, q=q, dq=dq, ddq=ddq, settings=settings
-        )
+        result = simulate(settings.t_end_s)
     except SimulationError as exc:
-        raise SimulationError(args.sagittal, exc.message.split(" (at t =")[0], exc.time_s) from None
-    t0 = t - t[0]
+        detail = exc.message.split(" (at t =")[0]
+        if not args.record_failure:
+            raise SimulationError(args.sagittal, detail, exc.time_s) from None
+        t_fail = float(t[0] + (exc.time_s if exc.time_s is not None else 0.0))
+        kind = _failure_kind(detail)
+        detail = detail.removeprefix("simulation stopped: ").removeprefix("diverged: ")
+        log.warning("%s at t = %.4f s (%s): recording the failure", kind, t_fail, detail)
+        result, t_cut = partial_simulation(
+            t_fail_s=t_fail - t[0], simulate=simulate, dt_out_s=settings.integrator.dt_out_s
+        )
+        failure = {
+            "kind": kind,
+            "time_s": t_fail,
+            "detail": detail,
+            "partial_end_s": None if t_cut is None else float(t[0] + t_cut),
+        }
     tau_measured = None
     e3_reason = "no --invdyn file given"
     if args.invdyn is not None:
@@ -669,32 +836,38 @@ def run(args: argparse.Namespace) -> None:
         else:
             e3_reason = "invdyn file has no measured-force torques (no chair plate)"
     else:
-        tau_model = (t0, reference_torques(model, contact, t0, q, dq, ddq))
+        tau_model = (t, reference_torques(model, contact, t, q, dq, ddq))
         e2_source = "inverse dynamics of the reference with the modelled chair force (this stage)"
-    metrics = simulation_metrics(
-        result, tau_model_ref=tau_model, tau_measured_ref=tau_measured, e2_source=e2_source,
-        e3_skip_reason=e3_reason,
-    )  # fmt: skip
-    tr = result.trajectory
+    metrics = None
+    if result is not None:
+        metrics = simulation_metrics(
+            result, tau_model_ref=tau_model, tau_measured_ref=tau_measured,
+            e2_source=e2_source, e3_skip_reason=e3_reason,
+        )  # fmt: skip
+    tr = result.trajectory if result is not None else None
     summary = {
-        "success": True,
-        "status": 0,
-        "message": tr.message,
+        "success": failure is None,
+        "status": 0 if failure is None else -1,
+        "message": tr.message
+        if failure is None
+        else (f"{failure['kind']} at t = {failure['time_s']:.3f} s ({failure['detail']})"),
         "approach": settings.osc.approach,
         "posture": settings.osc.posture,
         "controller": label,
         "metrics": metrics,
-        "wall_time_s": tr.wall_time_s,
-        "wall_time_total_s": result.wall_time_s,
-        "nfev": tr.nfev,
-        "n_steps": tr.n_steps,
+        "wall_time_s": None if tr is None else tr.wall_time_s,
+        "wall_time_total_s": None if result is None else result.wall_time_s,
+        "nfev": None if tr is None else tr.nfev,
+        "n_steps": None if tr is None else tr.n_steps,
         "solver": {
             "integrator": "RK45 (Dormand-Prince 5(4))",
-            "path": result.path,
-            "n_control": tr.n_control,
-            "qp": result.qp_stats,
+            "path": None if result is None else result.path,
+            "n_control": None if tr is None else tr.n_control,
+            "qp": None if result is None else result.qp_stats,
         },
-        "t_end_s": float(result.t[-1]),
+        "t_start_s": float(t[0]),
+        "t_end_s": float(result.t[-1]) if result is not None else float(t[0]),
+        "window_s": window.to_json_dict(),
         "settings": _settings_json(settings),
         "reference": {
             "lowpass_hz": args.lowpass_hz,
@@ -702,13 +875,21 @@ def run(args: argparse.Namespace) -> None:
             "initial_state": {"q_rad": q[0], "dq_rad_s": dq[0]},
         },
     }
-    table = result_table(result)
+    if failure is not None:
+        summary["failure_time_s"] = failure["time_s"]
+        summary["failure"] = failure
+        summary["partial"] = True
+    table = result_table(result) if result is not None else empty_table()
     out = Path(args.out)
     inputs = [p for p in (args.sagittal, args.model, args.contact, args.invdyn) if p is not None]
     summary["provenance"] = provenance(inputs)
     with AtomicGroup() as group:
         table.to_parquet(group.path(out), index=False)
         group.path(out.with_suffix(".json")).write_text(dumps_json(summary))
+    if failure is not None:
+        log.info("wrote %s: %s; partial trajectory of %d samples", out, summary["message"],
+                 len(table))  # fmt: skip
+        return
     log.info(
         "wrote %s (%d samples, %.3f s wall, head error max %.2f mm, angle error max %.2f deg)",
         out, len(table), tr.wall_time_s, 1e3 * metrics["head_pos_err_max_m"],

@@ -255,3 +255,169 @@ def demo_trial(
         contact=THESIS_GAUSSIAN.with_geometry(geometry),
         time_s=time_s, q=q, dq=dq, ddq=ddq,
     )  # fmt: skip
+
+
+# --------------------------------------------------------------------------- simulated window
+
+#: simulation window around the selected rise of a multi-rise trial: this much before the
+#: rise start [s] ...
+WINDOW_PRE_S = 0.5
+#: ... and this much after standing [s] (both capped, see ``simulation_window``)
+WINDOW_POST_S = 1.0
+#: the sit-down onset: hip height this fraction of the rise's height gain below its peak
+SIT_DOWN_DROP_FRACTION = 0.05
+#: ... but at least this drop [m]
+SIT_DOWN_DROP_MIN_M = 0.01
+
+
+@dataclass(frozen=True, kw_only=True)
+class SimulationWindow:
+    """The part of a trial that is simulated (trial clock).
+
+    Attributes
+    ----------
+    start_s, end_s : first and last simulated instant [s]
+    mode : "whole_trial" (the single rise fits the default window 0..min(t_end, length)) or
+        "selected_rise" (a window around the selected rise)
+    selected_rise : index into the events' ``rises``, or None without events
+    caps : what limited the window ends (e.g. "trial start", "next rise", "sit-down")
+    reason : one line explaining the choice
+    """
+
+    start_s: float
+    end_s: float
+    mode: str
+    selected_rise: int | None
+    caps: tuple[str, ...]
+    reason: str
+
+    def to_json_dict(self) -> dict:
+        return {
+            "start_s": self.start_s,
+            "end_s": self.end_s,
+            "mode": self.mode,
+            "selected_rise": self.selected_rise,
+            "caps": list(self.caps),
+            "reason": self.reason,
+        }
+
+
+def simulation_window(
+    *,
+    time_s: np.ndarray,
+    rises: list | tuple | None,
+    selected: int | None,
+    t_end_s: float,
+    pre_s: float = WINDOW_PRE_S,
+    post_s: float = WINDOW_POST_S,
+    hip_y_m: np.ndarray | None = None,
+) -> SimulationWindow:
+    """The simulated window of a trial: the whole trial, or the selected rise.
+
+    The default window is the thesis's: from the first sample for ``t_end_s`` (capped by
+    the trial). It is kept when the selected rise lies inside it and no other rise overlaps
+    it (every single-rise trial that fits, e.g. the thesis's 0..7 s). Otherwise (several
+    rises, or a rise beyond ``t_end_s``) the window is
+
+        start = max(trial start, rise.start_s - pre_s, standing_s of the previous rise)
+        end   = min(trial end, rise.standing_s + post_s, start_s of the next rise,
+                    sit-down onset, start + t_end_s)
+
+    where the sit-down onset (only with ``hip_y_m``) is the first sample after the hip
+    height's peak in [standing_s, the other caps] at which the hip has dropped by more than
+    max(SIT_DOWN_DROP_FRACTION x (peak - hip height at rise start), SIT_DOWN_DROP_MIN_M).
+
+    Parameters
+    ----------
+    time_s : sample times of the trial, increasing, shape (k,) [s]
+    rises : the events JSON's ``rises`` (mappings with start_s, standing_s), or None
+    selected : the events' ``selected_rise``
+    t_end_s : longest simulated duration [s] (thesis 7 s)
+    pre_s, post_s : margins before the rise start and after standing [s]
+    hip_y_m : hip height on ``time_s`` (sagittal ``hip_y_m``) for the sit-down cap, or None
+
+    Raises
+    ------
+    ValueError : a selected rise that does not exist, or a window shorter than 5 samples
+    """
+    t = np.asarray(time_s, dtype=float)
+    t0, t1 = float(t[0]), float(t[-1])
+    default_end = min(t0 + float(t_end_s), t1)
+    if not rises or selected is None:
+        return SimulationWindow(
+            start_s=t0, end_s=default_end, mode="whole_trial", selected_rise=None,
+            caps=(), reason="no rise events: the trial from its first sample",
+        )  # fmt: skip
+    if not 0 <= int(selected) < len(rises):
+        raise ValueError(f"selected rise {selected} not among {len(rises)} rise(s)")
+    selected = int(selected)
+    spans = [(float(r["start_s"]), float(r["standing_s"])) for r in rises]
+    start, standing = spans[selected]
+    if not standing > start:
+        raise ValueError(f"rise {selected}: start {start} s is not before standing {standing} s")
+    others = [s for k, s in enumerate(spans) if k != selected]
+    overlapping = [s for s in others if s[0] < default_end and s[1] > t0]
+    if start >= t0 - 1e-9 and standing <= default_end + 1e-9 and not overlapping:
+        return SimulationWindow(
+            start_s=t0, end_s=default_end, mode="whole_trial", selected_rise=selected,
+            caps=(), reason="the selected rise is the only rise in the default window",
+        )  # fmt: skip
+    lo = {"trial start": t0, "pre-rise margin": start - pre_s}
+    prev = [s[1] for s in others if s[1] <= start]
+    if prev:
+        lo["previous rise standing"] = max(prev)
+    hi = {"trial end": t1, "post-standing margin": standing + post_s}
+    nxt = [s[0] for s in others if s[0] >= standing]
+    if nxt:
+        hi["next rise"] = min(nxt)
+    if hip_y_m is not None:
+        y = np.asarray(hip_y_m, dtype=float)
+        sat, onset = _seated_phases(t, y, start, standing, max(lo.values()), min(hi.values()))
+        if sat is not None:
+            lo["previous sit-down"] = sat
+        if onset is not None:
+            hi["sit-down"] = onset
+    w_start = max(lo.values())
+    hi["t_end_s"] = w_start + float(t_end_s)
+    w_end = min(hi.values())
+    caps = (
+        min(lo, key=lambda k: -lo[k]),
+        min(hi, key=lambda k: hi[k]),
+    )
+    if np.count_nonzero((t >= w_start - 1e-9) & (t <= w_end + 1e-9)) < 5:
+        raise ValueError(f"simulation window {w_start:.3f}..{w_end:.3f} s holds < 5 samples")
+    n = len(rises)
+    return SimulationWindow(
+        start_s=float(w_start), end_s=float(w_end), mode="selected_rise", selected_rise=selected,
+        caps=caps,
+        reason=f"rise {selected} of {n}: {start:.3f}..{standing:.3f} s, window limited by "
+        f"{caps[0]} and {caps[1]}",
+    )  # fmt: skip
+
+
+def _seated_phases(
+    t: np.ndarray, y: np.ndarray, start: float, standing: float, lo: float, hi: float
+) -> tuple[float | None, float | None]:
+    """Hip-height caps of a rise window: end of the sit-down before it, onset of the next.
+
+    The threshold is drop = max(SIT_DOWN_DROP_FRACTION x (peak - seated), SIT_DOWN_DROP_MIN_M)
+    with ``seated`` the hip height at the rise start and ``peak`` its maximum in
+    [standing, hi]. Returns (the last sample in [lo, start] with the hip above seated +
+    drop, the first sample after the peak with the hip below peak - drop); None where the
+    hip never crosses.
+    """
+    if not np.all(np.isfinite(y)):
+        return None, None
+    after = np.flatnonzero((t >= standing) & (t <= hi + 1e-9))
+    if after.size == 0:
+        return None, None
+    y_seat = float(np.interp(start, t, y))
+    seg = y[after]
+    i_peak = int(np.argmax(seg))
+    peak = float(seg[i_peak])
+    drop = max(SIT_DOWN_DROP_FRACTION * (peak - y_seat), SIT_DOWN_DROP_MIN_M)
+    below = np.flatnonzero(seg[i_peak:] < peak - drop)
+    onset = float(t[after[i_peak + below[0]]]) if below.size else None
+    before = np.flatnonzero((t >= lo - 1e-9) & (t < start) & (y > y_seat + drop))
+    arrival = float(t[before[-1]]) if before.size else None
+    return arrival, onset

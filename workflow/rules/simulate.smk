@@ -1,3 +1,7 @@
+# --record-failure: a run that diverges is a result of that method on that trial (JSON
+# success false, "diverged at t = ... s", partial trajectory), not a workflow failure, so the
+# report still runs. The simulated window (whole trial or the selected rise) comes from the
+# events JSON beside the sagittal table (docs/osc.md).
 rule simulate:
     input:
         sagittal=f"{RESULTS}/sagittal/{{subject}}/{{trial}}.parquet",
@@ -20,4 +24,4 @@ rule simulate:
         "sts simulate --sagittal {input.sagittal} --model {input.model} {params.contact} "
         "--invdyn {input.invdyn} --approach {wildcards.approach} "
         "--posture {wildcards.posture} {params.controller} --t-end-s {params.t_end} "
-        "--out {output.table} --lowpass-hz {params.lowpass} > {log} 2>&1"
+        "--out {output.table} --lowpass-hz {params.lowpass} --record-failure > {log} 2>&1"
