@@ -208,6 +208,8 @@ class TrialReference:
     phi, dphi, ddphi : reference link angles / rates / accelerations, shape (N, 4)
     t_rise_start_s, t_standing_s : start and end of the motion part [s]
     t_seat_off_s : seat-off time [s] (reported, and used for the contact bound window)
+    window : the simulated window (``SimulationWindow.to_json_dict``) the samples were cut
+        to, or None for the samples as given
     """
 
     time_s: np.ndarray
@@ -217,6 +219,7 @@ class TrialReference:
     t_rise_start_s: float
     t_standing_s: float
     t_seat_off_s: float
+    window: dict | None = None
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -1467,7 +1470,13 @@ def summary(result: BaselineResult, metric: dict[str, Any]) -> dict[str, Any]:
 
 # ============================================================================ the edge
 def read_reference(sagittal: Path) -> TrialReference:
-    """Reference angles from the sagittal parquet and the rise timing from its events JSON."""
+    """Reference angles from the sagittal parquet and the rise timing from its events JSON.
+
+    On a multi-rise trial the samples are cut to the window around the selected rise that
+    ``sts simulate`` uses (``control.reference.simulation_window``, no duration cap), so the
+    sitting and standing parts are those of that rise; a single-rise trial is kept whole.
+    """
+    from sts_pipeline.control.reference import simulation_window
     from sts_pipeline.io.files import read_json, read_parquet
 
     phi_cols = [f"phi{i}_rad" for i in range(1, 5)]
@@ -1487,6 +1496,18 @@ def read_reference(sagittal: Path) -> TrialReference:
         raise InputError(sagittal, "reference link angles contain NaN")
     if not standing > start:
         raise InputError(events_path, f"rise start {start} s is not before standing {standing} s")
+    try:
+        window = simulation_window(
+            time_s=t,
+            rises=rises,
+            selected=int(events.get("selected_rise", 0)),
+            t_end_s=np.inf,
+            hip_y_m=table["hip_y_m"].to_numpy(float) if "hip_y_m" in table else None,
+        )
+    except (KeyError, TypeError, ValueError) as exc:
+        raise InputError(events_path, f"no usable simulation window ({exc})") from None
+    keep = (t >= window.start_s - 1e-9) & (t <= window.end_s + 1e-9)
+    table, t, phi = table[keep], t[keep], phi[keep]
 
     dcols = [f"dphi{i}_rad_s" for i in range(1, 5)]
     ddcols = [f"ddphi{i}_rad_s2" for i in range(1, 5)]
@@ -1500,6 +1521,7 @@ def read_reference(sagittal: Path) -> TrialReference:
         t_rise_start_s=start,
         t_standing_s=standing,
         t_seat_off_s=seat_off,
+        window=window.to_json_dict(),
     )
 
 
@@ -1617,6 +1639,7 @@ def run(args: argparse.Namespace) -> None:
     )
     data = summary(result, metric)
     data["chair_force"] = "gaussian contact law" if contact is not None else "none"
+    data["window_s"] = reference.window
     inputs = [p for p in (args.sagittal, args.model, args.contact, args.invdyn) if p is not None]
     inputs.append(
         args.sagittal.with_name(args.sagittal.name.removesuffix(".parquet") + ".events.json")

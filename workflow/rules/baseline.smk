@@ -1,6 +1,7 @@
 rule baseline:
     input:
         sagittal=f"{RESULTS}/sagittal/{{subject}}/{{trial}}.parquet",
+        events=f"{RESULTS}/sagittal/{{subject}}/{{trial}}.events.json",
         model=f"{RESULTS}/model/{{subject}}.json",
         invdyn=f"{RESULTS}/invdyn/{{subject}}/{{trial}}.parquet",
         contact=contact_input,

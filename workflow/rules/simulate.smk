@@ -5,6 +5,7 @@
 rule simulate:
     input:
         sagittal=f"{RESULTS}/sagittal/{{subject}}/{{trial}}.parquet",
+        events=f"{RESULTS}/sagittal/{{subject}}/{{trial}}.events.json",
         model=f"{RESULTS}/model/{{subject}}.json",
         invdyn=f"{RESULTS}/invdyn/{{subject}}/{{trial}}.parquet",
         contact=contact_input,
@@ -21,7 +22,8 @@ rule simulate:
         t_end=SIM["t_end_s"],
         lowpass=config["kinematics"]["lowpass_hz"],
     shell:
-        "sts simulate --sagittal {input.sagittal} --model {input.model} {params.contact} "
+        "sts simulate --sagittal {input.sagittal} --events {input.events} "
+        "--model {input.model} {params.contact} "
         "--invdyn {input.invdyn} --approach {wildcards.approach} "
         "--posture {wildcards.posture} {params.controller} --t-end-s {params.t_end} "
         "--out {output.table} --lowpass-hz {params.lowpass} --record-failure > {log} 2>&1"
