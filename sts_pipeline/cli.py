@@ -73,7 +73,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         modules[args.stage].run(args)
     except InputError as exc:
-        print(f"sts {args.stage}: error: {exc}", file=sys.stderr)
+        message = " ".join(str(exc).split())  # one line even if a library's text is not
+        print(f"sts {args.stage}: error: {message}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"sts {args.stage}: interrupted", file=sys.stderr)

@@ -593,10 +593,12 @@ class SkipRegistry:
                 continue
             try:
                 data = yaml.safe_load(path.read_text())
-            except yaml.YAMLError as exc:
+            except (yaml.YAMLError, UnicodeDecodeError) as exc:
                 raise InputError(path, f"not a valid JSON/YAML skip file ({exc})") from None
             if isinstance(data, Mapping):
                 data = data.get("skipped", [data])
+            if data is not None and not isinstance(data, list):
+                raise InputError(path, f"a skip file holds a list, not a {type(data).__name__}")
             for item in data or []:
                 if not isinstance(item, Mapping) or "stage" not in item:
                     raise InputError(path, f"skip entry without 'stage': {item!r}")
@@ -2407,8 +2409,10 @@ def build_report(
         raise InputError(config_path, "config file not found")
     try:
         config = yaml.safe_load(config_path.read_text()) or {}
-    except yaml.YAMLError as exc:
+    except (yaml.YAMLError, UnicodeDecodeError) as exc:
         raise InputError(config_path, f"not valid YAML ({exc})") from None
+    if not isinstance(config, Mapping):
+        raise InputError(config_path, f"not a config: a YAML {type(config).__name__}")
     if not isinstance(config.get("subjects"), Mapping) or not config["subjects"]:
         raise InputError(config_path, "no 'subjects' in the config")
     if not results.is_dir():

@@ -639,7 +639,7 @@ def _trim_invalid(points: dict[str, np.ndarray], t: np.ndarray) -> tuple[slice, 
     for p in points.values():
         ok &= np.isfinite(p).all(axis=-1)
     if not ok.any():
-        raise SagittalError("no frame has all joint centres")
+        raise MarkerError("no frame has all joint centres")
     i0, i1 = int(np.argmax(ok)), len(ok) - int(np.argmax(ok[::-1]))
     bad_inside = ~ok[i0:i1]
     if bad_inside.any():
@@ -804,7 +804,7 @@ def sagittal_trial(
     if opt.chair_plate is not None:
         if not has_forces:
             raise SagittalError(
-                f"--chair-plate {opt.chair_plate} but the trial has no force plates"
+                f"--chair-plate {opt.chair_plate} but forces.parquet has no force plates"
             )
         chair = plate_sagittal(
             forces,
@@ -821,7 +821,7 @@ def sagittal_trial(
         table["chair_seat_COPx_m"] = seat_cop(chair.cop_x, chair.fx, chair.fy, s)
     if opt.feet_plate is not None:
         if not has_forces:
-            raise SagittalError(f"--feet-plate {opt.feet_plate} but the trial has no force plates")
+            raise SagittalError(f"--feet-plate {opt.feet_plate} but forces.parquet has no plates")
         feet = plate_sagittal(
             forces,
             plate=opt.feet_plate,
@@ -1056,7 +1056,7 @@ def run(args: argparse.Namespace) -> None:
     )
     meta = read_json(meta_path)
     markers = read_parquet(markers_path, columns=["time_s"])
-    forces = read_parquet(forces_path, columns=["time_s"]) if forces_path.is_file() else None
+    forces = read_parquet(forces_path, columns=["time_s"])  # ingest always writes it
     if args.forward_axis != "auto":
         try:
             parse_axis(args.forward_axis)

@@ -410,6 +410,10 @@ def _events_path(p: Path) -> Path:
 
 def run(args: argparse.Namespace) -> None:
     t0 = time.perf_counter()
+    for flag in ("height_m", "mass_kg", "foot_length_m", "chair_height_m"):
+        value = getattr(args, flag)
+        if value is not None and not value > 0:
+            raise InputError(None, f"--{flag.replace('_', '-')} must be positive, got {value}")
     trials = []
     inputs = []
     for p in args.sagittal:

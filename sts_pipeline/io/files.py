@@ -41,6 +41,26 @@ def provenance(inputs: Sequence[str | Path] = ()) -> dict[str, Any]:
     }
 
 
+def _staging_path(target: Path) -> Path:
+    """An empty temporary file beside ``target``, with the permissions a plain open() gives.
+
+    A target that cannot be written (an existing directory, a parent that is a file or
+    read-only) is an ``InputError`` naming it, raised before anything is written.
+    """
+    if target.is_dir():
+        raise InputError(target, "cannot write the output: it is a directory")
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    except OSError as exc:
+        raise InputError(target, f"cannot write the output ({exc.strerror})") from None
+    os.close(fd)
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)  # mkstemp creates 0600; outputs are shared files
+    return Path(tmp)
+
+
 @contextlib.contextmanager
 def atomic_path(target: str | Path) -> Iterator[Path]:
     """Yield a temporary path beside ``target``; rename it onto ``target`` on success.
@@ -48,10 +68,7 @@ def atomic_path(target: str | Path) -> Iterator[Path]:
     On an exception the temporary file is removed and ``target`` is untouched.
     """
     target = Path(target)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-    os.close(fd)
-    tmp_path = Path(tmp)
+    tmp_path = _staging_path(target)
     try:
         yield tmp_path
         os.replace(tmp_path, target)
@@ -72,11 +89,9 @@ class AtomicGroup:
 
     def path(self, target: str | Path) -> Path:
         target = Path(target)
-        target.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-        os.close(fd)
-        self._staged.append((Path(tmp), target))
-        return Path(tmp)
+        tmp = _staging_path(target)
+        self._staged.append((tmp, target))
+        return tmp
 
     def commit(self) -> None:
         for tmp, target in self._staged:
@@ -143,14 +158,17 @@ def write_parquet(path: str | Path, table: pd.DataFrame) -> None:
 
 
 def read_json(path: str | Path) -> dict[str, Any]:
-    """Read a stage JSON; a missing or malformed file is an ``InputError``."""
+    """Read a stage JSON object; a missing or malformed file (or not an object) is an InputError."""
     path = Path(path)
     if not path.is_file():
         raise InputError(path, "file not found")
     try:
-        return json.loads(path.read_text())
+        data = json.loads(path.read_text())
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise InputError(path, f"not valid JSON ({exc})") from None
+    if not isinstance(data, dict):  # every stage JSON is an object (docs/contracts.md)
+        raise InputError(path, f"not a stage JSON: a {type(data).__name__}, not an object")
+    return data
 
 
 def read_parquet(path: str | Path, *, columns: Sequence[str] = ()) -> pd.DataFrame:

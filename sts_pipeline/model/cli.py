@@ -60,6 +60,11 @@ def anthropometry_json(table) -> dict:
 
 
 def run(args: argparse.Namespace) -> None:
+    for flag, value in (("--height-m", args.height_m), ("--mass-kg", args.mass_kg)):
+        if not value > 0:
+            raise InputError(None, f"{flag} must be positive, got {value}")
+    if not all(length > 0 for length in args.lengths_m):
+        raise InputError(None, f"--lengths-m must all be positive, got {args.lengths_m}")
     try:
         table = winter_segments(
             height_m=args.height_m,

@@ -1,0 +1,668 @@
+"""Bad input on every stage's command line: one error line, exit 2, nothing written or lost.
+
+A small valid input set (the ``ci`` cohort, two trials, run through the stages
+with the workflow's command lines) is built once per session. Each case copies
+it, breaks one input (or passes one bad option value) and runs the stage twice:
+
+* into a fresh output location: exit code 2, exactly one line on stderr,
+  ``sts <stage>: error: <file>: <problem>`` naming the broken file, and no
+  file created;
+* onto the outputs of the good run: the same, and every file of the tree
+  (good outputs included) is byte-for-byte unchanged, no temporary left over.
+
+The stages run in-process through ``sts_pipeline.cli.main`` (fast); a few cases
+also run as a real subprocess, where log lines share stderr with the error line.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import shutil
+import subprocess
+import sys
+import warnings
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from sts_pipeline import cli
+
+TRIALS = ("trial01", "trial02")
+SIM_RUN = "one_inertia_analytic"
+
+
+# --------------------------------------------------------------------------- command lines
+# The workflow's command lines (workflow/rules/*.smk) with the ci config's values; ``w`` is
+# the root of the inputs, ``o`` the root the outputs go under (``w`` itself: rerun over the
+# good outputs; ``w / "fresh"``: a new location).
+
+
+def argv_synth(w: Path, o: Path) -> list[str]:
+    return ["synth", "--subject", "ci", "--trials", "2", "--seed", "7", "--out", str(o / "raw")]
+
+
+def argv_ingest(w: Path, o: Path, trial: str = "trial02") -> list[str]:
+    return [
+        "ingest",
+        str(w / f"raw/{trial}.c3d"),
+        "--out",
+        str(o / f"ingest/ci/{trial}"),
+        "--subject",
+        "ci",
+        "--trial",
+        trial,
+        "--max-gap-s",
+        "0.1",
+        "--cop-min-force-n",
+        "20",
+    ]
+
+
+def argv_sagittal(w: Path, o: Path, trial: str = "trial02") -> list[str]:
+    return [
+        "sagittal",
+        "--ingest-dir",
+        str(w / f"ingest/ci/{trial}"),
+        "--out",
+        str(o / f"sagittal/ci/{trial}.parquet"),
+        "--events-out",
+        str(o / f"sagittal/ci/{trial}.events.json"),
+        *("--foot-length-m 0.17 --head-offset-m 0.1536 --chair-plate 1 --feet-plate 2").split(),
+        *("--body-mass-kg 48 --chair-height-m 0.45 --rise first_complete").split(),
+        *("--forward-axis auto --seat-off-threshold-bw 0.02").split(),
+    ]
+
+
+def argv_model(w: Path, o: Path) -> list[str]:
+    return [
+        "model",
+        "--sagittal",
+        *(str(w / f"sagittal/ci/{t}.parquet") for t in TRIALS),
+        "--out",
+        str(o / "model/ci.json"),
+        "--figure",
+        str(o / "model/ci_segment_lengths.png"),
+        *("--height-m 1.59 --mass-kg 48 --foot-length-m 0.17 --chair-height-m 0.45").split(),
+        *("--b-x-m 0.3156 --b-y-m 0.0403 --eta-seated 0.5 --subject ci").split(),
+    ]
+
+
+def argv_anthropometry(w: Path, o: Path) -> list[str]:
+    return [
+        "anthropometry",
+        *("--height-m 1.59 --mass-kg 48 --lengths-m 0.17 0.3717 0.3771 0.7742").split(),
+        "--out",
+        str(o / "anthropometry.json"),
+    ]
+
+
+def argv_contact(w: Path, o: Path) -> list[str]:
+    return [
+        "contact",
+        "--model",
+        str(w / "model/ci.json"),
+        "--sagittal",
+        *(str(w / f"sagittal/ci/{t}.parquet") for t in TRIALS),
+        "--out-dir",
+        str(o / "contact/ci"),
+        "--figures-dir",
+        str(o / "contact/ci/figures"),
+        *("--starts 2 --lowpass-hz 3.5").split(),
+    ]
+
+
+def _dynamics_inputs(w: Path) -> list[str]:
+    return [
+        "--sagittal",
+        str(w / "sagittal/ci/trial02.parquet"),
+        "--model",
+        str(w / "model/ci.json"),
+        "--contact",
+        str(w / "contact/ci/gaussian.json"),
+    ]
+
+
+def argv_invdyn(w: Path, o: Path) -> list[str]:
+    return [
+        "invdyn",
+        *_dynamics_inputs(w),
+        "--out",
+        str(o / "invdyn/ci/trial02.parquet"),
+        *("--lowpass-hz 3.5").split(),
+    ]
+
+
+def argv_simulate(w: Path, o: Path) -> list[str]:
+    return [
+        "simulate",
+        *_dynamics_inputs(w),
+        "--invdyn",
+        str(w / "invdyn/ci/trial02.parquet"),
+        *("--approach one --posture inertia --controller analytic --t-end-s 7").split(),
+        "--out",
+        str(o / f"simulate/ci/trial02/{SIM_RUN}.parquet"),
+        *("--lowpass-hz 3.5").split(),
+    ]
+
+
+def argv_baseline(w: Path, o: Path) -> list[str]:
+    return [
+        "baseline",
+        *_dynamics_inputs(w),
+        "--invdyn",
+        str(w / "invdyn/ci/trial02.parquet"),
+        *("--max-iterations 1 --init thesis").split(),
+        "--out",
+        str(o / "baseline/ci/trial02.parquet"),
+    ]
+
+
+def argv_report(w: Path, o: Path) -> list[str]:
+    return [
+        "report",
+        "--results",
+        str(w),
+        "--config",
+        str(w / "config.yaml"),
+        "--out",
+        str(o / "report"),
+        "--logs",
+        str(w / "logs"),
+    ]
+
+
+ARGV: dict[str, Callable[[Path, Path], list[str]]] = {
+    "synth": argv_synth,
+    "ingest": argv_ingest,
+    "sagittal": argv_sagittal,
+    "model": argv_model,
+    "anthropometry": argv_anthropometry,
+    "contact": argv_contact,
+    "invdyn": argv_invdyn,
+    "simulate": argv_simulate,
+    "baseline": argv_baseline,
+    "report": argv_report,
+}
+
+CI_CONFIG = """\
+raw_dir: raw
+results_dir: results
+subjects:
+  ci:
+    height_m: 1.59
+    mass_kg: 48.0
+    foot_length_m: 0.17
+    chair_height_m: 0.45
+    head_offset_m: 0.1536
+    chair_plate: 1
+    feet_plate: 2
+    trials:
+      trial01: raw/trial01.c3d
+      trial02: raw/trial02.c3d
+    simulate_trials: [trial02]
+"""
+
+
+# --------------------------------------------------------------------------- running
+
+
+@dataclass(frozen=True)
+class Outcome:
+    code: int
+    stderr: str
+
+
+def run_inprocess(argv: Sequence[str], capsys: pytest.CaptureFixture[str]) -> Outcome:
+    """``sts -q <argv>`` in this process; warnings of the stage are not the point here."""
+    capsys.readouterr()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        try:
+            code = cli.main(["-q", *argv])
+        except SystemExit as exc:  # argparse rejects an option value
+            code = exc.code
+    return Outcome(code=code, stderr=capsys.readouterr().err)
+
+
+def run_subprocess(argv: Sequence[str]) -> Outcome:
+    result = subprocess.run(
+        [sys.executable, "-m", "sts_pipeline.cli", *argv],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    return Outcome(code=result.returncode, stderr=result.stderr)
+
+
+def tree_digest(root: Path) -> dict[str, str]:
+    """Content hash of every file under ``root`` (relative path -> sha256)."""
+    return {
+        str(p.relative_to(root)): hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in sorted(root.rglob("*"))
+        if p.is_file()
+    }
+
+
+@pytest.fixture(scope="session")
+def good_tree(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """Valid inputs and outputs of every stage for the ci cohort (built once)."""
+    w = tmp_path_factory.mktemp("sts_good")
+    steps = [argv_synth(w, w)]
+    for trial in TRIALS:
+        steps += [argv_ingest(w, w, trial), argv_sagittal(w, w, trial)]
+    steps += [argv_model(w, w), argv_anthropometry(w, w), argv_contact(w, w)]
+    steps += [argv_invdyn(w, w), argv_simulate(w, w), argv_baseline(w, w)]
+    for argv in steps:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            code = cli.main(["-q", *argv])
+        assert code == 0, f"good run failed: sts {' '.join(argv)}"
+    (w / "config.yaml").write_text(CI_CONFIG)
+    # The real report takes seconds; a stand-in is enough to see that it survives.
+    (w / "report").mkdir()
+    (w / "report/index.html").write_text("<html>earlier report</html>\n")
+    (w / "report/summary.csv").write_text("method,value\nearlier,1\n")
+    return w
+
+
+@pytest.fixture
+def work(good_tree: Path, tmp_path: Path) -> Path:
+    """A private copy of the good tree that a test may break."""
+    w = tmp_path / "w"
+    shutil.copytree(good_tree, w)
+    return w
+
+
+# --------------------------------------------------------------------------- breaking inputs
+
+
+def remove(path: Path) -> None:
+    path.unlink()
+
+
+def truncate(path: Path) -> None:
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) // 3])
+
+
+def empty(path: Path) -> None:
+    path.write_bytes(b"")
+
+
+def garbage(path: Path) -> None:
+    path.write_bytes(bytes(range(256)) * 64)
+
+
+def make_directory(path: Path) -> None:
+    path.unlink(missing_ok=True)
+    path.mkdir(parents=True)
+
+
+def make_file(path: Path) -> None:
+    shutil.rmtree(path, ignore_errors=True)
+    path.write_text("a file where a folder belongs\n")
+
+
+def json_value(value: object) -> Callable[[Path], None]:
+    def mutate(path: Path) -> None:
+        path.write_text(json.dumps(value))
+
+    return mutate
+
+
+def json_edit(edit: Callable[[dict], None]) -> Callable[[Path], None]:
+    def mutate(path: Path) -> None:
+        data = json.loads(path.read_text())
+        edit(data)
+        path.write_text(json.dumps(data))
+
+    return mutate
+
+
+def drop_key(*keys: str) -> Callable[[dict], None]:
+    def edit(data: dict) -> None:
+        for key in keys:
+            data.pop(key)
+
+    return edit
+
+
+def segment_mass(index: int, mass_kg: float) -> Callable[[Path], None]:
+    def edit(model: dict) -> None:
+        model["segments"][index]["mass_kg"] = mass_kg
+
+    return json_edit(edit)
+
+
+def _select(columns: Sequence[str], prefixes: tuple[str, ...]) -> list[str]:
+    return [c for c in columns if c.startswith(prefixes)]
+
+
+def drop_columns(*prefixes: str) -> Callable[[Path], None]:
+    """Remove every column whose name starts with one of ``prefixes``."""
+
+    def mutate(path: Path) -> None:
+        table = pd.read_parquet(path)
+        dropped = _select(table.columns, prefixes)
+        assert dropped, f"no column of {path} starts with {prefixes}"
+        table.drop(columns=dropped).to_parquet(path, index=False)
+
+    return mutate
+
+
+def nan_columns(*prefixes: str) -> Callable[[Path], None]:
+    """Set every column whose name starts with one of ``prefixes`` to NaN."""
+
+    def mutate(path: Path) -> None:
+        table = pd.read_parquet(path)
+        chosen = _select(table.columns, prefixes)
+        assert chosen, f"no column of {path} starts with {prefixes}"
+        table[chosen] = np.nan
+        table.to_parquet(path, index=False)
+
+    return mutate
+
+
+# --------------------------------------------------------------------------- cases
+
+
+@dataclass(frozen=True)
+class Case:
+    """``stage`` run with the files ``targets`` (relative to the tree) broken by ``mutate``
+    and/or the options ``extra`` appended (``{w}`` stands for the tree). The error line
+    must name one of the targets (or ``names``, formatted the same way)."""
+
+    id: str
+    stage: str
+    targets: tuple[str, ...] = ()
+    mutate: Callable[[Path], None] | None = None
+    extra: tuple[str, ...] = ()
+    names: str | None = None
+
+    def argv(self, w: Path, o: Path) -> list[str]:
+        return [*ARGV[self.stage](w, o), *(e.format(w=w) for e in self.extra)]
+
+    def accepted_names(self, w: Path) -> list[Path | str]:
+        if self.names is not None:
+            return [self.names.format(w=w)]
+        return [w / t for t in self.targets]
+
+
+def file(stage: str, what: str, target: str, mutate: Callable[[Path], None]) -> Case:
+    return Case(f"{stage}-{what}", stage, (target,), mutate)
+
+
+def option(stage: str, what: str, *extra: str, names: str) -> Case:
+    return Case(f"{stage}-{what}", stage, extra=extra, names=names)
+
+
+SAG = "sagittal/ci/trial02.parquet"
+EVENTS = "sagittal/ci/trial02.events.json"
+SAG1 = "sagittal/ci/trial01.parquet"
+EVENTS1 = "sagittal/ci/trial01.events.json"
+MODEL = "model/ci.json"
+GAUSS = "contact/ci/gaussian.json"
+INVDYN = "invdyn/ci/trial02.parquet"
+INGEST = "ingest/ci/trial02"
+C3D = "raw/trial02.c3d"
+HEAD_MARKERS = ("HEDO", "LFHD", "RFHD", "LBHD", "RBHD", "C7_", "LSHO", "RSHO")
+
+
+def dynamics_cases(stage: str) -> list[Case]:
+    """Bad inputs that invdyn, simulate and baseline share (sagittal, events, model, contact)."""
+    return [
+        file(stage, "sagittal-missing", SAG, remove),
+        file(stage, "sagittal-truncated", SAG, truncate),
+        file(stage, "sagittal-no-phi3", SAG, drop_columns("phi3_rad")),
+        file(stage, "sagittal-nan-angles", SAG, nan_columns("phi", "dphi", "ddphi")),
+        file(stage, "events-is-a-list", EVENTS, json_value([1, 2])),
+        file(stage, "model-missing", MODEL, remove),
+        file(stage, "model-not-json", MODEL, garbage),
+        file(stage, "model-is-a-list", MODEL, json_value([])),
+        file(stage, "model-negative-mass", MODEL, segment_mass(2, -7.0)),
+        file(stage, "model-no-segments", MODEL, json_edit(drop_key("segments"))),
+        file(stage, "contact-missing", GAUSS, remove),
+        file(stage, "contact-truncated", GAUSS, truncate),
+        file(stage, "contact-is-a-string", GAUSS, json_value("gauss5")),
+        file(stage, "contact-no-vertical", GAUSS, json_edit(drop_key("vertical"))),
+        Case(
+            f"{stage}-out-is-a-directory", stage, ("adir",), make_directory, ("--out", "{w}/adir")
+        ),
+    ]
+
+
+CASES: list[Case] = [
+    # synth reads nothing: only option values and the output folder can be bad
+    option("synth", "zero-trials", "--trials", "0", names="--trials"),
+    option("synth", "negative-duration", "--duration-s", "-1", names="--duration-s"),
+    Case("synth-out-is-a-file", "synth", ("raw",), make_file),
+    # ingest
+    file("ingest", "missing", C3D, remove),
+    file("ingest", "empty", C3D, empty),
+    file("ingest", "truncated", C3D, truncate),
+    file("ingest", "garbage", C3D, garbage),
+    option("ingest", "negative-max-gap", "--max-gap-s", "-1", names="--max-gap-s"),
+    Case("ingest-out-is-a-file", "ingest", ("ingest/ci",), make_file),
+    # sagittal: ingest folder files
+    file("sagittal", "markers-missing", f"{INGEST}/markers.parquet", remove),
+    file("sagittal", "markers-truncated", f"{INGEST}/markers.parquet", truncate),
+    file("sagittal", "markers-no-time", f"{INGEST}/markers.parquet", drop_columns("time_s")),
+    file("sagittal", "markers-no-head", f"{INGEST}/markers.parquet", drop_columns(*HEAD_MARKERS)),
+    file("sagittal", "markers-all-nan", f"{INGEST}/markers.parquet", nan_columns("L", "R")),
+    file("sagittal", "forces-missing", f"{INGEST}/forces.parquet", remove),
+    file("sagittal", "forces-no-chair-plate", f"{INGEST}/forces.parquet", drop_columns("fp1")),
+    file("sagittal", "forces-no-plates", f"{INGEST}/forces.parquet", drop_columns("fp")),
+    file("sagittal", "meta-missing", f"{INGEST}/meta.json", remove),
+    file("sagittal", "meta-not-json", f"{INGEST}/meta.json", truncate),
+    file("sagittal", "meta-is-a-list", f"{INGEST}/meta.json", json_value([])),
+    file("sagittal", "meta-no-lab-frame", f"{INGEST}/meta.json", json_edit(drop_key("lab_frame"))),
+    Case(
+        "sagittal-chair-plate-3",
+        "sagittal",
+        (f"{INGEST}/forces.parquet",),
+        None,
+        ("--chair-plate", "3"),
+    ),
+    option("sagittal", "forward-axis-w", "--forward-axis", "+w", names="'+w'"),
+    # model
+    file("model", "sagittal-missing", SAG1, remove),
+    file("model", "sagittal-truncated", SAG1, truncate),
+    file("model", "sagittal-no-thigh", SAG1, drop_columns("thigh_length_m")),
+    file("model", "sagittal-nan-angles", SAG1, nan_columns("phi", "dphi", "ddphi")),
+    file("model", "sagittal-nan-lengths", SAG1, nan_columns("shank", "thigh", "ankle")),
+    file("model", "events-missing", EVENTS1, remove),
+    file("model", "events-is-a-list", EVENTS1, json_value([])),
+    file("model", "events-no-rises", EVENTS1, json_edit(drop_key("rises"))),
+    option("model", "negative-mass", "--mass-kg", "-48", names="--mass-kg"),
+    option("model", "negative-height", "--height-m", "-1.59", names="--height-m"),
+    option("model", "nan-foot-length", "--foot-length-m", "nan", names="--foot-length-m"),
+    # anthropometry (reads nothing)
+    option("anthropometry", "negative-mass", "--mass-kg", "-48", names="--mass-kg"),
+    option("anthropometry", "zero-height", "--height-m", "0", names="--height-m"),
+    option(
+        "anthropometry",
+        "zero-length",
+        "--lengths-m",
+        "0.17",
+        "0",
+        "0.38",
+        "0.77",
+        names="--lengths-m",
+    ),  # fmt: skip
+    # contact
+    file("contact", "model-missing", MODEL, remove),
+    file("contact", "model-truncated", MODEL, truncate),
+    file("contact", "model-is-a-list", MODEL, json_value([])),
+    file("contact", "model-negative-mass", MODEL, segment_mass(3, -30.0)),
+    file("contact", "model-no-geometry", MODEL, json_edit(drop_key("contact_geometry"))),
+    file("contact", "sagittal-missing", SAG, remove),
+    file("contact", "sagittal-truncated", SAG, truncate),
+    file("contact", "sagittal-no-phi3", SAG, drop_columns("phi3_rad")),
+    file("contact", "events-missing", EVENTS, remove),
+    file("contact", "events-is-a-list", EVENTS, json_value([])),
+    # a subject-level problem (each trial's reason is logged as a warning before it)
+    Case(
+        "contact-no-chair-plate",
+        "contact",
+        (SAG1, SAG),
+        drop_columns("chair_"),
+        names="no trial of subject ci has a chair plate",
+    ),  # fmt: skip
+    *dynamics_cases("invdyn"),
+    file("invdyn", "events-missing", EVENTS, remove),
+    *dynamics_cases("simulate"),
+    file("simulate", "events-no-rises", EVENTS, json_edit(drop_key("rises"))),
+    file("simulate", "invdyn-missing", INVDYN, remove),
+    file("simulate", "invdyn-truncated", INVDYN, truncate),
+    *dynamics_cases("baseline"),
+    file("baseline", "events-missing", EVENTS, remove),
+    file("baseline", "events-no-rises", EVENTS, json_edit(drop_key("rises"))),
+    file("baseline", "invdyn-missing", INVDYN, remove),
+    file("baseline", "invdyn-truncated", INVDYN, truncate),
+    # report: only the config, a skip file and the results folder can stop it
+    file("report", "config-missing", "config.yaml", remove),
+    file("report", "config-not-yaml", "config.yaml", garbage),
+    file("report", "config-is-a-list", "config.yaml", json_value([1, 2])),
+    file("report", "config-no-subjects", "config.yaml", json_value({"raw_dir": "raw"})),
+    option("report", "results-missing", "--results", "{w}/nowhere", names="{w}/nowhere"),
+    option(
+        "report",
+        "skip-file-not-a-list",
+        "--skipped",
+        "{w}/model/ci.json",
+        names="{w}/model/ci.json",
+    ),  # fmt: skip
+]
+
+
+def check_failure(outcome: Outcome, stage: str, accepted: Sequence[Path | str]) -> None:
+    """Exit 2 and one line ``sts <stage>: error: ...`` naming one of ``accepted``.
+
+    A file inside a stage's input folder is also named by the folder plus the file's name.
+    """
+    lines = outcome.stderr.strip().splitlines()
+    assert outcome.code == 2, outcome.stderr
+    assert len(lines) == 1, outcome.stderr
+    line = lines[0]
+    assert line.startswith(f"sts {stage}: error: "), line
+    ok = any(
+        str(a) in line or (isinstance(a, Path) and str(a.parent) in line and a.name in line)
+        for a in accepted
+    )
+    assert ok, f"{line!r} names none of {[str(a) for a in accepted]}"
+
+
+@pytest.mark.parametrize("case", CASES, ids=lambda c: c.id)
+def test_bad_input(case: Case, work: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    for target in case.targets if case.mutate is not None else ():
+        case.mutate(work / target)
+    accepted = case.accepted_names(work)
+
+    # into a new location: nothing appears
+    fresh = work / "fresh"
+    if case.id.endswith("out-is-a-file"):
+        fresh = work  # the broken output location is in the tree itself
+    outcome = run_inprocess(case.argv(work, fresh), capsys)
+    check_failure(outcome, case.stage, accepted)
+    created = sorted(str(p) for p in (work / "fresh").rglob("*") if p.is_file())
+    assert created == [], f"partial output: {created}"
+
+    # over the good outputs: every file of the tree stays as it was, no temporary left
+    before = tree_digest(work)
+    outcome = run_inprocess(case.argv(work, work), capsys)
+    check_failure(outcome, case.stage, accepted)
+    after = tree_digest(work)
+    changed = sorted(k for k in before.keys() | after.keys() if before.get(k) != after.get(k))
+    assert changed == [], f"files changed or left behind: {changed}"
+
+
+def test_cases_cover_every_stage() -> None:
+    assert {c.stage for c in CASES} == {s[0] for s in cli.STAGES}
+    assert len({c.id for c in CASES}) == len(CASES)
+
+
+def test_good_tree_reruns_cleanly(work: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """The unbroken command lines succeed (so every failure above is the broken input's)."""
+    for stage in ("ingest", "sagittal", "model", "invdyn"):
+        outcome = run_inprocess(ARGV[stage](work, work / "fresh"), capsys)
+        assert outcome.code == 0, outcome.stderr
+    assert (work / "fresh/invdyn/ci/trial02.json").is_file()
+    assert not list((work / "fresh").rglob(".*.tmp"))
+
+
+# --------------------------------------------------------------------------- real processes
+
+SUBPROCESS_CASES = ["ingest-truncated", "sagittal-meta-is-a-list", "simulate-model-negative-mass",
+                    "report-config-not-yaml"]  # fmt: skip
+
+
+@pytest.mark.parametrize("case_id", SUBPROCESS_CASES)
+def test_bad_input_real_process(case_id: str, work: Path) -> None:
+    """As a real ``sts`` process (logging on stderr, -q off): the last line is the error
+    line, there is exactly one, and no traceback."""
+    case = next(c for c in CASES if c.id == case_id)
+    for target in case.targets:
+        case.mutate(work / target)
+    outcome = run_subprocess(case.argv(work, work / "fresh"))
+    assert outcome.code == 2, outcome.stderr
+    lines = outcome.stderr.strip().splitlines()
+    errors = [ln for ln in lines if ln.startswith(f"sts {case.stage}: error: ")]
+    assert len(errors) == 1 and lines[-1] == errors[0], outcome.stderr
+    assert "Traceback" not in outcome.stderr
+    assert not (work / "fresh").exists() or not [p for p in (work / "fresh").rglob("*")
+                                                 if p.is_file()]  # fmt: skip
+
+
+def test_internal_error_exits_1_with_traceback(
+    work: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A bug (not bad input) is exit 1 with the traceback, and still writes nothing."""
+    from sts_pipeline.model import FourLinkModel
+
+    def broken(*args, **kwargs):
+        raise ZeroDivisionError("a bug")
+
+    monkeypatch.setattr(FourLinkModel, "from_json", broken)
+    outcome = run_inprocess(ARGV["invdyn"](work, work / "fresh"), capsys)
+    assert outcome.code == 1
+    assert "Traceback" in outcome.stderr
+    assert outcome.stderr.strip().splitlines()[-1] == (
+        "sts invdyn: internal error: ZeroDivisionError: a bug"
+    )
+    assert not (work / "fresh").exists()
+
+
+# --------------------------------------------------------------------------- shared writers
+
+
+def test_outputs_get_the_umask_permissions(tmp_path: Path) -> None:
+    """Atomic writers stage with mkstemp (mode 0600); the output gets what open() would give."""
+    import os
+
+    from sts_pipeline.io.files import AtomicGroup, write_json
+
+    umask = os.umask(0o022)
+    try:
+        write_json(tmp_path / "a.json", {"x": 1})
+        with AtomicGroup() as group:
+            group.path(tmp_path / "b.txt").write_text("b")
+        (tmp_path / "c.txt").write_text("c")
+    finally:
+        os.umask(umask)
+    modes = {p.name: p.stat().st_mode & 0o777 for p in tmp_path.iterdir()}
+    assert modes == {"a.json": 0o644, "b.txt": 0o644, "c.txt": 0o644}
+
+
+def test_read_json_rejects_other_kinds(tmp_path: Path) -> None:
+    from sts_pipeline.errors import InputError
+    from sts_pipeline.io.files import read_json
+
+    for text, kind in (("[1, 2]", "list"), ('"x"', "str"), ("3.5", "float"), ("null", "NoneType")):
+        (tmp_path / "x.json").write_text(text)
+        with pytest.raises(InputError, match=f"a {kind}, not an object"):
+            read_json(tmp_path / "x.json")
