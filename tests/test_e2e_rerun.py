@@ -1,0 +1,70 @@
+"""After the end-to-end CI-cohort run (`make e2e`): a second run does nothing, and deleting one
+trial's output reruns only what depends on it. Skipped unless STS_E2E_CONFIG names the config
+of a completed run (make e2e sets it)."""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+CONFIG = os.environ.get("STS_E2E_CONFIG")
+
+pytestmark = pytest.mark.skipif(
+    not CONFIG, reason="needs a completed workflow run (make e2e sets STS_E2E_CONFIG)"
+)
+
+
+def snakemake(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "snakemake", "--cores", "1", f"--configfile={CONFIG}", *args],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+    )
+
+
+def planned_jobs(*targets: str) -> dict[str, int]:
+    result = snakemake("-n", *targets)
+    assert result.returncode == 0, result.stderr[-2000:]
+    if "Nothing to be done" in result.stdout + result.stderr:
+        return {}
+    table = result.stdout.split("Job stats:")[1].split("\n\n")[0]
+    return {m[1]: int(m[2]) for m in re.finditer(r"^(\w+)\s+(\d+)$", table, re.M)}
+
+
+def test_second_run_does_nothing():
+    assert planned_jobs() == {}
+
+
+def test_deleting_one_trial_output_reruns_only_its_dependants(tmp_path):
+    """Snakemake leaves a deleted intermediate file alone while everything downstream is
+    newer (by design: snakemake/snakemake#1978), so the user asks for the file; only that job
+    reruns, and since it reproduces the same bytes nothing downstream has to."""
+    config = yaml.safe_load((REPO / CONFIG).read_text())
+    subject, cfg = next(iter(config["subjects"].items()))
+    simulated = set(cfg.get("simulate_trials") or cfg["trials"])
+    trial = next(t for t in cfg["trials"] if t not in simulated)
+    target = REPO / config["results_dir"] / "invdyn" / subject / f"{trial}.parquet"
+    backup = tmp_path / target.name
+    shutil.copy2(target, backup)
+    target.unlink()
+    try:
+        assert planned_jobs() == {}  # Snakemake's policy for deleted intermediates
+        relative = str(target.relative_to(REPO))
+        assert planned_jobs(relative) == {"invdyn": 1, "total": 1}
+        rebuilt = snakemake(relative)
+        assert rebuilt.returncode == 0, rebuilt.stderr[-2000:]
+        assert target.read_bytes() == backup.read_bytes()  # the stage is deterministic
+        # Snakemake compares content: the same bytes need no rerun of the report downstream
+        assert planned_jobs() == {}
+    finally:
+        if not target.is_file():
+            shutil.copy2(backup, target)
