@@ -35,6 +35,8 @@ pytest: venv
 e2e: venv
 	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/snakemake --cores $(CORES) --configfile config/ci.yaml
 	test -s results/ci/report/index.html && test -s results/ci/report/summary.csv
+	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/snakemake --cores 1 --configfile config/ci.yaml --report results/ci/snakemake_report.html
+	test -s results/ci/snakemake_report.html
 	STS_E2E_CONFIG=config/ci.yaml PATH="$(abspath $(BIN)):$$PATH" $(BIN)/python -m pytest tests/test_e2e_rerun.py
 
 clean:
