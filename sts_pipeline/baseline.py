@@ -55,7 +55,7 @@ from sts_pipeline.bezier import (
     fit_values,
     segment_sensitivities,
 )
-from sts_pipeline.errors import InputError
+from sts_pipeline.errors import InputError, check_options
 
 log = logging.getLogger(__name__)
 
@@ -1543,17 +1543,25 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--init",
         choices=["thesis", "measured"],
         default="thesis",
-        help="initial curves: fig. 6.2 or fitted (fig. 6.8)",
+        help="initial curves: fig. 6.2 (thesis, the default) or fitted (measured, fig. 6.8)",
     )
-    parser.add_argument("--method", choices=["SLSQP", "trust-constr"], default="SLSQP")
+    parser.add_argument(
+        "--method",
+        choices=["SLSQP", "trust-constr"],
+        default="SLSQP",
+        help="scipy.optimize.minimize method (default SLSQP)",
+    )
     parser.add_argument(
         "--maxiter", type=int, default=200, help="optimiser iterations per round (200)"
     )
     parser.add_argument(
-        "--maxfev", type=int, default=200_000, help="cap on trajectory evaluations per round"
+        "--maxfev",
+        type=int,
+        default=200_000,
+        help="cap on trajectory evaluations per round (200000)",
     )
     parser.add_argument(
-        "--ftol", type=float, default=1e-10, help="SLSQP ftol on the normalised cost"
+        "--ftol", type=float, default=1e-10, help="SLSQP ftol on the normalised cost (1e-10)"
     )
     parser.add_argument(
         "--grid-hz", type=float, default=100.0, help="cost integration grid (100 Hz)"
@@ -1583,6 +1591,11 @@ def run(args: argparse.Namespace) -> None:
     from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_parquet
     from sts_pipeline.model import FourLinkModel
 
+    check_options(
+        args,
+        positive=("max_iterations", "maxiter", "maxfev", "ftol", "grid_hz", "samples_per_gap"),
+        non_negative=("tol", "min_dt_du_fraction"),
+    )
     settings = BaselineSettings(
         max_iterations=args.max_iterations,
         tol=args.tol,

@@ -55,7 +55,7 @@ from sts_pipeline.contact_fit import (
     fit_kelvin_voigt,
     seat_off_mean,
 )
-from sts_pipeline.errors import InputError
+from sts_pipeline.errors import InputError, check_options
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
 from sts_pipeline.sagittal import KINEMATICS_LOWPASS_HZ
 
@@ -384,7 +384,10 @@ def load_trial(path: Path, model, geometry, *, body_weight_N: float, lowpass_hz:
             return None, "link angles contain NaN (cannot low-pass them)"
         from sts_pipeline.invdyn import smooth_trial
 
-        q, dq, _, _ = smooth_trial(t, q, {}, cutoff_hz=lowpass_hz)
+        try:
+            q, dq, _, _ = smooth_trial(t, q, {}, cutoff_hz=lowpass_hz)
+        except ValueError as exc:
+            raise InputError(path, str(exc)) from None
     lam = stretch_ratio(model, q, geometry)
     eta = displacement_ratio(model, q, geometry)
     dlam, deta = ratio_rates(model, q, dq, geometry)
@@ -459,6 +462,7 @@ def run(args: argparse.Namespace) -> None:
     from sts_pipeline.model import FourLinkModel
 
     t0 = time.perf_counter()
+    check_options(args, positive=("starts",), non_negative=("lowpass_hz",))
     model_json = read_json(args.model)
     model = FourLinkModel.from_json(args.model)
     geometry = model.contact_geometry

@@ -39,3 +39,24 @@ class SimulationError(InputError):
         if time_s is not None:
             message = f"{message} (at t = {time_s:.4f} s)"
         super().__init__(path, message)
+
+
+def check_options(
+    args: object, *, positive: tuple[str, ...] = (), non_negative: tuple[str, ...] = ()
+) -> None:
+    """Raise ``InputError`` naming the first option of ``args`` whose value is out of range.
+
+    ``positive`` and ``non_negative`` are argparse destinations (``t_end_s`` for
+    ``--t-end-s``); None (an option left at a None default) passes, NaN never does.
+    A list value (``nargs``) must hold only valid numbers.
+    """
+    for names, ok, what in (
+        (positive, lambda v: v > 0, "positive"),
+        (non_negative, lambda v: v >= 0, "zero or positive"),
+    ):
+        for name in names:
+            value = getattr(args, name)
+            values = value if isinstance(value, list | tuple) else [value]
+            if not all(v is None or ok(v) for v in values):
+                flag = "--" + name.replace("_", "-")
+                raise InputError(None, f"{flag} must be {what}, got {value}")

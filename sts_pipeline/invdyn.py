@@ -47,7 +47,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from sts_pipeline.errors import InputError
+from sts_pipeline.errors import InputError, check_options
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
 from sts_pipeline.sagittal import KINEMATICS_LOWPASS_HZ
 
@@ -195,10 +195,21 @@ def smooth_trial(
     Returns
     -------
     phi, dphi, ddphi (each (n, 4)) and the filtered forces
+
+    Raises
+    ------
+    ValueError : fewer than 16 samples, or ``cutoff_hz`` not inside (0, Nyquist)
     """
     from sts_pipeline.sagittal import lowpass, quintic_derivatives
 
+    if len(time_s) < 16:  # sagittal.lowpass leaves shorter signals unfiltered
+        raise ValueError(f"{len(time_s)} samples: too few to low-pass (need 16)")
     rate = 1.0 / float(np.median(np.diff(time_s)))
+    if not 0 < cutoff_hz < 0.5 * rate:  # sagittal.lowpass would not filter at all
+        raise ValueError(
+            f"low-pass cut-off {cutoff_hz:g} Hz is not below the Nyquist frequency "
+            f"{0.5 * rate:g} Hz of the {rate:g} Hz samples (--lowpass-hz)"
+        )
     phi_f = np.column_stack([lowpass(phi[:, i], rate, cutoff_hz) for i in range(phi.shape[1])])
     dphi = np.empty_like(phi_f)
     ddphi = np.empty_like(phi_f)
@@ -329,6 +340,7 @@ def run(args: argparse.Namespace) -> None:
     from sts_pipeline.model.contact_laws import GaussianContact
 
     t0 = time.perf_counter()
+    check_options(args, non_negative=("lowpass_hz",))
     table = read_parquet(args.sagittal, columns=["time_s", *ANGLES, *RATES, *ACCELS])
     ev_path = _events_path(args.sagittal)
     events = read_json(ev_path)
@@ -357,7 +369,10 @@ def run(args: argparse.Namespace) -> None:
             raise InputError(args.sagittal, "link angles contain NaN: cannot low-pass them")
         # COP is not filtered (it is a ratio); the moment about the origin is
         signals.pop("feet_COPx_m", None)
-        q, dq, ddq, signals = smooth_trial(t, q, signals, cutoff_hz=args.lowpass_hz)
+        try:
+            q, dq, ddq, signals = smooth_trial(t, q, signals, cutoff_hz=args.lowpass_hz)
+        except ValueError as exc:
+            raise InputError(args.sagittal, str(exc)) from None
         if "feet_COPx_m" in table.columns:
             signals["feet_COPx_m"] = table["feet_COPx_m"].to_numpy(float)
         smoothing = f"{args.lowpass_hz:g} Hz zero-lag Butterworth on phi and plate forces"

@@ -2523,7 +2523,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--config",
         type=Path,
         default=Path("config/config.yaml"),
-        help="the workflow config: subjects, trials, configured methods",
+        help="the workflow config: subjects, trials, configured methods "
+        "(default config/config.yaml)",
     )
     parser.add_argument(
         "--out", type=Path, default=None, help="output directory (default: <results>/report)"
@@ -2531,7 +2532,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--title",
         default="Sit-to-stand: operational-space control vs. measurement",
-        help="page title",
+        help="page title (default: %(default)r)",
     )
     parser.add_argument(
         "--skipped",

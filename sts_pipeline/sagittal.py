@@ -1010,10 +1010,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="shift of HEDO toward the hip [m] (thesis 3.2.2; default 0.1536)",
     )
     parser.add_argument(
-        "--chair-plate", type=_plate, default=1, help="chair plate index (1-based) or 'none'"
+        "--chair-plate",
+        type=_plate,
+        default=1,
+        help="chair plate index (1-based) or 'none' (default 1)",
     )
     parser.add_argument(
-        "--feet-plate", type=_plate, default=2, help="foot plate index (1-based) or 'none'"
+        "--feet-plate",
+        type=_plate,
+        default=2,
+        help="foot plate index (1-based) or 'none' (default 2)",
     )
     parser.add_argument(
         "--chair-height-m",

@@ -73,7 +73,7 @@ from sts_pipeline.control.reference import (
     joint_samples,
     simulation_window,
 )
-from sts_pipeline.errors import InputError, SimulationError
+from sts_pipeline.errors import InputError, SimulationError, check_options
 from sts_pipeline.sagittal import KINEMATICS_LOWPASS_HZ
 
 log = logging.getLogger(__name__)
@@ -471,7 +471,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default="inertia",
         help="posture pseudo-inverse: none, inertia (4.31), moore_penrose (4.32), general (4.33)",
     )
-    c.add_argument("--controller", choices=("analytic", "qp"), default="analytic")
+    c.add_argument(
+        "--controller",
+        choices=("analytic", "qp"),
+        default="analytic",
+        help="analytic: closed form (default); qp: prioritised QP with optional limits",
+    )
     c.add_argument(
         "--label",
         default=None,
@@ -526,7 +531,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--t-end-s",
         type=float,
         default=7.0,
-        help="longest simulated duration from the window start, capped by the trial [s]",
+        help="longest simulated duration from the window start, capped by the trial "
+        "(default %(default)s s)",
     )
     i.add_argument(
         "--window",
@@ -550,14 +556,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="window end after the selected rise's standing_s (default %(default)s s; also "
         "capped by --t-end-s, the next rise and the onset of the next sit-down)",
     )
-    i.add_argument("--rtol", type=float, default=1e-5)
-    i.add_argument("--atol", type=float, default=1e-9)
-    i.add_argument("--dt-out-s", type=float, default=1e-3, help="output grid [s]")
+    i.add_argument(
+        "--rtol", type=float, default=1e-5, help="RK45 relative tolerance (default %(default)s)"
+    )
+    i.add_argument(
+        "--atol", type=float, default=1e-9, help="RK45 absolute tolerance (default %(default)s)"
+    )
+    i.add_argument(
+        "--dt-out-s", type=float, default=1e-3, help="output grid (default %(default)s s)"
+    )
     i.add_argument(
         "--max-rate-rad-s",
         type=float,
         default=50.0,
-        help="a link rate beyond this is divergence [rad/s]",
+        help="a link rate beyond this is divergence (default %(default)s rad/s)",
     )
     i.add_argument(
         "--fast",
@@ -567,7 +579,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     q = parser.add_argument_group("QP controller")
     q.add_argument(
-        "--control-rate-hz", type=float, default=1000.0, help="zero-order-hold control rate [Hz]"
+        "--control-rate-hz",
+        type=float,
+        default=1000.0,
+        help="zero-order-hold control rate (default %(default)s Hz)",
     )
     q.add_argument(
         "--torque-limit-scale",
@@ -594,10 +609,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=0.035,
         help="with torque limits and no --angle-limits, keep the toe angle phi1 within its "
         "measured range +- this margin (the foot stays on the floor; without it a bounded "
-        "ankle lets the light foot link spin); negative: off",
+        "ankle lets the light foot link spin); negative: off (default %(default)s rad)",
     )
     q.add_argument(
-        "--angle-horizon-s", type=float, default=0.05, help="look-ahead of the angle limits [s]"
+        "--angle-horizon-s",
+        type=float,
+        default=0.05,
+        help="look-ahead of the angle limits (default %(default)s s)",
     )
 
 
@@ -673,7 +691,10 @@ def _read_inputs(args):
         # the invdyn stage's smoothing, so the reference and e2/e3 share one bandwidth
         from sts_pipeline.invdyn import smooth_trial
 
-        q, dq, ddq, _ = smooth_trial(t, q, {}, cutoff_hz=args.lowpass_hz)
+        try:
+            q, dq, ddq, _ = smooth_trial(t, q, {}, cutoff_hz=args.lowpass_hz)
+        except ValueError as exc:
+            raise InputError(args.sagittal, str(exc)) from None
     else:
         have = all(c in sag.columns for c in rates + accs)
         q, dq, ddq = joint_samples(
@@ -775,6 +796,12 @@ def empty_table() -> pd.DataFrame:
 def run(args: argparse.Namespace) -> None:
     from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_parquet
 
+    check_options(
+        args,
+        positive=("t_end_s", "rtol", "atol", "dt_out_s", "max_rate_rad_s", "control_rate_hz"),
+        non_negative=("lowpass_hz", "window_pre_s", "window_post_s", "angle_horizon_s",
+                      "torque_limit_scale"),
+    )  # fmt: skip
     sag, t_all, q_all, dq_all, ddq_all, model, contact = _read_inputs(args)
     window = _window(args, sag, t_all)
     keep = (t_all >= window.start_s - 1e-9) & (t_all <= window.end_s + 1e-9)
@@ -782,9 +809,14 @@ def run(args: argparse.Namespace) -> None:
     log.info(
         "window %.3f..%.3f s (%s): %s", window.start_s, window.end_s, window.mode, window.reason
     )
-    settings = settings_from_args(
-        args, phi1_des_rad=float(q[-1, 0]), phi1_range=(float(q[:, 0].min()), float(q[:, 0].max()))
-    )
+    try:
+        settings = settings_from_args(
+            args,
+            phi1_des_rad=float(q[-1, 0]),
+            phi1_range=(float(q[:, 0].min()), float(q[:, 0].max())),
+        )
+    except ValueError as exc:  # inconsistent controller options (gain counts, weights)
+        raise InputError(None, str(exc)) from None
     label = args.label or (
         "qpweak" if args.controller == "qp" and args.torque_limit_scale is not None
         else args.controller

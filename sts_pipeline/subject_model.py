@@ -422,6 +422,13 @@ def run(args: argparse.Namespace) -> None:
         events = read_json(ev_path)
         if not events.get("rises"):
             raise InputError(ev_path, "no rises in the events file")
+        sel = events.get("selected_rise", 0)
+        if not isinstance(sel, int) or not 0 <= sel < len(events["rises"]):
+            raise InputError(ev_path, f"selected_rise {sel!r} is not one of the rises")
+        t = table["time_s"].to_numpy(float)
+        so = events.get("seat_off_s", events["rises"][sel].get("seat_off_s"))
+        if not (isinstance(so, int | float) and t[0] <= so <= t[-1]):
+            raise InputError(ev_path, f"seat_off_s {so} is outside {p}'s {t[0]:g}..{t[-1]:g} s")
         trials.append(TrialData(name=p.stem, table=table, events=events))
         inputs += [p, ev_path]
     ev0 = trials[0].events

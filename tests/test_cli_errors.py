@@ -368,6 +368,19 @@ def nan_columns(*prefixes: str) -> Callable[[Path], None]:
     return mutate
 
 
+def keep_rows(n: int) -> Callable[[Path], None]:
+    def mutate(path: Path) -> None:
+        pd.read_parquet(path).head(n).to_parquet(path, index=False)
+
+    return mutate
+
+
+def constant_time(path: Path) -> None:
+    table = pd.read_parquet(path)
+    table["time_s"] = 0.0
+    table.to_parquet(path, index=False)
+
+
 # --------------------------------------------------------------------------- cases
 
 
@@ -524,6 +537,50 @@ CASES: list[Case] = [
     file("baseline", "events-no-rises", EVENTS, json_edit(drop_key("rises"))),
     file("baseline", "invdyn-missing", INVDYN, remove),
     file("baseline", "invdyn-truncated", INVDYN, truncate),
+    # probes
+    option("synth", "negative-seed", "--seed", "-1", names="--seed"),
+    option("ingest", "negative-cop-min", "--cop-min-force-n", "-5", names="--cop-min-force-n"),
+    option("sagittal", "rise-9", "--rise", "9", names="--rise 9"),
+    option("sagittal", "rise-word", "--rise", "last", names="--rise"),
+    option("sagittal", "negative-foot", "--foot-length-m", "-0.17", names="--foot-length-m"),
+    Case("model-sagittal-three-rows", "model", (SAG1,), keep_rows(3), names="{w}/" + EVENTS1),
+    file("model", "events-rise-7", EVENTS1, json_edit(lambda d: d.update(selected_rise=7))),
+    file("model", "sagittal-constant-time", SAG1, constant_time),
+    file("invdyn", "sagittal-three-rows", SAG, keep_rows(3)),
+    file("invdyn", "sagittal-constant-time", SAG, constant_time),
+    option("invdyn", "lowpass-above-nyquist", "--lowpass-hz", "80", names="--lowpass-hz"),
+    option("invdyn", "negative-lowpass", "--lowpass-hz", "-1", names="--lowpass-hz"),
+    file("invdyn", "model-mass-is-text", MODEL, segment_mass(1, "heavy")),
+    file("invdyn", "model-mass-null", MODEL, segment_mass(1, None)),
+    file("invdyn", "contact-short-a", GAUSS, json_edit(lambda d: d["vertical"].update(a_N=[1.0]))),
+    option("contact", "lowpass-above-nyquist", "--lowpass-hz", "80", names="--lowpass-hz"),
+    file("simulate", "sagittal-three-rows", SAG, keep_rows(3)),
+    option("simulate", "lowpass-above-nyquist", "--lowpass-hz", "80", names="--lowpass-hz"),
+    option("simulate", "negative-t-end", "--t-end-s", "-1", names="--t-end-s"),
+    option("simulate", "zero-dt-out", "--dt-out-s", "0", names="--dt-out-s"),
+    option("simulate", "two-gains", "--k", "1", "2", names="needs 3 task gains k"),
+    option(
+        "simulate",
+        "zero-control-rate",
+        "--controller",
+        "qp",
+        "--control-rate-hz",
+        "0",
+        names="--control-rate-hz",
+    ),
+    option(
+        "simulate",
+        "events-file-missing",
+        "--events",
+        "{w}/none.events.json",
+        names="{w}/none.events.json",
+    ),
+    file("simulate", "events-rise-7", EVENTS, json_edit(lambda d: d.update(selected_rise=7))),
+    option("baseline", "zero-iterations", "--max-iterations", "0", names="--max-iterations"),
+    option("baseline", "zero-grid", "--grid-hz", "0", names="--grid-hz"),
+    # the events file's rise does not fit the table: blaming the events file is fair
+    Case("baseline-sagittal-three-rows", "baseline", (SAG,), keep_rows(3), names="{w}/" + EVENTS),
+    file("baseline", "events-rise-7", EVENTS, json_edit(lambda d: d.update(selected_rise=7))),
     # report: only the config, a skip file and the results folder can stop it
     file("report", "config-missing", "config.yaml", remove),
     file("report", "config-not-yaml", "config.yaml", garbage),
@@ -547,6 +604,8 @@ def check_failure(outcome: Outcome, stage: str, accepted: Sequence[Path | str]) 
     """
     lines = outcome.stderr.strip().splitlines()
     assert outcome.code == 2, outcome.stderr
+    if lines and lines[0].startswith(f"usage: sts {stage} "):  # argparse rejected a value
+        lines = lines[-1:]
     assert len(lines) == 1, outcome.stderr
     line = lines[0]
     assert line.startswith(f"sts {stage}: error: "), line

@@ -172,7 +172,7 @@ def read_json(path: str | Path) -> dict[str, Any]:
 
 
 def read_parquet(path: str | Path, *, columns: Sequence[str] = ()) -> pd.DataFrame:
-    """Read a stage parquet table and check that ``columns`` are present."""
+    """Read a stage parquet table, check that ``columns`` are present and ``time_s`` increases."""
     path = Path(path)
     if not path.is_file():
         raise InputError(path, "file not found")
@@ -183,4 +183,8 @@ def read_parquet(path: str | Path, *, columns: Sequence[str] = ()) -> pd.DataFra
     missing = [c for c in columns if c not in table.columns]
     if missing:
         raise InputError(path, f"missing column(s) {', '.join(missing)}")
+    if "time_s" in table.columns:  # every stage table has one row per sample on a clock
+        t = pd.to_numeric(table["time_s"], errors="coerce").to_numpy(float)
+        if not (np.isfinite(t).all() and (np.diff(t) > 0).all()):
+            raise InputError(path, "time_s is not finite and strictly increasing")
     return table

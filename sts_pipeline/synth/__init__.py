@@ -415,6 +415,8 @@ def run(args: argparse.Namespace) -> None:
     n_trials = spec.default_trials if args.trials is None else int(args.trials)
     if n_trials < 1 or n_trials > 99:
         raise InputError(None, f"--trials must be between 1 and 99, got {n_trials}")
+    if args.seed < 0:
+        raise InputError(None, f"--seed must be zero or positive, got {args.seed}")
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise InputError(out, "--out exists and is not a folder")
