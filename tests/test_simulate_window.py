@@ -9,6 +9,7 @@ divergence into a result (JSON success false, partial trajectory), exit 0.
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -204,3 +205,40 @@ def test_report_shows_a_recorded_divergence_with_its_time(tmp_path):
     assert o.status == "failed"
     assert o.reason.startswith(f"diverged at t = {s['failure_time_s']:.3f} s")
     assert o.table is not None and len(o.table) == len(pd.read_parquet(out)) > 0
+
+
+# ------------------------------------------------------------------ the OpenCap recording
+OPENCAP = str(
+    Path(__file__).resolve().parents[1]
+    / ".."
+    / "shared"
+    / "data"
+    / "opencap-sts1"
+    / "STS1_markers.trc"
+)
+
+
+def test_opencap_window_is_the_selected_rise(tmp_path):
+    """Real data (five rises): the window holds the selected rise and none of the others."""
+    if not Path(OPENCAP).is_file():
+        pytest.skip(f"{OPENCAP} absent (public recordings not available)")
+    ing = tmp_path / "ingest"
+    assert main(["ingest", OPENCAP, "--out", str(ing), "--subject", "s", "--trial", "t"]) == 0
+    sag = tmp_path / "t.parquet"
+    assert main(["sagittal", "--ingest-dir", str(ing), "--out", str(sag), "--events-out",
+                 str(tmp_path / "t.events.json"), "--foot-length-m", "0.17",
+                 "--head-offset-m", "0", "--chair-plate", "none", "--feet-plate", "none",
+                 "--body-mass-kg", "70", "--chair-height-m", "0.45"]) == 0  # fmt: skip
+    events = json.loads((tmp_path / "t.events.json").read_text())
+    table = pd.read_parquet(sag)
+    rises, k = events["rises"], events["selected_rise"]
+    assert len(rises) == 5
+    w = simulation_window(time_s=table["time_s"].to_numpy(), rises=rises, selected=k,
+                          t_end_s=7.0, hip_y_m=table["hip_y_m"].to_numpy())  # fmt: skip
+    r = rises[k]
+    assert w.mode == "selected_rise"
+    assert w.start_s <= r["start_s"] and w.end_s >= r["standing_s"]
+    assert w.end_s <= r["standing_s"] + 1.0 and w.start_s >= r["start_s"] - 0.5
+    for j, other in enumerate(rises):
+        if j != k:  # no other rise's motion inside the window
+            assert other["standing_s"] <= w.start_s or other["start_s"] >= w.end_s
