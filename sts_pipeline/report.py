@@ -601,7 +601,7 @@ class SkipRegistry:
                 raise InputError(path, f"a skip file holds a list, not a {type(data).__name__}")
             for item in data or []:
                 if not isinstance(item, Mapping) or "stage" not in item:
-                    raise InputError(path, f"skip entry without 'stage': {item!r}")
+                    raise InputError(path, f"skip entry without 'stage': {item!r:.80}")
                 key = (
                     str(item["stage"]),
                     str(item.get("subject", "")),

@@ -44,7 +44,7 @@ import pandas as pd
 from scipy.interpolate import make_interp_spline
 from scipy.signal import butter, filtfilt
 
-from sts_pipeline.errors import InputError
+from sts_pipeline.errors import InputError, check_options
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
 from sts_pipeline.joint_centres import (
     MARKER_RADIUS_M,
@@ -1054,6 +1054,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> None:
     t0 = time.perf_counter()
+    check_options(
+        args,
+        positive=("foot_length_m", "chair_height_m", "body_mass_kg", "seat_off_threshold_bw"),
+    )
     d: Path = args.ingest_dir
     meta_path, markers_path, forces_path = (
         d / "meta.json",

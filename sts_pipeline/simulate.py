@@ -803,6 +803,8 @@ def run(args: argparse.Namespace) -> None:
                       "torque_limit_scale"),
     )  # fmt: skip
     sag, t_all, q_all, dq_all, ddq_all, model, contact = _read_inputs(args)
+    if args.invdyn is not None:  # a missing or unreadable file fails before the simulation
+        read_parquet(args.invdyn, columns=["time_s"])
     window = _window(args, sag, t_all)
     keep = (t_all >= window.start_s - 1e-9) & (t_all <= window.end_s + 1e-9)
     t, q, dq, ddq = t_all[keep], q_all[keep], dq_all[keep], ddq_all[keep]

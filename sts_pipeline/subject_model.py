@@ -427,8 +427,14 @@ def run(args: argparse.Namespace) -> None:
             raise InputError(ev_path, f"selected_rise {sel!r} is not one of the rises")
         t = table["time_s"].to_numpy(float)
         so = events.get("seat_off_s", events["rises"][sel].get("seat_off_s"))
-        if not (isinstance(so, int | float) and t[0] <= so <= t[-1]):
-            raise InputError(ev_path, f"seat_off_s {so} is outside {p}'s {t[0]:g}..{t[-1]:g} s")
+        if not isinstance(so, int | float):
+            raise InputError(ev_path, f"seat_off_s {so!r} is not a number")
+        if not t[0] <= so <= t[-1]:
+            span = f"{t[0]:g}..{t[-1]:g} s"
+            raise InputError(ev_path, f"seat_off_s {so:.4g} s is outside {p}'s time span {span}")
+        empty = [c for c in NEEDED if not np.isfinite(table[c].to_numpy(float)).any()]
+        if empty:
+            raise InputError(p, f"no finite value in column(s) {', '.join(empty)}")
         trials.append(TrialData(name=p.stem, table=table, events=events))
         inputs += [p, ev_path]
     ev0 = trials[0].events

@@ -16,8 +16,11 @@ also run as a real subprocess, where log lines share stderr with the error line.
 
 from __future__ import annotations
 
+import argparse
 import hashlib
+import importlib
 import json
+import re
 import shutil
 import subprocess
 import sys
@@ -486,8 +489,8 @@ CASES: list[Case] = [
     file("model", "sagittal-missing", SAG1, remove),
     file("model", "sagittal-truncated", SAG1, truncate),
     file("model", "sagittal-no-thigh", SAG1, drop_columns("thigh_length_m")),
-    file("model", "sagittal-nan-angles", SAG1, nan_columns("phi", "dphi", "ddphi")),
-    file("model", "sagittal-nan-lengths", SAG1, nan_columns("shank", "thigh", "ankle")),
+    file("model", "sagittal-nan-angles", SAG, nan_columns("phi", "dphi", "ddphi")),
+    file("model", "sagittal-nan-lengths", SAG, nan_columns("shank", "thigh", "ankle")),
     file("model", "events-missing", EVENTS1, remove),
     file("model", "events-is-a-list", EVENTS1, json_value([])),
     file("model", "events-no-rises", EVENTS1, json_edit(drop_key("rises"))),
@@ -543,7 +546,9 @@ CASES: list[Case] = [
     option("sagittal", "rise-9", "--rise", "9", names="--rise 9"),
     option("sagittal", "rise-word", "--rise", "last", names="--rise"),
     option("sagittal", "negative-foot", "--foot-length-m", "-0.17", names="--foot-length-m"),
+    option("sagittal", "zero-threshold", "--seat-off-threshold-bw", "0", names="--seat-off"),
     Case("model-sagittal-three-rows", "model", (SAG1,), keep_rows(3), names="{w}/" + EVENTS1),
+    file("model", "events-seat-off-text", EVENTS, json_edit(lambda d: d.update(seat_off_s="x"))),
     file("model", "events-rise-7", EVENTS1, json_edit(lambda d: d.update(selected_rise=7))),
     file("model", "sagittal-constant-time", SAG1, constant_time),
     file("invdyn", "sagittal-three-rows", SAG, keep_rows(3)),
@@ -725,3 +730,44 @@ def test_read_json_rejects_other_kinds(tmp_path: Path) -> None:
         (tmp_path / "x.json").write_text(text)
         with pytest.raises(InputError, match=f"a {kind}, not an object"):
             read_json(tmp_path / "x.json")
+
+
+# --------------------------------------------------------------------------- --help
+
+
+def stage_parsers() -> list[tuple[str, argparse.ArgumentParser, str]]:
+    out = []
+    for name, module_name, _ in cli.STAGES:
+        module = importlib.import_module(module_name)
+        parser = argparse.ArgumentParser(prog=f"sts {name}")
+        module.add_arguments(parser)
+        out.append((name, parser, (module.__doc__ or "").strip()))
+    return out
+
+
+@pytest.mark.parametrize("stage", [s[0] for s in cli.STAGES])
+def test_help_documents_every_option_and_its_default(stage: str) -> None:
+    """Every option has a help text, and the text states a non-trivial default."""
+    _, parser, doc = next(p for p in stage_parsers() if p[0] == stage)
+    problems = []
+    for action in parser._actions:
+        if isinstance(action, argparse._HelpAction):
+            continue
+        name = "/".join(action.option_strings) or action.dest
+        text = action.help or ""
+        if not text.strip():
+            problems.append(f"{name}: no help")
+            continue
+        text = text % {**vars(action), "default": action.default} if "%(" in text else text
+        default = action.default
+        if default in (None, False, True, argparse.SUPPRESS, []) or isinstance(default, bool):
+            continue
+        if "default" in text or str(default) in text:
+            continue
+        numbers = {float(x) for x in re.findall(r"[-+]?\d+\.?\d*(?:e[-+]?\d+)?", text)}
+        if not (isinstance(default, int | float) and float(default) in numbers):
+            problems.append(f"{name}: default {default!r} not in {text!r}")
+    assert problems == []
+    # the description (module docstring) says what is read and what is written
+    assert re.search(r"\b(read|reads|input)", doc, re.IGNORECASE), doc[:200]
+    assert re.search(r"\b(write|writes|output|print)", doc, re.IGNORECASE), doc[:200]
