@@ -668,6 +668,13 @@ class Loaded:
         except ValueError:
             return str(path)
 
+    def absent(self, path: Path) -> str:
+        """Why a stage output is not there: unreadable (with the reader's message) or not found."""
+        rel = self.rel(path)
+        if rel in self.errors:
+            return f"unreadable output {rel}: {self.errors[rel]}"
+        return f"output not found: {rel}"
+
     def json(self, path: Path) -> dict | None:
         if path not in self.json_cache:
             try:
@@ -726,7 +733,7 @@ def _outcome(
             trial,
             method,
             "missing",
-            f"output not found: {loaded.rel(js)} (stage not run or failed; see its log)",
+            f"{loaded.absent(js)} (stage not run or failed; see its log)",
             None,
             None,
         )
@@ -784,7 +791,7 @@ def load_subject(
             _skip_reason(model)
             or skips.reason("model", name)
             or loaded.log_error("model", name)
-            or f"output not found: model/{name}.json"
+            or loaded.absent(res / "model" / f"{name}.json")
         )
         model = None
     trials: dict[str, TrialData] = {}
@@ -798,7 +805,7 @@ def load_subject(
                 or skips.reason("sagittal", name, trial)
                 or loaded.log_error("sagittal", name, trial)
                 or loaded.log_error("ingest", name, trial)
-                or f"output not found: sagittal/{name}/{trial}.parquet"
+                or loaded.absent(res / "sagittal" / name / f"{trial}.parquet")
             )
         meta = loaded.json(res / "ingest" / name / trial / "meta.json")
         inv = loaded.table(res / "invdyn" / name / f"{trial}.parquet")
@@ -808,7 +815,7 @@ def load_subject(
                 _skip_reason(inv_summary)
                 or skips.reason("invdyn", name, trial)
                 or loaded.log_error("invdyn", name, trial)
-                or f"output not found: invdyn/{name}/{trial}.parquet"
+                or loaded.absent(res / "invdyn" / name / f"{trial}.parquet")
             )
         elif not _has_values(inv, "tau_hip_measured_Nm_per_side") or (
             ((inv_summary or {}).get("forces_available") or {}).get("chair_measured") is False
@@ -823,7 +830,7 @@ def load_subject(
         creason = (
             "no chair plate (config chair_plate: none)"
             if str(cfg.get("chair_plate", "none")).lower() in ("none", "null", "")
-            else f"output not found: contact/{name}/gaussian.json"
+            else loaded.absent(cdir / "gaussian.json")
         )
     if creason:
         reasons["contact"] = creason

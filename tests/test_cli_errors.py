@@ -192,23 +192,8 @@ ARGV: dict[str, Callable[[Path, Path], list[str]]] = {
     "report": argv_report,
 }
 
-CI_CONFIG = """\
-raw_dir: raw
-results_dir: results
-subjects:
-  ci:
-    height_m: 1.59
-    mass_kg: 48.0
-    foot_length_m: 0.17
-    chair_height_m: 0.45
-    head_offset_m: 0.1536
-    chair_plate: 1
-    feet_plate: 2
-    trials:
-      trial01: raw/trial01.c3d
-      trial02: raw/trial02.c3d
-    simulate_trials: [trial02]
-"""
+# The workflow config of the ci cohort (subjects, trials, configured methods).
+CI_CONFIG = Path(__file__).resolve().parents[1] / "config" / "ci.yaml"
 
 
 # --------------------------------------------------------------------------- running
@@ -265,7 +250,7 @@ def good_tree(tmp_path_factory: pytest.TempPathFactory) -> Path:
             warnings.simplefilter("ignore")
             code = cli.main(["-q", *argv])
         assert code == 0, f"good run failed: sts {' '.join(argv)}"
-    (w / "config.yaml").write_text(CI_CONFIG)
+    shutil.copyfile(CI_CONFIG, w / "config.yaml")
     # The real report takes seconds; a stand-in is enough to see that it survives.
     (w / "report").mkdir()
     (w / "report/index.html").write_text("<html>earlier report</html>\n")
@@ -771,3 +756,21 @@ def test_help_documents_every_option_and_its_default(stage: str) -> None:
     # the description (module docstring) says what is read and what is written
     assert re.search(r"\b(read|reads|input)", doc, re.IGNORECASE), doc[:200]
     assert re.search(r"\b(write|writes|output|print)", doc, re.IGNORECASE), doc[:200]
+
+
+def test_report_survives_unreadable_stage_outputs(
+    work: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Broken stage outputs never stop the report: it says which file is unreadable and why."""
+    truncate(work / MODEL)
+    json_value("gauss5")(work / GAUSS)
+    outcome = run_inprocess(ARGV["report"](work, work / "fresh"), capsys)
+    assert outcome.code == 0, outcome.stderr
+    summary = pd.read_csv(work / "fresh/report/summary.csv")
+    reasons = summary["reason"].dropna()
+    assert reasons.str.contains("unreadable output model/ci.json: not valid JSON").any()
+    assert not reasons.str.contains("output not found: model/ci.json").any()
+    assert (
+        "contact/ci/gaussian.json: not a stage JSON"
+        in (work / "fresh/report/index.html").read_text()
+    )
