@@ -121,7 +121,9 @@ class GaussianContact:
         try:
             return cls.from_json_dict(data)
         except (KeyError, TypeError, ValueError) as exc:
-            raise InputError(path, f"not a valid Gaussian contact file ({exc})") from None
+            raise InputError(
+                path, f"not a valid Gaussian contact file ({type(exc).__name__}: {exc})"
+            ) from None
 
     @classmethod
     def from_json_dict(cls, data: dict) -> GaussianContact:
@@ -224,7 +226,9 @@ class KelvinVoigtContact:
         try:
             return cls.from_json_dict(data)
         except (KeyError, TypeError, ValueError) as exc:
-            raise InputError(path, f"not a valid Kelvin-Voigt contact file ({exc})") from None
+            raise InputError(
+                path, f"not a valid Kelvin-Voigt contact file ({type(exc).__name__}: {exc})"
+            ) from None
 
     @classmethod
     def from_json_dict(cls, data: dict) -> KelvinVoigtContact:
