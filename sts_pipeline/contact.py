@@ -371,6 +371,8 @@ def load_trial(path: Path, model, geometry, *, body_weight_N: float, lowpass_hz:
         return None, f"no seat-off in {ev_path.name}"
     rises = events.get("rises") or []
     sel = events.get("selected_rise", 0) or 0
+    if rises and not (isinstance(sel, int) and 0 <= sel < len(rises)):
+        raise InputError(ev_path, f"selected_rise {sel!r} is not one of the {len(rises)} rise(s)")
     rise_start = (
         float(rises[sel]["start_s"]) if rises and rises[sel].get("start_s") is not None else None
     )
@@ -503,7 +505,10 @@ def run(args: argparse.Namespace) -> None:
             shift.max_before_seat_off_m,
         )
     if not trials:
-        raise InputError(None, f"no trial of subject {subject} has a chair plate")
+        if all(s["reason"].startswith("no chair plate") for s in skipped):
+            raise InputError(None, f"no trial of subject {subject} has a chair plate")
+        why = "; ".join(f"{s['file']}: {s['reason']}" for s in skipped)
+        raise InputError(None, f"no usable trial of subject {subject} ({why})")
 
     t_fit = time.perf_counter()
     try:

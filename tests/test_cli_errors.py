@@ -506,6 +506,15 @@ CASES: list[Case] = [
     file("contact", "sagittal-no-phi3", SAG, drop_columns("phi3_rad")),
     file("contact", "events-missing", EVENTS, remove),
     file("contact", "events-is-a-list", EVENTS, json_value([])),
+    file("contact", "events-rise-7", EVENTS, json_edit(lambda d: d.update(selected_rise=7))),
+    # a broken trial is skipped with a warning (docs/contact.md); with none left, exit 2
+    Case(
+        "contact-all-nan-angles",
+        "contact",
+        (SAG1, SAG),
+        nan_columns("phi"),
+        names="no usable trial of subject ci ({w}/sagittal/ci/trial01.parquet: link angles",
+    ),
     # a subject-level problem (each trial's reason is logged as a warning before it)
     Case(
         "contact-no-chair-plate",
