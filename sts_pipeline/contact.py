@@ -373,9 +373,13 @@ def load_trial(path: Path, model, geometry, *, body_weight_N: float, lowpass_hz:
     sel = events.get("selected_rise", 0) or 0
     if rises and not (isinstance(sel, int) and 0 <= sel < len(rises)):
         raise InputError(ev_path, f"selected_rise {sel!r} is not one of the {len(rises)} rise(s)")
-    rise_start = (
-        float(rises[sel]["start_s"]) if rises and rises[sel].get("start_s") is not None else None
-    )
+    try:
+        start = rises[sel].get("start_s") if rises else None
+        rise_start = float(start) if start is not None else None
+    except (AttributeError, TypeError, ValueError):
+        raise InputError(
+            ev_path, f"rise {sel} has no numeric start_s: {rises[sel]!r:.60}"
+        ) from None
     t = table["time_s"].to_numpy(float)
     if not (t[0] < seat_off <= t[-1]):
         return None, f"seat-off {seat_off:.3f} s outside the table's time span"

@@ -355,6 +355,8 @@ def run(args: argparse.Namespace) -> None:
     if t.size < 2 or not np.isfinite(q).any():
         raise InputError(args.sagittal, "no finite link angles")
     seat_off = events.get("seat_off_s")
+    if seat_off is not None and not isinstance(seat_off, int | float):
+        raise InputError(ev_path, f"seat_off_s {seat_off!r} is not a number")
     seat_off = float(seat_off) if seat_off is not None else None
     notes: list[str] = []
 

@@ -1065,6 +1065,11 @@ def run(args: argparse.Namespace) -> None:
         d / "forces.parquet",
     )
     meta = read_json(meta_path)
+    for key, kind in (("subject_data", dict), ("lab_frame", dict), ("plates", list)):
+        if meta.get(key) is not None and not isinstance(meta[key], kind):
+            raise InputError(
+                meta_path, f"{key} is a {type(meta[key]).__name__}, not a {kind.__name__}"
+            )
     markers = read_parquet(markers_path, columns=["time_s"])
     forces = read_parquet(forces_path, columns=["time_s"])  # ingest always writes it
     if args.forward_axis != "auto":

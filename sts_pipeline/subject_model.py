@@ -425,6 +425,15 @@ def run(args: argparse.Namespace) -> None:
         sel = events.get("selected_rise", 0)
         if not isinstance(sel, int) or not 0 <= sel < len(events["rises"]):
             raise InputError(ev_path, f"selected_rise {sel!r} is not one of the rises")
+        rise = events["rises"][sel]
+        if not (
+            isinstance(rise, dict)
+            and isinstance(rise.get("start_s"), int | float)
+            and "seat_off_s" in rise
+        ):
+            raise InputError(
+                ev_path, f"the selected rise lacks start_s or seat_off_s: {rise!r:.60}"
+            )
         t = table["time_s"].to_numpy(float)
         so = events.get("seat_off_s", events["rises"][sel].get("seat_off_s"))
         if not isinstance(so, int | float):

@@ -580,6 +580,31 @@ CASES: list[Case] = [
     # the events file's rise does not fit the table: blaming the events file is fair
     Case("baseline-sagittal-three-rows", "baseline", (SAG,), keep_rows(3), names="{w}/" + EVENTS),
     file("baseline", "events-rise-7", EVENTS, json_edit(lambda d: d.update(selected_rise=7))),
+    file(
+        "sagittal",
+        "meta-plates-text",
+        f"{INGEST}/meta.json",
+        json_edit(lambda d: d.update(plates="x")),
+    ),
+    file(
+        "sagittal",
+        "meta-subject-list",
+        f"{INGEST}/meta.json",
+        json_edit(lambda d: d.update(subject_data=[1])),
+    ),
+    file("invdyn", "events-seat-off-text", EVENTS, json_edit(lambda d: d.update(seat_off_s="x"))),
+    file(
+        "model",
+        "events-rise-text",
+        EVENTS1,
+        json_edit(lambda d: d.update(rises=[{"start_s": "a"}])),
+    ),
+    file(
+        "contact",
+        "events-rise-text",
+        EVENTS,
+        json_edit(lambda d: d.update(rises=[{"start_s": "a"}])),
+    ),
     # report: only the config, a skip file and the results folder can stop it
     file("report", "config-missing", "config.yaml", remove),
     file("report", "config-not-yaml", "config.yaml", garbage),
