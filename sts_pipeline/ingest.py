@@ -37,7 +37,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from sts_pipeline.errors import InputError
+from sts_pipeline.errors import InputError, check_options
 from sts_pipeline.io.c3d import PlateRecord, Recording, read_c3d
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance
 from sts_pipeline.io.gaps import check_required, fill_gaps
@@ -332,8 +332,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> None:
     path = Path(args.file)
     out = Path(args.out)
-    if args.max_gap_s < 0 or args.cop_min_force_n < 0 or args.cop_margin_m < 0:
-        raise InputError(None, "--max-gap-s, --cop-min-force-n and --cop-margin-m must be >= 0")
+    check_options(args, non_negative=("max_gap_s", "cop_min_force_n", "cop_margin_m"))
     rec = read_recording(path, mot=args.mot, isolate=True)
     log.info(
         "%s: %s, %d frames at %g Hz, %d points, %d plates",
