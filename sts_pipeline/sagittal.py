@@ -983,9 +983,7 @@ def _rise(value: str) -> str | int:
     try:
         return int(value)
     except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"--rise: 'first_complete' or an index, got {value!r}"
-        ) from None
+        raise argparse.ArgumentTypeError(f"'first_complete' or an index, got {value!r}") from None
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
