@@ -56,6 +56,7 @@ from sts_pipeline.bezier import (
     segment_sensitivities,
 )
 from sts_pipeline.errors import InputError, check_options
+from sts_pipeline.invdyn import read_torque_reference
 
 log = logging.getLogger(__name__)
 
@@ -1588,7 +1589,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> None:
-    from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_parquet
+    from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance
     from sts_pipeline.model import FourLinkModel
 
     check_options(
@@ -1626,18 +1627,9 @@ def run(args: argparse.Namespace) -> None:
     t_ref = reference.time_s
     tau_measured, e3_reason = None, "no --invdyn file given"
     if args.invdyn is not None:
-        inv = read_parquet(args.invdyn, columns=["time_s"])
-        mcols = [f"tau_{j}_model_Nm_per_side" for j in JOINTS]
-        if not all(c in inv.columns for c in mcols):
-            raise InputError(args.invdyn, f"missing column(s) among {', '.join(mcols)}")
-        tau_model = (inv["time_s"].to_numpy(float), inv[mcols].to_numpy(float))
-        e2_source = f"invdyn file {args.invdyn}"
-        xcols = [f"tau_{j}_measured_Nm_per_side" for j in JOINTS]
-        if all(c in inv.columns for c in xcols):
-            tau_measured = (inv["time_s"].to_numpy(float), inv[xcols].to_numpy(float))
-            e3_reason = None
-        else:
-            e3_reason = "invdyn file has no measured-force torques (no chair plate)"
+        ref_tau = read_torque_reference(args.invdyn)
+        tau_model, tau_measured = ref_tau.model, ref_tau.measured
+        e2_source, e3_reason = ref_tau.e2_source, ref_tau.e3_skip_reason
     else:
         ref_tau = reference_torques(model, contact, reference)
         tau_model = None if ref_tau is None else (t_ref, ref_tau)

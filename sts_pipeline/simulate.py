@@ -74,6 +74,7 @@ from sts_pipeline.control.reference import (
     simulation_window,
 )
 from sts_pipeline.errors import InputError, SimulationError, check_options
+from sts_pipeline.invdyn import read_torque_reference
 from sts_pipeline.sagittal import KINEMATICS_LOWPASS_HZ
 
 log = logging.getLogger(__name__)
@@ -857,18 +858,9 @@ def run(args: argparse.Namespace) -> None:
     tau_measured = None
     e3_reason = "no --invdyn file given"
     if args.invdyn is not None:
-        inv = read_parquet(args.invdyn, columns=["time_s"])
-        mcols = [f"tau_{j}_model_Nm_per_side" for j in JOINTS]
-        if not all(c in inv.columns for c in mcols):
-            raise InputError(args.invdyn, f"missing column(s) among {', '.join(mcols)}")
-        tau_model = (inv["time_s"].to_numpy(float), inv[mcols].to_numpy(float))
-        e2_source = f"invdyn file {args.invdyn}"
-        xcols = [f"tau_{j}_measured_Nm_per_side" for j in JOINTS]
-        if all(c in inv.columns for c in xcols):
-            tau_measured = (inv["time_s"].to_numpy(float), inv[xcols].to_numpy(float))
-            e3_reason = None
-        else:
-            e3_reason = "invdyn file has no measured-force torques (no chair plate)"
+        ref_tau = read_torque_reference(args.invdyn)
+        tau_model, tau_measured = ref_tau.model, ref_tau.measured
+        e2_source, e3_reason = ref_tau.e2_source, ref_tau.e3_skip_reason
     else:
         tau_model = (t, reference_torques(model, contact, t, q, dq, ddq))
         e2_source = "inverse dynamics of the reference with the modelled chair force (this stage)"

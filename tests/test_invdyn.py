@@ -327,3 +327,27 @@ def test_ci_cohort_end_to_end_against_truth(tmp_path):
             err = table[f"tau_{joint}_measured_Nm_per_side"] - truth[f"tau_{joint}_Nm_per_side"]
             assert np.sqrt(np.mean(err**2)) < 2.0, (tr, joint)
         assert summary["residual_rms_pct_bw"] < 1.5
+
+
+def test_read_torque_reference(tmp_path):
+    """e2 needs the modelled-force torques; e3 is skipped, with the reason, without measured."""
+    from sts_pipeline.errors import InputError
+    from sts_pipeline.io.files import write_parquet
+
+    t = np.linspace(0.0, 1.0, 11)
+    cols = {f"tau_{j}_model_Nm_per_side": t * k for k, j in enumerate(invdyn.JOINTS)}
+    path = tmp_path / "inv.parquet"
+    write_parquet(path, pd.DataFrame({"time_s": t, **cols}))
+    ref = invdyn.read_torque_reference(path)
+    assert ref.measured is None and "no chair plate" in ref.e3_skip_reason
+    np.testing.assert_array_equal(ref.model[1][:, 2], t * 2)
+    write_parquet(
+        path,
+        pd.DataFrame(
+            {"time_s": t, **{k.replace("model", "measured"): v for k, v in cols.items()}, **cols}
+        ),
+    )
+    assert invdyn.read_torque_reference(path).e3_skip_reason is None
+    write_parquet(path, pd.DataFrame({"time_s": t}))
+    with pytest.raises(InputError, match="missing column"):
+        invdyn.read_torque_reference(path)
