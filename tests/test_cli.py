@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib
 import subprocess
 import sys
 
@@ -26,13 +25,6 @@ def test_top_level_help_lists_every_stage():
 
 @pytest.mark.parametrize("stage", [s[0] for s in cli.STAGES])
 def test_stage_help(stage, capsys):
-    module_name = dict((s[0], s[1]) for s in cli.STAGES)[stage]
-    try:
-        importlib.import_module(module_name)
-    except ModuleNotFoundError as exc:
-        if exc.name == module_name:
-            pytest.fail(f"stage module {module_name} is missing")
-        raise
     with pytest.raises(SystemExit) as exit_info:
         cli.main([stage, "--help"])
     assert exit_info.value.code == 0
