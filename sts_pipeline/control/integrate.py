@@ -92,9 +92,9 @@ def output_grid(t_end_s: float, dt_out_s: float) -> np.ndarray:
 
 def check_state(t: float, y: np.ndarray, n: int, max_rate: float) -> None:
     """Raise ``_Abort`` for a non-finite or diverging state."""
-    if not np.all(np.isfinite(y)):
+    if not np.isfinite(y).all():
         raise _Abort(t, "non-finite state")
-    rate = np.max(np.abs(y[n:]))
+    rate = np.abs(y[n:]).max()
     if rate > max_rate:
         raise _Abort(t, f"diverged: |dphi| = {rate:.3g} rad/s exceeds {max_rate:.3g} rad/s")
 

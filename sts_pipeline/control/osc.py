@@ -12,7 +12,8 @@ accelerations (eq. 4.24 / 5.1) and generalised forces (eq. 4.25):
 * posture pseudo-inverse ``none``, ``inertia`` (eq. 4.31), ``moore_penrose``
   (eq. 4.32 with W = I) or a tuned ``general`` vector (eq. 4.33);
 * null-space projector ``P = N N^T`` from an orthonormal basis N of the null
-  space of J_t (eq. 4.17);
+  space of J_t (eq. 4.17), in closed form from signed 3x3 minors for the
+  four-link tasks (``null_space_basis``; scipy's SVD ``null_space`` otherwise);
 * ``ddq = J_t^+ r + P (ddq_p* - J_t^+ r)`` with ``r = ddx_t* - dJ_t dq``
   (eq. 4.24, 5.1), and ``Gamma = A ddq + b - g - Q`` (eq. 4.25).
 
@@ -30,10 +31,13 @@ appendix E (dynamic consistency).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 import scipy.linalg
+from numba import njit
 
 APPROACHES = ("one", "two", "triple")
 POSTURES = ("none", "inertia", "moore_penrose", "general")
@@ -119,6 +123,16 @@ class OscSettings:
         if self.task_weights is not None and min(self.task_weights) <= 0:
             raise ValueError("task_weights must be positive")
 
+    @cached_property
+    def k_task_vector(self) -> np.ndarray:
+        """Diagonal of K_t as a read-only float array [1/s^2] (built once)."""
+        return _read_only(self.k_task_1_s2)
+
+    @cached_property
+    def xi_task_vector(self) -> np.ndarray:
+        """Diagonal of Xi_t as a read-only float array [1/s] (built once)."""
+        return _read_only(self.xi_task_1_s)
+
     @property
     def task_dim(self) -> int:
         return 2 if self.approach == "two" else 3
@@ -154,35 +168,49 @@ class OscSettings:
         return cls(**kw)
 
 
+def _read_only(values) -> np.ndarray:
+    arr = np.array(values, dtype=float)
+    arr.setflags(write=False)
+    return arr
+
+
 # --------------------------------------------------------------------------- linear algebra
 
 
-def weighted_pseudo_inverse(J: np.ndarray, W: np.ndarray) -> np.ndarray:
+def weighted_pseudo_inverse(
+    J: np.ndarray, W: np.ndarray, *, W_inv: np.ndarray | None = None
+) -> np.ndarray:
     """Right pseudo-inverse ``W^-1 J^T (J W^-1 J^T)^-1`` (eq. 4.28 with W = A, 4.29).
 
     Parameters
     ----------
     J : Jacobian, shape (m, n), full row rank
     W : symmetric positive definite weight, shape (n, n)
+    W_inv : W^-1 when the caller has it already (saves a solve), else None
 
     Returns
     -------
     J^+ : shape (n, m), with ``J J^+ = I``.
     """
-    WinvJt = np.linalg.solve(W, J.T)
+    WinvJt = np.linalg.solve(W, J.T) if W_inv is None else W_inv @ J.T
     M = J @ WinvJt
     _check_rank(M)
     return WinvJt @ np.linalg.inv(M)
 
 
-def task_pseudo_inverse(J: np.ndarray, A: np.ndarray, settings: OscSettings) -> np.ndarray:
-    """The task pseudo-inverse of eq. 4.28 (inertia) or eq. 4.29 (weighted)."""
+def task_pseudo_inverse(
+    J: np.ndarray, A: np.ndarray, settings: OscSettings, *, A_inv: np.ndarray | None = None
+) -> np.ndarray:
+    """The task pseudo-inverse of eq. 4.28 (inertia) or eq. 4.29 (weighted).
+
+    ``A_inv``: A^-1 when the caller has it already (eq. 4.28 then needs no solve).
+    """
     if J.shape[0] == J.shape[1]:  # triple pendulum: not redundant, J^+ = J^-1
         return square_task_inverse(J)
     if settings.task_inverse == "inertia":
-        return weighted_pseudo_inverse(J, A)
+        return weighted_pseudo_inverse(J, A, W_inv=A_inv)
     w = np.ones(J.shape[1]) if settings.task_weights is None else np.asarray(settings.task_weights)
-    return weighted_pseudo_inverse(J, np.diag(w))
+    return weighted_pseudo_inverse(J, np.diag(w), W_inv=np.diag(1.0 / w))
 
 
 def dls_damping(s_min: float) -> float:
@@ -212,39 +240,123 @@ def posture_jacobian(n: int = 4) -> np.ndarray:
     return Jp
 
 
-def posture_pseudo_inverse(A: np.ndarray, settings: OscSettings) -> np.ndarray:
+def posture_pseudo_inverse(
+    A: np.ndarray, settings: OscSettings, *, A_inv: np.ndarray | None = None
+) -> np.ndarray:
     """Posture pseudo-inverse J_p^+ as a vector of shape (n,).
 
     ``inertia``: ``A^-1 J_p^T (J_p A^-1 J_p^T)^-1`` (eq. 4.31), i.e. the first
-    column of A^-1 divided by its first entry; ``moore_penrose``: ``e_1``
-    (eq. 4.32 with W = I); ``general``: the tuned vector (eq. 4.33); ``none``: 0.
+    column of A^-1 divided by its first entry (``A_inv``: A^-1 if the caller has
+    it, else one solve); ``moore_penrose``: ``e_1`` (eq. 4.32 with W = I);
+    ``general``: the tuned vector (eq. 4.33); ``none``: 0.
     """
     n = A.shape[0]
     if settings.posture == "none":
         return np.zeros(n)
     if settings.posture == "inertia":
         # A^-1 J_p^T (J_p A^-1 J_p^T)^-1 with J_p = e1: the first column of A^-1 over its top
-        u = np.linalg.solve(A, posture_jacobian(n)[0])
+        u = np.linalg.solve(A, posture_jacobian(n)[0]) if A_inv is None else A_inv[:, 0]
         return u / u[0]
     if settings.posture == "moore_penrose":
         return posture_jacobian(n)[0].copy()
     return np.asarray(settings.general_inverse, dtype=float)
 
 
+@njit(cache=True)
+def _cross4(a, b, c):
+    """The vector of R^4 orthogonal to a, b and c (generalised cross product).
+
+    Component j is the cofactor of x_j in det[a; b; c; x], i.e. the signed 3x3
+    minor of [a; b; c] without column j, so ``x . cross4(a, b, c) = det[a; b; c; x]``
+    vanishes for x = a, b, c; its norm is the 3-volume spanned by a, b, c.
+    """
+    out = np.empty(4)
+    for j in range(4):
+        i0 = 1 if j == 0 else 0
+        i1 = 2 if j <= 1 else 1
+        i2 = 3 if j <= 2 else 2
+        minor = (
+            a[i0] * (b[i1] * c[i2] - b[i2] * c[i1])
+            - a[i1] * (b[i0] * c[i2] - b[i2] * c[i0])
+            + a[i2] * (b[i0] * c[i1] - b[i1] * c[i0])
+        )
+        out[j] = minor if j % 2 == 1 else -minor
+    return out
+
+
+@njit(cache=True)
+def _null_space_basis_4(J, rtol):
+    """Orthonormal null-space basis of a (3, 4) or (2, 4) J in closed form.
+
+    m = 3: the one null vector is ``cross4(j1, j2, j3)``. m = 2: the first basis
+    vector is ``cross4(j1, j2, e_k)`` for the unit axis e_k farthest from the row
+    space (the largest such vector), the second ``cross4(j1, j2, n_1)``, orthogonal
+    to both rows and to n_1. Returns (N, ok); ok is False when a vector's norm is
+    below ``rtol`` times the product of the row norms (J numerically rank-deficient).
+    """
+    m = J.shape[0]
+    N = np.zeros((4, 4 - m))
+    scale = 1.0
+    for a in range(m):
+        scale *= np.sqrt(np.sum(J[a] * J[a]))
+    if m == 3:
+        v = _cross4(J[0], J[1], J[2])
+        norm = np.sqrt(np.sum(v * v))
+        if not norm > rtol * scale:
+            return N, False
+        N[:, 0] = v / norm
+        return N, True
+    e = np.zeros(4)
+    v1 = np.zeros(4)
+    best = -1.0
+    for k in range(4):
+        e[:] = 0.0
+        e[k] = 1.0
+        v = _cross4(J[0], J[1], e)
+        norm = np.sqrt(np.sum(v * v))
+        if norm > best:
+            best = norm
+            v1 = v
+    if not best > rtol * scale:
+        return N, False
+    n1 = v1 / best
+    v2 = _cross4(J[0], J[1], n1)
+    N[:, 0] = n1
+    N[:, 1] = v2 / np.sqrt(np.sum(v2 * v2))  # |v2| = area(j1, j2) >= best
+    return N, True
+
+
+def null_space_basis(J: np.ndarray) -> np.ndarray:
+    """Orthonormal basis N of the null space of J, shape (n, n - rank J) (eq. 4.17).
+
+    For the four-link tasks (J of shape (3, 4) or (2, 4), full row rank) in
+    closed form from generalised cross products (signed 3x3 minors,
+    ``_null_space_basis_4``); otherwise, or when J is numerically rank-deficient,
+    from the SVD (``scipy.linalg.null_space``). The basis differs between the
+    two (sign, rotation within N(J)); the projector N N^T does not
+    (tests/test_osc.py compares them).
+    """
+    if J.ndim == 2 and J.shape[1] == 4 and J.shape[0] in (2, 3):
+        N, ok = _null_space_basis_4(np.asarray(J, dtype=float), SINGULAR_RTOL)
+        if ok:
+            return N
+    return scipy.linalg.null_space(J)
+
+
 def null_space_projector(J: np.ndarray) -> np.ndarray:
     """P = N N^T with N an orthonormal basis of the null space of J (eq. 4.17).
 
-    Computed from the SVD (``scipy.linalg.null_space``); P is the orthogonal
-    projector ``I - J^T (J J^T)^-1 J`` onto N(J). Returns zeros when N(J) = {0}.
+    N from ``null_space_basis``; P is the orthogonal projector
+    ``I - J^T (J J^T)^-1 J`` onto N(J). Returns zeros when N(J) = {0}.
     """
-    N = scipy.linalg.null_space(J)
+    N = null_space_basis(J)
     return N @ N.T
 
 
 def _check_rank(M: np.ndarray) -> None:
     """Raise for a (numerically) singular symmetric positive definite M = J W^-1 J^T."""
     s = np.linalg.eigvalsh(M)
-    if not np.all(np.isfinite(s)) or s[0] <= SINGULAR_RTOL**2 * s[-1]:
+    if not s[0] > SINGULAR_RTOL**2 * s[-1]:  # also true for any NaN or infinite eigenvalue
         raise SingularConfigurationError(
             "singular task Jacobian (condition number of J W^-1 J^T "
             f"{s[-1] / max(s[0], 1e-300):.3g})"
@@ -312,6 +424,7 @@ def osc_accelerations(
     dq: np.ndarray,
     phi1: float,
     settings: OscSettings,
+    A_inv: np.ndarray | None = None,
 ) -> OscTerms:
     """Joint accelerations of the operational-space controller, eq. (4.24) / (5.1).
 
@@ -325,16 +438,21 @@ def osc_accelerations(
     dq : joint rates, shape (n,) [rad/s]
     phi1 : foot angle (posture coordinate) [rad]; ignored for the triple pendulum
     settings : gains and pseudo-inverse choices
+    A_inv : A^-1 when the caller has it already, else None (inverted here when needed)
     """
-    K = np.asarray(settings.k_task_1_s2, dtype=float)
-    Xi = np.asarray(settings.xi_task_1_s, dtype=float)
     dx = Jt @ dq
-    ddx_star = task_acceleration(x_des, dx_des, ddx_des, x, dx, K, Xi)
+    ddx_star = task_acceleration(
+        x_des, dx_des, ddx_des, x, dx, settings.k_task_vector, settings.xi_task_vector
+    )
     r = ddx_star - Jt_dot_dq
-    Jt_pinv = task_pseudo_inverse(Jt, A, settings)
-    ddq_task = Jt_pinv @ r
     n = A.shape[0]
-    if settings.posture == "none" or n == Jt.shape[0]:
+    redundant = n > Jt.shape[0]
+    # A^-1 once for the inertia-weighted task and posture inverses (eq. 4.28, 4.31)
+    if A_inv is None and redundant:
+        A_inv = np.linalg.inv(A)
+    Jt_pinv = task_pseudo_inverse(Jt, A, settings, A_inv=A_inv)
+    ddq_task = Jt_pinv @ r
+    if settings.posture == "none" or not redundant:
         P = np.zeros((n, n))
         ddq_p_star = np.zeros(n)
         ddq_posture = np.zeros(n)
@@ -342,7 +460,7 @@ def osc_accelerations(
         P = null_space_projector(Jt)
         ddx_p_star = posture_acceleration(phi1, dq[0], settings)
         # J_p^+ (ddx_p* - dJ_p dq) with dJ_p = 0 (J_p constant, eq. 4.34)
-        ddq_p_star = posture_pseudo_inverse(A, settings) * ddx_p_star
+        ddq_p_star = posture_pseudo_inverse(A, settings, A_inv=A_inv) * ddx_p_star
         ddq_posture = P @ (ddq_p_star - ddq_task)
     return OscTerms(
         ddq=ddq_task + ddq_posture,
@@ -386,12 +504,25 @@ class AnalyticController:
     settings: OscSettings
     contact: object | None = None
 
-    def chair_generalised_forces(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
-        """Q = J_b^T F_b of the modelled chair force (eq. 3.2); zeros without a contact law."""
+    @cached_property
+    def _params(self) -> np.ndarray:
+        """The model's numba parameter vector (built once)."""
+        return np.asarray(self.model.params, dtype=float)
+
+    @cached_property
+    def _rows(self) -> slice:
+        """The task rows of head_pose as a slice (``task_rows`` are consecutive)."""
+        rows = self.settings.task_rows
+        return slice(rows[0], rows[-1] + 1)
+
+    @cached_property
+    def _chair_force(self) -> Callable[[np.ndarray, np.ndarray], tuple[float, float]]:
+        """(q, dq) -> (F_bx, F_by) at one state [N]: the law's one-state form if it has one."""
         if self.contact is None:
-            return np.zeros(len(q))
-        F_bx, F_by = self.contact.forces(self.model, q, dq)
-        return np.asarray(self.model.chair_forces(q, F_bx, F_by), dtype=float)
+            return lambda q, dq: (0.0, 0.0)
+        if hasattr(self.contact, "state_law"):
+            return self.contact.state_law(self.model)
+        return lambda q, dq: self.contact.forces(self.model, q, dq)
 
     def _dynamics(self, q: np.ndarray, dq: np.ndarray):
         """A, b, g, J_b and the task rows of J_t, dJ_t dq, head pose at one state.
@@ -400,10 +531,9 @@ class AnalyticController:
         """
         from sts_pipeline.model.kernels import dynamics_terms, head_pose
 
-        params = self.model.params
-        A, b, g, Jb, Jt3, Jd3 = dynamics_terms(params, q, dq)
-        rows = list(self.settings.task_rows)
-        return A, b, g, Jb, Jt3[rows], Jd3[rows], head_pose(params, q)[rows]
+        A, b, g, Jb, Jt3, Jd3 = dynamics_terms(self._params, q, dq)
+        rows = self._rows
+        return A, b, g, Jb, Jt3[rows], Jd3[rows], head_pose(self._params, q)[rows]
 
     def terms(self, t: float, q: np.ndarray, dq: np.ndarray) -> OscTerms:
         """Controller terms at time t and state (q, dq) (eq. 4.19, 4.24, 4.30)."""
@@ -411,41 +541,40 @@ class AnalyticController:
         A, _, _, _, Jt, Jd, x = self._dynamics(q, dq)
         return self._terms(t, q, dq, A, Jt, Jd, x)
 
-    def _terms(self, t, q, dq, A, Jt, Jd, x) -> OscTerms:
+    def _terms(self, t, q, dq, A, Jt, Jd, x, A_inv=None) -> OscTerms:
         x_des, dx_des, ddx_des = self.reference.task(t)
         return osc_accelerations(
             A=A, Jt=Jt, Jt_dot_dq=Jd, x=x, x_des=x_des, dx_des=dx_des, ddx_des=ddx_des,
-            dq=dq, phi1=q[0], settings=self.settings,
+            dq=dq, phi1=q[0], settings=self.settings, A_inv=A_inv,
         )  # fmt: skip
 
     def accelerations(self, t: float, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """Commanded joint accelerations ddq (eq. 4.24) [rad/s^2]."""
         return self.terms(t, q, dq).ddq
 
+    def _closed_loop(self, t: float, q: np.ndarray, dq: np.ndarray):
+        """Gamma of eq. 4.25 and the plant terms A^-1, b, g, Q at one state.
+
+        A (and A^-1), b, g, J_b and the chair force (Q = J_b^T F_b, eq. 3.2) are
+        evaluated once and shared by controller and plant.
+        """
+        q, dq = np.asarray(q, float), np.asarray(dq, float)
+        A, b, g, Jb, Jt, Jd, x = self._dynamics(q, dq)
+        A_inv = np.linalg.inv(A)
+        F_bx, F_by = self._chair_force(q, dq)
+        Q = Jb[0] * F_bx + Jb[1] * F_by
+        ddq = self._terms(t, q, dq, A, Jt, Jd, x, A_inv).ddq
+        return osc_torques(A=A, b=b, g=g, Q=Q, ddq=ddq), A_inv, b, g, Q
+
     def torques(self, t: float, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """Generalised forces Gamma of eq. 4.25 with the modelled chair force [N m]."""
-        ddq = self.accelerations(t, q, dq)
-        return osc_torques(
-            A=np.asarray(self.model.mass_matrix(q)),
-            b=np.asarray(self.model.bias_forces(q, dq)),
-            g=np.asarray(self.model.gravity_forces(q)),
-            Q=self.chair_generalised_forces(q, dq),
-            ddq=ddq,
-        )
+        return self._closed_loop(t, q, dq)[0]
 
     def closed_loop_accelerations(self, t: float, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """One closed-loop step: Gamma of eq. 4.25, then the plant's forward dynamics.
 
-        ``A^-1 (Gamma - b + g + Q)`` with the chair force of the contact law at (q, dq);
-        A, b, g and Q are evaluated once and shared by controller and plant.
+        ``A^-1 (Gamma - b + g + Q)`` (eq. 2.15) with the chair force of the contact law
+        at (q, dq).
         """
-        q, dq = np.asarray(q, float), np.asarray(dq, float)
-        A, b, g, Jb, Jt, Jd, x = self._dynamics(q, dq)
-        if self.contact is None:
-            Q = np.zeros(len(q))
-        else:
-            F_bx, F_by = self.contact.forces(self.model, q, dq)
-            Q = Jb[0] * F_bx + Jb[1] * F_by  # J_b^T F_b (eq. 3.2)
-        ddq = self._terms(t, q, dq, A, Jt, Jd, x).ddq
-        gamma = osc_torques(A=A, b=b, g=g, Q=Q, ddq=ddq)
-        return np.linalg.solve(A, gamma - b + g + Q)
+        gamma, A_inv, b, g, Q = self._closed_loop(t, q, dq)
+        return A_inv @ (gamma - b + g + Q)

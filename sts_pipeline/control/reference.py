@@ -16,7 +16,9 @@ the same coefficients feed the scipy path and the numba fast path.
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from scipy.interpolate import PPoly, make_interp_spline
@@ -68,29 +70,32 @@ class TaskReference:
 
     def task(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """x_des, dx_des, ddx_des at t."""
-        if np.ndim(t) == 0:  # one PPoly call for all three (the ODE right-hand side)
-            xs = self._stacked(t)
+        if np.ndim(t) == 0:  # one instant (the ODE right-hand side): one small product
+            breaks, table = self._power_table
+            i = min(max(bisect.bisect_right(breaks, t) - 1, 0), len(breaks) - 2)
+            s = t - breaks[i]
+            s2 = s * s
+            xs = np.array((s2 * s2 * s, s2 * s2, s2 * s, s2, s, 1.0)) @ table[i]
             m = xs.shape[-1] // 3
             return xs[:m], xs[m : 2 * m], xs[2 * m :]
         return self.x(t), self.x(t, 1), self.x(t, 2)
 
-    @property
-    def _stacked(self) -> PPoly:
-        """[x, dx, ddx] as one PPoly (derivatives padded to degree 5), built once."""
-        cached = self.__dict__.get("_stacked_ppoly")
-        if cached is None:
-            parts = [self.x, self.x.derivative(1), self.x.derivative(2)]
-            k = self.x.c.shape[0]
-            c = np.concatenate(
-                [
-                    np.concatenate([np.zeros((k - p.c.shape[0],) + p.c.shape[1:]), p.c])
-                    for p in parts
-                ],
-                axis=-1,
-            )
-            cached = PPoly(c, self.x.x, extrapolate=True)
-            object.__setattr__(self, "_stacked_ppoly", cached)
-        return cached
+    @cached_property
+    def _power_table(self) -> tuple[list[float], np.ndarray]:
+        """Knots and per-interval power-basis coefficients of [x, dx, ddx], built once.
+
+        Interval i holds x(t) = sum_k c[i, k] s^(5-k), s = t - knot_i, with the
+        coefficients of the derivatives (``PPoly.derivative``) padded to degree 5:
+        shape (k - 1, 6, 3 m). Outside the knots the end intervals extrapolate, as
+        ``PPoly(extrapolate=True)`` does.
+        """
+        parts = [self.x, self.x.derivative(1), self.x.derivative(2)]
+        k = self.x.c.shape[0]
+        c = np.concatenate(
+            [np.concatenate([np.zeros((k - p.c.shape[0],) + p.c.shape[1:]), p.c]) for p in parts],
+            axis=-1,
+        )
+        return [float(v) for v in self.x.x], np.ascontiguousarray(c.transpose(1, 0, 2))
 
     def joints(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """q_ref, dq_ref, ddq_ref at t."""

@@ -21,6 +21,7 @@ Fitting the laws is the ``contact`` stage's job.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -35,6 +36,7 @@ from sts_pipeline.model.contact_geometry import (
     ratio_rates,
     stretch_ratio,
 )
+from sts_pipeline.model.kernels import chair_points
 
 if TYPE_CHECKING:  # pragma: no cover
     from sts_pipeline.model.fourlink import FourLinkModel
@@ -163,6 +165,24 @@ class GaussianContact:
     def packed(self) -> np.ndarray:
         """(30,) float64: vertical a, b, c then horizontal a, b, c (``gaussian_forces_kernel``)."""
         return np.concatenate([self.vertical.packed(), self.horizontal.packed()])
+
+    def state_law(self, model: FourLinkModel) -> Callable[..., tuple[float, float]]:
+        """``forces`` bound to ``model`` for one state at a time (ODE right-hand sides).
+
+        Returns ``f(q, dq=None) -> (F_bx, F_by)`` [N] for q of shape (n_dof,): the chair
+        points from the model core's numba kernel, lambda and eta as in
+        ``stretch_ratio`` / ``displacement_ratio``, the law from ``gaussian_forces_kernel``.
+        Equal to ``forces`` to rounding (tests/test_model_contact.py).
+        """
+        geom = _geometry(self.geometry, model)
+        params, packed = np.asarray(model.params, dtype=float), self.packed()
+        seat, L, x_ref, R = geom.seat_height_m, geom.L_m, geom.x_ref_m, geom.R_m
+
+        def forces(q: np.ndarray, dq: np.ndarray | None = None) -> tuple[float, float]:
+            x_px, y_py = chair_points(params, q)
+            return gaussian_forces_kernel(packed, (y_py - seat) / L, (x_px - x_ref) / R)
+
+        return forces
 
 
 def _shear_gate(lam, fx) -> np.ndarray:
