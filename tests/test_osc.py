@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import scipy.linalg
 
 from sts_pipeline.control.osc import (
     AnalyticController,
     OscSettings,
+    null_space_basis,
     null_space_projector,
     osc_accelerations,
     osc_torques,
@@ -79,6 +81,65 @@ def test_projector_is_the_orthogonal_null_space_projector(approach):
         np.testing.assert_allclose(P, P.T, atol=1e-15)
         assert round(np.trace(P)) == 4 - J.shape[0]
         np.testing.assert_allclose(P, np.eye(4) - np.linalg.pinv(J) @ J, atol=1e-13)
+
+
+@pytest.mark.parametrize("m", [2, 3])
+def test_closed_form_null_space_basis_equals_the_svd_projector(m):
+    """The cofactor basis is orthonormal, spans N(J) and gives scipy's projector N N^T."""
+    rng = np.random.default_rng(11 + m)
+    approach = "two" if m == 2 else "one"
+    Js = [MODEL.task_jacobian(q, approach) for q in _states(20, seed=m)[0]]
+    Js += [rng.normal(size=(m, 4)) * rng.uniform(0.01, 100.0, 4) for _ in range(200)]
+    for J in Js:
+        N = null_space_basis(J)
+        assert N.shape == (4, 4 - m)
+        assert np.abs(J @ N).max() < 1e-13 * np.abs(J).max()
+        np.testing.assert_allclose(N.T @ N, np.eye(4 - m), atol=1e-13)
+        S = scipy.linalg.null_space(J)
+        np.testing.assert_allclose(N @ N.T, S @ S.T, atol=1e-12)
+
+
+def test_null_space_basis_of_a_rank_deficient_jacobian_falls_back_to_the_svd():
+    J = MODEL.task_jacobian(DEMO.q[50], "one")
+    J[2] = 2.0 * J[0] - J[1]  # rank 2: the null space is two-dimensional
+    N, S = null_space_basis(J), scipy.linalg.null_space(J)
+    assert N.shape == S.shape == (4, 2)
+    np.testing.assert_allclose(N @ N.T, S @ S.T, atol=1e-12)
+    assert null_space_basis(np.zeros((2, 4))).shape == (4, 4)
+
+
+def test_controller_chair_force_equals_the_contact_law():
+    """The one-state chair force of the right-hand side (numba kernels) equals ``forces``."""
+    s = _settings("one", "inertia")
+    ref = build_reference(
+        model=MODEL, time_s=DEMO.time_s, q=DEMO.q, dq=DEMO.dq, ddq=DEMO.ddq, approach="one",
+        rows=s.task_rows,
+    )  # fmt: skip
+    ctl = AnalyticController(model=MODEL, reference=ref, settings=s, contact=DEMO.contact)
+    n_seated = 0
+    for q, dq in zip(DEMO.q[::7], DEMO.dq[::7], strict=True):
+        F = ctl._chair_force(q, dq)
+        expected = DEMO.contact.forces(MODEL, q, dq)
+        np.testing.assert_allclose(F, expected, rtol=1e-12, atol=1e-9)
+        n_seated += expected[1] > 10.0
+    assert 0 < n_seated < len(DEMO.q[::7])  # seated and standing states both covered
+
+
+@pytest.mark.parametrize("approach", ["one", "two"])
+def test_task_reference_at_one_instant_equals_the_ppoly(approach):
+    s = _settings(approach)
+    ref = build_reference(
+        model=MODEL, time_s=DEMO.time_s, q=DEMO.q, dq=DEMO.dq, ddq=DEMO.ddq,
+        approach=approach, rows=s.task_rows,
+    )  # fmt: skip
+    rng = np.random.default_rng(5)
+    # inside intervals, on knots, at both ends and beyond them (extrapolation)
+    ts = np.concatenate([rng.uniform(0.0, 3.0, 50), DEMO.time_s[::37], [0.0, 3.0, -0.01, 3.02]])
+    for t in ts:
+        for k, got in enumerate(ref.task(float(t))):
+            want = ref.x(t, k)
+            assert got.shape == (len(s.task_rows),)
+            np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12 * max(1, 10**k))
 
 
 def test_weighted_pseudo_inverse_is_a_right_inverse():
