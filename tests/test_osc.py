@@ -9,6 +9,7 @@ import scipy.linalg
 from sts_pipeline.control.osc import (
     AnalyticController,
     OscSettings,
+    SingularConfigurationError,
     null_space_basis,
     null_space_projector,
     osc_accelerations,
@@ -35,6 +36,17 @@ def _states(n=8, seed=1):
 def _settings(approach="one", posture="inertia", **kw):
     kw.setdefault("phi1_des_rad", float(DEMO.q[-1, 0]))
     return OscSettings.thesis_defaults(approach=approach, posture=posture, **kw)
+
+
+def _reference(s):
+    return build_reference(
+        model=MODEL, time_s=DEMO.time_s, q=DEMO.q, dq=DEMO.dq, ddq=DEMO.ddq,
+        approach=s.model_approach, rows=s.task_rows,
+    )  # fmt: skip
+
+
+def _controller(s, contact=DEMO.contact):
+    return AnalyticController(model=MODEL, reference=_reference(s), settings=s, contact=contact)
 
 
 def _consistency_residual(J, A, Jpinv):
@@ -111,11 +123,7 @@ def test_null_space_basis_of_a_rank_deficient_jacobian_falls_back_to_the_svd():
 def test_controller_chair_force_equals_the_contact_law():
     """The one-state chair force of the right-hand side (numba kernels) equals ``forces``."""
     s = _settings("one", "inertia")
-    ref = build_reference(
-        model=MODEL, time_s=DEMO.time_s, q=DEMO.q, dq=DEMO.dq, ddq=DEMO.ddq, approach="one",
-        rows=s.task_rows,
-    )  # fmt: skip
-    ctl = AnalyticController(model=MODEL, reference=ref, settings=s, contact=DEMO.contact)
+    ctl = _controller(s)
     n_seated = 0
     for q, dq in zip(DEMO.q[::7], DEMO.dq[::7], strict=True):
         F = ctl._chair_force(q, dq)
@@ -128,10 +136,7 @@ def test_controller_chair_force_equals_the_contact_law():
 @pytest.mark.parametrize("approach", ["one", "two"])
 def test_task_reference_at_one_instant_equals_the_ppoly(approach):
     s = _settings(approach)
-    ref = build_reference(
-        model=MODEL, time_s=DEMO.time_s, q=DEMO.q, dq=DEMO.dq, ddq=DEMO.ddq,
-        approach=approach, rows=s.task_rows,
-    )  # fmt: skip
+    ref = _reference(s)
     rng = np.random.default_rng(5)
     # inside intervals, on knots, at both ends and beyond them (extrapolation)
     ts = np.concatenate([rng.uniform(0.0, 3.0, 50), DEMO.time_s[::37], [0.0, 3.0, -0.01, 3.02]])
@@ -142,6 +147,23 @@ def test_task_reference_at_one_instant_equals_the_ppoly(approach):
             np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12 * max(1, 10**k))
 
 
+def test_singular_task_jacobian_and_non_finite_state_raise_singular_configuration():
+    """A stretched leg (the y row of J vanishes) and a NaN state: SingularConfigurationError,
+    which the scipy path's right-hand side turns into a rejected step."""
+    q = np.full(4, np.pi)
+    J, A = MODEL.task_jacobian(q, "one"), MODEL.mass_matrix(q)
+    assert np.abs(J[1]).max() < 1e-15
+    with pytest.raises(SingularConfigurationError, match="singular task Jacobian"):
+        weighted_pseudo_inverse(J, A)
+    with pytest.raises(SingularConfigurationError):
+        task_pseudo_inverse(J, A, _settings("one"), A_inv=np.linalg.inv(A))
+    s = _settings("one", "inertia")
+    ctl = _controller(s)
+    with pytest.raises(SingularConfigurationError):
+        ctl.closed_loop_accelerations(0.5, np.full(4, np.nan), np.zeros(4))
+    assert np.all(np.isfinite(ctl.closed_loop_accelerations(0.5, DEMO.q[50], DEMO.dq[50])))
+
+
 def test_weighted_pseudo_inverse_is_a_right_inverse():
     rng = np.random.default_rng(3)
     J = rng.normal(size=(2, 4))
@@ -150,10 +172,7 @@ def test_weighted_pseudo_inverse_is_a_right_inverse():
 
 
 def _terms(q, dq, s, t=1.2, offset=0.01):
-    ref = build_reference(
-        model=MODEL, time_s=DEMO.time_s, q=DEMO.q, dq=DEMO.dq, ddq=DEMO.ddq,
-        approach=s.model_approach, rows=s.task_rows,
-    )  # fmt: skip
+    ref = _reference(s)
     x_des, dx_des, ddx_des = ref.task(t)
     return osc_accelerations(
         A=MODEL.mass_matrix(q), Jt=MODEL.task_jacobian(q, s.model_approach),
@@ -215,11 +234,7 @@ def test_zero_error_at_rest_gives_gravity_compensation():
 
 def test_torques_cancel_the_chair_force_in_the_forward_dynamics():
     s = _settings("one", "inertia")
-    ref = build_reference(
-        model=MODEL, time_s=DEMO.time_s, q=DEMO.q, dq=DEMO.dq, ddq=DEMO.ddq, approach="one",
-        rows=s.task_rows,
-    )  # fmt: skip
-    ctl = AnalyticController(model=MODEL, reference=ref, settings=s, contact=DEMO.contact)
+    ctl = _controller(s)
     q, dq, t = DEMO.q[40] + 0.01, DEMO.dq[40], 0.4  # seated: chair force present
     F = DEMO.contact.forces(MODEL, q)
     assert F[1] > 100.0
@@ -227,7 +242,7 @@ def test_torques_cancel_the_chair_force_in_the_forward_dynamics():
     np.testing.assert_allclose(
         MODEL.forward_dynamics(q, dq, gamma, *F), ctl.accelerations(t, q, dq), atol=1e-9
     )
-    no_chair = AnalyticController(model=MODEL, reference=ref, settings=s, contact=None)
+    no_chair = _controller(s, contact=None)
     np.testing.assert_allclose(
         gamma - no_chair.torques(t, q, dq), -MODEL.chair_forces(q, *F), atol=1e-9
     )

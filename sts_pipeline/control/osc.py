@@ -193,9 +193,9 @@ def weighted_pseudo_inverse(
     J^+ : shape (n, m), with ``J J^+ = I``.
     """
     WinvJt = np.linalg.solve(W, J.T) if W_inv is None else W_inv @ J.T
-    M = J @ WinvJt
-    _check_rank(M)
-    return WinvJt @ np.linalg.inv(M)
+    M_inv, s_min, s_max = _symmetric_inverse(J @ WinvJt)
+    _check_rank(s_min, s_max)
+    return WinvJt @ M_inv
 
 
 def task_pseudo_inverse(
@@ -353,13 +353,37 @@ def null_space_projector(J: np.ndarray) -> np.ndarray:
     return N @ N.T
 
 
-def _check_rank(M: np.ndarray) -> None:
-    """Raise for a (numerically) singular symmetric positive definite M = J W^-1 J^T."""
+@njit(cache=True)
+def _symmetric_inverse(M):
+    """(M^-1, smallest, largest eigenvalue) of a small symmetric M.
+
+    LAPACK through numba: one call instead of numpy's eigvalsh + inv, whose
+    per-call overhead dominates at this size. All NaN for a non-finite M; M^-1
+    NaN when M is not positive definite (the caller raises, ``_check_rank``).
+    """
+    n = M.shape[0]
+    if not np.all(np.isfinite(M)):
+        return np.full((n, n), np.nan), np.nan, np.nan
     s = np.linalg.eigvalsh(M)
-    if not s[0] > SINGULAR_RTOL**2 * s[-1]:  # also true for any NaN or infinite eigenvalue
+    if not s[0] > 0.0:
+        return np.full((n, n), np.nan), s[0], s[-1]
+    return np.linalg.inv(M), s[0], s[-1]
+
+
+@njit(cache=True)
+def _mass_matrix_inverse(A):
+    """A^-1 of the (positive definite) mass matrix; NaN for a non-finite A (LAPACK via numba)."""
+    if not np.all(np.isfinite(A)):
+        return np.full(A.shape, np.nan)
+    return np.linalg.inv(A)
+
+
+def _check_rank(s_min: float, s_max: float) -> None:
+    """Raise for a (numerically) singular M = J W^-1 J^T from its eigenvalue range."""
+    if not s_min > SINGULAR_RTOL**2 * s_max:  # also true for any NaN or infinite eigenvalue
         raise SingularConfigurationError(
             "singular task Jacobian (condition number of J W^-1 J^T "
-            f"{s[-1] / max(s[0], 1e-300):.3g})"
+            f"{s_max / max(s_min, 1e-300):.3g})"
         )
 
 
@@ -449,7 +473,7 @@ def osc_accelerations(
     redundant = n > Jt.shape[0]
     # A^-1 once for the inertia-weighted task and posture inverses (eq. 4.28, 4.31)
     if A_inv is None and redundant:
-        A_inv = np.linalg.inv(A)
+        A_inv = _mass_matrix_inverse(A)
     Jt_pinv = task_pseudo_inverse(Jt, A, settings, A_inv=A_inv)
     ddq_task = Jt_pinv @ r
     if settings.posture == "none" or not redundant:
@@ -560,7 +584,7 @@ class AnalyticController:
         """
         q, dq = np.asarray(q, float), np.asarray(dq, float)
         A, b, g, Jb, Jt, Jd, x = self._dynamics(q, dq)
-        A_inv = np.linalg.inv(A)
+        A_inv = _mass_matrix_inverse(A)
         F_bx, F_by = self._chair_force(q, dq)
         Q = Jb[0] * F_bx + Jb[1] * F_by
         ddq = self._terms(t, q, dq, A, Jt, Jd, x, A_inv).ddq
