@@ -109,6 +109,11 @@ def integrate_continuous(
 ) -> Trajectory:
     """Integrate ``ddq = accel(t, q, dq)`` (controller inside the right-hand side).
 
+    ``accel`` must be a pure function of its arguments: it is called once at the
+    initial state before the timing starts (loads the numba caches of the model and
+    controller kernels, ~0.2 s in a fresh process, like the fast path's warm-up), so
+    ``wall_time_s`` is the integration alone.
+
     Raises
     ------
     SimulationError : divergence, non-finite state, singular configuration, failed step
@@ -128,6 +133,8 @@ def integrate_continuous(
             return np.full(2 * n, np.nan)
         return np.concatenate([y[n:], ddq])
 
+    rhs(float(t_eval[0]), y0)  # warm-up, outside the timing
+    last_problem.clear()
     wall = time.perf_counter()
     ys, nfev, nsteps = run_rk45(rhs, y0, t_eval, settings, n, last_problem)
     wall = time.perf_counter() - wall
