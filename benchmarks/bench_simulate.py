@@ -1,6 +1,7 @@
 """Benchmark of ``sts simulate``'s core (prints figures; not a timed test).
 
-    .venv/bin/python benchmarks/bench_simulate.py [--repeats 20] [--batch 1000] [--no-qp]
+    .venv/bin/python benchmarks/bench_simulate.py [--repeats 20] [--scipy-repeats 7]
+        [--batch 1000] [--no-qp] [--sagittal S --model M --contact C]
 
 On the exact-model demo trial (``sts_pipeline.control.reference.demo_trial``,
 7 s, thesis tolerances rtol 1e-5 / atol 1e-9, 1 ms output):
@@ -9,7 +10,10 @@ On the exact-model demo trial (``sts_pipeline.control.reference.demo_trial``,
    median wall time over ``--repeats`` runs after a warm-up (the thesis's
    target: <= 10 ms) and the maximum difference to the scipy path [rad];
 2. the plain scipy path (``solve_ivp``-equivalent RK45 with the controller,
-   the chair force and the forward dynamics in every call);
+   the chair force and the forward dynamics in every call): median integration
+   wall time over ``--scipy-repeats`` runs, per right-hand-side call, and a
+   breakdown of one right-hand-side call into its parts (best of 3 x 2000 calls
+   at one state of the run);
 3. every approach (one, two) x posture inverse (none, inertia, moore_penrose,
    general), both paths;
 4. one QP run (cvxpy + Clarabel at 1 kHz zero-order hold);
@@ -23,6 +27,7 @@ import argparse
 import os
 import statistics
 import time
+import timeit
 
 import numpy as np
 
@@ -71,9 +76,50 @@ def _trial_from_files(args):
                      dq=dq, ddq=ddq)  # fmt: skip
 
 
+def _best_us(f, number=2000, repeat=3) -> float:
+    f()
+    return 1e6 * min(timeit.repeat(f, number=number, repeat=repeat)) / number
+
+
+def _rhs_breakdown(ctl, run) -> None:
+    """Time one scipy-path right-hand-side call and its parts at a mid-run state."""
+    from sts_pipeline.control import osc as o
+
+    k = len(run.t) // 2
+    t, q, dq = float(run.t[k] - run.t[0]), run.q[k].copy(), run.dq[k].copy()
+    A, b, g, Jb, Jt, Jd, x = ctl._dynamics(q, dq)
+    A_inv = o._mass_matrix_inverse(A)
+    xd, dxd, ddxd = ctl.reference.task(t)
+    s = ctl.settings
+    parts = {
+        "whole call (closed_loop_accelerations)": lambda: ctl.closed_loop_accelerations(t, q, dq),
+        "model kernels (A, b, g, J_b, J_t, dJ_t dq, head pose)": lambda: ctl._dynamics(q, dq),
+        "chair force (contact law, once)": lambda: ctl._chair_force(q, dq),
+        "task reference (x, dx, ddx des)": lambda: ctl.reference.task(t),
+        "A^-1": lambda: o._mass_matrix_inverse(A),
+        "osc_accelerations (eq. 4.19-4.31)": lambda: o.osc_accelerations(
+            A=A, Jt=Jt, Jt_dot_dq=Jd, x=x, x_des=xd, dx_des=dxd, ddx_des=ddxd, dq=dq,
+            phi1=q[0], settings=s, A_inv=A_inv),
+        "  of which task pseudo-inverse (eq. 4.28)": lambda: o.task_pseudo_inverse(
+            Jt, A, s, A_inv=A_inv),
+        "  of which null-space projector (eq. 4.17)": lambda: o.null_space_projector(Jt),
+        "  (scipy.linalg.null_space N N^T, for comparison)": lambda: _svd_projector(Jt),
+    }  # fmt: skip
+    for name, f in parts.items():
+        print(f"    {name:52s} {_best_us(f):7.2f} us")
+
+
+def _svd_projector(J):
+    import scipy.linalg
+
+    N = scipy.linalg.null_space(J)
+    return N @ N.T
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=20)
+    ap.add_argument("--scipy-repeats", type=int, default=7)
     ap.add_argument("--batch", type=int, default=1000)
     ap.add_argument("--no-qp", action="store_true")
     ap.add_argument("--sagittal", default=None, help="use this trial instead of the demo")
@@ -108,12 +154,20 @@ def main() -> None:
         f" (min {1e3 * min(times):.2f}, max {1e3 * max(times):.2f}; {tr.nfev} rhs evaluations,"
         f" {tr.n_steps} steps)"
     )
-    plain = _sim(demo, osc, fast=False)
     a = _sim(demo, osc, fast=True)
+    runs = [_sim(demo, osc, fast=False) for _ in range(args.scipy_repeats)]
+    plain = runs[-1]
+    times = [r.trajectory.wall_time_s for r in runs]
+    nfev = plain.trajectory.nfev
     print(
-        f"[2] scipy path, same run: {plain.wall_time_s:.3f} s ({plain.trajectory.nfev} rhs); "
+        f"[2] scipy path, same run: {med} {statistics.median(times):.3f} s of {len(runs)} "
+        f"(min {min(times):.3f}, max {max(times):.3f}; {nfev} rhs, "
+        f"{1e6 * statistics.median(times) / nfev:.1f} us per rhs incl. RK45); "
         f"max |q_fast - q_scipy| = {np.abs(a.q - plain.q).max():.2e} rad"
     )
+    ctl = AnalyticController(model=demo.model, reference=ref, settings=osc,
+                             contact=demo.contact)  # fmt: skip
+    _rhs_breakdown(ctl, plain)
 
     # 3. every combination
     print(f"[3] approach x posture ({t_end:.2f} s): fast [ms] | scipy [s] | max angle err [deg] | "
@@ -145,8 +199,6 @@ def main() -> None:
             f"cvxpy/Clarabel, max {st['max_iterations']} iterations); "
             f"max |q_qp - q_analytic (continuous)| = {np.abs(r.q - a.q).max():.2e} rad"
         )
-        ctl = AnalyticController(model=demo.model, reference=ref, settings=osc,
-                                 contact=demo.contact)  # fmt: skip
         z = integrate_zoh(control=ctl.torques, plant=plant_accelerations(demo.model, demo.contact),
                           q0=demo.q[0], dq0=demo.dq[0], t_end_s=t_end, control_rate_hz=1000.0,
                           settings=integ)  # fmt: skip
