@@ -289,20 +289,30 @@ def test_motion_is_plausible_for_the_thesis_cohort():
         assert 30 < flexion < 45, k
         rock = np.rad2deg(np.ptp(traj.q[:, 0]))
         assert 0.5 < rock < 2.0
-        assert 1.5 <= params.rise_s <= 2.5 and 1.5 <= params.sit_s <= 2.5
+        # movement onset (first trunk motion) to standing; self-paced rises of healthy
+        # adults take about 1.5-3 s (docs/synth.md)
+        assert 1.5 <= params.rise_s <= 3.0 and 1.5 <= params.sit_s <= 2.5
 
 
-def test_thesis_trial_torques_in_range():
+#: Peak extension moments of self-paced rises [N m/kg], Yoshioka et al. 2007 (BioMed Eng
+#: OnLine 6:26; docs/synth.md): the range over 5e6 computed rises built from 85 measured ones.
+PUBLISHED_PEAK_N_M_PER_KG = {"hip": (0.24, 1.92), "knee": (0.51, 1.97), "ankle": (-0.11, 1.32)}
+
+
+def test_thesis_cohort_torques_in_published_range():
     subject = build_subject(SUBJECTS["thesis"])
-    (rng,) = trial_generators(20240, 1)
-    trial = generate_trial(subject, draw_trial(subject.spec, rng), rng, trial="trial01")
-    s = trial.truth["summary"]
-    peak = s["peak_tau_extension_Nm_per_side"]
-    assert 50 < peak["hip"] < 120 and 50 < peak["knee"] < 120 and 25 < peak["ankle"] < 90
-    assert s["seated_chair_load_pct_bw"] == pytest.approx(89.0, abs=0.5)
-    stand = s["standing_tau_extension_Nm_per_side"]
-    assert all(abs(stand[j]) < 15 for j in ("hip", "knee", "ankle"))
-    assert trial.truth["lab_frame"]["forward_label"] == "-y"
+    for k, rng in enumerate(trial_generators(20240, 5)):
+        trial = generate_trial(subject, draw_trial(subject.spec, rng), rng, trial=f"t{k}")
+        s = trial.truth["summary"]
+        peak = s["peak_tau_extension_Nm_per_side"]
+        for joint, (lo, hi) in PUBLISHED_PEAK_N_M_PER_KG.items():
+            assert lo <= peak[joint] / subject.spec.mass_kg <= hi, (k, joint, peak[joint])
+        # the thesis's own peaks (5.1, same subject and model): hip > knee
+        assert peak["hip"] > peak["knee"]
+        assert s["seated_chair_load_pct_bw"] == pytest.approx(89.0, abs=0.5)
+        stand = s["standing_tau_extension_Nm_per_side"]
+        assert all(abs(stand[j]) < 15 for j in ("hip", "knee", "ankle"))
+        assert trial.truth["lab_frame"]["forward_label"] == "-y"
 
 
 def test_bad_arguments_exit_2(tmp_path, capsys):

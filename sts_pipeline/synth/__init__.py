@@ -58,7 +58,6 @@ from sts_pipeline.synth.cohort import (
 )
 from sts_pipeline.synth.markers import add_artefacts, place_markers
 from sts_pipeline.synth.motion import (
-    U_LATE,
     RiseMotion,
     RiseParameters,
     rise_motion,
@@ -119,9 +118,9 @@ def _seat_off_time(model: FourLinkModel, motion: RiseMotion, level_m: float) -> 
         return float(model.chair_points(q)[1][0, 1]) - level_m
 
     t0 = motion.onset_s
-    t1 = motion.onset_s + U_LATE * motion.rise_s
+    t1 = motion.onset_s + motion.late_u * motion.rise_s
     if height(t0) >= 0 or height(t1) <= 0:
-        raise ValueError("the leg path does not lift the hip to lambda = 1 before U_LATE")
+        raise ValueError("the leg path does not lift the hip to lambda = 1 before late_u")
     grid = np.linspace(t0, t1, 200)
     h = np.array([height(t) for t in grid])
     k = int(np.argmax(h >= 0))

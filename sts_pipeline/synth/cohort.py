@@ -98,7 +98,7 @@ class SubjectSpec:
     analog_rate_hz: float = 1000.0
     default_trials: int = 5
     sit_s: tuple[float, float] = (1.5, 2.5)
-    rise_s: tuple[float, float] = (1.8, 2.2)
+    rise_s: tuple[float, float] = (2.1, 2.7)
     stand_s: tuple[float, float] = (1.5, 2.5)
     trunk_flexion_rad: tuple[float, float] = (float(np.deg2rad(39.0)), float(np.deg2rad(50.0)))
     trunk_final_rad: tuple[float, float] = (float(np.deg2rad(0.0)), float(np.deg2rad(2.0)))
@@ -124,9 +124,9 @@ SUBJECTS: dict[str, SubjectSpec] = {
         facing_lab=(1.0, 0.0, 0.0),
         origin_lab_m=(-0.4, 0.3, 0.0),
         default_trials=2,
-        sit_s=(1.0, 1.0),
-        rise_s=(2.0, 2.0),
-        stand_s=(1.0, 1.0),
+        sit_s=(0.8, 0.8),
+        rise_s=(2.4, 2.4),
+        stand_s=(0.8, 0.8),
     ),
 }
 

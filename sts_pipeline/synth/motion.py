@@ -35,7 +35,7 @@ THESIS_PHI3_SIT = np.deg2rad(254.7995)
 THESIS_PHI4_SIT = np.deg2rad(184.6103)
 
 #: Normalised rise time after which per-trial variation of the legs may act.
-U_LATE = 0.45
+U_LATE = 0.54
 
 
 def smoothstep7(u) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -114,19 +114,25 @@ class LegPath:
     thigh_lift_rad : thigh rotation that lifts the hip off the seat (phi3 decreases) [rad]
     thigh_u : window of the lift
     rock_rad : heel lift of the feet around seat-off (phi1 decreases) [rad]
-    rock_u : window of the heel lift; it is undone over (``U_LATE``, 0.92)
+    rock_u : window of the heel lift; it is undone over (``late_u``, ``rock_return_u1``)
     trunk_flexion_u : window of the forward trunk step
     trunk_extension_u : window of the trunk extension step
+    late_u : end of the fixed leg path; per-trial leg variation starts here
+    rock_return_u1 : end of the return of the heel lift
+    legs_final_u1 : end of the legs' steps to the standing posture
     """
 
     shank_forward_rad: float = float(np.deg2rad(12.0))
-    shank_u: tuple[float, float] = (0.0, 0.50)
+    shank_u: tuple[float, float] = (0.21, 0.57)
     thigh_lift_rad: float = float(np.deg2rad(16.0))
-    thigh_u: tuple[float, float] = (0.0, 0.50)
+    thigh_u: tuple[float, float] = (0.21, 0.57)
     rock_rad: float = float(np.deg2rad(1.2))
-    rock_u: tuple[float, float] = (0.18, 0.45)
-    trunk_flexion_u: tuple[float, float] = (0.0, 0.50)
-    trunk_extension_u: tuple[float, float] = (0.40, 1.0)
+    rock_u: tuple[float, float] = (0.36, U_LATE)
+    trunk_flexion_u: tuple[float, float] = (0.0, 0.61)
+    trunk_extension_u: tuple[float, float] = (U_LATE, 1.0)
+    late_u: float = U_LATE
+    rock_return_u1: float = 0.87
+    legs_final_u1: float = 0.93
 
 
 @dataclass(frozen=True)
@@ -158,6 +164,7 @@ class RiseMotion:
 
     q_sit: np.ndarray
     steps: tuple[Step, ...]
+    late_u: float
     onset_s: float
     rise_s: float
     duration_s: float
@@ -220,15 +227,16 @@ def rise_motion(
     q_sit = np.asarray(q_sit, dtype=float)
     lp = leg_path
     flex = params.trunk_flexion_rad
+    stand = np.pi + np.array([0.0, params.shank_final_rad, params.thigh_final_rad, 0.0])
     steps = [
         # Legs: fixed path up to U_LATE (identical for all trials of a subject) ...
         Step(0, -lp.rock_rad, *lp.rock_u),
         Step(1, -lp.shank_forward_rad, *lp.shank_u),
         Step(2, -lp.thigh_lift_rad, *lp.thigh_u),
         # ... per-trial variation only after U_LATE (standing posture) ...
-        Step(0, +lp.rock_rad, U_LATE, 0.92),
-        Step(1, (np.pi + params.shank_final_rad) - (q_sit[1] - lp.shank_forward_rad), U_LATE, 1.0),
-        Step(2, (np.pi + params.thigh_final_rad) - (q_sit[2] - lp.thigh_lift_rad), U_LATE, 1.0),
+        Step(0, +lp.rock_rad, lp.late_u, lp.rock_return_u1),
+        Step(1, stand[1] - (q_sit[1] - lp.shank_forward_rad), lp.late_u, lp.legs_final_u1),
+        Step(2, stand[2] - (q_sit[2] - lp.thigh_lift_rad), lp.late_u, lp.legs_final_u1),
         # ... trunk: forward flexion, then extension to the standing lean.
         Step(3, -flex, *lp.trunk_flexion_u),
         Step(3, (np.pi + params.trunk_final_rad) - (q_sit[3] - flex), *lp.trunk_extension_u),
@@ -236,6 +244,7 @@ def rise_motion(
     return RiseMotion(
         q_sit=q_sit,
         steps=tuple(steps),
+        late_u=lp.late_u,
         onset_s=params.sit_s,
         rise_s=params.rise_s,
         duration_s=params.duration_s,
