@@ -36,7 +36,9 @@ simulate:
   triple_pendulum: true
   qp:
     enabled: true
-    what_if_knee_strength: 0.4   # of 160 N m per side; the demo needs ~70 N m, so 0.6 would not bind
+    what_if_knee_strength: 0.15   # of 160 N m per side = 24 N m; the demo rise needs ~35 N m
+    knee_limit_run: true   # QP with the knee kept out of hyperextension (docs/osc.md)
+    knee_min_rad: 0.0
 
 baseline:
   enabled: true

@@ -175,7 +175,7 @@ class Method:
     Attributes
     ----------
     key : file stem ("one_inertia_analytic", "baseline")
-    family : "osc" | "qp" | "qp_whatif" | "triple" | "baseline"
+    family : "osc" | "qp" | "qp_whatif" | "qp_limit" | "triple" | "baseline"
     approach, posture, controller : parts of the stem ("" when not applicable)
     label : human-readable variant name
     """
@@ -188,7 +188,9 @@ class Method:
     label: str
 
 
-def method_from_key(key: str, *, knee_strength: float | None = None) -> Method:
+def method_from_key(
+    key: str, *, knee_strength: float | None = None, knee_min_rad: float | None = None
+) -> Method:
     """Parse a simulate output stem ``{approach}_{posture}_{controller}`` or "baseline"."""
     if key == "baseline":
         return Method(
@@ -224,6 +226,16 @@ def method_from_key(key: str, *, knee_strength: float | None = None) -> Method:
             controller,
             f"QP what-if: knee strength{pct}, {alabel}, {plabel}",
         )
+    if controller == "qplimit":
+        lim = "" if knee_min_rad is None else f" {math.degrees(knee_min_rad):.0f} deg"
+        return Method(
+            key,
+            "qp_limit",
+            approach,
+            posture,
+            controller,
+            f"QP knee-angle limit{lim}, {alabel}, {plabel}",
+        )
     if controller == "qp":
         return Method(key, "qp", approach, posture, controller, f"QP {alabel}, {plabel}")
     return Method(key, "osc", approach, posture, controller, f"{alabel}, {plabel}, {controller}")
@@ -244,10 +256,15 @@ def configured_methods(
     qp = simulate_cfg.get("qp") or {}
     if qp.get("enabled", False):
         keys += ["one_inertia_qp", "one_inertia_qpweak"]
+        if qp.get("knee_limit_run", False):
+            keys.append("one_inertia_qplimit")
     if baseline_cfg.get("enabled", False):
         keys.append("baseline")
     knee = qp.get("what_if_knee_strength")
-    return [method_from_key(k, knee_strength=knee) for k in dict.fromkeys(keys)]
+    knee_min = qp.get("knee_min_rad", 0.0)
+    return [
+        method_from_key(k, knee_strength=knee, knee_min_rad=knee_min) for k in dict.fromkeys(keys)
+    ]
 
 
 def _lookup(summary: Mapping[str, Any], *names: str) -> Any:
@@ -1247,6 +1264,22 @@ class ReportBuilder:
                         f"controller {_fmt(deg * d)} deg (inactive torque bounds); "
                         f"{_fmt(row.get('compute_time_s'))} s</li>"
                     )
+            elif row["method"] == "qp_limit":
+                base = self._outcome_of(row, "one_inertia_analytic")
+                base_angle = (
+                    reduce_max(_lookup(base.summary, "angle_err_max_rad"))
+                    if base is not None and base.summary is not None
+                    else math.nan
+                )
+                mark = "✔" if angle <= math.radians(2.0) else "✘"
+                items.append(
+                    f"<li><b>{_e(row['variant'])}</b>{where}: max link-angle error "
+                    f"{_fmt(deg * angle)} deg (thesis 2) {mark} (analytic controller, no joint "
+                    "limits: "
+                    f"{_fmt(deg * base_angle)} deg), "
+                    f"head error max {_fmt(1000 * row.get('head_pos_err_max_m', math.nan))} mm"
+                    "</li>"
+                )
             elif row["method"] == "qp_whatif":
                 verdict = (
                     "does not reproduce the measured rise"
@@ -1950,15 +1983,20 @@ class ReportBuilder:
         parts = [
             "<p>The QP controller (cvxpy + Clarabel) with inactive bounds should reproduce the "
             "analytic controller; the what-if limits the knee to a fraction of the Schultz et "
-            "al. strength (thesis 5.1: hip 126, knee 160, ankle 44 N·m per side), which the "
-            "analytic controller cannot express.</p>"
+            "al. strength (thesis 5.1: hip 126, knee 160, ankle 44 N·m per side), and the "
+            "knee-limit run keeps the knee out of hyperextension: bounds the analytic "
+            "controller cannot express.</p>"
         ]
         scale = (self.config.get("simulate", {}).get("qp") or {}).get("what_if_knee_strength")
         for s in self.subjects:
             for tname in s.simulate_trials:
                 t = s.trials.get(tname)
                 runs = self._runs(s.name, tname)
-                sel = [runs[k] for k in runs if runs[k].method.family in ("qp", "qp_whatif")]
+                sel = [
+                    runs[k]
+                    for k in runs
+                    if runs[k].method.family in ("qp", "qp_whatif", "qp_limit")
+                ]
                 if not sel:
                     continue
                 parts.append(f"<h3>{_e(s.name)} / {_e(tname)}</h3>")
@@ -2294,6 +2332,8 @@ def _short(method: Method) -> str:
         return "QP what-if (" + method.label.split(",")[0].removeprefix("QP what-if: ") + ")"
     if method.family == "qp":
         return "QP (inactive bounds)"
+    if method.family == "qp_limit":
+        return "QP (knee-angle limit)"
     return "analytic controller"
 
 

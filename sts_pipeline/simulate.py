@@ -602,7 +602,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         metavar="RAD",
         help="lower/upper joint-angle limits [rad] of toe (phi1), ankle "
-        "(phi2-phi1), knee (phi3-phi2), hip (phi4-phi3): lo hi lo hi ...",
+        "(phi2-phi1), knee (phi3-phi2), hip (phi4-phi3): lo hi lo hi ...; nan (or inf) "
+        "leaves that side unbounded (argparse would read -inf as an option), e.g. "
+        "'nan nan nan nan 0 nan nan nan' keeps the knee out of hyperextension",
     )
     q.add_argument(
         "--foot-angle-margin-rad",
@@ -657,8 +659,10 @@ def settings_from_args(
             )
         angles = None
         if args.angle_limits is not None:
-            a = args.angle_limits
-            angles = tuple((a[2 * k], a[2 * k + 1]) for k in range(4))
+            a = [float(v) for v in args.angle_limits]
+            lo = [-np.inf if np.isnan(a[2 * k]) else a[2 * k] for k in range(4)]
+            hi = [np.inf if np.isnan(a[2 * k + 1]) else a[2 * k + 1] for k in range(4)]
+            angles = tuple(zip(lo, hi, strict=True))
         elif limits is not None and args.foot_angle_margin_rad >= 0 and phi1_range is not None:
             # foot on the floor: the toe angle stays in its measured range (+- margin)
             m = args.foot_angle_margin_rad

@@ -39,6 +39,7 @@ KNOWN_ANGLE_ERR_MAX_RAD = {
     "triple_none_analytic": 0.12,
     "one_inertia_qp": 0.01,
     "one_inertia_qpweak": 0.09,
+    "one_inertia_qplimit": 0.015,
 }
 
 

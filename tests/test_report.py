@@ -59,6 +59,7 @@ def test_configured_methods_mirror_the_workflow():
         "triple_none_analytic",
         "one_inertia_qp",
         "one_inertia_qpweak",
+        "one_inertia_qplimit",
         "baseline",
     ]
     no_extras = configured_methods(
@@ -71,6 +72,8 @@ def test_method_labels_and_families():
     assert method_from_key("one_moore_penrose_analytic").posture == "moore_penrose"
     weak = method_from_key("one_inertia_qpweak", knee_strength=0.6)
     assert weak.family == "qp_whatif" and "60 %" in weak.label
+    limit = method_from_key("one_inertia_qplimit", knee_min_rad=0.0)
+    assert limit.family == "qp_limit" and "0 deg" in limit.label
     assert method_from_key("triple_none_analytic").family == "triple"
     assert method_from_key("baseline").family == "baseline"
 

@@ -11,7 +11,7 @@ wildcard_constraints:
     trial=r"[A-Za-z0-9_\-]+",
     approach=r"one|two|triple",
     posture=r"none|inertia|moore_penrose|general",
-    controller=r"analytic|qp|qpweak",
+    controller=r"analytic|qp|qpweak|qplimit",
 
 
 def subject_cfg(wildcards):
@@ -71,6 +71,8 @@ def simulation_runs(subject, trial):
         runs.append("triple_none_analytic")
     if SIM["qp"]["enabled"]:
         runs += ["one_inertia_qp", "one_inertia_qpweak"]
+        if SIM["qp"]["knee_limit_run"]:
+            runs.append("one_inertia_qplimit")
     base = f"{RESULTS}/simulate/{subject}/{trial}"
     return [f"{base}/{run}.json" for run in dict.fromkeys(runs)]
 
@@ -137,7 +139,8 @@ def model_params(wildcards):
 
 
 def controller_options(wildcards):
-    """Controller flags: the QP what-if weakens the knee (thesis 5.1: Schultz et al.)."""
+    """Controller flags: the QP what-if weakens the knee (thesis 5.1: Schultz et al.);
+    qplimit bounds the knee angle from below (no hyperextension by default)."""
     if wildcards.controller == "analytic":
         return "--controller analytic"
     rate = f"--control-rate-hz {SIM['qp']['control_rate_hz']}"
@@ -145,6 +148,12 @@ def controller_options(wildcards):
         knee = SIM["qp"]["what_if_knee_strength"]
         return (
             f"--controller qp {rate} --torque-limit-scale 1 {knee} inf --label qpweak"
+        )
+    if wildcards.controller == "qplimit":
+        knee_min = SIM["qp"]["knee_min_rad"]
+        return (
+            f"--controller qp {rate} --angle-limits nan nan nan nan {knee_min} nan nan nan "
+            "--label qplimit"
         )
     return f"--controller qp {rate}"
 
