@@ -118,3 +118,24 @@ def test_qp_closed_loop_equals_analytic_closed_loop_under_zero_order_hold():
     b = integrate_zoh(control=qpc.torques, **kw)
     assert np.abs(a.q - b.q).max() < 1e-6
     assert b.n_control == 240
+
+
+def test_knee_angle_limit_keeps_the_knee_out_of_hyperextension():
+    """The qplimit run's bound: knee (phi3 - phi2) >= 0 over the look-ahead horizon."""
+    qp = QpSettings(angle_limits_rad=((-np.inf, np.inf), (-np.inf, np.inf), (0.0, np.inf),
+                                      (-np.inf, np.inf)), angle_horizon_s=0.05)  # fmt: skip
+    _, ana, qpc = _setup("one", "inertia", qp)
+    t = 2.0
+    # a nearly straight standing leg whose knee is extending fast (0.01 rad flexed, -1 rad/s)
+    q = np.array([DEMO.q[-1, 0], np.pi - 0.02, np.pi - 0.01, np.pi])
+    dq = np.array([0.0, 0.5, -0.5, 0.0])
+    h = qp.angle_horizon_s
+
+    def knee_ahead(ddq):
+        return (q[2] - q[1]) + h * (dq[2] - dq[1]) + 0.5 * h**2 * (ddq[2] - ddq[1])
+
+    assert knee_ahead(ana.accelerations(t, q, dq)) < -1e-3  # unbounded: into hyperextension
+    ddq, gamma = qpc.solve_step(t, q, dq)
+    assert knee_ahead(ddq) >= -1e-7
+    F = DEMO.contact.forces(qpc.model, q, dq)
+    np.testing.assert_allclose(qpc.model.inverse_dynamics(q, dq, ddq, *F), gamma, atol=1e-6)
