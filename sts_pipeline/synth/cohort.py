@@ -2,9 +2,10 @@
 
 Two cohorts of the same subject (the thesis's: 1.59 m, 48 kg, Table 3.1):
 
-* ``thesis`` (default): five trials, seated 1.5-2.5 s, rise 1.8-2.2 s,
-  standing 1.5-2.5 s, facing lab -Y (Vicon's usual walkway direction);
-* ``ci``: two short trials (1 s seated, 2 s rise, 1 s standing, about 4 s),
+* ``thesis`` (default): five trials, seated 1.5-2.5 s, rise 2.1-2.7 s (first
+  trunk movement to standing), standing 1.5-2.5 s, facing lab -Y (Vicon's
+  usual walkway direction);
+* ``ci``: two short trials (0.8 s seated, 2.4 s rise, 0.8 s standing, 4 s),
   facing lab +X so that the pipeline's facing detection is exercised.
 
 The true chair-contact law is a gauss5 law (thesis eq. 3.7) shaped like

@@ -15,7 +15,10 @@ The rise is described on a normalised time ``u = (t - t_onset) / T_rise``:
   and seat-off is where the stretch ratio reaches 1: lambda = 1 and eta = 1
   coincide by construction; see docs/synth.md); per-trial variation of the
   legs enters only after ``u = U_LATE`` (final standing posture);
-* the trunk (phi4) flexes forward and then extends, with a per-trial
+* the trunk (phi4) starts first (flexion-momentum phase: it flexes alone
+  for the first 0.21 of the rise, as measured rises do; starting trunk and
+  legs together needed trunk accelerations that pushed the ankle torques
+  above published ranges), flexes forward and then extends, with a per-trial
   amplitude, and ends near the vertical;
 * the feet rock by less than 2 degrees (heel lift around seat-off).
 
@@ -102,10 +105,11 @@ class RiseParameters:
 class LegPath:
     """The subject's fixed leg path up to ``U_LATE`` (shared by all trials).
 
-    Windows are (u0, u1) in normalised rise time. The defaults were tuned on
-    the thesis subject so that seat-off (lambda = 1) falls at peak trunk
-    flexion (u ~ 0.40) and the per-side peak torques are of the thesis's order
-    (docs/synth.md).
+    Windows are (u0, u1) in normalised rise time (u = 0: the first, trunk
+    movement). The defaults were tuned on the thesis subject: the trunk flexes
+    alone for the first 0.21 (flexion-momentum phase), seat-off (lambda = 1)
+    falls at u ~ 0.50 shortly before peak trunk flexion (u ~ 0.57), and the
+    per-side peak torques are inside published ranges (docs/synth.md).
 
     Attributes
     ----------
