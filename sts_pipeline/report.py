@@ -214,31 +214,15 @@ def method_from_key(
             "triple pendulum (foot fixed), " + controller,
         )
     alabel = APPROACH_LABEL.get(approach, approach)
-    if controller == "analytic":
-        return Method(key, "osc", approach, posture, controller, f"OSC {alabel}, {plabel}")
-    if controller == "qpweak":
-        pct = "" if knee_strength is None else f" {100 * knee_strength:.0f} %"
-        return Method(
-            key,
-            "qp_whatif",
-            approach,
-            posture,
-            controller,
-            f"QP what-if: knee strength{pct}, {alabel}, {plabel}",
-        )
-    if controller == "qplimit":
-        lim = "" if knee_min_rad is None else f" {math.degrees(knee_min_rad):.0f} deg"
-        return Method(
-            key,
-            "qp_limit",
-            approach,
-            posture,
-            controller,
-            f"QP knee-angle limit{lim}, {alabel}, {plabel}",
-        )
-    if controller == "qp":
-        return Method(key, "qp", approach, posture, controller, f"QP {alabel}, {plabel}")
-    return Method(key, "osc", approach, posture, controller, f"{alabel}, {plabel}, {controller}")
+    pct = "" if knee_strength is None else f" {100 * knee_strength:.0f} %"
+    lim = "" if knee_min_rad is None else f" {math.degrees(knee_min_rad):.0f} deg"
+    family, label = {
+        "analytic": ("osc", f"OSC {alabel}, {plabel}"),
+        "qp": ("qp", f"QP {alabel}, {plabel}"),
+        "qpweak": ("qp_whatif", f"QP what-if: knee strength{pct}, {alabel}, {plabel}"),
+        "qplimit": ("qp_limit", f"QP knee-angle limit{lim}, {alabel}, {plabel}"),
+    }.get(controller, ("osc", f"{alabel}, {plabel}, {controller}"))
+    return Method(key, family, approach, posture, controller, label)
 
 
 def configured_methods(
