@@ -12,7 +12,7 @@ import hashlib
 import json
 import os
 import tempfile
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -169,6 +169,16 @@ def read_json(path: str | Path) -> dict[str, Any]:
     if not isinstance(data, dict):  # every stage JSON is an object (docs/contracts.md)
         raise InputError(path, f"not a stage JSON: a {type(data).__name__}, not an object")
     return data
+
+
+def read_json_as(path: str | Path, parse: Callable[[dict], Any], what: str) -> Any:
+    """``parse(read_json(path))``; a KeyError/TypeError/ValueError of ``parse`` becomes one
+    InputError line "not a valid {what} (...)" naming the file."""
+    data = read_json(path)
+    try:
+        return parse(data)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise InputError(path, f"not a valid {what} ({type(exc).__name__}: {exc})") from None
 
 
 def read_parquet(path: str | Path, *, columns: Sequence[str] = ()) -> pd.DataFrame:

@@ -29,7 +29,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numba import njit
 
-from sts_pipeline.errors import InputError
 from sts_pipeline.model.contact_geometry import (
     ContactGeometry,
     displacement_ratio,
@@ -117,15 +116,9 @@ class GaussianContact:
     @classmethod
     def from_json(cls, path: str | Path) -> GaussianContact:
         """Read ``contact/{subject}/gaussian.json`` (docs/contracts.md, "contact")."""
-        from sts_pipeline.io.files import read_json
+        from sts_pipeline.io.files import read_json_as
 
-        data = read_json(path)
-        try:
-            return cls.from_json_dict(data)
-        except (KeyError, TypeError, ValueError) as exc:
-            raise InputError(
-                path, f"not a valid Gaussian contact file ({type(exc).__name__}: {exc})"
-            ) from None
+        return read_json_as(path, cls.from_json_dict, "Gaussian contact file")
 
     @classmethod
     def from_json_dict(cls, data: dict) -> GaussianContact:
@@ -240,15 +233,9 @@ class KelvinVoigtContact:
     @classmethod
     def from_json(cls, path: str | Path) -> KelvinVoigtContact:
         """Read ``contact/{subject}/kelvin_voigt.json`` (docs/contracts.md, "contact")."""
-        from sts_pipeline.io.files import read_json
+        from sts_pipeline.io.files import read_json_as
 
-        data = read_json(path)
-        try:
-            return cls.from_json_dict(data)
-        except (KeyError, TypeError, ValueError) as exc:
-            raise InputError(
-                path, f"not a valid Kelvin-Voigt contact file ({type(exc).__name__}: {exc})"
-            ) from None
+        return read_json_as(path, cls.from_json_dict, "Kelvin-Voigt contact file")
 
     @classmethod
     def from_json_dict(cls, data: dict) -> KelvinVoigtContact:

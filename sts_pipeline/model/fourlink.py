@@ -38,7 +38,6 @@ from typing import Literal
 
 import numpy as np
 
-from sts_pipeline.errors import InputError
 from sts_pipeline.model.anthropometry import SEGMENT_NAMES, SegmentTable
 from sts_pipeline.model.contact_geometry import ContactGeometry
 
@@ -158,15 +157,9 @@ class FourLinkModel:
     @classmethod
     def from_json(cls, path: str | Path) -> FourLinkModel:
         """Load ``results/model/{subject}.json`` (docs/contracts.md, "model")."""
-        from sts_pipeline.io.files import read_json
+        from sts_pipeline.io.files import read_json_as
 
-        data = read_json(path)
-        try:
-            return cls.from_json_dict(data)
-        except (KeyError, TypeError, ValueError) as exc:
-            raise InputError(
-                path, f"not a valid model file ({type(exc).__name__}: {exc})"
-            ) from None
+        return read_json_as(path, cls.from_json_dict, "model file")
 
     @classmethod
     def from_json_dict(cls, data: dict) -> FourLinkModel:
