@@ -63,9 +63,9 @@ def _trial_from_files(args):
     import pandas as pd
 
     from sts_pipeline.control.reference import DemoTrial
-    from sts_pipeline.invdyn import smooth_trial
     from sts_pipeline.model import FourLinkModel
     from sts_pipeline.model.contact_laws import GaussianContact
+    from sts_pipeline.signal import smooth_trial
 
     sag = pd.read_parquet(args.sagittal)
     t = sag["time_s"].to_numpy(float)

@@ -56,7 +56,7 @@ from sts_pipeline.bezier import (
     segment_sensitivities,
 )
 from sts_pipeline.errors import InputError, check_options
-from sts_pipeline.invdyn import read_torque_reference
+from sts_pipeline.io.torques import read_torque_reference
 
 log = logging.getLogger(__name__)
 

@@ -1,6 +1,6 @@
 """The ``sts`` command: one subcommand per pipeline stage.
 
-Each stage lives in its own module ``sts_pipeline.<module>`` that provides
+Each stage lives in its own module ``sts_pipeline.stages.<stage>`` that provides
 ``add_arguments(parser)`` and ``run(args)``. Modules are imported only when
 their subcommand runs, so ``sts --help`` stays fast.
 
@@ -21,16 +21,36 @@ from sts_pipeline.errors import InputError
 
 # (subcommand, module, one-line help); order is the order of the pipeline.
 STAGES: list[tuple[str, str, str]] = [
-    ("synth", "sts_pipeline.synth", "generate the demo cohort (PiG c3d + ground truth)"),
-    ("ingest", "sts_pipeline.ingest", "read one c3d/trc recording into markers, forces, meta"),
-    ("sagittal", "sts_pipeline.sagittal", "sagittal joint centres, link angles, rise detection"),
-    ("model", "sts_pipeline.subject_model", "per-subject segment lengths and Winter model"),
-    ("anthropometry", "sts_pipeline.model.cli", "print Winter anthropometry for given lengths"),
-    ("contact", "sts_pipeline.contact", "chair-contact Gaussian and Kelvin-Voigt fits"),
-    ("invdyn", "sts_pipeline.invdyn", "inverse dynamics with measured and modelled chair force"),
-    ("simulate", "sts_pipeline.simulate", "OSC forward simulation (analytic or QP controller)"),
-    ("baseline", "sts_pipeline.baseline", "Bezier dynamic-optimisation baseline"),
-    ("report", "sts_pipeline.report", "comparison report (HTML, figures, summary.csv)"),
+    ("synth", "sts_pipeline.stages.synth", "generate the demo cohort (PiG c3d + ground truth)"),
+    (
+        "ingest",
+        "sts_pipeline.stages.ingest",
+        "read one c3d/trc recording into markers, forces, meta",
+    ),
+    (
+        "sagittal",
+        "sts_pipeline.stages.sagittal",
+        "sagittal joint centres, link angles, rise detection",
+    ),
+    ("model", "sts_pipeline.stages.model", "per-subject segment lengths and Winter model"),
+    (
+        "anthropometry",
+        "sts_pipeline.stages.anthropometry",
+        "print Winter anthropometry for given lengths",
+    ),
+    ("contact", "sts_pipeline.stages.contact", "chair-contact Gaussian and Kelvin-Voigt fits"),
+    (
+        "invdyn",
+        "sts_pipeline.stages.invdyn",
+        "inverse dynamics with measured and modelled chair force",
+    ),
+    (
+        "simulate",
+        "sts_pipeline.stages.simulate",
+        "OSC forward simulation (analytic or QP controller)",
+    ),
+    ("baseline", "sts_pipeline.stages.baseline", "Bezier dynamic-optimisation baseline"),
+    ("report", "sts_pipeline.stages.report", "comparison report (HTML, figures, summary.csv)"),
 ]
 
 log = logging.getLogger("sts_pipeline")

@@ -57,7 +57,7 @@ from sts_pipeline.contact_fit import (
 )
 from sts_pipeline.errors import InputError, check_options
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
-from sts_pipeline.sagittal import KINEMATICS_LOWPASS_HZ
+from sts_pipeline.signal import KINEMATICS_LOWPASS_HZ
 
 log = logging.getLogger(__name__)
 
@@ -388,7 +388,7 @@ def load_trial(path: Path, model, geometry, *, body_weight_N: float, lowpass_hz:
     if lowpass_hz > 0:
         if not np.isfinite(q).all():
             return None, "link angles contain NaN (cannot low-pass them)"
-        from sts_pipeline.invdyn import smooth_trial
+        from sts_pipeline.signal import smooth_trial
 
         try:
             q, dq, _, _ = smooth_trial(t, q, {}, cutoff_hz=lowpass_hz)

@@ -49,7 +49,7 @@ import pandas as pd
 
 from sts_pipeline.errors import InputError, check_options
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
-from sts_pipeline.sagittal import KINEMATICS_LOWPASS_HZ
+from sts_pipeline.signal import KINEMATICS_LOWPASS_HZ, smooth_trial
 
 log = logging.getLogger(__name__)
 
@@ -167,60 +167,6 @@ class InvdynResult:
         return {"e1_rms_Nm_per_side": rms, "e1_max_abs_Nm_per_side": peak}
 
 
-def smooth_trial(
-    time_s: np.ndarray,
-    phi: np.ndarray,
-    forces: dict[str, np.ndarray],
-    *,
-    cutoff_hz: float,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
-    """Low-pass the link angles and the plate signals, then re-derive rates and accelerations.
-
-    The sagittal table's rates come from an interpolating quintic spline without
-    smoothing (thesis 3.2.2); on recorded (noisy) markers its second derivative is
-    dominated by noise amplified by (sample rate)^2, which makes joint torques
-    unusable (hundreds of N m). Here: 4th-order zero-lag Butterworth
-    (``sagittal.lowpass``) at ``cutoff_hz`` on phi_i, then the same quintic spline
-    (``sagittal.quintic_derivatives``) for dphi, ddphi; the force signals get the
-    same filter so kinematics and kinetics keep the same bandwidth (the usual
-    recommendation for inverse dynamics, e.g. Bisseling and Hof 2006).
-
-    Parameters
-    ----------
-    time_s : (n,) [s], uniform
-    phi : (n, 4) [rad]
-    forces : name -> (n,) plate signals [N or N m]; NaN-containing ones are left alone
-    cutoff_hz : [Hz]
-
-    Returns
-    -------
-    phi, dphi, ddphi (each (n, 4)) and the filtered forces
-
-    Raises
-    ------
-    ValueError : fewer than 16 samples, or ``cutoff_hz`` not inside (0, Nyquist)
-    """
-    from sts_pipeline.sagittal import lowpass, quintic_derivatives
-
-    if len(time_s) < 16:  # sagittal.lowpass leaves shorter signals unfiltered
-        raise ValueError(f"{len(time_s)} samples: too few to low-pass (need 16)")
-    rate = 1.0 / float(np.median(np.diff(time_s)))
-    if not 0 < cutoff_hz < 0.5 * rate:  # sagittal.lowpass would not filter at all
-        raise ValueError(
-            f"low-pass cut-off {cutoff_hz:g} Hz is not below the Nyquist frequency "
-            f"{0.5 * rate:g} Hz of the {rate:g} Hz samples (--lowpass-hz)"
-        )
-    phi_f = np.column_stack([lowpass(phi[:, i], rate, cutoff_hz) for i in range(phi.shape[1])])
-    dphi = np.empty_like(phi_f)
-    ddphi = np.empty_like(phi_f)
-    for i in range(phi.shape[1]):
-        dphi[:, i], ddphi[:, i] = quintic_derivatives(time_s, phi_f[:, i])
-    out = {
-        k: (lowpass(v, rate, cutoff_hz) if np.isfinite(v).all() else v) for k, v in forces.items()
-    }
-    return phi_f, dphi, ddphi, out
-
-
 def trial_inverse_dynamics(
     model,
     *,
@@ -300,46 +246,6 @@ def trial_inverse_dynamics(
 # ---------------------------------------------------------------------------
 # edge
 # ---------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class TorqueReference:
-    """Inverse-dynamics joint torques that simulated torques are compared with (thesis 5.1).
-
-    Attributes
-    ----------
-    model : (time_s, tau) with the modelled chair force, tau shape (n, 4) per side
-        (hip, knee, ankle, toe) [s], [N m]: the reference of e2
-    measured : the same with the measured chair force, the reference of e3; None without
-        a chair plate
-    e2_source : where ``model`` came from (for the run's JSON)
-    e3_skip_reason : why e3 cannot be computed, None when it can
-    """
-
-    model: tuple[np.ndarray, np.ndarray]
-    measured: tuple[np.ndarray, np.ndarray] | None
-    e2_source: str
-    e3_skip_reason: str | None
-
-
-def read_torque_reference(path: str | Path) -> TorqueReference:
-    """Read the e2/e3 reference torques from an ``invdyn/{subject}/{trial}.parquet``."""
-    table = read_parquet(path, columns=["time_s"])
-    time_s = table["time_s"].to_numpy(float)
-    model_cols = [f"tau_{j}_model_Nm_per_side" for j in JOINTS]
-    if not all(c in table.columns for c in model_cols):
-        raise InputError(path, f"missing column(s) among {', '.join(model_cols)}")
-    measured_cols = [f"tau_{j}_measured_Nm_per_side" for j in JOINTS]
-    if all(c in table.columns for c in measured_cols):
-        measured, reason = (time_s, table[measured_cols].to_numpy(float)), None
-    else:
-        measured, reason = None, "invdyn file has no measured-force torques (no chair plate)"
-    return TorqueReference(
-        model=(time_s, table[model_cols].to_numpy(float)),
-        measured=measured,
-        e2_source=f"invdyn file {path}",
-        e3_skip_reason=reason,
-    )
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -41,8 +41,6 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from scipy.interpolate import make_interp_spline
-from scipy.signal import butter, filtfilt
 
 from sts_pipeline.errors import InputError, check_options
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
@@ -53,6 +51,9 @@ from sts_pipeline.joint_centres import (
     head_point,
     joint_centres,
 )
+from sts_pipeline.signal import lowpass as _lowpass
+from sts_pipeline.signal import quintic_derivatives, resample_to_frames
+from sts_pipeline.stages.options import optional_float, plate_index, rise_choice
 
 log = logging.getLogger(__name__)
 
@@ -204,45 +205,7 @@ def foot_angle(ankle_height_m: np.ndarray, foot_length_m: float) -> np.ndarray:
     return 1.5 * np.pi - np.arcsin(np.clip(a / foot_length_m, 0.0, 1.0))
 
 
-def quintic_derivatives(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """First and second time derivatives of an interpolating quintic spline (no smoothing).
-
-    Thesis 3.2.2: the angles are "interpolated using splines of order five
-    without any smoothing factor". ``make_interp_spline(t, y, k=5)`` with the
-    default not-a-knot conditions.
-    """
-    spl = make_interp_spline(t, y, k=5)
-    return spl.derivative(1)(t), spl.derivative(2)(t)
-
-
 # --------------------------------------------------------------------------- forces
-
-
-def resample_to_frames(t_a: np.ndarray, y: np.ndarray, t_m: np.ndarray, rate_m: float):
-    """Mean of the analog samples in each marker frame's interval [t - dt/2, t + dt/2].
-
-    Samples on an interval boundary count half to each side, so the window is
-    centred on the frame time (no half-frame lag). NaN samples are ignored; an
-    interval with no finite sample gives NaN.
-    """
-    y = np.asarray(y, dtype=float)
-    ok = np.isfinite(y)
-    c_val = np.concatenate([[0.0], np.cumsum(np.where(ok, y, 0.0))])
-    c_cnt = np.concatenate([[0.0], np.cumsum(ok.astype(float))])
-    dt = 1.0 / rate_m
-    tol = 0.25 * np.median(np.diff(t_a)) if len(t_a) > 1 else 1e-9
-    lo, hi = t_m - dt / 2, t_m + dt / 2
-    i0 = np.searchsorted(t_a, lo - tol, "left")
-    i1 = np.searchsorted(t_a, lo + tol, "right")
-    j0 = np.searchsorted(t_a, hi - tol, "left")
-    j1 = np.searchsorted(t_a, hi + tol, "right")
-
-    def window(c):
-        return c[j1] - c[i0] - 0.5 * (c[i1] - c[i0]) - 0.5 * (c[j1] - c[j0])
-
-    s, n = window(c_val), window(c_cnt)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(n > 0, s / n, np.nan)
 
 
 @dataclass(frozen=True)
@@ -316,19 +279,9 @@ def seat_cop(cop_x: np.ndarray, fx: np.ndarray, fy: np.ndarray, seat_above_plate
 # --------------------------------------------------------------------------- events
 
 
-# Default cut-off [Hz] of the zero-lag Butterworth applied to the link angles before the
-# dynamics stages (contact, invdyn, simulate) differentiate them: one value for all, so
-# that simulated and inverse-dynamics torques share one bandwidth (docs/contact.md has the
-# trade-off; the workflow passes config `kinematics.lowpass_hz`).
-KINEMATICS_LOWPASS_HZ = 3.5
-
-
 def lowpass(y: np.ndarray, rate_hz: float, cutoff_hz: float = EVENT_FILTER_HZ) -> np.ndarray:
-    """4th-order zero-lag Butterworth low-pass (event detection only)."""
-    if len(y) < 16 or cutoff_hz >= 0.5 * rate_hz:
-        return np.asarray(y, dtype=float).copy()
-    b, a = butter(2, cutoff_hz / (0.5 * rate_hz))  # applied twice by filtfilt: 4th order
-    return filtfilt(b, a, y, padlen=min(3 * max(len(a), len(b)), len(y) - 1))
+    """``signal.lowpass`` at the event-detection cut-off by default."""
+    return _lowpass(y, rate_hz, cutoff_hz)
 
 
 @dataclass(frozen=True)
@@ -953,39 +906,6 @@ def sagittal_trial(
 # --------------------------------------------------------------------------- the edge
 
 
-def _plate(value: str) -> int | None:
-    if value.lower() == "none":
-        return None
-    try:
-        p = int(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"plate must be an index >= 1 or 'none', got {value!r}"
-        ) from None
-    if p < 1:
-        raise argparse.ArgumentTypeError(f"plate index must be >= 1, got {p}")
-    return p
-
-
-def optional_float(value: str) -> float | None:
-    """argparse type: a float, or None for 'none'/'null' (a config without the value)."""
-    if value.lower() in ("none", "null"):
-        return None
-    try:
-        return float(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number or 'none', got {value!r}") from None
-
-
-def _rise(value: str) -> str | int:
-    if value == "first_complete":
-        return value
-    try:
-        return int(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"'first_complete' or an index, got {value!r}") from None
-
-
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--ingest-dir",
@@ -1009,13 +929,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--chair-plate",
-        type=_plate,
+        type=plate_index,
         default=1,
         help="chair plate index (1-based) or 'none' (default 1)",
     )
     parser.add_argument(
         "--feet-plate",
-        type=_plate,
+        type=plate_index,
         default=2,
         help="foot plate index (1-based) or 'none' (default 2)",
     )
@@ -1033,7 +953,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--rise",
-        type=_rise,
+        type=rise_choice,
         default="first_complete",
         help="rise used downstream: 'first_complete' (default) or a 0-based index",
     )

@@ -74,8 +74,8 @@ from sts_pipeline.control.reference import (
     simulation_window,
 )
 from sts_pipeline.errors import InputError, SimulationError, check_options
-from sts_pipeline.invdyn import read_torque_reference
-from sts_pipeline.sagittal import KINEMATICS_LOWPASS_HZ
+from sts_pipeline.io.torques import read_torque_reference
+from sts_pipeline.signal import KINEMATICS_LOWPASS_HZ
 
 log = logging.getLogger(__name__)
 
@@ -694,7 +694,7 @@ def _read_inputs(args):
     accs = [f"ddphi{i}_rad_s2" for i in range(1, 5)]
     if args.lowpass_hz > 0:
         # the invdyn stage's smoothing, so the reference and e2/e3 share one bandwidth
-        from sts_pipeline.invdyn import smooth_trial
+        from sts_pipeline.signal import smooth_trial
 
         try:
             q, dq, ddq, _ = smooth_trial(t, q, {}, cutoff_hz=args.lowpass_hz)

@@ -40,7 +40,7 @@ import pandas as pd
 
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
-from sts_pipeline.sagittal import optional_float
+from sts_pipeline.stages.options import optional_float
 
 log = logging.getLogger(__name__)
 

@@ -13,11 +13,13 @@ Importing this package does not compile the numba kernels (they live in
 
 from sts_pipeline.model.anthropometry import SegmentTable, winter_segments, winter_table
 from sts_pipeline.model.contact_geometry import ContactGeometry
-from sts_pipeline.model.fourlink import EXTENSION_SIGN, JOINT_NAMES, FourLinkModel
+from sts_pipeline.model.fourlink import FourLinkModel
+from sts_pipeline.model.joints import EXTENSION_SIGN, JOINT_NAMES, SCHULTZ_STRENGTH_NM_PER_SIDE
 
 __all__ = [
     "EXTENSION_SIGN",
     "JOINT_NAMES",
+    "SCHULTZ_STRENGTH_NM_PER_SIDE",
     "ContactGeometry",
     "FourLinkModel",
     "SegmentTable",

@@ -40,19 +40,11 @@ import numpy as np
 
 from sts_pipeline.model.anthropometry import SEGMENT_NAMES, SegmentTable
 from sts_pipeline.model.contact_geometry import ContactGeometry
+from sts_pipeline.model.joints import EXTENSION_SIGN
 
 log = logging.getLogger(__name__)
 
 Approach = Literal["one", "two"]
-
-#: Order of the physical joint torques returned by ``joint_torques``.
-JOINT_NAMES: tuple[str, str, str, str] = ("hip", "knee", "ankle", "toe")
-
-#: Multiply ``joint_torques`` (counter-clockwise positive torque of the joint on
-#: its upper link) by this to get (hip extension, knee extension, ankle
-#: plantarflexion, toe heel-lowering) positive; see docs/model.md.
-EXTENSION_SIGN: np.ndarray = np.array([1.0, -1.0, 1.0, 1.0])
-EXTENSION_SIGN.setflags(write=False)
 
 #: Index of the parameters in ``FourLinkModel.params`` (numba kernels).
 PARAM_LAYOUT = {

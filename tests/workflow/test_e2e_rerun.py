@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 CONFIG = os.environ.get("STS_E2E_CONFIG")
 
 pytestmark = pytest.mark.skipif(

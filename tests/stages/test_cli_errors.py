@@ -193,7 +193,7 @@ ARGV: dict[str, Callable[[Path, Path], list[str]]] = {
 }
 
 # The workflow config of the ci cohort (subjects, trials, configured methods).
-CI_CONFIG = Path(__file__).resolve().parents[1] / "config" / "ci.yaml"
+CI_CONFIG = Path(__file__).resolve().parents[2] / "config" / "ci.yaml"
 
 
 # --------------------------------------------------------------------------- running

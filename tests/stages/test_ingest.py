@@ -14,7 +14,7 @@ from sts_pipeline import cli
 from sts_pipeline.ingest import ingest_recording, read_recording
 
 G = 9.81
-SHARED_DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data"
+SHARED_DATA = Path(__file__).resolve().parents[2] / ".." / "shared" / "data"
 META_KEYS = {
     "subject", "trial", "source_file", "format", "marker_rate_hz", "analog_rate_hz", "n_frames",
     "first_frame", "duration_s", "point_units", "lab_frame", "plates", "events", "subject_data",
@@ -321,7 +321,7 @@ def test_help_documents_inputs_outputs_options(capsys):
 
 def test_trc_with_mot_on_the_cli(tmp_path, capsys):
     from c3d_factory import OPENSIM_AXES, standing_points
-    from test_io_trc import write_mot, write_trc
+    from trc_factory import write_mot, write_trc
 
     labels, pts = standing_points(20, lab_axes=OPENSIM_AXES)
     trc = write_trc(tmp_path / "a.trc", labels, pts)

@@ -47,7 +47,7 @@ CHROMIUM_FLAGS = [
 
 # ------------------------------------------------------------------ pure core
 def test_configured_methods_mirror_the_workflow():
-    cfg = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "ci.yaml").read_text())
+    cfg = yaml.safe_load((Path(__file__).resolve().parents[2] / "config" / "ci.yaml").read_text())
     keys = [m.key for m in configured_methods(cfg["simulate"], cfg["baseline"])]
     grid = [
         f"{a}_{p}_analytic"
@@ -449,7 +449,7 @@ def test_chromium_renders_the_report(built, tmp_path):
     assert header[:8] == b"\x89PNG\r\n\x1a\n"
     width, height = int.from_bytes(header[16:20], "big"), int.from_bytes(header[20:24], "big")
     assert (width, height) == (1280, 4000)
-    keep = Path(__file__).resolve().parent.parent / "results" / "test_report_screenshot.png"
+    keep = Path(__file__).resolve().parents[2] / "results" / "test_report_screenshot.png"
     if keep.parent.is_dir():
         shutil.copyfile(shot, keep)
 

@@ -209,7 +209,7 @@ def test_report_shows_a_recorded_divergence_with_its_time(tmp_path):
 
 # ------------------------------------------------------------------ the OpenCap recording
 OPENCAP = str(
-    Path(__file__).resolve().parents[1]
+    Path(__file__).resolve().parents[2]
     / ".."
     / "shared"
     / "data"

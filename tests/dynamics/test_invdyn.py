@@ -18,6 +18,7 @@ import pytest
 
 from sts_pipeline import invdyn
 from sts_pipeline.cli import main as sts_main
+from sts_pipeline.io.torques import read_torque_reference
 from sts_pipeline.model import FourLinkModel, winter_segments
 from sts_pipeline.model.contact_geometry import calibrate_geometry
 from sts_pipeline.model.contact_geometry import displacement_ratio as _displacement_ratio
@@ -282,7 +283,7 @@ def test_ci_cohort_end_to_end_against_truth(tmp_path):
     chair force within 2 % BW RMS over the seated phase, torques match the true ones
     within 2 N m RMS per joint, the whole-body residual stays at the noise level.
     """
-    from sts_pipeline.invdyn import smooth_trial
+    from sts_pipeline.signal import smooth_trial
 
     raw = tmp_path / "raw"
     assert sts_main(["-q", "synth", "--subject", "ci", "--seed", "7", "--out", str(raw)]) == 0
@@ -338,7 +339,7 @@ def test_read_torque_reference(tmp_path):
     cols = {f"tau_{j}_model_Nm_per_side": t * k for k, j in enumerate(invdyn.JOINTS)}
     path = tmp_path / "inv.parquet"
     write_parquet(path, pd.DataFrame({"time_s": t, **cols}))
-    ref = invdyn.read_torque_reference(path)
+    ref = read_torque_reference(path)
     assert ref.measured is None and "no chair plate" in ref.e3_skip_reason
     np.testing.assert_array_equal(ref.model[1][:, 2], t * 2)
     write_parquet(
@@ -347,7 +348,7 @@ def test_read_torque_reference(tmp_path):
             {"time_s": t, **{k.replace("model", "measured"): v for k, v in cols.items()}, **cols}
         ),
     )
-    assert invdyn.read_torque_reference(path).e3_skip_reason is None
+    assert read_torque_reference(path).e3_skip_reason is None
     write_parquet(path, pd.DataFrame({"time_s": t}))
     with pytest.raises(InputError, match="missing column"):
-        invdyn.read_torque_reference(path)
+        read_torque_reference(path)

@@ -8,7 +8,7 @@ import json
 import numpy as np
 import pandas as pd
 import pytest
-from test_sagittal import LENGTHS, SEATED, _run, make_trial
+from sagittal_factory import LENGTHS, SEATED, _run, make_trial
 
 from sts_pipeline import cli
 from sts_pipeline.model import FourLinkModel, winter_segments

@@ -1,0 +1,89 @@
+"""Every path under ``results/``: one definition for the stages, the report and the workflow.
+
+The workflow (``workflow/rules/common.smk``) builds its rule inputs and outputs from
+``ResultsLayout`` with wildcard names as arguments (``layout.sagittal("{subject}",
+"{trial}")`` is the rule's pattern), the stages find the files beside their inputs with
+the helpers below, and the report finds every stage's outputs with the same methods, so
+the tree of docs/contracts.md is written down once.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+EVENTS_SUFFIX = ".events.json"
+
+
+def events_path(sagittal: str | Path) -> Path:
+    """The events JSON beside a sagittal table: ``T.parquet`` -> ``T.events.json``."""
+    p = Path(sagittal)
+    return p.with_name(p.stem + EVENTS_SUFFIX)
+
+
+def summary_path(table: str | Path) -> Path:
+    """The run summary JSON beside a parquet output (invdyn, simulate, baseline)."""
+    return Path(table).with_suffix(".json")
+
+
+def run_stem(approach: str, posture: str, variant: str) -> str:
+    """The file stem of a simulate output: ``{approach}_{posture}_{variant}``."""
+    return f"{approach}_{posture}_{variant}"
+
+
+@dataclass(frozen=True)
+class ResultsLayout:
+    """The results tree rooted at ``root`` (docs/contracts.md)."""
+
+    root: Path
+
+    def __init__(self, root: str | Path) -> None:
+        object.__setattr__(self, "root", Path(root))
+
+    def ingest_dir(self, subject: str, trial: str) -> Path:
+        """``markers.parquet``, ``forces.parquet`` and ``meta.json`` of one trial."""
+        return self.root / "ingest" / subject / trial
+
+    def meta(self, subject: str, trial: str) -> Path:
+        return self.ingest_dir(subject, trial) / "meta.json"
+
+    def sagittal(self, subject: str, trial: str) -> Path:
+        return self.root / "sagittal" / subject / f"{trial}.parquet"
+
+    def events(self, subject: str, trial: str) -> Path:
+        return events_path(self.sagittal(subject, trial))
+
+    def model(self, subject: str) -> Path:
+        return self.root / "model" / f"{subject}.json"
+
+    def model_figure(self, subject: str) -> Path:
+        return self.root / "model" / f"{subject}_segment_lengths.png"
+
+    def contact_dir(self, subject: str) -> Path:
+        return self.root / "contact" / subject
+
+    def contact(self, subject: str, law: str = "gaussian") -> Path:
+        """A contact fit: ``law`` is ``gaussian`` or ``kelvin_voigt``."""
+        return self.contact_dir(subject) / f"{law}.json"
+
+    def contact_mean(self, subject: str) -> Path:
+        return self.contact_dir(subject) / "mean_forces.parquet"
+
+    def invdyn(self, subject: str, trial: str) -> Path:
+        return self.root / "invdyn" / subject / f"{trial}.parquet"
+
+    def simulate_dir(self, subject: str, trial: str) -> Path:
+        return self.root / "simulate" / subject / trial
+
+    def simulate(self, subject: str, trial: str, stem: str) -> Path:
+        """A simulate output's parquet; its summary is ``summary_path`` of it."""
+        return self.simulate_dir(subject, trial) / f"{stem}.parquet"
+
+    def baseline(self, subject: str, trial: str) -> Path:
+        return self.root / "baseline" / subject / f"{trial}.parquet"
+
+    def report_dir(self) -> Path:
+        return self.root / "report"
+
+    def logs(self) -> Path:
+        return self.root / "logs"

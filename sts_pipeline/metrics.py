@@ -1,0 +1,200 @@
+"""Error and torque metrics on plain arrays: one definition for simulate, baseline and report.
+
+Every stage that compares a motion with its reference (``sts simulate``, ``sts baseline``)
+and the report's cross-check of their tables call these functions, so a column of
+``summary.csv`` means the same thing whichever method produced it (docs/contracts.md,
+"simulate" metrics).
+
+Conventions: errors are *simulated minus reference*; a statistic over samples ignores
+non-finite values (the triple pendulum has no toe torque) and is None (dict forms) or NaN
+(scalar forms) when no finite sample is left. Torques are per side, in the joint order
+``JOINT_NAMES`` (hip, knee, ankle, toe) of the model core.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from sts_pipeline.model.joints import JOINT_NAMES
+from sts_pipeline.signal import interp_within
+
+LINK_NAMES: tuple[str, str, str, str] = ("phi1", "phi2", "phi3", "phi4")
+STANDING_WINDOW_S = 0.5  # [s] standing torques: mean over the last 0.5 s of a run
+RISE_TOLERANCE_M = 0.05  # [m] a run "stood up" if its final head height is this close
+
+
+def max_abs(x: np.ndarray) -> float:
+    """Largest finite magnitude; NaN when there is none (no all-NaN warning)."""
+    a = np.abs(np.asarray(x, dtype=float))
+    a = a[np.isfinite(a)]
+    return float(a.max()) if a.size else math.nan
+
+
+def rms(x: np.ndarray) -> float:
+    """Root mean square of the finite values; NaN when there is none."""
+    a = np.asarray(x, dtype=float)
+    a = a[np.isfinite(a)]
+    return float(np.sqrt(np.mean(a**2))) if a.size else math.nan
+
+
+def _none_if_nan(v: float) -> float | None:
+    return None if math.isnan(v) else v
+
+
+def error_stats(err: np.ndarray, names: Sequence[str]) -> tuple[dict, dict]:
+    """Per-column max |error| and RMS error of ``err`` (shape (n, len(names))).
+
+    Returns
+    -------
+    (max, rms) : dicts name -> float, None for a column with no finite sample
+    """
+    err = np.asarray(err, dtype=float)
+    mx = {n: _none_if_nan(max_abs(err[:, i])) for i, n in enumerate(names)}
+    rm = {n: _none_if_nan(rms(err[:, i])) for i, n in enumerate(names)}
+    return mx, rm
+
+
+def link_errors(
+    q: np.ndarray,
+    q_ref: np.ndarray,
+    dq: np.ndarray | None = None,
+    dq_ref: np.ndarray | None = None,
+    ddq: np.ndarray | None = None,
+    ddq_ref: np.ndarray | None = None,
+) -> dict:
+    """Angle, rate and acceleration errors per link (phi1..phi4) on a common clock.
+
+    Parameters
+    ----------
+    q, q_ref : link angles, shape (n, 4) [rad]
+    dq, dq_ref : rates [rad/s], or None to leave the rate errors out
+    ddq, ddq_ref : accelerations [rad/s^2], or None to leave them out
+
+    Returns
+    -------
+    dict with ``angle_err_max_rad``, ``angle_err_rms_rad`` and, where given,
+    ``rate_err_{max,rms}_rad_s`` and ``acc_err_{max,rms}_rad_s2`` (each a dict per link)
+    """
+    m: dict = {}
+    m["angle_err_max_rad"], m["angle_err_rms_rad"] = error_stats(q - q_ref, LINK_NAMES)
+    if dq is not None and dq_ref is not None:
+        m["rate_err_max_rad_s"], m["rate_err_rms_rad_s"] = error_stats(dq - dq_ref, LINK_NAMES)
+    if ddq is not None and ddq_ref is not None:
+        m["acc_err_max_rad_s2"], m["acc_err_rms_rad_s2"] = error_stats(ddq - ddq_ref, LINK_NAMES)
+    return m
+
+
+def head_errors(
+    head: np.ndarray,
+    head_des: np.ndarray,
+    head_vel: np.ndarray | None = None,
+    head_vel_des: np.ndarray | None = None,
+    head_acc: np.ndarray | None = None,
+    head_acc_des: np.ndarray | None = None,
+) -> dict:
+    """Head (end-effector) tracking errors.
+
+    Parameters
+    ----------
+    head, head_des : (x, y, phi) of the head, shape (n, 3) [m, m, rad]
+    head_vel, head_vel_des, head_acc, head_acc_des : their rates, or None
+
+    Returns
+    -------
+    dict of floats: ``head_pos_err_{max,rms}_m`` (Euclidean x-y distance),
+    ``head_x_dev_max_m``, ``head_y_err_max_m``, ``head_phi_err_{max,rms}_rad``,
+    ``head_y_final_err_m`` and ``rise_completed`` (|final y error| < RISE_TOLERANCE_M),
+    plus the velocity and acceleration errors where given
+    """
+    pos = np.hypot(*(head[:, :2] - head_des[:, :2]).T)
+    dphi = head[:, 2] - head_des[:, 2]
+    m: dict = {
+        "head_pos_err_max_m": max_abs(pos),
+        "head_pos_err_rms_m": rms(pos),
+        "head_x_dev_max_m": max_abs(head[:, 0] - head_des[:, 0]),
+        "head_y_err_max_m": max_abs(head[:, 1] - head_des[:, 1]),
+        "head_phi_err_max_rad": max_abs(dphi),
+    }
+    if head_vel is not None and head_vel_des is not None:
+        m["head_vel_err_max_m_s"] = max_abs(np.hypot(*(head_vel[:, :2] - head_vel_des[:, :2]).T))
+    if head_acc is not None and head_acc_des is not None:
+        m["head_acc_err_max_m_s2"] = max_abs(np.hypot(*(head_acc[:, :2] - head_acc_des[:, :2]).T))
+    # did the model stand up? (a torque-limited what-if may fail to rise or fall)
+    m["head_y_final_err_m"] = float(head[-1, 1] - head_des[-1, 1])
+    m["rise_completed"] = bool(abs(m["head_y_final_err_m"]) < RISE_TOLERANCE_M)
+    m["head_phi_err_rms_rad"] = rms(dphi)
+    if head_vel is not None and head_vel_des is not None:
+        m["head_phi_rate_err_max_rad_s"] = max_abs(head_vel[:, 2] - head_vel_des[:, 2])
+    if head_acc is not None and head_acc_des is not None:
+        m["head_phi_acc_err_max_rad_s2"] = max_abs(head_acc[:, 2] - head_acc_des[:, 2])
+    return m
+
+
+def torque_errors(
+    time_s: np.ndarray, tau: np.ndarray, ref: tuple[np.ndarray, np.ndarray]
+) -> tuple[dict, dict]:
+    """Per-joint max and RMS of ``tau`` minus a reference torque on the reference's clock.
+
+    The run's torques are interpolated linearly onto the reference samples that lie
+    inside the run's time span (thesis fig. 5.10's e2/e3 errors).
+
+    Parameters
+    ----------
+    time_s : the run's clock, shape (n,) [s]
+    tau : the run's per-side torques, shape (n, 4) hip, knee, ankle, toe [N m]
+    ref : (time_s (k,), per-side torques (k, 4)) of the reference
+    """
+    t_ref, tau_ref = ref
+    keep = (t_ref >= time_s[0]) & (t_ref <= time_s[-1])
+    ours = np.column_stack([np.interp(t_ref[keep], time_s, tau[:, j]) for j in range(4)])
+    return error_stats(ours - tau_ref[keep], JOINT_NAMES)
+
+
+def torque_summary(time_s: np.ndarray, tau: np.ndarray) -> dict:
+    """Peak (signed value at the largest magnitude) and standing (mean over the last
+    ``STANDING_WINDOW_S``) per-side torque of each joint [N m]."""
+    peak = {}
+    for j, name in enumerate(JOINT_NAMES):
+        col = tau[:, j]
+        peak[name] = float(col[np.nanargmax(np.abs(col))]) if np.any(np.isfinite(col)) else None
+    stand = time_s >= time_s[-1] - STANDING_WINDOW_S
+    return {
+        "peak_tau_Nm_per_side": peak,
+        "standing_tau_Nm_per_side": {
+            name: float(np.mean(tau[stand, j])) for j, name in enumerate(JOINT_NAMES)
+        },
+        "standing_window_s": STANDING_WINDOW_S,
+    }
+
+
+def reference_torque_errors(
+    time_s: np.ndarray,
+    tau: np.ndarray,
+    *,
+    tau_model_ref: tuple[np.ndarray, np.ndarray] | None,
+    tau_measured_ref: tuple[np.ndarray, np.ndarray] | None,
+    e2_source: str,
+    e3_skip_reason: str | None,
+) -> dict:
+    """e2 (against inverse dynamics with the modelled chair force) and e3 (with the
+    measured one) per joint, with their provenance notes, plus the torque summary."""
+    m: dict = {}
+    if tau_model_ref is not None:
+        m["e2_max_Nm_per_side"], m["e2_rms_Nm_per_side"] = torque_errors(time_s, tau, tau_model_ref)
+        m["e2_source"] = e2_source
+    if tau_measured_ref is not None:
+        m["e3_max_Nm_per_side"], m["e3_rms_Nm_per_side"] = torque_errors(
+            time_s, tau, tau_measured_ref
+        )
+    else:
+        m["e3_skipped"] = e3_skip_reason
+    m.update(torque_summary(time_s, tau))
+    return m
+
+
+def series_error(t: np.ndarray, y: np.ndarray, t_ref: np.ndarray, y_ref: np.ndarray) -> np.ndarray:
+    """``y(t) - y_ref`` interpolated onto ``t``; NaN outside the reference's span."""
+    return np.asarray(y, dtype=float) - interp_within(t, t_ref, np.asarray(y_ref, dtype=float))

@@ -1,0 +1,7 @@
+"""Stage entry points, one module per ``sts <stage>``: options -> settings -> read -> core -> write.
+
+Each module provides ``add_arguments(parser)`` and ``run(args)`` and nothing else that
+another module imports: the numerical work lives in the concept packages (model,
+kinematics, contact, dynamics, control, baseline, report, synth), and no stage imports
+another stage.
+"""
