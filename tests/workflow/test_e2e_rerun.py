@@ -4,6 +4,7 @@ of a completed run (make e2e sets it)."""
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import shutil
@@ -42,6 +43,52 @@ def planned_jobs(*targets: str) -> dict[str, int]:
 
 def test_second_run_does_nothing():
     assert planned_jobs() == {}
+
+
+def _first_subject() -> tuple[str, dict, Path]:
+    config = yaml.safe_load((REPO / CONFIG).read_text())
+    subject, cfg = next(iter(config["subjects"].items()))
+    return subject, cfg, REPO / config["results_dir"]
+
+
+def test_changed_events_file_reruns_every_stage_that_reads_it():
+    """The events JSON is a declared input of every rule whose stage reads it (model, contact,
+    invdyn, simulate, baseline), so changing it schedules them, and nothing upstream."""
+    subject, cfg, results = _first_subject()
+    averaged = cfg.get("average_trials") or list(cfg["trials"])
+    simulated = cfg.get("simulate_trials") or list(cfg["trials"])
+    trial = next(t for t in simulated if t in averaged)
+    events = results / "sagittal" / subject / f"{trial}.events.json"
+    original, stat = events.read_bytes(), events.stat()
+    try:
+        changed = json.loads(original)
+        changed["test_marker"] = "changed by test_e2e_rerun"
+        events.write_text(json.dumps(changed))
+        jobs = planned_jobs()
+    finally:
+        events.write_bytes(original)
+        os.utime(events, ns=(stat.st_atime_ns, stat.st_mtime_ns))
+    expected = {"model", "invdyn", "simulate", "baseline", "report"}
+    if str(cfg.get("chair_plate", "none")) != "none":
+        expected.add("contact")
+    assert expected <= set(jobs), jobs
+    assert "sagittal" not in jobs and "ingest" not in jobs
+    assert planned_jobs() == {}  # restored: nothing to do again
+
+
+def test_every_output_hashes_the_events_file_it_read():
+    """Provenance: each JSON of a stage that reads the events file lists its content hash."""
+    subject, cfg, results = _first_subject()
+    simulated = cfg.get("simulate_trials") or list(cfg["trials"])
+    for trial in simulated:
+        events = str((results / "sagittal" / subject / f"{trial}.events.json").relative_to(REPO))
+        outputs = [results / "invdyn" / subject / f"{trial}.json"]
+        outputs += sorted((results / "simulate" / subject / trial).glob("*.json"))
+        outputs += [p for p in [results / "baseline" / subject / f"{trial}.json"] if p.is_file()]
+        assert len(outputs) > 2
+        for out in outputs:
+            inputs = json.loads(out.read_text())["provenance"]["inputs"]
+            assert events in inputs, f"{out} does not hash {events}"
 
 
 def test_deleting_one_trial_output_reruns_only_its_dependants(tmp_path):

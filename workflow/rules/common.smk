@@ -1,9 +1,19 @@
 # Helpers shared by the rules: paths and per-subject parameters read from the validated config.
+# Every path under results_dir comes from the package's one layout (sts_pipeline/io/layout.py):
+# LAYOUT.sagittal("{subject}", "{trial}") is the rule pattern of a sagittal table.
 import os
+
+from sts_pipeline.io.layout import ResultsLayout, run_stem, summary_path
 
 RAW = config["raw_dir"]
 RESULTS = config["results_dir"]
 SIM = config["simulate"]
+LAYOUT = ResultsLayout(RESULTS)
+
+
+def path(p):
+    """A layout path as the string Snakemake wants."""
+    return str(p)
 
 
 wildcard_constraints:
@@ -40,29 +50,33 @@ def simulate_trials(subject):
     return cfg.get("simulate_trials") or list(cfg["trials"])
 
 
-def sagittal_of(subject, trials):
-    return [f"{RESULTS}/sagittal/{subject}/{t}.parquet" for t in trials]
-
-
 def averaged_sagittal(wildcards):
-    return sagittal_of(wildcards.subject, average_trials(wildcards.subject))
+    """The sagittal tables of the trials a subject's model and contact fit average."""
+    subject = wildcards.subject
+    return [path(LAYOUT.sagittal(subject, t)) for t in average_trials(subject)]
+
+
+def averaged_events(wildcards):
+    """The events JSON beside each averaged sagittal table (the stages read them too)."""
+    subject = wildcards.subject
+    return [path(LAYOUT.events(subject, t)) for t in average_trials(subject)]
 
 
 def contact_input(wildcards):
     """The Gaussian contact fit of the subject, or nothing without a chair plate."""
     if has_chair(wildcards.subject):
-        return f"{RESULTS}/contact/{wildcards.subject}/gaussian.json"
+        return path(LAYOUT.contact(wildcards.subject, "gaussian"))
     return []
 
 
 def contact_arg(wildcards, input):
-    return f"--contact {input.contact}" if input.contact else ""
+    return f"--contact '{input.contact}'" if input.contact else ""
 
 
 def simulation_runs(subject, trial):
     """Every simulate output of one trial: approach x posture x controller, plus extras."""
     runs = [
-        f"{a}_{p}_{c}"
+        run_stem(a, p, c)
         for a in SIM["approaches"]
         for p in SIM["postures"]
         for c in SIM["controllers"]
@@ -73,8 +87,10 @@ def simulation_runs(subject, trial):
         runs += ["one_inertia_qp", "one_inertia_qpweak"]
         if SIM["qp"]["knee_limit_run"]:
             runs.append("one_inertia_qplimit")
-    base = f"{RESULTS}/simulate/{subject}/{trial}"
-    return [f"{base}/{run}.json" for run in dict.fromkeys(runs)]
+    return [
+        path(summary_path(LAYOUT.simulate(subject, trial, run)))
+        for run in dict.fromkeys(runs)
+    ]
 
 
 def all_simulations(wildcards=None):
@@ -90,19 +106,19 @@ def all_baselines(wildcards=None):
     if not config["baseline"]["enabled"]:
         return []
     return [
-        f"{RESULTS}/baseline/{subject}/{trial}.json"
+        path(summary_path(LAYOUT.baseline(subject, trial)))
         for subject in config["subjects"]
         for trial in simulate_trials(subject)
     ]
 
 
 def all_models(wildcards=None):
-    return [f"{RESULTS}/model/{subject}.json" for subject in config["subjects"]]
+    return [path(LAYOUT.model(subject)) for subject in config["subjects"]]
 
 
 def all_contacts(wildcards=None):
     return [
-        f"{RESULTS}/contact/{subject}/gaussian.json"
+        path(LAYOUT.contact(subject, "gaussian"))
         for subject in config["subjects"]
         if has_chair(subject)
     ]
@@ -110,7 +126,7 @@ def all_contacts(wildcards=None):
 
 def all_invdyn(wildcards=None):
     return [
-        f"{RESULTS}/invdyn/{subject}/{trial}.parquet"
+        path(LAYOUT.invdyn(subject, trial))
         for subject in config["subjects"]
         for trial in config["subjects"][subject]["trials"]
     ]

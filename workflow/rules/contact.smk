@@ -1,13 +1,16 @@
+# The contact fit reads each averaged trial's events JSON (seat-off alignment) beside its
+# sagittal table: both are inputs.
 rule contact:
     input:
-        model=f"{RESULTS}/model/{{subject}}.json",
+        model=path(LAYOUT.model("{subject}")),
         sagittal=averaged_sagittal,
+        events=averaged_events,
     output:
-        gaussian=f"{RESULTS}/contact/{{subject}}/gaussian.json",
-        kelvin_voigt=f"{RESULTS}/contact/{{subject}}/kelvin_voigt.json",
-        mean=f"{RESULTS}/contact/{{subject}}/mean_forces.parquet",
+        gaussian=path(LAYOUT.contact("{subject}", "gaussian")),
+        kelvin_voigt=path(LAYOUT.contact("{subject}", "kelvin_voigt")),
+        mean=path(LAYOUT.contact_mean("{subject}")),
         figures=report(
-            directory(f"{RESULTS}/contact/{{subject}}/figures"),
+            directory(path(LAYOUT.contact_dir("{subject}") / "figures")),
             patterns=["{name}.png"],
             caption="../report/contact.rst",
             category="Chair contact",
@@ -21,6 +24,6 @@ rule contact:
         starts=config["contact"]["starts"],
         lowpass=config["kinematics"]["lowpass_hz"],
     shell:
-        "sts contact --model {input.model} --sagittal {input.sagittal} "
-        "--out-dir {params.out} --figures-dir {output.figures} "
-        "--starts {params.starts} --lowpass-hz {params.lowpass} > {log} 2>&1"
+        "sts contact --model {input.model:q} --sagittal {input.sagittal:q} "
+        "--out-dir {params.out:q} --figures-dir {output.figures:q} "
+        "--starts {params.starts} --lowpass-hz {params.lowpass} > {log:q} 2>&1"

@@ -2,9 +2,9 @@ rule ingest:
     input:
         raw_file,
     output:
-        markers=f"{RESULTS}/ingest/{{subject}}/{{trial}}/markers.parquet",
-        forces=f"{RESULTS}/ingest/{{subject}}/{{trial}}/forces.parquet",
-        meta=f"{RESULTS}/ingest/{{subject}}/{{trial}}/meta.json",
+        markers=path(LAYOUT.ingest_dir("{subject}", "{trial}") / "markers.parquet"),
+        forces=path(LAYOUT.ingest_dir("{subject}", "{trial}") / "forces.parquet"),
+        meta=path(LAYOUT.meta("{subject}", "{trial}")),
     log:
         "logs/ingest/{subject}/{trial}.log",
     conda:
@@ -14,6 +14,6 @@ rule ingest:
         max_gap=config["ingest"]["max_gap_s"],
         cop_min=config["ingest"]["cop_min_force_N"],
     shell:
-        "sts ingest {input} --out {params.out} --subject {wildcards.subject} "
-        "--trial {wildcards.trial} --max-gap-s {params.max_gap} "
-        "--cop-min-force-n {params.cop_min} > {log} 2>&1"
+        "sts ingest {input:q} --out {params.out:q} --subject {wildcards.subject:q} "
+        "--trial {wildcards.trial:q} --max-gap-s {params.max_gap} "
+        "--cop-min-force-n {params.cop_min} > {log:q} 2>&1"

@@ -1,11 +1,13 @@
+# invdyn reads the events JSON beside the sagittal table (seat-off, quiet standing): an input.
 rule invdyn:
     input:
-        sagittal=f"{RESULTS}/sagittal/{{subject}}/{{trial}}.parquet",
-        model=f"{RESULTS}/model/{{subject}}.json",
+        sagittal=path(LAYOUT.sagittal("{subject}", "{trial}")),
+        events=path(LAYOUT.events("{subject}", "{trial}")),
+        model=path(LAYOUT.model("{subject}")),
         contact=contact_input,
     output:
-        table=f"{RESULTS}/invdyn/{{subject}}/{{trial}}.parquet",
-        summary=f"{RESULTS}/invdyn/{{subject}}/{{trial}}.json",
+        table=path(LAYOUT.invdyn("{subject}", "{trial}")),
+        summary=path(summary_path(LAYOUT.invdyn("{subject}", "{trial}"))),
     log:
         "logs/invdyn/{subject}/{trial}.log",
     conda:
@@ -14,5 +16,5 @@ rule invdyn:
         contact=contact_arg,
         lowpass=config["kinematics"]["lowpass_hz"],
     shell:
-        "sts invdyn --sagittal {input.sagittal} --model {input.model} {params.contact} "
-        "--out {output.table} --lowpass-hz {params.lowpass} > {log} 2>&1"
+        "sts invdyn --sagittal {input.sagittal:q} --model {input.model:q} {params.contact} "
+        "--out {output.table:q} --lowpass-hz {params.lowpass} > {log:q} 2>&1"

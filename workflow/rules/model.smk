@@ -1,10 +1,13 @@
+# The model stage reads each averaged trial's events JSON (quiet-sitting window, rise) as
+# well as its sagittal table: both are inputs, so a changed events file reruns it.
 rule model:
     input:
-        averaged_sagittal,
+        sagittal=averaged_sagittal,
+        events=averaged_events,
     output:
-        model=f"{RESULTS}/model/{{subject}}.json",
+        model=path(LAYOUT.model("{subject}")),
         figure=report(
-            f"{RESULTS}/model/{{subject}}_segment_lengths.png",
+            path(LAYOUT.model_figure("{subject}")),
             caption="../report/segment_lengths.rst",
             category="Measurement",
         ),
@@ -15,5 +18,5 @@ rule model:
     params:
         options=model_params,
     shell:
-        "sts model --sagittal {input} --out {output.model} --figure {output.figure} "
-        "{params.options} > {log} 2>&1"
+        "sts model --sagittal {input.sagittal:q} --out {output.model:q} "
+        "--figure {output.figure:q} {params.options} > {log:q} 2>&1"

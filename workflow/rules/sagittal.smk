@@ -1,11 +1,11 @@
 rule sagittal:
     input:
-        markers=f"{RESULTS}/ingest/{{subject}}/{{trial}}/markers.parquet",
-        forces=f"{RESULTS}/ingest/{{subject}}/{{trial}}/forces.parquet",
-        meta=f"{RESULTS}/ingest/{{subject}}/{{trial}}/meta.json",
+        markers=path(LAYOUT.ingest_dir("{subject}", "{trial}") / "markers.parquet"),
+        forces=path(LAYOUT.ingest_dir("{subject}", "{trial}") / "forces.parquet"),
+        meta=path(LAYOUT.meta("{subject}", "{trial}")),
     output:
-        table=f"{RESULTS}/sagittal/{{subject}}/{{trial}}.parquet",
-        events=f"{RESULTS}/sagittal/{{subject}}/{{trial}}.events.json",
+        table=path(LAYOUT.sagittal("{subject}", "{trial}")),
+        events=path(LAYOUT.events("{subject}", "{trial}")),
     log:
         "logs/sagittal/{subject}/{trial}.log",
     conda:
@@ -14,5 +14,5 @@ rule sagittal:
         ingest=input_folder,
         options=sagittal_params,
     shell:
-        "sts sagittal --ingest-dir {params.ingest} --out {output.table} "
-        "--events-out {output.events} {params.options} > {log} 2>&1"
+        "sts sagittal --ingest-dir {params.ingest:q} --out {output.table:q} "
+        "--events-out {output.events:q} {params.options} > {log:q} 2>&1"
