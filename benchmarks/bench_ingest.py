@@ -48,7 +48,7 @@ def process_times(path: Path, runs: int) -> list[float]:
 
 
 def in_process_time(path: Path, runs: int) -> float:
-    from sts_pipeline.ingest import ingest_recording, read_recording
+    from sts_pipeline.io.recording import ingest_recording, read_recording
 
     best = float("inf")
     for _ in range(runs):

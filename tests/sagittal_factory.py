@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from sts_pipeline.sagittal import SagittalOptions, sagittal_trial
+from sts_pipeline.kinematics.sagittal import SagittalOptions, sagittal_trial
 
 G = 9.81
 LENGTHS = np.array([0.17, 0.3717, 0.3771, 0.7742])

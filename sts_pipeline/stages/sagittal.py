@@ -1,3 +1,177 @@
-"""Temporary shim while the stage moves (issue 13): the edge of ``sts sagittal``."""
+"""Sagittal projection of one trial: joint centres, link angles, chair and foot forces, rises.
 
-from sts_pipeline.sagittal import __doc__, add_arguments, run  # noqa: F401
+Reads the ingest folder of one trial (``markers.parquet``, ``forces.parquet``,
+``meta.json``) and writes
+
+- ``--out`` (``results/sagittal/{subject}/{trial}.parquet``): one row per
+  marker frame with the L/R-mean toe, ankle, knee, hip and head points in the
+  sagittal base frame K0 (x forward, y up, origin at the toe joint on the
+  floor), frame-by-frame shank/thigh lengths and ankle height, the link
+  angles phi1..phi4 (thesis convention; phi1 from the ankle height by eq. 3.1)
+  with quintic-spline rates and accelerations (thesis 3.2.2), and the chair
+  and foot-plate reactions on the body in K0 resampled to the marker rate
+  (chair COP also moved to the seat surface, thesis 3.2.3);
+- ``--events-out`` (default: beside ``--out``, ``{trial}.events.json``): every
+  rise found (start, seat-off, standing, complete), the selected rise, how
+  seat-off was found, the lab frame, the options used and warnings.
+
+Joint centres come from Plug-in Gait outputs (LHJC/RHJC, LKJC/RKJC,
+LAJC/RAJC, HEDO) where present, otherwise from raw markers (Harrington hip
+regression, lateral/medial marker midpoints or offsets; see
+docs/sagittal.md). HEDO is moved --head-offset-m toward the hip along the
+hip->HEDO line. Seat-off comes from the chair plate's vertical force (the
+last crossing of --seat-off-threshold-bw x body weight above its unloaded
+baseline, refined to where the smoothed force reaches the noise floor or a
+parabola fitted to the unloading tail reaches zero, whichever is later) or,
+with --chair-plate none, from the hip's vertical velocity (10 % of its peak;
+flagged ``kinematic``). Several rises per trial are found from the hip height.
+
+Errors (exit 2, one line, nothing written): missing joint-centre markers, a
+forward axis that cannot be resolved or contradicts the feet, no rise, a
+chair plate that carries no seated load, an ankle higher than the foot length.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import time
+from pathlib import Path
+
+from sts_pipeline.errors import InputError, check_options
+from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
+from sts_pipeline.io.layout import events_path
+from sts_pipeline.kinematics import SagittalError
+from sts_pipeline.kinematics.joint_centres import MarkerError
+from sts_pipeline.kinematics.sagittal import SagittalOptions, parse_axis, sagittal_trial
+from sts_pipeline.stages.options import optional_float, plate_index, rise_choice
+
+log = logging.getLogger(__name__)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--ingest-dir",
+        required=True,
+        type=Path,
+        help="ingest folder of one trial (markers.parquet, forces.parquet, meta.json)",
+    )
+    parser.add_argument("--out", required=True, type=Path, help="output parquet (sagittal table)")
+    parser.add_argument(
+        "--events-out",
+        type=Path,
+        default=None,
+        help="events JSON (default: beside --out, <stem>.events.json)",
+    )
+    parser.add_argument("--foot-length-m", type=float, default=0.17, help="l1 [m] (default 0.17)")
+    parser.add_argument(
+        "--head-offset-m",
+        type=float,
+        default=0.1536,
+        help="shift of HEDO toward the hip [m] (thesis 3.2.2; default 0.1536)",
+    )
+    parser.add_argument(
+        "--chair-plate",
+        type=plate_index,
+        default=1,
+        help="chair plate index (1-based) or 'none' (default 1)",
+    )
+    parser.add_argument(
+        "--feet-plate",
+        type=plate_index,
+        default=2,
+        help="foot plate index (1-based) or 'none' (default 2)",
+    )
+    parser.add_argument(
+        "--chair-height-m",
+        type=float,
+        default=0.45,
+        help="seat surface above the floor [m], for the COP transfer (default 0.45)",
+    )
+    parser.add_argument(
+        "--body-mass-kg",
+        type=optional_float,
+        default=None,
+        help="body mass [kg] (default: meta.json subject_data)",
+    )
+    parser.add_argument(
+        "--rise",
+        type=rise_choice,
+        default="first_complete",
+        help="rise used downstream: 'first_complete' (default) or a 0-based index",
+    )
+    parser.add_argument(
+        "--seat-off-threshold-bw",
+        type=float,
+        default=0.02,
+        help="chair vertical force threshold for seat-off, fraction of body weight (0.02)",
+    )
+    parser.add_argument(
+        "--forward-axis",
+        default="auto",
+        help="'auto' (meta.json lab_frame) or a lab axis: +x -x +y -y +z -z",
+    )
+
+
+def run(args: argparse.Namespace) -> None:
+    t0 = time.perf_counter()
+    check_options(
+        args,
+        positive=("foot_length_m", "chair_height_m", "body_mass_kg", "seat_off_threshold_bw"),
+    )
+    d: Path = args.ingest_dir
+    meta_path, markers_path, forces_path = (
+        d / "meta.json",
+        d / "markers.parquet",
+        d / "forces.parquet",
+    )
+    meta = read_json(meta_path)
+    for key, kind in (("subject_data", dict), ("lab_frame", dict), ("plates", list)):
+        if meta.get(key) is not None and not isinstance(meta[key], kind):
+            raise InputError(
+                meta_path, f"{key} is a {type(meta[key]).__name__}, not a {kind.__name__}"
+            )
+    markers = read_parquet(markers_path, columns=["time_s"])
+    forces = read_parquet(forces_path, columns=["time_s"])  # ingest always writes it
+    if args.forward_axis != "auto":
+        try:
+            parse_axis(args.forward_axis)
+        except SagittalError as exc:
+            raise InputError(None, str(exc)) from None
+    options = SagittalOptions(
+        foot_length_m=args.foot_length_m,
+        head_offset_m=args.head_offset_m,
+        chair_plate=args.chair_plate,
+        feet_plate=args.feet_plate,
+        chair_height_m=args.chair_height_m,
+        body_mass_kg=args.body_mass_kg,
+        rise=args.rise,
+        seat_off_threshold_bw=args.seat_off_threshold_bw,
+        forward_axis=args.forward_axis,
+    )
+    try:
+        result = sagittal_trial(markers=markers, forces=forces, meta=meta, options=options)
+    except MarkerError as exc:
+        raise InputError(markers_path, str(exc)) from None
+    except SagittalError as exc:
+        raise InputError(d, str(exc)) from None
+    events_out = args.events_out or events_path(args.out)
+    inputs = [p for p in (meta_path, markers_path, forces_path) if p.is_file()]
+    events = dict(result.events)
+    events["provenance"] = provenance(inputs)
+    with AtomicGroup() as group:
+        result.table.to_parquet(group.path(args.out), index=False)
+        group.path(events_out).write_text(dumps_json(events))
+    for wmsg in result.warnings:
+        log.warning(wmsg)
+    r = result.events["rises"][result.events["selected_rise"]]
+    log.info(
+        "%s: %d frames, %d rise(s), selected %d: seat-off %.3f s (%s); %.2f s",
+        d,
+        len(result.table),
+        len(result.events["rises"]),
+        result.events["selected_rise"],
+        r["seat_off_s"],
+        result.events["seat_off_method"],
+        time.perf_counter() - t0,
+    )

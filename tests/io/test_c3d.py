@@ -7,8 +7,8 @@ import pytest
 from c3d_factory import OPENSIM_AXES, VICON_AXES, standing_spec, write_c3d
 
 from sts_pipeline.errors import InputError
-from sts_pipeline.ingest import ingest_recording
 from sts_pipeline.io.c3d import check_c3d_structure, read_c3d
+from sts_pipeline.io.recording import ingest_recording
 
 
 def plate_truth(spec):

@@ -8,7 +8,7 @@ from c3d_factory import OPENSIM_AXES, standing_points
 from trc_factory import write_mot, write_trc
 
 from sts_pipeline.errors import InputError
-from sts_pipeline.ingest import ingest_recording
+from sts_pipeline.io.recording import ingest_recording
 from sts_pipeline.io.trc import read_mot, read_trc
 
 

@@ -1,8 +1,8 @@
-"""Tests of the sagittal stage: round trips from known joint-centre trajectories.
+"""Tests of the sagittal projection: round trips from known joint-centre trajectories.
 
-The fixture builds an ingest-format trial (markers in a Z-up lab facing -Y,
-chair and foot plates) from known link angles, lengths and forces, so every
-output can be compared with its truth.
+The fixture (``conftest.py``, from ``sagittal_factory``) builds an ingest-format trial
+(markers in a Z-up lab facing -Y, chair and foot plates) from known link angles, lengths
+and forces, so every output can be compared with its truth.
 """
 
 from __future__ import annotations
@@ -24,29 +24,9 @@ from sagittal_factory import (
 )
 
 from sts_pipeline import cli
-from sts_pipeline.joint_centres import (
-    MarkerError,
-    harrington_hjc,
-    joint_centres,
-    pelvis_frame,
-)
-from sts_pipeline.sagittal import (
-    SagittalError,
-    link_angle,
-    quintic_derivatives,
-    resample_to_frames,
-    seat_cop,
-)
-
-
-@pytest.fixture(scope="module")
-def trial():
-    return make_trial()
-
-
-@pytest.fixture(scope="module")
-def result(trial):
-    return _run(*trial[:3])
+from sts_pipeline.kinematics import SagittalError
+from sts_pipeline.kinematics.sagittal import link_angle, seat_cop
+from sts_pipeline.signal import quintic_derivatives, resample_to_frames
 
 
 def test_joint_centres_round_trip(trial, result):
@@ -139,71 +119,6 @@ def test_seat_cop_sign():
     )
 
 
-def test_seat_off_linear_unload_exact(trial, result):
-    ev = result.events
-    assert ev["seat_off_method"] == "chair_force"
-    assert len(ev["rises"]) == 1 and ev["selected_rise"] == 0
-    r = ev["rises"][0]
-    assert r["complete"]
-    # late by at most half the 10 ms moving-average window for a kinked unloading
-    assert 0.0 <= ev["seat_off_s"] - trial[3]["t_so"] < 0.006
-    assert r["start_s"] < r["seat_off_s"] < r["standing_s"]
-    assert 1.0 < r["start_s"] < 1.5  # the trunk starts leaning at 1.2 s
-    assert 2.9 < r["standing_s"] < 3.6
-
-
-def test_seat_off_quadratic_unload_within_20ms():
-    m, f, meta, truth = make_trial(power=2.0)
-    ev = _run(m, f, meta).events
-    assert abs(ev["seat_off_s"] - truth["t_so"]) < 0.02
-
-
-def test_kinematic_seat_off_and_multiple_rises():
-    m, f, meta, truth = make_trial(duration=10.0, cycles=2, chair=False)
-    ev = _run(m, f, meta, chair_plate=None, feet_plate=None).events
-    assert ev["seat_off_method"] == "kinematic"
-    assert len(ev["rises"]) == 2
-    assert all(r["complete"] for r in ev["rises"])
-    # the hip starts rising when the rise starts (t = 1.5 s, 5.5 s)
-    for r, t0 in zip(ev["rises"], (1.5, 5.5), strict=True):
-        assert t0 < r["seat_off_s"] < t0 + 0.5
-    assert ev["rises"][1]["start_s"] > ev["rises"][0]["standing_s"]
-
-
-def test_clip_starting_at_seat_off():
-    m, f, meta, _ = make_trial(duration=3.0, t_start=1.9, chair=False)
-    res = _run(m, f, meta, chair_plate=None, feet_plate=None)
-    ev = res.events
-    assert len(ev["rises"]) == 1
-    r = ev["rises"][0]
-    assert not r["complete"]
-    assert r["start_s"] == 0.0
-    assert any("no complete rise" in w for w in ev["warnings"])
-
-
-def test_head_substitute_without_hedo():
-    m, f, meta, truth = make_trial(hedo=False)
-    res = _run(m, f, meta)
-    assert any("no HEDO" in w for w in res.events["warnings"])
-    # C7 lies on the hip->head line: phi4 is unchanged
-    assert np.allclose(res.table["phi4_rad"], truth["phi"][:, 3], atol=1e-9)
-
-
-def test_missing_markers_named():
-    m, f, meta, _ = make_trial(drop=("LKJC", "LKNE"))
-    with pytest.raises(MarkerError, match="L knee"):
-        _run(m, f, meta)
-
-
-def test_knee_from_lateral_marker(trial):
-    m = make_trial(drop=("LKJC", "RKJC"))[0]
-    jc = joint_centres(m, subject_data={"LKneeWidth": 0.010, "RKneeWidth": 0.010})
-    # KNE sits 0.012 m lateral of the joint centre: width/2 + radius = 0.005 + 0.007
-    ref = joint_centres(trial[0])
-    assert np.allclose(jc.left["knee"], ref.left["knee"], atol=1e-12)
-    assert np.allclose(jc.right["knee"], ref.right["knee"], atol=1e-12)
-
-
 def test_forward_axis_contradicting_the_feet():
     m, f, meta, _ = make_trial()
     with pytest.raises(SagittalError, match="contradicts the feet"):
@@ -222,84 +137,6 @@ def test_ankle_higher_than_foot():
     m, f, meta, _ = make_trial()
     with pytest.raises(SagittalError, match="exceeds the foot length"):
         _run(m, f, meta, foot_length_m=0.05)
-
-
-def test_chair_without_load_is_an_error():
-    m, f, meta, _ = make_trial()
-    with pytest.raises(SagittalError, match="no usable chair"):
-        _run(m, f, meta, chair_plate=2, feet_plate=1)
-
-
-def test_harrington_regression():
-    n = 3
-    lasi = np.tile([0.0, 0.0, -0.12], (n, 1))
-    rasi = np.tile([0.0, 0.0, 0.12], (n, 1))
-    psi = np.tile([-0.15, 0.0, 0.0], (n, 1))
-    fr = pelvis_frame(lasi=lasi, rasi=rasi, lpsi=psi + [0, 0, -0.04], rpsi=psi + [0, 0, 0.04])
-    hjc = harrington_hjc(fr, side="R")
-    pw, pd_ = 0.24, 0.15
-    assert np.allclose(
-        hjc, [-0.24 * pd_ - 0.0099, -0.30 * pw - 0.0109, 0.33 * pw + 0.0073], atol=1e-12
-    )
-    # rigid motion of the markers moves the hip with them
-    R = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
-    off = np.array([1.0, 2.0, 3.0])
-    fr2 = pelvis_frame(
-        lasi=lasi @ R.T + off,
-        rasi=rasi @ R.T + off,
-        lpsi=(psi + [0, 0, -0.04]) @ R.T + off,
-        rpsi=(psi + [0, 0, 0.04]) @ R.T + off,
-    )
-    assert np.allclose(harrington_hjc(fr2, side="R"), hjc @ R.T + off, atol=1e-12)
-    assert harrington_hjc(fr, side="L")[0, 2] == pytest.approx(-hjc[0, 2])
-
-
-def _write_ingest(folder: Path, markers, forces, meta):
-    folder.mkdir(parents=True)
-    markers.to_parquet(folder / "markers.parquet", index=False)
-    forces.to_parquet(folder / "forces.parquet", index=False)
-    (folder / "meta.json").write_text(json.dumps(meta))
-
-
-def test_cli_writes_both_files(tmp_path, trial, capsys):
-    _write_ingest(tmp_path / "ing", *trial[:3])
-    out = tmp_path / "sag" / "t1.parquet"
-    rc = cli.main(["sagittal", "--ingest-dir", str(tmp_path / "ing"), "--out", str(out)])
-    assert rc == 0
-    ev = json.loads((tmp_path / "sag" / "t1.events.json").read_text())
-    assert "provenance" in ev and ev["seat_off_method"] == "chair_force"
-    tab = pd.read_parquet(out)
-    assert list(tab.columns[:3]) == ["time_s", "toe_x_m", "toe_y_m"]
-
-
-@pytest.mark.parametrize(
-    ("drop", "extra", "expect"),
-    [
-        (("LAJC", "LANK"), [], "L ankle"),
-        ((), ["--forward-axis", "+y"], "cannot be resolved"),
-        ((), ["--chair-plate", "2", "--feet-plate", "1"], "no usable chair"),
-        ((), ["--foot-length-m", "0.05"], "exceeds the foot length"),
-    ],
-)
-def test_cli_error_exit_2_no_output(tmp_path, capsys, drop, extra, expect):
-    m, f, meta, _ = make_trial(drop=drop)
-    _write_ingest(tmp_path / "ing", m, f, meta)
-    out = tmp_path / "sag" / "t1.parquet"
-    argv = ["sagittal", "--ingest-dir", str(tmp_path / "ing"), "--out", str(out), *extra]
-    assert cli.main(argv) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and expect in err[0]
-    assert not (tmp_path / "sag").exists() or not any((tmp_path / "sag").iterdir())
-
-
-def test_cli_no_rise_exit_2(tmp_path, capsys):
-    m, f, meta, _ = make_trial(duration=1.2)  # still seated: the hip never rises
-    _write_ingest(tmp_path / "ing", m, f, meta)
-    out = tmp_path / "sag" / "t1.parquet"
-    argv = ["sagittal", "--ingest-dir", str(tmp_path / "ing"), "--out", str(out)]
-    assert cli.main(argv + ["--chair-plate", "none"]) == 2
-    assert "no rise found" in capsys.readouterr().err
-    assert not out.exists()
 
 
 def _ingest(tmp_path, src: Path, name: str) -> Path:
@@ -367,11 +204,3 @@ def test_gaps_trimmed_at_the_ends_error_inside():
     m3.loc[200:210, ["RAJC_x_m", "RAJC_y_m", "RAJC_z_m"]] = np.nan
     with pytest.raises(SagittalError, match=r"R ankle missing at t = 2\.000 s"):
         _run(m3, f, meta)
-
-
-def test_rise_selection():
-    m, f, meta, _ = make_trial(duration=10.0, cycles=2, chair=False)
-    ev = _run(m, f, meta, chair_plate=None, feet_plate=None, rise=1).events
-    assert ev["selected_rise"] == 1 and ev["seat_off_s"] == ev["rises"][1]["seat_off_s"]
-    with pytest.raises(SagittalError, match="has 2 rise"):
-        _run(m, f, meta, chair_plate=None, feet_plate=None, rise=2)

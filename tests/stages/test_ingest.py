@@ -11,7 +11,7 @@ import pytest
 from c3d_factory import C3DSpec, standing_spec, write_c3d
 
 from sts_pipeline import cli
-from sts_pipeline.ingest import ingest_recording, read_recording
+from sts_pipeline.io.recording import ingest_recording, read_recording
 
 G = 9.81
 SHARED_DATA = Path(__file__).resolve().parents[2] / ".." / "shared" / "data"

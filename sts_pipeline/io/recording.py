@@ -1,33 +1,16 @@
-"""Read one recording (c3d, or OpenSim trc + optional mot) into SI tables.
+"""One recording (c3d, or OpenSim trc + optional mot) as the SI tables of ``sts ingest``.
 
-Input
-  FILE              a .c3d file (Vicon/Plug-in Gait or any c3d ezc3d reads) or an
-                    OpenSim .trc; with --mot, an OpenSim .mot of ground reactions
-
-Outputs (in --out DIR, written together or not at all)
-  markers.parquet   marker rate: time_s (0 at the first frame) and NAME_x_m,
-                    NAME_y_m, NAME_z_m for every position point (raw markers and
-                    modelled points such as LHJC, LKJC, LAJC, HEDO), lab frame of
-                    the file, metres; gaps up to --max-gap-s filled by cubic
-                    interpolation, longer ones NaN
-  forces.parquet    analog rate: time_s, then per plate p fp{p}_F{x,y,z}_N (force on
-                    the body), fp{p}_M{x,y,z}_Nm (about the plate origin = centre of
-                    the working surface), fp{p}_COP{x,y,z}_m (NaN where the vertical
-                    force is below --cop-min-force-n or the COP is more than
-                    --cop-margin-m outside the plate); only time_s without plates
-  meta.json         rates, frames, units, lab frame (vertical and forward axes
-                    detected from the data, with the method), plates, events on the
-                    trial clock, subject data (SI), gap counts, provenance
-
-Bad input (missing, truncated or corrupted file, not a c3d/trc, no point data,
-unknown units, a required marker with a long gap, unresolvable lab frame)
-exits with code 2 and one line on stderr; no output file is left behind.
-See docs/ingest.md and docs/contracts.md (section "ingest").
+:func:`read_recording` reads a file by its extension (:mod:`sts_pipeline.io.c3d`,
+:mod:`sts_pipeline.io.trc`); :func:`ingest_recording` fills marker gaps
+(:mod:`sts_pipeline.io.gaps`), detects the lab frame (:mod:`sts_pipeline.io.labframe`),
+resolves the sign of the plate forces, computes each plate's centre of pressure
+(:func:`plate_cop`) and builds the ``markers`` and ``forces`` tables and the
+``meta.json`` content of docs/contracts.md (section "ingest"). The stage edge
+(:mod:`sts_pipeline.stages.ingest`) writes them.
 """
 
 from __future__ import annotations
 
-import argparse
 import logging
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -37,9 +20,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from sts_pipeline.errors import InputError, check_options
+from sts_pipeline.errors import InputError
 from sts_pipeline.io.c3d import PlateRecord, Recording, read_c3d
-from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance
 from sts_pipeline.io.gaps import check_required, fill_gaps
 from sts_pipeline.io.labframe import LabFrame, detect_lab_frame
 from sts_pipeline.io.trc import read_trc
@@ -267,9 +249,6 @@ def ingest_recording(
     )
 
 
-# ---------------------------------------------------------------- command line
-
-
 def read_recording(
     path: str | Path, *, mot: str | Path | None = None, isolate: bool = False
 ) -> Recording:
@@ -290,80 +269,3 @@ def read_recording(
     if suffix == ".trc":
         return read_trc(path, mot=mot)
     raise InputError(path, f"not a c3d or trc file (extension {path.suffix or 'none'!r})")
-
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("file", metavar="FILE", help="recording: .c3d, or OpenSim .trc")
-    parser.add_argument("--out", required=True, metavar="DIR", help="output directory")
-    parser.add_argument(
-        "--subject", default=None, help="subject id for meta.json (default: FILE's folder name)"
-    )
-    parser.add_argument("--trial", default=None, help="trial id (default: FILE's stem)")
-    parser.add_argument(
-        "--mot", default=None, metavar="MOT", help="OpenSim .mot of ground reactions (trc only)"
-    )
-    parser.add_argument(
-        "--max-gap-s",
-        type=float,
-        default=DEFAULT_MAX_GAP_S,
-        help="longest marker gap filled by cubic interpolation [s] (default %(default)s)",
-    )
-    parser.add_argument(
-        "--cop-min-force-n",
-        type=float,
-        default=DEFAULT_COP_MIN_FORCE_N,
-        help="COP is NaN where the vertical plate force is below this [N] (default %(default)s)",
-    )
-    parser.add_argument(
-        "--cop-margin-m",
-        type=float,
-        default=DEFAULT_COP_MARGIN_M,
-        help="COP is NaN farther than this outside its plate [m] (default %(default)s)",
-    )
-    parser.add_argument(
-        "--required-markers",
-        nargs="*",
-        default=[],
-        metavar="NAME",
-        help="markers that must be present with no gap longer than --max-gap-s (default none)",
-    )
-
-
-def run(args: argparse.Namespace) -> None:
-    path = Path(args.file)
-    out = Path(args.out)
-    check_options(args, non_negative=("max_gap_s", "cop_min_force_n", "cop_margin_m"))
-    rec = read_recording(path, mot=args.mot, isolate=True)
-    log.info(
-        "%s: %s, %d frames at %g Hz, %d points, %d plates",
-        path,
-        rec.format,
-        rec.n_frames,
-        rec.marker_rate_hz,
-        len(rec.labels),
-        len(rec.plates),
-    )
-    result = ingest_recording(
-        rec,
-        max_gap_s=args.max_gap_s,
-        cop_min_force_n=args.cop_min_force_n,
-        cop_margin_m=args.cop_margin_m,
-        required_markers=args.required_markers,
-        source=str(path),
-    )
-    subject = args.subject or path.resolve().parent.name
-    trial = args.trial or path.stem
-    meta = result.meta(subject=subject, trial=trial, source_file=str(path))
-    inputs = [path] + ([Path(args.mot)] if args.mot else [])
-    meta["provenance"] = provenance(inputs)
-    with AtomicGroup() as group:
-        result.markers.to_parquet(group.path(out / "markers.parquet"), index=False)
-        result.forces.to_parquet(group.path(out / "forces.parquet"), index=False)
-        group.path(out / "meta.json").write_text(dumps_json(meta))
-    log.info(
-        "%s: lab frame vertical %s forward %s; wrote %s",
-        path,
-        result.lab_frame.vertical_label,
-        result.lab_frame.forward_label,
-        out,
-    )

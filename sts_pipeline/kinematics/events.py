@@ -1,0 +1,436 @@
+"""Sit-to-stand events of one trial: rise windows, seat-off, standing, movement onset.
+
+Pure functions of the sagittal signals on the trial clock (K0, SI units). Rises are
+found from the hip height (hysteresis between a seated and a standing band); within
+each rise, seat-off comes from the chair plate's vertical force on the body
+(:func:`chair_seat_off`) or, without a chair plate, from the hip's vertical velocity
+(:func:`kinematic_seat_off`); the rise starts at the onset of trunk flexion
+(:func:`movement_onset`) and ends when the hip stops rising (:func:`standing_time`).
+:func:`detect_rises` runs them all; docs/sagittal.md has the method.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from sts_pipeline.kinematics import SagittalError
+from sts_pipeline.signal import lowpass
+
+EVENT_FILTER_HZ = 6.0  # low-pass for event detection only (not for the angles)
+KINEMATIC_SEAT_OFF_FRACTION = 0.1  # of the peak hip vertical velocity
+
+
+@dataclass(frozen=True)
+class Rise:
+    """One sit-to-stand transition, times on the trial clock [s].
+
+    Attributes
+    ----------
+    start_s : movement onset (trunk flexion) or the clip start if not observed
+    seat_off_s : the buttocks leave the seat
+    standing_s : the hip stops rising (None if the clip ends first)
+    complete : seated phase, seat-off and standing all inside the clip
+    notes : why a rise is incomplete
+    """
+
+    start_s: float
+    seat_off_s: float
+    standing_s: float | None
+    complete: bool
+    notes: tuple[str, ...] = ()
+
+    def to_json(self) -> dict:
+        return {
+            "start_s": self.start_s,
+            "seat_off_s": self.seat_off_s,
+            "standing_s": self.standing_s,
+            "complete": self.complete,
+            "notes": list(self.notes),
+        }
+
+
+@dataclass(frozen=True)
+class RiseWindow:
+    """Frame indices bounding one rise (from hip-height hysteresis)."""
+
+    lo: int  # first frame to search (after the previous sit-down)
+    high: int  # first frame in the "standing" band
+    hi: int  # last frame before the next sit-down (or the clip end)
+
+
+SMOOTH_S = 0.01  # moving-average window for the chair-force noise floor [s]
+NOISE_K = 4.0  # noise-floor level in sigmas of the smoothed unloaded force
+MIN_RISE_M = 0.08  # hip must rise at least this much for a rise
+RISE_LOW, RISE_HIGH = 0.3, 0.7  # hysteresis bands as fractions of the hip range
+
+
+def rise_windows(hip_y: np.ndarray) -> list[RiseWindow]:
+    """Rises as transitions of the (smoothed) hip height from the low to the high band.
+
+    Raises
+    ------
+    SagittalError if the hip height range is below ``MIN_RISE_M`` or no rise is found.
+    """
+    lo_lvl, hi_lvl = np.percentile(hip_y, [5, 95])
+    span = hi_lvl - lo_lvl
+    if span < MIN_RISE_M:
+        raise SagittalError(
+            f"no rise found: the hip height varies by only {span:.3f} m "
+            f"(< {MIN_RISE_M} m); no kinematic seat-off"
+        )
+    low = hip_y < lo_lvl + RISE_LOW * span
+    high = hip_y > lo_lvl + RISE_HIGH * span
+    ups, downs = [], []
+    state = "low" if low[0] or not high[0] else "high"
+    last_low = 0 if state == "low" else None
+    for i in range(len(hip_y)):
+        if state == "low" and high[i]:
+            ups.append((last_low, i))
+            state = "high"
+        elif state == "high" and low[i]:
+            downs.append(i)
+            state = "low"
+        if low[i]:
+            last_low = i
+    windows = []
+    for _, i_high in ups:
+        prev_down = max([d for d in downs if d < i_high], default=0)
+        next_down = min([d for d in downs if d > i_high], default=len(hip_y) - 1)
+        windows.append(RiseWindow(lo=prev_down, high=i_high, hi=next_down))
+    if not windows:
+        raise SagittalError(
+            "no rise found: the hip never rises from the seated to the standing band"
+        )
+    return windows
+
+
+def kinematic_seat_off(
+    t: np.ndarray, vy_hip: np.ndarray, w: RiseWindow, fraction: float = KINEMATIC_SEAT_OFF_FRACTION
+) -> tuple[float, bool]:
+    """Kinematic seat-off: the last instant before the peak hip vertical velocity at which
+    it is below ``fraction`` of that peak (linear interpolation between frames).
+
+    Returns (time [s], observed) where observed is False when the velocity is already
+    above the threshold at the window start (the clip starts at or after seat-off).
+    """
+    seg = slice(w.lo, w.high + 1)
+    i_pk = w.lo + int(np.argmax(vy_hip[seg]))
+    thr = fraction * vy_hip[i_pk]
+    below = np.nonzero(vy_hip[w.lo : i_pk + 1] < thr)[0]
+    if below.size == 0:
+        return float(t[w.lo]), False
+    i = w.lo + int(below[-1])
+    v0, v1 = vy_hip[i], vy_hip[i + 1]
+    frac = (thr - v0) / (v1 - v0) if v1 != v0 else 0.0
+    return float(t[i] + frac * (t[i + 1] - t[i])), True
+
+
+def _crossing(t: np.ndarray, f: np.ndarray, i: int, level: float) -> float:
+    """Time of the last downward crossing of ``level`` at or before sample i+1 (linear)."""
+    idx = np.nonzero(f[: i + 1] > level)[0]
+    j = int(idx[-1]) if idx.size else i
+    f0, f1 = f[j], f[min(j + 1, f.size - 1)]
+    if f0 == f1 or j + 1 >= t.size:
+        return float(t[j])
+    return float(t[j] + (f0 - level) / (f0 - f1) * (t[j + 1] - t[j]))
+
+
+def _quadratic_zero(t: np.ndarray, f: np.ndarray, i: int, *, lo: float, hi: float) -> float | None:
+    """Instant the unloading force reaches zero, from a quadratic fit to its tail.
+
+    A least-squares parabola F(t) is fitted to the samples of the last descent
+    from ``hi`` down to ``lo`` (up to sample i+1); seat-off is its first zero
+    after the ``lo`` crossing, or its vertex when it touches down without a real
+    zero (a tangential unloading), kept within 0.3 s of the crossing. None when
+    there are fewer than 8 samples.
+    """
+    j_hi = np.nonzero(f[: i + 1] > hi)[0]
+    j0 = int(j_hi[-1]) + 1 if j_hi.size else 0
+    ts, fs = t[j0 : i + 2], f[j0 : i + 2]
+    ok = (fs > 0.5 * lo) & (fs < hi)
+    ts, fs = ts[ok], fs[ok]
+    if ts.size < 8:
+        return None
+    t_lo = _crossing(t, f, i, lo)
+    tc = ts.mean()
+    c2, c1, c0 = np.polyfit(ts - tc, fs, 2)
+    roots = np.roots([c2, c1, c0]) if abs(c2) > 0 else np.array([-c0 / c1])
+    real = np.sort(roots[np.abs(roots.imag) < 1e-12].real) + tc
+    after = real[real >= t_lo - 0.05]
+    if after.size:
+        t0 = float(after[0])
+    elif c2 > 0:
+        t0 = float(tc - c1 / (2 * c2))
+    else:
+        return None
+    return float(np.clip(t0, t_lo, t_lo + 0.3))
+
+
+@dataclass(frozen=True)
+class ChairSeatOff:
+    """Chair-force seat-off of one rise."""
+
+    time_s: float
+    threshold_n: float
+    baseline_n: float
+    seated_load_n: float
+
+
+def chair_seat_off(
+    t_a: np.ndarray,
+    fy_a: np.ndarray,
+    *,
+    t_lo: float,
+    t_hi: float,
+    weight_n: float,
+    threshold_bw: float,
+) -> ChairSeatOff:
+    """Seat-off from the chair's vertical force on the body, analog rate.
+
+    The unloaded baseline b and the noise sigma (of the 10 ms moving average)
+    come from 0.2-0.7 s after the first sample below ``threshold_bw`` x body
+    weight. The last crossing t1 of that threshold (above b) is refined to the
+    later of (a) the last instant the moving average exceeds b + 4 sigma (the
+    noise floor; at least 1e-4 body weight) and (b) the zero of a parabola
+    fitted to the unloading tail (``_quadratic_zero``): the buttocks' last
+    contact. (a) catches slowly fading (Gaussian-like) tails, (b) extrapolates
+    tangential touch-downs that sink into the noise.
+
+    Raises
+    ------
+    SagittalError if the chair carries no seated load (< 10 % body weight) in the window.
+    """
+    sel = (t_a >= t_lo) & (t_a <= t_hi) & np.isfinite(fy_a)
+    ta, fa = t_a[sel], fy_a[sel]
+    if ta.size < 3:
+        raise SagittalError("chair plate has no samples in the rise window")
+    seated = float(np.max(fa))
+    if seated < 0.1 * weight_n:
+        raise SagittalError(
+            f"chair plate carries no seated load before the rise (max {seated:.1f} N = "
+            f"{100 * seated / weight_n:.1f} % body weight): no usable chair seat-off; "
+            "wrong --chair-plate? (use --chair-plate none for kinematic seat-off)"
+        )
+    thr = threshold_bw * weight_n
+    rate = 1.0 / np.median(np.diff(ta))
+    # unloaded baseline and noise from 0.2-0.7 s after the coarse crossing
+    i_max = int(np.argmax(fa))
+    after = np.nonzero(fa[i_max:] < thr)[0]
+    n_ma = max(1, int(round(SMOOTH_S * rate)) | 1)
+    f_s = np.convolve(fa, np.ones(n_ma) / n_ma, mode="same")  # centred moving average
+    baseline, noise = 0.0, None
+    if after.size:
+        i_c = i_max + int(after[0])
+        span = slice(i_c + int(0.2 * rate), i_c + int(0.7 * rate))
+        if fa[span].size > 10 * n_ma:
+            baseline = float(np.median(fa[span]))
+            noise = 1.4826 * float(np.median(np.abs(f_s[span] - np.median(f_s[span]))))
+    above = np.nonzero(fa - baseline > thr)[0]
+    i = int(above[-1])
+    if i + 1 >= ta.size:
+        raise SagittalError(
+            "chair plate stays loaded through the rise: no usable chair seat-off "
+            "(wrong --chair-plate? use --chair-plate none for kinematic seat-off)"
+        )
+    f = fa - baseline
+    t1 = _crossing(ta, f, i, thr)
+    # (a) the smoothed force reaching the noise floor (4 sigma above the baseline)
+    level = max(NOISE_K * noise, 1e-4 * weight_n) if noise is not None else thr
+    g = f_s - baseline
+    j_end = int(np.searchsorted(ta, t1 + 0.3))
+    idx = np.nonzero(g[:j_end] > level)[0]
+    t_nf = _crossing(ta, g, int(idx[-1]), level) if idx.size else t1
+    # (b) the zero of a parabola through the unloading tail
+    t_q = _quadratic_zero(ta, f, i, lo=thr, hi=max(5 * thr, 0.25 * weight_n))
+    t_so = max(t_nf, t1 if t_q is None else t_q)
+    return ChairSeatOff(time_s=t_so, threshold_n=thr, baseline_n=baseline, seated_load_n=seated)
+
+
+def standing_time(
+    t: np.ndarray, vy_hip: np.ndarray, w: RiseWindow, fraction: float = 0.05
+) -> float | None:
+    """First instant after the peak hip vertical velocity when it falls below ``fraction``
+    of the peak; None when the clip (window) ends first."""
+    i_pk = w.lo + int(np.argmax(vy_hip[w.lo : w.high + 1]))
+    thr = fraction * vy_hip[i_pk]
+    below = np.nonzero(vy_hip[i_pk : w.hi + 1] < thr)[0]
+    if below.size == 0:
+        return None
+    i = i_pk + int(below[0])
+    v0, v1 = vy_hip[i - 1], vy_hip[i]
+    frac = (v0 - thr) / (v0 - v1) if v0 != v1 else 1.0
+    return float(t[i - 1] + frac * (t[i] - t[i - 1]))
+
+
+def movement_onset(
+    t: np.ndarray, dphi4: np.ndarray, w: RiseWindow, seat_off_s: float, fraction: float = 0.05
+) -> tuple[float, bool]:
+    """Rise start: onset of trunk flexion (phi4 decreasing) before seat-off.
+
+    The last instant before the peak flexion rate (max of -dphi4 between the
+    window start and seat-off) at which the rate is below ``fraction`` of it.
+    Returns (time, observed); observed is False when the trunk is already
+    flexing at the window start.
+    """
+    i_so = int(np.searchsorted(t, seat_off_s))
+    i_so = max(min(i_so, len(t) - 1), w.lo + 1)
+    rate = -dphi4
+    i_pk = w.lo + int(np.argmax(rate[w.lo : i_so + 1]))
+    thr = fraction * rate[i_pk]
+    below = np.nonzero(rate[w.lo : i_pk + 1] < thr)[0]
+    if below.size == 0 or rate[i_pk] <= 0:
+        return float(t[w.lo]), False
+    i = w.lo + int(below[-1])
+    return float(t[i]), i > w.lo
+
+
+@dataclass(frozen=True)
+class RiseDetection:
+    """Every rise of a trial and how its seat-off was found.
+
+    Attributes
+    ----------
+    rises : in clip order
+    method : ``"chair_force"`` or ``"kinematic"``
+    chair_seat_offs : the chair-force detail of each rise (empty for ``kinematic``)
+    """
+
+    rises: tuple[Rise, ...]
+    method: str
+    chair_seat_offs: tuple[ChairSeatOff, ...] = ()
+
+
+def detect_rises(
+    t: np.ndarray,
+    *,
+    hip_y: np.ndarray,
+    phi4: np.ndarray,
+    rate_hz: float,
+    chair_t_s: np.ndarray | None = None,
+    chair_fy_n: np.ndarray | None = None,
+    weight_n: float | None = None,
+    threshold_bw: float,
+) -> RiseDetection:
+    """Find every rise of a trial and its start, seat-off and standing times.
+
+    Parameters
+    ----------
+    t : marker-frame times, shape (n,) [s]
+    hip_y : hip height in K0, shape (n,) [m]
+    phi4 : HAT link angle, shape (n,) [rad]
+    rate_hz : marker rate [Hz]
+    chair_t_s, chair_fy_n : the chair's vertical force on the body at the analog rate
+        ([s], [N]); None for the kinematic seat-off
+    weight_n : body weight [N] (needed with a chair force)
+    threshold_bw : chair-force seat-off threshold, fraction of body weight
+
+    Raises
+    ------
+    SagittalError if no rise is found, the body weight is unknown with a chair force,
+    or the chair force gives no usable seat-off.
+    """
+    hip_y_s = lowpass(hip_y, rate_hz, EVENT_FILTER_HZ)
+    vy_hip = np.gradient(hip_y_s, t)
+    dphi4_s = np.gradient(lowpass(phi4, rate_hz, EVENT_FILTER_HZ), t)
+    windows = rise_windows(hip_y_s)
+    chair = chair_fy_n is not None
+    if chair and weight_n is None:
+        raise SagittalError("body mass unknown (no --body-mass-kg, none in meta.json)")
+    rises: list[Rise] = []
+    seat_offs: list[ChairSeatOff] = []
+    for w_ in windows:
+        notes = []
+        if chair:
+            # search up to the hip reaching the standing band (+0.5 s margin)
+            t_hi = min(t[w_.hi], t[w_.high] + 0.5)
+            so = chair_seat_off(
+                chair_t_s,
+                chair_fy_n,
+                t_lo=t[w_.lo],
+                t_hi=t_hi,
+                weight_n=weight_n,
+                threshold_bw=threshold_bw,
+            )
+            so_t, so_obs = so.time_s, True
+            seat_offs.append(so)
+        else:
+            so_t, so_obs = kinematic_seat_off(t, vy_hip, w_)
+        if not so_obs:
+            notes.append("seat-off at or before the clip start")
+        start, start_obs = movement_onset(t, dphi4_s, w_, so_t)
+        if not start_obs:
+            notes.append("no seated phase before the rise in the clip")
+        stand = standing_time(t, vy_hip, w_)
+        if stand is None:
+            notes.append("the clip ends before standing")
+        rises.append(
+            Rise(
+                start_s=min(start, so_t),
+                seat_off_s=so_t,
+                standing_s=stand,
+                complete=bool(so_obs and start_obs and stand is not None),
+                notes=tuple(notes),
+            )
+        )
+    return RiseDetection(
+        rises=tuple(rises),
+        method="chair_force" if chair else "kinematic",
+        chair_seat_offs=tuple(seat_offs),
+    )
+
+
+def select_rise(rises: tuple[Rise, ...], rise: str | int) -> tuple[int, str | None]:
+    """The index of the rise used downstream, and a warning or None.
+
+    ``rise`` is ``"first_complete"`` (the first complete rise, else rise 0 with a
+    warning) or a 0-based index.
+
+    Raises
+    ------
+    SagittalError if the index is out of range.
+    """
+    if rise == "first_complete":
+        complete = [i for i, r in enumerate(rises) if r.complete]
+        if complete:
+            return complete[0], None
+        return 0, "no complete rise in the clip: selected rise 0 (incomplete)"
+    selected = int(rise)
+    if not 0 <= selected < len(rises):
+        raise SagittalError(f"--rise {selected}: the trial has {len(rises)} rise(s)")
+    return selected, None
+
+
+def seat_off_threshold_doc(
+    detection: RiseDetection, *, threshold_bw: float, weight_n: float | None
+) -> dict:
+    """The events JSON's ``seat_off_threshold``: how seat-off was found, per rise."""
+    if detection.method == "chair_force":
+        return {
+            "description": (
+                "last instant the chair's vertical force on the body exceeds value x body "
+                "weight above its unloaded baseline, extrapolated linearly (from 3x and 1x "
+                "the threshold) down to the baseline"
+            ),
+            "value": threshold_bw,
+            "unit": "body weight",
+            "per_rise": [
+                {
+                    "seat_off_s": so.time_s,
+                    "threshold_N": so.threshold_n,
+                    "baseline_N": so.baseline_n,
+                    "seated_load_N": so.seated_load_n,
+                    "seated_load_bw": so.seated_load_n / weight_n,
+                }
+                for so in detection.chair_seat_offs
+            ],
+        }
+    return {
+        "description": (
+            "kinematic: last instant before the peak hip vertical velocity (6 Hz "
+            "low-pass) at which it is below value x that peak"
+        ),
+        "value": KINEMATIC_SEAT_OFF_FRACTION,
+        "unit": "fraction of peak hip vertical velocity",
+    }

@@ -1,0 +1,535 @@
+"""Sagittal projection of one trial: the plane, the floor, link angles and plate forces in K0.
+
+:func:`sagittal_trial` takes the ingest tables of one trial (lab frame, SI) and
+returns the sagittal table and the events document of ``sts sagittal``
+(docs/contracts.md "sagittal"):
+
+- the L/R-mean toe, ankle, knee, hip and head points in the sagittal base frame
+  K0 (x forward, y up, origin at the toe joint on the floor; thesis 3.2.1),
+  frame-by-frame shank/thigh lengths and ankle height;
+- the link angles phi1..phi4 (phi1 from the ankle height, eq. 3.1) with
+  quintic-spline rates and accelerations (thesis 3.2.2);
+- the chair and foot-plate reactions on the body in K0 at the marker rate, the
+  chair COP also moved to the seat surface (thesis 3.2.3);
+- the rises of :mod:`sts_pipeline.kinematics.events`.
+
+Joint centres come from :mod:`sts_pipeline.kinematics.joint_centres`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from sts_pipeline.kinematics import SagittalError
+from sts_pipeline.kinematics.events import detect_rises, seat_off_threshold_doc, select_rise
+from sts_pipeline.kinematics.joint_centres import (
+    MARKER_RADIUS_M,
+    MarkerError,
+    MarkerTable,
+    head_point,
+    joint_centres,
+)
+from sts_pipeline.signal import quintic_derivatives, resample_to_frames
+
+G = 9.81  # [m/s^2], as in the model core
+JOINTS = ("toe", "ankle", "knee", "hip", "head")
+FOOT_MARKERS = ("HEE", "TOE", "_calc", "_toe", "_5meta", "ANK", "_ankle")
+
+
+# --------------------------------------------------------------------------- lab frame
+
+
+_AXES = {"x": 0, "y": 1, "z": 2}
+
+
+def parse_axis(label: str) -> np.ndarray:
+    """``"+x"``, ``"-y"``... -> unit 3-vector in lab coordinates."""
+    label = label.strip().lower()
+    if len(label) == 1:
+        label = "+" + label
+    if len(label) != 2 or label[0] not in "+-" or label[1] not in _AXES:
+        raise SagittalError(f"cannot parse axis {label!r} (expected +x, -x, +y, -y, +z, -z)")
+    v = np.zeros(3)
+    v[_AXES[label[1]]] = 1.0 if label[0] == "+" else -1.0
+    return v
+
+
+@dataclass(frozen=True)
+class SagittalFrame:
+    """The sagittal plane of a trial in lab coordinates.
+
+    Attributes
+    ----------
+    forward, vertical : unit 3-vectors (K0 x and y axes in the lab)
+    x0_m : lab coordinate along ``forward`` of the K0 origin (trial-mean toe joint)
+    floor_m : lab coordinate along ``vertical`` of the floor (K0 y = 0)
+    floor_method : how the floor was found
+    """
+
+    forward: np.ndarray
+    vertical: np.ndarray
+    x0_m: float
+    floor_m: float
+    floor_method: str
+
+    def project(self, p: np.ndarray) -> np.ndarray:
+        """Lab points (..., 3) -> K0 (x, y), (..., 2) [m]."""
+        return np.stack([p @ self.forward - self.x0_m, p @ self.vertical - self.floor_m], axis=-1)
+
+
+def resolve_axes(lab_frame: dict, forward_axis: str = "auto") -> tuple[np.ndarray, np.ndarray]:
+    """Vertical and forward unit vectors from meta.json's ``lab_frame`` (or an override).
+
+    Raises
+    ------
+    SagittalError if the forward axis is missing, not a unit vector or not horizontal.
+    """
+    lab_frame = lab_frame or {}
+    try:
+        v = np.asarray(lab_frame["vertical_axis"], dtype=float).reshape(3)
+    except (KeyError, TypeError, ValueError):
+        raise SagittalError("meta.json lab_frame has no usable vertical_axis") from None
+    if forward_axis == "auto":
+        f = lab_frame.get("forward_axis")
+        if f is None:
+            raise SagittalError(
+                "forward axis unresolved (meta.json lab_frame.forward_axis is null); "
+                "pass --forward-axis"
+            )
+        f = np.asarray(f, dtype=float).reshape(3)
+    else:
+        f = parse_axis(forward_axis)
+    if not (np.isfinite(v).all() and np.isfinite(f).all()):
+        raise SagittalError("lab frame axes are not finite")
+    v = v / np.linalg.norm(v)
+    f = f - (f @ v) * v if abs(f @ v) < 0.1 else None
+    if f is None:
+        raise SagittalError(
+            f"forward axis {forward_axis} is not horizontal (vertical axis {v.round(3).tolist()})"
+        )
+    return v, f / np.linalg.norm(f)
+
+
+def floor_height(
+    *,
+    markers: MarkerTable,
+    vertical: np.ndarray,
+    plate: dict | None,
+) -> tuple[float, str]:
+    """The floor's coordinate along ``vertical`` [m] and how it was found.
+
+    From the foot plate's surface (mean of its corners) when there is one,
+    else the lowest foot marker (1st percentile over the trial) minus one
+    marker radius (``MARKER_RADIUS_M``).
+    """
+    if plate is not None and plate.get("corners_m") is not None:
+        corners = np.asarray(plate["corners_m"], dtype=float).reshape(-1, 3)
+        return float(np.mean(corners @ vertical)), f"surface of plate {plate.get('index')}"
+    heights = []
+    used = []
+    for name in markers.names():
+        if any(name.upper().endswith(s.upper()) for s in FOOT_MARKERS):
+            h = markers.get(name) @ vertical
+            if np.isfinite(h).any():
+                heights.append(np.nanpercentile(h, 1))
+                used.append(name)
+    if not heights:
+        raise SagittalError("no foot markers to find the floor (and no foot plate)")
+    lowest = int(np.argmin(heights))
+    return (
+        float(heights[lowest] - MARKER_RADIUS_M),
+        f"lowest foot marker {used[lowest]} (1st percentile) minus {MARKER_RADIUS_M} m",
+    )
+
+
+# --------------------------------------------------------------------------- angles
+
+
+def link_angle(lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    """Absolute link angle from the downward vertical, CCW positive, (n,) [rad].
+
+    phi = atan2(dx, -dy) of the vector from the lower to the upper joint (so that
+    upper = lower + l (sin phi, -cos phi)), unwrapped and shifted by 2 pi k so that
+    its trial mean lies within pi of pi (standing ~ pi).
+    """
+    d = upper - lower
+    phi = np.unwrap(np.arctan2(d[:, 0], -d[:, 1]))
+    k = np.round((np.pi - np.mean(phi)) / (2 * np.pi))
+    return phi + 2 * np.pi * k
+
+
+def foot_angle(ankle_height_m: np.ndarray, foot_length_m: float) -> np.ndarray:
+    """phi1 from the ankle height, thesis eq. (3.1): 3/2 pi - arcsin(a / l1), [rad].
+
+    Raises
+    ------
+    SagittalError if the ankle is higher than the foot length (wrong foot length).
+    """
+    a = np.asarray(ankle_height_m, dtype=float)
+    if np.nanmax(a) > foot_length_m:
+        raise SagittalError(
+            f"ankle height up to {np.nanmax(a):.4f} m exceeds the foot length "
+            f"{foot_length_m:.4f} m (eq. 3.1 undefined): check --foot-length-m"
+        )
+    return 1.5 * np.pi - np.arcsin(np.clip(a / foot_length_m, 0.0, 1.0))
+
+
+# --------------------------------------------------------------------------- forces
+
+
+@dataclass(frozen=True)
+class PlateSagittal:
+    """One plate's reaction on the body in K0 at the marker rate.
+
+    Attributes
+    ----------
+    fx, fy : force on the body, forward and vertical, (n,) [N]
+    cop_x : COP on the plate surface, K0 x, (n,) [m] (NaN where unloaded)
+    surface_y : plate surface height in K0 [m]
+    fy_analog, t_analog : vertical force at the analog rate (event detection)
+    """
+
+    fx: np.ndarray
+    fy: np.ndarray
+    cop_x: np.ndarray
+    surface_y: float
+    fy_analog: np.ndarray
+    t_analog: np.ndarray
+
+
+def plate_sagittal(
+    forces: pd.DataFrame,
+    *,
+    plate: int,
+    frame: SagittalFrame,
+    plate_meta: dict | None,
+    t_m: np.ndarray,
+    rate_m: float,
+) -> PlateSagittal:
+    """Project plate ``plate`` (1-based) onto K0 and resample it to the marker frames."""
+    cols = [f"fp{plate}_{c}" for c in ("Fx_N", "Fy_N", "Fz_N", "COPx_m", "COPy_m", "COPz_m")]
+    missing = [c for c in cols if c not in forces.columns]
+    if missing:
+        raise SagittalError(f"plate {plate} not in forces.parquet (missing {', '.join(missing)})")
+    t_a = forces["time_s"].to_numpy(float)
+    F = forces[cols[:3]].to_numpy(float)
+    cop = forces[cols[3:]].to_numpy(float)
+    fx_a, fy_a = F @ frame.forward, F @ frame.vertical
+    copx_a = cop @ frame.forward - frame.x0_m
+    if plate_meta is not None and plate_meta.get("corners_m") is not None:
+        corners = np.asarray(plate_meta["corners_m"], dtype=float).reshape(-1, 3)
+        surface = float(np.mean(corners @ frame.vertical)) - frame.floor_m
+    else:
+        surface = float(np.nanmedian(cop @ frame.vertical)) - frame.floor_m
+        if not np.isfinite(surface):
+            surface = 0.0
+    return PlateSagittal(
+        fx=resample_to_frames(t_a, fx_a, t_m, rate_m),
+        fy=resample_to_frames(t_a, fy_a, t_m, rate_m),
+        cop_x=resample_to_frames(t_a, copx_a, t_m, rate_m),
+        surface_y=surface,
+        fy_analog=fy_a,
+        t_analog=t_a,
+    )
+
+
+def seat_cop(cop_x: np.ndarray, fx: np.ndarray, fy: np.ndarray, seat_above_plate_m: float):
+    """Chair COP moved from the plate surface to the seat surface (thesis 3.2.3), [m].
+
+    With F the force on the body (x forward, y up) acting at the seat COP
+    x_s at height s above the plate, the plate sees -F; equal moments about
+    the plate's lateral axis give x_s Fy - s Fx = x_p Fy, so
+    x_s = x_p + s Fx / Fy (thesis: Delta r_x = s F_bx / F_by, seat minus plate).
+    """
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return cop_x + seat_above_plate_m * fx / fy
+
+
+# --------------------------------------------------------------------------- the core
+
+
+@dataclass(frozen=True)
+class SagittalOptions:
+    """Options of the sagittal stage (CLI flags; see ``sts sagittal --help``).
+
+    Attributes
+    ----------
+    foot_length_m : l1 [m]; head_offset_m : HEDO shift toward the hip [m]
+    chair_plate, feet_plate : 1-based plate indices or None
+    chair_height_m : seat surface above the floor [m] (COP transfer, thesis 3.2.3)
+    body_mass_kg : None -> meta subject_data
+    rise : ``"first_complete"`` or a 0-based rise index
+    seat_off_threshold_bw : chair-force threshold, fraction of body weight
+    forward_axis : ``"auto"`` (meta.json) or ``"+x"``, ``"-y"``...
+    """
+
+    foot_length_m: float = 0.17
+    head_offset_m: float = 0.1536
+    chair_plate: int | None = 1
+    feet_plate: int | None = 2
+    chair_height_m: float = 0.45
+    body_mass_kg: float | None = None
+    rise: str | int = "first_complete"
+    seat_off_threshold_bw: float = 0.02
+    forward_axis: str = "auto"
+
+
+@dataclass(frozen=True)
+class SagittalResult:
+    """Output of ``sagittal_trial``: the table and the events document (without provenance)."""
+
+    table: pd.DataFrame
+    events: dict
+    warnings: tuple[str, ...] = field(default_factory=tuple)
+
+
+def _trim_invalid(points: dict[str, np.ndarray], t: np.ndarray) -> tuple[slice, list[str]]:
+    """Frames where every joint centre is finite; only leading/trailing frames may drop."""
+    ok = np.ones(len(t), dtype=bool)
+    for p in points.values():
+        ok &= np.isfinite(p).all(axis=-1)
+    if not ok.any():
+        raise MarkerError("no frame has all joint centres")
+    i0, i1 = int(np.argmax(ok)), len(ok) - int(np.argmax(ok[::-1]))
+    bad_inside = ~ok[i0:i1]
+    if bad_inside.any():
+        j = i0 + int(np.argmax(bad_inside))
+        names = [n for n, p in points.items() if not np.isfinite(p[j]).all()]
+        raise SagittalError(
+            f"joint centre(s) {', '.join(names)} missing at t = {t[j]:.3f} s "
+            "(an unfilled gap; raise ingest --max-gap-s or fix the markers)"
+        )
+    warns = []
+    if i0 > 0 or i1 < len(ok):
+        warns.append(
+            f"frames without all joint centres dropped at the clip ends: "
+            f"{i0} leading, {len(ok) - i1} trailing"
+        )
+    return slice(i0, i1), warns
+
+
+def sagittal_trial(
+    *,
+    markers: pd.DataFrame,
+    forces: pd.DataFrame | None,
+    meta: dict,
+    options: SagittalOptions,
+) -> SagittalResult:
+    """Project one ingested trial onto the sagittal plane and find its rises.
+
+    Parameters
+    ----------
+    markers, forces : ingest tables (lab frame, SI; docs/contracts.md "ingest")
+    meta : ingest meta.json contents
+    options : stage options
+
+    Returns
+    -------
+    SagittalResult
+
+    Raises
+    ------
+    SagittalError, MarkerError for unsuitable input.
+    """
+    warnings: list[str] = []
+    opt = options
+    subject_data = meta.get("subject_data") or {}
+    height = subject_data.get("height_m")
+    mass = opt.body_mass_kg if opt.body_mass_kg is not None else subject_data.get("body_mass_kg")
+    rate_m = float(meta.get("marker_rate_hz") or 1.0 / np.median(np.diff(markers["time_s"])))
+    vertical, forward = resolve_axes(meta.get("lab_frame"), opt.forward_axis)
+
+    # --- joint centres, lab frame
+    jc = joint_centres(markers, subject_data=subject_data, height_m=height)
+    hip3 = jc.mean("hip")
+    head = head_point(markers, hip=hip3, height_m=height)
+    if head.kind == "hedo":
+        head3 = head.position - opt.head_offset_m * (
+            (head.position - hip3) / np.linalg.norm(head.position - hip3, axis=-1, keepdims=True)
+        )
+        head_method = f"{head.method} moved {opt.head_offset_m} m toward the hip"
+    else:
+        head3 = head.position
+        head_method = head.method
+        warnings.append(f"no HEDO: head point = {head.method}; --head-offset-m not applied")
+    t_all = markers["time_s"].to_numpy(float)
+    points3 = {
+        "L toe": jc.left["toe"],
+        "R toe": jc.right["toe"],
+        "L ankle": jc.left["ankle"],
+        "R ankle": jc.right["ankle"],
+        "L knee": jc.left["knee"],
+        "R knee": jc.right["knee"],
+        "L hip": jc.left["hip"],
+        "R hip": jc.right["hip"],
+        "head": head3,
+    }
+    keep, w = _trim_invalid(points3, t_all)
+    warnings += w
+    t = t_all[keep]
+
+    def lr(j):
+        return jc.mean(j)[keep]
+
+    toe3, ankle3, knee3, hip3 = lr("toe"), lr("ankle"), lr("knee"), hip3[keep]
+    head3 = head3[keep]
+
+    # --- forward axis against the anatomy: toes anterior of the ankles
+    fwd_toe = float(np.mean((toe3 - ankle3) @ forward))
+    if fwd_toe <= 0:
+        raise SagittalError(
+            f"forward axis {np.round(forward, 3).tolist()} contradicts the feet "
+            f"(toes {abs(fwd_toe):.3f} m behind the ankles): the facing direction "
+            "cannot be resolved; pass --forward-axis"
+        )
+
+    # --- K0: origin at the trial-mean toe joint, y = 0 at the floor
+    plates = {p.get("index"): p for p in meta.get("plates") or []}
+    feet_meta = plates.get(opt.feet_plate) if opt.feet_plate else None
+    floor, floor_method = floor_height(
+        markers=MarkerTable(markers.iloc[keep]), vertical=vertical, plate=feet_meta
+    )
+    frame = SagittalFrame(
+        forward=forward,
+        vertical=vertical,
+        x0_m=float(np.mean(toe3 @ forward)),
+        floor_m=floor,
+        floor_method=floor_method,
+    )
+    P = {
+        "toe": frame.project(toe3),
+        "ankle": frame.project(ankle3),
+        "knee": frame.project(knee3),
+        "hip": frame.project(hip3),
+        "head": frame.project(head3),
+    }
+    # the model's toe joint is the pivot on the floor (thesis fig. 3.3)
+    P["toe"][:, 1] = 0.0
+
+    # --- lengths (3-D, per side, then L/R mean) and ankle height
+    def dist(a, b):
+        return np.linalg.norm(a[keep] - b[keep], axis=-1)
+
+    shank = 0.5 * (
+        dist(jc.left["knee"], jc.left["ankle"]) + dist(jc.right["knee"], jc.right["ankle"])
+    )
+    thigh = 0.5 * (dist(jc.left["hip"], jc.left["knee"]) + dist(jc.right["hip"], jc.right["knee"]))
+    ankle_h = P["ankle"][:, 1]
+    if np.nanmin(ankle_h) < 0:
+        warnings.append(
+            f"ankle below the floor (min {np.nanmin(ankle_h):.4f} m): clipped to 0 in eq. 3.1"
+        )
+
+    # --- link angles and their quintic-spline derivatives (thesis 3.2.2)
+    phi = np.column_stack(
+        [
+            foot_angle(ankle_h, opt.foot_length_m),
+            link_angle(P["ankle"], P["knee"]),
+            link_angle(P["knee"], P["hip"]),
+            link_angle(P["hip"], P["head"]),
+        ]
+    )
+    dphi = np.empty_like(phi)
+    ddphi = np.empty_like(phi)
+    for i in range(4):
+        dphi[:, i], ddphi[:, i] = quintic_derivatives(t, phi[:, i])
+
+    table = {"time_s": t}
+    for j in JOINTS:
+        table[f"{j}_x_m"] = P[j][:, 0]
+        table[f"{j}_y_m"] = P[j][:, 1]
+    table["shank_length_m"] = shank
+    table["thigh_length_m"] = thigh
+    table["ankle_height_m"] = ankle_h
+    for i in range(4):
+        table[f"phi{i + 1}_rad"] = phi[:, i]
+    for i in range(4):
+        table[f"dphi{i + 1}_rad_s"] = dphi[:, i]
+    for i in range(4):
+        table[f"ddphi{i + 1}_rad_s2"] = ddphi[:, i]
+
+    # --- forces
+    chair = feet = None
+    has_forces = forces is not None and len(forces.columns) > 1
+    if opt.chair_plate is not None:
+        if not has_forces:
+            raise SagittalError(
+                f"--chair-plate {opt.chair_plate} but forces.parquet has no force plates"
+            )
+        chair = plate_sagittal(
+            forces,
+            plate=opt.chair_plate,
+            frame=frame,
+            plate_meta=plates.get(opt.chair_plate),
+            t_m=t,
+            rate_m=rate_m,
+        )
+        table["chair_Fx_N"] = chair.fx
+        table["chair_Fy_N"] = chair.fy
+        table["chair_COPx_m"] = chair.cop_x
+        s = opt.chair_height_m - chair.surface_y
+        table["chair_seat_COPx_m"] = seat_cop(chair.cop_x, chair.fx, chair.fy, s)
+    if opt.feet_plate is not None:
+        if not has_forces:
+            raise SagittalError(f"--feet-plate {opt.feet_plate} but forces.parquet has no plates")
+        feet = plate_sagittal(
+            forces,
+            plate=opt.feet_plate,
+            frame=frame,
+            plate_meta=feet_meta,
+            t_m=t,
+            rate_m=rate_m,
+        )
+        table["feet_Fx_N"] = feet.fx
+        table["feet_Fy_N"] = feet.fy
+        table["feet_COPx_m"] = feet.cop_x
+        # moment about K0's z axis (x forward cross y up) through the origin, CCW +
+        table["feet_Mz_Nm"] = feet.cop_x * feet.fy - feet.surface_y * feet.fx
+
+    # --- rises
+    weight = float(mass) * G if chair is not None and mass is not None else None
+    detection = detect_rises(
+        t,
+        hip_y=P["hip"][:, 1],
+        phi4=phi[:, 3],
+        rate_hz=rate_m,
+        chair_t_s=None if chair is None else chair.t_analog,
+        chair_fy_n=None if chair is None else chair.fy_analog,
+        weight_n=weight,
+        threshold_bw=opt.seat_off_threshold_bw,
+    )
+    rises = detection.rises
+    selected, selection_warning = select_rise(rises, opt.rise)
+    if selection_warning is not None:
+        warnings.append(selection_warning)
+
+    events = {
+        "subject": meta.get("subject"),
+        "trial": meta.get("trial"),
+        "rises": [r.to_json() for r in rises],
+        "selected_rise": selected,
+        "seat_off_s": rises[selected].seat_off_s,
+        "seat_off_method": detection.method,
+        "seat_off_threshold": seat_off_threshold_doc(
+            detection, threshold_bw=opt.seat_off_threshold_bw, weight_n=weight
+        ),
+        "lab_frame": meta.get("lab_frame"),
+        "forward_axis_used": forward.tolist(),
+        "vertical_axis_used": vertical.tolist(),
+        "floor": {"height_along_vertical_m": floor, "method": floor_method},
+        "origin_forward_m": frame.x0_m,
+        "body_mass_kg": None if mass is None else float(mass),
+        "height_m": height,
+        "foot_length_m": opt.foot_length_m,
+        "head_offset_m": opt.head_offset_m,
+        "chair_height_m": opt.chair_height_m,
+        "chair_plate": opt.chair_plate,
+        "feet_plate": opt.feet_plate,
+        "marker_rate_hz": rate_m,
+        "joint_centres": {**jc.methods, "head": head_method},
+        "warnings": warnings,
+    }
+    return SagittalResult(table=pd.DataFrame(table), events=events, warnings=tuple(warnings))

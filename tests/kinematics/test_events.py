@@ -1,0 +1,76 @@
+"""Tests of the sit-to-stand events: chair-force and kinematic seat-off, rises, selection."""
+
+from __future__ import annotations
+
+import pytest
+from sagittal_factory import _run, make_trial
+
+from sts_pipeline.kinematics import SagittalError
+from sts_pipeline.kinematics.events import Rise, select_rise
+
+
+def test_seat_off_linear_unload_exact(trial, result):
+    ev = result.events
+    assert ev["seat_off_method"] == "chair_force"
+    assert len(ev["rises"]) == 1 and ev["selected_rise"] == 0
+    r = ev["rises"][0]
+    assert r["complete"]
+    # late by at most half the 10 ms moving-average window for a kinked unloading
+    assert 0.0 <= ev["seat_off_s"] - trial[3]["t_so"] < 0.006
+    assert r["start_s"] < r["seat_off_s"] < r["standing_s"]
+    assert 1.0 < r["start_s"] < 1.5  # the trunk starts leaning at 1.2 s
+    assert 2.9 < r["standing_s"] < 3.6
+
+
+def test_seat_off_quadratic_unload_within_20ms():
+    m, f, meta, truth = make_trial(power=2.0)
+    ev = _run(m, f, meta).events
+    assert abs(ev["seat_off_s"] - truth["t_so"]) < 0.02
+
+
+def test_kinematic_seat_off_and_multiple_rises():
+    m, f, meta, truth = make_trial(duration=10.0, cycles=2, chair=False)
+    ev = _run(m, f, meta, chair_plate=None, feet_plate=None).events
+    assert ev["seat_off_method"] == "kinematic"
+    assert len(ev["rises"]) == 2
+    assert all(r["complete"] for r in ev["rises"])
+    # the hip starts rising when the rise starts (t = 1.5 s, 5.5 s)
+    for r, t0 in zip(ev["rises"], (1.5, 5.5), strict=True):
+        assert t0 < r["seat_off_s"] < t0 + 0.5
+    assert ev["rises"][1]["start_s"] > ev["rises"][0]["standing_s"]
+
+
+def test_clip_starting_at_seat_off():
+    m, f, meta, _ = make_trial(duration=3.0, t_start=1.9, chair=False)
+    res = _run(m, f, meta, chair_plate=None, feet_plate=None)
+    ev = res.events
+    assert len(ev["rises"]) == 1
+    r = ev["rises"][0]
+    assert not r["complete"]
+    assert r["start_s"] == 0.0
+    assert any("no complete rise" in w for w in ev["warnings"])
+
+
+def test_chair_without_load_is_an_error():
+    m, f, meta, _ = make_trial()
+    with pytest.raises(SagittalError, match="no usable chair"):
+        _run(m, f, meta, chair_plate=2, feet_plate=1)
+
+
+def test_rise_selection():
+    m, f, meta, _ = make_trial(duration=10.0, cycles=2, chair=False)
+    ev = _run(m, f, meta, chair_plate=None, feet_plate=None, rise=1).events
+    assert ev["selected_rise"] == 1 and ev["seat_off_s"] == ev["rises"][1]["seat_off_s"]
+    with pytest.raises(SagittalError, match="has 2 rise"):
+        _run(m, f, meta, chair_plate=None, feet_plate=None, rise=2)
+
+
+def test_select_rise_first_complete_or_index():
+    incomplete = Rise(start_s=0.0, seat_off_s=0.1, standing_s=None, complete=False)
+    complete = Rise(start_s=1.0, seat_off_s=1.5, standing_s=2.5, complete=True)
+    assert select_rise((incomplete, complete), "first_complete") == (1, None)
+    index, warning = select_rise((incomplete,), "first_complete")
+    assert index == 0 and "no complete rise" in warning
+    assert select_rise((incomplete, complete), 0) == (0, None)
+    with pytest.raises(SagittalError, match="has 2 rise"):
+        select_rise((incomplete, complete), -1)

@@ -1,0 +1,65 @@
+"""Tests of the ``sts sagittal`` edge: both files written, bad input exits 2 with no output."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from sagittal_factory import make_trial
+
+from sts_pipeline import cli
+
+
+@pytest.fixture(scope="module")
+def trial():
+    return make_trial()
+
+
+def _write_ingest(folder: Path, markers, forces, meta):
+    folder.mkdir(parents=True)
+    markers.to_parquet(folder / "markers.parquet", index=False)
+    forces.to_parquet(folder / "forces.parquet", index=False)
+    (folder / "meta.json").write_text(json.dumps(meta))
+
+
+def test_cli_writes_both_files(tmp_path, trial, capsys):
+    _write_ingest(tmp_path / "ing", *trial[:3])
+    out = tmp_path / "sag" / "t1.parquet"
+    rc = cli.main(["sagittal", "--ingest-dir", str(tmp_path / "ing"), "--out", str(out)])
+    assert rc == 0
+    ev = json.loads((tmp_path / "sag" / "t1.events.json").read_text())
+    assert "provenance" in ev and ev["seat_off_method"] == "chair_force"
+    tab = pd.read_parquet(out)
+    assert list(tab.columns[:3]) == ["time_s", "toe_x_m", "toe_y_m"]
+
+
+@pytest.mark.parametrize(
+    ("drop", "extra", "expect"),
+    [
+        (("LAJC", "LANK"), [], "L ankle"),
+        ((), ["--forward-axis", "+y"], "cannot be resolved"),
+        ((), ["--chair-plate", "2", "--feet-plate", "1"], "no usable chair"),
+        ((), ["--foot-length-m", "0.05"], "exceeds the foot length"),
+    ],
+)
+def test_cli_error_exit_2_no_output(tmp_path, capsys, drop, extra, expect):
+    m, f, meta, _ = make_trial(drop=drop)
+    _write_ingest(tmp_path / "ing", m, f, meta)
+    out = tmp_path / "sag" / "t1.parquet"
+    argv = ["sagittal", "--ingest-dir", str(tmp_path / "ing"), "--out", str(out), *extra]
+    assert cli.main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and expect in err[0]
+    assert not (tmp_path / "sag").exists() or not any((tmp_path / "sag").iterdir())
+
+
+def test_cli_no_rise_exit_2(tmp_path, capsys):
+    m, f, meta, _ = make_trial(duration=1.2)  # still seated: the hip never rises
+    _write_ingest(tmp_path / "ing", m, f, meta)
+    out = tmp_path / "sag" / "t1.parquet"
+    argv = ["sagittal", "--ingest-dir", str(tmp_path / "ing"), "--out", str(out)]
+    assert cli.main(argv + ["--chair-plate", "none"]) == 2
+    assert "no rise found" in capsys.readouterr().err
+    assert not out.exists()
