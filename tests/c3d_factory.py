@@ -288,3 +288,16 @@ def standing_spec(
         subject="S01",
         **kwargs,
     )
+
+
+def plate_truth(spec):
+    """The first plate's true force on the body, COP and moment about its centre [N, m, N m]."""
+    p = spec.plates[0]
+    up = np.asarray(spec.up)
+    m = np.cross(p.cop_m - np.asarray(p.centre_m), p.force_on_body_N)
+    return p.force_on_body_N, p.cop_m, m + p.free_moment_Nm[:, None] * up
+
+
+def plate_columns(table, prefix, names):
+    """Columns ``prefix + name`` of a forces table as an array, shape (n, len(names))."""
+    return table[[f"{prefix}{n}" for n in names]].to_numpy()

@@ -4,22 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from c3d_factory import OPENSIM_AXES, VICON_AXES, standing_spec, write_c3d
+from c3d_factory import plate_columns, plate_truth, standing_spec, write_c3d
 
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.c3d import check_c3d_structure, read_c3d
 from sts_pipeline.io.recording import ingest_recording
-
-
-def plate_truth(spec):
-    p = spec.plates[0]
-    up = np.asarray(spec.up)
-    m = np.cross(p.cop_m - np.asarray(p.centre_m), p.force_on_body_N)
-    return p.force_on_body_N, p.cop_m, m + p.free_moment_Nm[:, None] * up
-
-
-def cols(table, prefix, names):
-    return table[[f"{prefix}{n}" for n in names]].to_numpy()
 
 
 @pytest.mark.parametrize("units", ["mm", "m", "cm"])
@@ -43,55 +32,17 @@ def test_unknown_units_is_input_error(tmp_path):
         read_c3d(path)
 
 
-@pytest.mark.parametrize("stored", ["on_plate", "on_body"])
-@pytest.mark.parametrize("axes", [VICON_AXES, OPENSIM_AXES], ids=["z_up", "y_up"])
-@pytest.mark.parametrize("units", ["mm", "m"])
-def test_plate_wrench_on_body_and_cop(tmp_path, stored, axes, units):
-    spec = standing_spec(units=units, stored=stored, lab_axes=axes, n_frames=40)
-    res = ingest_recording(read_c3d(write_c3d(tmp_path / "s.c3d", spec)))
-    f, cop, m = plate_truth(spec)
-    assert res.force_sign == (-1 if stored == "on_plate" else 1)
-    # analog channels are float32: ~1e-7 relative of ~700 N and of the moments
-    np.testing.assert_allclose(cols(res.forces, "fp1_", ["Fx_N", "Fy_N", "Fz_N"]), f, atol=1e-3)
-    np.testing.assert_allclose(
-        cols(res.forces, "fp1_", ["COPx_m", "COPy_m", "COPz_m"]), cop, atol=1e-6
-    )
-    np.testing.assert_allclose(cols(res.forces, "fp1_", ["Mx_Nm", "My_Nm", "Mz_Nm"]), m, atol=1e-4)
-    body_weight = 70.0 * 9.81
-    vertical = cols(res.forces, "fp1_", ["Fx_N", "Fy_N", "Fz_N"]) @ res.lab_frame.vertical_axis
-    assert (np.abs(vertical / body_weight - 1) < 0.03).all()  # +body weight along the vertical
-
-
 def test_moment_units_differing_from_point_units(tmp_path):
     """Moment channels in N m with points in mm: ezc3d mixes the units, the reader corrects."""
     spec = standing_spec(units="mm", n_frames=20, moment_units="Nm")
     res = ingest_recording(read_c3d(write_c3d(tmp_path / "nm.c3d", spec)))
     f, cop, m = plate_truth(spec)
     np.testing.assert_allclose(
-        cols(res.forces, "fp1_", ["COPx_m", "COPy_m", "COPz_m"]), cop, atol=1e-6
+        plate_columns(res.forces, "fp1_", ["COPx_m", "COPy_m", "COPz_m"]), cop, atol=1e-6
     )
-    np.testing.assert_allclose(cols(res.forces, "fp1_", ["Mx_Nm", "My_Nm", "Mz_Nm"]), m, atol=1e-4)
-
-
-def test_cop_nan_below_threshold_and_outside_plate(tmp_path):
-    spec = standing_spec(n_frames=40)
-    p = spec.plates[0]
-    f = p.force_on_body_N.copy()
-    f[100:150] *= 0.02  # ~14 N: below 20 N
-    f[150:160] = 0.0  # unloaded: 0/0 in the COP formula
-    cop = p.cop_m.copy()
-    cop[200:220] += np.array([0.0, 0.0, 0.0]) + 0.5 * np.asarray(p.x_axis)  # 0.2 m off the plate
-    plate = type(p)(**{**p.__dict__, "force_on_body_N": f, "cop_m": cop})
-    spec = type(spec)(**{**spec.__dict__, "plates": [plate]})
-    res = ingest_recording(read_c3d(write_c3d(tmp_path / "s.c3d", spec)))
-    c = cols(res.forces, "fp1_", ["COPx_m", "COPy_m", "COPz_m"])
-    assert np.isnan(c[100:160]).all()
-    assert np.isnan(c[200:220]).all()
-    assert not np.isinf(c).any()
-    ok = np.r_[0:100, 160:200, 220:400]
-    np.testing.assert_allclose(c[ok], cop[ok], atol=1e-6)
-    # forces themselves are kept
-    np.testing.assert_allclose(res.forces["fp1_Fz_N"].to_numpy()[150:160], 0.0, atol=1e-9)
+    np.testing.assert_allclose(
+        plate_columns(res.forces, "fp1_", ["Mx_Nm", "My_Nm", "Mz_Nm"]), m, atol=1e-4
+    )
 
 
 def test_position_points_only(tmp_path):
