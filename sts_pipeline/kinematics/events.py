@@ -428,8 +428,8 @@ def seat_off_threshold_doc(
         }
     return {
         "description": (
-            "kinematic: last instant before the peak hip vertical velocity (6 Hz "
-            "low-pass) at which it is below value x that peak"
+            "kinematic: last instant before the peak hip vertical velocity "
+            f"({EVENT_FILTER_HZ:g} Hz low-pass) at which it is below value x that peak"
         ),
         "value": KINEMATIC_SEAT_OFF_FRACTION,
         "unit": "fraction of peak hip vertical velocity",
