@@ -3,7 +3,7 @@
     .venv/bin/python benchmarks/bench_simulate.py [--repeats 20] [--scipy-repeats 7]
         [--batch 1000] [--no-qp] [--sagittal S --model M --contact C]
 
-On the exact-model demo trial (``sts_pipeline.control.reference.demo_trial``,
+On the exact-model demo trial (``demo_trial`` of ``tests/control_factory.py``,
 7 s, thesis tolerances rtol 1e-5 / atol 1e-9, 1 ms output):
 
 1. fast path (numba Dormand-Prince), approach one, inertia posture inverse:
@@ -26,8 +26,10 @@ from __future__ import annotations
 import argparse
 import os
 import statistics
+import sys
 import time
 import timeit
+from pathlib import Path
 
 import numpy as np
 
@@ -35,14 +37,17 @@ from sts_pipeline.control import fast
 from sts_pipeline.control.integrate import IntegratorSettings, integrate_zoh
 from sts_pipeline.control.osc import AnalyticController, OscSettings
 from sts_pipeline.control.qp import QpSettings
-from sts_pipeline.control.reference import demo_trial
-from sts_pipeline.errors import SimulationError
-from sts_pipeline.simulate import (
+from sts_pipeline.control.simulate import (
     SimulationSettings,
     plant_accelerations,
     simulate_trial,
     trial_reference,
 )
+from sts_pipeline.errors import SimulationError
+
+# the exact-model demo trial is a test fixture (tests/control_factory.py)
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from control_factory import DemoTrial, demo_trial  # noqa: E402
 
 
 def _osc(demo, approach, posture, **kw):
@@ -62,7 +67,6 @@ def _trial_from_files(args):
     """A recorded trial (sagittal, model, contact files) in the DemoTrial shape."""
     import pandas as pd
 
-    from sts_pipeline.control.reference import DemoTrial
     from sts_pipeline.model import FourLinkModel
     from sts_pipeline.model.contact_laws import GaussianContact
     from sts_pipeline.signal import smooth_trial

@@ -148,24 +148,42 @@ class OscSettings:
         return "two" if self.approach == "two" else "one"
 
     @classmethod
-    def thesis_defaults(cls, *, approach: str, posture: str, phi1_des_rad: float,
-                        **overrides) -> OscSettings:  # fmt: skip
-        """Settings with Tables 5.1/5.2 gains and the thesis's tuned general inverses."""
+    def thesis_defaults(
+        cls,
+        *,
+        approach: str,
+        posture: str,
+        phi1_des_rad: float,
+        k_task_1_s2: tuple[float, ...] | None = None,
+        xi_task_1_s: tuple[float, ...] | None = None,
+        k_posture_1_s2: float | None = None,
+        xi_posture_1_s: float | None = None,
+        general_inverse: tuple[float, ...] | None = None,
+        task_inverse: str = "inertia",
+        task_weights: tuple[float, ...] | None = None,
+    ) -> OscSettings:
+        """Settings with the thesis's gains where a value is not given (None).
+
+        The gains default to Table 5.1 (approach one, and the triple pendulum) or Table 5.2
+        (approach two), ``THESIS_GAINS``; the general posture pseudo-inverse to the tuned
+        vector of thesis 5.1 / 5.2 (``THESIS_GENERAL_INVERSE``) when ``posture`` is
+        "general", else None. The other arguments are the fields of the same name.
+        """
         g = THESIS_GAINS[approach]
-        kw = {
-            "approach": approach,
-            "posture": posture,
-            "k_task_1_s2": tuple(g["k"]),
-            "xi_task_1_s": tuple(g["xi"]),
-            "k_posture_1_s2": float(g["k_posture"]),
-            "xi_posture_1_s": float(g["xi_posture"]),
-            "phi1_des_rad": float(phi1_des_rad),
-            "general_inverse": THESIS_GENERAL_INVERSE.get(approach)
-            if posture == "general"
-            else None,
-        }
-        kw.update({k: v for k, v in overrides.items() if v is not None})
-        return cls(**kw)
+        if general_inverse is None and posture == "general":
+            general_inverse = THESIS_GENERAL_INVERSE.get(approach)
+        return cls(
+            approach=approach,
+            posture=posture,
+            k_task_1_s2=tuple(g["k"] if k_task_1_s2 is None else k_task_1_s2),
+            xi_task_1_s=tuple(g["xi"] if xi_task_1_s is None else xi_task_1_s),
+            k_posture_1_s2=float(g["k_posture"] if k_posture_1_s2 is None else k_posture_1_s2),
+            xi_posture_1_s=float(g["xi_posture"] if xi_posture_1_s is None else xi_posture_1_s),
+            phi1_des_rad=float(phi1_des_rad),
+            general_inverse=general_inverse,
+            task_inverse=task_inverse,
+            task_weights=task_weights,
+        )
 
 
 def _read_only(values) -> np.ndarray:

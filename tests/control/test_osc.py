@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import scipy.linalg
+from control_factory import demo_trial
 
 from sts_pipeline.control.osc import (
     AnalyticController,
@@ -19,7 +20,7 @@ from sts_pipeline.control.osc import (
     task_pseudo_inverse,
     weighted_pseudo_inverse,
 )
-from sts_pipeline.control.reference import build_reference, demo_trial, quintic_hermite
+from sts_pipeline.control.reference import build_reference, quintic_hermite
 
 DEMO = demo_trial()
 MODEL = DEMO.model

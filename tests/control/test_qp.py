@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from control_factory import demo_trial
 
 from sts_pipeline.control.integrate import IntegratorSettings, integrate_zoh
 from sts_pipeline.control.osc import AnalyticController, OscSettings
 from sts_pipeline.control.qp import QpController, QpSettings, torque_map
-from sts_pipeline.control.reference import demo_trial
+from sts_pipeline.control.simulate import plant_accelerations, trial_reference
 from sts_pipeline.errors import SimulationError
-from sts_pipeline.simulate import plant_accelerations, trial_reference
 
 DEMO = demo_trial(t_end_s=2.5)
 

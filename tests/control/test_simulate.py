@@ -7,13 +7,14 @@ import json
 import numpy as np
 import pandas as pd
 import pytest
+from control_factory import demo_trial, synthetic_rise
 
 from sts_pipeline.cli import main
 from sts_pipeline.control.osc import OscSettings
-from sts_pipeline.control.reference import demo_trial
+from sts_pipeline.control.simulate import SimulationSettings, reference_torques, simulate_trial
 from sts_pipeline.errors import SimulationError
 from sts_pipeline.io.files import write_json
-from sts_pipeline.simulate import JOINTS, SimulationSettings, reference_torques, simulate_trial
+from sts_pipeline.model.joints import JOINT_NAMES
 
 DEMO = demo_trial(t_end_s=3.0)
 
@@ -105,7 +106,7 @@ def _write_inputs(tmp_path, *, invdyn: bool):
     if invdyn:
         tau = reference_torques(d.model, d.contact, d.time_s, d.q, d.dq, d.ddq)
         inv = {"time_s": d.time_s}
-        for j, name in enumerate(JOINTS):
+        for j, name in enumerate(JOINT_NAMES):
             inv[f"tau_{name}_model_Nm_per_side"] = tau[:, j]
             inv[f"tau_{name}_measured_Nm_per_side"] = tau[:, j] + 1.0
         paths["invdyn"] = tmp_path / "invdyn.parquet"
@@ -134,9 +135,9 @@ def test_cli_writes_the_contract_parquet_and_json(tmp_path):
     assert summary["success"] and summary["controller"] == "analytic"
     m = summary["metrics"]
     assert m["head_pos_err_max_m"] < 1e-5
-    assert set(m["e2_rms_Nm_per_side"]) == set(JOINTS)
+    assert set(m["e2_rms_Nm_per_side"]) == set(JOINT_NAMES)
     # e3 is e2 shifted by the 1 N m offset of the fake measured torques
-    for j in JOINTS:
+    for j in JOINT_NAMES:
         assert m["e3_max_Nm_per_side"][j] <= m["e2_max_Nm_per_side"][j] + 1.0 + 1e-9
     assert summary["solver"]["path"] == "fast" and summary["nfev"] > 0
     assert summary["settings"]["osc"]["k_task_1_s2"] == [50.0, 50.0, 50.0]
@@ -188,8 +189,6 @@ def test_cli_qp_weak_knee(tmp_path):
 def test_triple_pendulum_survives_a_head_path_beyond_its_reach():
     """Straight-leg standing with a rocking foot: the fixed-foot leg cannot reach the measured
     hip; the singularity-robust inverse keeps the run finite (fast == scipy)."""
-    from sts_pipeline.control.reference import synthetic_rise
-
     q_sit, q_stand = DEMO.q[0].copy(), np.array([DEMO.q[0, 0], np.pi, np.pi, np.pi])
     kw = {"q_sit": q_sit, "q_stand": q_stand, "t_start_s": 0.5, "duration_s": 1.5}
     q, dq, ddq = synthetic_rise(DEMO.time_s, foot_rock_rad=-0.035, **kw)

@@ -14,13 +14,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from control_factory import demo_trial
 
 from sts_pipeline.cli import main
-from sts_pipeline.control.reference import (
-    SIT_DOWN_DROP_MIN_M,
-    demo_trial,
-    simulation_window,
-)
+from sts_pipeline.control.reference import SIT_DOWN_DROP_MIN_M, simulation_window
 from sts_pipeline.io.files import write_json
 
 DEMO = demo_trial(t_end_s=4.0)  # rise 0.5 .. 2.0 s, standing to 4 s
