@@ -34,6 +34,12 @@ simulate:
   postures: [none, inertia, moore_penrose, general]
   controllers: [analytic]
   triple_pendulum: true
+  # Controller gains and the posture target default to the thesis (Tables 5.1, 5.2); to
+  # change them (docs/osc.md, "Gains in the config"), e.g.
+  #   gains:
+  #     one: {k_task_1_s2: [50.0, 50.0, 50.0], xi_task_1_s: [20.0, 20.0, 20.0],
+  #           k_posture_1_s2: 100.0, xi_posture_1_s: 70.0}
+  #   phi1_des_rad: null   # null: each trial's last foot angle
   qp:
     enabled: true
     what_if_knee_strength: 0.15   # of 160 N m per side = 24 N m; the demo rise needs ~35 N m

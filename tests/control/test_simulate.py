@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -14,6 +15,7 @@ from sts_pipeline.control.osc import OscSettings
 from sts_pipeline.control.simulate import SimulationSettings, reference_torques, simulate_trial
 from sts_pipeline.errors import SimulationError
 from sts_pipeline.io.files import write_json
+from sts_pipeline.methods import simulate_method
 from sts_pipeline.model.joints import JOINT_NAMES
 
 DEMO = demo_trial(t_end_s=3.0)
@@ -142,6 +144,10 @@ def test_cli_writes_the_contract_parquet_and_json(tmp_path):
     assert summary["solver"]["path"] == "fast" and summary["nfev"] > 0
     assert summary["settings"]["osc"]["k_task_1_s2"] == [50.0, 50.0, 50.0]
     assert "provenance" in summary
+    # the run says what it is (methods.simulate_method); no events file beside sag.parquet
+    assert summary["method"] == simulate_method("one", "inertia", "analytic").to_json_dict()
+    assert summary["method"]["key"] == out.stem and summary["method"]["family"] == "osc"
+    assert sorted(summary["provenance"]["inputs"]) == sorted(str(p) for p in paths.values())
 
 
 def test_cli_without_invdyn_skips_e3_with_a_reason(tmp_path):
@@ -181,6 +187,10 @@ def test_cli_qp_weak_knee(tmp_path):
     assert main(argv) == 0
     s = json.loads(out.with_suffix(".json").read_text())
     assert s["controller"] == "qpweak"
+    method = s["method"]
+    assert (method["key"], method["family"], method["controller"]) == (
+        "one_inertia_qpweak", "qp_whatif", "qp")  # fmt: skip
+    assert "knee strength 45 %" in method["label"]
     table = pd.read_parquet(out)
     assert table["tau_knee_Nm_per_side"].abs().max() <= 0.45 * 160.0 * (1 + 1e-6)
     assert s["solver"]["qp"]["n_torque_bound_active"] > 0
@@ -215,3 +225,66 @@ def test_triple_pendulum_survives_a_head_path_beyond_its_reach():
     # of the two paths grow to ~1e-3 rad (regular runs agree to 1e-11, test above)
     assert np.abs(a.q - b.q).max() < 1e-2
     assert 1e-4 < np.abs(a.head - a.head_des)[:, :2].max() < 0.05
+
+
+def test_cli_knee_angle_limit_run_names_its_limit(tmp_path):
+    paths = _write_inputs(tmp_path, invdyn=False)
+    out = tmp_path / "one_inertia_qplimit.parquet"
+    argv = _argv(paths, out, "--controller", "qp", "--angle-limits", "nan", "nan", "nan", "nan",
+                 "0.1", "nan", "nan", "nan", "--label", "qplimit", "--control-rate-hz", "100",
+                 "--t-end-s", "0.3")  # fmt: skip
+    assert main(argv) == 0
+    method = json.loads(out.with_suffix(".json").read_text())["method"]
+    assert method == simulate_method("one", "inertia", "qplimit", knee_min_rad=0.1).to_json_dict()
+
+
+# --------------------------------------------------------------------------- gains
+
+
+def _settings(*argv: str):
+    import argparse
+
+    from sts_pipeline.stages import simulate as stage
+
+    parser = argparse.ArgumentParser()
+    stage.add_arguments(parser)
+    args = parser.parse_args(["--sagittal", "s", "--model", "m", "--out", "o", *argv])
+    return stage.settings_from_args(args, phi1_des_rad=3.0)
+
+
+@pytest.mark.parametrize(
+    ("approach", "posture"), [("one", "inertia"), ("two", "general"), ("triple", "none")]
+)
+def test_config_defaults_are_the_thesis_gains_the_cli_defaults_to(approach, posture):
+    """The schema's simulate.gains defaults, passed as options the way common.smk's
+    controller_gains does, give the settings of a run without them (identical outputs)."""
+    import yaml
+
+    from sts_pipeline.control.osc import THESIS_GAINS, THESIS_GENERAL_INVERSE
+
+    schema = Path(__file__).resolve().parents[2] / "workflow" / "schemas" / "config.schema.yaml"
+    sim = yaml.safe_load(schema.read_text())["properties"]["simulate"]["properties"]
+    assert sim["phi1_des_rad"]["default"] is None  # the trial's last foot angle
+    g = {k: v["default"] for k, v in sim["gains"]["properties"][approach]["properties"].items()}
+    thesis = THESIS_GAINS[approach]
+    assert (g["k_task_1_s2"], g["xi_task_1_s"]) == (list(thesis["k"]), list(thesis["xi"]))
+    options = ["--k", *map(str, g["k_task_1_s2"]), "--xi", *map(str, g["xi_task_1_s"])]
+    if approach != "triple":
+        assert (g["k_posture_1_s2"], g["xi_posture_1_s"]) == (
+            thesis["k_posture"], thesis["xi_posture"])  # fmt: skip
+        assert tuple(g["general_inverse"]) == THESIS_GENERAL_INVERSE[approach]
+        options += ["--k-posture", str(g["k_posture_1_s2"]),
+                    "--xi-posture", str(g["xi_posture_1_s"])]  # fmt: skip
+    if posture == "general":
+        options += ["--general-inverse", *map(str, g["general_inverse"])]
+    plain = _settings("--approach", approach, "--posture", posture)
+    assert _settings("--approach", approach, "--posture", posture, *options) == plain
+    assert plain.osc.k_task_1_s2 == tuple(thesis["k"])
+
+
+def test_gain_options_override_the_thesis_values():
+    s = _settings("--approach", "two", "--posture", "general", "--k", "40", "60",
+                  "--xi-posture", "90", "--phi1-des-rad", "3.1")  # fmt: skip
+    assert s.osc.k_task_1_s2 == (40.0, 60.0) and s.osc.xi_task_1_s == (15.0, 20.0)
+    assert (s.osc.k_posture_1_s2, s.osc.xi_posture_1_s) == (150.0, 90.0)
+    assert s.osc.general_inverse == (1.0, -0.3, 0.1, 0.0) and s.osc.phi1_des_rad == 3.1

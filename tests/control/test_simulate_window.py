@@ -114,6 +114,8 @@ def test_cli_simulates_the_selected_rise_on_the_trial_clock(tmp_path):
     w = s["window_s"]
     assert (w["start_s"], w["end_s"], w["mode"]) == (0.2, 3.0, "selected_rise")
     assert s["t_start_s"] == 0.2 and s["t_end_s"] == pytest.approx(3.0)
+    # the events file read is hashed with the other inputs
+    assert str(tmp_path / "trial.events.json") in s["provenance"]["inputs"]
     table = pd.read_parquet(out)
     assert table["time_s"].iloc[0] == pytest.approx(0.2)
     assert table["time_s"].iloc[-1] == pytest.approx(3.0)
@@ -142,6 +144,10 @@ def test_cli_single_rise_demo_is_simulated_whole_as_before(tmp_path):
     out2 = tmp_path / "b.parquet"
     assert main([*argv, "--out", str(out2), "--t-end-s", "3.5", "--window", "whole"]) == 0
     pd.testing.assert_frame_equal(pd.read_parquet(out), pd.read_parquet(out2))
+    # --window whole does not read the events: they are not among the hashed inputs
+    inputs = json.loads(out2.with_suffix(".json").read_text())["provenance"]["inputs"]
+    assert str(tmp_path / "trial.events.json") not in inputs
+    assert str(tmp_path / "trial.parquet") in inputs
 
 
 def test_record_failure_writes_the_diverged_run_as_a_result(tmp_path, capsys):

@@ -158,6 +158,27 @@ def controller_options(wildcards):
     return f"--controller qp {rate}"
 
 
+def controller_gains(wildcards):
+    """Gains and posture target of the run's approach (config simulate.gains, thesis
+    Tables 5.1 / 5.2 by default): no posture gains for the triple pendulum, the general
+    pseudo-inverse only for the posture 'general' runs."""
+    gains = SIM["gains"][wildcards.approach]
+
+    def numbers(values):
+        return " ".join(str(v) for v in values)
+
+    options = (
+        f"--k {numbers(gains['k_task_1_s2'])} --xi {numbers(gains['xi_task_1_s'])}"
+    )
+    if wildcards.approach != "triple":
+        options += f" --k-posture {gains['k_posture_1_s2']} --xi-posture {gains['xi_posture_1_s']}"
+    if wildcards.posture == "general":
+        options += f" --general-inverse {numbers(gains['general_inverse'])}"
+    if SIM["phi1_des_rad"] is not None:
+        options += f" --phi1-des-rad {SIM['phi1_des_rad']}"
+    return options
+
+
 def synth_outputs(entry):
     folder = os.path.join(RAW, entry["out"])
     trials = [f"trial{i:02d}" for i in range(1, entry["trials"] + 1)]

@@ -1,7 +1,8 @@
 # --record-failure: a run that diverges is a result of that method on that trial (JSON
 # success false, "diverged at t = ... s", partial trajectory), not a workflow failure, so the
 # report still runs. The simulated window (whole trial or the selected rise) comes from the
-# events JSON beside the sagittal table (docs/osc.md).
+# events JSON beside the sagittal table (docs/osc.md). The controller gains and the posture
+# target come from config simulate.gains / simulate.phi1_des_rad (thesis Tables 5.1, 5.2).
 rule simulate:
     input:
         sagittal=f"{RESULTS}/sagittal/{{subject}}/{{trial}}.parquet",
@@ -19,11 +20,13 @@ rule simulate:
     params:
         contact=contact_arg,
         controller=controller_options,
+        gains=controller_gains,
         t_end=SIM["t_end_s"],
         lowpass=config["kinematics"]["lowpass_hz"],
     shell:
-        "sts simulate --sagittal {input.sagittal} --events {input.events} "
-        "--model {input.model} {params.contact} "
-        "--invdyn {input.invdyn} --approach {wildcards.approach} "
-        "--posture {wildcards.posture} {params.controller} --t-end-s {params.t_end} "
-        "--out {output.table} --lowpass-hz {params.lowpass} --record-failure > {log} 2>&1"
+        "sts simulate --sagittal {input.sagittal:q} --events {input.events:q} "
+        "--model {input.model:q} {params.contact} "
+        "--invdyn {input.invdyn:q} --approach {wildcards.approach} "
+        "--posture {wildcards.posture} {params.controller} {params.gains} "
+        "--t-end-s {params.t_end} --out {output.table:q} --lowpass-hz {params.lowpass} "
+        "--record-failure > {log:q} 2>&1"

@@ -161,6 +161,51 @@ properties:
         default: true
         description: Also run the fixed-foot (triple pendulum) variant (thesis 5.1, appendix F).
       t_end_s: {type: number, exclusiveMinimum: 0, default: 7.0, description: "Simulated time, capped at the trial's length [s]."}
+      gains:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: >-
+          Controller gains per task approach (docs/osc.md), passed to every `sts simulate` run
+          of that approach as explicit options. The defaults are the thesis's: Table 5.1 for
+          approach one, Table 5.2 for approach two, Table 5.1's task gains for the triple
+          pendulum (appendix F: "identical gain matrices"; no posture control). A config
+          without this block runs exactly the thesis gains.
+        properties:
+          one:
+            type: object
+            additionalProperties: false
+            default: {}
+            properties:
+              k_task_1_s2: {type: array, items: {type: number, minimum: 0}, minItems: 3, maxItems: 3, default: [50.0, 50.0, 50.0], description: "Task position gains, the diagonal of K_t (x, y, phi4) in the task law eq. 4.19 [1/s^2] (thesis Table 5.1); --k."}
+              xi_task_1_s: {type: array, items: {type: number, minimum: 0}, minItems: 3, maxItems: 3, default: [20.0, 20.0, 20.0], description: "Task velocity gains, the diagonal of Xi_t (x, y, phi4) in eq. 4.19 [1/s] (Table 5.1); --xi."}
+              k_posture_1_s2: {type: number, minimum: 0, default: 100.0, description: "Posture position gain k_posture of the posture law eq. 4.30 on the foot angle phi1 [1/s^2] (Table 5.1); --k-posture."}
+              xi_posture_1_s: {type: number, minimum: 0, default: 70.0, description: "Posture velocity gain xi_posture of eq. 4.30 [1/s] (Table 5.1); --xi-posture."}
+              general_inverse: {type: array, items: {type: number}, minItems: 4, maxItems: 4, default: [1.0, -0.1, 0.1, 0.0], description: "The tuned general posture pseudo-inverse J_p^+ of eq. 4.33, used by the posture 'general' runs only; first entry 1 so that J_p J_p^+ = 1 (thesis 5.1); --general-inverse."}
+          two:
+            type: object
+            additionalProperties: false
+            default: {}
+            properties:
+              k_task_1_s2: {type: array, items: {type: number, minimum: 0}, minItems: 2, maxItems: 2, default: [30.0, 50.0], description: "Task position gains, the diagonal of K_t (y, phi4) in the task law eq. 4.19 [1/s^2] (thesis Table 5.2); --k."}
+              xi_task_1_s: {type: array, items: {type: number, minimum: 0}, minItems: 2, maxItems: 2, default: [15.0, 20.0], description: "Task velocity gains, the diagonal of Xi_t (y, phi4) in eq. 4.19 [1/s] (Table 5.2); --xi."}
+              k_posture_1_s2: {type: number, minimum: 0, default: 150.0, description: "Posture position gain k_posture of the posture law eq. 4.30 on the foot angle phi1 [1/s^2] (Table 5.2); --k-posture."}
+              xi_posture_1_s: {type: number, minimum: 0, default: 140.0, description: "Posture velocity gain xi_posture of eq. 4.30 [1/s] (Table 5.2); --xi-posture."}
+              general_inverse: {type: array, items: {type: number}, minItems: 4, maxItems: 4, default: [1.0, -0.3, 0.1, 0.0], description: "The tuned general posture pseudo-inverse J_p^+ of eq. 4.33, used by the posture 'general' runs only; first entry 1 so that J_p J_p^+ = 1 (thesis 5.2); --general-inverse."}
+          triple:
+            type: object
+            additionalProperties: false
+            default: {}
+            properties:
+              k_task_1_s2: {type: array, items: {type: number, minimum: 0}, minItems: 3, maxItems: 3, default: [50.0, 50.0, 50.0], description: "Task position gains, the diagonal of K_t (x, y, phi4) in the task law eq. 4.19 [1/s^2] (thesis Table 5.1); --k."}
+              xi_task_1_s: {type: array, items: {type: number, minimum: 0}, minItems: 3, maxItems: 3, default: [20.0, 20.0, 20.0], description: "Task velocity gains, the diagonal of Xi_t (x, y, phi4) in eq. 4.19 [1/s] (Table 5.1); --xi."}
+      phi1_des_rad:
+        type: [number, "null"]
+        default: null
+        description: >-
+          Posture target: the foot angle phi1 [rad] that the posture law (eq. 4.30) drives to,
+          for every run; null (default) takes each trial's last sample of phi1, the standing
+          foot angle (thesis 5.1); --phi1-des-rad.
       qp:
         type: object
         additionalProperties: false
