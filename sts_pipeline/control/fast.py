@@ -13,7 +13,7 @@ With the exact model the torque of eq. 4.25 cancels in the forward dynamics
 (``A^-1 (Gamma - b + g + Q) = ddq*``), so the fast path integrates the commanded
 accelerations ddq* of eq. 4.24 directly; Gamma is reconstructed on the output
 grid. The scipy path computes Gamma and the forward dynamics in every call,
-so the agreement test (tests/test_simulate.py) also checks this identity.
+so the agreement test (tests/control/test_simulate.py) also checks this identity.
 
 Small linear algebra (n <= 4) is written out (Cholesky solves) to avoid LAPACK
 call overhead. All kernels use ``cache=True``.
