@@ -39,7 +39,7 @@ simulate:
   #   gains:
   #     one: {k_task_1_s2: [50.0, 50.0, 50.0], xi_task_1_s: [20.0, 20.0, 20.0],
   #           k_posture_1_s2: 100.0, xi_posture_1_s: 70.0}
-  #   phi1_des_rad: null   # null: each trial's last foot angle
+  #   phi1_des_rad: null   # null: the foot angle at the end of each simulated window
   qp:
     enabled: true
     what_if_knee_strength: 0.15   # of 160 N m per side = 24 N m; the demo rise needs ~35 N m

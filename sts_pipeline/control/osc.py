@@ -352,7 +352,7 @@ def null_space_basis(J: np.ndarray) -> np.ndarray:
     ``_null_space_basis_4``); otherwise, or when J is numerically rank-deficient,
     from the SVD (``scipy.linalg.null_space``). The basis differs between the
     two (sign, rotation within N(J)); the projector N N^T does not
-    (tests/test_osc.py compares them).
+    (tests/control/test_osc.py compares them).
     """
     if J.ndim == 2 and J.shape[1] == 4 and J.shape[0] in (2, 3):
         N, ok = _null_space_basis_4(np.asarray(J, dtype=float), SINGULAR_RTOL)

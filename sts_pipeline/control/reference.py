@@ -12,6 +12,9 @@ from the subject model at the samples,
 and is again stored as a quintic Hermite piecewise polynomial, so x_des,
 dx_des and ddx_des are exactly consistent (derivatives of one polynomial) and
 the same coefficients feed the scipy path and the numba fast path.
+
+Which part of a trial is simulated: ``simulation_window`` (the whole trial, or a window
+around the selected rise of a multi-rise trial; docs/osc.md).
 """
 
 from __future__ import annotations

@@ -162,30 +162,47 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=float,
         nargs="+",
         default=None,
-        help="task position gains K_t [1/s^2] (default: Table 5.1 / 5.2)",
+        help="task position gains K_t, one per task coordinate [1/s^2] (default: Table 5.1 "
+        "50 50 50 for approaches one and triple, Table 5.2 30 50 for two; workflow: config "
+        "simulate.gains.<approach>.k_task_1_s2)",
     )
     c.add_argument(
         "--xi",
         type=float,
         nargs="+",
         default=None,
-        help="task velocity gains Xi_t [1/s] (default: Table 5.1 / 5.2)",
+        help="task velocity gains Xi_t [1/s] (default: Table 5.1 20 20 20, Table 5.2 15 20; "
+        "workflow: config simulate.gains.<approach>.xi_task_1_s)",
     )
-    c.add_argument("--k-posture", type=float, default=None, help="k_posture [1/s^2]")
-    c.add_argument("--xi-posture", type=float, default=None, help="xi_posture [1/s]")
+    c.add_argument(
+        "--k-posture",
+        type=float,
+        default=None,
+        help="posture gain k_posture of eq. 4.30 [1/s^2] (default: Table 5.1 100, Table 5.2 "
+        "150; 0 for the triple pendulum; workflow: simulate.gains.<approach>.k_posture_1_s2)",
+    )
+    c.add_argument(
+        "--xi-posture",
+        type=float,
+        default=None,
+        help="posture gain xi_posture of eq. 4.30 [1/s] (default: Table 5.1 70, Table 5.2 "
+        "140; 0 for the triple pendulum; workflow: simulate.gains.<approach>.xi_posture_1_s)",
+    )
     c.add_argument(
         "--general-inverse",
         type=float,
         nargs=4,
         default=None,
-        help="general posture pseudo-inverse (default: thesis 1 -0.1 0.1 0 for "
-        "approach one, 1 -0.3 0.1 0 for two)",
+        help="general posture pseudo-inverse of eq. 4.33 (default: thesis 1 -0.1 0.1 0 for "
+        "approach one, 1 -0.3 0.1 0 for two; workflow: simulate.gains.<approach>."
+        "general_inverse)",
     )
     c.add_argument(
         "--phi1-des-rad",
         type=float,
         default=None,
-        help="posture target foot angle (default: the trial's last sample)",
+        help="posture target foot angle phi1_des of eq. 4.30 [rad] (default: the last sample "
+        "of the simulated window; workflow: simulate.phi1_des_rad)",
     )
     c.add_argument(
         "--task-inverse",

@@ -204,8 +204,8 @@ properties:
         default: null
         description: >-
           Posture target: the foot angle phi1 [rad] that the posture law (eq. 4.30) drives to,
-          for every run; null (default) takes each trial's last sample of phi1, the standing
-          foot angle (thesis 5.1); --phi1-des-rad.
+          for every run; null (default) takes phi1 at the last sample of each run's simulated
+          window, the standing foot angle (thesis 5.1); --phi1-des-rad.
       qp:
         type: object
         additionalProperties: false
