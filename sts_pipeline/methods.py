@@ -82,6 +82,7 @@ def simulate_method(
     posture: str,
     variant: str,
     *,
+    controller: str | None = None,
     knee_strength: float | None = None,
     knee_min_rad: float | None = None,
 ) -> Method:
@@ -93,11 +94,14 @@ def simulate_method(
     posture : posture pseudo-inverse ("none" | "inertia" | "moore_penrose" | "general")
     variant : "analytic" | "qp" | "qpweak" (torque-limited what-if) | "qplimit" (joint-angle
         limits) or another label given with ``sts simulate --label``
+    controller : "analytic" | "qp"; None takes "analytic" for the variant "analytic" and
+        "qp" otherwise (the workflow's variants)
     knee_strength : the what-if's knee torque limit as a fraction of the Schultz strength
     knee_min_rad : the knee-angle lower limit of a qplimit run [rad]
     """
     key = f"{approach}_{posture}_{variant}"
-    controller = "analytic" if variant == "analytic" else "qp"
+    if controller is None:
+        controller = "analytic" if variant == "analytic" else "qp"
     plabel = POSTURE_LABEL.get(posture, posture)
     if approach == "triple":
         return Method(

@@ -589,7 +589,7 @@ def run_method(args: argparse.Namespace, settings: SimulationSettings, label: st
             lo = settings.qp.angle_limits_rad[2][0]  # (toe, ankle, knee, hip) joint angles
             knee_min_rad = float(lo) if np.isfinite(lo) else None
     return simulate_method(
-        settings.osc.approach, settings.osc.posture, label,
+        settings.osc.approach, settings.osc.posture, label, controller=args.controller,
         knee_strength=knee_strength, knee_min_rad=knee_min_rad,
     )  # fmt: skip
 

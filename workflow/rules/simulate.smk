@@ -3,16 +3,21 @@
 # report still runs. The simulated window (whole trial or the selected rise) comes from the
 # events JSON beside the sagittal table (docs/osc.md). The controller gains and the posture
 # target come from config simulate.gains / simulate.phi1_des_rad (thesis Tables 5.1, 5.2).
+SIMULATE_TABLE = LAYOUT.simulate(
+    "{subject}", "{trial}", run_stem("{approach}", "{posture}", "{controller}")
+)
+
+
 rule simulate:
     input:
-        sagittal=f"{RESULTS}/sagittal/{{subject}}/{{trial}}.parquet",
-        events=f"{RESULTS}/sagittal/{{subject}}/{{trial}}.events.json",
-        model=f"{RESULTS}/model/{{subject}}.json",
-        invdyn=f"{RESULTS}/invdyn/{{subject}}/{{trial}}.parquet",
+        sagittal=path(LAYOUT.sagittal("{subject}", "{trial}")),
+        events=path(LAYOUT.events("{subject}", "{trial}")),
+        model=path(LAYOUT.model("{subject}")),
+        invdyn=path(LAYOUT.invdyn("{subject}", "{trial}")),
         contact=contact_input,
     output:
-        table=f"{RESULTS}/simulate/{{subject}}/{{trial}}/{{approach}}_{{posture}}_{{controller}}.parquet",
-        summary=f"{RESULTS}/simulate/{{subject}}/{{trial}}/{{approach}}_{{posture}}_{{controller}}.json",
+        table=path(SIMULATE_TABLE),
+        summary=path(summary_path(SIMULATE_TABLE)),
     log:
         "logs/simulate/{subject}/{trial}/{approach}_{posture}_{controller}.log",
     conda:
