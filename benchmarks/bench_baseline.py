@@ -6,7 +6,7 @@ Usage::
         --contact gaussian.json] [--max-iterations 8] [--init thesis|measured]
 
 Without paths it uses the first trial found under results/ (demo cohort, then the CI
-cohort) and falls back to the synthetic trial of tests/test_baseline.py. Prints, per
+cohort) and falls back to the synthetic trial of tests/baseline_factory.py. Prints, per
 degree-elevation round, the degree, number of free variables, scipy iterations,
 objective evaluations (nfev), trajectory evaluations (inverse-dynamics batches),
 wall time and cost; then totals, and the cost of one objective / gradient
@@ -23,15 +23,10 @@ from pathlib import Path
 
 import numpy as np
 
-from sts_pipeline.baseline import (
-    BaselineCost,
-    BaselineSettings,
-    _RoundObjective,
-    build_problem,
-    read_reference,
-    run_baseline,
-    trapezoid_weights,
-)
+from sts_pipeline.baseline.cost import BaselineCost, trapezoid_weights
+from sts_pipeline.baseline.problem import BaselineSettings, build_problem
+from sts_pipeline.baseline.run import read_reference, run_baseline
+from sts_pipeline.baseline.solver import _RoundObjective
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -54,9 +49,9 @@ def _load(args):
     paths = (args.sagittal, args.model, args.contact) if args.sagittal else _find_trial()
     if paths is None:
         sys.path.insert(0, str(ROOT / "tests"))
-        from test_baseline import synthetic_trial
+        from baseline_factory import synthetic_trial
 
-        print("trial: synthetic (tests/test_baseline.py)")
+        print("trial: synthetic (tests/baseline_factory.py)")
         return synthetic_trial()
     sag, model_path, contact_path = paths
     print(f"trial: {sag}")

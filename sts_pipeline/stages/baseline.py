@@ -1,3 +1,201 @@
-"""Temporary shim while the stage moves (issue 13): the edge of ``sts baseline``."""
+"""Bezier dynamic-optimisation baseline (Norman-Gerum's method as adapted in thesis 6.2).
 
-from sts_pipeline.baseline import __doc__, add_arguments, run  # noqa: F401
+Reads
+  --sagittal  results/sagittal/S/T.parquet (reference angles phi1..4, low-passed at
+              --lowpass-hz with rates re-derived, as sts simulate's reference) and the
+              events JSON beside it (T.events.json: the selected rise's start_s and
+              standing_s time the sitting / motion / standing parts)
+  --model     results/model/S.json (FourLinkModel.from_json)
+  --contact   results/contact/S/gaussian.json (optional): chair force on the thigh
+              while seated through the Gaussian contact law (the buttocks model of
+              Norman-Gerum's method); included whenever given, --no-chair drops it
+  --invdyn    results/invdyn/S/T.parquet (optional): reference torques for the
+              e2 (modelled chair force) and e3 (measured chair force) errors
+
+Writes
+  --out       results/baseline/S/T.parquet: time_s, the control curves
+              hip_x_rel_ankle_m, hip_y_rel_ankle_m, hat_phi_rad (+ their rates and
+              accelerations), phi{i}_rad, dphi{i}_rad_s, ddphi{i}_rad_s2, Gamma{i}_Nm,
+              tau_{hip,knee,ankle,toe}_Nm_per_side, chair_Fbx_N, chair_Fby_N
+  and T.json beside it: the method block, cost history per degree-elevation
+  iteration, nit and nfev per iteration and in total, final cost, wall time,
+  success / status / message, the reference's low-pass bandwidth, and the errors
+  against the reference angles and torques (same keys and bandwidth as simulate).
+
+Method (thesis 6.1-6.2, eq. 6.1-6.10): the foot is fixed (phi1 held at its
+seated value, so the ankle height a = a0 and error_l of eq. 6.10 is zero); the
+controls are the hip position X, Y relative to the ankle and the HAT angle phi4,
+each a composite Bezier curve of (time, value) control points with a flat
+sitting part, a motion part and a flat standing part timed by the measured rise.
+phi2, phi3 follow from X, Y by closed-form two-link inverse kinematics; torques
+from the model core's vectorised inverse dynamics. SLSQP (or trust-constr)
+minimises cost_torque (eq. 6.3) + cost_error (eq. 6.8 with the reach condition
+|(X, Y)| <= l2 + l3 for eq. 6.9) over the free control points, with the time
+ordering of eq. 6.5 as inequalities, the hip height bounded above by its final
+value and below by its seated value; then every motion curve is degree-elevated
+(eq. 6.6-6.7) and re-optimised until the cost stops decreasing. See docs/baseline.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+from pathlib import Path
+
+from sts_pipeline.baseline.problem import BaselineSettings
+from sts_pipeline.baseline.run import (
+    metrics,
+    read_reference,
+    reference_torques,
+    result_table,
+    run_baseline,
+    summary,
+)
+from sts_pipeline.errors import InputError, check_options
+from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance
+from sts_pipeline.io.layout import events_path, summary_path
+from sts_pipeline.io.torques import read_torque_reference
+from sts_pipeline.signal import add_lowpass_argument
+
+log = logging.getLogger(__name__)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--sagittal", type=Path, required=True, help="sagittal parquet (+ .events.json beside it)"
+    )
+    parser.add_argument("--model", type=Path, required=True, help="subject model JSON")
+    parser.add_argument("--contact", type=Path, help="gaussian.json: chair force while seated")
+    parser.add_argument("--invdyn", type=Path, help="invdyn parquet: reference torques for e2/e3")
+    parser.add_argument(
+        "--out", type=Path, required=True, help="output parquet (JSON written beside)"
+    )
+    parser.add_argument("--max-iterations", type=int, default=8, help="degree-elevation rounds (8)")
+    parser.add_argument(
+        "--tol", type=float, default=1e-4, help="stop below this relative cost decrease (1e-4)"
+    )
+    parser.add_argument(
+        "--init",
+        choices=["thesis", "measured"],
+        default="thesis",
+        help="initial curves: fig. 6.2 (thesis, the default) or fitted (measured, fig. 6.8)",
+    )
+    parser.add_argument(
+        "--method",
+        choices=["SLSQP", "trust-constr"],
+        default="SLSQP",
+        help="scipy.optimize.minimize method (default SLSQP)",
+    )
+    parser.add_argument(
+        "--maxiter", type=int, default=200, help="optimiser iterations per round (200)"
+    )
+    parser.add_argument(
+        "--maxfev",
+        type=int,
+        default=200_000,
+        help="cap on trajectory evaluations per round (200000)",
+    )
+    parser.add_argument(
+        "--ftol", type=float, default=1e-10, help="SLSQP ftol on the normalised cost (1e-10)"
+    )
+    parser.add_argument(
+        "--grid-hz", type=float, default=100.0, help="cost integration grid (100 Hz)"
+    )
+    parser.add_argument("--no-chair", action="store_true", help="ignore --contact (no chair force)")
+    parser.add_argument(
+        "--min-dt-du-fraction",
+        type=float,
+        default=0.02,
+        help="time-ordering margin: dt/du >= this x motion duration (0.02)",
+    )
+    parser.add_argument(
+        "--samples-per-gap",
+        type=float,
+        default=4.0,
+        help="grid samples per control-time gap at the highest degree (4)",
+    )
+    parser.add_argument(
+        "--gradient",
+        choices=["chain", "fd"],
+        default="chain",
+        help="chain: sample-wise differences x analytic Bezier sensitivities; fd: full",
+    )
+    add_lowpass_argument(parser, what="the baseline's errors are measured against them")
+
+
+def _settings(args: argparse.Namespace) -> BaselineSettings:
+    check_options(
+        args,
+        positive=("max_iterations", "maxiter", "maxfev", "ftol", "grid_hz", "samples_per_gap"),
+        non_negative=("tol", "min_dt_du_fraction", "lowpass_hz"),
+    )
+    return BaselineSettings(
+        max_iterations=args.max_iterations,
+        tol=args.tol,
+        init=args.init,
+        method=args.method,
+        maxiter=args.maxiter,
+        maxfev=args.maxfev,
+        ftol=args.ftol,
+        grid_hz=args.grid_hz,
+        use_chair=not args.no_chair,
+        min_dt_du_fraction=args.min_dt_du_fraction,
+        samples_per_gap=args.samples_per_gap,
+        gradient=args.gradient,
+    )
+
+
+def run(args: argparse.Namespace) -> None:
+    from sts_pipeline.model import FourLinkModel
+
+    settings = _settings(args)
+    reference = read_reference(args.sagittal, lowpass_hz=args.lowpass_hz)
+    model = FourLinkModel.from_json(args.model)
+    contact = None
+    if args.contact is not None:
+        from sts_pipeline.model.contact_laws import GaussianContact
+
+        contact = GaussianContact.from_json(args.contact)
+    elif settings.use_chair:
+        log.warning("no --contact given: the baseline runs without a chair force")
+    try:
+        result = run_baseline(model=model, reference=reference, contact=contact, settings=settings)
+    except ValueError as exc:
+        raise InputError(args.sagittal, str(exc)) from None
+    t_ref = reference.time_s
+    tau_measured, e3_reason = None, "no --invdyn file given"
+    if args.invdyn is not None:
+        ref_tau = read_torque_reference(args.invdyn)
+        tau_model, tau_measured = ref_tau.model, ref_tau.measured
+        e2_source, e3_reason = ref_tau.e2_source, ref_tau.e3_skip_reason
+    else:
+        ref_tau = reference_torques(model, contact, reference)
+        tau_model = None if ref_tau is None else (t_ref, ref_tau)
+        e2_source = "inverse dynamics of the reference with the modelled chair force (this stage)"
+    metric = metrics(
+        result,
+        reference,
+        tau_model_ref=tau_model,
+        tau_measured_ref=tau_measured,
+        e2_source=e2_source,
+        e3_skip_reason=e3_reason,
+    )
+    data = summary(result, metric)
+    data["chair_force"] = "gaussian contact law" if contact is not None else "none"
+    data["window_s"] = reference.window
+    data["reference"] = {"lowpass_hz": reference.lowpass_hz}
+    inputs = [p for p in (args.sagittal, args.model, args.contact, args.invdyn) if p is not None]
+    inputs.append(events_path(args.sagittal))
+    data["provenance"] = provenance(inputs)
+    out = Path(args.out)
+    with AtomicGroup() as group:
+        result_table(result).to_parquet(group.path(out), index=False)
+        group.path(summary_path(out)).write_text(dumps_json(data))
+    log.info(
+        "baseline: cost %.6g -> %.6g in %d rounds, %.2f s -> %s",
+        result.optimisation.cost_history[0],
+        result.optimisation.cost,
+        len(result.optimisation.iterations),
+        result.optimisation.wall_time_s,
+        out,
+    )

@@ -5,19 +5,63 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sts_pipeline.bezier import (
+from sts_pipeline.baseline.bezier import (
     BezierSegment,
     CompositeCurve,
     bernstein,
     bernstein_derivative,
-    bernstein_derivatives,
-    de_casteljau,
     elevate,
     evaluate_time_batch,
     fit_values,
     invert_time_batch,
     segment_sensitivities,
 )
+
+
+# Independent references for the package's evaluators (test-only: not shipped).
+def bernstein_derivatives(n: int, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Bernstein basis of degree ``n`` and its first two derivatives w.r.t. ``u``.
+
+    Uses ``d/du B_{i,n} = n (B_{i-1,n-1} - B_{i,n-1})`` twice.
+
+    Returns
+    -------
+    B, dB, ddB : each of shape S + (n + 1,)
+    """
+    u = np.asarray(u, dtype=float)
+    B = bernstein(n, u)
+    dB = np.zeros_like(B)
+    ddB = np.zeros_like(B)
+    if n >= 1:
+        B1 = bernstein(n - 1, u)
+        dB[..., 1:] += n * B1
+        dB[..., :-1] -= n * B1
+    if n >= 2:
+        B2 = bernstein(n - 2, u)
+        # second differences of the basis: n (n - 1) (B_{i-2} - 2 B_{i-1} + B_i) of degree n-2
+        c = n * (n - 1)
+        ddB[..., 2:] += c * B2
+        ddB[..., 1:-1] -= 2 * c * B2
+        ddB[..., :-2] += c * B2
+    return B, dB, ddB
+
+
+def de_casteljau(points: np.ndarray, u: float) -> np.ndarray:
+    """Evaluate a Bezier curve at one parameter by de Casteljau's algorithm.
+
+    Parameters
+    ----------
+    points : control points, shape (n + 1, d)
+    u : parameter in [0, 1]
+
+    Returns
+    -------
+    p(u) : shape (d,)
+    """
+    p = np.array(points, dtype=float)
+    while p.shape[0] > 1:
+        p = (1.0 - u) * p[:-1] + u * p[1:]
+    return p[0]
 
 
 def _random_segment(rng, n, t0=1.0, t1=2.6):

@@ -39,8 +39,6 @@ __all__ = [
     "CompositeCurve",
     "bernstein",
     "bernstein_derivative",
-    "bernstein_derivatives",
-    "de_casteljau",
     "elevate",
     "evaluate_time_batch",
     "fit_values",
@@ -66,33 +64,6 @@ def bernstein(n: int, u: np.ndarray) -> np.ndarray:
     coef = np.array([comb(n, k) for k in range(n + 1)], dtype=float)
     uu = u[..., None]
     return coef * uu**i * (1.0 - uu) ** (n - i)
-
-
-def bernstein_derivatives(n: int, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Bernstein basis of degree ``n`` and its first two derivatives w.r.t. ``u``.
-
-    Uses ``d/du B_{i,n} = n (B_{i-1,n-1} - B_{i,n-1})`` twice.
-
-    Returns
-    -------
-    B, dB, ddB : each of shape S + (n + 1,)
-    """
-    u = np.asarray(u, dtype=float)
-    B = bernstein(n, u)
-    dB = np.zeros_like(B)
-    ddB = np.zeros_like(B)
-    if n >= 1:
-        B1 = bernstein(n - 1, u)
-        dB[..., 1:] += n * B1
-        dB[..., :-1] -= n * B1
-    if n >= 2:
-        B2 = bernstein(n - 2, u)
-        # second differences of the basis: n (n - 1) (B_{i-2} - 2 B_{i-1} + B_i) of degree n-2
-        c = n * (n - 1)
-        ddB[..., 2:] += c * B2
-        ddB[..., 1:-1] -= 2 * c * B2
-        ddB[..., :-2] += c * B2
-    return B, dB, ddB
 
 
 def bernstein_derivative(n: int, u: np.ndarray, k: int) -> np.ndarray:
@@ -164,24 +135,6 @@ def segment_sensitivities(
         ]
     )
     return y, d_values, d_times
-
-
-def de_casteljau(points: np.ndarray, u: float) -> np.ndarray:
-    """Evaluate a Bezier curve at one parameter by de Casteljau's algorithm.
-
-    Parameters
-    ----------
-    points : control points, shape (n + 1, d)
-    u : parameter in [0, 1]
-
-    Returns
-    -------
-    p(u) : shape (d,)
-    """
-    p = np.array(points, dtype=float)
-    while p.shape[0] > 1:
-        p = (1.0 - u) * p[:-1] + u * p[1:]
-    return p[0]
 
 
 def elevate(points: np.ndarray) -> np.ndarray:

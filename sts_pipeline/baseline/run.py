@@ -1,0 +1,396 @@
+"""One baseline run: optimise, sample on the reference grid, tabulate and summarise.
+
+``run_baseline`` is the method of thesis 6.2 on one trial (problem, cost, optimiser);
+``metrics`` compares its motion and torques with the reference through
+:mod:`sts_pipeline.metrics` (the same keys as ``sts simulate``); ``result_table`` and
+``summary`` are the parquet and JSON contents (docs/contracts.md, "baseline");
+``read_reference`` reads the measured trial from the sagittal table and its events JSON.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from sts_pipeline.baseline.cost import BaselineCost, trapezoid_weights
+from sts_pipeline.baseline.problem import (
+    CONTROL_NAMES,
+    BaselineSettings,
+    ControlProblem,
+    TrialReference,
+    build_problem,
+    motion_grid,
+)
+from sts_pipeline.baseline.solver import OptimisationResult, optimise_controls
+from sts_pipeline.errors import InputError
+from sts_pipeline.io.layout import events_path
+from sts_pipeline.methods import baseline_method
+from sts_pipeline.metrics import link_errors, reference_torque_errors
+from sts_pipeline.model.joints import JOINT_NAMES
+from sts_pipeline.model.leg import leg_inverse_kinematics_numerical
+from sts_pipeline.signal import KINEMATICS_LOWPASS_HZ, smooth_trial
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True, kw_only=True)
+class BaselineResult:
+    """Trajectories on the reference time grid and the optimisation summary."""
+
+    time_s: np.ndarray
+    controls: dict[str, np.ndarray]
+    q: np.ndarray
+    dq: np.ndarray
+    ddq: np.ndarray
+    Gamma: np.ndarray
+    tau_per_side: np.ndarray
+    F_bx: np.ndarray
+    F_by: np.ndarray
+    optimisation: OptimisationResult
+    initial_controls: dict[str, np.ndarray]
+    phi1_rad: float
+    cost_torque: float
+    cost_error: float
+    ik_crosscheck_max_rad: float
+    settings: BaselineSettings
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+def _evaluate_curves(problem: ControlProblem, t: np.ndarray) -> list[tuple[np.ndarray, ...]]:
+    return [problem.curve(k).evaluate(t) for k in range(3)]
+
+
+def run_baseline(
+    *,
+    model: Any,
+    reference: TrialReference,
+    contact: Any | None,
+    settings: BaselineSettings,
+) -> BaselineResult:
+    """Run the iterative Bezier dynamic optimisation on one trial (thesis 6.2).
+
+    Parameters
+    ----------
+    model : FourLinkModel (four links; the foot is held by fixing phi1)
+    reference : measured trial
+    contact : contact law with ``.forces(model, q, dq)`` (e.g. GaussianContact), or None
+    settings : options
+
+    Returns
+    -------
+    BaselineResult on the reference time grid
+    """
+    problem, phi1, measured = build_problem(model=model, reference=reference, settings=settings)
+    use_contact = contact if settings.use_chair else None
+    l_max = float(model.l[1] + model.l[2])
+    cost = BaselineCost(
+        model=model,
+        contact=use_contact,
+        phi1=phi1,
+        weights=trapezoid_weights(problem.grid_s),
+        w_h=settings.w_h,
+        w_l=settings.w_l,
+    )
+    # sitting and standing parts are static: their cost is a constant
+    const = 0.0
+    for k_t, (a, bnd) in enumerate(
+        ((problem.t_start_s, problem.t_rise_start_s), (problem.t_standing_s, problem.t_end_s))
+    ):
+        vals = problem.initial_values if k_t == 0 else problem.final_values
+        if bnd > a:
+            ctrl = [(np.array([v]), np.zeros(1), np.zeros(1)) for v in vals]
+            f, _ = cost.integrand(ctrl)
+            const += float(f[0]) * (bnd - a)
+    log.info(
+        "baseline: motion %.3f-%.3f s, grid %d points, phi1 fixed at %.4f rad, chair force %s",
+        problem.t_rise_start_s,
+        problem.t_standing_s,
+        problem.grid_s.size,
+        phi1,
+        "on" if use_contact is not None else "off",
+    )
+    opt = optimise_controls(problem, cost, settings=settings, constant_cost=const, l_max=l_max)
+    final = opt.problem
+
+    t = reference.time_s
+    ctrl = _evaluate_curves(final, t)
+    init_ctrl = _evaluate_curves(opt.initial_problem, t)
+    f, parts = cost.integrand([tuple(c[None] for c in cc) for cc in ctrl])
+    q, dq, ddq = parts["q"][0], parts["dq"][0], parts["ddq"][0]
+    Gamma = parts["Gamma"][0]
+    tau_ps = 0.5 * parts["tau"][0]
+    # cost split on the optimisation grid
+    fg, pg = cost.integrand(final.evaluate_motion_batch(final.theta()))
+    c_err = float((settings.w_h * pg["excess"][0] ** 2) @ cost.weights)
+    # numerical IK cross-check at a few samples (thesis used fsolve)
+    idx = np.unique(np.linspace(0, t.size - 1, min(25, t.size)).astype(int))
+    num = leg_inverse_kinematics_numerical(
+        model,
+        phi1,
+        ctrl[0][0][idx],
+        ctrl[1][0][idx],
+        q[idx, 1:3] + 0.05,
+    )
+    ik_err = float(np.max(np.abs(num - q[idx, 1:3])))
+    controls = {}
+    for k, name in enumerate(CONTROL_NAMES):
+        controls[name], controls["d" + name], controls["dd" + name] = ctrl[k]
+        controls[name + "_measured"] = measured[name]
+    initial = {name: init_ctrl[k][0] for k, name in enumerate(CONTROL_NAMES)}
+    # the optimised cost re-evaluated on a 10x finer grid: a check that no torque peak
+    # hides between the samples of the cost grid
+    fine = replace(
+        final, grid_s=motion_grid(final.t_rise_start_s, final.t_standing_s, 10 * settings.grid_hz)
+    )
+    fine_cost = replace(cost, weights=trapezoid_weights(fine.grid_s))
+    cost_fine = const + float(fine_cost(fine.evaluate_motion_batch(final.theta()[None]))[0])
+    units = {"hip_x": "hip_x_m", "hip_y": "hip_y_m", "hat_phi": "hat_phi_rad"}
+    extra = {
+        "final_cost_fine_grid": cost_fine,
+        "control_err_max": {
+            units[c]: float(np.max(np.abs(controls[c] - measured[c]))) for c in CONTROL_NAMES
+        },
+        "control_err_rms": {
+            units[c]: float(np.sqrt(np.mean((controls[c] - measured[c]) ** 2)))
+            for c in CONTROL_NAMES
+        },
+    }
+    return BaselineResult(
+        time_s=t,
+        controls=controls,
+        q=q,
+        dq=dq,
+        ddq=ddq,
+        Gamma=Gamma,
+        tau_per_side=tau_ps,
+        F_bx=np.broadcast_to(parts["Fbx"][0], t.shape).copy(),
+        F_by=np.broadcast_to(parts["Fby"][0], t.shape).copy(),
+        optimisation=opt,
+        initial_controls=initial,
+        phi1_rad=phi1,
+        cost_torque=opt.cost - c_err,
+        cost_error=c_err,
+        ik_crosscheck_max_rad=ik_err,
+        settings=settings,
+        extra=extra,
+    )
+
+
+def metrics(
+    result: BaselineResult,
+    reference: TrialReference,
+    *,
+    tau_model_ref: tuple[np.ndarray, np.ndarray] | None,
+    tau_measured_ref: tuple[np.ndarray, np.ndarray] | None,
+    e2_source: str = "",
+    e3_skip_reason: str | None = None,
+) -> dict[str, Any]:
+    """Errors against the reference with the same keys as ``sts simulate``.
+
+    Angle, rate and acceleration errors per link (``metrics.link_errors``; rates and
+    accelerations when the reference has them), torque errors e2 (against inverse
+    dynamics with the modelled chair force) and e3 (with the measured chair force) per
+    joint and side, peak and standing torques per side (``metrics.reference_torque_errors``).
+
+    Parameters
+    ----------
+    result : the baseline trajectories
+    reference : the measured trial
+    tau_model_ref, tau_measured_ref : (time_s, per-side torques (k, 4) hip, knee,
+        ankle, toe) or None
+    e2_source, e3_skip_reason : provenance notes stored in the metrics
+    """
+    m = link_errors(result.q, reference.phi, result.dq, reference.dphi, result.ddq, reference.ddphi)
+    m.update(
+        reference_torque_errors(
+            result.time_s,
+            result.tau_per_side,
+            tau_model_ref=tau_model_ref,
+            tau_measured_ref=tau_measured_ref,
+            e2_source=e2_source,
+            e3_skip_reason=e3_skip_reason or "no measured-force reference torques",
+        )
+    )
+    return m
+
+
+def reference_torques(
+    model: Any, contact: Any | None, reference: TrialReference
+) -> np.ndarray | None:
+    """Per-side joint torques (k, 4) of the measured motion with the modelled chair force.
+
+    The e2 reference when no invdyn file is given (as in simulate); None when the
+    reference has no rates / accelerations.
+    """
+    if reference.dphi is None or reference.ddphi is None:
+        return None
+    q, dq, ddq = reference.phi, reference.dphi, reference.ddphi
+    F_bx, F_by = (0.0, 0.0) if contact is None else contact.forces(model, q, dq)
+    return model.joint_torques_per_side(model.inverse_dynamics(q, dq, ddq, F_bx, F_by))
+
+
+def result_table(result: BaselineResult) -> pd.DataFrame:
+    """The trajectories parquet (docs/contracts.md, baseline)."""
+    c = result.controls
+    cols: dict[str, np.ndarray] = {"time_s": result.time_s}
+    units = {"hip_x": ("hip_x_rel_ankle", "m"), "hip_y": ("hip_y_rel_ankle", "m")}
+    units["hat_phi"] = ("hat_phi", "rad")
+    for name in CONTROL_NAMES:
+        base, u = units[name]
+        cols[f"{base}_{u}"] = c[name]
+        cols[f"d{base}_{u}_s"] = c["d" + name]
+        cols[f"dd{base}_{u}_s2"] = c["dd" + name]
+        cols[f"{base}_initial_{u}"] = result.initial_controls[name]
+        cols[f"{base}_measured_{u}"] = c[name + "_measured"]
+    for i in range(4):
+        cols[f"phi{i + 1}_rad"] = result.q[:, i]
+        cols[f"dphi{i + 1}_rad_s"] = result.dq[:, i]
+        cols[f"ddphi{i + 1}_rad_s2"] = result.ddq[:, i]
+    for i in range(4):
+        cols[f"Gamma{i + 1}_Nm"] = result.Gamma[:, i]
+    for i, j in enumerate(JOINT_NAMES):
+        cols[f"tau_{j}_Nm_per_side"] = result.tau_per_side[:, i]
+    cols["chair_Fbx_N"] = result.F_bx
+    cols["chair_Fby_N"] = result.F_by
+    return pd.DataFrame(cols)
+
+
+def summary(result: BaselineResult, metric: dict[str, Any]) -> dict[str, Any]:
+    """The JSON beside the parquet."""
+    opt = result.optimisation
+    s = result.settings
+    final = opt.problem
+    return {
+        "success": opt.success,
+        "status": opt.status,
+        "message": opt.message,
+        "final_cost": opt.cost,
+        "initial_cost": opt.cost_history[0],
+        "cost_torque": result.cost_torque,
+        "cost_error": result.cost_error,
+        "cost_units": "N^2 m^2 s (both-sides joint torques)",
+        "cost_history": list(opt.cost_history),
+        "iterations": [r.to_json_dict() for r in opt.iterations],
+        "nit": opt.nit,
+        "nfev": opt.nfev,
+        "nfev_per_iteration": [r.nfev for r in opt.iterations],
+        "nit_per_iteration": [r.nit for r in opt.iterations],
+        "n_trajectory_evals": opt.n_trajectory_evals,
+        "wall_time_s": opt.wall_time_s,
+        "cpu_time_s": opt.cpu_time_s,
+        "final_cost_fine_grid": result.extra["final_cost_fine_grid"],
+        "control_err_max": result.extra["control_err_max"],
+        "control_err_rms": result.extra["control_err_rms"],
+        "phi1_fixed_rad": result.phi1_rad,
+        "ik_crosscheck_max_rad": result.ik_crosscheck_max_rad,
+        "control_points": {
+            name: {
+                "times_s": final.motion[k].times.tolist(),
+                "values": final.motion[k].values.tolist(),
+            }
+            for k, name in enumerate(CONTROL_NAMES)
+        },
+        "timing_s": {
+            "rise_start": final.t_rise_start_s,
+            "standing": final.t_standing_s,
+            "start": final.t_start_s,
+            "end": final.t_end_s,
+        },
+        "method": baseline_method().to_json_dict(),
+        "metrics": metric,
+        "settings": {
+            "max_iterations": s.max_iterations,
+            "tol": s.tol,
+            "init": s.init,
+            "method": s.method,
+            "maxiter": s.maxiter,
+            "maxfev": s.maxfev,
+            "ftol": s.ftol,
+            "grid_hz": s.grid_hz,
+            "w_h": s.w_h,
+            "w_l": s.w_l,
+            "min_dt_du_fraction": s.min_dt_du_fraction,
+            "use_chair": s.use_chair,
+            "fd_step": s.fd_step,
+            "gradient": s.gradient,
+            "reach_ks_rho_1_m": s.reach_ks_rho,
+            "scale_variables": s.scale_variables,
+            "samples_per_gap": s.samples_per_gap,
+        },
+    }
+
+
+def read_reference(sagittal: Path, *, lowpass_hz: float = KINEMATICS_LOWPASS_HZ) -> TrialReference:
+    """Reference angles from the sagittal parquet and the rise timing from its events JSON.
+
+    With ``lowpass_hz`` > 0 the link angles of the whole trial are low-passed and their
+    rates and accelerations re-derived (``signal.smooth_trial``), as ``sts simulate`` and
+    ``sts invdyn`` do, so the baseline's reference is simulate's; 0 keeps the sagittal
+    table's angles and unsmoothed spline rates (None when the table has none).
+    On a multi-rise trial the samples are then cut to the window around the selected rise
+    that ``sts simulate`` uses (``control.reference.simulation_window``, no duration cap),
+    so the sitting and standing parts are those of that rise; a single-rise trial is kept
+    whole.
+
+    Parameters
+    ----------
+    sagittal : the sagittal parquet; its events JSON is ``io.layout.events_path`` of it
+    lowpass_hz : zero-lag Butterworth cut-off on the link angles [Hz], 0 for none
+    """
+    from sts_pipeline.control.reference import simulation_window
+    from sts_pipeline.io.files import read_json, read_parquet
+
+    phi_cols = [f"phi{i}_rad" for i in range(1, 5)]
+    table = read_parquet(sagittal, columns=["time_s", *phi_cols])
+    events_file = events_path(sagittal)
+    events = read_json(events_file)
+    try:
+        rises = events["rises"]
+        rise = rises[int(events.get("selected_rise", 0))]
+        start, standing = float(rise["start_s"]), float(rise["standing_s"])
+        seat_off = float(events.get("seat_off_s", rise.get("seat_off_s", start)))
+    except (KeyError, IndexError, TypeError, ValueError) as exc:
+        raise InputError(events_file, f"no usable selected rise ({exc})") from None
+    t = table["time_s"].to_numpy(float)
+    phi = table[phi_cols].to_numpy(float)
+    if not np.all(np.isfinite(phi)):
+        raise InputError(sagittal, "reference link angles contain NaN")
+    if not standing > start:
+        raise InputError(events_file, f"rise start {start} s is not before standing {standing} s")
+    dcols = [f"dphi{i}_rad_s" for i in range(1, 5)]
+    ddcols = [f"ddphi{i}_rad_s2" for i in range(1, 5)]
+    if lowpass_hz > 0:
+        try:
+            phi, dphi, ddphi, _ = smooth_trial(t, phi, {}, cutoff_hz=lowpass_hz)
+        except ValueError as exc:
+            raise InputError(sagittal, str(exc)) from None
+    else:
+        dphi = table[dcols].to_numpy(float) if all(c in table for c in dcols) else None
+        ddphi = table[ddcols].to_numpy(float) if all(c in table for c in ddcols) else None
+    try:
+        window = simulation_window(
+            time_s=t,
+            rises=rises,
+            selected=int(events.get("selected_rise", 0)),
+            t_end_s=np.inf,
+            hip_y_m=table["hip_y_m"].to_numpy(float) if "hip_y_m" in table else None,
+        )
+    except (KeyError, TypeError, ValueError) as exc:
+        raise InputError(events_file, f"no usable simulation window ({exc})") from None
+    keep = (t >= window.start_s - 1e-9) & (t <= window.end_s + 1e-9)
+    return TrialReference(
+        time_s=t[keep],
+        phi=phi[keep],
+        dphi=None if dphi is None else dphi[keep],
+        ddphi=None if ddphi is None else ddphi[keep],
+        t_rise_start_s=start,
+        t_standing_s=standing,
+        t_seat_off_s=seat_off,
+        window=window.to_json_dict(),
+        lowpass_hz=float(lowpass_hz) if lowpass_hz > 0 else 0.0,
+    )

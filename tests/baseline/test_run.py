@@ -1,0 +1,54 @@
+"""One baseline run on the synthetic trial: monotone cost, status, table, metrics."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from baseline_factory import synthetic_trial
+
+from sts_pipeline.baseline.problem import BaselineSettings
+from sts_pipeline.baseline.run import metrics, reference_torques, result_table, run_baseline
+
+
+@pytest.fixture(scope="module")
+def trial():
+    return synthetic_trial()
+
+
+def test_baseline_lowers_the_cost_monotonically_and_reports_status(trial):
+    model, ref, contact = trial
+    s = BaselineSettings(max_iterations=3, grid_hz=40.0)
+    res = run_baseline(model=model, reference=ref, contact=contact, settings=s)
+    opt = res.optimisation
+    hist = np.array(opt.cost_history)
+    assert len(hist) == len(opt.iterations) + 1
+    assert np.all(np.diff(hist) <= 0), hist
+    # a real decrease, not "ended where it started"
+    assert hist[-1] < 0.8 * hist[0]
+    assert all(r.accepted for r in opt.iterations)
+    assert opt.iterations[0].success and opt.iterations[0].status == 0
+    assert opt.status in (0, 1) and isinstance(opt.message, str) and opt.message
+    assert opt.nfev == sum(r.nfev for r in opt.iterations) > 0
+    assert [r.degrees[0] for r in opt.iterations] == [3, 4, 5][: len(opt.iterations)]
+    # no torque peak hides between the samples of the cost grid
+    fine = res.extra["final_cost_fine_grid"]
+    assert abs(fine - opt.cost) < 0.05 * opt.cost, (fine, opt.cost)
+    # the numerical IK agrees with the closed form on the result
+    assert res.ik_crosscheck_max_rad < 1e-8
+    # hip-height bound and reach hold along the result
+    X, Y = res.controls["hip_x"], res.controls["hip_y"]
+    y0, yf = Y[0], Y[-1]
+    assert np.all(Y <= max(y0, yf) + 1e-9) and np.all(Y >= min(y0, yf) - 1e-9)
+    assert np.all(np.hypot(X, Y) <= model.l[1] + model.l[2] + 1e-9)
+    # endpoints are the measured ones and phi1 is held
+    assert np.allclose(res.q[0], ref.phi[0], atol=1e-9)
+    assert np.allclose(res.q[:, 0], ref.phi[0, 0])
+    # torques: per side = half of the both-sides joint torques from Gamma
+    assert np.allclose(res.tau_per_side, 0.5 * model.joint_torques(res.Gamma))
+    table = result_table(res)
+    assert table.shape[0] == ref.time_s.size and "tau_knee_Nm_per_side" in table
+    tau_ref = reference_torques(model, contact, ref)
+    m = metrics(res, ref, tau_model_ref=(ref.time_s, tau_ref), tau_measured_ref=None)
+    assert set(m["angle_err_max_rad"]) == {"phi1", "phi2", "phi3", "phi4"}
+    assert set(m["e2_rms_Nm_per_side"]) == {"hip", "knee", "ankle", "toe"}
+    assert "e3_skipped" in m
