@@ -35,6 +35,9 @@ def test_cli_writes_parquet_and_json(tmp_path, trial):
     m = summary["metrics"]
     assert "angle_err_max_rad" in m and "e2_rms_Nm_per_side" in m and "e3_skipped" in m
     assert summary["provenance"]["inputs"]
+    assert str(sag.with_name("T.events.json")) in summary["provenance"]["inputs"]
+    assert summary["method"]["key"] == "baseline" and summary["method"]["controller"] == "bezier"
+    assert summary["reference"] == {"lowpass_hz": 3.5}  # the default, as sts simulate's
     # the chair force acts while seated and vanishes when standing
     assert table["chair_Fby_N"].iloc[0] > 0 and table["chair_Fby_N"].iloc[-1] == 0
 

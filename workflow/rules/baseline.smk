@@ -16,7 +16,9 @@ rule baseline:
         contact=contact_arg,
         iterations=config["baseline"]["max_iterations"],
         init=config["baseline"]["init"],
+        lowpass=config["kinematics"]["lowpass_hz"],
     shell:
-        "sts baseline --sagittal {input.sagittal} --model {input.model} {params.contact} "
-        "--invdyn {input.invdyn} --max-iterations {params.iterations} --init {params.init} "
-        "--out {output.table} > {log} 2>&1"
+        # the events JSON is read beside --sagittal (io.layout.events_path): an input, no option
+        "sts baseline --sagittal {input.sagittal:q} --model {input.model:q} {params.contact} "
+        "--invdyn {input.invdyn:q} --max-iterations {params.iterations} --init {params.init} "
+        "--lowpass-hz {params.lowpass} --out {output.table:q} > {log:q} 2>&1"
