@@ -27,7 +27,8 @@ from sts_pipeline.baseline.bezier import (
 from sts_pipeline.model.leg import leg_forward_kinematics
 
 CONTROL_NAMES: tuple[str, str, str] = ("hip_x", "hip_y", "hat_phi")
-Method = Literal["SLSQP", "trust-constr"]
+#: scipy.optimize.minimize methods (the fmincon analogues); not ``methods.Method``
+OptimiserMethod = Literal["SLSQP", "trust-constr"]
 Init = Literal["thesis", "measured"]
 
 
@@ -94,7 +95,7 @@ class BaselineSettings:
     max_iterations: int = 8
     tol: float = 1e-4
     init: Init = "thesis"
-    method: Method = "SLSQP"
+    method: OptimiserMethod = "SLSQP"
     maxiter: int = 200
     maxfev: int = 200_000
     ftol: float = 1e-10

@@ -362,16 +362,6 @@ def read_reference(sagittal: Path, *, lowpass_hz: float = KINEMATICS_LOWPASS_HZ)
         raise InputError(sagittal, "reference link angles contain NaN")
     if not standing > start:
         raise InputError(events_file, f"rise start {start} s is not before standing {standing} s")
-    dcols = [f"dphi{i}_rad_s" for i in range(1, 5)]
-    ddcols = [f"ddphi{i}_rad_s2" for i in range(1, 5)]
-    if lowpass_hz > 0:
-        try:
-            phi, dphi, ddphi, _ = smooth_trial(t, phi, {}, cutoff_hz=lowpass_hz)
-        except ValueError as exc:
-            raise InputError(sagittal, str(exc)) from None
-    else:
-        dphi = table[dcols].to_numpy(float) if all(c in table for c in dcols) else None
-        ddphi = table[ddcols].to_numpy(float) if all(c in table for c in ddcols) else None
     try:
         window = simulation_window(
             time_s=t,
@@ -382,6 +372,16 @@ def read_reference(sagittal: Path, *, lowpass_hz: float = KINEMATICS_LOWPASS_HZ)
         )
     except (KeyError, TypeError, ValueError) as exc:
         raise InputError(events_file, f"no usable simulation window ({exc})") from None
+    dcols = [f"dphi{i}_rad_s" for i in range(1, 5)]
+    ddcols = [f"ddphi{i}_rad_s2" for i in range(1, 5)]
+    if lowpass_hz > 0:  # on the whole trial, as simulate, then cut to the window
+        try:
+            phi, dphi, ddphi, _ = smooth_trial(t, phi, {}, cutoff_hz=lowpass_hz)
+        except ValueError as exc:
+            raise InputError(sagittal, str(exc)) from None
+    else:
+        dphi = table[dcols].to_numpy(float) if all(c in table for c in dcols) else None
+        ddphi = table[ddcols].to_numpy(float) if all(c in table for c in ddcols) else None
     keep = (t >= window.start_s - 1e-9) & (t <= window.end_s + 1e-9)
     return TrialReference(
         time_s=t[keep],
