@@ -1,13 +1,13 @@
 rule baseline:
     input:
-        sagittal=f"{RESULTS}/sagittal/{{subject}}/{{trial}}.parquet",
-        events=f"{RESULTS}/sagittal/{{subject}}/{{trial}}.events.json",
-        model=f"{RESULTS}/model/{{subject}}.json",
-        invdyn=f"{RESULTS}/invdyn/{{subject}}/{{trial}}.parquet",
+        sagittal=path(LAYOUT.sagittal("{subject}", "{trial}")),
+        events=path(LAYOUT.events("{subject}", "{trial}")),
+        model=path(LAYOUT.model("{subject}")),
+        invdyn=path(LAYOUT.invdyn("{subject}", "{trial}")),
         contact=contact_input,
     output:
-        table=f"{RESULTS}/baseline/{{subject}}/{{trial}}.parquet",
-        summary=f"{RESULTS}/baseline/{{subject}}/{{trial}}.json",
+        table=path(LAYOUT.baseline("{subject}", "{trial}")),
+        summary=path(summary_path(LAYOUT.baseline("{subject}", "{trial}"))),
     log:
         "logs/baseline/{subject}/{trial}.log",
     conda:
