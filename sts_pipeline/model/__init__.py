@@ -3,7 +3,8 @@
 Public API (docs/model.md, docs/notation.md)::
 
     from sts_pipeline.model import FourLinkModel, winter_segments, SegmentTable
-    from sts_pipeline.model.contact_geometry import ContactGeometry, stretch_ratio, ...
+    from sts_pipeline.model.contact_geometry import ContactGeometry, calibrate_geometry
+    from sts_pipeline.model.contact_ratios import stretch_ratio, displacement_ratio, ...
     from sts_pipeline.model.contact_laws import GaussianContact, KelvinVoigtContact, gauss5
     from sts_pipeline.model.kernels import dynamics_terms  # numba, one state
 

@@ -1,7 +1,8 @@
-"""Chair-contact geometry: stretch ratio lambda and displacement ratio eta (thesis eq. 3.3, 3.5).
+"""Chair-contact geometry as data: the reference lengths L, R, x_ref and their calibration.
 
 The thesis gives no formula for the deformed lengths l and r; the project's one
-definition (docs/contracts.md, "Contact geometry") is implemented here:
+definition (docs/contracts.md, "Contact geometry") is this module's
+``ContactGeometry`` with the ratios of :mod:`sts_pipeline.model.contact_ratios`:
 
 * force application points on the thigh (eq. 3.2): ``P_x`` at distance ``b_x``
   from the hip along link 3 (carries F_bx), ``P_y`` at distance ``b_y`` from the
@@ -12,18 +13,23 @@ definition (docs/contracts.md, "Contact geometry") is implemented here:
   and ``x_ref = x_so - R``, so that quiet sitting is ``eta = eta_seated`` and
   seat-off is ``eta = 1``.
 
-All functions are vectorised over frames: ``q`` of shape (n_dof,) or (n, n_dof).
+This module imports nothing of the model core (``fourlink`` imports it for the
+model's ``contact_geometry`` field); ``calibrate_geometry`` needs only a model's
+``chair_points``.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 
-if TYPE_CHECKING:  # pragma: no cover
-    from sts_pipeline.model.fourlink import FourLinkModel
+
+class ChairPointModel(Protocol):
+    """What ``calibrate_geometry`` needs of a model (``FourLinkModel`` is one)."""
+
+    def chair_points(self, q) -> tuple[np.ndarray, np.ndarray]: ...
 
 
 @dataclass(frozen=True)
@@ -73,39 +79,8 @@ class ContactGeometry:
         )
 
 
-def application_points(model: FourLinkModel, q) -> tuple[np.ndarray, np.ndarray]:
-    """Chair-force application points P_x and P_y in K0 (thesis eq. 3.2, fig. 3.7).
-
-    Returns
-    -------
-    P_x, P_y : each of shape (..., 2) [m]; P_x carries F_bx, P_y carries F_by.
-    """
-    return model.chair_points(q)
-
-
-def stretch_ratio(model: FourLinkModel, q, geometry: ContactGeometry) -> np.ndarray:
-    """lambda = (y(P_y) - h_seat) / L (thesis eq. 3.3), shape (...) [-]."""
-    _, p_y = model.chair_points(q)
-    return (p_y[..., 1] - geometry.seat_height_m) / geometry.L_m
-
-
-def displacement_ratio(model: FourLinkModel, q, geometry: ContactGeometry) -> np.ndarray:
-    """eta = (x(P_x) - x_ref) / R (thesis eq. 3.5), shape (...) [-]."""
-    p_x, _ = model.chair_points(q)
-    return (p_x[..., 0] - geometry.x_ref_m) / geometry.R_m
-
-
-def ratio_rates(
-    model: FourLinkModel, q, dq, geometry: ContactGeometry
-) -> tuple[np.ndarray, np.ndarray]:
-    """Time derivatives (d lambda / dt, d eta / dt) from the chair Jacobian, each (...) [1/s]."""
-    jb = model.chair_jacobian(q)
-    v = np.einsum("...ij,...j->...i", jb, np.asarray(dq, dtype=float))
-    return v[..., 1] / geometry.L_m, v[..., 0] / geometry.R_m
-
-
 def calibrate_geometry(
-    model: FourLinkModel,
+    model: ChairPointModel,
     q_seated,
     q_seat_off,
     seat_height_m: float,

@@ -14,7 +14,7 @@
   compressive, negative spring force); the clamp is what it describes in words.
 
 Both laws have ``.forces(model, q, dq) -> (F_bx, F_by)`` using the ratios of
-:mod:`sts_pipeline.model.contact_geometry`, and plain-array numba kernels for
+:mod:`sts_pipeline.model.contact_ratios`, and plain-array numba kernels for
 simulation hot loops (``gaussian_forces_kernel``, ``kelvin_voigt_forces_kernel``).
 Fitting the laws is the ``contact`` stage's job.
 """
@@ -24,21 +24,14 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 from numba import njit
 
-from sts_pipeline.model.contact_geometry import (
-    ContactGeometry,
-    displacement_ratio,
-    ratio_rates,
-    stretch_ratio,
-)
+from sts_pipeline.model.contact_geometry import ContactGeometry
+from sts_pipeline.model.contact_ratios import displacement_ratio, ratio_rates, stretch_ratio
+from sts_pipeline.model.fourlink import FourLinkModel
 from sts_pipeline.model.kernels import chair_points
-
-if TYPE_CHECKING:  # pragma: no cover
-    from sts_pipeline.model.fourlink import FourLinkModel
 
 #: Ratios below this are evaluated at this value (the Mooney-Rivlin spring is
 #: singular at 0; a point at or below the seat surface is unphysical anyway).
@@ -165,7 +158,7 @@ class GaussianContact:
         Returns ``f(q, dq=None) -> (F_bx, F_by)`` [N] for q of shape (n_dof,): the chair
         points from the model core's numba kernel, lambda and eta as in
         ``stretch_ratio`` / ``displacement_ratio``, the law from ``gaussian_forces_kernel``.
-        Equal to ``forces`` to rounding (tests/test_model_contact.py).
+        Equal to ``forces`` to rounding (tests/model/test_contact.py).
         """
         geom = _geometry(self.geometry, model)
         params, packed = np.asarray(model.params, dtype=float), self.packed()

@@ -8,7 +8,7 @@ the x (anterior) - y (up) plane, so the joint above link i sits at
 is phi ~ pi.
 
 Equations of motion (thesis eq. 2.14, appendix C, derived by Lagrange's
-equations; tests/test_model_fourlink.py re-derives them with sympy):
+equations; tests/model/test_fourlink.py re-derives them with sympy):
 
     A(q) q'' + b(q, q') - g(q) - Q(q) = Gamma
 

@@ -7,7 +7,7 @@ float64 vector ``FourLinkModel.params`` (layout ``fourlink.PARAM_LAYOUT``):
 With ``fixed_foot = 1`` the state is (phi2, phi3, phi4) and every output
 drops the phi1 row/column, exactly like the fixed-foot ``FourLinkModel``.
 
-tests/test_model_kernels.py checks every kernel against the numpy path.
+tests/model/test_kernels.py checks every kernel against the numpy path.
 """
 
 from __future__ import annotations

@@ -1,3 +1,82 @@
-"""Temporary shim while the stage moves (issue 13): the edge of ``sts anthropometry``."""
+"""Print the Winter anthropometry of the four-link model as JSON (thesis 3.2.1, Table 3.1).
 
-from sts_pipeline.model.cli import __doc__, add_arguments, run  # noqa: F401
+Reads nothing; writes JSON to standard output (or to --out, atomically, with a
+provenance block). Segment masses (legs and feet doubled), link lengths, centre
+of mass offsets s_i (from the LOWER joint of each link), radii of gyration and
+moments of inertia about the centres of mass, from Winter's Table 4.1
+(sts_pipeline/data/winter_segments.csv).
+
+Example (reproduces thesis Table 3.1):
+
+    sts anthropometry --height-m 1.59 --mass-kg 48 --lengths-m 0.17 0.3717 0.3771 0.7742
+
+--hat-convention thesis (default) uses the thesis's HAT ratios (s4 = 0.374 l4,
+rho4 = 0.903 l4); winter_gh uses Winter's self-consistent trochanter/glenohumeral
+row (s4 = 0.626 l4 from the hip, rho4 = 0.496 l4). See docs/model.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+
+from sts_pipeline.errors import InputError
+from sts_pipeline.io.files import dumps_json, write_json
+from sts_pipeline.model.anthropometry import winter_segments
+
+log = logging.getLogger(__name__)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--height-m", type=float, required=True, help="body height h [m]")
+    parser.add_argument("--mass-kg", type=float, required=True, help="body mass M [kg]")
+    parser.add_argument(
+        "--lengths-m",
+        type=float,
+        nargs=4,
+        required=True,
+        metavar=("L_FOOT", "L_SHANK", "L_THIGH", "L_HAT"),
+        help="link lengths l1..l4 [m] (foot: toe to ankle; HAT: hip to head)",
+    )
+    parser.add_argument(
+        "--hat-convention",
+        choices=("thesis", "winter_gh"),
+        default="thesis",
+        help="HAT centre of mass and radius of gyration ratios (default: thesis)",
+    )
+    parser.add_argument("--out", default=None, help="write the JSON here instead of stdout")
+
+
+def _anthropometry_json(table) -> dict:
+    """The JSON document printed by ``sts anthropometry``."""
+    return {
+        "height_m": table.height_m,
+        "mass_kg": table.body_mass_kg,
+        "hat_convention": table.hat_convention,
+        "com_reference": "s_i from the lower joint of link i",
+        "segments": table.to_json_list(),
+    }
+
+
+def run(args: argparse.Namespace) -> None:
+    for flag, value in (("--height-m", args.height_m), ("--mass-kg", args.mass_kg)):
+        if not value > 0:
+            raise InputError(None, f"{flag} must be positive, got {value}")
+    if not all(length > 0 for length in args.lengths_m):
+        raise InputError(None, f"--lengths-m must all be positive, got {args.lengths_m}")
+    try:
+        table = winter_segments(
+            height_m=args.height_m,
+            mass_kg=args.mass_kg,
+            lengths_m=args.lengths_m,
+            hat_convention=args.hat_convention,
+        )
+    except ValueError as exc:
+        raise InputError(None, f"bad anthropometry input: {exc}") from None
+    data = _anthropometry_json(table)
+    if args.out:
+        write_json(args.out, data)
+        log.info("wrote %s", args.out)
+    else:
+        sys.stdout.write(dumps_json(data))

@@ -1,3 +1,272 @@
-"""Temporary shim while the stage moves (issue 13): the edge of ``sts contact``."""
+"""Stage `contact`: chair-contact laws of one subject (thesis 3.2.3-3.2.4).
 
-from sts_pipeline.contact import __doc__, add_arguments, run  # noqa: F401
+Reads the subject's model (results/model/S.json: segments, b_x, b_y and the
+contact geometry L, R, x_ref) and the sagittal tables of the trials to average
+(results/sagittal/S/T.parquet, each with T.events.json beside it). For every
+trial with a chair plate it takes the measured chair reaction on the body
+(chair_Fx_N, chair_Fy_N = F_bx, F_by acting at the thigh points b_x, b_y from the
+hip), the stretch ratio lambda and displacement ratio eta from the measured link
+angles (sts_pipeline.model.contact_ratios) and the COP shift between plate and
+seat surface (Delta r_x = s F_x / F_y, thesis 3.2.3). It then
+
+* low-passes the link angles (--lowpass-hz, default 3.5 Hz) before the ratios
+  and their rates (the sagittal rates are unsmoothed spline derivatives);
+* averages forces and ratios over trials, aligned at seat-off
+  (mean_forces.parquet: mean and SD);
+* fits the Gaussian sum of eq. 3.7 (MATLAB gauss5 form) to F_by(lambda) and
+  F_bx(eta) until seat-off with bounded multi-start least squares
+  (gaussian.json);
+* fits the Kelvin-Voigt law (Mooney-Rivlin spring, clamped damper, mu1, mu2,
+  c >= 0; eq. 3.4, 3.6) (kelvin_voigt.json);
+* scores the thesis's own parameters (Tables 3.2-3.5) on the same data
+  ("reference_thesis" in both JSONs);
+* draws figures like thesis 3.11-3.12 and 3.14-3.17 (figures dir).
+
+Trials without chair force are skipped with the reason logged and listed in
+the JSON ("trials_skipped"). A subject with no chair-plate trial is an input
+error (exit 2): the stage never fits a fake zero force.
+
+The fit is deterministic: fixed starts, no randomness; the same inputs give
+byte-identical JSON and parquet outputs (fit times are logged, not written).
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from sts_pipeline.contact.figures import draw_figures
+from sts_pipeline.contact.fit import fit_contact
+from sts_pipeline.contact.trials import (
+    ANGLE_COLUMNS,
+    CHAIR_COLUMNS,
+    RATE_COLUMNS,
+    CopShift,
+    LoadedTrial,
+    TrialContact,
+    TrialSkipped,
+    check_chair_force,
+    cop_summary,
+    trial_contact,
+)
+from sts_pipeline.errors import InputError, check_options
+from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
+from sts_pipeline.io.layout import events_path
+from sts_pipeline.model import FourLinkModel
+from sts_pipeline.signal import add_lowpass_argument
+
+log = logging.getLogger(__name__)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--model", required=True, type=Path, help="subject model JSON (results/model/S.json)"
+    )
+    parser.add_argument(
+        "--sagittal",
+        required=True,
+        nargs="+",
+        type=Path,
+        help="sagittal tables of the trials to average (T.events.json must sit beside each)",
+    )
+    parser.add_argument(
+        "--out-dir",
+        required=True,
+        type=Path,
+        help="writes gaussian.json, kelvin_voigt.json, mean_forces.parquet here",
+    )
+    parser.add_argument(
+        "--figures-dir", type=Path, default=None, help="figures (default: OUT_DIR/figures)"
+    )
+    parser.add_argument(
+        "--starts", type=int, default=8, help="deterministic starts per Gaussian fit (default 8)"
+    )
+    parser.add_argument("--subject", default=None, help="subject name (default: model JSON)")
+    add_lowpass_argument(
+        parser, what="lambda, eta and their rates are computed (the forces are not filtered)"
+    )
+
+
+def _rise_times(events: dict, ev_path: Path) -> tuple[float, float | None]:
+    """Seat-off and the selected rise's start from an events file [s]."""
+    seat_off = events.get("seat_off_s")
+    if seat_off is None or not np.isfinite(seat_off):
+        raise TrialSkipped(f"no seat-off in {ev_path.name}")
+    rises = events.get("rises") or []
+    sel = events.get("selected_rise", 0) or 0
+    if rises and not (isinstance(sel, int) and 0 <= sel < len(rises)):
+        raise InputError(ev_path, f"selected_rise {sel!r} is not one of the {len(rises)} rise(s)")
+    try:
+        start = rises[sel].get("start_s") if rises else None
+        rise_start = float(start) if start is not None else None
+    except (AttributeError, TypeError, ValueError):
+        raise InputError(
+            ev_path, f"rise {sel} has no numeric start_s: {rises[sel]!r:.60}"
+        ) from None
+    return float(seat_off), rise_start
+
+
+def _load_trial(
+    path: Path, model, geometry, *, body_weight_N: float, lowpass_hz: float
+) -> LoadedTrial:
+    """Read one sagittal table and its events; ``TrialSkipped`` if it cannot contribute."""
+    table = read_parquet(path, columns=["time_s", *ANGLE_COLUMNS, *RATE_COLUMNS])
+    check_chair_force(table, body_weight_N=body_weight_N)
+    ev_path = events_path(path)
+    seat_off, rise_start = _rise_times(read_json(ev_path), ev_path)
+    try:
+        return trial_contact(
+            table,
+            name=path.stem,
+            seat_off_s=seat_off,
+            rise_start_s=rise_start,
+            model=model,
+            geometry=geometry,
+            body_weight_N=body_weight_N,
+            lowpass_hz=lowpass_hz,
+        )
+    except ValueError as exc:  # the low-pass is impossible on this table
+        raise InputError(path, str(exc)) from None
+
+
+def _has_chair_columns(path: Path) -> bool:
+    import pyarrow.parquet as pq
+
+    try:
+        names = set(pq.read_schema(path).names)
+    except Exception:  # unreadable: load_trial reports it properly later
+        return True
+    return set(CHAIR_COLUMNS) <= names
+
+
+def run(args: argparse.Namespace) -> None:
+    t0 = time.perf_counter()
+    check_options(args, positive=("starts",), non_negative=("lowpass_hz",))
+    model_json = read_json(args.model)
+    model = FourLinkModel.from_json(args.model)
+    geometry = model.contact_geometry
+    subject = args.subject or model_json.get("subject") or args.out_dir.name
+    if geometry is None:
+        if not any(_has_chair_columns(p) for p in args.sagittal):
+            raise InputError(None, f"no trial of subject {subject} has a chair plate")
+        raise InputError(args.model, "model has no contact_geometry (needed for lambda, eta)")
+    mass = float(model_json.get("mass_kg") or model.total_mass_kg)
+    W = mass * model.g_m_s2
+    if args.starts < 1:
+        raise InputError(None, "--starts must be at least 1")
+
+    trials: list[TrialContact] = []
+    shifts: list[tuple[str, CopShift]] = []
+    skipped: list[dict[str, str]] = []
+    dr_sources = set()
+    for path in args.sagittal:
+        try:
+            loaded = _load_trial(path, model, geometry, body_weight_N=W, lowpass_hz=args.lowpass_hz)
+        except TrialSkipped as exc:
+            reason = str(exc)
+            log.warning("skipping %s: %s", path, reason)
+            skipped.append({"trial": path.stem, "file": str(path), "reason": reason})
+            continue
+        trial, shift = loaded.contact, loaded.cop_shift
+        trials.append(trial)
+        shifts.append((trial.name, shift))
+        dr_sources.add(loaded.cop_source)
+        log.info(
+            "%s: seat-off %.3f s, lambda seated %.3f, eta seated %.3f, COP shift seated %.4f m, "
+            "max %.4f m",
+            trial.name,
+            trial.seat_off_s,
+            float(trial.lam[0]),
+            float(trial.eta[0]),
+            shift.seated_m,
+            shift.max_before_seat_off_m,
+        )
+    if not trials:
+        if all(s["reason"].startswith("no chair plate") for s in skipped):
+            raise InputError(None, f"no trial of subject {subject} has a chair plate")
+        why = "; ".join(f"{s['file']}: {s['reason']}" for s in skipped)
+        raise InputError(None, f"no usable trial of subject {subject} ({why})")
+
+    t_fit = time.perf_counter()
+    try:
+        fits = fit_contact(
+            trials, body_weight_N=W, L_m=geometry.L_m, R_m=geometry.R_m, n_starts=args.starts
+        )
+    except ValueError as exc:
+        raise InputError(None, f"subject {subject}: contact fit impossible ({exc})") from None
+    fit_time = time.perf_counter() - t_fit
+    log.info(
+        "fit times: gauss5 vertical %.2f s, horizontal %.2f s; Kelvin-Voigt vertical %.2f s, "
+        "horizontal %.2f s; total %.2f s",
+        fits.gauss_vertical.wall_time_s,
+        fits.gauss_horizontal.wall_time_s,
+        fits.kv_vertical.wall_time_s,
+        fits.kv_horizontal.wall_time_s,
+        fit_time,
+    )
+
+    inputs = [args.model, *args.sagittal, *(events_path(p) for p in args.sagittal)]
+    common = {
+        "subject": subject,
+        "body_mass_kg": mass,
+        "body_weight_N": W,
+        "contact_geometry": geometry.to_json_dict(),
+        "trials_used": [t.name for t in trials],
+        "lowpass_hz": args.lowpass_hz,
+        "trials_skipped": skipped,
+        "n_trials": len(trials),
+        "cop_shift": cop_summary(shifts, " / ".join(sorted(dr_sources))),
+    }
+    gaussian = {
+        "law": "F = sum_i a_i exp(-((x - b_i)/c_i)^2) for x < 1, 0 for x >= 1 (gauss5, eq. 3.7)",
+        "vertical": fits.gauss_vertical.to_json_dict(),
+        "horizontal": fits.gauss_horizontal.to_json_dict(),
+        "reference_thesis": {
+            "source": "thesis Tables 3.4 (vertical) and 3.5 (horizontal) on our mean data",
+            "vertical": fits.thesis_gauss["vertical"].to_json_dict(),
+            "horizontal": fits.thesis_gauss["horizontal"].to_json_dict(),
+        },
+        **common,
+    }
+    kelvin = {
+        "law": "F = -F_spring + clamp(c L dx/dt, |F_spring|), F_spring = mu1 (x - x^-2) + "
+        "mu2 (x^-3 - 1), x < 1; 0 for x >= 1 (eq. 3.4, 3.6)",
+        "vertical": fits.kv_vertical.to_json_dict(),
+        "horizontal": fits.kv_horizontal.to_json_dict(),
+        "reference_thesis": {
+            "source": "thesis Tables 3.2 (vertical) and 3.3 (horizontal) with our L, R",
+            "vertical": fits.thesis_kv["vertical"].to_json_dict(),
+            "horizontal": fits.thesis_kv["horizontal"].to_json_dict(),
+        },
+        **common,
+    }
+    figures_dir = args.figures_dir or args.out_dir / "figures"
+    prov = provenance(inputs)
+    with AtomicGroup() as group:
+        for name, data in (("gaussian.json", gaussian), ("kelvin_voigt.json", kelvin)):
+            group.path(args.out_dir / name).write_text(dumps_json({**data, "provenance": prov}))
+        pd.DataFrame(fits.mean.columns()).to_parquet(
+            group.path(args.out_dir / "mean_forces.parquet"), index=False
+        )
+        fig_paths = {
+            key: group.path(figures_dir / f"{key}.png")
+            for key in ("vertical_time", "horizontal_time", "vertical_ratio", "horizontal_ratio")
+        }
+        draw_figures(fits, fig_paths, subject=subject)
+    log.info(
+        "%s: Gaussian RMSE vertical %.2f %% BW, horizontal %.2f %% BW; Kelvin-Voigt vertical "
+        "%.2f %% BW, horizontal %.2f %% BW; %d trial(s) used, %d skipped; %.2f s",
+        subject,
+        fits.gauss_vertical.score.rmse_pct_bw,
+        fits.gauss_horizontal.score.rmse_pct_bw,
+        fits.kv_vertical.score.rmse_pct_bw,
+        fits.kv_horizontal.score.rmse_pct_bw,
+        len(trials),
+        len(skipped),
+        time.perf_counter() - t0,
+    )

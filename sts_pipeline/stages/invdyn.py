@@ -1,3 +1,222 @@
-"""Temporary shim while the stage moves (issue 13): the edge of ``sts invdyn``."""
+"""Stage `invdyn`: inverse dynamics of one trial with measured and modelled chair force.
 
-from sts_pipeline.invdyn import __doc__, add_arguments, run  # noqa: F401
+Reads the sagittal table of one trial (results/sagittal/S/T.parquet: link
+angles phi1..4 and their quintic-spline rates and accelerations, chair and
+foot-plate reactions when the plates exist; T.events.json beside it for the
+seat-off time), the subject model (results/model/S.json) and optionally the
+subject's Gaussian contact law (results/contact/S/gaussian.json). It writes
+
+* results/invdyn/S/T.parquet: per frame the chair forces (Fbx/Fby _measured_N
+  and _model_N), for each source src in (measured, model) the generalised
+  forces Gamma{i}_{src}_Nm (thesis eq. 2.14, both sides, conjugate to the
+  absolute angle phi_i) and the physical joint torques
+  tau_{hip,knee,ankle,toe}_{src}_Nm_per_side, the post-processed toe torque
+  tau_toe_post_Nm_per_side of thesis eq. 5.4 (with a foot plate), the
+  difference e1_{joint}_Nm_per_side = measured - model (thesis fig. 5.10) and
+  the whole-body residual wholebody_residual_{x,y}_N;
+* T.json beside it: which force sources were available, RMS and max of e1 per
+  joint, and the whole-body consistency check measured ground reaction (feet
+  + chair) against M (a_com - g) from the kinematics, as RMS in N and % of
+  body weight.
+
+Before the dynamics the link angles are low-passed (--lowpass-hz, default 3.5 Hz,
+4th-order zero-lag Butterworth) and their rates re-derived by quintic spline;
+the plate forces get the same filter. The sagittal table's own rates come from
+an unsmoothed interpolating spline (thesis 3.2.2), whose accelerations on noisy
+markers are dominated by noise; --lowpass-hz 0 uses them unchanged.
+
+Without a chair plate (e.g. the vaila recording) no measured chair force is
+invented: the measured-force columns are NaN. The modelled force is the
+Gaussian law where --contact is given, otherwise zero after seat-off (NaN
+before, where the chair carries an unknown load) and the JSON says so; the
+whole-body residual is then computed after seat-off only.
+
+Torque signs: tau_j is the torque the joint exerts on the link above it,
+counter-clockwise positive (x forward, y up): see docs/model.md; per side =
+half the both-sides torque (legs doubled, thesis 3.2.1).
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from sts_pipeline.dynamics.invdyn import FeetReaction, trial_inverse_dynamics
+from sts_pipeline.errors import InputError, check_options
+from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
+from sts_pipeline.io.layout import events_path, summary_path
+from sts_pipeline.model import FourLinkModel
+from sts_pipeline.model.contact_laws import GaussianContact
+from sts_pipeline.signal import add_lowpass_argument, smooth_trial
+
+log = logging.getLogger(__name__)
+
+ANGLES = [f"phi{i}_rad" for i in range(1, 5)]
+RATES = [f"dphi{i}_rad_s" for i in range(1, 5)]
+ACCELS = [f"ddphi{i}_rad_s2" for i in range(1, 5)]
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--sagittal",
+        required=True,
+        type=Path,
+        help="sagittal table of the trial (T.events.json must sit beside it)",
+    )
+    parser.add_argument("--model", required=True, type=Path, help="subject model JSON")
+    parser.add_argument(
+        "--contact",
+        type=Path,
+        default=None,
+        help="Gaussian contact law (results/contact/S/gaussian.json); without it the "
+        "modelled chair force is zero after seat-off and unknown (NaN) before",
+    )
+    parser.add_argument("--out", required=True, type=Path, help="output parquet")
+    parser.add_argument(
+        "--json-out", type=Path, default=None, help="summary JSON (default: beside --out)"
+    )
+    add_lowpass_argument(parser, what="inverse dynamics (the plate forces get the same filter)")
+
+
+def run(args: argparse.Namespace) -> None:
+    t0 = time.perf_counter()
+    check_options(args, non_negative=("lowpass_hz",))
+    table = read_parquet(args.sagittal, columns=["time_s", *ANGLES, *RATES, *ACCELS])
+    ev_path = events_path(args.sagittal)
+    events = read_json(ev_path)
+    model_json = read_json(args.model)
+    model = FourLinkModel.from_json(args.model)
+    contact = GaussianContact.from_json(args.contact) if args.contact else None
+
+    t = table["time_s"].to_numpy(float)
+    q = table[ANGLES].to_numpy(float)
+    dq = table[RATES].to_numpy(float)
+    ddq = table[ACCELS].to_numpy(float)
+    if t.size < 2 or not np.isfinite(q).any():
+        raise InputError(args.sagittal, "no finite link angles")
+    seat_off = events.get("seat_off_s")
+    if seat_off is not None and not isinstance(seat_off, int | float):
+        raise InputError(ev_path, f"seat_off_s {seat_off!r} is not a number")
+    seat_off = float(seat_off) if seat_off is not None else None
+    notes: list[str] = []
+
+    force_cols = [
+        c
+        for c in ("chair_Fx_N", "chair_Fy_N", "feet_Fx_N", "feet_Fy_N", "feet_COPx_m", "feet_Mz_Nm")
+        if c in table.columns
+    ]
+    signals = {c: table[c].to_numpy(float) for c in force_cols}
+    if args.lowpass_hz and args.lowpass_hz > 0:
+        if not np.isfinite(q).all():
+            raise InputError(args.sagittal, "link angles contain NaN: cannot low-pass them")
+        # COP is not filtered (it is a ratio); the moment about the origin is
+        signals.pop("feet_COPx_m", None)
+        try:
+            q, dq, ddq, signals = smooth_trial(t, q, signals, cutoff_hz=args.lowpass_hz)
+        except ValueError as exc:
+            raise InputError(args.sagittal, str(exc)) from None
+        if "feet_COPx_m" in table.columns:
+            signals["feet_COPx_m"] = table["feet_COPx_m"].to_numpy(float)
+        smoothing = f"{args.lowpass_hz:g} Hz zero-lag Butterworth on phi and plate forces"
+    else:
+        smoothing = "none (sagittal table's quintic-spline rates)"
+
+    has_chair = {"chair_Fx_N", "chair_Fy_N"} <= set(table.columns)
+    F_meas = np.stack([signals["chair_Fx_N"], signals["chair_Fy_N"]], axis=1) if has_chair else None
+    if not has_chair:
+        notes.append("no chair plate: measured chair force unavailable (NaN), not invented")
+
+    if contact is not None:
+        geom = contact.geometry or model.contact_geometry
+        if geom is None:
+            raise InputError(args.contact, "no contact_geometry in the contact or model file")
+        # the law itself gives no shear without seat contact (F_bx = 0 where lambda >= 1)
+        fx, fy = contact.forces(model.with_contact_geometry(geom), q, dq)
+        F_model = np.stack([fx, fy], axis=1)
+        model_source = "gaussian"
+    else:
+        if seat_off is None:
+            raise InputError(ev_path, "no seat_off_s: cannot place the zero chair force")
+        F_model = np.where((t >= seat_off)[:, None], 0.0, np.nan) * np.ones((1, 2))
+        model_source = "zero_after_seat_off"
+        notes.append("no contact law given: modelled chair force = 0 after seat-off, NaN before")
+
+    has_feet = {"feet_Fx_N", "feet_Fy_N"} <= set(table.columns)
+    feet = None
+    if has_feet:
+        fx_f, fy_f = signals["feet_Fx_N"], signals["feet_Fy_N"]
+        if "feet_Mz_Nm" in signals:
+            mz = signals["feet_Mz_Nm"]
+        elif "feet_COPx_m" in signals:
+            mz = signals["feet_COPx_m"] * fy_f
+        else:
+            mz = np.full(t.size, np.nan)
+            notes.append("foot plate without COP/moment: eq. 5.4 toe torque unavailable")
+        feet = FeetReaction(Fx_N=fx_f, Fy_N=fy_f, Mz_origin_Nm=mz)
+    else:
+        notes.append("no foot plate: no eq. 5.4 toe torque and no whole-body check")
+
+    if has_chair:
+        mask = np.ones(t.size, dtype=bool)
+        window = "whole trial (feet + measured chair force)"
+    elif seat_off is not None:
+        mask = t >= seat_off
+        window = "after seat-off only (no chair plate; chair force taken as 0)"
+    else:
+        mask = np.zeros(t.size, dtype=bool)
+        window = "none (no chair plate and no seat-off)"
+
+    res = trial_inverse_dynamics(
+        model,
+        time_s=t,
+        q=q,
+        dq=dq,
+        ddq=ddq,
+        F_measured_N=F_meas,
+        F_model_N=F_model,
+        feet=feet,
+        residual_mask=mask,
+    )
+    trial = args.sagittal.stem
+    subject = model_json.get("subject") or args.sagittal.parent.name
+    summary = {
+        "subject": subject,
+        "trial": trial,
+        "seat_off_s": seat_off,
+        "smoothing": smoothing,
+        "forces_available": {
+            "chair_measured": has_chair,
+            "chair_model": model_source,
+            "feet": has_feet,
+        },
+        "tau_toe_post_source": (
+            None if not has_feet else ("measured" if has_chair else f"model ({model_source})")
+        ),
+        "residual_window": window if has_feet else None,
+        **res.residual_summary(),
+        "body_weight_N": res.body_weight_N,
+        **res.e1_summary(),
+        "peak_abs_tau_Nm_per_side": res.peak_torque_summary(),
+        "torque_sign": "tau_j on the link above joint j, counter-clockwise positive (x fwd, y up)",
+        "notes": notes,
+    }
+    for note in notes:
+        log.info("%s: %s", trial, note)
+    json_out = args.json_out or summary_path(args.out)
+    inputs = [args.sagittal, ev_path, args.model] + ([args.contact] if args.contact else [])
+    with AtomicGroup() as group:
+        pd.DataFrame(res.columns()).to_parquet(group.path(args.out), index=False)
+        group.path(json_out).write_text(dumps_json({**summary, "provenance": provenance(inputs)}))
+    rms = summary["residual_rms_N"]
+    log.info(
+        "%s: e1 RMS per side %s N m; whole-body residual %s; %.2f s",
+        trial,
+        {k: None if v is None else round(v, 2) for k, v in summary["e1_rms_Nm_per_side"].items()},
+        "n/a" if rms is None else f"{rms:.2f} N ({summary['residual_rms_pct_bw']:.2f} % BW)",
+        time.perf_counter() - t0,
+    )

@@ -1,3 +1,176 @@
-"""Temporary shim while the stage moves (issue 13): the edge of ``sts model``."""
+"""Per-subject four-link model from the sagittal tables of its trials (thesis 3.2.1-3.2.3).
 
-from sts_pipeline.subject_model import __doc__, add_arguments, run  # noqa: F401
+Reads the ``sagittal`` parquet tables given by --sagittal (each with its
+``<stem>.events.json`` beside it) and writes --out (``results/model/{subject}.json``,
+loadable by ``FourLinkModel.from_json``) and, with --figure, a plot like thesis
+fig. 3.4 (shank and thigh lengths over time aligned at seat-off, per trial,
+with the trial means, their mean and a +/-1 SD band).
+
+- Shank length l2, thigh length l3 and ankle height a: per trial the mean over
+  time of the frame-by-frame L/R means, then the mean of the trial means
+  (``lengths_std_m``: SD of the trial means; with one trial, its SD over time).
+- l1 = --foot-length-m (measured on the subject, thesis 3.2.1);
+  l4 = h - a - l2 - l3.
+- Masses, centres of mass and inertias from Winter through the model core
+  (``winter_segments``; legs and feet doubled).
+- b_x, b_y from the quiet-sitting geometry and the seat COP of the trials
+  that have a chair plate (docs/contracts.md): b_y = (x_hip - x_COP,seat) /
+  sin(phi3), b_x = (y_hip - h_seat) / (-cos(phi3)), hip from the model at the
+  mean seated angles; means over trials. Without a chair plate: --b-x-m,
+  --b-y-m (defaults: thesis) and a warning.
+- Contact geometry (L, R, x_ref) through ``contact_geometry.calibrate_geometry``
+  at quiet sitting (before the selected rise's start) and at seat-off, over
+  the chair-plate trials (else over the trials with a kinematic seat-off and
+  an observed seated phase, flagged; else none).
+
+Errors (exit 2, one line, nothing written): a table or events file missing or
+without the needed columns, no height/mass, lengths that leave no HAT.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import time
+from pathlib import Path
+
+import numpy as np
+
+from sts_pipeline.errors import InputError
+from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
+from sts_pipeline.io.layout import events_path
+from sts_pipeline.model.figures import segment_length_figure
+from sts_pipeline.model.subject import (
+    NEEDED,
+    THESIS_B_X_M,
+    THESIS_B_Y_M,
+    ModelInputError,
+    TrialData,
+    build_subject_model,
+)
+from sts_pipeline.stages.options import optional_float
+
+log = logging.getLogger(__name__)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--sagittal",
+        nargs="+",
+        required=True,
+        type=Path,
+        help="sagittal tables of the subject's trials (events JSON found beside each)",
+    )
+    parser.add_argument("--out", required=True, type=Path, help="model JSON")
+    parser.add_argument("--figure", type=Path, default=None, help="segment-length figure (PNG)")
+    parser.add_argument(
+        "--height-m", type=optional_float, default=None, help="body height h [m] (default: events)"
+    )
+    parser.add_argument(
+        "--mass-kg", type=optional_float, default=None, help="body mass [kg] (default: events)"
+    )
+    parser.add_argument("--foot-length-m", type=float, required=True, help="l1 [m], measured")
+    parser.add_argument(
+        "--chair-height-m", type=float, default=0.45, help="seat above the floor [m] (0.45)"
+    )
+    parser.add_argument(
+        "--b-x-m",
+        type=float,
+        default=THESIS_B_X_M,
+        help="F_bx offset from the hip [m], used only without a chair plate (0.3156)",
+    )
+    parser.add_argument(
+        "--b-y-m",
+        type=float,
+        default=THESIS_B_Y_M,
+        help="F_by offset from the hip [m], used only without a chair plate (0.0403)",
+    )
+    parser.add_argument(
+        "--eta-seated", type=float, default=0.5, help="displacement ratio of quiet sitting (0.5)"
+    )
+    parser.add_argument("--subject", default=None, help="subject name (default: from events)")
+    parser.add_argument(
+        "--hat-convention",
+        choices=("thesis", "winter_gh"),
+        default="thesis",
+        help="Winter HAT row (model core; default thesis, reproduces Table 3.1)",
+    )
+
+
+def run(args: argparse.Namespace) -> None:
+    t0 = time.perf_counter()
+    for flag in ("height_m", "mass_kg", "foot_length_m", "chair_height_m"):
+        value = getattr(args, flag)
+        if value is not None and not value > 0:
+            raise InputError(None, f"--{flag.replace('_', '-')} must be positive, got {value}")
+    trials = []
+    inputs = []
+    for p in args.sagittal:
+        ev_path = events_path(p)
+        table = read_parquet(p, columns=NEEDED)
+        events = read_json(ev_path)
+        if not events.get("rises"):
+            raise InputError(ev_path, "no rises in the events file")
+        sel = events.get("selected_rise", 0)
+        if not isinstance(sel, int) or not 0 <= sel < len(events["rises"]):
+            raise InputError(ev_path, f"selected_rise {sel!r} is not one of the rises")
+        rise = events["rises"][sel]
+        if not (
+            isinstance(rise, dict)
+            and isinstance(rise.get("start_s"), int | float)
+            and "seat_off_s" in rise
+        ):
+            raise InputError(
+                ev_path, f"the selected rise lacks start_s or seat_off_s: {rise!r:.60}"
+            )
+        t = table["time_s"].to_numpy(float)
+        so = events.get("seat_off_s", events["rises"][sel].get("seat_off_s"))
+        if not isinstance(so, int | float):
+            raise InputError(ev_path, f"seat_off_s {so!r} is not a number")
+        if not t[0] <= so <= t[-1]:
+            span = f"{t[0]:g}..{t[-1]:g} s"
+            raise InputError(ev_path, f"seat_off_s {so:.4g} s is outside {p}'s time span {span}")
+        empty = [c for c in NEEDED if not np.isfinite(table[c].to_numpy(float)).any()]
+        if empty:
+            raise InputError(p, f"no finite value in column(s) {', '.join(empty)}")
+        trials.append(TrialData(name=p.stem, table=table, events=events))
+        inputs += [p, ev_path]
+    ev0 = trials[0].events
+    height = args.height_m if args.height_m is not None else ev0.get("height_m")
+    mass = args.mass_kg if args.mass_kg is not None else ev0.get("body_mass_kg")
+    if height is None or mass is None:
+        raise InputError(args.sagittal[0], "height or mass unknown: pass --height-m and --mass-kg")
+    subject = args.subject or ev0.get("subject") or args.out.stem
+    try:
+        result = build_subject_model(
+            trials=trials,
+            subject=subject,
+            height_m=float(height),
+            mass_kg=float(mass),
+            foot_length_m=args.foot_length_m,
+            chair_height_m=args.chair_height_m,
+            b_x_m=args.b_x_m,
+            b_y_m=args.b_y_m,
+            eta_seated=args.eta_seated,
+            hat_convention=args.hat_convention,
+        )
+    except (ModelInputError, ValueError) as exc:
+        raise InputError(args.sagittal[0], str(exc)) from None
+    doc = dict(result.document)
+    doc["provenance"] = provenance(inputs)
+    with AtomicGroup() as group:
+        group.path(args.out).write_text(dumps_json(doc))
+        if args.figure is not None:
+            segment_length_figure(trials, result.stats, group.path(args.figure))
+    for w in doc["warnings"]:
+        log.warning(w)
+    lengths = [s["length_m"] for s in doc["segments"]]
+    log.info(
+        "%s: %d trial(s); lengths %s m; b_x %.4f b_y %.4f m; %.2f s",
+        subject,
+        len(trials),
+        np.round(lengths, 4).tolist(),
+        doc["b_x_m"],
+        doc["b_y_m"],
+        time.perf_counter() - t0,
+    )

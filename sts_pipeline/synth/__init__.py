@@ -44,8 +44,9 @@ from sts_pipeline.errors import InputError
 from sts_pipeline.io.c3d_write import C3dContent, PlateSpec, write_c3d
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, sha256_file
 from sts_pipeline.model import ContactGeometry, FourLinkModel, winter_segments
-from sts_pipeline.model.contact_geometry import calibrate_geometry, displacement_ratio
+from sts_pipeline.model.contact_geometry import calibrate_geometry
 from sts_pipeline.model.contact_laws import GaussianContact
+from sts_pipeline.model.contact_ratios import displacement_ratio
 from sts_pipeline.synth import forces as F
 from sts_pipeline.synth.cohort import (
     RAW_MARKERS,

@@ -27,8 +27,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from sts_pipeline.model import ContactGeometry, FourLinkModel
-from sts_pipeline.model.contact_geometry import displacement_ratio, stretch_ratio
 from sts_pipeline.model.contact_laws import Gauss5, GaussianContact
+from sts_pipeline.model.contact_ratios import displacement_ratio, stretch_ratio
 
 #: AMTI OR6-7 top plate: extent along lab X and lab Y [m].
 PLATE_SIZE_M = (0.464, 0.508)

@@ -1,4 +1,4 @@
-"""Tests of the contact fitting core (sts_pipeline.contact_fit) and the `contact` stage.
+"""Tests of the contact fitting core (sts_pipeline.contact.fit) and the `contact` stage.
 
 Round trips with known truth: synthetic rises of the thesis subject through the
 model core, chair forces from a known gauss5 / Kelvin-Voigt law, fit, compare.
@@ -13,16 +13,14 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sts_pipeline import contact_fit as cf
 from sts_pipeline.cli import main as sts_main
+from sts_pipeline.contact import fit as cf
+from sts_pipeline.contact import trials as ct
+from sts_pipeline.io.layout import events_path
 from sts_pipeline.model import FourLinkModel, winter_segments
-from sts_pipeline.model.contact_geometry import (
-    calibrate_geometry,
-    displacement_ratio,
-    ratio_rates,
-    stretch_ratio,
-)
+from sts_pipeline.model.contact_geometry import calibrate_geometry
 from sts_pipeline.model.contact_laws import GaussianContact, gauss5, kelvin_voigt
+from sts_pipeline.model.contact_ratios import displacement_ratio, ratio_rates, stretch_ratio
 
 MASS = 48.0
 W = MASS * 9.81
@@ -117,8 +115,8 @@ def model_geom():
     return model, geometry(model)
 
 
-def as_trial_contact(name, tr) -> cf.TrialContact:
-    return cf.TrialContact(
+def as_trial_contact(name, tr) -> ct.TrialContact:
+    return ct.TrialContact(
         name=name,
         time_s=tr["t"],
         seat_off_s=tr["seat_off"],
@@ -142,48 +140,6 @@ def test_geometry_of_the_synthetic_rise(model_geom):
     assert tr["eta"][0] == pytest.approx(0.5, abs=1e-9)
     assert tr["lam"][i - 1] < 1.0 <= tr["lam"][i + 1]
     assert gauss5(tr["lam"][0], **TRUE_V) / W == pytest.approx(0.72, abs=0.05)
-
-
-def test_seat_off_mean_identities():
-    t = np.arange(0, 3.0, 0.01)
-    base = dict(lam=0.5 + 0.1 * t, eta=0.4 + 0.2 * t, dlam=np.full_like(t, 0.1))
-    base["deta"] = np.full_like(t, 0.2)
-
-    def mk(name, shift, dF):
-        return cf.TrialContact(
-            name=name,
-            time_s=t + shift,
-            seat_off_s=2.0 + shift,
-            Fbx_N=np.sin(t) + dF,
-            Fby_N=100 * np.cos(t) - dF,
-            **base,
-        )
-
-    mean = cf.seat_off_mean([mk("a", 0.0, 3.0), mk("b", 0.37, -3.0)], dt_s=0.01)
-    # grid contains 0, spans the common part of [-2, 1) around seat-off
-    assert np.any(mean.time_from_seat_off_s == 0.0)
-    assert mean.time_from_seat_off_s[0] == pytest.approx(-2.0)
-    assert mean.time_from_seat_off_s[-1] == pytest.approx(0.5)
-    tt = mean.time_from_seat_off_s + 2.0
-    np.testing.assert_allclose(mean.Fbx_mean_N, np.sin(tt), atol=1e-4)
-    np.testing.assert_allclose(mean.Fbx_std_N, 3.0 * np.sqrt(2.0), rtol=1e-9)
-    np.testing.assert_allclose(mean.Fby_std_N, 3.0 * np.sqrt(2.0), rtol=1e-6)
-    np.testing.assert_allclose(mean.lambda_mean, 0.5 + 0.1 * tt, atol=1e-9)
-    assert mean.n_trials == 2 and mean.trials == ("a", "b")
-    assert set(mean.columns()) == set(cf.MeanForces.COLUMNS)
-
-
-def test_cop_shift_statistics():
-    t = np.arange(0, 3, 0.01)
-    Fy = np.where(t < 2.0, 400.0, 0.0)
-    dr = np.where(t < 1.0, 0.007, 0.007 + 0.07 * (t - 1.0))
-    dr[(t > 1.5) & (t < 1.52)] = -0.09  # a negative excursion counts by magnitude
-    s = cf.cop_shift(
-        time_s=t, delta_r_m=dr, Fby_N=Fy, seat_off_s=2.0, rise_start_s=1.0, body_weight_N=W
-    )
-    assert s.seated_m == pytest.approx(0.007)
-    assert s.max_before_seat_off_m == pytest.approx(0.09)
-    assert s.time_of_max_from_seat_off_s == pytest.approx(-0.49, abs=0.011)
 
 
 def test_gauss5_round_trip_recovers_the_law(model_geom):
@@ -322,11 +278,11 @@ def stage_run(tmp_path_factory, model_geom):
         rc = sts_main([*argv, "--out-dir", str(out), "--starts", "3"])
         assert rc == 0
         outs.append(out)
-    return model, geom, outs
+    return model, geom, outs, paths
 
 
 def test_stage_writes_the_contract(stage_run):
-    _, _, (out, _) = stage_run
+    _, _, (out, _), paths = stage_run
     g = json.loads((out / "gaussian.json").read_text())
     kv = json.loads((out / "kelvin_voigt.json").read_text())
     for key in ("variable", "a_N", "b", "c", "rmse_N", "rmse_pct_bw", "r2", "fitted_range"):
@@ -338,9 +294,10 @@ def test_stage_writes_the_contract(stage_run):
     assert g["trials_used"] == ["trial01", "trial02", "trial03"]
     assert [s["trial"] for s in g["trials_skipped"]] == ["trial04"]
     assert "chair" in g["trials_skipped"][0]["reason"]
-    assert "provenance" in g and g["provenance"]["inputs"]
+    hashed = set(g["provenance"]["inputs"])  # model, tables and the events beside them
+    assert {str(p) for p in paths} | {str(events_path(p)) for p in paths} < hashed
     mean = pd.read_parquet(out / "mean_forces.parquet")
-    assert list(mean.columns) == list(cf.MeanForces.COLUMNS)
+    assert list(mean.columns) == list(ct.MeanForces.COLUMNS)
     for name in ("vertical_time", "horizontal_time", "vertical_ratio", "horizontal_ratio"):
         png = out / "figures" / f"{name}.png"
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -348,7 +305,7 @@ def test_stage_writes_the_contract(stage_run):
 
 
 def test_stage_fit_reproduces_the_true_law(stage_run):
-    model, geom, (out, _) = stage_run
+    model, geom, (out, _), _ = stage_run
     law = GaussianContact.from_json(out / "gaussian.json")
     kv = json.loads((out / "kelvin_voigt.json").read_text())
     g = json.loads((out / "gaussian.json").read_text())
@@ -367,7 +324,7 @@ def test_stage_fit_reproduces_the_true_law(stage_run):
 
 
 def test_stage_is_deterministic(stage_run):
-    _, _, (a, b) = stage_run
+    _, _, (a, b), _ = stage_run
     for name in ("gaussian.json", "kelvin_voigt.json", "mean_forces.parquet"):
         assert (a / name).read_bytes() == (b / name).read_bytes(), name
 

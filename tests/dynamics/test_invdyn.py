@@ -16,14 +16,15 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sts_pipeline import invdyn
 from sts_pipeline.cli import main as sts_main
+from sts_pipeline.dynamics import invdyn
+from sts_pipeline.io.layout import events_path
 from sts_pipeline.io.torques import read_torque_reference
-from sts_pipeline.model import FourLinkModel, winter_segments
+from sts_pipeline.model import JOINT_NAMES, FourLinkModel, winter_segments
 from sts_pipeline.model.contact_geometry import calibrate_geometry
-from sts_pipeline.model.contact_geometry import displacement_ratio as _displacement_ratio
-from sts_pipeline.model.contact_geometry import stretch_ratio as _stretch_ratio
 from sts_pipeline.model.contact_laws import Gauss5, GaussianContact
+from sts_pipeline.model.contact_ratios import displacement_ratio as _displacement_ratio
+from sts_pipeline.model.contact_ratios import stretch_ratio as _stretch_ratio
 
 MASS = 48.0
 ANGLES_ = [f"phi{i}_rad" for i in range(1, 5)]
@@ -216,6 +217,9 @@ def test_stage_with_all_plates(tmp_path, model, trial):
     np.testing.assert_allclose(
         table["tau_knee_model_Nm_per_side"], trial["tau"][:, 1], atol=1e-8
     )  # the model law is the true law
+    # every file read is hashed in the provenance, the events file beside the table too
+    hashed = set(summary["provenance"]["inputs"])
+    assert hashed == {str(sag), str(events_path(sag)), str(m), str(c)}
 
 
 def test_stage_without_chair_plate(tmp_path, model, trial):
@@ -336,7 +340,7 @@ def test_read_torque_reference(tmp_path):
     from sts_pipeline.io.files import write_parquet
 
     t = np.linspace(0.0, 1.0, 11)
-    cols = {f"tau_{j}_model_Nm_per_side": t * k for k, j in enumerate(invdyn.JOINTS)}
+    cols = {f"tau_{j}_model_Nm_per_side": t * k for k, j in enumerate(JOINT_NAMES)}
     path = tmp_path / "inv.parquet"
     write_parquet(path, pd.DataFrame({"time_s": t, **cols}))
     ref = read_torque_reference(path)

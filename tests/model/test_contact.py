@@ -8,14 +8,7 @@ import pytest
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.files import write_json
 from sts_pipeline.model import FourLinkModel, winter_segments
-from sts_pipeline.model.contact_geometry import (
-    ContactGeometry,
-    application_points,
-    calibrate_geometry,
-    displacement_ratio,
-    ratio_rates,
-    stretch_ratio,
-)
+from sts_pipeline.model.contact_geometry import ContactGeometry, calibrate_geometry
 from sts_pipeline.model.contact_laws import (
     THESIS_GAUSSIAN,
     THESIS_KELVIN_VOIGT,
@@ -24,6 +17,12 @@ from sts_pipeline.model.contact_laws import (
     gauss5,
     kelvin_voigt,
     mooney_rivlin,
+)
+from sts_pipeline.model.contact_ratios import (
+    application_points,
+    displacement_ratio,
+    ratio_rates,
+    stretch_ratio,
 )
 
 # plausible sitting and seat-off states (foot flat, shank vertical, thigh ~ horizontal)

@@ -6,18 +6,14 @@ import numpy as np
 import pytest
 
 from sts_pipeline.model import FourLinkModel, SegmentTable, kernels
-from sts_pipeline.model.contact_geometry import (
-    ContactGeometry,
-    displacement_ratio,
-    ratio_rates,
-    stretch_ratio,
-)
+from sts_pipeline.model.contact_geometry import ContactGeometry
 from sts_pipeline.model.contact_laws import (
     THESIS_GAUSSIAN,
     THESIS_KELVIN_VOIGT,
     gaussian_forces_kernel,
     kelvin_voigt_forces_kernel,
 )
+from sts_pipeline.model.contact_ratios import displacement_ratio, ratio_rates, stretch_ratio
 
 
 def make_model(rng) -> FourLinkModel:

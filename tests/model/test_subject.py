@@ -11,8 +11,9 @@ import pytest
 from sagittal_factory import LENGTHS, SEATED, _run, make_trial
 
 from sts_pipeline import cli
+from sts_pipeline.io.layout import events_path
 from sts_pipeline.model import FourLinkModel, winter_segments
-from sts_pipeline.subject_model import TrialData, build_subject_model
+from sts_pipeline.model.subject import TrialData, build_subject_model
 
 H, M = 1.59, 48.0
 B_X, B_Y = 0.3156, 0.0403
@@ -145,6 +146,9 @@ def test_cli_model_and_figure(tmp_path, trials):
     doc = json.loads(out.read_text())
     assert doc["trials_used"] == ["trial01", "trial02", "trial03"]
     assert "provenance" in doc and len(doc["provenance"]["inputs"]) == 6
+    assert set(doc["provenance"]["inputs"]) == {str(p) for p in paths} | {
+        str(events_path(p)) for p in paths
+    }
 
 
 def test_cli_missing_events_exit_2(tmp_path, trials, capsys):

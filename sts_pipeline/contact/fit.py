@@ -1,12 +1,10 @@
 """Fitting core of the chair-contact models (thesis 3.2.4): pure functions, no I/O.
 
-Three steps, each on plain arrays:
+``fit_contact`` fits both laws to the seat-off-aligned mean of the trials
+(:func:`sts_pipeline.contact.trials.seat_off_mean`) and scores the thesis's own
+parameters on it; its steps, each on plain arrays:
 
-1. ``seat_off_mean``: resample every trial on a common grid of time from
-   seat-off and take the mean and standard deviation over trials of the
-   chair forces F_bx, F_by and of the ratios lambda, eta and their rates
-   (thesis 3.2.4: "mean values over five STS-measurements form the basis").
-2. ``fit_gauss5``: the Gaussian-sum law of eq. 3.7 in the MATLAB ``gauss5``
+1. ``fit_gauss5``: the Gaussian-sum law of eq. 3.7 in the MATLAB ``gauss5``
    form ``F = sum_i a_i exp(-((x - b_i) / c_i)^2)`` for x < 1, 0 for x >= 1,
    fitted by bounded nonlinear least squares
    (``scipy.optimize.least_squares``, method ``trf``) from several
@@ -14,7 +12,7 @@ Three steps, each on plain arrays:
    weights, centres within a margin of the fitted range, widths between a
    floor and the range's span, and one heavily weighted residual asks for
    F(1) = 0 so the law is continuous at seat-off.
-3. ``fit_kelvin_voigt``: the Mooney-Rivlin spring plus clamped damper of
+2. ``fit_kelvin_voigt``: the Mooney-Rivlin spring plus clamped damper of
    3.2.4.1 (eq. 3.4 and 3.6) with mu1, mu2, c >= 0.
 
 ``evaluate_gauss5`` / ``evaluate_kelvin_voigt`` score any parameter set
@@ -41,192 +39,17 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import least_squares, lsq_linear
 
-from sts_pipeline.model.contact_laws import gauss5, kelvin_voigt
+from sts_pipeline.contact.trials import MeanForces, TrialContact, seat_off_mean
+from sts_pipeline.model.contact_laws import (
+    THESIS_GAUSSIAN,
+    THESIS_KELVIN_VOIGT,
+    gauss5,
+    kelvin_voigt,
+)
 
 log = logging.getLogger(__name__)
 
 N_TERMS = 5
-
-
-# ---------------------------------------------------------------------------
-# 1. seat-off aligned mean over trials
-# ---------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class TrialContact:
-    """One trial's chair forces and contact ratios, at the marker rate.
-
-    Attributes
-    ----------
-    name : trial name (for logs and the JSON)
-    time_s : trial clock, shape (n,), [s]
-    seat_off_s : seat-off time on that clock [s]
-    Fbx_N, Fby_N : chair reaction on the body, horizontal and vertical, shape (n,), [N]
-    lam, eta : stretch ratio lambda (eq. 3.3) and displacement ratio eta (eq. 3.5), [-]
-    dlam, deta : their time derivatives, [1/s]
-    """
-
-    name: str
-    time_s: np.ndarray
-    seat_off_s: float
-    Fbx_N: np.ndarray
-    Fby_N: np.ndarray
-    lam: np.ndarray
-    eta: np.ndarray
-    dlam: np.ndarray
-    deta: np.ndarray
-
-
-@dataclass(frozen=True)
-class MeanForces:
-    """Seat-off-aligned mean and SD over trials (``mean_forces.parquet``).
-
-    Arrays have shape (m,) on the grid ``time_from_seat_off_s`` [s] (0 at seat-off).
-    Standard deviations use ddof = 1 (0 when only one trial).
-    """
-
-    time_from_seat_off_s: np.ndarray
-    Fbx_mean_N: np.ndarray
-    Fbx_std_N: np.ndarray
-    Fby_mean_N: np.ndarray
-    Fby_std_N: np.ndarray
-    lambda_mean: np.ndarray
-    eta_mean: np.ndarray
-    dlambda_mean_1_s: np.ndarray
-    deta_mean_1_s: np.ndarray
-    n_trials: int
-    trials: tuple[str, ...]
-
-    COLUMNS = (
-        "time_from_seat_off_s",
-        "Fbx_mean_N",
-        "Fbx_std_N",
-        "Fby_mean_N",
-        "Fby_std_N",
-        "lambda_mean",
-        "eta_mean",
-        "dlambda_mean_1_s",
-        "deta_mean_1_s",
-    )
-
-    def columns(self) -> dict[str, np.ndarray]:
-        """The contract's columns, in order."""
-        return {name: getattr(self, name) for name in self.COLUMNS}
-
-    def until_seat_off(self) -> np.ndarray:
-        """Boolean mask of the grid samples at or before seat-off."""
-        return self.time_from_seat_off_s <= 1e-12
-
-
-def seat_off_mean(
-    trials: Sequence[TrialContact], *, dt_s: float | None = None, after_s: float = 0.5
-) -> MeanForces:
-    """Mean and SD over trials on a common grid of time from seat-off.
-
-    Parameters
-    ----------
-    trials : one or more trials
-    dt_s : grid step [s]; default the smallest median sample interval of the trials
-    after_s : how far past seat-off the grid extends (for the figures) [s]
-
-    Returns
-    -------
-    MeanForces on the grid ``k * dt_s`` (so 0 is a grid point) covering the time
-    span that every trial has, from the latest common start to
-    ``min(after_s, earliest common end)``.
-    """
-    if not trials:
-        raise ValueError("seat_off_mean needs at least one trial")
-    if dt_s is None:
-        dt_s = min(float(np.median(np.diff(t.time_s))) for t in trials)
-    start = max(float(t.time_s[0]) - t.seat_off_s for t in trials)
-    end = min(min(float(t.time_s[-1]) - t.seat_off_s for t in trials), after_s)
-    k0 = int(np.ceil(start / dt_s - 1e-9))
-    k1 = int(np.floor(end / dt_s + 1e-9))
-    if k1 - k0 < 2 or k0 > 0:
-        raise ValueError("the trials share no time span around seat-off")
-    grid = np.arange(k0, k1 + 1) * dt_s
-    names = ("Fbx_N", "Fby_N", "lam", "eta", "dlam", "deta")
-    stack = {
-        n: np.vstack([np.interp(grid, t.time_s - t.seat_off_s, getattr(t, n)) for t in trials])
-        for n in names
-    }
-    ddof = 1 if len(trials) > 1 else 0
-    return MeanForces(
-        time_from_seat_off_s=grid,
-        Fbx_mean_N=stack["Fbx_N"].mean(axis=0),
-        Fbx_std_N=stack["Fbx_N"].std(axis=0, ddof=ddof),
-        Fby_mean_N=stack["Fby_N"].mean(axis=0),
-        Fby_std_N=stack["Fby_N"].std(axis=0, ddof=ddof),
-        lambda_mean=stack["lam"].mean(axis=0),
-        eta_mean=stack["eta"].mean(axis=0),
-        dlambda_mean_1_s=stack["dlam"].mean(axis=0),
-        deta_mean_1_s=stack["deta"].mean(axis=0),
-        n_trials=len(trials),
-        trials=tuple(t.name for t in trials),
-    )
-
-
-# ---------------------------------------------------------------------------
-# COP shift (thesis 3.2.3, fig. 3.6)
-# ---------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class CopShift:
-    """COP shift Delta r_x = s F_bx / F_by between plate and seat surface (thesis 3.2.3).
-
-    Attributes
-    ----------
-    seated_m : median |Delta r_x| during quiet sitting [m] (thesis: 0.007 m)
-    max_before_seat_off_m : max |Delta r_x| before seat-off while F_by >= ``min_load_bw``
-        of body weight [m] (thesis: 0.08 m "shortly before seat-off")
-    time_of_max_from_seat_off_s : when that maximum occurs, relative to seat-off [s]
-    """
-
-    seated_m: float
-    max_before_seat_off_m: float
-    time_of_max_from_seat_off_s: float
-
-
-def cop_shift(
-    *,
-    time_s: np.ndarray,
-    delta_r_m: np.ndarray,
-    Fby_N: np.ndarray,
-    seat_off_s: float,
-    rise_start_s: float,
-    body_weight_N: float,
-    min_load_bw: float = 0.1,
-) -> CopShift:
-    """Statistics of the COP shift of one trial.
-
-    Parameters
-    ----------
-    time_s : trial clock, shape (n,), [s]
-    delta_r_m : seat COP minus plate COP (= s F_x / F_y), shape (n,), [m]
-    Fby_N : vertical chair force on the body, shape (n,), [N]
-    seat_off_s, rise_start_s : events [s]; quiet sitting is before ``rise_start_s``
-    body_weight_N : m g [N]
-    min_load_bw : the shift is only meaningful while the seat carries load; samples
-        with F_by below this fraction of body weight are ignored (the ratio F_x / F_y
-        is undefined at seat-off)
-    """
-    loaded = (Fby_N >= min_load_bw * body_weight_N) & np.isfinite(delta_r_m)
-    seated = loaded & (time_s < rise_start_s)
-    if not seated.any():
-        seated = loaded & (time_s < seat_off_s)
-    before = loaded & (time_s < seat_off_s)
-    if not before.any():
-        return CopShift(float("nan"), float("nan"), float("nan"))
-    abs_dr = np.abs(delta_r_m)
-    i_max = np.flatnonzero(before)[np.argmax(abs_dr[before])]
-    return CopShift(
-        seated_m=float(np.median(abs_dr[seated])) if seated.any() else float("nan"),
-        max_before_seat_off_m=float(abs_dr[i_max]),
-        time_of_max_from_seat_off_s=float(time_s[i_max] - seat_off_s),
-    )
 
 
 # ---------------------------------------------------------------------------
@@ -738,3 +561,93 @@ def evaluate_kelvin_voigt(
     keep = np.isfinite(x) & np.isfinite(dx) & np.isfinite(F) & (x < 1.0)
     F_model = kelvin_voigt(x[keep], dx[keep], mu1_N, mu2_N, c_N_s_m, length_m)
     return score(F_model, F[keep], body_weight_N=body_weight_N)
+
+
+# ---------------------------------------------------------------------------
+# both laws on the mean of a subject's trials
+# ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class ContactFits:
+    """Everything the stage computes for one subject.
+
+    Attributes
+    ----------
+    mean : seat-off-aligned mean and SD
+    gauss_vertical, gauss_horizontal : gauss5 fits of F_by(lambda), F_bx(eta)
+    kv_vertical, kv_horizontal : Kelvin-Voigt fits
+    thesis_gauss, thesis_kv : scores of the thesis's Tables 3.4-3.5 / 3.2-3.3 on our data,
+        keyed "vertical", "horizontal"
+    body_weight_N : m g [N]
+    """
+
+    mean: MeanForces
+    gauss_vertical: Gauss5Fit
+    gauss_horizontal: Gauss5Fit
+    kv_vertical: KelvinVoigtFit
+    kv_horizontal: KelvinVoigtFit
+    thesis_gauss: dict[str, FitScore]
+    thesis_kv: dict[str, FitScore]
+    body_weight_N: float
+
+
+def fit_contact(
+    trials: list[TrialContact],
+    *,
+    body_weight_N: float,
+    L_m: float,
+    R_m: float,
+    n_starts: int = 8,
+) -> ContactFits:
+    """Mean over trials, Gaussian and Kelvin-Voigt fits, thesis reference scores.
+
+    Parameters
+    ----------
+    trials : trials with chair force (at least one)
+    body_weight_N : m g [N]
+    L_m, R_m : reference lengths of the damper terms F_d = c L dlambda/dt, c R deta/dt [m]
+    n_starts : deterministic starts of each gauss5 fit
+    """
+    mean = seat_off_mean(trials)
+    m = mean.until_seat_off()
+    lam, eta = mean.lambda_mean[m], mean.eta_mean[m]
+    dlam, deta = mean.dlambda_mean_1_s[m], mean.deta_mean_1_s[m]
+    Fx, Fy = mean.Fbx_mean_N[m], mean.Fby_mean_N[m]
+    W = body_weight_N
+    g_v = fit_gauss5(lam, Fy, variable="lambda", body_weight_N=W, n_starts=n_starts)
+    g_h = fit_gauss5(eta, Fx, variable="eta", body_weight_N=W, n_starts=n_starts)
+    kv_v = fit_kelvin_voigt(lam, dlam, Fy, variable="lambda", length_m=L_m, body_weight_N=W)
+    kv_h = fit_kelvin_voigt(eta, deta, Fx, variable="eta", length_m=R_m, body_weight_N=W)
+    tg, tk = THESIS_GAUSSIAN, THESIS_KELVIN_VOIGT
+    thesis_gauss = {
+        "vertical": evaluate_gauss5(
+            lam, Fy, a=tg.vertical.a, b=tg.vertical.b, c=tg.vertical.c, body_weight_N=W
+        ),
+        "horizontal": evaluate_gauss5(
+            eta, Fx, a=tg.horizontal.a, b=tg.horizontal.b, c=tg.horizontal.c, body_weight_N=W
+        ),
+    }
+    thesis_kv = {
+        "vertical": evaluate_kelvin_voigt(
+            lam,
+            dlam,
+            Fy,
+            mu1_N=tk.vertical.mu1_N,
+            mu2_N=tk.vertical.mu2_N,
+            c_N_s_m=tk.vertical.c_N_s_m,
+            length_m=L_m,
+            body_weight_N=W,
+        ),
+        "horizontal": evaluate_kelvin_voigt(
+            eta,
+            deta,
+            Fx,
+            mu1_N=tk.horizontal.mu1_N,
+            mu2_N=tk.horizontal.mu2_N,
+            c_N_s_m=tk.horizontal.c_N_s_m,
+            length_m=R_m,
+            body_weight_N=W,
+        ),
+    }
+    return ContactFits(mean, g_v, g_h, kv_v, kv_h, thesis_gauss, thesis_kv, W)
