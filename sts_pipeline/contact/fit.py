@@ -619,35 +619,21 @@ def fit_contact(
     g_h = fit_gauss5(eta, Fx, variable="eta", body_weight_N=W, n_starts=n_starts)
     kv_v = fit_kelvin_voigt(lam, dlam, Fy, variable="lambda", length_m=L_m, body_weight_N=W)
     kv_h = fit_kelvin_voigt(eta, deta, Fx, variable="eta", length_m=R_m, body_weight_N=W)
-    tg, tk = THESIS_GAUSSIAN, THESIS_KELVIN_VOIGT
-    thesis_gauss = {
-        "vertical": evaluate_gauss5(
-            lam, Fy, a=tg.vertical.a, b=tg.vertical.b, c=tg.vertical.c, body_weight_N=W
-        ),
-        "horizontal": evaluate_gauss5(
-            eta, Fx, a=tg.horizontal.a, b=tg.horizontal.b, c=tg.horizontal.c, body_weight_N=W
-        ),
-    }
-    thesis_kv = {
-        "vertical": evaluate_kelvin_voigt(
-            lam,
-            dlam,
-            Fy,
-            mu1_N=tk.vertical.mu1_N,
-            mu2_N=tk.vertical.mu2_N,
-            c_N_s_m=tk.vertical.c_N_s_m,
-            length_m=L_m,
+    thesis_gauss, thesis_kv = {}, {}
+    for key, x, dx, F, length in (
+        ("vertical", lam, dlam, Fy, L_m),
+        ("horizontal", eta, deta, Fx, R_m),
+    ):
+        tg, tk = getattr(THESIS_GAUSSIAN, key), getattr(THESIS_KELVIN_VOIGT, key)
+        thesis_gauss[key] = evaluate_gauss5(x, F, a=tg.a, b=tg.b, c=tg.c, body_weight_N=W)
+        thesis_kv[key] = evaluate_kelvin_voigt(
+            x,
+            dx,
+            F,
+            mu1_N=tk.mu1_N,
+            mu2_N=tk.mu2_N,
+            c_N_s_m=tk.c_N_s_m,
+            length_m=length,
             body_weight_N=W,
-        ),
-        "horizontal": evaluate_kelvin_voigt(
-            eta,
-            deta,
-            Fx,
-            mu1_N=tk.horizontal.mu1_N,
-            mu2_N=tk.horizontal.mu2_N,
-            c_N_s_m=tk.horizontal.c_N_s_m,
-            length_m=R_m,
-            body_weight_N=W,
-        ),
-    }
+        )
     return ContactFits(mean, g_v, g_h, kv_v, kv_h, thesis_gauss, thesis_kv, W)
