@@ -11,9 +11,11 @@ PACKAGE = "sts_pipeline.model"
 
 
 def import_graph() -> dict[str, set[str]]:
-    """module -> the modules of ``sts_pipeline.model`` it imports anywhere in its source."""
+    """module -> the modules of ``sts_pipeline.model`` (and the package itself) it imports
+    anywhere in its source: at the top, inside functions, under TYPE_CHECKING."""
     root = Path(sts_pipeline.model.__file__).parent
     modules = {f"{PACKAGE}.{p.stem}": p for p in root.glob("*.py") if p.stem != "__init__"}
+    modules[PACKAGE] = root / "__init__.py"  # ``from sts_pipeline.model import X`` runs it
     graph: dict[str, set[str]] = {}
     for name, path in modules.items():
         deps = set()
