@@ -57,7 +57,7 @@ from sts_pipeline.contact.trials import (
 from sts_pipeline.errors import InputError, check_options
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
 from sts_pipeline.io.layout import events_path
-from sts_pipeline.model import FourLinkModel
+from sts_pipeline.model import ContactGeometry, FourLinkModel
 from sts_pipeline.signal import add_lowpass_argument
 
 log = logging.getLogger(__name__)
@@ -112,7 +112,12 @@ def _rise_times(events: dict, ev_path: Path) -> tuple[float, float | None]:
 
 
 def _load_trial(
-    path: Path, model, geometry, *, body_weight_N: float, lowpass_hz: float
+    path: Path,
+    model: FourLinkModel,
+    geometry: ContactGeometry,
+    *,
+    body_weight_N: float,
+    lowpass_hz: float,
 ) -> LoadedTrial:
     """Read one sagittal table and its events; ``TrialSkipped`` if it cannot contribute."""
     table = read_parquet(path, columns=["time_s", *ANGLE_COLUMNS, *RATE_COLUMNS])
