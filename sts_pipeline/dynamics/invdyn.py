@@ -13,6 +13,7 @@ per side = half the both-sides torque (legs doubled, thesis 3.2.1).
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -200,3 +201,56 @@ def trial_inverse_dynamics(
         residual_mask=mask,
         body_weight_N=W,
     )
+
+
+def zero_after_seat_off(time_s: np.ndarray, seat_off_s: float) -> np.ndarray:
+    """The modelled chair force without a contact law: 0 after seat-off, NaN before, (n, 2) [N].
+
+    Before seat-off the chair carries an unknown load, so nothing is invented there.
+    """
+    return np.where((time_s >= seat_off_s)[:, None], 0.0, np.nan) * np.ones((1, 2))
+
+
+def feet_reaction(
+    signals: Mapping[str, np.ndarray], n: int
+) -> tuple[FeetReaction | None, str | None]:
+    """The foot-plate reaction from a sagittal table's plate signals, and a note on what is missing.
+
+    Parameters
+    ----------
+    signals : plate columns by name: ``feet_Fx_N``, ``feet_Fy_N`` [N] and, for the moment
+        about the toe joint, ``feet_Mz_Nm`` [N m] or else ``feet_COPx_m`` [m]
+    n : number of frames
+
+    Returns
+    -------
+    (reaction or None without a foot plate, note or None); without COP and moment the
+    moment is NaN (no eq. 5.4 toe torque)
+    """
+    if not {"feet_Fx_N", "feet_Fy_N"} <= set(signals):
+        return None, "no foot plate: no eq. 5.4 toe torque and no whole-body check"
+    fx, fy = signals["feet_Fx_N"], signals["feet_Fy_N"]
+    note = None
+    if "feet_Mz_Nm" in signals:
+        mz = signals["feet_Mz_Nm"]
+    elif "feet_COPx_m" in signals:
+        mz = signals["feet_COPx_m"] * fy
+    else:
+        mz = np.full(n, np.nan)
+        note = "foot plate without COP/moment: eq. 5.4 toe torque unavailable"
+    return FeetReaction(Fx_N=fx, Fy_N=fy, Mz_origin_Nm=mz), note
+
+
+def residual_window(
+    time_s: np.ndarray, *, has_chair: bool, seat_off_s: float | None
+) -> tuple[np.ndarray, str]:
+    """Frames on which the whole-body check is meaningful, and their description.
+
+    With a chair plate: every frame; without one, only after seat-off (the chair load
+    before it is unmeasured); without a seat-off either, none.
+    """
+    if has_chair:
+        return np.ones(time_s.size, dtype=bool), "whole trial (feet + measured chair force)"
+    if seat_off_s is not None:
+        return time_s >= seat_off_s, "after seat-off only (no chair plate; chair force taken as 0)"
+    return np.zeros(time_s.size, dtype=bool), "none (no chair plate and no seat-off)"

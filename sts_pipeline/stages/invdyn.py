@@ -46,7 +46,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from sts_pipeline.dynamics.invdyn import FeetReaction, trial_inverse_dynamics
+from sts_pipeline.dynamics.invdyn import (
+    feet_reaction,
+    residual_window,
+    trial_inverse_dynamics,
+    zero_after_seat_off,
+)
 from sts_pipeline.errors import InputError, check_options
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
 from sts_pipeline.io.layout import events_path, summary_path
@@ -142,34 +147,15 @@ def run(args: argparse.Namespace) -> None:
     else:
         if seat_off is None:
             raise InputError(ev_path, "no seat_off_s: cannot place the zero chair force")
-        F_model = np.where((t >= seat_off)[:, None], 0.0, np.nan) * np.ones((1, 2))
+        F_model = zero_after_seat_off(t, seat_off)
         model_source = "zero_after_seat_off"
         notes.append("no contact law given: modelled chair force = 0 after seat-off, NaN before")
 
-    has_feet = {"feet_Fx_N", "feet_Fy_N"} <= set(table.columns)
-    feet = None
-    if has_feet:
-        fx_f, fy_f = signals["feet_Fx_N"], signals["feet_Fy_N"]
-        if "feet_Mz_Nm" in signals:
-            mz = signals["feet_Mz_Nm"]
-        elif "feet_COPx_m" in signals:
-            mz = signals["feet_COPx_m"] * fy_f
-        else:
-            mz = np.full(t.size, np.nan)
-            notes.append("foot plate without COP/moment: eq. 5.4 toe torque unavailable")
-        feet = FeetReaction(Fx_N=fx_f, Fy_N=fy_f, Mz_origin_Nm=mz)
-    else:
-        notes.append("no foot plate: no eq. 5.4 toe torque and no whole-body check")
-
-    if has_chair:
-        mask = np.ones(t.size, dtype=bool)
-        window = "whole trial (feet + measured chair force)"
-    elif seat_off is not None:
-        mask = t >= seat_off
-        window = "after seat-off only (no chair plate; chair force taken as 0)"
-    else:
-        mask = np.zeros(t.size, dtype=bool)
-        window = "none (no chair plate and no seat-off)"
+    feet, feet_note = feet_reaction(signals, t.size)
+    has_feet = feet is not None
+    if feet_note is not None:
+        notes.append(feet_note)
+    mask, window = residual_window(t, has_chair=has_chair, seat_off_s=seat_off)
 
     res = trial_inverse_dynamics(
         model,

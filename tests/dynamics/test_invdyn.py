@@ -356,3 +356,23 @@ def test_read_torque_reference(tmp_path):
     write_parquet(path, pd.DataFrame({"time_s": t}))
     with pytest.raises(InputError, match="missing column"):
         read_torque_reference(path)
+
+
+def test_feet_reaction_and_residual_window_say_what_is_missing():
+    t = np.linspace(0.0, 2.0, 5)
+    fy = np.full(5, 400.0)
+    feet, note = invdyn.feet_reaction({"feet_Fx_N": 0 * fy, "feet_Fy_N": fy}, 5)
+    assert np.isnan(feet.Mz_origin_Nm).all() and "toe torque unavailable" in note
+    cop = np.full(5, -0.05)
+    feet, note = invdyn.feet_reaction({"feet_Fx_N": 0 * fy, "feet_Fy_N": fy, "feet_COPx_m": cop}, 5)
+    np.testing.assert_array_equal(feet.Mz_origin_Nm, cop * fy)
+    assert note is None
+    feet, note = invdyn.feet_reaction({}, 5)
+    assert feet is None and note.startswith("no foot plate")
+    mask, window = invdyn.residual_window(t, has_chair=False, seat_off_s=1.0)
+    np.testing.assert_array_equal(mask, t >= 1.0)
+    assert window.startswith("after seat-off")
+    assert not invdyn.residual_window(t, has_chair=False, seat_off_s=None)[0].any()
+    assert invdyn.residual_window(t, has_chair=True, seat_off_s=None)[0].all()
+    F = invdyn.zero_after_seat_off(t, 1.0)
+    assert F.shape == (5, 2) and np.isnan(F[t < 1.0]).all() and (F[t >= 1.0] == 0.0).all()
