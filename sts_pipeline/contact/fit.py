@@ -91,6 +91,20 @@ def score(F_model: np.ndarray, F_data: np.ndarray, *, body_weight_N: float) -> F
 # ---------------------------------------------------------------------------
 
 
+def _solver_json(fit: Gauss5Fit | KelvinVoigtFit, method: str) -> dict[str, object]:
+    """The ``fit`` block of a law's JSON: the method and the best start's solver fields."""
+    return {
+        "method": method,
+        "success": fit.success,
+        "status": fit.status,
+        "message": fit.message,
+        "nfev": fit.nfev,
+        "cost": fit.cost,
+        "n_starts": fit.n_starts,
+        "best_start": fit.best_start,
+    }
+
+
 @dataclass(frozen=True)
 class Gauss5Bounds:
     """Physical bounds of a gauss5 fit, derived from the data range and body weight.
@@ -191,14 +205,7 @@ class Gauss5Fit:
             "fitted_range": list(self.fitted_range),
             "F_at_one_N": self.F_at_one_N,
             "fit": {
-                "method": "scipy.optimize.least_squares (trf), multi-start",
-                "success": self.success,
-                "status": self.status,
-                "message": self.message,
-                "nfev": self.nfev,
-                "cost": self.cost,
-                "n_starts": self.n_starts,
-                "best_start": self.best_start,
+                **_solver_json(self, "scipy.optimize.least_squares (trf), multi-start"),
                 "bounds": {
                     "amplitude_max_N": self.bounds.amplitude_max_N,
                     "centre": [self.bounds.centre_lo, self.bounds.centre_hi],
@@ -429,16 +436,7 @@ class KelvinVoigtFit:
             "length_m": self.length_m,
             **self.score.to_json_dict(),
             "fitted_range": list(self.fitted_range),
-            "fit": {
-                "method": "scipy.optimize.least_squares (trf), z >= 0, multi-start",
-                "success": self.success,
-                "status": self.status,
-                "message": self.message,
-                "nfev": self.nfev,
-                "cost": self.cost,
-                "n_starts": self.n_starts,
-                "best_start": self.best_start,
-            },
+            "fit": _solver_json(self, "scipy.optimize.least_squares (trf), z >= 0, multi-start"),
         }
 
 
