@@ -7,6 +7,7 @@ Public API (docs/model.md, docs/notation.md)::
     from sts_pipeline.model.contact_ratios import stretch_ratio, displacement_ratio, ...
     from sts_pipeline.model.contact_laws import GaussianContact, KelvinVoigtContact, gauss5
     from sts_pipeline.model.kernels import dynamics_terms  # numba, one state
+    from sts_pipeline.model.subject import build_subject_model  # the ``sts model`` core
 
 Importing this package does not compile the numba kernels (they live in
 ``kernels`` and ``contact_laws`` and compile lazily, cached on disk).

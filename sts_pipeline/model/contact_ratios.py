@@ -19,16 +19,6 @@ from sts_pipeline.model.contact_geometry import ContactGeometry
 from sts_pipeline.model.fourlink import FourLinkModel
 
 
-def application_points(model: FourLinkModel, q) -> tuple[np.ndarray, np.ndarray]:
-    """Chair-force application points P_x and P_y in K0 (thesis eq. 3.2, fig. 3.7).
-
-    Returns
-    -------
-    P_x, P_y : each of shape (..., 2) [m]; P_x carries F_bx, P_y carries F_by.
-    """
-    return model.chair_points(q)
-
-
 def stretch_ratio(model: FourLinkModel, q, geometry: ContactGeometry) -> np.ndarray:
     """lambda = (y(P_y) - h_seat) / L (thesis eq. 3.3), shape (...) [-]."""
     _, p_y = model.chair_points(q)

@@ -19,7 +19,6 @@ from sts_pipeline.model.contact_laws import (
     mooney_rivlin,
 )
 from sts_pipeline.model.contact_ratios import (
-    application_points,
     displacement_ratio,
     ratio_rates,
     stretch_ratio,
@@ -46,7 +45,7 @@ def test_calibrated_geometry_hits_its_reference_values():
     d = np.array([0.0, 0.01, -0.01, 0.0])
     geom2 = calibrate_geometry(m, np.stack([Q_SIT + d, Q_SIT - d]), np.stack([Q_SO, Q_SO]), seat)
     assert geom2.L_m == pytest.approx(geom.L_m, abs=1e-4)
-    p_x, p_y = application_points(m, Q_SO)
+    p_x, p_y = m.chair_points(Q_SO)
     assert geom.L_m == pytest.approx(p_y[1] - seat)
     assert geom.x_ref_m == pytest.approx(p_x[0] - geom.R_m)
 
