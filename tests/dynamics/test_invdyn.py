@@ -16,14 +16,15 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sts_pipeline import invdyn
 from sts_pipeline.cli import main as sts_main
+from sts_pipeline.dynamics import invdyn
+from sts_pipeline.io.layout import events_path
 from sts_pipeline.io.torques import read_torque_reference
-from sts_pipeline.model import FourLinkModel, winter_segments
+from sts_pipeline.model import JOINT_NAMES, FourLinkModel, winter_segments
 from sts_pipeline.model.contact_geometry import calibrate_geometry
-from sts_pipeline.model.contact_geometry import displacement_ratio as _displacement_ratio
-from sts_pipeline.model.contact_geometry import stretch_ratio as _stretch_ratio
 from sts_pipeline.model.contact_laws import Gauss5, GaussianContact
+from sts_pipeline.model.contact_ratios import displacement_ratio as _displacement_ratio
+from sts_pipeline.model.contact_ratios import stretch_ratio as _stretch_ratio
 
 MASS = 48.0
 ANGLES_ = [f"phi{i}_rad" for i in range(1, 5)]
@@ -216,6 +217,9 @@ def test_stage_with_all_plates(tmp_path, model, trial):
     np.testing.assert_allclose(
         table["tau_knee_model_Nm_per_side"], trial["tau"][:, 1], atol=1e-8
     )  # the model law is the true law
+    # every file read is hashed in the provenance, the events file beside the table too
+    hashed = set(summary["provenance"]["inputs"])
+    assert hashed == {str(sag), str(events_path(sag)), str(m), str(c)}
 
 
 def test_stage_without_chair_plate(tmp_path, model, trial):
@@ -336,7 +340,7 @@ def test_read_torque_reference(tmp_path):
     from sts_pipeline.io.files import write_parquet
 
     t = np.linspace(0.0, 1.0, 11)
-    cols = {f"tau_{j}_model_Nm_per_side": t * k for k, j in enumerate(invdyn.JOINTS)}
+    cols = {f"tau_{j}_model_Nm_per_side": t * k for k, j in enumerate(JOINT_NAMES)}
     path = tmp_path / "inv.parquet"
     write_parquet(path, pd.DataFrame({"time_s": t, **cols}))
     ref = read_torque_reference(path)
@@ -352,3 +356,23 @@ def test_read_torque_reference(tmp_path):
     write_parquet(path, pd.DataFrame({"time_s": t}))
     with pytest.raises(InputError, match="missing column"):
         read_torque_reference(path)
+
+
+def test_feet_reaction_and_residual_window_say_what_is_missing():
+    t = np.linspace(0.0, 2.0, 5)
+    fy = np.full(5, 400.0)
+    feet, note = invdyn.feet_reaction({"feet_Fx_N": 0 * fy, "feet_Fy_N": fy}, 5)
+    assert np.isnan(feet.Mz_origin_Nm).all() and "toe torque unavailable" in note
+    cop = np.full(5, -0.05)
+    feet, note = invdyn.feet_reaction({"feet_Fx_N": 0 * fy, "feet_Fy_N": fy, "feet_COPx_m": cop}, 5)
+    np.testing.assert_array_equal(feet.Mz_origin_Nm, cop * fy)
+    assert note is None
+    feet, note = invdyn.feet_reaction({}, 5)
+    assert feet is None and note.startswith("no foot plate")
+    mask, window = invdyn.residual_window(t, has_chair=False, seat_off_s=1.0)
+    np.testing.assert_array_equal(mask, t >= 1.0)
+    assert window.startswith("after seat-off")
+    assert not invdyn.residual_window(t, has_chair=False, seat_off_s=None)[0].any()
+    assert invdyn.residual_window(t, has_chair=True, seat_off_s=None)[0].all()
+    F = invdyn.zero_after_seat_off(t, 1.0)
+    assert F.shape == (5, 2) and np.isnan(F[t < 1.0]).all() and (F[t >= 1.0] == 0.0).all()
