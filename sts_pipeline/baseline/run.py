@@ -27,6 +27,7 @@ from sts_pipeline.baseline.problem import (
     motion_grid,
 )
 from sts_pipeline.baseline.solver import OptimisationResult, optimise_controls
+from sts_pipeline.dynamics.invdyn import modelled_force_torques
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.layout import events_path
 from sts_pipeline.methods import baseline_method
@@ -222,16 +223,12 @@ def metrics(
 def reference_torques(
     model: Any, contact: Any | None, reference: TrialReference
 ) -> np.ndarray | None:
-    """Per-side joint torques (k, 4) of the measured motion with the modelled chair force.
-
-    The e2 reference when no invdyn file is given (as in simulate); None when the
-    reference has no rates / accelerations.
-    """
+    """Per-side joint torques (k, 4) of the measured motion with the modelled chair force
+    (``dynamics.invdyn.modelled_force_torques``); None when the reference has no rates /
+    accelerations."""
     if reference.dphi is None or reference.ddphi is None:
         return None
-    q, dq, ddq = reference.phi, reference.dphi, reference.ddphi
-    F_bx, F_by = (0.0, 0.0) if contact is None else contact.forces(model, q, dq)
-    return model.joint_torques_per_side(model.inverse_dynamics(q, dq, ddq, F_bx, F_by))
+    return modelled_force_torques(model, contact, reference.phi, reference.dphi, reference.ddphi)
 
 
 def result_table(result: BaselineResult) -> pd.DataFrame:

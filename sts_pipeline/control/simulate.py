@@ -306,12 +306,6 @@ def result_table(result: SimulationResult) -> pd.DataFrame:
     return pd.DataFrame(cols)
 
 
-def reference_torques(model, contact, time_s, q, dq, ddq) -> np.ndarray:
-    """Inverse dynamics of the reference with the modelled chair force, per side (k, 4)."""
-    F_bx, F_by = (0.0, 0.0) if contact is None else contact.forces(model, q, dq)
-    return model.joint_torques_per_side(model.inverse_dynamics(q, dq, ddq, F_bx, F_by))
-
-
 def failure_kind(message: str) -> str:
     """The kind of a failed run from its ``SimulationError`` message (JSON ``failure.kind``)."""
     for key, kind in (("diverged", "diverged"), ("non-finite", "non-finite state"),

@@ -254,3 +254,13 @@ def residual_window(
     if seat_off_s is not None:
         return time_s >= seat_off_s, "after seat-off only (no chair plate; chair force taken as 0)"
     return np.zeros(time_s.size, dtype=bool), "none (no chair plate and no seat-off)"
+
+
+def modelled_force_torques(model, contact, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray):
+    """Per-side joint torques (k, 4) of a motion with the modelled chair force (thesis e2).
+
+    The reference torques of ``sts simulate`` and ``sts baseline`` when no invdyn file is
+    given. ``contact`` is a fitted contact law (``forces(model, q, dq)``) or None (no chair).
+    """
+    F_bx, F_by = (0.0, 0.0) if contact is None else contact.forces(model, q, dq)
+    return model.joint_torques_per_side(model.inverse_dynamics(q, dq, ddq, F_bx, F_by))

@@ -151,12 +151,6 @@ def write_json(
         tmp.write_text(dumps_json(payload))
 
 
-def write_parquet(path: str | Path, table: pd.DataFrame) -> None:
-    """Write a time-series table atomically (one row per sample, unit-suffixed columns)."""
-    with atomic_path(path) as tmp:
-        table.to_parquet(tmp, index=False)
-
-
 def read_json(path: str | Path) -> dict[str, Any]:
     """Read a stage JSON object; a missing or malformed file (or not an object) is an InputError."""
     path = Path(path)

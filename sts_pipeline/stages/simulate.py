@@ -71,11 +71,11 @@ from sts_pipeline.control.simulate import (
     empty_table,
     failure_kind,
     partial_simulation,
-    reference_torques,
     result_table,
     simulate_trial,
     simulation_metrics,
 )
+from sts_pipeline.dynamics.invdyn import modelled_force_torques
 from sts_pipeline.errors import InputError, SimulationError, check_options
 from sts_pipeline.io.layout import events_path, summary_path
 from sts_pipeline.io.torques import read_torque_reference
@@ -511,7 +511,7 @@ def run(args: argparse.Namespace) -> None:
         tau_model, tau_measured = ref_tau.model, ref_tau.measured
         e2_source, e3_reason = ref_tau.e2_source, ref_tau.e3_skip_reason
     else:
-        tau_model = (t, reference_torques(model, contact, t, q, dq, ddq))
+        tau_model = (t, modelled_force_torques(model, contact, q, dq, ddq))
         e2_source = "inverse dynamics of the reference with the modelled chair force (this stage)"
     metrics = None
     if result is not None:

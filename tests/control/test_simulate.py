@@ -12,7 +12,8 @@ from control_factory import demo_trial, synthetic_rise
 
 from sts_pipeline.cli import main
 from sts_pipeline.control.osc import OscSettings
-from sts_pipeline.control.simulate import SimulationSettings, reference_torques, simulate_trial
+from sts_pipeline.control.simulate import SimulationSettings, simulate_trial
+from sts_pipeline.dynamics.invdyn import modelled_force_torques
 from sts_pipeline.errors import SimulationError
 from sts_pipeline.io.files import write_json
 from sts_pipeline.methods import simulate_method
@@ -106,7 +107,7 @@ def _write_inputs(tmp_path, *, invdyn: bool):
          "contact_geometry": law.geometry.to_json_dict()},
     )  # fmt: skip
     if invdyn:
-        tau = reference_torques(d.model, d.contact, d.time_s, d.q, d.dq, d.ddq)
+        tau = modelled_force_torques(d.model, d.contact, d.q, d.dq, d.ddq)
         inv = {"time_s": d.time_s}
         for j, name in enumerate(JOINT_NAMES):
             inv[f"tau_{name}_model_Nm_per_side"] = tau[:, j]

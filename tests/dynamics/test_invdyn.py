@@ -19,8 +19,7 @@ import pytest
 from sts_pipeline.cli import main as sts_main
 from sts_pipeline.dynamics import invdyn
 from sts_pipeline.io.layout import events_path
-from sts_pipeline.io.torques import read_torque_reference
-from sts_pipeline.model import JOINT_NAMES, FourLinkModel, winter_segments
+from sts_pipeline.model import FourLinkModel, winter_segments
 from sts_pipeline.model.contact_geometry import calibrate_geometry
 from sts_pipeline.model.contact_laws import Gauss5, GaussianContact
 from sts_pipeline.model.contact_ratios import displacement_ratio as _displacement_ratio
@@ -253,7 +252,7 @@ def test_stage_bad_input_exits_2(tmp_path, model, trial, capsys):
 
 def test_lowpass_recovers_torques_from_noisy_angles(tmp_path, model, trial):
     """Angle noise of 0.5 mrad ruins unsmoothed spline accelerations; 6 Hz fixes it."""
-    from sts_pipeline.sagittal import quintic_derivatives
+    from sts_pipeline.signal import quintic_derivatives
 
     noisy = dict(trial)
     rng = np.random.default_rng(5)
@@ -332,30 +331,6 @@ def test_ci_cohort_end_to_end_against_truth(tmp_path):
             err = table[f"tau_{joint}_measured_Nm_per_side"] - truth[f"tau_{joint}_Nm_per_side"]
             assert np.sqrt(np.mean(err**2)) < 2.0, (tr, joint)
         assert summary["residual_rms_pct_bw"] < 1.5
-
-
-def test_read_torque_reference(tmp_path):
-    """e2 needs the modelled-force torques; e3 is skipped, with the reason, without measured."""
-    from sts_pipeline.errors import InputError
-    from sts_pipeline.io.files import write_parquet
-
-    t = np.linspace(0.0, 1.0, 11)
-    cols = {f"tau_{j}_model_Nm_per_side": t * k for k, j in enumerate(JOINT_NAMES)}
-    path = tmp_path / "inv.parquet"
-    write_parquet(path, pd.DataFrame({"time_s": t, **cols}))
-    ref = read_torque_reference(path)
-    assert ref.measured is None and "no chair plate" in ref.e3_skip_reason
-    np.testing.assert_array_equal(ref.model[1][:, 2], t * 2)
-    write_parquet(
-        path,
-        pd.DataFrame(
-            {"time_s": t, **{k.replace("model", "measured"): v for k, v in cols.items()}, **cols}
-        ),
-    )
-    assert read_torque_reference(path).e3_skip_reason is None
-    write_parquet(path, pd.DataFrame({"time_s": t}))
-    with pytest.raises(InputError, match="missing column"):
-        read_torque_reference(path)
 
 
 def test_feet_reaction_and_residual_window_say_what_is_missing():

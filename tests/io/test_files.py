@@ -17,7 +17,6 @@ from sts_pipeline.io.files import (
     read_parquet,
     sha256_file,
     write_json,
-    write_parquet,
 )
 
 
@@ -66,7 +65,7 @@ def test_checked_reads(tmp_path):
     with pytest.raises(InputError, match="not valid JSON"):
         read_json(bad)
     table = tmp_path / "t.parquet"
-    write_parquet(table, pd.DataFrame({"time_s": [0.0, 0.01], "phi1_rad": [3.1, 3.2]}))
+    pd.DataFrame({"time_s": [0.0, 0.01], "phi1_rad": [3.1, 3.2]}).to_parquet(table)
     assert list(read_parquet(table, columns=["time_s"]).columns) == ["time_s", "phi1_rad"]
     with pytest.raises(InputError, match="missing column"):
         read_parquet(table, columns=["phi9_rad"])
