@@ -1,48 +1,20 @@
-"""Generate a synthetic sit-to-stand cohort: Plug-in Gait c3d files plus their ground truth.
+"""The demo-cohort generator behind ``sts synth`` (an input generator, not a stage).
 
-Reads nothing. For the subject ``--subject`` (``thesis``: the thesis's subject
-and protocol, five trials; ``ci``: the same subject, two short trials facing
-lab +X) it writes into ``--out``:
-
-* ``trialNN.c3d`` (NN = 01, 02, ...): Plug-in Gait markers and virtual joint
-  centres (LHJC ... HEDO) at 100 Hz in mm, lab Z up; two TYPE 2 force plates
-  at 1000 Hz (plate 1 under the chair, zeroed with the chair on it; plate 2
-  under the feet), PROCESSING Bodymass/Height, a ``SeatOff`` event
-  (context ``General``; for tests only, the pipeline detects seat-off itself);
-* ``trialNN.truth.json``: true segment lengths, Winter parameters, b_x, b_y,
-  contact geometry and law, seat-off time, lab axes and facing, plate layout,
-  noise levels, the trial's timing/amplitude draw, summary figures;
-* ``trialNN.truth.parquet``: marker-rate ``time_s``, true phi/dphi/ddphi,
-  joint centres and head point in K0, chair and feet reactions, COPs, Gamma,
-  per-side joint torques, lambda, eta;
-* ``cohort.json``: the subject's parameters and the list of trials.
-
-The motion is the project's parametric momentum-transfer rise
-(``sts_pipeline.synth.motion``); seat-off happens where the rising hip brings
-the stretch ratio to 1. Chair forces come from the true gauss5 law through
-``sts_pipeline.model.contact_laws``; the foot plate carries the rest of
-whole-body dynamics with its COP from the moment balance about the toe joint
-(docs/synth.md). The same ``--seed`` gives the same bytes; every trial has
-its own random stream (``numpy.random.SeedSequence(seed).spawn``). All files
-of a trial appear together or not at all.
+``build_subject`` makes the true body and chair of a cohort subject, ``generate_trial`` one
+trial's c3d content and ground truth (docs/synth.md); ``stages/synth.py`` writes them.
 """
 
 from __future__ import annotations
 
-import argparse
 import logging
-import time
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 from scipy.optimize import brentq
 
 from sts_pipeline import __version__
-from sts_pipeline.errors import InputError
-from sts_pipeline.io.c3d_write import C3dContent, PlateSpec, write_c3d
-from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, sha256_file
+from sts_pipeline.io.c3d_write import C3dContent, PlateSpec
 from sts_pipeline.model import ContactGeometry, FourLinkModel, winter_segments
 from sts_pipeline.model.contact_geometry import calibrate_geometry
 from sts_pipeline.model.contact_laws import GaussianContact
@@ -50,12 +22,8 @@ from sts_pipeline.model.contact_ratios import displacement_ratio
 from sts_pipeline.synth import forces as F
 from sts_pipeline.synth.cohort import (
     RAW_MARKERS,
-    SUBJECTS,
     VIRTUAL_POINTS,
     SubjectSpec,
-    draw_trial,
-    trial_generators,
-    with_duration,
 )
 from sts_pipeline.synth.markers import add_artefacts, place_markers
 from sts_pipeline.synth.motion import (
@@ -376,89 +344,3 @@ def generate_trial(
         },
     }
     return SynthTrial(c3d=content, truth_table=table, truth=truth)
-
-
-# ---------------------------------------------------------------------- the edge
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--subject",
-        choices=sorted(SUBJECTS),
-        default="thesis",
-        help="cohort: 'thesis' (default, five trials) or 'ci' (two short trials facing +X)",
-    )
-    parser.add_argument(
-        "--trials", type=int, default=None, help="number of trials (default: the cohort's)"
-    )
-    parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    parser.add_argument("--out", type=Path, required=True, help="output folder")
-    parser.add_argument(
-        "--duration-s",
-        type=float,
-        default=None,
-        help="total duration of every trial [s]; the quiet phases are rescaled (default: drawn)",
-    )
-
-
-def _write_trial(out: Path, name: str, trial: SynthTrial) -> None:
-    with AtomicGroup() as group:
-        c3d_tmp = group.path(out / f"{name}.c3d")
-        write_c3d(c3d_tmp, trial.c3d)
-        truth = dict(trial.truth)
-        truth["c3d_sha256"] = sha256_file(c3d_tmp)
-        truth["provenance"] = provenance()
-        group.path(out / f"{name}.truth.json").write_text(dumps_json(truth))
-        trial.truth_table.to_parquet(group.path(out / f"{name}.truth.parquet"), index=False)
-
-
-def run(args: argparse.Namespace) -> None:
-    spec = SUBJECTS[args.subject]
-    n_trials = spec.default_trials if args.trials is None else int(args.trials)
-    if n_trials < 1 or n_trials > 99:
-        raise InputError(None, f"--trials must be between 1 and 99, got {n_trials}")
-    if args.seed < 0:
-        raise InputError(None, f"--seed must be zero or positive, got {args.seed}")
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise InputError(out, "--out exists and is not a folder")
-    t_start = time.perf_counter()
-    subject = build_subject(spec)
-    rngs = trial_generators(args.seed, n_trials)
-    names = []
-    for k, rng in enumerate(rngs, start=1):
-        t0 = time.perf_counter()
-        params = draw_trial(spec, rng)
-        if args.duration_s is not None:
-            if args.duration_s < params.rise_s + 0.5:
-                raise InputError(
-                    None, f"--duration-s {args.duration_s} is shorter than the rise + 0.5 s"
-                )
-            params = with_duration(params, float(args.duration_s))
-        name = f"trial{k:02d}"
-        trial = generate_trial(subject, params, rng, trial=name)
-        _write_trial(out, name, trial)
-        names.append(name)
-        s = trial.truth["summary"]
-        log.info(
-            "%s: %.2f s, rise %.2f s, seat-off %.3f s, trunk flexion %.1f deg, "
-            "peak hip/knee/ankle %.0f/%.0f/%.0f N m per side (%.2f s)",
-            name,
-            trial.truth["duration_s"],
-            params.rise_s,
-            trial.truth["seat_off_s"],
-            s["peak_trunk_flexion_deg"],
-            *(s["peak_tau_extension_Nm_per_side"][j] for j in ("hip", "knee", "ankle")),
-            time.perf_counter() - t0,
-        )
-    cohort = {
-        "subject": spec.to_json_dict(),
-        "seed": int(args.seed),
-        "trials": names,
-        "ankle_height_m": subject.ankle_height_m,
-        "seated_q_rad": subject.q_sit.tolist(),
-        "contact_geometry": subject.geometry.to_json_dict(),
-        "model": subject.model.to_json_dict(),
-        "provenance": provenance(),
-    }
-    with AtomicGroup() as group:
-        group.path(out / "cohort.json").write_text(dumps_json(cohort))
-    log.info("wrote %d trials to %s in %.2f s", n_trials, out, time.perf_counter() - t_start)

@@ -15,8 +15,14 @@ import pytest
 from sts_pipeline import cli
 from sts_pipeline.model.contact_laws import gauss5
 from sts_pipeline.model.contact_ratios import displacement_ratio, stretch_ratio
-from sts_pipeline.synth import SUBJECTS, build_subject, draw_trial, generate_trial
-from sts_pipeline.synth.cohort import TRUE_HORIZONTAL_LAW, TRUE_VERTICAL_LAW, trial_generators
+from sts_pipeline.synth import build_subject, generate_trial
+from sts_pipeline.synth.cohort import (
+    SUBJECTS,
+    TRUE_HORIZONTAL_LAW,
+    TRUE_VERTICAL_LAW,
+    draw_trial,
+    trial_generators,
+)
 from sts_pipeline.synth.motion import rise_motion, smoothstep7
 
 BW = 48.0 * 9.81
