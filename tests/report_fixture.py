@@ -19,13 +19,15 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-import yaml
+
+from sts_pipeline.methods import baseline_method, simulate_method
 
 LENGTHS_M = (0.17, 0.3717, 0.3771, 0.7742)
 SEAT_OFF_S = 1.2
 DURATION_S = 3.0
 JOINTS = ("hip", "knee", "ankle", "toe")
 
+WHAT_IF_KNEE_STRENGTH = 0.6  # the what-if's knee limit, fraction of 160 N.m per side
 # Known maximum link-angle error of each simulated variant [rad] (the offset bump's amplitude).
 KNOWN_ANGLE_ERR_MAX_RAD = {
     "one_none_analytic": 0.20,
@@ -223,7 +225,18 @@ def _sim_tables(key: str, t_ref: np.ndarray, invdyn: pd.DataFrame) -> tuple[pd.D
     }
     head_err = np.hypot(pts[:, 4, 0] - pts_des[:, 4, 0], pts[:, 4, 1] - pts_des[:, 4, 1])
     approach, posture, controller = key.split("_", 1)[0], *key.split("_", 1)[1].rsplit("_", 1)
+    method = simulate_method(
+        approach,
+        posture,
+        controller,
+        knee_strength=WHAT_IF_KNEE_STRENGTH if weak else None,
+        knee_min_rad=0.0 if controller == "qplimit" else None,
+    )
+    settings: dict = {"k": [50, 50, 50], "xi": [20, 20, 20]}
+    if weak:  # the what-if's own bounds (hip, knee, ankle), ankle unbounded
+        settings["qp"] = {"torque_limits_Nm_per_side": [126.0, WHAT_IF_KNEE_STRENGTH * 160.0, None]}
     summary = {
+        "method": method.to_json_dict(),
         "success": True,
         "status": 0,
         "message": "integration finished",
@@ -250,7 +263,7 @@ def _sim_tables(key: str, t_ref: np.ndarray, invdyn: pd.DataFrame) -> tuple[pd.D
         },
         "wall_time_s": 0.01 + 0.1 * controller.startswith("qp"),
         "nfev": 1234,
-        "settings": {"k": [50, 50, 50], "xi": [20, 20, 20]},
+        "settings": settings,
     }
     del ref
     return table, summary
@@ -296,53 +309,12 @@ def _gauss_params(peak: float, centre: float) -> dict:
     }
 
 
-def write_results_tree(root: str | Path) -> dict:
-    """Write the fake tree under ``root/results`` and its config; return the config dict.
-
-    Also writes ``root/config.yaml`` and ``root/skipped.json`` (the workflow's skip file).
-    """
+def write_results_tree(root: str | Path) -> list[Path]:
+    """Write the fake tree under ``root/results`` and the workflow's skip file
+    ``root/skipped.json``; return the simulate and baseline JSONs written."""
     root = Path(root)
     res = root / "results"
     t = np.round(np.arange(0.0, DURATION_S + 1e-9, 0.01), 10)
-    config = {
-        "raw_dir": "raw",
-        "results_dir": str(res),
-        "subjects": {
-            "ci": {
-                "height_m": 1.59,
-                "mass_kg": 48.0,
-                "foot_length_m": 0.17,
-                "chair_height_m": 0.45,
-                "head_offset_m": 0.1536,
-                "chair_plate": 1,
-                "feet_plate": 2,
-                "trials": {"trial01": "ci/ci/trial01.c3d", "trial02": "ci/ci/trial02.c3d"},
-                "average_trials": ["trial01", "trial02"],
-                "simulate_trials": ["trial02"],
-            },
-            "nochair": {
-                "height_m": 1.59,
-                "mass_kg": 48.0,
-                "foot_length_m": 0.17,
-                "chair_height_m": 0.45,
-                "head_offset_m": 0.1536,
-                "chair_plate": "none",
-                "feet_plate": 2,
-                "trials": {"walk01": "nochair/walk01.c3d"},
-                "simulate_trials": ["walk01"],
-            },
-        },
-        "simulate": {
-            "approaches": ["one", "two"],
-            "postures": ["none", "inertia", "moore_penrose", "general"],
-            "controllers": ["analytic"],
-            "triple_pendulum": True,
-            "qp": {"enabled": True, "what_if_knee_strength": 0.6},
-        },
-        "baseline": {"enabled": True, "max_iterations": 2},
-    }
-    (root / "config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
-
     for subject, with_chair, trials in (
         ("ci", True, ("trial01", "trial02")),
         ("nochair", False, ("walk01",)),
@@ -373,6 +345,9 @@ def write_results_tree(root: str | Path) -> dict:
                     "height_m": 1.59,
                     "foot_length_m": 0.17,
                     "head_offset_m": 0.1536,
+                    "chair_height_m": 0.45,
+                    "chair_plate": 1 if with_chair else None,
+                    "feet_plate": 2,
                     "warnings": [] if with_chair else ["no chair plate: seat-off from kinematics"],
                 },
             )
@@ -476,7 +451,7 @@ def write_results_tree(root: str | Path) -> dict:
         },
     )
 
-    # simulate (ci/trial02: every configured run)
+    # simulate (ci/trial02: every variant)
     inv = pd.read_parquet(res / "invdyn" / "ci" / "trial02.parquet")
     for key in KNOWN_ANGLE_ERR_MAX_RAD:
         table, summary = _sim_tables(key, t, inv)
@@ -487,7 +462,11 @@ def write_results_tree(root: str | Path) -> dict:
     # nochair: one simulation marked skipped by the stage itself
     _write_json(
         res / "simulate" / "nochair" / "walk01" / "one_inertia_analytic.json",
-        {"skipped": True, "reason": "no rise in the recording"},
+        {
+            "method": simulate_method("one", "inertia", "analytic").to_json_dict(),
+            "skipped": True,
+            "reason": "no rise in the recording",
+        },
     )
 
     # baseline (ci/trial02)
@@ -517,6 +496,7 @@ def write_results_tree(root: str | Path) -> dict:
     _write_json(
         bdir / "trial02.json",
         {
+            "method": baseline_method().to_json_dict(),
             "success": True,
             "status": 0,
             "message": "converged",
@@ -551,4 +531,4 @@ def write_results_tree(root: str | Path) -> dict:
             ]
         )
     )
-    return config
+    return sorted([*res.glob("simulate/*/*/*.json"), *res.glob("baseline/*/*.json")])

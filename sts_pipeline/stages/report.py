@@ -1,3 +1,90 @@
-"""Temporary shim while the stage moves (issue 13): the edge of ``sts report``."""
+"""Comparison report: one static HTML page with its figures, plus summary.csv.
 
-from sts_pipeline.report import __doc__, add_arguments, run  # noqa: F401
+Reads everything the other stages wrote under --results (docs/contracts.md) and
+nothing else: model/{S}.json, sagittal/{S}/{T}.parquet + .events.json,
+ingest/{S}/{T}/meta.json, contact/{S}/gaussian.json, kelvin_voigt.json,
+mean_forces.parquet (+ figures/*.png), invdyn/{S}/{T}.parquet + .json,
+simulate/{S}/{T}/{approach}_{posture}_{variant}.parquet + .json and
+baseline/{S}/{T}.parquet + .json. The subjects and trials are the ones found there;
+the runs are the simulate and baseline JSON files found, each naming its method in
+its "method" block (a JSON without one is listed as an unreadable result).
+
+Writes (under --out): index.html (self-contained, readable offline; figures are
+PNG/GIF files in figures/ referenced relatively), figures/*.png, figures/*.gif and
+summary.csv (one row per run found plus the thesis's reference rows; SI units and
+radians, empty where no value exists).
+
+Missing inputs never stop the report: a stage output marked ``"skipped": true`` with
+a ``"reason"`` in its JSON, or listed in a --skipped file (JSON or YAML: a list of
+{stage, subject, [trial], [run], reason}) appears as "skipped: <reason>"; a job log
+(--logs) whose output JSON is absent and that ends in the CLI's error line appears
+as "failed: <that line>"; an absent upstream output as "output not found: <path>".
+The page also tabulates, per subject and trial, which stages ran and why not. Only
+an unusable --results directory or an unreadable skip file is an error (exit 2).
+See docs/report.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass
+from pathlib import Path
+
+from sts_pipeline.report.build import DEFAULT_TITLE, build_report
+
+
+@dataclass(frozen=True)
+class ReportSettings:
+    """The options of ``sts report``, parsed once."""
+
+    results: Path
+    out: Path
+    title: str
+    skipped: tuple[Path, ...]
+    logs: Path
+
+    @classmethod
+    def from_args(cls, args: argparse.Namespace) -> ReportSettings:
+        out = args.out if args.out is not None else args.results / "report"
+        return cls(args.results, out, args.title, tuple(args.skipped), args.logs)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--results",
+        type=Path,
+        default=Path("results"),
+        help="results directory written by the other stages (default: results)",
+    )
+    parser.add_argument(
+        "--out", type=Path, default=None, help="output directory (default: <results>/report)"
+    )
+    parser.add_argument("--title", default=DEFAULT_TITLE, help="page title (default: %(default)r)")
+    parser.add_argument(
+        "--skipped",
+        type=Path,
+        action="append",
+        default=[],
+        metavar="FILE",
+        help="JSON/YAML list of {stage, subject, [trial], [run], reason} for outputs "
+        "the workflow skipped (repeatable)",
+    )
+    parser.add_argument(
+        "--logs",
+        type=Path,
+        default=Path("logs"),
+        help="the workflow's log directory (logs/<stage>/<subject>/...): the error line of a "
+        "failed job whose output is absent becomes a failed run (default: logs; ignored if "
+        "absent)",
+    )
+
+
+def run(args: argparse.Namespace) -> None:
+    settings = ReportSettings.from_args(args)
+    build_report(
+        results=settings.results,
+        out=settings.out,
+        title=settings.title,
+        skipped_files=settings.skipped,
+        logs_dir=settings.logs,
+    )

@@ -1,9 +1,8 @@
-"""Tests of the report stage: metrics with known truth, the page from a fake tree, Chromium."""
+"""Tests of the whole report: the page from a fake results tree, summary.csv, Chromium."""
 
 from __future__ import annotations
 
 import json
-import math
 import re
 import shutil
 import subprocess
@@ -12,25 +11,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-import yaml
 from report_fixture import KNOWN_ANGLE_ERR_MAX_RAD, write_results_tree
 
 from sts_pipeline import cli
-from sts_pipeline.errors import InputError
-from sts_pipeline.report import (
-    METRIC_COLUMNS,
-    SECTIONS,
-    SUMMARY_COLUMNS,
-    FigurePlan,
-    SkipRegistry,
-    build_report,
-    computed_metrics,
-    configured_methods,
-    json_metrics,
-    method_from_key,
-    reduce_max,
-    reduce_rms,
-)
+from sts_pipeline.report.build import build_report
+from sts_pipeline.report.html import SECTIONS
+from sts_pipeline.report.summary import METRIC_COLUMNS, SUMMARY_COLUMNS, json_metrics
 
 CHROMIUM = Path("/usr/bin/chromium")
 CHROMIUM_FLAGS = [
@@ -45,150 +31,12 @@ CHROMIUM_FLAGS = [
 ]
 
 
-# ------------------------------------------------------------------ pure core
-def test_configured_methods_mirror_the_workflow():
-    cfg = yaml.safe_load((Path(__file__).resolve().parents[2] / "config" / "ci.yaml").read_text())
-    keys = [m.key for m in configured_methods(cfg["simulate"], cfg["baseline"])]
-    grid = [
-        f"{a}_{p}_analytic"
-        for a in ("one", "two")
-        for p in ("none", "inertia", "moore_penrose", "general")
-    ]
-    assert keys == [
-        *grid,
-        "triple_none_analytic",
-        "one_inertia_qp",
-        "one_inertia_qpweak",
-        "one_inertia_qplimit",
-        "baseline",
-    ]
-    no_extras = configured_methods(
-        {"approaches": ["two"], "postures": ["general"], "controllers": ["analytic"]}, {}
-    )
-    assert [m.key for m in no_extras] == ["two_general_analytic"]
-
-
-def test_method_labels_and_families():
-    assert method_from_key("one_moore_penrose_analytic").posture == "moore_penrose"
-    weak = method_from_key("one_inertia_qpweak", knee_strength=0.6)
-    assert weak.family == "qp_whatif" and "60 %" in weak.label
-    limit = method_from_key("one_inertia_qplimit", knee_min_rad=0.0)
-    assert limit.family == "qp_limit" and "0 deg" in limit.label
-    assert method_from_key("triple_none_analytic").family == "triple"
-    assert method_from_key("baseline").family == "baseline"
-
-
-def test_reductions_are_exact():
-    assert reduce_max({"phi1": -0.3, "phi2": 0.2, "phi3": None}) == 0.3
-    assert reduce_max(None) is not None and math.isnan(reduce_max(None))
-    assert reduce_rms([3.0, 4.0]) == pytest.approx(math.sqrt(12.5), rel=1e-15)
-    assert reduce_rms(0.25) == 0.25
-
-
-def test_json_metrics_reads_the_simulate_contract():
-    summary = {
-        "metrics": {
-            "angle_err_max_rad": {"phi1": 0.01, "phi2": 0.04, "phi3": 0.02, "phi4": 0.0},
-            "angle_err_rms_rad": {"phi1": 3.0, "phi2": 4.0, "phi3": 0.0, "phi4": 0.0},
-            "rate_err_max_rad_s": {"phi1": 0.5},
-            "head_pos_err_max_m": 0.003,
-            "e2_max_Nm_per_side": {"hip": 5.0, "knee": -17.0, "ankle": 24.0, "toe": 2.4},
-            "peak_tau_Nm_per_side": {"hip": 90.0, "knee": -67.0, "ankle": 37.0, "toe": None},
-        },
-        "wall_time_s": 0.012,
-        "cost_history": [10.0, 8.0, 7.5],
-        "nit": 2,
-    }
-    m = json_metrics(summary)
-    assert m["angle_err_max_rad"] == 0.04
-    assert m["angle_err_rms_rad"] == pytest.approx(math.sqrt(25 / 4), rel=1e-15)
-    assert m["rate_err_max_rad_s"] == 0.5
-    assert m["e2_max_knee_Nm_per_side"] == 17.0
-    assert m["peak_tau_knee_Nm_per_side"] == 67.0
-    assert "peak_tau_toe_Nm_per_side" not in m  # null stays absent, never 0
-    assert (m["cost_initial"], m["cost_final"], m["n_iterations"]) == (10.0, 7.5, 2.0)
-    assert m["compute_time_s"] == 0.012
-
-
-def test_computed_metrics_known_truth():
-    """Simulation = reference + known offsets on the same clock: exact maxima and RMS."""
-    t = np.linspace(0.0, 2.0, 201)
-    phi = np.stack([np.pi + 0.1 * np.sin(t * (i + 1)) for i in range(4)], axis=1)
-    ref = pd.DataFrame({"time_s": t, **{f"phi{i + 1}_rad": phi[:, i] for i in range(4)}})
-    offset = np.zeros_like(phi)
-    offset[:, 2] = 0.03 * np.sin(np.pi * t / 2.0)  # max 0.03 at t = 1
-    sim = pd.DataFrame(
-        {"time_s": t, **{f"phi{i + 1}_rad": phi[:, i] + offset[:, i] for i in range(4)}}
-    )
-    sim["head_x_m"], sim["head_x_m_des"] = 0.3 + 0.0 * t, 0.3 + 0.0 * t
-    sim["head_y_m"], sim["head_y_m_des"] = 1.5 + 0.004 * t / 2, 1.5 + 0.0 * t
-    tau_ref = 50 * np.sin(t)
-    sim["tau_knee_Nm_per_side"] = tau_ref + 2.0
-    inv = pd.DataFrame(
-        {
-            "time_s": t,
-            "tau_knee_model_Nm_per_side": tau_ref,
-            "tau_knee_measured_Nm_per_side": tau_ref - 1,
-        }
-    )
-    sim["tau_toe_Nm_per_side"] = np.nan  # the triple pendulum has no toe torque
-    m = computed_metrics(sim, reference=ref, invdyn=inv)
-    assert m["angle_err_max_rad"] == pytest.approx(0.03, rel=1e-12)
-    expected_rms = math.sqrt(np.mean(offset**2))
-    assert m["angle_err_rms_rad"] == pytest.approx(expected_rms, rel=1e-12)
-    assert m["head_pos_err_max_m"] == pytest.approx(0.004, rel=1e-12)
-    assert m["head_x_dev_max_m"] == 0.0
-    assert m["e2_max_knee_Nm_per_side"] == pytest.approx(2.0, rel=1e-12)
-    assert m["e3_max_knee_Nm_per_side"] == pytest.approx(3.0, rel=1e-12)
-    assert m["peak_tau_knee_Nm_per_side"] == pytest.approx(np.max(np.abs(tau_ref + 2)), rel=1e-12)
-    assert "e2_max_hip_Nm_per_side" not in m
-    assert "peak_tau_toe_Nm_per_side" not in m  # all NaN: absent, and no warning
-
-
-def test_skip_registry_most_specific_first(tmp_path):
-    path = tmp_path / "skipped.yaml"
-    path.write_text(
-        yaml.safe_dump(
-            [
-                {"stage": "simulate", "subject": "s", "reason": "general"},
-                {
-                    "stage": "simulate",
-                    "subject": "s",
-                    "trial": "t",
-                    "run": "one_none_analytic",
-                    "reason": "specific",
-                },
-            ]
-        )
-    )
-    reg = SkipRegistry.from_files([path])
-    assert reg.reason("simulate", "s", "t", "one_none_analytic") == "specific"
-    assert reg.reason("simulate", "s", "t", "two_none_analytic") == "general"
-    assert reg.reason("contact", "s") is None
-    bad = tmp_path / "bad.json"
-    bad.write_text(json.dumps([{"subject": "s"}]))
-    with pytest.raises(InputError, match="without 'stage'"):
-        SkipRegistry.from_files([bad])
-
-
-def test_a_failing_figure_is_reported_not_fatal(tmp_path):
-    plan = FigurePlan(tmp_path)
-    good = plan.add("good.png", "a good one", lambda p: p.write_bytes(b"png"))
-    bad = plan.add("bad.png", "a bad one", lambda p: 1 / 0)
-    plan.run()
-    page = plan.substitute(f"<main>{good}{bad}</main>")
-    assert plan.failed == {"bad.png": "ZeroDivisionError: division by zero"}
-    assert '<img src="figures/good.png"' in page
-    assert "figure not available: ZeroDivisionError" in page and "bad.png" not in page
-    assert "<!--FIG:" not in page
-
-
 # ------------------------------------------------------------- whole report
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
     """The report of the fixture tree, through the command line as the workflow runs it."""
     root = tmp_path_factory.mktemp("report")
-    config = write_results_tree(root)
+    written = write_results_tree(root)
     out = root / "results" / "report"
     rc = cli.main(
         [
@@ -196,8 +44,6 @@ def built(tmp_path_factory):
             "report",
             "--results",
             str(root / "results"),
-            "--config",
-            str(root / "config.yaml"),
             "--out",
             str(out),
             "--skipped",
@@ -207,7 +53,7 @@ def built(tmp_path_factory):
         ]
     )
     assert rc == 0
-    return {"root": root, "out": out, "config": config}
+    return {"root": root, "out": out, "written": written}
 
 
 def test_report_builds_every_section_and_figure(built):
@@ -228,22 +74,21 @@ def test_report_builds_every_section_and_figure(built):
     assert not list(out.parent.glob(".report.*"))  # no staging leftovers
 
 
-def test_summary_one_row_per_configured_method(built):
+def test_summary_one_row_per_result_found(built):
+    """One row per simulate/baseline JSON found plus the runs the skip file names; no config."""
     csv = pd.read_csv(built["out"] / "summary.csv", keep_default_na=True)
     assert list(csv.columns) == list(SUMMARY_COLUMNS)
-    cfg = built["config"]
-    n_methods = len(configured_methods(cfg["simulate"], cfg["baseline"]))
     runs = csv[csv["status"] != "reference"]
-    assert len(runs) == n_methods * 2  # ci/trial02 and nochair/walk01
+    assert len(runs) == len(built["written"]) + 1  # + the skip file's nochair baseline
     assert len(csv[csv["status"] == "reference"]) == 4
     ci = runs[runs["subject"] == "ci"]
-    assert (ci["status"] == "ok").all()
+    assert len(ci) == 13 and (ci["status"] == "ok").all()
     assert ci["variant"].is_unique
-    nochair = runs[runs["subject"] == "nochair"].set_index("variant")
-    skipped = nochair[nochair["status"] == "skipped"]
-    assert sorted(skipped["reason"]) == ["no chair plate", "no rise in the recording"]
-    assert (nochair["status"].isin(["skipped", "missing"])).all()
-    assert nochair[nochair["status"] == "missing"]["reason"].str.contains("output not found").all()
+    weak = ci.set_index("method").loc["qp_whatif"]
+    assert "knee strength 60 %" in weak["variant"]  # from the run's method block
+    nochair = runs[runs["subject"] == "nochair"]
+    assert (nochair["status"] == "skipped").all()
+    assert sorted(nochair["reason"]) == ["no chair plate", "no rise in the recording"]
 
 
 def test_summary_no_nan_where_a_value_exists(built):
@@ -287,28 +132,13 @@ def test_summary_reproduces_known_angle_errors(built):
 
 
 def test_report_tolerates_an_empty_results_tree(tmp_path):
-    cfg = {
-        "subjects": {"s": {"trials": {"t1": "x.c3d"}, "chair_plate": "none", "mass_kg": 60}},
-        "simulate": {
-            "approaches": ["one"],
-            "postures": ["inertia", "general"],
-            "controllers": ["analytic"],
-        },
-        "baseline": {"enabled": True},
-    }
-    (tmp_path / "config.yaml").write_text(yaml.safe_dump(cfg))
     (tmp_path / "results").mkdir()
     summary, failed = build_report(
-        results=tmp_path / "results",
-        config_path=tmp_path / "config.yaml",
-        out=tmp_path / "results" / "report",
+        results=tmp_path / "results", out=tmp_path / "results" / "report"
     )
-    runs = summary[summary["status"] != "reference"]
-    assert list(runs["status"]) == ["missing"] * 3
-    assert runs["reason"].str.startswith("not run (no sagittal output)").all()
+    assert (summary["status"] == "reference").all()  # nothing found: only the thesis rows
     assert failed == {}
-    page = (tmp_path / "results" / "report" / "index.html").read_text()
-    assert "no chair plate" in page
+    assert (tmp_path / "results" / "report" / "index.html").is_file()
 
     # the workflow's job logs explain failures: the error line becomes the reason
     logs = tmp_path / "logs"
@@ -318,34 +148,32 @@ def test_report_tolerates_an_empty_results_tree(tmp_path):
         "sts simulate: error: x.parquet: simulation stopped: diverged (at t = 2.2 s)\n"
     )
     (logs / "ingest" / "s").mkdir(parents=True)
-    (logs / "ingest" / "s" / "t1.log").write_text("sts ingest: error: x.c3d: file not found\n")
+    (logs / "ingest" / "s" / "t2.log").write_text("sts ingest: error: x.c3d: file not found\n")
     summary, _ = build_report(
-        results=tmp_path / "results",
-        config_path=tmp_path / "config.yaml",
-        out=tmp_path / "results" / "report",
-        logs_dir=logs,
+        results=tmp_path / "results", out=tmp_path / "results" / "report", logs_dir=logs
     )
-    runs = summary[summary["status"] != "reference"].set_index("posture")
-    assert runs.loc["general", "status"] == "failed"
-    assert "diverged (at t = 2.2 s)" in runs.loc["general", "reason"]
-    assert runs.loc["inertia", "status"] == "missing"
-    assert "ingest error: x.c3d: file not found" in runs.loc["inertia", "reason"]
+    runs = summary[summary["status"] != "reference"]
+    assert len(runs) == 1
+    run = runs.iloc[0]
+    assert (run["subject"], run["trial"], run["status"]) == ("s", "t1", "failed")
+    assert "diverged (at t = 2.2 s)" in run["reason"]
+    assert "one_general_analytic" in run["variant"]
+    page = (tmp_path / "results" / "report" / "index.html").read_text()
+    assert "ingest error: x.c3d: file not found" in page  # trial t2: why it has no sagittal
 
 
-def test_cli_help_and_bad_config(tmp_path, capsys):
+def test_cli_help_and_bad_results(tmp_path, capsys):
     with pytest.raises(SystemExit) as exc:
         cli.main(["report", "--help"])
     assert exc.value.code == 0
     text = capsys.readouterr().out
-    for word in ("summary.csv", "index.html", "--skipped", "--results", "--config"):
+    for word in ("summary.csv", "index.html", "--skipped", "--results", "--logs"):
         assert word in text
-    (tmp_path / "results").mkdir()
-    rc = cli.main(
-        ["report", "--results", str(tmp_path / "results"), "--config", str(tmp_path / "nope.yaml")]
-    )
+    assert "--config" not in text  # the report reads the results, never the workflow config
+    rc = cli.main(["report", "--results", str(tmp_path / "nope")])
     assert rc == 2
-    assert "config file not found" in capsys.readouterr().err
-    assert not (tmp_path / "results" / "report").exists()
+    assert "results directory not found" in capsys.readouterr().err
+    assert not (tmp_path / "nope").exists()
 
 
 # ---------------------------------------------------------------- Chromium

@@ -25,19 +25,21 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
 
-JOINTS = ("hip", "knee", "ankle", "toe")
+from sts_pipeline.model.joints import (  # noqa: E402
+    EXTENSION_SIGN_BY_JOINT,
+    JOINT_NAMES,
+)
+from sts_pipeline.report.motion import column  # noqa: E402
+from sts_pipeline.signal import interp_within  # noqa: E402
+
 JOINT_LABEL = {
     "hip": "hip extension",
     "knee": "knee extension",
     "ankle": "ankle plantarflexion",
     "toe": "virtual toe",
 }
-# Display sign per joint: extension-positive (FourLinkModel.EXTENSION_SIGN, same order).
-EXTENSION_SIGN = {"hip": 1.0, "knee": -1.0, "ankle": 1.0, "toe": 1.0}
 LINK_LABEL = {1: "φ1 foot", 2: "φ2 shank", 3: "φ3 thigh", 4: "φ4 HAT"}
 LINK_ORDER = (4, 3, 2, 1)  # top to bottom as in the thesis figures (hip ... toe)
-# Thesis 5.1 (Schultz et al.): per-side joint strengths [N.m].
-SCHULTZ_STRENGTH_NM = {"hip": 126.0, "knee": 160.0, "ankle": 44.0}
 
 REF_STYLE = {"color": "0.35", "linestyle": "--", "linewidth": 1.6}
 PALETTE = ("#1b6ac9", "#d1495b", "#2e8b57", "#e69f00", "#7b3fa0", "#00a3a3", "#8c564b")
@@ -79,12 +81,6 @@ def _new(nrows: int, ncols: int, *, width: float = 11.0, row_height: float = 2.3
     return fig, axes
 
 
-def _col(table: pd.DataFrame | None, name: str) -> np.ndarray | None:
-    if table is None or name not in table.columns:
-        return None
-    return table[name].to_numpy(dtype=float)
-
-
 def _mark_seat_off(ax, seat_off_s: float | None) -> None:
     if seat_off_s is not None and np.isfinite(seat_off_s):
         ax.axvline(seat_off_s, color="0.6", linewidth=0.9, linestyle=":")
@@ -110,30 +106,6 @@ def _legend_once(fig, axes) -> None:
         handles, labels, loc="upper center", ncol=ncol, frameon=False, bbox_to_anchor=(0.5, 1.0)
     )
     fig.tight_layout(rect=(0, 0, 1, top))
-
-
-def run_reference(sim: pd.DataFrame) -> pd.DataFrame | None:
-    """The run's own reference (``phi{i}_ref_rad``) with rates and accelerations by differences.
-
-    Returns a table in the sagittal contract's column names on the run's clock, or None.
-    """
-    if not all(f"phi{i}_ref_rad" in sim.columns for i in range(1, 5)):
-        return None
-    t = sim["time_s"].to_numpy(dtype=float)
-    cols: dict[str, np.ndarray] = {"time_s": t}
-    for i in range(1, 5):
-        q = sim[f"phi{i}_ref_rad"].to_numpy(dtype=float)
-        dq = np.gradient(q, t)
-        cols[f"phi{i}_rad"], cols[f"dphi{i}_rad_s"] = q, dq
-        cols[f"ddphi{i}_rad_s2"] = np.gradient(dq, t)
-    return pd.DataFrame(cols)
-
-
-def interp_to(t_new: np.ndarray, t: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Linear interpolation, NaN outside [t0, t1] (no extrapolation)."""
-    out = np.interp(t_new, t, y)
-    out[(t_new < t[0] - 1e-12) | (t_new > t[-1] + 1e-12)] = np.nan
-    return out
 
 
 # --------------------------------------------------------------------- at a glance
@@ -178,7 +150,7 @@ def segment_lengths(
     fig, axes = _new(2, 1, width=9.0, row_height=2.6, sharex=True)
     for ax, seg in zip(axes[:, 0], ("thigh", "shank"), strict=True):
         for k, (label, table, seat_off) in enumerate(trials):
-            y = _col(table, f"{seg}_length_m")
+            y = column(table, f"{seg}_length_m")
             if y is None:
                 continue
             t = table["time_s"].to_numpy() - (seat_off if np.isfinite(seat_off) else 0.0)
@@ -202,7 +174,7 @@ def measured_angles(trials: Sequence[tuple[str, pd.DataFrame, float]], path: Pat
     fig, axes = _new(2, 2, width=11.0, row_height=2.5, sharex=True)
     for ax, i in zip(axes.ravel(), LINK_ORDER, strict=True):
         for k, (label, table, seat_off) in enumerate(trials):
-            y = _col(table, f"phi{i}_rad")
+            y = column(table, f"phi{i}_rad")
             if y is None:
                 continue
             t = table["time_s"].to_numpy() - (seat_off if np.isfinite(seat_off) else 0.0)
@@ -313,7 +285,7 @@ def chair_forces(
     fig, axes = _new(1, 2, width=11.0, row_height=2.8)
     t = inv["time_s"].to_numpy()
     for ax, comp in zip(axes[0], ("Fby", "Fbx"), strict=True):
-        meas, mod = _col(inv, f"{comp}_measured_N"), _col(inv, f"{comp}_model_N")
+        meas, mod = column(inv, f"{comp}_measured_N"), column(inv, f"{comp}_model_N")
         if meas is not None:
             ax.plot(t, 100 * meas / body_weight_n, color=PALETTE[3], label="measured")
         if mod is not None:
@@ -327,27 +299,27 @@ def chair_forces(
 
 def invdyn_torques(inv: pd.DataFrame, seat_off_s: float | None, path: Path) -> None:
     """Inverse-dynamics joint torques per side, measured vs modelled chair force, and e1."""
-    has_e1 = any(f"e1_{j}_Nm_per_side" in inv.columns for j in JOINTS)
+    has_e1 = any(f"e1_{j}_Nm_per_side" in inv.columns for j in JOINT_NAMES)
     fig, axes = _new(
         4, 2 if has_e1 else 1, width=11.5 if has_e1 else 7.0, row_height=2.0, sharex=True
     )
     t = inv["time_s"].to_numpy()
-    for r, j in enumerate(JOINTS):
-        sgn = EXTENSION_SIGN[j]
+    for r, j in enumerate(JOINT_NAMES):
+        sgn = EXTENSION_SIGN_BY_JOINT[j]
         ax, ax_e = axes[r, 0], axes[r, -1]
-        meas = _col(inv, f"tau_{j}_measured_Nm_per_side")
-        mod = _col(inv, f"tau_{j}_model_Nm_per_side")
+        meas = column(inv, f"tau_{j}_measured_Nm_per_side")
+        mod = column(inv, f"tau_{j}_model_Nm_per_side")
         if meas is not None:
             ax.plot(t, sgn * meas, color=PALETTE[3], label="inv. dyn., measured chair force")
         if mod is not None:
             ax.plot(t, sgn * mod, **REF_STYLE, label="inv. dyn., modelled chair force")
-        post = _col(inv, "tau_toe_post_Nm_per_side") if j == "toe" else None
+        post = column(inv, "tau_toe_post_Nm_per_side") if j == "toe" else None
         if post is not None:
             ax.plot(t, sgn * post, color="k", linestyle=":", label="toe, post-processed (eq. 5.4)")
         ax.set_ylabel(f"{JOINT_LABEL[j]}\n[N·m per side]")
         _mark_seat_off(ax, seat_off_s)
         if has_e1:
-            e1 = _col(inv, f"e1_{j}_Nm_per_side")
+            e1 = column(inv, f"e1_{j}_Nm_per_side")
             if e1 is not None:
                 ax_e.plot(t, sgn * e1, color=PALETTE[5], label="e1 = measured - modelled")
             _mark_seat_off(ax_e, seat_off_s)
@@ -378,14 +350,14 @@ def posture_comparison(
         yr = ref[f"phi{i}_rad"].to_numpy()
         ax.plot(tr, _deg(yr), color="0.6", linewidth=3.0, alpha=0.7, label="reference (measured)")
         for k, (label, table) in enumerate(runs.items()):
-            y = _col(table, f"phi{i}_rad")
+            y = column(table, f"phi{i}_rad")
             if y is None:
                 continue
             t = table["time_s"].to_numpy()
             color = PALETTE[k % len(PALETTE)]
             ax.plot(t, _deg(y), color=color, linestyle=styles[k % 4], label=label)
-            own = _col(table, f"phi{i}_ref_rad")  # the run's own reference, when it wrote one
-            yref = own if own is not None else interp_to(t, tr, yr)
+            own = column(table, f"phi{i}_ref_rad")  # the run's own reference, when it wrote one
+            yref = own if own is not None else interp_within(t, tr, yr)
             ax_e.plot(t, _deg(y - yref), color=color, linestyle=styles[k % 4])
         for a in (ax, ax_e):
             _mark_seat_off(a, seat_off_s)
@@ -412,12 +384,12 @@ def kinematics(
         ):
             suffix = {"phi": "_rad", "dphi": "_rad_s", "ddphi": "_rad_s2"}[prefix]
             ax = axes[r, c]
-            yr, ys = _col(ref, f"{prefix}{i}{suffix}"), _col(sim, f"{prefix}{i}{suffix}")
+            yr, ys = column(ref, f"{prefix}{i}{suffix}"), column(sim, f"{prefix}{i}{suffix}")
             if errors:
                 if yr is not None and ys is not None:
                     ax.plot(
                         ts,
-                        _deg(ys - interp_to(ts, tr, yr)),
+                        _deg(ys - interp_within(ts, tr, yr)),
                         color=PALETTE[1],
                         label="simulation - reference",
                     )
@@ -448,7 +420,7 @@ def head_tracking(sim: pd.DataFrame, seat_off_s: float | None, path: Path) -> No
     )
     for r, (col, name, scale, unit) in enumerate(rows):
         ax, ax_e = axes[r, 0], axes[r, 1]
-        y, yd = _col(sim, col), _col(sim, f"{col}_des")
+        y, yd = column(sim, col), column(sim, f"{col}_des")
         if yd is not None:
             ax.plot(t, scale * yd, **REF_STYLE, label="desired")
         if y is not None:
@@ -471,7 +443,7 @@ def torques(
     seat_off_s: float | None,
     path: Path,
     *,
-    joints: Sequence[str] = JOINTS,
+    joints: Sequence[str] = JOINT_NAMES,
     limits: Mapping[str, float] | None = None,
 ) -> None:
     """Physical joint torques per side: simulation(s) vs inverse dynamics, e2 and e3.
@@ -482,10 +454,10 @@ def torques(
     fig, axes = _new(len(joints), 2, width=11.5, row_height=2.0, sharex=True)
     ti = None if inv is None else inv["time_s"].to_numpy()
     for r, j in enumerate(joints):
-        sgn = EXTENSION_SIGN[j]
+        sgn = EXTENSION_SIGN_BY_JOINT[j]
         ax, ax_e = axes[r, 0], axes[r, 1]
-        mod = _col(inv, f"tau_{j}_model_Nm_per_side")
-        meas = _col(inv, f"tau_{j}_measured_Nm_per_side")
+        mod = column(inv, f"tau_{j}_model_Nm_per_side")
+        meas = column(inv, f"tau_{j}_measured_Nm_per_side")
         if meas is not None:
             ax.plot(
                 ti,
@@ -496,7 +468,7 @@ def torques(
             )
         if mod is not None:
             ax.plot(ti, sgn * mod, **REF_STYLE, label="inv. dyn., modelled chair force")
-        post = _col(inv, "tau_toe_post_Nm_per_side") if j == "toe" else None
+        post = column(inv, "tau_toe_post_Nm_per_side") if j == "toe" else None
         if post is not None:
             ax.plot(
                 ti,
@@ -507,7 +479,7 @@ def torques(
                 label="toe, post-processed (eq. 5.4)",
             )
         for k, (label, sim) in enumerate(sims.items()):
-            y = _col(sim, f"tau_{j}_Nm_per_side")
+            y = column(sim, f"tau_{j}_Nm_per_side")
             if y is None:
                 continue
             t = sim["time_s"].to_numpy()
@@ -516,7 +488,7 @@ def torques(
             if mod is not None:
                 ax_e.plot(
                     t,
-                    sgn * (y - interp_to(t, ti, mod)),
+                    sgn * (y - interp_within(t, ti, mod)),
                     color=color,
                     linestyle="-.",
                     label=f"e2 ({label})" if len(sims) > 1 else "e2 = sim. - inv. dyn. (model)",
@@ -524,13 +496,13 @@ def torques(
             if meas is not None and len(sims) == 1:
                 ax_e.plot(
                     t,
-                    sgn * (y - interp_to(t, ti, meas)),
+                    sgn * (y - interp_within(t, ti, meas)),
                     color=color,
                     linestyle="--",
                     alpha=0.8,
                     label=f"e3 ({label})" if len(sims) > 1 else "e3 = sim. - inv. dyn. (measured)",
                 )
-        e1 = _col(inv, f"e1_{j}_Nm_per_side") if len(sims) == 1 else None
+        e1 = column(inv, f"e1_{j}_Nm_per_side") if len(sims) == 1 else None
         if e1 is not None:  # thesis fig. 5.10 shows e1 beside e2 and e3
             ax_e.plot(
                 ti,
@@ -557,7 +529,7 @@ def generalised_forces(sims: Mapping[str, pd.DataFrame], path: Path) -> None:
     fig, axes = _new(2, 2, width=11.0, row_height=2.4, sharex=True)
     for ax, i in zip(axes.ravel(), LINK_ORDER, strict=True):
         for k, (label, sim) in enumerate(sims.items()):
-            y = _col(sim, f"Gamma{i}_Nm")
+            y = column(sim, f"Gamma{i}_Nm")
             if y is not None:
                 ax.plot(sim["time_s"], y, color=PALETTE[k % len(PALETTE)], label=label)
         ax.set_ylabel(f"Γ{i} ({LINK_LABEL[i].split()[1]}) [N·m, both sides]")

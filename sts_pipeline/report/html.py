@@ -1,0 +1,272 @@
+"""HTML of the report: the stylesheet, the section list, tables, figure placeholders, the page.
+
+The page is built in Python with ``html.escape`` (no template engine). Figures are
+collected as jobs while the sections are written (``FigurePlan``), run afterwards, and
+their placeholders replaced by ``<figure>`` blocks or by the reason they failed.
+"""
+
+from __future__ import annotations
+
+import html
+import logging
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from sts_pipeline import __version__
+from sts_pipeline.model.joints import JOINT_NAMES
+from sts_pipeline.report.summary import thesis_row_for
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class FigurePlan:
+    """Figure jobs collected while the page is built, run afterwards with progress."""
+
+    out_dir: Path
+    jobs: list[tuple[str, str, Callable[[Path], None]]] = field(default_factory=list)
+    failed: dict[str, str] = field(default_factory=dict)
+
+    def add(
+        self, filename: str, caption: str, func: Callable[[Path], None], *, alt: str = ""
+    ) -> str:
+        self.jobs.append((filename, caption, func))
+        return f"<!--FIG:{filename}|{html.escape(alt or caption, quote=True)}-->"
+
+    def run(self) -> None:
+        n = len(self.jobs)
+        (self.out_dir / "figures").mkdir(parents=True, exist_ok=True)
+        for k, (filename, _caption, func) in enumerate(self.jobs, start=1):
+            log.info("figure %d/%d: %s", k, n, filename)
+            try:
+                func(self.out_dir / "figures" / filename)
+            except Exception as exc:  # a figure must never take the whole report down
+                log.warning("figure %s failed: %s: %s", filename, type(exc).__name__, exc)
+                self.failed[filename] = f"{type(exc).__name__}: {exc}"
+
+    def substitute(self, page: str) -> str:
+        for filename, caption, _ in self.jobs:
+            token_start = f"<!--FIG:{filename}|"
+            i = page.find(token_start)
+            if i < 0:
+                continue
+            j = page.find("-->", i)
+            alt = page[i + len(token_start) : j]
+            if filename in self.failed:
+                block = (
+                    f'<figure class="missing"><div class="skip">figure not available: '
+                    f"{html.escape(self.failed[filename])}</div>"
+                    f"<figcaption>{caption}</figcaption></figure>"
+                )
+            else:
+                block = (
+                    f'<figure><a href="figures/{html.escape(filename)}">'
+                    f'<img src="figures/{html.escape(filename)}" alt="{alt}">'
+                    f"</a><figcaption>{caption}</figcaption></figure>"
+                )
+            page = page[:i] + block + page[j + 3 :]
+        return page
+
+
+CSS = """
+body{font-family:system-ui,-apple-system,"Segoe UI",Roboto,sans-serif;margin:0;color:#1d2330;
+ background:#fafbfc;line-height:1.45;font-size:15px}
+header{background:#1f3552;color:#fff;padding:18px 32px}
+header h1{margin:0;font-size:24px} header p{margin:4px 0 0;opacity:.85}
+nav{position:sticky;top:0;background:#fff;border-bottom:1px solid #d9dee6;padding:6px 32px;
+ z-index:5;display:flex;flex-wrap:wrap;row-gap:2px;
+ font-size:13.5px} nav a{margin-right:14px;color:#1f5fa8;text-decoration:none;white-space:nowrap}
+main{padding:8px 32px 40px;max-width:1400px}
+section{background:#fff;border:1px solid #e3e7ee;border-radius:8px;padding:6px 22px 16px;
+ margin:18px 0}
+h2{font-size:20px;border-bottom:2px solid #e3e7ee;padding-bottom:4px}
+h3{font-size:16.5px;margin-top:22px}
+table{border-collapse:collapse;margin:8px 0;font-size:13px}
+th,td{border:1px solid #d9dee6;padding:3px 7px;text-align:right;vertical-align:top}
+th{background:#eef2f7;text-align:center;font-size:12px;font-weight:600}
+td.l:first-child{min-width:200px} td.l,th.l{text-align:left}
+tr.ref td{background:#f4f1fa;font-style:italic} tr.na td{color:#777}
+td.good{background:#e3f4e6} td.bad{background:#fbe3e1}
+figure{margin:12px 0;display:inline-block;max-width:100%} figure img{max-width:100%;height:auto;
+ border:1px solid #e3e7ee} figcaption{font-size:13px;color:#4a5568;max-width:1100px}
+.skip{color:#9a4b00;background:#fff4e5;border-left:4px solid #f0a030;padding:5px 10px;margin:6px 0}
+.glance li{margin:3px 0} .muted{color:#667} code{background:#f1f3f6;padding:0 3px;border-radius:3px}
+details{margin:6px 0} summary{cursor:pointer;color:#1f5fa8}
+.wide{overflow-x:auto}
+"""
+
+SECTIONS = (
+    ("glance", "At a glance"),
+    ("data", "Subjects and data"),
+    ("measurement", "Measurement"),
+    ("contact", "Contact models"),
+    ("invdyn", "Inverse dynamics"),
+    ("posture", "Posture pseudo-inverses"),
+    ("approach-one", "Approach one"),
+    ("approach-two", "Approach two"),
+    ("torques", "Torques"),
+    ("sequences", "Stick figures"),
+    ("qp", "QP what-if"),
+    ("triple", "Triple pendulum"),
+    ("baseline", "Bezier baseline"),
+    ("comparison", "Comparison table"),
+    ("provenance", "Provenance"),
+)
+
+
+def esc(x: Any) -> str:
+    return html.escape(str(x))
+
+
+def table(
+    headers: Sequence[str],
+    rows: Sequence[Sequence[Any]],
+    *,
+    left: int = 1,
+    row_classes: Sequence[str] | None = None,
+) -> str:
+    head = "".join(
+        f'<th class="{"l" if k < left else ""}">{esc(h)}</th>' for k, h in enumerate(headers)
+    )
+    body = []
+    for r, row in enumerate(rows):
+        cls = f' class="{row_classes[r]}"' if row_classes and row_classes[r] else ""
+        cells = []
+        for k, cell in enumerate(row):
+            if isinstance(cell, tuple):  # (html, css class[, colspan])
+                span = f' colspan="{cell[2]}"' if len(cell) > 2 else ""
+                cells.append(
+                    f'<td class="{cell[1]}{" l" if k < left else ""}"{span}>{cell[0]}</td>'
+                )
+            else:
+                cells.append(f'<td class="{"l" if k < left else ""}">{esc(cell)}</td>')
+        body.append(f"<tr{cls}>{''.join(cells)}</tr>")
+    rows_html = "".join(body)
+    return (
+        f'<div class="wide"><table><thead><tr>{head}</tr></thead>'
+        f"<tbody>{rows_html}</tbody></table></div>"
+    )
+
+
+def fmt(v: Any, digits: int = 3) -> str:
+    if v is None or (isinstance(v, float) and not np.isfinite(v)):
+        return "–"
+    if isinstance(v, float | np.floating):
+        a = abs(v)
+        if a != 0 and a >= 1e5:
+            return f"{v:.4g}"
+        if a != 0 and a < 1e-3:
+            return f"{v:.2g}"
+        return f"{v:.{digits}g}" if a < 100 else f"{v:.0f}"
+    return str(v)
+
+
+def skip_html(text: str) -> str:
+    return f'<div class="skip">{esc(text)}</div>'
+
+
+# Display columns of the comparison table: header, summary columns, scale, thesis comparison.
+DISPLAY = (
+    ("max angle err. [deg]", ("angle_err_max_rad",), 180 / math.pi),
+    ("RMS angle err. [deg]", ("angle_err_rms_rad",), 180 / math.pi),
+    ("max rate err. [deg/s]", ("rate_err_max_rad_s",), 180 / math.pi),
+    ("max acc. err. [deg/s²]", ("acc_err_max_rad_s2",), 180 / math.pi),
+    ("head pos. err. max / RMS [mm]", ("head_pos_err_max_m", "head_pos_err_rms_m"), 1e3),
+    ("head x dev. max [mm]", ("head_x_dev_max_m",), 1e3),
+    ("orientation err. max [deg]", ("head_phi_err_max_rad",), 180 / math.pi),
+    (
+        "e2 max hip / knee / ankle [N·m/side]",
+        tuple(f"e2_max_{j}_Nm_per_side" for j in JOINT_NAMES[:3]),
+        1.0,
+    ),
+    (
+        "e3 max hip / knee / ankle [N·m/side]",
+        tuple(f"e3_max_{j}_Nm_per_side" for j in JOINT_NAMES[:3]),
+        1.0,
+    ),
+    (
+        "peak τ hip / knee / ankle [N·m/side]",
+        tuple(f"peak_tau_{j}_Nm_per_side" for j in JOINT_NAMES[:3]),
+        1.0,
+    ),
+    ("compute time [s]", ("compute_time_s",), 1.0),
+)
+_NOT_JUDGED = {
+    "peak_tau_hip_Nm_per_side",
+    "peak_tau_knee_Nm_per_side",
+    "peak_tau_ankle_Nm_per_side",
+    "head_pos_err_rms_m",
+}
+
+
+def display_cells(row: Mapping[str, Any], *, judge: bool) -> list[Any]:
+    ref = thesis_row_for(row) if judge else None
+    cells: list[Any] = []
+    for _, cols, scale in DISPLAY:
+        vals = [row.get(c, math.nan) for c in cols]
+        text = " / ".join(
+            fmt(scale * float(v)) if v is not None and np.isfinite(float(v)) else "–" for v in vals
+        )
+        cls = ""
+        if ref is not None:
+            verdicts = []
+            for c, v in zip(cols, vals, strict=True):
+                rv = ref.get(c)
+                if c in _NOT_JUDGED or rv is None or v is None or not np.isfinite(float(v)):
+                    continue
+                verdicts.append(float(v) <= float(rv) * (1 + 1e-9))
+            if verdicts:
+                cls = "good" if all(verdicts) else "bad"
+        cells.append((esc(text), cls) if cls else text)
+    return cells
+
+
+def comparison_table_html(summary: pd.DataFrame, *, compact: bool = False) -> str:
+    """The comparison table; ``compact`` folds the runs without result into one row per trial."""
+    headers = ["method / variant", "subject / trial", *(d[0] for d in DISPLAY)]
+    rows, classes = [], []
+    n_metrics = len(DISPLAY)
+    folded: dict[str, list[str]] = {}
+    for row in summary.to_dict("records"):
+        where = f"{row['subject']} / {row['trial']}" if row["subject"] else "thesis"
+        if row["status"] in ("ok", "reference"):
+            cells = display_cells(row, judge=row["status"] == "ok")
+            rows.append([row["variant"], where, *cells])
+            classes.append("ref" if row["status"] == "reference" else "")
+        elif compact:
+            folded.setdefault(where, []).append(f"{row['variant']} ({row['status']})")
+        else:
+            msg = f"{row['status']}: {row['reason']}"
+            rows.append(
+                [row["variant"], where, (f'<span class="muted">{esc(msg)}</span>', "l", n_metrics)]
+            )
+            classes.append("na")
+    for where, names in folded.items():
+        text = f"no result for {len(names)} run(s): " + "; ".join(names)
+        rows.append(["(runs without result)", where, (esc(text), "l", n_metrics)])
+        classes.append("na")
+    return table(headers, rows, left=2, row_classes=classes)
+
+
+def page(title: str, bodies: Mapping[str, str], subjects: Sequence[str]) -> str:
+    """The whole page: header, navigation and the sections in ``SECTIONS`` order."""
+    nav = "".join(f'<a href="#{sid}">{esc(name)}</a>' for sid, name in SECTIONS)
+    sections = "".join(
+        f'<section id="{sid}"><h2>{esc(name)}</h2>{bodies.get(sid, "")}</section>'
+        for sid, name in SECTIONS
+    )
+    who = ", ".join(subjects)
+    return (
+        f'<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">'
+        f'<meta name="viewport" content="width=device-width, initial-scale=1">'
+        f"<title>{esc(title)}</title><style>{CSS}</style></head><body>"
+        f"<header><h1>{esc(title)}</h1><p>subjects: {esc(who)} · sts-pipeline {esc(__version__)} · "
+        f"thesis reference: OSC of a planar four-link model (chapters 3-6)</p></header>"
+        f"<nav>{nav}</nav><main>{sections}</main></body></html>\n"
+    )

@@ -1,0 +1,647 @@
+"""The sections of the page about the data: at a glance, subjects, measurement, contact,
+inverse dynamics, the comparison table and the provenance; ``SECTION_BODIES`` lists every
+section's function (the runs' sections are in ``run_sections``).
+
+Each function takes the ``Context`` and returns its section's HTML; figures are added to
+the context's figure plan and appear as placeholders until the plan has run.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import hashlib
+import math
+import shutil
+from collections.abc import Callable, Mapping
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from sts_pipeline import __version__
+from sts_pipeline.report.collect import SubjectData
+from sts_pipeline.report.context import Context
+from sts_pipeline.report.html import comparison_table_html, esc, fmt, skip_html, table
+from sts_pipeline.report.motion import column, max_angle_diff
+from sts_pipeline.report.summary import lookup, reduce_max, thesis_row_for
+
+
+def glance(ctx: Context) -> str:
+    from sts_pipeline.report import figures as rf
+
+    parts = [
+        "<p>How well each method reproduces the measured rise, at what cost, and how "
+        "that compares with the thesis. Green cells meet the thesis's reported figure for "
+        "the same method, red cells do not (peak torques are not judged).</p>"
+    ]
+    items = []
+    ok = ctx.summary[ctx.summary["status"] == "ok"]
+    for row in ok.to_dict("records"):
+        ref = thesis_row_for(row)
+        if ref is None or row["method"] == "baseline":
+            continue
+        bits = []
+        for col, name, scale, unit in (
+            ("angle_err_max_rad", "link angles", 180 / math.pi, "deg"),
+            ("head_pos_err_max_m", "head position", 1e3, "mm"),
+            ("head_x_dev_max_m", "head x deviation", 1e3, "mm"),
+            ("head_phi_err_max_rad", "orientation", 180 / math.pi, "deg"),
+        ):
+            v, rv = row.get(col), ref.get(col)
+            if rv is None or v is None or not np.isfinite(v):
+                continue
+            mark = "✔" if v <= rv * (1 + 1e-9) else "✘"
+            bits.append(f"{name} {fmt(scale * v)} {unit} (thesis {fmt(scale * rv)}) {mark}")
+        if bits:
+            items.append(
+                f"<li><b>{esc(row['variant'])}</b> ({esc(row['trial'])}): "
+                f"{esc('; '.join(bits))}</li>"
+            )
+    items += _glance_extras(ctx, ok)
+    n_skip = int((ctx.summary["status"].isin(["skipped", "missing", "failed"])).sum())
+    if items:
+        parts.append(f'<ul class="glance">{"".join(items)}</ul>')
+    if n_skip:
+        parts.append(
+            skip_html(
+                f"{n_skip} run(s) have no result; see the "
+                "comparison table and 'Subjects and data' for the reasons."
+            )
+        )
+    parts.append(comparison_table_html(ctx.summary, compact=True))
+    if len(ok):
+        parts.append(
+            ctx.fig(
+                "glance_comparison.png",
+                "Maximum link-angle error, maximum head-position error and "
+                "compute time of every method that produced a result.",
+                lambda p: rf.comparison_bars(ok, p),
+            )
+        )
+    parts.append('<p>Full table: <a href="summary.csv">summary.csv</a> (SI units, radians).</p>')
+    return "".join(parts)
+
+
+def _glance_extras(ctx: Context, ok: pd.DataFrame) -> list[str]:
+    """One-line findings for the QP, the what-if, the baseline and the compute time."""
+    deg = 180 / math.pi
+    items = []
+    for row in ok.to_dict("records"):
+        where = f" ({esc(row['trial'])})"
+        angle = row.get("angle_err_max_rad", math.nan)
+        if row["method"] == "qp":
+            base = ctx.outcome_of(row, "one_inertia_analytic")
+            mine = ctx.outcome_of(row, f"{row['approach']}_{row['posture']}_qp")
+            if base is not None and mine is not None:
+                d = max_angle_diff(base.table, mine.table)
+                items.append(
+                    f"<li><b>{esc(row['variant'])}</b>{where}: max |Δφ| against the analytic "
+                    f"controller {fmt(deg * d)} deg (inactive torque bounds); "
+                    f"{fmt(row.get('compute_time_s'))} s</li>"
+                )
+        elif row["method"] == "qp_limit":
+            base = ctx.outcome_of(row, "one_inertia_analytic")
+            base_angle = (
+                reduce_max(lookup(base.summary, "angle_err_max_rad"))
+                if base is not None and base.summary is not None
+                else math.nan
+            )
+            mark = "✔" if angle <= math.radians(2.0) else "✘"
+            items.append(
+                f"<li><b>{esc(row['variant'])}</b>{where}: max link-angle error "
+                f"{fmt(deg * angle)} deg (thesis 2) {mark} (analytic controller, no joint "
+                "limits: "
+                f"{fmt(deg * base_angle)} deg), "
+                f"head error max {fmt(1000 * row.get('head_pos_err_max_m', math.nan))} mm"
+                "</li>"
+            )
+        elif row["method"] == "qp_whatif":
+            verdict = (
+                "does not reproduce the measured rise"
+                if np.isfinite(angle) and angle > math.radians(45.0)
+                else "still follows the measured rise"
+            )
+            items.append(
+                f"<li><b>{esc(row['variant'])}</b>{where}: {verdict} (max link-angle error "
+                f"{fmt(deg * angle)} deg, peak knee torque "
+                f"{fmt(row.get('peak_tau_knee_Nm_per_side'))} N·m per side)</li>"
+            )
+        elif row["method"] == "baseline":
+            items.append(
+                f"<li><b>{esc(row['variant'])}</b>{where}: cost {fmt(row.get('cost_initial'))}"
+                f" → {fmt(row.get('cost_final'))} over {fmt(row.get('n_iterations'))} "
+                f"iteration(s) (thesis 8.7756e5 → 8.0016e5 over 32), max link-angle error "
+                f"{fmt(deg * angle)} deg, {fmt(row.get('compute_time_s'))} s</li>"
+            )
+    osc = ok[ok["method"] == "osc"]["compute_time_s"].to_numpy(dtype=float)
+    osc = osc[np.isfinite(osc)]
+    if osc.size:
+        items.append(
+            f"<li><b>Compute time</b>: OSC forward simulations {fmt(osc.min())}-"
+            f"{fmt(osc.max())} s each (thesis, MATLAB: 42 s approach one, 33 s approach "
+            "two)</li>"
+        )
+    return items
+
+
+def data(ctx: Context) -> str:
+    parts = []
+    for s in ctx.subjects:
+        parts.append(f"<h3>Subject {esc(s.name)}</h3>")
+        c = s.settings  # as the sagittal stage recorded them in the events JSON
+        mass = (s.model or {}).get("mass_kg", c.get("body_mass_kg"))
+        height = (s.model or {}).get("height_m", c.get("height_m"))
+        parts.append(
+            table(
+                [
+                    "height [m]",
+                    "mass [kg]",
+                    "foot length [m]",
+                    "chair height [m]",
+                    "head offset [m]",
+                    "chair plate",
+                    "feet plate",
+                ],
+                [
+                    [
+                        "" if height is None else height,
+                        "" if mass is None else mass,
+                        c.get("foot_length_m", ""),
+                        c.get("chair_height_m", ""),
+                        c.get("head_offset_m", ""),
+                        _plate(c, "chair_plate"),
+                        _plate(c, "feet_plate"),
+                    ]
+                ],
+                left=0,
+            )
+        )
+        if s.model:
+            segs = s.model.get("segments", [])
+            parts.append("<p>Subject model (Winter anthropometry, thesis Table 3.1 analogue):</p>")
+            parts.append(
+                table(
+                    [
+                        "segment",
+                        "length [m]",
+                        "mass [kg] (both sides)",
+                        "COM from lower joint s_i [m]",
+                        "radius of gyration [m]",
+                        "inertia [kg·m²]",
+                    ],
+                    [
+                        [
+                            g.get("name", ""),
+                            fmt(g.get("length_m")),
+                            fmt(g.get("mass_kg")),
+                            fmt(g.get("com_m")),
+                            fmt(g.get("radius_of_gyration_m")),
+                            fmt(g.get("inertia_kg_m2")),
+                        ]
+                        for g in segs
+                    ],
+                )
+            )
+            extra = {k: s.model.get(k) for k in ("b_x_m", "b_y_m", "ankle_height_m")}
+            parts.append(
+                "<p class='muted'>"
+                + esc(", ".join(f"{k} = {fmt(v)}" for k, v in extra.items()))
+                + "</p>"
+            )
+        rows = []
+        for t in s.trials.values():
+            meta, ev = t.meta or {}, t.events or {}
+            rows.append(
+                [
+                    t.name,
+                    meta.get("source_file", ""),
+                    meta.get("format", ""),
+                    fmt(meta.get("marker_rate_hz")),
+                    fmt(meta.get("analog_rate_hz")),
+                    fmt(meta.get("duration_s")),
+                    fmt(ev.get("seat_off_s")),
+                    ev.get("seat_off_method", ""),
+                    len(ev.get("rises") or []),
+                    (
+                        esc(
+                            "; ".join(
+                                [
+                                    *(ev.get("warnings") or []),
+                                ]
+                            )
+                        ),
+                        "l",
+                    ),
+                ]
+            )
+        parts.append(
+            table(
+                [
+                    "trial",
+                    "source",
+                    "format",
+                    "marker rate [Hz]",
+                    "analog rate [Hz]",
+                    "duration [s]",
+                    "seat-off [s]",
+                    "seat-off method",
+                    "rises",
+                    "warnings",
+                ],
+                rows,
+                left=3,
+            )
+        )
+        parts.append("<p>Stages for this subject (✔ ran; otherwise why not):</p>")
+        parts.append(stage_table(ctx, s))
+    return "".join(parts)
+
+
+def _plate(settings: Mapping[str, Any], key: str) -> str:
+    if key not in settings:
+        return ""
+    return "none" if settings[key] is None else str(settings[key])
+
+
+def stage_table(ctx: Context, s: SubjectData) -> str:
+    """Which stage ran for which trial of a subject, and why not."""
+    rows = []
+    for t in s.trials.values():
+        inv_js = t.invdyn_summary or {}
+        forces = inv_js.get("forces_available") or {}
+        if t.invdyn is None:
+            inv_cell = t.reasons.get("invdyn", "missing")
+        else:
+            bits = ["✔"]
+            if forces.get("chair_measured") is False or "e1/e3" in t.reasons:
+                bits.append("no measured chair force")
+            if forces.get("feet") is False:
+                bits.append("no foot plate (no eq. 5.4 toe torque, no whole-body check)")
+            inv_cell = "; ".join(bits)
+        runs = [o for o in ctx.outcomes if o.subject == s.name and o.trial == t.name]
+        sim = [o for o in runs if o.method.key != "baseline"]
+        base = [o for o in runs if o.method.key == "baseline"]
+        if t.name not in s.simulate_trials:
+            sim_cell = base_cell = (
+                ctx.collected.skips.reason("simulate", s.name, t.name) or "no output"
+            )
+        else:
+            n_ok = sum(o.status == "ok" for o in sim)
+            bad = [f"{o.method.key}: {o.status}" for o in sim if o.status != "ok"]
+            sim_cell = f"{n_ok} of {len(sim)} runs found" + (f" ({'; '.join(bad)})" if bad else "")
+            base_cell = (
+                ctx.collected.skips.reason("baseline", s.name, t.name) or "no output"
+                if not base
+                else "✔"
+                if base[0].status == "ok"
+                else f"{base[0].status}: {base[0].reason}"
+            )
+        ingest = "✔" if t.meta else (t.reasons.get("sagittal") or "missing")
+        rows.append(
+            [
+                t.name,
+                ingest,
+                "✔" if t.sagittal is not None else t.reasons.get("sagittal", "missing"),
+                "✔" if s.model else s.reasons.get("model", "missing"),
+                "✔" if "contact" not in s.reasons else s.reasons["contact"],
+                inv_cell,
+                sim_cell,
+                base_cell,
+            ]
+        )
+    return table(
+        ["trial", "ingest", "sagittal", "model", "contact", "invdyn", "simulate", "baseline"],
+        [[(esc(c), "l") for c in r] for r in rows],
+        left=8,
+    )
+
+
+def measurement(ctx: Context) -> str:
+    from sts_pipeline.report import figures as rf
+
+    parts = []
+    for s in ctx.subjects:
+        trials = [
+            (t.name, t.sagittal, t.seat_off_s) for t in s.trials.values() if t.sagittal is not None
+        ]
+        if not trials:
+            parts.append(skip_html(f"{s.name}: no sagittal table"))
+            continue
+        lengths = {}
+        for g in (s.model or {}).get("segments", []):
+            if g.get("name") in ("shank", "thigh"):
+                lengths[g["name"]] = float(g["length_m"])
+        parts.append(f"<h3>{esc(s.name)}</h3>")
+        parts.append(
+            ctx.fig(
+                f"{s.name}_segment_lengths.png",
+                "Frame-by-frame thigh and shank lengths (L/R mean of the joint centres) of "
+                "every "
+                "trial, aligned at seat-off, with the model's mean length (thesis fig. 3.4). "
+                "The "
+                "variation is soft-tissue artefact and marker noise.",
+                lambda p, tr=trials, ln=lengths: rf.segment_lengths(tr, ln, p),
+            )
+        )
+        parts.append(
+            ctx.fig(
+                f"{s.name}_measured_angles.png",
+                "Measured link angles φ1..φ4 (absolute, from the downward vertical) of every "
+                "trial, "
+                "aligned at seat-off.",
+                lambda p, tr=trials: rf.measured_angles(tr, p),
+            )
+        )
+    return "".join(parts)
+
+
+def contact(ctx: Context) -> str:
+    from sts_pipeline.report import figures as rf
+
+    parts = []
+    for s in ctx.subjects:
+        parts.append(f"<h3>{esc(s.name)}</h3>")
+        if "contact" in s.reasons:
+            parts.append(skip_html(f"contact skipped: {s.reasons['contact']}"))
+            continue
+        g, kv, mean = (
+            s.contact.get("gaussian") or {},
+            s.contact.get("kelvin_voigt") or {},
+            s.contact.get("mean"),
+        )
+        rows = []
+        for label, block in (
+            ("Gaussian (gauss5)", g),
+            ("Kelvin-Voigt (Mooney-Rivlin)", kv),
+            ("thesis parameters on our data", g.get("reference_thesis") or {}),
+        ):
+            for direction in ("vertical", "horizontal"):
+                d = block.get(direction) or {}
+                if not d:
+                    continue
+                rows.append(
+                    [
+                        label,
+                        direction,
+                        fmt(d.get("rmse_N")),
+                        fmt(d.get("rmse_pct_bw")),
+                        fmt(d.get("r2")),
+                        " – ".join(fmt(float(v)) for v in d["fitted_range"])
+                        if d.get("fitted_range")
+                        else "–",
+                    ]
+                )
+        if rows:
+            parts.append(
+                table(
+                    [
+                        "model",
+                        "direction",
+                        "RMSE [N]",
+                        "RMSE [% BW]",
+                        "R² [-]",
+                        "fitted range [-]",
+                    ],
+                    rows,
+                    left=2,
+                )
+            )
+        if mean is not None and s.model is not None:
+            curves_t, curves_r = _contact_models(s, mean)
+            bw = s.body_weight_n
+            parts.append(
+                ctx.fig(
+                    f"{s.name}_contact_time.png",
+                    "Mean chair force over the trials (± SD) with the fitted contact laws, "
+                    "and the "
+                    "stretch ratio λ and displacement ratio η with their rates, aligned at "
+                    "seat-off "
+                    "(thesis fig. 3.11, 3.14).",
+                    lambda p, m=mean, c=curves_t, w=bw: rf.contact_time(m, c, w, p),
+                )
+            )
+            parts.append(
+                ctx.fig(
+                    f"{s.name}_contact_ratio.png",
+                    "Chair force over λ (vertical) and η (horizontal) until seat-off: "
+                    "measured mean ± "
+                    "SD and the laws (thesis fig. 3.12, 3.15-3.17).",
+                    lambda p, m=mean, c=curves_r, w=bw: rf.contact_ratio(m, c, w, p),
+                )
+            )
+        figs = s.contact.get("figures") or []
+        if figs:
+            dest = ctx.plan.out_dir / "figures"
+            dest.mkdir(parents=True, exist_ok=True)
+            blocks = []
+            for f in figs:
+                name = f"{s.name}_contact_stage_{f.name}"
+                shutil.copyfile(f, dest / name)
+                blocks.append(
+                    f'<figure><img src="figures/{esc(name)}" alt="{esc(f.stem)}">'
+                    f"<figcaption>{esc(f.stem)}</figcaption></figure>"
+                )
+            parts.append(
+                f"<details><summary>Figures written by the contact stage ({len(figs)})"
+                f"</summary>{''.join(blocks)}</details>"
+            )
+    return "".join(parts)
+
+
+def _contact_models(s: SubjectData, mean: pd.DataFrame):
+    """Laws evaluated on the mean ratios (over time) and on a ratio grid."""
+    from sts_pipeline.model.contact_geometry import ContactGeometry
+    from sts_pipeline.model.contact_laws import (
+        THESIS_GAUSSIAN,
+        GaussianContact,
+        KelvinVoigtContact,
+    )
+
+    lam = mean["lambda_mean"].to_numpy(dtype=float)
+    eta = mean["eta_mean"].to_numpy(dtype=float)
+    dlam = column(mean, "dlambda_mean_1_s")
+    deta = column(mean, "deta_mean_1_s")
+    before = mean["time_from_seat_off_s"].to_numpy() <= 0
+    lg = np.linspace(np.nanmin(lam[before]), 1.05, 200)
+    eg = np.linspace(np.nanmin(eta[before]), 1.05, 200)
+    over_time: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    over_ratio: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}
+    gjson = s.contact.get("gaussian")
+    if gjson:
+        gc = GaussianContact.from_json_dict(gjson)
+        over_time["Gaussian fit"] = gc.forces_from_ratios(lam, eta)
+        fx, _ = gc.forces_from_ratios(lg, eg)
+        _, fy = gc.forces_from_ratios(lg, eg)
+        over_ratio["Gaussian fit"] = (lg, fy, eg, fx)
+    kjson = s.contact.get("kelvin_voigt")
+    geom_json = (kjson or {}).get("contact_geometry") or (s.model or {}).get("contact_geometry")
+    if kjson and geom_json and dlam is not None and deta is not None:
+        kc = KelvinVoigtContact.from_json_dict(kjson)
+        geom = ContactGeometry.from_json_dict(geom_json)
+        fx_kv, fy_kv = kc.forces_from_ratios(lam, eta, dlam, deta, geom)
+        over_time["Kelvin-Voigt fit"] = (fx_kv, fy_kv)
+        over_ratio["Kelvin-Voigt fit (mean rates)"] = (
+            lam[before],
+            fy_kv[before],
+            eta[before],
+            fx_kv[before],
+        )
+    tx, ty = THESIS_GAUSSIAN.forces_from_ratios(lg, eg)
+    over_ratio["thesis Gaussian (Tables 3.4-3.5)"] = (lg, ty, eg, tx)
+    return over_time, over_ratio
+
+
+def invdyn(ctx: Context) -> str:
+    from sts_pipeline.report import figures as rf
+
+    parts = [
+        "<p>Inverse dynamics of the measured motion with the measured and with the "
+        "modelled (Gaussian) chair force; e1 = measured - modelled (thesis fig. 5.8-5.10). "
+        "Torques are physical joint torques per side, extension positive.</p>"
+    ]
+    for s in ctx.subjects:
+        for tname in s.simulate_trials:
+            t = s.trials.get(tname)
+            if t is None:
+                continue
+            parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
+            if t.invdyn is None:
+                parts.append(skip_html(f"inverse dynamics: {t.reasons.get('invdyn', 'missing')}"))
+                continue
+            if "e1/e3" in t.reasons:
+                parts.append(skip_html(t.reasons["e1/e3"]))
+            js = t.invdyn_summary or {}
+            facts = []
+            if js.get("residual_rms_N") is not None:
+                facts.append(
+                    f"whole-body residual RMS {fmt(js.get('residual_rms_N'))} N "
+                    f"({fmt(js.get('residual_rms_pct_bw'))} % BW)"
+                )
+            e1 = js.get("e1_rms_Nm_per_side")
+            if isinstance(e1, Mapping):
+                facts.append(
+                    "RMS e1 per side: " + ", ".join(f"{k} {fmt(v)} N·m" for k, v in e1.items())
+                )
+            if facts:
+                parts.append(f"<p>{esc('; '.join(facts))}</p>")
+            notes = [str(n) for n in js.get("notes") or []]
+            if notes:
+                parts.append("<ul>" + "".join(f"<li>{esc(n)}</li>" for n in notes) + "</ul>")
+            inv, so, bw = t.invdyn, t.seat_off_s, s.body_weight_n
+            parts.append(
+                ctx.fig(
+                    f"{s.name}_{tname}_chair_forces.png",
+                    "Chair reaction on the body, measured and modelled.",
+                    lambda p, i=inv, w=bw, so=so: rf.chair_forces(i, w, so, p),
+                )
+            )
+            parts.append(
+                ctx.fig(
+                    f"{s.name}_{tname}_invdyn.png",
+                    "Joint torques per side from inverse dynamics with the measured and the "
+                    "modelled "
+                    "chair force (left) and their difference e1 (right); dotted line: "
+                    "seat-off.",
+                    lambda p, i=inv, so=so: rf.invdyn_torques(i, so, p),
+                )
+            )
+    return "".join(parts)
+
+
+def comparison(ctx: Context) -> str:
+    parts = [
+        "<p>One row per run found (its JSON, a skip entry or a failed job's log), and the thesis's "
+        "reported figures (italic rows) where it gives them. Also in "
+        '<a href="summary.csv">summary.csv</a> (SI units, radians, empty where no value '
+        "exists; <code>metrics_source</code> says whether a value comes from the stage's "
+        "JSON or was recomputed by the report from the time series).</p>",
+        comparison_table_html(ctx.summary),
+    ]
+    notes = [[r["variant"], r["note"]] for r in ctx.summary.to_dict("records") if r["note"]]
+    if notes:
+        parts.append(
+            "<h3>Thesis reference rows</h3>" + table(["row", "thesis figure"], notes, left=2)
+        )
+    return "".join(parts)
+
+
+def provenance(ctx: Context) -> str:
+    """Package version, the report's inputs and their hashes, unreadable files, failed figures."""
+    logs = ctx.results.logs
+    parts = [
+        f"<p>Report written by sts-pipeline {esc(__version__)} on "
+        f"{esc(_dt.datetime.now(_dt.UTC).strftime('%Y-%m-%d %H:%M UTC'))} from results "
+        f"<code>{esc(ctx.results.root)}</code>"
+        + (f" and job logs <code>{esc(logs)}</code>" if logs is not None else "")
+        + ".</p>"
+    ]
+    skip_rows = [
+        [str(p), f"{hashlib.sha256(p.read_bytes()).hexdigest()[:16]}…"]
+        for p in ctx.skipped_files
+        if p.is_file()
+    ]
+    if skip_rows:
+        parts.append("<p>Skip files (--skipped):</p>" + table(["file", "sha256"], skip_rows))
+    versions: dict[str, list[str]] = {}
+    rows = []
+    for path, data in sorted(ctx.results.json_cache.items()):
+        if not data:
+            continue
+        prov = data.get("provenance") or {}
+        v = prov.get("package_version", "?")
+        versions.setdefault(str(v), []).append(ctx.results.rel(path))
+        for inp, digest in (prov.get("inputs") or {}).items():
+            rows.append([ctx.results.rel(path), inp, f"{str(digest)[:16]}…", v])
+    if len(versions) > 1:
+        parts.append(
+            skip_html(
+                "stage outputs come from different package versions: "
+                + ", ".join(f"{k} ({len(v)} files)" for k, v in versions.items())
+            )
+        )
+    elif versions:
+        parts.append(
+            f"<p>All {sum(len(v) for v in versions.values())} stage JSONs were written by "
+            f"package version {esc(next(iter(versions)))}.</p>"
+        )
+    if ctx.results.errors:
+        parts.append(
+            skip_html(
+                "unreadable files: " + "; ".join(f"{k}: {v}" for k, v in ctx.results.errors.items())
+            )
+        )
+    parts.append(
+        f"<details><summary>Input hashes of every stage output ({len(rows)})</summary>"
+        + table(["stage output", "input", "sha256", "package"], rows, left=2)
+        + "</details>"
+    )
+    if ctx.plan.failed:
+        parts.append(
+            skip_html(
+                "figures that failed: " + "; ".join(f"{k}: {v}" for k, v in ctx.plan.failed.items())
+            )
+        )
+    return "".join(parts)
+
+
+def section_bodies() -> dict[str, Callable[[Context], str]]:
+    """Section id (``html.SECTIONS``) -> the function writing its body."""
+    from sts_pipeline.report import run_sections as runs
+
+    return {
+        "glance": glance,
+        "data": data,
+        "measurement": measurement,
+        "contact": contact,
+        "invdyn": invdyn,
+        "posture": runs.posture,
+        "approach-one": lambda ctx: runs.approach(ctx, "one"),
+        "approach-two": lambda ctx: runs.approach(ctx, "two"),
+        "torques": runs.torques,
+        "sequences": runs.sequences,
+        "qp": runs.qp,
+        "triple": runs.triple,
+        "baseline": runs.baseline,
+        "comparison": comparison,
+        "provenance": provenance,
+    }
