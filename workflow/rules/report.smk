@@ -1,3 +1,4 @@
+# The report reads the results tree only (no config): its inputs are every output it shows.
 rule report:
     input:
         all_models,
@@ -23,7 +24,5 @@ rule report:
     params:
         results=results_root,
         out=output_folder,
-        config=config_file,
     shell:
-        "sts report --results {params.results} --config {params.config} "
-        "--out {params.out} > {log} 2>&1"
+        "sts report --results '{params.results}' --out '{params.out}' --logs logs > '{log}' 2>&1"
