@@ -193,15 +193,16 @@ def test_baseline_reference_is_cut_to_the_same_window(tmp_path):
 
 def test_report_shows_a_recorded_divergence_with_its_time(tmp_path):
     """The report's reading of a --record-failure output: failed, 'diverged at t = ... s'."""
-    from sts_pipeline.report import Loaded, SkipRegistry, _outcome, method_from_key
+    from sts_pipeline.report.collect import Results, SkipRegistry, read_run
 
     argv = _write_inputs(tmp_path, _rises((0.5, 2.0)), 0)
     out = tmp_path / "res" / "simulate" / "S" / "T" / "one_inertia_analytic.parquet"
     common = [*argv, "--t-end-s", "3.0", "--max-rate-rad-s", "0.5", "--record-failure"]
     assert main([*common, "--out", str(out)]) == 0
     s = json.loads(out.with_suffix(".json").read_text())
-    o = _outcome(Loaded(tmp_path / "res"), SkipRegistry(), "S", "T",
-                 method_from_key("one_inertia_analytic"))  # fmt: skip
+    o = read_run(Results(tmp_path / "res"), SkipRegistry(), stage="simulate", subject="S",
+                 trial="T", key="one_inertia_analytic")  # fmt: skip
+    assert o is not None and o.method.key == "one_inertia_analytic"
     assert o.status == "failed"
     assert o.reason.startswith(f"diverged at t = {s['failure_time_s']:.3f} s")
     assert o.table is not None and len(o.table) == len(pd.read_parquet(out)) > 0
