@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -11,7 +11,7 @@ from typing import Any
 import pandas as pd
 
 from sts_pipeline.methods import THESIS_POSTURE
-from sts_pipeline.report.collect import Collected, Outcome, Results, SubjectData
+from sts_pipeline.report.collect import Collected, Outcome, Results, SubjectData, TrialData
 from sts_pipeline.report.html import FigurePlan, skip_html
 
 
@@ -43,6 +43,19 @@ class Context:
     @property
     def outcomes(self) -> Sequence[Outcome]:
         return self.collected.outcomes
+
+    def simulated_trials(self) -> Iterator[tuple[SubjectData, str, TrialData | None]]:
+        """(subject, trial name, its data) of every trial with a run, subject by subject."""
+        for s in self.subjects:
+            for name in s.simulate_trials:
+                yield s, name, s.trials.get(name)
+
+    def runs_of(self, key: str) -> Iterator[tuple[SubjectData, str, TrialData | None, Outcome]]:
+        """(subject, trial name, its data, the run) of every trial with the run ``key``."""
+        for s, name, t in self.simulated_trials():
+            o = self.runs(s.name, name).get(key)
+            if o is not None:
+                yield s, name, t, o
 
     def runs(self, subject: str, trial: str) -> dict[str, Outcome]:
         """The runs of one trial by method key."""

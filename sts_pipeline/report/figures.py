@@ -86,6 +86,14 @@ def _mark_seat_off(ax, seat_off_s: float | None) -> None:
         ax.axvline(seat_off_s, color="0.6", linewidth=0.9, linestyle=":")
 
 
+def _finish_over_time(fig, axes, path: Path) -> None:
+    """Time axis labels under the bottom row, one legend, write the file."""
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    _legend_once(fig, axes)
+    _save(fig, path)
+
+
 def _legend_once(fig, axes) -> None:
     """One legend above the panels, from every labelled line (no duplicates)."""
     handles, labels = [], []
@@ -363,10 +371,7 @@ def posture_comparison(
             _mark_seat_off(a, seat_off_s)
         ax.set_ylabel(f"{LINK_LABEL[i]} [deg]")
         ax_e.set_ylabel("error [deg]")
-    axes[-1, 0].set_xlabel("time [s]")
-    axes[-1, 1].set_xlabel("time [s]")
-    _legend_once(fig, axes)
-    _save(fig, path)
+    _finish_over_time(fig, axes, path)
 
 
 def kinematics(
@@ -431,10 +436,7 @@ def head_tracking(sim: pd.DataFrame, seat_off_s: float | None, path: Path) -> No
             _mark_seat_off(a, seat_off_s)
         ax.set_ylabel(f"{name} [{unit}]")
         ax_e.set_ylabel(f"error [{unit}]")
-    axes[-1, 0].set_xlabel("time [s]")
-    axes[-1, 1].set_xlabel("time [s]")
-    _legend_once(fig, axes)
-    _save(fig, path)
+    _finish_over_time(fig, axes, path)
 
 
 def torques(
@@ -518,10 +520,7 @@ def torques(
             _mark_seat_off(a, seat_off_s)
         ax.set_ylabel(f"{JOINT_LABEL[j]}\n[N·m per side]")
         ax_e.set_ylabel("error [N·m per side]")
-    axes[-1, 0].set_xlabel("time [s]")
-    axes[-1, 1].set_xlabel("time [s]")
-    _legend_once(fig, axes)
-    _save(fig, path)
+    _finish_over_time(fig, axes, path)
 
 
 def generalised_forces(sims: Mapping[str, pd.DataFrame], path: Path) -> None:

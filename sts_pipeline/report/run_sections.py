@@ -66,65 +66,61 @@ def posture(ctx: Context) -> str:
         "<p>Link angles with each posture pseudo-inverse (thesis fig. 5.3 for approach "
         "one, fig. 5.12 for approach two); grey: the measured reference.</p>"
     ]
-    for s in ctx.subjects:
-        for tname in s.simulate_trials:
-            t = s.trials.get(tname)
-            runs = ctx.runs(s.name, tname)
-            for approach in ("one", "two"):
-                sel = {
-                    o.method.posture: o
-                    for o in runs.values()
-                    if o.method.family == "osc" and o.method.approach == approach
-                }
-                if not sel:
-                    continue
-                parts.append(
-                    f"<h3>{esc(s.name)} / {esc(tname)}: {esc(APPROACH_LABEL[approach])}</h3>"
+    for s, tname, t in ctx.simulated_trials():
+        runs = ctx.runs(s.name, tname)
+        for approach in ("one", "two"):
+            sel = {
+                o.method.posture: o
+                for o in runs.values()
+                if o.method.family == "osc" and o.method.approach == approach
+            }
+            if not sel:
+                continue
+            parts.append(f"<h3>{esc(s.name)} / {esc(tname)}: {esc(APPROACH_LABEL[approach])}</h3>")
+            tables = {
+                POSTURE_LABEL.get(p, p): o.table
+                for p, o in sel.items()
+                if o.status == "ok" and o.table is not None
+            }
+            for o in sel.values():
+                if o.status != "ok":
+                    parts.append(ctx.status_line(o, ""))
+            rows = []
+            for p, o in sel.items():
+                r = ctx.row(o)
+                rows.append(
+                    [
+                        POSTURE_LABEL.get(p, p),
+                        *(
+                            fmt(180 / math.pi * r.get(c, math.nan))
+                            for c in ("angle_err_max_rad", "angle_err_rms_rad")
+                        ),
+                        fmt(1e3 * r.get("head_pos_err_max_m", math.nan)),
+                    ]
                 )
-                tables = {
-                    POSTURE_LABEL.get(p, p): o.table
-                    for p, o in sel.items()
-                    if o.status == "ok" and o.table is not None
-                }
-                for o in sel.values():
-                    if o.status != "ok":
-                        parts.append(ctx.status_line(o, ""))
-                rows = []
-                for p, o in sel.items():
-                    r = ctx.row(o)
-                    rows.append(
-                        [
-                            POSTURE_LABEL.get(p, p),
-                            *(
-                                fmt(180 / math.pi * r.get(c, math.nan))
-                                for c in ("angle_err_max_rad", "angle_err_rms_rad")
-                            ),
-                            fmt(1e3 * r.get("head_pos_err_max_m", math.nan)),
-                        ]
-                    )
+            parts.append(
+                table(
+                    [
+                        "posture inverse",
+                        "max angle err. [deg]",
+                        "RMS angle err. [deg]",
+                        "head pos. err. [mm]",
+                    ],
+                    rows,
+                )
+            )
+            if tables and t is not None and t.sagittal is not None:
                 parts.append(
-                    table(
-                        [
-                            "posture inverse",
-                            "max angle err. [deg]",
-                            "RMS angle err. [deg]",
-                            "head pos. err. [mm]",
-                        ],
-                        rows,
+                    ctx.fig(
+                        f"{s.name}_{tname}_posture_{approach}.png",
+                        f"{APPROACH_LABEL[approach]}: link angles per posture "
+                        f"pseudo-inverse "
+                        "(left) and their error against the reference (right).",
+                        lambda p, r=t.sagittal, tb=tables, so=t.seat_off_s: rf.posture_comparison(
+                            r, tb, so, p
+                        ),
                     )
                 )
-                if tables and t is not None and t.sagittal is not None:
-                    parts.append(
-                        ctx.fig(
-                            f"{s.name}_{tname}_posture_{approach}.png",
-                            f"{APPROACH_LABEL[approach]}: link angles per posture "
-                            f"pseudo-inverse "
-                            "(left) and their error against the reference (right).",
-                            lambda p, r=t.sagittal, tb=tables, so=t.seat_off_s: (
-                                rf.posture_comparison(r, tb, so, p)
-                            ),
-                        )
-                    )
     return "".join(parts)
 
 
@@ -134,57 +130,55 @@ def approach(ctx: Context, approach: str) -> str:
         f"<p>{esc(APPROACH_LABEL[approach])} with the thesis's posture inverse "
         f"({esc(POSTURE_LABEL[THESIS_POSTURE[approach]])}) where it ran (thesis {thesis}).</p>"
     ]
-    for s in ctx.subjects:
-        for tname in s.simulate_trials:
-            t = s.trials.get(tname)
-            o = ctx.chosen(s.name, tname, approach)
-            parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
-            if o is None or t is None or t.sagittal is None:
-                parts.append(skip_html(f"{APPROACH_LABEL[approach]}: no successful run"))
-                continue
-            r = ctx.row(o)
-            parts.append(
-                f"<p><b>{esc(o.method.label)}</b>: max link-angle error "
-                f"{fmt(180 / math.pi * r.get('angle_err_max_rad', math.nan))} deg, head "
-                f"position {fmt(1e3 * r.get('head_pos_err_max_m', math.nan))} mm, "
-                f"orientation {fmt(180 / math.pi * r.get('head_phi_err_max_rad', math.nan))} "
-                f"deg, simulation {fmt(r.get('compute_time_s', math.nan))} s.</p>"
+    for s, tname, t in ctx.simulated_trials():
+        o = ctx.chosen(s.name, tname, approach)
+        parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
+        if o is None or t is None or t.sagittal is None:
+            parts.append(skip_html(f"{APPROACH_LABEL[approach]}: no successful run"))
+            continue
+        r = ctx.row(o)
+        parts.append(
+            f"<p><b>{esc(o.method.label)}</b>: max link-angle error "
+            f"{fmt(180 / math.pi * r.get('angle_err_max_rad', math.nan))} deg, head "
+            f"position {fmt(1e3 * r.get('head_pos_err_max_m', math.nan))} mm, "
+            f"orientation {fmt(180 / math.pi * r.get('head_phi_err_max_rad', math.nan))} "
+            f"deg, simulation {fmt(r.get('compute_time_s', math.nan))} s.</p>"
+        )
+        parts.append(detail_table(o.summary or {}, approach))
+        sim, so = o.table, t.seat_off_s
+        own = run_reference(sim)
+        ref = own if own is not None else t.sagittal
+        stem = f"{s.name}_{tname}_{o.method.key}"
+        parts.append(
+            ctx.fig(
+                f"{stem}_kinematics.png",
+                "Link angles, angular velocities and accelerations: reference "
+                "(ref., dashed) and forward simulation (dir.). "
+                + (
+                    "Reference: the run's own phi_ref columns (the measured angles as "
+                    "the controller tracks them), rates and accelerations by central "
+                    "differences."
+                    if own is not None
+                    else "Reference: the sagittal table's angles, rates, accelerations."
+                ),
+                lambda p, r=ref, m=sim, so=so: rf.kinematics(r, m, so, p, errors=False),
             )
-            parts.append(detail_table(o.summary or {}, approach))
-            sim, so = o.table, t.seat_off_s
-            own = run_reference(sim)
-            ref = own if own is not None else t.sagittal
-            stem = f"{s.name}_{tname}_{o.method.key}"
-            parts.append(
-                ctx.fig(
-                    f"{stem}_kinematics.png",
-                    "Link angles, angular velocities and accelerations: reference "
-                    "(ref., dashed) and forward simulation (dir.). "
-                    + (
-                        "Reference: the run's own phi_ref columns (the measured angles as "
-                        "the controller tracks them), rates and accelerations by central "
-                        "differences."
-                        if own is not None
-                        else "Reference: the sagittal table's angles, rates, accelerations."
-                    ),
-                    lambda p, r=ref, m=sim, so=so: rf.kinematics(r, m, so, p, errors=False),
-                )
+        )
+        parts.append(
+            ctx.fig(
+                f"{stem}_kinematics_err.png",
+                "Errors simulation - reference of the link angles, rates and accelerations.",
+                lambda p, r=ref, m=sim, so=so: rf.kinematics(r, m, so, p, errors=True),
             )
-            parts.append(
-                ctx.fig(
-                    f"{stem}_kinematics_err.png",
-                    "Errors simulation - reference of the link angles, rates and accelerations.",
-                    lambda p, r=ref, m=sim, so=so: rf.kinematics(r, m, so, p, errors=True),
-                )
+        )
+        parts.append(
+            ctx.fig(
+                f"{stem}_head.png",
+                "Head (end-effector) position and HAT orientation: desired and "
+                "simulated, and the tracking errors.",
+                lambda p, m=sim, so=so: rf.head_tracking(m, so, p),
             )
-            parts.append(
-                ctx.fig(
-                    f"{stem}_head.png",
-                    "Head (end-effector) position and HAT orientation: desired and "
-                    "simulated, and the tracking errors.",
-                    lambda p, m=sim, so=so: rf.head_tracking(m, so, p),
-                )
-            )
+        )
     return "".join(parts)
 
 
@@ -195,35 +189,33 @@ def torques(ctx: Context) -> str:
         "(e3) chair force (fig. 5.10, 5.18), and the generalised forces Γ (both sides) the "
         "controller commands (eq. 4.25).</p>"
     ]
-    for s in ctx.subjects:
-        for tname in s.simulate_trials:
-            t = s.trials.get(tname)
-            parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
-            sims = {}
-            for approach in ("one", "two"):
-                o = ctx.chosen(s.name, tname, approach)
-                if o is not None:
-                    sims[o.method.label] = o.table
-                    parts.append(
-                        ctx.fig(
-                            f"{s.name}_{tname}_{o.method.key}_torques.png",
-                            f"{o.method.label}: joint torques per side and errors e2 "
-                            f"(dash-dot), e3 (dashed).",
-                            lambda p, m=o.table, i=t.invdyn, so=t.seat_off_s: rf.torques(
-                                {"simulation": m}, i, so, p
-                            ),
-                        )
-                    )
-            if sims:
+    for s, tname, t in ctx.simulated_trials():
+        parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
+        sims = {}
+        for approach in ("one", "two"):
+            o = ctx.chosen(s.name, tname, approach)
+            if o is not None:
+                sims[o.method.label] = o.table
                 parts.append(
                     ctx.fig(
-                        f"{s.name}_{tname}_gamma.png",
-                        "Generalised forces Γ1..Γ4 (both sides) conjugate to the link angles.",
-                        lambda p, m=sims: rf.generalised_forces(m, p),
+                        f"{s.name}_{tname}_{o.method.key}_torques.png",
+                        f"{o.method.label}: joint torques per side and errors e2 "
+                        f"(dash-dot), e3 (dashed).",
+                        lambda p, m=o.table, i=t.invdyn, so=t.seat_off_s: rf.torques(
+                            {"simulation": m}, i, so, p
+                        ),
                     )
                 )
-            else:
-                parts.append(skip_html("no successful OSC run"))
+        if sims:
+            parts.append(
+                ctx.fig(
+                    f"{s.name}_{tname}_gamma.png",
+                    "Generalised forces Γ1..Γ4 (both sides) conjugate to the link angles.",
+                    lambda p, m=sims: rf.generalised_forces(m, p),
+                )
+            )
+        else:
+            parts.append(skip_html("no successful OSC run"))
     return "".join(parts)
 
 
@@ -232,53 +224,51 @@ def sequences(ctx: Context) -> str:
         "<p>Snapshots of the simulated rise over the measured joint centres (thesis fig. "
         "5.11 for approach one, 5.19 for approach two) and an animation.</p>"
     ]
-    for s in ctx.subjects:
-        for tname in s.simulate_trials:
-            t = s.trials.get(tname)
-            if t is None or t.sagittal is None or s.model is None:
+    for s, tname, t in ctx.simulated_trials():
+        if t is None or t.sagittal is None or s.model is None:
+            continue
+        parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
+        for approach in ("one", "two"):
+            o = ctx.chosen(s.name, tname, approach)
+            if o is None:
+                parts.append(skip_html(f"{APPROACH_LABEL[approach]}: no successful run"))
                 continue
-            parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
-            for approach in ("one", "two"):
-                o = ctx.chosen(s.name, tname, approach)
-                if o is None:
-                    parts.append(skip_html(f"{APPROACH_LABEL[approach]}: no successful run"))
-                    continue
-                t_end = float(min(o.table["time_s"].iloc[-1], t.sagittal["time_s"].iloc[-1]))
-                t0, t1 = rise_window(t, t_end)
-                snaps = np.linspace(t0, t1, 9)
-                stem = f"{s.name}_{tname}_{o.method.key}"
+            t_end = float(min(o.table["time_s"].iloc[-1], t.sagittal["time_s"].iloc[-1]))
+            t0, t1 = rise_window(t, t_end)
+            snaps = np.linspace(t0, t1, 9)
+            stem = f"{s.name}_{tname}_{o.method.key}"
+            parts.append(
+                ctx.fig(
+                    f"{stem}_sequence.png",
+                    f"{o.method.label}: stick-figure sequence "
+                    "(blue: simulation, dashed grey: measured joint centres).",
+                    lambda p, o=o, t=t, snaps=snaps, m=s.model: rf.stick_sequence(
+                        snaps,
+                        run_points(m, o.table, snaps, initial_foot_angle(t.sagittal)),
+                        reference_points(t.sagittal, snaps),
+                        p,
+                    ),
+                )
+            )
+            if approach == "one":
+                frames = np.arange(t0, t1 + 1e-9, 0.1)
+                seat = (s.model.get("contact_geometry") or {}).get(
+                    "seat_height_m"
+                ) or s.settings.get("chair_height_m")
                 parts.append(
                     ctx.fig(
-                        f"{stem}_sequence.png",
-                        f"{o.method.label}: stick-figure sequence "
-                        "(blue: simulation, dashed grey: measured joint centres).",
-                        lambda p, o=o, t=t, snaps=snaps, m=s.model: rf.stick_sequence(
-                            snaps,
-                            run_points(m, o.table, snaps, initial_foot_angle(t.sagittal)),
-                            reference_points(t.sagittal, snaps),
+                        f"{stem}_rise.gif",
+                        f"{o.method.label}: animation of the rise (0.1 s of trial "
+                        "time per frame, played in real time).",
+                        lambda p, o=o, t=t, fr=frames, m=s.model, seat=seat: rf.rise_animation(
+                            fr,
+                            run_points(m, o.table, fr, initial_foot_angle(t.sagittal)),
+                            reference_points(t.sagittal, fr),
                             p,
+                            seat_height_m=None if seat is None else float(seat),
                         ),
                     )
                 )
-                if approach == "one":
-                    frames = np.arange(t0, t1 + 1e-9, 0.1)
-                    seat = (s.model.get("contact_geometry") or {}).get(
-                        "seat_height_m"
-                    ) or s.settings.get("chair_height_m")
-                    parts.append(
-                        ctx.fig(
-                            f"{stem}_rise.gif",
-                            f"{o.method.label}: animation of the rise (0.1 s of trial "
-                            "time per frame, played in real time).",
-                            lambda p, o=o, t=t, fr=frames, m=s.model, seat=seat: rf.rise_animation(
-                                fr,
-                                run_points(m, o.table, fr, initial_foot_angle(t.sagittal)),
-                                reference_points(t.sagittal, fr),
-                                p,
-                                seat_height_m=None if seat is None else float(seat),
-                            ),
-                        )
-                    )
     return "".join(parts)
 
 
@@ -290,57 +280,53 @@ def qp(ctx: Context) -> str:
         "knee-limit run keeps the knee out of hyperextension: bounds the analytic "
         "controller cannot express.</p>"
     ]
-    for s in ctx.subjects:
-        for tname in s.simulate_trials:
-            t = s.trials.get(tname)
-            runs = ctx.runs(s.name, tname)
-            sel = [
-                runs[k] for k in runs if runs[k].method.family in ("qp", "qp_whatif", "qp_limit")
-            ]
-            if not sel:
-                continue
-            parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
-            base = runs.get("one_inertia_analytic")
-            group = ([base] if base is not None else []) + sel
-            for o in group:
-                if o.status != "ok":
-                    parts.append(ctx.status_line(o, ""))
-            tables = {
-                _short(o.method): o.table for o in group if o.status == "ok" and o.table is not None
-            }
-            if len(tables) >= 1 and t is not None and t.sagittal is not None:
-                qp_ok = [o for o in sel if o.status == "ok" and o.table is not None]
-                if base is not None and base.status == "ok" and base.table is not None and qp_ok:
-                    diffs = []
-                    for o in qp_ok:
-                        d = max_angle_diff(base.table, o.table)
-                        diffs.append(
-                            f"{o.method.label}: max |Δφ| vs analytic {fmt(180 / math.pi * d)} deg"
-                        )
-                    parts.append(f"<p>{esc('; '.join(diffs))}</p>")
-                parts.append(
-                    ctx.fig(
-                        f"{s.name}_{tname}_qp_angles.png",
-                        "Link angles: analytic controller, QP and the weakened-knee what-if "
-                        "against the "
-                        "reference.",
-                        lambda p, r=t.sagittal, tb=tables, so=t.seat_off_s: rf.posture_comparison(
-                            r, tb, so, p
-                        ),
+    for s, tname, t in ctx.simulated_trials():
+        runs = ctx.runs(s.name, tname)
+        sel = [runs[k] for k in runs if runs[k].method.family in ("qp", "qp_whatif", "qp_limit")]
+        if not sel:
+            continue
+        parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
+        base = runs.get("one_inertia_analytic")
+        group = ([base] if base is not None else []) + sel
+        for o in group:
+            if o.status != "ok":
+                parts.append(ctx.status_line(o, ""))
+        tables = {
+            _short(o.method): o.table for o in group if o.status == "ok" and o.table is not None
+        }
+        if len(tables) >= 1 and t is not None and t.sagittal is not None:
+            qp_ok = [o for o in sel if o.status == "ok" and o.table is not None]
+            if base is not None and base.status == "ok" and base.table is not None and qp_ok:
+                diffs = []
+                for o in qp_ok:
+                    d = max_angle_diff(base.table, o.table)
+                    diffs.append(
+                        f"{o.method.label}: max |Δφ| vs analytic {fmt(180 / math.pi * d)} deg"
                     )
+                parts.append(f"<p>{esc('; '.join(diffs))}</p>")
+            parts.append(
+                ctx.fig(
+                    f"{s.name}_{tname}_qp_angles.png",
+                    "Link angles: analytic controller, QP and the weakened-knee what-if "
+                    "against the "
+                    "reference.",
+                    lambda p, r=t.sagittal, tb=tables, so=t.seat_off_s: rf.posture_comparison(
+                        r, tb, so, p
+                    ),
                 )
-                limits = what_if_limits(sel)
-                knee = limits["knee"] / SCHULTZ_STRENGTH_NM_PER_SIDE["knee"]
-                parts.append(
-                    ctx.fig(
-                        f"{s.name}_{tname}_qp_torques.png",
-                        f"Joint torques per side; dotted red: the what-if's limits (knee at "
-                        f"{fmt(100 * knee)} % of 160 N·m).",
-                        lambda p, tb=tables, i=t.invdyn, so=t.seat_off_s, lim=limits: rf.torques(
-                            tb, i, so, p, joints=("hip", "knee", "ankle"), limits=lim
-                        ),
-                    )
+            )
+            limits = what_if_limits(sel)
+            knee = limits["knee"] / SCHULTZ_STRENGTH_NM_PER_SIDE["knee"]
+            parts.append(
+                ctx.fig(
+                    f"{s.name}_{tname}_qp_torques.png",
+                    f"Joint torques per side; dotted red: the what-if's limits (knee at "
+                    f"{fmt(100 * knee)} % of 160 N·m).",
+                    lambda p, tb=tables, i=t.invdyn, so=t.seat_off_s, lim=limits: rf.torques(
+                        tb, i, so, p, joints=("hip", "knee", "ankle"), limits=lim
+                    ),
                 )
+            )
     return "".join(parts) if len(parts) > 1 else parts[0] + skip_html("no QP output")
 
 
@@ -350,45 +336,40 @@ def triple(ctx: Context) -> str:
         "non-redundant triple pendulum, no posture control; thesis 5.1 discussion and "
         "appendix F: ankle and knee angles deviate up to 8 deg).</p>"
     ]
-    for s in ctx.subjects:
-        for tname in s.simulate_trials:
-            t = s.trials.get(tname)
-            o = ctx.runs(s.name, tname).get("triple_none_analytic")
-            if o is None:
-                continue
-            parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
-            if o.status != "ok" or o.table is None or t is None or t.sagittal is None:
-                parts.append(ctx.status_line(o, "triple pendulum"))
-                continue
-            tables = {"triple pendulum": o.table}
-            one = ctx.chosen(s.name, tname, "one")
-            if one is not None:
-                tables["OSC approach one"] = one.table
-            parts.append(
-                ctx.fig(
-                    f"{s.name}_{tname}_triple_angles.png",
-                    "Link angles of the triple pendulum (and approach one) against the reference.",
-                    lambda p, r=t.sagittal, tb=tables, so=t.seat_off_s: rf.posture_comparison(
-                        r, tb, so, p
-                    ),
-                )
+    for s, tname, t, o in ctx.runs_of("triple_none_analytic"):
+        parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
+        if o.status != "ok" or o.table is None or t is None or t.sagittal is None:
+            parts.append(ctx.status_line(o, "triple pendulum"))
+            continue
+        tables = {"triple pendulum": o.table}
+        one = ctx.chosen(s.name, tname, "one")
+        if one is not None:
+            tables["OSC approach one"] = one.table
+        parts.append(
+            ctx.fig(
+                f"{s.name}_{tname}_triple_angles.png",
+                "Link angles of the triple pendulum (and approach one) against the reference.",
+                lambda p, r=t.sagittal, tb=tables, so=t.seat_off_s: rf.posture_comparison(
+                    r, tb, so, p
+                ),
             )
-            parts.append(
-                ctx.fig(
-                    f"{s.name}_{tname}_triple_torques.png",
-                    "Triple pendulum: joint torques per side and e2/e3.",
-                    lambda p, m=o.table, i=t.invdyn, so=t.seat_off_s: rf.torques(
-                        {"triple pendulum": m}, i, so, p, joints=("hip", "knee", "ankle")
-                    ),
-                )
+        )
+        parts.append(
+            ctx.fig(
+                f"{s.name}_{tname}_triple_torques.png",
+                "Triple pendulum: joint torques per side and e2/e3.",
+                lambda p, m=o.table, i=t.invdyn, so=t.seat_off_s: rf.torques(
+                    {"triple pendulum": m}, i, so, p, joints=("hip", "knee", "ankle")
+                ),
             )
-            parts.append(
-                ctx.fig(
-                    f"{s.name}_{tname}_triple_head.png",
-                    "Triple pendulum: head tracking.",
-                    lambda p, m=o.table, so=t.seat_off_s: rf.head_tracking(m, so, p),
-                )
+        )
+        parts.append(
+            ctx.fig(
+                f"{s.name}_{tname}_triple_head.png",
+                "Triple pendulum: head tracking.",
+                lambda p, m=o.table, so=t.seat_off_s: rf.head_tracking(m, so, p),
             )
+        )
     return "".join(parts) if len(parts) > 1 else parts[0] + skip_html("no triple-pendulum output")
 
 
@@ -399,84 +380,76 @@ def baseline(ctx: Context) -> str:
         "6.5-6.7). The thesis's optimum stayed far from the human motion (cost 8.7756e5 → "
         "8.0016e5 over 32 iterations).</p>"
     ]
-    for s in ctx.subjects:
-        for tname in s.simulate_trials:
-            t = s.trials.get(tname)
-            o = ctx.runs(s.name, tname).get("baseline")
-            if o is None:
-                continue
-            parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
-            if (
-                o.status != "ok"
-                or o.table is None
-                or t is None
-                or t.sagittal is None
-                or s.model is None
-            ):
-                parts.append(ctx.status_line(o, "baseline"))
-                continue
-            r = ctx.row(o)
-            summ = o.summary or {}
-            parts.append(
-                f"<p>{esc(summ.get('message', ''))}; iterations "
-                f"{fmt(r.get('n_iterations'))}, function evaluations {fmt(r.get('nfev'))}, "
-                f"cost {fmt(r.get('cost_initial'))} → {fmt(r.get('cost_final'))}, wall time "
-                f"{fmt(r.get('compute_time_s'))} s.</p>"
+    for s, tname, t, o in ctx.runs_of("baseline"):
+        parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
+        if (
+            o.status != "ok"
+            or o.table is None
+            or t is None
+            or t.sagittal is None
+            or s.model is None
+        ):
+            parts.append(ctx.status_line(o, "baseline"))
+            continue
+        r = ctx.row(o)
+        summ = o.summary or {}
+        parts.append(
+            f"<p>{esc(summ.get('message', ''))}; iterations "
+            f"{fmt(r.get('n_iterations'))}, function evaluations {fmt(r.get('nfev'))}, "
+            f"cost {fmt(r.get('cost_initial'))} → {fmt(r.get('cost_final'))}, wall time "
+            f"{fmt(r.get('compute_time_s'))} s.</p>"
+        )
+        model, ref, base = s.model, t.sagittal, o.table
+        parts.append(
+            ctx.fig(
+                f"{s.name}_{tname}_baseline_curves.png",
+                "Control paths: reference (dashed), initial (dash-dot, when written by "
+                "the stage) "
+                "and optimised Bezier curves (thesis fig. 6.5, 6.8).",
+                lambda p, m=model, r=ref, b=base: rf.baseline_curves(
+                    control_curves(m, b, variant="measured") or control_curves(m, r),
+                    control_curves(m, b),
+                    control_curves(m, b, variant="initial"),
+                    p,
+                ),
             )
-            model, ref, base = s.model, t.sagittal, o.table
+        )
+        tables = {"Bezier baseline": base}
+        parts.append(
+            ctx.fig(
+                f"{s.name}_{tname}_baseline_angles.png",
+                "Angles φ1..φ4 of the optimised motion against the measurement (thesis fig. 6.6).",
+                lambda p, r=ref, tb=tables, so=t.seat_off_s: rf.posture_comparison(r, tb, so, p),
+            )
+        )
+        sims = {"Bezier baseline": base}
+        for approach in ("one", "two"):
+            c = ctx.chosen(s.name, tname, approach)
+            if c is not None:
+                sims[f"OSC {approach}"] = c.table
+        parts.append(
+            ctx.fig(
+                f"{s.name}_{tname}_baseline_torques.png",
+                "Joint torques per side: inverse dynamics of the measurement, OSC "
+                "approaches one and two and the Bezier baseline (thesis fig. 6.7).",
+                lambda p, tb=sims, i=t.invdyn, so=t.seat_off_s: rf.torques(
+                    tb, i, so, p, joints=("hip", "knee", "ankle")
+                ),
+            )
+        )
+        hist = summ.get("cost_history")
+        if isinstance(hist, list) and len(hist) >= 1:
+            flat = [float(h["cost"] if isinstance(h, Mapping) else h) for h in hist]
+            units = str(summ.get("cost_units", ""))
             parts.append(
                 ctx.fig(
-                    f"{s.name}_{tname}_baseline_curves.png",
-                    "Control paths: reference (dashed), initial (dash-dot, when written by "
-                    "the stage) "
-                    "and optimised Bezier curves (thesis fig. 6.5, 6.8).",
-                    lambda p, m=model, r=ref, b=base: rf.baseline_curves(
-                        control_curves(m, b, variant="measured") or control_curves(m, r),
-                        control_curves(m, b),
-                        control_curves(m, b, variant="initial"),
-                        p,
+                    f"{s.name}_{tname}_baseline_cost.png",
+                    "Cost after each degree-elevation iteration.",
+                    lambda p, h=flat, u=units: rf.cost_history(
+                        h, p, thesis=(8.7756e5, 8.0016e5), units=u
                     ),
                 )
             )
-            tables = {"Bezier baseline": base}
-            parts.append(
-                ctx.fig(
-                    f"{s.name}_{tname}_baseline_angles.png",
-                    "Angles φ1..φ4 of the optimised motion against the measurement "
-                    "(thesis fig. 6.6).",
-                    lambda p, r=ref, tb=tables, so=t.seat_off_s: rf.posture_comparison(
-                        r, tb, so, p
-                    ),
-                )
-            )
-            sims = {"Bezier baseline": base}
-            for approach in ("one", "two"):
-                c = ctx.chosen(s.name, tname, approach)
-                if c is not None:
-                    sims[f"OSC {approach}"] = c.table
-            parts.append(
-                ctx.fig(
-                    f"{s.name}_{tname}_baseline_torques.png",
-                    "Joint torques per side: inverse dynamics of the measurement, OSC "
-                    "approaches one and two and the Bezier baseline (thesis fig. 6.7).",
-                    lambda p, tb=sims, i=t.invdyn, so=t.seat_off_s: rf.torques(
-                        tb, i, so, p, joints=("hip", "knee", "ankle")
-                    ),
-                )
-            )
-            hist = summ.get("cost_history")
-            if isinstance(hist, list) and len(hist) >= 1:
-                flat = [float(h["cost"] if isinstance(h, Mapping) else h) for h in hist]
-                units = str(summ.get("cost_units", ""))
-                parts.append(
-                    ctx.fig(
-                        f"{s.name}_{tname}_baseline_cost.png",
-                        "Cost after each degree-elevation iteration.",
-                        lambda p, h=flat, u=units: rf.cost_history(
-                            h, p, thesis=(8.7756e5, 8.0016e5), units=u
-                        ),
-                    )
-                )
     return "".join(parts) if len(parts) > 1 else parts[0] + skip_html("no baseline output")
 
 

@@ -499,52 +499,50 @@ def invdyn(ctx: Context) -> str:
         "modelled (Gaussian) chair force; e1 = measured - modelled (thesis fig. 5.8-5.10). "
         "Torques are physical joint torques per side, extension positive.</p>"
     ]
-    for s in ctx.subjects:
-        for tname in s.simulate_trials:
-            t = s.trials.get(tname)
-            if t is None:
-                continue
-            parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
-            if t.invdyn is None:
-                parts.append(skip_html(f"inverse dynamics: {t.reasons.get('invdyn', 'missing')}"))
-                continue
-            if "e1/e3" in t.reasons:
-                parts.append(skip_html(t.reasons["e1/e3"]))
-            js = t.invdyn_summary or {}
-            facts = []
-            if js.get("residual_rms_N") is not None:
-                facts.append(
-                    f"whole-body residual RMS {fmt(js.get('residual_rms_N'))} N "
-                    f"({fmt(js.get('residual_rms_pct_bw'))} % BW)"
-                )
-            e1 = js.get("e1_rms_Nm_per_side")
-            if isinstance(e1, Mapping):
-                facts.append(
-                    "RMS e1 per side: " + ", ".join(f"{k} {fmt(v)} N·m" for k, v in e1.items())
-                )
-            if facts:
-                parts.append(f"<p>{esc('; '.join(facts))}</p>")
-            notes = [str(n) for n in js.get("notes") or []]
-            if notes:
-                parts.append("<ul>" + "".join(f"<li>{esc(n)}</li>" for n in notes) + "</ul>")
-            inv, so, bw = t.invdyn, t.seat_off_s, s.body_weight_n
-            parts.append(
-                ctx.fig(
-                    f"{s.name}_{tname}_chair_forces.png",
-                    "Chair reaction on the body, measured and modelled.",
-                    lambda p, i=inv, w=bw, so=so: rf.chair_forces(i, w, so, p),
-                )
+    for s, tname, t in ctx.simulated_trials():
+        if t is None:
+            continue
+        parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
+        if t.invdyn is None:
+            parts.append(skip_html(f"inverse dynamics: {t.reasons.get('invdyn', 'missing')}"))
+            continue
+        if "e1/e3" in t.reasons:
+            parts.append(skip_html(t.reasons["e1/e3"]))
+        js = t.invdyn_summary or {}
+        facts = []
+        if js.get("residual_rms_N") is not None:
+            facts.append(
+                f"whole-body residual RMS {fmt(js.get('residual_rms_N'))} N "
+                f"({fmt(js.get('residual_rms_pct_bw'))} % BW)"
             )
-            parts.append(
-                ctx.fig(
-                    f"{s.name}_{tname}_invdyn.png",
-                    "Joint torques per side from inverse dynamics with the measured and the "
-                    "modelled "
-                    "chair force (left) and their difference e1 (right); dotted line: "
-                    "seat-off.",
-                    lambda p, i=inv, so=so: rf.invdyn_torques(i, so, p),
-                )
+        e1 = js.get("e1_rms_Nm_per_side")
+        if isinstance(e1, Mapping):
+            facts.append(
+                "RMS e1 per side: " + ", ".join(f"{k} {fmt(v)} N·m" for k, v in e1.items())
             )
+        if facts:
+            parts.append(f"<p>{esc('; '.join(facts))}</p>")
+        notes = [str(n) for n in js.get("notes") or []]
+        if notes:
+            parts.append("<ul>" + "".join(f"<li>{esc(n)}</li>" for n in notes) + "</ul>")
+        inv, so, bw = t.invdyn, t.seat_off_s, s.body_weight_n
+        parts.append(
+            ctx.fig(
+                f"{s.name}_{tname}_chair_forces.png",
+                "Chair reaction on the body, measured and modelled.",
+                lambda p, i=inv, w=bw, so=so: rf.chair_forces(i, w, so, p),
+            )
+        )
+        parts.append(
+            ctx.fig(
+                f"{s.name}_{tname}_invdyn.png",
+                "Joint torques per side from inverse dynamics with the measured and the "
+                "modelled "
+                "chair force (left) and their difference e1 (right); dotted line: "
+                "seat-off.",
+                lambda p, i=inv, so=so: rf.invdyn_torques(i, so, p),
+            )
+        )
     return "".join(parts)
 
 
