@@ -282,15 +282,15 @@ def stage_table(ctx: Context, s: SubjectData) -> str:
         sim = [o for o in runs if o.method.key != "baseline"]
         base = [o for o in runs if o.method.key == "baseline"]
         if t.name not in s.simulate_trials:
-            sim_cell = base_cell = (
-                ctx.collected.skips.reason("simulate", s.name, t.name) or "no output"
-            )
+            skips = ctx.collected.skips
+            sim_cell = skips.reason("simulate", s.name, t.name) or "no run found"
+            base_cell = skips.reason("baseline", s.name, t.name) or "no run found"
         else:
             n_ok = sum(o.status == "ok" for o in sim)
             bad = [f"{o.method.key}: {o.status}" for o in sim if o.status != "ok"]
             sim_cell = f"{n_ok} of {len(sim)} runs found" + (f" ({'; '.join(bad)})" if bad else "")
             base_cell = (
-                ctx.collected.skips.reason("baseline", s.name, t.name) or "no output"
+                ctx.collected.skips.reason("baseline", s.name, t.name) or "no run found"
                 if not base
                 else "✔"
                 if base[0].status == "ok"
