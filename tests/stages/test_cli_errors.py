@@ -170,8 +170,6 @@ def argv_report(w: Path, o: Path) -> list[str]:
         "report",
         "--results",
         str(w),
-        "--config",
-        str(w / "config.yaml"),
         "--out",
         str(o / "report"),
         "--logs",
@@ -191,9 +189,6 @@ ARGV: dict[str, Callable[[Path, Path], list[str]]] = {
     "baseline": argv_baseline,
     "report": argv_report,
 }
-
-# The workflow config of the ci cohort (subjects, trials, configured methods).
-CI_CONFIG = Path(__file__).resolve().parents[2] / "config" / "ci.yaml"
 
 
 # --------------------------------------------------------------------------- running
@@ -250,7 +245,6 @@ def good_tree(tmp_path_factory: pytest.TempPathFactory) -> Path:
             warnings.simplefilter("ignore")
             code = cli.main(["-q", *argv])
         assert code == 0, f"good run failed: sts {' '.join(argv)}"
-    shutil.copyfile(CI_CONFIG, w / "config.yaml")
     # The real report takes seconds; a stand-in is enough to see that it survives.
     (w / "report").mkdir()
     (w / "report/index.html").write_text("<html>earlier report</html>\n")
@@ -605,11 +599,7 @@ CASES: list[Case] = [
         EVENTS,
         json_edit(lambda d: d.update(rises=[{"start_s": "a"}])),
     ),
-    # report: only the config, a skip file and the results folder can stop it
-    file("report", "config-missing", "config.yaml", remove),
-    file("report", "config-not-yaml", "config.yaml", garbage),
-    file("report", "config-is-a-list", "config.yaml", json_value([1, 2])),
-    file("report", "config-no-subjects", "config.yaml", json_value({"raw_dir": "raw"})),
+    # report: only a skip file and the results folder can stop it (it reads no config)
     option("report", "results-missing", "--results", "{w}/nowhere", names="{w}/nowhere"),
     option(
         "report",
@@ -681,7 +671,7 @@ def test_good_tree_reruns_cleanly(work: Path, capsys: pytest.CaptureFixture[str]
 # --------------------------------------------------------------------------- real processes
 
 SUBPROCESS_CASES = ["ingest-truncated", "sagittal-meta-is-a-list", "simulate-model-negative-mass",
-                    "report-config-not-yaml"]  # fmt: skip
+                    "report-skip-file-not-a-list"]  # fmt: skip
 
 
 @pytest.mark.parametrize("case_id", SUBPROCESS_CASES)
@@ -800,11 +790,8 @@ def test_report_survives_unreadable_stage_outputs(
     json_value("gauss5")(work / GAUSS)
     outcome = run_inprocess(ARGV["report"](work, work / "fresh"), capsys)
     assert outcome.code == 0, outcome.stderr
-    summary = pd.read_csv(work / "fresh/report/summary.csv")
-    reasons = summary["reason"].dropna()
-    assert reasons.str.contains("unreadable output model/ci.json: not valid JSON").any()
-    assert not reasons.str.contains("output not found: model/ci.json").any()
-    assert (
-        "contact/ci/gaussian.json: not a stage JSON"
-        in (work / "fresh/report/index.html").read_text()
-    )
+    assert (work / "fresh/report/summary.csv").is_file()
+    page = (work / "fresh/report/index.html").read_text()
+    assert "unreadable output model/ci.json: not valid JSON" in page  # its stage-table cell
+    assert "output not found: model/ci.json" not in page
+    assert "contact/ci/gaussian.json: not a stage JSON" in page
