@@ -112,26 +112,6 @@ def all_baselines(wildcards=None):
     ]
 
 
-def all_models(wildcards=None):
-    return [path(LAYOUT.model(subject)) for subject in config["subjects"]]
-
-
-def all_contacts(wildcards=None):
-    return [
-        path(LAYOUT.contact(subject, "gaussian"))
-        for subject in config["subjects"]
-        if has_chair(subject)
-    ]
-
-
-def all_invdyn(wildcards=None):
-    return [
-        path(LAYOUT.invdyn(subject, trial))
-        for subject in config["subjects"]
-        for trial in config["subjects"][subject]["trials"]
-    ]
-
-
 def sagittal_params(wildcards):
     cfg = subject_cfg(wildcards)
     return (
@@ -219,7 +199,28 @@ def results_root(wildcards):
     return RESULTS
 
 
-def config_file(wildcards):
-    """The config file this run was started with (the last --configfile, else the default)."""
-    files = workflow.overwrite_configfiles or ["config/config.yaml"]
-    return files[-1]
+def report_inputs(wildcards=None):
+    """Every file the report reads (it reads the results tree, never the config): per trial
+    the ingest meta, sagittal table and events, invdyn table and summary; per subject the model
+    and the contact fits; every simulate and baseline table and summary."""
+    files = []
+    for subject, cfg in config["subjects"].items():
+        files.append(LAYOUT.model(subject))
+        if has_chair(subject):
+            files += [
+                LAYOUT.contact(subject, "gaussian"),
+                LAYOUT.contact(subject, "kelvin_voigt"),
+                LAYOUT.contact_mean(subject),
+            ]
+        for trial in cfg["trials"]:
+            inv = LAYOUT.invdyn(subject, trial)
+            files += [
+                LAYOUT.meta(subject, trial),
+                LAYOUT.sagittal(subject, trial),
+                LAYOUT.events(subject, trial),
+                inv,
+                summary_path(inv),
+            ]
+    runs = [*all_simulations(), *all_baselines()]
+    files += [p for run in runs for p in (run, os.path.splitext(run)[0] + ".parquet")]
+    return [path(f) for f in files]

@@ -1,19 +1,15 @@
 # The report reads the results tree only (no config): its inputs are every output it shows.
 rule report:
     input:
-        all_models,
-        all_contacts,
-        all_invdyn,
-        all_simulations,
-        all_baselines,
+        report_inputs,
     output:
         html=report(
-            f"{RESULTS}/report/index.html",
+            path(LAYOUT.report_dir() / "index.html"),
             caption="../report/report.rst",
             category="Report",
         ),
         summary=report(
-            f"{RESULTS}/report/summary.csv",
+            path(LAYOUT.report_dir() / "summary.csv"),
             caption="../report/summary.rst",
             category="Report",
         ),
