@@ -18,6 +18,7 @@ import traceback
 
 from sts_pipeline import __version__
 from sts_pipeline.errors import InputError
+from sts_pipeline.stages.options import check_ranges
 
 # (subcommand, module, one-line help); order is the order of the pipeline.
 STAGES: list[tuple[str, str, str]] = [
@@ -91,6 +92,7 @@ def main(argv: list[str] | None = None) -> int:
         datefmt="%H:%M:%S",
     )
     try:
+        check_ranges(args.stage, args)  # every numeric option against its range (options.py)
         modules[args.stage].run(args)
     except InputError as exc:
         message = " ".join(str(exc).split())  # one line even if a library's text is not

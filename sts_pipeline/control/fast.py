@@ -34,7 +34,7 @@ from sts_pipeline.model.kernels import dynamics_terms, head_pose
 
 _POSTURE_CODE = {"none": 0, "inertia": 1, "moore_penrose": 2, "general": 3}
 # status codes of _dopri
-_OK, _DIVERGED, _NONFINITE, _TOO_SMALL = 0, 1, 2, 3
+_OK, _DIVERGED, _NONFINITE, _TOO_SMALL, _TOO_MANY = 0, 1, 2, 3, 4
 
 
 def supports(osc: OscSettings, contact) -> bool:
@@ -283,8 +283,13 @@ def _rms(x):
 
 
 @njit(cache=True)
-def _dopri(y0, t_eval, rtol, atol, max_rate, args, TA, TB, TC, TE, TP):
-    """scipy-RK45-identical integration; returns (ys, nfev, nsteps, status, t_fail)."""
+def _dopri(y0, t_eval, rtol, atol, max_rate, max_steps, args, TA, TB, TC, TE, TP):
+    """scipy-RK45-identical integration; returns (ys, nfev, nsteps, status, t_fail).
+
+    Cannot spin: a non-finite initial derivative or step size stops at once (a NaN
+    never compares below the minimum step), and at most ``max_steps`` steps are taken
+    (accepted or rejected; a numba loop does not see SIGINT).
+    """
     nn = y0.shape[0]
     n = nn // 2
     ref_buf = np.empty((3, args[3].shape[0]))
@@ -294,6 +299,9 @@ def _dopri(y0, t_eval, rtol, atol, max_rate, args, TA, TB, TC, TE, TP):
     t_bound = t_eval[-1]
     y = y0.copy()
     f = _rhs(t, y, args, ref_buf, nfev)
+    for v in f:
+        if not np.isfinite(v):
+            return ys, nfev[0], 0, _NONFINITE, t
     # initial step (scipy select_initial_step, order 4)
     interval = abs(t_bound - t)
     scale = atol + np.abs(y) * rtol
@@ -308,6 +316,9 @@ def _dopri(y0, t_eval, rtol, atol, max_rate, args, TA, TB, TC, TE, TP):
     else:
         h1 = (0.01 / max(d1, d2)) ** (1.0 / 5.0)
     h_abs = min(100 * h0, h1, interval)
+    if not np.isfinite(h_abs):
+        return ys, nfev[0], 0, _NONFINITE, t
+    tries = 0
     K = np.empty((7, nn))
     ytmp = np.empty(nn)
     i_out = 0
@@ -323,8 +334,11 @@ def _dopri(y0, t_eval, rtol, atol, max_rate, args, TA, TB, TC, TE, TP):
         f_new = f
         h = 0.0
         while not accepted:
-            if h_abs < min_step:
+            if not h_abs >= min_step:  # also catches a NaN step
                 return ys, nfev[0], nsteps, _TOO_SMALL, t
+            tries += 1
+            if tries > max_steps:
+                return ys, nfev[0], nsteps, _TOO_MANY, t
             t_new = t + h_abs
             if t_new - t_bound > 0:
                 t_new = t_bound
@@ -453,18 +467,24 @@ def integrate_fast(
     y0 = np.concatenate([q0, dq0]).astype(float)
     tab = tableau()
     # warm-up on a 2-point grid: loads the numba cache (or compiles) outside the timing
-    _dopri(y0, t_eval[:2], settings.rtol, settings.atol, settings.max_rate_rad_s, args, *tab)
+    limits = (settings.rtol, settings.atol, settings.max_rate_rad_s, settings.max_steps)
+    _dopri(y0, t_eval[:2], *limits, args, *tab)
     wall = time.perf_counter()
-    ys, nfev, nsteps, status, t_fail = _dopri(
-        y0, t_eval, settings.rtol, settings.atol, settings.max_rate_rad_s, args, *tab
-    )
+    ys, nfev, nsteps, status, t_fail = _dopri(y0, t_eval, *limits, args, *tab)
     wall = time.perf_counter() - wall
     if status == _DIVERGED:
         raise SimulationError(
             None, f"simulation stopped: diverged: |dphi| exceeds {settings.max_rate_rad_s:.3g} "
             "rad/s", float(t_fail))  # fmt: skip
+    if status == _NONFINITE and nsteps == 0:
+        raise SimulationError(None, "simulation stopped: non-finite derivative at the initial "
+                              "state (NaN or inf gain or input?)", float(t_fail))  # fmt: skip
     if status == _NONFINITE:
         raise SimulationError(None, "simulation stopped: non-finite state", float(t_fail))
+    if status == _TOO_MANY:
+        raise SimulationError(
+            None, f"integration stopped: more than {settings.max_steps} steps (stiff or "
+            "singular closed loop?)", float(t_fail))  # fmt: skip
     if status == _TOO_SMALL:
         raise SimulationError(
             None, "integration failed: required step size is less than spacing between numbers "

@@ -38,12 +38,16 @@ class IntegratorSettings:
     rtol, atol : RK45 tolerances (thesis: 1e-5, 1e-9)
     dt_out_s : output grid spacing [s] (thesis: 1 ms)
     max_rate_rad_s : |dphi_i| above this counts as divergence [rad/s]
+    max_steps : at most this many integrator steps (accepted or rejected) in one
+        integration: a closed loop that needs more is stopped (``SimulationError``)
+        rather than left to run unbounded; the thesis runs take ~1e3-1e4
     """
 
     rtol: float = 1e-5
     atol: float = 1e-9
     dt_out_s: float = 1e-3
     max_rate_rad_s: float = 50.0
+    max_steps: int = 1_000_000
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -172,12 +176,22 @@ def run_rk45(
     nfev : right-hand-side evaluations
     nsteps : accepted steps
     """
-    solver = RK45(rhs, float(t_eval[0]), y0, float(t_eval[-1]), rtol=settings.rtol,
+    t0 = float(t_eval[0])
+    solver = RK45(rhs, t0, y0, float(t_eval[-1]), rtol=settings.rtol,
                   atol=settings.atol)  # fmt: skip
+    # A non-finite derivative at the start makes RK45's initial step NaN, and a NaN step
+    # never compares below the minimum step: scipy would loop forever inside step().
+    if not (np.isfinite(solver.f).all() and np.isfinite(solver.h_abs)):
+        why = f" ({last_problem[0]})" if last_problem else ""
+        raise SimulationError(None, f"simulation stopped: non-finite derivative at the "
+                              f"initial state (NaN or inf gain or input?){why}", t0)  # fmt: skip
     ys = np.empty((len(t_eval), len(y0)))
     i_out = 0
     nsteps = 0
     while solver.status == "running":
+        if nsteps >= settings.max_steps:
+            raise SimulationError(None, f"integration stopped: more than {settings.max_steps} "
+                                  "steps (stiff or singular closed loop?)", solver.t)  # fmt: skip
         t_old = solver.t
         message = solver.step()
         if solver.status == "failed":

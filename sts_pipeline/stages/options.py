@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import math
+from dataclasses import dataclass
+
+from sts_pipeline.errors import InputError
 
 
 def plate_index(value: str) -> int | None:
@@ -38,3 +42,167 @@ def rise_choice(value: str) -> str | int:
         return int(value)
     except ValueError:
         raise argparse.ArgumentTypeError(f"'first_complete' or an index, got {value!r}") from None
+
+
+# --------------------------------------------------------------------------- ranges
+# Every numeric option of every stage, with its physical or practical range and why
+# (docs/cli_errors.md "Option ranges" is this table). ``cli.main`` checks the parsed
+# options against it before a stage runs, so no stage repeats these checks. A value
+# outside its range, NaN, or an infinity (unless the option says what inf/NaN means)
+# is an ``InputError`` naming the option: exit 2, one line.
+
+
+@dataclass(frozen=True)
+class Range:
+    """The allowed values of one numeric option: ``lo``..``hi`` (``open`` ends excluded).
+
+    ``nan`` / ``inf``: the option gives NaN or +inf a meaning (no limit), so they pass.
+    """
+
+    lo: float
+    hi: float
+    why: str
+    lo_open: bool = False
+    hi_open: bool = False
+    nan: bool = False
+    inf: bool = False
+
+    def text(self) -> str:
+        """The range as written in the error line and in the docs table."""
+        left = "(" if self.lo_open else "["
+        right = ")" if self.hi_open else "]"
+        extra = [w for w, ok in (("nan", self.nan), ("inf", self.inf)) if ok]
+        also = f" or {' or '.join(extra)}" if extra else ""
+        return f"{left}{self.lo:g}, {self.hi:g}{right}{also}"
+
+    def allows(self, value: float) -> bool:
+        if math.isnan(value):
+            return self.nan
+        if math.isinf(value) and value > 0 and self.inf:
+            return True
+        above = value > self.lo if self.lo_open else value >= self.lo
+        below = value < self.hi if self.hi_open else value <= self.hi
+        return above and below
+
+
+_GAIN = Range(0, 1e4, "controller gains (thesis 50-150); NaN/inf make the control law NaN")
+_LOWPASS = Range(0, 100, "Butterworth cut-off; 0 = no filter; STS kinematics are < 10 Hz")
+_HEIGHT = Range(0.5, 2.5, "body height of a person (config schema)", lo_open=True)
+_MASS = Range(5, 300, "body mass of a person (config schema)", lo_open=True)
+_FOOT = Range(0.03, 0.4, "toe-to-ankle length l1 of a foot (config schema)", lo_open=True)
+_CHAIR = Range(0.2, 1.0, "seat height above the floor (config schema)")
+
+RANGES: dict[str, dict[str, Range]] = {
+    "synth": {
+        "trials": Range(1, 50, "trials per generated subject (config schema)"),
+        "seed": Range(0, 2**32 - 1, "numpy seeds are 32-bit unsigned"),
+        "duration_s": Range(0, 60, "a sit-to-stand trial lasts seconds", lo_open=True),
+    },
+    "ingest": {
+        "max_gap_s": Range(0, 1, "longer gaps filled by a cubic would invent motion"),
+        "cop_min_force_n": Range(0, 1000, "above body weight no COP would be defined"),
+        "cop_margin_m": Range(0, 1, "margin around a force plate [m]"),
+    },
+    "sagittal": {
+        "foot_length_m": _FOOT,
+        "head_offset_m": Range(0, 0.4, "head-top marker to head centre (config schema)"),
+        "chair_height_m": _CHAIR,
+        "body_mass_kg": _MASS,
+        "seat_off_threshold_bw": Range(
+            0, 0.5, "chair load fraction of body weight (config schema)", lo_open=True
+        ),
+    },
+    "model": {
+        "height_m": _HEIGHT,
+        "mass_kg": _MASS,
+        "foot_length_m": _FOOT,
+        "chair_height_m": _CHAIR,
+        "b_x_m": Range(-1, 1, "chair-force point from the hip along the thigh [m]"),
+        "b_y_m": Range(-1, 1, "chair-force point from the hip across the thigh [m]"),
+        "eta_seated": Range(0, 1, "a displacement ratio (config schema)", True, True),
+    },
+    "anthropometry": {
+        "height_m": _HEIGHT,
+        "mass_kg": _MASS,
+        "lengths_m": Range(0, 1.5, "a body segment length", lo_open=True),
+    },
+    "contact": {
+        "starts": Range(1, 100, "least-squares starts, each a full fit (config schema)"),
+        "lowpass_hz": _LOWPASS,
+    },
+    "invdyn": {"lowpass_hz": _LOWPASS},
+    "simulate": {
+        "lowpass_hz": _LOWPASS,
+        "k": _GAIN,
+        "xi": _GAIN,
+        "k_posture": _GAIN,
+        "xi_posture": _GAIN,
+        "general_inverse": Range(-100, 100, "a pseudo-inverse of a unit-gain row (eq. 4.33)"),
+        "phi1_des_rad": Range(-math.pi, math.pi, "a foot angle"),
+        "task_weights": Range(0, 1e6, "weights of the weighted task inverse", lo_open=True),
+        "t_end_s": Range(
+            0, 60, "simulated time; with --dt-out-s bounds the output rows", lo_open=True
+        ),  # fmt: skip
+        "window_pre_s": Range(0, 10, "margin before the rise"),
+        "window_post_s": Range(0, 10, "margin after the rise"),
+        "rtol": Range(1e-12, 0.1, "RK45 relative tolerance (thesis 1e-5)"),
+        "atol": Range(0, 1, "RK45 absolute tolerance (thesis 1e-9)", lo_open=True),
+        "dt_out_s": Range(1e-4, 1, "output grid: 60 s at 0.1 ms is 600k rows (thesis 1 ms)"),
+        "max_rate_rad_s": Range(0, 1e4, "divergence threshold on link rates", lo_open=True),
+        "control_rate_hz": Range(1, 1e4, "one QP per control step: 60 s at 10 kHz is 600k"),
+        "torque_limit_scale": Range(
+            0, 1e3, "fraction of the joint strengths; inf: none", inf=True
+        ),  # fmt: skip
+        "angle_limits": Range(
+            -2 * math.pi, 2 * math.pi, "joint angles; nan: no limit", nan=True
+        ),  # fmt: skip
+        "foot_angle_margin_rad": Range(0, 0.5, "margin of the foot-angle limits"),
+        "angle_horizon_s": Range(0, 1, "look-ahead of the angle limits"),
+    },
+    "baseline": {
+        "max_iterations": Range(1, 50, "degree-elevation rounds, each a full optimisation"),
+        "tol": Range(0, 1, "relative cost decrease", hi_open=True),
+        "maxiter": Range(1, 1e5, "optimiser iterations per round"),
+        "maxfev": Range(1, 1e8, "cost evaluations per round"),
+        "ftol": Range(0, 1, "optimiser tolerance", lo_open=True, hi_open=True),
+        "grid_hz": Range(1, 1000, "cost grid: at 1 MHz the grid runs out of memory"),
+        "min_dt_du_fraction": Range(0, 1, "time-ordering margin", hi_open=True),
+        "samples_per_gap": Range(1, 100, "grid samples per control-time gap"),
+        "lowpass_hz": _LOWPASS,
+    },
+}
+
+
+# Options that must not name the same thing (stage -> (dest, dest, why)).
+DISTINCT: dict[str, tuple[tuple[str, str, str], ...]] = {
+    "sagittal": (("chair_plate", "feet_plate", "one plate cannot carry the chair and the feet"),),
+}
+
+
+def check_ranges(stage: str, args: argparse.Namespace) -> None:
+    """Raise ``InputError`` naming the first option of ``args`` outside its ``RANGES`` entry.
+
+    None (an option left unset) passes. A float option without an entry must still be
+    finite. A list value (``nargs``) must hold only allowed values. The ``DISTINCT``
+    pairs must differ.
+    """
+    table = RANGES.get(stage, {})
+    for name, value in vars(args).items():
+        values = value if isinstance(value, list | tuple) else [value]
+        numbers = [v for v in values if isinstance(v, int | float) and not isinstance(v, bool)]
+        if not numbers:
+            continue
+        flag = "--" + name.replace("_", "-")
+        shown = " ".join(f"{v:g}" for v in numbers)
+        rule = table.get(name)
+        if rule is None:
+            if not all(math.isfinite(v) for v in numbers):
+                raise InputError(None, f"{flag} must be a finite number, got {shown}")
+            continue
+        if not all(rule.allows(float(v)) for v in numbers):
+            raise InputError(None, f"{flag} must be in {rule.text()}, got {shown} ({rule.why})")
+    for first, second, why in DISTINCT.get(stage, ()):
+        a, b = getattr(args, first, None), getattr(args, second, None)
+        if a is not None and a == b:
+            flags = [f"--{n.replace('_', '-')}" for n in (first, second)]
+            raise InputError(None, f"{flags[0]} and {flags[1]} are both {a} ({why})")
