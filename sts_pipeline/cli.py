@@ -18,7 +18,7 @@ import traceback
 
 from sts_pipeline import __version__
 from sts_pipeline.errors import InputError
-from sts_pipeline.stages.options import check_ranges
+from sts_pipeline.stages.options import check_outputs, check_ranges
 
 # (subcommand, module, one-line help); order is the order of the pipeline.
 STAGES: list[tuple[str, str, str]] = [
@@ -93,6 +93,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     try:
         check_ranges(args.stage, args)  # every numeric option against its range (options.py)
+        check_outputs(args.stage, args)  # no output location that cannot be written
         modules[args.stage].run(args)
     except InputError as exc:
         message = " ".join(str(exc).split())  # one line even if a library's text is not

@@ -176,7 +176,8 @@ def read_json_as(path: str | Path, parse: Callable[[dict], Any], what: str) -> A
 
 
 def read_parquet(path: str | Path, *, columns: Sequence[str] = ()) -> pd.DataFrame:
-    """Read a stage parquet table, check that ``columns`` are present and ``time_s`` increases."""
+    """Read a stage parquet table: ``columns`` present, every column numeric (or boolean),
+    ``time_s`` finite and increasing; anything else is an InputError naming the file."""
     path = Path(path)
     if not path.is_file():
         raise InputError(path, "file not found")
@@ -187,6 +188,13 @@ def read_parquet(path: str | Path, *, columns: Sequence[str] = ()) -> pd.DataFra
     missing = [c for c in columns if c not in table.columns]
     if missing:
         raise InputError(path, f"missing column(s) {', '.join(missing)}")
+    # every stage column is a number or a flag (docs/contracts.md): a column stored as text
+    # would otherwise pass as NaN or break a kernel with a dtype error
+    types = pd.api.types
+    text = [str(c) for c, kind in table.dtypes.items()
+            if not (types.is_numeric_dtype(kind) or types.is_bool_dtype(kind))]  # fmt: skip
+    if text:
+        raise InputError(path, f"column(s) {', '.join(text[:3])} not numeric")
     if "time_s" in table.columns:  # every stage table has one row per sample on a clock
         t = pd.to_numeric(table["time_s"], errors="coerce").to_numpy(float)
         if not (np.isfinite(t).all() and (np.diff(t) > 0).all()):

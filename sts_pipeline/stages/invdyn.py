@@ -55,6 +55,7 @@ from sts_pipeline.dynamics.invdyn import (
 from sts_pipeline.errors import InputError, check_options
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
 from sts_pipeline.io.layout import events_path, summary_path
+from sts_pipeline.io.plausibility import residual_notes
 from sts_pipeline.model import FourLinkModel
 from sts_pipeline.model.contact_laws import GaussianContact
 from sts_pipeline.signal import add_lowpass_argument, smooth_trial
@@ -191,6 +192,7 @@ def run(args: argparse.Namespace) -> None:
         "torque_sign": "tau_j on the link above joint j, counter-clockwise positive (x fwd, y up)",
         "notes": notes,
     }
+    notes += residual_notes(args.sagittal, summary)  # in summary["notes"] too (same list)
     for note in notes:
         log.info("%s: %s", trial, note)
     json_out = args.json_out or summary_path(args.out)

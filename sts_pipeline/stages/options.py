@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 from sts_pipeline.errors import InputError
 
@@ -206,3 +207,39 @@ def check_ranges(stage: str, args: argparse.Namespace) -> None:
         if a is not None and a == b:
             flags = [f"--{n.replace('_', '-')}" for n in (first, second)]
             raise InputError(None, f"{flags[0]} and {flags[1]} are both {a} ({why})")
+
+
+# --------------------------------------------------------------------------- outputs
+# Output options of each stage and whether they name a folder (every other output option
+# names a file). ``cli.main`` checks them before the stage runs, so a long stage does not
+# do all its work and then fail on an impossible output location.
+OUTPUT_OPTIONS = ("out", "events_out", "json_out", "figure", "out_dir", "figures_dir")
+FOLDER_OUTPUTS: dict[str, tuple[str, ...]] = {
+    "synth": ("out",),
+    "ingest": ("out",),
+    "report": ("out",),
+    "contact": ("out_dir", "figures_dir"),
+}
+
+
+def check_outputs(stage: str, args: argparse.Namespace) -> None:
+    """Raise ``InputError`` naming an output option's path that cannot be written.
+
+    A file output must not be an existing folder; a folder output must not be an existing
+    file; no parent of either may be an existing file. Nothing is created or changed.
+    """
+    folders = FOLDER_OUTPUTS.get(stage, ())
+    for name in OUTPUT_OPTIONS:
+        value = getattr(args, name, None)
+        if value is None:
+            continue
+        target = Path(value)
+        if name in folders and target.exists() and not target.is_dir():
+            raise InputError(target, "cannot write the output folder: it is a file")
+        if name not in folders and target.is_dir():
+            raise InputError(target, "cannot write the output: it is a directory")
+        for parent in target.parents:
+            if parent.exists():
+                if not parent.is_dir():
+                    raise InputError(target, f"cannot write the output: {parent} is a file")
+                break

@@ -41,6 +41,7 @@ from pathlib import Path
 from sts_pipeline.errors import InputError, check_options
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
 from sts_pipeline.io.layout import events_path
+from sts_pipeline.io.plausibility import check_recording
 from sts_pipeline.kinematics import SagittalError
 from sts_pipeline.kinematics.joint_centres import MarkerError
 from sts_pipeline.kinematics.sagittal import SagittalOptions, parse_axis, sagittal_trial
@@ -133,6 +134,8 @@ def run(args: argparse.Namespace) -> None:
             )
     markers = read_parquet(markers_path, columns=["time_s"])
     forces = read_parquet(forces_path, columns=["time_s"])  # ingest always writes it
+    check_recording(d, meta, markers, forces, body_mass_kg=args.body_mass_kg,
+                    chair_plate=args.chair_plate, feet_plate=args.feet_plate)  # fmt: skip
     if args.forward_axis != "auto":
         try:
             parse_axis(args.forward_axis)

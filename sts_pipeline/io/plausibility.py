@@ -1,0 +1,158 @@
+"""Plausibility of what a recording says, checked before anything is computed from it.
+
+A recording can be well-formed and still wrong: analog values scaled x1000 (a wrong
+``ANALOG:SCALE``), a single force sample of 1e30, a plate index that names an empty
+plate, a meta file whose rates are not numbers, a trial of three frames. Each gives
+garbage downstream (a seated load of 900 body weights, a 68 kN m knee torque) with
+exit code 0. The checks here turn them into one ``InputError`` line naming the file,
+or, for what may be real but is doubtful, a warning that is logged and written into
+the stage's JSON (its ``notes``) so that the report shows it.
+
+What is an error and what a warning, with the bounds and why, is documented in
+docs/cli_errors.md ("Plausibility of recordings"). The bounds are module constants.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from sts_pipeline.errors import InputError
+
+log = logging.getLogger(__name__)
+
+G = 9.81  # [m/s^2]
+MIN_FRAMES = 16  # the low-pass and the smoothing spline of the angles need this many
+SPIKE_BW = 10.0  # no sit-to-stand loads a plate with ten body weights [BW]
+SPIKE_N = 1e5  # without a body mass: 100 kN is ten heavy people [N]
+TOTAL_LOAD_BW = (0.5, 2.0)  # median chair + feet load over a trial [BW]
+FEET_MAX_MIN_BW = 0.5  # standing puts the body weight on the feet plate [BW]
+RESIDUAL_ERROR_PCT_BW = 50.0  # whole-body residual RMS: a missing or doubled plate [% BW]
+RESIDUAL_WARN_PCT_BW = 15.0  # doubtful: marker-force sync, scale or COP errors [% BW]
+
+
+def check_meta_rates(path: str | Path, meta: Mapping[str, Any]) -> None:
+    """``marker_rate_hz`` (and ``analog_rate_hz`` when present) are positive finite numbers."""
+    for key in ("marker_rate_hz", "analog_rate_hz"):
+        if key not in meta and key == "analog_rate_hz":
+            continue
+        value = meta.get(key)
+        ok = isinstance(value, int | float) and not isinstance(value, bool)
+        if not (ok and math.isfinite(value) and value > 0):
+            raise InputError(path, f"{key} must be a positive number, got {value!r}")
+
+
+def check_frames(path: str | Path, table: pd.DataFrame) -> None:
+    """A trial table has at least ``MIN_FRAMES`` rows."""
+    if len(table) < MIN_FRAMES:
+        raise InputError(
+            path, f"{len(table)} frame(s): a trial needs at least {MIN_FRAMES} (the angle "
+            "smoothing and the low-pass filter need them)",
+        )  # fmt: skip
+
+
+def _load(forces: pd.DataFrame, plate: int) -> np.ndarray | None:
+    """|F| of plate ``plate`` (any lab axis convention), or None when it is not in the table."""
+    columns = [f"fp{plate}_F{a}_N" for a in "xyz"]
+    if not all(c in forces.columns for c in columns):
+        return None
+    return np.linalg.norm(forces[columns].to_numpy(float), axis=1)
+
+
+def check_forces(
+    path: str | Path,
+    forces: pd.DataFrame,
+    *,
+    body_mass_kg: float | None,
+    chair_plate: int | None,
+    feet_plate: int | None,
+) -> None:
+    """Force-plate plausibility against body weight.
+
+    Errors (``InputError`` naming ``path``): a force or moment sample beyond
+    ``SPIKE_BW`` body weights (or ``SPIKE_N``), a median chair + feet load outside
+    ``TOTAL_LOAD_BW`` (analog scale, wrong plates), a feet plate that never carries
+    ``FEET_MAX_MIN_BW`` (an empty plate).
+    """
+    bw = None if body_mass_kg is None else body_mass_kg * G
+    limit = SPIKE_N if bw is None else SPIKE_BW * bw
+    t = forces["time_s"].to_numpy(float) if "time_s" in forces.columns else None
+    for column in forces.columns:
+        if not str(column).endswith(("_N", "_Nm")):
+            continue
+        unit = "N" if str(column).endswith("_N") else "N m"  # moments: BW x 1 m
+        values = np.abs(forces[column].to_numpy(float))
+        finite = np.isfinite(values)
+        if finite.any() and values[finite].max() > limit:
+            i = int(np.flatnonzero(finite)[np.argmax(values[finite])])
+            when = "" if t is None else f" at t = {t[i]:.3f} s"
+            raise InputError(
+                path, f"{column} reaches {values[i]:.3g} {unit}{when}, beyond {limit:.3g} "
+                f"({SPIKE_BW:g} body weights, x 1 m for moments): a spike or a wrong analog scale",
+            )  # fmt: skip
+    if bw is None:
+        return
+    loads = {p: _load(forces, p) for p in (chair_plate, feet_plate) if p is not None}
+    loads = {p: v for p, v in loads.items() if v is not None}
+    if feet_plate in loads:
+        peak = np.nanmax(loads[feet_plate]) / bw if np.isfinite(loads[feet_plate]).any() else 0
+        if not peak >= FEET_MAX_MIN_BW:
+            raise InputError(
+                path, f"feet plate {feet_plate} carries at most {peak:.2f} body weights "
+                f"(standing needs ~1): an empty plate or a wrong --feet-plate?",
+            )  # fmt: skip
+    if len(loads) == 2:
+        total = np.nanmedian(sum(loads.values())) / bw
+        lo, hi = TOTAL_LOAD_BW
+        if not lo <= total <= hi:
+            raise InputError(
+                path, f"chair + feet plates carry a median {total:.3g} body weights "
+                f"(expected {lo:g}..{hi:g}): a wrong analog scale, body mass or plate?",
+            )  # fmt: skip
+
+
+def check_recording(
+    folder: Path,
+    meta: Mapping[str, Any],
+    markers: pd.DataFrame,
+    forces: pd.DataFrame,
+    *,
+    body_mass_kg: float | None,
+    chair_plate: int | None,
+    feet_plate: int | None,
+) -> None:
+    """Every check of one ingested trial (``folder``: meta.json, markers/forces.parquet)."""
+    check_meta_rates(folder / "meta.json", meta)
+    check_frames(folder / "markers.parquet", markers)
+    check_forces(folder / "forces.parquet", forces, body_mass_kg=body_mass_kg,
+                 chair_plate=chair_plate, feet_plate=feet_plate)  # fmt: skip
+
+
+def residual_notes(path: str | Path, summary: Mapping[str, Any]) -> list[str]:
+    """The whole-body residual of an inverse-dynamics summary against body weight.
+
+    Above ``RESIDUAL_ERROR_PCT_BW`` an ``InputError`` naming ``path`` (the forces and
+    the motion disagree by a body weight's share: a missing, empty or doubled plate);
+    above ``RESIDUAL_WARN_PCT_BW`` a warning, logged and returned as a note for the
+    stage's JSON (the report shows the notes).
+    """
+    pct = summary.get("residual_rms_pct_bw")
+    if pct is None or not math.isfinite(pct):
+        return []
+    if pct > RESIDUAL_ERROR_PCT_BW:
+        raise InputError(
+            path, f"whole-body residual RMS {pct:.3g} % of body weight (above "
+            f"{RESIDUAL_ERROR_PCT_BW:g} %): forces and motion disagree (plates, scale, mass?)",
+        )  # fmt: skip
+    if pct > RESIDUAL_WARN_PCT_BW:
+        note = (f"plausibility warning: whole-body residual RMS {pct:.3g} % of body weight "
+                f"(above {RESIDUAL_WARN_PCT_BW:g} %)")  # fmt: skip
+        log.warning("%s: %s", path, note)
+        return [note]
+    return []
