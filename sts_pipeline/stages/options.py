@@ -74,7 +74,7 @@ class Range:
         right = ")" if self.hi_open else "]"
         extra = [w for w, ok in (("nan", self.nan), ("inf", self.inf)) if ok]
         also = f" or {' or '.join(extra)}" if extra else ""
-        return f"{left}{self.lo:g}, {self.hi:g}{right}{also}"
+        return f"{left}{self.lo:.10g}, {self.hi:.10g}{right}{also}"
 
     def allows(self, value: float) -> bool:
         if math.isnan(value):

@@ -611,6 +611,145 @@ CASES: list[Case] = [
 ]
 
 
+# --------------------------------------------------------------------------- issue 15
+# The campaign's broken cases: hangs, unbounded work, silent garbage, tracebacks. Every
+# numeric option is checked against its range (stages/options.py RANGES, the table in
+# docs/cli_errors.md) and recordings against body weight (io/plausibility.py).
+ING = f"{INGEST}"
+
+
+def ingest_rows(n: int) -> Callable[[Path], None]:
+    def mutate(folder: Path) -> None:
+        for name in ("markers", "forces"):
+            keep_rows(n)(folder / f"{name}.parquet")
+
+    return mutate
+
+
+def scale_forces(factor: float) -> Callable[[Path], None]:
+    def mutate(path: Path) -> None:
+        table = pd.read_parquet(path)
+        chosen = [c for c in table.columns if c.startswith("fp") and c.endswith(("_N", "_Nm"))]
+        table[chosen] *= factor
+        table.to_parquet(path, index=False)
+
+    return mutate
+
+
+def one_sample(column: str, value: float) -> Callable[[Path], None]:
+    def mutate(path: Path) -> None:
+        table = pd.read_parquet(path)
+        table.loc[100, column] = value
+        table.to_parquet(path, index=False)
+
+    return mutate
+
+
+def empty_plate(plate: int) -> Callable[[Path], None]:
+    def mutate(path: Path) -> None:
+        table = pd.read_parquet(path)
+        chosen = [c for c in table.columns if c.startswith(f"fp{plate}_F")]
+        table[chosen] = np.random.default_rng(0).normal(0.0, 2.0, (len(table), len(chosen)))
+        table.to_parquet(path, index=False)
+
+    return mutate
+
+
+def text_column(column: str) -> Callable[[Path], None]:
+    def mutate(path: Path) -> None:
+        table = pd.read_parquet(path)
+        table[column] = table[column].astype(str)
+        table.to_parquet(path, index=False)
+
+    return mutate
+
+
+def ranged(stage: str, what: str, flag: str, *values: str, pre: tuple[str, ...] = ()) -> Case:
+    """An option value outside its range: the error line names the option."""
+    return Case(f"{stage}-{what}", stage, extra=(*pre, flag, *values), names=flag)
+
+
+QP = ("--controller", "qp")
+CASES += [
+    # hangs (the integrators spun on a NaN step; the range check stops them first)
+    ranged("simulate", "k-nan", "--k", "nan", "nan", "nan"),
+    ranged("simulate", "k-inf", "--k", "inf", "inf", "inf"),
+    ranged("simulate", "k-nan-no-fast", "--k", "nan", "nan", "nan", pre=("--no-fast",)),
+    ranged("simulate", "xi-nan", "--xi", "nan", "nan", "nan"),
+    ranged("simulate", "k-posture-inf", "--k-posture", "inf"),
+    ranged(
+        "simulate",
+        "general-inverse-nan",
+        "--general-inverse",
+        "1",
+        "nan",
+        "0",
+        "0",
+        pre=("--posture", "general"),
+    ),  # fmt: skip
+    ranged("simulate", "phi1-des-nan", "--phi1-des-rad", "nan"),
+    # unbounded work
+    ranged("simulate", "dt-out-1e-7", "--dt-out-s", "1e-7"),
+    ranged("simulate", "t-end-1e9", "--t-end-s", "1e9"),
+    ranged("simulate", "control-rate-1e7", "--control-rate-hz", "1e7", pre=QP),
+    ranged("simulate", "rtol-nan", "--rtol", "nan"),
+    ranged("baseline", "grid-1e6", "--grid-hz", "1e6"),
+    ranged("baseline", "iterations-1e6", "--max-iterations", "1000000"),
+    ranged("contact", "starts-100000", "--starts", "100000"),
+    ranged("synth", "trials-1e6", "--trials", "1000000"),
+    # silent garbage: physical options without a range
+    ranged("model", "height-103", "--height-m", "103"),
+    ranged("model", "height-1e30", "--height-m", "1e30"),
+    ranged("model", "mass-1e30", "--mass-kg", "1e30"),
+    ranged("anthropometry", "mass-inf", "--mass-kg", "inf"),
+    ranged("sagittal", "head-offset-1e30", "--head-offset-m", "1e30"),
+    ranged("sagittal", "head-offset-negative", "--head-offset-m", "-5"),
+    ranged("sagittal", "foot-length-130", "--foot-length-m", "130"),
+    ranged("sagittal", "body-mass-nan", "--body-mass-kg", "nan"),
+    ranged("ingest", "max-gap-inf", "--max-gap-s", "inf"),
+    option("sagittal", "chair-is-feet-plate", "--feet-plate", "1", names="--feet-plate"),
+    # silent garbage: the recording (io/plausibility.py)
+    file("sagittal", "forces-x1000", f"{ING}/forces.parquet", scale_forces(1000.0)),
+    file("sagittal", "forces-spike", f"{ING}/forces.parquet", one_sample("fp1_Fz_N", 1e30)),
+    file("sagittal", "feet-plate-empty", f"{ING}/forces.parquet", empty_plate(2)),
+    file("sagittal", "forces-x0.01", f"{ING}/forces.parquet", scale_forces(0.01)),
+    # tracebacks
+    Case(
+        "sagittal-one-frame",
+        "sagittal",
+        (ING,),
+        ingest_rows(1),
+        names="{w}/" + f"{ING}/markers.parquet",
+    ),  # fmt: skip
+    Case(
+        "sagittal-three-frames",
+        "sagittal",
+        (ING,),
+        ingest_rows(3),
+        names="{w}/" + f"{ING}/markers.parquet",
+    ),  # fmt: skip
+    file(
+        "sagittal",
+        "meta-rate-text",
+        f"{ING}/meta.json",
+        json_edit(lambda d: d.update(marker_rate_hz="fast")),
+    ),  # fmt: skip
+    file("invdyn", "sagittal-text-column", SAG, text_column("phi2_rad")),
+    file("simulate", "sagittal-text-column", SAG, text_column("phi2_rad")),
+    Case(
+        "report-out-is-a-file", "report", ("report",), make_file, ("--out", "{w}/report")
+    ),  # fmt: skip
+    Case(
+        "simulate-out-under-a-file",
+        "simulate",
+        (MODEL,),
+        None,
+        ("--out", "{w}/" + MODEL + "/x.parquet"),
+        names="{w}/" + MODEL,
+    ),  # fmt: skip
+]
+
+
 def check_failure(outcome: Outcome, stage: str, accepted: Sequence[Path | str]) -> None:
     """Exit 2 and one line ``sts <stage>: error: ...`` naming one of ``accepted``.
 

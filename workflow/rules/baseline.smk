@@ -9,7 +9,7 @@ rule baseline:
         table=path(LAYOUT.baseline("{subject}", "{trial}")),
         summary=path(summary_path(LAYOUT.baseline("{subject}", "{trial}"))),
     log:
-        "logs/baseline/{subject}/{trial}.log",
+        log_path("baseline/{subject}/{trial}.log"),
     conda:
         "../envs/sts.yaml"
     params:

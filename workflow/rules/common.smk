@@ -2,6 +2,10 @@
 # Every path under results_dir comes from the package's one layout (sts_pipeline/io/layout.py):
 # LAYOUT.sagittal("{subject}", "{trial}") is the rule pattern of a sagittal table.
 import os
+import re
+import shlex
+
+from snakemake.exceptions import WorkflowError
 
 from sts_pipeline.io.layout import ResultsLayout, run_stem, summary_path
 
@@ -9,6 +13,13 @@ RAW = config["raw_dir"]
 RESULTS = config["results_dir"]
 SIM = config["simulate"]
 LAYOUT = ResultsLayout(RESULTS)
+# Job logs live under results_dir: two configs in one checkout never share a log.
+LOGS = os.path.join(RESULTS, "logs")
+
+
+def log_path(pattern):
+    """The log file of a job: ``<results_dir>/logs/<pattern>``."""
+    return os.path.join(LOGS, pattern)
 
 
 def path(p):
@@ -16,9 +27,13 @@ def path(p):
     return str(p)
 
 
+# Names: letters (any script), digits, _ and -; no dot (a file extension) or space.
+NAME = r"[\w\-]+"
+
+
 wildcard_constraints:
-    subject=r"[A-Za-z0-9_\-]+",
-    trial=r"[A-Za-z0-9_\-]+",
+    subject=NAME,
+    trial=NAME,
     approach=r"one|two|triple",
     posture=r"none|inertia|moore_penrose|general",
     controller=r"analytic|qp|qpweak|qplimit",
@@ -30,6 +45,41 @@ def subject_cfg(wildcards):
 
 def raw_file(wildcards):
     return os.path.join(RAW, subject_cfg(wildcards)["trials"][wildcards.trial])
+
+
+def check_config_references(cfg):
+    """Names and cross-references the schema cannot check; a ``WorkflowError`` naming the
+    config key, before any job is planned."""
+    problems = []
+    for subject, sub in cfg["subjects"].items():
+        key = f"subjects.{subject}"
+        if not re.fullmatch(NAME, subject):
+            problems.append(
+                f"{key}: a subject name holds only letters, digits, _ and -"
+            )
+        for trial in sub["trials"]:
+            if not re.fullmatch(NAME, trial):
+                problems.append(
+                    f"{key}.trials.{trial}: a trial name holds only letters, digits, _ and - "
+                    "(no dot or space)"
+                )
+        for listed in ("average_trials", "simulate_trials"):
+            unknown = [t for t in sub.get(listed) or [] if t not in sub["trials"]]
+            if unknown:
+                problems.append(
+                    f"{key}.{listed}: unknown trial(s) {', '.join(map(str, unknown))} "
+                    f"(trials: {', '.join(sub['trials'])})"
+                )
+    for i, entry in enumerate(cfg.get("synth") or []):
+        if entry["subject"] not in cfg["subjects"]:
+            problems.append(
+                f"synth[{i}].subject: {entry['subject']!r} is not in subjects"
+            )
+    if problems:
+        raise WorkflowError("config error: " + "; ".join(problems))
+
+
+check_config_references(config)
 
 
 def plate_arg(value):
@@ -70,7 +120,7 @@ def contact_input(wildcards):
 
 
 def contact_arg(wildcards, input):
-    return f"--contact '{input.contact}'" if input.contact else ""
+    return f"--contact {shlex.quote(str(input.contact))}" if input.contact else ""
 
 
 def simulation_runs(subject, trial):
@@ -130,7 +180,7 @@ def model_params(wildcards):
         f"--height-m {cfg['height_m']} --mass-kg {cfg['mass_kg']} "
         f"--foot-length-m {cfg['foot_length_m']} --chair-height-m {cfg['chair_height_m']} "
         f"--b-x-m {cfg['b_x_m']} --b-y-m {cfg['b_y_m']} "
-        f"--eta-seated {config['contact']['eta_seated']} --subject {wildcards.subject}"
+        f"--eta-seated {config['contact']['eta_seated']} --subject {shlex.quote(wildcards.subject)}"
     )
 
 

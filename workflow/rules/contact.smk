@@ -16,7 +16,7 @@ rule contact:
             category="Chair contact",
         ),
     log:
-        "logs/contact/{subject}.log",
+        log_path("contact/{subject}.log"),
     conda:
         "../envs/sts.yaml"
     params:

@@ -6,7 +6,7 @@ rule ingest:
         forces=path(LAYOUT.ingest_dir("{subject}", "{trial}") / "forces.parquet"),
         meta=path(LAYOUT.meta("{subject}", "{trial}")),
     log:
-        "logs/ingest/{subject}/{trial}.log",
+        log_path("ingest/{subject}/{trial}.log"),
     conda:
         "../envs/sts.yaml"
     params:

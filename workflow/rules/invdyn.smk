@@ -9,7 +9,7 @@ rule invdyn:
         table=path(LAYOUT.invdyn("{subject}", "{trial}")),
         summary=path(summary_path(LAYOUT.invdyn("{subject}", "{trial}"))),
     log:
-        "logs/invdyn/{subject}/{trial}.log",
+        log_path("invdyn/{subject}/{trial}.log"),
     conda:
         "../envs/sts.yaml"
     params:

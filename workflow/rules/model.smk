@@ -12,7 +12,7 @@ rule model:
             category="Measurement",
         ),
     log:
-        "logs/model/{subject}.log",
+        log_path("model/{subject}.log"),
     conda:
         "../envs/sts.yaml"
     params:

@@ -14,11 +14,13 @@ rule report:
             category="Report",
         ),
     log:
-        "logs/report.log",
+        log_path("report.log"),
     conda:
         "../envs/sts.yaml"
     params:
         results=results_root,
         out=output_folder,
+        logs=LOGS,
     shell:
-        "sts report --results '{params.results}' --out '{params.out}' --logs logs > '{log}' 2>&1"
+        "sts report --results {params.results:q} --out {params.out:q} --logs {params.logs:q} "
+        "> {log:q} 2>&1"

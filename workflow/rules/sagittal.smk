@@ -7,7 +7,7 @@ rule sagittal:
         table=path(LAYOUT.sagittal("{subject}", "{trial}")),
         events=path(LAYOUT.events("{subject}", "{trial}")),
     log:
-        "logs/sagittal/{subject}/{trial}.log",
+        log_path("sagittal/{subject}/{trial}.log"),
     conda:
         "../envs/sts.yaml"
     params:

@@ -19,7 +19,7 @@ rule simulate:
         table=path(SIMULATE_TABLE),
         summary=path(summary_path(SIMULATE_TABLE)),
     log:
-        "logs/simulate/{subject}/{trial}/{approach}_{posture}_{controller}.log",
+        log_path("simulate/{subject}/{trial}/{approach}_{posture}_{controller}.log"),
     conda:
         "../envs/sts.yaml"
     params:

@@ -10,7 +10,7 @@ for _entry in config["synth"]:
         output:
             synth_outputs(_entry),
         log:
-            f"logs/synth/{_entry['subject']}.log",
+            log_path(f"synth/{_entry['subject']}.log"),
         conda:
             "../envs/sts.yaml"
         params:
@@ -20,4 +20,4 @@ for _entry in config["synth"]:
             out=output_folder,
         shell:
             "sts synth --subject {params.cohort} --trials {params.trials} "
-            "--seed {params.seed} --out {params.out} > {log} 2>&1"
+            "--seed {params.seed} --out {params.out:q} > {log:q} 2>&1"
