@@ -86,7 +86,8 @@ class Range:
         return above and below
 
 
-_GAIN = Range(0, 1e4, "controller gains (thesis 50-150); NaN/inf make the control law NaN")
+# negative gains destabilise on purpose (a divergence what-if, tests/control/test_simulate.py)
+_GAIN = Range(-1e4, 1e4, "controller gains (thesis 50-150); NaN/inf make the control law NaN")
 _LOWPASS = Range(0, 100, "Butterworth cut-off; 0 = no filter; STS kinematics are < 10 Hz")
 _HEIGHT = Range(0.5, 2.5, "body height of a person (config schema)", lo_open=True)
 _MASS = Range(5, 300, "body mass of a person (config schema)", lo_open=True)
