@@ -38,9 +38,10 @@ RESIDUAL_WARN_PCT_BW = 15.0  # doubtful: marker-force sync, scale or COP errors 
 
 
 def check_meta_rates(path: str | Path, meta: Mapping[str, Any]) -> None:
-    """``marker_rate_hz`` (and ``analog_rate_hz`` when present) are positive finite numbers."""
+    """``marker_rate_hz`` (and ``analog_rate_hz`` unless absent or null: a trc recording
+    has no analog data) are positive finite numbers."""
     for key in ("marker_rate_hz", "analog_rate_hz"):
-        if key not in meta and key == "analog_rate_hz":
+        if key == "analog_rate_hz" and meta.get(key) is None:
             continue
         value = meta.get(key)
         ok = isinstance(value, int | float) and not isinstance(value, bool)
