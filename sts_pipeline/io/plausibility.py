@@ -33,7 +33,7 @@ SPIKE_BW = 10.0  # no sit-to-stand loads a plate with ten body weights [BW]
 SPIKE_N = 1e5  # without a body mass: 100 kN is ten heavy people [N]
 TOTAL_LOAD_BW = (0.5, 2.0)  # median chair + feet load over a trial [BW]
 FEET_MAX_MIN_BW = 0.5  # standing puts the body weight on the feet plate [BW]
-RESIDUAL_ERROR_PCT_BW = 50.0  # whole-body residual RMS: a missing or doubled plate [% BW]
+RESIDUAL_LARGE_PCT_BW = 50.0  # whole-body residual RMS: a missing or doubled plate [% BW]
 RESIDUAL_WARN_PCT_BW = 15.0  # doubtful: marker-force sync, scale or COP errors [% BW]
 
 
@@ -138,22 +138,20 @@ def check_recording(
 def residual_notes(path: str | Path, summary: Mapping[str, Any]) -> list[str]:
     """The whole-body residual of an inverse-dynamics summary against body weight.
 
-    Above ``RESIDUAL_ERROR_PCT_BW`` an ``InputError`` naming ``path`` (the forces and
-    the motion disagree by a body weight's share: a missing, empty or doubled plate);
-    above ``RESIDUAL_WARN_PCT_BW`` a warning, logged and returned as a note for the
-    stage's JSON (the report shows the notes).
+    Above ``RESIDUAL_WARN_PCT_BW`` a warning, logged and returned as a note for the
+    stage's JSON (the report shows the notes). Never an error: unfiltered noisy angles
+    (``--lowpass-hz 0``, the thesis setting) give residuals of a body weight with sound
+    forces; the force errors this would catch (scale, spikes, an empty plate) are errors
+    of ``check_forces`` already.
     """
     pct = summary.get("residual_rms_pct_bw")
     if pct is None or not math.isfinite(pct):
         return []
-    if pct > RESIDUAL_ERROR_PCT_BW:
-        raise InputError(
-            path, f"whole-body residual RMS {pct:.3g} % of body weight (above "
-            f"{RESIDUAL_ERROR_PCT_BW:g} %): forces and motion disagree (plates, scale, mass?)",
-        )  # fmt: skip
-    if pct > RESIDUAL_WARN_PCT_BW:
-        note = (f"plausibility warning: whole-body residual RMS {pct:.3g} % of body weight "
-                f"(above {RESIDUAL_WARN_PCT_BW:g} %)")  # fmt: skip
-        log.warning("%s: %s", path, note)
-        return [note]
-    return []
+    if pct <= RESIDUAL_WARN_PCT_BW:
+        return []
+    large = "forces and motion disagree: plates, scale, body mass, or unfiltered accelerations"
+    why = large if pct > RESIDUAL_LARGE_PCT_BW else "marker-force sync, scale or COP errors?"
+    note = (f"plausibility warning: whole-body residual RMS {pct:.3g} % of body weight "
+            f"(above {RESIDUAL_WARN_PCT_BW:g} %): {why}")  # fmt: skip
+    log.warning("%s: %s", path, note)
+    return [note]

@@ -3,7 +3,7 @@
 * the option ranges of stages/options.py are the table of docs/cli_errors.md;
 * the integrators stop on a NaN/inf right-hand side and after ``max_steps`` steps, on the
   fast (numba) and the scipy path, whatever the option check lets through;
-* the residual plausibility check of io/plausibility.py: error, warning note, nothing.
+* the residual plausibility check of io/plausibility.py: a warning note or nothing.
 """
 
 from __future__ import annotations
@@ -114,14 +114,18 @@ def test_step_budget_stops_the_integration(fast):
     assert _simulate(fast=fast).trajectory.n_steps < IntegratorSettings().max_steps
 
 
-def test_residual_error_warning_and_nothing(tmp_path, caplog):
+def test_residual_warnings_and_nothing(tmp_path, caplog):
     path = tmp_path / "trial.parquet"
-    with pytest.raises(InputError, match=r"trial.parquet: whole-body residual RMS 97 %"):
-        residual_notes(path, {"residual_rms_pct_bw": 97.0})
+    large = residual_notes(path, {"residual_rms_pct_bw": 97.0})
+    assert large == [
+        "plausibility warning: whole-body residual RMS 97 % of body weight (above 15 %): "
+        "forces and motion disagree: plates, scale, body mass, or unfiltered accelerations"
+    ]
     notes = residual_notes(path, {"residual_rms_pct_bw": 20.0})
     assert notes == [
-        "plausibility warning: whole-body residual RMS 20 % of body weight (above 15 %)"
+        "plausibility warning: whole-body residual RMS 20 % of body weight (above 15 %): "
+        "marker-force sync, scale or COP errors?"
     ]
-    assert "residual RMS 20 %" in caplog.text
+    assert "residual RMS 20 %" in caplog.text and "trial.parquet" in caplog.text
     assert residual_notes(path, {"residual_rms_pct_bw": 0.9}) == []
     assert residual_notes(path, {"residual_rms_pct_bw": None}) == []
