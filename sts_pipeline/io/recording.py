@@ -249,6 +249,30 @@ def ingest_recording(
     )
 
 
+def static_pose(rec: Recording) -> pd.DataFrame:
+    """The mean pose of a static (calibration) trial: one row, ``NAME_{x,y,z}_m`` [m].
+
+    Each coordinate is the median over the frames where the marker is visible (robust
+    to a few stray frames); a marker never visible is left out.
+    """
+    cols: dict[str, list[float]] = {}
+    with np.errstate(all="ignore"):
+        for j, name in enumerate(rec.labels):
+            p = np.asarray(rec.points_m[:, j, :], dtype=float)
+            ok = np.isfinite(p).all(axis=1)
+            if not ok.any():
+                continue
+            med = np.median(p[ok], axis=0)
+            for k, a in enumerate("xyz"):
+                cols[f"{name}_{a}_m"] = [float(med[k])]
+    return pd.DataFrame(cols)
+
+
+def empty_static_pose() -> pd.DataFrame:
+    """The ``static.parquet`` of a trial without a static trial: no rows, no markers."""
+    return pd.DataFrame({})
+
+
 def read_recording(
     path: str | Path, *, mot: str | Path | None = None, isolate: bool = False
 ) -> Recording:

@@ -55,11 +55,14 @@ class JointCentres:
     left, right : dict joint name (``toe``, ``ankle``, ``knee``, ``hip``) ->
         array shape (n, 3) [m], lab frame
     methods : dict ``"<side> <joint>"`` -> how it was obtained (for events.json)
+    static_fit : segment -> rigid-fit residual summary, for points carried from a
+        static trial (empty otherwise)
     """
 
     left: dict[str, np.ndarray]
     right: dict[str, np.ndarray]
     methods: dict[str, str] = field(default_factory=dict)
+    static_fit: dict[str, dict] = field(default_factory=dict)
 
     def mean(self, joint: str) -> np.ndarray:
         """Left/right mean of a joint centre, shape (n, 3) [m] (thesis 3.2.1)."""

@@ -18,6 +18,7 @@ Joint centres come from :mod:`sts_pipeline.kinematics.joint_centres`.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -32,6 +33,7 @@ from sts_pipeline.kinematics.joint_centres import (
     head_point,
     joint_centres,
 )
+from sts_pipeline.kinematics.markerset import MarkerSet, joint_centres_from_map, static_table
 from sts_pipeline.signal import quintic_derivatives, resample_to_frames
 
 G = 9.81  # [m/s^2], as in the model core
@@ -118,24 +120,31 @@ def floor_height(
     markers: MarkerTable,
     vertical: np.ndarray,
     plate: dict | None,
+    foot_markers: tuple[str, ...] | None = None,
 ) -> tuple[float, str]:
     """The floor's coordinate along ``vertical`` [m] and how it was found.
 
     From the foot plate's surface (mean of its corners) when there is one,
     else the lowest foot marker (1st percentile over the trial) minus one
-    marker radius (``MARKER_RADIUS_M``).
+    marker radius (``MARKER_RADIUS_M``); the foot markers are ``foot_markers`` (a
+    marker-set map's) or those whose names end as in ``FOOT_MARKERS``.
     """
     if plate is not None and plate.get("corners_m") is not None:
         corners = np.asarray(plate["corners_m"], dtype=float).reshape(-1, 3)
         return float(np.mean(corners @ vertical)), f"surface of plate {plate.get('index')}"
     heights = []
     used = []
-    for name in markers.names():
-        if any(name.upper().endswith(s.upper()) for s in FOOT_MARKERS):
-            h = markers.get(name) @ vertical
-            if np.isfinite(h).any():
-                heights.append(np.nanpercentile(h, 1))
-                used.append(name)
+    if foot_markers is not None:
+        candidates = [n for f in foot_markers if (n := markers.find(f)) is not None]
+    else:
+        candidates = [
+            n for n in markers.names() if any(n.upper().endswith(s.upper()) for s in FOOT_MARKERS)
+        ]
+    for name in candidates:
+        h = markers.get(name) @ vertical
+        if np.isfinite(h).any():
+            heights.append(np.nanpercentile(h, 1))
+            used.append(name)
     if not heights:
         raise SagittalError("no foot markers to find the floor (and no foot plate)")
     lowest = int(np.argmin(heights))
@@ -203,29 +212,56 @@ class PlateSagittal:
 def plate_sagittal(
     forces: pd.DataFrame,
     *,
-    plate: int,
+    plate: int | Sequence[int],
     frame: SagittalFrame,
-    plate_meta: dict | None,
+    plate_meta: dict | Sequence[dict | None] | None,
     t_m: np.ndarray,
     rate_m: float,
 ) -> PlateSagittal:
-    """Project plate ``plate`` (1-based) onto K0 and resample it to the marker frames."""
-    cols = [f"fp{plate}_{c}" for c in ("Fx_N", "Fy_N", "Fz_N", "COPx_m", "COPy_m", "COPz_m")]
-    missing = [c for c in cols if c not in forces.columns]
-    if missing:
-        raise SagittalError(f"plate {plate} not in forces.parquet (missing {', '.join(missing)})")
+    """Project plate ``plate`` (1-based), or the sum of several, onto K0 at the marker frames.
+
+    Several plates act as one: forces are summed and the combined COP is the point on
+    the mean surface height ``s`` with the same moment about the K0 lateral axis,
+    ``COPx = (sum_i (COPx_i Fy_i - s_i Fx_i) + s Fx) / Fy`` (an unloaded plate, whose COP
+    is NaN, contributes its force but no moment).
+    """
+    plates = [plate] if isinstance(plate, int | np.integer) else list(plate)
+    metas = plate_meta if isinstance(plate_meta, list | tuple) else [plate_meta] * len(plates)
     t_a = forces["time_s"].to_numpy(float)
-    F = forces[cols[:3]].to_numpy(float)
-    cop = forces[cols[3:]].to_numpy(float)
-    fx_a, fy_a = F @ frame.forward, F @ frame.vertical
-    copx_a = cop @ frame.forward - frame.x0_m
-    if plate_meta is not None and plate_meta.get("corners_m") is not None:
-        corners = np.asarray(plate_meta["corners_m"], dtype=float).reshape(-1, 3)
-        surface = float(np.mean(corners @ frame.vertical)) - frame.floor_m
-    else:
-        surface = float(np.nanmedian(cop @ frame.vertical)) - frame.floor_m
-        if not np.isfinite(surface):
-            surface = 0.0
+    fx_a = np.zeros(t_a.size)
+    fy_a = np.zeros(t_a.size)
+    mz_a = np.zeros(t_a.size)
+    surfaces = []
+    for p, meta_p in zip(plates, metas, strict=True):
+        cols = [f"fp{p}_{c}" for c in ("Fx_N", "Fy_N", "Fz_N", "COPx_m", "COPy_m", "COPz_m")]
+        missing = [c for c in cols if c not in forces.columns]
+        if missing:
+            raise SagittalError(f"plate {p} not in forces.parquet (missing {', '.join(missing)})")
+        F = forces[cols[:3]].to_numpy(float)
+        cop = forces[cols[3:]].to_numpy(float)
+        fx, fy = F @ frame.forward, F @ frame.vertical
+        copx = cop @ frame.forward - frame.x0_m
+        if meta_p is not None and meta_p.get("corners_m") is not None:
+            corners = np.asarray(meta_p["corners_m"], dtype=float).reshape(-1, 3)
+            surface = float(np.mean(corners @ frame.vertical)) - frame.floor_m
+        else:
+            surface = float(np.nanmedian(cop @ frame.vertical)) - frame.floor_m
+            if not np.isfinite(surface):
+                surface = 0.0
+        surfaces.append(surface)
+        fx_a += np.nan_to_num(fx)
+        fy_a += np.nan_to_num(fy)
+        if len(plates) == 1:
+            copx_a = copx
+        mz_a += np.where(np.isfinite(copx), copx * fy - surface * fx, 0.0)
+    surface = float(np.mean(surfaces))
+    if len(plates) > 1:
+        with np.errstate(invalid="ignore", divide="ignore"):
+            copx_a = (mz_a + surface * fx_a) / fy_a
+        any_cop = np.zeros(t_a.size, dtype=bool)
+        for p in plates:
+            any_cop |= np.isfinite(forces[f"fp{p}_COPx_m"].to_numpy(float))
+        copx_a[~any_cop] = np.nan
     return PlateSagittal(
         fx=resample_to_frames(t_a, fx_a, t_m, rate_m),
         fy=resample_to_frames(t_a, fy_a, t_m, rate_m),
@@ -258,7 +294,7 @@ class SagittalOptions:
     Attributes
     ----------
     foot_length_m : l1 [m]; head_offset_m : HEDO shift toward the hip [m]
-    chair_plate, feet_plate : 1-based plate indices or None
+    chair_plate, feet_plate : 1-based plate indices (a tuple: summed) or None
     chair_height_m : seat surface above the floor [m] (COP transfer, thesis 3.2.3)
     body_mass_kg : None -> meta subject_data
     rise : ``"first_complete"`` or a 0-based rise index
@@ -268,8 +304,8 @@ class SagittalOptions:
 
     foot_length_m: float = 0.17
     head_offset_m: float = 0.1536
-    chair_plate: int | None = 1
-    feet_plate: int | None = 2
+    chair_plate: int | tuple[int, ...] | None = 1
+    feet_plate: int | tuple[int, ...] | None = 2
     chair_height_m: float = 0.45
     body_mass_kg: float | None = None
     rise: str | int = "first_complete"
@@ -284,6 +320,17 @@ class SagittalResult:
     table: pd.DataFrame
     events: dict
     warnings: tuple[str, ...] = field(default_factory=tuple)
+
+
+def _plate_ids(plate: int | Sequence[int] | None) -> tuple[int, ...]:
+    if plate is None:
+        return ()
+    return (int(plate),) if isinstance(plate, int | np.integer) else tuple(int(p) for p in plate)
+
+
+def _plate_json(ids: tuple[int, ...]) -> int | list[int] | None:
+    """A plate role in the events JSON: null, one index, or the list of summed plates."""
+    return None if not ids else (ids[0] if len(ids) == 1 else list(ids))
 
 
 def _trim_invalid(points: dict[str, np.ndarray], t: np.ndarray) -> tuple[slice, list[str]]:
@@ -317,6 +364,8 @@ def sagittal_trial(
     forces: pd.DataFrame | None,
     meta: dict,
     options: SagittalOptions,
+    marker_set: MarkerSet | None = None,
+    static: pd.DataFrame | None = None,
 ) -> SagittalResult:
     """Project one ingested trial onto the sagittal plane and find its rises.
 
@@ -325,6 +374,9 @@ def sagittal_trial(
     markers, forces : ingest tables (lab frame, SI; docs/contracts.md "ingest")
     meta : ingest meta.json contents
     options : stage options
+    marker_set : the lab's marker-set map, or None for the built-in name matching of
+        :mod:`~sts_pipeline.kinematics.joint_centres`
+    static : the static trial's mean pose (ingest ``static.parquet``), or None
 
     Returns
     -------
@@ -343,9 +395,17 @@ def sagittal_trial(
     vertical, forward = resolve_axes(meta.get("lab_frame"), opt.forward_axis)
 
     # --- joint centres, lab frame
-    jc = joint_centres(markers, subject_data=subject_data, height_m=height)
-    hip3 = jc.mean("hip")
-    head = head_point(markers, hip=hip3, height_m=height)
+    if marker_set is not None:
+        jc, head = joint_centres_from_map(
+            marker_set, markers, static=static, subject_data=subject_data, height_m=height
+        )
+        hip3 = jc.mean("hip")
+    else:
+        if static_table(static) is not None:
+            warnings.append("a static trial is given but no --marker-set: static trial unused")
+        jc = joint_centres(markers, subject_data=subject_data, height_m=height)
+        hip3 = jc.mean("hip")
+        head = head_point(markers, hip=hip3, height_m=height)
     if head.kind == "hedo":
         head3 = head.position - opt.head_offset_m * (
             (head.position - hip3) / np.linalg.norm(head.position - hip3, axis=-1, keepdims=True)
@@ -388,9 +448,14 @@ def sagittal_trial(
 
     # --- K0: origin at the trial-mean toe joint, y = 0 at the floor
     plates = {p.get("index"): p for p in meta.get("plates") or []}
-    feet_meta = plates.get(opt.feet_plate) if opt.feet_plate else None
+    chair_ids = _plate_ids(opt.chair_plate)
+    feet_ids = _plate_ids(opt.feet_plate)
+    feet_meta = [plates.get(p) for p in feet_ids] if feet_ids else None
     floor, floor_method = floor_height(
-        markers=MarkerTable(markers.iloc[keep]), vertical=vertical, plate=feet_meta
+        markers=MarkerTable(markers.iloc[keep]),
+        vertical=vertical,
+        plate=feet_meta[0] if feet_meta else None,
+        foot_markers=None if marker_set is None else marker_set.foot_markers or None,
     )
     frame = SagittalFrame(
         forward=forward,
@@ -461,9 +526,9 @@ def sagittal_trial(
             )
         chair = plate_sagittal(
             forces,
-            plate=opt.chair_plate,
+            plate=chair_ids,
             frame=frame,
-            plate_meta=plates.get(opt.chair_plate),
+            plate_meta=[plates.get(p) for p in chair_ids],
             t_m=t,
             rate_m=rate_m,
         )
@@ -477,7 +542,7 @@ def sagittal_trial(
             raise SagittalError(f"--feet-plate {opt.feet_plate} but forces.parquet has no plates")
         feet = plate_sagittal(
             forces,
-            plate=opt.feet_plate,
+            plate=feet_ids,
             frame=frame,
             plate_meta=feet_meta,
             t_m=t,
@@ -526,10 +591,11 @@ def sagittal_trial(
         "foot_length_m": opt.foot_length_m,
         "head_offset_m": opt.head_offset_m,
         "chair_height_m": opt.chair_height_m,
-        "chair_plate": opt.chair_plate,
-        "feet_plate": opt.feet_plate,
+        "chair_plate": _plate_json(chair_ids),
+        "feet_plate": _plate_json(feet_ids),
         "marker_rate_hz": rate_m,
         "joint_centres": {**jc.methods, "head": head_method},
+        "static_fit": jc.static_fit,
         "warnings": warnings,
     }
     return SagittalResult(table=pd.DataFrame(table), events=events, warnings=tuple(warnings))

@@ -15,6 +15,9 @@ Outputs (in --out DIR, written together or not at all)
                     the working surface), fp{p}_COP{x,y,z}_m (NaN where the vertical
                     force is below --cop-min-force-n or the COP is more than
                     --cop-margin-m outside the plate); only time_s without plates
+  static.parquet    the static (calibration) trial's mean pose given by --static: one
+                    row, NAME_x_m... per marker (median over the visible frames, file's
+                    own lab frame, metres); no rows without --static
   meta.json         rates, frames, units, lab frame (vertical and forward axes
                     detected from the data, with the method), plates, events on the
                     trial clock, subject data (SI), gap counts, provenance
@@ -31,14 +34,16 @@ import argparse
 import logging
 from pathlib import Path
 
-from sts_pipeline.errors import check_options
+from sts_pipeline.errors import InputError, check_options
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance
 from sts_pipeline.io.recording import (
     DEFAULT_COP_MARGIN_M,
     DEFAULT_COP_MIN_FORCE_N,
     DEFAULT_MAX_GAP_S,
+    empty_static_pose,
     ingest_recording,
     read_recording,
+    static_pose,
 )
 
 log = logging.getLogger(__name__)
@@ -53,6 +58,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--trial", default=None, help="trial id (default: FILE's stem)")
     parser.add_argument(
         "--mot", default=None, metavar="MOT", help="OpenSim .mot of ground reactions (trc only)"
+    )
+    parser.add_argument(
+        "--static",
+        default=None,
+        metavar="FILE",
+        help="static (calibration) trial of the subject, .c3d or .trc: its mean pose is "
+        "written to static.parquet for joint centres computed there (docs/real_data.md)",
     )
     parser.add_argument(
         "--max-gap-s",
@@ -106,11 +118,24 @@ def run(args: argparse.Namespace) -> None:
     subject = args.subject or path.resolve().parent.name
     trial = args.trial or path.stem
     meta = result.meta(subject=subject, trial=trial, source_file=str(path))
-    inputs = [path] + ([Path(args.mot)] if args.mot else [])
+    static = empty_static_pose()
+    if args.static:
+        static_rec = read_recording(Path(args.static), isolate=True)
+        static = static_pose(static_rec)
+        if static.shape[1] == 0:
+            raise InputError(args.static, "static trial has no visible marker")
+        meta["static"] = {
+            "source_file": str(args.static),
+            "n_frames": static_rec.n_frames,
+            "markers": sorted({c[: -len("_x_m")] for c in static.columns if c.endswith("_x_m")}),
+            "pose": "median over the visible frames of each marker",
+        }
+    inputs = [path] + [Path(p) for p in (args.mot, args.static) if p]
     meta["provenance"] = provenance(inputs)
     with AtomicGroup() as group:
         result.markers.to_parquet(group.path(out / "markers.parquet"), index=False)
         result.forces.to_parquet(group.path(out / "forces.parquet"), index=False)
+        static.to_parquet(group.path(out / "static.parquet"), index=False)
         group.path(out / "meta.json").write_text(dumps_json(meta))
     log.info(
         "%s: lab frame vertical %s forward %s; wrote %s",

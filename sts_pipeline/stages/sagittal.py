@@ -44,9 +44,24 @@ from sts_pipeline.io.layout import events_path
 from sts_pipeline.kinematics import SagittalError
 from sts_pipeline.kinematics.joint_centres import MarkerError
 from sts_pipeline.kinematics.sagittal import SagittalOptions, parse_axis, sagittal_trial
+from sts_pipeline.io.markerset import read_marker_set
+from sts_pipeline.kinematics.markerset import static_table
 from sts_pipeline.stages.options import optional_float, plate_index, rise_choice
 
 log = logging.getLogger(__name__)
+
+
+def plate_list(value: str) -> int | tuple[int, ...] | None:
+    """argparse type: one plate index, plates separated by commas (summed), or 'none'."""
+    parts = [v.strip() for v in value.split(",")]
+    if len(parts) == 1:
+        return plate_index(parts[0])
+    if any(p.lower() == "none" for p in parts):
+        raise argparse.ArgumentTypeError(f"'none' cannot be part of a plate list, got {value!r}")
+    plates = tuple(plate_index(p) for p in parts)
+    if len(set(plates)) != len(plates):
+        raise argparse.ArgumentTypeError(f"plate listed twice in {value!r}")
+    return plates
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -72,15 +87,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--chair-plate",
-        type=plate_index,
+        type=plate_list,
         default=1,
-        help="chair plate index (1-based) or 'none' (default 1)",
+        help="chair plate index (1-based), plates to sum ('1,2') or 'none' (default 1)",
     )
     parser.add_argument(
         "--feet-plate",
-        type=plate_index,
+        type=plate_list,
         default=2,
-        help="foot plate index (1-based) or 'none' (default 2)",
+        help="foot plate index (1-based), plates to sum (one per foot: '2,3') or 'none' "
+        "(default 2)",
     )
     parser.add_argument(
         "--chair-height-m",
@@ -105,6 +121,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=float,
         default=0.02,
         help="chair vertical force threshold for seat-off, fraction of body weight (0.02)",
+    )
+    parser.add_argument(
+        "--marker-set",
+        default=None,
+        metavar="MAP",
+        help="marker-set map: a YAML file or a shipped map (plug-in-gait, opencap, "
+        "opensim-medial-lateral); default: built-in name matching (docs/real_data.md)",
     )
     parser.add_argument(
         "--forward-axis",
@@ -133,6 +156,9 @@ def run(args: argparse.Namespace) -> None:
             )
     markers = read_parquet(markers_path, columns=["time_s"])
     forces = read_parquet(forces_path, columns=["time_s"])  # ingest always writes it
+    static_path = d / "static.parquet"
+    static = read_parquet(static_path) if static_path.is_file() else None
+    marker_set = read_marker_set(args.marker_set) if args.marker_set else None
     if args.forward_axis != "auto":
         try:
             parse_axis(args.forward_axis)
@@ -150,13 +176,24 @@ def run(args: argparse.Namespace) -> None:
         forward_axis=args.forward_axis,
     )
     try:
-        result = sagittal_trial(markers=markers, forces=forces, meta=meta, options=options)
+        result = sagittal_trial(
+            markers=markers,
+            forces=forces,
+            meta=meta,
+            options=options,
+            marker_set=marker_set,
+            static=static,
+        )
     except MarkerError as exc:
         raise InputError(markers_path, str(exc)) from None
     except SagittalError as exc:
         raise InputError(d, str(exc)) from None
     events_out = args.events_out or events_path(args.out)
     inputs = [p for p in (meta_path, markers_path, forces_path) if p.is_file()]
+    if static_table(static) is not None:
+        inputs.append(static_path)
+    if marker_set is not None:
+        inputs.append(Path(marker_set.origin))
     events = dict(result.events)
     events["provenance"] = provenance(inputs)
     with AtomicGroup() as group:

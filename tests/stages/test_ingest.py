@@ -205,6 +205,7 @@ def test_synthetic_outputs_follow_contract(tmp_path):
         "forces.parquet",
         "markers.parquet",
         "meta.json",
+        "static.parquet",
     ]
     assert (meta["subject"], meta["trial"]) == ("S01", "trial01")
     assert META_KEYS <= set(meta)

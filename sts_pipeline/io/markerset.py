@@ -1,0 +1,84 @@
+"""Read a marker-set map (YAML, schema-validated) into a :class:`~sts_pipeline.kinematics.markerset.MarkerSet`.
+
+A map is named by a path to a YAML file or by the name of a shipped map
+(``plug-in-gait``, ``opencap``, ``opensim-medial-lateral``; files in
+``sts_pipeline/data/markersets/``). The schema is ``markerset.schema.yaml`` beside them;
+docs/real_data.md ("Marker-set maps") explains how to write one.
+"""
+
+from __future__ import annotations
+
+from functools import cache
+from pathlib import Path
+
+import jsonschema
+import yaml
+
+from sts_pipeline.errors import InputError
+from sts_pipeline.kinematics.markerset import MarkerSet, Role
+
+MAPS_DIR = Path(__file__).resolve().parent.parent / "data" / "markersets"
+SCHEMA = MAPS_DIR / "markerset.schema.yaml"
+
+
+def shipped_marker_sets() -> list[str]:
+    """Names of the maps shipped with the package."""
+    return sorted(p.stem for p in MAPS_DIR.glob("*.yaml") if p != SCHEMA)
+
+
+@cache
+def _schema() -> dict:
+    return yaml.safe_load(SCHEMA.read_text())
+
+
+def marker_set_path(name_or_path: str | Path) -> Path:
+    """The file of a map: a shipped map's name, or a path."""
+    p = Path(name_or_path)
+    if p.suffix.lower() in (".yaml", ".yml") or p.exists():
+        return p
+    if str(name_or_path) in shipped_marker_sets():
+        return MAPS_DIR / f"{name_or_path}.yaml"
+    raise InputError(
+        None,
+        f"--marker-set {name_or_path!r}: neither a YAML file nor a shipped map "
+        f"({', '.join(shipped_marker_sets())})",
+    )
+
+
+def read_marker_set(name_or_path: str | Path) -> MarkerSet:
+    """Read and validate a marker-set map.
+
+    Raises
+    ------
+    InputError naming the file and the first schema violation (with its location).
+    """
+    path = marker_set_path(name_or_path)
+    if not path.is_file():
+        raise InputError(path, "marker-set map not found")
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except (yaml.YAMLError, UnicodeDecodeError) as exc:
+        raise InputError(path, f"not a YAML marker-set map ({str(exc).splitlines()[0]})") from None
+    try:
+        jsonschema.validate(data, _schema())
+    except jsonschema.ValidationError as exc:
+        where = "/".join(str(k) for k in exc.absolute_path) or "top level"
+        raise InputError(path, f"invalid marker-set map at {where}: {exc.message}") from None
+    segments = data.get("segments") or {}
+    roles = {}
+    for name, spec in data["roles"].items():
+        spec = dict(spec)
+        segment = spec.pop("segment", None)
+        prefer = bool(spec.pop("prefer_static", False))
+        if len(spec) != 1:
+            raise InputError(path, f"role {name}: exactly one source method, got {sorted(spec)}")
+        if segment is not None and segment not in segments:
+            raise InputError(path, f"role {name}: segment {segment!r} is not under segments")
+        roles[name] = Role(source=spec, segment=segment, prefer_static=prefer)
+    return MarkerSet(
+        name=str(data["name"]),
+        origin=str(path),
+        roles=roles,
+        segments={k: tuple(v) for k, v in segments.items()},
+        foot_markers=tuple(data.get("foot_markers") or ()),
+    )

@@ -1,0 +1,337 @@
+"""Marker-set maps: which of a lab's markers play which role, and how (docs/real_data.md).
+
+A :class:`MarkerSet` (read from YAML by :mod:`sts_pipeline.io.markerset`) names, for each
+role the pipeline needs (``L_hip`` ... ``R_toe``, ``head``; optionally ``L_heel``/``R_heel``),
+a *source*, one of
+
+- ``marker: NAME`` (a list of names: the first present),
+- ``midpoint: [A, B]``, ``centroid: [A, B, ...]``,
+- ``harrington: {LASI, RASI, LPSI, RPSI}`` or ``{LASI, RASI, SACR}`` (hip regression,
+  :func:`sts_pipeline.kinematics.joint_centres.harrington_hjc`),
+- ``medial_shift: {marker: LAT, joint: knee|ankle}`` (lateral marker moved medially by
+  half the joint width plus the marker radius along the hip-to-hip axis),
+- ``hedo: NAME`` (head only: Plug-in Gait head origin, moved toward the hip by the
+  sagittal stage), ``trunk_extension: NAME or [A, B]`` (head only: C7 or the shoulder
+  midpoint extended along the hip line),
+- ``any: [source, ...]`` (the first that can be computed).
+
+A role may name a ``segment`` (a cluster of at least three tracking markers listed under
+``segments``): when its source cannot be computed in the dynamic trial, or with
+``prefer_static: true``, it is computed in the static trial's mean pose and carried to
+every frame by a least-squares rigid fit of the segment's markers
+(:mod:`sts_pipeline.kinematics.rigid`), whose residual is reported.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from sts_pipeline.kinematics import joint_centres as jc
+from sts_pipeline.kinematics.joint_centres import HeadPoint, JointCentres, MarkerError, MarkerTable
+from sts_pipeline.kinematics.rigid import fit_rigid
+
+SIDE_ROLES = ("hip", "knee", "ankle", "toe")
+REQUIRED_ROLES = tuple(f"{s}_{j}" for s in "LR" for j in SIDE_ROLES) + ("head",)
+OPTIONAL_ROLES = ("L_heel", "R_heel")
+METHODS = (
+    "marker",
+    "midpoint",
+    "centroid",
+    "harrington",
+    "medial_shift",
+    "hedo",
+    "trunk_extension",
+    "any",
+)
+
+
+class MarkerSetError(MarkerError):
+    """A role of a marker-set map cannot be computed from the trial's markers."""
+
+
+@dataclass(frozen=True)
+class Role:
+    """One role of a map: its source, and optionally the segment carrying it from the static."""
+
+    source: Mapping
+    segment: str | None = None
+    prefer_static: bool = False
+
+
+@dataclass(frozen=True)
+class MarkerSet:
+    """A marker-set map (see the module docstring).
+
+    Attributes
+    ----------
+    name : the map's name; origin : where it was read from (for messages)
+    roles : role name -> Role; segments : segment name -> tracking marker names
+    foot_markers : markers that touch the floor (for the floor height without a plate)
+    """
+
+    name: str
+    origin: str
+    roles: Mapping[str, Role]
+    segments: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+    foot_markers: tuple[str, ...] = ()
+
+    def label(self) -> str:
+        return f"marker set {self.name!r} ({self.origin})"
+
+
+class _Missing(Exception):
+    def __init__(self, names: list[str]):
+        super().__init__(", ".join(names))
+        self.names = names
+
+
+@dataclass
+class _Context:
+    """What a source is evaluated against: one marker table (dynamic, or the static pose)."""
+
+    table: MarkerTable
+    height_m: float | None
+    subject_data: Mapping
+    hips: dict[str, np.ndarray] = field(default_factory=dict)
+
+    def get(self, names) -> tuple[np.ndarray, str]:
+        alts = [names] if isinstance(names, str) else list(names)
+        found = self.table.find(*alts)
+        if found is None:
+            raise _Missing([" or ".join(alts)])
+        return self.table.get(found), found
+
+
+def _positions(ctx: _Context, names) -> tuple[list[np.ndarray], list[str]]:
+    got, used, missing = [], [], []
+    for n in names:
+        try:
+            p, f = ctx.get(n)
+            got.append(p)
+            used.append(f)
+        except _Missing as exc:
+            missing += exc.names
+    if missing:
+        raise _Missing(missing)
+    return got, used
+
+
+def _evaluate(source: Mapping, ctx: _Context, *, side: str | None) -> tuple[np.ndarray, str, str]:
+    """(positions (n, 3), method text, kind) of a source; raises _Missing."""
+    ((method, arg),) = source.items()
+    if method == "any":
+        missing: list[str] = []
+        for alt in arg:
+            try:
+                return _evaluate(alt, ctx, side=side)
+            except _Missing as exc:
+                missing.append("/".join(exc.names))
+        raise _Missing([" | ".join(missing)])
+    if method in ("marker", "hedo"):
+        p, f = ctx.get(arg)
+        return p, ("Plug-in Gait head origin " if method == "hedo" else "marker ") + f, method
+    if method in ("midpoint", "centroid"):
+        ps, used = _positions(ctx, arg)
+        return np.mean(ps, axis=0), f"{method} of {', '.join(used)}", "point"
+    if method == "harrington":
+        keys = {k.upper(): v for k, v in arg.items()}
+        names = [keys["LASI"], keys["RASI"]] + (
+            [keys["SACR"]] if "SACR" in keys else [keys["LPSI"], keys["RPSI"]]
+        )
+        ps, used = _positions(ctx, names)
+        lpsi, rpsi = (ps[2], ps[2]) if "SACR" in keys else (ps[2], ps[3])
+        frame = jc.pelvis_frame(lasi=ps[0], rasi=ps[1], lpsi=lpsi, rpsi=rpsi)
+        return (
+            jc.harrington_hjc(frame, side=side or "R"),
+            "Harrington 2007 regression from " + ", ".join(used),
+            "point",
+        )
+    if method == "medial_shift":
+        p, f = ctx.get(arg["marker"])
+        if "L" not in ctx.hips or "R" not in ctx.hips:
+            raise _Missing(["both hip roles (for the lateral axis)"])
+        lateral = jc._unit(ctx.hips["R"] - ctx.hips["L"])
+        joint = arg.get("joint", "knee")
+        width, src = jc._joint_width(ctx.subject_data, side or "R", joint, ctx.height_m)
+        shift = 0.5 * width + jc.MARKER_RADIUS_M
+        sign = 1.0 if side == "L" else -1.0
+        return (
+            p + sign * shift * lateral,
+            f"{f} shifted medially by {shift:.4f} m (width: {src})",
+            "point",
+        )
+    if method == "trunk_extension":
+        names = [arg] if isinstance(arg, str) else list(arg)
+        ps, used = _positions(ctx, names)
+        base = np.mean(ps, axis=0)
+        if "L" not in ctx.hips or "R" not in ctx.hips:
+            raise _Missing(["both hip roles (for the trunk line)"])
+        hip = 0.5 * (ctx.hips["L"] + ctx.hips["R"])
+        ext = jc.TRUNK_EXTENSION_PER_HEIGHT * ctx.height_m if ctx.height_m else 0.12
+        what = " and ".join(used)
+        return (
+            base + ext * jc._unit(base - hip),
+            f"{what} extended {ext:.4f} m along the hip line (no head markers)",
+            "trunk_substitute",
+        )
+    raise MarkerSetError(f"unknown source method {method!r}")
+
+
+@dataclass(frozen=True)
+class ResolvedMarkerSet:
+    """Every role's lab-frame trajectory, how it was obtained, and the static-fit residuals.
+
+    Attributes
+    ----------
+    points : role -> (n, 3) [m]; methods : role -> text; head_kind : ``hedo``,
+    ``trunk_substitute`` or ``point``; static_fit : segment -> residual summary [m]
+    """
+
+    points: dict[str, np.ndarray]
+    methods: dict[str, str]
+    head_kind: str
+    static_fit: dict[str, dict]
+
+
+def _summary(fit, markers: list[str]) -> dict:
+    rms = fit.rms_m[np.isfinite(fit.rms_m)]
+    return {
+        "tracking_markers": markers,
+        "residual_rms_mean_m": float(np.mean(rms)) if rms.size else None,
+        "residual_rms_max_m": float(np.max(rms)) if rms.size else None,
+        "frames_unfitted": int(np.sum(~np.isfinite(fit.rms_m))),
+    }
+
+
+def resolve_marker_set(
+    ms: MarkerSet,
+    markers,
+    *,
+    static=None,
+    subject_data: Mapping | None = None,
+    height_m: float | None = None,
+) -> ResolvedMarkerSet:
+    """Evaluate every role of a map on a trial (and its static trial).
+
+    Parameters
+    ----------
+    ms : the map
+    markers : the dynamic trial's ``MarkerTable`` (lab frame, m)
+    static : the static trial's mean pose as a one-row ``MarkerTable``, or None
+    subject_data, height_m : joint widths and the trunk extension
+
+    Raises
+    ------
+    MarkerSetError naming every role that cannot be computed, what it needs and the map.
+    """
+    dyn = _Context(markers, height_m, subject_data or {})
+    stat = None if static is None else _Context(static, height_m, subject_data or {})
+    points: dict[str, np.ndarray] = {}
+    methods: dict[str, str] = {}
+    fits: dict[str, dict] = {}
+    fit_cache: dict[str, object] = {}
+    problems: list[str] = []
+    head_kind = "point"
+    order = [r for r in ("L_hip", "R_hip") if r in ms.roles] + [
+        r for r in ms.roles if r not in ("L_hip", "R_hip")
+    ]
+    for role_name in order:
+        role = ms.roles[role_name]
+        side = role_name[0] if role_name[:2] in ("L_", "R_") else None
+        result = None
+        why_dynamic = None
+        if not role.prefer_static or stat is None or role.segment is None:
+            try:
+                result = _evaluate(role.source, dyn, side=side)
+            except _Missing as exc:
+                why_dynamic = exc.names
+        if result is None and role.segment is not None and stat is not None:
+            try:
+                p_static, how, kind = _evaluate(role.source, stat, side=side)
+                seg = role.segment
+                if seg not in fit_cache:
+                    alts = [[n] if isinstance(n, str) else list(n) for n in ms.segments[seg]]
+                    names = [
+                        markers.find(*a) for a in alts if markers.has(*a) and static.has(*a)
+                    ]
+                    if len(names) < 3:
+                        raise _Missing(
+                            [f"3 markers of segment {seg!r} in both trials (have {names})"]
+                        )
+                    ref = np.stack([static.get(static.find(n))[0] for n in names])
+                    obs = np.stack([markers.get(n) for n in names], axis=1)
+                    fit_cache[seg] = fit_rigid(ref, obs)
+                    fits[seg] = _summary(fit_cache[seg], names)
+                result = (
+                    fit_cache[seg].carry(p_static[0]),
+                    f"{how} in the static pose, carried by segment {seg}",
+                    kind,
+                )
+            except _Missing as exc:
+                problems.append(f"{role_name} (static trial: needs {', '.join(exc.names)})")
+                continue
+        if result is None:
+            if why_dynamic is None:  # prefer_static without a static trial or segment
+                why_dynamic = ["a static trial"]
+            hint = "" if role.segment is None or stat is not None else "; or give a static trial"
+            problems.append(f"{role_name} (needs {', '.join(why_dynamic)}{hint})")
+            continue
+        points[role_name], methods[role_name], kind = result
+        if role_name == "head":
+            head_kind = kind
+        if role_name in ("L_hip", "R_hip"):
+            dyn.hips[side] = points[role_name]
+            if stat is not None:
+                try:
+                    stat.hips[side] = _evaluate(role.source, stat, side=side)[0]
+                except _Missing:
+                    pass
+    if problems:
+        raise MarkerSetError(f"{ms.label()}: cannot compute role " + "; ".join(problems))
+    return ResolvedMarkerSet(points=points, methods=methods, head_kind=head_kind, static_fit=fits)
+
+
+def static_table(static: pd.DataFrame | None):
+    """A static pose table (one row, ``NAME_x_m``...) as a ``MarkerTable``, or None if empty."""
+    if static is None or len(static) == 0 or static.shape[1] == 0:
+        return None
+    return MarkerTable(static.iloc[:1].reset_index(drop=True))
+
+
+def joint_centres_from_map(
+    ms: MarkerSet,
+    markers: pd.DataFrame,
+    *,
+    static: pd.DataFrame | None = None,
+    subject_data: Mapping | None = None,
+    height_m: float | None = None,
+):
+    """Joint centres and head point of a trial through a marker-set map.
+
+    Returns
+    -------
+    (JointCentres, HeadPoint) as :func:`~sts_pipeline.kinematics.joint_centres.joint_centres`
+    and :func:`~sts_pipeline.kinematics.joint_centres.head_point` return them.
+
+    Raises
+    ------
+    MarkerSetError naming the roles that cannot be computed and the map.
+    """
+    res = resolve_marker_set(
+        ms,
+        MarkerTable(markers),
+        static=static_table(static),
+        subject_data=subject_data,
+        height_m=height_m,
+    )
+    side = {s: {j: res.points[f"{s}_{j}"] for j in SIDE_ROLES} for s in "LR"}
+    methods = {f"{r[0]} {r[2:]}": m for r, m in res.methods.items() if r != "head"}
+    methods["marker_set"] = ms.label()
+    kind = {"hedo": "hedo", "trunk_substitute": "trunk_substitute"}.get(res.head_kind, "head_markers")
+    head = HeadPoint(position=res.points["head"], kind=kind, method=res.methods["head"])
+    jc = JointCentres(left=side["L"], right=side["R"], methods=methods, static_fit=res.static_fit)
+    return jc, head
