@@ -5,9 +5,10 @@
 line 3 their values, line 4 ``Frame#  Time  name  ""  ""  name ...``, line 5
 ``X1 Y1 Z1 ...``, then one row per frame. Empty cells and NaN are missing samples.
 
-``.mot`` (OpenSim storage): header lines up to ``endheader``, then a row of
+``.mot``/``.sto`` (OpenSim storage): header lines up to ``endheader``, then a row of
 column names and the data. Each force is recognised by its ``<prefix>force_vx``
-column, with ``<prefix>force_v{x,y,z}`` (force on the body, N),
+column (or ``<prefix>force<k>_vx``, the ``ground_force1_vx ... ground_torque1_x``
+layout, one set per plate), with ``<prefix>force_v{x,y,z}`` (force on the body, N),
 ``<prefix>force_p{x,y,z}`` (point of application, m) and optionally
 ``<prefix>torque_{x,y,z}`` (free moment, N m); e.g. ``ground_force_vx``,
 ``1_ground_force_vx``, ``r_ground_force_vx``. The moment is written about the
@@ -112,7 +113,9 @@ def read_trc(path: str | Path, *, mot: str | Path | None = None) -> Recording:
     n_analog = 0
     notes = ["trc: time 0 = first row's Time"]
     if mot is not None:
-        plates, analog_rate, n_analog = read_mot(mot, t0=t0)
+        # the last marker frame's interval, as a c3d's analog samples cover it
+        t_end = t0 + len(data) / rate
+        plates, analog_rate, n_analog = read_mot(mot, t0=t0, t_end=t_end)
         notes.append(f"ground reactions from {Path(mot).name}; moments about the lab origin")
     return Recording(
         format="trc",
@@ -139,19 +142,24 @@ def _unique(names: list[str]) -> list[str]:
     return out
 
 
-def read_mot(path: str | Path, *, t0: float = 0.0) -> tuple[tuple[PlateRecord, ...], float, int]:
+def read_mot(
+    path: str | Path, *, t0: float = 0.0, t_end: float | None = None
+) -> tuple[tuple[PlateRecord, ...], float, int]:
     """Read an OpenSim ``.mot`` of ground reactions.
 
     Parameters
     ----------
     path : the .mot file
     t0 : time of the marker file's first frame on the .mot clock [s]
+    t_end : end of the markers' span (exclusive), or None (keep the .mot's end)
 
     Returns
     -------
     plates, rate_hz, n_samples
-        The .mot must start at ``t0`` (within half a sample) so that sample
-        ``i`` is at trial time ``i / rate_hz``.
+        Sample ``i`` is at trial time ``i / rate_hz`` (the .mot's own rate): the .mot is
+        cut to the markers' span, padded with NaN where it does not cover it, and
+        linearly interpolated when its samples fall between that grid's instants. COP
+        columns are in metres unless the header says ``units=mm`` (or cm).
     """
     path = Path(path)
     if not path.is_file():
@@ -175,29 +183,67 @@ def read_mot(path: str | Path, *, t0: float = 0.0) -> tuple[tuple[PlateRecord, .
     if data.ndim != 2 or data.shape[0] < 2 or data.shape[1] != len(cols):
         raise InputError(path, "malformed mot (rows do not match the column names)")
     index = {c: i for i, c in enumerate(cols)}
+    header = {}
+    for line in lines[:end]:
+        if "=" in line:
+            k, v = line.split("=", 1)
+            header[k.strip().lower()] = v.strip()
+    scale = 1.0
+    units = header.get("units") or header.get("lengthunits") or header.get("length_units")
+    if units is not None:
+        if units.lower() not in LENGTH_UNITS_M:
+            raise InputError(path, f"unknown length units {units!r} in the header")
+        scale = LENGTH_UNITS_M[units.lower()]
     t = data[:, 0]
     dt = np.diff(t)
     rate = 1.0 / float(np.median(dt))
     if not np.all(dt > 0) or np.max(np.abs(dt - 1.0 / rate)) > 0.01 / rate:
         raise InputError(path, "mot time column is not uniformly sampled")
-    if abs(t[0] - t0) > 0.5 / rate:
-        raise InputError(path, f"mot starts at t = {t[0]:g} s but the markers at {t0:g} s")
+    if t[-1] < t0 or (t_end is not None and t[0] > t_end):
+        raise InputError(path, f"mot ({t[0]:g}..{t[-1]:g} s) does not overlap the markers")
+    # the trial clock: sample i at t0 + i / rate (linear interpolation when the .mot's
+    # samples are not on that grid; NaN outside the .mot's span)
+    n_out = int(np.floor((t[-1] - t0) * rate + 1e-6)) + 1
+    if t_end is not None:
+        n_out = int(np.ceil((t_end - t0) * rate - 1e-6))
+    grid = t0 + np.arange(n_out) / rate
+    on_grid = abs((t[0] - t0) * rate - round((t[0] - t0) * rate)) < 1e-3
+
+    def resample(a: np.ndarray) -> np.ndarray:
+        if on_grid:
+            k0 = int(round((t[0] - t0) * rate))
+            out = np.full((n_out,) + a.shape[1:], np.nan)
+            lo, hi = max(0, k0), min(n_out, k0 + a.shape[0])
+            if hi > lo:
+                out[lo:hi] = a[lo - k0 : hi - k0]
+            return out
+        out = np.stack(
+            [np.interp(grid, t, a[:, j], left=np.nan, right=np.nan) for j in range(a.shape[1])],
+            axis=1,
+        )
+        return out
+
     plates = []
+    # two OpenSim layouts: <base>force_v{x,y,z}/force_p*/torque_* (ground_force_vx,
+    # 1_ground_force_vx, r_ground_force_vx) and <base>force<k>_v*/force<k>_p*/torque<k>_*
+    # (ground_force1_vx ... ground_torque1_x)
     for c in cols:
-        m = re.fullmatch(r"(.*)force_vx", c)
+        m = re.fullmatch(r"(.*)force(\d*)_vx", c)
         if not m:
             continue
-        base = m.group(1)
+        base, k = m.group(1), m.group(2)
         try:
-            f = data[:, [index[f"{base}force_v{a}"] for a in "xyz"]]
-            p = data[:, [index[f"{base}force_p{a}"] for a in "xyz"]]
+            f = data[:, [index[f"{base}force{k}_v{a}"] for a in "xyz"]]
+            p = data[:, [index[f"{base}force{k}_p{a}"] for a in "xyz"]] * scale
         except KeyError as exc:
-            raise InputError(path, f"mot force {base!r}: missing column {exc}") from None
+            raise InputError(path, f"mot force {base + 'force' + k!r}: missing column {exc}") from None
+        tq_cols = [f"{base}torque{k}_{a}" for a in "xyz"]
         tq = (
-            data[:, [index[f"{base}torque_{a}"] for a in "xyz"]]
-            if all(f"{base}torque_{a}" in index for a in "xyz")
+            data[:, [index[c] for c in tq_cols]]
+            if all(c in index for c in tq_cols)
             else np.zeros_like(f)
         )
+        f, p, tq = resample(f), resample(p), resample(tq)
         plates.append(
             PlateRecord(
                 index=len(plates) + 1,
@@ -212,4 +258,4 @@ def read_mot(path: str | Path, *, t0: float = 0.0) -> tuple[tuple[PlateRecord, .
         )
     if not plates:
         raise InputError(path, "no ground reaction columns (*force_vx) in the mot")
-    return tuple(plates), rate, int(data.shape[0])
+    return tuple(plates), rate, n_out

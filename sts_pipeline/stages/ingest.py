@@ -57,7 +57,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--trial", default=None, help="trial id (default: FILE's stem)")
     parser.add_argument(
-        "--mot", default=None, metavar="MOT", help="OpenSim .mot of ground reactions (trc only)"
+        "--mot",
+        "--forces",
+        dest="mot",
+        default=None,
+        metavar="MOT",
+        help="OpenSim .mot/.sto of ground reactions, either column layout (trc only)",
     )
     parser.add_argument(
         "--static",

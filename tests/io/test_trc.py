@@ -92,8 +92,48 @@ def test_mot_clock_mismatch(tmp_path):
     t = np.arange(10) / 1000.0
     z = np.zeros((10, 3))
     mot = write_mot(tmp_path / "a.mot", t, [z], [z], [z], prefixes=("ground_",))
-    with pytest.raises(InputError, match="mot starts at"):
+    with pytest.raises(InputError, match="does not overlap the markers"):
         read_mot(mot, t0=2.0)
     (tmp_path / "n.mot").write_text("no header here\n")
     with pytest.raises(InputError, match="endheader"):
         read_mot(tmp_path / "n.mot")
+
+
+def _write_numbered_mot(path, t, forces, points, torques, header=()):
+    """The ``ground_force1_vx ... ground_torque1_x`` layout (one numbered set per plate)."""
+    cols, blocks = ["time"], [t[:, None]]
+    for k, (f, p, tq) in enumerate(zip(forces, points, torques, strict=True), start=1):
+        cols += [f"ground_force{k}_v{a}" for a in "xyz"] + [f"ground_force{k}_p{a}" for a in "xyz"]
+        cols += [f"ground_torque{k}_{a}" for a in "xyz"]
+        blocks += [f, p, tq]
+    rows = np.column_stack(blocks)
+    head = [path.name, "version=1", f"nRows={len(t)}", f"nColumns={len(cols)}", *header]
+    body = ["\t".join(cols)] + ["\t".join(f"{v:.8f}" for v in r) for r in rows]
+    path.write_text("\n".join([*head, "endheader", *body]) + "\n")
+    return path
+
+
+def test_mot_numbered_layout_units_and_clock(tmp_path):
+    n = 300
+    t = -0.1 + np.arange(n) / 1000.0  # starts 0.1 s before the markers
+    f1 = np.column_stack([np.full(n, 5.0), np.linspace(300, 400, n), np.zeros(n)])
+    f2 = np.column_stack([np.full(n, -5.0), np.linspace(350, 250, n), np.zeros(n)])
+    p1 = np.tile([100.0, 0.0, 90.0], (n, 1))  # mm
+    p2 = np.tile([120.0, 0.0, -90.0], (n, 1))
+    tq = np.tile([0.0, 2.0, 0.0], (n, 1))
+    mot = _write_numbered_mot(tmp_path / "a.mot", t, [f1, f2], [p1, p2], [tq, tq], ["units=mm"])
+    plates, rate, m = read_mot(mot, t0=0.0, t_end=0.15)
+    assert (len(plates), m) == (2, 150) and rate == pytest.approx(1000.0)
+    np.testing.assert_allclose(plates[0].force_N, f1[100:250])
+    np.testing.assert_allclose(plates[1].cop_m, p2[100:250] / 1000.0)
+    np.testing.assert_allclose(
+        plates[0].moment_Nm, np.cross(p1[100:250] / 1000.0, f1[100:250]) + tq[100:250]
+    )
+    # off the grid by half a sample: interpolated; past the end: NaN
+    plates, _, m = read_mot(mot, t0=0.0005, t_end=0.25)
+    assert m == 250
+    np.testing.assert_allclose(plates[0].force_N[:10, 1], 0.5 * (f1[100:110, 1] + f1[101:111, 1]))
+    assert np.isnan(plates[0].force_N[-1]).all()
+    bad = _write_numbered_mot(tmp_path / "b.mot", t, [f1], [p1], [tq], ["units=furlong"])
+    with pytest.raises(InputError, match="unknown length units 'furlong'"):
+        read_mot(bad)
