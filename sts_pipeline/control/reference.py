@@ -227,7 +227,11 @@ def simulation_window(
 
         start = max(trial start, rise.start_s - pre_s, standing_s of the previous rise)
         end   = min(trial end, rise.standing_s + post_s, start_s of the next rise,
-                    sit-down onset, start + t_end_s)
+                    rise.sit_down_s, sit-down onset, start + t_end_s)
+
+    A rise whose events carry a ``sit_down_s`` (the stand-to-sit onset of
+    :mod:`sts_pipeline.kinematics.events`) inside the default window never gets the
+    whole-trial window: a sit-back is not part of the rise.
 
     where the sit-down onset (only with ``hip_y_m``) is the first sample after the hip
     height's peak in [standing_s, the other caps] at which the hip has dropped by more than
@@ -263,7 +267,9 @@ def simulation_window(
         raise ValueError(f"rise {selected}: start {start} s is not before standing {standing} s")
     others = [s for k, s in enumerate(spans) if k != selected]
     overlapping = [s for s in others if s[0] < default_end and s[1] > t0]
-    if start >= t0 - 1e-9 and standing <= default_end + 1e-9 and not overlapping:
+    sit_down = rises[selected].get("sit_down_s") if hasattr(rises[selected], "get") else None
+    sits_back = sit_down is not None and float(sit_down) < default_end
+    if start >= t0 - 1e-9 and standing <= default_end + 1e-9 and not overlapping and not sits_back:
         return SimulationWindow(
             start_s=t0, end_s=default_end, mode="whole_trial", selected_rise=selected,
             caps=(), reason="the selected rise is the only rise in the default window",
@@ -273,6 +279,8 @@ def simulation_window(
     if prev:
         lo["previous rise standing"] = max(prev)
     hi = {"trial end": t1, "post-standing margin": standing + post_s}
+    if sit_down is not None:
+        hi["stand-to-sit onset"] = float(sit_down)
     nxt = [s[0] for s in others if s[0] >= standing]
     if nxt:
         hi["next rise"] = min(nxt)

@@ -60,6 +60,10 @@ class InvdynResult:
     residual_N : whole-body residual (feet + chair) - M (a_com - g_vec), (n, 2) [N]
     residual_mask : frames where the residual is meaningful, (n,) bool
     body_weight_N : M g of the model [N]
+    tau_bottom_up_Nm_per_side : (n, 4) hip, knee, ankle, toe from the foot plate upward
+        (:func:`bottom_up_torques`; NaN without a foot plate) [N m]
+    bottom_up_reference : the top-down source it is compared with (``measured`` with a
+        chair plate, else ``model``), or None without a foot plate
     """
 
     time_s: np.ndarray
@@ -72,6 +76,25 @@ class InvdynResult:
     residual_N: np.ndarray
     residual_mask: np.ndarray
     body_weight_N: float
+    tau_bottom_up_Nm_per_side: np.ndarray | None = None
+    bottom_up_reference: str | None = None
+
+    def bottom_up_difference(self) -> np.ndarray:
+        """Bottom-up minus top-down (the reference source), (n, 4) per side [N m]."""
+        if self.tau_bottom_up_Nm_per_side is None or self.bottom_up_reference is None:
+            return np.full_like(self.e1_Nm_per_side, np.nan)
+        return self.tau_bottom_up_Nm_per_side - self.tau_Nm_per_side[self.bottom_up_reference]
+
+    def bottom_up_summary(self, frames: np.ndarray | None = None) -> dict:
+        """RMS and max |bottom-up - top-down| per joint [N m per side] (``frames``: a mask)."""
+        d = self.bottom_up_difference()
+        peak, rms = error_stats(d if frames is None else d[frames], JOINT_NAMES)
+        return {
+            "top_down_source": self.bottom_up_reference,
+            "difference_rms_Nm_per_side": rms,
+            "difference_max_abs_Nm_per_side": peak,
+            "difference": "bottom-up minus top-down, per side",
+        }
 
     def columns(self) -> dict[str, np.ndarray]:
         """Columns of ``invdyn/{subject}/{trial}.parquet`` in contract order."""
@@ -90,6 +113,16 @@ class InvdynResult:
         cols["tau_toe_post_Nm_per_side"] = self.tau_toe_post_Nm_per_side
         for j, joint in enumerate(JOINT_NAMES):
             cols[f"e1_{joint}_Nm_per_side"] = self.e1_Nm_per_side[:, j]
+        d = self.bottom_up_difference()
+        bu = (
+            self.tau_bottom_up_Nm_per_side
+            if self.tau_bottom_up_Nm_per_side is not None
+            else np.full_like(d, np.nan)
+        )
+        for j, joint in enumerate(JOINT_NAMES):
+            cols[f"tau_{joint}_bottomup_Nm_per_side"] = bu[:, j]
+        for j, joint in enumerate(JOINT_NAMES):
+            cols[f"bottomup_minus_topdown_{joint}_Nm_per_side"] = d[:, j]
         cols["wholebody_residual_x_N"] = np.where(self.residual_mask, self.residual_N[:, 0], np.nan)
         cols["wholebody_residual_y_N"] = np.where(self.residual_mask, self.residual_N[:, 1], np.nan)
         return cols
@@ -117,14 +150,21 @@ class InvdynResult:
             "residual_n_samples": int(r.shape[0]),
         }
 
-    def e1_summary(self) -> dict[str, dict[str, float | None]]:
-        """RMS and max |e1| per joint over frames where both sources exist [N m per side]."""
-        peak, rms = error_stats(self.e1_Nm_per_side, JOINT_NAMES)
+    def e1_summary(self, frames: np.ndarray | None = None) -> dict[str, dict[str, float | None]]:
+        """RMS and max |e1| per joint over frames where both sources exist [N m per side]
+        (only ``frames``, a boolean mask, when given)."""
+        e1 = self.e1_Nm_per_side if frames is None else self.e1_Nm_per_side[frames]
+        peak, rms = error_stats(e1, JOINT_NAMES)
         return {"e1_rms_Nm_per_side": rms, "e1_max_abs_Nm_per_side": peak}
 
-    def peak_torque_summary(self) -> dict[str, dict[str, float | None]]:
+    def peak_torque_summary(
+        self, frames: np.ndarray | None = None
+    ) -> dict[str, dict[str, float | None]]:
         """Max |tau| per source and joint [N m per side] (None for a joint without a value)."""
-        return {src: error_stats(self.tau_Nm_per_side[src], JOINT_NAMES)[0] for src in SOURCES}
+        sel = slice(None) if frames is None else frames
+        return {
+            src: error_stats(self.tau_Nm_per_side[src][sel], JOINT_NAMES)[0] for src in SOURCES
+        }
 
 
 def trial_inverse_dynamics(
@@ -185,10 +225,14 @@ def trial_inverse_dynamics(
             F_ext = F_ext + F_meas
         residual = F_ext - M * (a_com - g_vec)
         mask = np.asarray(residual_mask, dtype=bool)
+        reference = "measured" if F_measured_N is not None else "model"
+        F_chair = F_meas if F_measured_N is not None else F_mod
+        tau_bu, _ = bottom_up_torques(model, q, dq, ddq, feet=feet, F_chair_N=F_chair)
     else:
         toe_post = np.full(n, np.nan)
         residual = nan2
         mask = np.zeros(n, dtype=bool)
+        reference, tau_bu = None, None
     return InvdynResult(
         time_s=time_s,
         F_measured_N=F_meas,
@@ -200,15 +244,102 @@ def trial_inverse_dynamics(
         residual_N=residual,
         residual_mask=mask,
         body_weight_N=W,
+        tau_bottom_up_Nm_per_side=tau_bu,
+        bottom_up_reference=reference,
     )
 
 
-def zero_after_seat_off(time_s: np.ndarray, seat_off_s: float) -> np.ndarray:
-    """The modelled chair force without a contact law: 0 after seat-off, NaN before, (n, 2) [N].
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """z component of the planar cross product a x b, (n,)."""
+    return a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
 
-    Before seat-off the chair carries an unknown load, so nothing is invented there.
+
+def bottom_up_torques(
+    model: FourLinkModel,
+    q: np.ndarray,
+    dq: np.ndarray,
+    ddq: np.ndarray,
+    *,
+    feet: FeetReaction,
+    F_chair_N: np.ndarray | None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Joint torques from the measured foot reaction upward (Newton-Euler, link by link).
+
+    The standard biomechanics route, independent of the top-down Gamma of eq. 2.14: the
+    ground wrench on the foot (force F at the toe joint, moment ``Mz`` about it) is
+    carried up the chain. For link k with lower joint P_k, upper joint P_k+1, centre of
+    mass C_k (acceleration a_k, angular acceleration ddphi_k), mass m_k and inertia J_k,
+
+        F_k+1 = F_k + m_k g_vec + E_k - m_k a_k
+        T_k+1 = T_k + (P_k - C_k) x F_k - (P_k+1 - C_k) x F_k+1 + sum (Q - C_k) x E_k
+                - J_k ddphi_k
+
+    with E_k the chair force on the thigh (F_bx at P_x, F_by at P_y, eq. 3.2) and T_k+1
+    the torque joint k+1 exerts on link k+1 (the sign convention of ``JOINT_NAMES``).
+
+    Parameters
+    ----------
+    model : the subject model (the same body as the top-down result)
+    q, dq, ddq : (n, 4) [rad, rad/s, rad/s^2]
+    feet : foot-plate reaction on the body (both feet)
+    F_chair_N : chair force on the body (F_bx, F_by), (n, 2) [N], or None (zero)
+
+    Returns
+    -------
+    tau : (n, 4) per side, joints in ``JOINT_NAMES`` order (hip, knee, ankle, toe)
+        [N m]; the toe entry is the ground moment about the toe joint
+    head_residual : (n,) both sides, the torque left at the free head end [N m]
+        (zero for consistent data: a check of the recursion and of the plates)
     """
-    return np.where((time_s >= seat_off_s)[:, None], 0.0, np.nan) * np.ones((1, 2))
+    n = q.shape[0]
+    pos = model.joint_positions(q)  # (n, 5, 2)
+    com = model.segment_com(q)  # (n, 4, 2)
+    u = np.stack([np.sin(q), -np.cos(q)], axis=-1)  # (n, 4, 2)
+    du = np.stack([np.cos(q), np.sin(q)], axis=-1)  # d u / d phi
+    acc_u = ddq[..., None] * du - (dq**2)[..., None] * u  # d^2 u / dt^2
+    l, s_, m, J = model.l, model.s, model.m, model.J
+    joint_acc = np.concatenate(
+        [np.zeros((n, 1, 2)), np.cumsum(l[None, :, None] * acc_u, axis=1)], axis=1
+    )
+    a_com = joint_acc[:, :4] + s_[None, :, None] * acc_u
+    g_vec = np.array([0.0, -model.g_m_s2])
+    F = np.stack([feet.Fx_N, feet.Fy_N], axis=1)
+    T = np.asarray(feet.Mz_origin_Nm, dtype=float).copy()
+    chair = np.zeros((n, 2)) if F_chair_N is None else np.asarray(F_chair_N, dtype=float)
+    Px, Py = model.chair_points(q)
+    both = np.empty((n, 5))
+    both[:, 0] = T
+    for k in range(4):
+        C, lo, hi = com[:, k], pos[:, k], pos[:, k + 1]
+        E = np.zeros((n, 2))
+        moment_E = np.zeros(n)
+        if k == 2:  # the chair acts on the thigh
+            E = chair
+            moment_E = _cross(Px - C, np.stack([chair[:, 0], np.zeros(n)], axis=1)) + _cross(
+                Py - C, np.stack([np.zeros(n), chair[:, 1]], axis=1)
+            )
+        F_up = F + m[k] * g_vec + E - m[k] * a_com[:, k]
+        T = T + _cross(lo - C, F) - _cross(hi - C, F_up) + moment_E - J[k] * ddq[:, k]
+        both[:, k + 1] = T
+        F = F_up
+    # both[:, 1..3] = ankle, knee, hip; both[:, 0] = toe; both[:, 4] = head (should be 0)
+    tau = 0.5 * np.stack([both[:, 3], both[:, 2], both[:, 1], both[:, 0]], axis=1)
+    return tau, both[:, 4]
+
+
+def zero_after_seat_off(
+    time_s: np.ndarray, seat_off_s: float, seat_on_s: float | None = None
+) -> np.ndarray:
+    """The modelled chair force without a contact law: 0 between seat-off and a re-seating
+    (``seat_on_s``), NaN elsewhere, (n, 2) [N].
+
+    While seated (before seat-off, after seat-on) the chair carries an unknown load, so
+    nothing is invented there.
+    """
+    off = time_s >= seat_off_s
+    if seat_on_s is not None:
+        off &= time_s < seat_on_s
+    return np.where(off[:, None], 0.0, np.nan) * np.ones((1, 2))
 
 
 def feet_reaction(
@@ -242,17 +373,28 @@ def feet_reaction(
 
 
 def residual_window(
-    time_s: np.ndarray, *, has_chair: bool, seat_off_s: float | None
+    time_s: np.ndarray,
+    *,
+    has_chair: bool,
+    seat_off_s: float | None,
+    seat_on_s: float | None = None,
 ) -> tuple[np.ndarray, str]:
     """Frames on which the whole-body check is meaningful, and their description.
 
-    With a chair plate: every frame; without one, only after seat-off (the chair load
-    before it is unmeasured); without a seat-off either, none.
+    With a chair plate: every frame; without one, only between seat-off and a
+    re-seating (``seat_on_s``; the chair load outside is unmeasured); without a
+    seat-off, none.
     """
     if has_chair:
         return np.ones(time_s.size, dtype=bool), "whole trial (feet + measured chair force)"
     if seat_off_s is not None:
-        return time_s >= seat_off_s, "after seat-off only (no chair plate; chair force taken as 0)"
+        mask = time_s >= seat_off_s
+        if seat_on_s is None:
+            return mask, "after seat-off only (no chair plate; chair force taken as 0)"
+        return (
+            mask & (time_s < seat_on_s),
+            "between seat-off and seat-on only (no chair plate; chair force taken as 0)",
+        )
     return np.zeros(time_s.size, dtype=bool), "none (no chair plate and no seat-off)"
 
 

@@ -33,6 +33,10 @@ class Rise:
     standing_s : the hip stops rising (None if the clip ends first)
     complete : seated phase, seat-off and standing all inside the clip
     notes : why a rise is incomplete
+    sit_down_s : onset of the stand-to-sit that follows the rise (the hip starts to
+        descend), None when the clip ends standing; downstream windows end here
+    seat_on_s : the buttocks are back on the seat (chair force or hip descent ends),
+        None without a sit-down
     """
 
     start_s: float
@@ -40,6 +44,8 @@ class Rise:
     standing_s: float | None
     complete: bool
     notes: tuple[str, ...] = ()
+    sit_down_s: float | None = None
+    seat_on_s: float | None = None
 
     def to_json(self) -> dict:
         return {
@@ -47,6 +53,8 @@ class Rise:
             "seat_off_s": self.seat_off_s,
             "standing_s": self.standing_s,
             "complete": self.complete,
+            "sit_down_s": self.sit_down_s,
+            "seat_on_s": self.seat_on_s,
             "notes": list(self.notes),
         }
 
@@ -58,6 +66,8 @@ class RiseWindow:
     lo: int  # first frame to search (after the previous sit-down)
     high: int  # first frame in the "standing" band
     hi: int  # last frame before the next sit-down (or the clip end)
+    sits_down: bool = False  # the hip returns to the seated band after this rise
+    end: int = -1  # last frame of the seated phase after the sit-down (next rise or clip end)
 
 
 SMOOTH_S = 0.01  # moving-average window for the chair-force noise floor [s]
@@ -97,8 +107,14 @@ def rise_windows(hip_y: np.ndarray) -> list[RiseWindow]:
     windows = []
     for _, i_high in ups:
         prev_down = max([d for d in downs if d < i_high], default=0)
-        next_down = min([d for d in downs if d > i_high], default=len(hip_y) - 1)
-        windows.append(RiseWindow(lo=prev_down, high=i_high, hi=next_down))
+        later = [d for d in downs if d > i_high]
+        next_down = min(later, default=len(hip_y) - 1)
+        next_up = min([i for _, i in ups if i > i_high], default=len(hip_y) - 1)
+        windows.append(
+            RiseWindow(
+                lo=prev_down, high=i_high, hi=next_down, sits_down=bool(later), end=next_up
+            )
+        )
     if not windows:
         raise SagittalError(
             "no rise found: the hip never rises from the seated to the standing band"
@@ -125,6 +141,58 @@ def kinematic_seat_off(
     v0, v1 = vy_hip[i], vy_hip[i + 1]
     frac = (thr - v0) / (v1 - v0) if v1 != v0 else 0.0
     return float(t[i] + frac * (t[i + 1] - t[i])), True
+
+
+def sit_down_times(
+    t: np.ndarray,
+    vy_hip: np.ndarray,
+    w: RiseWindow,
+    *,
+    dphi4: np.ndarray | None = None,
+    onset_fraction: float = 0.05,
+    seat_on_fraction: float = KINEMATIC_SEAT_OFF_FRACTION,
+) -> tuple[float, float] | None:
+    """Onset and kinematic seat-on of the stand-to-sit after a rise, or None without one.
+
+    Between the hip entering the standing band and the seated phase that follows, the
+    peak descent velocity v_min of the hip is found; the onset is the last instant
+    before it at which the descent is slower than ``onset_fraction`` x |v_min| (mirror
+    of :func:`standing_time`), or the onset of the trunk flexion that leads it (with
+    ``dphi4``: the last instant before the peak flexion rate, between the hip entering
+    the standing band and the seat-on, at which the rate is below ``onset_fraction`` of
+    it; mirror of :func:`movement_onset`), whichever is earlier; the seat-on is the
+    first instant after the peak descent at which the descent is slower than
+    ``seat_on_fraction`` x |v_min| (mirror of :func:`kinematic_seat_off`).
+    """
+    if not w.sits_down:
+        return None
+    end = w.end if w.end >= 0 else len(t) - 1
+    seg = slice(w.high, end + 1)
+    i_pk = w.high + int(np.argmin(vy_hip[seg]))
+    v_pk = vy_hip[i_pk]
+    if v_pk >= 0:
+        return None
+    before = np.nonzero(vy_hip[w.high : i_pk + 1] > onset_fraction * v_pk)[0]
+    i_on = w.high + int(before[-1]) if before.size else w.high
+    after = np.nonzero(vy_hip[i_pk : end + 1] > seat_on_fraction * v_pk)[0]
+    i_seat = i_pk + int(after[0]) if after.size else end
+    if dphi4 is not None and i_seat > w.high:
+        rate = -dphi4[w.high : i_seat + 1]
+        j_pk = int(np.argmax(rate))
+        if rate[j_pk] > 0:
+            calm = np.nonzero(rate[: j_pk + 1] < onset_fraction * rate[j_pk])[0]
+            if calm.size:
+                i_on = min(i_on, w.high + int(calm[-1]))
+    return float(t[i_on]), float(t[i_seat])
+
+
+def chair_seat_on(
+    t_a: np.ndarray, fy_a: np.ndarray, *, t_from: float, t_to: float, level_n: float
+) -> float | None:
+    """First instant in [t_from, t_to] at which the chair force on the body exceeds
+    ``level_n`` [N] (the buttocks back on the seat), or None."""
+    sel = np.nonzero((t_a >= t_from) & (t_a <= t_to) & (fy_a > level_n))[0]
+    return float(t_a[sel[0]]) if sel.size else None
 
 
 def _crossing(t: np.ndarray, f: np.ndarray, i: int, level: float) -> float:
@@ -365,6 +433,22 @@ def detect_rises(
         stand = standing_time(t, vy_hip, w_)
         if stand is None:
             notes.append("the clip ends before standing")
+        sit = sit_down_times(t, vy_hip, w_, dphi4=dphi4_s)
+        sit_down = seat_on = None
+        if sit is not None:
+            sit_down, seat_on = sit
+            if chair:
+                so = seat_offs[-1]
+                t_to = float(t[w_.end if w_.end >= 0 else len(t) - 1])
+                on = chair_seat_on(
+                    chair_t_s,
+                    chair_fy_n,
+                    t_from=sit_down,
+                    t_to=t_to,
+                    level_n=so.baseline_n + so.threshold_n,
+                )
+                seat_on = on if on is not None else seat_on
+            notes.append(f"sits back down: stand-to-sit onset {sit_down:.3f} s")
         rises.append(
             Rise(
                 start_s=min(start, so_t),
@@ -372,6 +456,8 @@ def detect_rises(
                 standing_s=stand,
                 complete=bool(so_obs and start_obs and stand is not None),
                 notes=tuple(notes),
+                sit_down_s=sit_down,
+                seat_on_s=seat_on,
             )
         )
     return RiseDetection(

@@ -577,6 +577,8 @@ def sagittal_trial(
         "rises": [r.to_json() for r in rises],
         "selected_rise": selected,
         "seat_off_s": rises[selected].seat_off_s,
+        "sit_down_s": rises[selected].sit_down_s,
+        "seat_on_s": rises[selected].seat_on_s,
         "seat_off_method": detection.method,
         "seat_off_threshold": seat_off_threshold_doc(
             detection, threshold_bw=opt.seat_off_threshold_bw, weight_n=weight

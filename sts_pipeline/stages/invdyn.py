@@ -66,6 +66,15 @@ RATES = [f"dphi{i}_rad_s" for i in range(1, 5)]
 ACCELS = [f"ddphi{i}_rad_s2" for i in range(1, 5)]
 
 
+def _optional_time(events: dict, key: str, path: Path) -> float | None:
+    value = events.get(key)
+    if value is None:
+        return None
+    if not isinstance(value, int | float):
+        raise InputError(path, f"{key} {value!r} is not a number")
+    return float(value)
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--sagittal",
@@ -108,7 +117,15 @@ def run(args: argparse.Namespace) -> None:
     if seat_off is not None and not isinstance(seat_off, int | float):
         raise InputError(ev_path, f"seat_off_s {seat_off!r} is not a number")
     seat_off = float(seat_off) if seat_off is not None else None
+    seat_on, sit_down = (_optional_time(events, k, ev_path) for k in ("seat_on_s", "sit_down_s"))
     notes: list[str] = []
+    reseated = t >= seat_on if seat_on is not None else np.zeros(t.size, dtype=bool)
+    in_window = t < sit_down if sit_down is not None else np.ones(t.size, dtype=bool)
+    if seat_on is not None:
+        notes.append(
+            f"re-seated from {seat_on:.3f} s (seat-on): frames marked 'reseated'; the "
+            f"summaries stop at the stand-to-sit onset {sit_down:.3f} s"
+        )
 
     force_cols = [
         c
@@ -147,15 +164,18 @@ def run(args: argparse.Namespace) -> None:
     else:
         if seat_off is None:
             raise InputError(ev_path, "no seat_off_s: cannot place the zero chair force")
-        F_model = zero_after_seat_off(t, seat_off)
+        F_model = zero_after_seat_off(t, seat_off, seat_on)
         model_source = "zero_after_seat_off"
-        notes.append("no contact law given: modelled chair force = 0 after seat-off, NaN before")
+        notes.append(
+            "no contact law given: modelled chair force = 0 after seat-off, NaN while seated"
+        )
 
     feet, feet_note = feet_reaction(signals, t.size)
     has_feet = feet is not None
     if feet_note is not None:
         notes.append(feet_note)
-    mask, window = residual_window(t, has_chair=has_chair, seat_off_s=seat_off)
+    mask, window = residual_window(t, has_chair=has_chair, seat_off_s=seat_off, seat_on_s=seat_on)
+    mask &= in_window
 
     res = trial_inverse_dynamics(
         model,
@@ -186,8 +206,16 @@ def run(args: argparse.Namespace) -> None:
         "residual_window": window if has_feet else None,
         **res.residual_summary(),
         "body_weight_N": res.body_weight_N,
-        **res.e1_summary(),
-        "peak_abs_tau_Nm_per_side": res.peak_torque_summary(),
+        **res.e1_summary(in_window),
+        "peak_abs_tau_Nm_per_side": res.peak_torque_summary(in_window),
+        "bottom_up": res.bottom_up_summary(in_window) if has_feet else None,
+        "seat_on_s": seat_on,
+        "summary_window": {
+            "end_s": sit_down,
+            "description": "whole trial"
+            if sit_down is None
+            else "up to the stand-to-sit onset (sit_down_s of the selected rise)",
+        },
         "torque_sign": "tau_j on the link above joint j, counter-clockwise positive (x fwd, y up)",
         "notes": notes,
     }
@@ -196,7 +224,8 @@ def run(args: argparse.Namespace) -> None:
     json_out = args.json_out or summary_path(args.out)
     inputs = [args.sagittal, ev_path, args.model] + ([args.contact] if args.contact else [])
     with AtomicGroup() as group:
-        pd.DataFrame(res.columns()).to_parquet(group.path(args.out), index=False)
+        columns = {**res.columns(), "reseated": reseated, "in_rise_window": in_window}
+        pd.DataFrame(columns).to_parquet(group.path(args.out), index=False)
         group.path(json_out).write_text(dumps_json({**summary, "provenance": provenance(inputs)}))
     rms = summary["residual_rms_N"]
     log.info(

@@ -331,6 +331,13 @@ def test_ci_cohort_end_to_end_against_truth(tmp_path):
             err = table[f"tau_{joint}_measured_Nm_per_side"] - truth[f"tau_{joint}_Nm_per_side"]
             assert np.sqrt(np.mean(err**2)) < 2.0, (tr, joint)
         assert summary["residual_rms_pct_bw"] < 1.5
+        # bottom-up (foot plate upward) vs top-down (measured chair force) on the same body
+        bu = summary["bottom_up"]
+        print(f"{tr}: bottom-up - top-down RMS per side {bu['difference_rms_Nm_per_side']}")
+        assert bu["top_down_source"] == "measured"
+        assert bu["difference_rms_Nm_per_side"]["knee"] < 5.0, tr
+        d = table["bottomup_minus_topdown_knee_Nm_per_side"].to_numpy()
+        assert np.sqrt(np.nanmean(d**2)) == pytest.approx(bu["difference_rms_Nm_per_side"]["knee"])
 
 
 def test_feet_reaction_and_residual_window_say_what_is_missing():
@@ -351,3 +358,26 @@ def test_feet_reaction_and_residual_window_say_what_is_missing():
     assert invdyn.residual_window(t, has_chair=True, seat_off_s=None)[0].all()
     F = invdyn.zero_after_seat_off(t, 1.0)
     assert F.shape == (5, 2) and np.isnan(F[t < 1.0]).all() and (F[t >= 1.0] == 0.0).all()
+
+
+def test_bottom_up_equals_top_down_on_consistent_data(model, trial):
+    """Newton-Euler from the foot plate up reproduces the top-down torques exactly when the
+    plates are consistent with the motion; a 10 N vertical plate error shows at every joint
+    in proportion to its horizontal distance from the toe joint."""
+    feet = invdyn.FeetReaction(
+        Fx_N=trial["F_feet"][:, 0], Fy_N=trial["F_feet"][:, 1], Mz_origin_Nm=trial["Mz"]
+    )
+    q, dq, ddq = trial["q"], trial["dq"], trial["ddq"]
+    tau, head = invdyn.bottom_up_torques(model, q, dq, ddq, feet=feet, F_chair_N=trial["F_chair"])
+    np.testing.assert_allclose(tau, trial["tau"], atol=1e-8)
+    np.testing.assert_allclose(head, 0.0, atol=1e-8)
+    # without the chair force the hip (above the chair contact) changes, knee and below do not
+    tau0, _ = invdyn.bottom_up_torques(model, q, dq, ddq, feet=feet, F_chair_N=None)
+    np.testing.assert_allclose(tau0[:, 1:], trial["tau"][:, 1:], atol=1e-8)
+    assert np.max(np.abs(tau0[:, 0] - trial["tau"][:, 0])) > 5.0
+    # a vertical force error dF at the toe joint adds -dF * x(joint) / 2 per side
+    dF = 10.0
+    biased = invdyn.FeetReaction(Fx_N=feet.Fx_N, Fy_N=feet.Fy_N + dF, Mz_origin_Nm=feet.Mz_origin_Nm)
+    tau_b, _ = invdyn.bottom_up_torques(model, q, dq, ddq, feet=biased, F_chair_N=trial["F_chair"])
+    x = model.joint_positions(q)[:, [3, 2, 1], 0]  # hip, knee, ankle
+    np.testing.assert_allclose(tau_b[:, :3] - trial["tau"][:, :3], -0.5 * dF * x, atol=1e-8)
