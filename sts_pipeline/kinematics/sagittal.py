@@ -311,6 +311,45 @@ class SagittalOptions:
     rise: str | int = "first_complete"
     seat_off_threshold_bw: float = 0.02
     forward_axis: str = "auto"
+    mass_check_pct: float = 5.0
+
+
+QUIET_MARGIN_S = 0.2  # quiet standing starts this long after standing_s ...
+QUIET_MIN_S = 0.3  # ... and must last at least this long
+
+
+def plate_body_mass(
+    t: np.ndarray,
+    fy_total: np.ndarray,
+    *,
+    standing_s: float | None,
+    end_s: float,
+    given_kg: float | None,
+    threshold_pct: float,
+) -> dict | None:
+    """Body mass implied by the plates in quiet standing, compared with the given mass.
+
+    Quiet standing: from ``standing_s`` + 0.2 s to ``end_s`` - 0.1 s (the stand-to-sit
+    onset or the clip end), at least 0.3 s; the implied mass is the mean total vertical
+    plate load over it divided by g. None when there is no such span.
+    """
+    if standing_s is None:
+        return None
+    lo, hi = standing_s + QUIET_MARGIN_S, end_s - 0.1
+    sel = (t >= lo) & (t <= hi) & np.isfinite(fy_total)
+    if hi - lo < QUIET_MIN_S or sel.sum() < 3:
+        return None
+    plates_kg = float(np.mean(fy_total[sel]) / G)
+    diff = None if given_kg is None else 100.0 * (plates_kg - given_kg) / given_kg
+    return {
+        "given_kg": None if given_kg is None else float(given_kg),
+        "plates_kg": plates_kg,
+        "difference_pct": diff,
+        "threshold_pct": threshold_pct,
+        "warning": bool(diff is not None and abs(diff) > threshold_pct),
+        "window_s": [float(lo), float(hi)],
+        "method": "mean total vertical plate load (feet + chair) in quiet standing / g",
+    }
 
 
 @dataclass(frozen=True)
@@ -571,6 +610,25 @@ def sagittal_trial(
     if selection_warning is not None:
         warnings.append(selection_warning)
 
+    mass_check = None
+    if feet is not None:
+        fy_total = feet.fy + (chair.fy if chair is not None else 0.0)
+        r_sel = rises[selected]
+        mass_check = plate_body_mass(
+            t,
+            fy_total,
+            standing_s=r_sel.standing_s,
+            end_s=r_sel.sit_down_s if r_sel.sit_down_s is not None else float(t[-1]),
+            given_kg=None if mass is None else float(mass),
+            threshold_pct=opt.mass_check_pct,
+        )
+        if mass_check is not None and mass_check["warning"]:
+            warnings.append(
+                f"body mass {mass_check['given_kg']:.1f} kg but the plates imply "
+                f"{mass_check['plates_kg']:.1f} kg in quiet standing "
+                f"({mass_check['difference_pct']:+.1f} %, over {opt.mass_check_pct:g} %)"
+            )
+
     events = {
         "subject": meta.get("subject"),
         "trial": meta.get("trial"),
@@ -589,6 +647,7 @@ def sagittal_trial(
         "floor": {"height_along_vertical_m": floor, "method": floor_method},
         "origin_forward_m": frame.x0_m,
         "body_mass_kg": None if mass is None else float(mass),
+        "body_mass_check": mass_check,
         "height_m": height,
         "foot_length_m": opt.foot_length_m,
         "head_offset_m": opt.head_offset_m,

@@ -123,6 +123,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="chair vertical force threshold for seat-off, fraction of body weight (0.02)",
     )
     parser.add_argument(
+        "--mass-check-pct",
+        type=float,
+        default=5.0,
+        help="warn when the body mass the plates imply in quiet standing differs from "
+        "the given one by more than this [%%] (default %(default)s)",
+    )
+    parser.add_argument(
         "--marker-set",
         default=None,
         metavar="MAP",
@@ -140,7 +147,13 @@ def run(args: argparse.Namespace) -> None:
     t0 = time.perf_counter()
     check_options(
         args,
-        positive=("foot_length_m", "chair_height_m", "body_mass_kg", "seat_off_threshold_bw"),
+        positive=(
+            "foot_length_m",
+            "chair_height_m",
+            "body_mass_kg",
+            "seat_off_threshold_bw",
+            "mass_check_pct",
+        ),
     )
     d: Path = args.ingest_dir
     meta_path, markers_path, forces_path = (
@@ -174,6 +187,7 @@ def run(args: argparse.Namespace) -> None:
         rise=args.rise,
         seat_off_threshold_bw=args.seat_off_threshold_bw,
         forward_axis=args.forward_axis,
+        mass_check_pct=args.mass_check_pct,
     )
     try:
         result = sagittal_trial(

@@ -83,3 +83,24 @@ def test_without_static_the_map_names_the_role_and_the_map(opensim_trial, tmp_pa
     err = capsys.readouterr().err
     assert "marker set 'opensim-medial-lateral'" in err
     assert "L_hip (needs L_ASIS or LASI, R_ASIS or RASI; or give a static trial)" in err
+
+
+def test_body_mass_from_the_plates(opensim_trial, caplog):
+    root, subject, _ = opensim_trial
+    rc, out = _sagittal(root, subject, "--marker-set", "opensim-medial-lateral", folder="m1")
+    check = json.loads(out.with_name("t1.events.json").read_text())["body_mass_check"]
+    assert rc == 0 and check["warning"] is False
+    assert check["plates_kg"] == pytest.approx(subject.spec.mass_kg, rel=0.01)
+    # a wrong mass (20 % low) is a warning with the mass the plates imply
+    wrong = 0.8 * subject.spec.mass_kg
+    argv = ["-q", "sagittal", "--ingest-dir", str(root / "ingest" / "t1")]
+    argv += ["--out", str(root / "m2" / "t1.parquet"), "--chair-plate", "none"]
+    argv += ["--feet-plate", "1,2", "--body-mass-kg", str(wrong), "--marker-set"]
+    argv += ["opensim-medial-lateral", "--foot-length-m", str(subject.model.l[0])]
+    assert cli.main(argv) == 0
+    ev = json.loads((root / "m2" / "t1.events.json").read_text())
+    check = ev["body_mass_check"]
+    assert check["warning"] is True and check["difference_pct"] == pytest.approx(25.0, abs=1.5)
+    msg = f"the plates imply {check['plates_kg']:.1f} kg"
+    assert any(msg in w for w in ev["warnings"])
+    assert any(msg in r.getMessage() for r in caplog.records if r.levelname == "WARNING")
