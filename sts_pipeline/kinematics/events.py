@@ -67,6 +67,7 @@ class RiseWindow:
     high: int  # first frame in the "standing" band
     hi: int  # last frame before the next sit-down (or the clip end)
     sits_down: bool = False  # the hip returns to the seated band after this rise
+    seated_at_lo: bool = False  # the hip is in the seated band at ``lo``
     end: int = -1  # last frame of the seated phase after the sit-down (next rise or clip end)
 
 
@@ -112,7 +113,12 @@ def rise_windows(hip_y: np.ndarray) -> list[RiseWindow]:
         next_up = min([i for _, i in ups if i > i_high], default=len(hip_y) - 1)
         windows.append(
             RiseWindow(
-                lo=prev_down, high=i_high, hi=next_down, sits_down=bool(later), end=next_up
+                lo=prev_down,
+                high=i_high,
+                hi=next_down,
+                sits_down=bool(later),
+                end=next_up,
+                seated_at_lo=bool(low[prev_down]),
             )
         )
     if not windows:
@@ -193,6 +199,31 @@ def chair_seat_on(
     ``level_n`` [N] (the buttocks back on the seat), or None."""
     sel = np.nonzero((t_a >= t_from) & (t_a <= t_to) & (fy_a > level_n))[0]
     return float(t_a[sel[0]]) if sel.size else None
+
+
+def _trunk_upright_at_lo(phi4: np.ndarray, w: RiseWindow) -> bool:
+    """The trunk at the window start is less than half as flexed as at its peak flexion
+    (flexion measured from the standing posture, the median phi4 in the standing band)."""
+    stand = float(np.median(phi4[w.high : w.hi + 1]))
+    flexion = stand - phi4[w.lo : w.high + 1]
+    peak = float(np.max(flexion))
+    return bool(peak > 0 and flexion[0] < 0.5 * peak)
+
+
+def seated_start_seat_off(
+    t: np.ndarray, phi4: np.ndarray, vy_hip: np.ndarray, w: RiseWindow
+) -> float:
+    """Seat-off of a rise whose clip starts seated while the hip already rises.
+
+    When the hip's vertical velocity exceeds the seat-off fraction from the clip start
+    (a hip point that moves with the trunk flexion, e.g. from pelvis markers), the
+    velocity gives no seat-off; the instant of peak trunk flexion (minimum phi4) before
+    the peak hip velocity does: the trunk's forward lean peaks at about the buttocks'
+    lift-off (Schenkman et al. 1990, Phys Ther 70:638; docs/sagittal.md).
+    """
+    i_pk = w.lo + int(np.argmax(vy_hip[w.lo : w.high + 1]))
+    i = w.lo + int(np.argmin(phi4[w.lo : i_pk + 1]))
+    return float(t[i])
 
 
 def _crossing(t: np.ndarray, f: np.ndarray, i: int, level: float) -> float:
@@ -401,7 +432,8 @@ def detect_rises(
     """
     hip_y_s = lowpass(hip_y, rate_hz, EVENT_FILTER_HZ)
     vy_hip = np.gradient(hip_y_s, t)
-    dphi4_s = np.gradient(lowpass(phi4, rate_hz, EVENT_FILTER_HZ), t)
+    phi4_s = lowpass(phi4, rate_hz, EVENT_FILTER_HZ)
+    dphi4_s = np.gradient(phi4_s, t)
     windows = rise_windows(hip_y_s)
     chair = chair_fy_n is not None
     if chair and weight_n is None:
@@ -410,6 +442,7 @@ def detect_rises(
     seat_offs: list[ChairSeatOff] = []
     for w_ in windows:
         notes = []
+        seated_start = w_.seated_at_lo and _trunk_upright_at_lo(phi4_s, w_)
         if chair:
             # search up to the hip reaching the standing band (+0.5 s margin)
             t_hi = min(t[w_.hi], t[w_.high] + 0.5)
@@ -425,9 +458,19 @@ def detect_rises(
             seat_offs.append(so)
         else:
             so_t, so_obs = kinematic_seat_off(t, vy_hip, w_)
+            if not so_obs and seated_start:
+                so_t = seated_start_seat_off(t, phi4_s, vy_hip, w_)
+                so_obs = True
+                notes.append(
+                    "seated start with the hip already rising: seat-off at the peak trunk "
+                    "flexion (hip velocity gives none)"
+                )
         if not so_obs:
             notes.append("seat-off at or before the clip start")
         start, start_obs = movement_onset(t, dphi4_s, w_, so_t)
+        if not start_obs and seated_start:
+            start_obs = True  # seated at the window start: the seated phase is observed
+            notes.append("the clip starts seated with the movement under way")
         if not start_obs:
             notes.append("no seated phase before the rise in the clip")
         stand = standing_time(t, vy_hip, w_)

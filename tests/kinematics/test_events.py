@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 from sagittal_factory import _run, make_trial
 
@@ -74,3 +75,28 @@ def test_select_rise_first_complete_or_index():
     assert select_rise((incomplete, complete), 0) == (0, None)
     with pytest.raises(SagittalError, match="has 2 rise"):
         select_rise((incomplete, complete), -1)
+
+
+def test_seated_start_with_a_hip_point_that_rises_with_the_trunk():
+    """Issue 14 item 5: a clip that starts seated (hip 0.55 m -> 0.95 m) whose hip point
+    rises with the trunk flexion from the first frame used to give seat-off 0.000 s and
+    'no seated phase'; the seated start is now seen from the hip height, and seat-off is
+    the peak trunk flexion."""
+    from sts_pipeline.kinematics.events import detect_rises
+
+    rate = 100.0
+    t = np.arange(0.0, 4.0, 1 / rate)
+    flex = 0.6 * np.sin(np.pi * np.clip(t / 2.2, 0, 1))  # trunk flexion, peak at 1.1 s
+    phi4 = np.pi - flex
+    # the hip point creeps up 0.09 m with the flexion (above 10 % of its peak rate
+    # throughout), then rises with the legs: 0.55 -> 0.95 m
+    s = np.clip((t - 0.9) / 1.1, 0.0, 1.0)
+    hip_y = 0.55 + 0.09 * np.clip(t / 1.1, 0, 1) + 0.31 * (10 * s**3 - 15 * s**4 + 6 * s**5)
+    det = detect_rises(t, hip_y=hip_y, phi4=phi4, rate_hz=rate, threshold_bw=0.02)
+    (rise,) = det.rises
+    assert det.method == "kinematic"
+    assert rise.complete, rise.notes
+    assert abs(rise.seat_off_s - 1.1) < 0.02
+    assert any("peak trunk flexion" in n for n in rise.notes)
+    assert rise.start_s <= rise.seat_off_s < rise.standing_s
+    assert "no seated phase before the rise in the clip" not in rise.notes
