@@ -17,6 +17,14 @@ lab +X) it writes into ``--out``:
   per-side joint torques, lambda, eta;
 * ``cohort.json``: the subject's parameters and the list of trials.
 
+With ``--layout opensim`` the recordings are instead written in a generic OpenSim
+lab layout (``sts_pipeline.synth.opensim``, docs/real_data.md): ``trialNN.trc``
+(metres, Y up, medial/lateral markers, no head marker, no joint centres),
+``trialNN.mot`` (one ``ground_force<k>_*`` set per foot; no chair plate) and one
+``static.trc`` (standing, with ASIS markers), beside the same truth files. With
+``--sit-back`` every trial is followed by its time reversal: rise, stand, sit
+back down (``sts_pipeline.synth.variants``).
+
 The motion is the project's parametric momentum-transfer rise
 (``sts_pipeline.synth.motion``); seat-off happens where the rising hip brings
 the stretch ratio to 1. Chair forces come from the true gauss5 law through
@@ -39,6 +47,8 @@ from sts_pipeline.io.c3d_write import write_c3d
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, sha256_file
 from sts_pipeline.synth import SynthTrial, build_subject, generate_trial
 from sts_pipeline.synth.cohort import SUBJECTS, draw_trial, trial_generators, with_duration
+from sts_pipeline.synth.opensim import opensim_files
+from sts_pipeline.synth.variants import sit_back
 
 log = logging.getLogger(__name__)
 
@@ -56,6 +66,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     parser.add_argument("--out", type=Path, required=True, help="output folder")
     parser.add_argument(
+        "--layout",
+        choices=("plug-in-gait", "opensim"),
+        default="plug-in-gait",
+        help="recording layout: Plug-in Gait c3d (default) or OpenSim trc + mot + static trc",
+    )
+    parser.add_argument(
+        "--sit-back",
+        action="store_true",
+        help="append each trial's time reversal: the subject sits back down",
+    )
+    parser.add_argument(
         "--duration-s",
         type=float,
         default=None,
@@ -63,12 +84,24 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _write_trial(out: Path, name: str, trial: SynthTrial) -> None:
+def _write_trial(
+    out: Path, name: str, trial: SynthTrial, *, layout: str = "plug-in-gait", rng=None
+) -> None:
     with AtomicGroup() as group:
-        c3d_tmp = group.path(out / f"{name}.c3d")
-        write_c3d(c3d_tmp, trial.c3d)
         truth = dict(trial.truth)
-        truth["c3d_sha256"] = sha256_file(c3d_tmp)
+        if layout == "opensim":
+            files = opensim_files(
+                trial.truth_table, name=name, rate_hz=trial.c3d.point_rate_hz, rng=rng
+            )
+            group.path(out / f"{name}.trc").write_text(files.trc)
+            group.path(out / f"{name}.mot").write_text(files.mot)
+            if name == "trial01":  # one static trial per subject
+                group.path(out / "static.trc").write_text(files.static_trc)
+            truth["layout"] = "opensim (sts_pipeline.synth.opensim)"
+        else:
+            c3d_tmp = group.path(out / f"{name}.c3d")
+            write_c3d(c3d_tmp, trial.c3d)
+            truth["c3d_sha256"] = sha256_file(c3d_tmp)
         truth["provenance"] = provenance()
         group.path(out / f"{name}.truth.json").write_text(dumps_json(truth))
         trial.truth_table.to_parquet(group.path(out / f"{name}.truth.parquet"), index=False)
@@ -99,7 +132,9 @@ def run(args: argparse.Namespace) -> None:
             params = with_duration(params, float(args.duration_s))
         name = f"trial{k:02d}"
         trial = generate_trial(subject, params, rng, trial=name)
-        _write_trial(out, name, trial)
+        if args.sit_back:
+            trial = sit_back(trial)
+        _write_trial(out, name, trial, layout=args.layout, rng=rng)
         names.append(name)
         s = trial.truth["summary"]
         log.info(

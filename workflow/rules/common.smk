@@ -28,12 +28,50 @@ def subject_cfg(wildcards):
     return config["subjects"][wildcards.subject]
 
 
+def trial_entry(wildcards):
+    """A trial of the config as a mapping: markers, and optionally forces and static."""
+    entry = subject_cfg(wildcards)["trials"][wildcards.trial]
+    return {"markers": entry} if isinstance(entry, str) else entry
+
+
 def raw_file(wildcards):
-    return os.path.join(RAW, subject_cfg(wildcards)["trials"][wildcards.trial])
+    return os.path.join(RAW, trial_entry(wildcards)["markers"])
+
+
+def static_file(wildcards):
+    """The static trial of a trial (its own, else the subject's), or none."""
+    static = trial_entry(wildcards).get("static") or subject_cfg(wildcards).get("static")
+    return os.path.join(RAW, static) if static else None
+
+
+def raw_inputs(wildcards):
+    """Every raw file one ingest job reads: markers, forces, static trial."""
+    files = {"markers": raw_file(wildcards)}
+    forces = trial_entry(wildcards).get("forces")
+    if forces:
+        files["forces"] = os.path.join(RAW, forces)
+    if static_file(wildcards):
+        files["static"] = static_file(wildcards)
+    return files
+
+
+def ingest_files(wildcards, input):
+    """The --forces/--static options of an ingest job (paths quoted)."""
+    options = ""
+    if "forces" in input.keys():
+        options += f" --forces '{input.forces}'"
+    if "static" in input.keys():
+        options += f" --static '{input.static}'"
+    return options
 
 
 def plate_arg(value):
-    return "none" if value in (None, "none") else str(value)
+    """A plate role as sts takes it: one index, a comma list (plates summed), or none."""
+    if value in (None, "none"):
+        return "none"
+    if isinstance(value, list):
+        return ",".join(str(v) for v in value)
+    return str(value)
 
 
 def has_chair(subject):
@@ -140,7 +178,9 @@ def sagittal_params(wildcards):
         f"--feet-plate {plate_arg(cfg['feet_plate'])} --body-mass-kg {cfg['mass_kg']} "
         f"--chair-height-m {cfg['chair_height_m']} "
         f"--rise {cfg['rise']} --forward-axis {cfg['forward_axis']} "
-        f"--seat-off-threshold-bw {config['sagittal']['seat_off_threshold_bw']}"
+        f"--seat-off-threshold-bw {config['sagittal']['seat_off_threshold_bw']} "
+        f"--mass-check-pct {config['sagittal']['mass_check_pct']}"
+        + (f" --marker-set '{cfg['marker_set']}'" if cfg.get("marker_set") else "")
     )
 
 
@@ -198,11 +238,18 @@ def controller_gains(wildcards):
 def synth_outputs(entry):
     folder = os.path.join(RAW, entry["out"])
     trials = [f"trial{i:02d}" for i in range(1, entry["trials"] + 1)]
-    return [
-        os.path.join(folder, f"{t}{ext}")
-        for t in trials
-        for ext in (".c3d", ".truth.json")
-    ]
+    if entry["layout"] == "opensim":
+        files = [os.path.join(folder, "static.trc")]
+        exts = (".trc", ".mot", ".truth.json")
+    else:
+        files, exts = [], (".c3d", ".truth.json")
+    return files + [os.path.join(folder, f"{t}{ext}") for t in trials for ext in exts]
+
+
+def synth_options(entry):
+    """Layout and sit-back flags of an `sts synth` job."""
+    options = f"--layout {entry['layout']}"
+    return options + (" --sit-back" if entry["sit_back"] else "")
 
 
 def output_folder(wildcards, output):

@@ -3,6 +3,7 @@ rule sagittal:
         markers=path(LAYOUT.ingest_dir("{subject}", "{trial}") / "markers.parquet"),
         forces=path(LAYOUT.ingest_dir("{subject}", "{trial}") / "forces.parquet"),
         meta=path(LAYOUT.meta("{subject}", "{trial}")),
+        static=path(LAYOUT.ingest_dir("{subject}", "{trial}") / "static.parquet"),
     output:
         table=path(LAYOUT.sagittal("{subject}", "{trial}")),
         events=path(LAYOUT.events("{subject}", "{trial}")),

@@ -18,6 +18,7 @@ for _entry in config["synth"]:
             trials=_entry["trials"],
             seed=_entry["seed"],
             out=output_folder,
+            options=synth_options(_entry),
         shell:
             "sts synth --subject {params.cohort} --trials {params.trials} "
-            "--seed {params.seed} --out {params.out} > {log} 2>&1"
+            "--seed {params.seed} {params.options} --out {params.out:q} > {log:q} 2>&1"

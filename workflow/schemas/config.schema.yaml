@@ -29,6 +29,13 @@ properties:
         trials: {type: integer, minimum: 1, maximum: 50, description: "Number of trials."}
         seed: {type: integer, minimum: 0, description: "Seed of the random generator (same seed, same bytes)."}
         out: {type: string, description: "Output folder relative to raw_dir."}
+        layout:
+          enum: [plug-in-gait, opensim]
+          default: plug-in-gait
+          description: >-
+            Recording layout: Plug-in Gait c3d files, or a generic OpenSim lab (trc in m with
+            medial/lateral markers, one ground_force<k> set per foot in a .mot, a static.trc).
+        sit_back: {type: boolean, default: false, description: "Each trial also sits back down (its time reversal appended)."}
   subjects:
     type: object
     description: One entry per subject, keyed by subject name.
@@ -60,13 +67,31 @@ properties:
             Shift of the Plug-in Gait head origin HEDO toward the hip along the hip-HEDO line,
             into the middle of the head [m] (thesis 3.2.2).
         chair_plate:
-          description: 1-based force-plate index under the chair, or "none".
-          oneOf: [{type: integer, minimum: 1}, {const: none}]
+          description: 1-based force-plate index under the chair, a list of plates (summed), or "none".
+          oneOf:
+            - {type: integer, minimum: 1}
+            - {type: array, minItems: 1, uniqueItems: true, items: {type: integer, minimum: 1}}
+            - {const: none}
           default: none
         feet_plate:
-          description: 1-based force-plate index under both feet, or "none".
-          oneOf: [{type: integer, minimum: 1}, {const: none}]
+          description: >-
+            1-based force-plate index under both feet, a list of plates (one per foot: summed,
+            COP combined), or "none".
+          oneOf:
+            - {type: integer, minimum: 1}
+            - {type: array, minItems: 1, uniqueItems: true, items: {type: integer, minimum: 1}}
+            - {const: none}
           default: none
+        marker_set:
+          type: string
+          description: >-
+            Marker-set map naming which markers play which role: a shipped map (plug-in-gait,
+            opencap, opensim-medial-lateral) or a YAML file (docs/real_data.md). Default: the
+            built-in name matching.
+        static:
+          type: string
+          pattern: "\\.(c3d|trc|C3D|TRC)$"
+          description: Static (calibration) trial of the subject, relative to raw_dir; a trial may name its own.
         forward_axis:
           type: string
           enum: [auto, "+x", "-x", "+y", "-y", "+z", "-z"]
@@ -87,8 +112,20 @@ properties:
         trials:
           type: object
           minProperties: 1
-          description: Trial name -> recording file (.c3d or .trc) relative to raw_dir.
-          additionalProperties: {type: string, pattern: "\\.(c3d|trc|C3D|TRC)$"}
+          description: >-
+            Trial name -> recording file (.c3d or .trc) relative to raw_dir, or a mapping with
+            `markers` (.c3d/.trc), optional `forces` (.mot/.sto, with a .trc) and optional
+            `static` (this trial's static trial).
+          additionalProperties:
+            oneOf:
+              - {type: string, pattern: "\\.(c3d|trc|C3D|TRC)$"}
+              - type: object
+                additionalProperties: false
+                required: [markers]
+                properties:
+                  markers: {type: string, pattern: "\\.(c3d|trc|C3D|TRC)$"}
+                  forces: {type: string, pattern: "\\.(mot|sto|MOT|STO)$"}
+                  static: {type: string, pattern: "\\.(c3d|trc|C3D|TRC)$"}
         average_trials:
           type: array
           items: {type: string}
@@ -115,6 +152,13 @@ properties:
         maximum: 0.5
         default: 0.02
         description: Chair vertical force, as a fraction of body weight, below which the buttocks have left the seat.
+      mass_check_pct:
+        type: number
+        exclusiveMinimum: 0
+        default: 5.0
+        description: >-
+          Warn when the body mass the plates imply in quiet standing differs from mass_kg by
+          more than this [%].
   kinematics:
     type: object
     additionalProperties: false
