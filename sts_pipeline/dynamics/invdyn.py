@@ -162,9 +162,7 @@ class InvdynResult:
     ) -> dict[str, dict[str, float | None]]:
         """Max |tau| per source and joint [N m per side] (None for a joint without a value)."""
         sel = slice(None) if frames is None else frames
-        return {
-            src: error_stats(self.tau_Nm_per_side[src][sel], JOINT_NAMES)[0] for src in SOURCES
-        }
+        return {src: error_stats(self.tau_Nm_per_side[src][sel], JOINT_NAMES)[0] for src in SOURCES}
 
 
 def trial_inverse_dynamics(

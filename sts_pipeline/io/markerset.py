@@ -1,4 +1,4 @@
-"""Read a marker-set map (YAML, schema-validated) into a :class:`~sts_pipeline.kinematics.markerset.MarkerSet`.
+"""Read a marker-set map (YAML, schema-validated) into a ``MarkerSet``.
 
 A map is named by a path to a YAML file or by the name of a shipped map
 (``plug-in-gait``, ``opencap``, ``opensim-medial-lateral``; files in

@@ -236,7 +236,9 @@ def read_mot(
             f = data[:, [index[f"{base}force{k}_v{a}"] for a in "xyz"]]
             p = data[:, [index[f"{base}force{k}_p{a}"] for a in "xyz"]] * scale
         except KeyError as exc:
-            raise InputError(path, f"mot force {base + 'force' + k!r}: missing column {exc}") from None
+            raise InputError(
+                path, f"mot force {base + 'force' + k!r}: missing column {exc}"
+            ) from None
         tq_cols = [f"{base}torque{k}_{a}" for a in "xyz"]
         tq = (
             data[:, [index[c] for c in tq_cols]]

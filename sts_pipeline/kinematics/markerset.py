@@ -255,9 +255,7 @@ def resolve_marker_set(
                 seg = role.segment
                 if seg not in fit_cache:
                     alts = [[n] if isinstance(n, str) else list(n) for n in ms.segments[seg]]
-                    names = [
-                        markers.find(*a) for a in alts if markers.has(*a) and static.has(*a)
-                    ]
+                    names = [markers.find(*a) for a in alts if markers.has(*a) and static.has(*a)]
                     if len(names) < 3:
                         raise _Missing(
                             [f"3 markers of segment {seg!r} in both trials (have {names})"]
@@ -331,7 +329,9 @@ def joint_centres_from_map(
     side = {s: {j: res.points[f"{s}_{j}"] for j in SIDE_ROLES} for s in "LR"}
     methods = {f"{r[0]} {r[2:]}": m for r, m in res.methods.items() if r != "head"}
     methods["marker_set"] = ms.label()
-    kind = {"hedo": "hedo", "trunk_substitute": "trunk_substitute"}.get(res.head_kind, "head_markers")
+    kind = {"hedo": "hedo", "trunk_substitute": "trunk_substitute"}.get(
+        res.head_kind, "head_markers"
+    )
     head = HeadPoint(position=res.points["head"], kind=kind, method=res.methods["head"])
     jc = JointCentres(left=side["L"], right=side["R"], methods=methods, static_fit=res.static_fit)
     return jc, head

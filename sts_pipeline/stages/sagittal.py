@@ -41,11 +41,11 @@ from pathlib import Path
 from sts_pipeline.errors import InputError, check_options
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
 from sts_pipeline.io.layout import events_path
+from sts_pipeline.io.markerset import read_marker_set
 from sts_pipeline.kinematics import SagittalError
 from sts_pipeline.kinematics.joint_centres import MarkerError
-from sts_pipeline.kinematics.sagittal import SagittalOptions, parse_axis, sagittal_trial
-from sts_pipeline.io.markerset import read_marker_set
 from sts_pipeline.kinematics.markerset import static_table
+from sts_pipeline.kinematics.sagittal import SagittalOptions, parse_axis, sagittal_trial
 from sts_pipeline.stages.options import optional_float, plate_index, rise_choice
 
 log = logging.getLogger(__name__)

@@ -36,7 +36,9 @@ class OpenSimFiles:
 
 def _points(truth: pd.DataFrame, *, static: bool) -> dict[str, np.ndarray]:
     """Marker positions in K0 3-D (x forward, y up, z right) [m], (n, 3) each."""
-    j = {k: truth[[f"{k}_x_m", f"{k}_y_m"]].to_numpy(float) for k in ("toe", "ankle", "knee", "hip")}
+    j = {
+        k: truth[[f"{k}_x_m", f"{k}_y_m"]].to_numpy(float) for k in ("toe", "ankle", "knee", "hip")
+    }
     n = len(truth)
     phi4 = truth["phi4_rad"].to_numpy(float)
     u4 = np.stack([np.sin(phi4), -np.cos(phi4)], axis=-1)  # up the HAT
@@ -105,7 +107,9 @@ def _mot_text(
     for k, sg in ((1, 1.0), (2, -1.0)):  # plate 1 under the right foot, 2 under the left
         f = np.column_stack([0.5 * fx, 0.5 * fy, np.zeros_like(fx)])
         f = f + rng.normal(0.0, noise_n, f.shape)
-        p = np.column_stack([np.nan_to_num(copx), np.zeros_like(fx), np.full_like(fx, sg * 0.09 + origin_z)])
+        p = np.column_stack(
+            [np.nan_to_num(copx), np.zeros_like(fx), np.full_like(fx, sg * 0.09 + origin_z)]
+        )
         cols += [f"ground_force{k}_v{a}" for a in "xyz"] + [f"ground_force{k}_p{a}" for a in "xyz"]
         cols += [f"ground_torque{k}_{a}" for a in "xyz"]
         blocks += [f, p, np.zeros_like(f)]

@@ -377,7 +377,9 @@ def test_bottom_up_equals_top_down_on_consistent_data(model, trial):
     assert np.max(np.abs(tau0[:, 0] - trial["tau"][:, 0])) > 5.0
     # a vertical force error dF at the toe joint adds -dF * x(joint) / 2 per side
     dF = 10.0
-    biased = invdyn.FeetReaction(Fx_N=feet.Fx_N, Fy_N=feet.Fy_N + dF, Mz_origin_Nm=feet.Mz_origin_Nm)
+    biased = invdyn.FeetReaction(
+        Fx_N=feet.Fx_N, Fy_N=feet.Fy_N + dF, Mz_origin_Nm=feet.Mz_origin_Nm
+    )
     tau_b, _ = invdyn.bottom_up_torques(model, q, dq, ddq, feet=biased, F_chair_N=trial["F_chair"])
     x = model.joint_positions(q)[:, [3, 2, 1], 0]  # hip, knee, ankle
     np.testing.assert_allclose(tau_b[:, :3] - trial["tau"][:, :3], -0.5 * dF * x, atol=1e-8)

@@ -59,8 +59,10 @@ def test_static_joint_centres_give_true_segment_lengths(opensim_trial):
     shank, thigh = subject.model.l[1], subject.model.l[2]
     err_shank = float(np.median(tab["shank_length_m"]) - shank)
     err_thigh = float(np.median(tab["thigh_length_m"]) - thigh)
-    print(f"static-trial segment lengths - truth: shank {err_shank * 1e3:+.2f} mm, "
-          f"thigh {err_thigh * 1e3:+.2f} mm")
+    print(
+        f"static-trial segment lengths - truth: shank {err_shank * 1e3:+.2f} mm, "
+        f"thigh {err_thigh * 1e3:+.2f} mm"
+    )
     assert abs(err_shank) < 0.005 and abs(err_thigh) < 0.005
     # the two foot plates summed equal the demo's single foot plate
     truth = trial.truth_table

@@ -40,7 +40,9 @@ def raw_file(wildcards):
 
 def static_file(wildcards):
     """The static trial of a trial (its own, else the subject's), or none."""
-    static = trial_entry(wildcards).get("static") or subject_cfg(wildcards).get("static")
+    static = trial_entry(wildcards).get("static") or subject_cfg(wildcards).get(
+        "static"
+    )
     return os.path.join(RAW, static) if static else None
 
 
