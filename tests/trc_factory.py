@@ -6,29 +6,16 @@ from pathlib import Path
 
 import numpy as np
 
+from sts_pipeline.io.trc import format_trc
+
 
 def write_trc(path: Path, labels, pts_m, *, rate=100.0, units="mm", t0=0.0, blank=()):
     """A trc as OpenSim/OpenCap write it; ``blank`` = (frame, marker) cells left empty."""
-    scale = {"mm": 1000.0, "m": 1.0}[units]
-    n = len(pts_m)
-    lines = [
-        f"PathFileType\t4\t(X/Y/Z)\t{path.name}",
-        "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame"
-        "\tOrigNumFrames",
-        f"{rate}\t{rate}\t{n}\t{len(labels)}\t{units}\t{rate}\t1\t{n}",
-        "Frame#\tTime\t" + "\t\t\t".join(labels) + "\t\t\t",
-        "\t\t" + "\t".join(f"X{i + 1}\tY{i + 1}\tZ{i + 1}" for i in range(len(labels))) + "\t",
-        "",
-    ]
-    for k in range(n):
-        cells = []
-        for j in range(len(labels)):
-            if (k, j) in blank:
-                cells += ["", "", ""]
-            else:
-                cells += [f"{v * scale:.9f}" for v in pts_m[k, j]]
-        lines.append(f"{k + 1}\t{t0 + k / rate:.8f}\t" + "\t".join(cells) + "\t")
-    path.write_text("\n".join(lines) + "\n")
+    text = format_trc(
+        path.name, list(labels), np.asarray(pts_m), rate_hz=rate, units=units, t0=t0,
+        blank=tuple(blank),
+    )  # fmt: skip
+    path.write_text(text)
     return path
 
 

@@ -133,6 +133,58 @@ def read_trc(path: str | Path, *, mot: str | Path | None = None) -> Recording:
     )
 
 
+def format_trc(
+    name: str,
+    labels: list[str],
+    points_m: np.ndarray,
+    *,
+    rate_hz: float,
+    units: str = "m",
+    t0: float = 0.0,
+    blank: tuple[tuple[int, int], ...] = (),
+) -> str:
+    """The text of a ``.trc`` as OpenSim/OpenCap write it (what :func:`read_trc` reads).
+
+    Parameters
+    ----------
+    name : file name for line 1; labels : marker names
+    points_m : (n, k, 3) positions [m], written in ``units`` (``m``, ``cm`` or ``mm``)
+    rate_hz : DataRate [Hz]; t0 : time of the first row [s]
+    blank : (frame, marker) cells left empty (missing samples)
+    """
+    scale = 1.0 / LENGTH_UNITS_M[units]
+    n = len(points_m)
+    lines = [
+        f"PathFileType\t4\t(X/Y/Z)\t{name}",
+        "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame"
+        "\tOrigNumFrames",
+        f"{rate_hz:g}\t{rate_hz:g}\t{n}\t{len(labels)}\t{units}\t{rate_hz:g}\t1\t{n}",
+        "Frame#\tTime\t" + "\t\t\t".join(labels) + "\t\t\t",
+        "\t\t" + "\t".join(f"X{i + 1}\tY{i + 1}\tZ{i + 1}" for i in range(len(labels))) + "\t",
+        "",
+    ]
+    blank_set = set(blank)
+    for k in range(n):
+        cells = []
+        for j in range(len(labels)):
+            if (k, j) in blank_set:
+                cells += ["", "", ""]
+            else:
+                cells += [f"{v * scale:.9g}" for v in points_m[k, j]]
+        lines.append(f"{k + 1}\t{t0 + k / rate_hz:.8f}\t" + "\t".join(cells) + "\t")
+    return "\n".join(lines) + "\n"
+
+
+def format_mot(name: str, columns: dict[str, np.ndarray], header: tuple[str, ...] = ()) -> str:
+    """The text of an OpenSim ``.mot`` (what :func:`read_mot` reads): ``columns`` maps a
+    column name to its values, ``time`` first; ``header`` adds ``key=value`` lines."""
+    names = list(columns)
+    rows = np.column_stack([np.asarray(columns[c], dtype=float) for c in names])
+    head = [name, "version=1", f"nRows={rows.shape[0]}", f"nColumns={len(names)}", *header]
+    body = ["\t".join(names)] + ["\t".join(f"{v:.9g}" for v in r) for r in rows]
+    return "\n".join([*head, "endheader", *body]) + "\n"
+
+
 def _unique(names: list[str]) -> list[str]:
     seen: dict[str, int] = {}
     out = []

@@ -19,6 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from sts_pipeline.io.trc import format_mot, format_trc
+
 HALF_WIDTH_M = 0.09
 PELVIS_WIDTH_M = (HALF_WIDTH_M - 0.0073) / 0.33  # Harrington z = 0.33 PW + 7.3 mm = 0.09 m
 PELVIS_DEPTH_M = 0.16
@@ -77,46 +79,29 @@ def _points(truth: pd.DataFrame, *, static: bool) -> dict[str, np.ndarray]:
     return out
 
 
-def _trc_text(name: str, points: dict[str, np.ndarray], rate: float, t0: float = 0.0) -> str:
-    labels = sorted(points)
-    pts = np.stack([points[k] for k in labels], axis=1)
-    n = pts.shape[0]
-    lines = [
-        f"PathFileType\t4\t(X/Y/Z)\t{name}",
-        "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame"
-        "\tOrigNumFrames",
-        f"{rate:g}\t{rate:g}\t{n}\t{len(labels)}\tm\t{rate:g}\t1\t{n}",
-        "Frame#\tTime\t" + "\t\t\t".join(labels) + "\t\t\t",
-        "\t\t" + "\t".join(f"X{i + 1}\tY{i + 1}\tZ{i + 1}" for i in range(len(labels))) + "\t",
-        "",
-    ]
-    for k in range(n):
-        cells = "\t".join(f"{v:.6f}" for v in pts[k].ravel())
-        lines.append(f"{k + 1}\t{t0 + k / rate:.6f}\t{cells}")
-    return "\n".join(lines) + "\n"
-
-
 def _mot_text(
     name: str, truth: pd.DataFrame, rng: np.random.Generator, noise_n: float, origin_z: float
 ) -> str:
     """One plate per foot: each carries half the foot reaction at its own COP (z = +-0.09)."""
-    t = truth["time_s"].to_numpy(float)
     fx, fy = truth["feet_Fx_N"].to_numpy(float), truth["feet_Fy_N"].to_numpy(float)
-    copx = truth["feet_COPx_m"].to_numpy(float)
-    cols, blocks = ["time"], [t[:, None]]
+    copx = np.nan_to_num(truth["feet_COPx_m"].to_numpy(float))
+    cols = {"time": truth["time_s"].to_numpy(float)}
     for k, sg in ((1, 1.0), (2, -1.0)):  # plate 1 under the right foot, 2 under the left
         f = np.column_stack([0.5 * fx, 0.5 * fy, np.zeros_like(fx)])
         f = f + rng.normal(0.0, noise_n, f.shape)
-        p = np.column_stack(
-            [np.nan_to_num(copx), np.zeros_like(fx), np.full_like(fx, sg * 0.09 + origin_z)]
-        )
-        cols += [f"ground_force{k}_v{a}" for a in "xyz"] + [f"ground_force{k}_p{a}" for a in "xyz"]
-        cols += [f"ground_torque{k}_{a}" for a in "xyz"]
-        blocks += [f, p, np.zeros_like(f)]
-    rows = np.column_stack(blocks)
-    head = [name, "version=1", f"nRows={len(t)}", f"nColumns={len(cols)}", "inDegrees=no"]
-    body = ["\t".join(cols)] + ["\t".join(f"{v:.6f}" for v in r) for r in rows]
-    return "\n".join([*head, "endheader", *body]) + "\n"
+        p = np.column_stack([copx, np.zeros_like(fx), np.full_like(fx, sg * 0.09 + origin_z)])
+        for i, a in enumerate("xyz"):
+            cols[f"ground_force{k}_v{a}"] = f[:, i]
+        for i, a in enumerate("xyz"):
+            cols[f"ground_force{k}_p{a}"] = p[:, i]
+        for a in "xyz":
+            cols[f"ground_torque{k}_{a}"] = np.zeros_like(fx)
+    return format_mot(name, cols, ("inDegrees=no",))
+
+
+def _trc_text(name: str, points: dict[str, np.ndarray], rate: float) -> str:
+    labels = sorted(points)
+    return format_trc(name, labels, np.stack([points[k] for k in labels], axis=1), rate_hz=rate)
 
 
 def opensim_files(

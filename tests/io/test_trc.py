@@ -9,7 +9,7 @@ from trc_factory import write_mot, write_trc
 
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.recording import ingest_recording
-from sts_pipeline.io.trc import read_mot, read_trc
+from sts_pipeline.io.trc import format_mot, read_mot, read_trc
 
 
 @pytest.mark.parametrize("units", ["mm", "m"])
@@ -101,15 +101,12 @@ def test_mot_clock_mismatch(tmp_path):
 
 def _write_numbered_mot(path, t, forces, points, torques, header=()):
     """The ``ground_force1_vx ... ground_torque1_x`` layout (one numbered set per plate)."""
-    cols, blocks = ["time"], [t[:, None]]
+    cols = {"time": t}
     for k, (f, p, tq) in enumerate(zip(forces, points, torques, strict=True), start=1):
-        cols += [f"ground_force{k}_v{a}" for a in "xyz"] + [f"ground_force{k}_p{a}" for a in "xyz"]
-        cols += [f"ground_torque{k}_{a}" for a in "xyz"]
-        blocks += [f, p, tq]
-    rows = np.column_stack(blocks)
-    head = [path.name, "version=1", f"nRows={len(t)}", f"nColumns={len(cols)}", *header]
-    body = ["\t".join(cols)] + ["\t".join(f"{v:.8f}" for v in r) for r in rows]
-    path.write_text("\n".join([*head, "endheader", *body]) + "\n")
+        cols.update({f"ground_force{k}_v{a}": f[:, i] for i, a in enumerate("xyz")})
+        cols.update({f"ground_force{k}_p{a}": p[:, i] for i, a in enumerate("xyz")})
+        cols.update({f"ground_torque{k}_{a}": tq[:, i] for i, a in enumerate("xyz")})
+    path.write_text(format_mot(path.name, cols, tuple(header)))
     return path
 
 
