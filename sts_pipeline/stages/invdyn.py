@@ -13,11 +13,17 @@ subject's Gaussian contact law (results/contact/S/gaussian.json). It writes
   tau_{hip,knee,ankle,toe}_{src}_Nm_per_side, the post-processed toe torque
   tau_toe_post_Nm_per_side of thesis eq. 5.4 (with a foot plate), the
   difference e1_{joint}_Nm_per_side = measured - model (thesis fig. 5.10) and
-  the whole-body residual wholebody_residual_{x,y}_N;
+  the whole-body residual wholebody_residual_{x,y}_N; with a foot plate the
+  bottom-up torques tau_{joint}_bottomup_Nm_per_side (Newton-Euler from the
+  measured foot reaction upward, a check: later stages use the top-down ones)
+  and bottomup_minus_topdown_{joint}_Nm_per_side; ``reseated`` (after the
+  selected rise's seat-on) and ``in_rise_window`` (before its stand-to-sit
+  onset) per frame;
 * T.json beside it: which force sources were available, RMS and max of e1 per
   joint, and the whole-body consistency check measured ground reaction (feet
   + chair) against M (a_com - g) from the kinematics, as RMS in N and % of
-  body weight.
+  body weight; ``bottom_up`` (RMS and max of bottom-up - top-down per joint).
+  The summaries are over the frames before the stand-to-sit onset.
 
 Before the dynamics the link angles are low-passed (--lowpass-hz, default 3.5 Hz,
 4th-order zero-lag Butterworth) and their rates re-derived by quintic spline;

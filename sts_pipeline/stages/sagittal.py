@@ -12,8 +12,18 @@ Reads the ingest folder of one trial (``markers.parquet``, ``forces.parquet``,
   and foot-plate reactions on the body in K0 resampled to the marker rate
   (chair COP also moved to the seat surface, thesis 3.2.3);
 - ``--events-out`` (default: beside ``--out``, ``{trial}.events.json``): every
-  rise found (start, seat-off, standing, complete), the selected rise, how
-  seat-off was found, the lab frame, the options used and warnings.
+  rise found (start, seat-off, standing, stand-to-sit onset ``sit_down_s`` and
+  ``seat_on_s`` when the subject sits back down, complete), the selected rise, how
+  seat-off was found, the lab frame, the joint-centre methods and static-fit
+  residuals, the body mass the plates imply in quiet standing
+  (``body_mass_check``; a warning above --mass-check-pct), the options used and
+  warnings.
+
+With --marker-set the joint centres and head come from a marker-set map (a
+shipped map or a YAML file), where the map says so computed in the static
+trial's pose (``static.parquet`` of the ingest folder) and carried by a rigid
+fit of a tracking cluster (docs/real_data.md). --chair-plate and --feet-plate
+take one plate, plates separated by commas (summed; COP combined), or none.
 
 Joint centres come from Plug-in Gait outputs (LHJC/RHJC, LKJC/RKJC,
 LAJC/RAJC, HEDO) where present, otherwise from raw markers (Harrington hip
