@@ -288,6 +288,10 @@ def resolve_marker_set(
                     stat.hips[side] = _evaluate(role.source, stat, side=side)[0]
                 except _Missing:
                     pass
+    optional = [p for p in problems if p.split(" ", 1)[0] in OPTIONAL_ROLES]
+    for p in optional:  # an optional role (the heels) that cannot be computed is only noted
+        methods[p.split(" ", 1)[0]] = "unavailable: " + p.split(" ", 1)[1]
+    problems = [p for p in problems if p not in optional]
     if problems:
         raise MarkerSetError(f"{ms.label()}: cannot compute role " + "; ".join(problems))
     return ResolvedMarkerSet(points=points, methods=methods, head_kind=head_kind, static_fit=fits)

@@ -15,6 +15,7 @@ import pandas as pd
 import pytest
 from sagittal_factory import (
     DATA,
+    FWD,
     LENGTHS,
     SEATED,
     G,
@@ -204,3 +205,29 @@ def test_gaps_trimmed_at_the_ends_error_inside():
     m3.loc[200:210, ["RAJC_x_m", "RAJC_y_m", "RAJC_z_m"]] = np.nan
     with pytest.raises(SagittalError, match=r"R ankle missing at t = 2\.000 s"):
         _run(m3, f, meta)
+
+
+def test_feet_on_two_plates_sum_to_one(trial, result):
+    """Splitting the foot plate into two (30 % / 70 % of the force, COPs 5 cm behind and
+    2.1 cm ahead so that their combined COP is the original) gives the same K0 reaction."""
+    import copy
+
+    markers, forces, meta = trial[:3]
+    forces = forces.copy()
+    meta = copy.deepcopy(meta)
+    a, shift = 0.3, 0.05
+    cop = forces[[f"fp2_COP{c}_m" for c in "xyz"]].to_numpy()
+    for p, frac, dx in ((3, a, -shift), (4, 1 - a, a * shift / (1 - a))):
+        for c in "xyz":
+            forces[f"fp{p}_F{c}_N"] = frac * forces[f"fp2_F{c}_N"]
+            forces[f"fp{p}_M{c}_Nm"] = 0.0
+        for i, c in enumerate("xyz"):
+            forces[f"fp{p}_COP{c}_m"] = cop[:, i] + dx * FWD[i]
+        meta["plates"].append({**meta["plates"][1], "index": p})
+    split = _run(markers, forces, meta, feet_plate=(3, 4))
+    for col in ("feet_Fx_N", "feet_Fy_N", "feet_COPx_m", "feet_Mz_Nm"):
+        np.testing.assert_allclose(split.table[col], result.table[col], atol=1e-9, err_msg=col)
+    assert split.events["feet_plate"] == [3, 4]
+    # one of the two alone is not the reaction
+    single = _run(markers, forces, meta, feet_plate=3)
+    assert np.max(np.abs(single.table["feet_Fy_N"] - result.table["feet_Fy_N"])) > 100.0

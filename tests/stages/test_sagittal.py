@@ -63,3 +63,40 @@ def test_cli_no_rise_exit_2(tmp_path, capsys):
     assert cli.main(argv + ["--chair-plate", "none"]) == 2
     assert "no rise found" in capsys.readouterr().err
     assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    ("value", "expect"),
+    [
+        ("2", 2),
+        ("none", None),
+        ("1,2", (1, 2)),
+        (" 3 , 4 ", (3, 4)),
+        ("1,none", "'none' cannot be part of a plate list"),
+        ("2,2", "plate listed twice"),
+        ("1,0", "plate index must be >= 1"),
+    ],
+)
+def test_plate_list_option(value, expect):
+    import argparse
+
+    from sts_pipeline.stages.sagittal import plate_list
+
+    if isinstance(expect, str) and not expect.isdigit():
+        with pytest.raises(argparse.ArgumentTypeError, match=expect):
+            plate_list(value)
+    else:
+        assert plate_list(value) == expect
+
+
+def test_feet_plate_list_on_the_command_line(tmp_path, trial, capsys):
+    _write_ingest(tmp_path / "ing", *trial[:3])
+    out = tmp_path / "sag" / "t1.parquet"
+    argv = ["sagittal", "--ingest-dir", str(tmp_path / "ing"), "--out", str(out)]
+    with pytest.raises(SystemExit) as exc:  # argparse rejects the value: usage, exit 2
+        cli.main([*argv, "--feet-plate", "2,2"])
+    assert exc.value.code == 2 and not out.exists()
+    assert "argument --feet-plate: plate listed twice in '2,2'" in capsys.readouterr().err
+    assert cli.main([*argv, "--feet-plate", "2,1", "--chair-plate", "none"]) == 0
+    ev = json.loads(out.with_name("t1.events.json").read_text())
+    assert ev["feet_plate"] == [2, 1] and ev["chair_plate"] is None
