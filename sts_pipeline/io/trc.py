@@ -298,9 +298,12 @@ def read_mot(
             else np.zeros_like(f)
         )
         f, p, tq = resample(f), resample(p), resample(tq)
+        index = int(k) if k else len(plates) + 1  # numbered sets keep their number
+        if any(p_.index == index for p_ in plates) or index < 1:
+            raise InputError(path, f"mot force {base + 'force' + k!r}: plate {index} twice")
         plates.append(
             PlateRecord(
-                index=len(plates) + 1,
+                index=index,
                 type="mot",
                 force_N=f,
                 moment_Nm=np.cross(p, f) + tq,
@@ -310,6 +313,7 @@ def read_mot(
                 cop_m=p,
             )
         )
+    plates.sort(key=lambda p_: p_.index)
     if not plates:
         raise InputError(path, "no ground reaction columns (*force_vx) in the mot")
     return tuple(plates), rate, n_out

@@ -216,6 +216,7 @@ def run(args: argparse.Namespace) -> None:
         "peak_abs_tau_Nm_per_side": res.peak_torque_summary(in_window),
         "bottom_up": res.bottom_up_summary(in_window) if has_feet else None,
         "seat_on_s": seat_on,
+        "body_mass_check": events.get("body_mass_check"),
         "summary_window": {
             "end_s": sit_down,
             "description": "whole trial"

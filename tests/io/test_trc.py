@@ -134,3 +134,15 @@ def test_mot_numbered_layout_units_and_clock(tmp_path):
     bad = _write_numbered_mot(tmp_path / "b.mot", t, [f1], [p1], [tq], ["units=furlong"])
     with pytest.raises(InputError, match="unknown length units 'furlong'"):
         read_mot(bad)
+
+
+def test_mot_numbered_sets_keep_their_plate_number(tmp_path):
+    t = np.arange(20) / 100.0
+    cols = {"time": t}
+    for k, fy in ((2, 200.0), (1, 100.0)):  # plate 2's columns first
+        cols.update({f"ground_force{k}_v{a}": np.full(20, v) for a, v in zip("xyz", (0, fy, 0))})
+        cols.update({f"ground_force{k}_p{a}": np.zeros(20) for a in "xyz"})
+    mot = tmp_path / "a.mot"
+    mot.write_text(format_mot(mot.name, cols))
+    plates, _, _ = read_mot(mot)
+    assert [(p.index, p.force_N[0, 1]) for p in plates] == [(1, 100.0), (2, 200.0)]
