@@ -298,12 +298,12 @@ def read_mot(
             else np.zeros_like(f)
         )
         f, p, tq = resample(f), resample(p), resample(tq)
-        index = int(k) if k else len(plates) + 1  # numbered sets keep their number
-        if any(p_.index == index for p_ in plates) or index < 1:
-            raise InputError(path, f"mot force {base + 'force' + k!r}: plate {index} twice")
+        plate_no = int(k) if k else len(plates) + 1  # numbered sets keep their number
+        if any(p_.index == plate_no for p_ in plates) or plate_no < 1:
+            raise InputError(path, f"mot force {base + 'force' + k!r}: plate {plate_no} twice")
         plates.append(
             PlateRecord(
-                index=index,
+                index=plate_no,
                 type="mot",
                 force_N=f,
                 moment_Nm=np.cross(p, f) + tq,

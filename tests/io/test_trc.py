@@ -140,7 +140,8 @@ def test_mot_numbered_sets_keep_their_plate_number(tmp_path):
     t = np.arange(20) / 100.0
     cols = {"time": t}
     for k, fy in ((2, 200.0), (1, 100.0)):  # plate 2's columns first
-        cols.update({f"ground_force{k}_v{a}": np.full(20, v) for a, v in zip("xyz", (0, fy, 0))})
+        force = {"x": 0.0, "y": fy, "z": 0.0}
+        cols.update({f"ground_force{k}_v{a}": np.full(20, v) for a, v in force.items()})
         cols.update({f"ground_force{k}_p{a}": np.zeros(20) for a in "xyz"})
     mot = tmp_path / "a.mot"
     mot.write_text(format_mot(mot.name, cols))
