@@ -106,3 +106,22 @@ def test_body_mass_from_the_plates(opensim_trial, caplog):
     msg = f"the plates imply {check['plates_kg']:.1f} kg"
     assert any(msg in w for w in ev["warnings"])
     assert any(msg in r.getMessage() for r in caplog.records if r.levelname == "WARNING")
+
+
+def test_sts_synth_writes_the_opensim_layout(tmp_path):
+    from sts_pipeline.io.trc import read_trc
+
+    out = tmp_path / "osim"
+    argv = ["-q", "synth", "--subject", "ci", "--trials", "1", "--seed", "7", "--out", str(out)]
+    assert cli.main([*argv, "--layout", "opensim", "--sit-back"]) == 0
+    assert sorted(p.name for p in out.iterdir()) == [
+        "cohort.json", "static.trc", "trial01.mot", "trial01.trc", "trial01.truth.json",
+        "trial01.truth.parquet",
+    ]  # fmt: skip
+    truth = json.loads((out / "trial01.truth.json").read_text())
+    rec = read_trc(out / "trial01.trc", mot=out / "trial01.mot")
+    assert rec.n_frames == truth["n_frames"] and [p.index for p in rec.plates] == [1, 2]
+    assert "seat_on_s" in truth and truth["layout"].startswith("opensim")
+    static = read_trc(out / "static.trc")
+    assert {"L_ASIS", "R_ASIS"} <= set(static.labels) and "L_ASIS" not in rec.labels
+    assert not any(n.upper().endswith(("HJC", "KJC", "AJC", "HEDO")) for n in rec.labels)
