@@ -58,12 +58,15 @@ def check_frames(path: str | Path, table: pd.DataFrame) -> None:
         )  # fmt: skip
 
 
-def _load(forces: pd.DataFrame, plate: int) -> np.ndarray | None:
-    """|F| of plate ``plate`` (any lab axis convention), or None when it is not in the table."""
-    columns = [f"fp{plate}_F{a}_N" for a in "xyz"]
-    if not all(c in forces.columns for c in columns):
+def _load(forces: pd.DataFrame, plates: int | tuple[int, ...]) -> np.ndarray | None:
+    """|F| of one plate or of the vector sum of a group of plates (any lab axis convention),
+    or None when a plate is not in the table."""
+    group = (plates,) if isinstance(plates, int) else tuple(plates)
+    columns = [[f"fp{p}_F{a}_N" for a in "xyz"] for p in group]
+    if not all(c in forces.columns for cols in columns for c in cols):
         return None
-    return np.linalg.norm(forces[columns].to_numpy(float), axis=1)
+    total = sum(forces[cols].to_numpy(float) for cols in columns)
+    return np.linalg.norm(total, axis=1)
 
 
 def check_forces(
@@ -71,8 +74,8 @@ def check_forces(
     forces: pd.DataFrame,
     *,
     body_mass_kg: float | None,
-    chair_plate: int | None,
-    feet_plate: int | None,
+    chair_plate: int | tuple[int, ...] | None,
+    feet_plate: int | tuple[int, ...] | None,
 ) -> None:
     """Force-plate plausibility against body weight.
 
@@ -99,10 +102,12 @@ def check_forces(
             )  # fmt: skip
     if bw is None:
         return
-    loads = {p: _load(forces, p) for p in (chair_plate, feet_plate) if p is not None}
-    loads = {p: v for p, v in loads.items() if v is not None}
-    if feet_plate in loads:
-        peak = np.nanmax(loads[feet_plate]) / bw if np.isfinite(loads[feet_plate]).any() else 0
+    roles = {"chair": chair_plate, "feet": feet_plate}
+    loads = {r: _load(forces, p) for r, p in roles.items() if p is not None}
+    loads = {r: v for r, v in loads.items() if v is not None}
+    if "feet" in loads:
+        feet = loads["feet"]
+        peak = np.nanmax(feet) / bw if np.isfinite(feet).any() else 0
         if not peak >= FEET_MAX_MIN_BW:
             raise InputError(
                 path, f"feet plate {feet_plate} carries at most {peak:.2f} body weights "
@@ -125,8 +130,8 @@ def check_recording(
     forces: pd.DataFrame,
     *,
     body_mass_kg: float | None,
-    chair_plate: int | None,
-    feet_plate: int | None,
+    chair_plate: int | tuple[int, ...] | None,
+    feet_plate: int | tuple[int, ...] | None,
 ) -> None:
     """Every check of one ingested trial (``folder``: meta.json, markers/forces.parquet)."""
     check_meta_rates(folder / "meta.json", meta)

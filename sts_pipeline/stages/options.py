@@ -25,6 +25,19 @@ def plate_index(value: str) -> int | None:
     return p
 
 
+def plate_list(value: str) -> int | tuple[int, ...] | None:
+    """argparse type: one plate index, plates separated by commas (summed), or 'none'."""
+    parts = [v.strip() for v in value.split(",")]
+    if len(parts) == 1:
+        return plate_index(parts[0])
+    if any(p.lower() == "none" for p in parts):
+        raise argparse.ArgumentTypeError(f"'none' cannot be part of a plate list, got {value!r}")
+    plates = tuple(plate_index(p) for p in parts)
+    if len(set(plates)) != len(plates):
+        raise argparse.ArgumentTypeError(f"plate listed twice in {value!r}")
+    return plates
+
+
 def optional_float(value: str) -> float | None:
     """argparse type: a float, or None for 'none'/'null' (a config without the value)."""
     if value.lower() in ("none", "null"):
@@ -205,7 +218,9 @@ def check_ranges(stage: str, args: argparse.Namespace) -> None:
             raise InputError(None, f"{flag} must be in {rule.text()}, got {shown} ({rule.why})")
     for first, second, why in DISTINCT.get(stage, ()):
         a, b = getattr(args, first, None), getattr(args, second, None)
-        if a is not None and a == b:
+        group_a = set(a) if isinstance(a, list | tuple) else {a}
+        group_b = set(b) if isinstance(b, list | tuple) else {b}
+        if a is not None and b is not None and group_a & group_b:
             flags = [f"--{n.replace('_', '-')}" for n in (first, second)]
             raise InputError(None, f"{flags[0]} and {flags[1]} are both {a} ({why})")
 

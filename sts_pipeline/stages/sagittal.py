@@ -12,8 +12,18 @@ Reads the ingest folder of one trial (``markers.parquet``, ``forces.parquet``,
   and foot-plate reactions on the body in K0 resampled to the marker rate
   (chair COP also moved to the seat surface, thesis 3.2.3);
 - ``--events-out`` (default: beside ``--out``, ``{trial}.events.json``): every
-  rise found (start, seat-off, standing, complete), the selected rise, how
-  seat-off was found, the lab frame, the options used and warnings.
+  rise found (start, seat-off, standing, stand-to-sit onset ``sit_down_s`` and
+  ``seat_on_s`` when the subject sits back down, complete), the selected rise, how
+  seat-off was found, the lab frame, the joint-centre methods and static-fit
+  residuals, the body mass the plates imply in quiet standing
+  (``body_mass_check``; a warning above --mass-check-pct), the options used and
+  warnings.
+
+With --marker-set the joint centres and head come from a marker-set map (a
+shipped map or a YAML file), where the map says so computed in the static
+trial's pose (``static.parquet`` of the ingest folder) and carried by a rigid
+fit of a tracking cluster (docs/real_data.md). --chair-plate and --feet-plate
+take one plate, plates separated by commas (summed; COP combined), or none.
 
 Joint centres come from Plug-in Gait outputs (LHJC/RHJC, LKJC/RKJC,
 LAJC/RAJC, HEDO) where present, otherwise from raw markers (Harrington hip
@@ -41,11 +51,13 @@ from pathlib import Path
 from sts_pipeline.errors import InputError, check_options
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
 from sts_pipeline.io.layout import events_path
+from sts_pipeline.io.markerset import read_marker_set
 from sts_pipeline.io.plausibility import check_recording
 from sts_pipeline.kinematics import SagittalError
 from sts_pipeline.kinematics.joint_centres import MarkerError
+from sts_pipeline.kinematics.markerset import static_table
 from sts_pipeline.kinematics.sagittal import SagittalOptions, parse_axis, sagittal_trial
-from sts_pipeline.stages.options import optional_float, plate_index, rise_choice
+from sts_pipeline.stages.options import optional_float, plate_list, rise_choice
 
 log = logging.getLogger(__name__)
 
@@ -73,15 +85,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--chair-plate",
-        type=plate_index,
+        type=plate_list,
         default=1,
-        help="chair plate index (1-based) or 'none' (default 1)",
+        help="chair plate index (1-based), plates to sum ('1,2') or 'none' (default 1)",
     )
     parser.add_argument(
         "--feet-plate",
-        type=plate_index,
+        type=plate_list,
         default=2,
-        help="foot plate index (1-based) or 'none' (default 2)",
+        help="foot plate index (1-based), plates to sum (one per foot: '2,3') or 'none' "
+        "(default 2)",
     )
     parser.add_argument(
         "--chair-height-m",
@@ -108,6 +121,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="chair vertical force threshold for seat-off, fraction of body weight (0.02)",
     )
     parser.add_argument(
+        "--mass-check-pct",
+        type=float,
+        default=5.0,
+        help="warn when the body mass the plates imply in quiet standing differs from "
+        "the given one by more than this [%%] (default %(default)s)",
+    )
+    parser.add_argument(
+        "--marker-set",
+        default=None,
+        metavar="MAP",
+        help="marker-set map: a YAML file or a shipped map (plug-in-gait, opencap, "
+        "opensim-medial-lateral); default: built-in name matching (docs/real_data.md)",
+    )
+    parser.add_argument(
         "--forward-axis",
         default="auto",
         help="'auto' (meta.json lab_frame) or a lab axis: +x -x +y -y +z -z",
@@ -118,7 +145,13 @@ def run(args: argparse.Namespace) -> None:
     t0 = time.perf_counter()
     check_options(
         args,
-        positive=("foot_length_m", "chair_height_m", "body_mass_kg", "seat_off_threshold_bw"),
+        positive=(
+            "foot_length_m",
+            "chair_height_m",
+            "body_mass_kg",
+            "seat_off_threshold_bw",
+            "mass_check_pct",
+        ),
     )
     d: Path = args.ingest_dir
     meta_path, markers_path, forces_path = (
@@ -136,6 +169,9 @@ def run(args: argparse.Namespace) -> None:
     forces = read_parquet(forces_path, columns=["time_s"])  # ingest always writes it
     check_recording(d, meta, markers, forces, body_mass_kg=args.body_mass_kg,
                     chair_plate=args.chair_plate, feet_plate=args.feet_plate)  # fmt: skip
+    static_path = d / "static.parquet"
+    static = read_parquet(static_path) if static_path.is_file() else None
+    marker_set = read_marker_set(args.marker_set) if args.marker_set else None
     if args.forward_axis != "auto":
         try:
             parse_axis(args.forward_axis)
@@ -151,15 +187,27 @@ def run(args: argparse.Namespace) -> None:
         rise=args.rise,
         seat_off_threshold_bw=args.seat_off_threshold_bw,
         forward_axis=args.forward_axis,
+        mass_check_pct=args.mass_check_pct,
     )
     try:
-        result = sagittal_trial(markers=markers, forces=forces, meta=meta, options=options)
+        result = sagittal_trial(
+            markers=markers,
+            forces=forces,
+            meta=meta,
+            options=options,
+            marker_set=marker_set,
+            static=static,
+        )
     except MarkerError as exc:
         raise InputError(markers_path, str(exc)) from None
     except SagittalError as exc:
         raise InputError(d, str(exc)) from None
     events_out = args.events_out or events_path(args.out)
     inputs = [p for p in (meta_path, markers_path, forces_path) if p.is_file()]
+    if static_table(static) is not None:
+        inputs.append(static_path)
+    if marker_set is not None:
+        inputs.append(Path(marker_set.origin))
     events = dict(result.events)
     events["provenance"] = provenance(inputs)
     with AtomicGroup() as group:
