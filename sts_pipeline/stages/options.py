@@ -126,6 +126,7 @@ RANGES: dict[str, dict[str, Range]] = {
         "seat_off_threshold_bw": Range(
             0, 0.5, "chair load fraction of body weight (config schema)", lo_open=True
         ),
+        "mass_check_pct": Range(0, 100, "plates-vs-given body mass warning level [%]"),
     },
     "model": {
         "height_m": _HEIGHT,
