@@ -25,9 +25,11 @@ include: "workflow/rules/contact.smk"
 include: "workflow/rules/invdyn.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/baseline.smk"
+include: "workflow/rules/opensim.smk"
 include: "workflow/rules/report.smk"
 
 
 rule all:
     input:
         f"{RESULTS}/report/index.html",
+        all_opensim,

@@ -41,3 +41,7 @@ baseline:
 
 kinematics:
   lowpass_hz: 3.5   # zero-lag Butterworth on the link angles before differentiation (0: thesis, none)
+
+opensim:
+  enabled: true   # results/opensim/: .osim, .mot, ExternalLoads, .sto (docs/opensim.md)
+  check: auto     # OpenSim's inverse dynamics against sts invdyn where opensim is installed

@@ -50,6 +50,11 @@ STAGES: list[tuple[str, str, str]] = [
         "OSC forward simulation (analytic or QP controller)",
     ),
     ("baseline", "sts_pipeline.stages.baseline", "Bezier dynamic-optimisation baseline"),
+    (
+        "export-opensim",
+        "sts_pipeline.stages.export_opensim",
+        "OpenSim .osim/.mot/ExternalLoads/.sto export and inverse-dynamics check",
+    ),
     ("report", "sts_pipeline.stages.report", "comparison report (HTML, figures, summary.csv)"),
 ]
 

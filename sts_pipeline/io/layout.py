@@ -13,6 +13,14 @@ from dataclasses import dataclass
 from pathlib import Path
 
 EVENTS_SUFFIX = ".events.json"
+#: Per-trial files under ``opensim/{subject}/``: kind -> name after the trial name.
+OPENSIM_TRIAL_FILES = {
+    "coordinates": ".mot",
+    "loads": "_loads.xml",
+    "loads_table": "_loads.mot",
+    "invdyn": "_invdyn.sto",
+    "check": "_id_check.json",
+}
 
 
 def events_path(sagittal: str | Path) -> Path:
@@ -81,6 +89,17 @@ class ResultsLayout:
 
     def baseline(self, subject: str, trial: str) -> Path:
         return self.root / "baseline" / subject / f"{trial}.parquet"
+
+    def opensim_dir(self, subject: str) -> Path:
+        return self.root / "opensim" / subject
+
+    def opensim_model(self, subject: str) -> Path:
+        """The subject's ``.osim`` model (docs/opensim.md)."""
+        return self.opensim_dir(subject) / f"{subject}.osim"
+
+    def opensim_trial(self, subject: str, trial: str, kind: str) -> Path:
+        """One trial's OpenSim file; ``kind`` is a key of ``OPENSIM_TRIAL_FILES``."""
+        return self.opensim_dir(subject) / (trial + OPENSIM_TRIAL_FILES[kind])
 
     def report_dir(self) -> Path:
         return self.root / "report"

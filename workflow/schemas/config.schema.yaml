@@ -224,4 +224,11 @@ properties:
       enabled: {type: boolean, default: true, description: "Run the Bezier dynamic-optimisation baseline."}
       max_iterations: {type: integer, minimum: 1, default: 6, description: "Degree-elevation iterations."}
       init: {enum: [thesis, measured], default: thesis, description: "Initial Bezier curves (fig. 6.2 or approximated to the measurement, fig. 6.8)."}
+  opensim:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      enabled: {type: boolean, default: true, description: "Export every subject (.osim) and trial (.mot, ExternalLoads .xml + .mot, inverse-dynamics .sto) under results/opensim/ (docs/opensim.md); needs no opensim package."}
+      check: {enum: [auto, "on", "off"], default: auto, description: "Run OpenSim's InverseDynamicsTool on each exported trial against sts invdyn: auto = when the opensim package is installed (else the check JSON says skipped, with the reason), on = fail without it, off = no check JSON."}
 required: [subjects]

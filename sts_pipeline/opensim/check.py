@@ -1,0 +1,100 @@
+"""OpenSim's inverse dynamics on exported files: the independent-engine check of ``sts invdyn``.
+
+Needs the optional ``opensim`` package (imported here, on call). Two runs:
+
+* ``inverse_dynamics_tool``: OpenSim's ``InverseDynamicsTool`` on the ``.osim``, the
+  coordinates ``.mot`` and the ExternalLoads ``.xml``, as a lab would run it (OpenSim
+  splines the coordinates itself and differentiates the spline; its own low-pass is off,
+  ``lowpass_cutoff_frequency_for_coordinates = -1``, since the ``.mot`` holds the angles
+  already filtered as ``sts invdyn`` filters them);
+* ``inverse_dynamics_solver``: OpenSim's ``InverseDynamicsSolver`` on our own q, q', q''
+  and the same loads, which isolates the model and loads from the differentiation.
+"""
+
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from sts_pipeline.opensim.mapping import COORDINATES
+
+
+def _opensim():
+    """The opensim module, quiet: warnings only, and no ``opensim.log`` in the working folder."""
+    import opensim
+
+    opensim.Logger.setLevelString("warn")
+    opensim.Logger.removeFileSink()
+    return opensim
+
+
+def inverse_dynamics_tool(
+    osim: str | Path, coordinates_mot: str | Path, loads_xml: str | Path | None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Run InverseDynamicsTool; (time (n,) [s], generalised forces (n, 4) [N m]) in
+    ``COORDINATES`` order (columns ``<coordinate>_moment``)."""
+    osim_mod = _opensim()
+    coords = osim_mod.TimeSeriesTable(str(coordinates_mot))
+    times = np.asarray(coords.getIndependentColumn(), dtype=float)
+    with tempfile.TemporaryDirectory() as tmp:
+        model = osim_mod.Model(str(osim))  # referenced here: the tool does not own it
+        tool = osim_mod.InverseDynamicsTool()
+        tool.setModel(model)
+        tool.setCoordinatesFileName(str(coordinates_mot))
+        if loads_xml is not None:
+            tool.setExternalLoadsFileName(str(loads_xml))
+        tool.setLowpassCutoffFrequency(-1.0)
+        tool.setStartTime(float(times[0]))
+        tool.setEndTime(float(times[-1]))
+        tool.setResultsDir(tmp)
+        tool.setOutputGenForceFileName("id.sto")
+        if not tool.run():
+            raise RuntimeError("InverseDynamicsTool.run() returned false")
+        out = osim_mod.TimeSeriesTable(str(Path(tmp) / "id.sto"))
+        t = np.asarray(out.getIndependentColumn(), dtype=float)
+        cols = np.column_stack(
+            [out.getDependentColumn(f"{c}_moment").to_numpy() for c in COORDINATES]
+        )
+    return t, cols
+
+
+def inverse_dynamics_solver(
+    osim: str | Path,
+    loads_xml: str | Path | None,
+    time_s: np.ndarray,
+    coords: np.ndarray,
+    speeds: np.ndarray,
+    accelerations: np.ndarray,
+) -> np.ndarray:
+    """OpenSim's InverseDynamicsSolver frame by frame on given coordinates, speeds and
+    accelerations (n, 4) [rad, rad/s, rad/s^2] (``COORDINATES`` order); (n, 4) [N m]."""
+    osim_mod = _opensim()
+    model = osim_mod.Model(str(osim))
+    if loads_xml is not None:
+        # the loads file's data table, named relative to the loads file
+        loads = osim_mod.ExternalLoads(str(loads_xml), True)
+        data = osim_mod.Storage(str(Path(loads_xml).parent / loads.getDataFileName()))
+        for k in range(loads.getSize()):
+            force = loads.get(k).clone()
+            force.setDataSource(data)
+            model.addForce(force)
+    state = model.initSystem()
+    solver = osim_mod.InverseDynamicsSolver(model)
+    cs = model.getCoordinateSet()
+    order = [cs.getIndex(c) for c in COORDINATES]
+    out = np.empty_like(np.asarray(coords, dtype=float))
+    udot = osim_mod.Vector(len(COORDINATES), 0.0)
+    for n, t in enumerate(time_s):
+        state.setTime(float(t))
+        for j, k in enumerate(order):
+            cs.get(k).setValue(state, float(coords[n, j]), False)
+            cs.get(k).setSpeedValue(state, float(speeds[n, j]))
+        model.assemble(state)
+        model.realizeVelocity(state)
+        for j, k in enumerate(order):
+            udot.set(k, float(accelerations[n, j]))
+        tau = solver.solve(state, udot)
+        out[n] = [tau.get(k) for k in order]
+    return out

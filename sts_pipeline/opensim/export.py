@@ -1,0 +1,192 @@
+"""One trial in OpenSim's terms: coordinates, loads and our inverse dynamics (pure core).
+
+Data in, data out (tables, no paths): :func:`export_trial` takes a sagittal table and the
+``sts invdyn`` table of the same trial and returns what ``sts export-opensim`` writes.
+
+Choices (docs/opensim.md):
+
+* The coordinates are the link angles low-passed exactly as ``sts invdyn`` low-passes
+  them (``signal.smooth_trial`` at the same cut-off), so OpenSim and ``sts invdyn`` see
+  the same motion; the foot-plate signals get the same filter.
+* The chair force is the one ``sts invdyn`` used for its ``measured`` torques
+  (``Fb{x,y}_measured_N``, already filtered); without a chair plate it is the modelled
+  force (``Fb{x,y}_model_N``). Frames where it is unknown (NaN: before seat-off without a
+  chair plate) carry zero in the loads table and are left out of the comparison.
+* Our torques in OpenSim's terms (the ``.sto``): the generalised forces of OpenSim's
+  coordinates with these loads, i.e. the both-sides joint torques of ``sts invdyn``;
+  with a foot plate the toe moment includes the foot-plate reaction, which is the eq. 5.4
+  toe torque ``2 * tau_toe_post_Nm_per_side``. Frames without a foot moment (vertical
+  force below the COP threshold) carry zero moment and are left out of the toe
+  comparison.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from sts_pipeline.model.fourlink import FourLinkModel
+from sts_pipeline.opensim.loads import loads_columns
+from sts_pipeline.opensim.mapping import COORDINATES, coordinates_from_phi
+from sts_pipeline.signal import smooth_trial
+
+ANGLES = [f"phi{i}_rad" for i in range(1, 5)]
+FEET = ("feet_Fx_N", "feet_Fy_N", "feet_Mz_Nm")
+#: Frames at each end left out of the agreement figure: OpenSim's GCV quintic spline and
+#: our not-a-knot quintic spline differ in their end conditions (docs/opensim.md).
+EDGE_FRAMES = 2
+
+
+@dataclass(frozen=True)
+class OpenSimTrial:
+    """One trial ready for OpenSim.
+
+    Attributes
+    ----------
+    time_s : (n,) [s]
+    coordinates_rad : OpenSim coordinates (toe, ankle, knee, hip), (n, 4) [rad]
+    speeds_rad_s, accelerations_rad_s2 : their rates from the same quintic spline as
+        ``sts invdyn`` (for ``InverseDynamicsSolver``), (n, 4)
+    loads : columns of the ExternalLoads table (``loads.loads_columns``)
+    has_feet : whether the loads include the foot plate
+    moments_Nm : our generalised forces of the coordinates, (n, 4) [N m] (NaN where
+        ``sts invdyn`` has none)
+    compare_mask : (n, 4) bool, where the comparison is meaningful
+    chair_source : "measured" | "model"
+    notes : what was filled or left out
+    """
+
+    time_s: np.ndarray
+    coordinates_rad: np.ndarray
+    speeds_rad_s: np.ndarray
+    accelerations_rad_s2: np.ndarray
+    loads: dict[str, np.ndarray]
+    has_feet: bool
+    moments_Nm: np.ndarray
+    compare_mask: np.ndarray
+    chair_source: str
+    notes: tuple[str, ...]
+
+    def moment_columns(self) -> dict[str, np.ndarray]:
+        """The ``.sto`` columns, named as InverseDynamicsTool names its output."""
+        return {f"{c}_moment": self.moments_Nm[:, j] for j, c in enumerate(COORDINATES)}
+
+
+def export_trial(
+    model: FourLinkModel, sagittal: pd.DataFrame, invdyn: pd.DataFrame, *, lowpass_hz: float
+) -> OpenSimTrial:
+    """The OpenSim view of one trial (see the module docstring).
+
+    Parameters
+    ----------
+    model : the subject model
+    sagittal : the trial's sagittal table (``time_s``, ``phi{i}_rad``, optional ``feet_*``)
+    invdyn : the trial's ``sts invdyn`` table (same frames)
+    lowpass_hz : the cut-off ``sts invdyn`` used (0: none, the sagittal table's rates)
+
+    Raises
+    ------
+    ValueError : tables of different lengths or times, NaN angles, a bad cut-off
+    """
+    t = sagittal["time_s"].to_numpy(float)
+    if len(invdyn) != t.size or not np.allclose(invdyn["time_s"].to_numpy(float), t):
+        raise ValueError("the invdyn table is not on the sagittal table's frames")
+    q = sagittal[ANGLES].to_numpy(float)
+    if not np.isfinite(q).all():
+        raise ValueError("link angles contain NaN")
+    has_feet = {"feet_Fx_N", "feet_Fy_N"} <= set(sagittal.columns)
+    signals = {c: sagittal[c].to_numpy(float) for c in FEET if c in sagittal.columns}
+    if has_feet and "feet_Mz_Nm" not in signals and "feet_COPx_m" in sagittal.columns:
+        signals["feet_Mz_Nm"] = sagittal["feet_COPx_m"].to_numpy(float) * signals["feet_Fy_N"]
+    if lowpass_hz > 0:
+        q, dq, ddq, signals = smooth_trial(t, q, signals, cutoff_hz=lowpass_hz)
+    else:
+        dq = sagittal[[f"dphi{i}_rad_s" for i in range(1, 5)]].to_numpy(float)
+        ddq = sagittal[[f"ddphi{i}_rad_s2" for i in range(1, 5)]].to_numpy(float)
+    notes: list[str] = []
+
+    measured = invdyn[["Fbx_measured_N", "Fby_measured_N"]].to_numpy(float)
+    source = "measured" if np.isfinite(measured).any() else "model"
+    chair = (
+        measured if source == "measured" else invdyn[["Fbx_model_N", "Fby_model_N"]].to_numpy(float)
+    )
+    chair_known = np.isfinite(chair).all(axis=1)
+    if not chair_known.all():
+        notes.append(
+            f"chair force unknown on {int((~chair_known).sum())} frames: "
+            "zero in the loads, not compared"
+        )
+
+    n = t.size
+    moments = np.column_stack(
+        [
+            2.0 * invdyn[f"tau_{j}_{source}_Nm_per_side"].to_numpy(float)
+            for j in ("toe", "ankle", "knee", "hip")
+        ]
+    )
+    mask = np.repeat(chair_known[:, None], 4, axis=1)
+    feet_N = mz = None
+    if has_feet:
+        feet_N = np.column_stack([signals["feet_Fx_N"], signals["feet_Fy_N"]])
+        mz = signals.get("feet_Mz_Nm", np.full(n, np.nan))
+        mz_known = np.isfinite(mz)
+        if not mz_known.all():
+            notes.append(
+                f"foot moment unknown on {int((~mz_known).sum())} frames: zero, toe not compared"
+            )
+        moments[:, 0] = 2.0 * invdyn["tau_toe_post_Nm_per_side"].to_numpy(float)
+        mask[:, 0] &= mz_known
+        mz = np.where(mz_known, mz, 0.0)
+    mask &= np.isfinite(moments)
+    loads = loads_columns(model, np.where(chair_known[:, None], chair, 0.0), feet_N, mz)
+    return OpenSimTrial(
+        time_s=t,
+        coordinates_rad=coordinates_from_phi(q),
+        speeds_rad_s=coordinates_from_phi(dq),
+        accelerations_rad_s2=coordinates_from_phi(ddq),
+        loads=loads,
+        has_feet=has_feet,
+        moments_Nm=moments,
+        compare_mask=mask,
+        chair_source=source,
+        notes=tuple(notes),
+    )
+
+
+def agreement(
+    ours_Nm: np.ndarray, theirs_Nm: np.ndarray, mask: np.ndarray, *, edge_frames: int = EDGE_FRAMES
+) -> dict[str, object]:
+    """Max and RMS |theirs - ours| per coordinate [N m], inside and over the whole trial.
+
+    ``interior`` leaves out ``edge_frames`` frames at each end (spline end conditions);
+    entries are None for a coordinate without compared frames.
+    """
+    d = np.where(mask, np.asarray(theirs_Nm, float) - np.asarray(ours_Nm, float), np.nan)
+    inner = d.copy()
+    inner[:edge_frames] = np.nan
+    inner[d.shape[0] - edge_frames :] = np.nan
+
+    def stats(x: np.ndarray) -> tuple[dict, dict]:
+        peak, rms = {}, {}
+        for j, c in enumerate(COORDINATES):
+            col = x[:, j][np.isfinite(x[:, j])]
+            peak[c] = float(np.abs(col).max()) if col.size else None
+            rms[c] = float(np.sqrt(np.mean(col**2))) if col.size else None
+        return peak, rms
+
+    peak_in, rms_in = stats(inner)
+    peak_all, rms_all = stats(d)
+    worst = [v for v in peak_in.values() if v is not None]
+    return {
+        "max_abs_diff_Nm": peak_in,
+        "rms_diff_Nm": rms_in,
+        "max_abs_diff_all_frames_Nm": peak_all,
+        "rms_diff_all_frames_Nm": rms_all,
+        "worst_interior_Nm": max(worst) if worst else None,
+        "edge_frames_left_out": edge_frames,
+        "n_frames_compared": {
+            c: int(np.isfinite(inner[:, j]).sum()) for j, c in enumerate(COORDINATES)
+        },
+    }

@@ -1,0 +1,173 @@
+"""Stage `export-opensim`: the subject model and a trial as files OpenSim 4 opens, and the check.
+
+With --osim-out: writes the subject's planar model (results/opensim/S/S.osim; bodies
+foot, shank, thigh, hat with the model JSON's masses, centres of mass and inertias; pin
+joints toe, ankle, knee, hip about z). With --sagittal and --invdyn (the trial's tables)
+it writes into --out-dir, for trial T:
+
+* T.mot: the OpenSim coordinates toe = phi1, ankle = phi2 - phi1, knee = phi3 - phi2,
+  hip = phi4 - phi3 in degrees, the link angles low-passed as ``sts invdyn`` does
+  (--lowpass-hz, the same value);
+* T_loads.xml + T_loads.mot: ExternalLoads with the chair force (F_bx at P_x, F_by at
+  P_y on the thigh, thesis eq. 3.2) and the foot-plate reaction on the foot;
+* T_invdyn.sto: the ``sts invdyn`` torques as OpenSim generalised forces
+  (``<coordinate>_moment``, both sides, N m; toe with the foot plate = eq. 5.4);
+* T_id_check.json: OpenSim's InverseDynamicsTool on T.mot + T_loads.xml against
+  T_invdyn.sto (max and RMS difference per coordinate), and InverseDynamicsSolver on our
+  own rates (the model and loads alone). Without the ``opensim`` package (optional extra
+  ``sts-pipeline[opensim]``) it says ``skipped`` with the reason; --check off never runs it.
+
+Mapping and choices: docs/opensim.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import shutil
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from sts_pipeline.errors import InputError, check_options
+from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
+from sts_pipeline.io.layout import OPENSIM_TRIAL_FILES
+from sts_pipeline.model import FourLinkModel
+from sts_pipeline.opensim.export import agreement, export_trial
+from sts_pipeline.opensim.loads import external_loads_document
+from sts_pipeline.opensim.mapping import COORDINATES, opensim_available
+from sts_pipeline.opensim.model_xml import osim_document
+from sts_pipeline.opensim.storage import write_table
+from sts_pipeline.signal import add_lowpass_argument
+
+log = logging.getLogger(__name__)
+INVDYN_COLUMNS = ["time_s", "Fbx_measured_N", "Fby_measured_N", "Fbx_model_N", "Fby_model_N"]
+INVDYN_COLUMNS += [f"tau_{j}_{s}_Nm_per_side" for s in ("measured", "model") for j in COORDINATES]
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--model", required=True, type=Path, help="subject model JSON")
+    parser.add_argument("--osim-out", type=Path, default=None, help="write the .osim model here")
+    parser.add_argument("--sagittal", type=Path, default=None, help="sagittal table of the trial")
+    parser.add_argument("--invdyn", type=Path, default=None, help="sts invdyn table of the trial")
+    parser.add_argument(
+        "--osim",
+        type=Path,
+        default=None,
+        help="the subject's .osim for the check (default: --osim-out, else OUT_DIR/<subject>.osim)",
+    )
+    parser.add_argument("--out-dir", type=Path, default=None, help="folder of the trial's files")
+    parser.add_argument(
+        "--check",
+        choices=("auto", "on", "off"),
+        default="auto",
+        help="run OpenSim's inverse dynamics on the export: auto = when opensim is installed "
+        "(else the check JSON says skipped), on = fail without it, off = no check JSON",
+    )
+    add_lowpass_argument(parser, what="the exported coordinates (use the value sts invdyn used)")
+
+
+def _write_xml(tree, path: Path) -> None:
+    tree.write(path, xml_declaration=True, encoding="UTF-8")
+
+
+def run(args: argparse.Namespace) -> None:
+    t0 = time.perf_counter()
+    check_options(args, non_negative=("lowpass_hz",))
+    trial_mode = args.sagittal is not None or args.invdyn is not None
+    if trial_mode and (args.sagittal is None or args.invdyn is None or args.out_dir is None):
+        raise InputError(None, "a trial needs --sagittal, --invdyn and --out-dir together")
+    if args.osim_out is None and not trial_mode:
+        raise InputError(None, "nothing to do: give --osim-out and/or a trial (--sagittal ...)")
+    if args.check == "on" and not opensim_available():
+        raise InputError(None, "--check on: the opensim package is not installed "
+                         "(pip install 'sts-pipeline[opensim]')")  # fmt: skip
+    model_json = read_json(args.model)
+    model = FourLinkModel.from_json(args.model)
+    subject = str(model_json.get("subject") or args.model.stem)
+    doc = osim_document(model, name=subject, ankle_height_m=model_json.get("ankle_height_m"))
+    if args.osim_out is not None:
+        with AtomicGroup() as group:
+            _write_xml(doc, group.path(args.osim_out))
+        log.info("%s: wrote %s", subject, args.osim_out)
+    if not trial_mode:
+        return
+
+    trial = args.sagittal.stem
+    sag = read_parquet(args.sagittal, columns=["time_s", *(f"phi{i}_rad" for i in range(1, 5))])
+    inv = read_parquet(args.invdyn, columns=INVDYN_COLUMNS)
+    try:
+        ex = export_trial(model, sag, inv, lowpass_hz=float(args.lowpass_hz or 0.0))
+    except ValueError as exc:
+        raise InputError(args.sagittal, str(exc)) from None
+    for note in ex.notes:
+        log.info("%s: %s", trial, note)
+    names = {kind: trial + suffix for kind, suffix in OPENSIM_TRIAL_FILES.items()}
+    osim_path = args.osim or args.osim_out or args.out_dir / f"{subject}.osim"
+    if args.check != "off" and not osim_path.exists():
+        raise InputError(osim_path, "no .osim model for the check (give --osim)")
+    inputs = [args.model, args.sagittal, args.invdyn]
+    deg = {c: np.degrees(ex.coordinates_rad[:, j]) for j, c in enumerate(COORDINATES)}
+    # written under their final names first (the loads document names its table), checked
+    # there, then moved into place together
+    with tempfile.TemporaryDirectory() as tmp:
+        staged = {kind: Path(tmp) / name for kind, name in names.items()}
+        write_table(staged["coordinates"], ex.time_s, deg, name=trial, in_degrees=True)
+        write_table(staged["loads_table"], ex.time_s, ex.loads, name=f"{trial}_loads",
+                    in_degrees=False)  # fmt: skip
+        _write_xml(external_loads_document(names["loads_table"], feet=ex.has_feet), staged["loads"])
+        write_table(staged["invdyn"], ex.time_s, ex.moment_columns(), name=f"{trial}_invdyn",
+                    in_degrees=False, allow_nan=True)  # fmt: skip
+        if args.check != "off":
+            summary = _check(ex, osim_path, staged)
+            summary.update(subject=subject, trial=trial, chair_source=ex.chair_source,
+                           notes=list(ex.notes))  # fmt: skip
+            prov = provenance(inputs + [osim_path])
+            staged["check"].write_text(dumps_json({**summary, "provenance": prov}))
+        args.out_dir.mkdir(parents=True, exist_ok=True)
+        with AtomicGroup() as group:
+            for kind, src in staged.items():
+                if src.exists():
+                    shutil.copyfile(src, group.path(args.out_dir / names[kind]))
+    log.info("%s: OpenSim files in %s (%.2f s)", trial, args.out_dir, time.perf_counter() - t0)
+
+
+def _check(ex, osim_path: Path, files: dict[str, Path]) -> dict:
+    """Run OpenSim on the staged files; a ``skipped`` document without opensim."""
+    if not opensim_available():
+        reason = "opensim not installed (pip install 'sts-pipeline[opensim]')"
+        log.info("OpenSim check skipped: %s", reason)
+        return {"skipped": True, "reason": reason}
+    from sts_pipeline.opensim import check
+
+    mot, loads = files["coordinates"], files["loads"]
+    t1 = time.perf_counter()
+    t_tool, tool = check.inverse_dynamics_tool(osim_path, mot, loads)
+    t2 = time.perf_counter()
+    if t_tool.size != ex.time_s.size or not np.allclose(t_tool, ex.time_s, atol=1e-9):
+        raise InputError(mot, "InverseDynamicsTool returned other frames than the .mot")
+    solver = check.inverse_dynamics_solver(
+        osim_path, loads, ex.time_s, ex.coordinates_rad, ex.speeds_rad_s, ex.accelerations_rad_s2
+    )
+    t3 = time.perf_counter()
+    tool_fig = agreement(ex.moments_Nm, tool, ex.compare_mask)
+    solver_fig = agreement(ex.moments_Nm, solver, ex.compare_mask, edge_frames=0)
+    log.info(
+        "InverseDynamicsTool vs sts invdyn: max |diff| %.3g N m (interior), %.3g N m (all); "
+        "InverseDynamicsSolver on our rates: %.3g N m",
+        tool_fig["worst_interior_Nm"],
+        max(v for v in tool_fig["max_abs_diff_all_frames_Nm"].values() if v is not None),
+        solver_fig["worst_interior_Nm"],
+    )
+    return {
+        "skipped": False,
+        "inverse_dynamics_tool": {
+            **tool_fig,
+            "wall_time_s": t2 - t1,
+            "lowpass_cutoff_frequency_for_coordinates": -1,
+        },  # fmt: skip
+        "inverse_dynamics_solver": {**solver_fig, "wall_time_s": t3 - t2},
+        "units": "N m, both sides, generalised forces of the OpenSim coordinates",
+    }
