@@ -1,0 +1,203 @@
+"""`sts export-opensim` on the CI cohort's first trial, made here through the CLI.
+
+The chain synth -> ingest -> sagittal -> model -> invdyn -> export-opensim runs in a
+temporary folder with the options of config/ci.yaml. The export must load in OpenSim
+(Model.initSystem, TimeSeriesTable) and OpenSim's InverseDynamicsTool on it must agree
+with ``sts invdyn`` within 0.05 N m away from the first and last two frames
+(docs/opensim.md: spline end conditions); InverseDynamicsSolver on our own rates must
+agree to round-off. Without opensim the export still works and the check says skipped.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+import yaml
+
+from sts_pipeline.cli import main as sts_main
+from sts_pipeline.io.layout import OPENSIM_TRIAL_FILES, ResultsLayout
+from sts_pipeline.opensim.mapping import opensim_available
+from sts_pipeline.opensim.storage import read_table
+
+pytestmark = pytest.mark.slow
+REPO = Path(__file__).resolve().parents[2]
+TOLERANCE_NM = 0.05
+
+
+def _sts(*args) -> None:
+    assert sts_main([str(a) for a in args]) == 0, args
+
+
+@pytest.fixture(scope="module")
+def ci_trial(tmp_path_factory):
+    cfg = yaml.safe_load((REPO / "config" / "ci.yaml").read_text())["subjects"]["ci"]
+    root = tmp_path_factory.mktemp("ci")
+    lay = ResultsLayout(root / "results")
+    _sts("synth", "--subject", "ci", "--trials", 1, "--seed", 7, "--out", root / "raw")
+    _sts(
+        "ingest",
+        root / "raw" / "trial01.c3d",
+        "--out",
+        lay.ingest_dir("ci", "trial01"),
+        "--subject",
+        "ci",
+        "--trial",
+        "trial01",
+    )
+    _sts(
+        "sagittal",
+        "--ingest-dir",
+        lay.ingest_dir("ci", "trial01"),
+        "--out",
+        lay.sagittal("ci", "trial01"),
+        "--events-out",
+        lay.events("ci", "trial01"),
+        "--foot-length-m",
+        cfg["foot_length_m"],
+        "--head-offset-m",
+        cfg["head_offset_m"],
+        "--chair-plate",
+        cfg["chair_plate"],
+        "--feet-plate",
+        cfg["feet_plate"],
+        "--body-mass-kg",
+        cfg["mass_kg"],
+        "--chair-height-m",
+        cfg["chair_height_m"],
+    )
+    _sts(
+        "model",
+        "--sagittal",
+        lay.sagittal("ci", "trial01"),
+        "--out",
+        lay.model("ci"),
+        "--height-m",
+        cfg["height_m"],
+        "--mass-kg",
+        cfg["mass_kg"],
+        "--subject",
+        "ci",
+        "--foot-length-m",
+        cfg["foot_length_m"],
+        "--chair-height-m",
+        cfg["chair_height_m"],
+    )
+    _sts(
+        "invdyn",
+        "--sagittal",
+        lay.sagittal("ci", "trial01"),
+        "--model",
+        lay.model("ci"),
+        "--out",
+        lay.invdyn("ci", "trial01"),
+        "--lowpass-hz",
+        3.5,
+    )
+    _sts("export-opensim", "--model", lay.model("ci"), "--osim-out", lay.opensim_model("ci"))
+    _sts(
+        "export-opensim",
+        "--model",
+        lay.model("ci"),
+        "--osim",
+        lay.opensim_model("ci"),
+        "--sagittal",
+        lay.sagittal("ci", "trial01"),
+        "--invdyn",
+        lay.invdyn("ci", "trial01"),
+        "--out-dir",
+        lay.opensim_dir("ci"),
+        "--lowpass-hz",
+        3.5,
+    )
+    return lay
+
+
+def test_every_file_written(ci_trial):
+    for kind in OPENSIM_TRIAL_FILES:
+        assert ci_trial.opensim_trial("ci", "trial01", kind).stat().st_size > 0, kind
+    mot, header = read_table(ci_trial.opensim_trial("ci", "trial01", "coordinates"))
+    assert header["inDegrees"] == "yes" and list(mot.columns) == [
+        "time",
+        "toe",
+        "ankle",
+        "knee",
+        "hip",
+    ]
+    sto, _ = read_table(ci_trial.opensim_trial("ci", "trial01", "invdyn"))
+    assert list(sto.columns)[1:] == ["toe_moment", "ankle_moment", "knee_moment", "hip_moment"]
+
+
+@pytest.mark.skipif(not opensim_available(), reason="opensim not installed")
+def test_opensim_reads_the_export_and_agrees(ci_trial):
+    import opensim
+
+    model = opensim.Model(str(ci_trial.opensim_model("ci")))
+    model.initSystem()
+    for kind in ("coordinates", "loads_table", "invdyn"):
+        table = opensim.TimeSeriesTable(str(ci_trial.opensim_trial("ci", "trial01", kind)))
+        assert table.getNumRows() == 400
+    loads = opensim.ExternalLoads(str(ci_trial.opensim_trial("ci", "trial01", "loads")), True)
+    assert loads.getSize() == 3
+
+    check = json.loads(ci_trial.opensim_trial("ci", "trial01", "check").read_text())
+    assert check["skipped"] is False
+    tool = check["inverse_dynamics_tool"]
+    assert tool["worst_interior_Nm"] < TOLERANCE_NM, tool["max_abs_diff_Nm"]
+    assert min(tool["n_frames_compared"].values()) > 300
+    # the end frames differ (spline end conditions), which is why they are left out
+    assert max(tool["max_abs_diff_all_frames_Nm"].values()) > TOLERANCE_NM
+    assert check["inverse_dynamics_solver"]["worst_interior_Nm"] < 1e-6
+
+
+def test_check_skipped_without_opensim(ci_trial, tmp_path, monkeypatch):
+    """Without the package (simulated) the export is complete and the check says why not."""
+    from sts_pipeline.stages import export_opensim
+
+    monkeypatch.setattr(export_opensim, "opensim_available", lambda: False)
+    _sts(
+        "export-opensim",
+        "--model",
+        ci_trial.model("ci"),
+        "--osim",
+        ci_trial.opensim_model("ci"),
+        "--sagittal",
+        ci_trial.sagittal("ci", "trial01"),
+        "--invdyn",
+        ci_trial.invdyn("ci", "trial01"),
+        "--out-dir",
+        tmp_path,
+        "--lowpass-hz",
+        3.5,
+    )
+    check = json.loads((tmp_path / "trial01_id_check.json").read_text())
+    assert check["skipped"] is True and "opensim not installed" in check["reason"]
+    assert (tmp_path / "trial01_loads.xml").is_file() and (tmp_path / "trial01.mot").is_file()
+    code = sts_main(
+        [
+            "export-opensim",
+            "--model",
+            str(ci_trial.model("ci")),
+            "--osim-out",
+            str(tmp_path / "x.osim"),
+            "--check",
+            "on",
+        ]
+    )
+    assert code == 2 and not (tmp_path / "x.osim").exists()
+
+
+def test_bad_invocation_is_one_line(ci_trial, capsys):
+    code = sts_main(
+        [
+            "export-opensim",
+            "--model",
+            str(ci_trial.model("ci")),
+            "--sagittal",
+            str(ci_trial.sagittal("ci", "trial01")),
+        ]
+    )
+    assert code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--invdyn" in err[0]
