@@ -9,7 +9,7 @@ Every simulate and baseline summary JSON carries a ``"method"`` block (docs/cont
 so readers such as the report need nothing but the file: no config, no parsing of file
 names. ``key`` is the output's file stem (``{approach}_{posture}_{variant}`` for simulate,
 ``baseline`` for the baseline); ``family`` groups the variants the report sections show
-together (osc, qp, qp_whatif, qp_limit, triple, baseline).
+together (osc, qp, qp_whatif, qp_limit, triple, baseline, moco).
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ POSTURE_LABEL = {
 }
 # The posture inverse the thesis retained per approach (5.1: inertia; 5.2: general).
 THESIS_POSTURE = {"one": "inertia", "two": "general"}
-FAMILIES = ("osc", "qp", "qp_whatif", "qp_limit", "triple", "baseline")
+FAMILIES = ("osc", "qp", "qp_whatif", "qp_limit", "triple", "baseline", "moco")
 
 
 @dataclass(frozen=True)
@@ -41,7 +41,7 @@ class Method:
     Attributes
     ----------
     key : file stem ("one_inertia_analytic", "baseline")
-    family : "osc" | "qp" | "qp_whatif" | "qp_limit" | "triple" | "baseline"
+    family : "osc" | "qp" | "qp_whatif" | "qp_limit" | "triple" | "baseline" | "moco"
     approach, posture : task approach and posture pseudo-inverse ("" when not applicable)
     controller : "analytic" | "qp" | "bezier"
     variant : the stem's last part ("analytic", "qp", "qpweak", "qplimit"; "bezier")
@@ -74,6 +74,19 @@ def baseline_method() -> Method:
         controller="bezier",
         variant="bezier",
         label="Bezier baseline (dynamic optimisation, foot fixed)",
+    )
+
+
+def moco_method() -> Method:
+    """The OpenSim Moco peer method: MocoTrack of the measured coordinates (docs/opensim.md)."""
+    return Method(
+        key="moco",
+        family="moco",
+        approach="",
+        posture="",
+        controller="moco_track",
+        variant="moco",
+        label="OpenSim MocoTrack (torque actuators, effort + tracking, same model and rise)",
     )
 
 
