@@ -33,3 +33,4 @@ rule all:
     input:
         f"{RESULTS}/report/index.html",
         all_opensim,
+        all_moco,

@@ -45,3 +45,8 @@ kinematics:
 opensim:
   enabled: true   # results/opensim/: .osim, .mot, ExternalLoads, .sto (docs/opensim.md)
   check: auto     # OpenSim's inverse dynamics against sts invdyn where opensim is installed
+  moco:
+    enabled: true   # MocoTrack of each simulated trial, same model and window as the OSC run
+    window_from: one_inertia_analytic
+    mesh_interval_s: 0.04
+    tolerance: 1.0e-4

@@ -55,6 +55,7 @@ STAGES: list[tuple[str, str, str]] = [
         "sts_pipeline.stages.export_opensim",
         "OpenSim .osim/.mot/ExternalLoads/.sto export and inverse-dynamics check",
     ),
+    ("moco", "sts_pipeline.stages.moco", "OpenSim MocoTrack of the rise (a peer method)"),
     ("report", "sts_pipeline.stages.report", "comparison report (HTML, figures, summary.csv)"),
 ]
 

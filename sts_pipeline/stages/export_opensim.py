@@ -82,8 +82,11 @@ def run(args: argparse.Namespace) -> None:
     if args.osim_out is None and not trial_mode:
         raise InputError(None, "nothing to do: give --osim-out and/or a trial (--sagittal ...)")
     if args.check == "on" and not opensim_available():
-        raise InputError(None, "--check on: the opensim package is not installed "
-                         "(pip install 'sts-pipeline[opensim]')")  # fmt: skip
+        raise InputError(
+            None,
+            "--check on: the opensim package is not installed "
+            "(pip install 'sts-pipeline[opensim]')",
+        )
     model_json = read_json(args.model)
     model = FourLinkModel.from_json(args.model)
     subject = str(model_json.get("subject") or args.model.stem)
@@ -115,15 +118,23 @@ def run(args: argparse.Namespace) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         staged = {kind: Path(tmp) / name for kind, name in names.items()}
         write_table(staged["coordinates"], ex.time_s, deg, name=trial, in_degrees=True)
-        write_table(staged["loads_table"], ex.time_s, ex.loads, name=f"{trial}_loads",
-                    in_degrees=False)  # fmt: skip
+        write_table(
+            staged["loads_table"], ex.time_s, ex.loads, name=f"{trial}_loads", in_degrees=False
+        )
         _write_xml(external_loads_document(names["loads_table"], feet=ex.has_feet), staged["loads"])
-        write_table(staged["invdyn"], ex.time_s, ex.moment_columns(), name=f"{trial}_invdyn",
-                    in_degrees=False, allow_nan=True)  # fmt: skip
+        write_table(
+            staged["invdyn"],
+            ex.time_s,
+            ex.moment_columns(),
+            name=f"{trial}_invdyn",
+            in_degrees=False,
+            allow_nan=True,
+        )
         if args.check != "off":
             summary = _check(ex, osim_path, staged)
-            summary.update(subject=subject, trial=trial, chair_source=ex.chair_source,
-                           notes=list(ex.notes))  # fmt: skip
+            summary.update(
+                subject=subject, trial=trial, chair_source=ex.chair_source, notes=list(ex.notes)
+            )
             prov = provenance(inputs + [osim_path])
             staged["check"].write_text(dumps_json({**summary, "provenance": prov}))
         args.out_dir.mkdir(parents=True, exist_ok=True)
@@ -167,7 +178,7 @@ def _check(ex, osim_path: Path, files: dict[str, Path]) -> dict:
             **tool_fig,
             "wall_time_s": t2 - t1,
             "lowpass_cutoff_frequency_for_coordinates": -1,
-        },  # fmt: skip
+        },
         "inverse_dynamics_solver": {**solver_fig, "wall_time_s": t3 - t2},
         "units": "N m, both sides, generalised forces of the OpenSim coordinates",
     }

@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pandas as pd
 import pytest
 import yaml
 
@@ -201,3 +202,46 @@ def test_bad_invocation_is_one_line(ci_trial, capsys):
     assert code == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--invdyn" in err[0]
+
+
+def _moco(lay, out, window, *extra):
+    args = ["moco", "--sagittal", lay.sagittal("ci", "trial01"), "--invdyn"]
+    args += [lay.invdyn("ci", "trial01"), "--model", lay.model("ci"), "--window-from", window]
+    args += ["--out", out, "--lowpass-hz", 3.5, *extra]
+    return sts_main([str(a) for a in args])
+
+
+@pytest.mark.skipif(not opensim_available(), reason="opensim not installed")
+def test_moco_tracks_the_rise_in_simulate_contract(ci_trial, tmp_path):
+    """A short coarse MocoTrack around seat-off: it converges, tracks, and its torques are
+    those of inverse dynamics with the measured chair force (e3) within a few N m."""
+    window = tmp_path / "window.json"
+    window.write_text(json.dumps({"t_start_s": 1.6, "t_end_s": 2.6}))
+    out = tmp_path / "moco.json"
+    assert _moco(ci_trial, out, window, "--mesh-interval-s", 0.05) == 0
+    res = json.loads(out.read_text())
+    assert res["success"] is True and res["status"] == 0
+    assert res["method"]["family"] == "moco" and res["method"]["key"] == "moco"
+    assert res["solver"]["n_mesh_intervals"] == 20 and res["solver"]["tolerance"] == 1e-4
+    m = res["metrics"]
+    assert max(m["angle_err_max_rad"].values()) < 2e-3
+    assert max(m["e3_rms_Nm_per_side"].values()) < 5.0
+    table = pd.read_parquet(out.with_suffix(".parquet"))
+    for col in ("time_s", "phi1_rad", "dphi4_rad_s", "ddphi2_rad_s2", "head_x_m_des",
+                "Gamma1_Nm", "tau_knee_Nm_per_side"):  # fmt: skip
+        assert col in table.columns
+    assert table["time_s"].iloc[0] == pytest.approx(1.6)
+    assert table["time_s"].iloc[-1] == pytest.approx(2.6)
+
+
+def test_moco_skipped_without_opensim(ci_trial, tmp_path, monkeypatch):
+    from sts_pipeline.stages import moco
+
+    monkeypatch.setattr(moco, "opensim_available", lambda: False)
+    window = tmp_path / "window.json"
+    window.write_text(json.dumps({"t_start_s": 1.6, "t_end_s": 2.6}))
+    out = tmp_path / "moco.json"
+    assert _moco(ci_trial, out, window) == 0
+    res = json.loads(out.read_text())
+    assert res["skipped"] is True and "opensim not installed" in res["reason"]
+    assert res["method"]["family"] == "moco" and not out.with_suffix(".parquet").exists()

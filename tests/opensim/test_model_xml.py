@@ -73,8 +73,9 @@ def test_opensim_inverse_dynamics_equals_ours(tmp_path):
     chair = rng.normal(scale=200.0, size=(n, 2))
     feet = rng.normal(scale=300.0, size=(n, 2))
     mz = rng.normal(scale=30.0, size=n)
-    write_table(tmp_path / "l.mot", t, loads_columns(MODEL, chair, feet, mz), name="l",
-                in_degrees=False)  # fmt: skip
+    write_table(
+        tmp_path / "l.mot", t, loads_columns(MODEL, chair, feet, mz), name="l", in_degrees=False
+    )
     external_loads_document("l.mot", feet=True).write(tmp_path / "l.xml")
 
     ours = generalized_forces_from_gamma(
@@ -82,9 +83,13 @@ def test_opensim_inverse_dynamics_equals_ours(tmp_path):
     )
     ours[:, 0] -= mz  # the foot-plate moment about the toe joint acts on the foot
     theirs = inverse_dynamics_solver(
-        osim, tmp_path / "l.xml", t, coordinates_from_phi(q), coordinates_from_phi(dq),
+        osim,
+        tmp_path / "l.xml",
+        t,
+        coordinates_from_phi(q),
+        coordinates_from_phi(dq),
         coordinates_from_phi(ddq),
-    )  # fmt: skip
+    )
     np.testing.assert_allclose(theirs, ours, atol=1e-8 * np.abs(ours).max())
     # and the loads matter: without them OpenSim's torques differ
     bare = inverse_dynamics_solver(

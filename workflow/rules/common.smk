@@ -3,7 +3,12 @@
 # LAYOUT.sagittal("{subject}", "{trial}") is the rule pattern of a sagittal table.
 import os
 
-from sts_pipeline.io.layout import ResultsLayout, run_stem, summary_path
+from sts_pipeline.io.layout import (
+    OPENSIM_TRIAL_FILES,
+    ResultsLayout,
+    run_stem,
+    summary_path,
+)
 
 RAW = config["raw_dir"]
 RESULTS = config["results_dir"]
@@ -223,3 +228,32 @@ def config_file(wildcards):
     """The config file this run was started with (the last --configfile, else the default)."""
     files = workflow.overwrite_configfiles or ["config/config.yaml"]
     return files[-1]
+
+
+OPENSIM = config["opensim"]
+OPENSIM_KINDS = [
+    k for k in OPENSIM_TRIAL_FILES if k != "check" or OPENSIM["check"] != "off"
+]
+
+
+def all_opensim(wildcards=None):
+    if not OPENSIM["enabled"]:
+        return []
+    files = []
+    for subject in config["subjects"]:
+        files.append(path(LAYOUT.opensim_model(subject)))
+        for trial in config["subjects"][subject]["trials"]:
+            files += [
+                path(LAYOUT.opensim_trial(subject, trial, k)) for k in OPENSIM_KINDS
+            ]
+    return files
+
+
+def all_moco(wildcards=None):
+    if not OPENSIM["moco"]["enabled"]:
+        return []
+    return [
+        path(summary_path(LAYOUT.simulate(subject, trial, "moco")))
+        for subject in config["subjects"]
+        for trial in simulate_trials(subject)
+    ]

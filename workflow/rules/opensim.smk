@@ -1,25 +1,7 @@
 # OpenSim export (docs/opensim.md): the subject's .osim, and per trial the coordinates .mot,
 # the ExternalLoads .xml + .mot, the sts invdyn torques as .sto and OpenSim's inverse-dynamics
 # check (a JSON that says skipped when the opensim package is absent).
-from sts_pipeline.io.layout import OPENSIM_TRIAL_FILES
-
-OPENSIM = config["opensim"]
-OPENSIM_KINDS = [
-    k for k in OPENSIM_TRIAL_FILES if k != "check" or OPENSIM["check"] != "off"
-]
-
-
-def all_opensim(wildcards=None):
-    if not OPENSIM["enabled"]:
-        return []
-    files = []
-    for subject in config["subjects"]:
-        files.append(path(LAYOUT.opensim_model(subject)))
-        for trial in config["subjects"][subject]["trials"]:
-            files += [
-                path(LAYOUT.opensim_trial(subject, trial, k)) for k in OPENSIM_KINDS
-            ]
-    return files
+# OPENSIM, OPENSIM_KINDS, all_opensim and all_moco (targets of rule all) are in common.smk.
 
 
 rule opensim_model:
@@ -55,3 +37,36 @@ rule opensim_trial:
         "sts export-opensim --model {input.model:q} --osim {input.osim:q} "
         "--sagittal {input.sagittal:q} --invdyn {input.invdyn:q} --out-dir {params.out:q} "
         "--check {params.check} --lowpass-hz {params.lowpass} > {log:q} 2>&1"
+
+
+# MocoTrack as a peer method (docs/opensim.md): the window of the simulate run
+# opensim.moco.window_from, the chair force as an external load, simulate's file contract.
+rule moco:
+    input:
+        sagittal=path(LAYOUT.sagittal("{subject}", "{trial}")),
+        invdyn=path(LAYOUT.invdyn("{subject}", "{trial}")),
+        model=path(LAYOUT.model("{subject}")),
+        window=path(
+            summary_path(
+                LAYOUT.simulate("{subject}", "{trial}", OPENSIM["moco"]["window_from"])
+            )
+        ),
+    output:
+        path(summary_path(LAYOUT.simulate("{subject}", "{trial}", "moco"))),
+    log:
+        "logs/moco/{subject}/{trial}.log",
+    conda:
+        "../envs/sts.yaml"
+    threads: 2
+    params:
+        mesh=OPENSIM["moco"]["mesh_interval_s"],
+        tol=OPENSIM["moco"]["tolerance"],
+        track=OPENSIM["moco"]["tracking_weight"],
+        effort=OPENSIM["moco"]["effort_weight"],
+        lowpass=config["kinematics"]["lowpass_hz"],
+    shell:
+        "sts moco --sagittal {input.sagittal:q} --invdyn {input.invdyn:q} "
+        "--model {input.model:q} --window-from {input.window:q} --out {output:q} "
+        "--mesh-interval-s {params.mesh} --tolerance {params.tol} "
+        "--tracking-weight {params.track} --effort-weight {params.effort} "
+        "--threads {threads} --lowpass-hz {params.lowpass} > {log:q} 2>&1"

@@ -230,5 +230,16 @@ properties:
     default: {}
     properties:
       enabled: {type: boolean, default: true, description: "Export every subject (.osim) and trial (.mot, ExternalLoads .xml + .mot, inverse-dynamics .sto) under results/opensim/ (docs/opensim.md); needs no opensim package."}
+      moco:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          enabled: {type: boolean, default: true, description: "Run OpenSim MocoTrack on each simulated trial as a peer method (results/simulate/S/T/moco.json + .parquet, method family moco); without the opensim package the JSON says skipped."}
+          window_from: {type: string, default: one_inertia_analytic, description: "The simulate run (file stem) whose window Moco solves, so that both methods solve the same measured rise; it must be one of the configured runs."}
+          mesh_interval_s: {type: number, exclusiveMinimum: 0, default: 0.04, description: "Moco mesh interval [s] (Hermite-Simpson)."}
+          tolerance: {type: number, exclusiveMinimum: 0, default: 1.0e-4, description: "Ipopt optimality and constraint tolerance (MocoTrack's own 1e-2 leaves torques off by up to ~100 N m; docs/opensim.md)."}
+          tracking_weight: {type: number, minimum: 0, default: 10.0, description: "Global states-tracking weight."}
+          effort_weight: {type: number, minimum: 0, default: 1.0e-3, description: "Control-effort weight."}
       check: {enum: [auto, "on", "off"], default: auto, description: "Run OpenSim's InverseDynamicsTool on each exported trial against sts invdyn: auto = when the opensim package is installed (else the check JSON says skipped, with the reason), on = fail without it, off = no check JSON."}
 required: [subjects]
