@@ -35,8 +35,10 @@ from sts_pipeline.signal import smooth_trial
 ANGLES = [f"phi{i}_rad" for i in range(1, 5)]
 FEET = ("feet_Fx_N", "feet_Fy_N", "feet_Mz_Nm")
 #: Frames at each end left out of the agreement figure: OpenSim's GCV quintic spline and
-#: our not-a-knot quintic spline differ in their end conditions (docs/opensim.md).
-EDGE_FRAMES = 2
+#: our not-a-knot quintic spline differ in their end conditions; the difference in the
+#: accelerations decays by a factor ~2.3 per frame from each end (demo: 4.7 N m at the
+#: first frame, 0.04 N m at the fifth, < 3e-4 N m from the tenth; docs/opensim.md).
+EDGE_FRAMES = 5
 
 
 @dataclass(frozen=True)

@@ -3,7 +3,7 @@
 The chain synth -> ingest -> sagittal -> model -> invdyn -> export-opensim runs in a
 temporary folder with the options of config/ci.yaml. The export must load in OpenSim
 (Model.initSystem, TimeSeriesTable) and OpenSim's InverseDynamicsTool on it must agree
-with ``sts invdyn`` within 0.05 N m away from the first and last two frames
+with ``sts invdyn`` within 0.05 N m away from the first and last five frames
 (docs/opensim.md: spline end conditions); InverseDynamicsSolver on our own rates must
 agree to round-off. Without opensim the export still works and the check says skipped.
 """
