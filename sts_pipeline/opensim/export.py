@@ -23,16 +23,22 @@ Choices (docs/opensim.md):
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from sts_pipeline.errors import InputError
+from sts_pipeline.io.files import read_parquet
 from sts_pipeline.model.fourlink import FourLinkModel
 from sts_pipeline.opensim.loads import loads_columns
 from sts_pipeline.opensim.mapping import COORDINATES, coordinates_from_phi
 from sts_pipeline.signal import smooth_trial
 
 ANGLES = [f"phi{i}_rad" for i in range(1, 5)]
+#: The columns of the ``sts invdyn`` table that ``export_trial`` reads.
+INVDYN_COLUMNS = ["time_s", "Fbx_measured_N", "Fby_measured_N", "Fbx_model_N", "Fby_model_N"]
+INVDYN_COLUMNS += [f"tau_{j}_{s}_Nm_per_side" for s in ("measured", "model") for j in COORDINATES]
 FEET = ("feet_Fx_N", "feet_Fy_N", "feet_Mz_Nm")
 #: Frames at each end left out of the agreement figure: OpenSim's GCV quintic spline and
 #: our not-a-knot quintic spline differ in their end conditions; the difference in the
@@ -155,6 +161,21 @@ def export_trial(
         chair_source=source,
         notes=tuple(notes),
     )
+
+
+def load_trial(
+    model: FourLinkModel, sagittal: Path, invdyn: Path, *, lowpass_hz: float
+) -> OpenSimTrial:
+    """``export_trial`` on a sagittal and an invdyn file (the stages' shared reading step).
+
+    Raises ``InputError`` naming the file for a missing column or a mismatch.
+    """
+    sag = read_parquet(sagittal, columns=["time_s", *ANGLES])
+    inv = read_parquet(invdyn, columns=INVDYN_COLUMNS)
+    try:
+        return export_trial(model, sag, inv, lowpass_hz=float(lowpass_hz or 0.0))
+    except ValueError as exc:
+        raise InputError(sagittal, str(exc)) from None
 
 
 def agreement(

@@ -32,10 +32,10 @@ from pathlib import Path
 import numpy as np
 
 from sts_pipeline.errors import InputError, check_options
-from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
+from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json
 from sts_pipeline.io.layout import OPENSIM_TRIAL_FILES
 from sts_pipeline.model import FourLinkModel
-from sts_pipeline.opensim.export import agreement, export_trial
+from sts_pipeline.opensim.export import agreement, load_trial
 from sts_pipeline.opensim.loads import external_loads_document
 from sts_pipeline.opensim.mapping import COORDINATES, opensim_available
 from sts_pipeline.opensim.model_xml import osim_document
@@ -43,8 +43,6 @@ from sts_pipeline.opensim.storage import write_table
 from sts_pipeline.signal import add_lowpass_argument
 
 log = logging.getLogger(__name__)
-INVDYN_COLUMNS = ["time_s", "Fbx_measured_N", "Fby_measured_N", "Fbx_model_N", "Fby_model_N"]
-INVDYN_COLUMNS += [f"tau_{j}_{s}_Nm_per_side" for s in ("measured", "model") for j in COORDINATES]
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -99,12 +97,7 @@ def run(args: argparse.Namespace) -> None:
         return
 
     trial = args.sagittal.stem
-    sag = read_parquet(args.sagittal, columns=["time_s", *(f"phi{i}_rad" for i in range(1, 5))])
-    inv = read_parquet(args.invdyn, columns=INVDYN_COLUMNS)
-    try:
-        ex = export_trial(model, sag, inv, lowpass_hz=float(args.lowpass_hz or 0.0))
-    except ValueError as exc:
-        raise InputError(args.sagittal, str(exc)) from None
+    ex = load_trial(model, args.sagittal, args.invdyn, lowpass_hz=args.lowpass_hz)
     for note in ex.notes:
         log.info("%s: %s", trial, note)
     names = {kind: trial + suffix for kind, suffix in OPENSIM_TRIAL_FILES.items()}

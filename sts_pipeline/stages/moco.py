@@ -34,7 +34,7 @@ from sts_pipeline.methods import moco_method
 from sts_pipeline.metrics import head_errors, link_errors, reference_torque_errors
 from sts_pipeline.model import FourLinkModel
 from sts_pipeline.model.joints import JOINT_NAMES
-from sts_pipeline.opensim.export import export_trial
+from sts_pipeline.opensim.export import INVDYN_COLUMNS, load_trial
 from sts_pipeline.opensim.loads import external_loads_document
 from sts_pipeline.opensim.mapping import COORDINATES, opensim_available, phi_from_coordinates
 from sts_pipeline.opensim.model_xml import coordinate_actuators, osim_document
@@ -42,8 +42,6 @@ from sts_pipeline.opensim.storage import write_table
 from sts_pipeline.signal import add_lowpass_argument
 
 log = logging.getLogger(__name__)
-INVDYN_COLUMNS = ["time_s", "Fbx_measured_N", "Fby_measured_N", "Fbx_model_N", "Fby_model_N"]
-INVDYN_COLUMNS += [f"tau_{j}_{s}_Nm_per_side" for s in ("measured", "model") for j in JOINT_NAMES]
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -113,12 +111,8 @@ def run(args: argparse.Namespace) -> None:
         threads=args.threads,
     )
     model = FourLinkModel.from_json(args.model)
-    sag = read_parquet(args.sagittal, columns=["time_s", *(f"phi{i}_rad" for i in range(1, 5))])
-    inv = read_parquet(args.invdyn, columns=INVDYN_COLUMNS)
-    try:
-        ex = export_trial(model, sag, inv, lowpass_hz=float(args.lowpass_hz or 0.0))
-    except ValueError as exc:
-        raise InputError(args.sagittal, str(exc)) from None
+    ex = load_trial(model, args.sagittal, args.invdyn, lowpass_hz=args.lowpass_hz)
+    inv = read_parquet(args.invdyn, columns=INVDYN_COLUMNS)  # the reference torques
     if not (ex.time_s[0] <= t0 < t1 <= ex.time_s[-1]):
         raise InputError(args.window_from, f"window {t0}-{t1} s is not inside the trial")
     inside = (ex.time_s >= t0) & (ex.time_s <= t1)

@@ -31,6 +31,12 @@ def _sts(*args) -> None:
     assert sts_main([str(a) for a in args]) == 0, args
 
 
+def _export_trial(lay: ResultsLayout, out_dir) -> None:
+    args = ["export-opensim", "--model", lay.model("ci"), "--osim", lay.opensim_model("ci")]
+    args += ["--sagittal", lay.sagittal("ci", "trial01"), "--invdyn", lay.invdyn("ci", "trial01")]
+    _sts(*args, "--out-dir", out_dir, "--lowpass-hz", 3.5)
+
+
 @pytest.fixture(scope="module")
 def ci_trial(tmp_path_factory):
     cfg = yaml.safe_load((REPO / "config" / "ci.yaml").read_text())["subjects"]["ci"]
@@ -97,21 +103,7 @@ def ci_trial(tmp_path_factory):
         3.5,
     )
     _sts("export-opensim", "--model", lay.model("ci"), "--osim-out", lay.opensim_model("ci"))
-    _sts(
-        "export-opensim",
-        "--model",
-        lay.model("ci"),
-        "--osim",
-        lay.opensim_model("ci"),
-        "--sagittal",
-        lay.sagittal("ci", "trial01"),
-        "--invdyn",
-        lay.invdyn("ci", "trial01"),
-        "--out-dir",
-        lay.opensim_dir("ci"),
-        "--lowpass-hz",
-        3.5,
-    )
+    _export_trial(lay, lay.opensim_dir("ci"))
     return lay
 
 
@@ -157,21 +149,7 @@ def test_check_skipped_without_opensim(ci_trial, tmp_path, monkeypatch):
     from sts_pipeline.stages import export_opensim
 
     monkeypatch.setattr(export_opensim, "opensim_available", lambda: False)
-    _sts(
-        "export-opensim",
-        "--model",
-        ci_trial.model("ci"),
-        "--osim",
-        ci_trial.opensim_model("ci"),
-        "--sagittal",
-        ci_trial.sagittal("ci", "trial01"),
-        "--invdyn",
-        ci_trial.invdyn("ci", "trial01"),
-        "--out-dir",
-        tmp_path,
-        "--lowpass-hz",
-        3.5,
-    )
+    _export_trial(ci_trial, tmp_path)
     check = json.loads((tmp_path / "trial01_id_check.json").read_text())
     assert check["skipped"] is True and "opensim not installed" in check["reason"]
     assert (tmp_path / "trial01_loads.xml").is_file() and (tmp_path / "trial01.mot").is_file()
