@@ -172,6 +172,8 @@ def load_trial(
     """
     sag = read_parquet(sagittal, columns=["time_s", *ANGLES])
     inv = read_parquet(invdyn, columns=INVDYN_COLUMNS)
+    if len(inv) != len(sag) or not np.allclose(inv["time_s"], sag["time_s"]):
+        raise InputError(invdyn, f"not on the frames of {sagittal}")
     try:
         return export_trial(model, sag, inv, lowpass_hz=float(lowpass_hz or 0.0))
     except ValueError as exc:

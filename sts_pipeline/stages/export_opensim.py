@@ -1,5 +1,6 @@
 """Stage `export-opensim`: the subject model and a trial as files OpenSim 4 opens, and the check.
 
+Reads the subject model JSON (--model) and, for a trial, its sagittal and invdyn tables.
 With --osim-out: writes the subject's planar model (results/opensim/S/S.osim; bodies
 foot, shank, thigh, hat with the model JSON's masses, centres of mass and inertias; pin
 joints toe, ankle, knee, hip about z). With --sagittal and --invdyn (the trial's tables)
@@ -61,7 +62,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--check",
         choices=("auto", "on", "off"),
         default="auto",
-        help="run OpenSim's inverse dynamics on the export: auto = when opensim is installed "
+        help="run OpenSim's inverse dynamics on the export (default auto): auto = when opensim "
+        "is installed "
         "(else the check JSON says skipped), on = fail without it, off = no check JSON",
     )
     add_lowpass_argument(parser, what="the exported coordinates (use the value sts invdyn used)")

@@ -59,17 +59,32 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--out", required=True, type=Path, help="summary JSON (parquet beside)")
     parser.add_argument(
-        "--mesh-interval-s", type=float, default=d.mesh_interval_s, help="Moco mesh interval [s]"
+        "--mesh-interval-s",
+        type=float,
+        default=d.mesh_interval_s,
+        help="Moco mesh interval [s] (default %(default)s)",
     )
     parser.add_argument(
         "--tolerance",
         type=float,
         default=d.tolerance,
-        help="Ipopt optimality and constraint tolerance",
+        help="Ipopt optimality and constraint tolerance (default %(default)s)",
     )
-    parser.add_argument("--tracking-weight", type=float, default=d.tracking_weight)
-    parser.add_argument("--effort-weight", type=float, default=d.effort_weight)
-    parser.add_argument("--threads", type=int, default=d.threads, help="CasADi threads")
+    parser.add_argument(
+        "--tracking-weight",
+        type=float,
+        default=d.tracking_weight,
+        help="global states-tracking weight (default %(default)s)",
+    )
+    parser.add_argument(
+        "--effort-weight",
+        type=float,
+        default=d.effort_weight,
+        help="control-effort weight (default %(default)s)",
+    )
+    parser.add_argument(
+        "--threads", type=int, default=d.threads, help="CasADi threads (default %(default)s)"
+    )
     add_lowpass_argument(parser, what="the tracked coordinates (the value sts invdyn used)")
 
 
@@ -85,21 +100,18 @@ def run(args: argparse.Namespace) -> None:
     except (KeyError, TypeError, ValueError):
         raise InputError(args.window_from, "no numeric t_start_s / t_end_s") from None
     inputs = [args.sagittal, args.invdyn, args.model, args.window_from]
+    model = FourLinkModel.from_json(args.model)
+    ex = load_trial(model, args.sagittal, args.invdyn, lowpass_hz=args.lowpass_hz)
+    inv = read_parquet(args.invdyn, columns=INVDYN_COLUMNS)  # the reference torques
+    if not (ex.time_s[0] <= t0 < t1 <= ex.time_s[-1]):
+        raise InputError(args.window_from, f"window {t0}-{t1} s is not inside the trial")
     method = moco_method().to_json_dict()
     if not opensim_available():
         reason = "opensim not installed (pip install 'sts-pipeline[opensim]'): Moco not run"
         log.info("moco skipped: %s", reason)
+        doc = {"skipped": True, "reason": reason, "method": method}
         with AtomicGroup() as group:
-            group.path(args.out).write_text(
-                dumps_json(
-                    {
-                        "skipped": True,
-                        "reason": reason,
-                        "method": method,
-                        "provenance": provenance(inputs),
-                    }
-                )
-            )
+            group.path(args.out).write_text(dumps_json({**doc, "provenance": provenance(inputs)}))
         return
     from sts_pipeline.opensim.moco import MocoSettings, moco_track, reference_columns
 
@@ -110,18 +122,11 @@ def run(args: argparse.Namespace) -> None:
         effort_weight=args.effort_weight,
         threads=args.threads,
     )
-    model = FourLinkModel.from_json(args.model)
-    ex = load_trial(model, args.sagittal, args.invdyn, lowpass_hz=args.lowpass_hz)
-    inv = read_parquet(args.invdyn, columns=INVDYN_COLUMNS)  # the reference torques
-    if not (ex.time_s[0] <= t0 < t1 <= ex.time_s[-1]):
-        raise InputError(args.window_from, f"window {t0}-{t1} s is not inside the trial")
     inside = (ex.time_s >= t0) & (ex.time_s <= t1)
+    margin = settings.bound_margin_rad
     bounds = np.stack(
-        [
-            ex.coordinates_rad[inside].min(0) - settings.bound_margin_rad,
-            ex.coordinates_rad[inside].max(0) + settings.bound_margin_rad,
-        ],
-        1,
+        [ex.coordinates_rad[inside].min(0) - margin, ex.coordinates_rad[inside].max(0) + margin],
+        axis=1,
     )
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)

@@ -179,6 +179,45 @@ def argv_report(w: Path, o: Path) -> list[str]:
     ]
 
 
+def argv_export_osim(w: Path, o: Path) -> list[str]:
+    return ["export-opensim", "--model", str(w / "model/ci.json"), "--osim-out",
+            str(o / "opensim/ci/ci.osim")]  # fmt: skip
+
+
+def argv_export_opensim(w: Path, o: Path) -> list[str]:
+    return [
+        "export-opensim",
+        "--model",
+        str(w / "model/ci.json"),
+        "--osim",
+        str(w / "opensim/ci/ci.osim"),
+        "--sagittal",
+        str(w / "sagittal/ci/trial02.parquet"),
+        "--invdyn",
+        str(w / "invdyn/ci/trial02.parquet"),
+        "--out-dir",
+        str(o / "opensim/ci"),
+        *("--lowpass-hz 3.5").split(),
+    ]
+
+
+def argv_moco(w: Path, o: Path) -> list[str]:
+    return [
+        "moco",
+        "--sagittal",
+        str(w / "sagittal/ci/trial02.parquet"),
+        "--invdyn",
+        str(w / "invdyn/ci/trial02.parquet"),
+        "--model",
+        str(w / "model/ci.json"),
+        "--window-from",
+        str(w / f"simulate/ci/trial02/{SIM_RUN}.json"),
+        "--out",
+        str(o / "simulate/ci/trial02/moco.json"),
+        *("--lowpass-hz 3.5").split(),
+    ]
+
+
 ARGV: dict[str, Callable[[Path, Path], list[str]]] = {
     "synth": argv_synth,
     "ingest": argv_ingest,
@@ -190,6 +229,8 @@ ARGV: dict[str, Callable[[Path, Path], list[str]]] = {
     "simulate": argv_simulate,
     "baseline": argv_baseline,
     "report": argv_report,
+    "export-opensim": argv_export_opensim,
+    "moco": argv_moco,
 }
 
 # The workflow config of the ci cohort (subjects, trials, configured methods).
@@ -245,6 +286,7 @@ def good_tree(tmp_path_factory: pytest.TempPathFactory) -> Path:
         steps += [argv_ingest(w, w, trial), argv_sagittal(w, w, trial)]
     steps += [argv_model(w, w), argv_anthropometry(w, w), argv_contact(w, w)]
     steps += [argv_invdyn(w, w), argv_simulate(w, w), argv_baseline(w, w)]
+    steps += [argv_export_osim(w, w), argv_export_opensim(w, w)]  # moco: too slow for here
     for argv in steps:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
@@ -605,6 +647,21 @@ CASES: list[Case] = [
         EVENTS,
         json_edit(lambda d: d.update(rises=[{"start_s": "a"}])),
     ),
+    file("export-opensim", "model-missing", MODEL, remove),
+    file("export-opensim", "sagittal-nan-angles", SAG, nan_columns("phi")),
+    file("export-opensim", "invdyn-no-torques", INVDYN, drop_columns("tau_")),
+    file("export-opensim", "invdyn-three-rows", INVDYN, keep_rows(3)),
+    option("export-opensim", "osim-missing", "--osim", "{w}/none.osim", names="{w}/none.osim"),
+    file("moco", "sagittal-missing", SAG, remove),
+    file("moco", "invdyn-no-torques", INVDYN, drop_columns("tau_")),
+    option("moco", "window-no-times", "--window-from", "{w}/" + MODEL, names="{w}/" + MODEL),
+    file(
+        "moco",
+        "window-outside",
+        f"simulate/ci/trial02/{SIM_RUN}.json",
+        json_edit(lambda d: d.update(t_start_s=-5.0)),
+    ),  # fmt: skip
+    option("moco", "zero-mesh", "--mesh-interval-s", "0", names="--mesh-interval-s"),
     # report: only the config, a skip file and the results folder can stop it
     file("report", "config-missing", "config.yaml", remove),
     file("report", "config-not-yaml", "config.yaml", garbage),
