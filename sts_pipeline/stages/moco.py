@@ -1,6 +1,7 @@
 """Stage `moco`: OpenSim MocoTrack of a measured rise, written in simulate's file contract.
 
-Reads the trial's sagittal table, its ``sts invdyn`` table, the subject model JSON and a
+Reads the trial's sagittal table (and the events JSON beside it, for the seat-off time
+recorded in the output), its ``sts invdyn`` table, the subject model JSON and a
 simulate summary JSON (--window-from, e.g. the OSC run one_inertia_analytic.json) whose
 ``t_start_s``/``t_end_s`` give the window, so that Moco and OSC solve the same measured
 rise on the same model. The problem (docs/opensim.md): the exported ``.osim`` with one
@@ -30,6 +31,7 @@ import pandas as pd
 
 from sts_pipeline.errors import InputError, check_options
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
+from sts_pipeline.io.layout import events_path
 from sts_pipeline.methods import moco_method
 from sts_pipeline.metrics import head_errors, link_errors, reference_torque_errors
 from sts_pipeline.model import FourLinkModel
@@ -99,7 +101,9 @@ def run(args: argparse.Namespace) -> None:
         t0, t1 = float(window["t_start_s"]), float(window["t_end_s"])
     except (KeyError, TypeError, ValueError):
         raise InputError(args.window_from, "no numeric t_start_s / t_end_s") from None
-    inputs = [args.sagittal, args.invdyn, args.model, args.window_from]
+    ev_path = events_path(args.sagittal)
+    seat_off = read_json(ev_path).get("seat_off_s")
+    inputs = [args.sagittal, ev_path, args.invdyn, args.model, args.window_from]
     model = FourLinkModel.from_json(args.model)
     ex = load_trial(model, args.sagittal, args.invdyn, lowpass_hz=args.lowpass_hz)
     inv = read_parquet(args.invdyn, columns=INVDYN_COLUMNS)  # the reference torques
@@ -172,6 +176,7 @@ def run(args: argparse.Namespace) -> None:
         "solver_time_s": res.solver_time_s,
         "t_start_s": t0,
         "t_end_s": t1,
+        "seat_off_s": seat_off,
         "window_s": window.get("window_s"),
         "solver": {
             "name": "MocoCasADiSolver (Ipopt, MUMPS)",

@@ -44,6 +44,7 @@ rule opensim_trial:
 rule moco:
     input:
         sagittal=path(LAYOUT.sagittal("{subject}", "{trial}")),
+        events=path(LAYOUT.events("{subject}", "{trial}")),
         invdyn=path(LAYOUT.invdyn("{subject}", "{trial}")),
         model=path(LAYOUT.model("{subject}")),
         window=path(
