@@ -51,6 +51,12 @@ STAGES: list[tuple[str, str, str]] = [
         "OSC forward simulation (analytic or QP controller)",
     ),
     ("baseline", "sts_pipeline.stages.baseline", "Bezier dynamic-optimisation baseline"),
+    (
+        "export-opensim",
+        "sts_pipeline.stages.export_opensim",
+        "OpenSim .osim/.mot/ExternalLoads/.sto export and inverse-dynamics check",
+    ),
+    ("moco", "sts_pipeline.stages.moco", "OpenSim MocoTrack of the rise (a peer method)"),
     ("report", "sts_pipeline.stages.report", "comparison report (HTML, figures, summary.csv)"),
 ]
 

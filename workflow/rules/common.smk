@@ -7,7 +7,12 @@ import shlex
 
 from snakemake.exceptions import WorkflowError
 
-from sts_pipeline.io.layout import ResultsLayout, run_stem, summary_path
+from sts_pipeline.io.layout import (
+    OPENSIM_TRIAL_FILES,
+    ResultsLayout,
+    run_stem,
+    summary_path,
+)
 
 RAW = config["raw_dir"]
 RESULTS = config["results_dir"]
@@ -322,4 +327,34 @@ def report_inputs(wildcards=None):
             ]
     runs = [*all_simulations(), *all_baselines()]
     files += [p for run in runs for p in (run, os.path.splitext(run)[0] + ".parquet")]
+    files += all_moco()  # a skipped Moco run (no opensim) writes its JSON only
     return [path(f) for f in files]
+
+
+OPENSIM = config["opensim"]
+OPENSIM_KINDS = [
+    k for k in OPENSIM_TRIAL_FILES if k != "check" or OPENSIM["check"] != "off"
+]
+
+
+def all_opensim(wildcards=None):
+    if not OPENSIM["enabled"]:
+        return []
+    files = []
+    for subject in config["subjects"]:
+        files.append(path(LAYOUT.opensim_model(subject)))
+        for trial in config["subjects"][subject]["trials"]:
+            files += [
+                path(LAYOUT.opensim_trial(subject, trial, k)) for k in OPENSIM_KINDS
+            ]
+    return files
+
+
+def all_moco(wildcards=None):
+    if not OPENSIM["moco"]["enabled"]:
+        return []
+    return [
+        path(summary_path(LAYOUT.simulate(subject, trial, "moco")))
+        for subject in config["subjects"]
+        for trial in simulate_trials(subject)
+    ]
