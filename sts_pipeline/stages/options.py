@@ -186,6 +186,17 @@ RANGES: dict[str, dict[str, Range]] = {
         "samples_per_gap": Range(1, 100, "grid samples per control-time gap"),
         "lowpass_hz": _LOWPASS,
     },
+    "export-opensim": {"lowpass_hz": _LOWPASS},
+    "moco": {
+        "mesh_interval_s": Range(
+            0.005, 1, "Moco mesh interval: finer meshes grow the NLP", lo_open=False
+        ),
+        "tolerance": Range(1e-8, 1e-1, "Ipopt optimality and constraint tolerance"),
+        "tracking_weight": Range(0, 1e6, "weight of the states-tracking cost"),
+        "effort_weight": Range(0, 1e6, "weight of the control-effort cost"),
+        "threads": Range(1, 64, "CasADi threads"),
+        "lowpass_hz": _LOWPASS,
+    },
 }
 
 
@@ -236,6 +247,7 @@ FOLDER_OUTPUTS: dict[str, tuple[str, ...]] = {
     "ingest": ("out",),
     "report": ("out",),
     "contact": ("out_dir", "figures_dir"),
+    "export-opensim": ("out_dir",),
 }
 
 

@@ -30,7 +30,7 @@ DEMO = demo_trial(t_end_s=1.0)
 
 def test_docs_table_is_the_ranges_table():
     text = (REPO / "docs/cli_errors.md").read_text()
-    rows = set(re.findall(r"^\| (\w+) \| `--([\w-]+)` \| `([^`]+)` \|", text, re.MULTILINE))
+    rows = set(re.findall(r"^\| ([\w-]+) \| `--([\w-]+)` \| `([^`]+)` \|", text, re.MULTILINE))
     expected = {
         (stage, dest.replace("_", "-"), rule.text())
         for stage, table in RANGES.items()
