@@ -1,4 +1,4 @@
-"""QP operational-space controller (cvxpy + Clarabel), strict task/posture priority.
+"""QP operational-space controller, strict task/posture priority (cvxpy definition + fast path).
 
 Each control step solves for the joint accelerations ddq and the generalised
 forces Gamma (both sides, conjugate to phi_i) with the equations of motion as
@@ -29,8 +29,17 @@ With inactive bounds level 2 equals the analytic controller: the minimiser of
 (J^# Moore-Penrose), which is eq. 4.24 with the orthonormal projector
 ``P = N N^T = I - J^# J`` whatever the task pseudo-inverse (docs/osc.md).
 
-Both problems are built once with cvxpy Parameters (``is_dpp()`` asserted) and
-re-solved every step; the status is checked every step.
+Two backends solve the same two problems (``QpSettings.backend``):
+
+* ``cvxpy``: the definition. Both problems are written in cvxpy with Parameters
+  (``is_dpp()`` asserted), variables ddq and Gamma, solved by Clarabel; this
+  formulation is the documentation and the reference of the tests.
+* ``clarabel`` (default): ``control/qp_clarabel.py``, the identical problems with Gamma
+  eliminated, a closed-form KKT solve when no inequality is active and Clarabel's
+  own API (fixed sparsity, data updated in place) otherwise.
+
+The per-step numbers (A, b - g - Q, J_t, r, the objective and the angle bounds) are
+assembled here once for either backend (``StepData``); the status is checked every step.
 """
 
 from __future__ import annotations
@@ -40,7 +49,6 @@ import time
 import warnings
 from dataclasses import dataclass, field
 
-import cvxpy as cp
 import numpy as np
 
 from sts_pipeline.control.osc import (
@@ -54,10 +62,11 @@ from sts_pipeline.errors import SimulationError
 
 log = logging.getLogger(__name__)
 
-_OK = ("optimal",)
-_OK_INACCURATE = ("optimal_inaccurate",)
-_INFEASIBLE = ("infeasible", "infeasible_inaccurate")
+OK = ("optimal",)
+OK_INACCURATE = ("optimal_inaccurate",)
+INFEASIBLE = ("infeasible", "infeasible_inaccurate")
 CLARABEL_OPTIONS = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10}
+BACKENDS = ("clarabel", "cvxpy")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -72,12 +81,18 @@ class QpSettings:
     angle_limits_rad : ((lo, hi) for toe phi1, ankle, knee, hip joint angles) [rad], or None;
         a non-finite pair leaves that joint free
     angle_horizon_s : look-ahead of the joint-angle limits [s]
+    backend : "clarabel" (closed-form KKT + Clarabel's own API) or "cvxpy" (the definition)
     """
 
     control_rate_hz: float = 1000.0
     torque_limits_Nm_per_side: tuple[float, float, float] | None = None
     angle_limits_rad: tuple[tuple[float, float], ...] | None = None
     angle_horizon_s: float = 0.05
+    backend: str = "clarabel"
+
+    def __post_init__(self) -> None:
+        if self.backend not in BACKENDS:
+            raise ValueError(f"QP backend must be one of {BACKENDS}, got {self.backend!r}")
 
 
 def torque_map(model) -> np.ndarray:
@@ -90,6 +105,149 @@ def joint_angle_map(model) -> np.ndarray:
     """D with ``theta = D @ phi_full`` (toe phi1, ankle, knee, hip relative angles), (4, 4)."""
     full = model.without_fixed_foot() if model.fixed_foot else model
     return np.column_stack([full.relative_angles(e) for e in np.eye(4)])
+
+
+@dataclass(frozen=True, kw_only=True)
+class QpStructure:
+    """What stays fixed over a run: sizes and the bound rows.
+
+    Attributes
+    ----------
+    n, m : joint and task dimensions
+    T_bounded : rows of ``torque_map`` of the bounded joints, shape (k_t, n)
+    limits : their bounds [N m per side], shape (k_t,)
+    Dh : ``h^2/2 D`` of the bounded joint angles (columns of the model's links), (k_a, n)
+    """
+
+    n: int
+    m: int
+    T_bounded: np.ndarray
+    limits: np.ndarray
+    Dh: np.ndarray
+
+    @property
+    def n_inequalities(self) -> int:
+        """Rows of the inequality block: two per torque bound and per angle bound."""
+        return 2 * (len(self.limits) + self.Dh.shape[0])
+
+
+@dataclass(frozen=True, kw_only=True)
+class StepData:
+    """The numbers of one control step (both levels).
+
+    Attributes
+    ----------
+    A : mass matrix (n, n) [kg m^2]
+    bias : ``b - g - Q`` (n,) [N m], so that ``Gamma = A ddq + bias``
+    J, r : task Jacobian (m, n) and the acceleration it must produce ``J ddq = r`` (m,)
+    Wsec, c : level-2 objective ``||Wsec ddq - c||^2``
+    lo, hi : angle bounds on ``Dh ddq`` (k_a,) [rad] (empty without angle limits)
+    """
+
+    A: np.ndarray
+    bias: np.ndarray
+    J: np.ndarray
+    r: np.ndarray
+    Wsec: np.ndarray
+    c: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+
+
+@dataclass(frozen=True)
+class LevelSolution:
+    """One solved QP level: cvxpy's status vocabulary, ddq, Gamma, solver iterations."""
+
+    status: str
+    ddq: np.ndarray | None
+    gamma: np.ndarray | None
+    iterations: int = 0
+    closed_form: bool = False
+
+
+class CvxpyBackend:
+    """The definition: both levels in cvxpy (variables ddq and Gamma), solved by Clarabel."""
+
+    name = "cvxpy"
+    solver = "CLARABEL via cvxpy"
+
+    def __init__(self, structure: QpStructure) -> None:
+        import cvxpy as cp
+
+        self._cp = cp
+        n, m = structure.n, structure.m
+        self._ddq = cp.Variable(n, name="ddq")
+        self._gam = cp.Variable(n, name="Gamma")
+        self._A = cp.Parameter((n, n), name="A")
+        self._bias = cp.Parameter(n, name="b_minus_g_minus_Q")
+        self._J = cp.Parameter((m, n), name="J_t")
+        self._r = cp.Parameter(m, name="r")
+        self._w = cp.Parameter(m, name="w_star")
+        self._Wsec = cp.Parameter((n, n), name="L_T")
+        self._c = cp.Parameter(n, name="c")
+        base = [self._A @ self._ddq + self._bias == self._gam]
+        if len(structure.limits):
+            Tb, lim = structure.T_bounded, structure.limits
+            base += [Tb @ self._gam <= lim, Tb @ self._gam >= -lim]
+        self._angles = structure.Dh.shape[0] > 0
+        if self._angles:
+            k = structure.Dh.shape[0]
+            self._lo = cp.Parameter(k, name="angle_lo")
+            self._hi = cp.Parameter(k, name="angle_hi")
+            base += [structure.Dh @ self._ddq >= self._lo, structure.Dh @ self._ddq <= self._hi]
+        task_eq = self._J @ self._ddq == self._r + self._w
+        self.level2_problem = cp.Problem(
+            cp.Minimize(cp.sum_squares(self._Wsec @ self._ddq - self._c)), [*base, task_eq]
+        )
+        self.level1_problem = cp.Problem(
+            cp.Minimize(cp.sum_squares(self._J @ self._ddq - self._r)), base
+        )
+        assert self.level2_problem.is_dpp() and self.level1_problem.is_dpp()
+
+    def _set(self, d: StepData, w: np.ndarray) -> None:
+        self._A.value, self._bias.value = d.A, d.bias
+        self._J.value, self._r.value, self._w.value = d.J, d.r, w
+        self._Wsec.value, self._c.value = d.Wsec, d.c
+        if self._angles:
+            self._lo.value, self._hi.value = d.lo, d.hi
+
+    def _solve(self, problem, t: float) -> LevelSolution:
+        cp = self._cp
+        try:
+            with warnings.catch_warnings():
+                # "solution may be inaccurate": counted in the statistics instead
+                warnings.simplefilter("ignore", UserWarning)
+                problem.solve(solver=cp.CLARABEL, **CLARABEL_OPTIONS)
+        except cp.error.SolverError as exc:
+            raise SimulationError(None, f"QP solver error: {exc}", t) from None
+        it = problem.solver_stats.num_iters if problem.solver_stats else 0
+        status = str(problem.status)
+        ok = status in OK + OK_INACCURATE
+        return LevelSolution(
+            status,
+            self._ddq.value.copy() if ok else None,
+            self._gam.value.copy() if ok else None,
+            int(it or 0),
+        )
+
+    def level2(self, d: StepData, w: np.ndarray, t: float) -> LevelSolution:
+        self._set(d, w)
+        return self._solve(self.level2_problem, t)
+
+    def level1(self, d: StepData, t: float) -> LevelSolution:
+        self._set(d, np.zeros_like(d.r))
+        return self._solve(self.level1_problem, t)
+
+
+def _percentiles(times: list[float]) -> dict:
+    if not times:
+        return {"median": None, "p99": None, "max": None}
+    a = np.asarray(times)
+    return {
+        "median": float(np.median(a)),
+        "p99": float(np.percentile(a, 99)),
+        "max": float(a.max()),
+    }
 
 
 @dataclass(kw_only=True)
@@ -110,57 +268,56 @@ class QpController:
         n = self.model.n_dof
         m = self.settings.task_dim
         self._n, self._m = n, m
-        self._ddq = cp.Variable(n, name="ddq")
-        self._gam = cp.Variable(n, name="Gamma")
-        self._A = cp.Parameter((n, n), name="A")
-        self._bias = cp.Parameter(n, name="b_minus_g_minus_Q")
-        self._J = cp.Parameter((m, n), name="J_t")
-        self._r = cp.Parameter(m, name="r")
-        self._w = cp.Parameter(m, name="w_star")
-        self._Wsec = cp.Parameter((n, n), name="L_T")
-        self._c = cp.Parameter(n, name="c")
-        base = [self._A @ self._ddq + self._bias == self._gam]
+        self._params = np.asarray(self.model.params, dtype=float)
+        rows = self.settings.task_rows
+        self._rows = slice(rows[0], rows[-1] + 1)
+        if self.contact is None:
+            self._chair_force = lambda q, dq: (0.0, 0.0)
+        elif hasattr(self.contact, "state_law"):
+            self._chair_force = self.contact.state_law(self.model)
+        else:
+            self._chair_force = lambda q, dq: self.contact.forces(self.model, q, dq)
         self._T = torque_map(self.model)
         lim = self.qp.torque_limits_Nm_per_side
         self._bounded = np.zeros(0, dtype=int)
+        limits = np.zeros(0)
         if lim is not None:
             lim = np.asarray(lim, dtype=float)
-            bounded = np.flatnonzero(np.isfinite(lim))  # a non-finite limit: unbounded joint
-            self._bounded = bounded
-            if bounded.size:
-                Tb = self._T[bounded]
-                base += [Tb @ self._gam <= lim[bounded], Tb @ self._gam >= -lim[bounded]]
+            self._bounded = np.flatnonzero(np.isfinite(lim))  # a non-finite limit: unbounded
+            limits = lim[self._bounded]
         self._angles = False
+        Dh = np.zeros((0, n))
         if self.qp.angle_limits_rad is not None:
             alim = np.asarray(self.qp.angle_limits_rad, dtype=float).reshape(4, 2)
             D = joint_angle_map(self.model)
-            rows = [k for k in range(4) if np.isfinite(alim[k]).any()]
+            rows_a = [k for k in range(4) if np.isfinite(alim[k]).any()]
             if self.model.fixed_foot:
-                rows = [k for k in rows if k != 0]  # the toe angle is fixed
-            if rows:
+                rows_a = [k for k in rows_a if k != 0]  # the toe angle is fixed
+            if rows_a:
                 self._angles = True
-                self._angle_rows = np.asarray(rows)
                 self._alim = np.where(
-                    np.isfinite(alim[rows]), alim[rows], np.sign(alim[rows]) * 1e3
+                    np.isfinite(alim[rows_a]), alim[rows_a], np.sign(alim[rows_a]) * 1e3
                 )
-                self._D = D[rows]
+                self._D = D[rows_a]
                 cols = slice(1, 4) if self.model.fixed_foot else slice(0, 4)
-                h = self.qp.angle_horizon_s
-                Dh = 0.5 * h**2 * self._D[:, cols]
-                self._lo = cp.Parameter(len(rows), name="angle_lo")
-                self._hi = cp.Parameter(len(rows), name="angle_hi")
-                base += [Dh @ self._ddq >= self._lo, Dh @ self._ddq <= self._hi]
-        task_eq = self._J @ self._ddq == self._r + self._w
-        self._level2 = cp.Problem(
-            cp.Minimize(cp.sum_squares(self._Wsec @ self._ddq - self._c)), [*base, task_eq]
+                Dh = 0.5 * self.qp.angle_horizon_s**2 * self._D[:, cols]
+        self.structure = QpStructure(
+            n=n, m=m, T_bounded=self._T[self._bounded], limits=limits, Dh=Dh
         )
-        self._level1 = cp.Problem(cp.Minimize(cp.sum_squares(self._J @ self._ddq - self._r)), base)
-        assert self._level2.is_dpp() and self._level1.is_dpp()
+        if self.qp.backend == "cvxpy":
+            self.backend = CvxpyBackend(self.structure)
+        else:
+            from sts_pipeline.control.qp_clarabel import ClarabelBackend
+
+            self.backend = ClarabelBackend(self.structure, CLARABEL_OPTIONS)
+        self._solve_times: list[float] = []
+        self._step_times: list[float] = []
         self._stats = {
             "n_steps": 0,
             "n_level1": 0,
             "n_level2_fallback": 0,
             "n_inaccurate": 0,
+            "n_closed_form": 0,
             "solve_time_s": 0.0,
             "max_iterations": 0,
             "max_task_residual": 0.0,
@@ -168,53 +325,46 @@ class QpController:
         }
 
     # ------------------------------------------------------------------ per step
-    def _set_parameters(self, t: float, q: np.ndarray, dq: np.ndarray) -> None:
-        s, mdl = self.settings, self.model
-        A = np.asarray(mdl.mass_matrix(q))
-        b, g = np.asarray(mdl.bias_forces(q, dq)), np.asarray(mdl.gravity_forces(q))
-        if self.contact is None:
-            Q = np.zeros(self._n)
-        else:
-            Q = np.asarray(mdl.chair_forces(q, *self.contact.forces(mdl, q, dq)))
-        J = np.asarray(mdl.task_jacobian(q, s.model_approach))
-        Jd = np.asarray(mdl.task_bias(q, dq, s.model_approach))
-        x = np.asarray(mdl.head_pose(q))[list(s.task_rows)]
+    def step_data(self, t: float, q: np.ndarray, dq: np.ndarray) -> StepData:
+        """The numbers of the control step at (t, q, dq) (module doc)."""
+        from sts_pipeline.model.kernels import dynamics_terms, head_pose
+
+        s = self.settings
+        q, dq = np.asarray(q, dtype=float), np.asarray(dq, dtype=float)
+        A, b, g, Jb, Jt3, Jd3 = dynamics_terms(self._params, q, dq)
+        F_bx, F_by = self._chair_force(q, dq)
+        Q = Jb[0] * F_bx + Jb[1] * F_by
+        J, Jd = Jt3[self._rows], Jd3[self._rows]
+        x = head_pose(self._params, q)[self._rows]
         x_des, dx_des, ddx_des = self.reference.task(t)
-        K, Xi = np.asarray(s.k_task_1_s2), np.asarray(s.xi_task_1_s)
         sv = np.linalg.svd(J, compute_uv=False)
         if sv[-1] <= 1e-8 * sv[0]:
             raise SingularConfigurationError("singular task Jacobian")
-        r = task_acceleration(x_des, dx_des, ddx_des, x, J @ dq, K, Xi) - Jd
+        r = task_acceleration(
+            x_des, dx_des, ddx_des, x, J @ dq, s.k_task_vector, s.xi_task_vector
+        ) - Jd
         n = self._n
-        if s.posture == "none" or mdl.fixed_foot:
+        if s.posture == "none" or self.model.fixed_foot:
             W = A if s.task_inverse == "inertia" else np.diag(s.task_weights or np.ones(n))
             Wsec, c = np.linalg.cholesky(W[:n, :n]).T, np.zeros(n)
         else:
             ddxp = posture_acceleration(q[0], dq[0], s)
             Wsec, c = np.eye(n), posture_pseudo_inverse(A, s) * ddxp
-        self._A.value, self._bias.value = A, b - g - Q
-        self._J.value, self._r.value = J, r
-        self._w.value = np.zeros(self._m)
-        self._Wsec.value, self._c.value = Wsec, c
+        lo = hi = np.zeros(0)
         if self._angles:
             h = self.qp.angle_horizon_s
-            pred = self._D @ (mdl.full_q(q) + h * mdl.full_dq(dq))
-            self._lo.value = self._alim[:, 0] - pred
-            self._hi.value = self._alim[:, 1] - pred
+            pred = self._D @ (self.model.full_q(q) + h * self.model.full_dq(dq))
+            lo, hi = self._alim[:, 0] - pred, self._alim[:, 1] - pred
+        return StepData(A=A, bias=b - g - Q, J=J, r=r, Wsec=Wsec, c=c, lo=lo, hi=hi)
 
-    def _solve(self, problem: cp.Problem, t: float) -> str:
+    def _level(self, solve, *args) -> LevelSolution:
         wall = time.perf_counter()
-        try:
-            with warnings.catch_warnings():
-                # "solution may be inaccurate": counted in the statistics instead
-                warnings.simplefilter("ignore", UserWarning)
-                problem.solve(solver=cp.CLARABEL, **CLARABEL_OPTIONS)
-        except cp.error.SolverError as exc:
-            raise SimulationError(None, f"QP solver error: {exc}", t) from None
+        sol = solve(*args)
         self._stats["solve_time_s"] += time.perf_counter() - wall
-        it = problem.solver_stats.num_iters if problem.solver_stats else 0
-        self._stats["max_iterations"] = max(self._stats["max_iterations"], int(it or 0))
-        return str(problem.status)
+        st = self._stats
+        st["max_iterations"] = max(st["max_iterations"], sol.iterations)
+        st["n_closed_form"] += sol.closed_form
+        return sol
 
     def solve_step(self, t: float, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(ddq, Gamma) of one control step.
@@ -224,39 +374,38 @@ class QpController:
         SimulationError : a non-optimal QP status (with the time)
         SingularConfigurationError : singular task Jacobian
         """
-        self._set_parameters(t, q, dq)
+        wall = time.perf_counter()
+        d = self.step_data(t, q, dq)
         st = self._stats
         st["n_steps"] += 1
-        status = self._solve(self._level2, t)
-        if status in _INFEASIBLE:
+        solve0 = st["solve_time_s"]
+        sol = self._level(self.backend.level2, d, np.zeros(self._m), t)
+        if sol.status in INFEASIBLE:
             st["n_level1"] += 1
-            s1 = self._solve(self._level1, t)
-            if s1 not in _OK + _OK_INACCURATE:
-                raise SimulationError(None, f"QP level 1 (task) not solved: status {s1}", t)
-            st["n_inaccurate"] += s1 in _OK_INACCURATE
-            ddq1, gam1 = self._ddq.value.copy(), self._gam.value.copy()
-            self._w.value = self._J.value @ ddq1 - self._r.value
-            st["max_task_residual"] = max(
-                st["max_task_residual"], float(np.abs(self._w.value).max())
-            )
-            status = self._solve(self._level2, t)
-            if status not in _OK + _OK_INACCURATE:
+            s1 = self._level(self.backend.level1, d, t)
+            if s1.status not in OK + OK_INACCURATE:
+                raise SimulationError(None, f"QP level 1 (task) not solved: status {s1.status}", t)
+            st["n_inaccurate"] += s1.status in OK_INACCURATE
+            w = d.J @ s1.ddq - d.r
+            st["max_task_residual"] = max(st["max_task_residual"], float(np.abs(w).max()))
+            sol = self._level(self.backend.level2, d, w, t)
+            if sol.status not in OK + OK_INACCURATE:
                 # the level-1 optimum is feasible up to solver tolerance: keep it
                 st["n_level2_fallback"] += 1
-                ddq, gam = ddq1, gam1
-                return self._finish(ddq, gam)
-        if status not in _OK + _OK_INACCURATE:
-            raise SimulationError(None, f"QP not solved: status {status}", t)
-        st["n_inaccurate"] += status in _OK_INACCURATE
-        return self._finish(self._ddq.value.copy(), self._gam.value.copy())
+                sol = LevelSolution("optimal", s1.ddq, s1.gamma)
+        if sol.status not in OK + OK_INACCURATE:
+            raise SimulationError(None, f"QP not solved: status {sol.status}", t)
+        st["n_inaccurate"] += sol.status in OK_INACCURATE
+        self._solve_times.append(st["solve_time_s"] - solve0)
+        out = self._finish(sol.ddq, sol.gamma)
+        self._step_times.append(time.perf_counter() - wall)
+        return out
 
     def _finish(self, ddq: np.ndarray, gam: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        lim = self.qp.torque_limits_Nm_per_side
-        if lim is not None and self._bounded.size:
-            b = self._bounded
-            tau = self._T[b] @ gam
+        if self._bounded.size:
+            tau = self.structure.T_bounded @ gam
             self._stats["n_torque_bound_active"] += bool(
-                np.any(np.abs(tau) >= np.asarray(lim, dtype=float)[b] * (1 - 1e-6))
+                np.any(np.abs(tau) >= self.structure.limits * (1 - 1e-6))
             )
         return ddq, gam
 
@@ -268,9 +417,16 @@ class QpController:
         return self.solve_step(t, q, dq)[1]
 
     def statistics(self) -> dict:
-        """Solver statistics (counts, total solve time, max iterations, bound activity)."""
+        """Solver statistics: counts, solve time (total; per step median, p99, max), bounds.
+
+        ``solve_time_per_step_s``: the QP levels of one step (closed form or solver);
+        ``step_time_per_step_s``: the whole control step, the model terms included.
+        """
         out = dict(self._stats)
-        out["solver"] = "CLARABEL via cvxpy"
-        out["dpp"] = True
+        out["backend"] = self.backend.name
+        out["solver"] = self.backend.solver
+        out["solve_time_per_step_s"] = _percentiles(self._solve_times)
+        out["step_time_per_step_s"] = _percentiles(self._step_times)
+        out["dpp"] = self.backend.name == "cvxpy"
         out["hierarchy"] = "level 2 (task as equality) first; level 1 + level 2 when infeasible"
         return out

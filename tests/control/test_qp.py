@@ -1,6 +1,8 @@
-"""QP controller (cvxpy + Clarabel): equals the analytic controller with inactive bounds."""
+"""QP controller (both backends): equals the analytic controller with inactive bounds."""
 
 from __future__ import annotations
+
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -13,6 +15,9 @@ from sts_pipeline.control.simulate import plant_accelerations, trial_reference
 from sts_pipeline.errors import SimulationError
 
 DEMO = demo_trial(t_end_s=2.5)
+
+
+BACKENDS = ("clarabel", "cvxpy")
 
 
 def _setup(approach, posture, qp=None):
@@ -41,10 +46,12 @@ CASES = [
 ]
 
 
+@pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize(("approach", "posture"), CASES)
-def test_qp_with_inactive_bounds_equals_the_analytic_controller(approach, posture):
-    model, ana, qpc = _setup(approach, posture)
-    assert qpc._level2.is_dpp() and qpc._level1.is_dpp()
+def test_qp_with_inactive_bounds_equals_the_analytic_controller(approach, posture, backend):
+    model, ana, qpc = _setup(approach, posture, QpSettings(backend=backend))
+    if backend == "cvxpy":
+        assert qpc.backend.level2_problem.is_dpp() and qpc.backend.level1_problem.is_dpp()
     rng = np.random.default_rng(5)
     cols = slice(1, 4) if approach == "triple" else slice(0, 4)
     for _ in range(6):
@@ -55,10 +62,13 @@ def test_qp_with_inactive_bounds_equals_the_analytic_controller(approach, postur
         ddq, gamma = qpc.solve_step(t, q, dq)
         np.testing.assert_allclose(ddq, ana.accelerations(t, q, dq), atol=1e-6)
         np.testing.assert_allclose(gamma, ana.torques(t, q, dq), atol=1e-5)
-    assert qpc.statistics()["n_level1"] == 0
+    st = qpc.statistics()
+    assert st["n_level1"] == 0 and st["backend"] == backend
+    # the fast backend needs no solver call when no bound exists
+    assert st["n_closed_form"] == (6 if backend == "clarabel" else 0)
 
 
-def _bound_case(approach, scale):
+def _bound_case(approach, scale, backend="cvxpy"):
     model, ana, _ = _setup(approach, "none" if approach == "triple" else "inertia")
     t, k = 1.0, 100
     cols = slice(1, 4) if approach == "triple" else slice(0, 4)
@@ -67,7 +77,7 @@ def _bound_case(approach, scale):
     tau = T @ ana.torques(t, q, dq)
     knee_limit = scale * abs(tau[1])
     posture = "none" if approach == "triple" else "inertia"
-    qp = QpSettings(torque_limits_Nm_per_side=(1e3, knee_limit, 1e3))
+    qp = QpSettings(torque_limits_Nm_per_side=(1e3, knee_limit, 1e3), backend=backend)
     _, _, qpc = _setup(approach, posture, qp)
     ddq, gamma = qpc.solve_step(t, q, dq)
     assert abs((T @ gamma)[1]) <= knee_limit * (1 + 1e-6)
@@ -77,32 +87,40 @@ def _bound_case(approach, scale):
     return model, ana, qpc, (t, q, dq), ddq
 
 
-def test_redundancy_absorbs_a_knee_bound_task_still_exact():
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_redundancy_absorbs_a_knee_bound_task_still_exact(backend):
     """Approach one has a 1-D null space: a mild knee bound changes the posture, not the task."""
-    _, ana, qpc, (t, q, dq), ddq = _bound_case("one", 0.8)
+    _, ana, qpc, (t, q, dq), ddq = _bound_case("one", 0.8, backend)
     st = qpc.statistics()
     assert st["n_level1"] == 0 and st["n_torque_bound_active"] == 1
-    np.testing.assert_allclose(qpc._J.value @ ddq, qpc._r.value, atol=1e-7)
+    assert st["n_closed_form"] == 0  # the closed form violates the bound: solver called
+    d = qpc.step_data(t, q, dq)
+    np.testing.assert_allclose(d.J @ ddq, d.r, atol=1e-7)
     assert np.abs(ddq - ana.accelerations(t, q, dq)).max() > 1e-2
 
 
-def test_binding_torque_bound_keeps_strict_task_priority():
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_binding_torque_bound_keeps_strict_task_priority(backend):
     """Triple pendulum (no redundancy): the bound forces level 1; the residual is its optimum."""
-    _, _, qpc, _, ddq = _bound_case("triple", 0.5)
+    _, _, qpc, (t, q, dq), ddq = _bound_case("triple", 0.5, backend)
     st = qpc.statistics()
     assert st["n_level1"] == 1 and st["n_torque_bound_active"] == 1
-    r, J = qpc._r.value.copy(), qpc._J.value
-    res2 = np.linalg.norm(J @ ddq - r)
-    qpc._level1.solve(solver="CLARABEL")
-    assert str(qpc._level1.status) == "optimal"
-    res1 = np.linalg.norm(J @ qpc._ddq.value - r)
+    d = qpc.step_data(t, q, dq)
+    res2 = np.linalg.norm(d.J @ ddq - d.r)
+    # the level-1 optimum from the cvxpy definition, whatever backend made ddq
+    ref = QpController(model=qpc.model, reference=qpc.reference, settings=qpc.settings,
+                       contact=qpc.contact, qp=replace(qpc.qp, backend="cvxpy"))  # fmt: skip
+    s1 = ref.backend.level1(d, t)
+    assert s1.status == "optimal"
+    res1 = np.linalg.norm(d.J @ s1.ddq - d.r)
     assert res2 == pytest.approx(res1, rel=1e-5, abs=1e-7)
     assert res2 > 1e-3  # the bound really costs task accuracy
 
 
-def test_infeasible_qp_raises_simulation_error_with_time():
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_infeasible_qp_raises_simulation_error_with_time(backend):
     bad = ((0.5, -0.5),) * 4  # lower limit above upper limit
-    _, _, qpc = _setup("one", "inertia", QpSettings(angle_limits_rad=bad))
+    _, _, qpc = _setup("one", "inertia", QpSettings(angle_limits_rad=bad, backend=backend))
     with pytest.raises(SimulationError, match="not solved") as info:
         qpc.solve_step(0.25, DEMO.q[25], DEMO.dq[25])
     assert info.value.time_s == pytest.approx(0.25)
@@ -120,10 +138,12 @@ def test_qp_closed_loop_equals_analytic_closed_loop_under_zero_order_hold():
     assert b.n_control == 240
 
 
-def test_knee_angle_limit_keeps_the_knee_out_of_hyperextension():
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_knee_angle_limit_keeps_the_knee_out_of_hyperextension(backend):
     """The qplimit run's bound: knee (phi3 - phi2) >= 0 over the look-ahead horizon."""
     qp = QpSettings(angle_limits_rad=((-np.inf, np.inf), (-np.inf, np.inf), (0.0, np.inf),
-                                      (-np.inf, np.inf)), angle_horizon_s=0.05)  # fmt: skip
+                                      (-np.inf, np.inf)), angle_horizon_s=0.05,
+                    backend=backend)  # fmt: skip
     _, ana, qpc = _setup("one", "inertia", qp)
     t = 2.0
     # a nearly straight standing leg whose knee is extending fast (0.01 rad flexed, -1 rad/s)
