@@ -25,12 +25,14 @@ import time
 
 import numpy as np
 from numba import njit
+from numba.extending import overload
 from scipy.integrate import RK45
 
 from sts_pipeline.control.integrate import IntegratorSettings, Trajectory, output_grid
 from sts_pipeline.control.osc import DLS_EPS, DLS_LAMBDA_MAX, SINGULAR_RTOL, OscSettings
 from sts_pipeline.errors import SimulationError
-from sts_pipeline.model.kernels import dynamics_terms, head_pose
+from sts_pipeline.model.contact_laws import GaussianContact, gaussian_forces_kernel
+from sts_pipeline.model.kernels import chair_points, dynamics_terms, forward_dynamics, head_pose
 
 _POSTURE_CODE = {"none": 0, "inertia": 1, "moore_penrose": 2, "general": 3}
 # status codes of _dopri
@@ -261,8 +263,42 @@ def osc_ddq(t, y, params, breaks, coefs, rows, K, Xi, posture, kp, xip, phi1_des
     return out
 
 
-@njit(cache=True)
 def _rhs(t, y, args, ref_buf, nfev):
+    """State derivative of ``_dopri``; numba picks the kernel by the type of ``args``."""
+    raise NotImplementedError("numba only (see _rhs_kernel)")
+
+
+@overload(_rhs, jit_options={"cache": True})
+def _rhs_kernel(t, y, args, ref_buf, nfev):
+    """The analytic closed loop (``pack_arguments``, 12 entries) or the plant under a held
+    Gamma (``pack_plant``, 4 entries: the zero-order-hold intervals of the QP controller)."""
+    if len(args) == 4:
+        return lambda t, y, args, ref_buf, nfev: _held_rhs(y, args, nfev)
+    return lambda t, y, args, ref_buf, nfev: _osc_rhs(t, y, args, ref_buf, nfev)
+
+
+@njit(cache=True)
+def _held_rhs(y, args, nfev):
+    """Forward dynamics (eq. 2.15) under the held Gamma with the Gaussian chair force."""
+    params, gamma, contact, geom = args
+    n = y.shape[0] // 2
+    q = y[:n]
+    dq = y[n:]
+    F_bx = F_by = 0.0
+    if contact.shape[0]:
+        x_px, y_py = chair_points(params, q)
+        F_bx, F_by = gaussian_forces_kernel(
+            contact, (y_py - geom[0]) / geom[1], (x_px - geom[2]) / geom[3]
+        )
+    f = np.empty(2 * n)
+    f[:n] = dq
+    f[n:] = forward_dynamics(params, q, dq, gamma, F_bx, F_by)
+    nfev[0] += 1
+    return f
+
+
+@njit(cache=True)
+def _osc_rhs(t, y, args, ref_buf, nfev):
     params, breaks, coefs, rows, K, Xi, posture, kp, xip, phi1_des, gen, task_w = args
     n = y.shape[0] // 2
     ddq = osc_ddq(t, y, params, breaks, coefs, rows, K, Xi, posture, kp, xip, phi1_des, gen,
@@ -475,3 +511,58 @@ def integrate_fast(
         n_steps=int(nsteps), n_control=0, wall_time_s=wall, success=True, status=0,
         message="the solver successfully reached the end of the integration interval",
     )  # fmt: skip
+
+
+# --------------------------------------------------------------------------- held torque
+
+
+def supports_plant(contact) -> bool:
+    """Whether ``held_interval`` covers this chair law (the Gaussian law or no chair)."""
+    return contact is None or isinstance(contact, GaussianContact)
+
+
+def pack_plant(model, contact) -> tuple:
+    """The numba argument tuple of the plant under a held Gamma (Gamma filled per interval).
+
+    (params, Gamma, packed Gaussian law (empty without a chair), (seat height, L, x_ref, R)).
+    """
+    packed, geom = np.zeros(0), np.zeros(4)
+    if contact is not None:
+        g = contact.geometry if contact.geometry is not None else model.contact_geometry
+        if g is None:
+            raise ValueError("no contact geometry: give one to the law or to the model")
+        packed = np.asarray(contact.packed(), dtype=float)
+        geom = np.array([g.seat_height_m, g.L_m, g.x_ref_m, g.R_m], dtype=float)
+    return (np.asarray(model.params, dtype=float), np.zeros(model.n_dof), packed, geom)
+
+
+def held_interval(model, contact, settings: IntegratorSettings):
+    """``interval(y0, t_eval, gamma) -> (ys, nfev, nsteps)`` for ``integrate_zoh``.
+
+    The plant ``A^-1 (Gamma - b + g + Q)`` with Gamma held, integrated by the numba
+    Dormand-Prince (scipy's RK45 stepping, so the same steps as ``run_rk45`` on the
+    scipy plant: tests/control/test_qp_backends.py). The chair force is the Gaussian
+    law's kernel (``GaussianContact.state_law``).
+    """
+    args = pack_plant(model, contact)
+    tab = tableau()
+    rate = settings.max_rate_rad_s
+
+    def interval(y0: np.ndarray, t_eval: np.ndarray, gamma: np.ndarray):
+        args[1][:] = gamma
+        ys, nfev, nsteps, status, t_fail = _dopri(
+            np.asarray(y0, dtype=float), t_eval, settings.rtol, settings.atol, rate, args, *tab
+        )
+        if status == _DIVERGED:
+            raise SimulationError(
+                None, f"simulation stopped: diverged: |dphi| exceeds {rate:.3g} rad/s",
+                float(t_fail))  # fmt: skip
+        if status == _NONFINITE:
+            raise SimulationError(None, "simulation stopped: non-finite state", float(t_fail))
+        if status == _TOO_SMALL:
+            raise SimulationError(
+                None, "integration failed: required step size is less than spacing between "
+                "numbers (singular configuration?)", float(t_fail))  # fmt: skip
+        return ys, int(nfev), int(nsteps)
+
+    return interval

@@ -205,12 +205,15 @@ def integrate_zoh(
     t_end_s: float,
     control_rate_hz: float,
     settings: IntegratorSettings,
+    interval: Callable[[np.ndarray, np.ndarray, np.ndarray], tuple] | None = None,
 ) -> Trajectory:
     """Sampled control: ``Gamma_k = control(t_k, q_k, dq_k)`` held on [t_k, t_k+1).
 
     The plant ``ddq = plant(q, dq, Gamma)`` (forward dynamics with the chair
     force evaluated continuously) is integrated with RK45 piecewise between
-    control instants, so no step straddles a torque jump.
+    control instants, so no step straddles a torque jump. ``interval(y0, t_eval,
+    Gamma) -> (ys, nfev, nsteps)``, when given, integrates one such piece instead
+    (the numba plant of ``fast.held_interval``, same stepping).
 
     Raises
     ------
@@ -249,7 +252,10 @@ def integrate_zoh(
         def rhs(t: float, yy: np.ndarray, gamma=gamma) -> np.ndarray:
             return np.concatenate([yy[n:], plant(yy[:n], yy[n:], gamma)])
 
-        yk, nf, ns = run_rk45(rhs, y, te_all, settings, n)
+        if interval is None:
+            yk, nf, ns = run_rk45(rhs, y, te_all, settings, n)
+        else:
+            yk, nf, ns = interval(y, te_all, gamma)
         nfev += nf
         nsteps += ns
         ys[i_out:j_end] = yk[1 : 1 + len(te)]

@@ -340,9 +340,10 @@ class QpController:
         sv = np.linalg.svd(J, compute_uv=False)
         if sv[-1] <= 1e-8 * sv[0]:
             raise SingularConfigurationError("singular task Jacobian")
-        r = task_acceleration(
-            x_des, dx_des, ddx_des, x, J @ dq, s.k_task_vector, s.xi_task_vector
-        ) - Jd
+        r = (
+            task_acceleration(x_des, dx_des, ddx_des, x, J @ dq, s.k_task_vector, s.xi_task_vector)
+            - Jd
+        )
         n = self._n
         if s.posture == "none" or self.model.fixed_foot:
             W = A if s.task_inverse == "inertia" else np.diag(s.task_weights or np.ones(n))

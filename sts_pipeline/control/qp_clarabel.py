@@ -89,9 +89,7 @@ class _Level:
         if self._solver is None:
             Ps, As = _dense_csc(self._n, self._n, upper=True), _dense_csc(self._rows, self._n)
             Ps.data, As.data = Pd, Ad
-            self._solver = self._clarabel.DefaultSolver(
-                Ps, q, As, b, self._cones, self._settings
-            )
+            self._solver = self._clarabel.DefaultSolver(Ps, q, As, b, self._cones, self._settings)
             assert self._solver.is_data_update_allowed()
         else:
             self._solver.update(P=Pd, q=q, A=Ad, b=b)

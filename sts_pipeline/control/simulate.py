@@ -47,7 +47,8 @@ class SimulationSettings:
     osc : controller gains and choices
     integrator : RK45 tolerances, output grid, divergence limit
     controller : "analytic" or "qp"
-    fast : use the numba fast path for the analytic controller (falls back to scipy)
+    fast : use the numba fast paths (analytic closed loop; the plant of the QP's hold intervals),
+        falling back to scipy
     t_end_s : requested end time; the trial's length caps it [s]
     qp : QP options (``sts_pipeline.control.qp.QpSettings``) for controller "qp"
     """
@@ -195,12 +196,19 @@ def simulate_trial(
 
         qps = settings.qp if settings.qp is not None else QpSettings()
         qpc = QpController(model=sim_model, reference=ref, settings=osc, contact=contact, qp=qps)
+        interval, path = None, "scipy-zoh"
+        if settings.fast:
+            from sts_pipeline.control import fast
+
+            if fast.supports_plant(contact):
+                interval = fast.held_interval(sim_model, contact, settings.integrator)
+                path = "fast-zoh"
         traj = integrate_zoh(
             control=qpc.torques, plant=plant, q0=q0, dq0=dq0, t_end_s=t_end,
             control_rate_hz=qps.control_rate_hz, settings=settings.integrator,
+            interval=interval,
         )  # fmt: skip
         qp_stats = qpc.statistics()
-        path = "scipy-zoh"
     else:
         raise ValueError(f"controller must be 'analytic' or 'qp', got {settings.controller!r}")
     wall = time.perf_counter() - wall

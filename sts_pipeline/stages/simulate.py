@@ -22,8 +22,10 @@ Approaches: ``one`` commands (x, y, phi4) (eq. 5.2), ``two`` commands (y, phi4)
 pendulum, appendix F; no posture control). Posture pseudo-inverses: ``none``,
 ``inertia`` (eq. 4.31), ``moore_penrose`` (eq. 4.32), ``general`` (eq. 4.33,
 tuned vector). Controllers: ``analytic`` (closed form; numba fast path by
-default) or ``qp`` (cvxpy + Clarabel, strict task/posture priority, optional
-torque and joint-angle limits, zero-order hold at --control-rate-hz). The gains
+default) or ``qp`` (strict task/posture priority, optional torque and joint-angle
+limits, zero-order hold at --control-rate-hz; --qp-backend clarabel: closed-form KKT
+or Clarabel's own API, default; cvxpy: the cvxpy definition; the hold intervals on
+the numba plant unless --no-fast). The gains
 (--k, --xi, --k-posture, --xi-posture) and the general pseudo-inverse (--general-inverse)
 default to thesis Table 5.1 (approach one, triple pendulum) and Table 5.2 (approach two),
 the posture target (--phi1-des-rad) to the trial's last foot angle; the workflow passes
@@ -58,6 +60,7 @@ import pandas as pd
 
 from sts_pipeline.control.integrate import IntegratorSettings
 from sts_pipeline.control.osc import APPROACHES, POSTURES, THESIS_GAINS, OscSettings
+from sts_pipeline.control.qp import BACKENDS
 from sts_pipeline.control.reference import (
     WINDOW_POST_S,
     WINDOW_PRE_S,
@@ -266,9 +269,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--fast",
         action=argparse.BooleanOptionalAction,
         default=True,
-        help="numba fast path for the analytic controller",
+        help="numba fast paths: the analytic closed loop, and the plant of the QP's "
+        "zero-order-hold intervals (same steps as scipy's RK45)",
     )
     q = parser.add_argument_group("QP controller")
+    q.add_argument(
+        "--qp-backend",
+        choices=BACKENDS,
+        default=BACKENDS[0],
+        help="how each control step's QP is solved: clarabel = closed-form KKT when no bound "
+        "is active, else Clarabel's own API with the data updated in place (default); cvxpy "
+        "= the cvxpy definition of the same problem (reference, ~30x slower); same result "
+        "to solver tolerance (docs/osc.md)",
+    )
     q.add_argument(
         "--control-rate-hz",
         type=float,
@@ -363,6 +376,7 @@ def settings_from_args(
             torque_limits_Nm_per_side=limits,
             angle_limits_rad=angles,
             angle_horizon_s=args.angle_horizon_s,
+            backend=args.qp_backend,
         )
     return SimulationSettings(
         osc=osc, integrator=integ, controller=args.controller, fast=args.fast,

@@ -3,6 +3,13 @@
 # report still runs. The simulated window (whole trial or the selected rise) comes from the
 # events JSON beside the sagittal table (docs/osc.md). The controller gains and the posture
 # target come from config simulate.gains / simulate.phi1_des_rad (thesis Tables 5.1, 5.2).
+# The QP runs (qp, qpweak, qplimit) use config simulate.qp.backend (default: the fast one).
+def qp_backend_option(wildcards):
+    if wildcards.controller == "analytic":
+        return ""
+    return f"--qp-backend {SIM['qp']['backend']}"
+
+
 SIMULATE_TABLE = LAYOUT.simulate(
     "{subject}", "{trial}", run_stem("{approach}", "{posture}", "{controller}")
 )
@@ -25,6 +32,7 @@ rule simulate:
     params:
         contact=contact_arg,
         controller=controller_options,
+        backend=qp_backend_option,
         gains=controller_gains,
         t_end=SIM["t_end_s"],
         lowpass=config["kinematics"]["lowpass_hz"],
@@ -32,6 +40,6 @@ rule simulate:
         "sts simulate --sagittal {input.sagittal:q} --events {input.events:q} "
         "--model {input.model:q} {params.contact} "
         "--invdyn {input.invdyn:q} --approach {wildcards.approach} "
-        "--posture {wildcards.posture} {params.controller} {params.gains} "
+        "--posture {wildcards.posture} {params.controller} {params.backend} {params.gains} "
         "--t-end-s {params.t_end} --out {output.table:q} --lowpass-hz {params.lowpass} "
         "--record-failure > {log:q} 2>&1"
