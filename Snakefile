@@ -24,6 +24,7 @@ include: "workflow/rules/model.smk"
 include: "workflow/rules/contact.smk"
 include: "workflow/rules/invdyn.smk"
 include: "workflow/rules/simulate.smk"
+include: "workflow/rules/whatif.smk"
 include: "workflow/rules/baseline.smk"
 include: "workflow/rules/report.smk"
 

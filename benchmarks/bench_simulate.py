@@ -1,7 +1,8 @@
 """Benchmark of ``sts simulate``'s core (prints figures; not a timed test).
 
     .venv/bin/python benchmarks/bench_simulate.py [--repeats 20] [--scipy-repeats 7]
-        [--batch 1000] [--no-qp] [--sagittal S --model M --contact C]
+        [--batch 1000] [--no-qp | --qp-only] [--sagittal S --model M --contact C
+        --lowpass-hz 3.5]
 
 On the exact-model demo trial (``demo_trial`` of ``tests/control_factory.py``,
 7 s, thesis tolerances rtol 1e-5 / atol 1e-9, 1 ms output):
@@ -16,7 +17,12 @@ On the exact-model demo trial (``demo_trial`` of ``tests/control_factory.py``,
    at one state of the run);
 3. every approach (one, two) x posture inverse (none, inertia, moore_penrose,
    general), both paths;
-4. one QP run (cvxpy + Clarabel at 1 kHz zero-order hold);
+4. (alone with ``--qp-only``) the workflow's three QP runs (no bounds; knee at 15 % of
+   Schultz et al.'s strength with the foot kept on the floor; knee angle >= 0) at 1 kHz
+   zero-order hold with both QP backends side by side (cvxpy definition vs closed-form
+   KKT + Clarabel's own API, both on the numba hold intervals), and the plain run as it
+   was (cvxpy + scipy hold intervals): whole-run wall time, per-step solve time (median,
+   p99, max), the trajectories' maximum difference;
 5. a batch of ``--batch`` fast-path simulations with gains perturbed by up to
    +-20 % (log-uniform), the wall time of the batch and per run.
 """
@@ -74,7 +80,7 @@ def _trial_from_files(args):
     sag = pd.read_parquet(args.sagittal)
     t = sag["time_s"].to_numpy(float)
     q = sag[[f"phi{i}_rad" for i in range(1, 5)]].to_numpy(float)
-    q, dq, ddq, _ = smooth_trial(t, q, {}, cutoff_hz=6.0)
+    q, dq, ddq, _ = smooth_trial(t, q, {}, cutoff_hz=args.lowpass_hz)
     return DemoTrial(model=FourLinkModel.from_json(args.model),
                      contact=GaussianContact.from_json(args.contact), time_s=t - t[0], q=q,
                      dq=dq, ddq=ddq)  # fmt: skip
@@ -120,12 +126,84 @@ def _svd_projector(J):
     return N @ N.T
 
 
+def _qp_run(demo, osc, backend, fast_hold, **qp):
+    r = _sim(demo, osc, controller="qp", fast=fast_hold,
+             qp=QpSettings(control_rate_hz=1000.0, backend=backend, **qp))  # fmt: skip
+    return r
+
+
+def _qp_line(name, r):
+    st = r.qp_stats
+    solve, step = st["solve_time_per_step_s"], st["step_time_per_step_s"]
+    ms = {k: 1e3 * v for k, v in solve.items()}
+    ms_step = {k: 1e3 * v for k, v in step.items()}
+    return (
+        f"    {name:34s} wall {r.wall_time_s:7.2f} s | solve/step median {ms['median']:.3f} "
+        f"p99 {ms['p99']:.3f} max {ms['max']:.2f} ms | whole step median "
+        f"{ms_step['median']:.3f} p99 {ms_step['p99']:.3f} ms | {st['n_steps']} steps, "
+        f"{st['n_closed_form']} closed form, {st['n_level1']} level 1, "
+        f"{st['n_torque_bound_active']} at a torque bound, max {st['max_iterations']} it."
+    )
+
+
+def _qp_section(demo, osc, analytic, ctl, integ, t_end) -> None:
+    """Section 4: the three workflow QP runs, cvxpy definition vs the fast backend."""
+    inf = float("inf")
+    free = (-inf, inf)
+    foot = ((float(demo.q[:, 0].min()) - 0.035, float(demo.q[:, 0].max()) + 0.035),)
+    runs = {
+        "qp (no bounds)": {},
+        "qpweak (knee 15 %)": {"torque_limits_Nm_per_side": (126.0, 24.0, inf),
+                               "angle_limits_rad": foot + (free,) * 3},
+        "qplimit (knee >= 0)": {"angle_limits_rad": (free, free, (0.0, inf), free)},
+    }  # fmt: skip
+    print(f"[4] QP at 1 kHz zero-order hold, approach one, inertia, {t_end:.2f} s; per-step "
+          "solve time = the QP levels of one step, whole step = with the model terms")  # fmt: skip
+    before = _qp_run(demo, osc, "cvxpy", False)
+    print(_qp_line("qp: cvxpy + scipy hold (was)", before))
+    for name, kw in runs.items():
+        ref = _qp_run(demo, osc, "cvxpy", True, **kw)
+        fast_run = _qp_run(demo, osc, "clarabel", True, **kw)
+        print(f"  {name}")
+        print(_qp_line("cvxpy + numba hold", ref))
+        print(_qp_line("clarabel + numba hold (default)", fast_run))
+        print(
+            f"    max |q_clarabel - q_cvxpy| = {np.abs(fast_run.q - ref.q).max():.2e} rad; "
+            f"wall-time ratio cvxpy/clarabel {ref.wall_time_s / fast_run.wall_time_s:.1f}x"
+        )
+        if not kw:
+            print(
+                f"    max |q_clarabel - q_(cvxpy, scipy hold)| = "
+                f"{np.abs(fast_run.q - before.q).max():.2e} rad; whole run "
+                f"{before.wall_time_s / fast_run.wall_time_s:.1f}x faster than before; "
+                f"max |q_qp - q_analytic (continuous)| = "
+                f"{np.abs(fast_run.q - analytic.q).max():.2e} rad"
+            )
+    z = integrate_zoh(control=ctl.torques, plant=plant_accelerations(demo.model, demo.contact),
+                      q0=demo.q[0], dq0=demo.dq[0], t_end_s=t_end, control_rate_hz=1000.0,
+                      settings=integ,
+                      interval=fast.held_interval(demo.model, demo.contact, integ))  # fmt: skip
+    r = _qp_run(demo, osc, "clarabel", True)
+    print(
+        f"    analytic controller under the same 1 kHz hold: {z.wall_time_s:.2f} s; "
+        f"max |q_qp - q_analytic_zoh| = {np.abs(r.q - z.q).max():.2e} rad (the hold itself "
+        f"moves the redundant joints by {np.abs(z.q - analytic.q).max():.2e} rad)"
+    )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=20)
     ap.add_argument("--scipy-repeats", type=int, default=7)
     ap.add_argument("--batch", type=int, default=1000)
     ap.add_argument("--no-qp", action="store_true")
+    ap.add_argument("--qp-only", action="store_true", help="section 4 only")
+    ap.add_argument(
+        "--lowpass-hz",
+        type=float,
+        default=6.0,
+        help="low-pass of a trial from files (sts simulate: 3.5)",
+    )
     ap.add_argument("--sagittal", default=None, help="use this trial instead of the demo")
     ap.add_argument("--model", default=None)
     ap.add_argument("--contact", default=None)
@@ -143,6 +221,11 @@ def main() -> None:
     osc = _osc(demo, "one", "inertia")
     ref = trial_reference(model=demo.model, time_s=demo.time_s, q=demo.q, dq=demo.dq,
                           ddq=demo.ddq, osc=osc)  # fmt: skip
+    if args.qp_only:
+        ctl = AnalyticController(model=demo.model, reference=ref, settings=osc,
+                                 contact=demo.contact)  # fmt: skip
+        _qp_section(demo, osc, _sim(demo, osc, fast=True), ctl, integ, t_end)
+        return
     wall = time.perf_counter()
     fast.integrate_fast(model=demo.model, reference=ref, osc=osc, q0=demo.q[0], dq0=demo.dq[0],
                         t_end_s=t_end, settings=integ)  # fmt: skip
@@ -193,25 +276,9 @@ def main() -> None:
                 f"{1e3 * np.abs(f.head - f.head_des)[:, 0].max():8.2f}"
             )
 
-    # 4. QP
+    # 4. QP: both backends side by side
     if not args.no_qp:
-        r = _sim(demo, osc, controller="qp", qp=QpSettings(control_rate_hz=1000.0))
-        st = r.qp_stats
-        print(
-            f"[4] QP (cvxpy + Clarabel, 1 kHz ZOH), approach one, inertia, {t_end:.2f} s: "
-            f"{r.wall_time_s:.2f} s wall ({st['n_steps']} QPs, {st['solve_time_s']:.2f} s in "
-            f"cvxpy/Clarabel, max {st['max_iterations']} iterations); "
-            f"max |q_qp - q_analytic (continuous)| = {np.abs(r.q - a.q).max():.2e} rad"
-        )
-        z = integrate_zoh(control=ctl.torques, plant=plant_accelerations(demo.model, demo.contact),
-                          q0=demo.q[0], dq0=demo.dq[0], t_end_s=t_end, control_rate_hz=1000.0,
-                          settings=integ)  # fmt: skip
-        print(
-            f"    analytic controller under the same 1 kHz hold: {z.wall_time_s:.2f} s; "
-            f"max |q_qp - q_analytic_zoh| = {np.abs(r.q - z.q).max():.2e} rad (the hold itself "
-            f"moves the redundant joints by {np.abs(z.q - a.q).max():.2e} rad)"
-        )
-
+        _qp_section(demo, osc, a, ctl, integ, t_end)
     # 5. batch with perturbed gains
     rng = np.random.default_rng(0)
     n_fail = 0

@@ -49,6 +49,7 @@ STAGES: list[tuple[str, str, str]] = [
         "sts_pipeline.stages.simulate",
         "OSC forward simulation (analytic or QP controller)",
     ),
+    ("whatif", "sts_pipeline.stages.whatif", "knee-strength what-if sweep (one QP run each)"),
     ("baseline", "sts_pipeline.stages.baseline", "Bezier dynamic-optimisation baseline"),
     ("report", "sts_pipeline.stages.report", "comparison report (HTML, figures, summary.csv)"),
 ]

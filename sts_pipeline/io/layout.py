@@ -82,6 +82,10 @@ class ResultsLayout:
     def baseline(self, subject: str, trial: str) -> Path:
         return self.root / "baseline" / subject / f"{trial}.parquet"
 
+    def whatif(self, subject: str, trial: str) -> Path:
+        """The knee-strength what-if table of a trial (``sts whatif``); JSON beside it."""
+        return self.root / "whatif" / subject / f"{trial}_knee.parquet"
+
     def report_dir(self) -> Path:
         return self.root / "report"
 

@@ -625,6 +625,7 @@ def provenance(ctx: Context) -> str:
 def section_bodies() -> dict[str, Callable[[Context], str]]:
     """Section id (``html.SECTIONS``) -> the function writing its body."""
     from sts_pipeline.report import run_sections as runs
+    from sts_pipeline.report import whatif
 
     return {
         "glance": glance,
@@ -637,7 +638,7 @@ def section_bodies() -> dict[str, Callable[[Context], str]]:
         "approach-two": lambda ctx: runs.approach(ctx, "two"),
         "torques": runs.torques,
         "sequences": runs.sequences,
-        "qp": runs.qp,
+        "qp": lambda ctx: runs.qp(ctx) + whatif.section(ctx),
         "triple": runs.triple,
         "baseline": runs.baseline,
         "comparison": comparison,

@@ -56,18 +56,8 @@ from dataclasses import asdict, replace
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
-from sts_pipeline.control.integrate import IntegratorSettings
-from sts_pipeline.control.osc import APPROACHES, POSTURES, THESIS_GAINS, OscSettings
-from sts_pipeline.control.qp import BACKENDS
-from sts_pipeline.control.reference import (
-    WINDOW_POST_S,
-    WINDOW_PRE_S,
-    SimulationWindow,
-    joint_samples,
-    simulation_window,
-)
+from sts_pipeline.control.osc import THESIS_GAINS
 from sts_pipeline.control.simulate import (
     SimulationResult,
     SimulationSettings,
@@ -80,46 +70,34 @@ from sts_pipeline.control.simulate import (
 )
 from sts_pipeline.dynamics.invdyn import modelled_force_torques
 from sts_pipeline.errors import InputError, SimulationError, check_options
-from sts_pipeline.io.layout import events_path, summary_path
+from sts_pipeline.io.layout import summary_path
 from sts_pipeline.io.torques import read_torque_reference
 from sts_pipeline.methods import Method, simulate_method
 from sts_pipeline.model.joints import JOINT_NAMES, SCHULTZ_STRENGTH_NM_PER_SIDE
-from sts_pipeline.signal import add_lowpass_argument
+from sts_pipeline.stages.simulation_inputs import (
+    add_controller_arguments,
+    add_integration_arguments,
+    add_qp_arguments,
+    add_trial_arguments,
+    integrator_settings,
+    osc_settings,
+    qp_settings,
+    read_trial,
+    trial_window,
+)
 
 log = logging.getLogger(__name__)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     io = parser.add_argument_group("inputs and output")
-    io.add_argument(
-        "--sagittal",
-        required=True,
-        type=Path,
-        help="sagittal/{subject}/{trial}.parquet (phi1..phi4 [+ rates, accelerations])",
-    )
-    io.add_argument("--model", required=True, type=Path, help="model/{subject}.json")
-    io.add_argument(
-        "--contact",
-        type=Path,
-        default=None,
-        help="contact/{subject}/gaussian.json; omitted: no chair force (Q = 0)",
-    )
+    add_trial_arguments(io)
     io.add_argument(
         "--invdyn",
         type=Path,
         default=None,
         help="invdyn/{subject}/{trial}.parquet for e2/e3 (default: e2 from the "
         "model's inverse dynamics of the reference, e3 skipped)",
-    )
-    add_lowpass_argument(
-        io, what="the task reference is built (as invdyn does, so e2/e3 compare one bandwidth)"
-    )
-    io.add_argument(
-        "--events",
-        type=Path,
-        default=None,
-        help="the trial's events JSON (rises, selected_rise; default: the .events.json beside "
-        "--sagittal, the whole trial when absent) for the simulated window",
     )
     io.add_argument(
         "--record-failure",
@@ -136,18 +114,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="output parquet; the JSON summary is written beside it (.json)",
     )
     c = parser.add_argument_group("controller (thesis Tables 5.1, 5.2)")
-    c.add_argument(
-        "--approach",
-        choices=APPROACHES,
-        default="one",
-        help="one: x, y, phi4 (eq. 5.2); two: y, phi4 (eq. 5.3); triple: fixed foot",
-    )
-    c.add_argument(
-        "--posture",
-        choices=POSTURES,
-        default="inertia",
-        help="posture pseudo-inverse: none, inertia (4.31), moore_penrose (4.32), general (4.33)",
-    )
+    add_controller_arguments(c)
     c.add_argument(
         "--controller",
         choices=("analytic", "qp"),
@@ -160,134 +127,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="controller part of the output name (default: controller, or "
         "'qpweak' with --torque-limit-scale); informational",
     )
-    c.add_argument(
-        "--k",
-        type=float,
-        nargs="+",
-        default=None,
-        help="task position gains K_t, one per task coordinate [1/s^2] (default: Table 5.1 "
-        "50 50 50 for approaches one and triple, Table 5.2 30 50 for two; workflow: config "
-        "simulate.gains.<approach>.k_task_1_s2)",
-    )
-    c.add_argument(
-        "--xi",
-        type=float,
-        nargs="+",
-        default=None,
-        help="task velocity gains Xi_t [1/s] (default: Table 5.1 20 20 20, Table 5.2 15 20; "
-        "workflow: config simulate.gains.<approach>.xi_task_1_s)",
-    )
-    c.add_argument(
-        "--k-posture",
-        type=float,
-        default=None,
-        help="posture gain k_posture of eq. 4.30 [1/s^2] (default: Table 5.1 100, Table 5.2 "
-        "150; 0 for the triple pendulum; workflow: simulate.gains.<approach>.k_posture_1_s2)",
-    )
-    c.add_argument(
-        "--xi-posture",
-        type=float,
-        default=None,
-        help="posture gain xi_posture of eq. 4.30 [1/s] (default: Table 5.1 70, Table 5.2 "
-        "140; 0 for the triple pendulum; workflow: simulate.gains.<approach>.xi_posture_1_s)",
-    )
-    c.add_argument(
-        "--general-inverse",
-        type=float,
-        nargs=4,
-        default=None,
-        help="general posture pseudo-inverse of eq. 4.33 (default: thesis 1 -0.1 0.1 0 for "
-        "approach one, 1 -0.3 0.1 0 for two; workflow: simulate.gains.<approach>."
-        "general_inverse)",
-    )
-    c.add_argument(
-        "--phi1-des-rad",
-        type=float,
-        default=None,
-        help="posture target foot angle phi1_des of eq. 4.30 [rad] (default: the last sample "
-        "of the simulated window; workflow: simulate.phi1_des_rad)",
-    )
-    c.add_argument(
-        "--task-inverse",
-        choices=("inertia", "weighted"),
-        default="inertia",
-        help="task pseudo-inverse: inertia (4.28) or weighted (4.29)",
-    )
-    c.add_argument(
-        "--task-weights",
-        type=float,
-        nargs=4,
-        default=None,
-        help="diagonal of W for --task-inverse weighted (default: identity)",
-    )
-    i = parser.add_argument_group("integration (thesis 4.5.3)")
-    i.add_argument(
-        "--t-end-s",
-        type=float,
-        default=7.0,
-        help="longest simulated duration from the window start, capped by the trial "
-        "(default %(default)s s)",
-    )
-    i.add_argument(
-        "--window",
-        choices=("auto", "whole"),
-        default="auto",
-        help="auto: the whole trial when its selected rise is the only rise in 0..t_end, "
-        "else a window around the selected rise (docs/osc.md); whole: always from the "
-        "first sample",
-    )
-    i.add_argument(
-        "--window-pre-s",
-        type=float,
-        default=WINDOW_PRE_S,
-        help="window start before the selected rise's start_s (default %(default)s s; also "
-        "capped by the trial start and the end of the previous sit-down)",
-    )
-    i.add_argument(
-        "--window-post-s",
-        type=float,
-        default=WINDOW_POST_S,
-        help="window end after the selected rise's standing_s (default %(default)s s; also "
-        "capped by --t-end-s, the next rise and the onset of the next sit-down)",
-    )
-    i.add_argument(
-        "--rtol", type=float, default=1e-5, help="RK45 relative tolerance (default %(default)s)"
-    )
-    i.add_argument(
-        "--atol", type=float, default=1e-9, help="RK45 absolute tolerance (default %(default)s)"
-    )
-    i.add_argument(
-        "--dt-out-s", type=float, default=1e-3, help="output grid (default %(default)s s)"
-    )
-    i.add_argument(
-        "--max-rate-rad-s",
-        type=float,
-        default=50.0,
-        help="a link rate beyond this is divergence (default %(default)s rad/s)",
-    )
-    i.add_argument(
-        "--fast",
-        action=argparse.BooleanOptionalAction,
-        default=True,
-        help="numba fast paths: the analytic closed loop, and the plant of the QP's "
-        "zero-order-hold intervals (same steps as scipy's RK45)",
-    )
+    add_integration_arguments(parser.add_argument_group("integration (thesis 4.5.3)"))
     q = parser.add_argument_group("QP controller")
-    q.add_argument(
-        "--qp-backend",
-        choices=BACKENDS,
-        default=BACKENDS[0],
-        help="how each control step's QP is solved: clarabel = closed-form KKT when no bound "
-        "is active, else Clarabel's own API with the data updated in place (default); cvxpy "
-        "= the cvxpy definition of the same problem (reference, ~30x slower); same result "
-        "to solver tolerance (docs/osc.md)",
-    )
-    q.add_argument(
-        "--control-rate-hz",
-        type=float,
-        default=1000.0,
-        help="zero-order-hold control rate (default %(default)s Hz)",
-    )
+    add_qp_arguments(q)
     q.add_argument(
         "--torque-limit-scale",
         type=float,
@@ -309,20 +151,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "leaves that side unbounded (argparse would read -inf as an option), e.g. "
         "'nan nan nan nan 0 nan nan nan' keeps the knee out of hyperextension",
     )
-    q.add_argument(
-        "--foot-angle-margin-rad",
-        type=float,
-        default=0.035,
-        help="with torque limits and no --angle-limits, keep the toe angle phi1 within its "
-        "measured range +- this margin (the foot stays on the floor; without it a bounded "
-        "ankle lets the light foot link spin); negative: off (default %(default)s rad)",
-    )
-    q.add_argument(
-        "--angle-horizon-s",
-        type=float,
-        default=0.05,
-        help="look-ahead of the angle limits (default %(default)s s)",
-    )
 
 
 def settings_from_args(
@@ -332,28 +160,9 @@ def settings_from_args(
     phi1_range: tuple[float, float] | None = None,
 ) -> SimulationSettings:
     """SimulationSettings from the command line (defaults: thesis)."""
-    posture = "none" if args.approach == "triple" else args.posture
-    if args.approach == "triple" and args.posture != "none":
-        log.info("triple pendulum: no posture control (posture 'none')")
-    osc = OscSettings.thesis_defaults(
-        approach=args.approach,
-        posture=posture,
-        phi1_des_rad=phi1_des_rad if args.phi1_des_rad is None else args.phi1_des_rad,
-        k_task_1_s2=None if args.k is None else tuple(args.k),
-        xi_task_1_s=None if args.xi is None else tuple(args.xi),
-        k_posture_1_s2=args.k_posture,
-        xi_posture_1_s=args.xi_posture,
-        general_inverse=None if args.general_inverse is None else tuple(args.general_inverse),
-        task_inverse=args.task_inverse,
-        task_weights=None if args.task_weights is None else tuple(args.task_weights),
-    )
-    integ = IntegratorSettings(
-        rtol=args.rtol, atol=args.atol, dt_out_s=args.dt_out_s, max_rate_rad_s=args.max_rate_rad_s
-    )
+    osc = osc_settings(args, phi1_des_rad=phi1_des_rad)
     qp = None
     if args.controller == "qp":
-        from sts_pipeline.control.qp import QpSettings
-
         limits = None
         if args.torque_limit_scale is not None:
             limits = tuple(
@@ -366,95 +175,14 @@ def settings_from_args(
             lo = [-np.inf if np.isnan(a[2 * k]) else a[2 * k] for k in range(4)]
             hi = [np.inf if np.isnan(a[2 * k + 1]) else a[2 * k + 1] for k in range(4)]
             angles = tuple(zip(lo, hi, strict=True))
-        elif limits is not None and args.foot_angle_margin_rad >= 0 and phi1_range is not None:
-            # foot on the floor: the toe angle stays in its measured range (+- margin)
-            m = args.foot_angle_margin_rad
-            inf = float("inf")
-            angles = ((phi1_range[0] - m, phi1_range[1] + m),) + ((-inf, inf),) * 3
-        qp = QpSettings(
-            control_rate_hz=args.control_rate_hz,
-            torque_limits_Nm_per_side=limits,
-            angle_limits_rad=angles,
-            angle_horizon_s=args.angle_horizon_s,
-            backend=args.qp_backend,
-        )
-    return SimulationSettings(
-        osc=osc, integrator=integ, controller=args.controller, fast=args.fast,
-        t_end_s=args.t_end_s, qp=qp,
-    )  # fmt: skip
-
-
-def _read_inputs(args):
-    from sts_pipeline.io.files import read_parquet
-    from sts_pipeline.model import FourLinkModel
-
-    angles = [f"phi{i}_rad" for i in range(1, 5)]
-    sag = read_parquet(args.sagittal, columns=["time_s", *angles])
-    t = sag["time_s"].to_numpy(float)
-    q = sag[angles].to_numpy(float)
-    if len(t) < 6 or np.any(np.diff(t) <= 0) or not np.all(np.isfinite(q)):
-        raise InputError(args.sagittal, "phi1..phi4 must be finite on >= 6 increasing samples")
-    rates = [f"dphi{i}_rad_s" for i in range(1, 5)]
-    accs = [f"ddphi{i}_rad_s2" for i in range(1, 5)]
-    if args.lowpass_hz > 0:
-        # the invdyn stage's smoothing, so the reference and e2/e3 share one bandwidth
-        from sts_pipeline.signal import smooth_trial
-
-        try:
-            q, dq, ddq, _ = smooth_trial(t, q, {}, cutoff_hz=args.lowpass_hz)
-        except ValueError as exc:
-            raise InputError(args.sagittal, str(exc)) from None
-    else:
-        have = all(c in sag.columns for c in rates + accs)
-        q, dq, ddq = joint_samples(
-            t,
-            q,
-            sag[rates].to_numpy(float) if have else None,
-            sag[accs].to_numpy(float) if have else None,
-        )
-    model = FourLinkModel.from_json(args.model)
-    contact = None
-    if args.contact is not None:
-        from sts_pipeline.model.contact_laws import GaussianContact
-
-        contact = GaussianContact.from_json(args.contact)
-        if contact.geometry is None and model.contact_geometry is None:
-            raise InputError(args.contact, "no contact_geometry in the contact or model file")
-    return sag, t, q, dq, ddq, model, contact
-
-
-def _window(args, sag: pd.DataFrame, t: np.ndarray) -> tuple[SimulationWindow, Path | None]:
-    """The simulated window from the events JSON (contracts "sagittal"), or the whole trial.
-
-    Returns the window and the events file it was read from (None when none was read).
-    """
-    from sts_pipeline.io.files import read_json
-
-    events_file = Path(args.events) if args.events is not None else events_path(args.sagittal)
-    rises = selected = None
-    read = None
-    if args.window == "auto":
-        if args.events is None and not events_file.is_file():
-            log.warning("no events file %s: simulating from the first sample", events_file)
-        else:
-            events = read_json(events_file)
-            read = events_file
-            rises, selected = events.get("rises"), events.get("selected_rise", 0)
-            if not isinstance(rises, list) or not all(
-                isinstance(r, dict) and "start_s" in r and "standing_s" in r for r in rises
-            ):
-                raise InputError(events_file, "'rises' must be a list of {start_s, standing_s}")
-    hip_y = sag["hip_y_m"].to_numpy(float) if "hip_y_m" in sag.columns else None
-    try:
-        window = simulation_window(
-            time_s=t, rises=rises, selected=selected, t_end_s=args.t_end_s,
-            pre_s=args.window_pre_s, post_s=args.window_post_s, hip_y_m=hip_y,
+        qp = qp_settings(
+            args, torque_limits_Nm_per_side=limits, angle_limits_rad=angles,
+            phi1_range=phi1_range,
         )  # fmt: skip
-    except ValueError as exc:
-        raise InputError(events_file, str(exc)) from None
-    if args.window == "whole":
-        window = replace(window, mode="whole_trial", caps=(), reason="--window whole")
-    return window, read
+    return SimulationSettings(
+        osc=osc, integrator=integrator_settings(args), controller=args.controller,
+        fast=args.fast, t_end_s=args.t_end_s, qp=qp,
+    )  # fmt: skip
 
 
 def run(args: argparse.Namespace) -> None:
@@ -466,10 +194,10 @@ def run(args: argparse.Namespace) -> None:
         non_negative=("lowpass_hz", "window_pre_s", "window_post_s", "angle_horizon_s",
                       "torque_limit_scale"),
     )  # fmt: skip
-    sag, t_all, q_all, dq_all, ddq_all, model, contact = _read_inputs(args)
+    sag, t_all, q_all, dq_all, ddq_all, model, contact = read_trial(args)
     if args.invdyn is not None:  # a missing or unreadable file fails before the simulation
         read_parquet(args.invdyn, columns=["time_s"])
-    window, events_file = _window(args, sag, t_all)
+    window, events_file = trial_window(args, sag, t_all)
     keep = (t_all >= window.start_s - 1e-9) & (t_all <= window.end_s + 1e-9)
     t, q, dq, ddq = t_all[keep], q_all[keep], dq_all[keep], ddq_all[keep]
     log.info(

@@ -102,6 +102,17 @@ def all_simulations(wildcards=None):
     ]
 
 
+def all_whatifs(wildcards=None):
+    """The knee-strength sweep of every simulated trial (none without QP or strengths)."""
+    if not (SIM["qp"]["enabled"] and SIM["qp"]["knee_strength_sweep"]):
+        return []
+    return [
+        path(summary_path(LAYOUT.whatif(subject, trial)))
+        for subject in config["subjects"]
+        for trial in simulate_trials(subject)
+    ]
+
+
 def all_baselines(wildcards=None):
     if not config["baseline"]["enabled"]:
         return []
@@ -202,7 +213,7 @@ def results_root(wildcards):
 def report_inputs(wildcards=None):
     """Every file the report reads (it reads the results tree, never the config): per trial
     the ingest meta, sagittal table and events, invdyn table and summary; per subject the model
-    and the contact fits; every simulate and baseline table and summary."""
+    and the contact fits; every simulate, baseline and what-if table and summary."""
     files = []
     for subject, cfg in config["subjects"].items():
         files.append(LAYOUT.model(subject))
@@ -221,6 +232,6 @@ def report_inputs(wildcards=None):
                 inv,
                 summary_path(inv),
             ]
-    runs = [*all_simulations(), *all_baselines()]
+    runs = [*all_simulations(), *all_baselines(), *all_whatifs()]
     files += [p for run in runs for p in (run, os.path.splitext(run)[0] + ".parquet")]
     return [path(f) for f in files]

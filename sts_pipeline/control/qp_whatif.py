@@ -1,0 +1,108 @@
+"""Knee-strength what-if sweep: the QP run of one trial over a list of knee strengths.
+
+Thesis 5.1 weakens the knee to ask whether the model still rises. Each sweep point is the
+QP controller (strict task/posture priority) with the knee torque bounded by a fraction of
+Schultz et al.'s knee strength (160 N m per side), the hip by ``hip_strength`` x 126 N m and
+the ankle free, as the workflow's ``qpweak`` run. The outcome of a point:
+
+* ``head_lag_max_m``: the largest head position error ``||(x, y) - (x, y)_des||`` over the
+  run [m] (the task's lag behind its reference once the knee saturates);
+* ``peak_knee_torque_Nm_per_side``: the largest |tau_knee| per side [N m];
+* ``stands``: the run reached its end without diverging and the head ends within
+  ``stand_tolerance_m`` below its desired final height (a model that does not rise, or
+  sinks back, ends far below);
+* the QP's counts: steps with the knee (or another bound) saturated, level-1 steps.
+
+A diverging run is an outcome (``success`` false, ``stands`` false, the failure time), not
+an error. Pure core: no paths, no config.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from sts_pipeline.control.simulate import SimulationSettings, simulate_trial
+from sts_pipeline.errors import SimulationError
+from sts_pipeline.model.joints import SCHULTZ_STRENGTH_NM_PER_SIDE
+
+STAND_TOLERANCE_M = 0.05
+
+
+@dataclass(frozen=True, kw_only=True)
+class WhatIfOutcome:
+    """One sweep point (module doc); None where a failed run has no value."""
+
+    knee_strength: float
+    knee_limit_Nm_per_side: float
+    success: bool
+    stands: bool
+    head_lag_max_m: float | None
+    head_height_end_error_m: float | None
+    peak_knee_torque_Nm_per_side: float | None
+    n_bound_active: int | None
+    n_level1: int | None
+    failure_time_s: float | None
+    message: str
+    wall_time_s: float
+
+
+def knee_strength_sweep(
+    *,
+    model,
+    contact,
+    time_s: np.ndarray,
+    q: np.ndarray,
+    dq: np.ndarray,
+    ddq: np.ndarray,
+    settings: SimulationSettings,
+    strengths: Sequence[float],
+    hip_strength: float = 1.0,
+    stand_tolerance_m: float = STAND_TOLERANCE_M,
+    progress: Callable[[WhatIfOutcome], None] | None = None,
+) -> list[WhatIfOutcome]:
+    """Run the QP of ``settings`` once per knee strength (fractions of 160 N m per side).
+
+    ``settings.qp`` gives everything but the torque limits (backend, rate, angle limits such
+    as the foot's). ``progress`` is called after every point.
+    """
+    if settings.qp is None:
+        raise ValueError("the what-if needs QP settings (settings.qp)")
+    hip = hip_strength * SCHULTZ_STRENGTH_NM_PER_SIDE["hip"]
+    out = []
+    for s in strengths:
+        knee = float(s) * SCHULTZ_STRENGTH_NM_PER_SIDE["knee"]
+        qp = replace(settings.qp, torque_limits_Nm_per_side=(hip, knee, float("inf")))
+        run = replace(settings, controller="qp", qp=qp)
+        wall = time.perf_counter()
+        try:
+            r = simulate_trial(model=model, contact=contact, time_s=time_s, q=q, dq=dq,
+                               ddq=ddq, settings=run)  # fmt: skip
+        except SimulationError as exc:
+            t_fail = None if exc.time_s is None else float(time_s[0] + exc.time_s)
+            outcome = WhatIfOutcome(
+                knee_strength=float(s), knee_limit_Nm_per_side=knee, success=False,
+                stands=False, head_lag_max_m=None, head_height_end_error_m=None,
+                peak_knee_torque_Nm_per_side=None, n_bound_active=None, n_level1=None,
+                failure_time_s=t_fail, message=exc.message,
+                wall_time_s=time.perf_counter() - wall,
+            )  # fmt: skip
+        else:
+            lag = np.hypot(*(r.head[:, :2] - r.head_des[:, :2]).T)
+            end_err = float(r.head_des[-1, 1] - r.head[-1, 1])  # > 0: below the target
+            outcome = WhatIfOutcome(
+                knee_strength=float(s), knee_limit_Nm_per_side=knee, success=True,
+                stands=bool(end_err <= stand_tolerance_m), head_lag_max_m=float(lag.max()),
+                head_height_end_error_m=end_err,
+                peak_knee_torque_Nm_per_side=float(np.nanmax(np.abs(r.tau[:, 1]))),
+                n_bound_active=int(r.qp_stats["n_torque_bound_active"]),
+                n_level1=int(r.qp_stats["n_level1"]), failure_time_s=None,
+                message=r.trajectory.message, wall_time_s=time.perf_counter() - wall,
+            )  # fmt: skip
+        out.append(outcome)
+        if progress is not None:
+            progress(outcome)
+    return out

@@ -1,0 +1,99 @@
+"""The knee-strength what-if sweep on the page: a table and the curve (``sts whatif`` output).
+
+For every simulated trial with a sweep table (``ResultsLayout.whatif``) the QP section gets
+the outcome per knee strength and a figure: head lag and peak knee torque over the knee
+strength, stands / does not stand / diverged marked. A trial without a sweep adds nothing.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from sts_pipeline.model.joints import SCHULTZ_STRENGTH_NM_PER_SIDE
+from sts_pipeline.report.context import Context
+from sts_pipeline.report.html import esc, fmt, table
+
+COLUMNS = ("knee_strength", "knee_limit_Nm_per_side", "success", "stands", "head_lag_max_m",
+           "peak_knee_torque_Nm_per_side", "n_bound_active", "n_level1", "wall_time_s")  # fmt: skip
+
+
+def sweep_curve(sweep: pd.DataFrame, path: Path) -> None:
+    """Head lag [mm] and peak |tau_knee| [N m/side] over the knee strength [% of 160 N m]."""
+    from sts_pipeline.report import figures as rf  # matplotlib on the Agg backend
+
+    fig, axes = rf._new(1, 2, width=11.0, row_height=3.2)
+    pct = 100 * sweep["knee_strength"].to_numpy(float)
+    stands = sweep["stands"].to_numpy(bool)
+    failed = ~sweep["success"].to_numpy(bool)
+    with rf.plt.rc_context(rf.STYLE):
+        lag, ax = 1e3 * sweep["head_lag_max_m"].to_numpy(float), axes[0, 0]
+        ax.plot(pct, lag, color="0.5", lw=1.0, zorder=1)
+        ax.scatter(pct[stands], lag[stands], color="tab:green", label="stands", zorder=2)
+        ax.scatter(pct[~stands & ~failed], lag[~stands & ~failed], color="tab:red",
+                   marker="x", label="does not stand", zorder=2)  # fmt: skip
+        for p in pct[failed]:
+            ax.axvline(p, color="tab:red", ls=":", lw=1.0)
+        ax.set(xlabel="knee strength [% of 160 N·m]", ylabel="max head lag [mm]",
+               title="task lag")  # fmt: skip
+        ax.legend(fontsize=8)
+        tau, ax = sweep["peak_knee_torque_Nm_per_side"].to_numpy(float), axes[0, 1]
+        ax.plot(pct, tau, "o-", color="tab:blue", label="peak |τ_knee|")
+        grid = np.linspace(0, max(pct.max(), 1.0), 50)
+        ax.plot(grid, grid / 100 * SCHULTZ_STRENGTH_NM_PER_SIDE["knee"], ls=":",
+                color="tab:red", label="the bound")  # fmt: skip
+        ax.set(xlabel="knee strength [% of 160 N·m]", ylabel="N·m per side",
+               title="peak knee torque")  # fmt: skip
+        ax.legend(fontsize=8)
+    rf._save(fig, path)
+
+
+def _row(r: pd.Series) -> list:
+    state = "stands" if r["stands"] else ("does not stand" if r["success"] else "diverged")
+    lag = r["head_lag_max_m"]
+    return [
+        f"{fmt(100 * float(r['knee_strength']))} %",
+        fmt(float(r["knee_limit_Nm_per_side"])),
+        state,
+        "–" if pd.isna(lag) else fmt(1e3 * float(lag)),
+        fmt(
+            None
+            if pd.isna(r["peak_knee_torque_Nm_per_side"])
+            else float(r["peak_knee_torque_Nm_per_side"])
+        ),  # fmt: skip
+        "–" if pd.isna(r["n_bound_active"]) else str(int(r["n_bound_active"])),
+        fmt(float(r["wall_time_s"])),
+    ]
+
+
+def section(ctx: Context) -> str:
+    """The sweep of every simulated trial that has one ("" when none has)."""
+    parts = []
+    for s, tname, _ in ctx.simulated_trials():
+        file = ctx.results.layout.whatif(s.name, tname)
+        sweep = ctx.results.table(file, required=COLUMNS)
+        if sweep is None or sweep.empty:
+            continue
+        weakest = sweep.loc[sweep["stands"].astype(bool), "knee_strength"]
+        verdict = (
+            f"the model still stands with the knee at {fmt(100 * float(weakest.min()))} % "
+            "of 160 N·m" if len(weakest) else "the model stands at none of these strengths"
+        )  # fmt: skip
+        parts.append(
+            f"<h3>{esc(s.name)} / {esc(tname)}: knee-strength sweep</h3><p>One QP run per "
+            f"knee strength (hip 126 N·m per side, ankle free): {esc(verdict)}.</p>"
+        )
+        parts.append(table(
+            ["knee strength", "bound [N·m/side]", "outcome", "max head lag [mm]",
+             "peak |τ_knee| [N·m/side]", "steps at a bound", "run [s]"],
+            [_row(r) for _, r in sweep.iterrows()],
+        ))  # fmt: skip
+        parts.append(ctx.fig(
+            f"{s.name}_{tname}_whatif_knee.png",
+            "Knee-strength what-if: the head's lag behind its reference and the peak knee "
+            "torque over the knee's strength; dotted red: the bound.",
+            lambda p, sw=sweep: sweep_curve(sw, p),
+        ))  # fmt: skip
+    return "".join(parts)

@@ -1,0 +1,174 @@
+"""Knee-strength what-if sweep of one trial (thesis 5.1), one QP run per strength.
+
+Reads what ``sts simulate`` reads (``--sagittal``, ``--events``, ``--model``,
+``--contact``; the same reference, window, gains and integration options) and runs the
+QP controller (strict task/posture priority, approach and posture pseudo-inverse as
+given, default one / inertia) once per entry of ``--knee-strengths``: the knee torque
+bounded by that fraction of Schultz et al.'s 160 N m per side, the hip by
+``--hip-strength`` x 126 N m, the ankle free, the foot kept on the floor as in
+``sts simulate`` (--foot-angle-margin-rad); the fast QP backend by default.
+
+Writes ``--out`` (parquet, one row per strength: knee_strength,
+knee_limit_Nm_per_side, success, stands, head_lag_max_m, head_height_end_error_m,
+peak_knee_torque_Nm_per_side, n_bound_active, n_level1, failure_time_s, message,
+wall_time_s) and a JSON beside it (the strengths, the stand tolerance, the settings,
+the trial window, the wall time, provenance). "stands": the run reached its end and the
+head ended at most --stand-tolerance-m below its desired final height; a diverging run
+is a row with success false, not an error (docs/osc.md, "Knee-strength sweep").
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import time
+from dataclasses import asdict
+from pathlib import Path
+
+import pandas as pd
+
+from sts_pipeline.control.qp_whatif import STAND_TOLERANCE_M, WhatIfOutcome, knee_strength_sweep
+from sts_pipeline.control.simulate import SimulationSettings
+from sts_pipeline.errors import InputError, check_options
+from sts_pipeline.io.layout import summary_path
+from sts_pipeline.model.joints import SCHULTZ_STRENGTH_NM_PER_SIDE
+from sts_pipeline.stages.simulation_inputs import (
+    add_controller_arguments,
+    add_integration_arguments,
+    add_qp_arguments,
+    add_trial_arguments,
+    integrator_settings,
+    osc_settings,
+    qp_settings,
+    read_trial,
+    trial_window,
+)
+
+log = logging.getLogger(__name__)
+
+DEFAULT_STRENGTHS = (0.05, 0.10, 0.15, 0.20, 0.25, 0.30, 0.35, 0.40, 0.45, 0.50)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    io = parser.add_argument_group("inputs and output")
+    add_trial_arguments(io)
+    io.add_argument(
+        "--out",
+        required=True,
+        type=Path,
+        help="output parquet (one row per strength); the JSON summary is written beside it",
+    )
+    w = parser.add_argument_group("what-if")
+    w.add_argument(
+        "--knee-strengths",
+        type=float,
+        nargs="+",
+        default=list(DEFAULT_STRENGTHS),
+        metavar="FRACTION",
+        help="knee strengths as fractions of Schultz et al.'s 160 N m per side, one run "
+        "each (default: 0.05 to 0.5 in steps of 0.05; workflow: whatif.knee_strengths)",
+    )
+    w.add_argument(
+        "--hip-strength",
+        type=float,
+        default=1.0,
+        help="hip bound as a fraction of 126 N m per side (default %(default)s; the ankle is "
+        "free, so that only the knee is weakened)",
+    )
+    w.add_argument(
+        "--stand-tolerance-m",
+        type=float,
+        default=STAND_TOLERANCE_M,
+        help="'stands': the head ends at most this far below its desired final height "
+        "(default %(default)s m)",
+    )
+    add_controller_arguments(parser.add_argument_group("controller (thesis Tables 5.1, 5.2)"))
+    add_integration_arguments(parser.add_argument_group("integration (thesis 4.5.3)"))
+    add_qp_arguments(parser.add_argument_group("QP controller"))
+
+
+def outcome_table(outcomes: list[WhatIfOutcome]) -> pd.DataFrame:
+    """One row per strength (the columns of the module doc)."""
+    return pd.DataFrame([asdict(o) for o in outcomes])
+
+
+def run(args: argparse.Namespace) -> None:
+    from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance
+
+    check_options(
+        args,
+        positive=("t_end_s", "rtol", "atol", "dt_out_s", "max_rate_rad_s", "control_rate_hz",
+                  "knee_strengths", "hip_strength"),
+        non_negative=("lowpass_hz", "window_pre_s", "window_post_s", "angle_horizon_s",
+                      "stand_tolerance_m"),
+    )  # fmt: skip
+    sag, t_all, q_all, dq_all, ddq_all, model, contact = read_trial(args)
+    window, events_file = trial_window(args, sag, t_all)
+    keep = (t_all >= window.start_s - 1e-9) & (t_all <= window.end_s + 1e-9)
+    t, q, dq, ddq = t_all[keep], q_all[keep], dq_all[keep], ddq_all[keep]
+    hip = args.hip_strength * SCHULTZ_STRENGTH_NM_PER_SIDE["hip"]
+    try:
+        qp = qp_settings(
+            args, torque_limits_Nm_per_side=(hip, SCHULTZ_STRENGTH_NM_PER_SIDE["knee"],
+                                             float("inf")),
+            angle_limits_rad=None, phi1_range=(float(q[:, 0].min()), float(q[:, 0].max())),
+        )  # fmt: skip
+        settings = SimulationSettings(
+            osc=osc_settings(args, phi1_des_rad=float(q[-1, 0])),
+            integrator=integrator_settings(args), controller="qp", fast=args.fast,
+            t_end_s=args.t_end_s, qp=qp,
+        )  # fmt: skip
+    except ValueError as exc:  # inconsistent controller options (gain counts, weights)
+        raise InputError(None, str(exc)) from None
+    n = len(args.knee_strengths)
+    log.info("what-if %s: %d knee strengths, QP backend %s, window %.3f..%.3f s",
+             args.sagittal, n, qp.backend, window.start_s, window.end_s)  # fmt: skip
+    done = []
+
+    def progress(o: WhatIfOutcome) -> None:
+        done.append(o)
+        state = "stands" if o.stands else ("does not stand" if o.success else "diverged")
+        lag = "-" if o.head_lag_max_m is None else f"{1e3 * o.head_lag_max_m:.1f} mm"
+        log.info("  %d/%d knee %.0f %% (%.1f N m): %s, head lag %s, %.2f s", len(done), n,
+                 100 * o.knee_strength, o.knee_limit_Nm_per_side, state, lag,
+                 o.wall_time_s)  # fmt: skip
+
+    wall = time.perf_counter()
+    outcomes = knee_strength_sweep(
+        model=model, contact=contact, time_s=t, q=q, dq=dq, ddq=ddq, settings=settings,
+        strengths=args.knee_strengths, hip_strength=args.hip_strength,
+        stand_tolerance_m=args.stand_tolerance_m, progress=progress,
+    )  # fmt: skip
+    wall = time.perf_counter() - wall
+    table = outcome_table(outcomes)
+    summary = {
+        "what": "knee-strength what-if: QP run per knee strength (fractions of 160 N m per "
+        "side), hip at hip_strength x 126 N m, ankle free",
+        "approach": settings.osc.approach,
+        "posture": settings.osc.posture,
+        "knee_strengths": [float(s) for s in args.knee_strengths],
+        "hip_strength": args.hip_strength,
+        "stand_tolerance_m": args.stand_tolerance_m,
+        "n_stands": int(table["stands"].sum()),
+        "weakest_standing": (
+            float(table.loc[table["stands"], "knee_strength"].min())
+            if table["stands"].any()
+            else None
+        ),  # fmt: skip
+        "wall_time_s": wall,
+        "window_s": window.to_json_dict(),
+        "settings": {
+            "osc": asdict(settings.osc),
+            "integrator": asdict(settings.integrator),
+            "qp": asdict(settings.qp),
+            "fast": settings.fast,
+            "t_end_s": settings.t_end_s,
+        },  # fmt: skip
+    }
+    inputs = [p for p in (args.sagittal, events_file, args.model, args.contact) if p is not None]
+    summary["provenance"] = provenance(inputs)
+    out = Path(args.out)
+    with AtomicGroup() as group:
+        table.to_parquet(group.path(out), index=False)
+        group.path(summary_path(out)).write_text(dumps_json(summary))
+    log.info("wrote %s: %d strengths, %d stand, %.2f s wall", out, n, summary["n_stands"], wall)

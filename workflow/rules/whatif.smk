@@ -1,0 +1,45 @@
+# Knee-strength what-if sweep (thesis 5.1): one `sts whatif` per simulated trial runs the QP
+# (approach one, inertia posture, the config's gains) once per strength of
+# simulate.qp.knee_strength_sweep and writes one row per strength (docs/osc.md). An empty
+# list (or simulate.qp.enabled false) runs no sweep.
+import types
+
+WHATIF_TABLE = LAYOUT.whatif("{subject}", "{trial}")
+
+
+def whatif_gains(wildcards):
+    """The approach-one / inertia gains and posture target of the simulate runs."""
+    return controller_gains(types.SimpleNamespace(approach="one", posture="inertia"))
+
+
+def whatif_strengths(wildcards):
+    return " ".join(str(s) for s in SIM["qp"]["knee_strength_sweep"])
+
+
+rule whatif:
+    input:
+        sagittal=path(LAYOUT.sagittal("{subject}", "{trial}")),
+        events=path(LAYOUT.events("{subject}", "{trial}")),
+        model=path(LAYOUT.model("{subject}")),
+        contact=contact_input,
+    output:
+        table=path(WHATIF_TABLE),
+        summary=path(summary_path(WHATIF_TABLE)),
+    log:
+        "logs/whatif/{subject}/{trial}.log",
+    conda:
+        "../envs/sts.yaml"
+    params:
+        contact=contact_arg,
+        gains=whatif_gains,
+        strengths=whatif_strengths,
+        rate=SIM["qp"]["control_rate_hz"],
+        backend=SIM["qp"]["backend"],
+        t_end=SIM["t_end_s"],
+        lowpass=config["kinematics"]["lowpass_hz"],
+    shell:
+        "sts whatif --sagittal {input.sagittal:q} --events {input.events:q} "
+        "--model {input.model:q} {params.contact} --approach one --posture inertia "
+        "{params.gains} --knee-strengths {params.strengths} --control-rate-hz {params.rate} "
+        "--qp-backend {params.backend} --t-end-s {params.t_end} "
+        "--lowpass-hz {params.lowpass} --out {output.table:q} > {log:q} 2>&1"
