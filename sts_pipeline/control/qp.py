@@ -54,6 +54,8 @@ import numpy as np
 from sts_pipeline.control.osc import (
     OscSettings,
     SingularConfigurationError,
+    _mass_matrix_inverse,
+    _symmetric_inverse,
     posture_acceleration,
     posture_pseudo_inverse,
     task_acceleration,
@@ -337,8 +339,9 @@ class QpController:
         J, Jd = Jt3[self._rows], Jd3[self._rows]
         x = head_pose(self._params, q)[self._rows]
         x_des, dx_des, ddx_des = self.reference.task(t)
-        sv = np.linalg.svd(J, compute_uv=False)
-        if sv[-1] <= 1e-8 * sv[0]:
+        # s_min(J) <= 1e-8 s_max(J), from the eigenvalues of J J^T (one numba LAPACK call)
+        _, e_min, e_max = _symmetric_inverse(J @ J.T)
+        if not e_min > 1e-16 * e_max:
             raise SingularConfigurationError("singular task Jacobian")
         r = (
             task_acceleration(x_des, dx_des, ddx_des, x, J @ dq, s.k_task_vector, s.xi_task_vector)
@@ -350,7 +353,8 @@ class QpController:
             Wsec, c = np.linalg.cholesky(W[:n, :n]).T, np.zeros(n)
         else:
             ddxp = posture_acceleration(q[0], dq[0], s)
-            Wsec, c = np.eye(n), posture_pseudo_inverse(A, s) * ddxp
+            A_inv = _mass_matrix_inverse(A)
+            Wsec, c = np.eye(n), posture_pseudo_inverse(A, s, A_inv=A_inv) * ddxp
         lo = hi = np.zeros(0)
         if self._angles:
             h = self.qp.angle_horizon_s

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
+from numba import njit
 
 from sts_pipeline.control.qp import LevelSolution, QpStructure, StepData
 
@@ -59,6 +60,20 @@ def _upper_data(M: np.ndarray) -> np.ndarray:
     """The CSC data vector of the upper triangle of M in the pattern of ``_dense_csc(upper)``."""
     n = M.shape[0]
     return np.concatenate([M[: j + 1, j] for j in range(n)])
+
+
+@njit(cache=True)
+def _kkt_solve(H, f, J, rhs):
+    """ddq of ``[[H, J^T], [J, 0]] [ddq; -lambda] = [-f; rhs]`` (one numba LAPACK call)."""
+    n, m = H.shape[0], J.shape[0]
+    K = np.zeros((n + m, n + m))
+    b = np.empty(n + m)
+    K[:n, :n] = H
+    K[:n, n:] = J.T
+    K[n:, :n] = J
+    b[:n] = -f
+    b[n:] = rhs
+    return np.linalg.solve(K, b)[:n]
 
 
 class _Level:
@@ -139,9 +154,7 @@ class ClarabelBackend:
         H, f = self._objective(d)
         G, h = self._inequalities(d)
         # closed form: the equality-constrained optimum (KKT), kept when G ddq <= h holds
-        K = np.zeros((n + m, n + m))
-        K[:n, :n], K[:n, n:], K[n:, :n] = H, d.J.T, d.J
-        ddq = np.linalg.solve(K, np.concatenate([-f, d.r + w]))[:n]
+        ddq = _kkt_solve(H, f, d.J, d.r + w)
         if not self._k or np.all(G @ ddq <= h):
             return LevelSolution("optimal", ddq, d.A @ ddq + d.bias, 0, closed_form=True)
         if self._level2 is None:

@@ -67,7 +67,7 @@ def test_numba_hold_interval_equals_scipy_rk45_on_the_plant():
     k = 90
     y0 = np.concatenate([DEMO.q[k], DEMO.dq[k]])
     gamma = np.array([5.0, -40.0, 30.0, 20.0])
-    t_eval = np.array([0.0, 0.004, 0.01, 0.02])
+    t_eval = np.array([0.0, 0.004, 0.01, 0.05, 0.2])
     plant = plant_accelerations(DEMO.model, DEMO.contact)
 
     def rhs(t, y):
