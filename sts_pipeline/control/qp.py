@@ -312,6 +312,7 @@ class QpController:
             from sts_pipeline.control.qp_clarabel import ClarabelBackend
 
             self.backend = ClarabelBackend(self.structure, CLARABEL_OPTIONS)
+        self._first_step_s: float | None = None
         self._solve_times: list[float] = []
         self._step_times: list[float] = []
         self._stats = {
@@ -401,9 +402,12 @@ class QpController:
         if sol.status not in OK + OK_INACCURATE:
             raise SimulationError(None, f"QP not solved: status {sol.status}", t)
         st["n_inaccurate"] += sol.status in OK_INACCURATE
-        self._solve_times.append(st["solve_time_s"] - solve0)
         out = self._finish(sol.ddq, sol.gamma)
-        self._step_times.append(time.perf_counter() - wall)
+        if st["n_steps"] == 1:  # numba cache loading, solver set-up: reported on its own
+            self._first_step_s = time.perf_counter() - wall
+        else:
+            self._solve_times.append(st["solve_time_s"] - solve0)
+            self._step_times.append(time.perf_counter() - wall)
         return out
 
     def _finish(self, ddq: np.ndarray, gam: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -425,13 +429,16 @@ class QpController:
         """Solver statistics: counts, solve time (total; per step median, p99, max), bounds.
 
         ``solve_time_per_step_s``: the QP levels of one step (closed form or solver);
-        ``step_time_per_step_s``: the whole control step, the model terms included.
+        ``step_time_per_step_s``: the whole control step, the model terms included; both
+        over every step but the first, whose time (numba cache loading, solver set-up) is
+        ``first_step_time_s``.
         """
         out = dict(self._stats)
         out["backend"] = self.backend.name
         out["solver"] = self.backend.solver
         out["solve_time_per_step_s"] = _percentiles(self._solve_times)
         out["step_time_per_step_s"] = _percentiles(self._step_times)
+        out["first_step_time_s"] = self._first_step_s
         out["dpp"] = self.backend.name == "cvxpy"
         out["hierarchy"] = "level 2 (task as equality) first; level 1 + level 2 when infeasible"
         return out
