@@ -468,6 +468,20 @@ def pack_arguments(*, model, reference, osc: OscSettings) -> tuple:
     )
 
 
+def _raise_for_status(status: int, t_fail: float, settings: IntegratorSettings) -> None:
+    """``SimulationError`` for a ``_dopri`` status other than ``_OK`` (with the time)."""
+    if status == _DIVERGED:
+        raise SimulationError(
+            None, f"simulation stopped: diverged: |dphi| exceeds {settings.max_rate_rad_s:.3g} "
+            "rad/s", float(t_fail))  # fmt: skip
+    if status == _NONFINITE:
+        raise SimulationError(None, "simulation stopped: non-finite state", float(t_fail))
+    if status == _TOO_SMALL:
+        raise SimulationError(
+            None, "integration failed: required step size is less than spacing between numbers "
+            "(singular configuration?)", float(t_fail))  # fmt: skip
+
+
 def integrate_fast(
     *,
     model,
@@ -495,16 +509,7 @@ def integrate_fast(
         y0, t_eval, settings.rtol, settings.atol, settings.max_rate_rad_s, args, *tab
     )
     wall = time.perf_counter() - wall
-    if status == _DIVERGED:
-        raise SimulationError(
-            None, f"simulation stopped: diverged: |dphi| exceeds {settings.max_rate_rad_s:.3g} "
-            "rad/s", float(t_fail))  # fmt: skip
-    if status == _NONFINITE:
-        raise SimulationError(None, "simulation stopped: non-finite state", float(t_fail))
-    if status == _TOO_SMALL:
-        raise SimulationError(
-            None, "integration failed: required step size is less than spacing between numbers "
-            "(singular configuration?)", float(t_fail))  # fmt: skip
+    _raise_for_status(status, t_fail, settings)
     n = len(q0)
     return Trajectory(
         t=t_eval, q=ys[:, :n].copy(), dq=ys[:, n:].copy(), gamma_held=None, nfev=int(nfev),
@@ -553,16 +558,7 @@ def held_interval(model, contact, settings: IntegratorSettings):
         ys, nfev, nsteps, status, t_fail = _dopri(
             np.asarray(y0, dtype=float), t_eval, settings.rtol, settings.atol, rate, args, *tab
         )
-        if status == _DIVERGED:
-            raise SimulationError(
-                None, f"simulation stopped: diverged: |dphi| exceeds {rate:.3g} rad/s",
-                float(t_fail))  # fmt: skip
-        if status == _NONFINITE:
-            raise SimulationError(None, "simulation stopped: non-finite state", float(t_fail))
-        if status == _TOO_SMALL:
-            raise SimulationError(
-                None, "integration failed: required step size is less than spacing between "
-                "numbers (singular configuration?)", float(t_fail))  # fmt: skip
+        _raise_for_status(status, t_fail, settings)
         return ys, int(nfev), int(nsteps)
 
     return interval
