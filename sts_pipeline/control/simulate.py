@@ -76,7 +76,7 @@ class SimulationResult:
     tau : joint torques per side (hip, knee, ankle, toe), (k, 4) [N m]; toe NaN for triple
     chair_force : modelled chair force (F_bx, F_by), (k, 2) [N]
     trajectory : integrator statistics
-    path : "fast", "scipy" or "scipy-zoh"
+    path : "fast", "scipy", "fast-zoh" (QP, numba hold intervals) or "scipy-zoh"
     wall_time_s : wall time of simulate_trial's integration call, incl. numba cache loading [s];
         the core alone (integrator + controller) is ``trajectory.wall_time_s``
     qp_stats : QP solver statistics (controller "qp"), else None
