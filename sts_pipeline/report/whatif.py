@@ -34,8 +34,8 @@ def sweep_curve(sweep: pd.DataFrame, path: Path) -> None:
         ax.scatter(pct[stands], lag[stands], color="tab:green", label="stands", zorder=2)
         ax.scatter(pct[~stands & ~failed], lag[~stands & ~failed], color="tab:red",
                    marker="x", label="does not stand", zorder=2)  # fmt: skip
-        for p in pct[failed]:
-            ax.axvline(p, color="tab:red", ls=":", lw=1.0)
+        for k, p in enumerate(pct[failed]):
+            ax.axvline(p, color="tab:red", ls=":", lw=1.0, label="diverged" if k == 0 else None)
         ax.set(xlabel="knee strength [% of 160 N·m]", ylabel="max head lag [mm]",
                title="task lag")  # fmt: skip
         ax.legend(fontsize=8)
