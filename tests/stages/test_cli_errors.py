@@ -153,6 +153,16 @@ def argv_simulate(w: Path, o: Path) -> list[str]:
     ]
 
 
+def argv_whatif(w: Path, o: Path) -> list[str]:
+    return [
+        "whatif",
+        *_dynamics_inputs(w),
+        *("--knee-strengths 0.15 0.5 --t-end-s 0.5").split(),
+        "--out",
+        str(o / "whatif/ci/trial02_knee.parquet"),
+    ]
+
+
 def argv_baseline(w: Path, o: Path) -> list[str]:
     return [
         "baseline",
@@ -186,6 +196,7 @@ ARGV: dict[str, Callable[[Path, Path], list[str]]] = {
     "contact": argv_contact,
     "invdyn": argv_invdyn,
     "simulate": argv_simulate,
+    "whatif": argv_whatif,
     "baseline": argv_baseline,
     "report": argv_report,
 }
@@ -523,6 +534,12 @@ CASES: list[Case] = [
     file("simulate", "events-no-rises", EVENTS, json_edit(drop_key("rises"))),
     file("simulate", "invdyn-missing", INVDYN, remove),
     file("simulate", "invdyn-truncated", INVDYN, truncate),
+    *dynamics_cases("whatif"),
+    file("whatif", "events-no-rises", EVENTS, json_edit(drop_key("rises"))),
+    option("whatif", "zero-strength", "--knee-strengths", "0.1", "0", names="--knee-strengths"),
+    option(
+        "whatif", "negative-tolerance", "--stand-tolerance-m", "-1", names="--stand-tolerance-m"
+    ),  # fmt: skip
     *dynamics_cases("baseline"),
     file("baseline", "events-missing", EVENTS, remove),
     file("baseline", "events-no-rises", EVENTS, json_edit(drop_key("rises"))),
