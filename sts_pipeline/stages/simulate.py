@@ -79,6 +79,7 @@ from sts_pipeline.stages.simulation_inputs import (
     add_integration_arguments,
     add_qp_arguments,
     add_trial_arguments,
+    in_window,
     integrator_settings,
     osc_settings,
     qp_settings,
@@ -198,8 +199,7 @@ def run(args: argparse.Namespace) -> None:
     if args.invdyn is not None:  # a missing or unreadable file fails before the simulation
         read_parquet(args.invdyn, columns=["time_s"])
     window, events_file = trial_window(args, sag, t_all)
-    keep = (t_all >= window.start_s - 1e-9) & (t_all <= window.end_s + 1e-9)
-    t, q, dq, ddq = t_all[keep], q_all[keep], dq_all[keep], ddq_all[keep]
+    t, q, dq, ddq = in_window(window, t_all, q_all, dq_all, ddq_all)
     log.info(
         "window %.3f..%.3f s (%s): %s", window.start_s, window.end_s, window.mode, window.reason
     )

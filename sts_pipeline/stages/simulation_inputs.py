@@ -358,3 +358,9 @@ def trial_window(
     if args.window == "whole":
         window = replace(window, mode="whole_trial", caps=(), reason="--window whole")
     return window, read
+
+
+def in_window(window: SimulationWindow, t: np.ndarray, *series: np.ndarray) -> list[np.ndarray]:
+    """t and each of ``series`` (rows = samples of t) restricted to the simulated window."""
+    keep = (t >= window.start_s - 1e-9) & (t <= window.end_s + 1e-9)
+    return [t[keep], *(x[keep] for x in series)]

@@ -37,6 +37,7 @@ from sts_pipeline.stages.simulation_inputs import (
     add_integration_arguments,
     add_qp_arguments,
     add_trial_arguments,
+    in_window,
     integrator_settings,
     osc_settings,
     qp_settings,
@@ -104,8 +105,7 @@ def run(args: argparse.Namespace) -> None:
     )  # fmt: skip
     sag, t_all, q_all, dq_all, ddq_all, model, contact = read_trial(args)
     window, events_file = trial_window(args, sag, t_all)
-    keep = (t_all >= window.start_s - 1e-9) & (t_all <= window.end_s + 1e-9)
-    t, q, dq, ddq = t_all[keep], q_all[keep], dq_all[keep], ddq_all[keep]
+    t, q, dq, ddq = in_window(window, t_all, q_all, dq_all, ddq_all)
     hip = args.hip_strength * SCHULTZ_STRENGTH_NM_PER_SIDE["hip"]
     try:
         qp = qp_settings(
