@@ -101,6 +101,10 @@ class ResultsLayout:
         """One trial's OpenSim file; ``kind`` is a key of ``OPENSIM_TRIAL_FILES``."""
         return self.opensim_dir(subject) / (trial + OPENSIM_TRIAL_FILES[kind])
 
+    def whatif(self, subject: str, trial: str) -> Path:
+        """The knee-strength what-if table of a trial (``sts whatif``); JSON beside it."""
+        return self.root / "whatif" / subject / f"{trial}_knee.parquet"
+
     def report_dir(self) -> Path:
         return self.root / "report"
 
