@@ -9,9 +9,10 @@
   ``F_spring = mu1 (x - x^-2) + mu2 (x^-3 - 1)``, damper ``F_d = c L x'``
   (``L`` resp. ``R`` the reference length), clamped to
   ``|F_damper| <= |F_spring|``, total ``F = -F_spring + F_damper`` for x < 1,
-  0 otherwise (eq. 3.4, 3.6). The thesis's case statement is garbled (its
-  first two conditions overlap and the bounds have the wrong sign for a
-  compressive, negative spring force); the clamp is what it describes in words.
+  0 otherwise (eq. 3.4, 3.6). The thesis's case statement holds only while the
+  spring force is negative (lambda above the spring's root, 0.315 for Table 3.2);
+  for a positive spring force its conditions overlap and its bounds cross. The
+  clamp is what it describes in words and holds for either sign.
 
 Both laws have ``.forces(model, q, dq) -> (F_bx, F_by)`` using the ratios of
 :mod:`sts_pipeline.model.contact_ratios`, and plain-array numba kernels for
