@@ -22,6 +22,8 @@ from sts_pipeline.model.joints import JOINT_NAMES
 from sts_pipeline.signal import interp_within
 
 LINK_NAMES: tuple[str, str, str, str] = ("phi1", "phi2", "phi3", "phi4")
+#: The clinical joint angles of :func:`joint_angles`, in their column order.
+JOINT_ANGLE_NAMES: tuple[str, str, str] = ("ankle", "knee", "hip")
 STANDING_WINDOW_S = 0.5  # [s] standing torques: mean over the last 0.5 s of a run
 RISE_TOLERANCE_M = 0.05  # [m] a run "stood up" if its final head height is this close
 
@@ -57,6 +59,71 @@ def error_stats(err: np.ndarray, names: Sequence[str]) -> tuple[dict, dict]:
     return mx, rm
 
 
+def foot_flat_angle(foot_length_m: float, ankle_height_m: float) -> float:
+    """The foot link's angle phi1 with the foot flat on the floor [rad].
+
+    The foot link runs from the toe joint (on the floor) to the ankle, which sits
+    ``ankle_height_m`` above the floor and behind the toe: phi1 = 3 pi/2 - asin(h / l1).
+    """
+    return 1.5 * math.pi - math.asin(min(1.0, ankle_height_m / foot_length_m))
+
+
+def joint_angles(q: np.ndarray, *, phi1_flat_rad: float = 1.5 * math.pi) -> np.ndarray:
+    """Clinical joint angles (ankle, knee, hip), flexion positive, (..., 3) [rad].
+
+    From the absolute link angles phi1..phi4 (measured from the downward vertical,
+    counter-clockwise positive, x anterior; standing upright is phi ~ pi):
+
+    * ankle dorsiflexion = (phi1 - phi1_flat) - (phi2 - pi): the shank's forward tilt
+      relative to the foot; 0 with the shank perpendicular to the floor while the foot is
+      flat (``phi1 = phi1_flat``, see :func:`foot_flat_angle`), positive in dorsiflexion
+      (knee ahead of the ankle), negative in plantarflexion;
+    * knee flexion = phi3 - phi2: 0 with shank and thigh in line, 90 deg sitting,
+      negative in hyperextension;
+    * hip flexion = phi3 - phi4: the angle between the thigh and the HAT (hip to head
+      line, the trunk of the four-link model), 0 in line, 90 deg sitting upright,
+      negative in extension (thigh behind the trunk line).
+
+    The zero of the ankle depends on the foot geometry (``phi1_flat_rad``); its errors
+    (differences of two motions) do not.
+
+    Parameters
+    ----------
+    q : link angles, shape (..., 4) [rad]
+    phi1_flat_rad : the foot link's angle with the foot flat [rad]
+    """
+    q = np.asarray(q, dtype=float)
+    p1, p2, p3, p4 = (q[..., i] for i in range(4))
+    ankle = (p1 - phi1_flat_rad) - (p2 - math.pi)
+    return np.stack([ankle, p3 - p2, p3 - p4], axis=-1)
+
+
+def joint_angle_errors(q: np.ndarray, q_ref: np.ndarray) -> dict:
+    """Max |error| and RMS error of the clinical joint angles (``JOINT_ANGLE_NAMES``).
+
+    Returns
+    -------
+    dict with ``joint_angle_err_max_rad`` and ``joint_angle_err_rms_rad`` (dicts per
+    joint: ankle, knee, hip), and ``joint_angle_min_rad`` / ``joint_angle_max_rad`` of the
+    run (knee and hip only: the ankle's zero depends on the foot geometry)
+    """
+    a, a_ref = joint_angles(q), joint_angles(q_ref)
+    mx, rm = error_stats(a - a_ref, JOINT_ANGLE_NAMES)
+    ext = {}
+    for stat, fn in (("min", np.nanmin), ("max", np.nanmax)):
+        ext[stat] = {
+            n: (float(fn(a[:, i])) if np.isfinite(a[:, i]).any() else None)
+            for i, n in enumerate(JOINT_ANGLE_NAMES)
+            if n != "ankle"
+        }
+    return {
+        "joint_angle_err_max_rad": mx,
+        "joint_angle_err_rms_rad": rm,
+        "joint_angle_min_rad": ext["min"],
+        "joint_angle_max_rad": ext["max"],
+    }
+
+
 def link_errors(
     q: np.ndarray,
     q_ref: np.ndarray,
@@ -65,7 +132,7 @@ def link_errors(
     ddq: np.ndarray | None = None,
     ddq_ref: np.ndarray | None = None,
 ) -> dict:
-    """Angle, rate and acceleration errors per link (phi1..phi4) on a common clock.
+    """Joint-angle errors, and angle, rate and acceleration errors per link (phi1..phi4).
 
     Parameters
     ----------
@@ -75,10 +142,11 @@ def link_errors(
 
     Returns
     -------
-    dict with ``angle_err_max_rad``, ``angle_err_rms_rad`` and, where given,
+    dict with the clinical joint-angle errors of :func:`joint_angle_errors` first, then
+    ``angle_err_max_rad``, ``angle_err_rms_rad`` (link angles) and, where given,
     ``rate_err_{max,rms}_rad_s`` and ``acc_err_{max,rms}_rad_s2`` (each a dict per link)
     """
-    m: dict = {}
+    m: dict = joint_angle_errors(q, q_ref)
     m["angle_err_max_rad"], m["angle_err_rms_rad"] = error_stats(q - q_ref, LINK_NAMES)
     if dq is not None and dq_ref is not None:
         m["rate_err_max_rad_s"], m["rate_err_rms_rad_s"] = error_stats(dq - dq_ref, LINK_NAMES)
