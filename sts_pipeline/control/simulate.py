@@ -30,6 +30,7 @@ from sts_pipeline.control.integrate import (
 )
 from sts_pipeline.control.osc import AnalyticController, OscSettings
 from sts_pipeline.control.reference import TaskReference, build_reference
+from sts_pipeline.dynamics.ground import GroundReaction, ground_reaction
 from sts_pipeline.errors import SimulationError
 from sts_pipeline.metrics import head_errors, link_errors, reference_torque_errors
 from sts_pipeline.model.joints import JOINT_NAMES
@@ -74,6 +75,8 @@ class SimulationResult:
     gamma : generalised forces (k, 4) [N m]; Gamma1 is NaN for the triple pendulum
     tau : joint torques per side (hip, knee, ankle, toe), (k, 4) [N m]; toe NaN for triple
     chair_force : modelled chair force (F_bx, F_by), (k, 2) [N]
+    ground : the floor reaction the simulated motion implies (whole-body Newton-Euler minus
+        the chair force; ``sts_pipeline.dynamics.ground``)
     trajectory : integrator statistics
     path : "fast", "scipy" or "scipy-zoh"
     wall_time_s : wall time of simulate_trial's integration call, incl. numba cache loading [s];
@@ -97,6 +100,7 @@ class SimulationResult:
     gamma: np.ndarray
     tau: np.ndarray
     chair_force: np.ndarray
+    ground: GroundReaction
     trajectory: Trajectory
     path: str
     wall_time_s: float
@@ -240,11 +244,12 @@ def _post_process(*, model, sim_model, contact, ctl, plant, ref, traj, path, wal
     head_vel_des = np.einsum("kmn,kn->km", J_ref, dq_ref)
     head_acc = np.einsum("kmn,kn->km", J, ddq_full) + full.task_bias(q_full, dq_full, "one")
     head_acc_des = np.einsum("kmn,kn->km", J_ref, ddq_ref) + full.task_bias(q_ref, dq_ref, "one")
+    ground = ground_reaction(full, q_full, dq_full, ddq_full, F)
     return SimulationResult(
         t=t, q=q_full, dq=dq_full, ddq=ddq_full, q_ref=q_ref, dq_ref=dq_ref, ddq_ref=ddq_ref,
         head=head, head_des=head_des, head_vel=head_vel, head_vel_des=head_vel_des,
         head_acc=head_acc, head_acc_des=head_acc_des, gamma=gamma, tau=tau, chair_force=F,
-        trajectory=traj, path=path, wall_time_s=wall, qp_stats=qp_stats,
+        ground=ground, trajectory=traj, path=path, wall_time_s=wall, qp_stats=qp_stats,
     )  # fmt: skip
 
 
@@ -303,6 +308,7 @@ def result_table(result: SimulationResult) -> pd.DataFrame:
         cols[f"tau_{name}_Nm_per_side"] = r.tau[:, j]
     cols["chair_Fbx_N"] = r.chair_force[:, 0]
     cols["chair_Fby_N"] = r.chair_force[:, 1]
+    cols.update(r.ground.columns())
     return pd.DataFrame(cols)
 
 
@@ -348,10 +354,10 @@ def partial_simulation(
 def empty_table() -> pd.DataFrame:
     """The trajectory parquet's columns with no rows (a run that failed at its start)."""
     z = np.empty((0, 4))
-    z3, z2 = np.empty((0, 3)), np.empty((0, 2))
+    z3, z2, z1 = np.empty((0, 3)), np.empty((0, 2)), np.empty(0)
     r = SimulationResult(
         t=np.empty(0), q=z, dq=z, ddq=z, q_ref=z, dq_ref=z, ddq_ref=z, head=z3, head_des=z3,
         head_vel=z3, head_vel_des=z3, head_acc=z3, head_acc_des=z3, gamma=z, tau=z,
-        chair_force=z2, trajectory=None, path="", wall_time_s=0.0,
+        chair_force=z2, ground=GroundReaction(z1, z1, z1, z1), trajectory=None, path="", wall_time_s=0.0,
     )  # fmt: skip
     return result_table(r)
