@@ -31,7 +31,9 @@ from sts_pipeline.dynamics.invdyn import modelled_force_torques
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.layout import events_path
 from sts_pipeline.methods import baseline_method
+from sts_pipeline.dynamics.ground import GroundReaction, ground_reaction
 from sts_pipeline.metrics import link_errors, reference_torque_errors
+from sts_pipeline.verdict import Verdict, VerdictLimits, ground_metrics, judge
 from sts_pipeline.model.joints import JOINT_NAMES
 from sts_pipeline.model.leg import leg_inverse_kinematics_numerical
 from sts_pipeline.signal import KINEMATICS_LOWPASS_HZ, smooth_trial
@@ -231,8 +233,28 @@ def reference_torques(
     return modelled_force_torques(model, contact, reference.phi, reference.dphi, reference.ddphi)
 
 
-def result_table(result: BaselineResult) -> pd.DataFrame:
-    """The trajectories parquet (docs/contracts.md, baseline)."""
+def plausibility(
+    result: BaselineResult, model: Any, metric: dict[str, Any], limits: VerdictLimits
+) -> tuple[GroundReaction, Verdict]:
+    """The floor reaction the optimised motion implies and the run's verdict.
+
+    Adds the ground-reaction verdict inputs (``verdict.ground_metrics``: the foot's support,
+    the COP's range and its fraction off the foot) to ``metric`` and judges it
+    (``verdict.judge``; a baseline that stopped early is judged on the motion it has).
+    """
+    F = np.column_stack([result.F_bx, result.F_by])
+    ground = ground_reaction(model, result.q, result.dq, result.ddq, F)
+    metric.update(
+        ground_metrics(
+            ground, model=model, phi1_rad=result.phi1_rad, limits=limits
+        )
+    )
+    return ground, judge(metric, limits=limits, body_mass_kg=model.total_mass_kg)
+
+
+def result_table(result: BaselineResult, ground: GroundReaction | None = None) -> pd.DataFrame:
+    """The trajectories parquet (docs/contracts.md, baseline); with ``ground`` the floor
+    reaction columns ``feet_Fx_N feet_Fy_N feet_Mz_Nm feet_COPx_m``."""
     c = result.controls
     cols: dict[str, np.ndarray] = {"time_s": result.time_s}
     units = {"hip_x": ("hip_x_rel_ankle", "m"), "hip_y": ("hip_y_rel_ankle", "m")}
@@ -254,6 +276,8 @@ def result_table(result: BaselineResult) -> pd.DataFrame:
         cols[f"tau_{j}_Nm_per_side"] = result.tau_per_side[:, i]
     cols["chair_Fbx_N"] = result.F_bx
     cols["chair_Fby_N"] = result.F_by
+    if ground is not None:
+        cols.update(ground.columns())
     return pd.DataFrame(cols)
 
 

@@ -68,31 +68,39 @@ def ground_reaction(model, q, dq, ddq, chair_force: np.ndarray) -> GroundReactio
     return GroundReaction(Fx_N=F[:, 0], Fy_N=fy, Mz_Nm=mz, COPx_m=cop)
 
 
-def foot_support(model, phi1_rad: float, *, heel_behind_ankle_m: float) -> tuple[float, float]:
+def foot_support(
+    model, phi1_rad: float, *, heel_behind_ankle_m: float, toes_ahead_m: float
+) -> tuple[float, float]:
     """The foot's extent on the floor (heel x, toe x) in K0 [m].
 
-    The toe end is the toe joint (x = 0: the model's foot pivots there, a COP ahead of it
-    would need the floor to pull the foot down); the heel end lies ``heel_behind_ankle_m``
+    The toe end lies ``toes_ahead_m`` ahead of the toe joint (x = 0; the toes reach beyond
+    the joint the model's foot pivots about); the heel end lies ``heel_behind_ankle_m``
     behind the ankle's position at foot angle ``phi1_rad`` (the foot flat at the start of
     the run).
     """
     ankle_x = float(model.l[0] * np.sin(phi1_rad))
-    return ankle_x - heel_behind_ankle_m, 0.0
+    return ankle_x - heel_behind_ankle_m, float(toes_ahead_m)
 
 
 def cop_outside_fraction(
-    ground: GroundReaction, support: tuple[float, float], *, body_weight_N: float
+    ground: GroundReaction,
+    support: tuple[float, float],
+    *,
+    body_weight_N: float,
+    min_load_bw: float = MIN_FY_FRACTION_BW,
 ) -> float:
-    """Fraction of the samples with a floor load on which the COP leaves the support.
+    """Fraction of the loaded samples on which the COP leaves the support.
 
-    Samples with ``Fy`` below MIN_FY_FRACTION_BW of body weight are left out, except a
-    floor that pulls (``Fy < 0`` beyond that margin), which counts as outside. NaN when no
-    sample is left.
+    A sample is loaded when the feet carry at least ``min_load_bw`` of body weight (while
+    seated the chair carries most of it, and a small error of the modelled chair moment
+    moves the COP of a light foot load by metres); a floor that pulls (``Fy`` below
+    -MIN_FY_FRACTION_BW of body weight) counts as loaded and outside. NaN when no sample
+    is loaded.
     """
     heel, toe = support
     fy, cop = ground.Fy_N, ground.COPx_m
     pulling = fy < -MIN_FY_FRACTION_BW * body_weight_N
-    loaded = np.isfinite(cop)
+    loaded = np.isfinite(cop) & (fy >= min_load_bw * body_weight_N)
     outside = loaded & ((cop < heel) | (cop > toe))
     n = int(np.sum(loaded | pulling))
     return float(np.sum(outside | pulling) / n) if n else float("nan")

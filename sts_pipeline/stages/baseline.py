@@ -45,6 +45,7 @@ from pathlib import Path
 from sts_pipeline.baseline.problem import BaselineSettings
 from sts_pipeline.baseline.run import (
     metrics,
+    plausibility,
     read_reference,
     reference_torques,
     result_table,
@@ -56,6 +57,7 @@ from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance
 from sts_pipeline.io.layout import events_path, summary_path
 from sts_pipeline.io.torques import read_torque_reference
 from sts_pipeline.signal import add_lowpass_argument
+from sts_pipeline.stages.options import add_verdict_arguments, verdict_limits
 
 log = logging.getLogger(__name__)
 
@@ -121,6 +123,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="chain: sample-wise differences x analytic Bezier sensitivities; fd: full",
     )
     add_lowpass_argument(parser, what="the baseline's errors are measured against them")
+    add_verdict_arguments(parser)
 
 
 def _settings(args: argparse.Namespace) -> BaselineSettings:
@@ -149,6 +152,7 @@ def run(args: argparse.Namespace) -> None:
     from sts_pipeline.model import FourLinkModel
 
     settings = _settings(args)
+    limits = verdict_limits(args)
     reference = read_reference(args.sagittal, lowpass_hz=args.lowpass_hz)
     model = FourLinkModel.from_json(args.model)
     contact = None
@@ -180,7 +184,10 @@ def run(args: argparse.Namespace) -> None:
         e2_source=e2_source,
         e3_skip_reason=e3_reason,
     )
+    ground, verdict = plausibility(result, model, metric, limits)
     data = summary(result, metric)
+    data.update(verdict.to_json_dict())
+    data["verdict_limits"] = limits.to_json_dict()
     data["chair_force"] = "gaussian contact law" if contact is not None else "none"
     data["window_s"] = reference.window
     data["reference"] = {"lowpass_hz": reference.lowpass_hz}
@@ -189,8 +196,9 @@ def run(args: argparse.Namespace) -> None:
     data["provenance"] = provenance(inputs)
     out = Path(args.out)
     with AtomicGroup() as group:
-        result_table(result).to_parquet(group.path(out), index=False)
+        result_table(result, ground).to_parquet(group.path(out), index=False)
         group.path(summary_path(out)).write_text(dumps_json(data))
+    log.info("baseline verdict: %s%s", verdict.verdict, "".join(f"; {r}" for r in verdict.reasons))
     log.info(
         "baseline: cost %.6g -> %.6g in %d rounds, %.2f s -> %s",
         result.optimisation.cost_history[0],

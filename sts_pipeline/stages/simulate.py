@@ -31,9 +31,12 @@ config ``simulate.gains`` and ``simulate.phi1_des_rad`` as these options.
 
 Writes ``--out`` (parquet: time_s, phi{i}_rad, dphi{i}_rad_s, ddphi{i}_rad_s2,
 phi{i}_ref_rad, head_x_m, head_y_m, head_phi_rad and their ``_des`` columns,
-Gamma{i}_Nm, tau_{hip,knee,ankle,toe}_Nm_per_side, chair_Fbx_N, chair_Fby_N) and a
-JSON beside it (same name, .json): success/status/message, metrics against the
-reference (link angles, rates, accelerations; head position, velocity,
+Gamma{i}_Nm, tau_{hip,knee,ankle,toe}_Nm_per_side, chair_Fbx_N, chair_Fby_N, and the
+floor reaction the simulated motion implies: feet_Fx_N, feet_Fy_N, feet_Mz_Nm, feet_COPx_m)
+and a JSON beside it (same name, .json): success/status/message, the plausibility
+verdict (verdict, verdict_reasons, verdict_limits; --verdict-* options), metrics against
+the reference (clinical joint angles ankle, knee, hip; link angles, rates, accelerations;
+the COP's fraction off the foot; head position, velocity,
 acceleration, orientation), torque errors e2 (vs inverse dynamics with the
 modelled chair force) and e3 (vs the measured force; skipped with a reason
 without --invdyn), peak and standing torques per side, wall time of the
@@ -82,6 +85,8 @@ from sts_pipeline.io.torques import read_torque_reference
 from sts_pipeline.methods import Method, simulate_method
 from sts_pipeline.model.joints import JOINT_NAMES, SCHULTZ_STRENGTH_NM_PER_SIDE
 from sts_pipeline.signal import add_lowpass_argument
+from sts_pipeline.stages.options import add_verdict_arguments, verdict_limits
+from sts_pipeline.verdict import ground_metrics, judge
 
 log = logging.getLogger(__name__)
 
@@ -310,6 +315,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=0.05,
         help="look-ahead of the angle limits (default %(default)s s)",
     )
+    add_verdict_arguments(parser)
 
 
 def settings_from_args(
@@ -452,6 +458,7 @@ def run(args: argparse.Namespace) -> None:
         non_negative=("lowpass_hz", "window_pre_s", "window_post_s", "angle_horizon_s",
                       "torque_limit_scale"),
     )  # fmt: skip
+    limits = verdict_limits(args)
     sag, t_all, q_all, dq_all, ddq_all, model, contact = _read_inputs(args)
     if args.invdyn is not None:  # a missing or unreadable file fails before the simulation
         read_parquet(args.invdyn, columns=["time_s"])
@@ -519,6 +526,9 @@ def run(args: argparse.Namespace) -> None:
             result, tau_model_ref=tau_model, tau_measured_ref=tau_measured,
             e2_source=e2_source, e3_skip_reason=e3_reason,
         )  # fmt: skip
+        metrics.update(
+            ground_metrics(result.ground, model=model, phi1_rad=float(q[0, 0]), limits=limits)
+        )  # fmt: skip
     tr = result.trajectory if result is not None else None
     summary = {
         "success": failure is None,
@@ -551,6 +561,12 @@ def run(args: argparse.Namespace) -> None:
             "initial_state": {"q_rad": q[0], "dq_rad_s": dq[0]},
         },
     }
+    verdict = judge(
+        metrics, limits=limits, body_mass_kg=model.total_mass_kg,
+        failure=None if failure is None else summary["message"],
+    )  # fmt: skip
+    summary.update(verdict.to_json_dict())
+    summary["verdict_limits"] = limits.to_json_dict()
     if failure is not None:
         summary["failure_time_s"] = failure["time_s"]
         summary["failure"] = failure
@@ -571,9 +587,11 @@ def run(args: argparse.Namespace) -> None:
                  len(table))  # fmt: skip
         return
     log.info(
-        "wrote %s (%d samples, %.3f s wall, head error max %.2f mm, angle error max %.2f deg)",
+        "wrote %s (%d samples, %.3f s wall, head error max %.2f mm, joint-angle error max "
+        "%.2f deg): %s%s",
         out, len(table), tr.wall_time_s, 1e3 * metrics["head_pos_err_max_m"],
-        np.rad2deg(max(metrics["angle_err_max_rad"].values())),
+        np.rad2deg(max(v for v in metrics["joint_angle_err_max_rad"].values() if v is not None)),
+        verdict.verdict, "".join(f"; {r}" for r in verdict.reasons),
     )  # fmt: skip
 
 

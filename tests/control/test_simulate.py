@@ -130,7 +130,8 @@ def test_cli_writes_the_contract_parquet_and_json(tmp_path):
     assert main(_argv(paths, out, "--approach", "one", "--posture", "inertia")) == 0
     table = pd.read_parquet(out)
     expected = ["time_s", "phi1_rad", "dphi4_rad_s", "ddphi2_rad_s2", "head_x_m", "head_x_m_des",
-                "head_phi_rad_des", "Gamma1_Nm", "tau_knee_Nm_per_side", "chair_Fby_N"]  # fmt: skip
+                "head_phi_rad_des", "Gamma1_Nm", "tau_knee_Nm_per_side", "chair_Fby_N",
+                "feet_Fx_N", "feet_Fy_N", "feet_Mz_Nm", "feet_COPx_m"]  # fmt: skip
     assert set(expected) <= set(table.columns)
     assert table["time_s"].iloc[-1] == pytest.approx(2.5)
     assert np.diff(table["time_s"]).max() == pytest.approx(1e-3)
@@ -143,6 +144,11 @@ def test_cli_writes_the_contract_parquet_and_json(tmp_path):
     for j in JOINT_NAMES:
         assert m["e3_max_Nm_per_side"][j] <= m["e2_max_Nm_per_side"][j] + 1.0 + 1e-9
     assert summary["solver"]["path"] == "fast" and summary["nfev"] > 0
+    # an exact-model run tracks a human-like rise: plausible, with its limits recorded
+    assert summary["verdict"] == "plausible" and summary["verdict_reasons"] == []
+    assert summary["verdict_limits"]["knee_min_rad"] == pytest.approx(-np.radians(5.0))
+    assert set(m["joint_angle_err_max_rad"]) == {"ankle", "knee", "hip"}
+    assert m["feet_cop_outside_fraction"] is not None and len(m["feet_support_m"]) == 2
     assert summary["settings"]["osc"]["k_task_1_s2"] == [50.0, 50.0, 50.0]
     assert "provenance" in summary
     # the run says what it is (methods.simulate_method); no events file beside sag.parquet

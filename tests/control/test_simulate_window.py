@@ -169,6 +169,7 @@ def test_record_failure_writes_the_diverged_run_as_a_result(tmp_path, capsys):
     assert t_cross - 0.01 <= s["failure_time_s"] <= t_cross + 0.06
     assert s["message"].startswith(f"diverged at t = {s['failure_time_s']:.3f} s")
     assert s["failure"]["kind"] == "diverged"
+    assert s["verdict"] == "failed" and s["verdict_reasons"] == [s["message"]]
     table = pd.read_parquet(out)
     t_last = table["time_s"].iloc[-1]
     assert t_last == pytest.approx(s["failure"]["partial_end_s"]) == pytest.approx(s["t_end_s"])

@@ -55,17 +55,21 @@ def test_toe_moment_equals_a_newton_euler_balance_of_the_static_foot():
 
 def test_support_runs_from_behind_the_ankle_to_the_toe():
     phi1 = float(DEMO.q[0, 0])
-    heel, toe = foot_support(DEMO.model, phi1, heel_behind_ankle_m=0.05)
+    heel, toe = foot_support(DEMO.model, phi1, heel_behind_ankle_m=0.05, toes_ahead_m=0.04)
     ankle_x = DEMO.model.joint_positions(DEMO.q[0])[1, 0]
-    assert toe == 0.0
+    assert toe == 0.04
     assert heel == pytest.approx(ankle_x - 0.05)
 
 
 def test_outside_fraction_counts_unloaded_samples_out_and_a_pulling_floor_in():
-    cop = np.array([-0.1, -0.3, 0.05, np.nan, np.nan, -0.05])
-    fy = np.array([400.0, 400.0, 400.0, 1.0, -200.0, 400.0])
-    g = GroundReaction(Fx_N=np.zeros(6), Fy_N=fy, Mz_Nm=cop * fy, COPx_m=cop)
-    # loaded: 0, 1, 2, 5; pulling: 4; outside: 1 (behind the heel), 2 (ahead of the toe), 4
-    assert cop_outside_fraction(g, (-0.2, 0.0), body_weight_N=470.0) == pytest.approx(3 / 5)
+    cop = np.array([-0.1, -0.3, 0.05, np.nan, np.nan, -0.05, -1.5])
+    fy = np.array([400.0, 400.0, 400.0, 1.0, -200.0, 400.0, 50.0])
+    g = GroundReaction(Fx_N=np.zeros(7), Fy_N=fy, Mz_Nm=cop * fy, COPx_m=cop)
+    # loaded: 0, 1, 2, 5; pulling: 4; outside: 1 (behind the heel), 2 (ahead of the toe), 4;
+    # sample 6 carries 50 N < 25 % of 470 N: not judged (a seated foot load)
+    frac = cop_outside_fraction(g, (-0.2, 0.0), body_weight_N=470.0, min_load_bw=0.25)
+    assert frac == pytest.approx(3 / 5)
+    # with every sample above 5 % of body weight judged, sample 6 counts (outside)
+    assert cop_outside_fraction(g, (-0.2, 0.0), body_weight_N=470.0) == pytest.approx(4 / 6)
     empty = GroundReaction(*(np.full(2, math.nan),) * 4)
     assert math.isnan(cop_outside_fraction(empty, (-0.2, 0.0), body_weight_N=470.0))
