@@ -86,3 +86,18 @@ def test_limits_are_configurable():
     assert judge(m, limits=LIMITS, body_mass_kg=MASS).verdict == "implausible"
     loose = VerdictLimits(knee_min_rad=math.radians(-10.0))
     assert judge(m, limits=loose, body_mass_kg=MASS).verdict == "plausible"
+
+
+def test_schema_defaults_are_the_cli_defaults():
+    """config verdict: (workflow schema) and sts simulate's --verdict-* defaults agree."""
+    from pathlib import Path
+
+    import yaml
+
+    schema = yaml.safe_load(
+        (Path(__file__).parents[1] / "workflow/schemas/config.schema.yaml").read_text()
+    )
+    props = schema["properties"]["verdict"]["properties"]
+    assert set(props) == set(VerdictLimits.__dataclass_fields__)
+    for key, spec in props.items():
+        assert spec["default"] == pytest.approx(getattr(LIMITS, key), rel=1e-6), key

@@ -17,8 +17,9 @@ rule baseline:
         iterations=config["baseline"]["max_iterations"],
         init=config["baseline"]["init"],
         lowpass=config["kinematics"]["lowpass_hz"],
+        verdict=verdict_options,
     shell:
         # the events JSON is read beside --sagittal (io.layout.events_path): an input, no option
         "sts baseline --sagittal {input.sagittal:q} --model {input.model:q} {params.contact} "
         "--invdyn {input.invdyn:q} --max-iterations {params.iterations} --init {params.init} "
-        "--lowpass-hz {params.lowpass} --out {output.table:q} > {log:q} 2>&1"
+        "--lowpass-hz {params.lowpass} {params.verdict} --out {output.table:q} > {log:q} 2>&1"

@@ -175,6 +175,15 @@ def controller_gains(wildcards):
     return options
 
 
+def verdict_options(wildcards=None):
+    """The plausibility limits (config verdict:, schema defaults) as sts simulate / sts
+    baseline options."""
+    return " ".join(
+        f"--verdict-{key.replace('_', '-')} {value}"
+        for key, value in config["verdict"].items()
+    )
+
+
 def synth_outputs(entry):
     folder = os.path.join(RAW, entry["out"])
     trials = [f"trial{i:02d}" for i in range(1, entry["trials"] + 1)]

@@ -28,10 +28,11 @@ rule simulate:
         gains=controller_gains,
         t_end=SIM["t_end_s"],
         lowpass=config["kinematics"]["lowpass_hz"],
+        verdict=verdict_options,
     shell:
         "sts simulate --sagittal {input.sagittal:q} --events {input.events:q} "
         "--model {input.model:q} {params.contact} "
         "--invdyn {input.invdyn:q} --approach {wildcards.approach} "
         "--posture {wildcards.posture} {params.controller} {params.gains} "
         "--t-end-s {params.t_end} --out {output.table:q} --lowpass-hz {params.lowpass} "
-        "--record-failure > {log:q} 2>&1"
+        "{params.verdict} --record-failure > {log:q} 2>&1"
