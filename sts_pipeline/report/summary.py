@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 
 from sts_pipeline.methods import Method
-from sts_pipeline.metrics import max_abs, rms, series_error
+from sts_pipeline.metrics import JOINT_ANGLE_NAMES, joint_angles, max_abs, rms, series_error
 from sts_pipeline.model.joints import JOINT_NAMES
 from sts_pipeline.report.collect import Outcome, SubjectData
 from sts_pipeline.report.motion import (
@@ -28,7 +28,16 @@ from sts_pipeline.report.motion import (
 )
 from sts_pipeline.signal import interp_within
 
+#: Clinical joint-angle errors first (``metrics.joint_angles``), then the link angles.
+JOINT_ANGLE_COLUMNS: tuple[str, ...] = (
+    *(f"{j}_angle_err_max_rad" for j in JOINT_ANGLE_NAMES),
+    "joint_angle_err_max_rad",
+    "joint_angle_err_rms_rad",
+)
+#: Machine-dependent columns: they change when a run is rebuilt even with the same numbers.
+TIMING_COLUMNS: tuple[str, ...] = ("compute_time_s", "real_time_factor")
 METRIC_COLUMNS: tuple[str, ...] = (
+    *JOINT_ANGLE_COLUMNS,
     "angle_err_max_rad",
     "angle_err_rms_rad",
     "rate_err_max_rad_s",
@@ -42,7 +51,11 @@ METRIC_COLUMNS: tuple[str, ...] = (
     *(f"e3_max_{j}_Nm_per_side" for j in JOINT_NAMES),
     *(f"e3_rms_{j}_Nm_per_side" for j in JOINT_NAMES),
     *(f"peak_tau_{j}_Nm_per_side" for j in JOINT_NAMES),
-    "compute_time_s",
+    "knee_angle_min_rad",
+    "hip_angle_min_rad",
+    "feet_cop_outside_fraction",
+    "simulated_s",
+    *TIMING_COLUMNS,
     "nfev",
     "cost_initial",
     "cost_final",
@@ -57,6 +70,8 @@ ID_COLUMNS: tuple[str, ...] = (
     "posture",
     "controller",
     "status",
+    "verdict",
+    "verdict_reasons",
     "reason",
 )
 SUMMARY_COLUMNS = ID_COLUMNS + METRIC_COLUMNS + ("metrics_source", "note")
@@ -80,8 +95,11 @@ THESIS_ROWS: tuple[dict[str, Any], ...] = (
         "peak_tau_knee_Nm_per_side": 67.0,
         "peak_tau_ankle_Nm_per_side": 37.0,
         "compute_time_s": 42.0,
-        "note": "thesis 5.1: angles 2 deg, rates 17 deg/s, acc. 114 deg/s2, head 4 mm, "
-        "orientation < 0.3 deg, e2 max 5 N.m (hip, largest joint); MATLAB 42 s",
+        "simulated_s": 7.0,
+        "real_time_factor": 7.0 / 42.0,
+        "note": "thesis 5.1: link angles (phi_i from the vertical, the thesis's 'joint angles') 2 deg, rates 17 deg/s, acc. 114 deg/s2, head 4 mm, "
+        "orientation < 0.3 deg, e2 max 5 N.m (hip, largest joint); MATLAB 42 s for 7 s "
+        "(real-time factor 0.17, called 'real-time' in 5.1)",
     },
     {
         "method": "thesis",
@@ -96,8 +114,10 @@ THESIS_ROWS: tuple[dict[str, Any], ...] = (
         "e2_max_ankle_Nm_per_side": 24.0,
         "e2_max_toe_Nm_per_side": 2.4,
         "compute_time_s": 33.0,
+        "simulated_s": 7.0,
+        "real_time_factor": 7.0 / 33.0,
         "note": "thesis 5.2: x deviation < 9 cm, e2 ankle 24 / knee 17 / hip 5 / toe 2.4 N.m; "
-        "MATLAB 33 s",
+        "MATLAB 33 s for 7 s (real-time factor 0.21)",
     },
     {
         "method": "thesis",
@@ -241,6 +261,15 @@ def computed_metrics(
                 _put(out, f"{key}_max{suffix}", max_abs(e))
                 if key == "angle_err":
                     _put(out, "angle_err_rms_rad", rms(e))
+        _joint_angle_metrics(table, reference, out)
+    if has_angles(table):
+        a = joint_angles(angles(table))
+        for k, name in ((1, "knee"), (2, "hip")):
+            finite = a[np.isfinite(a[:, k]), k]
+            if finite.size:
+                _put(out, f"{name}_angle_min_rad", float(finite.min()))
+    if len(t) > 1:
+        out["simulated_s"] = float(t[-1] - t[0])
     x, xd = column(table, "head_x_m"), column(table, "head_x_m_des")
     y, yd = column(table, "head_y_m"), column(table, "head_y_m_des")
     if xd is None and model_json is not None and reference is not None:
@@ -277,6 +306,23 @@ def computed_metrics(
     return out
 
 
+def _joint_angle_metrics(table: pd.DataFrame, reference: pd.DataFrame, out: dict) -> None:
+    """Clinical joint-angle errors (ankle, knee, hip) of a run against its reference."""
+    if not (has_angles(table) and has_angles(reference)):
+        return
+    t = table["time_s"].to_numpy(dtype=float)
+    tr = reference["time_s"].to_numpy(dtype=float)
+    q_ref = np.stack(
+        [interp_within(t, tr, reference[f"phi{i}_rad"].to_numpy(dtype=float)) for i in range(1, 5)],
+        axis=1,
+    )
+    e = joint_angles(angles(table)) - joint_angles(q_ref)
+    for i, j in enumerate(JOINT_ANGLE_NAMES):
+        _put(out, f"{j}_angle_err_max_rad", max_abs(e[:, i]))
+    _put(out, "joint_angle_err_max_rad", max_abs(e))
+    _put(out, "joint_angle_err_rms_rad", rms(e))
+
+
 def _model_head(
     table: pd.DataFrame,
     reference: pd.DataFrame,
@@ -300,13 +346,27 @@ def _model_head(
     return head, head_des, q[:, 3] - q_ref[:, 3]
 
 
+def _signed(v: Any) -> float:
+    return float(v) if isinstance(v, int | float) and not isinstance(v, bool) else math.nan
+
+
 def json_metrics(summary: Mapping[str, Any]) -> dict[str, float]:
     """The METRIC_COLUMNS a stage JSON provides (contracts "simulate"/"baseline").
 
     Per-link values (list or dict) are reduced to their largest magnitude (max
     errors) or combined as sqrt(mean(rms_i^2)) (RMS errors).
     """
+    joint_max = lookup(summary, "joint_angle_err_max_rad")
+    joint_min = lookup(summary, "joint_angle_min_rad")
+    joint_min = joint_min if isinstance(joint_min, Mapping) else {}
+    cop_out = lookup(summary, "feet_cop_outside_fraction")
     out: dict[str, float] = {
+        **{f"{j}_angle_err_max_rad": per_joint(joint_max, j) for j in JOINT_ANGLE_NAMES},
+        "joint_angle_err_max_rad": reduce_max(joint_max),
+        "joint_angle_err_rms_rad": reduce_rms(lookup(summary, "joint_angle_err_rms_rad")),
+        "knee_angle_min_rad": _signed(joint_min.get("knee")),
+        "hip_angle_min_rad": _signed(joint_min.get("hip")),
+        "feet_cop_outside_fraction": _signed(cop_out),
         "angle_err_max_rad": reduce_max(lookup(summary, "angle_err_max_rad")),
         "angle_err_rms_rad": reduce_rms(lookup(summary, "angle_err_rms_rad")),
         "rate_err_max_rad_s": reduce_max(
@@ -438,6 +498,28 @@ def thesis_row_for(row: Mapping[str, Any]) -> Mapping[str, Any] | None:
     return None
 
 
+def run_verdict(o: Outcome) -> tuple[str, str]:
+    """The run's plausibility verdict (``sts_pipeline.verdict``) and its reasons joined by
+    '; ': from the stage JSON; 'failed' for a failed run; '' where nothing was judged."""
+    if o.status == "failed":
+        return "failed", o.reason
+    if o.status != "ok" or o.summary is None:
+        return "", ""
+    verdict = o.summary.get("verdict")
+    reasons = o.summary.get("verdict_reasons") or []
+    if not isinstance(verdict, str):
+        return "", ""
+    return verdict, "; ".join(str(r) for r in reasons)
+
+
+def real_time_factor(row: Mapping[str, Any]) -> float:
+    """Simulated seconds per compute second (NaN without both)."""
+    sim, wall = row.get("simulated_s"), row.get("compute_time_s")
+    if sim is None or wall is None or not (np.isfinite(sim) and np.isfinite(wall)) or wall <= 0:
+        return math.nan
+    return float(sim) / float(wall)
+
+
 def build_summary(subjects: Sequence[SubjectData], outcomes: Sequence[Outcome]) -> pd.DataFrame:
     """summary.csv as a table: one row per outcome, then the thesis reference rows."""
     trials = {(s.name, t): s.trials.get(t) for s in subjects for t in s.simulate_trials}
@@ -465,6 +547,8 @@ def build_summary(subjects: Sequence[SubjectData], outcomes: Sequence[Outcome]) 
             metrics=metrics,
             source=source,
         )
+        row["verdict"], row["verdict_reasons"] = run_verdict(o)
+        row["real_time_factor"] = real_time_factor(row)
         e3_reason = lookup(o.summary or {}, "e3_skipped")
         if e3_reason:
             row["note"] = f"e3 not available: {e3_reason}"
