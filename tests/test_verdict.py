@@ -70,9 +70,8 @@ def test_torque_beyond_strength_per_kg_and_head_drift():
     assert v.reasons[0].startswith("knee torque 240 N m per side = 5.0 N m/kg (limit 4 N m/kg)")
     assert v.reasons[1] == "head drifts 551 mm from its path (limit 150 mm)"
     # the same torque on a subject twice as heavy is within strength
-    assert judge(m | {"head_pos_err_max_m": 0.01}, limits=LIMITS, body_mass_kg=2 * MASS).verdict == (
-        "plausible"
-    )
+    heavy = judge(m | {"head_pos_err_max_m": 0.01}, limits=LIMITS, body_mass_kg=2 * MASS)
+    assert heavy.verdict == "plausible"
 
 
 def test_failure_wins_and_absent_metrics_are_not_judged():

@@ -27,16 +27,16 @@ from sts_pipeline.baseline.problem import (
     motion_grid,
 )
 from sts_pipeline.baseline.solver import OptimisationResult, optimise_controls
+from sts_pipeline.dynamics.ground import GroundReaction, ground_reaction
 from sts_pipeline.dynamics.invdyn import modelled_force_torques
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.layout import events_path
 from sts_pipeline.methods import baseline_method
-from sts_pipeline.dynamics.ground import GroundReaction, ground_reaction
 from sts_pipeline.metrics import link_errors, reference_torque_errors
-from sts_pipeline.verdict import Verdict, VerdictLimits, ground_metrics, judge
 from sts_pipeline.model.joints import JOINT_NAMES
 from sts_pipeline.model.leg import leg_inverse_kinematics_numerical
 from sts_pipeline.signal import KINEMATICS_LOWPASS_HZ, smooth_trial
+from sts_pipeline.verdict import Verdict, VerdictLimits, ground_metrics, judge
 
 log = logging.getLogger(__name__)
 
@@ -244,11 +244,7 @@ def plausibility(
     """
     F = np.column_stack([result.F_bx, result.F_by])
     ground = ground_reaction(model, result.q, result.dq, result.ddq, F)
-    metric.update(
-        ground_metrics(
-            ground, model=model, phi1_rad=result.phi1_rad, limits=limits
-        )
-    )
+    metric.update(ground_metrics(ground, model=model, phi1_rad=result.phi1_rad, limits=limits))
     return ground, judge(metric, limits=limits, body_mass_kg=model.total_mass_kg)
 
 

@@ -358,6 +358,7 @@ def empty_table() -> pd.DataFrame:
     r = SimulationResult(
         t=np.empty(0), q=z, dq=z, ddq=z, q_ref=z, dq_ref=z, ddq_ref=z, head=z3, head_des=z3,
         head_vel=z3, head_vel_des=z3, head_acc=z3, head_acc_des=z3, gamma=z, tau=z,
-        chair_force=z2, ground=GroundReaction(z1, z1, z1, z1), trajectory=None, path="", wall_time_s=0.0,
+        chair_force=z2, ground=GroundReaction(z1, z1, z1, z1), trajectory=None, path="",
+        wall_time_s=0.0,
     )  # fmt: skip
     return result_table(r)

@@ -19,6 +19,7 @@ import numpy as np
 import pandas as pd
 
 from sts_pipeline import __version__
+from sts_pipeline.metrics import JOINT_ANGLE_NAMES
 from sts_pipeline.model.joints import JOINT_NAMES
 from sts_pipeline.report.summary import thesis_row_for
 
@@ -93,6 +94,8 @@ th{background:#eef2f7;text-align:center;font-size:12px;font-weight:600}
 td.l:first-child{min-width:200px} td.l,th.l{text-align:left}
 tr.ref td{background:#f4f1fa;font-style:italic} tr.na td{color:#777}
 td.good{background:#e3f4e6} td.bad{background:#fbe3e1}
+td.plausible{background:#e3f4e6} td.implausible{background:#fbe3e1;font-weight:600}
+td.failed{background:#eee;font-weight:600} tr.implausible td,tr.failed td{color:#555}
 figure{margin:12px 0;display:inline-block;max-width:100%} figure img{max-width:100%;height:auto;
  border:1px solid #e3e7ee} figcaption{font-size:13px;color:#4a5568;max-width:1100px}
 .skip{color:#9a4b00;background:#fff4e5;border-left:4px solid #f0a030;padding:5px 10px;margin:6px 0}
@@ -173,8 +176,13 @@ def skip_html(text: str) -> str:
 
 # Display columns of the comparison table: header, summary columns, scale, thesis comparison.
 DISPLAY = (
-    ("max angle err. [deg]", ("angle_err_max_rad",), 180 / math.pi),
-    ("RMS angle err. [deg]", ("angle_err_rms_rad",), 180 / math.pi),
+    (
+        "max joint-angle err. ankle / knee / hip [deg]",
+        tuple(f"{j}_angle_err_max_rad" for j in JOINT_ANGLE_NAMES),
+        180 / math.pi,
+    ),
+    ("max link-angle err. [deg]", ("angle_err_max_rad",), 180 / math.pi),
+    ("RMS link-angle err. [deg]", ("angle_err_rms_rad",), 180 / math.pi),
     ("max rate err. [deg/s]", ("rate_err_max_rad_s",), 180 / math.pi),
     ("max acc. err. [deg/s²]", ("acc_err_max_rad_s2",), 180 / math.pi),
     ("head pos. err. max / RMS [mm]", ("head_pos_err_max_m", "head_pos_err_rms_m"), 1e3),
@@ -196,17 +204,28 @@ DISPLAY = (
         1.0,
     ),
     ("compute time [s]", ("compute_time_s",), 1.0),
+    ("real-time factor [sim. s / compute s]", ("real_time_factor",), 1.0),
 )
+# A displayed column judged against another thesis column: the thesis's 2 deg is of link
+# angles (its "joint angles" are the phi_i from the vertical); our joint angles must meet it.
+_JUDGED_AGAINST = {f"{j}_angle_err_max_rad": "angle_err_max_rad" for j in JOINT_ANGLE_NAMES}
+#: Order of the verdicts in the table: plausible runs first.
+VERDICT_ORDER = {"plausible": 0, "implausible": 1, "failed": 2, "": 3}
 _NOT_JUDGED = {
     "peak_tau_hip_Nm_per_side",
     "peak_tau_knee_Nm_per_side",
     "peak_tau_ankle_Nm_per_side",
     "head_pos_err_rms_m",
+    "real_time_factor",
 }
 
 
 def display_cells(row: Mapping[str, Any], *, judge: bool) -> list[Any]:
+    """The DISPLAY cells of a summary row; with ``judge``, a cell meeting the thesis's figure
+    for the same method is green and one missing it red, except that an implausible or failed
+    run is never shown as meeting a thesis figure (its cells stay uncoloured or red)."""
     ref = thesis_row_for(row) if judge else None
+    credible = str(row.get("verdict") or "") in ("plausible", "")
     cells: list[Any] = []
     for _, cols, scale in DISPLAY:
         vals = [row.get(c, math.nan) for c in cols]
@@ -217,28 +236,60 @@ def display_cells(row: Mapping[str, Any], *, judge: bool) -> list[Any]:
         if ref is not None:
             verdicts = []
             for c, v in zip(cols, vals, strict=True):
-                rv = ref.get(c)
+                rv = ref.get(_JUDGED_AGAINST.get(c, c))
                 if c in _NOT_JUDGED or rv is None or v is None or not np.isfinite(float(v)):
                     continue
                 verdicts.append(float(v) <= float(rv) * (1 + 1e-9))
             if verdicts:
-                cls = "good" if all(verdicts) else "bad"
+                cls = "good" if all(verdicts) and credible else "" if all(verdicts) else "bad"
         cells.append((esc(text), cls) if cls else text)
     return cells
 
 
+def verdict_cell(row: Mapping[str, Any]) -> Any:
+    """The verdict and its reasons (summary.csv ``verdict``, ``verdict_reasons``)."""
+    verdict = str(row.get("verdict") or "")
+    if not verdict:
+        return "–" if row.get("status") != "reference" else ""
+    reasons = str(row.get("verdict_reasons") or "")
+    text = esc(verdict) + (f'<br><span class="muted">{esc(reasons)}</span>' if reasons else "")
+    return (text, f"{verdict} l")
+
+
+def sort_by_verdict(summary: pd.DataFrame) -> pd.DataFrame:
+    """Rows grouped by subject and trial (first appearance), plausible runs first, then
+    implausible, failed and runs without a result; the thesis rows last (stable)."""
+    if summary.empty:
+        return summary
+    where = summary["subject"].astype(str) + "/" + summary["trial"].astype(str)
+    first = {w: k for k, w in reversed(list(enumerate(where)))}
+    key = pd.DataFrame(
+        {
+            "thesis": (summary["status"] == "reference").astype(int),
+            "where": where.map(first),
+            "verdict": summary.get("verdict", pd.Series("", index=summary.index))
+            .fillna("")
+            .map(lambda v: VERDICT_ORDER.get(str(v), 3)),
+        },
+        index=summary.index,
+    )
+    order = key.sort_values(["thesis", "where", "verdict"], kind="stable").index
+    return summary.loc[order]
+
+
 def comparison_table_html(summary: pd.DataFrame, *, compact: bool = False) -> str:
     """The comparison table; ``compact`` folds the runs without result into one row per trial."""
-    headers = ["method / variant", "subject / trial", *(d[0] for d in DISPLAY)]
+    headers = ["method / variant", "subject / trial", "verdict", *(d[0] for d in DISPLAY)]
     rows, classes = [], []
-    n_metrics = len(DISPLAY)
+    n_metrics = len(DISPLAY) + 1
     folded: dict[str, list[str]] = {}
-    for row in summary.to_dict("records"):
+    for row in sort_by_verdict(summary).to_dict("records"):
         where = f"{row['subject']} / {row['trial']}" if row["subject"] else "thesis"
         if row["status"] in ("ok", "reference"):
             cells = display_cells(row, judge=row["status"] == "ok")
-            rows.append([row["variant"], where, *cells])
-            classes.append("ref" if row["status"] == "reference" else "")
+            rows.append([row["variant"], where, verdict_cell(row), *cells])
+            verdict = str(row.get("verdict") or "")
+            classes.append("ref" if row["status"] == "reference" else verdict)
         elif compact:
             folded.setdefault(where, []).append(f"{row['variant']} ({row['status']})")
         else:

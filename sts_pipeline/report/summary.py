@@ -97,7 +97,8 @@ THESIS_ROWS: tuple[dict[str, Any], ...] = (
         "compute_time_s": 42.0,
         "simulated_s": 7.0,
         "real_time_factor": 7.0 / 42.0,
-        "note": "thesis 5.1: link angles (phi_i from the vertical, the thesis's 'joint angles') 2 deg, rates 17 deg/s, acc. 114 deg/s2, head 4 mm, "
+        "note": "thesis 5.1: link angles (phi_i from the vertical, the thesis's 'joint "
+        "angles') 2 deg, rates 17 deg/s, acc. 114 deg/s2, head 4 mm, "
         "orientation < 0.3 deg, e2 max 5 N.m (hip, largest joint); MATLAB 42 s for 7 s "
         "(real-time factor 0.17, called 'real-time' in 5.1)",
     },

@@ -50,10 +50,17 @@ def add_verdict_arguments(parser: argparse.ArgumentParser) -> None:
         ("knee_min_rad", "rad", "knee flexion below this is hyperextension"),
         ("hip_min_rad", "rad", "hip flexion below this is extension beyond the normal range"),
         ("torque_max_Nm_per_kg", "N m/kg", "per-side joint torque bound per kg of body mass"),
-        ("cop_outside_max_fraction", "1", "largest fraction of the loaded samples with the "
-         "COP of the simulated ground reaction off the foot"),
-        ("cop_min_load_bw", "1", "a sample is loaded when the feet carry this fraction of "
-         "body weight"),
+        (
+            "cop_outside_max_fraction",
+            "1",
+            "largest fraction of the loaded samples with the "
+            "COP of the simulated ground reaction off the foot",
+        ),
+        (
+            "cop_min_load_bw",
+            "1",
+            "a sample is loaded when the feet carry this fraction of body weight",
+        ),
         ("heel_behind_ankle_m", "m", "the heel's distance behind the ankle (back of the support)"),
         ("toes_ahead_m", "m", "the toes' reach ahead of the toe joint (front of the support)"),
         ("head_drift_max_m", "m", "largest head position error"),
@@ -81,9 +88,10 @@ def verdict_limits(args: argparse.Namespace):
                       "verdict_cop_outside_max_fraction", "verdict_cop_min_load_bw"),
     )  # fmt: skip
     for name in ("cop_outside_max_fraction", "cop_min_load_bw"):
-        if getattr(args, "verdict_" + name) > 1:
+        value = getattr(args, "verdict_" + name)
+        if value > 1:
             flag = "--verdict-" + name.replace("_", "-")
-            raise InputError(None, f"{flag} must be at most 1, got {getattr(args, 'verdict_' + name)}")
+            raise InputError(None, f"{flag} must be at most 1, got {value}")
     return VerdictLimits(
         **{f: getattr(args, "verdict_" + f) for f in VerdictLimits.__dataclass_fields__}
     )

@@ -45,8 +45,12 @@ def test_toe_moment_equals_a_newton_euler_balance_of_the_static_foot():
     tau_ankle = m.joint_torques(m.inverse_dynamics(q, dq, ddq, F_chair[:, 0], F_chair[:, 1]))[:, 2]
     r_ankle = m.joint_positions(q)[:, 1]
     r_c1 = com[:, 0]
-    cross = lambda a, b: a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]  # noqa: E731
-    mz = tau_ankle + cross(r_ankle, F_ankle) - cross(r_c1, mass[0] * gvec[None, :].repeat(len(q), 0))
+    w1 = np.tile(mass[0] * gvec, (len(q), 1))  # the foot's weight
+
+    def cross(a, b):
+        return a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+
+    mz = tau_ankle + cross(r_ankle, F_ankle) - cross(r_c1, w1)
     inner = slice(20, -20)  # finite differences at the ends are one-sided
     np.testing.assert_allclose(g.Mz_Nm[inner], mz[inner], atol=0.03)
     # and the floor force is the foot's balance too: F_floor = F_ankle - m1 g
