@@ -286,10 +286,14 @@ def contact_ratio(
 
 
 # ------------------------------------------------------------------ inverse dynamics
+def _finite(x: np.ndarray | None) -> bool:
+    return x is not None and bool(np.isfinite(x).any())
+
+
 def chair_forces(
     inv: pd.DataFrame, body_weight_n: float, seat_off_s: float | None, path: Path
 ) -> None:
-    """Chair reaction on the body: measured vs Gaussian model, % body weight."""
+    """Chair reaction on the body: measured vs modelled, % body weight."""
     fig, axes = _new(1, 2, width=11.0, row_height=2.8)
     t = inv["time_s"].to_numpy()
     for ax, comp in zip(axes[0], ("Fby", "Fbx"), strict=True):
@@ -297,7 +301,7 @@ def chair_forces(
         if meas is not None:
             ax.plot(t, 100 * meas / body_weight_n, color=PALETTE[3], label="measured")
         if mod is not None:
-            ax.plot(t, 100 * mod / body_weight_n, **REF_STYLE, label="Gaussian model")
+            ax.plot(t, 100 * mod / body_weight_n, **REF_STYLE, label="modelled")
         _mark_seat_off(ax, seat_off_s)
         ax.set_ylabel(f"F_{comp[1:]} [% BW]")
         ax.set_xlabel("time [s]")
@@ -306,8 +310,9 @@ def chair_forces(
 
 
 def invdyn_torques(inv: pd.DataFrame, seat_off_s: float | None, path: Path) -> None:
-    """Inverse-dynamics joint torques per side, measured vs modelled chair force, and e1."""
-    has_e1 = any(f"e1_{j}_Nm_per_side" in inv.columns for j in JOINT_NAMES)
+    """Inverse-dynamics joint torques per side, measured vs modelled chair force, and e1
+    (the e1 column and the measured curves only where the table has values)."""
+    has_e1 = any(_finite(column(inv, f"e1_{j}_Nm_per_side")) for j in JOINT_NAMES)
     fig, axes = _new(
         4, 2 if has_e1 else 1, width=11.5 if has_e1 else 7.0, row_height=2.0, sharex=True
     )
@@ -317,12 +322,12 @@ def invdyn_torques(inv: pd.DataFrame, seat_off_s: float | None, path: Path) -> N
         ax, ax_e = axes[r, 0], axes[r, -1]
         meas = column(inv, f"tau_{j}_measured_Nm_per_side")
         mod = column(inv, f"tau_{j}_model_Nm_per_side")
-        if meas is not None:
+        if _finite(meas):
             ax.plot(t, sgn * meas, color=PALETTE[3], label="inv. dyn., measured chair force")
-        if mod is not None:
+        if _finite(mod):
             ax.plot(t, sgn * mod, **REF_STYLE, label="inv. dyn., modelled chair force")
         post = column(inv, "tau_toe_post_Nm_per_side") if j == "toe" else None
-        if post is not None:
+        if _finite(post):
             ax.plot(t, sgn * post, color="k", linestyle=":", label="toe, post-processed (eq. 5.4)")
         ax.set_ylabel(f"{JOINT_LABEL[j]}\n[N·m per side]")
         _mark_seat_off(ax, seat_off_s)

@@ -8,7 +8,6 @@ the context's figure plan and appear as placeholders until the plan has run.
 
 from __future__ import annotations
 
-import datetime as _dt
 import hashlib
 import math
 import shutil
@@ -491,13 +490,36 @@ def _contact_models(s: SubjectData, mean: pd.DataFrame):
     return over_time, over_ratio
 
 
+def _chair_model_text(source: str | None) -> str:
+    """What the invdyn stage's ``forces_available.chair_model`` was, in words."""
+    if source == "zero_after_seat_off":
+        return "taken as zero after seat-off (no contact law) and unknown before it"
+    if source:
+        return f"from the fitted {source.replace('_', '-')} contact law"
+    return "as the invdyn stage modelled it"
+
+
+def residual_sentence(js: Mapping[str, Any]) -> str | None:
+    """One line on the whole-body residual: what it measures and what is good."""
+    if js.get("residual_rms_N") is None:
+        return None
+    window = js.get("residual_window") or "the check's window"
+    return (
+        f"Whole-body residual RMS {fmt(js.get('residual_rms_N'))} N "
+        f"({fmt(js.get('residual_rms_pct_bw'))} % of body weight) over {window}: the "
+        "measured external forces (feet plate + chair) minus the mass times the centre-of-mass "
+        "acceleration of the model's kinematics. It checks model and data together (segment "
+        "masses, joint centres, plate calibration, filtering); a few % of body weight is good, "
+        "above about 10 % the model or the recording is off."
+    )
+
+
 def invdyn(ctx: Context) -> str:
     from sts_pipeline.report import figures as rf
 
     parts = [
-        "<p>Inverse dynamics of the measured motion with the measured and with the "
-        "modelled (Gaussian) chair force; e1 = measured - modelled (thesis fig. 5.8-5.10). "
-        "Torques are physical joint torques per side, extension positive.</p>"
+        "<p>Inverse dynamics of the measured motion: physical joint torques per side, extension "
+        "positive (thesis fig. 5.8-5.10). Each trial says which chair force it had.</p>"
     ]
     for s, tname, t in ctx.simulated_trials():
         if t is None:
@@ -506,40 +528,56 @@ def invdyn(ctx: Context) -> str:
         if t.invdyn is None:
             parts.append(skip_html(f"inverse dynamics: {t.reasons.get('invdyn', 'missing')}"))
             continue
-        if "e1/e3" in t.reasons:
-            parts.append(skip_html(t.reasons["e1/e3"]))
         js = t.invdyn_summary or {}
+        forces = js.get("forces_available") or {}
+        measured = "e1/e3" not in t.reasons
+        model_text = _chair_model_text(forces.get("chair_model"))
+        if measured:
+            parts.append(
+                "<p>With the measured chair force and with the modelled one "
+                f"({esc(model_text)}); e1 = measured - modelled.</p>"
+            )
+        else:
+            parts.append(
+                "<p>No chair plate: the chair force is not measured; it is "
+                f"{esc(model_text)}, so the torques describe the rise from seat-off on; "
+                "there is no e1 (and no e3 for the simulations).</p>"
+            )
         facts = []
-        if js.get("residual_rms_N") is not None:
-            facts.append(
-                f"whole-body residual RMS {fmt(js.get('residual_rms_N'))} N "
-                f"({fmt(js.get('residual_rms_pct_bw'))} % BW)"
-            )
+        res = residual_sentence(js)
         e1 = js.get("e1_rms_Nm_per_side")
-        if isinstance(e1, Mapping):
+        if measured and isinstance(e1, Mapping) and any(v is not None for v in e1.values()):
             facts.append(
-                "RMS e1 per side: " + ", ".join(f"{k} {fmt(v)} N·m" for k, v in e1.items())
+                "RMS e1 per side: "
+                + ", ".join(f"{k} {fmt(v)} N·m" for k, v in e1.items() if v is not None)
             )
+        if res:
+            parts.append(f"<p>{esc(res)}</p>")
         if facts:
             parts.append(f"<p>{esc('; '.join(facts))}</p>")
         notes = [str(n) for n in js.get("notes") or []]
         if notes:
             parts.append("<ul>" + "".join(f"<li>{esc(n)}</li>" for n in notes) + "</ul>")
         inv, so, bw = t.invdyn, t.seat_off_s, s.body_weight_n
-        parts.append(
-            ctx.fig(
-                f"{s.name}_{tname}_chair_forces.png",
-                "Chair reaction on the body, measured and modelled.",
-                lambda p, i=inv, w=bw, so=so: rf.chair_forces(i, w, so, p),
+        if measured:
+            parts.append(
+                ctx.fig(
+                    f"{s.name}_{tname}_chair_forces.png",
+                    "Chair reaction on the body, measured and modelled.",
+                    lambda p, i=inv, w=bw, so=so: rf.chair_forces(i, w, so, p),
+                )
             )
+        caption = (
+            "Joint torques per side from inverse dynamics with the measured and the modelled "
+            "chair force (left) and their difference e1 (right); dotted line: seat-off."
+            if measured
+            else "Joint torques per side from inverse dynamics (chair force "
+            f"{model_text}); dotted line: seat-off."
         )
         parts.append(
             ctx.fig(
                 f"{s.name}_{tname}_invdyn.png",
-                "Joint torques per side from inverse dynamics with the measured and the "
-                "modelled "
-                "chair force (left) and their difference e1 (right); dotted line: "
-                "seat-off.",
+                caption,
                 lambda p, i=inv, so=so: rf.invdyn_torques(i, so, p),
             )
         )
@@ -566,12 +604,16 @@ def comparison(ctx: Context) -> str:
 def provenance(ctx: Context) -> str:
     """Package version, the report's inputs and their hashes, unreadable files, failed figures."""
     logs = ctx.results.logs
+    # no clock time: the same inputs give the same bytes (docs/report.md, "Reproducible");
+    # the digest of the stage JSONs read names the inputs instead
+    digest = hashlib.sha256()
+    for path in sorted(p for p, data in ctx.results.json_cache.items() if data is not None):
+        digest.update(ctx.results.rel(path).encode() + b"\0" + path.read_bytes())
     parts = [
-        f"<p>Report written by sts-pipeline {esc(__version__)} on "
-        f"{esc(_dt.datetime.now(_dt.UTC).strftime('%Y-%m-%d %H:%M UTC'))} from results "
+        f"<p>Report written by sts-pipeline {esc(__version__)} from results "
         f"<code>{esc(ctx.results.root)}</code>"
         + (f" and job logs <code>{esc(logs)}</code>" if logs is not None else "")
-        + ".</p>"
+        + f"; digest of the stage JSONs read: <code>{digest.hexdigest()[:16]}</code>.</p>"
     ]
     skip_rows = [
         [str(p), f"{hashlib.sha256(p.read_bytes()).hexdigest()[:16]}…"]
