@@ -465,6 +465,8 @@ def torques(
         ax, ax_e = axes[r, 0], axes[r, 1]
         mod = column(inv, f"tau_{j}_model_Nm_per_side")
         meas = column(inv, f"tau_{j}_measured_Nm_per_side")
+        mod = mod if _finite(mod) else None  # an all-NaN source (no chair plate) is absent
+        meas = meas if _finite(meas) else None
         if meas is not None:
             ax.plot(
                 ti,
@@ -510,7 +512,7 @@ def torques(
                     label=f"e3 ({label})" if len(sims) > 1 else "e3 = sim. - inv. dyn. (measured)",
                 )
         e1 = column(inv, f"e1_{j}_Nm_per_side") if len(sims) == 1 else None
-        if e1 is not None:  # thesis fig. 5.10 shows e1 beside e2 and e3
+        if _finite(e1):  # thesis fig. 5.10 shows e1 beside e2 and e3
             ax_e.plot(
                 ti,
                 sgn * e1,

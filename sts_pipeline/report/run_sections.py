@@ -185,12 +185,16 @@ def approach(ctx: Context, approach: str) -> str:
 def torques(ctx: Context) -> str:
     parts = [
         "<p>Physical joint torques per side (extension positive; thesis fig. 5.8, 5.17) "
-        "of the simulations against inverse dynamics with the modelled (e2) and the measured "
-        "(e3) chair force (fig. 5.10, 5.18), and the generalised forces Γ (both sides) the "
-        "controller commands (eq. 4.25).</p>"
+        "of the simulations against inverse dynamics of the measured motion (e2: with the "
+        "modelled chair force; e3: with the measured one, where a chair plate measured it; "
+        "fig. 5.10, 5.18), and the generalised forces Γ (both sides) the controller commands "
+        "(eq. 4.25).</p>"
     ]
     for s, tname, t in ctx.simulated_trials():
         parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
+        no_e3 = t is not None and "e1/e3" in t.reasons
+        if no_e3:
+            parts.append(skip_html(t.reasons["e1/e3"]))
         sims = {}
         for approach in ("one", "two"):
             o = ctx.chosen(s.name, tname, approach)
@@ -200,7 +204,7 @@ def torques(ctx: Context) -> str:
                     ctx.fig(
                         f"{s.name}_{tname}_{o.method.key}_torques.png",
                         f"{o.method.label}: joint torques per side and errors e2 "
-                        f"(dash-dot), e3 (dashed).",
+                        + ("(dash-dot)." if no_e3 else "(dash-dot), e3 (dashed)."),
                         lambda p, m=o.table, i=t.invdyn, so=t.seat_off_s: rf.torques(
                             {"simulation": m}, i, so, p
                         ),

@@ -20,7 +20,14 @@ import pandas as pd
 from sts_pipeline import __version__
 from sts_pipeline.report.collect import SubjectData
 from sts_pipeline.report.context import Context
-from sts_pipeline.report.html import comparison_table_html, esc, fmt, skip_html, table
+from sts_pipeline.report.html import (
+    comparison_table_html,
+    esc,
+    fmt,
+    skip_html,
+    sort_by_verdict,
+    table,
+)
 from sts_pipeline.report.motion import column, max_angle_diff
 from sts_pipeline.report.summary import lookup, reduce_max, thesis_row_for
 
@@ -29,32 +36,43 @@ def glance(ctx: Context) -> str:
     from sts_pipeline.report import figures as rf
 
     parts = [
-        "<p>How well each method reproduces the measured rise, at what cost, and how "
-        "that compares with the thesis. Green cells meet the thesis's reported figure for "
-        "the same method, red cells do not (peak torques are not judged).</p>"
+        "<p>How well each method reproduces the measured rise, whether what it produced is "
+        "humanly possible, at what cost, and how that compares with the thesis. Each run has "
+        "a verdict (plausible, implausible with its reasons, failed; docs/report.md). ✔ marks "
+        "a figure that meets the thesis's for the same method, ✘ one that does not; an "
+        "implausible run is never credited. Angles are clinical joint angles (ankle, knee, hip, "
+        "flexion positive); the thesis's 2 deg is of its link angles φ_i, shown beside.</p>"
     ]
     items = []
-    ok = ctx.summary[ctx.summary["status"] == "ok"]
+    ok = sort_by_verdict(ctx.summary[ctx.summary["status"] == "ok"])
     for row in ok.to_dict("records"):
         ref = thesis_row_for(row)
         if ref is None or row["method"] == "baseline":
             continue
+        verdict = str(row.get("verdict") or "")
+        credible = verdict in ("plausible", "")
         bits = []
-        for col, name, scale, unit in (
-            ("angle_err_max_rad", "link angles", 180 / math.pi, "deg"),
-            ("head_pos_err_max_m", "head position", 1e3, "mm"),
-            ("head_x_dev_max_m", "head x deviation", 1e3, "mm"),
-            ("head_phi_err_max_rad", "orientation", 180 / math.pi, "deg"),
+        for col, name, scale, unit, ref_col in (
+            ("joint_angle_err_max_rad", "joint angles", 180 / math.pi, "deg", "angle_err_max_rad"),
+            ("angle_err_max_rad", "link angles", 180 / math.pi, "deg", "angle_err_max_rad"),
+            ("head_pos_err_max_m", "head position", 1e3, "mm", "head_pos_err_max_m"),
+            ("head_x_dev_max_m", "head x deviation", 1e3, "mm", "head_x_dev_max_m"),
+            ("head_phi_err_max_rad", "orientation", 180 / math.pi, "deg", "head_phi_err_max_rad"),
         ):
-            v, rv = row.get(col), ref.get(col)
+            v, rv = row.get(col), ref.get(ref_col)
             if rv is None or v is None or not np.isfinite(v):
                 continue
-            mark = "✔" if v <= rv * (1 + 1e-9) else "✘"
+            meets = v <= rv * (1 + 1e-9)
+            mark = "✘" if not meets else "✔" if credible else "(not credited)"
             bits.append(f"{name} {fmt(scale * v)} {unit} (thesis {fmt(scale * rv)}) {mark}")
         if bits:
+            why = str(row.get("verdict_reasons") or "")
+            head = f"{verdict}: {why}" if verdict == "implausible" and why else verdict
+            cls = f' class="{verdict}"' if verdict else ""
             items.append(
-                f"<li><b>{esc(row['variant'])}</b> ({esc(row['trial'])}): "
-                f"{esc('; '.join(bits))}</li>"
+                f"<li{cls}><b>{esc(row['variant'])}</b> ({esc(row['trial'])})"
+                + (f" <i>{esc(head)}</i>" if head else "")
+                + f": {esc('; '.join(bits))}</li>"
             )
     items += _glance_extras(ctx, ok)
     n_skip = int((ctx.summary["status"].isin(["skipped", "missing", "failed"])).sum())
@@ -72,7 +90,7 @@ def glance(ctx: Context) -> str:
         parts.append(
             ctx.fig(
                 "glance_comparison.png",
-                "Maximum link-angle error, maximum head-position error and "
+                "Maximum joint-angle error, maximum head-position error and "
                 "compute time of every method that produced a result.",
                 lambda p: rf.comparison_bars(ok, p),
             )
@@ -100,31 +118,21 @@ def _glance_extras(ctx: Context, ok: pd.DataFrame) -> list[str]:
                 )
         elif row["method"] == "qp_limit":
             base = ctx.outcome_of(row, "one_inertia_analytic")
-            base_angle = (
-                reduce_max(lookup(base.summary, "angle_err_max_rad"))
-                if base is not None and base.summary is not None
-                else math.nan
-            )
-            mark = "✔" if angle <= math.radians(2.0) else "✘"
+            base_row = ctx.row(base) if base is not None else {}
+            joint = row.get("joint_angle_err_max_rad", math.nan)
+            credible = str(row.get("verdict") or "") in ("plausible", "")
+            meets = joint <= math.radians(2.0)
+            mark = "✘" if not meets else "✔" if credible else "(not credited: implausible)"
             items.append(
-                f"<li><b>{esc(row['variant'])}</b>{where}: max link-angle error "
-                f"{fmt(deg * angle)} deg (thesis 2) {mark} (analytic controller, no joint "
-                "limits: "
-                f"{fmt(deg * base_angle)} deg), "
-                f"head error max {fmt(1000 * row.get('head_pos_err_max_m', math.nan))} mm"
-                "</li>"
+                f"<li><b>{esc(row['variant'])}</b>{where}: {esc(str(row.get('verdict') or ''))}"
+                f", max joint-angle error {fmt(deg * joint)} deg (thesis 2) {mark}, link angles "
+                f"{fmt(deg * angle)} deg (analytic controller, no joint limits: joint angles "
+                f"{fmt(deg * base_row.get('joint_angle_err_max_rad', math.nan))} deg, "
+                f"{esc(str(base_row.get('verdict') or '–'))}), head error max "
+                f"{fmt(1000 * row.get('head_pos_err_max_m', math.nan))} mm</li>"
             )
         elif row["method"] == "qp_whatif":
-            verdict = (
-                "does not reproduce the measured rise"
-                if np.isfinite(angle) and angle > math.radians(45.0)
-                else "still follows the measured rise"
-            )
-            items.append(
-                f"<li><b>{esc(row['variant'])}</b>{where}: {verdict} (max link-angle error "
-                f"{fmt(deg * angle)} deg, peak knee torque "
-                f"{fmt(row.get('peak_tau_knee_Nm_per_side'))} N·m per side)</li>"
-            )
+            items.append(_what_if_line(ctx, row, where))
         elif row["method"] == "baseline":
             items.append(
                 f"<li><b>{esc(row['variant'])}</b>{where}: cost {fmt(row.get('cost_initial'))}"
@@ -132,15 +140,76 @@ def _glance_extras(ctx: Context, ok: pd.DataFrame) -> list[str]:
                 f"iteration(s) (thesis 8.7756e5 → 8.0016e5 over 32), max link-angle error "
                 f"{fmt(deg * angle)} deg, {fmt(row.get('compute_time_s'))} s</li>"
             )
-    osc = ok[ok["method"] == "osc"]["compute_time_s"].to_numpy(dtype=float)
-    osc = osc[np.isfinite(osc)]
-    if osc.size:
-        items.append(
-            f"<li><b>Compute time</b>: OSC forward simulations {fmt(osc.min())}-"
-            f"{fmt(osc.max())} s each (thesis, MATLAB: 42 s approach one, 33 s approach "
-            "two)</li>"
-        )
+    items += _real_time_lines(ok)
     return items
+
+
+def _what_if_line(ctx: Context, row: Mapping[str, Any], where: str) -> str:
+    """The knee-strength what-if, scaled to the subject: its knee torque per kg, and no
+    judgement where the adult strengths it scales do not fit the subject (a child)."""
+    from sts_pipeline.model.joints import SCHULTZ_STRENGTH_NM_PER_SIDE
+    from sts_pipeline.verdict import VerdictLimits
+
+    deg = 180 / math.pi
+    subject = next((s for s in ctx.subjects if s.name == row["subject"]), None)
+    mass = float(((subject.model or {}) if subject else {}).get("mass_kg") or math.nan)
+    o = ctx.runs(row["subject"], row["trial"]).get("one_inertia_qpweak")
+    bound = ((o.summary or {}).get("verdict_limits") or {}) if o is not None else {}
+    bound = float(bound.get("torque_max_Nm_per_kg", VerdictLimits().torque_max_Nm_per_kg))
+    adult = SCHULTZ_STRENGTH_NM_PER_SIDE["knee"] / mass
+    peak = abs(row.get("peak_tau_knee_Nm_per_side", math.nan))
+    head = f"<li><b>{esc(row['variant'])}</b>{where}: "
+    if np.isfinite(adult) and adult > bound:
+        return (
+            head
+            + esc(
+                f"not meaningful for this subject: the what-if weakens Schultz et al.'s adult knee "
+                f"strength (160 N·m per side), which is {fmt(adult)} N·m/kg for {fmt(mass)} kg, "
+                f"beyond the {fmt(bound)} N·m/kg human-strength bound; no judgement."
+            )
+            + "</li>"
+        )
+    angle = row.get("joint_angle_err_max_rad", math.nan)
+    outcome = (
+        "does not reproduce the measured rise"
+        if np.isfinite(angle) and angle > math.radians(45.0)
+        else "still follows the measured rise"
+    )
+    per_kg = f" = {fmt(peak / mass)} N·m/kg" if np.isfinite(mass) else ""
+    return (
+        head
+        + esc(
+            f"{outcome} ({row.get('verdict') or 'no verdict'}; max joint-angle error "
+            f"{fmt(deg * angle)} deg, peak knee torque {fmt(peak)} N·m per side{per_kg})"
+        )
+        + "</li>"
+    )
+
+
+def _real_time_lines(ok: pd.DataFrame) -> list[str]:
+    """Real-time factor (simulated s per compute s) per method family, ours and the thesis's."""
+    from sts_pipeline.report.summary import THESIS_ROWS
+
+    parts = []
+    for family, rows in ok.groupby("method", sort=False):
+        rtf = rows["real_time_factor"].to_numpy(dtype=float)
+        rtf = rtf[np.isfinite(rtf)]
+        if rtf.size:
+            span = fmt(rtf.min()) if rtf.size == 1 else f"{fmt(rtf.min())}-{fmt(rtf.max())}"
+            parts.append(f"{family} {span}")
+    if not parts:
+        return []
+    thesis = "; ".join(
+        f"{r['variant'].removeprefix('thesis: ')} {fmt(r['real_time_factor'])} "
+        f"({fmt(r['compute_time_s'])} s for {fmt(r['simulated_s'])} s)"
+        for r in THESIS_ROWS
+        if r.get("real_time_factor") is not None
+    )
+    return [
+        "<li><b>Real-time factor</b> (simulated seconds per compute second; 1 = real time): "
+        f"{esc(', '.join(parts))}. Thesis (MATLAB, which 5.1 calls 'real-time'): "
+        f"{esc(thesis)}.</li>"
+    ]
 
 
 def data(ctx: Context) -> str:
