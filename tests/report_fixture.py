@@ -211,6 +211,12 @@ def _sim_tables(key: str, t_ref: np.ndarray, invdyn: pd.DataFrame) -> tuple[pd.D
         tau_sim["toe"] = np.full_like(t, np.nan)  # as simulate writes it: no toe joint
     for j in JOINTS:
         cols[f"tau_{j}_Nm_per_side"] = tau_sim[j]
+    # the floor reaction the run implies (sts simulate's feet_* columns)
+    on_feet = _smoothstep(t, 0.6, SEAT_OFF_S)
+    cols["feet_Fx_N"] = 0.0 * t
+    cols["feet_Fy_N"] = 48.0 * 9.81 * (0.11 + 0.89 * on_feet)
+    cols["feet_COPx_m"] = -0.12 + 0.04 * on_feet + (amp if amp > 0.15 else 0.0) * _bump(t, 1.5, 0.4)
+    cols["feet_Mz_Nm"] = cols["feet_COPx_m"] * cols["feet_Fy_N"]
     table = pd.DataFrame(cols)
 
     ref = pd.DataFrame({"time_s": t_ref})
@@ -260,7 +266,17 @@ def _sim_tables(key: str, t_ref: np.ndarray, invdyn: pd.DataFrame) -> tuple[pd.D
             "e3_rms_Nm_per_side": {j: float(np.sqrt(np.mean(e3[j] ** 2))) for j in JOINTS},
             "peak_tau_Nm_per_side": {j: float(np.max(np.abs(tau_sim[j]))) for j in JOINTS},
             "standing_tau_Nm_per_side": {j: float(tau_sim[j][-1]) for j in JOINTS},
+            "feet_support_m": [-0.2, 0.05],
+            "feet_cop_outside_fraction": 0.3 if amp > 0.15 else 0.0,
         },
+        # the verdict sts simulate writes (sts_pipeline.verdict): runs without posture control
+        # drift off the foot in this tree
+        "verdict": "implausible" if amp > 0.15 else "plausible",
+        "verdict_reasons": (
+            ["centre of pressure off the foot on 30 % of the rise (limit 20 %)"]
+            if amp > 0.15
+            else []
+        ),
         "wall_time_s": 0.01 + 0.1 * controller.startswith("qp"),
         "nfev": 1234,
         "settings": settings,

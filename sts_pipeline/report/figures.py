@@ -444,6 +444,41 @@ def head_tracking(sim: pd.DataFrame, seat_off_s: float | None, path: Path) -> No
     _finish_over_time(fig, axes, path)
 
 
+def ground_reaction(
+    sim: pd.DataFrame,
+    measured: pd.DataFrame | None,
+    support: Sequence[float] | None,
+    body_weight_n: float,
+    seat_off_s: float | None,
+    path: Path,
+) -> None:
+    """The floor reaction the simulated motion implies: vertical force [% BW] and centre of
+    pressure with the foot's extent (heel, toe), beside the foot plate's where measured."""
+    fig, axes = _new(1, 2, width=11.0, row_height=2.8, sharex=True)
+    t = sim["time_s"].to_numpy()
+    ax_f, ax_c = axes[0]
+    for table, style, label in ((sim, {"color": PALETTE[0]}, "simulated"),
+                                (measured, REF_STYLE, "foot plate")):  # fmt: skip
+        fy, cop = column(table, "feet_Fy_N"), column(table, "feet_COPx_m")
+        if not _finite(fy):
+            continue
+        tt = table["time_s"].to_numpy()
+        ax_f.plot(tt, 100 * fy / body_weight_n, **style, label=label)
+        if _finite(cop):
+            ax_c.plot(tt, 1e3 * cop, **style, label=label)
+    if support is not None:
+        for v, name in zip(support, ("heel", "toes"), strict=True):
+            ax_c.axhline(1e3 * v, color=PALETTE[1], linestyle=":", linewidth=1.0)
+            ax_c.annotate(name, (t[0], 1e3 * v), fontsize=7, color=PALETTE[1], va="bottom")
+    for a in (ax_f, ax_c):
+        _mark_seat_off(a, seat_off_s)
+        a.set_xlabel("time [s]")
+    ax_f.set_ylabel("floor F_y [% BW]")
+    ax_c.set_ylabel("COP x [mm] (toe joint = 0)")
+    _legend_once(fig, axes)
+    _save(fig, path)
+
+
 def torques(
     sims: Mapping[str, pd.DataFrame],
     inv: pd.DataFrame | None,

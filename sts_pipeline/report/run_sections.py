@@ -137,9 +137,14 @@ def approach(ctx: Context, approach: str) -> str:
             parts.append(skip_html(f"{APPROACH_LABEL[approach]}: no successful run"))
             continue
         r = ctx.row(o)
+        verdict = str(r.get("verdict") or "no verdict")
+        reasons = str(r.get("verdict_reasons") or "")
         parts.append(
-            f"<p><b>{esc(o.method.label)}</b>: max link-angle error "
-            f"{fmt(180 / math.pi * r.get('angle_err_max_rad', math.nan))} deg, head "
+            f"<p><b>{esc(o.method.label)}</b>: <i>{esc(verdict)}</i>"
+            + (f" ({esc(reasons)})" if reasons else "")
+            + "; max joint-angle error "
+            f"{fmt(180 / math.pi * r.get('joint_angle_err_max_rad', math.nan))} deg (link angles "
+            f"{fmt(180 / math.pi * r.get('angle_err_max_rad', math.nan))} deg), head "
             f"position {fmt(1e3 * r.get('head_pos_err_max_m', math.nan))} mm, "
             f"orientation {fmt(180 / math.pi * r.get('head_phi_err_max_rad', math.nan))} "
             f"deg, simulation {fmt(r.get('compute_time_s', math.nan))} s.</p>"
@@ -179,6 +184,24 @@ def approach(ctx: Context, approach: str) -> str:
                 lambda p, m=sim, so=so: rf.head_tracking(m, so, p),
             )
         )
+        if "feet_Fy_N" in sim.columns:
+            metrics = (o.summary or {}).get("metrics") or {}
+            support = metrics.get("feet_support_m")
+            frac = metrics.get("feet_cop_outside_fraction")
+            parts.append(
+                ctx.fig(
+                    f"{stem}_ground.png",
+                    "Floor reaction the simulated motion implies (whole-body Newton-Euler "
+                    "minus the modelled chair force): vertical force and centre of pressure, "
+                    "with the foot's extent (dotted: heel, toes)"
+                    + (", and the foot plate's where measured" if t.sagittal is not None else "")
+                    + (f"; COP off the foot on {fmt(100 * frac)} % of the loaded samples."
+                       if frac is not None else "."),
+                    lambda p, m=sim, g=t.sagittal, sp=support, w=s.body_weight_n, so=so: (
+                        rf.ground_reaction(m, g, sp, w, so, p)
+                    ),
+                )
+            )  # fmt: skip
     return "".join(parts)
 
 

@@ -29,7 +29,7 @@ from sts_pipeline.report.html import (
     table,
 )
 from sts_pipeline.report.motion import column, max_angle_diff
-from sts_pipeline.report.summary import lookup, reduce_max, thesis_row_for
+from sts_pipeline.report.summary import thesis_row_for
 
 
 def glance(ctx: Context) -> str:

@@ -131,6 +131,38 @@ def test_summary_reproduces_known_angle_errors(built):
     assert one["angle_err_max_rad"] == pytest.approx(np.deg2rad(2.0), rel=1e-5)
 
 
+def test_summary_joint_angle_errors_and_verdicts(built):
+    """The fixture's offsets (0.2, 1, -0.6, 0.3) x amplitude on phi1..phi4 give joint-angle
+    errors ankle |0.2 - 1| = 0.8, knee |-0.6 - 1| = 1.6, hip |-0.6 - 0.3| = 0.9 times the
+    amplitude (recomputed by the report: the fixture's JSONs do not carry them); the
+    verdicts are the JSONs', the real-time factor simulated s / compute s."""
+    csv = pd.read_csv(built["out"] / "summary.csv", keep_default_na=False)
+    ok = csv[(csv["status"] == "ok") & ~csv["method"].isin(["baseline", "triple"])]
+    assert len(ok) == 11
+    for row in ok.to_dict("records"):
+        amp = KNOWN_ANGLE_ERR_MAX_RAD[f"{row['approach']}_{row['posture']}_{row['controller']}"]
+        for joint, factor in (("ankle", 0.8), ("knee", 1.6), ("hip", 0.9)):
+            assert float(row[f"{joint}_angle_err_max_rad"]) == pytest.approx(factor * amp, rel=1e-3)
+        assert float(row["joint_angle_err_max_rad"]) == pytest.approx(1.6 * amp, rel=1e-3)
+        assert row["verdict"] == ("implausible" if amp > 0.15 else "plausible")
+        assert ("centre of pressure" in row["verdict_reasons"]) == (amp > 0.15)
+        assert float(row["real_time_factor"]) == pytest.approx(
+            float(row["simulated_s"]) / float(row["compute_time_s"])
+        )
+    cols = list(csv.columns)
+    assert cols.index("knee_angle_err_max_rad") < cols.index("angle_err_max_rad")
+    thesis = csv[csv["status"] == "reference"].set_index("variant")
+    assert float(thesis.loc["thesis: OSC approach one, inertia-weighted", "real_time_factor"]) == (
+        pytest.approx(7.0 / 42.0)
+    )
+    page = (built["out"] / "index.html").read_text()
+    # implausible runs are sorted after the plausible ones of their trial, never green
+    assert page.index("OSC approach one (x, y, φ), inertia-weighted") < page.index(
+        "OSC approach one (x, y, φ), no posture control"
+    )
+    assert "Real-time factor" in page and "_ground.png" in page
+
+
 def test_report_tolerates_an_empty_results_tree(tmp_path):
     (tmp_path / "results").mkdir()
     summary, failed = build_report(
