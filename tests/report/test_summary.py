@@ -76,3 +76,43 @@ def test_computed_metrics_known_truth():
     assert m["peak_tau_knee_Nm_per_side"] == pytest.approx(np.max(np.abs(tau_ref + 2)), rel=1e-12)
     assert "e2_max_hip_Nm_per_side" not in m
     assert "peak_tau_toe_Nm_per_side" not in m  # all NaN: absent, and no warning
+
+
+def test_an_unknown_family_is_a_row_by_its_label_with_its_verdict():
+    """A method family the report does not know (an OpenSim 'moco' export) is not dropped:
+    its row carries the label, the family, its metrics and its verdict."""
+    from sts_pipeline.methods import Method
+    from sts_pipeline.report.collect import Outcome
+    from sts_pipeline.report.html import comparison_table_html
+    from sts_pipeline.report.summary import build_summary
+
+    method = Method("moco", "moco", "one", "", "moco", "moco", "OpenSim Moco tracking")
+    summary = {
+        "method": method.to_json_dict(),
+        "success": True,
+        "metrics": {"joint_angle_err_max_rad": {"ankle": 0.01, "knee": 0.03, "hip": 0.02}},
+        "verdict": "implausible",
+        "verdict_reasons": ["knee hyperextended to -9.0 deg (limit -5.0 deg)"],
+        "wall_time_s": 2.0,
+    }
+    o = Outcome("s1", "t1", method, "ok", "", summary, None)
+    table = build_summary([], [o])
+    row = table[table["status"] == "ok"].iloc[0]
+    assert (row["method"], row["variant"], row["verdict"]) == (
+        "moco", "OpenSim Moco tracking", "implausible"
+    )  # fmt: skip
+    assert row["knee_angle_err_max_rad"] == pytest.approx(0.03)
+    assert row["verdict_reasons"] == "knee hyperextended to -9.0 deg (limit -5.0 deg)"
+    page = comparison_table_html(table)
+    assert "OpenSim Moco tracking" in page and 'class="implausible l"' in page
+
+
+def test_a_failed_run_has_the_verdict_failed():
+    from sts_pipeline.methods import simulate_method
+    from sts_pipeline.report.collect import Outcome
+    from sts_pipeline.report.summary import build_summary
+
+    m = simulate_method("two", "none", "analytic")
+    o = Outcome("s1", "t1", m, "failed", "diverged at t = 3.1 s", {"success": False}, None)
+    row = build_summary([], [o]).iloc[0]
+    assert (row["verdict"], row["verdict_reasons"]) == ("failed", "diverged at t = 3.1 s")
