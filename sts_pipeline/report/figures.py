@@ -118,7 +118,8 @@ def _legend_once(fig, axes) -> None:
 
 # --------------------------------------------------------------------- at a glance
 def comparison_bars(summary: pd.DataFrame, path: Path) -> None:
-    """Max link-angle error, max head-position error and compute time per method."""
+    """Max joint-angle error, max head-position error and compute time per method; the bars
+    of an implausible run are hatched, a failed run has none."""
     rows = summary[summary["status"] == "ok"]
     several = rows["subject"].nunique() > 1
     labels = [
@@ -128,13 +129,20 @@ def comparison_bars(summary: pd.DataFrame, path: Path) -> None:
     fig, axes = _new(1, 3, row_height=0.32 * max(len(rows), 4) + 0.8, width=12.5, sharey=True)
     y = np.arange(len(rows))
     quantities = (
-        ("angle_err_max_rad", "max link-angle error [deg]", _deg),
+        ("joint_angle_err_max_rad", "max joint-angle error [deg]", _deg),
         ("head_pos_err_max_m", "max head-position error [mm]", lambda v: 1e3 * v),
         ("compute_time_s", "compute time [s]", lambda v: v),
     )
     for ax, (col, label, conv) in zip(axes[0], quantities, strict=True):
         vals = conv(rows[col].to_numpy(dtype=float)) if col in rows else np.full(len(rows), np.nan)
-        ax.barh(y, np.nan_to_num(vals), color=[PALETTE[i % len(PALETTE)] for i in range(len(rows))])
+        bars = ax.barh(
+            y, np.nan_to_num(vals), color=[PALETTE[i % len(PALETTE)] for i in range(len(rows))]
+        )
+        verdicts = rows["verdict"] if "verdict" in rows else pd.Series("", index=rows.index)
+        for bar, verdict in zip(bars, verdicts.fillna(""), strict=True):
+            if verdict == "implausible":
+                bar.set_hatch("///")
+                bar.set_alpha(0.6)
         for yi, v in zip(y, vals, strict=True):
             ax.text(0, yi, "  n/a" if not np.isfinite(v) else "", va="center", fontsize=8)
         ax.set_xlabel(label)

@@ -91,7 +91,7 @@ def glance(ctx: Context) -> str:
             ctx.fig(
                 "glance_comparison.png",
                 "Maximum joint-angle error, maximum head-position error and "
-                "compute time of every method that produced a result.",
+                "compute time of every method that produced a result (hatched: implausible).",
                 lambda p: rf.comparison_bars(ok, p),
             )
         )
