@@ -107,7 +107,7 @@ def judge(
     frac = m.get("feet_cop_outside_fraction")
     if frac is not None and frac > limits.cop_outside_max_fraction:
         reasons.append(
-            f"centre of pressure off the foot on {100 * frac:.0f} % of the rise "
+            f"centre of pressure off the foot on {100 * frac:.0f} % of the loaded samples "
             f"(limit {100 * limits.cop_outside_max_fraction:.0f} %)"
         )
     drift = m.get("head_pos_err_max_m")

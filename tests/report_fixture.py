@@ -273,7 +273,7 @@ def _sim_tables(key: str, t_ref: np.ndarray, invdyn: pd.DataFrame) -> tuple[pd.D
         # drift off the foot in this tree
         "verdict": "implausible" if amp > 0.15 else "plausible",
         "verdict_reasons": (
-            ["centre of pressure off the foot on 30 % of the rise (limit 20 %)"]
+            ["centre of pressure off the foot on 30 % of the loaded samples (limit 20 %)"]
             if amp > 0.15
             else []
         ),
