@@ -134,7 +134,8 @@ def test_summary_reproduces_known_angle_errors(built):
 def test_summary_joint_angle_errors_and_verdicts(built):
     """The fixture's offsets (0.2, 1, -0.6, 0.3) x amplitude on phi1..phi4 give joint-angle
     errors ankle |0.2 - 1| = 0.8, knee |-0.6 - 1| = 1.6, hip |-0.6 - 0.3| = 0.9 times the
-    amplitude (recomputed by the report: the fixture's JSONs do not carry them); the
+    amplitude (recomputed by the report against the sagittal table interpolated onto the
+    run's clock, hence 1 %: the fixture's JSONs do not carry them); the
     verdicts are the JSONs', the real-time factor simulated s / compute s."""
     csv = pd.read_csv(built["out"] / "summary.csv", keep_default_na=False)
     ok = csv[(csv["status"] == "ok") & ~csv["method"].isin(["baseline", "triple"])]
@@ -142,8 +143,8 @@ def test_summary_joint_angle_errors_and_verdicts(built):
     for row in ok.to_dict("records"):
         amp = KNOWN_ANGLE_ERR_MAX_RAD[f"{row['approach']}_{row['posture']}_{row['controller']}"]
         for joint, factor in (("ankle", 0.8), ("knee", 1.6), ("hip", 0.9)):
-            assert float(row[f"{joint}_angle_err_max_rad"]) == pytest.approx(factor * amp, rel=1e-3)
-        assert float(row["joint_angle_err_max_rad"]) == pytest.approx(1.6 * amp, rel=1e-3)
+            assert float(row[f"{joint}_angle_err_max_rad"]) == pytest.approx(factor * amp, rel=1e-2)
+        assert float(row["joint_angle_err_max_rad"]) == pytest.approx(1.6 * amp, rel=1e-2)
         assert row["verdict"] == ("implausible" if amp > 0.15 else "plausible")
         assert ("centre of pressure" in row["verdict_reasons"]) == (amp > 0.15)
         assert float(row["real_time_factor"]) == pytest.approx(
