@@ -10,7 +10,8 @@ defaults and their sources are in docs/report.md, "Verdicts"):
   ``sts_pipeline.metrics.joint_angles``);
 * peak per-side joint torques beyond a human-strength bound per kg of body mass;
 * the centre of pressure of the simulated ground reaction outside the foot (heel to toe,
-  ``sts_pipeline.dynamics.ground``) on more than a fraction of the loaded samples;
+  ``sts_pipeline.dynamics.ground``) on a larger fraction of the loaded samples than the
+  run's reference motion (the measured motion through the same model) by more than a limit;
 * head drift (the largest head position error) beyond a bound;
 * a run that stopped (divergence, singular configuration, solver failure) is ``failed``.
 """
@@ -39,7 +40,8 @@ class VerdictLimits:
     hip_min_rad : hip flexion below this is extension beyond the normal range [rad]
     torque_max_Nm_per_kg : per-side joint torque bound per kg of body mass [N m/kg]
     cop_outside_max_fraction : largest fraction of the loaded samples with the COP off the
-        foot [1]
+        foot beyond its reference motion's own fraction (the measured motion under the same
+        model and chair force; 0 where there is none) [1]
     cop_min_load_bw : a sample is loaded when the feet carry this fraction of body weight [1]
     heel_behind_ankle_m : the heel's distance behind the ankle, the back of the support [m]
     toes_ahead_m : the toes' reach ahead of the toe joint, the front of the support [m]
@@ -49,7 +51,7 @@ class VerdictLimits:
     knee_min_rad: float = -5.0 * _DEG
     hip_min_rad: float = -20.0 * _DEG
     torque_max_Nm_per_kg: float = 4.0
-    cop_outside_max_fraction: float = 0.20
+    cop_outside_max_fraction: float = 0.10
     cop_min_load_bw: float = 0.25
     heel_behind_ankle_m: float = 0.05
     toes_ahead_m: float = 0.05
@@ -105,10 +107,12 @@ def judge(
                 f"(limit {limits.torque_max_Nm_per_kg:g} N m/kg)"
             )
     frac = m.get("feet_cop_outside_fraction")
-    if frac is not None and frac > limits.cop_outside_max_fraction:
+    ref = m.get("feet_cop_outside_fraction_reference")
+    if frac is not None and frac - (ref or 0.0) > limits.cop_outside_max_fraction:
+        of_ref = "" if ref is None else f", its reference motion {100 * ref:.0f} %"
         reasons.append(
-            f"centre of pressure off the foot on {100 * frac:.0f} % of the loaded samples "
-            f"(limit {100 * limits.cop_outside_max_fraction:.0f} %)"
+            f"centre of pressure off the foot on {100 * frac:.0f} % of the loaded samples"
+            f"{of_ref} (limit {100 * limits.cop_outside_max_fraction:.0f} % more)"
         )
     drift = m.get("head_pos_err_max_m")
     if drift is not None and drift > limits.head_drift_max_m:
@@ -120,12 +124,18 @@ def judge(
 
 
 def ground_metrics(
-    ground: GroundReaction, *, model, phi1_rad: float, limits: VerdictLimits
+    ground: GroundReaction,
+    *,
+    model,
+    phi1_rad: float,
+    limits: VerdictLimits,
+    reference: GroundReaction | None = None,
 ) -> dict:
     """The simulated ground reaction's verdict inputs: the foot's support (heel, toe) at foot
-    angle ``phi1_rad`` [m], the COP's range over the loaded samples [m] and the fraction of
+    angle ``phi1_rad`` [m], the COP's range over the loaded samples [m], the fraction of
     them with the COP off the foot (``feet_cop_outside_fraction``, None without a loaded
-    sample)."""
+    sample) and the same fraction of the ``reference`` motion's reaction
+    (``feet_cop_outside_fraction_reference``) when given."""
     support = foot_support(
         model, phi1_rad, heel_behind_ankle_m=limits.heel_behind_ankle_m,
         toes_ahead_m=limits.toes_ahead_m,
@@ -136,8 +146,14 @@ def ground_metrics(
     )
     loaded = ground.Fy_N >= limits.cop_min_load_bw * weight
     cop = ground.COPx_m[np.isfinite(ground.COPx_m) & loaded]
-    return {
+    out = {
         "feet_support_m": list(support),
         "feet_cop_range_m": [float(cop.min()), float(cop.max())] if cop.size else None,
         "feet_cop_outside_fraction": None if math.isnan(frac) else frac,
     }
+    if reference is not None:
+        ref = cop_outside_fraction(
+            reference, support, body_weight_N=weight, min_load_bw=limits.cop_min_load_bw
+        )
+        out["feet_cop_outside_fraction_reference"] = None if math.isnan(ref) else ref
+    return out

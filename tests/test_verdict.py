@@ -80,6 +80,17 @@ def test_failure_wins_and_absent_metrics_are_not_judged():
     assert judge({}, limits=LIMITS, body_mass_kg=MASS).verdict == "plausible"
 
 
+def test_the_cop_is_judged_against_the_reference_motions_own_fraction():
+    m = {"feet_cop_outside_fraction": 0.29, "feet_cop_outside_fraction_reference": 0.12}
+    v = judge(m, limits=LIMITS, body_mass_kg=MASS)
+    assert v.reasons == (
+        "centre of pressure off the foot on 29 % of the loaded samples, its reference motion "
+        "12 % (limit 10 % more)",
+    )
+    m["feet_cop_outside_fraction"] = 0.21  # 9 % more than the reference: within the limit
+    assert judge(m, limits=LIMITS, body_mass_kg=MASS).verdict == "plausible"
+
+
 def test_limits_are_configurable():
     m = {"joint_angle_min_rad": {"knee": math.radians(-6.0), "hip": 0.0}}
     assert judge(m, limits=LIMITS, body_mass_kg=MASS).verdict == "implausible"

@@ -234,17 +234,36 @@ def reference_torques(
 
 
 def plausibility(
-    result: BaselineResult, model: Any, metric: dict[str, Any], limits: VerdictLimits
+    result: BaselineResult,
+    model: Any,
+    metric: dict[str, Any],
+    limits: VerdictLimits,
+    *,
+    reference: TrialReference,
+    contact: Any | None,
 ) -> tuple[GroundReaction, Verdict]:
     """The floor reaction the optimised motion implies and the run's verdict.
 
     Adds the ground-reaction verdict inputs (``verdict.ground_metrics``: the foot's support,
-    the COP's range and its fraction off the foot) to ``metric`` and judges it
+    the COP's range and its fraction off the foot, for the run and for the measured motion
+    with the same chair-force law) to ``metric`` and judges it
     (``verdict.judge``; a baseline that stopped early is judged on the motion it has).
     """
     F = np.column_stack([result.F_bx, result.F_by])
     ground = ground_reaction(model, result.q, result.dq, result.ddq, F)
-    metric.update(ground_metrics(ground, model=model, phi1_rad=result.phi1_rad, limits=limits))
+    ref_ground = None
+    if reference.dphi is not None and reference.ddphi is not None:
+        F_ref = (
+            np.zeros((len(reference.time_s), 2))
+            if contact is None
+            else np.stack(contact.forces(model, reference.phi, reference.dphi), axis=-1)
+        )
+        ref_ground = ground_reaction(model, reference.phi, reference.dphi, reference.ddphi, F_ref)
+    metric.update(
+        ground_metrics(
+            ground, model=model, phi1_rad=result.phi1_rad, limits=limits, reference=ref_ground
+        )
+    )
     return ground, judge(metric, limits=limits, body_mass_kg=model.total_mass_kg)
 
 

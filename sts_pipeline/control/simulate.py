@@ -253,6 +253,18 @@ def _post_process(*, model, sim_model, contact, ctl, plant, ref, traj, path, wal
     )  # fmt: skip
 
 
+def reference_ground(model, contact, result: SimulationResult) -> GroundReaction:
+    """The floor reaction of the run's reference motion (the measured angles it tracks) with
+    the same model and chair-force law: what the verdict compares the run's COP with."""
+    full = model.without_fixed_foot() if model.fixed_foot else model
+    r = result
+    if contact is None:
+        F = np.zeros((len(r.t), 2))
+    else:
+        F = np.stack(contact.forces(full, r.q_ref, r.dq_ref), axis=-1)
+    return ground_reaction(full, r.q_ref, r.dq_ref, r.ddq_ref, F)
+
+
 def simulation_metrics(
     result: SimulationResult,
     *,

@@ -184,7 +184,9 @@ def run(args: argparse.Namespace) -> None:
         e2_source=e2_source,
         e3_skip_reason=e3_reason,
     )
-    ground, verdict = plausibility(result, model, metric, limits)
+    ground, verdict = plausibility(
+        result, model, metric, limits, reference=reference, contact=contact
+    )
     data = summary(result, metric)
     data.update(verdict.to_json_dict())
     data["verdict_limits"] = limits.to_json_dict()

@@ -74,6 +74,7 @@ from sts_pipeline.control.simulate import (
     empty_table,
     failure_kind,
     partial_simulation,
+    reference_ground,
     result_table,
     simulate_trial,
     simulation_metrics,
@@ -527,7 +528,10 @@ def run(args: argparse.Namespace) -> None:
             e2_source=e2_source, e3_skip_reason=e3_reason,
         )  # fmt: skip
         metrics.update(
-            ground_metrics(result.ground, model=model, phi1_rad=float(q[0, 0]), limits=limits)
+            ground_metrics(
+                result.ground, model=model, phi1_rad=float(q[0, 0]), limits=limits,
+                reference=reference_ground(model, contact, result),
+            )
         )  # fmt: skip
     tr = result.trajectory if result is not None else None
     summary = {

@@ -145,11 +145,14 @@ def test_cli_writes_the_contract_parquet_and_json(tmp_path):
         assert m["e3_max_Nm_per_side"][j] <= m["e2_max_Nm_per_side"][j] + 1.0 + 1e-9
     assert summary["solver"]["path"] == "fast" and summary["nfev"] > 0
     # the test rise (control_factory: a minimum-jerk blend from a seated pose whose centre of
-    # mass is 0.25 m behind the heel) tracks exactly, but no human rises so: its floor
-    # reaction's COP lies behind the heel after seat-off, and the verdict says so
-    assert summary["verdict"] == "implausible"
-    assert len(summary["verdict_reasons"]) == 1
-    assert summary["verdict_reasons"][0].startswith("centre of pressure off the foot")
+    # mass is 0.25 m behind the heel) puts the COP behind the heel after seat-off; the run
+    # tracks it exactly, so its COP leaves the foot exactly as often as its reference's
+    # does: plausible (the verdict judges what the simulation adds), both fractions recorded
+    assert summary["verdict"] == "plausible" and summary["verdict_reasons"] == []
+    assert m["feet_cop_outside_fraction"] > 0.2
+    assert m["feet_cop_outside_fraction"] == pytest.approx(
+        m["feet_cop_outside_fraction_reference"], abs=0.01
+    )
     assert summary["verdict_limits"]["knee_min_rad"] == pytest.approx(-np.radians(5.0))
     assert set(m["joint_angle_err_max_rad"]) == {"ankle", "knee", "hip"}
     assert m["feet_cop_outside_fraction"] is not None and len(m["feet_support_m"]) == 2

@@ -236,7 +236,7 @@ properties:
       knee_min_rad: {type: number, default: -0.0872665, description: "Knee flexion (phi3 - phi2) below this is hyperextension beyond normal [rad] (default -5 deg)."}
       hip_min_rad: {type: number, default: -0.3490659, description: "Hip flexion (phi3 - phi4, thigh to the hip-head line) below this is extension beyond the normal range [rad] (default -20 deg)."}
       torque_max_Nm_per_kg: {type: number, exclusiveMinimum: 0, default: 4.0, description: "Per-side joint torque bound per kg of body mass [N m/kg] (default 4: the strongest Schultz et al. joint, 183 N m knee extension, over the thesis subject's 48 kg is 3.8)."}
-      cop_outside_max_fraction: {type: number, minimum: 0, maximum: 1, default: 0.2, description: "Largest fraction of the loaded samples on which the COP of the simulated ground reaction may lie off the foot [1]."}
+      cop_outside_max_fraction: {type: number, minimum: 0, maximum: 1, default: 0.1, description: "Largest fraction of the loaded samples on which the COP of the simulated ground reaction may lie off the foot beyond the fraction of the run's reference motion (the measured motion through the same model and chair-force law) [1]."}
       cop_min_load_bw: {type: number, minimum: 0, maximum: 1, default: 0.25, description: "A sample is loaded (its COP judged) when the feet carry this fraction of body weight [1]."}
       heel_behind_ankle_m: {type: number, minimum: 0, default: 0.05, description: "The heel's distance behind the ankle: the back of the foot support [m]."}
       toes_ahead_m: {type: number, minimum: 0, default: 0.05, description: "The toes' reach ahead of the toe joint: the front of the foot support [m]."}
