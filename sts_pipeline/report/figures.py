@@ -139,7 +139,7 @@ def comparison_bars(summary: pd.DataFrame, path: Path) -> None:
             y, np.nan_to_num(vals), color=[PALETTE[i % len(PALETTE)] for i in range(len(rows))]
         )
         verdicts = rows["verdict"] if "verdict" in rows else pd.Series("", index=rows.index)
-        for bar, verdict in zip(bars, verdicts.fillna(""), strict=True):
+        for bar, verdict in zip(bars, verdicts, strict=True):
             if verdict == "implausible":
                 bar.set_hatch("///")
                 bar.set_alpha(0.6)

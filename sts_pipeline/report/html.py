@@ -267,9 +267,9 @@ def sort_by_verdict(summary: pd.DataFrame) -> pd.DataFrame:
         {
             "thesis": (summary["status"] == "reference").astype(int),
             "where": where.map(first),
-            "verdict": summary.get("verdict", pd.Series("", index=summary.index))
-            .fillna("")
-            .map(lambda v: VERDICT_ORDER.get(str(v), 3)),
+            "verdict": summary.get("verdict", pd.Series("", index=summary.index)).map(
+                lambda v: VERDICT_ORDER.get(v if isinstance(v, str) else "", 3)
+            ),
         },
         index=summary.index,
     )
