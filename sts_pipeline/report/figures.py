@@ -118,7 +118,8 @@ def _legend_once(fig, axes) -> None:
 
 # --------------------------------------------------------------------- at a glance
 def comparison_bars(summary: pd.DataFrame, path: Path) -> None:
-    """Max link-angle error, max head-position error and compute time per method."""
+    """Max joint-angle error, max head-position error and compute time per method; the bars
+    of an implausible run are hatched, a failed run has none."""
     rows = summary[summary["status"] == "ok"]
     several = rows["subject"].nunique() > 1
     labels = [
@@ -128,13 +129,20 @@ def comparison_bars(summary: pd.DataFrame, path: Path) -> None:
     fig, axes = _new(1, 3, row_height=0.32 * max(len(rows), 4) + 0.8, width=12.5, sharey=True)
     y = np.arange(len(rows))
     quantities = (
-        ("angle_err_max_rad", "max link-angle error [deg]", _deg),
+        ("joint_angle_err_max_rad", "max joint-angle error [deg]", _deg),
         ("head_pos_err_max_m", "max head-position error [mm]", lambda v: 1e3 * v),
         ("compute_time_s", "compute time [s]", lambda v: v),
     )
     for ax, (col, label, conv) in zip(axes[0], quantities, strict=True):
         vals = conv(rows[col].to_numpy(dtype=float)) if col in rows else np.full(len(rows), np.nan)
-        ax.barh(y, np.nan_to_num(vals), color=[PALETTE[i % len(PALETTE)] for i in range(len(rows))])
+        bars = ax.barh(
+            y, np.nan_to_num(vals), color=[PALETTE[i % len(PALETTE)] for i in range(len(rows))]
+        )
+        verdicts = rows["verdict"] if "verdict" in rows else pd.Series("", index=rows.index)
+        for bar, verdict in zip(bars, verdicts, strict=True):
+            if verdict == "implausible":
+                bar.set_hatch("///")
+                bar.set_alpha(0.6)
         for yi, v in zip(y, vals, strict=True):
             ax.text(0, yi, "  n/a" if not np.isfinite(v) else "", va="center", fontsize=8)
         ax.set_xlabel(label)
@@ -286,10 +294,14 @@ def contact_ratio(
 
 
 # ------------------------------------------------------------------ inverse dynamics
+def _finite(x: np.ndarray | None) -> bool:
+    return x is not None and bool(np.isfinite(x).any())
+
+
 def chair_forces(
     inv: pd.DataFrame, body_weight_n: float, seat_off_s: float | None, path: Path
 ) -> None:
-    """Chair reaction on the body: measured vs Gaussian model, % body weight."""
+    """Chair reaction on the body: measured vs modelled, % body weight."""
     fig, axes = _new(1, 2, width=11.0, row_height=2.8)
     t = inv["time_s"].to_numpy()
     for ax, comp in zip(axes[0], ("Fby", "Fbx"), strict=True):
@@ -297,7 +309,7 @@ def chair_forces(
         if meas is not None:
             ax.plot(t, 100 * meas / body_weight_n, color=PALETTE[3], label="measured")
         if mod is not None:
-            ax.plot(t, 100 * mod / body_weight_n, **REF_STYLE, label="Gaussian model")
+            ax.plot(t, 100 * mod / body_weight_n, **REF_STYLE, label="modelled")
         _mark_seat_off(ax, seat_off_s)
         ax.set_ylabel(f"F_{comp[1:]} [% BW]")
         ax.set_xlabel("time [s]")
@@ -306,8 +318,9 @@ def chair_forces(
 
 
 def invdyn_torques(inv: pd.DataFrame, seat_off_s: float | None, path: Path) -> None:
-    """Inverse-dynamics joint torques per side, measured vs modelled chair force, and e1."""
-    has_e1 = any(f"e1_{j}_Nm_per_side" in inv.columns for j in JOINT_NAMES)
+    """Inverse-dynamics joint torques per side, measured vs modelled chair force, and e1
+    (the e1 column and the measured curves only where the table has values)."""
+    has_e1 = any(_finite(column(inv, f"e1_{j}_Nm_per_side")) for j in JOINT_NAMES)
     fig, axes = _new(
         4, 2 if has_e1 else 1, width=11.5 if has_e1 else 7.0, row_height=2.0, sharex=True
     )
@@ -317,12 +330,12 @@ def invdyn_torques(inv: pd.DataFrame, seat_off_s: float | None, path: Path) -> N
         ax, ax_e = axes[r, 0], axes[r, -1]
         meas = column(inv, f"tau_{j}_measured_Nm_per_side")
         mod = column(inv, f"tau_{j}_model_Nm_per_side")
-        if meas is not None:
+        if _finite(meas):
             ax.plot(t, sgn * meas, color=PALETTE[3], label="inv. dyn., measured chair force")
-        if mod is not None:
+        if _finite(mod):
             ax.plot(t, sgn * mod, **REF_STYLE, label="inv. dyn., modelled chair force")
         post = column(inv, "tau_toe_post_Nm_per_side") if j == "toe" else None
-        if post is not None:
+        if _finite(post):
             ax.plot(t, sgn * post, color="k", linestyle=":", label="toe, post-processed (eq. 5.4)")
         ax.set_ylabel(f"{JOINT_LABEL[j]}\n[N·m per side]")
         _mark_seat_off(ax, seat_off_s)
@@ -439,6 +452,41 @@ def head_tracking(sim: pd.DataFrame, seat_off_s: float | None, path: Path) -> No
     _finish_over_time(fig, axes, path)
 
 
+def ground_reaction(
+    sim: pd.DataFrame,
+    measured: pd.DataFrame | None,
+    support: Sequence[float] | None,
+    body_weight_n: float,
+    seat_off_s: float | None,
+    path: Path,
+) -> None:
+    """The floor reaction the simulated motion implies: vertical force [% BW] and centre of
+    pressure with the foot's extent (heel, toe), beside the foot plate's where measured."""
+    fig, axes = _new(1, 2, width=11.0, row_height=2.8, sharex=True)
+    t = sim["time_s"].to_numpy()
+    ax_f, ax_c = axes[0]
+    for table, style, label in ((sim, {"color": PALETTE[0]}, "simulated"),
+                                (measured, REF_STYLE, "foot plate")):  # fmt: skip
+        fy, cop = column(table, "feet_Fy_N"), column(table, "feet_COPx_m")
+        if not _finite(fy):
+            continue
+        tt = table["time_s"].to_numpy()
+        ax_f.plot(tt, 100 * fy / body_weight_n, **style, label=label)
+        if _finite(cop):
+            ax_c.plot(tt, 1e3 * cop, **style, label=label)
+    if support is not None:
+        for v, name in zip(support, ("heel", "toes"), strict=True):
+            ax_c.axhline(1e3 * v, color=PALETTE[1], linestyle=":", linewidth=1.0)
+            ax_c.annotate(name, (t[0], 1e3 * v), fontsize=7, color=PALETTE[1], va="bottom")
+    for a in (ax_f, ax_c):
+        _mark_seat_off(a, seat_off_s)
+        a.set_xlabel("time [s]")
+    ax_f.set_ylabel("floor F_y [% BW]")
+    ax_c.set_ylabel("COP x [mm] (toe joint = 0)")
+    _legend_once(fig, axes)
+    _save(fig, path)
+
+
 def torques(
     sims: Mapping[str, pd.DataFrame],
     inv: pd.DataFrame | None,
@@ -460,6 +508,8 @@ def torques(
         ax, ax_e = axes[r, 0], axes[r, 1]
         mod = column(inv, f"tau_{j}_model_Nm_per_side")
         meas = column(inv, f"tau_{j}_measured_Nm_per_side")
+        mod = mod if _finite(mod) else None  # an all-NaN source (no chair plate) is absent
+        meas = meas if _finite(meas) else None
         if meas is not None:
             ax.plot(
                 ti,
@@ -505,7 +555,7 @@ def torques(
                     label=f"e3 ({label})" if len(sims) > 1 else "e3 = sim. - inv. dyn. (measured)",
                 )
         e1 = column(inv, f"e1_{j}_Nm_per_side") if len(sims) == 1 else None
-        if e1 is not None:  # thesis fig. 5.10 shows e1 beside e2 and e3
+        if _finite(e1):  # thesis fig. 5.10 shows e1 beside e2 and e3
             ax_e.plot(
                 ti,
                 sgn * e1,

@@ -107,6 +107,18 @@ _MASS = Range(5, 300, "body mass of a person (config schema)", lo_open=True)
 _FOOT = Range(0.03, 0.4, "toe-to-ankle length l1 of a foot (config schema)", lo_open=True)
 _CHAIR = Range(0.2, 1.0, "seat height above the floor (config schema)")
 
+# the plausibility limits of sts_pipeline.verdict (simulate and baseline)
+_VERDICT = {
+    "verdict_knee_min_rad": Range(-1.6, 1.6, "knee flexion limit [rad]: within +-90 deg"),
+    "verdict_hip_min_rad": Range(-1.6, 1.6, "hip flexion limit [rad]: within +-90 deg"),
+    "verdict_torque_max_Nm_per_kg": Range(0, 50, "per-side torque per kg", lo_open=True),
+    "verdict_cop_outside_max_fraction": Range(0, 1, "a fraction of the loaded samples"),
+    "verdict_cop_min_load_bw": Range(0, 1, "a fraction of body weight"),
+    "verdict_heel_behind_ankle_m": Range(0, 0.3, "heel behind the ankle [m]"),
+    "verdict_toes_ahead_m": Range(0, 0.3, "toes ahead of the toe joint [m]"),
+    "verdict_head_drift_max_m": Range(0, 2, "head position error [m]", lo_open=True),
+}
+
 RANGES: dict[str, dict[str, Range]] = {
     "synth": {
         "trials": Range(1, 50, "trials per generated subject (config schema)"),
@@ -148,6 +160,7 @@ RANGES: dict[str, dict[str, Range]] = {
     },
     "invdyn": {"lowpass_hz": _LOWPASS},
     "simulate": {
+        **_VERDICT,
         "lowpass_hz": _LOWPASS,
         "k": _GAIN,
         "xi": _GAIN,
@@ -176,6 +189,7 @@ RANGES: dict[str, dict[str, Range]] = {
         "angle_horizon_s": Range(0, 1, "look-ahead of the angle limits"),
     },
     "baseline": {
+        **_VERDICT,
         "max_iterations": Range(1, 50, "degree-elevation rounds, each a full optimisation"),
         "tol": Range(0, 1, "relative cost decrease", hi_open=True),
         "maxiter": Range(1, 1e5, "optimiser iterations per round"),
@@ -197,6 +211,14 @@ RANGES: dict[str, dict[str, Range]] = {
         "threads": Range(1, 64, "CasADi threads"),
         "lowpass_hz": _LOWPASS,
     },
+}
+
+
+RANGES["whatif"] = {
+    **{k: v for k, v in RANGES["simulate"].items() if not k.startswith("verdict_")},
+    "knee_strengths": Range(0, 2, "fractions of the Schultz knee strength", lo_open=True),
+    "hip_strength": Range(0, 2, "fraction of the Schultz hip strength", lo_open=True, inf=True),
+    "stand_tolerance_m": Range(0, 0.5, "head height short of its target that still stands"),
 }
 
 
@@ -272,3 +294,60 @@ def check_outputs(stage: str, args: argparse.Namespace) -> None:
                 if not parent.is_dir():
                     raise InputError(target, f"cannot write the output: {parent} is a file")
                 break
+
+
+def add_verdict_arguments(parser: argparse.ArgumentParser) -> None:
+    """The plausibility limits of ``sts_pipeline.verdict`` as options (config ``verdict:``)."""
+    from sts_pipeline.verdict import VerdictLimits
+
+    d = VerdictLimits()
+    g = parser.add_argument_group("plausibility verdict (docs/report.md, 'Verdicts')")
+    for name, unit, what in (
+        ("knee_min_rad", "rad", "knee flexion below this is hyperextension"),
+        ("hip_min_rad", "rad", "hip flexion below this is extension beyond the normal range"),
+        ("torque_max_Nm_per_kg", "N m/kg", "per-side joint torque bound per kg of body mass"),
+        (
+            "cop_outside_max_fraction",
+            "1",
+            "largest fraction of the loaded samples with the "
+            "COP of the simulated ground reaction off the foot",
+        ),
+        (
+            "cop_min_load_bw",
+            "1",
+            "a sample is loaded when the feet carry this fraction of body weight",
+        ),
+        ("heel_behind_ankle_m", "m", "the heel's distance behind the ankle (back of the support)"),
+        ("toes_ahead_m", "m", "the toes' reach ahead of the toe joint (front of the support)"),
+        ("head_drift_max_m", "m", "largest head position error"),
+    ):
+        g.add_argument(
+            "--verdict-" + name.replace("_", "-"),
+            dest="verdict_" + name,
+            type=float,
+            default=getattr(d, name),
+            metavar="FRACTION" if unit == "1" else unit.upper().replace(" ", ""),
+            help=f"{what} [{unit}] (default {getattr(d, name):.4g})",
+        )
+
+
+def verdict_limits(args: argparse.Namespace):
+    """The ``VerdictLimits`` of the options of ``add_verdict_arguments`` (InputError when out
+    of range)."""
+    from sts_pipeline.errors import InputError, check_options
+    from sts_pipeline.verdict import VerdictLimits
+
+    check_options(
+        args,
+        positive=("verdict_torque_max_Nm_per_kg", "verdict_head_drift_max_m"),
+        non_negative=("verdict_heel_behind_ankle_m", "verdict_toes_ahead_m",
+                      "verdict_cop_outside_max_fraction", "verdict_cop_min_load_bw"),
+    )  # fmt: skip
+    for name in ("cop_outside_max_fraction", "cop_min_load_bw"):
+        value = getattr(args, "verdict_" + name)
+        if value > 1:
+            flag = "--verdict-" + name.replace("_", "-")
+            raise InputError(None, f"{flag} must be at most 1, got {value}")
+    return VerdictLimits(
+        **{f: getattr(args, "verdict_" + f) for f in VerdictLimits.__dataclass_fields__}
+    )
