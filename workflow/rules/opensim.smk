@@ -10,7 +10,7 @@ rule opensim_model:
     output:
         path(LAYOUT.opensim_model("{subject}")),
     log:
-        "logs/opensim/{subject}.log",
+        log_path("opensim/{subject}.log"),
     conda:
         "../envs/sts.yaml"
     shell:
@@ -26,7 +26,7 @@ rule opensim_trial:
     output:
         [path(LAYOUT.opensim_trial("{subject}", "{trial}", k)) for k in OPENSIM_KINDS],
     log:
-        "logs/opensim/{subject}/{trial}.log",
+        log_path("opensim/{subject}/{trial}.log"),
     conda:
         "../envs/sts.yaml"
     params:
@@ -55,7 +55,7 @@ rule moco:
     output:
         path(summary_path(LAYOUT.simulate("{subject}", "{trial}", "moco"))),
     log:
-        "logs/moco/{subject}/{trial}.log",
+        log_path("moco/{subject}/{trial}.log"),
     conda:
         "../envs/sts.yaml"
     threads: 2

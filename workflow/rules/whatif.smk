@@ -26,7 +26,7 @@ rule whatif:
         table=path(WHATIF_TABLE),
         summary=path(summary_path(WHATIF_TABLE)),
     log:
-        "logs/whatif/{subject}/{trial}.log",
+        log_path("whatif/{subject}/{trial}.log"),
     conda:
         "../envs/sts.yaml"
     params:
