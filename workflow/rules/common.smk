@@ -2,6 +2,7 @@
 # Every path under results_dir comes from the package's one layout (sts_pipeline/io/layout.py):
 # LAYOUT.sagittal("{subject}", "{trial}") is the rule pattern of a sagittal table.
 import os
+import types
 import re
 import shlex
 
@@ -378,3 +379,21 @@ def all_moco(wildcards=None):
         for subject in config["subjects"]
         for trial in simulate_trials(subject)
     ]
+
+
+def qp_backend_option(wildcards):
+    if wildcards.controller == "analytic":
+        return ""
+    return f"--qp-backend {SIM['qp']['backend']}"
+
+
+def whatif_gains(wildcards):
+    """The approach-one / inertia gains and posture target of the simulate runs."""
+    return controller_gains(types.SimpleNamespace(approach="one", posture="inertia"))
+
+
+def whatif_strengths(wildcards):
+    return " ".join(str(s) for s in SIM["qp"]["knee_strength_sweep"])
+
+
+WHATIF_TABLE = LAYOUT.whatif("{subject}", "{trial}")

@@ -4,12 +4,6 @@
 # events JSON beside the sagittal table (docs/osc.md). The controller gains and the posture
 # target come from config simulate.gains / simulate.phi1_des_rad (thesis Tables 5.1, 5.2).
 # The QP runs (qp, qpweak, qplimit) use config simulate.qp.backend (default: the fast one).
-def qp_backend_option(wildcards):
-    if wildcards.controller == "analytic":
-        return ""
-    return f"--qp-backend {SIM['qp']['backend']}"
-
-
 SIMULATE_TABLE = LAYOUT.simulate(
     "{subject}", "{trial}", run_stem("{approach}", "{posture}", "{controller}")
 )

@@ -2,20 +2,6 @@
 # (approach one, inertia posture, the config's gains) once per strength of
 # simulate.qp.knee_strength_sweep and writes one row per strength (docs/osc.md). An empty
 # list (or simulate.qp.enabled false) runs no sweep.
-import types
-
-WHATIF_TABLE = LAYOUT.whatif("{subject}", "{trial}")
-
-
-def whatif_gains(wildcards):
-    """The approach-one / inertia gains and posture target of the simulate runs."""
-    return controller_gains(types.SimpleNamespace(approach="one", posture="inertia"))
-
-
-def whatif_strengths(wildcards):
-    return " ".join(str(s) for s in SIM["qp"]["knee_strength_sweep"])
-
-
 rule whatif:
     input:
         sagittal=path(LAYOUT.sagittal("{subject}", "{trial}")),
