@@ -52,14 +52,19 @@ def _assert_one_row_per_json(results: Path) -> int:
         *((p.parts[-2], p.stem, "baseline") for p in results.glob("baseline/*/*.json")),
     }
     assert produced, "the workflow produced no simulate or baseline output"
-    listed = {
-        (r["subject"], r["trial"], "baseline" if r["method"] == "baseline" else
-         f"{r['approach']}_{r['posture']}_{r['controller']}")
-        for r in runs.to_dict("records")
-    }  # fmt: skip
+
+    def stem(r: dict) -> str:
+        if r["method"] == "baseline":
+            return "baseline"
+        if not isinstance(r["approach"], str):  # a method without approach/posture (moco)
+            return r["controller"]
+        return f"{r['approach']}_{r['posture']}_{r['controller']}"
+
+    listed = {(r["subject"], r["trial"], stem(r)) for r in runs.to_dict("records")}
     assert listed == produced
     assert len(runs) == len(produced)
-    assert runs["status"].isin(["ok", "failed"]).all()  # every run is listed with its result
+    # every run is listed with its result (Moco says skipped without the opensim package)
+    assert runs["status"].isin(["ok", "failed", "skipped"]).all()
     return len(produced)
 
 
@@ -69,8 +74,9 @@ def test_report_lists_every_run_of_a_partial_block_and_of_schema_defaults(tmp_pa
     partial = tmp_path / "partial"
     partial.mkdir()
     results = _run(partial, _config(tmp_path, "partial", {"simulate": {"approaches": ["one"]}}))
-    # approach one x 4 postures + triple + QP, what-if, knee limit (schema defaults); baseline
-    assert _assert_one_row_per_json(results) == 4 + 1 + 3 + 1
+    # approach one x 4 postures + triple + QP, what-if, knee limit (schema defaults); baseline;
+    # Moco (opensim.moco.enabled by default)
+    assert _assert_one_row_per_json(results) == 4 + 1 + 3 + 1 + 1
     html = (results / "report" / "index.html").read_text()
     assert "no baseline output" not in html and "no QP output" not in html
 
@@ -79,5 +85,5 @@ def test_report_lists_every_run_of_a_partial_block_and_of_schema_defaults(tmp_pa
     full = tmp_path / "defaults"
     shutil.copytree(partial, full, ignore=shutil.ignore_patterns("locks", "incomplete"))
     results = _run(full, _config(tmp_path, "only_subjects", {}))
-    assert _assert_one_row_per_json(results) == 4 + 4 + 1 + 3 + 1
+    assert _assert_one_row_per_json(results) == 4 + 4 + 1 + 3 + 1 + 1
     print(f"test_report_inputs: {time.perf_counter() - start:.0f} s")
