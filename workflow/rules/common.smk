@@ -82,9 +82,9 @@ def ingest_files(wildcards, input):
     """The --forces/--static options of an ingest job (paths quoted)."""
     options = ""
     if "forces" in input.keys():
-        options += f" --forces '{input.forces}'"
+        options += f" --forces {shlex.quote(str(input.forces))}"
     if "static" in input.keys():
-        options += f" --static '{input.static}'"
+        options += f" --static {shlex.quote(str(input.static))}"
     return options
 
 
