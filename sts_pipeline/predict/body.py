@@ -4,6 +4,8 @@
   builds them) from height and mass, with link lengths from measured values or from the
   cohort's length-to-height ratios, and an optional added mass carried on the trunk;
 * :func:`seated_posture`: the seated inverse kinematics (the posture that fits the chair);
+* :func:`seat_off_posture`: the posture at seat-off that fits the chair (the thighs still on
+  the seat, the trunk leaning so that the centre of mass is where the template's is);
 * :func:`path_inverse_kinematics`: link angles that put the head on a path (head x, y, phi4)
   with the foot at phi1: the hip follows from the HAT, the leg from the closed-form two-link
   inverse kinematics (``model.leg``), the knee kept at least ``MIN_KNEE_FLEXION_RAD`` from
@@ -115,6 +117,40 @@ def seated_posture(
     dy = chair_height_m + hip_above_seat_m - float(knee[1])
     phi3 = 2 * math.pi - math.acos(float(np.clip(-dy / l3, -1.0, 1.0)))
     return np.array([phi1_rad, phi2_rad, phi3, phi4_rad])
+
+
+def seat_off_posture(
+    model: FourLinkModel,
+    *,
+    chair_height_m: float,
+    hip_above_seat_m: float,
+    q_template: np.ndarray,
+) -> tuple[np.ndarray, float]:
+    """The posture at seat-off that fits the chair, (4,) [rad], and how far the centre of mass
+    misses its target [m] (0 unless the trunk cannot lean far enough).
+
+    At seat-off the thighs still rest on the seat: foot angle phi1 and shank angle phi2 (the
+    foot placement) are the template's seat-off posture ``q_template``; the thigh angle phi3
+    puts the hip ``hip_above_seat_m`` above the seat (as :func:`seated_posture`); the trunk
+    angle phi4 puts the whole-body centre of mass at the horizontal position that
+    ``q_template`` gives it on this body, i.e. as far over the feet as the cohort has it when
+    the seat lets go. A lower chair puts the hip further behind the feet (the thigh nearer
+    the horizontal), so the trunk leans further: the chair acts at seat-off, where the rise's
+    load peaks (docs/predict.md, "Chair fit").
+    """
+    q_template = np.asarray(q_template, float)
+    q = seated_posture(
+        model, chair_height_m=chair_height_m, hip_above_seat_m=hip_above_seat_m,
+        phi1_rad=float(q_template[0]), phi2_rad=float(q_template[1]),
+        phi4_rad=math.pi,
+    )  # fmt: skip
+    # the centre of mass's x is a + b sin(phi4) (only the HAT term depends on phi4)
+    a = float(model.com(q)[0])
+    b = float(model.com(np.r_[q[:3], math.pi / 2])[0]) - a
+    target = float(model.com(q_template)[0])
+    sin4 = float(np.clip((target - a) / b, -1.0, 1.0))
+    q[3] = math.pi - math.asin(sin4)  # the trunk leaning forward of the vertical (phi4 < 3pi/2)
+    return q, abs(float(model.com(q)[0]) - target)
 
 
 def path_inverse_kinematics(

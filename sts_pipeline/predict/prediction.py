@@ -5,7 +5,8 @@ lengths) and a scenario (chair height, per-joint strength scaling, added mass) i
 reference the controller tracks: the phase durations from the template's duration model,
 every template variable's mean curve on that clock (head position times the subject's scale
 length), blended from the seated posture that fits the chair (inverse kinematics) into the
-template's path, the link angles through the path inverse kinematics, low-passed and
+template's path (by default also the seat-off posture fits the chair: ``Template.chair_fit``),
+the link angles through the path inverse kinematics, low-passed and
 differentiated as simulate does with a measurement. :func:`simulate_prediction` drives the
 four-link model along it with the OSC controller (``control.simulate.simulate_trial``,
 unchanged) or the QP with the subject's joint strengths as torque bounds, and
@@ -26,7 +27,12 @@ from sts_pipeline.model.contact_geometry import calibrate_geometry
 from sts_pipeline.model.contact_laws import Gauss5, GaussianContact
 from sts_pipeline.model.fourlink import FourLinkModel
 from sts_pipeline.model.joints import JOINT_NAMES, SCHULTZ_STRENGTH_NM_PER_SIDE
-from sts_pipeline.predict.body import build_body, path_inverse_kinematics, seated_posture
+from sts_pipeline.predict.body import (
+    build_body,
+    path_inverse_kinematics,
+    seat_off_posture,
+    seated_posture,
+)
 from sts_pipeline.predict.template import Template, curve, scale_length
 from sts_pipeline.signal import KINEMATICS_LOWPASS_HZ, smooth_trial
 
@@ -89,6 +95,9 @@ class PredictedReference:
     model : the subject's FourLinkModel; contact : its GaussianContact or None
     chair_height_m : the chair of the prediction [m]
     q_seated : the seated posture (inverse kinematics), (4,) [rad]
+    q_seat_off : the seat-off posture that fits the chair (chair fit "seat_off"), or None
+    seat_off_com_miss_m : how far its centre of mass misses the template's (the trunk cannot
+        lean far enough), 0 otherwise [m]
     shortfall_max_m : how far the template's head was out of the leg's reach [m]
     strengths : (hip, knee, ankle) strength per side after the scenario's scaling [N m]
     """
@@ -102,6 +111,8 @@ class PredictedReference:
     contact: GaussianContact | None
     chair_height_m: float
     q_seated: np.ndarray
+    q_seat_off: np.ndarray | None
+    seat_off_com_miss_m: float
     shortfall_max_m: float
     strengths: tuple[float, float, float]
 
@@ -143,13 +154,27 @@ def predicted_reference(
     # the foot stays flat: its angle is held at the template's final value, which is also the
     # posture target (a varying reference foot angle would fight the posture law, eq. 4.30)
     phi1 = np.full_like(t, float(v["phi1"][-1]))
+    hip_above = s * template.seated["hip_above_seat_mean"]
     q_seat = seated_posture(
-        model, chair_height_m=chair, hip_above_seat_m=s * template.seated["hip_above_seat_mean"],
+        model, chair_height_m=chair, hip_above_seat_m=hip_above,
         phi1_rad=float(phi1[0]), phi2_rad=float(v["phi2"][0]), phi4_rad=float(v["phi4"][0]),
     )  # fmt: skip
-    delta = model.head_pose(q_seat)[:2] - head[0, :2]
-    w = _smoothstep((t - start) / (st - start))
-    head[:, :2] += (1.0 - w)[:, None] * delta
+    seat_delta = np.r_[model.head_pose(q_seat)[:2] - head[0, :2], 0.0]
+    if template.chair_fit == "start":  # the seated offset blended away over the rise
+        w = _smoothstep((t - start) / (st - start))
+        head += (1.0 - w)[:, None] * seat_delta
+        q_so, com_miss = None, 0.0
+    else:  # "seat_off": the seated offset -> the seat-off offset -> the template's standing
+        iso = int(round(so * RATE_HZ))
+        q_tso = np.array([phi1[iso], v["phi2"][iso], v["phi3"][iso], v["phi4"][iso]])
+        above_so = s * template.seated.get("hip_above_seat_at_seat_off_mean",
+                                           template.seated["hip_above_seat_mean"])  # fmt: skip
+        q_so, com_miss = seat_off_posture(model, chair_height_m=chair,
+                                          hip_above_seat_m=above_so, q_template=q_tso)  # fmt: skip
+        so_delta = model.head_pose(q_so) - head[iso]
+        w1 = _smoothstep((t - start) / (so - start))
+        w2 = _smoothstep((t - so) / (st - so))
+        head += (1.0 - w1)[:, None] * seat_delta + (w1 - w2)[:, None] * so_delta
     q, shortfall = path_inverse_kinematics(model, head, phi1)
     if lowpass_hz > 0:
         q, dq, ddq, _ = smooth_trial(t, q, {}, cutoff_hz=lowpass_hz)
@@ -176,7 +201,8 @@ def predicted_reference(
                                              strict=True))  # fmt: skip
     return PredictedReference(
         t=t, q=q, dq=dq, ddq=ddq, events_s=(start, so, st), model=model, contact=contact,
-        chair_height_m=float(chair), q_seated=q_seat, shortfall_max_m=float(shortfall.max()),
+        chair_height_m=float(chair), q_seated=q_seat, q_seat_off=q_so,
+        seat_off_com_miss_m=float(com_miss), shortfall_max_m=float(shortfall.max()),
         strengths=strengths,
     )  # fmt: skip
 

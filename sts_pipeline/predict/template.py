@@ -113,6 +113,12 @@ def curve(control: np.ndarray, *, start_s: float, seat_off_s: float, standing_s:
 #: error of the durations on the demo cohort (docs/predict.md, "Phase durations")
 DURATION_MODELS = ("median", "linear", "subject_linear", "theil_sen")
 DEFAULT_DURATIONS = "median"
+#: how a prediction fits the chair (docs/predict.md, "Chair fit"): ``start``, the seated
+#: posture at the rise start only (blended into the template's path over the rise);
+#: ``seat_off``, the seated posture and the seat-off posture (thighs on the seat, the trunk
+#: leaning to put the centre of mass where the template has it)
+CHAIR_FITS = ("start", "seat_off")
+DEFAULT_CHAIR_FIT = "seat_off"
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -276,6 +282,8 @@ class Template:
         over rises, None without chair laws
     sources : the rises used (subject, trial, height, mass, chair, durations)
     scaling_selection : the cross-validation that chose ``scaling``, or None
+    chair_fit : how its predictions fit the chair (``CHAIR_FITS``); templates written before
+        the option are "start"
     """
 
     scaling: str
@@ -289,6 +297,12 @@ class Template:
     balance: dict | None
     sources: tuple[dict, ...]
     scaling_selection: dict | None = None
+    chair_fit: str = "start"
+
+    def __post_init__(self) -> None:
+        if self.chair_fit not in CHAIR_FITS:
+            raise ValueError(f"chair_fit must be one of {', '.join(CHAIR_FITS)}, "
+                             f"got {self.chair_fit!r}")  # fmt: skip
 
     def to_json_dict(self) -> dict:
         return {
@@ -312,6 +326,7 @@ class Template:
             "balance": self.balance,
             "sources": list(self.sources),
             "scaling_selection": self.scaling_selection,
+            "chair_fit": self.chair_fit,
         }
 
     @classmethod
@@ -328,6 +343,7 @@ class Template:
             body=BodyRatios.from_json_dict(d["body"]), contact=d.get("contact"),
             balance=d.get("balance"), sources=tuple(d.get("sources", ())),
             scaling_selection=d.get("scaling_selection"),
+            chair_fit=str(d.get("chair_fit", "start")),
         )  # fmt: skip
 
 
@@ -337,13 +353,16 @@ def build_template(
     scaling: str = "height",
     degree: int = DEFAULT_DEGREE,
     durations: str = DEFAULT_DURATIONS,
+    chair_fit: str = DEFAULT_CHAIR_FIT,
 ) -> Template:
     """The template of ``rises`` (one or more per subject; subjects weigh equally).
 
     Raises
     ------
-    ValueError : no rises, unknown scaling or durations model, degree < 2
+    ValueError : no rises, unknown scaling, durations model or chair fit, degree < 2
     """
+    if chair_fit not in CHAIR_FITS:
+        raise ValueError(f"chair_fit must be one of {', '.join(CHAIR_FITS)}, got {chair_fit!r}")
     if not rises:
         raise ValueError("a template needs at least one rise")
     if degree < 2:
@@ -368,15 +387,15 @@ def build_template(
     mean = {v: np.mean(ctrl[v], axis=0) for v in VARIABLES}
     std = {v: (np.std(ctrl[v], axis=0, ddof=1) if len(ctrl[v]) > 1 else np.zeros_like(mean[v]))
            for v in VARIABLES}  # fmt: skip
-    above = []
-    for r in rises:
-        s = scale_length(scaling, height_m=r.height_m, leg_length_m=r.leg_length_m)
-        hip_y = float(np.interp(r.start_s, r.t, r.hip[:, 1]))
-        above.append((hip_y - r.chair_height_m) / s)
-    seated = {
-        "hip_above_seat_mean": float(np.mean(above)),
-        "hip_above_seat_std": float(np.std(above, ddof=1)) if len(above) > 1 else 0.0,
-    }
+    seated = {}
+    for key, when in (("hip_above_seat", "start_s"), ("hip_above_seat_at_seat_off", "seat_off_s")):
+        above = []
+        for r in rises:
+            s = scale_length(scaling, height_m=r.height_m, leg_length_m=r.leg_length_m)
+            hip_y = float(np.interp(getattr(r, when), r.t, r.hip[:, 1]))
+            above.append((hip_y - r.chair_height_m) / s)
+        seated[f"{key}_mean"] = float(np.mean(above))
+        seated[f"{key}_std"] = float(np.std(above, ddof=1)) if len(above) > 1 else 0.0
     ratios = BodyRatios(
         length_per_height=tuple(float(np.mean([r.model.l[i] / r.height_m for r in rises]))
                                 for i in range(4)),
@@ -399,5 +418,5 @@ def build_template(
         scaling=scaling, degree=degree, mean=mean, std=std,
         durations=fit_durations(rises, durations),
         seated=seated, body=ratios, contact=_mean_contact(rises), balance=balance,
-        sources=sources,
+        sources=sources, chair_fit=chair_fit,
     )  # fmt: skip

@@ -39,6 +39,7 @@ from sts_pipeline.predict.prediction import (
 )
 from sts_pipeline.predict.rises import MeasuredRise
 from sts_pipeline.predict.template import (
+    DEFAULT_CHAIR_FIT,
     DEFAULT_DURATIONS,
     SCALINGS,
     Template,
@@ -191,6 +192,7 @@ def select_scaling(
     group_by: str = "subject",
     degree: int = 5,
     durations: str = DEFAULT_DURATIONS,
+    chair_fit: str = DEFAULT_CHAIR_FIT,
 ) -> dict:
     """Leave-one-group-out head-path error of every scaling (kinematics only: the predicted
     reference, no simulation); returns {"chosen", "median_head_path_rms_m": {scaling: m},
@@ -204,7 +206,8 @@ def select_scaling(
         e = []
         for g, held in groups.items():
             train = [r for k, rs in groups.items() if k != g for r in rs]
-            tpl = build_template(train, scaling=scaling, degree=degree, durations=durations)
+            tpl = build_template(train, scaling=scaling, degree=degree, durations=durations,
+                                 chair_fit=chair_fit)  # fmt: skip
             for r in held:
                 ref = predicted_reference(tpl, subject_of(r))
                 shift = r.start_s - ref.events_s[0]
@@ -256,6 +259,7 @@ def leave_one_out(
     scaling: str,
     degree: int,
     durations: str = DEFAULT_DURATIONS,
+    chair_fit: str = DEFAULT_CHAIR_FIT,
     simulate: Callable[[PredictedReference], object],
     tau_measured: Callable[[MeasuredRise], tuple[np.ndarray, np.ndarray] | None],
     baseline: Callable[[MeasuredRise], MethodMotion | None],
@@ -276,7 +280,8 @@ def leave_one_out(
     rows, motions = [], []
     for g, held in groups.items():
         train = [r for k, rs in groups.items() if k != g for r in rs]
-        tpl = build_template(train, scaling=scaling, degree=degree, durations=durations)
+        tpl = build_template(train, scaling=scaling, degree=degree, durations=durations,
+                             chair_fit=chair_fit)  # fmt: skip
         for r in held:
             progress(f"held out {g}: template of {len(train)} rise(s)")
             rw, mo = _evaluate(r, tpl, group=g, n_train=len(train), simulate=simulate,

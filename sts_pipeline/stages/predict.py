@@ -227,6 +227,10 @@ def run(args: argparse.Namespace) -> None:
     if ref.shortfall_max_m > SHORTFALL_NOTE_M:
         notes.append(f"the template's head path was {1000 * ref.shortfall_max_m:.0f} mm out of "
                      "this leg's reach (knee kept 3 deg from straight)")  # fmt: skip
+    if ref.seat_off_com_miss_m > SHORTFALL_NOTE_M:
+        notes.append(f"at seat-off the trunk cannot lean far enough to put the centre of mass "
+                     f"where the template has it: it misses by "
+                     f"{1000 * ref.seat_off_com_miss_m:.0f} mm")  # fmt: skip
     tr = None if result is None else result.trajectory
     summary = {
         "success": failure is None, "status": 0 if failure is None else -1,
@@ -253,6 +257,9 @@ def run(args: argparse.Namespace) -> None:
             "strengths_Nm_per_side": dict(zip(("hip", "knee", "ankle"), ref.strengths,
                                               strict=True)),
             "q_seated_rad": ref.q_seated.tolist(), "reach_shortfall_max_m": ref.shortfall_max_m,
+            "chair_fit": template.chair_fit,
+            "q_seat_off_rad": None if ref.q_seat_off is None else ref.q_seat_off.tolist(),
+            "seat_off_com_miss_m": ref.seat_off_com_miss_m,
             "template_scaling": template.scaling, "template_sources": len(template.sources),
             "notes": notes,
         },

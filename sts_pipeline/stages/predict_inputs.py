@@ -33,9 +33,11 @@ def add_rise_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def add_template_arguments(group, *, what: str) -> None:
-    """--scaling, --degree, --durations, --group-by (shared by sts template and sts
-    validate-prediction)."""
+    """--scaling, --degree, --durations, --chair-fit, --group-by (shared by sts template and
+    sts validate-prediction)."""
     from sts_pipeline.predict.template import (
+        CHAIR_FITS,
+        DEFAULT_CHAIR_FIT,
         DEFAULT_DEGREE,
         DEFAULT_DURATIONS,
         DURATION_MODELS,
@@ -57,6 +59,12 @@ def add_template_arguments(group, *, what: str) -> None:
                        "in chair height / leg length), subject_linear (over the subjects' "
                        "means), theil_sen (robust line through the subjects' means); "
                        "docs/predict.md")  # fmt: skip
+    group.add_argument("--chair-fit", choices=CHAIR_FITS, default=DEFAULT_CHAIR_FIT,
+                       help=f"how the predictions of {what} fit the chair: seat_off (default: the "
+                       "seated posture and the seat-off posture, thighs on the seat and the trunk "
+                       "leaning to keep the template's centre of mass over the feet) or start "
+                       "(the seated posture only, blended into the template over the rise); "
+                       "docs/predict.md, 'Chair fit'")  # fmt: skip
     group.add_argument("--group-by", choices=("subject", "trial"), default="subject",
                        help="what is held out, in --scaling auto and the validation (default "
                        "%(default)s; trial: a cohort of one subject)")  # fmt: skip

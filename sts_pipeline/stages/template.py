@@ -51,12 +51,16 @@ def run(args: argparse.Namespace) -> None:
     scaling = args.scaling
     if scaling == "auto":
         selection = select_scaling(
-            rises, group_by=args.group_by, degree=args.degree, durations=args.durations
+            rises,
+            group_by=args.group_by,
+            degree=args.degree,
+            durations=args.durations,
+            chair_fit=args.chair_fit,
         )
         scaling = selection["chosen"]
         log.info("scaling %s (%s)", scaling, selection["reason"])
     tpl = replace(build_template(rises, scaling=scaling, degree=args.degree,
-                                 durations=args.durations),
+                                 durations=args.durations, chair_fit=args.chair_fit),
                   scaling_selection=selection)  # fmt: skip
     write_json(args.out, tpl.to_json_dict(), inputs=read)
     d = tpl.durations

@@ -147,13 +147,17 @@ def run(args: argparse.Namespace) -> None:
     else:
         if scaling == "auto":
             selection = select_scaling(
-                rises, group_by=args.group_by, degree=args.degree, durations=args.durations
+                rises,
+                group_by=args.group_by,
+                degree=args.degree,
+                durations=args.durations,
+                chair_fit=args.chair_fit,
             )
             scaling = selection["chosen"]
         try:
             rows, motions = leave_one_out(
                 rises, group_by=args.group_by, scaling=scaling, degree=args.degree,
-                durations=args.durations,
+                durations=args.durations, chair_fit=args.chair_fit,
                 simulate=simulate, tau_measured=tau_measured, baseline=baseline,
                 progress=log.info,
             )  # fmt: skip
@@ -177,6 +181,7 @@ def run(args: argparse.Namespace) -> None:
         "template": None if args.template is None else str(args.template),
         "scaling": scaling, "scaling_selection": selection,
         "durations": template.durations.method if args.template is not None else args.durations,
+        "chair_fit": template.chair_fit if args.template is not None else args.chair_fit,
         "degree": args.degree, "n_groups": len({r["group"] for r in rows}),
         "n_rises": len({(r["group"], r["trial"], r["rise"]) for r in rows}),
         "medians": medians(subjects),

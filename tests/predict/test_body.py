@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 from predict_factory import COHORT, read_rise, write_cohort
+from scipy.optimize import brentq
 
 from sts_pipeline.model.leg import leg_forward_kinematics
 from sts_pipeline.predict.body import (
@@ -15,6 +16,7 @@ from sts_pipeline.predict.body import (
     BodyRatios,
     build_body,
     path_inverse_kinematics,
+    seat_off_posture,
     seated_posture,
 )
 from sts_pipeline.predict.prediction import (
@@ -80,6 +82,62 @@ def test_seated_posture_puts_the_hip_on_the_chair():
         assert hip[0] < knee[0]  # the thigh points forward from the hip
         X, Y = leg_forward_kinematics(q[1], q[2], m.l[1], m.l[2])
         assert math.hypot(X, Y) < m.l[1] + m.l[2]
+
+
+def test_seat_off_posture_keeps_the_thighs_on_the_seat_and_the_com_over_the_feet():
+    """The seat-off posture: foot and shank as the template's, the hip its offset above the
+    seat, and the centre of mass where the template posture has it (checked against a
+    numerical root of com_x(phi4), not the closed form); a lower chair leans the trunk
+    further forward."""
+    m = build_body(height_m=1.7, mass_kg=65.0, ratios=RATIOS)
+    q_t = np.array([4.71, 3.35, 4.45, 2.70])  # a seat-off posture: trunk 25 deg forward
+    target = m.com(q_t)[0]
+    phi4 = {}
+    for chair in (0.40, 0.45, 0.50):
+        q, miss = seat_off_posture(m, chair_height_m=chair, hip_above_seat_m=0.17,
+                                   q_template=q_t)  # fmt: skip
+        assert q[:2] == pytest.approx(q_t[:2])
+        assert m.joint_positions(q)[3][1] == pytest.approx(chair + 0.17)
+        root = brentq(lambda a, q=q: m.com(np.r_[q[:3], a])[0] - target, math.pi / 2, math.pi)
+        assert q[3] == pytest.approx(root, abs=1e-9) and miss == pytest.approx(0, abs=1e-12)
+        phi4[chair] = q[3]
+    assert phi4[0.40] < phi4[0.45] < phi4[0.50]  # phi4 < pi: forward; smaller = further
+    # a centre of mass no trunk lean reaches (the template's hip above its knee, the trunk
+    # horizontal; the chair's hip far behind the knee): the trunk horizontal, the miss reported
+    q, miss = seat_off_posture(m, chair_height_m=0.40, hip_above_seat_m=0.05,
+                               q_template=np.array([4.71, 3.35, 3.25, math.pi / 2]))  # fmt: skip
+    assert q[3] == pytest.approx(math.pi / 2) and miss > 0.05
+
+
+@pytest.mark.parametrize("fit", ["seat_off", "start"])
+def test_the_seat_off_posture_fits_the_chair(tmp_path, fit):
+    """Chair fit "seat_off": at seat-off the predicted hip is its offset above the seat and
+    the centre of mass where the template's seat-off posture has it, at every chair; "start"
+    (the seated offset blended away over the rise) has neither: the comparison can fail.
+    (Which way the trunk leans and what that does to the torques depends on the cohort's
+    geometry; the measured cohort's figures: docs/predict.md, "Chair fit".)"""
+    pairs = write_cohort(tmp_path)
+    tpl = build_template([read_rise(tmp_path, s, t) for s, t in pairs], scaling="height",
+                         chair_fit=fit)  # fmt: skip
+    subject = Subject(height_m=1.70, mass_kg=65.0, chair_height_m=0.45)
+    above = 1.70 * tpl.seated["hip_above_seat_at_seat_off_mean"]
+    hip_off, com = {}, {}
+    for chair in (0.40, 0.50):
+        ref = predicted_reference(tpl, subject, Scenario(chair_height_m=chair), lowpass_hz=0)
+        so = int(round(ref.events_s[1] * 100))
+        hip_off[chair] = ref.model.joint_positions(ref.q[so])[3][1] - (chair + above)
+        com[chair] = ref.model.com(ref.q[so])[0]
+        if fit == "seat_off":
+            assert ref.q_seat_off is not None
+            np.testing.assert_allclose(ref.q[so], ref.q_seat_off, atol=1e-9)
+        else:
+            assert ref.q_seat_off is None
+    if fit == "seat_off":
+        assert max(abs(v) for v in hip_off.values()) < 1e-9
+        assert com[0.40] == pytest.approx(com[0.50], abs=1e-9)
+    else:
+        assert abs(hip_off[0.40] - hip_off[0.50]) > 0.02
+        assert abs(com[0.40] - com[0.50]) > 0.005
 
 
 @pytest.mark.parametrize("k", [0.9, 1.15])

@@ -139,8 +139,9 @@ def test_loso_writes_one_row_per_subject_and_method(cohort, tmp_path):
         assert pred.loc[s, "standing_err_s"] == pytest.approx(others - d, abs=1e-6)
     summary = json.loads(out.with_suffix(".json").read_text())
     med = summary["medians"]["predicted"]
+    # the CSV keeps 6 significant digits (float_format "%.6g"), the JSON full precision
     assert med["n"] == 3 and med["joint_rms_mean_rad"] == pytest.approx(
-        ok[ok["method"] == "predicted"]["joint_rms_mean_rad"].median())  # fmt: skip
+        ok[ok["method"] == "predicted"]["joint_rms_mean_rad"].median(), rel=1e-5)  # fmt: skip
     motions = pd.read_parquet(out.with_name("validation_motions.parquet"))
     assert {"group", "method", "time_from_start_s", "phi3_rad", "phi3_measured_rad"} <= set(
         motions.columns)  # fmt: skip

@@ -52,6 +52,13 @@ def test_template_json_round_trip(tmp_path):
         np.testing.assert_array_equal(again.std[v], tpl.std[v])
     assert again.durations == tpl.durations and again.body == tpl.body
     assert len(again.sources) == 3 and np.all(tpl.std["head_y"] > 0)
+    assert again.chair_fit == tpl.chair_fit == "seat_off" and again.seated == tpl.seated
+    # a template written before the chair-fit option predicts as it did then
+    old = tpl.to_json_dict()
+    del old["chair_fit"]
+    assert Template.from_json_dict(old).chair_fit == "start"
+    with pytest.raises(ValueError, match="chair_fit must be one of"):
+        Template.from_json_dict({**old, "chair_fit": "knee"})
     with pytest.raises(ValueError, match="not a rise template"):
         Template.from_json_dict({"kind": "other"})
 

@@ -361,6 +361,7 @@ properties:
       trials: {enum: [average, simulate, all], default: average, description: "The rises of the template: each subject's average_trials, simulate_trials or all trials."}
       scaling: {enum: [auto, none, height, leg], default: auto, description: "What the head position is divided by; auto: the smallest leave-one-out head-path error."}
       degree: {type: integer, minimum: 2, maximum: 12, default: 5, description: "Bezier degree per phase."}
+      chair_fit: {enum: [seat_off, start], default: seat_off, description: "How predictions fit the chair (sts template and sts validate-prediction --chair-fit): seat_off, the seated and the seat-off postures (thighs on the seat, the trunk leaning to keep the template's centre of mass over the feet); start, the seated posture only, blended into the template over the rise. docs/predict.md, Chair fit."}
       durations: {enum: [median, linear, subject_linear, theil_sen], default: median, description: "Phase-duration model of the template (sts template and sts validate-prediction --durations): median over subjects, least squares over rises or subjects in chair height / leg length, or Theil-Sen. docs/predict.md."}
       group_by: {enum: [subject, trial], default: subject, description: "What the validation holds out (trial: a cohort of one subject, its trials standing in for subjects)."}
       validate: {type: boolean, default: true, description: "Run the leave-one-subject-out validation (validation.csv)."}
