@@ -16,10 +16,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import get_args
 
 import numpy as np
 
-from sts_pipeline.model.anthropometry import winter_segments
+from sts_pipeline.model.anthropometry import HatConvention, winter_segments
 from sts_pipeline.model.fourlink import FourLinkModel
 from sts_pipeline.model.leg import leg_inverse_kinematics
 
@@ -37,20 +38,32 @@ class BodyRatios:
     ----------
     length_per_height : l1..l4 / body height, (4,) [-]
     b_per_thigh : chair-force offsets (b_x, b_y) / thigh length l3, (2,) [-]
+    hat_convention : the HAT row of the cohort's models (``winter_segments``), so that a
+        predicted body is built as the model stage built the cohort's ("thesis" in templates
+        written before it was recorded)
     """
 
     length_per_height: tuple[float, float, float, float]
     b_per_thigh: tuple[float, float]
+    hat_convention: str = "thesis"
+
+    def __post_init__(self) -> None:
+        known = get_args(HatConvention)
+        if self.hat_convention not in known:
+            raise ValueError(f"hat_convention must be one of {', '.join(known)}, "
+                             f"got {self.hat_convention!r}")  # fmt: skip
 
     def to_json_dict(self) -> dict:
         return {"length_per_height": list(self.length_per_height),
-                "b_per_thigh": list(self.b_per_thigh)}  # fmt: skip
+                "b_per_thigh": list(self.b_per_thigh),
+                "hat_convention": self.hat_convention}  # fmt: skip
 
     @classmethod
     def from_json_dict(cls, d: dict) -> BodyRatios:
         return cls(
             length_per_height=tuple(float(v) for v in d["length_per_height"]),
             b_per_thigh=tuple(float(v) for v in d["b_per_thigh"]),
+            hat_convention=str(d.get("hat_convention", "thesis")),
         )
 
 
@@ -62,7 +75,7 @@ def build_body(
     lengths_m: tuple[float, float, float, float] | None = None,
     added_mass_kg: float = 0.0,
 ) -> FourLinkModel:
-    """Four-link model of a subject (Winter, thesis 3.2.1).
+    """Four-link model of a subject (Winter, thesis 3.2.1; the cohort's HAT convention).
 
     Parameters
     ----------
@@ -80,7 +93,8 @@ def build_body(
         raise ValueError(f"added mass must be >= 0 kg, got {added_mass_kg}")
     lengths = (np.asarray(ratios.length_per_height, float) * height_m if lengths_m is None
                else np.asarray(lengths_m, float))  # fmt: skip
-    table = winter_segments(height_m=height_m, mass_kg=mass_kg, lengths_m=lengths)
+    table = winter_segments(height_m=height_m, mass_kg=mass_kg, lengths_m=lengths,
+                            hat_convention=ratios.hat_convention)  # fmt: skip
     if added_mass_kg > 0:
         m = np.array(table.mass_kg, float)
         m[3] += added_mass_kg

@@ -36,6 +36,8 @@ class MeasuredRise:
     model : the subject's FourLinkModel
     contact : its chair law as a JSON dict (``GaussianContact`` form), or None
     rise_index : which of the events' rises this is
+    hat_convention : the HAT row the model stage built the subject's model with (its JSON's
+        ``hat_convention``; "thesis" where the JSON does not say)
     """
 
     subject: str
@@ -55,6 +57,7 @@ class MeasuredRise:
     model: FourLinkModel
     contact: dict | None
     rise_index: int = 0
+    hat_convention: str = "thesis"
 
     @property
     def durations_s(self) -> tuple[float, float]:
@@ -119,4 +122,5 @@ def measured_rise(
         hip=model.joint_positions(q)[:, 3, :], start_s=start, seat_off_s=so,
         standing_s=st, height_m=float(model_doc["height_m"]), mass_kg=float(model_doc["mass_kg"]),
         chair_height_m=float(chair), model=model, contact=contact, rise_index=int(sel),
+        hat_convention=str(model_doc.get("hat_convention", "thesis")),
     )  # fmt: skip

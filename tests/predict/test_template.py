@@ -145,3 +145,30 @@ def test_scaling_selection_prefers_a_scaling_where_bodies_scale(tmp_path):
     assert sel["chosen"] in ("height", "leg")
     assert e["height"] < 1e-3 and e["leg"] < 1e-3
     assert e["none"] > 0.02
+
+
+def test_the_template_builds_bodies_with_the_cohorts_hat_convention(tmp_path):
+    """A cohort modelled with Winter's self-consistent HAT row (sts model --hat-convention
+    winter_gh) gets predicted bodies with that row, not the thesis's; a mixed cohort is an
+    error."""
+    from dataclasses import replace
+
+    from sts_pipeline.model.anthropometry import winter_segments
+
+    pairs = write_cohort(tmp_path)
+    rises = [read_rise(tmp_path, s, t) for s, t in pairs]
+    gh = [replace(r, hat_convention="winter_gh") for r in rises]
+    tpl = build_template(gh, scaling="height")
+    assert tpl.body.hat_convention == "winter_gh"
+    again = Template.from_json_dict(json.loads(json.dumps(tpl.to_json_dict())))
+    assert again.body.hat_convention == "winter_gh"
+    ref = predicted_reference(again, Subject(height_m=1.7, mass_kg=65.0, chair_height_m=0.45))
+    row = winter_segments(height_m=1.7, mass_kg=65.0, lengths_m=ref.model.l,
+                          hat_convention="winter_gh")  # fmt: skip
+    assert ref.model.J[3] == pytest.approx(row.inertia_kg_m2[3])
+    thesis = build_template(rises, scaling="height")
+    assert thesis.body.hat_convention == "thesis"
+    ref_t = predicted_reference(thesis, Subject(height_m=1.7, mass_kg=65.0, chair_height_m=0.45))
+    assert ref_t.model.J[3] > 2 * ref.model.J[3]  # the thesis's HAT row: docs/model.md
+    with pytest.raises(ValueError, match="mix HAT conventions"):
+        build_template([gh[0], *rises[1:]], scaling="height")
