@@ -49,6 +49,9 @@ from sts_pipeline.predict.template import (
 
 JOINTS = ("ankle", "knee", "hip")
 TORQUE_JOINTS = ("hip", "knee", "ankle")
+#: the joints whose bottom-up torque (from the floor reaction) is a second reference: the
+#: chair force acts on the thigh, so the hip's bottom-up torque misses it while seated
+BOTTOM_UP_JOINTS = ("knee", "ankle")
 METHODS = ("predicted", "naive", "naive_predicted_timing", "baseline")
 N_COMPARE = 200
 #: signed per-rise errors; each also as ``*_abs_*`` (its absolute value)
@@ -56,7 +59,23 @@ SIGNED_ERRORS = {
     "seat_off_err_s": "seat_off_abs_err_s",
     "standing_err_s": "standing_abs_err_s",
     **{f"peak_{j}_rel_err": f"peak_{j}_abs_rel_err" for j in TORQUE_JOINTS},
+    **{f"peak_{j}_bottomup_rel_err": f"peak_{j}_bottomup_abs_rel_err" for j in BOTTOM_UP_JOINTS},
 }
+
+
+@dataclass(frozen=True, kw_only=True)
+class MeasuredTorques:
+    """A held-out trial's inverse dynamics, per side [N m].
+
+    t : (k,) [s]; tau : (k, 3) hip, knee, ankle of the invdyn stage's main route (top-down
+    with the measured chair force, the subject's model); bottom_up : (k, 2) knee, ankle from
+    the floor reaction up (foot and shank only: independent of the HAT and thigh estimate
+    and of the chair), or None where the table has no bottom-up columns
+    """
+
+    t: np.ndarray
+    tau: np.ndarray
+    bottom_up: np.ndarray | None = None
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -88,7 +107,7 @@ def compare(
     rise: MeasuredRise,
     motion: MethodMotion,
     *,
-    tau_measured: tuple[np.ndarray, np.ndarray] | None,
+    tau_measured: MeasuredTorques | None,
 ) -> dict:
     """The validation row's numbers of one method against the measured rise."""
     tt = np.linspace(rise.start_s, rise.standing_s, N_COMPARE)
@@ -123,21 +142,31 @@ def compare(
     else:
         row["seat_off_err_s"] = row["standing_err_s"] = math.nan
     win_m = (rise.start_s, rise.standing_s)
+
+    def peak(t_i, tau_i, window):
+        sel = (t_i >= window[0]) & (t_i <= window[1])
+        return float(np.nanmax(np.abs(tau_i[sel]))) / rise.mass_kg if np.any(sel) else math.nan
+
+    def rel(pred, meas):
+        return (pred / meas - 1.0) if meas and np.isfinite(pred) else math.nan
+
     for k, j in enumerate(TORQUE_JOINTS):
-        meas = math.nan
-        if tau_measured is not None:
-            t_i, tau_i = tau_measured
-            sel = (t_i >= win_m[0]) & (t_i <= win_m[1])
-            if np.any(sel):
-                meas = float(np.nanmax(np.abs(tau_i[sel, k]))) / rise.mass_kg
+        meas = math.nan if tau_measured is None else peak(tau_measured.t, tau_measured.tau[:, k],
+                                                          win_m)  # fmt: skip
         pred = math.nan
         if motion.tau is not None:
             e = motion.events_s or (motion.t[0], None, motion.t[-1])
-            sel = (motion.t >= e[0]) & (motion.t <= e[2])
-            pred = float(np.nanmax(np.abs(motion.tau[sel, k]))) / rise.mass_kg
+            pred = peak(motion.t, motion.tau[:, k], (e[0], e[2]))
         row[f"peak_{j}_Nm_per_kg"] = pred
         row[f"peak_{j}_measured_Nm_per_kg"] = meas
-        row[f"peak_{j}_rel_err"] = (pred / meas - 1.0) if meas and np.isfinite(pred) else math.nan
+        row[f"peak_{j}_rel_err"] = rel(pred, meas)
+        if j in BOTTOM_UP_JOINTS:
+            bu = math.nan
+            if tau_measured is not None and tau_measured.bottom_up is not None:
+                bu = peak(tau_measured.t, tau_measured.bottom_up[:, BOTTOM_UP_JOINTS.index(j)],
+                          win_m)  # fmt: skip
+            row[f"peak_{j}_bottomup_Nm_per_kg"] = bu
+            row[f"peak_{j}_bottomup_rel_err"] = rel(pred, bu)
     for signed, absolute in SIGNED_ERRORS.items():
         row[absolute] = abs(row[signed])
     return row
@@ -261,7 +290,7 @@ def leave_one_out(
     durations: str = DEFAULT_DURATIONS,
     chair_fit: str = DEFAULT_CHAIR_FIT,
     simulate: Callable[[PredictedReference], object],
-    tau_measured: Callable[[MeasuredRise], tuple[np.ndarray, np.ndarray] | None],
+    tau_measured: Callable[[MeasuredRise], MeasuredTorques | None],
     baseline: Callable[[MeasuredRise], MethodMotion | None],
     progress: Callable[[str], None] = lambda s: None,
 ) -> tuple[list[dict], list[dict]]:
@@ -270,8 +299,7 @@ def leave_one_out(
     Parameters
     ----------
     simulate : PredictedReference -> SimulationResult (raises SimulationError on failure)
-    tau_measured : the held-out rise's measured joint torques (t, (k, 3) hip, knee, ankle),
-        or None (kinematics only)
+    tau_measured : the held-out rise's measured joint torques, or None (kinematics only)
     baseline : the baseline stage's motion of the rise, or None where it did not run
     """
     groups = groups_of(rises, group_by)
@@ -296,7 +324,7 @@ def against_template(
     template: Template,
     *,
     simulate: Callable[[PredictedReference], object],
-    tau_measured: Callable[[MeasuredRise], tuple[np.ndarray, np.ndarray] | None],
+    tau_measured: Callable[[MeasuredRise], MeasuredTorques | None],
     baseline: Callable[[MeasuredRise], MethodMotion | None],
     progress: Callable[[str], None] = lambda s: None,
 ) -> tuple[list[dict], list[dict]]:

@@ -179,6 +179,7 @@ def _median_rows(med: dict) -> list[list]:
                 err("standing_err_s", "standing_abs_err_s"),
                 err("peak_knee_rel_err", "peak_knee_abs_rel_err", 100),
                 err("peak_hip_rel_err", "peak_hip_abs_rel_err", 100),
+                err("peak_knee_bottomup_rel_err", "peak_knee_bottomup_abs_rel_err", 100),
             ]
         )
     return rows  # fmt: skip
@@ -249,7 +250,12 @@ def section(ctx: Context) -> str:
                "<p>Medians over the held-out rises. ")
             + "Timing and peak-torque errors: the median absolute error, in brackets the "
             "median signed error (bias; +: the predicted event later, the predicted peak "
-            "larger). The phase-aligned RMS maps each method's events onto the measured ones "
+            "larger). Peak torques against the inverse dynamics of the invdyn stage (top-down, "
+            "the subject's model: the same Winter body model as the prediction's); the last "
+            "column against the bottom-up knee torque from the floor reaction, which does not "
+            "depend on the HAT and thigh estimate (where the two columns differ, the body "
+            "model differs from the person; docs/predict.md). "
+            "The phase-aligned RMS maps each method's events onto the measured ones "
             '(the shape without the timing). <a href="../predict/validation.csv">validation.csv</a>'
             + (' (per subject), <a href="../predict/validation_rises.csv">'
                "validation_rises.csv</a> (per rise)" if per_subject else "")
@@ -259,7 +265,7 @@ def section(ctx: Context) -> str:
             ["method", "n", "joint RMS [deg]", "knee RMS [deg]", "hip RMS [deg]",
              "phase-aligned RMS [deg]", "head path RMS [mm]", "seat-off |err| (bias) [s]",
              "standing |err| (bias) [s]", "peak knee τ |err| (bias) [%]",
-             "peak hip τ |err| (bias) [%]"],
+             "peak hip τ |err| (bias) [%]", "peak knee τ vs bottom-up |err| (bias) [%]"],
             _median_rows(val["medians"]),
         ))  # fmt: skip
         mfile = layout.validation_motions()

@@ -67,6 +67,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def _torques(path: Path):
     from sts_pipeline.io.files import read_parquet
+    from sts_pipeline.predict.validation import BOTTOM_UP_JOINTS, MeasuredTorques
 
     df = read_parquet(path)
     src = "measured" if "tau_knee_measured_Nm_per_side" in df.columns else "model"
@@ -74,7 +75,11 @@ def _torques(path: Path):
     missing = [c for c in cols if c not in df.columns]
     if missing:
         raise InputError(path, f"no columns {missing}")
-    return df["time_s"].to_numpy(float), df[cols].to_numpy(float)
+    bu = [f"tau_{j}_bottomup_Nm_per_side" for j in BOTTOM_UP_JOINTS]
+    return MeasuredTorques(
+        t=df["time_s"].to_numpy(float), tau=df[cols].to_numpy(float),
+        bottom_up=df[bu].to_numpy(float) if set(bu) <= set(df.columns) else None,
+    )  # fmt: skip
 
 
 def rises_path(out: Path) -> Path:

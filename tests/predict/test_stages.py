@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pandas as pd
 import pytest
-from predict_factory import COHORT, write_cohort, write_person
+from predict_factory import COHORT, read_rise, write_cohort, write_person
 
 from sts_pipeline.cli import main
 from sts_pipeline.control.simulate import empty_table
@@ -198,3 +198,29 @@ def test_loso_needs_two_groups(cohort, tmp_path, capsys):
     assert code == 2
     assert "at least two subjects" in capsys.readouterr().err
     assert not (tmp_path / "v.csv").exists()
+
+
+def test_peak_torques_against_the_top_down_and_the_bottom_up_route(tmp_path):
+    """compare(): the peak torque errors against the invdyn stage's main route and, for knee
+    and ankle, against the bottom-up route; NaN where the table has no bottom-up columns."""
+    from sts_pipeline.predict.validation import MeasuredTorques, MethodMotion, compare
+
+    write_person(tmp_path, COHORT[0])
+    r = read_rise(tmp_path, COHORT[0].name)
+    inv = pd.read_parquet(tmp_path / "invdyn" / "s1" / "trial01.parquet")
+    tau = inv[[f"tau_{j}_measured_Nm_per_side" for j in ("hip", "knee", "ankle")]].to_numpy()
+    t = inv["time_s"].to_numpy()
+    motion = MethodMotion(t=t, q=r.q, head_xy=None, tau=tau,
+                          events_s=(r.start_s, r.seat_off_s, r.standing_s))  # fmt: skip
+    both = MeasuredTorques(t=t, tau=1.25 * tau, bottom_up=0.8 * tau[:, 1:])
+    row = compare(r, motion, tau_measured=both)
+    for j in ("hip", "knee", "ankle"):
+        assert row[f"peak_{j}_rel_err"] == pytest.approx(1 / 1.25 - 1)
+        assert row[f"peak_{j}_Nm_per_kg"] > 0
+    for j in ("knee", "ankle"):
+        assert row[f"peak_{j}_bottomup_rel_err"] == pytest.approx(1 / 0.8 - 1)
+        assert row[f"peak_{j}_bottomup_Nm_per_kg"] == pytest.approx(
+            0.8 * row[f"peak_{j}_Nm_per_kg"])  # fmt: skip
+    assert "peak_hip_bottomup_rel_err" not in row  # the chair acts on the thigh
+    row = compare(r, motion, tau_measured=MeasuredTorques(t=t, tau=tau))
+    assert np.isnan(row["peak_knee_bottomup_rel_err"]) and row["peak_knee_rel_err"] == 0
