@@ -279,9 +279,13 @@ def read_json_as(path: str | Path, parse: Callable[[dict], Any], what: str) -> A
         raise InputError(path, f"not a valid {what} ({type(exc).__name__}: {exc})") from None
 
 
-def read_parquet(path: str | Path, *, columns: Sequence[str] = ()) -> pd.DataFrame:
-    """Read a stage parquet table: ``columns`` present, every column numeric (or boolean),
-    ``time_s`` finite and increasing; anything else is an InputError naming the file."""
+def read_parquet(
+    path: str | Path, *, columns: Sequence[str] = (), text: Sequence[str] = ()
+) -> pd.DataFrame:
+    """Read a stage parquet table: ``columns`` present, every column numeric (or boolean)
+    except the ones ``text`` names (a contract's text column, e.g. the what-if table's
+    ``message``), ``time_s`` finite and increasing; anything else is an InputError naming
+    the file."""
     path = Path(path)
     settle(path.parent)  # a group write interrupted by a crash is finished first
     if not path.is_file():
@@ -297,7 +301,8 @@ def read_parquet(path: str | Path, *, columns: Sequence[str] = ()) -> pd.DataFra
     # would otherwise pass as NaN or break a kernel with a dtype error
     types = pd.api.types
     text = [str(c) for c, kind in table.dtypes.items()
-            if not (types.is_numeric_dtype(kind) or types.is_bool_dtype(kind))]  # fmt: skip
+            if not (types.is_numeric_dtype(kind) or types.is_bool_dtype(kind))
+            and c not in text]  # fmt: skip
     if text:
         raise InputError(path, f"column(s) {', '.join(text[:3])} not numeric")
     if "time_s" in table.columns:  # every stage table has one row per sample on a clock

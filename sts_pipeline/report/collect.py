@@ -175,11 +175,15 @@ class Results:
                 self.json_cache[path] = None
         return self.json_cache[path]
 
-    def table(self, path: Path, *, required: Sequence[str] = ("time_s",)) -> pd.DataFrame | None:
+    def table(
+        self, path: Path, *, required: Sequence[str] = ("time_s",), text: Sequence[str] = ()
+    ) -> pd.DataFrame | None:
         if path not in self.table_cache:
             try:
                 self.table_cache[path] = (
-                    read_parquet(path, columns=tuple(required)) if path.is_file() else None
+                    read_parquet(path, columns=tuple(required), text=tuple(text))
+                    if path.is_file()
+                    else None
                 )
             except InputError as exc:
                 self.errors[self.rel(path)] = exc.message

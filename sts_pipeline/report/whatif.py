@@ -2,22 +2,66 @@
 
 For every simulated trial with a sweep table (``ResultsLayout.whatif``) the QP section gets
 the outcome per knee strength and a figure: head lag and peak knee torque over the knee
-strength, stands / does not stand / diverged marked. A trial without a sweep adds nothing.
+strength, stands / does not stand / diverged marked, and the sweep JSON's ``consistency``
+block (``control.qp_whatif.sweep_consistency``): one line when the outcomes follow the knee
+strength, a warning naming each broken check and its rule when not, nothing for a JSON
+written before the block existed. A trial without a sweep adds nothing.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
+from sts_pipeline.io.layout import summary_path
 from sts_pipeline.model.joints import SCHULTZ_STRENGTH_NM_PER_SIDE
 from sts_pipeline.report.context import Context
 from sts_pipeline.report.html import esc, fmt, table
 
 COLUMNS = ("knee_strength", "knee_limit_Nm_per_side", "success", "stands", "head_lag_max_m",
            "peak_knee_torque_Nm_per_side", "n_bound_active", "n_level1", "wall_time_s")  # fmt: skip
+
+
+#: What each check of ``sweep_consistency`` demands, in the page's words (its tolerances:
+#: docs/osc.md, "Knee-strength sweep").
+RULES = {
+    "success_with_strength": "a run that succeeds must not fail with a stronger knee",
+    "stands_with_strength": "a model that stands must not stop standing with a stronger knee",
+    "failure_later_with_strength": "a failed run must not fail earlier with a stronger knee",
+    "peak_knee_torque_with_strength": (
+        "the peak knee torque must not rise when the knee strength falls"
+    ),
+    "bound_steps_fall_with_strength": "the steps at a bound must not rise with a stronger knee",
+    "head_lag_falls_with_strength": "the head lag must not rise with a stronger knee",
+}
+
+
+def consistency_html(block: Mapping[str, Any] | None) -> str:
+    """The sweep's ``consistency`` block: a line, a warning naming the broken checks, or ""."""
+    if not isinstance(block, Mapping) or "consistent" not in block:
+        return ""  # a sweep JSON from before the block, or none
+    if block["consistent"]:
+        checks = [k for k, v in block.items() if isinstance(v, bool) and k != "consistent"]
+        return (
+            "<p>Consistency: the outcomes follow the knee strength on all "
+            f"{len(checks)} checks ({esc(', '.join(k.replace('_', ' ') for k in checks))}).</p>"
+        )
+    broken = list(block.get("inconsistent") or [])
+    items = "".join(
+        f"<li><code>{esc(name)}</code>: {esc(RULES.get(name, 'a check this report does not know'))}"
+        "</li>"
+        for name in broken
+    )
+    return (
+        '<div class="warn"><b>Inconsistent sweep</b>: the outcomes do not follow the knee '
+        f"strength on {len(broken)} check{'s' if len(broken) != 1 else ''} (monotonicity "
+        "expectations, not laws: a weaker knee can take a different path; read the table with "
+        f'care; tolerances in docs/osc.md, "Knee-strength sweep").<ul>{items}</ul></div>'
+    )
 
 
 def sweep_curve(sweep: pd.DataFrame, path: Path) -> None:
@@ -73,7 +117,7 @@ def section(ctx: Context) -> str:
     parts = []
     for s, tname, _ in ctx.simulated_trials():
         file = ctx.results.layout.whatif(s.name, tname)
-        sweep = ctx.results.table(file, required=COLUMNS)
+        sweep = ctx.results.table(file, required=COLUMNS, text=("message",))
         if sweep is None or sweep.empty:
             continue
         weakest = sweep.loc[sweep["stands"].astype(bool), "knee_strength"]
@@ -85,6 +129,8 @@ def section(ctx: Context) -> str:
             f"<h3>{esc(s.name)} / {esc(tname)}: knee-strength sweep</h3><p>One QP run per "
             f"knee strength (hip 126 N·m per side, ankle free): {esc(verdict)}.</p>"
         )
+        summary = ctx.results.json(summary_path(file)) or {}
+        parts.append(consistency_html(summary.get("consistency")))
         parts.append(table(
             ["knee strength", "bound [N·m/side]", "outcome", "max head lag [mm]",
              "peak |τ_knee| [N·m/side]", "steps at a bound", "run [s]"],

@@ -73,3 +73,12 @@ def test_checked_reads(tmp_path):
     garbage.write_text("garbage")
     with pytest.raises(InputError, match="not a readable parquet"):
         read_parquet(garbage)
+
+
+def test_text_columns_are_rejected_unless_named(tmp_path):
+    table = tmp_path / "sweep.parquet"
+    pd.DataFrame({"knee_strength": [0.05, 0.1], "message": ["diverged", ""]}).to_parquet(table)
+    with pytest.raises(InputError, match="message not numeric"):
+        read_parquet(table)
+    got = read_parquet(table, text=["message"])  # a contract's text column (sts whatif)
+    assert got["message"].tolist() == ["diverged", ""]
