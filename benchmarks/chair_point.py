@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import json
 import tempfile
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -29,6 +30,45 @@ def _rms(x: np.ndarray) -> float:
     return float(np.sqrt(np.nanmean(np.square(x))))
 
 
+def sagittal_argv(subject: str, ingest_dir: Path, out: Path, chair_plate: str = "1") -> list[str]:
+    """``sts sagittal`` of one synthetic trial of a built-in subject (plates 1 / 2)."""
+    spec = SUBJECTS[subject]
+    return ["-q", "sagittal", "--ingest-dir", str(ingest_dir), "--out", str(out),
+            "--foot-length-m", f"{spec.lengths_m[0]:.4f}",
+            "--head-offset-m", f"{spec.head_offset_m}",
+            "--chair-plate", chair_plate, "--feet-plate", "2",
+            "--body-mass-kg", f"{spec.mass_kg}",
+            "--chair-height-m", f"{spec.seat_height_m}"]  # fmt: skip
+
+
+def chain(
+    subject: str, *, seed: int, trials: int, root: Path, ingest_options: Sequence[str] = ()
+) -> tuple[Path, dict[str, Path], Path]:
+    """sts synth -> ingest -> sagittal -> model (the Winter estimate) under ``root``.
+
+    Returns the synth folder (c3d, truth files, ``true_model.json``), the sagittal table
+    per trial and the model JSON.
+    """
+    spec = SUBJECTS[subject]
+    syn = root / "syn"
+    cli.main(["-q", "synth", "--subject", subject, "--trials", str(trials),
+              "--seed", str(seed), "--out", str(syn)])  # fmt: skip
+    foot = f"{spec.lengths_m[0]:.4f}"
+    names = [f"trial{k:02d}" for k in range(1, trials + 1)]
+    sag = {tr: root / "sagittal" / f"{tr}.parquet" for tr in names}
+    for tr in names:
+        ing = root / "ingest" / tr
+        argv = ["-q", "ingest", str(syn / f"{tr}.c3d"), "--out", str(ing), *ingest_options]
+        assert cli.main(argv) == 0
+        assert cli.main(sagittal_argv(subject, ing, sag[tr])) == 0
+    winter = root / "model.json"
+    assert cli.main(["-q", "model", "--sagittal", *map(str, sag.values()), "--out", str(winter),
+                     "--height-m", f"{spec.height_m}", "--mass-kg", f"{spec.mass_kg}",
+                     "--foot-length-m", foot, "--chair-height-m", f"{spec.seat_height_m}",
+                     "--subject", subject]) == 0  # fmt: skip
+    return syn, sag, winter
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("subject", choices=sorted(SUBJECTS))
@@ -36,28 +76,11 @@ def main() -> None:
     ap.add_argument("--trials", type=int, default=3)
     ap.add_argument("--cop-margin-m", type=float, default=None, help="passed to sts ingest")
     args = ap.parse_args()
-    spec = SUBJECTS[args.subject]
     root = Path(tempfile.mkdtemp(prefix="chair_point_"))
-    syn = root / "syn"
-    cli.main(["-q", "synth", "--subject", args.subject, "--trials", str(args.trials),
-              "--seed", str(args.seed), "--out", str(syn)])  # fmt: skip
     margin = [] if args.cop_margin_m is None else ["--cop-margin-m", str(args.cop_margin_m)]
-    foot = f"{spec.lengths_m[0]:.4f}"
-    trials = [f"trial{k:02d}" for k in range(1, args.trials + 1)]
-    sag = {tr: root / "sagittal" / f"{tr}.parquet" for tr in trials}
-    for tr in trials:
-        ing = root / "ingest" / tr
-        assert cli.main(["-q", "ingest", str(syn / f"{tr}.c3d"), "--out", str(ing), *margin]) == 0
-        assert cli.main(["-q", "sagittal", "--ingest-dir", str(ing), "--out", str(sag[tr]),
-                         "--foot-length-m", foot, "--head-offset-m", f"{spec.head_offset_m}",
-                         "--chair-plate", "1", "--feet-plate", "2",
-                         "--body-mass-kg", f"{spec.mass_kg}",
-                         "--chair-height-m", f"{spec.seat_height_m}"]) == 0  # fmt: skip
-    winter = root / "model.json"
-    assert cli.main(["-q", "model", "--sagittal", *map(str, sag.values()), "--out", str(winter),
-                     "--height-m", f"{spec.height_m}", "--mass-kg", f"{spec.mass_kg}",
-                     "--foot-length-m", foot, "--chair-height-m", f"{spec.seat_height_m}",
-                     "--subject", args.subject]) == 0  # fmt: skip
+    syn, sag, winter = chain(args.subject, seed=args.seed, trials=args.trials, root=root,
+                             ingest_options=margin)  # fmt: skip
+    trials = list(sag)
     print(f"{args.subject} seed {args.seed}, ingest {margin or 'default COP margin'}; "
           "RMS per side [N m] whole trial (seated)")  # fmt: skip
     for tr in trials:
