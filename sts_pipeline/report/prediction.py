@@ -26,6 +26,16 @@ COLOURS = {"predicted": "tab:blue", "naive": "0.55", "naive_predicted_timing": "
            "baseline": "tab:orange"}  # fmt: skip
 
 
+#: what the template's chair fit means, for the report (docs/predict.md, "Chair fit")
+CHAIR_FIT_TEXT = {
+    "seat_off": "chair fit <b>seat_off</b> (at seat-off the thighs on the seat and the trunk "
+    "leaning to keep the cohort's centre of mass over the feet: a lower chair leans the trunk "
+    "further)",
+    "start": "chair fit <b>start</b> (only the seated posture fits the chair; its offset is "
+    "blended away over the rise, so a chair-height scenario hardly changes the torques)",
+}
+
+
 def _no_slope(durations: dict) -> str:
     """Why a template's phase durations do not depend on the chair (the JSON's method)."""
     method = durations.get("method", "linear")
@@ -221,8 +231,9 @@ def section(ctx: Context) -> str:
     parts = ["<p>A rise nobody measured, predicted from height, mass and chair height: the "
              "cohort's template (composite Bezier task variables between rise start, seat-off "
              "and standing, scaled by a subject length; phase durations from the "
-             "cohort's duration model), the seated posture by inverse kinematics and the OSC "
-             "controller (docs/predict.md).</p>"]  # fmt: skip
+             "cohort's duration model), the seated posture and, by default, the seat-off "
+             "posture fitted to the chair by inverse kinematics, and the OSC controller "
+             "(docs/predict.md).</p>"]  # fmt: skip
     if tpl is not None:
         sel = tpl.get("scaling_selection") or {}
         errs = sel.get("median_head_path_rms_m") or {}
@@ -236,7 +247,9 @@ def section(ctx: Context) -> str:
             + f"; phase durations {fmt(d['intercept_s'][0])} + {fmt(d['intercept_s'][1])} s"
             + (f" + ({fmt(d['slope_s'][0])}, {fmt(d['slope_s'][1])}) s x chair/leg"
                if d["fitted_slope"] else _no_slope(d))
-            + ".</p>"
+            + "; " + CHAIR_FIT_TEXT.get(tpl.get("chair_fit", "start"), esc(tpl.get("chair_fit")))
+            + f"; body model: the cohort's HAT convention "
+            f"{esc((tpl.get('body') or {}).get('hat_convention', 'thesis'))}.</p>"
         )  # fmt: skip
     if val is not None:
         per_subject = "medians_over_rises" in val

@@ -45,3 +45,35 @@ def test_the_scenario_figure_plots_only_what_the_scenarios_vary(tmp_path):
     assert scenario_figure(both, tmp_path / "b.png") == [
         "chair_height_m", "knee_scale", "added_mass_kg"]  # fmt: skip
     assert scenario_figure([run(0.45)], tmp_path / "c.png") == ["chair_height_m"]
+
+
+def test_the_section_says_how_the_template_fits_the_chair_and_builds_the_body(tmp_path):
+    """The template paragraph names the chair fit and the HAT convention; a template written
+    before the options says start / thesis (how it predicts)."""
+    import json
+
+    from predict_factory import read_rise, write_cohort
+
+    from sts_pipeline.predict.template import build_template
+    from sts_pipeline.report.collect import Results
+    from sts_pipeline.report.prediction import section
+
+    class _Context:
+        def __init__(self, root):
+            self.results = Results(root)
+
+        def fig(self, name, caption, func):
+            return f"<figure>{name}</figure>"
+
+    pairs = write_cohort(tmp_path / "cohort")
+    doc = build_template([read_rise(tmp_path / "cohort", s, t) for s, t in pairs],
+                         scaling="height").to_json_dict()  # fmt: skip
+    html = {}
+    for name, d in (("new", doc), ("old", {k: v for k, v in doc.items() if k != "chair_fit"})):
+        ctx = _Context(tmp_path / name)
+        path = ctx.results.layout.template()
+        path.parent.mkdir(parents=True)
+        path.write_text(json.dumps(d))
+        html[name] = section(ctx)
+    assert "chair fit <b>seat_off</b>" in html["new"] and "HAT convention thesis" in html["new"]
+    assert "chair fit <b>start</b>" in html["old"] and "seat_off</b>" not in html["old"]
