@@ -70,6 +70,24 @@ def add_template_arguments(group, *, what: str) -> None:
                        "%(default)s; trial: a cohort of one subject)")  # fmt: skip
 
 
+def template_options(args: argparse.Namespace) -> dict:
+    """The options of :func:`add_template_arguments` as ``build_template`` keywords (besides
+    the scaling)."""
+    return {"degree": args.degree, "durations": args.durations, "chair_fit": args.chair_fit}
+
+
+def chosen_scaling(args: argparse.Namespace, rises: list[MeasuredRise]) -> tuple[str, dict | None]:
+    """``--scaling``, "auto" resolved by the leave-one-group-out head-path error
+    (``select_scaling``); returns (scaling, the selection or None)."""
+    if args.scaling != "auto":
+        return args.scaling, None
+    from sts_pipeline.predict.validation import select_scaling
+
+    selection = select_scaling(rises, group_by=args.group_by, **template_options(args))
+    log.info("scaling %s (%s)", selection["chosen"], selection["reason"])
+    return selection["chosen"], selection
+
+
 def rise_files(layout: ResultsLayout, subject: str, trial: str) -> list[Path]:
     """The files one rise is read from (the contact law only where it exists)."""
     files = [layout.sagittal(subject, trial), layout.events(subject, trial), layout.model(subject)]

@@ -25,7 +25,9 @@ from sts_pipeline.predict.template import build_template
 from sts_pipeline.stages.predict_inputs import (
     add_rise_arguments,
     add_template_arguments,
+    chosen_scaling,
     read_rises,
+    template_options,
 )
 
 log = logging.getLogger(__name__)
@@ -42,25 +44,12 @@ def run(args: argparse.Namespace) -> None:
     from dataclasses import replace
 
     from sts_pipeline.io.files import write_json
-    from sts_pipeline.predict.validation import select_scaling
 
     if args.degree < 2:
         raise InputError(None, f"--degree must be >= 2, got {args.degree}")
     rises, read = read_rises(args)
-    selection = None
-    scaling = args.scaling
-    if scaling == "auto":
-        selection = select_scaling(
-            rises,
-            group_by=args.group_by,
-            degree=args.degree,
-            durations=args.durations,
-            chair_fit=args.chair_fit,
-        )
-        scaling = selection["chosen"]
-        log.info("scaling %s (%s)", scaling, selection["reason"])
-    tpl = replace(build_template(rises, scaling=scaling, degree=args.degree,
-                                 durations=args.durations, chair_fit=args.chair_fit),
+    scaling, selection = chosen_scaling(args, rises)
+    tpl = replace(build_template(rises, scaling=scaling, **template_options(args)),
                   scaling_selection=selection)  # fmt: skip
     write_json(args.out, tpl.to_json_dict(), inputs=read)
     d = tpl.durations

@@ -37,7 +37,9 @@ from sts_pipeline.errors import InputError
 from sts_pipeline.stages.predict_inputs import (
     add_rise_arguments,
     add_template_arguments,
+    chosen_scaling,
     read_rises,
+    template_options,
 )
 
 log = logging.getLogger(__name__)
@@ -96,7 +98,6 @@ def run(args: argparse.Namespace) -> None:
         leave_one_out,
         medians,
         per_subject,
-        select_scaling,
     )
 
     if args.degree < 2:
@@ -150,19 +151,10 @@ def run(args: argparse.Namespace) -> None:
                                          tau_measured=tau_measured, baseline=baseline,
                                          progress=log.info)  # fmt: skip
     else:
-        if scaling == "auto":
-            selection = select_scaling(
-                rises,
-                group_by=args.group_by,
-                degree=args.degree,
-                durations=args.durations,
-                chair_fit=args.chair_fit,
-            )
-            scaling = selection["chosen"]
+        scaling, selection = chosen_scaling(args, rises)
         try:
             rows, motions = leave_one_out(
-                rises, group_by=args.group_by, scaling=scaling, degree=args.degree,
-                durations=args.durations, chair_fit=args.chair_fit,
+                rises, group_by=args.group_by, scaling=scaling, **template_options(args),
                 simulate=simulate, tau_measured=tau_measured, baseline=baseline,
                 progress=log.info,
             )  # fmt: skip
