@@ -167,8 +167,7 @@ def predicted_reference(
     else:  # "seat_off": the seated offset -> the seat-off offset -> the template's standing
         iso = int(round(so * RATE_HZ))
         q_tso = np.array([phi1[iso], v["phi2"][iso], v["phi3"][iso], v["phi4"][iso]])
-        above_so = s * template.seated.get("hip_above_seat_at_seat_off_mean",
-                                           template.seated["hip_above_seat_mean"])  # fmt: skip
+        above_so = s * template.seated["hip_above_seat_at_seat_off_mean"]
         q_so, com_miss = seat_off_posture(model, chair_height_m=chair,
                                           hip_above_seat_m=above_so, q_template=q_tso)  # fmt: skip
         so_delta = model.head_pose(q_so) - head[iso]

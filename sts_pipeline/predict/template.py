@@ -121,6 +121,11 @@ CHAIR_FITS = ("start", "seat_off")
 DEFAULT_CHAIR_FIT = "seat_off"
 
 
+def _check_chair_fit(chair_fit: str) -> None:
+    if chair_fit not in CHAIR_FITS:
+        raise ValueError(f"chair_fit must be one of {', '.join(CHAIR_FITS)}, got {chair_fit!r}")
+
+
 @dataclass(frozen=True, kw_only=True)
 class DurationModel:
     """Phase durations d = intercept + slope x (chair height / leg length) [s], per phase.
@@ -300,9 +305,9 @@ class Template:
     chair_fit: str = "start"
 
     def __post_init__(self) -> None:
-        if self.chair_fit not in CHAIR_FITS:
-            raise ValueError(f"chair_fit must be one of {', '.join(CHAIR_FITS)}, "
-                             f"got {self.chair_fit!r}")  # fmt: skip
+        _check_chair_fit(self.chair_fit)
+        if self.chair_fit == "seat_off" and "hip_above_seat_at_seat_off_mean" not in self.seated:
+            raise ValueError("chair_fit seat_off needs seated.hip_above_seat_at_seat_off_mean")
 
     def to_json_dict(self) -> dict:
         return {
@@ -361,8 +366,7 @@ def build_template(
     ------
     ValueError : no rises, unknown scaling, durations model or chair fit, degree < 2
     """
-    if chair_fit not in CHAIR_FITS:
-        raise ValueError(f"chair_fit must be one of {', '.join(CHAIR_FITS)}, got {chair_fit!r}")
+    _check_chair_fit(chair_fit)
     if not rises:
         raise ValueError("a template needs at least one rise")
     if degree < 2:
