@@ -70,6 +70,11 @@ STAGES: list[tuple[str, str, str]] = [
     ("moco", "sts_pipeline.stages.moco", "OpenSim MocoTrack of the rise (a peer method)"),
     ("report", "sts_pipeline.stages.report", "comparison report (HTML, figures, summary.csv)"),
     ("check", "sts_pipeline.stages.check", "list missing/unreadable/stale workflow outputs"),
+    (
+        "docs-tables",
+        "sts_pipeline.stages.docs_tables",
+        "rewrite or check the docs' generated tables from a results tree",
+    ),
 ]
 
 log = logging.getLogger("sts_pipeline")

@@ -227,6 +227,7 @@ RANGES: dict[str, dict[str, Range]] = {
 
 _DEGREE = Range(2, 12, "Bezier degree per phase: each raises the least-squares size")
 RANGES["model"]["lowpass_hz"] = _LOWPASS
+RANGES["docs-tables"] = {"rel_tol": Range(0, 1, "a fraction of the number's magnitude")}
 RANGES["template"] = {"degree": _DEGREE, "lowpass_hz": _LOWPASS}
 RANGES["validate-prediction"] = {"degree": _DEGREE, "lowpass_hz": _LOWPASS}
 RANGES["predict"] = {

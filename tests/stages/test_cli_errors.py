@@ -984,8 +984,9 @@ def test_bad_input(case: Case, work: Path, capsys: pytest.CaptureFixture[str]) -
 
 
 def test_cases_cover_every_stage() -> None:
-    # `sts check` is a workflow tool: its bad inputs are in tests/workflow/test_check.py
-    assert {c.stage for c in CASES} == {s[0] for s in cli.STAGES} - {"check"}
+    # `sts check` is a workflow tool: its bad inputs are in tests/workflow/test_check.py;
+    # `sts docs-tables` a docs tool: its bad inputs are in tests/doctables/test_docs_tables.py
+    assert {c.stage for c in CASES} == {s[0] for s in cli.STAGES} - {"check", "docs-tables"}
     assert len({c.id for c in CASES}) == len(CASES)
 
 
