@@ -4,7 +4,7 @@ VENV   ?= .venv
 BIN     = $(VENV)/bin
 CORES  ?= 2
 
-.PHONY: demo test lint pytest e2e venv clean
+.PHONY: demo test lint pytest e2e venv clean docs-tables docs-tables-check
 
 $(BIN)/sts: pyproject.toml
 	@command -v $(PYTHON) >/dev/null || { echo "need $(PYTHON) (set PYTHON=...)"; exit 1; }
@@ -19,6 +19,17 @@ venv: $(BIN)/sts
 demo: venv
 	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/snakemake --cores $(CORES)
 	@echo "report: results/report/index.html"
+
+## After `make demo`: rewrite docs/results.md's demo tables from results/ (sts docs-tables --help).
+## The CI cohort's tables: results/ci and config/ci.yaml; the whole cohort's: results/cohort.
+DOCS_RESULTS ?= results
+DOCS_CONFIG  ?= config/config.yaml
+docs-tables: venv
+	$(BIN)/sts -q docs-tables --results $(DOCS_RESULTS) --config $(DOCS_CONFIG) docs/results.md
+
+## Compare (not rewrite) the tables of a config with its results tree; exit 3 when they differ.
+docs-tables-check: venv
+	$(BIN)/sts -q docs-tables --check --results $(DOCS_RESULTS) --config $(DOCS_CONFIG) docs/results.md
 
 ## The whole test suite: linters, pytest, and an end-to-end run of the small CI cohort.
 test: venv lint pytest e2e
@@ -37,6 +48,7 @@ e2e: venv
 	test -s results/ci/report/index.html && test -s results/ci/report/summary.csv
 	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/snakemake --cores 1 --configfile config/ci.yaml --report results/ci/snakemake_report.html
 	test -s results/ci/snakemake_report.html
+	$(BIN)/sts -q docs-tables --check --results results/ci --config config/ci.yaml docs/results.md
 	STS_E2E_CONFIG=config/ci.yaml PATH="$(abspath $(BIN)):$$PATH" $(BIN)/python -m pytest tests/workflow/test_e2e_rerun.py tests/workflow/test_check.py
 
 clean:

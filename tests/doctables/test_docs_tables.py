@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 import math
+import re
+from pathlib import Path
 
 import pytest
 from report_fixture import KNOWN_ANGLE_ERR_MAX_RAD, write_results_tree
@@ -14,6 +16,7 @@ from sts_pipeline.doctables.tables import prediction_table, summary_path
 from sts_pipeline.report.collect import Results, SkipRegistry, collect
 from sts_pipeline.report.summary import build_summary
 
+REPO = Path(__file__).resolve().parents[2]
 CONFIG = "config/ci.yaml"
 PAGE = f"""# Results
 
@@ -134,3 +137,19 @@ def test_prediction_table_from_the_medians(tmp_path):
     assert row["joint RMS [deg]"] == "11.6"
     assert row["seat-off err [s]"] == "0.12"
     assert row["head path [mm]"] == "–"
+
+
+def test_every_table_of_results_md_says_where_its_figures_come_from():
+    """docs/results.md: each table is generated, hand-typed (with date and commit) or a
+    timing: the comment line right above it says which."""
+    lines = (REPO / "docs" / "results.md").read_text().split("\n")
+    unmarked = []
+    for i, line in enumerate(lines):
+        if line.startswith("|") and not lines[i - 1].startswith("|"):
+            above = lines[i - 1]
+            ok = above.startswith(("<!-- generated: ", "<!-- timing: ")) or re.match(
+                r"<!-- hand-typed \d{4}-\d\d-\d\d at [0-9a-f]{7}: ", above
+            )
+            if not ok:
+                unmarked.append(f"line {i + 1}: {line[:60]}")
+    assert unmarked == []
