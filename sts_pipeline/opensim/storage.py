@@ -15,6 +15,22 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+#: How ``write_table`` prints a number (12 significant digits).
+NUMBER_FORMAT = ".12g"
+
+
+def as_written(x: float) -> float:
+    """``x`` as ``write_table`` stores it and OpenSim reads it back (``NUMBER_FORMAT``)."""
+    return float(format(float(x), NUMBER_FORMAT))
+
+
+def window_as_written(t_start_s: float, t_end_s: float, time_s: np.ndarray) -> tuple[float, float]:
+    """A window [s] inside the times of a table ``write_table`` writes: both ends rounded as
+    written, then clipped to the written first and last time. MocoTrack refuses a final time
+    past the reference's last (3.9000000000000004 against the 3.9 it read back)."""
+    first, last = as_written(time_s[0]), as_written(time_s[-1])
+    return max(as_written(t_start_s), first), min(as_written(t_end_s), last)
+
 
 def write_table(
     path: str | Path,
@@ -40,7 +56,9 @@ def write_table(
         f"{name}\nversion=1\nnRows={data.shape[0]}\nnColumns={data.shape[1]}\n"
         f"inDegrees={'yes' if in_degrees else 'no'}\nendheader\n"
     )
-    body = "\n".join("\t".join("NaN" if x != x else f"{x:.12g}" for x in row) for row in data)
+    body = "\n".join(
+        "\t".join("NaN" if x != x else format(x, NUMBER_FORMAT) for x in row) for row in data
+    )
     Path(path).write_text(header + "\t".join(["time", *columns]) + "\n" + body + "\n")
 
 

@@ -45,7 +45,7 @@ from sts_pipeline.opensim.export import INVDYN_COLUMNS, load_trial
 from sts_pipeline.opensim.loads import external_loads_document
 from sts_pipeline.opensim.mapping import COORDINATES, opensim_available, phi_from_coordinates
 from sts_pipeline.opensim.model_xml import coordinate_actuators, osim_document
-from sts_pipeline.opensim.storage import write_table
+from sts_pipeline.opensim.storage import window_as_written, write_table
 from sts_pipeline.signal import add_lowpass_argument
 from sts_pipeline.stages.options import add_verdict_arguments, verdict_limits
 from sts_pipeline.verdict import VerdictLimits, ground_metrics, judge
@@ -132,6 +132,7 @@ def run(args: argparse.Namespace) -> None:
     inv = read_parquet(args.invdyn, columns=INVDYN_COLUMNS)  # the reference torques
     if not (ex.time_s[0] <= t0 < t1 <= ex.time_s[-1]):
         raise InputError(args.window_from, f"window {t0}-{t1} s is not inside the trial")
+    t0, t1 = window_as_written(t0, t1, ex.time_s)  # the reference .sto's clock
     method = moco_method().to_json_dict()
     if not opensim_available():
         reason = "Moco row not run: opensim not installed (pip install 'sts-pipeline[opensim]')"
