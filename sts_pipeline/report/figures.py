@@ -31,6 +31,13 @@ from sts_pipeline.model.joints import (  # noqa: E402
     JOINT_NAMES,
 )
 from sts_pipeline.report.motion import column  # noqa: E402
+from sts_pipeline.report.units import (  # noqa: E402
+    CLINICAL_ROWS,
+    add_per_kg_axis,
+    clinical_angles,
+    clinical_reference,
+    foot_flat_angle,
+)
 from sts_pipeline.signal import interp_within  # noqa: E402
 
 JOINT_LABEL = {
@@ -187,17 +194,19 @@ def segment_lengths(
 
 
 def measured_angles(trials: Sequence[tuple[str, pd.DataFrame, float]], path: Path) -> None:
-    """Measured link angles of every trial, aligned at seat-off."""
+    """Measured clinical joint angles of every trial (``units.CLINICAL_ROWS``), aligned at
+    seat-off."""
     fig, axes = _new(2, 2, width=11.0, row_height=2.5, sharex=True)
-    for ax, i in zip(axes.ravel(), LINK_ORDER, strict=True):
-        for k, (label, table, seat_off) in enumerate(trials):
-            y = column(table, f"phi{i}_rad")
-            if y is None:
-                continue
-            t = table["time_s"].to_numpy() - (seat_off if np.isfinite(seat_off) else 0.0)
-            ax.plot(t, _deg(y), color=PALETTE[k % len(PALETTE)], linewidth=1.1, label=label)
+    for k, (label, table, seat_off) in enumerate(trials):
+        a = clinical_angles(table, foot_flat_angle(table))
+        if a is None:
+            continue
+        t = table["time_s"].to_numpy() - (seat_off if np.isfinite(seat_off) else 0.0)
+        for ax, (key, _) in zip(axes.ravel(), CLINICAL_ROWS, strict=True):
+            ax.plot(t, _deg(a[key]), color=PALETTE[k % len(PALETTE)], linewidth=1.1, label=label)
+    for ax, (_, name) in zip(axes.ravel(), CLINICAL_ROWS, strict=True):
         ax.axvline(0.0, color="0.6", linewidth=0.9, linestyle=":")
-        ax.set_ylabel(f"{LINK_LABEL[i]} [deg]")
+        ax.set_ylabel(name)
     for ax in axes[-1]:
         ax.set_xlabel("time from seat-off [s]")
     _legend_once(fig, axes)
@@ -318,11 +327,14 @@ def chair_forces(
     _save(fig, path)
 
 
-def invdyn_torques(inv: pd.DataFrame, seat_off_s: float | None, path: Path) -> None:
+def invdyn_torques(
+    inv: pd.DataFrame, seat_off_s: float | None, path: Path, *, mass_kg: float | None = None
+) -> None:
     """Inverse-dynamics joint torques per side: the reported torques (bottom-up wherever
     the feet are on plates, ``io.torques.reported_torques``; an old table has none) and
     beside them top-down with the measured and the modelled chair force, and e1 (the e1
-    column and the measured curves only where the table has values)."""
+    column and the measured curves only where the table has values); with ``mass_kg`` a
+    right-hand axis in N m/kg (``units.add_per_kg_axis``)."""
     has_e1 = any(_finite(column(inv, f"e1_{j}_Nm_per_side")) for j in JOINT_NAMES)
     fig, axes = _new(
         4, 2 if has_e1 else 1, width=11.5 if has_e1 else 7.0, row_height=2.0, sharex=True
@@ -346,6 +358,7 @@ def invdyn_torques(inv: pd.DataFrame, seat_off_s: float | None, path: Path) -> N
         if _finite(post):
             ax.plot(t, sgn * post, color="k", linestyle=":", label="toe, post-processed (eq. 5.4)")
         ax.set_ylabel(f"{JOINT_LABEL[j]}\n[N·m per side]")
+        add_per_kg_axis(ax, mass_kg)
         _mark_seat_off(ax, seat_off_s)
         if has_e1:
             e1 = column(inv, f"e1_{j}_Nm_per_side")
@@ -366,31 +379,36 @@ def posture_comparison(
     seat_off_s: float | None,
     path: Path,
 ) -> None:
-    """Link angles for each posture pseudo-inverse vs the reference (thesis fig. 5.3, 5.12).
+    """Clinical joint angles for each posture pseudo-inverse vs the reference (the thesis's
+    fig. 5.3, 5.12 in clinical angles, ``units.CLINICAL_ROWS``).
 
     The grey line is the measured ``ref``; errors are taken against each run's own
-    ``phi{i}_ref_rad`` column when it has one (the reference its metrics use).
+    ``phi{i}_ref_rad`` columns when it has them (the reference its metrics use).
     """
     fig, axes = _new(4, 2, width=11.5, row_height=2.0, sharex=True)
     tr = ref["time_s"].to_numpy()
+    flat = foot_flat_angle(ref)
+    a_ref = clinical_angles(ref, flat) or {}
     styles = (":", "-.", "--", "-")
-    for r, i in enumerate(LINK_ORDER):
+    for r, (key, name) in enumerate(CLINICAL_ROWS):
         ax, ax_e = axes[r, 0], axes[r, 1]
-        yr = ref[f"phi{i}_rad"].to_numpy()
-        ax.plot(tr, _deg(yr), color="0.6", linewidth=3.0, alpha=0.7, label="reference (measured)")
+        if key in a_ref:
+            ax.plot(tr, _deg(a_ref[key]), color="0.6", linewidth=3.0, alpha=0.7,
+                    label="reference (measured)")  # fmt: skip
         for k, (label, table) in enumerate(runs.items()):
-            y = column(table, f"phi{i}_rad")
-            if y is None:
+            a = clinical_angles(table, flat)
+            if a is None:
                 continue
             t = table["time_s"].to_numpy()
             color = PALETTE[k % len(PALETTE)]
-            ax.plot(t, _deg(y), color=color, linestyle=styles[k % 4], label=label)
-            own = column(table, f"phi{i}_ref_rad")  # the run's own reference, when it wrote one
-            yref = own if own is not None else interp_within(t, tr, yr)
-            ax_e.plot(t, _deg(y - yref), color=color, linestyle=styles[k % 4])
-        for a in (ax, ax_e):
-            _mark_seat_off(a, seat_off_s)
-        ax.set_ylabel(f"{LINK_LABEL[i]} [deg]")
+            ax.plot(t, _deg(a[key]), color=color, linestyle=styles[k % 4], label=label)
+            own = clinical_reference(table, flat)  # the run's own reference, when it wrote one
+            if own is not None or key in a_ref:
+                yref = own[key] if own is not None else interp_within(t, tr, a_ref[key])
+                ax_e.plot(t, _deg(a[key] - yref), color=color, linestyle=styles[k % 4])
+        for a_ in (ax, ax_e):
+            _mark_seat_off(a_, seat_off_s)
+        ax.set_ylabel(name)
         ax_e.set_ylabel("error [deg]")
     _finish_over_time(fig, axes, path)
 
@@ -503,8 +521,10 @@ def torques(
     *,
     joints: Sequence[str] = JOINT_NAMES,
     limits: Mapping[str, float] | None = None,
+    mass_kg: float | None = None,
 ) -> None:
-    """Physical joint torques per side: simulation(s) vs inverse dynamics, e2 and e3.
+    """Physical joint torques per side: simulation(s) vs inverse dynamics, e2 and e3; with
+    ``mass_kg`` a right-hand axis in N m/kg on the torque panels.
 
     Thesis fig. 5.8/5.10 and 5.17/5.18 (e2 against top-down with the modelled chair force,
     e3 against the measured loads: the reported torques, bottom-up wherever the feet are
@@ -577,12 +597,16 @@ def torques(
         for a in (ax, ax_e):
             _mark_seat_off(a, seat_off_s)
         ax.set_ylabel(f"{JOINT_LABEL[j]}\n[N·m per side]")
+        add_per_kg_axis(ax, mass_kg)
         ax_e.set_ylabel("error [N·m per side]")
     _finish_over_time(fig, axes, path)
 
 
-def generalised_forces(sims: Mapping[str, pd.DataFrame], path: Path) -> None:
-    """Generalised forces Gamma_1..4 (both sides), conjugate to the link angles (eq. 4.25)."""
+def generalised_forces(
+    sims: Mapping[str, pd.DataFrame], path: Path, *, mass_kg: float | None = None
+) -> None:
+    """Generalised forces Gamma_1..4 (both sides), conjugate to the link angles (eq. 4.25);
+    with ``mass_kg`` a right-hand axis in N m/kg (both sides / the whole-body mass)."""
     fig, axes = _new(2, 2, width=11.0, row_height=2.4, sharex=True)
     for ax, i in zip(axes.ravel(), LINK_ORDER, strict=True):
         for k, (label, sim) in enumerate(sims.items()):
@@ -590,6 +614,7 @@ def generalised_forces(sims: Mapping[str, pd.DataFrame], path: Path) -> None:
             if y is not None:
                 ax.plot(sim["time_s"], y, color=PALETTE[k % len(PALETTE)], label=label)
         ax.set_ylabel(f"Γ{i} ({LINK_LABEL[i].split()[1]}) [N·m, both sides]")
+        add_per_kg_axis(ax, mass_kg, label="[N·m/kg, both sides]")
     for ax in axes[-1]:
         ax.set_xlabel("time [s]")
     _legend_once(fig, axes)

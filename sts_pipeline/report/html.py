@@ -122,6 +122,7 @@ SECTIONS = (
     ("triple", "Triple pendulum"),
     ("baseline", "Bezier baseline"),
     ("prediction", "Prediction"),
+    ("opensim", "OpenSim: Moco and inverse-dynamics check"),
     ("comparison", "Comparison table"),
     ("provenance", "Provenance"),
 )
@@ -224,6 +225,11 @@ DISPLAY = (
         tuple(f"peak_tau_{j}_Nm_per_side" for j in JOINT_NAMES[:3]),
         1.0,
     ),
+    (
+        "peak τ hip / knee / ankle [N·m/kg per side]",
+        tuple(f"peak_tau_{j}_Nm_per_kg_per_side" for j in JOINT_NAMES[:3]),
+        1.0,
+    ),
     ("compute time [s]", ("compute_time_s",), 1.0),
     ("real-time factor [sim. s / compute s]", ("real_time_factor",), 1.0),
 )
@@ -236,6 +242,7 @@ _NOT_JUDGED = {
     "peak_tau_hip_Nm_per_side",
     "peak_tau_knee_Nm_per_side",
     "peak_tau_ankle_Nm_per_side",
+    *(f"peak_tau_{j}_Nm_per_kg_per_side" for j in JOINT_NAMES[:3]),
     "head_pos_err_rms_m",
     "real_time_factor",
 }

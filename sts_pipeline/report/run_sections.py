@@ -29,6 +29,7 @@ from sts_pipeline.report.motion import (
     run_reference,
 )
 from sts_pipeline.report.summary import lookup, reduce_max, reduce_rms
+from sts_pipeline.report.units import CLINICAL_NOTE, PER_KG_NOTE, model_mass_kg
 
 
 def what_if_limits(runs: Sequence[Outcome]) -> dict[str, float]:
@@ -113,9 +114,9 @@ def posture(ctx: Context) -> str:
                 parts.append(
                     ctx.fig(
                         f"{s.name}_{tname}_posture_{approach}.png",
-                        f"{APPROACH_LABEL[approach]}: link angles per posture "
-                        f"pseudo-inverse "
-                        "(left) and their error against the reference (right).",
+                        f"{APPROACH_LABEL[approach]}: clinical joint angles per posture "
+                        "pseudo-inverse (left) and their error against the reference "
+                        f"(right). {CLINICAL_NOTE}",
                         lambda p, r=t.sagittal, tb=tables, so=t.seat_off_s: rf.posture_comparison(
                             r, tb, so, p
                         ),
@@ -211,9 +212,10 @@ def torques(ctx: Context) -> str:
         "of the simulations against inverse dynamics of the measured motion (e2: with the "
         "modelled chair force; e3: with the measured one, where a chair plate measured it; "
         "fig. 5.10, 5.18), and the generalised forces Γ (both sides) the controller commands "
-        "(eq. 4.25).</p>"
+        f"(eq. 4.25). Right-hand axes: {PER_KG_NOTE}.</p>"
     ]
     for s, tname, t in ctx.simulated_trials():
+        mass = model_mass_kg(s.model, s.settings)  # the N m/kg axes
         parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
         no_e3 = t is not None and "e1/e3" in t.reasons
         if no_e3:
@@ -228,8 +230,8 @@ def torques(ctx: Context) -> str:
                         f"{s.name}_{tname}_{o.method.key}_torques.png",
                         f"{o.method.label}: joint torques per side and errors e2 "
                         + ("(dash-dot)." if no_e3 else "(dash-dot), e3 (dashed)."),
-                        lambda p, m=o.table, i=t.invdyn, so=t.seat_off_s: rf.torques(
-                            {"simulation": m}, i, so, p
+                        lambda p, m=o.table, i=t.invdyn, so=t.seat_off_s, kg=mass: rf.torques(
+                            {"simulation": m}, i, so, p, mass_kg=kg
                         ),
                     )
                 )
@@ -238,7 +240,7 @@ def torques(ctx: Context) -> str:
                 ctx.fig(
                     f"{s.name}_{tname}_gamma.png",
                     "Generalised forces Γ1..Γ4 (both sides) conjugate to the link angles.",
-                    lambda p, m=sims: rf.generalised_forces(m, p),
+                    lambda p, m=sims, kg=mass: rf.generalised_forces(m, p, mass_kg=kg),
                 )
             )
         else:
@@ -308,6 +310,7 @@ def qp(ctx: Context) -> str:
         "controller cannot express.</p>"
     ]
     for s, tname, t in ctx.simulated_trials():
+        mass = model_mass_kg(s.model, s.settings)  # the N m/kg axes
         runs = ctx.runs(s.name, tname)
         sel = [runs[k] for k in runs if runs[k].method.family in ("qp", "qp_whatif", "qp_limit")]
         if not sel:
@@ -334,9 +337,8 @@ def qp(ctx: Context) -> str:
             parts.append(
                 ctx.fig(
                     f"{s.name}_{tname}_qp_angles.png",
-                    "Link angles: analytic controller, QP and the weakened-knee what-if "
-                    "against the "
-                    "reference.",
+                    "Clinical joint angles: analytic controller, QP and the weakened-knee "
+                    f"what-if against the reference. {CLINICAL_NOTE}",
                     lambda p, r=t.sagittal, tb=tables, so=t.seat_off_s: rf.posture_comparison(
                         r, tb, so, p
                     ),
@@ -349,8 +351,10 @@ def qp(ctx: Context) -> str:
                     f"{s.name}_{tname}_qp_torques.png",
                     f"Joint torques per side; dotted red: the what-if's limits (knee at "
                     f"{fmt(100 * knee)} % of 160 N·m).",
-                    lambda p, tb=tables, i=t.invdyn, so=t.seat_off_s, lim=limits: rf.torques(
-                        tb, i, so, p, joints=("hip", "knee", "ankle"), limits=lim
+                    lambda p, tb=tables, i=t.invdyn, so=t.seat_off_s, lim=limits, kg=mass: (
+                        rf.torques(
+                            tb, i, so, p, joints=("hip", "knee", "ankle"), limits=lim, mass_kg=kg
+                        )  # fmt: skip
                     ),
                 )
             )
@@ -364,6 +368,7 @@ def triple(ctx: Context) -> str:
         "appendix F: ankle and knee angles deviate up to 8 deg).</p>"
     ]
     for s, tname, t, o in ctx.runs_of("triple_none_analytic"):
+        mass = model_mass_kg(s.model, s.settings)  # the N m/kg axes
         parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
         if o.status != "ok" or o.table is None or t is None or t.sagittal is None:
             parts.append(ctx.status_line(o, "triple pendulum"))
@@ -375,7 +380,8 @@ def triple(ctx: Context) -> str:
         parts.append(
             ctx.fig(
                 f"{s.name}_{tname}_triple_angles.png",
-                "Link angles of the triple pendulum (and approach one) against the reference.",
+                "Clinical joint angles of the triple pendulum (and approach one) against the "
+                f"reference. {CLINICAL_NOTE}",
                 lambda p, r=t.sagittal, tb=tables, so=t.seat_off_s: rf.posture_comparison(
                     r, tb, so, p
                 ),
@@ -385,8 +391,8 @@ def triple(ctx: Context) -> str:
             ctx.fig(
                 f"{s.name}_{tname}_triple_torques.png",
                 "Triple pendulum: joint torques per side and e2/e3.",
-                lambda p, m=o.table, i=t.invdyn, so=t.seat_off_s: rf.torques(
-                    {"triple pendulum": m}, i, so, p, joints=("hip", "knee", "ankle")
+                lambda p, m=o.table, i=t.invdyn, so=t.seat_off_s, kg=mass: rf.torques(
+                    {"triple pendulum": m}, i, so, p, joints=("hip", "knee", "ankle"), mass_kg=kg
                 ),
             )
         )
@@ -408,6 +414,7 @@ def baseline(ctx: Context) -> str:
         "8.0016e5 over 32 iterations).</p>"
     ]
     for s, tname, t, o in ctx.runs_of("baseline"):
+        mass = model_mass_kg(s.model, s.settings)  # the N m/kg axes
         parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
         if (
             o.status != "ok"
@@ -445,7 +452,8 @@ def baseline(ctx: Context) -> str:
         parts.append(
             ctx.fig(
                 f"{s.name}_{tname}_baseline_angles.png",
-                "Angles φ1..φ4 of the optimised motion against the measurement (thesis fig. 6.6).",
+                "Clinical joint angles of the optimised motion against the measurement (thesis "
+                f"fig. 6.6 in clinical angles). {CLINICAL_NOTE}",
                 lambda p, r=ref, tb=tables, so=t.seat_off_s: rf.posture_comparison(r, tb, so, p),
             )
         )
@@ -459,8 +467,8 @@ def baseline(ctx: Context) -> str:
                 f"{s.name}_{tname}_baseline_torques.png",
                 "Joint torques per side: inverse dynamics of the measurement, OSC "
                 "approaches one and two and the Bezier baseline (thesis fig. 6.7).",
-                lambda p, tb=sims, i=t.invdyn, so=t.seat_off_s: rf.torques(
-                    tb, i, so, p, joints=("hip", "knee", "ankle")
+                lambda p, tb=sims, i=t.invdyn, so=t.seat_off_s, kg=mass: rf.torques(
+                    tb, i, so, p, joints=("hip", "knee", "ankle"), mass_kg=kg
                 ),
             )
         )

@@ -31,6 +31,7 @@ from sts_pipeline.report.html import (
 )
 from sts_pipeline.report.motion import column, max_angle_diff
 from sts_pipeline.report.summary import thesis_row_for
+from sts_pipeline.report.units import CLINICAL_NOTE, PER_KG_NOTE, model_mass_kg
 
 
 def glance(ctx: Context) -> str:
@@ -426,9 +427,8 @@ def measurement(ctx: Context) -> str:
         parts.append(
             ctx.fig(
                 f"{s.name}_measured_angles.png",
-                "Measured link angles φ1..φ4 (absolute, from the downward vertical) of every "
-                "trial, "
-                "aligned at seat-off.",
+                "Measured clinical joint angles of every trial, aligned at seat-off. "
+                + CLINICAL_NOTE,
                 lambda p, tr=trials: rf.measured_angles(tr, p),
             )
         )
@@ -649,6 +649,7 @@ def invdyn(ctx: Context) -> str:
         if notes:
             parts.append("<ul>" + "".join(f"<li>{esc(n)}</li>" for n in notes) + "</ul>")
         inv, so, bw = t.invdyn, t.seat_off_s, s.body_weight_n
+        kg = model_mass_kg(s.model, s.settings)  # the N m/kg axis
         if measured:
             parts.append(
                 ctx.fig(
@@ -664,12 +665,12 @@ def invdyn(ctx: Context) -> str:
             if measured
             else f"Joint torques per side: {route}, and top-down with the chair force "
             f"{model_text}; dotted line: seat-off."
-        )
+        ) + f" Right axis: {PER_KG_NOTE}."
         parts.append(
             ctx.fig(
                 f"{s.name}_{tname}_invdyn.png",
                 caption,
-                lambda p, i=inv, so=so: rf.invdyn_torques(i, so, p),
+                lambda p, i=inv, so=so, kg=kg: rf.invdyn_torques(i, so, p, mass_kg=kg),
             )
         )
     parts.append(checks.section(ctx))  # body mass, bottom-up vs top-down
@@ -771,7 +772,7 @@ def provenance(ctx: Context) -> str:
 
 def section_bodies() -> dict[str, Callable[[Context], str]]:
     """Section id (``html.SECTIONS``) -> the function writing its body."""
-    from sts_pipeline.report import cohort, prediction, whatif
+    from sts_pipeline.report import cohort, opensim_section, prediction, whatif
     from sts_pipeline.report import run_sections as runs
 
     return {
@@ -790,6 +791,7 @@ def section_bodies() -> dict[str, Callable[[Context], str]]:
         "triple": runs.triple,
         "baseline": runs.baseline,
         "prediction": prediction.section,
+        "opensim": opensim_section.section,
         "comparison": comparison,
         "provenance": provenance,
     }

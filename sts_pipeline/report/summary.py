@@ -27,6 +27,7 @@ from sts_pipeline.report.motion import (
     model_positions,
     run_reference,
 )
+from sts_pipeline.report.units import model_mass_kg, per_kg
 from sts_pipeline.signal import interp_within
 
 #: Clinical joint-angle errors first (``metrics.joint_angles``), then the link angles.
@@ -52,6 +53,8 @@ METRIC_COLUMNS: tuple[str, ...] = (
     *(f"e3_max_{j}_Nm_per_side" for j in JOINT_NAMES),
     *(f"e3_rms_{j}_Nm_per_side" for j in JOINT_NAMES),
     *(f"peak_tau_{j}_Nm_per_side" for j in JOINT_NAMES),
+    "body_mass_kg",
+    *(f"peak_tau_{j}_Nm_per_kg_per_side" for j in JOINT_NAMES),
     "knee_angle_min_rad",
     "hip_angle_min_rad",
     "feet_cop_outside_fraction",
@@ -532,6 +535,18 @@ def real_time_factor(row: Mapping[str, Any]) -> float:
     return float(sim) / float(wall)
 
 
+def per_kg_columns(row: Mapping[str, Any], mass_kg: float) -> dict[str, float]:
+    """``body_mass_kg`` (the model's whole-body mass) and every ``peak_tau_{joint}_Nm_per_side``
+    of ``row`` divided by it, ``peak_tau_{joint}_Nm_per_kg_per_side`` [N m/kg]
+    (``report.units``); NaN without a mass or a peak."""
+    out = {"body_mass_kg": mass_kg}
+    for j in JOINT_NAMES:
+        out[f"peak_tau_{j}_Nm_per_kg_per_side"] = per_kg(
+            row.get(f"peak_tau_{j}_Nm_per_side", math.nan), mass_kg
+        )
+    return out
+
+
 def build_summary(subjects: Sequence[SubjectData], outcomes: Sequence[Outcome]) -> pd.DataFrame:
     """summary.csv as a table: one row per outcome, then the thesis reference rows."""
     trials = {(s.name, t): s.trials.get(t) for s in subjects for t in s.simulate_trials}
@@ -561,6 +576,7 @@ def build_summary(subjects: Sequence[SubjectData], outcomes: Sequence[Outcome]) 
         )
         row["verdict"], row["verdict_reasons"] = run_verdict(o)
         row["real_time_factor"] = real_time_factor(row)
+        row.update(per_kg_columns(row, model_mass_kg(models.get(o.subject))))
         td = trials.get((o.subject, o.trial))
         ref = None if td is None or td.invdyn is None else e3_reference(td.invdyn)
         if any(np.isfinite(row.get(f"e2_rms_{j}_Nm_per_side", math.nan)) for j in JOINT_NAMES):
