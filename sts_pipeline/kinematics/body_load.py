@@ -126,14 +126,7 @@ def regress_body_mass(
     sel &= np.isfinite(fy_n) & np.isfinite(a_y)
     n = int(sel.sum())
     if n < MIN_REGRESSION_FRAMES:
-        return MassEstimate(
-            None,
-            None,
-            n,
-            tuple(spans),
-            method,
-            reason=f"only {n} frames with the body on the feet (need {MIN_REGRESSION_FRAMES})",
-        )
+        return MassEstimate(None, None, n, tuple(spans), method, reason=_too_few(t, spans, n))
     x, y = G + a_y[sel], fy_n[sel]
     mass = float(x @ y / (x @ x))
     # blocks: consecutive selected frames, split at window gaps and every JACKKNIFE_BLOCK_S
@@ -153,6 +146,20 @@ def regress_body_mass(
         k = loo.size
         se = float(np.sqrt((k - 1) / k * np.sum((loo - loo.mean()) ** 2)))
     return MassEstimate(mass, se, n, tuple(spans), method)
+
+
+def _too_few(t: np.ndarray, spans: Sequence[tuple[float, float]], n: int) -> str:
+    """Why the regression has too few frames: no span (no rise reached seat-off), spans
+    beyond the clip, or frames masked (non-finite force, a plate hiding load)."""
+    if not spans:
+        return "no span where the feet carry the whole body (no rise with a seat-off in the clip)"
+    where = ", ".join(f"{lo:.2f}-{hi:.2f} s" for lo, hi in spans)
+    inside = int(sum(((t >= lo) & (t <= hi)).sum() for lo, hi in spans))
+    masked = f"; {inside - n} of its {inside} frames without a usable plate force" if inside else ""
+    return (
+        f"only {n} frames with the feet carrying the whole body (need "
+        f"{MIN_REGRESSION_FRAMES}) in {where}{masked}"
+    )
 
 
 def static_body_mass(static_meta: Mapping | None, plates: Sequence[int]) -> MassEstimate:

@@ -309,7 +309,8 @@ def _plate_body(
     diff = (
         None if given_kg is None or plates_kg is None else 100.0 * (plates_kg - given_kg) / given_kg
     )
-    reasons = [f"clip: {clip.reason}"] if clip.reason else []
+    plates = f"foot plate{'s' if len(feet_ids) > 1 else ''} {', '.join(map(str, feet_ids))}"
+    reasons = [f"{plates} present but {clip.reason}"] if clip.reason else []
     if static.reason and static.reason != "no static force file":
         reasons.append(f"static trial: {static.reason}")
     span = [w for w in chosen.windows_s] or [(float("nan"), float("nan"))]

@@ -157,7 +157,7 @@ def _pooled_html(ident: Mapping[str, Any]) -> str:
 
 def mass_table(s: SubjectData) -> str:
     """The configured body mass against the plates' per trial (``body_mass_check``)."""
-    from sts_pipeline.report.checks import mass_check
+    from sts_pipeline.report.checks import mass_check, unchecked_reason
 
     model = s.model or {}
     configured = model.get("mass_kg_configured", s.settings.get("body_mass_kg"))
@@ -165,7 +165,7 @@ def mass_table(s: SubjectData) -> str:
     for name, t in s.trials.items():
         check = mass_check(t.events, t.invdyn_summary)
         if check is None:
-            rows.append([name, "–", "–", fmt(_num(configured)), "–", "no foot plate"])
+            rows.append([name, "–", "–", fmt(_num(configured)), "–", unchecked_reason(s.settings)])
             continue
         plates, se = _num(check.get("plates_kg")), _num(check.get("plates_se_kg"))
         source = str(check.get("source") or "").replace("_", " ")

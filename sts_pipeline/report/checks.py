@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from sts_pipeline.kinematics.body_load import G  # the g the plates' mass was found with
 from sts_pipeline.model.joints import JOINT_NAMES
 from sts_pipeline.report.context import Context
 from sts_pipeline.report.html import esc, fmt, table
@@ -44,12 +45,12 @@ def mass_check(events: Mapping[str, Any] | None, invdyn: Mapping[str, Any] | Non
 
 
 def mass_text(check: Mapping[str, Any]) -> str:
-    """'plates imply X kg (standard error e kg, static trial), given Y kg (+d %, threshold
-    t %)', or 'no body mass from the plates: <reason>'."""
+    """'plates imply W N = X kg (standard error e kg, static trial), given Y kg (+d %,
+    threshold t %)' (W = X g), or 'no body mass from the plates: <reason>'."""
     if check.get("plates_kg") is None:
         return f"no body mass from the plates: {check.get('reason') or 'no reason given'}"
     given, diff = check.get("given_kg"), check.get("difference_pct")
-    text = f"plates imply {check['plates_kg']:.1f} kg"
+    text = f"plates imply {check['plates_kg'] * G:.0f} N = {check['plates_kg']:.1f} kg"
     se, source = check.get("plates_se_kg"), check.get("source")
     bits = ([f"standard error {fmt(se)} kg"] if se is not None else []) + (
         [str(source).replace("_", " ")] if source else []
@@ -61,13 +62,29 @@ def mass_text(check: Mapping[str, Any]) -> str:
     return text
 
 
-def mass_html(where: str, check: Mapping[str, Any] | None) -> str:
+def unchecked_reason(settings: Mapping[str, Any] | None) -> str:
+    """Why a trial has no ``body_mass_check`` at all, from the subject's recorded
+    ``feet_plate``: none configured, or configured but the events JSON has no check."""
+    plate = (settings or {}).get("feet_plate")
+    if plate is None or str(plate).lower() in ("none", "null", "", "[]"):
+        return "no foot plate (feet_plate: none), so nothing to weigh the body with"
+    ids = ", ".join(map(str, plate)) if isinstance(plate, list | tuple) else str(plate)
+    return (
+        f"foot plate {ids} configured, but the events JSON has no body_mass_check "
+        "(written by an older sts sagittal: run it again)"
+    )
+
+
+def mass_html(
+    where: str, check: Mapping[str, Any] | None, settings: Mapping[str, Any] | None = None
+) -> str:
     """A warning block above the threshold, a line otherwise, a muted note (with the reason)
-    without a mass from the plates."""
+    without a mass from the plates; ``settings``: the subject's, for the reason when the
+    trial has no check at all (``unchecked_reason``)."""
     if check is None:
         return (
-            f'<p class="muted">{esc(where)}: body mass not checked (no foot plate: the events '
-            "JSON has no body_mass_check)</p>"
+            f'<p class="muted">{esc(where)}: body mass not checked: '
+            f"{esc(unchecked_reason(settings))}</p>"
         )
     if check.get("plates_kg") is None:
         return f'<p class="muted">{esc(where)}: body mass not checked: {esc(mass_text(check))}</p>'
@@ -176,7 +193,7 @@ def section(ctx: Context) -> str:
         "<code>sagittal.mass_check_pct</code>) is a warning.</p>",
     ]
     parts += [
-        mass_html(f"{s.name} / {name}", mass_check(t.events, t.invdyn_summary))
+        mass_html(f"{s.name} / {name}", mass_check(t.events, t.invdyn_summary), s.settings)
         for s, name, t in _trials(ctx)
     ]
     rows = _bottom_up_rows(ctx)

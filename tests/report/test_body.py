@@ -151,7 +151,8 @@ def test_stale_wording_is_gone(identified):
 def test_mass_text_and_headline_units():
     ok = mass_check(51.0)
     assert mass_text(ok) == (
-        "plates imply 51.0 kg (standard error 0.31 kg, clip), given 48.0 kg (+6.2 %, threshold 5 %)"
+        "plates imply 500 N = 51.0 kg (standard error 0.31 kg, clip), given 48.0 kg (+6.2 %, "
+        "threshold 5 %)"
     )
     assert mass_html("s / t", ok).startswith('<div class="warn">')  # over 5 %
     none = mass_check(None, "clip: no frames")

@@ -87,8 +87,8 @@ def test_body_mass_warning_block_and_line(report):
     inv = _section(report["html"], "invdyn")
     warn = re.findall(r'<div class="warn">(.*?)</div>', inv, re.S)
     assert len(warn) == 1 and "ci / trial01" in warn[0]
-    assert "plates imply 57.6 kg, given 48.0 kg (+20.0 %, threshold 5 %)" in warn[0]
-    assert "ci / trial02: body mass plates imply 48.5 kg, given 48.0 kg (+1.0 %" in inv
+    assert "plates imply 565 N = 57.6 kg, given 48.0 kg (+20.0 %, threshold 5 %)" in warn[0]
+    assert "ci / trial02: body mass plates imply 476 N = 48.5 kg, given 48.0 kg (+1.0 %" in inv
     assert "nochair / walk01: body mass not checked" in inv
     glance = _section(report["html"], "glance")
     assert "Body mass warning" in glance and "trial01" in glance and "57.6 kg" in glance
@@ -120,7 +120,7 @@ def test_moco_row_not_run_without_opensim(report):
 
 def test_mass_helpers():
     c = _check(75.0, 90.0)
-    assert mass_text(c) == "plates imply 90.0 kg, given 75.0 kg (+20.0 %, threshold 5 %)"
+    assert mass_text(c) == "plates imply 883 N = 90.0 kg, given 75.0 kg (+20.0 %, threshold 5 %)"
     assert mass_html("s / t", c).startswith('<div class="warn">')
     assert mass_html("s / t", _check(75.0, 76.0)).startswith("<p>")
     assert mass_check({"body_mass_check": None}, {"body_mass_check": c}) == c
