@@ -20,6 +20,7 @@ OPENSIM_TRIAL_FILES = {
     "loads_table": "_loads.mot",
     "invdyn": "_invdyn.sto",
     "check": "_id_check.json",
+    "check_table": "_id_check.parquet",  # the check's curves (``CHECK_TABLE`` columns)
 }
 
 

@@ -16,7 +16,10 @@ it writes into --out-dir, for trial T:
 * T_id_check.json: OpenSim's InverseDynamicsTool on T.mot + T_loads.xml against
   T_invdyn.sto (max and RMS difference per coordinate), and InverseDynamicsSolver on our
   own rates (the model and loads alone). Without the ``opensim`` package (optional extra
-  ``sts-pipeline[opensim]``) it says ``skipped`` with the reason; --check off never runs it.
+  ``sts-pipeline[opensim]``) it says ``skipped`` with the reason; --check off never runs it;
+* T_id_check.parquet beside it: the curves compared, ``check_table`` (``time_s`` and per
+  coordinate ``{c}_sts_Nm``, ``{c}_opensim_tool_Nm``, ``{c}_opensim_solver_Nm``, both
+  sides, generalised forces; NaN where ours is undefined), no rows when skipped.
 
 Mapping and choices: docs/opensim.md.
 """
@@ -31,6 +34,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
 from sts_pipeline.errors import InputError, check_options
 from sts_pipeline.io.files import (
@@ -144,7 +148,8 @@ def run(args: argparse.Namespace) -> None:
             allow_nan=True,
         )
         if args.check != "off":
-            summary = _check(ex, check_osim, staged)
+            summary, curves = _check(ex, check_osim, staged)
+            curves.to_parquet(staged["check_table"], index=False)
             summary.update(
                 subject=subject, trial=trial, chair_source=ex.chair_source, notes=list(ex.notes)
             )
@@ -162,12 +167,26 @@ def run(args: argparse.Namespace) -> None:
     log.info("%s: OpenSim files in %s (%.2f s)", trial, args.out_dir, time.perf_counter() - t0)
 
 
-def _check(ex, osim_path: Path, files: dict[str, Path]) -> dict:
-    """Run OpenSim on the staged files; a ``skipped`` document without opensim."""
+def check_table(
+    time_s: np.ndarray, ours: np.ndarray, tool: np.ndarray, solver: np.ndarray
+) -> pd.DataFrame:
+    """The check's curves, (n, 4) each in ``COORDINATES`` order [N m, both sides]: ours
+    (NaN where undefined), InverseDynamicsTool's and InverseDynamicsSolver's."""
+    cols = {"time_s": np.asarray(time_s, float)}
+    for name, x in (("sts", ours), ("opensim_tool", tool), ("opensim_solver", solver)):
+        for j, c in enumerate(COORDINATES):
+            cols[f"{c}_{name}_Nm"] = np.asarray(x, float)[:, j]
+    return pd.DataFrame(cols)
+
+
+def _check(ex, osim_path: Path, files: dict[str, Path]) -> tuple[dict, pd.DataFrame]:
+    """Run OpenSim on the staged files: the summary and the curves (``check_table``); a
+    ``skipped`` document and a table with no rows without opensim."""
     if not opensim_available():
         reason = "opensim not installed (pip install 'sts-pipeline[opensim]')"
         log.info("OpenSim check skipped: %s", reason)
-        return {"skipped": True, "reason": reason}
+        empty = np.zeros((0, len(COORDINATES)))
+        return {"skipped": True, "reason": reason}, check_table(np.zeros(0), empty, empty, empty)
     from sts_pipeline.opensim import check
 
     mot, loads = files["coordinates"], files["loads"]
@@ -196,7 +215,7 @@ def _check(ex, osim_path: Path, files: dict[str, Path]) -> dict:
         max(v for v in tool_fig["max_abs_diff_all_frames_Nm"].values() if v is not None),
         solver_fig["worst_interior_Nm"],
     )
-    return {
+    summary = {
         "skipped": False,
         "inverse_dynamics_tool": {
             **tool_fig,
@@ -206,3 +225,4 @@ def _check(ex, osim_path: Path, files: dict[str, Path]) -> dict:
         "inverse_dynamics_solver": {**solver_fig, "wall_time_s": t3 - t2},
         "units": "N m, both sides, generalised forces of the OpenSim coordinates",
     }
+    return summary, check_table(ex.time_s, ex.moments_Nm, tool, solver)

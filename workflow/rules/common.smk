@@ -442,6 +442,9 @@ def report_inputs(wildcards=None):
     runs = [*all_simulations(), *all_baselines(), *all_whatifs(), *all_moco()]
     files += [p for run in runs for p in (run, os.path.splitext(run)[0] + ".parquet")]
     files += all_predictions()  # the prediction section (issue 20)
+    files += (
+        opensim_check_files()
+    )  # the OpenSim section's inverse-dynamics check (issue 29)
     for f in all_predictions():
         if f.endswith(".json"):
             files.append(os.path.splitext(f)[0] + ".parquet")
@@ -452,7 +455,9 @@ def report_inputs(wildcards=None):
 
 OPENSIM = config["opensim"]
 OPENSIM_KINDS = [
-    k for k in OPENSIM_TRIAL_FILES if k != "check" or OPENSIM["check"] != "off"
+    k
+    for k in OPENSIM_TRIAL_FILES
+    if k not in ("check", "check_table") or OPENSIM["check"] != "off"
 ]
 
 
@@ -467,6 +472,18 @@ def all_opensim(wildcards=None):
                 path(LAYOUT.opensim_trial(subject, trial, k)) for k in OPENSIM_KINDS
             ]
     return files
+
+
+def opensim_check_files():
+    """The OpenSim inverse-dynamics check of every trial (JSON + curves), when configured."""
+    if not OPENSIM["enabled"] or OPENSIM["check"] == "off":
+        return []
+    return [
+        LAYOUT.opensim_trial(subject, trial, kind)
+        for subject, cfg in config["subjects"].items()
+        for trial in cfg["trials"]
+        for kind in ("check", "check_table")
+    ]
 
 
 def all_moco(wildcards=None):
