@@ -5,6 +5,7 @@ time"); ``window_as_written`` keeps the window inside the reference as OpenSim r
 
 from __future__ import annotations
 
+import contextlib
 import math
 
 import numpy as np
@@ -57,7 +58,8 @@ def _track(tmp_path, t_end: float):
     track.set_initial_time(0.3)
     track.set_final_time(t_end)
     track.set_mesh_interval(0.5)
-    return track.initialize()
+    with contextlib.chdir(tmp_path):  # initialize() writes the tracked states there
+        return track.initialize()
 
 
 @pytest.mark.skipif(not opensim_available(), reason="needs the opensim package")
