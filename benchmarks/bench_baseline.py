@@ -27,6 +27,7 @@ from sts_pipeline.baseline.cost import BaselineCost, trapezoid_weights
 from sts_pipeline.baseline.problem import BaselineSettings, build_problem
 from sts_pipeline.baseline.run import read_reference, run_baseline
 from sts_pipeline.baseline.solver import _RoundObjective
+from sts_pipeline.control.reference import chair_force_of
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -57,7 +58,7 @@ def _load(args):
     print(f"trial: {sag}")
     model = FourLinkModel.from_json(model_path)
     contact = GaussianContact.from_json(contact_path) if contact_path else None
-    return model, read_reference(Path(sag)), contact
+    return model, read_reference(Path(sag), chair_force=chair_force_of(contact)), contact
 
 
 def _time(fn, n: int) -> float:

@@ -114,3 +114,13 @@ def demo_trial(
         contact=THESIS_GAUSSIAN.with_geometry(geometry),
         time_s=time_s, q=q, dq=dq, ddq=ddq,
     )  # fmt: skip
+
+
+def contact_json_dict(contact) -> dict:
+    """A Gaussian contact law as ``sts contact`` writes it (gaussian.json, with its geometry)."""
+
+    def part(g):
+        return {"a_N": list(g.a), "b": list(g.b), "c": list(g.c)}
+
+    return {"vertical": part(contact.vertical), "horizontal": part(contact.horizontal),
+            "contact_geometry": contact.geometry.to_json_dict()}  # fmt: skip

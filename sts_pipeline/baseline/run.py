@@ -362,7 +362,9 @@ def summary(result: BaselineResult, metric: dict[str, Any]) -> dict[str, Any]:
     }
 
 
-def read_reference(sagittal: Path, *, lowpass_hz: float = KINEMATICS_LOWPASS_HZ) -> TrialReference:
+def read_reference(
+    sagittal: Path, *, chair_force: str, lowpass_hz: float = KINEMATICS_LOWPASS_HZ
+) -> TrialReference:
     """Reference angles from the sagittal parquet and the rise timing from its events JSON.
 
     With ``lowpass_hz`` > 0 the link angles of the whole trial are low-passed and their
@@ -372,11 +374,13 @@ def read_reference(sagittal: Path, *, lowpass_hz: float = KINEMATICS_LOWPASS_HZ)
     On a multi-rise trial the samples are then cut to the window around the selected rise
     that ``sts simulate`` uses (``control.reference.simulation_window``, no duration cap),
     so the sitting and standing parts are those of that rise; a single-rise trial is kept
-    whole.
+    whole. Without a chair force the window starts at the rise's seat-off and ends by its
+    seat-on (``control.reference.supported_window``): no force would hold the seated body.
 
     Parameters
     ----------
     sagittal : the sagittal parquet; its events JSON is ``io.layout.events_path`` of it
+    chair_force : the chair force the baseline applies (``control.reference.CHAIR_FORCES``)
     lowpass_hz : zero-lag Butterworth cut-off on the link angles [Hz], 0 for none
     """
     from sts_pipeline.control.reference import simulation_window
@@ -407,6 +411,7 @@ def read_reference(sagittal: Path, *, lowpass_hz: float = KINEMATICS_LOWPASS_HZ)
             rises=rises,
             selected=int(events.get("selected_rise", 0)),
             t_end_s=np.inf,
+            chair_force=chair_force,
             hip_y_m=table["hip_y_m"].to_numpy(float) if "hip_y_m" in table else None,
         )
     except (KeyError, TypeError, ValueError) as exc:

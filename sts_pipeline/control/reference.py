@@ -14,13 +14,15 @@ dx_des and ddx_des are exactly consistent (derivatives of one polynomial) and
 the same coefficients feed the scipy path and the numba fast path.
 
 Which part of a trial is simulated: ``simulation_window`` (the whole trial, or a window
-around the selected rise of a multi-rise trial; docs/osc.md).
+around the selected rise of a multi-rise trial; docs/osc.md), never a phase whose
+external forces are neither measured nor modelled: without a chair force the window starts
+at seat-off and ends by the next seat-on (``supported_window``).
 """
 
 from __future__ import annotations
 
 import bisect
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property
 
 import numpy as np
@@ -176,6 +178,16 @@ SIT_DOWN_DROP_FRACTION = 0.05
 SIT_DOWN_DROP_MIN_M = 0.01
 
 
+#: the chair forces a simulated window can rest on: the contact stage's Gaussian law (fitted
+#: to the chair plate; ``--contact``) or none
+CHAIR_FORCES: tuple[str, ...] = ("gaussian", "none")
+
+
+def chair_force_of(contact: object | None) -> str:
+    """The ``CHAIR_FORCES`` name of a run's chair force: a contact law given, or none."""
+    return "none" if contact is None else "gaussian"
+
+
 @dataclass(frozen=True, kw_only=True)
 class SimulationWindow:
     """The part of a trial that is simulated (trial clock).
@@ -186,8 +198,12 @@ class SimulationWindow:
     mode : "whole_trial" (the single rise fits the default window 0..min(t_end, length)) or
         "selected_rise" (a window around the selected rise)
     selected_rise : index into the events' ``rises``, or None without events
-    caps : what limited the window ends (e.g. "trial start", "next rise", "sit-down")
+    caps : what limited the window ends (e.g. "trial start", "next rise", "sit-down",
+        "seat-off (no chair force)")
     reason : one line explaining the choice
+    chair_force : the chair force the simulation applies, one of ``CHAIR_FORCES``
+    start_reason : why the window starts where it does (``supported_window``), e.g.
+        ``seat_off_no_chair_force``, ``trial_start_chair_model_gaussian``
     """
 
     start_s: float
@@ -196,6 +212,8 @@ class SimulationWindow:
     selected_rise: int | None
     caps: tuple[str, ...]
     reason: str
+    chair_force: str = "none"
+    start_reason: str = ""
 
     def to_json_dict(self) -> dict:
         return {
@@ -205,6 +223,8 @@ class SimulationWindow:
             "selected_rise": self.selected_rise,
             "caps": list(self.caps),
             "reason": self.reason,
+            "chair_force": self.chair_force,
+            "start_reason": self.start_reason,
         }
 
 
@@ -214,11 +234,125 @@ def simulation_window(
     rises: list | tuple | None,
     selected: int | None,
     t_end_s: float,
+    chair_force: str,
+    pre_s: float = WINDOW_PRE_S,
+    post_s: float = WINDOW_POST_S,
+    hip_y_m: np.ndarray | None = None,
+    whole: bool = False,
+) -> SimulationWindow:
+    """The simulated window of a trial (``rise_window``) cut to its supported phase
+    (``supported_window``: without a chair force, from seat-off to the next seat-on).
+
+    ``whole`` takes the default window 0..min(t_end, length) whatever the rises (``sts
+    simulate --window whole``); the support rule still applies. The other parameters are
+    ``rise_window``'s and ``supported_window``'s.
+    """
+    t = np.asarray(time_s, dtype=float)
+    if whole:
+        t0 = float(t[0])
+        window = SimulationWindow(
+            start_s=t0, end_s=min(t0 + float(t_end_s), float(t[-1])), mode="whole_trial",
+            selected_rise=selected, caps=(), reason="--window whole: the default window",
+        )  # fmt: skip
+    else:
+        window = rise_window(
+            time_s=t, rises=rises, selected=selected, t_end_s=t_end_s, pre_s=pre_s,
+            post_s=post_s, hip_y_m=hip_y_m,
+        )  # fmt: skip
+    has_rise = bool(rises) and selected is not None and 0 <= int(selected) < len(rises)
+    rise = rises[int(selected)] if has_rise else None
+    return supported_window(window, time_s=t, rise=rise, chair_force=chair_force)
+
+
+def supported_window(
+    window: SimulationWindow, *, time_s: np.ndarray, rise: dict | None, chair_force: str
+) -> SimulationWindow:
+    """The window without the phases whose external forces are neither measured nor modelled.
+
+    With a modelled chair force the chair carries the seated body, so the window is kept
+    (``start_reason`` = ``<start cap>_chair_model_<chair_force>``). Without one, a seated
+    phase would be held up by the joint torques alone: the window starts at the selected
+    rise's ``seat_off_s`` (``seat_off_no_chair_force``; ``<start cap>_after_seat_off`` when
+    it already starts later) and ends by its ``seat_on_s`` (cap "seat-on (no chair force)").
+    Without a rise or a seat-off event the window is kept and ``start_reason`` says it is
+    unchecked (``no_seat_off_event_unchecked``).
+
+    Parameters
+    ----------
+    window : the window of ``rise_window`` (or the default window)
+    time_s : sample times of the trial, increasing, shape (k,) [s]
+    rise : the selected rise of the events JSON (``seat_off_s``, ``seat_on_s``), or None
+    chair_force : one of ``CHAIR_FORCES``
+
+    Raises
+    ------
+    ValueError : an unknown chair force, or a supported window shorter than 5 samples
+    """
+    if chair_force not in CHAIR_FORCES:
+        raise ValueError(f"chair force {chair_force!r} not one of {', '.join(CHAIR_FORCES)}")
+    lo_cap = window.caps[0] if window.caps else "trial start"
+    if chair_force != "none":
+        return replace(
+            window,
+            chair_force=chair_force,
+            start_reason=f"{_slug(lo_cap)}_chair_model_{chair_force}",
+        )
+    seat_off = _event_time(rise, "seat_off_s")
+    if seat_off is None:
+        return replace(window, chair_force="none", start_reason="no_seat_off_event_unchecked")
+    start, end, caps = window.start_s, window.end_s, window.caps
+    if seat_off >= start - 1e-9:
+        start, reason = max(start, seat_off), "seat_off_no_chair_force"
+        lo_cap = "seat-off (no chair force)"
+    else:
+        reason = f"{_slug(lo_cap)}_after_seat_off"
+    seat_on = _event_time(rise, "seat_on_s")
+    hi_cap = window.caps[1] if len(window.caps) > 1 else "default window end"
+    if seat_on is not None and start < seat_on < end:
+        end, hi_cap = seat_on, "seat-on (no chair force)"
+    if (start, end) != (window.start_s, window.end_s):
+        caps = (lo_cap, hi_cap)
+    t = np.asarray(time_s, dtype=float)
+    if np.count_nonzero((t >= start - 1e-9) & (t <= end + 1e-9)) < 5:
+        raise ValueError(
+            f"supported window {start:.3f}..{end:.3f} s (no chair force: seat-off to seat-on) "
+            "holds < 5 samples"
+        )
+    note = (
+        f"; no chair force: from seat-off {seat_off:.3f} s" if start != window.start_s else ""
+    ) + (f", to seat-on {seat_on:.3f} s" if end != window.end_s else "")
+    return replace(
+        window, start_s=float(start), end_s=float(end), caps=caps,
+        reason=window.reason + note, chair_force="none", start_reason=reason,
+    )  # fmt: skip
+
+
+def _event_time(rise: dict | None, key: str) -> float | None:
+    """A finite event time of a rise mapping, or None."""
+    value = rise.get(key) if hasattr(rise, "get") else None
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        return None
+    return value if np.isfinite(value) else None
+
+
+def _slug(cap: str) -> str:
+    """A window cap as a token: "pre-rise margin" -> "pre_rise_margin"."""
+    return "_".join("".join(c if c.isalnum() else " " for c in cap.lower()).split())
+
+
+def rise_window(
+    *,
+    time_s: np.ndarray,
+    rises: list | tuple | None,
+    selected: int | None,
+    t_end_s: float,
     pre_s: float = WINDOW_PRE_S,
     post_s: float = WINDOW_POST_S,
     hip_y_m: np.ndarray | None = None,
 ) -> SimulationWindow:
-    """The simulated window of a trial: the whole trial, or the selected rise.
+    """The window of a trial around its selected rise: the whole trial, or the selected rise.
 
     The default window is the thesis's: from the first sample for ``t_end_s`` (capped by
     the trial). It is kept when the selected rise lies inside it and no other rise overlaps

@@ -55,6 +55,7 @@ from sts_pipeline.baseline.run import (
     run_baseline,
     summary,
 )
+from sts_pipeline.control.reference import chair_force_of
 from sts_pipeline.errors import InputError, check_options
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance
 from sts_pipeline.io.layout import events_path, summary_path
@@ -156,7 +157,6 @@ def run(args: argparse.Namespace) -> None:
 
     settings = _settings(args)
     limits = verdict_limits(args)
-    reference = read_reference(args.sagittal, lowpass_hz=args.lowpass_hz)
     model = FourLinkModel.from_json(args.model)
     contact = None
     if args.contact is not None:
@@ -165,6 +165,11 @@ def run(args: argparse.Namespace) -> None:
         contact = GaussianContact.from_json(args.contact)
     elif settings.use_chair:
         log.warning("no --contact given: the baseline runs without a chair force")
+    chair = chair_force_of(contact if settings.use_chair else None)
+    reference = read_reference(args.sagittal, chair_force=chair, lowpass_hz=args.lowpass_hz)
+    window = reference.window
+    log.info("window %.3f..%.3f s (%s): %s", window["start_s"], window["end_s"],
+             window["start_reason"], window["reason"])  # fmt: skip
     try:
         result = run_baseline(model=model, reference=reference, contact=contact, settings=settings)
     except ValueError as exc:
@@ -195,7 +200,10 @@ def run(args: argparse.Namespace) -> None:
     data.update(verdict.to_json_dict())
     data["verdict_limits"] = limits.to_json_dict()
     data["chair_force"] = "gaussian contact law" if contact is not None else "none"
-    data["window_s"] = reference.window
+    data["window_s"] = window
+    data["t_start_s"], data["t_end_s"] = float(t_ref[0]), float(t_ref[-1])
+    data["window_start_reason"] = window["start_reason"]
+    data["window_chair_force"] = window["chair_force"]
     data["reference"] = {"lowpass_hz": reference.lowpass_hz}
     inputs = [p for p in (args.sagittal, args.model, args.contact, args.invdyn) if p is not None]
     inputs.append(events_path(args.sagittal))

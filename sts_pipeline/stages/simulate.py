@@ -14,8 +14,11 @@ rtol 1e-5 / atol 1e-9 with 1 ms output over 0..min(7 s, trial length)
 sagittal table (--events): the whole trial when its selected rise is the only
 rise in that span (the thesis's case); on a multi-rise trial from shortly before
 the selected rise's start (--window-pre-s) to shortly after standing
-(--window-post-s), capped by the neighbouring rises and sit-downs (docs/osc.md);
-output times stay on the trial's clock and the JSON records ``window_s``.
+(--window-post-s), capped by the neighbouring rises and sit-downs (docs/osc.md).
+Without --contact no force holds the seated body, so the window then starts at the
+selected rise's seat-off and ends by its seat-on (``control.reference.supported_window``).
+Output times stay on the trial's clock; the JSON records ``window_s``, ``t_start_s``,
+``t_end_s``, ``window_start_reason`` and ``window_chair_force`` (gaussian | none).
 
 Approaches: ``one`` commands (x, y, phi4) (eq. 5.2), ``two`` commands (y, phi4)
 (eq. 5.3), ``triple`` fixes the foot at the measured initial phi1 (triple
@@ -61,6 +64,7 @@ from pathlib import Path
 import numpy as np
 
 from sts_pipeline.control.osc import THESIS_GAINS
+from sts_pipeline.control.reference import chair_force_of
 from sts_pipeline.control.simulate import (
     SimulationResult,
     SimulationSettings,
@@ -206,7 +210,7 @@ def run(args: argparse.Namespace) -> None:
     sag, t_all, q_all, dq_all, ddq_all, model, contact = read_trial(args)
     if args.invdyn is not None:  # a missing or unreadable file fails before the simulation
         read_parquet(args.invdyn, columns=["time_s"])
-    window, events_file = trial_window(args, sag, t_all)
+    window, events_file = trial_window(args, sag, t_all, chair_force=chair_force_of(contact))
     t, q, dq, ddq = in_window(window, t_all, q_all, dq_all, ddq_all)
     log.info(
         "window %.3f..%.3f s (%s): %s", window.start_s, window.end_s, window.mode, window.reason
@@ -301,6 +305,8 @@ def run(args: argparse.Namespace) -> None:
         "t_start_s": float(t[0]),
         "t_end_s": float(result.t[-1]) if result is not None else float(t[0]),
         "window_s": window.to_json_dict(),
+        "window_start_reason": window.start_reason,
+        "window_chair_force": window.chair_force,
         "settings": _settings_json(settings),
         "reference": {
             "lowpass_hz": args.lowpass_hz,

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import logging
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -151,8 +150,9 @@ def add_integration_arguments(group) -> None:
         choices=("auto", "whole"),
         default="auto",
         help="auto: the whole trial when its selected rise is the only rise in 0..t_end, "
-        "else a window around the selected rise (docs/osc.md); whole: always from the "
-        "first sample",
+        "else a window around the selected rise (docs/osc.md); whole: from the first "
+        "sample; both start at seat-off (and end by seat-on) without --contact: no force "
+        "holds the seated body then",
     )
     group.add_argument(
         "--window-pre-s",
@@ -352,9 +352,11 @@ def read_trial(args: argparse.Namespace):
 
 
 def trial_window(
-    args: argparse.Namespace, sag: pd.DataFrame, t: np.ndarray
+    args: argparse.Namespace, sag: pd.DataFrame, t: np.ndarray, *, chair_force: str
 ) -> tuple[SimulationWindow, Path | None]:
-    """The simulated window from the events JSON (contracts "sagittal"), or the whole trial.
+    """The simulated window from the events JSON (contracts "sagittal"), or the whole trial,
+    cut to its supported phase: without a chair force (``chair_force`` "none") from the
+    selected rise's seat-off (``control.reference.supported_window``).
 
     Returns the window and the events file it was read from (None when none was read).
     """
@@ -364,28 +366,29 @@ def trial_window(
     events_file = Path(args.events) if args.events is not None else events_path(args.sagittal)
     rises = selected = None
     read = None
-    if args.window == "auto":
-        if args.events is None and not events_file.is_file():
-            log.warning("no events file %s: simulating from the first sample", events_file)
-        else:
-            events = read_json(events_file)
-            read = events_file
-            check_events(events_file, events, args.sagittal, t)  # belongs to this table
-            rises, selected = events.get("rises"), events.get("selected_rise", 0)
-            if not isinstance(rises, list) or not all(
-                isinstance(r, dict) and "start_s" in r and "standing_s" in r for r in rises
-            ):
-                raise InputError(events_file, "'rises' must be a list of {start_s, standing_s}")
+    if args.events is None and not events_file.is_file():
+        log.warning("no events file %s: simulating from the first sample", events_file)
+    else:
+        events = read_json(events_file)
+        read = events_file
+        check_events(events_file, events, args.sagittal, t)  # belongs to this table
+        rises, selected = events.get("rises"), events.get("selected_rise", 0)
+        if not isinstance(rises, list) or not all(
+            isinstance(r, dict) and "start_s" in r and "standing_s" in r for r in rises
+        ):
+            raise InputError(events_file, "'rises' must be a list of {start_s, standing_s}")
     hip_y = sag["hip_y_m"].to_numpy(float) if "hip_y_m" in sag.columns else None
     try:
         window = simulation_window(
             time_s=t, rises=rises, selected=selected, t_end_s=args.t_end_s,
-            pre_s=args.window_pre_s, post_s=args.window_post_s, hip_y_m=hip_y,
+            chair_force=chair_force, pre_s=args.window_pre_s, post_s=args.window_post_s,
+            hip_y_m=hip_y, whole=args.window == "whole",
         )  # fmt: skip
     except ValueError as exc:
         raise InputError(events_file, str(exc)) from None
-    if args.window == "whole":
-        window = replace(window, mode="whole_trial", caps=(), reason="--window whole")
+    if window.start_reason == "no_seat_off_event_unchecked":
+        log.warning("no chair force and no seat-off event: the window %.3f..%.3f s may hold a "
+                    "seated phase no force supports", window.start_s, window.end_s)  # fmt: skip
     return window, read
 
 

@@ -35,6 +35,7 @@ from sts_pipeline.control.qp_whatif import (
     knee_strength_sweep,
     sweep_consistency,
 )
+from sts_pipeline.control.reference import chair_force_of
 from sts_pipeline.control.simulate import SimulationSettings
 from sts_pipeline.errors import InputError, check_options
 from sts_pipeline.io.layout import summary_path
@@ -111,7 +112,7 @@ def run(args: argparse.Namespace) -> None:
                       "stand_tolerance_m"),
     )  # fmt: skip
     sag, t_all, q_all, dq_all, ddq_all, model, contact = read_trial(args)
-    window, events_file = trial_window(args, sag, t_all)
+    window, events_file = trial_window(args, sag, t_all, chair_force=chair_force_of(contact))
     t, q, dq, ddq = in_window(window, t_all, q_all, dq_all, ddq_all)
     hip = args.hip_strength * SCHULTZ_STRENGTH_NM_PER_SIDE["hip"]
     try:

@@ -67,14 +67,14 @@ def test_read_reference_is_low_passed_as_simulate_s_reference(tmp_path, trial):
     whole trial (simulate's reference); 0: the table's angles and spline rates unchanged."""
     _, ref, _ = trial
     sag, _, _ = write_inputs(tmp_path, trial)
-    raw = read_reference(sag, lowpass_hz=0.0)
+    raw = read_reference(sag, chair_force="gaussian", lowpass_hz=0.0)
     assert raw.lowpass_hz == 0.0
     assert np.array_equal(raw.phi, ref.phi) and np.array_equal(raw.ddphi, ref.ddphi)
-    smooth = read_reference(sag, lowpass_hz=3.5)
+    smooth = read_reference(sag, chair_force="gaussian", lowpass_hz=3.5)
     phi, dphi, ddphi, _ = smooth_trial(ref.time_s, ref.phi, {}, cutoff_hz=3.5)
     assert smooth.lowpass_hz == 3.5 and np.array_equal(smooth.time_s, raw.time_s)
     for got, want in ((smooth.phi, phi), (smooth.dphi, dphi), (smooth.ddphi, ddphi)):
         assert np.array_equal(got, want)
     assert not np.array_equal(smooth.ddphi, raw.ddphi)
     with pytest.raises(InputError, match="Nyquist"):
-        read_reference(sag, lowpass_hz=60.0)
+        read_reference(sag, chair_force="gaussian", lowpass_hz=60.0)

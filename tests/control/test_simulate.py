@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from control_factory import demo_trial, synthetic_rise
+from control_factory import contact_json_dict, demo_trial, synthetic_rise
 
 from sts_pipeline.cli import main
 from sts_pipeline.control.osc import OscSettings
@@ -96,16 +96,7 @@ def _write_inputs(tmp_path, *, invdyn: bool):
              "contact": tmp_path / "gaussian.json"}  # fmt: skip
     pd.DataFrame(sag).to_parquet(paths["sagittal"])
     write_json(paths["model"], d.model.to_json_dict())
-    law = d.contact
-
-    def part(g):
-        return {"a_N": list(g.a), "b": list(g.b), "c": list(g.c)}
-
-    write_json(
-        paths["contact"],
-        {"vertical": part(law.vertical), "horizontal": part(law.horizontal),
-         "contact_geometry": law.geometry.to_json_dict()},
-    )  # fmt: skip
+    write_json(paths["contact"], contact_json_dict(d.contact))
     if invdyn:
         tau = modelled_force_torques(d.model, d.contact, d.q, d.dq, d.ddq)
         inv = {"time_s": d.time_s}

@@ -56,11 +56,15 @@ def test_seat_on_event_and_windows_stop_before_the_sit_down(sit_back_trial, chai
     # simulate's window (thesis 7 s default) ends at the onset, not at the clip end
     tab = pd.read_parquet(out)
     w = simulation_window(
-        time_s=tab["time_s"].to_numpy(), rises=ev["rises"], selected=0, t_end_s=7.0
+        time_s=tab["time_s"].to_numpy(),
+        rises=ev["rises"],
+        selected=0,
+        t_end_s=7.0,
+        chair_force="gaussian",
     )
     assert w.mode == "selected_rise" and w.end_s <= rise["sit_down_s"]
     # the baseline's reference window is simulate's
-    ref = read_reference(out, lowpass_hz=0.0)
+    ref = read_reference(out, chair_force="gaussian", lowpass_hz=0.0)
     assert ref.time_s[-1] <= rise["sit_down_s"] + 1e-9
     assert ref.window["end_s"] == pytest.approx(w.end_s)
 
@@ -95,9 +99,9 @@ def test_invdyn_marks_reseated_frames(sit_back_trial, tmp_path):
 def test_simulation_window_caps_at_the_stand_to_sit_onset():
     t = np.arange(0.0, 8.0, 0.01)
     rise = {"start_s": 1.0, "standing_s": 2.8, "sit_down_s": 3.2, "seat_on_s": 4.5}
-    w = simulation_window(time_s=t, rises=[rise], selected=0, t_end_s=7.0)
+    w = simulation_window(time_s=t, rises=[rise], selected=0, t_end_s=7.0, chair_force="gaussian")
     assert (w.mode, w.end_s, w.caps[1]) == ("selected_rise", 3.2, "stand-to-sit onset")
     # without the sit-down the single rise keeps the thesis's whole-trial window
     rise = {"start_s": 1.0, "standing_s": 2.8, "sit_down_s": None}
-    w = simulation_window(time_s=t, rises=[rise], selected=0, t_end_s=7.0)
+    w = simulation_window(time_s=t, rises=[rise], selected=0, t_end_s=7.0, chair_force="gaussian")
     assert (w.mode, w.end_s) == ("whole_trial", 7.0)
