@@ -27,6 +27,7 @@ import pandas as pd
 from sts_pipeline.model.joints import JOINT_NAMES
 from sts_pipeline.report.context import Context
 from sts_pipeline.report.html import esc, fmt, table
+from sts_pipeline.report.marks import TimeMarks, trial_marks
 
 MOCO_KEY = "moco"
 OSC_KEY = "one_inertia_analytic"  # the OSC run whose window the Moco run solves
@@ -208,20 +209,22 @@ def section(ctx: Context) -> str:
         source = str((bu or {}).get("top_down_source", ""))
         if t is None or not bu or not bottom_up_columns(t.invdyn, source):
             continue
+        marks = trial_marks(t, [o for o in ctx.runs(s.name, name).values() if o.status == "ok"])
         parts.append(
             ctx.fig(
                 f"{s.name}_{name}_bottom_up.png",
                 f"{s.name} / {name}: joint torques per side from the foot plates upward "
                 f"(bottom-up) and from the head down with the {source} chair force "
                 "(top-down), extension positive, and their difference; gaps where sts invdyn "
-                "has no bottom-up torque (no foot-plate moment there); dotted line: seat-off.",
-                lambda p, i=t.invdyn, src=source, so=t.seat_off_s: bottom_up_figure(i, src, so, p),
+                "has no bottom-up torque (no foot-plate moment there); lines: the events, "
+                "shaded: the analysed window.",
+                lambda p, i=t.invdyn, src=source, so=marks: bottom_up_figure(i, src, so, p),
             )
         )
     return "".join(parts)
 
 
-def bottom_up_figure(inv: pd.DataFrame, source: str, seat_off_s: float, path: Path) -> None:
+def bottom_up_figure(inv: pd.DataFrame, source: str, marks: TimeMarks, path: Path) -> None:
     """Bottom-up and top-down torques per joint (left) and their difference (right)."""
     from sts_pipeline.model.joints import EXTENSION_SIGN_BY_JOINT
     from sts_pipeline.report import figures as rf
@@ -241,7 +244,7 @@ def bottom_up_figure(inv: pd.DataFrame, source: str, seat_off_s: float, path: Pa
         ax.set_ylabel(f"{rf.JOINT_LABEL[j]}\n[N·m per side]")
         ax_d.set_ylabel("difference [N·m]")
         for a in (ax, ax_d):
-            rf._mark_seat_off(a, seat_off_s)
+            rf.mark_events(a, marks)
     for a in axes[-1]:
         a.set_xlabel("time [s]")
     rf._legend_once(fig, axes)

@@ -30,6 +30,7 @@ from sts_pipeline.model.joints import (  # noqa: E402
     EXTENSION_SIGN_BY_JOINT,
     JOINT_NAMES,
 )
+from sts_pipeline.report.marks import TimeMarks, mark_events  # noqa: E402
 from sts_pipeline.report.motion import column  # noqa: E402
 from sts_pipeline.signal import interp_within  # noqa: E402
 
@@ -80,11 +81,6 @@ def _new(nrows: int, ncols: int, *, width: float = 11.0, row_height: float = 2.3
             nrows, ncols, figsize=(width, row_height * nrows + 0.6), squeeze=False, **kw
         )
     return fig, axes
-
-
-def _mark_seat_off(ax, seat_off_s: float | None) -> None:
-    if seat_off_s is not None and np.isfinite(seat_off_s):
-        ax.axvline(seat_off_s, color="0.6", linewidth=0.9, linestyle=":")
 
 
 def _finish_over_time(fig, axes, path: Path) -> None:
@@ -179,7 +175,7 @@ def segment_lengths(
                 linewidth=1.8,
                 label="model length (mean over trials)",
             )
-        ax.axvline(0.0, color="0.6", linewidth=0.9, linestyle=":")
+        mark_events(ax, 0.0)  # the clocks are aligned at seat-off
         ax.set_ylabel(f"{seg} length [mm]")
     axes[-1, 0].set_xlabel("time from seat-off [s]")
     _legend_once(fig, axes)
@@ -196,7 +192,7 @@ def measured_angles(trials: Sequence[tuple[str, pd.DataFrame, float]], path: Pat
                 continue
             t = table["time_s"].to_numpy() - (seat_off if np.isfinite(seat_off) else 0.0)
             ax.plot(t, _deg(y), color=PALETTE[k % len(PALETTE)], linewidth=1.1, label=label)
-        ax.axvline(0.0, color="0.6", linewidth=0.9, linestyle=":")
+        mark_events(ax, 0.0)  # the clocks are aligned at seat-off
         ax.set_ylabel(f"{LINK_LABEL[i]} [deg]")
     for ax in axes[-1]:
         ax.set_xlabel("time from seat-off [s]")
@@ -243,7 +239,7 @@ def contact_time(
         axes[2, c].set_ylabel(f"d{name}/dt [1/s]")
         axes[2, c].set_xlabel("time from seat-off [s]")
         for r in range(3):
-            axes[r, c].axvline(0.0, color="0.6", linewidth=0.9, linestyle=":")
+            mark_events(axes[r, c], 0.0)
     _legend_once(fig, axes)
     _save(fig, path)
 
@@ -300,7 +296,7 @@ def _finite(x: np.ndarray | None) -> bool:
 
 
 def chair_forces(
-    inv: pd.DataFrame, body_weight_n: float, seat_off_s: float | None, path: Path
+    inv: pd.DataFrame, body_weight_n: float, marks: TimeMarks | float | None, path: Path
 ) -> None:
     """Chair reaction on the body: measured vs modelled, % body weight."""
     fig, axes = _new(1, 2, width=11.0, row_height=2.8)
@@ -311,14 +307,14 @@ def chair_forces(
             ax.plot(t, 100 * meas / body_weight_n, color=PALETTE[3], label="measured")
         if mod is not None:
             ax.plot(t, 100 * mod / body_weight_n, **REF_STYLE, label="modelled")
-        _mark_seat_off(ax, seat_off_s)
+        mark_events(ax, marks)
         ax.set_ylabel(f"F_{comp[1:]} [% BW]")
         ax.set_xlabel("time [s]")
     _legend_once(fig, axes)
     _save(fig, path)
 
 
-def invdyn_torques(inv: pd.DataFrame, seat_off_s: float | None, path: Path) -> None:
+def invdyn_torques(inv: pd.DataFrame, marks: TimeMarks | float | None, path: Path) -> None:
     """Inverse-dynamics joint torques per side: the reported torques (bottom-up wherever
     the feet are on plates, ``io.torques.reported_torques``; an old table has none) and
     beside them top-down with the measured and the modelled chair force, and e1 (the e1
@@ -346,12 +342,12 @@ def invdyn_torques(inv: pd.DataFrame, seat_off_s: float | None, path: Path) -> N
         if _finite(post):
             ax.plot(t, sgn * post, color="k", linestyle=":", label="toe, post-processed (eq. 5.4)")
         ax.set_ylabel(f"{JOINT_LABEL[j]}\n[N·m per side]")
-        _mark_seat_off(ax, seat_off_s)
+        mark_events(ax, marks)
         if has_e1:
             e1 = column(inv, f"e1_{j}_Nm_per_side")
             if e1 is not None:
                 ax_e.plot(t, sgn * e1, color=PALETTE[5], label="e1 = measured - modelled")
-            _mark_seat_off(ax_e, seat_off_s)
+            mark_events(ax_e, marks)
             ax_e.set_ylabel("e1 [N·m per side]")
     for ax in axes[-1]:
         ax.set_xlabel("time [s]")
@@ -363,7 +359,7 @@ def invdyn_torques(inv: pd.DataFrame, seat_off_s: float | None, path: Path) -> N
 def posture_comparison(
     ref: pd.DataFrame,
     runs: Mapping[str, pd.DataFrame],
-    seat_off_s: float | None,
+    marks: TimeMarks | float | None,
     path: Path,
 ) -> None:
     """Link angles for each posture pseudo-inverse vs the reference (thesis fig. 5.3, 5.12).
@@ -389,14 +385,19 @@ def posture_comparison(
             yref = own if own is not None else interp_within(t, tr, yr)
             ax_e.plot(t, _deg(y - yref), color=color, linestyle=styles[k % 4])
         for a in (ax, ax_e):
-            _mark_seat_off(a, seat_off_s)
+            mark_events(a, marks)
         ax.set_ylabel(f"{LINK_LABEL[i]} [deg]")
         ax_e.set_ylabel("error [deg]")
     _finish_over_time(fig, axes, path)
 
 
 def kinematics(
-    ref: pd.DataFrame, sim: pd.DataFrame, seat_off_s: float | None, path: Path, *, errors: bool
+    ref: pd.DataFrame,
+    sim: pd.DataFrame,
+    marks: TimeMarks | float | None,
+    path: Path,
+    *,
+    errors: bool,
 ) -> None:
     """Angles, rates and accelerations: reference vs simulation (thesis fig. 5.5, 5.14).
 
@@ -424,7 +425,7 @@ def kinematics(
                     ax.plot(tr, _deg(yr), **REF_STYLE, label="reference (ref.)")
                 if ys is not None:
                     ax.plot(ts, _deg(ys), color=PALETTE[0], label="simulation (dir.)")
-            _mark_seat_off(ax, seat_off_s)
+            mark_events(ax, marks)
             name = {"phi": "", "dphi": "rate ", "ddphi": "acc. "}[prefix]
             ax.set_ylabel(f"{'Δ' if errors else ''}{LINK_LABEL[i].split()[0]} {name}[{unit}]")
             if r == 0:
@@ -435,7 +436,7 @@ def kinematics(
     _save(fig, path)
 
 
-def head_tracking(sim: pd.DataFrame, seat_off_s: float | None, path: Path) -> None:
+def head_tracking(sim: pd.DataFrame, marks: TimeMarks | float | None, path: Path) -> None:
     """Head x, y and HAT orientation: desired vs simulated, and errors (fig. 5.6-5.7, 5.15-5.16)."""
     fig, axes = _new(3, 2, width=11.5, row_height=2.2, sharex=True)
     t = sim["time_s"].to_numpy()
@@ -454,7 +455,7 @@ def head_tracking(sim: pd.DataFrame, seat_off_s: float | None, path: Path) -> No
         if y is not None and yd is not None:
             ax_e.plot(t, scale * (y - yd), color=PALETTE[1], label="simulated - desired")
         for a in (ax, ax_e):
-            _mark_seat_off(a, seat_off_s)
+            mark_events(a, marks)
         ax.set_ylabel(f"{name} [{unit}]")
         ax_e.set_ylabel(f"error [{unit}]")
     _finish_over_time(fig, axes, path)
@@ -465,7 +466,7 @@ def ground_reaction(
     measured: pd.DataFrame | None,
     support: Sequence[float] | None,
     body_weight_n: float,
-    seat_off_s: float | None,
+    marks: TimeMarks | float | None,
     path: Path,
 ) -> None:
     """The floor reaction the simulated motion implies: vertical force [% BW] and centre of
@@ -487,7 +488,7 @@ def ground_reaction(
             ax_c.axhline(1e3 * v, color=PALETTE[1], linestyle=":", linewidth=1.0)
             ax_c.annotate(name, (t[0], 1e3 * v), fontsize=7, color=PALETTE[1], va="bottom")
     for a in (ax_f, ax_c):
-        _mark_seat_off(a, seat_off_s)
+        mark_events(a, marks)
         a.set_xlabel("time [s]")
     ax_f.set_ylabel("floor F_y [% BW]")
     ax_c.set_ylabel("COP x [mm] (toe joint = 0)")
@@ -498,7 +499,7 @@ def ground_reaction(
 def torques(
     sims: Mapping[str, pd.DataFrame],
     inv: pd.DataFrame | None,
-    seat_off_s: float | None,
+    marks: TimeMarks | float | None,
     path: Path,
     *,
     joints: Sequence[str] = JOINT_NAMES,
@@ -575,13 +576,15 @@ def torques(
             for v in (limits[j], -limits[j]):
                 ax.axhline(v, color=PALETTE[1], linewidth=0.9, linestyle=":")
         for a in (ax, ax_e):
-            _mark_seat_off(a, seat_off_s)
+            mark_events(a, marks)
         ax.set_ylabel(f"{JOINT_LABEL[j]}\n[N·m per side]")
         ax_e.set_ylabel("error [N·m per side]")
     _finish_over_time(fig, axes, path)
 
 
-def generalised_forces(sims: Mapping[str, pd.DataFrame], path: Path) -> None:
+def generalised_forces(
+    sims: Mapping[str, pd.DataFrame], path: Path, marks: TimeMarks | None = None
+) -> None:
     """Generalised forces Gamma_1..4 (both sides), conjugate to the link angles (eq. 4.25)."""
     fig, axes = _new(2, 2, width=11.0, row_height=2.4, sharex=True)
     for ax, i in zip(axes.ravel(), LINK_ORDER, strict=True):
@@ -589,6 +592,7 @@ def generalised_forces(sims: Mapping[str, pd.DataFrame], path: Path) -> None:
             y = column(sim, f"Gamma{i}_Nm")
             if y is not None:
                 ax.plot(sim["time_s"], y, color=PALETTE[k % len(PALETTE)], label=label)
+        mark_events(ax, marks)
         ax.set_ylabel(f"Γ{i} ({LINK_LABEL[i].split()[1]}) [N·m, both sides]")
     for ax in axes[-1]:
         ax.set_xlabel("time [s]")
@@ -706,6 +710,7 @@ def baseline_curves(
     opt_curves: Mapping[str, tuple[np.ndarray, np.ndarray]],
     init_curves: Mapping[str, tuple[np.ndarray, np.ndarray]] | None,
     path: Path,
+    marks: TimeMarks | None = None,
 ) -> None:
     """Control paths of the Bezier baseline: HAT angle, hip Y and hip X (thesis fig. 6.5).
 
@@ -727,6 +732,7 @@ def baseline_curves(
         if key in opt_curves:
             t, v = opt_curves[key]
             ax.plot(t, conv(v), color=PALETTE[0], label="optimised (Bezier baseline)")
+        mark_events(ax, marks)
         ax.set_ylabel(label)
     axes[-1, 0].set_xlabel("time [s]")
     _legend_once(fig, axes)

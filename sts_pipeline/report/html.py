@@ -267,6 +267,30 @@ def display_cells(row: Mapping[str, Any], *, judge: bool) -> list[Any]:
     return cells
 
 
+def window_phrase(start_reason: str, chair_force: str) -> str:
+    """Why a run's window starts where it does, in words (``supported_window``'s tokens)."""
+    if start_reason == "seat_off_no_chair_force":
+        return "from seat-off: no chair force"
+    if start_reason.endswith("_after_seat_off"):
+        return "after seat-off: no chair force"
+    if "_chair_model_" in start_reason:
+        cap = start_reason.split("_chair_model_")[0].replace("_", " ")
+        return f"from the {cap}, chair force modelled ({chair_force or 'contact law'})"
+    if start_reason == "no_seat_off_event_unchecked":
+        return "no seat-off event: support not checked"
+    return "start not explained (older run file)"
+
+
+def window_cell(row: Mapping[str, Any]) -> Any:
+    """The run's window [s] and why it starts there (summary.csv ``WINDOW_COLUMNS``)."""
+    start, end = row.get("window_start_s"), row.get("window_end_s")
+    if row.get("status") == "reference" or start is None or not np.isfinite(float(start)):
+        return "" if row.get("status") == "reference" else "–"
+    why = window_phrase(cell_text(row.get("window_start_reason")),
+                        cell_text(row.get("window_chair_force")))  # fmt: skip
+    return (f'{fmt(float(start))}–{fmt(float(end))}<br><span class="muted">{esc(why)}</span>', "l")
+
+
 def verdict_cell(row: Mapping[str, Any]) -> Any:
     """The verdict and its reasons (summary.csv ``verdict``, ``verdict_reasons``)."""
     verdict = cell_text(row.get("verdict"))
@@ -300,16 +324,17 @@ def sort_by_verdict(summary: pd.DataFrame) -> pd.DataFrame:
 
 def comparison_table_html(summary: pd.DataFrame, *, compact: bool = False) -> str:
     """The comparison table; ``compact`` folds the runs without result into one row per trial."""
-    headers = ["method / variant", "subject / trial", "verdict", *(d[0] for d in DISPLAY)]
+    headers = ["method / variant", "subject / trial", "window [s]", "verdict",
+               *(d[0] for d in DISPLAY)]  # fmt: skip
     rows, classes = [], []
-    n_metrics = len(DISPLAY) + 1
+    n_metrics = len(DISPLAY) + 2
     folded: dict[str, list[str]] = {}
     for row in sort_by_verdict(summary).to_dict("records"):
         subject, trial = cell_text(row["subject"]), cell_text(row["trial"])
         where = f"{subject} / {trial}" if subject else "thesis"
         if row["status"] in ("ok", "reference"):
             cells = display_cells(row, judge=row["status"] == "ok")
-            rows.append([row["variant"], where, verdict_cell(row), *cells])
+            rows.append([row["variant"], where, window_cell(row), verdict_cell(row), *cells])
             verdict = cell_text(row.get("verdict"))
             classes.append("ref" if row["status"] == "reference" else verdict)
         elif compact:

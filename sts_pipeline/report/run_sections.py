@@ -20,6 +20,7 @@ from sts_pipeline.report import figures as rf
 from sts_pipeline.report.collect import Outcome, TrialData
 from sts_pipeline.report.context import Context
 from sts_pipeline.report.html import esc, fmt, skip_html, table
+from sts_pipeline.report.marks import trial_marks
 from sts_pipeline.report.motion import (
     control_curves,
     initial_foot_angle,
@@ -76,6 +77,7 @@ def posture(ctx: Context) -> str:
             }
             if not sel:
                 continue
+            marks = trial_marks(t, sel.values())
             parts.append(f"<h3>{esc(s.name)} / {esc(tname)}: {esc(APPROACH_LABEL[approach])}</h3>")
             tables = {
                 POSTURE_LABEL.get(p, p): o.table
@@ -116,7 +118,7 @@ def posture(ctx: Context) -> str:
                         f"{APPROACH_LABEL[approach]}: link angles per posture "
                         f"pseudo-inverse "
                         "(left) and their error against the reference (right).",
-                        lambda p, r=t.sagittal, tb=tables, so=t.seat_off_s: rf.posture_comparison(
+                        lambda p, r=t.sagittal, tb=tables, so=marks: rf.posture_comparison(
                             r, tb, so, p
                         ),
                     )
@@ -150,7 +152,7 @@ def approach(ctx: Context, approach: str) -> str:
             f"deg, simulation {fmt(r.get('compute_time_s', math.nan))} s.</p>"
         )
         parts.append(detail_table(o.summary or {}, approach))
-        sim, so = o.table, t.seat_off_s
+        sim, so = o.table, trial_marks(t, [o])
         own = run_reference(sim)
         ref = own if own is not None else t.sagittal
         stem = f"{s.name}_{tname}_{o.method.key}"
@@ -218,27 +220,30 @@ def torques(ctx: Context) -> str:
         no_e3 = t is not None and "e1/e3" in t.reasons
         if no_e3:
             parts.append(skip_html(t.reasons["e1/e3"]))
-        sims = {}
+        sims, chosen = {}, []
         for approach in ("one", "two"):
             o = ctx.chosen(s.name, tname, approach)
             if o is not None:
                 sims[o.method.label] = o.table
+                chosen.append(o)
+                marks = trial_marks(t, [o])
                 parts.append(
                     ctx.fig(
                         f"{s.name}_{tname}_{o.method.key}_torques.png",
                         f"{o.method.label}: joint torques per side and errors e2 "
                         + ("(dash-dot)." if no_e3 else "(dash-dot), e3 (dashed)."),
-                        lambda p, m=o.table, i=t.invdyn, so=t.seat_off_s: rf.torques(
+                        lambda p, m=o.table, i=t.invdyn, so=marks: rf.torques(
                             {"simulation": m}, i, so, p
                         ),
                     )
                 )
         if sims:
+            all_marks = trial_marks(t, chosen)
             parts.append(
                 ctx.fig(
                     f"{s.name}_{tname}_gamma.png",
                     "Generalised forces Γ1..Γ4 (both sides) conjugate to the link angles.",
-                    lambda p, m=sims: rf.generalised_forces(m, p),
+                    lambda p, m=sims, so=all_marks: rf.generalised_forces(m, p, so),
                 )
             )
         else:
@@ -315,6 +320,7 @@ def qp(ctx: Context) -> str:
         parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
         base = runs.get("one_inertia_analytic")
         group = ([base] if base is not None else []) + sel
+        marks = trial_marks(t, group)
         for o in group:
             if o.status != "ok":
                 parts.append(ctx.status_line(o, ""))
@@ -337,7 +343,7 @@ def qp(ctx: Context) -> str:
                     "Link angles: analytic controller, QP and the weakened-knee what-if "
                     "against the "
                     "reference.",
-                    lambda p, r=t.sagittal, tb=tables, so=t.seat_off_s: rf.posture_comparison(
+                    lambda p, r=t.sagittal, tb=tables, so=marks: rf.posture_comparison(
                         r, tb, so, p
                     ),
                 )
@@ -349,7 +355,7 @@ def qp(ctx: Context) -> str:
                     f"{s.name}_{tname}_qp_torques.png",
                     f"Joint torques per side; dotted red: the what-if's limits (knee at "
                     f"{fmt(100 * knee)} % of 160 N·m).",
-                    lambda p, tb=tables, i=t.invdyn, so=t.seat_off_s, lim=limits: rf.torques(
+                    lambda p, tb=tables, i=t.invdyn, so=marks, lim=limits: rf.torques(
                         tb, i, so, p, joints=("hip", "knee", "ankle"), limits=lim
                     ),
                 )
@@ -369,6 +375,7 @@ def triple(ctx: Context) -> str:
             parts.append(ctx.status_line(o, "triple pendulum"))
             continue
         tables = {"triple pendulum": o.table}
+        marks = trial_marks(t, [o])
         one = ctx.chosen(s.name, tname, "one")
         if one is not None:
             tables["OSC approach one"] = one.table
@@ -376,16 +383,14 @@ def triple(ctx: Context) -> str:
             ctx.fig(
                 f"{s.name}_{tname}_triple_angles.png",
                 "Link angles of the triple pendulum (and approach one) against the reference.",
-                lambda p, r=t.sagittal, tb=tables, so=t.seat_off_s: rf.posture_comparison(
-                    r, tb, so, p
-                ),
+                lambda p, r=t.sagittal, tb=tables, so=marks: rf.posture_comparison(r, tb, so, p),
             )
         )
         parts.append(
             ctx.fig(
                 f"{s.name}_{tname}_triple_torques.png",
                 "Triple pendulum: joint torques per side and e2/e3.",
-                lambda p, m=o.table, i=t.invdyn, so=t.seat_off_s: rf.torques(
+                lambda p, m=o.table, i=t.invdyn, so=marks: rf.torques(
                     {"triple pendulum": m}, i, so, p, joints=("hip", "knee", "ankle")
                 ),
             )
@@ -394,7 +399,7 @@ def triple(ctx: Context) -> str:
             ctx.fig(
                 f"{s.name}_{tname}_triple_head.png",
                 "Triple pendulum: head tracking.",
-                lambda p, m=o.table, so=t.seat_off_s: rf.head_tracking(m, so, p),
+                lambda p, m=o.table, so=marks: rf.head_tracking(m, so, p),
             )
         )
     return "".join(parts) if len(parts) > 1 else parts[0] + skip_html("no triple-pendulum output")
@@ -427,17 +432,19 @@ def baseline(ctx: Context) -> str:
             f"{fmt(r.get('compute_time_s'))} s.</p>"
         )
         model, ref, base = s.model, t.sagittal, o.table
+        marks = trial_marks(t, [o])
         parts.append(
             ctx.fig(
                 f"{s.name}_{tname}_baseline_curves.png",
                 "Control paths: reference (dashed), initial (dash-dot, when written by "
                 "the stage) "
                 "and optimised Bezier curves (thesis fig. 6.5, 6.8).",
-                lambda p, m=model, r=ref, b=base: rf.baseline_curves(
+                lambda p, m=model, r=ref, b=base, so=marks: rf.baseline_curves(
                     control_curves(m, b, variant="measured") or control_curves(m, r),
                     control_curves(m, b),
                     control_curves(m, b, variant="initial"),
                     p,
+                    so,
                 ),
             )
         )
@@ -446,7 +453,7 @@ def baseline(ctx: Context) -> str:
             ctx.fig(
                 f"{s.name}_{tname}_baseline_angles.png",
                 "Angles φ1..φ4 of the optimised motion against the measurement (thesis fig. 6.6).",
-                lambda p, r=ref, tb=tables, so=t.seat_off_s: rf.posture_comparison(r, tb, so, p),
+                lambda p, r=ref, tb=tables, so=marks: rf.posture_comparison(r, tb, so, p),
             )
         )
         sims = {"Bezier baseline": base}
@@ -459,7 +466,7 @@ def baseline(ctx: Context) -> str:
                 f"{s.name}_{tname}_baseline_torques.png",
                 "Joint torques per side: inverse dynamics of the measurement, OSC "
                 "approaches one and two and the Bezier baseline (thesis fig. 6.7).",
-                lambda p, tb=sims, i=t.invdyn, so=t.seat_off_s: rf.torques(
+                lambda p, tb=sims, i=t.invdyn, so=marks: rf.torques(
                     tb, i, so, p, joints=("hip", "knee", "ankle")
                 ),
             )

@@ -29,6 +29,7 @@ from sts_pipeline.report.html import (
     sort_by_verdict,
     table,
 )
+from sts_pipeline.report.marks import events_table_html, trial_marks
 from sts_pipeline.report.motion import column, max_angle_diff
 from sts_pipeline.report.summary import thesis_row_for
 
@@ -648,7 +649,9 @@ def invdyn(ctx: Context) -> str:
         notes = [str(n) for n in js.get("notes") or []]
         if notes:
             parts.append("<ul>" + "".join(f"<li>{esc(n)}</li>" for n in notes) + "</ul>")
-        inv, so, bw = t.invdyn, t.seat_off_s, s.body_weight_n
+        inv, bw = t.invdyn, s.body_weight_n
+        so = trial_marks(t, [o for o in ctx.runs(s.name, tname).values() if o.status == "ok"])
+        parts.append(events_table_html(t.events, so.windows))
         if measured:
             parts.append(
                 ctx.fig(
@@ -660,10 +663,11 @@ def invdyn(ctx: Context) -> str:
         route = _route_text(inv, js)
         caption = (
             f"Joint torques per side: {route}, and top-down with the measured and the "
-            "modelled chair force (left); their difference e1 (right); dotted line: seat-off."
+            "modelled chair force (left); their difference e1 (right); lines: the events, "
+            "shaded: the simulated windows."
             if measured
             else f"Joint torques per side: {route}, and top-down with the chair force "
-            f"{model_text}; dotted line: seat-off."
+            f"{model_text}; lines: the events, shaded: the simulated windows."
         )
         parts.append(
             ctx.fig(

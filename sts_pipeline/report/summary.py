@@ -79,7 +79,17 @@ ID_COLUMNS: tuple[str, ...] = (
 #: reported torques (bottom-up wherever the feet are on plates) or, for runs and invdyn
 #: files from before the reported route, top-down with the measured chair force.
 ROUTE_COLUMNS: tuple[str, ...] = ("e2_route", "e3_route")
-SUMMARY_COLUMNS = ID_COLUMNS + METRIC_COLUMNS + ("metrics_source", "note") + ROUTE_COLUMNS
+#: The run's window on the trial's clock [s], why it starts there and the chair force it
+#: rests on (``control.reference.supported_window``; issue 29).
+WINDOW_COLUMNS: tuple[str, ...] = (
+    "window_start_s",
+    "window_end_s",
+    "window_start_reason",
+    "window_chair_force",
+)
+SUMMARY_COLUMNS = (
+    ID_COLUMNS + METRIC_COLUMNS + ("metrics_source", "note") + ROUTE_COLUMNS + WINDOW_COLUMNS
+)
 
 _D = math.pi / 180.0
 # Thesis figures (chapters 5 and 6): upper bounds as reported, SI units.
@@ -493,7 +503,8 @@ def thesis_rows() -> list[dict[str, Any]]:
     for ref in THESIS_ROWS:
         row: dict[str, Any] = dict.fromkeys(SUMMARY_COLUMNS, math.nan)
         # text columns empty, not NaN: a reference row has no subject, verdict or route
-        row.update(dict.fromkeys((*ID_COLUMNS, "metrics_source", "note", *ROUTE_COLUMNS), ""))
+        row.update(dict.fromkeys((*ID_COLUMNS, "metrics_source", "note", *ROUTE_COLUMNS,
+                                  "window_start_reason", "window_chair_force"), ""))  # fmt: skip
         row.update(status="reference", metrics_source="thesis")
         row.update(ref)
         rows.append(row)
@@ -522,6 +533,32 @@ def run_verdict(o: Outcome) -> tuple[str, str]:
     if not isinstance(verdict, str):
         return "", ""
     return verdict, "; ".join(str(r) for r in reasons)
+
+
+def run_window(summary: Mapping[str, Any] | None) -> dict[str, Any]:
+    """The ``WINDOW_COLUMNS`` of a run from its JSON: the planned window ``window_s``'s ends
+    (else ``t_start_s``/``t_end_s``: a failed run's ``t_end_s`` is where it stopped),
+    ``window_start_reason`` and ``window_chair_force`` (else their ``window_s`` entries, else
+    the baseline's ``chair_force``); NaN / "" where not recorded."""
+    summary = summary or {}
+    window = summary.get("window_s") if isinstance(summary.get("window_s"), Mapping) else {}
+
+    def first(*values: Any) -> Any:
+        return next((v for v in values if v is not None), None)
+
+    start = first(window.get("start_s"), summary.get("t_start_s"))
+    end = first(window.get("end_s"), summary.get("t_end_s"))
+    chair = first(summary.get("window_chair_force"), window.get("chair_force"))
+    if chair is None and isinstance(summary.get("chair_force"), str):
+        chair = "none" if summary["chair_force"] == "none" else "gaussian"
+    return {
+        "window_start_s": math.nan if start is None else float(start),
+        "window_end_s": math.nan if end is None else float(end),
+        "window_start_reason": str(
+            first(summary.get("window_start_reason"), window.get("start_reason"), "")
+        ),
+        "window_chair_force": "" if chair is None else str(chair),
+    }
 
 
 def real_time_factor(row: Mapping[str, Any]) -> float:
@@ -560,6 +597,7 @@ def build_summary(subjects: Sequence[SubjectData], outcomes: Sequence[Outcome]) 
             source=source,
         )
         row["verdict"], row["verdict_reasons"] = run_verdict(o)
+        row.update(run_window(o.summary))
         row["real_time_factor"] = real_time_factor(row)
         td = trials.get((o.subject, o.trial))
         ref = None if td is None or td.invdyn is None else e3_reference(td.invdyn)
