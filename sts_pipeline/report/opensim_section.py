@@ -30,6 +30,7 @@ from sts_pipeline.report.checks import MOCO_KEY, OSC_KEY
 from sts_pipeline.report.collect import SubjectData
 from sts_pipeline.report.context import Context
 from sts_pipeline.report.html import fmt, skip_html, table
+from sts_pipeline.report.marks import TimeMarks, mark_events, trial_marks
 from sts_pipeline.report.units import CLINICAL_NOTE, PER_KG_NOTE, add_per_kg_axis, model_mass_kg
 
 DEG = 180 / math.pi
@@ -130,7 +131,8 @@ def moco_figures(ctx: Context, o, s: SubjectData | None, mass_kg: float) -> list
     osc = ctx.runs(o.subject, o.trial).get(OSC_KEY)
     if osc is not None and osc.status == "ok" and osc.table is not None:
         runs[osc.method.label] = osc.table
-    stem, so = f"{o.subject}_{o.trial}_moco", t.seat_off_s
+    stem = f"{o.subject}_{o.trial}_moco"
+    so = trial_marks(t, [o, osc] if osc is not None else [o])
     return [
         ctx.fig(
             f"{stem}_angles.png",
@@ -193,15 +195,15 @@ def id_check_part(ctx: Context) -> str:
             rows.append(id_check_row(where, js))
             curves = ctx.results.table(lay.opensim_trial(s.name, name, "check_table"))
             if curves is not None and len(curves):
-                seat_off = s.trials[name].seat_off_s
+                marks = trial_marks(s.trials[name])
                 figs.append(
                     ctx.fig(
                         f"{s.name}_{name}_opensim_id.png",
                         f"{where}: joint torques per side, sts invdyn and OpenSim's "
                         "InverseDynamicsTool (left, extension positive; right axes: "
                         f"{PER_KG_NOTE}), OpenSim − ours for the tool and the solver (right); "
-                        "dotted line: seat-off.",
-                        lambda p, c=curves, so=seat_off, m=kg: id_check_figure(c, so, p, m),
+                        "lines: the events.",
+                        lambda p, c=curves, so=marks, m=kg: id_check_figure(c, so, p, m),
                     )
                 )
     if not rows and not lines:
@@ -212,7 +214,9 @@ def id_check_part(ctx: Context) -> str:
     return "".join(parts + lines + figs)
 
 
-def id_check_figure(curves: pd.DataFrame, seat_off_s: float, path: Path, mass_kg: float) -> None:
+def id_check_figure(
+    curves: pd.DataFrame, marks: TimeMarks | float | None, path: Path, mass_kg: float
+) -> None:
     """Per joint: ours and InverseDynamicsTool's torque per side (left), OpenSim − ours of
     the tool and the solver (right), the largest difference in each panel's title."""
     from sts_pipeline.report import figures as rf
@@ -239,5 +243,5 @@ def id_check_figure(curves: pd.DataFrame, seat_off_s: float, path: Path, mass_kg
             fontsize=9,
         )
         for a in (ax, ax_d):
-            rf._mark_seat_off(a, seat_off_s)
+            mark_events(a, marks)
     rf._finish_over_time(fig, axes, path)

@@ -20,6 +20,7 @@ from sts_pipeline.report import figures as rf
 from sts_pipeline.report.collect import Outcome, TrialData
 from sts_pipeline.report.context import Context
 from sts_pipeline.report.html import esc, fmt, skip_html, table
+from sts_pipeline.report.marks import trial_marks
 from sts_pipeline.report.motion import (
     control_curves,
     initial_foot_angle,
@@ -77,6 +78,7 @@ def posture(ctx: Context) -> str:
             }
             if not sel:
                 continue
+            marks = trial_marks(t, sel.values())
             parts.append(f"<h3>{esc(s.name)} / {esc(tname)}: {esc(APPROACH_LABEL[approach])}</h3>")
             tables = {
                 POSTURE_LABEL.get(p, p): o.table
@@ -117,7 +119,7 @@ def posture(ctx: Context) -> str:
                         f"{APPROACH_LABEL[approach]}: clinical joint angles per posture "
                         "pseudo-inverse (left) and their error against the reference "
                         f"(right). {CLINICAL_NOTE}",
-                        lambda p, r=t.sagittal, tb=tables, so=t.seat_off_s: rf.posture_comparison(
+                        lambda p, r=t.sagittal, tb=tables, so=marks: rf.posture_comparison(
                             r, tb, so, p
                         ),
                     )
@@ -151,7 +153,7 @@ def approach(ctx: Context, approach: str) -> str:
             f"deg, simulation {fmt(r.get('compute_time_s', math.nan))} s.</p>"
         )
         parts.append(detail_table(o.summary or {}, approach))
-        sim, so = o.table, t.seat_off_s
+        sim, so = o.table, trial_marks(t, [o])
         own = run_reference(sim)
         ref = own if own is not None else t.sagittal
         stem = f"{s.name}_{tname}_{o.method.key}"
@@ -220,27 +222,32 @@ def torques(ctx: Context) -> str:
         no_e3 = t is not None and "e1/e3" in t.reasons
         if no_e3:
             parts.append(skip_html(t.reasons["e1/e3"]))
-        sims = {}
+        sims, chosen = {}, []
         for approach in ("one", "two"):
             o = ctx.chosen(s.name, tname, approach)
             if o is not None:
                 sims[o.method.label] = o.table
+                chosen.append(o)
+                marks = trial_marks(t, [o])
                 parts.append(
                     ctx.fig(
                         f"{s.name}_{tname}_{o.method.key}_torques.png",
                         f"{o.method.label}: joint torques per side and errors e2 "
                         + ("(dash-dot)." if no_e3 else "(dash-dot), e3 (dashed)."),
-                        lambda p, m=o.table, i=t.invdyn, so=t.seat_off_s, kg=mass: rf.torques(
+                        lambda p, m=o.table, i=t.invdyn, so=marks, kg=mass: rf.torques(
                             {"simulation": m}, i, so, p, mass_kg=kg
                         ),
                     )
                 )
         if sims:
+            all_marks = trial_marks(t, chosen)
             parts.append(
                 ctx.fig(
                     f"{s.name}_{tname}_gamma.png",
                     "Generalised forces Γ1..Γ4 (both sides) conjugate to the link angles.",
-                    lambda p, m=sims, kg=mass: rf.generalised_forces(m, p, mass_kg=kg),
+                    lambda p, m=sims, so=all_marks, kg=mass: rf.generalised_forces(
+                        m, p, so, mass_kg=kg
+                    ),
                 )
             )
         else:
@@ -318,6 +325,7 @@ def qp(ctx: Context) -> str:
         parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
         base = runs.get("one_inertia_analytic")
         group = ([base] if base is not None else []) + sel
+        marks = trial_marks(t, group)
         for o in group:
             if o.status != "ok":
                 parts.append(ctx.status_line(o, ""))
@@ -339,7 +347,7 @@ def qp(ctx: Context) -> str:
                     f"{s.name}_{tname}_qp_angles.png",
                     "Clinical joint angles: analytic controller, QP and the weakened-knee "
                     f"what-if against the reference. {CLINICAL_NOTE}",
-                    lambda p, r=t.sagittal, tb=tables, so=t.seat_off_s: rf.posture_comparison(
+                    lambda p, r=t.sagittal, tb=tables, so=marks: rf.posture_comparison(
                         r, tb, so, p
                     ),
                 )
@@ -351,11 +359,9 @@ def qp(ctx: Context) -> str:
                     f"{s.name}_{tname}_qp_torques.png",
                     f"Joint torques per side; dotted red: the what-if's limits (knee at "
                     f"{fmt(100 * knee)} % of 160 N·m).",
-                    lambda p, tb=tables, i=t.invdyn, so=t.seat_off_s, lim=limits, kg=mass: (
-                        rf.torques(
-                            tb, i, so, p, joints=("hip", "knee", "ankle"), limits=lim, mass_kg=kg
-                        )  # fmt: skip
-                    ),
+                    lambda p, tb=tables, i=t.invdyn, so=marks, lim=limits, kg=mass: rf.torques(
+                        tb, i, so, p, joints=("hip", "knee", "ankle"), limits=lim, mass_kg=kg
+                    ),  # fmt: skip
                 )
             )
     return "".join(parts) if len(parts) > 1 else parts[0] + skip_html("no QP output")
@@ -374,6 +380,7 @@ def triple(ctx: Context) -> str:
             parts.append(ctx.status_line(o, "triple pendulum"))
             continue
         tables = {"triple pendulum": o.table}
+        marks = trial_marks(t, [o])
         one = ctx.chosen(s.name, tname, "one")
         if one is not None:
             tables["OSC approach one"] = one.table
@@ -382,16 +389,14 @@ def triple(ctx: Context) -> str:
                 f"{s.name}_{tname}_triple_angles.png",
                 "Clinical joint angles of the triple pendulum (and approach one) against the "
                 f"reference. {CLINICAL_NOTE}",
-                lambda p, r=t.sagittal, tb=tables, so=t.seat_off_s: rf.posture_comparison(
-                    r, tb, so, p
-                ),
+                lambda p, r=t.sagittal, tb=tables, so=marks: rf.posture_comparison(r, tb, so, p),
             )
         )
         parts.append(
             ctx.fig(
                 f"{s.name}_{tname}_triple_torques.png",
                 "Triple pendulum: joint torques per side and e2/e3.",
-                lambda p, m=o.table, i=t.invdyn, so=t.seat_off_s, kg=mass: rf.torques(
+                lambda p, m=o.table, i=t.invdyn, so=marks, kg=mass: rf.torques(
                     {"triple pendulum": m}, i, so, p, joints=("hip", "knee", "ankle"), mass_kg=kg
                 ),
             )
@@ -400,7 +405,7 @@ def triple(ctx: Context) -> str:
             ctx.fig(
                 f"{s.name}_{tname}_triple_head.png",
                 "Triple pendulum: head tracking.",
-                lambda p, m=o.table, so=t.seat_off_s: rf.head_tracking(m, so, p),
+                lambda p, m=o.table, so=marks: rf.head_tracking(m, so, p),
             )
         )
     return "".join(parts) if len(parts) > 1 else parts[0] + skip_html("no triple-pendulum output")
@@ -434,17 +439,19 @@ def baseline(ctx: Context) -> str:
             f"{fmt(r.get('compute_time_s'))} s.</p>"
         )
         model, ref, base = s.model, t.sagittal, o.table
+        marks = trial_marks(t, [o])
         parts.append(
             ctx.fig(
                 f"{s.name}_{tname}_baseline_curves.png",
                 "Control paths: reference (dashed), initial (dash-dot, when written by "
                 "the stage) "
                 "and optimised Bezier curves (thesis fig. 6.5, 6.8).",
-                lambda p, m=model, r=ref, b=base: rf.baseline_curves(
+                lambda p, m=model, r=ref, b=base, so=marks: rf.baseline_curves(
                     control_curves(m, b, variant="measured") or control_curves(m, r),
                     control_curves(m, b),
                     control_curves(m, b, variant="initial"),
                     p,
+                    so,
                 ),
             )
         )
@@ -454,7 +461,7 @@ def baseline(ctx: Context) -> str:
                 f"{s.name}_{tname}_baseline_angles.png",
                 "Clinical joint angles of the optimised motion against the measurement (thesis "
                 f"fig. 6.6 in clinical angles). {CLINICAL_NOTE}",
-                lambda p, r=ref, tb=tables, so=t.seat_off_s: rf.posture_comparison(r, tb, so, p),
+                lambda p, r=ref, tb=tables, so=marks: rf.posture_comparison(r, tb, so, p),
             )
         )
         sims = {"Bezier baseline": base}
@@ -467,7 +474,7 @@ def baseline(ctx: Context) -> str:
                 f"{s.name}_{tname}_baseline_torques.png",
                 "Joint torques per side: inverse dynamics of the measurement, OSC "
                 "approaches one and two and the Bezier baseline (thesis fig. 6.7).",
-                lambda p, tb=sims, i=t.invdyn, so=t.seat_off_s, kg=mass: rf.torques(
+                lambda p, tb=sims, i=t.invdyn, so=marks, kg=mass: rf.torques(
                     tb, i, so, p, joints=("hip", "knee", "ankle"), mass_kg=kg
                 ),
             )
