@@ -328,7 +328,8 @@ def test_opencap_window_is_the_selected_rise(tmp_path):
     # no force plate, no contact model: the window starts at the rise's seat-off (issue 29)
     bare = simulation_window(time_s=t, rises=rises, selected=k, t_end_s=7.0,
                              chair_force="none", hip_y_m=table["hip_y_m"].to_numpy())  # fmt: skip
-    assert bare.start_s == pytest.approx(r["seat_off_s"]) > w.start_s
+    assert bare.start_s == pytest.approx(r["seat_off_s"])
+    assert bare.start_s > w.start_s
     assert bare.end_s == w.end_s <= r["seat_on_s"]
     for j, other in enumerate(rises):
         if j != k:  # no other rise's motion inside the window
