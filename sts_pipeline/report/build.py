@@ -1,7 +1,10 @@
 """Build the report: collect the results tree, tabulate, write the page, figures and CSV.
 
 The directory is built in a staging directory beside ``out`` and renamed into place at
-the end, so an interrupted run leaves the previous report intact.
+the end, so an interrupted run leaves the previous report intact. A report of a workflow
+that finished also holds ``complete.json`` (``COMPLETE_NAME``); one built after the
+workflow stopped on a failed job (``partial``) does not, so the workflow's report rule,
+which declares that file, reruns next time (docs/report.md, "When a job fails").
 """
 
 from __future__ import annotations
@@ -14,6 +17,7 @@ from pathlib import Path
 import pandas as pd
 
 from sts_pipeline.errors import InputError
+from sts_pipeline.io.files import dumps_json, provenance
 from sts_pipeline.report.collect import Results, SkipRegistry, collect
 from sts_pipeline.report.context import Context
 from sts_pipeline.report.html import SECTIONS, FigurePlan, page
@@ -24,6 +28,9 @@ log = logging.getLogger(__name__)
 
 DEFAULT_TITLE = "Sit-to-stand: operational-space control vs. measurement"
 
+#: the file of a report whose workflow finished (absent from a ``partial`` report)
+COMPLETE_NAME = "complete.json"
+
 
 def build_report(
     *,
@@ -32,8 +39,11 @@ def build_report(
     title: str = DEFAULT_TITLE,
     skipped_files: Sequence[Path] = (),
     logs_dir: Path | None = None,
+    partial: bool = False,
 ) -> tuple[pd.DataFrame, dict[str, str]]:
-    """Read the results tree, write index.html, figures/ and summary.csv under ``out``.
+    """Read the results tree, write index.html, figures/ and summary.csv under ``out``, and
+    ``complete.json`` unless ``partial`` (the workflow stopped on a failed job: the page
+    says so and the report rule reruns on the next workflow run).
 
     Returns the summary table and the figures that failed (file name -> error).
     """
@@ -58,7 +68,7 @@ def build_report(
     (staging / "figures").mkdir(parents=True)
     try:
         plan = FigurePlan(staging)
-        ctx = Context(collected, summary, plan, tuple(skipped_files))
+        ctx = Context(collected, summary, plan, tuple(skipped_files), partial=partial)
         writers = section_bodies()
         bodies = {sid: writers[sid](ctx) for sid, _ in SECTIONS if sid != "provenance"}
         plan.run()
@@ -66,6 +76,9 @@ def build_report(
         text = plan.substitute(page(title, bodies, [s.name for s in collected.subjects]))
         (staging / "index.html").write_text(text, encoding="utf-8")
         summary.to_csv(staging / "summary.csv", index=False, na_rep="", float_format="%.9g")
+        if not partial:
+            done = {"complete": True, "provenance": provenance()}
+            (staging / COMPLETE_NAME).write_text(dumps_json(done))
         _replace(out, staging)
     finally:
         if staging.exists():

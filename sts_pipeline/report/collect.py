@@ -110,6 +110,22 @@ def skip_reason(data: Mapping[str, Any] | None) -> str | None:
 _LOG_ERROR = re.compile(r"^sts [\w-]+: (error|internal error|interrupted)(?:: (.*))?$")
 
 
+def log_error_line(path: Path) -> tuple[str, str | None] | None:
+    """The last CLI error line of a job log (``sts <stage>: error: <message>``) as (kind,
+    message), kind ``error``, ``internal error`` or ``interrupted``; None without one or
+    when the file cannot be read."""
+    try:
+        text = path.read_text(errors="replace")
+    except OSError:
+        return None
+    found = None
+    for line in text.splitlines():
+        m = _LOG_ERROR.match(line.strip())
+        if m:
+            found = (m.group(1), m.group(2))
+    return found
+
+
 @dataclass
 class Results:
     """The results tree (and the workflow's logs), read lazily with caches.
@@ -147,15 +163,9 @@ class Results:
         candidates += [self.logs / stage / subject / trial / "log"] if trial else []
         candidates += [self.logs / stage / f"{subject}.log"]
         for path in candidates:
-            if not path.is_file():
-                continue
-            found = None
-            for line in path.read_text(errors="replace").splitlines():
-                m = _LOG_ERROR.match(line.strip())
-                if m:
-                    found = f"{stage} {m.group(1)}: {m.group(2)}"
+            found = log_error_line(path)
             if found:
-                return f"{found} (log {path})"
+                return f"{stage} {found[0]}: {found[1]} (log {path})"
         return None
 
     def rel(self, path: Path) -> str:

@@ -25,12 +25,14 @@ class Context:
     summary : the summary.csv table (``summary.build_summary``)
     plan : figure jobs, run after the sections are written
     skipped_files : the --skipped files (shown with their hashes in the provenance)
+    partial : the page is built after the workflow stopped on a failed job (--partial)
     """
 
     collected: Collected
     summary: pd.DataFrame
     plan: FigurePlan
     skipped_files: Sequence[Path] = ()
+    partial: bool = False
 
     @property
     def results(self) -> Results:

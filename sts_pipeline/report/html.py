@@ -108,6 +108,7 @@ details{margin:6px 0} summary{cursor:pointer;color:#1f5fa8}
 
 SECTIONS = (
     ("glance", "At a glance"),
+    ("failed", "What failed"),
     ("data", "Subjects and data"),
     ("measurement", "Measurement"),
     ("contact", "Contact models"),

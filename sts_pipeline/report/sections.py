@@ -34,7 +34,7 @@ from sts_pipeline.report.summary import thesis_row_for
 
 
 def glance(ctx: Context) -> str:
-    from sts_pipeline.report import checks
+    from sts_pipeline.report import checks, failures
     from sts_pipeline.report import figures as rf
 
     parts = [
@@ -45,7 +45,7 @@ def glance(ctx: Context) -> str:
         "implausible run is never credited. Angles are clinical joint angles (ankle, knee, hip, "
         "flexion positive); the thesis's 2 deg is of its link angles φ_i, shown beside.</p>"
     ]
-    items = []
+    items = failures.glance_items(ctx)  # first: a failed job costs rows further down
     ok = sort_by_verdict(ctx.summary[ctx.summary["status"] == "ok"])
     for row in ok.to_dict("records"):
         ref = thesis_row_for(row)
@@ -771,11 +771,12 @@ def provenance(ctx: Context) -> str:
 
 def section_bodies() -> dict[str, Callable[[Context], str]]:
     """Section id (``html.SECTIONS``) -> the function writing its body."""
-    from sts_pipeline.report import cohort, prediction, whatif
+    from sts_pipeline.report import cohort, failures, prediction, whatif
     from sts_pipeline.report import run_sections as runs
 
     return {
         "glance": glance,
+        "failed": failures.section,
         "data": data,
         "measurement": measurement,
         "contact": contact,

@@ -19,7 +19,10 @@ a ``"reason"`` in its JSON, or listed in a --skipped file (JSON or YAML: a list 
 {stage, subject, [trial], [run], reason}) appears as "skipped: <reason>"; a job log
 (--logs) whose output JSON is absent and that ends in the CLI's error line appears
 as "failed: <that line>"; an absent upstream output as "output not found: <path>".
-The page also tabulates, per subject and trial, which stages ran and why not. Only
+The page also tabulates, per subject and trial, which stages ran and why not, and lists
+every failed job and failed run with its one-line reason ("What failed"). Without
+--partial it also writes complete.json; --partial (the workflow's onerror handler: a job
+failed) marks the page as built from what exists and writes no complete.json. Only
 an unusable --results directory or an unreadable skip file is an error (exit 2).
 See docs/report.md.
 """
@@ -42,11 +45,12 @@ class ReportSettings:
     title: str
     skipped: tuple[Path, ...]
     logs: Path
+    partial: bool
 
     @classmethod
     def from_args(cls, args: argparse.Namespace) -> ReportSettings:
         out = args.out if args.out is not None else args.results / "report"
-        return cls(args.results, out, args.title, tuple(args.skipped), args.logs)
+        return cls(args.results, out, args.title, tuple(args.skipped), args.logs, args.partial)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -77,6 +81,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "failed job whose output is absent becomes a failed run (default: logs; ignored if "
         "absent)",
     )
+    parser.add_argument(
+        "--partial",
+        action="store_true",
+        help="the workflow stopped on a failed job (its onerror handler): say so on the page "
+        "and write no complete.json, so the report rule reruns next time",
+    )
 
 
 def run(args: argparse.Namespace) -> None:
@@ -87,4 +97,5 @@ def run(args: argparse.Namespace) -> None:
         title=settings.title,
         skipped_files=settings.skipped,
         logs_dir=settings.logs,
+        partial=settings.partial,
     )
