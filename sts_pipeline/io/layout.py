@@ -13,6 +13,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 EVENTS_SUFFIX = ".events.json"
+#: The file of a report whose workflow finished; a report built after a failed job (``sts
+#: report --partial``) has none, so the report rule, which declares it, reruns.
+REPORT_COMPLETE = "complete.json"
 #: Per-trial files under ``opensim/{subject}/``: kind -> name after the trial name.
 OPENSIM_TRIAL_FILES = {
     "coordinates": ".mot",
@@ -145,6 +148,10 @@ class ResultsLayout:
 
     def report_dir(self) -> Path:
         return self.root / "report"
+
+    def report_complete(self) -> Path:
+        """``report/complete.json``: present only when the workflow finished."""
+        return self.report_dir() / REPORT_COMPLETE
 
     def logs(self) -> Path:
         return self.root / "logs"

@@ -2,7 +2,7 @@
 
 The directory is built in a staging directory beside ``out`` and renamed into place at
 the end, so an interrupted run leaves the previous report intact. A report of a workflow
-that finished also holds ``complete.json`` (``COMPLETE_NAME``); one built after the
+that finished also holds ``complete.json`` (``io.layout.REPORT_COMPLETE``); one built after the
 workflow stopped on a failed job (``partial``) does not, so the workflow's report rule,
 which declares that file, reruns next time (docs/report.md, "When a job fails").
 """
@@ -18,6 +18,7 @@ import pandas as pd
 
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.files import dumps_json, provenance
+from sts_pipeline.io.layout import REPORT_COMPLETE
 from sts_pipeline.report.collect import Results, SkipRegistry, collect
 from sts_pipeline.report.context import Context
 from sts_pipeline.report.html import SECTIONS, FigurePlan, page
@@ -27,9 +28,6 @@ from sts_pipeline.report.summary import build_summary
 log = logging.getLogger(__name__)
 
 DEFAULT_TITLE = "Sit-to-stand: operational-space control vs. measurement"
-
-#: the file of a report whose workflow finished (absent from a ``partial`` report)
-COMPLETE_NAME = "complete.json"
 
 
 def build_report(
@@ -78,7 +76,7 @@ def build_report(
         summary.to_csv(staging / "summary.csv", index=False, na_rep="", float_format="%.9g")
         if not partial:
             done = {"complete": True, "provenance": provenance()}
-            (staging / COMPLETE_NAME).write_text(dumps_json(done))
+            (staging / REPORT_COMPLETE).write_text(dumps_json(done))
         _replace(out, staging)
     finally:
         if staging.exists():

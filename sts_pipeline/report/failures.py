@@ -120,7 +120,7 @@ def glance_items(ctx: Context) -> list[str]:
     text = f"{len(found)} job(s) or run(s) failed ({stages})" if found else "no failure found"
     if ctx.partial:
         text += "; the workflow stopped on a failure, this page shows what exists"
-    return [f'<li class="failed"><b>What failed</b>: {esc(text)}: '
+    return [f'<li class="warn"><b>What failed</b>: {esc(text)}: '
             f'<a href="#failed">the list and their reasons</a>.</li>']  # fmt: skip
 
 

@@ -16,6 +16,9 @@ Example, after `truncate -s 3000 results/ci/invdyn/ci/trial02.parquet`:
     rebuild with:
     snakemake --cores 2 --configfile config/ci.yaml --forcerun results/ci/invdyn/...
 
+After a run in which a job failed, the report's ``complete.json`` is missing too, and one
+line points at the report's "What failed" section, which gives each failed job's reason.
+
 Exit code 0 when every expected output is present, readable and up to date, 3 when
 something needs rebuilding (the command is printed), 2 when the workflow cannot be planned
 (a bad config: Snakemake's own message, one line).
@@ -36,6 +39,7 @@ from pathlib import Path
 
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.files import settle
+from sts_pipeline.io.layout import REPORT_COMPLETE
 
 log = logging.getLogger(__name__)
 
@@ -110,6 +114,20 @@ def problems(rows: list[dict[str, str]], folder: Path) -> list[Problem]:
         elif (why := unreadable(folder / path)) is not None:
             found.append(Problem(path, f"unreadable ({why})", rule))
     return found
+
+
+def failed_run_note(found: list[Problem], folder: Path) -> str | None:
+    """The line pointing at the report's "What failed" when the report was built after a
+    failed job: its ``complete.json`` missing beside an ``index.html`` (docs/report.md)."""
+    for p in found:
+        report = Path(p.path).parent / "index.html"
+        if (
+            Path(p.path).name == REPORT_COMPLETE
+            and p.what == "missing"
+            and ((folder / report).is_file())
+        ):
+            return f"a job failed: {report} lists what failed and why ('What failed')"
+    return None
 
 
 def rebuild_command(found: list[Problem], configfile: str | None, cores: int) -> str:
@@ -201,6 +219,8 @@ def run(args: argparse.Namespace) -> int:
         return 0
     for p in found:
         print(f"{p.path}: {p.what} (rule {p.rule})")
+    if (note := failed_run_note(found, folder)) is not None:
+        print(note)
     print(f"{len(found)} of {len(rows)} expected outputs need rebuilding; rebuild with:")
     print(rebuild_command(found, args.configfile, args.cores))
     return EXIT_NEEDS_REBUILD

@@ -7,7 +7,7 @@ validation exits 2). In both the workflow exits non-zero and its onerror handler
 the report of everything that exists, with a "What failed" row carrying the job's
 error line and log path. Once the trial is fixed, the next run recomputes it and the
 report (a report built after a failure holds no complete.json, which the report rule
-declares).
+declares); before that, ``sts check`` names the missing outputs and points at the report.
 """
 
 from __future__ import annotations
@@ -84,7 +84,7 @@ def _failed_rows(html: str) -> list[str]:
 
 
 @pytest.mark.slow
-def test_a_corrupt_trial_is_listed_and_every_other_run_shown_then_recomputed(tmp_path):
+def test_a_corrupt_trial_is_listed_and_every_other_run_shown_then_recomputed(tmp_path, capsys):
     start = time.perf_counter()
     _synth(tmp_path / "raw" / "ci", trials=2)
     good = (tmp_path / "raw" / "ci" / "trial02.c3d").read_bytes()
@@ -110,6 +110,16 @@ def test_a_corrupt_trial_is_listed_and_every_other_run_shown_then_recomputed(tmp
     runs = summary[summary["status"] != "reference"]
     assert runs[["trial", "status"]].values.tolist() == [["trial01", "ok"]]
     assert [sid for sid, _ in SECTIONS].index("failed") == 1  # right after the glance
+    # sts check (it runs the Snakefile of its folder) names the missing outputs, the failed
+    # job's among them, and points at the report
+    for name in ("Snakefile", "workflow", "profiles"):
+        (tmp_path / name).symlink_to(REPO / name)
+    code = sts_main(["-q", "check", "--directory", str(tmp_path), "--configfile", "config.yaml"])
+    out = capsys.readouterr().out
+    assert code == 3
+    assert "results/t/ingest/ci/trial02/meta.json: missing (rule ingest)" in out
+    assert "results/t/report/complete.json: missing (rule report)" in out
+    assert "a job failed: results/t/report/index.html lists what failed" in out
     first = time.perf_counter()
 
     # the input fixed: the rerun recomputes trial02 and the report, which then is complete

@@ -25,7 +25,7 @@ rule report:
             caption="../report/summary.rst",
             category="Report",
         ),
-        complete=path(LAYOUT.report_dir() / "complete.json"),
+        complete=path(LAYOUT.report_complete()),
     log:
         log_path("report.log"),
     conda:
