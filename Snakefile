@@ -31,8 +31,11 @@ include: "workflow/rules/opensim.smk"
 include: "workflow/rules/report.smk"
 
 
+# report/complete.json: only a report of a finished workflow has it, so after a failed job
+# (the report of what exists, workflow/rules/report.smk) the next run retries that job.
 rule all:
     input:
         f"{RESULTS}/report/index.html",
+        path(LAYOUT.report_complete()),
         all_opensim,
         all_moco,

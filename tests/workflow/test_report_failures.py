@@ -120,6 +120,11 @@ def test_a_corrupt_trial_is_listed_and_every_other_run_shown_then_recomputed(tmp
     assert "results/t/ingest/ci/trial02/meta.json: missing (rule ingest)" in out
     assert "results/t/report/complete.json: missing (rule report)" in out
     assert "a job failed: results/t/report/index.html lists what failed" in out
+    # a rerun with nothing fixed retries the failed job (and fails again), not "nothing to do"
+    dry = _snakemake(tmp_path, "-n")
+    assert dry.returncode == 0 and "Nothing to be done" not in dry.stdout + dry.stderr
+    planned = dry.stdout + dry.stderr
+    assert "ingest/ci/trial02/meta.json" in planned and "report/complete.json" in planned
     first = time.perf_counter()
 
     # the input fixed: the rerun recomputes trial02 and the report, which then is complete

@@ -5,6 +5,7 @@ import os
 import types
 import re
 import shlex
+import sys
 
 from snakemake.exceptions import WorkflowError
 
@@ -586,3 +587,37 @@ def all_predictions(wildcards=None):
     if PREDICT.get("validate", True):
         files.append(path(LAYOUT.validation()))
     return files
+
+
+# ---------------------------------------------------------------- report (issue 29)
+REPORT_OPTIONS = (
+    f"--results {shlex.quote(RESULTS)} --out {shlex.quote(path(LAYOUT.report_dir()))} "
+    f"--logs {shlex.quote(LOGS)}"
+)
+
+
+def report_after_failure():
+    """After a failed job (with the profile's keep-going: once every other job is done),
+    the report of everything that exists, listing what failed (`sts report --partial`,
+    docs/report.md "When a job fails"). Snakemake still exits non-zero. Not after an
+    interruption (Ctrl-C: the scheduler's set of failed jobs is empty)."""
+    failed = getattr(getattr(workflow, "scheduler", None), "failed", None)
+    if failed is not None and not failed:
+        print(
+            "the workflow stopped without a failed job: no report built",
+            file=sys.stderr,
+        )
+        return
+    report_log = log_path("report.log")
+    try:
+        shell(f"sts report {REPORT_OPTIONS} --partial > {shlex.quote(report_log)} 2>&1")
+    except Exception:  # the report itself failed: its log says why
+        print(
+            f"the report of what exists failed too: see {report_log}", file=sys.stderr
+        )
+        return
+    html = LAYOUT.report_dir() / "index.html"
+    print(
+        f"a job failed; report of what exists: {html} (see its 'What failed')",
+        file=sys.stderr,
+    )
