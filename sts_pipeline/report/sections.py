@@ -36,7 +36,7 @@ from sts_pipeline.report.units import CLINICAL_NOTE, PER_KG_NOTE, model_mass_kg
 
 
 def glance(ctx: Context) -> str:
-    from sts_pipeline.report import checks
+    from sts_pipeline.report import checks, failures
     from sts_pipeline.report import figures as rf
 
     parts = [
@@ -47,7 +47,7 @@ def glance(ctx: Context) -> str:
         "implausible run is never credited. Angles are clinical joint angles (ankle, knee, hip, "
         "flexion positive); the thesis's 2 deg is of its link angles φ_i, shown beside.</p>"
     ]
-    items = []
+    items = failures.glance_items(ctx)  # first: a failed job costs rows further down
     ok = sort_by_verdict(ctx.summary[ctx.summary["status"] == "ok"])
     for row in ok.to_dict("records"):
         ref = thesis_row_for(row)
@@ -776,11 +776,12 @@ def provenance(ctx: Context) -> str:
 
 def section_bodies() -> dict[str, Callable[[Context], str]]:
     """Section id (``html.SECTIONS``) -> the function writing its body."""
-    from sts_pipeline.report import cohort, opensim_section, prediction, whatif
+    from sts_pipeline.report import cohort, failures, opensim_section, prediction, whatif
     from sts_pipeline.report import run_sections as runs
 
     return {
         "glance": glance,
+        "failed": failures.section,
         "data": data,
         "measurement": measurement,
         "contact": contact,

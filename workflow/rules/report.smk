@@ -1,4 +1,6 @@
 # The report reads the results tree only (no config): its inputs are every output it shows.
+# complete.json is written only by a report of a workflow that finished, so a report built
+# by the onerror handler below (after a failed job) is rebuilt by the next run.
 rule report:
     input:
         report_inputs,
@@ -15,14 +17,16 @@ rule report:
             caption="../report/summary.rst",
             category="Report",
         ),
+        complete=path(LAYOUT.report_complete()),
     log:
         log_path("report.log"),
     conda:
         "../envs/sts.yaml"
     params:
-        results=results_root,
-        out=output_folder,
-        logs=LOGS,
+        options=REPORT_OPTIONS,
     shell:
-        "sts report --results {params.results:q} --out {params.out:q} --logs {params.logs:q} "
-        "> {log:q} 2>&1"
+        "sts report {params.options} > {log:q} 2>&1"
+
+
+onerror:
+    report_after_failure()
