@@ -104,23 +104,28 @@ def joint_angle_errors(q: np.ndarray, q_ref: np.ndarray) -> dict:
     Returns
     -------
     dict with ``joint_angle_err_max_rad`` and ``joint_angle_err_rms_rad`` (dicts per
-    joint: ankle, knee, hip), and ``joint_angle_min_rad`` / ``joint_angle_max_rad`` of the
-    run (knee and hip only: the ankle's zero depends on the foot geometry)
+    joint: ankle, knee, hip), ``joint_angle_min_rad`` / ``joint_angle_max_rad`` of the
+    run and ``joint_angle_min_rad_reference`` of the reference (knee and hip only: the
+    ankle's zero depends on the foot geometry; the verdict judges the run's least flexion
+    against the reference's, ``sts_pipeline.verdict``)
     """
     a, a_ref = joint_angles(q), joint_angles(q_ref)
     mx, rm = error_stats(a - a_ref, JOINT_ANGLE_NAMES)
-    ext = {}
-    for stat, fn in (("min", np.nanmin), ("max", np.nanmax)):
-        ext[stat] = {
-            n: (float(fn(a[:, i])) if np.isfinite(a[:, i]).any() else None)
-            for i, n in enumerate(JOINT_ANGLE_NAMES)
-            if n != "ankle"
-        }
     return {
         "joint_angle_err_max_rad": mx,
         "joint_angle_err_rms_rad": rm,
-        "joint_angle_min_rad": ext["min"],
-        "joint_angle_max_rad": ext["max"],
+        "joint_angle_min_rad": _knee_hip(a, np.nanmin),
+        "joint_angle_max_rad": _knee_hip(a, np.nanmax),
+        "joint_angle_min_rad_reference": _knee_hip(a_ref, np.nanmin),
+    }
+
+
+def _knee_hip(a: np.ndarray, fn) -> dict:
+    """``fn`` (nanmin / nanmax) of the knee and hip columns of joint angles ``a`` (n, 3)."""
+    return {
+        n: (float(fn(a[:, i])) if np.isfinite(a[:, i]).any() else None)
+        for i, n in enumerate(JOINT_ANGLE_NAMES)
+        if n != "ankle"
     }
 
 
@@ -221,6 +226,18 @@ def torque_errors(
     return error_stats(ours - tau_ref[keep], JOINT_NAMES)
 
 
+def reference_peaks(time_s: np.ndarray, ref: tuple[np.ndarray, np.ndarray]) -> dict:
+    """Largest per-side torque magnitude of each joint of a reference (time_s (k,), tau
+    (k, 4)) over the reference samples inside the run's clock ``time_s`` [N m]; None for a
+    joint without a finite sample there (the verdict's reference torques)."""
+    t_ref, tau_ref = ref
+    keep = (t_ref >= time_s[0]) & (t_ref <= time_s[-1])
+    return {
+        name: _none_if_nan(max_abs(np.asarray(tau_ref, dtype=float)[keep, j]))
+        for j, name in enumerate(JOINT_NAMES)
+    }
+
+
 def torque_summary(time_s: np.ndarray, tau: np.ndarray) -> dict:
     """Peak (signed value at the largest magnitude) and standing (mean over the last
     ``STANDING_WINDOW_S``) per-side torque of each joint [N m]."""
@@ -248,11 +265,13 @@ def reference_torque_errors(
     e3_skip_reason: str | None,
 ) -> dict:
     """e2 (against inverse dynamics with the modelled chair force) and e3 (with the
-    measured one) per joint, with their provenance notes, plus the torque summary."""
+    measured one) per joint, with their provenance notes, plus the torque summary and the
+    modelled-force reference's own peaks (``peak_tau_Nm_per_side_reference``)."""
     m: dict = {}
     if tau_model_ref is not None:
         m["e2_max_Nm_per_side"], m["e2_rms_Nm_per_side"] = torque_errors(time_s, tau, tau_model_ref)
         m["e2_source"] = e2_source
+        m["peak_tau_Nm_per_side_reference"] = reference_peaks(time_s, tau_model_ref)
     if tau_measured_ref is not None:
         m["e3_max_Nm_per_side"], m["e3_rms_Nm_per_side"] = torque_errors(
             time_s, tau, tau_measured_ref

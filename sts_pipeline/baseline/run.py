@@ -32,11 +32,11 @@ from sts_pipeline.dynamics.invdyn import modelled_force_torques
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.layout import events_path
 from sts_pipeline.methods import baseline_method
-from sts_pipeline.metrics import link_errors, reference_torque_errors
+from sts_pipeline.metrics import head_errors, link_errors, reference_torque_errors
 from sts_pipeline.model.joints import JOINT_NAMES
 from sts_pipeline.model.leg import leg_inverse_kinematics_numerical
 from sts_pipeline.signal import KINEMATICS_LOWPASS_HZ, smooth_trial
-from sts_pipeline.verdict import Verdict, VerdictLimits, ground_metrics, judge
+from sts_pipeline.verdict import Judgement, VerdictLimits, ground_metrics, judge
 
 log = logging.getLogger(__name__)
 
@@ -241,12 +241,14 @@ def plausibility(
     *,
     reference: TrialReference,
     contact: Any | None,
-) -> tuple[GroundReaction, Verdict]:
+) -> tuple[GroundReaction, Judgement]:
     """The floor reaction the optimised motion implies and the run's verdict.
 
     Adds the ground-reaction verdict inputs (``verdict.ground_metrics``: the foot's support,
     the COP's range and its fraction off the foot, for the run and for the measured motion
-    with the same chair-force law) to ``metric`` and judges it
+    with the same chair-force law) and the head errors (``metrics.head_errors``: the model's
+    head of the run's angles against the model's head of the measured angles, the report's
+    recomputation) to ``metric`` and judges it
     (``verdict.judge``; a baseline that stopped early is judged on the motion it has).
     """
     F = np.column_stack([result.F_bx, result.F_by])
@@ -264,6 +266,8 @@ def plausibility(
             ground, model=model, phi1_rad=result.phi1_rad, limits=limits, reference=ref_ground
         )
     )
+    # the baseline has no desired head: the model's head of the measured angles is its path
+    metric.update(head_errors(model.head_pose(result.q), model.head_pose(reference.phi)))
     return ground, judge(metric, limits=limits, body_mass_kg=model.total_mass_kg)
 
 

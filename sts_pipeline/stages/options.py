@@ -119,6 +119,10 @@ _VERDICT = {
     "verdict_heel_behind_ankle_m": Range(0, 0.3, "heel behind the ankle [m]"),
     "verdict_toes_ahead_m": Range(0, 0.3, "toes ahead of the toe joint [m]"),
     "verdict_head_drift_max_m": Range(0, 2, "head position error [m]", lo_open=True),
+    "verdict_angle_margin_rad": Range(0, 0.8, "joint-angle margin [rad]: within 45 deg"),
+    "verdict_torque_margin_fraction": Range(0, 10, "a fraction of the reference's peak"),
+    "verdict_joint_angle_rms_max_rad": Range(0, 3.2, "joint-angle RMS [rad]", lo_open=True),
+    "verdict_joint_angle_err_max_rad": Range(0, 3.2, "joint-angle error [rad]", lo_open=True),
 }
 
 RANGES: dict[str, dict[str, Range]] = {
@@ -333,11 +337,11 @@ def check_outputs(stage: str, args: argparse.Namespace) -> None:
 
 
 def add_verdict_arguments(parser: argparse.ArgumentParser) -> None:
-    """The plausibility limits of ``sts_pipeline.verdict`` as options (config ``verdict:``)."""
+    """The limits of both verdicts of ``sts_pipeline.verdict`` as options (config ``verdict:``)."""
     from sts_pipeline.verdict import VerdictLimits
 
     d = VerdictLimits()
-    g = parser.add_argument_group("plausibility verdict (docs/report.md, 'Verdicts')")
+    g = parser.add_argument_group("verdicts: possible, reproduces (docs/report.md, 'Verdicts')")
     for name, unit, what in (
         ("knee_min_rad", "rad", "knee flexion below this is hyperextension"),
         ("hip_min_rad", "rad", "hip flexion below this is extension beyond the normal range"),
@@ -355,8 +359,17 @@ def add_verdict_arguments(parser: argparse.ArgumentParser) -> None:
         ),
         ("heel_behind_ankle_m", "m", "the heel's distance behind the ankle (back of the support)"),
         ("toes_ahead_m", "m", "the toes' reach ahead of the toe joint (front of the support)"),
-        ("head_drift_max_m", "m", "largest head position error"),
-    ):
+        ("angle_margin_rad", "rad", "where the reference itself passes the knee or hip limit, "
+         "the limit is the reference's least flexion minus this"),
+        ("torque_margin_fraction", "1", "where the reference itself needs more than the torque "
+         "bound, the bound is its peak times 1 + this"),
+        ("joint_angle_rms_max_rad", "rad", "largest joint-angle RMS error of a run that "
+         "reproduces the rise"),
+        ("joint_angle_err_max_rad", "rad", "largest worst-instant joint-angle error of a run "
+         "that reproduces the rise"),
+        ("head_drift_max_m", "m", "largest head position error of a run that reproduces the "
+         "rise"),
+    ):  # fmt: skip
         g.add_argument(
             "--verdict-" + name.replace("_", "-"),
             dest="verdict_" + name,
@@ -375,9 +388,11 @@ def verdict_limits(args: argparse.Namespace):
 
     check_options(
         args,
-        positive=("verdict_torque_max_Nm_per_kg", "verdict_head_drift_max_m"),
+        positive=("verdict_torque_max_Nm_per_kg", "verdict_head_drift_max_m",
+                  "verdict_joint_angle_rms_max_rad", "verdict_joint_angle_err_max_rad"),
         non_negative=("verdict_heel_behind_ankle_m", "verdict_toes_ahead_m",
-                      "verdict_cop_outside_max_fraction", "verdict_cop_min_load_bw"),
+                      "verdict_cop_outside_max_fraction", "verdict_cop_min_load_bw",
+                      "verdict_angle_margin_rad", "verdict_torque_margin_fraction"),
     )  # fmt: skip
     for name in ("cop_outside_max_fraction", "cop_min_load_bw"):
         value = getattr(args, "verdict_" + name)

@@ -225,9 +225,7 @@ def run(args: argparse.Namespace) -> None:
         if strength_given:
             extra = strength_reasons(metrics.get("peak_tau_Nm_per_side") or {}, ref.strengths)
     verdict = judge(metrics, limits=limits, body_mass_kg=ref.model.total_mass_kg,
-                    failure=failure)  # fmt: skip
-    reasons = list(verdict.reasons) + extra
-    state = verdict.verdict if verdict.verdict == "failed" or not reasons else "implausible"
+                    failure=failure).with_impossible(extra)  # fmt: skip
     notes = []
     if ref.shortfall_max_m > SHORTFALL_NOTE_M:
         notes.append(f"the template's head path was {1000 * ref.shortfall_max_m:.0f} mm out of "
@@ -242,7 +240,7 @@ def run(args: argparse.Namespace) -> None:
         "message": tr.message if failure is None else failure,
         "approach": args.approach, "posture": args.posture, "controller": method.variant,
         "method": method.to_json_dict(), "metrics": metrics,
-        "verdict": state, "verdict_reasons": reasons, "verdict_limits": limits.to_json_dict(),
+        **verdict.to_json_dict(), "verdict_limits": limits.to_json_dict(),
         "wall_time_s": None if tr is None else tr.wall_time_s,
         "wall_time_total_s": None if result is None else result.wall_time_s,
         "nfev": None if tr is None else tr.nfev, "n_steps": None if tr is None else tr.n_steps,
@@ -275,4 +273,5 @@ def run(args: argparse.Namespace) -> None:
     with AtomicGroup() as group:
         table.to_parquet(group.path(out), index=False)
         group.path(summary_path(out)).write_text(dumps_json(summary))
-    log.info("wrote %s: %s%s", out, state, "" if not reasons else " (" + "; ".join(reasons) + ")")
+    log.info("wrote %s: %s%s", out, verdict.verdict,
+             "".join(f"; {r}" for r in verdict.reasons))  # fmt: skip

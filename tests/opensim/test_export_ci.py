@@ -198,15 +198,19 @@ def test_moco_tracks_the_rise_in_simulate_contract(ci_trial, tmp_path):
     window = tmp_path / "window.json"
     window.write_text(json.dumps({"t_start_s": 1.6, "t_end_s": 2.6}))
     out = tmp_path / "moco.json"
-    strict = ("--verdict-torque-max-Nm-per-kg", 0.5)  # below any rise's knee torque
+    # a worst joint-angle error bound no tracking meets (a torque bound below the rise's
+    # would widen to the measured motion's own peak: a run is not blamed for the rise)
+    strict = ("--verdict-joint-angle-err-max-rad", 1e-6)
     assert _moco(ci_trial, out, window, "--mesh-interval-s", 0.05, *strict) == 0
     res = json.loads(out.read_text())
     assert res["success"] is True and res["status"] == 0
     # judged as sts simulate judges: the same function, the given limits, the same reasons
     limits = VerdictLimits(**res["verdict_limits"])
-    assert limits.torque_max_Nm_per_kg == 0.5
-    assert res["verdict"] == "implausible"
-    assert any("knee torque" in r and "limit 0.5 N m/kg" in r for r in res["verdict_reasons"])
+    assert limits.joint_angle_err_max_rad == 1e-6
+    assert (res["verdict"], res["verdict_possible"], res["verdict_reproduces"]) == (
+        "implausible", "possible", "deviates",
+    )  # fmt: skip
+    assert any("angle error up to" in r for r in res["verdict_reproduces_reasons"])
     again = judge(res["metrics"], limits=limits, body_mass_kg=48.0)
     assert list(again.reasons) == res["verdict_reasons"]
     assert res["metrics"]["feet_cop_outside_fraction"] is not None  # the COP was judged

@@ -470,9 +470,12 @@ properties:
     additionalProperties: false
     default: {}
     description: >-
-      Plausibility limits of the verdict every simulate and baseline run carries
-      (plausible / implausible / failed, with reasons); defaults and sources in
-      docs/report.md, "Verdicts". Passed to sts simulate and sts baseline as --verdict-* options.
+      Limits of the two verdicts every simulate, baseline, predict and moco run carries:
+      possible (joint limits, torque per kg, COP; each relative to the reference motion
+      where that motion itself passes it) and reproduces the rise (joint-angle RMS and
+      worst error, head path error, stood up), with reasons; a run is plausible (green)
+      only when both hold. Defaults and sources in docs/report.md, "Verdicts". Passed to
+      the stages as --verdict-* options.
     properties:
       knee_min_rad: {type: number, minimum: -1.6, maximum: 1.6, default: -0.0872665, description: "Knee flexion (phi3 - phi2) below this is hyperextension beyond normal [rad] (default -5 deg)."}
       hip_min_rad: {type: number, minimum: -1.6, maximum: 1.6, default: -0.3490659, description: "Hip flexion (phi3 - phi4, thigh to the hip-head line) below this is extension beyond the normal range [rad] (default -20 deg)."}
@@ -481,5 +484,9 @@ properties:
       cop_min_load_bw: {type: number, minimum: 0, maximum: 1, default: 0.25, description: "A sample is loaded (its COP judged) when the feet carry this fraction of body weight [1]."}
       heel_behind_ankle_m: {type: number, minimum: 0, maximum: 0.3, default: 0.05, description: "The heel's distance behind the ankle: the back of the foot support [m]."}
       toes_ahead_m: {type: number, minimum: 0, maximum: 0.3, default: 0.05, description: "The toes' reach ahead of the toe joint: the front of the foot support [m]."}
-      head_drift_max_m: {type: number, exclusiveMinimum: 0, maximum: 2, default: 0.15, description: "Largest head position error of a plausible run [m] (the thesis accepts 9 cm of x deviation for approach two)."}
+      angle_margin_rad: {type: number, minimum: 0, maximum: 0.8, default: 0.0872665, description: "Possible: where the reference's own least knee or hip flexion is below its limit, the limit is that least flexion minus this margin [rad] (default 5 deg: the trial-to-trial error of sagittal joint angles, McGinley et al. 2009)."}
+      torque_margin_fraction: {type: number, minimum: 0, maximum: 10, default: 0.1, description: "Possible: where the reference motion's own peak torque of a joint (inverse dynamics, same model and chair-force law) is beyond the bound per kg, the bound is that peak times 1 + this [1]."}
+      joint_angle_rms_max_rad: {type: number, exclusiveMinimum: 0, maximum: 3.2, default: 0.0872665, description: "Reproduces: largest joint-angle RMS error (ankle, knee, hip) [rad] (default 5 deg: McGinley et al. 2009, errors above 5 deg are of concern)."}
+      joint_angle_err_max_rad: {type: number, exclusiveMinimum: 0, maximum: 3.2, default: 0.1745329, description: "Reproduces: largest worst-instant joint-angle error [rad] (default 10 deg, docs/report.md)."}
+      head_drift_max_m: {type: number, exclusiveMinimum: 0, maximum: 2, default: 0.15, description: "Reproduces: largest head position error [m] (the thesis accepts 9 cm of x deviation for approach two)."}
 required: [subjects]
