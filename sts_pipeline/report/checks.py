@@ -25,6 +25,7 @@ import numpy as np
 import pandas as pd
 
 from sts_pipeline.model.joints import JOINT_NAMES
+from sts_pipeline.report import verdicts
 from sts_pipeline.report.context import Context
 from sts_pipeline.report.html import esc, fmt, table
 
@@ -129,11 +130,9 @@ def moco_items(ctx: Context) -> list[str]:
             if t_osc and np.isfinite(t_osc) and t_osc > 0
             else ""
         )
-        verdict = str(row.get("verdict") or "not judged")
-        reasons = str(row.get("verdict_reasons") or "")
+        verdict = verdicts.glance_text(row) if row.get("verdict") else "not judged"
         items.append(
             f"<li><b>{esc(o.method.label)}</b> {where}: {esc(verdict)}"
-            + (f" ({esc(reasons)})" if reasons else "")
             + f", max joint-angle error {fmt(deg * row.get('joint_angle_err_max_rad', math.nan))}"
             f" deg, head error max {fmt(1e3 * row.get('head_pos_err_max_m', math.nan))} mm, "
             f"compute time {fmt(t_moco)} s{ratio}</li>"

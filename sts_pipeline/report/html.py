@@ -94,8 +94,9 @@ th{background:#eef2f7;text-align:center;font-size:12px;font-weight:600}
 td.l:first-child{min-width:200px} td.l,th.l{text-align:left}
 tr.ref td{background:#f4f1fa;font-style:italic} tr.na td{color:#777}
 td.good{background:#e3f4e6} td.bad{background:#fbe3e1}
-td.plausible{background:#e3f4e6} td.implausible{background:#fbe3e1;font-weight:600}
-td.failed{background:#eee;font-weight:600} tr.implausible td,tr.failed td{color:#555}
+td.plausible{background:#e3f4e6} td.implausible{background:#fbe3e1}
+td.failed{background:#eee} ul.why{font-size:.85em} tr.implausible td,tr.failed td{color:#555}
+td.plausible.l,td.implausible.l,td.failed.l{min-width:240px}
 figure{margin:12px 0;display:inline-block;max-width:100%} figure img{max-width:100%;height:auto;
  border:1px solid #e3e7ee} figcaption{font-size:13px;color:#4a5568;max-width:1100px}
 .skip{color:#9a4b00;background:#fff4e5;border-left:4px solid #f0a030;padding:5px 10px;margin:6px 0}
@@ -267,14 +268,11 @@ def display_cells(row: Mapping[str, Any], *, judge: bool) -> list[Any]:
     return cells
 
 
-def verdict_cell(row: Mapping[str, Any]) -> Any:
-    """The verdict and its reasons (summary.csv ``verdict``, ``verdict_reasons``)."""
-    verdict = cell_text(row.get("verdict"))
-    if not verdict:
-        return "–" if row.get("status") != "reference" else ""
-    reasons = cell_text(row.get("verdict_reasons"))
-    text = esc(verdict) + (f'<br><span class="muted">{esc(reasons)}</span>' if reasons else "")
-    return (text, f"{verdict} l")
+def verdict_cell(row: Mapping[str, Any], note: int | None = None, prefix: str = "") -> Any:
+    """The verdicts, short, with footnote ``note`` (``sts_pipeline.report.verdicts.cell``)."""
+    from sts_pipeline.report import verdicts
+
+    return verdicts.cell(row, note, prefix)
 
 
 def sort_by_verdict(summary: pd.DataFrame) -> pd.DataFrame:
@@ -299,9 +297,13 @@ def sort_by_verdict(summary: pd.DataFrame) -> pd.DataFrame:
 
 
 def comparison_table_html(summary: pd.DataFrame, *, compact: bool = False) -> str:
-    """The comparison table; ``compact`` folds the runs without result into one row per trial."""
+    """The comparison table; ``compact`` folds the runs without result into one row per trial.
+    Verdict cells are short; their reasons in full are a footnote list under the table."""
+    from sts_pipeline.report import verdicts
+
     headers = ["method / variant", "subject / trial", "verdict", *(d[0] for d in DISPLAY)]
-    rows, classes = [], []
+    rows, classes, notes = [], [], []
+    prefix = "g" if compact else "c"
     n_metrics = len(DISPLAY) + 1
     folded: dict[str, list[str]] = {}
     for row in sort_by_verdict(summary).to_dict("records"):
@@ -309,7 +311,10 @@ def comparison_table_html(summary: pd.DataFrame, *, compact: bool = False) -> st
         where = f"{subject} / {trial}" if subject else "thesis"
         if row["status"] in ("ok", "reference"):
             cells = display_cells(row, judge=row["status"] == "ok")
-            rows.append([row["variant"], where, verdict_cell(row), *cells])
+            note = len(notes) + 1 if verdicts.has_reasons(row) else None
+            if note:
+                notes.append((note, row))
+            rows.append([row["variant"], where, verdict_cell(row, note, prefix), *cells])
             verdict = cell_text(row.get("verdict"))
             classes.append("ref" if row["status"] == "reference" else verdict)
         elif compact:
@@ -324,7 +329,7 @@ def comparison_table_html(summary: pd.DataFrame, *, compact: bool = False) -> st
         line = f"no result for {len(names)} run(s): " + "; ".join(names)
         rows.append(["(runs without result)", where, (esc(line), "l", n_metrics)])
         classes.append("na")
-    return table(headers, rows, left=2, row_classes=classes)
+    return table(headers, rows, left=2, row_classes=classes) + verdicts.notes_html(notes, prefix)
 
 
 def page(title: str, bodies: Mapping[str, str], subjects: Sequence[str]) -> str:

@@ -221,6 +221,28 @@ def _prediction_runs(ctx: Context) -> list[dict]:
     return out
 
 
+def glance_items(ctx: Context) -> list[str]:
+    """ "At a glance": whether the prediction beats the naive predictor (others' mean angles
+    on the measured rise time) in the validation's median joint RMS, and by how much."""
+    val = ctx.results.json(ctx.results.layout.validation().with_suffix(".json"))
+    med = (val or {}).get("medians") or {}
+    ours = (med.get("predicted") or {}).get("joint_rms_mean_rad")
+    naive = (med.get("naive") or {}).get("joint_rms_mean_rad")
+    if ours is None or naive is None:
+        return []
+    gap = DEG * (ours - naive)
+    how = (f"beats the naive predictor (others' mean angles, measured rise time: "
+           f"{fmt(DEG * naive)} deg) by {fmt(-gap)} deg" if gap < 0 else
+           f"does not beat the naive predictor (others' mean angles, measured rise time: "
+           f"{fmt(DEG * naive)} deg): {fmt(gap)} deg worse"
+           + (f", {fmt(ours / naive)} x its error" if naive > 0 else ""))  # fmt: skip
+    cls = "" if gap < 0 else ' class="implausible"'
+    return [
+        f"<li{cls}><b>Prediction</b> (validation, {val.get('n_groups')} groups): median joint "
+        f"RMS {fmt(DEG * ours)} deg; it {esc(how)}.</li>"
+    ]
+
+
 def section(ctx: Context) -> str:
     layout = ctx.results.layout
     tpl = ctx.results.json(layout.template())

@@ -17,6 +17,7 @@ import numpy as np
 from sts_pipeline.methods import APPROACH_LABEL, POSTURE_LABEL, THESIS_POSTURE, Method
 from sts_pipeline.model.joints import SCHULTZ_STRENGTH_NM_PER_SIDE
 from sts_pipeline.report import figures as rf
+from sts_pipeline.report import verdicts
 from sts_pipeline.report.collect import Outcome, TrialData
 from sts_pipeline.report.context import Context
 from sts_pipeline.report.html import esc, fmt, skip_html, table
@@ -138,10 +139,10 @@ def approach(ctx: Context, approach: str) -> str:
             continue
         r = ctx.row(o)
         verdict = str(r.get("verdict") or "no verdict")
-        reasons = str(r.get("verdict_reasons") or "")
+        both = verdicts.full_text(r) if r.get("verdict") else ""
         parts.append(
             f"<p><b>{esc(o.method.label)}</b>: <i>{esc(verdict)}</i>"
-            + (f" ({esc(reasons)})" if reasons else "")
+            + (f" ({esc(both)})" if both and both != verdict else "")
             + "; max joint-angle error "
             f"{fmt(180 / math.pi * r.get('joint_angle_err_max_rad', math.nan))} deg (link angles "
             f"{fmt(180 / math.pi * r.get('angle_err_max_rad', math.nan))} deg), head "

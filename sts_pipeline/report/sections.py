@@ -19,6 +19,7 @@ import pandas as pd
 
 from sts_pipeline import __version__
 from sts_pipeline.model.bodies import body_of
+from sts_pipeline.report import verdicts
 from sts_pipeline.report.collect import SubjectData
 from sts_pipeline.report.context import Context
 from sts_pipeline.report.html import (
@@ -34,17 +35,10 @@ from sts_pipeline.report.summary import thesis_row_for
 
 
 def glance(ctx: Context) -> str:
-    from sts_pipeline.report import checks
+    from sts_pipeline.report import checks, prediction
     from sts_pipeline.report import figures as rf
 
-    parts = [
-        "<p>How well each method reproduces the measured rise, whether what it produced is "
-        "humanly possible, at what cost, and how that compares with the thesis. Each run has "
-        "a verdict (plausible, implausible with its reasons, failed; docs/report.md). ✔ marks "
-        "a figure that meets the thesis's for the same method, ✘ one that does not; an "
-        "implausible run is never credited. Angles are clinical joint angles (ankle, knee, hip, "
-        "flexion positive); the thesis's 2 deg is of its link angles φ_i, shown beside.</p>"
-    ]
+    parts = [verdicts.GLANCE_INTRO]
     items = []
     ok = sort_by_verdict(ctx.summary[ctx.summary["status"] == "ok"])
     for row in ok.to_dict("records"):
@@ -68,8 +62,7 @@ def glance(ctx: Context) -> str:
             mark = "✘" if not meets else "✔" if credible else "(not credited)"
             bits.append(f"{name} {fmt(scale * v)} {unit} (thesis {fmt(scale * rv)}) {mark}")
         if bits:
-            why = str(row.get("verdict_reasons") or "")
-            head = f"{verdict}: {why}" if verdict == "implausible" and why else verdict
+            head = verdicts.glance_text(row)
             cls = f' class="{verdict}"' if verdict else ""
             items.append(
                 f"<li{cls}><b>{esc(row['variant'])}</b> ({esc(row['trial'])})"
@@ -77,6 +70,7 @@ def glance(ctx: Context) -> str:
                 + f": {esc('; '.join(bits))}</li>"
             )
     items += _glance_extras(ctx, ok)
+    items += prediction.glance_items(ctx)  # the prediction against the naive predictor
     items += checks.glance_items(ctx)  # body-mass warnings, the Moco rows
     n_skip = int((ctx.summary["status"].isin(["skipped", "missing", "failed"])).sum())
     if items:
@@ -138,9 +132,11 @@ def _glance_extras(ctx: Context, ok: pd.DataFrame) -> list[str]:
             items.append(_what_if_line(ctx, row, where))
         elif row["method"] == "baseline":
             items.append(
-                f"<li><b>{esc(row['variant'])}</b>{where}: cost {fmt(row.get('cost_initial'))}"
+                f"<li class='{esc(row.get('verdict'))}'><b>{esc(row['variant'])}</b>{where}: "
+                f"<i>{esc(verdicts.glance_text(row))}</i>; cost {fmt(row.get('cost_initial'))}"
                 f" → {fmt(row.get('cost_final'))} over {fmt(row.get('n_iterations'))} "
-                f"iteration(s) (thesis 8.7756e5 → 8.0016e5 over 32), max link-angle error "
+                f"iteration(s) (thesis 8.7756e5 → 8.0016e5 over 32), max joint-angle error "
+                f"{fmt(deg * row.get('joint_angle_err_max_rad', math.nan))} deg, link angles "
                 f"{fmt(deg * angle)} deg, {fmt(row.get('compute_time_s'))} s</li>"
             )
     items += _real_time_lines(ok)

@@ -73,6 +73,7 @@ ID_COLUMNS: tuple[str, ...] = (
     "status",
     "verdict",
     "verdict_reasons",
+    *(f"verdict_{v}{s}" for v in ("possible", "reproduces") for s in ("", "_reasons")),
     "reason",
 )
 #: What e2 and e3 compare with (text): e2 top-down with the modelled chair force, e3 the
@@ -510,18 +511,27 @@ def thesis_row_for(row: Mapping[str, Any]) -> Mapping[str, Any] | None:
     return None
 
 
-def run_verdict(o: Outcome) -> tuple[str, str]:
-    """The run's plausibility verdict (``sts_pipeline.verdict``) and its reasons joined by
-    '; ': from the stage JSON; 'failed' for a failed run; '' where nothing was judged."""
+#: The verdict columns, each from the stage JSON's key of the same name.
+VERDICT_COLUMNS: tuple[str, ...] = tuple(c for c in ID_COLUMNS if c.startswith("verdict"))
+
+
+def run_verdict(o: Outcome) -> dict[str, str]:
+    """The run's verdicts (``sts_pipeline.verdict``): the combined ``verdict``, ``possible``
+    and ``reproduces``, each with its reasons joined by '; ', from the stage JSON; 'failed'
+    in all three for a failed run; '' where nothing was judged (a skipped run, or a JSON
+    from before the two verdicts for those two)."""
+    out = dict.fromkeys(VERDICT_COLUMNS, "")
     if o.status == "failed":
-        return "failed", o.reason
-    if o.status != "ok" or o.summary is None:
-        return "", ""
-    verdict = o.summary.get("verdict")
-    reasons = o.summary.get("verdict_reasons") or []
-    if not isinstance(verdict, str):
-        return "", ""
-    return verdict, "; ".join(str(r) for r in reasons)
+        return out | {c: "failed" if not c.endswith("_reasons") else o.reason for c in out}
+    if o.status != "ok" or o.summary is None or not isinstance(o.summary.get("verdict"), str):
+        return out
+    for c in VERDICT_COLUMNS:
+        value = o.summary.get(c)
+        if c.endswith("_reasons"):
+            out[c] = "; ".join(str(r) for r in value or [])
+        elif isinstance(value, str):
+            out[c] = value
+    return out
 
 
 def real_time_factor(row: Mapping[str, Any]) -> float:
@@ -559,7 +569,7 @@ def build_summary(subjects: Sequence[SubjectData], outcomes: Sequence[Outcome]) 
             metrics=metrics,
             source=source,
         )
-        row["verdict"], row["verdict_reasons"] = run_verdict(o)
+        row.update(run_verdict(o))
         row["real_time_factor"] = real_time_factor(row)
         td = trials.get((o.subject, o.trial))
         ref = None if td is None or td.invdyn is None else e3_reference(td.invdyn)
