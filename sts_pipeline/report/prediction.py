@@ -236,7 +236,7 @@ def glance_items(ctx: Context) -> list[str]:
            f"does not beat the naive predictor (others' mean angles, measured rise time: "
            f"{fmt(DEG * naive)} deg): {fmt(gap)} deg worse"
            + (f", {fmt(ours / naive)} x its error" if naive > 0 else ""))  # fmt: skip
-    cls = "" if gap < 0 else ' class="implausible"'
+    cls = "" if gap < 0 else ' class="warn"'
     return [
         f"<li{cls}><b>Prediction</b> (validation, {val.get('n_groups')} groups): median joint "
         f"RMS {fmt(DEG * ours)} deg; it {esc(how)}.</li>"

@@ -134,3 +134,30 @@ def test_the_verdict_columns_are_in_summary_csv_and_documented():
     assert set(VERDICT_COLUMNS) >= named
     for column in VERDICT_COLUMNS:
         assert f"`{column}`" in section, column
+
+
+def test_the_glance_says_whether_the_prediction_beats_the_naive_predictor(tmp_path):
+    """The demo's numbers (23.2 deg against 7.7 deg) give a red line with the gap; a
+    prediction that beats the naive predictor says by how much, not in red."""
+    from sts_pipeline.report.collect import Results
+    from sts_pipeline.report.prediction import glance_items
+
+    class _Context:
+        def __init__(self, root):
+            self.results = Results(root)
+
+    lines = {}
+    for name, ours in (("loses", 23.2), ("wins", 5.2)):
+        ctx = _Context(tmp_path / name)
+        path = ctx.results.layout.validation().with_suffix(".json")
+        path.parent.mkdir(parents=True)
+        medians = {"predicted": {"joint_rms_mean_rad": math.radians(ours)},
+                   "naive": {"joint_rms_mean_rad": math.radians(7.7)}}  # fmt: skip
+        path.write_text(json.dumps({"medians": medians, "n_groups": 3}))
+        (lines[name],) = glance_items(ctx)
+    assert lines["loses"].startswith('<li class="warn">')
+    assert "median joint RMS 23.2 deg" in lines["loses"]
+    assert "does not beat the naive predictor" in lines["loses"]
+    assert "7.7 deg): 15.5 deg worse, 3.01 x its error" in lines["loses"]
+    assert lines["wins"].startswith("<li>") and "by 2.5 deg" in lines["wins"]
+    assert glance_items(_Context(tmp_path / "none")) == []  # no validation: no line
