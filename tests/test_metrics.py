@@ -106,3 +106,18 @@ def test_joint_angle_errors_none_without_finite_samples():
     m = joint_angle_errors(q, q)
     assert m["joint_angle_err_max_rad"]["knee"] is None
     assert m["joint_angle_min_rad"]["knee"] is None
+
+
+def test_reference_peaks_are_taken_on_the_runs_clock():
+    """The verdict's reference torques: the largest magnitude per joint of the reference
+    samples inside the run's time span, None for a joint without a finite sample."""
+    from sts_pipeline.metrics import reference_peaks
+
+    t_ref = np.linspace(0.0, 3.0, 301)
+    tau = np.zeros((301, 4))
+    tau[:, 1] = -40.0 * np.sin(np.pi * t_ref / 3.0)  # knee: -40 N m at t = 1.5 s
+    tau[10, 1] = 500.0  # a seated spike at t = 0.1 s, outside the run
+    tau[:, 3] = np.nan  # the triple pendulum has no toe torque
+    peaks = reference_peaks(np.array([1.0, 2.0]), (t_ref, tau))
+    assert peaks["knee"] == pytest.approx(40.0, rel=1e-12)
+    assert peaks["hip"] == 0.0 and peaks["toe"] is None

@@ -13,8 +13,10 @@ import numpy as np
 import pandas as pd
 
 from sts_pipeline.model.bodies import body_of
+from sts_pipeline.report import verdicts
 from sts_pipeline.report.context import Context
 from sts_pipeline.report.html import esc, fmt, skip_html, table
+from sts_pipeline.report.summary import verdict_columns
 
 DEG = 180.0 / math.pi
 METHOD_LABEL = {
@@ -208,9 +210,10 @@ def _prediction_runs(ctx: Context) -> list[dict]:
         peak = {j: abs((m.get("peak_tau_Nm_per_side") or {}).get(j) or math.nan) / p["mass_kg"]
                 for j in ("hip", "knee", "ankle")}  # fmt: skip
         sc = p["scenario"]
+        cols = verdict_columns(s)
         out.append({
             "person": p["subject"], "scenario": sc["name"], "verdict": s.get("verdict"),
-            "reasons": "; ".join(s.get("verdict_reasons") or []), "peak": peak,
+            "reasons": verdicts.full_text(cols) if cols["verdict_reasons"] else "", "peak": peak,
             "duration_s": p["rise_duration_s"], "chair_height_m": p["chair_height_m"]
             if sc["name"] == "base" or sc.get("chair_height_m") is not None else None,
             "knee_scale": sc["strength_scale"][1] if sc["name"] == "base" or any(

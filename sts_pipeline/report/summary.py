@@ -523,10 +523,19 @@ def run_verdict(o: Outcome) -> dict[str, str]:
     out = dict.fromkeys(VERDICT_COLUMNS, "")
     if o.status == "failed":
         return out | {c: "failed" if not c.endswith("_reasons") else o.reason for c in out}
-    if o.status != "ok" or o.summary is None or not isinstance(o.summary.get("verdict"), str):
+    if o.status != "ok" or o.summary is None:
+        return out
+    return verdict_columns(o.summary)
+
+
+def verdict_columns(summary: Mapping[str, Any]) -> dict[str, str]:
+    """The ``VERDICT_COLUMNS`` of a stage JSON: its verdicts, reasons joined by '; ', ''
+    where it has none (or no combined ``verdict`` at all)."""
+    out = dict.fromkeys(VERDICT_COLUMNS, "")
+    if not isinstance(summary.get("verdict"), str):
         return out
     for c in VERDICT_COLUMNS:
-        value = o.summary.get(c)
+        value = summary.get(c)
         if c.endswith("_reasons"):
             out[c] = "; ".join(str(r) for r in value or [])
         elif isinstance(value, str):

@@ -35,8 +35,9 @@ Writes ``--out`` (parquet: time_s, phi{i}_rad, dphi{i}_rad_s, ddphi{i}_rad_s2,
 phi{i}_ref_rad, head_x_m, head_y_m, head_phi_rad and their ``_des`` columns,
 Gamma{i}_Nm, tau_{hip,knee,ankle,toe}_Nm_per_side, chair_Fbx_N, chair_Fby_N, and the
 floor reaction the simulated motion implies: feet_Fx_N, feet_Fy_N, feet_Mz_Nm, feet_COPx_m)
-and a JSON beside it (same name, .json): success/status/message, the plausibility
-verdict (verdict, verdict_reasons, verdict_limits; --verdict-* options), metrics against
+and a JSON beside it (same name, .json): success/status/message, the two verdicts
+(verdict_possible, verdict_reproduces, their reasons, the combined verdict and
+verdict_reasons, verdict_limits; --verdict-* options; sts_pipeline.verdict), metrics against
 the reference (clinical joint angles ankle, knee, hip; link angles, rates, accelerations;
 the COP's fraction off the foot; head position, velocity,
 acceleration, orientation), torque errors e2 (vs inverse dynamics with the

@@ -9,6 +9,7 @@ from baseline_factory import synthetic_trial, write_inputs
 from sts_pipeline.baseline.problem import BaselineSettings
 from sts_pipeline.baseline.run import (
     metrics,
+    plausibility,
     read_reference,
     reference_torques,
     result_table,
@@ -16,6 +17,7 @@ from sts_pipeline.baseline.run import (
 )
 from sts_pipeline.errors import InputError
 from sts_pipeline.signal import smooth_trial
+from sts_pipeline.verdict import VerdictLimits
 
 
 @pytest.fixture(scope="module")
@@ -60,6 +62,21 @@ def test_baseline_lowers_the_cost_monotonically_and_reports_status(trial):
     assert set(m["angle_err_max_rad"]) == {"phi1", "phi2", "phi3", "phi4"}
     assert set(m["e2_rms_Nm_per_side"]) == {"hip", "knee", "ankle", "toe"}
     assert "e3_skipped" in m
+    # the verdicts judge the head path too: the model's head of the result's angles against
+    # the model's head of the measured angles (before issue 29 the baseline JSON had none)
+    _, verdict = plausibility(res, model, m, VerdictLimits(), reference=ref, contact=contact)
+    head = model.head_pose(res.q)[:, :2] - model.head_pose(ref.phi)[:, :2]
+    assert m["head_pos_err_max_m"] == pytest.approx(np.hypot(*head.T).max(), rel=1e-12)
+    assert m["rise_completed"] is True  # the endpoints are the measured ones
+    assert m["joint_angle_min_rad_reference"].keys() == {"knee", "hip"}
+    assert m["peak_tau_Nm_per_side_reference"]["knee"] == pytest.approx(
+        np.abs(tau_ref[:, 1]).max(), rel=1e-12
+    )
+    tight = VerdictLimits(head_drift_max_m=0.5 * m["head_pos_err_max_m"])
+    _, strict = plausibility(res, model, m, tight, reference=ref, contact=contact)
+    assert strict.reproduces.verdict == "deviates" and strict.verdict == "implausible"
+    assert any(r.startswith("head up to") for r in strict.reproduces.reasons)
+    assert verdict.to_json_dict()["verdict_reproduces"] in ("reproduces", "deviates")
 
 
 def test_read_reference_is_low_passed_as_simulate_s_reference(tmp_path, trial):
