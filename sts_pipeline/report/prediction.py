@@ -13,8 +13,10 @@ import numpy as np
 import pandas as pd
 
 from sts_pipeline.model.bodies import body_of
+from sts_pipeline.report import verdicts
 from sts_pipeline.report.context import Context
 from sts_pipeline.report.html import esc, fmt, skip_html, table
+from sts_pipeline.report.summary import verdict_columns
 
 DEG = 180.0 / math.pi
 METHOD_LABEL = {
@@ -208,9 +210,10 @@ def _prediction_runs(ctx: Context) -> list[dict]:
         peak = {j: abs((m.get("peak_tau_Nm_per_side") or {}).get(j) or math.nan) / p["mass_kg"]
                 for j in ("hip", "knee", "ankle")}  # fmt: skip
         sc = p["scenario"]
+        cols = verdict_columns(s)
         out.append({
             "person": p["subject"], "scenario": sc["name"], "verdict": s.get("verdict"),
-            "reasons": "; ".join(s.get("verdict_reasons") or []), "peak": peak,
+            "reasons": verdicts.full_text(cols) if cols["verdict_reasons"] else "", "peak": peak,
             "duration_s": p["rise_duration_s"], "chair_height_m": p["chair_height_m"]
             if sc["name"] == "base" or sc.get("chair_height_m") is not None else None,
             "knee_scale": sc["strength_scale"][1] if sc["name"] == "base" or any(
@@ -219,6 +222,28 @@ def _prediction_runs(ctx: Context) -> list[dict]:
             else None, "wall_time_s": s.get("wall_time_s"),
         })  # fmt: skip
     return out
+
+
+def glance_items(ctx: Context) -> list[str]:
+    """ "At a glance": whether the prediction beats the naive predictor (others' mean angles
+    on the measured rise time) in the validation's median joint RMS, and by how much."""
+    val = ctx.results.json(ctx.results.layout.validation().with_suffix(".json"))
+    med = (val or {}).get("medians") or {}
+    ours = (med.get("predicted") or {}).get("joint_rms_mean_rad")
+    naive = (med.get("naive") or {}).get("joint_rms_mean_rad")
+    if ours is None or naive is None:
+        return []
+    gap = DEG * (ours - naive)
+    how = (f"beats the naive predictor (others' mean angles, measured rise time: "
+           f"{fmt(DEG * naive)} deg) by {fmt(-gap)} deg" if gap < 0 else
+           f"does not beat the naive predictor (others' mean angles, measured rise time: "
+           f"{fmt(DEG * naive)} deg): {fmt(gap)} deg worse"
+           + (f", {fmt(ours / naive)} x its error" if naive > 0 else ""))  # fmt: skip
+    cls = "" if gap < 0 else ' class="warn"'
+    return [
+        f"<li{cls}><b>Prediction</b> (validation, {val.get('n_groups')} groups): median joint "
+        f"RMS {fmt(DEG * ours)} deg; it {esc(how)}.</li>"
+    ]
 
 
 def section(ctx: Context) -> str:

@@ -76,6 +76,7 @@ ID_COLUMNS: tuple[str, ...] = (
     "status",
     "verdict",
     "verdict_reasons",
+    *(f"verdict_{v}{s}" for v in ("possible", "reproduces") for s in ("", "_reasons")),
     "reason",
 )
 #: What e2 and e3 compare with (text): e2 top-down with the modelled chair force, e3 the
@@ -524,18 +525,36 @@ def thesis_row_for(row: Mapping[str, Any]) -> Mapping[str, Any] | None:
     return None
 
 
-def run_verdict(o: Outcome) -> tuple[str, str]:
-    """The run's plausibility verdict (``sts_pipeline.verdict``) and its reasons joined by
-    '; ': from the stage JSON; 'failed' for a failed run; '' where nothing was judged."""
+#: The verdict columns, each from the stage JSON's key of the same name.
+VERDICT_COLUMNS: tuple[str, ...] = tuple(c for c in ID_COLUMNS if c.startswith("verdict"))
+
+
+def run_verdict(o: Outcome) -> dict[str, str]:
+    """The run's verdicts (``sts_pipeline.verdict``): the combined ``verdict``, ``possible``
+    and ``reproduces``, each with its reasons joined by '; ', from the stage JSON; 'failed'
+    in all three for a failed run; '' where nothing was judged (a skipped run, or a JSON
+    from before the two verdicts for those two)."""
+    out = dict.fromkeys(VERDICT_COLUMNS, "")
     if o.status == "failed":
-        return "failed", o.reason
+        return out | {c: "failed" if not c.endswith("_reasons") else o.reason for c in out}
     if o.status != "ok" or o.summary is None:
-        return "", ""
-    verdict = o.summary.get("verdict")
-    reasons = o.summary.get("verdict_reasons") or []
-    if not isinstance(verdict, str):
-        return "", ""
-    return verdict, "; ".join(str(r) for r in reasons)
+        return out
+    return verdict_columns(o.summary)
+
+
+def verdict_columns(summary: Mapping[str, Any]) -> dict[str, str]:
+    """The ``VERDICT_COLUMNS`` of a stage JSON: its verdicts, reasons joined by '; ', ''
+    where it has none (or no combined ``verdict`` at all)."""
+    out = dict.fromkeys(VERDICT_COLUMNS, "")
+    if not isinstance(summary.get("verdict"), str):
+        return out
+    for c in VERDICT_COLUMNS:
+        value = summary.get(c)
+        if c.endswith("_reasons"):
+            out[c] = "; ".join(str(r) for r in value or [])
+        elif isinstance(value, str):
+            out[c] = value
+    return out
 
 
 def run_window(summary: Mapping[str, Any] | None) -> dict[str, Any]:
@@ -611,7 +630,7 @@ def build_summary(subjects: Sequence[SubjectData], outcomes: Sequence[Outcome]) 
             metrics=metrics,
             source=source,
         )
-        row["verdict"], row["verdict_reasons"] = run_verdict(o)
+        row.update(run_verdict(o))
         row.update(run_window(o.summary))
         row["real_time_factor"] = real_time_factor(row)
         row.update(per_kg_columns(row, model_mass_kg(models.get(o.subject))))
