@@ -120,7 +120,7 @@ def missing_force_warnings(what: str, plates, t: np.ndarray, fy: np.ndarray) -> 
     ids = ", ".join(str(p) for p in (plates if isinstance(plates, list | tuple) else [plates]))
     return [
         f"{what} plate(s) {ids}: no force data from {t[a]:.3f} to {t[b - 1]:.3f} s "
-        f"({b - a} frame(s)): left missing (NaN), not 0 N"
+        f"({b - a} frame(s)): left missing, not read as 0 N"
         for a, b in zip(edges[::2], edges[1::2], strict=True)
     ]
 

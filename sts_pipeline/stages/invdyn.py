@@ -226,7 +226,7 @@ def run(args: argparse.Namespace) -> None:
 
     F_meas = np.stack([signals["chair_Fx_N"], signals["chair_Fy_N"]], axis=1) if has_chair else None
     if not has_chair:
-        notes.append("no chair plate: measured chair force unavailable (NaN), not invented")
+        notes.append("no chair plate: measured chair force unavailable (left empty), not invented")
 
     if contact is not None:
         geom = contact.geometry or model.contact_geometry

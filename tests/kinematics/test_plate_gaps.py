@@ -69,9 +69,9 @@ def test_missing_spans_are_warned_with_their_times():
 
     w = missing_force_warnings("feet", [1, 2], t, fy)
     assert w == [
-        "feet plate(s) 1, 2: no force data from 0.200 to 0.290 s (10 frame(s)): left missing "
-        "(NaN), not 0 N",
-        "feet plate(s) 1, 2: no force data from 0.950 to 0.990 s (5 frame(s)): left missing "
-        "(NaN), not 0 N",
+        "feet plate(s) 1, 2: no force data from 0.200 to 0.290 s (10 frame(s)): left missing, "
+        "not read as 0 N",
+        "feet plate(s) 1, 2: no force data from 0.950 to 0.990 s (5 frame(s)): left missing, "
+        "not read as 0 N",
     ]
     assert missing_force_warnings("chair", 1, t, np.full(t.size, 1.0)) == []
