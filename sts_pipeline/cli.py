@@ -17,6 +17,7 @@ import logging
 import os
 import sys
 import traceback
+from collections.abc import Callable
 
 from sts_pipeline import __version__, guards
 from sts_pipeline.errors import InputError, is_write_fault
@@ -112,36 +113,51 @@ def main(argv: list[str] | None = None) -> int:
         datefmt="%H:%M:%S",
     )
     # stop when the workflow that started us is gone; the long stages under their limits
-    stops = []
-    try:
+    stops: list[object] = []
+    module = modules[args.stage]
+
+    def start() -> object:
         stops.append(guards.watch_workflow(args.stage))  # gone already: WorkflowGone, 130
         check_ranges(args.stage, args)  # every numeric option against its range (options.py)
         check_outputs(args.stage, args)  # no output location that cannot be written
-        if args.stage in guards.GUARDED_STAGES:  # wall-clock and memory limits
-            stops.append(guards.guard_limits(args.stage, args.max_wall_s, args.max_memory_gb))
-        code = modules[args.stage].run(args)  # a workflow tool may return its exit code
-    except InputError as exc:
-        message = " ".join(str(exc).split())  # one line even if a library's text is not
-        print(f"sts {args.stage}: error: {message}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        if guards.limit_reason:  # a job limit stopped it: bad input (the option names it)
-            print(f"sts {args.stage}: error: {guards.limit_reason[0]}", file=sys.stderr)
-            return 2
-        if not guards.stopped.is_set():  # else the watch said why, in one line
-            print(f"sts {args.stage}: interrupted", file=sys.stderr)
-        return 130
-    except Exception as exc:
-        if is_write_fault(exc):  # a full or read-only disk outside io.files: not a bug
-            print(f"sts {args.stage}: error: {_fault_line(exc)}", file=sys.stderr)
-            return 2
-        traceback.print_exc()  # an internal error: keep the traceback for the log
-        print(f"sts {args.stage}: internal error: {type(exc).__name__}: {exc}", file=sys.stderr)
-        return 1
+        if args.stage not in guards.GUARDED_STAGES:
+            return module.run(args)  # a workflow tool may return its exit code
+        # wall-clock and memory limits: the stage runs in a child this process supervises
+        return guards.run_limited(
+            args.stage,
+            lambda: _outcome(args.stage, lambda: module.run(args)),
+            wall_s=args.max_wall_s,
+            memory_gb=args.max_memory_gb,
+        )
+
+    try:
+        return _outcome(args.stage, start)
     finally:
         for stop in stops:  # the job is over: its guards end with it
             if stop is not None:
                 stop.set()
+
+
+def _outcome(stage: str, job: Callable[[], object]) -> int:
+    """Run ``job`` and return its exit code (module docstring): bad input and a refusing disk
+    are one line and 2, an interruption 130, a bug the traceback and 1."""
+    try:
+        code = job()
+    except InputError as exc:
+        message = " ".join(str(exc).split())  # one line even if a library's text is not
+        print(f"sts {stage}: error: {message}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        if not guards.stopped.is_set():  # else the watch said why, in one line
+            print(f"sts {stage}: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:
+        if is_write_fault(exc):  # a full or read-only disk outside io.files: not a bug
+            print(f"sts {stage}: error: {_fault_line(exc)}", file=sys.stderr)
+            return 2
+        traceback.print_exc()  # an internal error: keep the traceback for the log
+        print(f"sts {stage}: internal error: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return 1
     return code if isinstance(code, int) and not isinstance(code, bool) else 0
 
 

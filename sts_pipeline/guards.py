@@ -22,11 +22,21 @@ starts no watch, nor does one with an older two-field token whose pid does not e
 from __future__ import annotations
 
 import argparse
+import codecs
+import contextlib
+import ctypes
+import io
+import logging
 import os
+import select
+import shutil
 import signal
 import sys
+import tempfile
 import threading
 import time
+import traceback
+from collections.abc import Callable
 from pathlib import Path
 
 WORKFLOW_ENV = "STS_WORKFLOW_PID"
@@ -128,13 +138,16 @@ def _gone_line(stage: str, pid: int) -> str:
 
 # --------------------------------------------------------------------------- job limits
 # The long stages (fits, simulations, optimisations) run under a wall-clock and a memory
-# limit (docs/cli_errors.md, "Job limits"): a thread samples the elapsed time and the
-# resident memory; beyond a limit the job is interrupted like the watch above and exits 2
-# with one line naming the option. 0 switches a limit off.
+# limit (docs/cli_errors.md, "Job limits"). A thread of the job cannot enforce them: it does
+# not run while a solver holds the GIL (Ipopt in ``sts moco``), and an interruption that
+# lands in numba code is a SystemError. So the stage runs in a forked child and this process
+# supervises it from outside: beyond a limit the child is terminated (SIGTERM, SIGKILL after
+# a grace period), what it staged is removed, and the job exits 2 with one line naming the
+# option. 0 switches a limit off; with both off the stage runs here, in this process.
 GUARDED_STAGES = ("contact", "simulate", "whatif", "baseline", "moco")
 DEFAULT_WALL_S = 7200.0  # the demo's longest job (baseline) takes minutes
 DEFAULT_MEMORY_GB = 8.0  # a simulation needs < 1 GB; the campaign's runaway grid took 5.8 GB
-limit_reason: list[str] = []  # why the limits stopped the job (cli prints it, exit 2)
+KILL_GRACE_S = 5.0  # between SIGTERM and SIGKILL of a child past its limit
 
 
 def add_limit_arguments(parser: argparse.ArgumentParser) -> None:
@@ -158,59 +171,239 @@ def add_limit_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def resident_bytes() -> int:
-    """Resident memory of this process now (/proc), else its peak (getrusage)."""
+class _Terminated(Exception):
+    """SIGTERM reached the supervising process."""
+
+
+def _raise_terminated(signum: int, frame: object) -> None:
+    raise _Terminated
+
+
+def run_limited(stage: str, run: Callable[[], int], *, wall_s: float, memory_gb: float) -> int:
+    """Run ``run()`` (the stage, returning its exit code) under the job limits.
+
+    With a limit set (``wall_s`` [s], ``memory_gb`` [GB resident], 0: off) ``run`` runs in a
+    forked child whose output goes to this process's stdout and stderr, and this process
+    returns the child's exit code; or, past a limit, stops it, removes what it staged, prints
+    ``sts <stage>: error: --max-wall-s: stopped after ...`` and returns 2. Interrupted here
+    (Ctrl-C, the workflow watch) it stops the child first, then raises KeyboardInterrupt;
+    terminated (SIGTERM) it stops the child and returns 143. A child killed by another hand
+    (``kill -9``, the kernel's out-of-memory killer) is one line and 128 + the signal.
+    Without limits, or without ``os.fork``, ``run()`` is called here."""
+    if not (wall_s or memory_gb) or not hasattr(os, "fork"):
+        return run()
+    from sts_pipeline.io.files import discard_staged  # numpy, pandas: not for `sts --help`
+
+    interval = min(0.5, float(os.environ.get(INTERVAL_ENV, "0.5") or 0.5))
+    scratch = Path(tempfile.mkdtemp(prefix=f"sts-{stage}-"))
+    relays = _Relays()
+    for stream in (sys.stdout, sys.stderr):
+        stream.flush()
+    parent = os.getpid()
+    pid = os.fork()
+    if pid == 0:  # the child: never returns
+        _child(run, parent, scratch, relays)
+    relays.parent_side(pid)
+    started = time.monotonic()
+    main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _raise_terminated) if main else None
     try:
-        pages = int(Path("/proc/self/statm").read_text().split()[1])
+        while (status := _reap(pid)) is None:
+            reason = _over(pid, time.monotonic() - started, wall_s, memory_gb)
+            if reason is not None:
+                _stop(pid, relays, scratch)
+                print(f"sts {stage}: error: {reason}", file=sys.stderr, flush=True)
+                return 2
+            relays.copy(wait_s=interval)
+        relays.copy(wait_s=0.0)  # what the child wrote last
+        code = os.waitstatus_to_exitcode(status)
+        if code < 0:  # killed by a signal nobody here sent
+            discard_staged(scratch / STAGED_LOG, pid)
+            name = signal.Signals(-code).name
+            print(f"sts {stage}: stopped: the stage's process was killed by {name}; nothing "
+                  "was written", file=sys.stderr, flush=True)  # fmt: skip
+            return 128 - code
+        return code
+    except _Terminated:
+        _stop(pid, relays, scratch)
+        print(f"sts {stage}: terminated", file=sys.stderr, flush=True)
+        return 143
+    except BaseException:  # KeyboardInterrupt (the watch, Ctrl-C) or a fault here
+        _stop(pid, relays, scratch)
+        raise
+    finally:
+        if main:
+            signal.signal(signal.SIGTERM, previous)
+        relays.close()
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
+STAGED_LOG = "staged"  # in the child's scratch folder: the targets it staged
+
+
+def _child(run: Callable[[], int], parent: int, scratch: Path, relays: _Relays) -> None:
+    """The forked child: run the stage and exit with its code (never returns)."""
+    code = 1
+    try:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # the supervisor answers Ctrl-C
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)  # ends it wherever it is
+        _die_with(parent)
+        from sts_pipeline.io.files import STAGING_LOG_ENV
+
+        tempfile.tempdir = str(scratch)  # a solver's temporary folders go with the job
+        os.environ["TMPDIR"] = str(scratch)
+        os.environ[STAGING_LOG_ENV] = str(scratch / STAGED_LOG)
+        relays.child_side()
+        code = run()
+    except BaseException:  # run() reports its own errors; this is a fault of the fork
+        traceback.print_exc()
+    finally:
+        for stream in (sys.stdout, sys.stderr):
+            with contextlib.suppress(Exception):
+                stream.flush()
+        os._exit(code)
+
+
+def _die_with(parent: int) -> None:
+    """Have the kernel kill this process when ``parent`` dies (Linux ``PR_SET_PDEATHSIG``),
+    so a supervisor killed by SIGKILL leaves no stage running; exit if it is gone already."""
+    with contextlib.suppress(OSError, AttributeError):
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # 1: PR_SET_PDEATHSIG
+    if os.getppid() != parent:
+        os._exit(143)
+
+
+def _reap(pid: int) -> int | None:
+    """The wait status of child ``pid`` if it has ended (reaped now), else None; 0 if it
+    was reaped before."""
+    try:
+        done, status = os.waitpid(pid, os.WNOHANG)
+    except ChildProcessError:
+        return 0
+    return status if done else None
+
+
+def _over(pid: int, elapsed_s: float, wall_s: float, memory_gb: float) -> str | None:
+    """Why child ``pid`` is past a limit after ``elapsed_s``, or None."""
+    if wall_s and elapsed_s > wall_s:
+        return (
+            f"--max-wall-s: stopped after {elapsed_s:.1f} s, more than the limit of "
+            f"{wall_s:g} s (raise it: --max-wall-s or config limits.wall_s)"
+        )
+    used = resident_bytes(pid) / 1e9
+    if memory_gb and used > memory_gb:
+        return (
+            f"--max-memory-gb: stopped at {used:.2f} GB resident, more than the limit of "
+            f"{memory_gb:g} GB (raise it: --max-memory-gb or config limits.memory_gb)"
+        )
+    return None
+
+
+def resident_bytes(pid: int) -> int:
+    """Resident memory of process ``pid`` now [bytes] (/proc, else psutil if installed;
+    0 when neither can tell)."""
+    try:
+        pages = int(Path(f"/proc/{pid}/statm").read_text().split()[1])
         return pages * os.sysconf("SC_PAGE_SIZE")
     except (OSError, ValueError, IndexError):
-        import resource
+        pass
+    try:
+        import psutil
+    except ImportError:
+        return 0
+    try:
+        return int(psutil.Process(pid).memory_info().rss)
+    except psutil.Error:
+        return 0
 
-        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-        return peak if sys.platform == "darwin" else peak * 1024
 
+def _stop(pid: int, relays: _Relays, scratch: Path) -> None:
+    """Terminate child ``pid`` (SIGTERM, then SIGKILL after ``KILL_GRACE_S``), reap it and
+    remove what it staged."""
+    from sts_pipeline.io.files import discard_staged
 
-def guard_limits(
-    stage: str, wall_s: float, memory_gb: float, grace_s: float = 10.0
-) -> threading.Event | None:
-    """Start the limit thread for ``stage``; returns the event that ends it (set it when
-    the job is over), or None when both limits are 0."""
-    limit_reason.clear()
-    if not wall_s and not memory_gb:
-        return None
-    interval = min(0.5, float(os.environ.get(INTERVAL_ENV, "0.5") or 0.5))
-    started = time.monotonic()
-    if threading.current_thread() is threading.main_thread():
-        signal.signal(signal.SIGINT, signal.default_int_handler)
-
-    def over() -> str | None:
-        elapsed = time.monotonic() - started
-        if wall_s and elapsed > wall_s:
-            return (
-                f"--max-wall-s: stopped after {elapsed:.1f} s, more than the limit of "
-                f"{wall_s:g} s (raise it: --max-wall-s or config limits.wall_s)"
-            )
-        used = resident_bytes() / 1e9
-        if memory_gb and used > memory_gb:
-            return (
-                f"--max-memory-gb: stopped at {used:.2f} GB resident, more than the limit of "
-                f"{memory_gb:g} GB (raise it: --max-memory-gb or config limits.memory_gb)"
-            )
-        return None
-
-    done = threading.Event()
-
-    def watch() -> None:
-        while (reason := over()) is None:
-            if done.wait(interval):
+    for sig, wait_s in ((signal.SIGTERM, KILL_GRACE_S), (signal.SIGKILL, 60.0)):
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(pid, sig)
+        end = time.monotonic() + wait_s
+        while time.monotonic() < end:
+            if _reap(pid) is not None:
+                relays.copy(wait_s=0.0)
+                discard_staged(scratch / STAGED_LOG, pid)
                 return
-        if done.is_set():  # the job ended meanwhile
-            return
-        limit_reason.append(reason)
-        os.kill(os.getpid(), signal.SIGINT)
-        if not done.wait(grace_s):  # compiled code that does not return: stop at once
-            print(f"sts {stage}: error: {reason}", file=sys.stderr, flush=True)
-            os._exit(2)
+            relays.copy(wait_s=0.05)
 
-    threading.Thread(target=watch, name="sts-job-limits", daemon=True).start()
-    return done
+
+class _Relays:
+    """Pipes for the standard streams the child cannot write as file descriptors (replaced
+    by in-memory objects: a test's capture, a notebook): the child writes to the pipe, the
+    parent copies into its own stream. Streams that are real files the child shares as is."""
+
+    def __init__(self) -> None:
+        self.pipes: dict[str, tuple[int, int]] = {}
+        for name in ("stdout", "stderr"):
+            try:
+                getattr(sys, name).fileno()
+            except (AttributeError, OSError, ValueError):
+                self.pipes[name] = os.pipe()
+        self.open: dict[int, tuple[str, codecs.IncrementalDecoder]] = {}
+        self.pidfd: int | None = None
+
+    def child_side(self) -> None:
+        for name, (read, write) in self.pipes.items():
+            os.close(read)
+            old = getattr(sys, name)
+            new = io.TextIOWrapper(io.FileIO(write, "w"), encoding="utf-8", line_buffering=True)
+            setattr(sys, name, new)
+            for handler in logging.getLogger().handlers:  # logging.basicConfig's handler
+                if isinstance(handler, logging.StreamHandler) and handler.stream is old:
+                    handler.setStream(new)
+
+    def parent_side(self, pid: int) -> None:
+        for name, (read, write) in self.pipes.items():
+            os.close(write)
+            self.open[read] = (name, codecs.getincrementaldecoder("utf-8")("replace"))
+        self.pidfd = _pidfd(pid)
+
+    def copy(self, *, wait_s: float) -> None:
+        """Copy what the child wrote, waiting up to ``wait_s`` for it or for the child to end
+        (where the system can wait on a process; else up to 0.05 s)."""
+        waits = [*self.open, *([] if self.pidfd is None else [self.pidfd])]
+        if self.pidfd is None:
+            wait_s = min(wait_s, 0.05)
+        if not waits:
+            time.sleep(wait_s)
+            return
+        ready, _, _ = select.select(waits, [], [], wait_s)
+        for fd in ready:
+            if fd in self.open:
+                self._copy(fd)
+        if wait_s == 0.0:  # the child is gone: drain the pipes
+            for fd in list(self.open):
+                while fd in self.open and select.select([fd], [], [], 0)[0]:
+                    self._copy(fd)
+
+    def _copy(self, fd: int) -> None:
+        name, decoder = self.open[fd]
+        data = os.read(fd, 65536)
+        stream = getattr(sys, name)
+        stream.write(decoder.decode(data, final=not data))
+        stream.flush()
+        if not data:
+            os.close(fd)
+            del self.open[fd]
+
+    def close(self) -> None:
+        for fd in [*self.open, *([] if self.pidfd is None else [self.pidfd])]:
+            os.close(fd)
+        self.open.clear()
+        self.pidfd = None
+
+
+def _pidfd(pid: int) -> int | None:
+    """A file descriptor that is readable once process ``pid`` has ended (Linux >= 5.3), or
+    None where there is none."""
+    try:
+        return os.pidfd_open(pid)
+    except (AttributeError, OSError):
+        return None

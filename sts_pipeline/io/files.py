@@ -11,6 +11,7 @@ import contextlib
 import hashlib
 import json
 import os
+import re
 import tempfile
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
@@ -60,6 +61,19 @@ def output_error(exc: OSError, target: str | Path, note: str = "") -> InputError
     return InputError(target, f"cannot write the output ({reason}){note}")
 
 
+#: A file that each staged target's path is appended to, before it is staged (set by the job
+#: limits' supervisor for the stage it runs, sts_pipeline/guards.py): what a child killed
+#: past its limit staged can be removed by its supervisor (``discard_staged``).
+STAGING_LOG_ENV = "STS_STAGING_LOG"
+
+
+def _record_staging(target: Path) -> None:
+    log = os.environ.get(STAGING_LOG_ENV)
+    if log:
+        with open(log, "a") as f:
+            f.write(os.path.abspath(target) + "\n")
+
+
 def _staging_path(target: Path) -> Path:
     """An empty temporary file beside ``target``, with the permissions a plain open() gives.
 
@@ -70,6 +84,7 @@ def _staging_path(target: Path) -> Path:
         raise InputError(target, "cannot write the output: it is a directory")
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
+        _record_staging(target)
         fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
     except OSError as exc:
         raise output_error(exc, target) from None
@@ -110,7 +125,7 @@ def _fsync(path: Path) -> None:
 
 def _write_journal(journal: Path, body: dict[str, Any]) -> None:
     """Write ``journal`` whole, synced, then rename it into place: never half a journal."""
-    fd, tmp = tempfile.mkstemp(prefix=".group.", suffix=".tmp", dir=journal.parent)
+    fd, tmp = tempfile.mkstemp(prefix=f".group.{os.getpid()}.", suffix=".tmp", dir=journal.parent)
     try:
         with os.fdopen(fd, "w") as f:
             json.dump(body, f)
@@ -158,6 +173,33 @@ def settle(directory: str | Path) -> None:
         for copy in copies:
             with contextlib.suppress(FileNotFoundError):
                 copy.unlink()
+
+
+def discard_staged(log: str | Path, pid: int) -> None:
+    """Remove what writer process ``pid``, killed, left of the targets listed in ``log``
+    (one absolute path a line, ``STAGING_LOG_ENV``): a group it had journalled is finished
+    first (``settle``: the files were complete), then its staged temporaries of those
+    targets and its half-written journals go. A folder that cannot be settled (read-only)
+    keeps its staged files for the next reader."""
+    try:
+        targets = [Path(line) for line in Path(log).read_text().splitlines() if line]
+    except OSError:  # it staged nothing
+        return
+    for directory in dict.fromkeys(t.parent for t in targets):
+        try:
+            settle(directory)
+        except InputError:
+            continue
+        names = {t.name for t in targets if t.parent == directory}
+        staged = re.compile(
+            rf"\.({'|'.join(map(re.escape, names))})\.[A-Za-z0-9_]{{8}}\.tmp"
+            rf"|\.group\.{pid}\.[A-Za-z0-9_]{{8}}\.tmp"
+        )
+        with contextlib.suppress(OSError):
+            for entry in os.scandir(directory):
+                if staged.fullmatch(entry.name):
+                    with contextlib.suppress(OSError):
+                        os.unlink(entry.path)
 
 
 class AtomicGroup:

@@ -3,7 +3,9 @@ stops a real `sts simulate` with one line naming the option, exit 2, nothing wri
 
 from __future__ import annotations
 
+import contextlib
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -89,3 +91,140 @@ def test_the_guards_end_with_the_job(tmp_path, capsys):
             break
         time.sleep(0.1)
     assert not [t for t in threading.enumerate() if t.name == "sts-job-limits" and t.is_alive()]
+
+
+# --------------------------------------------------------------------------- from outside
+# Jobs that no thread of their own process can interrupt (tests/stages/limit_targets.py):
+# the limits hold because the stage runs in a child that the `sts` process supervises.
+TARGETS = Path(__file__).with_name("limit_targets.py")
+
+
+def _start_target(target: str, out: Path, *options: str, **env: str) -> subprocess.Popen:
+    environment = {**os.environ, "PYTHONPATH": str(REPO), **env}
+    return subprocess.Popen(
+        [sys.executable, str(TARGETS), target, str(out), *options],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=environment,
+    )
+
+
+def _children(pid: int) -> list[int]:
+    found = []
+    for task in Path(f"/proc/{pid}/task").glob("*"):
+        with contextlib.suppress(OSError):
+            found += [int(c) for c in (task / "children").read_text().split()]
+    return found
+
+
+def _wait_for(condition, timeout_s: float) -> bool:
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        if condition():
+            return True
+        time.sleep(0.05)
+    return condition()
+
+
+def _alive(pid: int) -> bool:
+    from sts_pipeline.guards import start_time
+
+    return start_time(pid) is not None
+
+
+def _nothing_left(out: Path) -> None:
+    left = sorted(p.name for p in out.parent.iterdir()) if out.parent.exists() else []
+    assert left == [], left  # no output, no staged temporary, no journal
+
+
+needs_proc = pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc")
+
+
+@needs_proc
+@pytest.mark.parametrize(
+    ("target", "limit", "names"),
+    [
+        ("gil", ("--max-wall-s", "2"), "--max-wall-s: stopped after"),
+        ("numba", ("--max-wall-s", "2"), "--max-wall-s: stopped after"),
+        ("memory", ("--max-memory-gb", "0.5"), "--max-memory-gb: stopped at"),
+    ],
+)
+def test_a_limit_holds_inside_compiled_code(tmp_path, target, limit, names):
+    """A job holding the GIL in C (as Ipopt in `sts moco`) or spinning in numba (`sts
+    whatif`) for 30 s stops at its limit: one line, exit 2, no output, no traceback. Before,
+    the limit thread could not run: the job ran its 30 s, exited 0 and wrote its output (a
+    traceback and exit 1 when the interruption landed in numba code)."""
+    out = tmp_path / "out" / "knee.parquet"
+    job = _start_target(target, out, *limit, STS_WATCH_INTERVAL_S="0.1")
+    start = time.monotonic()
+    stdout, stderr = job.communicate(timeout=120)
+    ended = time.monotonic()
+    lines = stderr.strip().splitlines()
+    assert job.returncode == 2, stderr[-2000:]
+    assert len(lines) == 1 and lines[0].startswith(f"sts whatif: error: {names}"), lines
+    if target != "memory":
+        stopped_after = float(lines[0].split("stopped after ")[1].split(" s")[0])
+        assert 2.0 <= stopped_after < 3.0
+        assert ended - start < 25  # the imports (seconds on a busy machine) + 2 s, not 30 s
+    _nothing_left(out)
+
+
+@needs_proc
+def test_the_workflow_watch_stops_the_supervised_child(tmp_path):
+    """A workflow killed while its job's stage holds the GIL in a child: the job and its
+    child stop within seconds, with the watch's one line and exit 130, nothing written."""
+    from sts_pipeline.guards import WORKFLOW_ENV, process_space, start_time
+
+    workflow = subprocess.Popen(["sleep", "600"])
+    token = f"{workflow.pid}:{start_time(workflow.pid)}:{process_space()}"
+    out = tmp_path / "out" / "knee.parquet"
+    job = _start_target("gil", out, **{WORKFLOW_ENV: token, "STS_WATCH_INTERVAL_S": "0.1"})
+    try:
+        assert _wait_for(lambda: _children(job.pid) and (out.parent.exists()), 60)
+        child = _children(job.pid)[0]
+        workflow.kill()
+        workflow.wait()
+        _, stderr = job.communicate(timeout=30)
+        assert job.returncode == 130, stderr[-2000:]
+        assert stderr.strip().splitlines() == [
+            f"sts whatif: stopped: the workflow that started this job (pid {workflow.pid}) is gone"
+        ]
+        assert _wait_for(lambda: not _alive(child), 5)
+        _nothing_left(out)
+    finally:
+        for process in (workflow, job):
+            if process.poll() is None:
+                process.kill()
+                process.wait()
+
+
+@needs_proc
+@pytest.mark.parametrize(
+    ("whom", "sig", "code", "line"),
+    [
+        ("child", signal.SIGKILL, 137, "stopped: the stage's process was killed by SIGKILL"),
+        ("job", signal.SIGTERM, 143, "terminated"),
+    ],
+)
+def test_a_killed_job_leaves_nothing(tmp_path, whom, sig, code, line):
+    """`kill -9` of the stage's process (the kernel's out-of-memory killer does the same),
+    or SIGTERM to the job: one line, the shell's exit code for the signal, no output and no
+    staged temporary; the child does not outlive the job."""
+    out = tmp_path / "out" / "knee.parquet"
+    job = _start_target("gil", out, "--max-wall-s", "600", STS_WATCH_INTERVAL_S="0.1")
+    try:
+        assert _wait_for(lambda: _children(job.pid) and out.parent.exists(), 60)
+        child = _children(job.pid)[0]
+        assert _wait_for(lambda: any(out.parent.iterdir()), 10)  # it has staged its table
+        os.kill(child if whom == "child" else job.pid, sig)
+        _, stderr = job.communicate(timeout=30)
+        assert job.returncode == code, stderr[-2000:]
+        assert stderr.strip().splitlines() == [f"sts whatif: {line}" + (
+            "; nothing was written" if whom == "child" else "")]  # fmt: skip
+        assert _wait_for(lambda: not _alive(child), 5)
+        _nothing_left(out)
+    finally:
+        if job.poll() is None:
+            job.kill()
+            job.wait()
