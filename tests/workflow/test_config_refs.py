@@ -49,6 +49,14 @@ CASES = [
     ("subject-with-space", lambda c: rename_subject(c, "sub one"), "subjects.sub one"),
     ("synth-unknown-subject", lambda c: c["synth"][0].update(subject="nobody"),
      "synth[0].subject: 'nobody' is not in subjects"),
+    # a run the config's simulate block does not make: it planned an extra simulate job
+    # (a valid run name) or failed with MissingInputException (any other name)
+    ("moco-window-not-configured",
+     lambda c: c["opensim"]["moco"].update(window_from="one_general_qp"),
+     "opensim.moco.window_from: 'one_general_qp' is not a configured simulate run "
+     "(runs: one_none_analytic, one_inertia_analytic"),
+    ("moco-window-not-a-run", lambda c: c["opensim"]["moco"].update(window_from="oneinertia"),
+     "opensim.moco.window_from: 'oneinertia' is not a configured simulate run"),
 ]  # fmt: skip
 
 

@@ -117,6 +117,24 @@ def ingest_files(wildcards, input):
     return options
 
 
+def simulate_run_stems(sim):
+    """The run names (``{approach}_{posture}_{controller}``) of the simulate config ``sim``:
+    approach x posture x controller, plus the extras, each once."""
+    runs = [
+        run_stem(a, p, c)
+        for a in sim["approaches"]
+        for p in sim["postures"]
+        for c in sim["controllers"]
+    ]
+    if sim["triple_pendulum"]:
+        runs.append("triple_none_analytic")
+    if sim["qp"]["enabled"]:
+        runs += ["one_inertia_qp", "one_inertia_qpweak"]
+        if sim["qp"]["knee_limit_run"]:
+            runs.append("one_inertia_qplimit")
+    return list(dict.fromkeys(runs))
+
+
 def check_config_references(cfg):
     """Names and cross-references the schema cannot check; a ``WorkflowError`` naming the
     config key, before any job is planned."""
@@ -140,6 +158,13 @@ def check_config_references(cfg):
                     f"{key}.{listed}: unknown trial(s) {', '.join(map(str, unknown))} "
                     f"(trials: {', '.join(sub['trials'])})"
                 )
+    moco = cfg["opensim"]["moco"]
+    runs = simulate_run_stems(cfg["simulate"])
+    if moco["enabled"] and moco["window_from"] not in runs:  # as all_moco plans it
+        problems.append(
+            f"opensim.moco.window_from: {moco['window_from']!r} is not a configured "
+            f"simulate run (runs: {', '.join(runs)})"
+        )
     for i, entry in enumerate(cfg.get("synth") or []):
         if entry["subject"] not in cfg["subjects"]:
             problems.append(
@@ -215,21 +240,9 @@ def contact_arg(wildcards, input):
 
 def simulation_runs(subject, trial):
     """Every simulate output of one trial: approach x posture x controller, plus extras."""
-    runs = [
-        run_stem(a, p, c)
-        for a in SIM["approaches"]
-        for p in SIM["postures"]
-        for c in SIM["controllers"]
-    ]
-    if SIM["triple_pendulum"]:
-        runs.append("triple_none_analytic")
-    if SIM["qp"]["enabled"]:
-        runs += ["one_inertia_qp", "one_inertia_qpweak"]
-        if SIM["qp"]["knee_limit_run"]:
-            runs.append("one_inertia_qplimit")
     return [
         path(summary_path(LAYOUT.simulate(subject, trial, run)))
-        for run in dict.fromkeys(runs)
+        for run in simulate_run_stems(SIM)
     ]
 
 
