@@ -5,7 +5,8 @@ A workflow tool, not a pipeline stage: it asks Snakemake itself what the workflo
 (`snakemake --summary` for the given config, a dry run that plans nothing), so the list of
 outputs and the "older than its inputs" verdict are Snakemake's own. Then it opens every
 existing parquet, JSON and CSV output: one that does not parse (a truncated file, a disk
-that filled up) is reported too, which Snakemake's timestamps cannot see. It writes
+that filled up), or a table without a column of its contract (docs/contracts.md), is
+reported too, which Snakemake's timestamps cannot see. It writes
 nothing (a group write interrupted by a crash is finished first, as any reader does).
 
 Example, after `truncate -s 3000 results/ci/invdyn/ci/trial02.parquet`:
@@ -35,6 +36,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from sts_pipeline.errors import InputError
+from sts_pipeline.io.contracts import missing_columns
 from sts_pipeline.io.files import settle
 
 log = logging.getLogger(__name__)
@@ -61,7 +63,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 @dataclass(frozen=True)
 class Problem:
     path: str  # as Snakemake names it, relative to the workflow folder
-    what: str  # "missing", "unreadable (...)", "older than its inputs (...)"
+    what: str  # "missing", "unreadable (...)", "older than its inputs (...)", "breaks ..."
     rule: str
 
 
@@ -88,6 +90,23 @@ def unreadable(path: Path) -> str | None:
     return None
 
 
+def breaks_contract(path: Path) -> str | None:
+    """Which required columns of its contract (docs/contracts.md, ``io/contracts.py``) the
+    parquet table ``path`` lacks, or None (a readable table without a contract: None)."""
+    if path.suffix.lower() != ".parquet" or not path.is_file():
+        return None
+    import pyarrow.parquet as pq
+
+    contract, missing = missing_columns(path.as_posix(), pq.read_schema(path).names)
+    if not missing:
+        return None
+    more = f" and {len(missing) - 5} more" if len(missing) > 5 else ""
+    return (
+        f"breaks its contract: no column {', '.join(missing[:5])}{more} "
+        f"(docs/contracts.md, {contract.section})"
+    )
+
+
 def parse_summary(text: str) -> list[dict[str, str]]:
     """The rows of `snakemake --summary` (tab-separated, one header line)."""
     lines = [line for line in text.splitlines() if "\t" in line]
@@ -109,6 +128,8 @@ def problems(rows: list[dict[str, str]], folder: Path) -> list[Problem]:
             found.append(Problem(path, f"older than its inputs or changed ({status})", rule))
         elif (why := unreadable(folder / path)) is not None:
             found.append(Problem(path, f"unreadable ({why})", rule))
+        elif (why := breaks_contract(folder / path)) is not None:
+            found.append(Problem(path, why, rule))
     return found
 
 

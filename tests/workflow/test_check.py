@@ -124,6 +124,45 @@ def test_check_bad_config_is_one_line_exit_2(tmp_path, capsys):
     assert len(err) == 1 and err[0].startswith("sts check: error: bad.yaml: snakemake cannot plan")
 
 
+def test_check_names_a_table_without_a_contract_column(tmp_path, capsys):
+    """A contract column removed from a parquet output whose mtime was kept: Snakemake sees
+    nothing, the table still parses; `sts check` names the file and the column (it said
+    all was well), and its command rebuilds it."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from sts_pipeline.io.contracts import CONTRACTS
+
+    columns = next(c for c in CONTRACTS if c.section == "contact").required()
+    (tmp_path / "mean.py").write_text(
+        "import sys\nimport pandas as pd\n"
+        f"pd.DataFrame({{c: [0.0, 1.0] for c in {columns!r}}}).to_parquet(sys.argv[1])\n"
+    )
+    table = "results/toy/contact/s1/mean_forces.parquet"
+    (tmp_path / "Snakefile").write_text(
+        f'rule all:\n    input: "{table}"\n\n'
+        f'rule mean:\n    output: "{table}"\n    shell: "{sys.executable} mean.py {{output}}"\n'
+    )
+    (tmp_path / "config.yaml").write_text("x: 1\n")
+    assert _run(f"{sys.executable} -m snakemake --cores 1", tmp_path).returncode == 0
+    before = _hashes(tmp_path)
+    path = tmp_path / table
+    stat = path.stat()
+    pq.write_table(pq.read_table(path).drop_columns(["Fby_mean_N"]), path)
+    os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns))
+    assert isinstance(pq.read_table(path), pa.Table)  # it parses
+    code, lines = _check(tmp_path, capsys)
+    assert code == 3, lines
+    assert lines[0] == (
+        f"{table}: breaks its contract: no column Fby_mean_N (docs/contracts.md, contact) "
+        "(rule mean)"
+    )
+    assert f"--forcerun {table}" in lines[-1]
+    assert _run(lines[-1], tmp_path).returncode == 0
+    assert _hashes(tmp_path) == before
+    assert _check(tmp_path, capsys)[0] == 0
+
+
 # Clock readings in the run JSONs and the whatif table's wall_time_s column (docs/cli_errors.md,
 # "sts check"): they differ whenever a
 # run is rebuilt, so they and what shows them (the report's timing columns, its page and the
