@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from sts_pipeline.io.contracts import table_contract
 from sts_pipeline.model.contact_geometry import ContactGeometry
 from sts_pipeline.model.contact_ratios import displacement_ratio, ratio_rates, stretch_ratio
 from sts_pipeline.model.fourlink import FourLinkModel
@@ -80,17 +81,7 @@ class MeanForces:
     n_trials: int
     trials: tuple[str, ...]
 
-    COLUMNS = (
-        "time_from_seat_off_s",
-        "Fbx_mean_N",
-        "Fbx_std_N",
-        "Fby_mean_N",
-        "Fby_std_N",
-        "lambda_mean",
-        "eta_mean",
-        "dlambda_mean_1_s",
-        "deta_mean_1_s",
-    )
+    COLUMNS = tuple(table_contract("contact").required())  # mean_forces.parquet
 
     def columns(self) -> dict[str, np.ndarray]:
         """The contract's columns, in order."""

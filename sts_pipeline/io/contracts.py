@@ -153,6 +153,14 @@ CONTRACTS: tuple[TableContract, ...] = (
 )
 
 
+def table_contract(section: str) -> TableContract:
+    """The contract of docs/contracts.md section ``section`` (KeyError if none)."""
+    for contract in CONTRACTS:
+        if contract.section == section:
+            return contract
+    raise KeyError(section)
+
+
 def contract_for(path: str) -> TableContract | None:
     """The contract of the table at ``path`` (any prefix), or None for a file none covers."""
     tail = str(path).replace("\\", "/")
