@@ -70,7 +70,7 @@ STAGING_LOG_ENV = "STS_STAGING_LOG"
 def _record_staging(target: Path) -> None:
     log = os.environ.get(STAGING_LOG_ENV)
     if log:
-        with open(log, "a") as f:
+        with contextlib.suppress(OSError), open(log, "a") as f:  # a record, not the output
             f.write(os.path.abspath(target) + "\n")
 
 

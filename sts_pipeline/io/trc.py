@@ -294,6 +294,9 @@ def read_mot(
             f"mot time does not increase at line {row_lines[bad]} (time {t[bad]:g} s after "
             f"{t[bad - 1]:g} s): repeated or unordered rows",
         )
+    declared = header.get("nrows")
+    if declared is not None and declared.isdigit() and int(declared) != data.shape[0]:
+        raise InputError(path, f"nRows is {declared} but the file has {data.shape[0]} rows")
     dt = np.diff(t)
     rate = 1.0 / float(np.median(dt))
     if not np.all(dt > 0) or np.max(np.abs(dt - 1.0 / rate)) > 0.01 / rate:

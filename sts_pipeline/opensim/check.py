@@ -46,6 +46,9 @@ def simtk_reason(exc: BaseException) -> str:
 def load_model(osim: str | Path):
     """``opensim.Model`` of the file ``osim`` with the four coordinates of the export; an
     unreadable file (truncated, not XML, not a model) or another model is an InputError."""
+    if not Path(osim).is_file():  # OpenSim reads a folder as std::bad_alloc
+        raise InputError(osim, "is a folder, not a model file" if Path(osim).is_dir()
+                         else "file not found")  # fmt: skip
     osim_mod = _opensim()
     try:
         model = osim_mod.Model(str(osim))

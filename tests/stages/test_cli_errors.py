@@ -937,6 +937,7 @@ CASES += [
     ),
     file("export-opensim", "osim-truncated", "opensim/ci/ci.osim", truncate),
     file("export-opensim", "osim-garbage", "opensim/ci/ci.osim", garbage),
+    file("export-opensim", "osim-is-a-folder", "opensim/ci/ci.osim", make_directory),
 ]
 
 
@@ -1185,6 +1186,31 @@ def test_mot_with_repeated_rows_is_one_line(osim: Path, capsys) -> None:
     outcome = run_inprocess(osim_ingest(osim, osim.parent / "ing"), capsys)
     check_failure(outcome, "ingest", [mot])
     assert f"time does not increase at line {end + 3}" in outcome.stderr
+
+
+def test_osim_that_is_a_folder_says_so(work: Path, capsys) -> None:
+    """OpenSim reads a folder given as the model as std::bad_alloc: the line said "not a
+    readable OpenSim model (... std::bad_alloc)"."""
+    pytest.importorskip("opensim")
+    make_directory(work / "opensim/ci/ci.osim")
+    outcome = run_inprocess(ARGV["export-opensim"](work, work / "fresh"), capsys)
+    check_failure(outcome, "export-opensim", [work / "opensim/ci/ci.osim"])
+    assert "ci.osim: is a folder, not a model file" in outcome.stderr
+    assert "bad_alloc" not in outcome.stderr
+
+
+def test_mot_cut_short_is_one_line(osim: Path, capsys) -> None:
+    """A .mot with fewer rows than its header's nRows (a copy cut short) is refused like a
+    .trc with fewer rows than NumFrames (it was read as a shorter force file: the missing
+    second was only warned about later, by sts sagittal, as missing force data)."""
+    mot = osim / "trial01.mot"
+    lines = mot.read_text().splitlines()
+    end = lines.index("endheader") + 2
+    mot.write_text("\n".join(lines[: end + 200]) + "\n")
+    outcome = run_inprocess(osim_ingest(osim, osim.parent / "ing"), capsys)
+    check_failure(outcome, "ingest", [mot])
+    assert "nRows is 400 but the file has 200 rows" in outcome.stderr
+    assert not (osim.parent / "ing").exists()
 
 
 def test_trc_with_a_repeated_row_is_one_line(osim: Path, capsys) -> None:
