@@ -4,9 +4,12 @@ Each stage lives in its own module ``sts_pipeline.stages.<stage>`` that provides
 ``add_arguments(parser)`` and ``run(args)``. Modules are imported only when
 their subcommand runs, so ``sts --help`` stays fast.
 
-Exit codes: 0 success, 2 bad input or a disk that refuses a write (full, read-only,
-permission denied: one line on stderr naming the file and the problem), 1 internal error;
-``sts check`` returns 3 when outputs need rebuilding.
+Exit codes: 0 success, 2 bad input, a disk that refuses a write (full, read-only,
+permission denied: one line on stderr naming the file and the problem) or a job limit
+(``--max-wall-s``, ``--max-memory-gb``), 1 internal error; 130 interrupted (Ctrl-C, the
+workflow gone), 143 terminated (SIGTERM), 128 + N a limited stage's process killed by
+signal N; ``sts check`` returns 3 when outputs need rebuilding. The long stages run in a
+child process under their limits (``guards.run_limited``).
 """
 
 from __future__ import annotations

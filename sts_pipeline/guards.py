@@ -254,6 +254,7 @@ def _child(run: Callable[[], int], parent: int, scratch: Path, relays: _Relays) 
         os.environ["TMPDIR"] = str(scratch)
         os.environ[STAGING_LOG_ENV] = str(scratch / STAGED_LOG)
         relays.child_side()
+        _line_buffered_c_stdout()
         code = run()
     except BaseException:  # run() reports its own errors; this is a fault of the fork
         traceback.print_exc()
@@ -262,6 +263,15 @@ def _child(run: Callable[[], int], parent: int, scratch: Path, relays: _Relays) 
             with contextlib.suppress(Exception):
                 stream.flush()
         os._exit(code)
+
+
+def _line_buffered_c_stdout() -> None:
+    """Make C's stdout line-buffered (glibc): a solver's progress lines (Ipopt's iterations)
+    reach a log or a pipe as they are printed, not in 4 kB blocks that a stopped child
+    never flushes."""
+    with contextlib.suppress(OSError, AttributeError, ValueError):
+        libc = ctypes.CDLL(None)
+        libc.setvbuf(ctypes.c_void_p.in_dll(libc, "stdout"), None, 1, 0)  # 1: _IOLBF
 
 
 def _die_with(parent: int) -> None:

@@ -17,7 +17,7 @@ from sts_pipeline import cli
 from sts_pipeline.guards import GUARDED_STAGES
 
 sys.path.insert(0, str(Path(__file__).parent))  # the good input tree of test_cli_errors
-from test_cli_errors import argv_simulate, good_tree, tree_digest  # noqa: E402, F401, I001
+from test_cli_errors import argv_moco, argv_simulate, good_tree, tree_digest  # noqa: E402, F401, I001
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -228,3 +228,26 @@ def test_a_killed_job_leaves_nothing(tmp_path, whom, sig, code, line):
         if job.poll() is None:
             job.kill()
             job.wait()
+
+
+@needs_proc
+def test_a_limit_holds_inside_ipopt(good_tree, tmp_path):  # noqa: F811
+    """The campaign's case: a real `sts moco` with a fine mesh (Ipopt holds the GIL for
+    the whole solve, 80 s here) under --max-wall-s 20: stopped at 20 s, one line, exit 2,
+    nothing written; Ipopt's own lines reached stdout as it printed them (it starts about
+    9 s after the fork here). Before: it ran the whole solve (78.6 s) and exited after
+    it."""
+    pytest.importorskip("opensim")
+    argv = argv_moco(good_tree, tmp_path / "fresh")
+    env = {**os.environ, "PYTHONPATH": str(REPO), "STS_WATCH_INTERVAL_S": "0.1"}
+    command = [sys.executable, "-m", "sts_pipeline.cli", "-q", *argv]
+    result = subprocess.run(
+        [*command, "--mesh-interval-s", "0.005", "--max-wall-s", "20"],
+        capture_output=True, text=True, env=env, timeout=300,
+    )  # fmt: skip
+    lines = result.stderr.strip().splitlines()
+    assert result.returncode == 2, result.stderr[-2000:]
+    assert len(lines) == 1 and lines[0].startswith("sts moco: error: --max-wall-s: stopped after")
+    assert 20.0 <= float(lines[0].split("stopped after ")[1].split(" s")[0]) < 21.0
+    assert "List of user-set options" in result.stdout  # Ipopt ran, its output flowed
+    assert not (tmp_path / "fresh").exists() or not any((tmp_path / "fresh").rglob("*.*"))
