@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 
 import numpy as np
 import pandas as pd
@@ -11,8 +12,10 @@ import pytest
 from sts_pipeline import __version__
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.files import (
+    STAGING_LOG_ENV,
     AtomicGroup,
     atomic_path,
+    discard_staged,
     read_json,
     read_parquet,
     sha256_file,
@@ -82,3 +85,48 @@ def test_text_columns_are_rejected_unless_named(tmp_path):
         read_parquet(table)
     got = read_parquet(table, text=["message"])  # a contract's text column (sts whatif)
     assert got["message"].tolist() == ["diverged", ""]
+
+
+class _Died(BaseException):
+    """The writer dies (a SIGKILL between two system calls)."""
+
+
+def test_discard_staged_removes_what_a_killed_writer_staged(tmp_path, monkeypatch):
+    """What the job limits' supervisor does after killing its child (guards.run_limited):
+    the staged files of the logged targets go, another writer's staged file stays."""
+    log = tmp_path / "staged"
+    monkeypatch.setenv(STAGING_LOG_ENV, str(log))
+    out = tmp_path / "out"
+    group = AtomicGroup()
+    group.path(out / "run.parquet").write_text("partial")
+    group.path(out / "run.json").write_text("{}")
+    other = out / ".other.parquet.abcdefgh.tmp"  # another job's, in the same folder
+    other.write_text("theirs")
+    assert len(list(out.iterdir())) == 3
+    discard_staged(log, os.getpid())
+    assert sorted(p.name for p in out.iterdir()) == [other.name]
+
+
+def test_discard_staged_finishes_a_journalled_group(tmp_path, monkeypatch):
+    """Killed after its journal, between the renames: the group is finished whole."""
+    log = tmp_path / "staged"
+    monkeypatch.setenv(STAGING_LOG_ENV, str(log))
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "run.json").write_text("old")
+    real_replace = os.replace
+
+    def replace(src, dst):
+        if str(dst).endswith("run.json"):
+            raise _Died
+        real_replace(src, dst)
+
+    monkeypatch.setattr(os, "replace", replace)
+    with pytest.raises(_Died), AtomicGroup() as group:
+        group.path(out / "run.parquet").write_text("new table")
+        group.path(out / "run.json").write_text("new summary")
+    monkeypatch.setattr(os, "replace", real_replace)
+    assert (out / "run.json").read_text() == "old"  # a mix until someone settles
+    discard_staged(log, os.getpid())
+    assert sorted(p.name for p in out.iterdir()) == ["run.json", "run.parquet"]
+    assert (out / "run.json").read_text() == "new summary"
