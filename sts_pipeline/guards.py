@@ -209,12 +209,14 @@ def run_limited(stage: str, run: Callable[[], int], *, wall_s: float, memory_gb:
     previous = signal.signal(signal.SIGTERM, _raise_terminated) if main else None
     try:
         while (status := _reap(pid)) is None:
-            reason = _over(pid, time.monotonic() - started, wall_s, memory_gb)
+            elapsed = time.monotonic() - started
+            reason = _over(pid, elapsed, wall_s, memory_gb)
             if reason is not None:
                 _stop(pid, relays, scratch)
                 print(f"sts {stage}: error: {reason}", file=sys.stderr, flush=True)
                 return 2
-            relays.copy(wait_s=interval)
+            to_limit = wall_s - elapsed + 0.01 if wall_s else interval  # stop at the limit
+            relays.copy(wait_s=min(interval, max(to_limit, 0.01)))
         relays.copy(wait_s=0.0)  # what the child wrote last
         code = os.waitstatus_to_exitcode(status)
         if code < 0:  # killed by a signal nobody here sent
