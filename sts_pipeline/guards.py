@@ -189,8 +189,13 @@ def run_limited(stage: str, run: Callable[[], int], *, wall_s: float, memory_gb:
     (Ctrl-C, the workflow watch) it stops the child first, then raises KeyboardInterrupt;
     terminated (SIGTERM) it stops the child and returns 143. A child killed by another hand
     (``kill -9``, the kernel's out-of-memory killer) is one line and 128 + the signal.
-    Without limits, or without ``os.fork``, ``run()`` is called here."""
-    if not (wall_s or memory_gb) or not hasattr(os, "fork"):
+    Without limits, or without ``os.fork`` (a warning), ``run()`` is called here."""
+    if not (wall_s or memory_gb):
+        return run()
+    if not hasattr(os, "fork"):  # Windows: no child to supervise
+        logging.getLogger(__name__).warning(
+            "--max-wall-s / --max-memory-gb are not enforced here (no os.fork)"
+        )
         return run()
     from sts_pipeline.io.files import discard_staged  # numpy, pandas: not for `sts --help`
 
