@@ -225,10 +225,10 @@ def run_limited(stage: str, run: Callable[[], int], *, wall_s: float, memory_gb:
         relays.copy(wait_s=0.0)  # what the child wrote last
         code = os.waitstatus_to_exitcode(status)
         if code < 0:  # killed by a signal nobody here sent
-            discard_staged(scratch / STAGED_LOG, pid)
-            name = signal.Signals(-code).name
-            print(f"sts {stage}: stopped: the stage's process was killed by {name}; nothing "
-                  "was written", file=sys.stderr, flush=True)  # fmt: skip
+            written = discard_staged(scratch / STAGED_LOG, pid)
+            what = "its complete outputs are in place" if written else "nothing was written"
+            print(f"sts {stage}: stopped: the stage's process was killed by "
+                  f"{signal.Signals(-code).name}; {what}", file=sys.stderr, flush=True)  # fmt: skip
             return 128 - code
         return code
     except _Terminated:

@@ -175,17 +175,24 @@ def settle(directory: str | Path) -> None:
                 copy.unlink()
 
 
-def discard_staged(log: str | Path, pid: int) -> None:
+def discard_staged(log: str | Path, pid: int) -> bool:
     """Remove what writer process ``pid``, killed, left of the targets listed in ``log``
     (one absolute path a line, ``STAGING_LOG_ENV``): a group it had journalled is finished
     first (``settle``: the files were complete), then its staged temporaries of those
     targets and its half-written journals go. A folder that cannot be settled (read-only)
-    keeps its staged files for the next reader."""
+    keeps its staged files for the next reader. Returns whether a group of ``pid`` was
+    finished (its outputs are new)."""
     try:
         targets = [Path(line) for line in Path(log).read_text().splitlines() if line]
     except OSError:  # it staged nothing
-        return
+        return False
+    finished = False
     for directory in dict.fromkeys(t.parent for t in targets):
+        with contextlib.suppress(OSError):
+            finished |= any(
+                n.startswith(f".group.{pid}.") and n.endswith(JOURNAL_SUFFIX)
+                for n in os.listdir(directory)
+            )
         try:
             settle(directory)
         except InputError:
@@ -200,6 +207,7 @@ def discard_staged(log: str | Path, pid: int) -> None:
                 if staged.fullmatch(entry.name):
                     with contextlib.suppress(OSError):
                         os.unlink(entry.path)
+    return finished
 
 
 class AtomicGroup:

@@ -103,7 +103,7 @@ def test_discard_staged_removes_what_a_killed_writer_staged(tmp_path, monkeypatc
     other = out / ".other.parquet.abcdefgh.tmp"  # another job's, in the same folder
     other.write_text("theirs")
     assert len(list(out.iterdir())) == 3
-    discard_staged(log, os.getpid())
+    assert discard_staged(log, os.getpid()) is False  # no group of it was finished
     assert sorted(p.name for p in out.iterdir()) == [other.name]
 
 
@@ -127,6 +127,6 @@ def test_discard_staged_finishes_a_journalled_group(tmp_path, monkeypatch):
         group.path(out / "run.json").write_text("new summary")
     monkeypatch.setattr(os, "replace", real_replace)
     assert (out / "run.json").read_text() == "old"  # a mix until someone settles
-    discard_staged(log, os.getpid())
+    assert discard_staged(log, os.getpid()) is True
     assert sorted(p.name for p in out.iterdir()) == ["run.json", "run.parquet"]
     assert (out / "run.json").read_text() == "new summary"
