@@ -77,20 +77,26 @@ def test_every_long_stage_has_the_limit_options(stage, capsys):
     assert "--max-wall-s" in text and "--max-memory-gb" in text
 
 
-def test_the_guards_end_with_the_job(tmp_path, capsys):
-    """In one process (a test session, a notebook) a finished job leaves no guard running
-    that could interrupt what comes next."""
+def _own_children() -> set[int]:
+    """This process's live child processes (Linux: /proc/self/task/*/children)."""
+    pids: set[int] = set()
+    for f in Path("/proc/self/task").glob("*/children"):
+        pids.update(int(p) for p in f.read_text().split())
+    return pids
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="needs Linux /proc")
+def test_a_limited_job_leaves_no_child_or_thread(tmp_path, capsys):
+    """In one process (a test session, a notebook) a finished limited job leaves no
+    supervised child and no guard thread that could interrupt what comes next."""
     import threading
 
+    before = _own_children()
     argv = argv_simulate(tmp_path / "absent", tmp_path / "out")
-    assert cli.main(["-q", *argv]) == 2  # the guard started, then the input was missing
-    capsys.readouterr()
-    deadline = time.monotonic() + 5
-    while time.monotonic() < deadline:
-        if not [t for t in threading.enumerate() if t.name == "sts-job-limits" and t.is_alive()]:
-            break
-        time.sleep(0.1)
-    assert not [t for t in threading.enumerate() if t.name == "sts-job-limits" and t.is_alive()]
+    assert cli.main(["-q", *argv, "--max-wall-s", "60"]) == 2  # the child found no input
+    assert "absent" in capsys.readouterr().err  # the child's one line reached the caller
+    assert _own_children() - before == set()
+    assert not [t for t in threading.enumerate() if t.name.startswith("sts-") and t.is_alive()]
 
 
 # --------------------------------------------------------------------------- from outside
