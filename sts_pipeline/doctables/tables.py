@@ -146,6 +146,11 @@ def simulation_table(results: Path, options: Mapping[str, str]) -> Table:
 VERDICT_COLUMNS = {
     "run": lambda r: r["variant"],
     "verdict": lambda r: r["verdict"],
+    "possible": lambda r: r["verdict_possible"] or "–",
+    "reproduces": lambda r: r["verdict_reproduces"] or "–",
+    "window [s]": lambda r: (
+        f"{cell(r['window_start_s'], 1.0, 2)}–{cell(r['window_end_s'], 1.0, 2)}"
+    ),
     "joint-angle err max ankle/knee/hip [deg]": lambda r: "/".join(
         cell(r[f"{j}_angle_err_max_rad"], DEG_PER_RAD) for j in ("ankle", "knee", "hip")
     ),
@@ -157,7 +162,8 @@ VERDICT_COLUMNS = {
     "reasons": lambda r: r["verdict_reasons"] or "–",
 }
 VERDICT_READS = (
-    "subject", "trial", "variant", "verdict", "verdict_reasons", "angle_err_max_rad",
+    "subject", "trial", "variant", "verdict", "verdict_reasons", "verdict_possible",
+    "verdict_reproduces", "window_start_s", "window_end_s", "angle_err_max_rad",
     "ankle_angle_err_max_rad", "knee_angle_err_max_rad", "hip_angle_err_max_rad",
     "knee_angle_min_rad", "hip_angle_min_rad", "feet_cop_outside_fraction",
 )  # fmt: skip
