@@ -24,6 +24,7 @@ from sts_pipeline.stages.options import check_outputs, check_ranges
 
 # (subcommand, module, one-line help); order is the order of the pipeline.
 STAGES: list[tuple[str, str, str]] = [
+    ("init", "sts_pipeline.stages.init", "write a workflow config for a folder of recordings"),
     ("synth", "sts_pipeline.stages.synth", "generate the demo cohort (PiG c3d + ground truth)"),
     ("truth", "sts_pipeline.stages.truth", "copy a synthetic subject's truth into the results"),
     (

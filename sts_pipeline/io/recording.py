@@ -325,6 +325,39 @@ def static_plate_load(
     }
 
 
+def static_meta(
+    rec: Recording,
+    pose: pd.DataFrame,
+    *,
+    vertical: np.ndarray,
+    source_file: str,
+    forces_file: str | None = None,
+) -> dict[str, Any]:
+    """The meta.json ``static`` entry of a static trial: its markers and, with a force file,
+    its plate loads (:func:`static_plate_load`).
+
+    Raises
+    ------
+    InputError naming the file when the pose has no visible marker or the force file has
+    no plates.
+    """
+    if pose.shape[1] == 0:
+        raise InputError(source_file, "static trial has no visible marker")
+    out: dict[str, Any] = {
+        "source_file": source_file,
+        "n_frames": rec.n_frames,
+        "markers": sorted({c[: -len("_x_m")] for c in pose.columns if c.endswith("_x_m")}),
+        "pose": "median over the visible frames of each marker",
+    }
+    if forces_file:
+        try:
+            load = static_plate_load(rec, vertical=vertical)
+        except InputError as exc:
+            raise InputError(forces_file, exc.message) from None
+        out["forces"] = {"source_file": forces_file, **load}
+    return out
+
+
 def empty_static_pose() -> pd.DataFrame:
     """The ``static.parquet`` of a trial without a static trial: no rows, no markers."""
     return pd.DataFrame({})

@@ -203,6 +203,17 @@ def foot_angle(ankle_height_m: np.ndarray, foot_length_m: float) -> np.ndarray:
     return 1.5 * np.pi - np.arcsin(np.clip(a / foot_length_m, 0.0, 1.0))
 
 
+def toe_ankle_distance_m(table: pd.DataFrame) -> float | None:
+    """The mean toe-joint to ankle-centre distance of a sagittal table (the measured l1) [m],
+    or None when the table lacks the points or they are never finite."""
+    cols = ("toe_x_m", "toe_y_m", "ankle_x_m", "ankle_y_m")
+    if not set(cols) <= set(table.columns):
+        return None
+    d = np.hypot(table["ankle_x_m"] - table["toe_x_m"], table["ankle_y_m"] - table["toe_y_m"])
+    d = d[np.isfinite(d)]
+    return float(np.mean(d)) if len(d) else None
+
+
 @dataclass(frozen=True)
 class SagittalOptions:
     """Options of the sagittal stage (CLI flags; see ``sts sagittal --help``).

@@ -45,7 +45,7 @@ from sts_pipeline.io.recording import (
     empty_static_pose,
     ingest_recording,
     read_recording,
-    static_plate_load,
+    static_meta,
     static_pose,
 )
 
@@ -140,20 +140,13 @@ def run(args: argparse.Namespace) -> None:
     if args.static:
         static_rec = read_recording(Path(args.static), mot=args.static_forces, isolate=True)
         static = static_pose(static_rec)
-        if static.shape[1] == 0:
-            raise InputError(args.static, "static trial has no visible marker")
-        meta["static"] = {
-            "source_file": str(args.static),
-            "n_frames": static_rec.n_frames,
-            "markers": sorted({c[: -len("_x_m")] for c in static.columns if c.endswith("_x_m")}),
-            "pose": "median over the visible frames of each marker",
-        }
-        if args.static_forces:
-            try:
-                load = static_plate_load(static_rec, vertical=result.lab_frame.vertical_axis)
-            except InputError as exc:
-                raise InputError(args.static_forces, exc.message) from None
-            meta["static"]["forces"] = {"source_file": str(args.static_forces), **load}
+        meta["static"] = static_meta(
+            static_rec,
+            static,
+            vertical=result.lab_frame.vertical_axis,
+            source_file=str(args.static),
+            forces_file=None if args.static_forces is None else str(args.static_forces),
+        )
     inputs = [path] + [Path(p) for p in (args.mot, args.static, args.static_forces) if p]
     meta["provenance"] = provenance(inputs)
     with AtomicGroup() as group:

@@ -53,6 +53,7 @@ from sts_pipeline.dynamics.identify import identify_subject, rise_spans, table_s
 from sts_pipeline.errors import InputError, check_options
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
 from sts_pipeline.io.layout import events_path
+from sts_pipeline.kinematics.sagittal import toe_ankle_distance_m
 from sts_pipeline.model.bodies import BodyCheckError, check_segments
 from sts_pipeline.model.figures import segment_length_figure
 from sts_pipeline.model.subject import (
@@ -131,13 +132,8 @@ def _foot_length_check(trials, foot_length_m: float, warnings: list[str]) -> dic
     the configured l1: a wrong l1 moves every joint above the foot against the plates' COP
     (on opencap-s4, 0.17 m assumed against 0.134 m measured: about 9 N m per side at the
     ankle). Warns above ``FOOT_LENGTH_TOLERANCE``."""
-    cols = ("toe_x_m", "toe_y_m", "ankle_x_m", "ankle_y_m")
-    dists = [
-        float(np.nanmean(np.hypot(tr.table["ankle_x_m"] - tr.table["toe_x_m"],
-                                  tr.table["ankle_y_m"] - tr.table["toe_y_m"])))
-        for tr in trials if set(cols) <= set(tr.table.columns)
-    ]  # fmt: skip
-    if not dists or not np.isfinite(dists).all():
+    dists = [toe_ankle_distance_m(tr.table) for tr in trials]
+    if not dists or None in dists or not np.isfinite(dists).all():
         return {"foot_length_markers_m": None}
     measured = float(np.mean(dists))
     if abs(measured - foot_length_m) > FOOT_LENGTH_TOLERANCE * measured:
