@@ -13,6 +13,8 @@ import json
 import os
 import tempfile
 from collections.abc import Callable, Iterator, Mapping, Sequence
+from functools import cache
+from importlib import metadata
 from pathlib import Path
 from typing import Any
 
@@ -44,11 +46,32 @@ def provenance_name(path: str | Path) -> str:
         return str(resolved)
 
 
+#: The distributions whose version can change a number in a result (the baseline's result
+#: depends on scipy's optimiser, the QP's on clarabel and cvxpy, the readers on ezc3d...).
+NUMERIC_DEPENDENCIES = ("numpy", "scipy", "pandas", "numba", "cvxpy", "clarabel", "ezc3d",
+                        "opensim")  # fmt: skip
+
+
+@cache
+def dependency_versions() -> dict[str, str | None]:
+    """The installed version of each of ``NUMERIC_DEPENDENCIES`` (None: not installed), read
+    from the package metadata (no import)."""
+    out: dict[str, str | None] = {}
+    for name in NUMERIC_DEPENDENCIES:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = None
+    return out
+
+
 def provenance(inputs: Sequence[str | Path] = ()) -> dict[str, Any]:
-    """The package version and the content hashes of ``inputs`` (named by ``provenance_name``)."""
+    """The package version, the versions of the dependencies that shape a number and the
+    content hashes of ``inputs`` (named by ``provenance_name``)."""
     return {
         "package": "sts-pipeline",
         "package_version": __version__,
+        "dependencies": dependency_versions(),
         "inputs": {provenance_name(p): sha256_file(p) for p in inputs if Path(p).is_file()},
     }
 
