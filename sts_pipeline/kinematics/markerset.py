@@ -25,7 +25,8 @@ every frame by a least-squares rigid fit of the segment's markers
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import difflib
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -87,6 +88,20 @@ class MarkerSet:
         return f"marker set {self.name!r} ({self.origin})"
 
 
+def near_miss(wanted: Sequence[str], present: Sequence[str]) -> str:
+    """``" (found L_Acromium)"``: the present marker names closest in spelling to the wanted
+    ones (difflib, ratio >= 0.8, the same first letter: a side prefix is no misspelling),
+    or ``""`` when none is close."""
+    lower = {n.lower(): n for n in present}
+    close: list[str] = []
+    for w in wanted:
+        same_start = [n for n in lower if n[:1] == w[:1].lower()]
+        for m in difflib.get_close_matches(w.lower(), same_start, n=2, cutoff=0.8):
+            if lower[m] not in close:
+                close.append(lower[m])
+    return f" (found {', '.join(close)})" if close else ""
+
+
 class _Missing(Exception):
     def __init__(self, names: list[str]):
         super().__init__(", ".join(names))
@@ -106,7 +121,7 @@ class _Context:
         alts = [names] if isinstance(names, str) else list(names)
         found = self.table.find(*alts)
         if found is None:
-            raise _Missing([" or ".join(alts)])
+            raise _Missing([" or ".join(alts) + near_miss(alts, self.table.names())])
         return self.table.get(found), found
 
 

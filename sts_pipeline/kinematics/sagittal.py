@@ -203,6 +203,11 @@ def foot_angle(ankle_height_m: np.ndarray, foot_length_m: float) -> np.ndarray:
     return 1.5 * np.pi - np.arcsin(np.clip(a / foot_length_m, 0.0, 1.0))
 
 
+#: The toe-joint to ankle distances l1 of people, small children to tall adults [m]: a value
+#: outside is a unit or marker mistake (0.26 m is a whole foot, heel to toe tip).
+FOOT_LENGTH_RANGE_M = (0.07, 0.20)
+
+
 def toe_ankle_distance_m(table: pd.DataFrame) -> float | None:
     """The mean toe-joint to ankle-centre distance of a sagittal table (the measured l1) [m],
     or None when the table lacks the points or they are never finite."""

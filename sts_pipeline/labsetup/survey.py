@@ -30,7 +30,12 @@ from sts_pipeline.kinematics.joint_centres import (
     joint_centres,
 )
 from sts_pipeline.kinematics.markerset import MarkerSet, joint_centres_from_map
-from sts_pipeline.kinematics.sagittal import SagittalOptions, sagittal_trial, toe_ankle_distance_m
+from sts_pipeline.kinematics.sagittal import (
+    FOOT_LENGTH_RANGE_M,
+    SagittalOptions,
+    sagittal_trial,
+    toe_ankle_distance_m,
+)
 from sts_pipeline.labsetup.folder import RecordingFiles, SubjectFiles
 
 G = 9.81
@@ -50,8 +55,6 @@ LOADED_MIN_N = 50.0
 LOADED_MIN_FRACTION = 0.1
 #: A loaded plate that keeps less than this fraction of its seated load in standing is the chair.
 CHAIR_STANDING_FRACTION = 0.1
-#: The foot lengths (toe joint to ankle) of people, children to tall adults [m].
-FOOT_LENGTH_RANGE_M = (0.07, 0.20)
 
 
 @dataclass(frozen=True)

@@ -53,7 +53,7 @@ from sts_pipeline.dynamics.identify import identify_subject, rise_spans, table_s
 from sts_pipeline.errors import InputError, check_options
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
 from sts_pipeline.io.layout import events_path
-from sts_pipeline.kinematics.sagittal import toe_ankle_distance_m
+from sts_pipeline.kinematics.sagittal import FOOT_LENGTH_RANGE_M, toe_ankle_distance_m
 from sts_pipeline.model.bodies import BodyCheckError, check_segments
 from sts_pipeline.model.figures import segment_length_figure
 from sts_pipeline.model.subject import (
@@ -136,6 +136,13 @@ def _foot_length_check(trials, foot_length_m: float, warnings: list[str]) -> dic
     if not dists or None in dists or not np.isfinite(dists).all():
         return {"foot_length_markers_m": None}
     measured = float(np.mean(dists))
+    lo, hi = FOOT_LENGTH_RANGE_M
+    if not lo <= foot_length_m <= hi:
+        warnings.append(
+            f"--foot-length-m {foot_length_m:g} m is outside a person's toe-joint to ankle "
+            f"range {lo:g}-{hi:g} m (a whole foot, heel to toe tip?): the markers give "
+            f"{measured:.3f} m"
+        )
     if abs(measured - foot_length_m) > FOOT_LENGTH_TOLERANCE * measured:
         warnings.append(
             f"--foot-length-m {foot_length_m:g} m differs from the markers' toe-to-ankle "

@@ -117,3 +117,15 @@ def test_opencap_map_and_a_missing_role():
         joint_centres_from_map(
             ms, markers.drop(columns=[f"L_mknee_study_{a}_m" for a in "xyz"]), height_m=1.7
         )
+
+
+def test_a_missing_role_names_the_near_miss_spelling():
+    from sts_pipeline.io.markerset import read_marker_set
+    from sts_pipeline.kinematics.joint_centres import MarkerTable
+    from sts_pipeline.kinematics.markerset import MarkerSetError, near_miss, resolve_marker_set
+
+    assert near_miss(["L_Acromion"], ["C7", "L_Acromium"]) == " (found L_Acromium)"
+    assert near_miss(["L_Acromion"], ["C7", "RASI"]) == ""
+    cols = {f"{n}_{a}_m": [0.1 * k] for k, n in enumerate(["L_knie", "r_knee"]) for a in "xyz"}
+    with pytest.raises(MarkerSetError, match=r"L_knee \(found L_knie\)"):
+        resolve_marker_set(read_marker_set("opencap"), MarkerTable(pd.DataFrame(cols)))
