@@ -37,6 +37,12 @@ from sts_pipeline.kinematics.sagittal import (
     toe_ankle_distance_m,
 )
 from sts_pipeline.labsetup.folder import RecordingFiles, SubjectFiles
+from sts_pipeline.thesis_values import (
+    THESIS_B_X_M,
+    THESIS_B_Y_M,
+    THESIS_CHAIR_HEIGHT_M,
+    THESIS_HEAD_OFFSET_M,
+)
 
 G = 9.81
 #: Provisional l1 of the first pass: longer than any ankle height (eq. 3.1 stays defined).
@@ -47,6 +53,13 @@ HIP_ABOVE_SEAT_PER_HEIGHT = 0.052
 #: Landmark heights per body height, Drillis & Contini (1966) in Winter (2009), fig. 4.1 (the
 #: head stand-in of kinematics/joint_centres.py uses the same table).
 LANDMARK_PER_HEIGHT = {"c7": 0.870, "acromion": 0.818}
+#: The head-band markers of :func:`head_vertex_height` (left/right front, left/right back).
+HEAD_BAND_MARKERS = (("LFHD",), ("RFHD",), ("LBHD",), ("RBHD",))
+#: The vertex estimate's uncertainty: a head is flatter than a sphere (an overestimate of the
+#: order of 2 cm expected on an adult; no adult with head markers and a height to check here)
+#: and the band sits a marker's radius off the skin. Checked: +0.8 % on the vaila child
+#: (PROCESSING:Height 1.03 m; C7 / 0.870 gives -11 % there), tests/labsetup/test_init.py.
+HEAD_VERTEX_UNCERTAINTY = "about +-3 cm"
 #: Body-mass index of the mass guess when nothing in the recording gives the mass [kg/m^2].
 GUESS_BMI = 22.0
 #: A plate is loaded when its 95th-percentile vertical force exceeds this [N] ...
@@ -261,6 +274,22 @@ def _standing_spans(events: dict, t_end: float) -> list[tuple[float, float]]:
     return spans or [(t_end - min(1.0, 0.2 * t_end), t_end)]
 
 
+def _standing_median(tr: _Trial, y: np.ndarray) -> list[float]:
+    """The median of ``y`` over each standing span of a trial."""
+    t = tr.markers["time_s"].to_numpy(float)
+    out = []
+    for lo, hi in _standing_spans(tr.events, float(t[-1])):
+        sel = (t >= lo) & (t <= hi) & np.isfinite(y)
+        if sel.any():
+            out.append(float(np.median(y[sel])))
+    return out
+
+
+def _up_floor(tr: _Trial) -> tuple[np.ndarray, float]:
+    up = np.asarray(tr.events["vertical_axis_used"], dtype=float)
+    return up, float(tr.events["floor"]["height_along_vertical_m"])
+
+
 def marker_height(trials: Sequence[_Trial], names: Sequence[str]) -> float | None:
     """The median standing height above the floor of the first of ``names`` the trials
     carry (the mean of the marker's left/right pair where ``names`` lists both) [m]."""
@@ -271,22 +300,41 @@ def marker_height(trials: Sequence[_Trial], names: Sequence[str]) -> float | Non
         found = [n for n in found if n]
         if not found or tr.events is None:
             continue
-        up = np.asarray(tr.events["vertical_axis_used"], dtype=float)
-        floor = tr.events["floor"]["height_along_vertical_m"]
-        y = np.mean([m.get(n) @ up for n in found], axis=0) - floor
-        t = tr.markers["time_s"].to_numpy(float)
-        for lo, hi in _standing_spans(tr.events, float(t[-1])):
-            sel = (t >= lo) & (t <= hi) & np.isfinite(y)
-            if sel.any():
-                heights.append(float(np.median(y[sel])))
+        up, floor = _up_floor(tr)
+        heights += _standing_median(tr, np.mean([m.get(n) @ up for n in found], axis=0) - floor)
+    return float(np.median(heights)) if heights else None
+
+
+def head_vertex_height(trials: Sequence[_Trial]) -> float | None:
+    """The standing vertex height from the four head-band markers (Plug-in Gait LFHD, RFHD,
+    LBHD, RBHD: temples and back of the head, in about one horizontal plane) [m]: the head as
+    a sphere whose equator passes through the markers, so the vertex is the markers' centroid
+    plus their mean distance from it (per frame, then the median in standing). None without
+    all four markers."""
+    heights = []
+    for tr in trials:
+        m = MarkerTable(tr.markers)
+        found = [m.find(*names) for names in HEAD_BAND_MARKERS]
+        if not all(found) or tr.events is None:
+            continue
+        band = np.stack([m.get(n) for n in found])  # (4, n, 3)
+        centre = band.mean(axis=0)
+        radius = np.linalg.norm(band - centre, axis=2).mean(axis=0)
+        up, floor = _up_floor(tr)
+        heights += _standing_median(tr, centre @ up - floor + radius)
     return float(np.median(heights)) if heights else None
 
 
 def infer_height(trials: Sequence[_Trial], subject_data: Mapping) -> Inferred | None:
-    """Body height: PROCESSING:Height, else the standing C7 (or shoulder) height over its
-    Drillis-Contini fraction of the stature; None when neither exists."""
+    """Body height: PROCESSING:Height, else the standing vertex from the head-band markers
+    (:func:`head_vertex_height`), else the standing C7 (or shoulder) height over its
+    Drillis-Contini fraction of the stature (adult proportions); None when none exists."""
     if subject_data.get("height_m"):
         return Inferred(round(float(subject_data["height_m"]), 3), "PROCESSING:Height")
+    vertex = head_vertex_height(trials)
+    if vertex is not None:
+        return Inferred(round(vertex, 3), "standing vertex from the four head markers (the head "
+                        f"as a sphere through them; {HEAD_VERTEX_UNCERTAINTY})")  # fmt: skip
     for landmark, names in (("c7", ("C7", "CV7", "C7_study")),
                             ("acromion", ("LSHO", "RSHO", "L_Shoulder", "R_Shoulder",
                                           "L_shoulder_study", "r_shoulder_study"))):  # fmt: skip
@@ -295,8 +343,21 @@ def infer_height(trials: Sequence[_Trial], subject_data: Mapping) -> Inferred | 
             ratio = LANDMARK_PER_HEIGHT[landmark]
             h = y / ratio
             return Inferred(round(h, 3), f"standing {landmark} marker height {y:.3f} m / "
-                            f"{ratio} (Drillis-Contini; about +-3 %)")  # fmt: skip
+                            f"{ratio} (Drillis-Contini, adult proportions: about +-3 %; "
+                            "-11 % on a 4-year-old child)")  # fmt: skip
     return None
+
+
+def _height_with_check(trials: Sequence[_Trial], subject_data: Mapping) -> Inferred | None:
+    """:func:`infer_height`, PROCESSING:Height's source naming what the markers imply."""
+    height = infer_height(trials, subject_data)
+    markers = infer_height(trials, {})
+    if height is None or markers is None or height.source != "PROCESSING:Height":
+        return height
+    diff = 100 * (markers.value / height.value - 1)
+    what = markers.source.split(" (")[0]
+    return replace(height, source=f"PROCESSING:Height; the {what} gives {markers.value:.3f} m "
+                   f"({diff:+.1f} %)")  # fmt: skip
 
 
 def infer_mass(
@@ -348,7 +409,7 @@ def infer_chair_height(trials: Sequence[_Trial], height_m: float) -> Inferred:
                 if after.sum() >= 5:
                     seated.append(float(np.median(hip[after])))
     if not seated:
-        h = round(0.45 * height_m / 1.59, 2)
+        h = round(THESIS_CHAIR_HEIGHT_M * height_m / 1.59, 2)
         return Inferred(max(0.2, h), "NOT MEASURED (no seated phase in the clips): the thesis "
                         "chair 0.45 m scaled by height / 1.59 m", True)  # fmt: skip
     hip = float(np.median(seated))
@@ -375,7 +436,7 @@ def infer_foot_length(trials: Sequence[_Trial]) -> Inferred:
 
 
 #: The thesis subject's thigh length l3 and chair-force points b_x, b_y (Table 3.1, 3.2.3) [m].
-THESIS_THIGH_M, THESIS_B_X_M, THESIS_B_Y_M = 0.3771, 0.3156, 0.0403
+THESIS_THIGH_M = 0.3771
 
 
 def infer_b_offsets(trials: Sequence[_Trial]) -> dict[str, Inferred]:
@@ -442,7 +503,7 @@ def survey_subject(files: SubjectFiles, recs: Mapping[Any, Recording]) -> Subjec
     values["chair_plate"] = _plates_value(roles, "chair")
     values["feet_plate"] = _plates_value(roles, "feet")
     foot = infer_foot_length(kept)
-    height = infer_height(kept, subject_data)
+    height = _height_with_check(kept, subject_data)
     if height is None:
         height = Inferred(1.70, "NOT MEASURED (no PROCESSING:Height, no C7 or shoulder "
                           "marker): 1.70 m assumed", True)  # fmt: skip
@@ -458,6 +519,9 @@ def survey_subject(files: SubjectFiles, recs: Mapping[Any, Recording]) -> Subjec
                                    rises=tuple(tr.events["rises"]),
                                    seat_off_method=tr.events["seat_off_method"], plates=rs,
                                    warnings=tuple(tr.events["warnings"])))  # fmt: skip
+    # the second pass's floor is the plates' surface where there are plates (the marker floor
+    # of the first sits a heel marker's height too high): the height again, on that floor
+    height = _height_with_check(kept, subject_data) or height
     mass, mass_refs = infer_mass(subject_data, kept[0].events.get("body_mass_check"), height)
     values.update(height_m=height, mass_kg=mass, foot_length_m=foot)
     values["chair_height_m"] = infer_chair_height(kept, float(height.value))
@@ -474,7 +538,7 @@ def _head_and_marker_set(tr: _Trial, ms_value: Inferred, height_m: float) -> dic
     out = {"marker_set": ms_value}
     method = tr.events["joint_centres"]["head"]
     if "HEDO" in method:
-        off = round(0.1536 * height_m / 1.59, 4)
+        off = round(THESIS_HEAD_OFFSET_M * height_m / 1.59, 4)
         out["head_offset_m"] = Inferred(off, "NOT MEASURED: the thesis's 0.1536 m (HEDO to the "
                                         "head's middle, thesis 3.2.2) scaled by height / 1.59 m",
                                         True)  # fmt: skip

@@ -4,20 +4,20 @@ give (PROCESSING:Bodymass and Height, the static trial's plates)."""
 
 from __future__ import annotations
 
-import os
+import re
 from pathlib import Path
 
 import jsonschema
 import numpy as np
 import pytest
 import yaml
+from shared_data import shared_folder
 
 from sts_pipeline.cli import main
 from sts_pipeline.labsetup.folder import find_recordings, group_subjects
 from sts_pipeline.labsetup.survey import plate_roles
 
 REPO = Path(__file__).resolve().parents[2]
-SHARED_DATA = Path(os.environ.get("STS_SHARED_DATA", REPO / ".." / "shared" / "data"))
 SCHEMA = yaml.safe_load((REPO / "workflow/schemas/config.schema.yaml").read_text())
 
 
@@ -94,22 +94,19 @@ def test_init_on_a_synthetic_cohort_finds_the_chair_plate(tmp_path):
     _commented(text, ("height_m", "mass_kg", "foot_length_m", "chair_height_m", "chair_plate"))
 
 
-def _shared(name: str) -> Path:
-    folder = SHARED_DATA / name
-    if not folder.is_dir():
-        pytest.skip(f"real recordings not found: {folder} (set STS_SHARED_DATA)")
-    return folder
-
-
 @pytest.mark.realdata
 def test_init_vaila_child_pig(tmp_path, capsys):
-    cfg, text = _init(_shared("vaila-child-pig"), tmp_path / "c.yaml")
+    cfg, text = _init(shared_folder("vaila-child-pig"), tmp_path / "c.yaml")
     sub = _only_subject(cfg)
     plates = f"chair {sub['chair_plate']} feet {sub['feet_plate']}"
     print(f"vaila: mass {sub['mass_kg']} kg (PROCESSING 14.5), height {sub['height_m']} m "
           f"(PROCESSING 1.03), plates {plates}")  # fmt: skip
     assert sub["mass_kg"] == pytest.approx(14.5, rel=0.02)
     assert sub["height_m"] == pytest.approx(1.03, rel=0.03)
+    # without PROCESSING the height would come from the head markers: within 3 % of it
+    line = next(ln for ln in text.splitlines() if ln.strip().startswith("height_m:"))
+    vertex = re.search(r"head markers gives ([0-9.]+) m", line)
+    assert vertex and float(vertex[1]) == pytest.approx(1.03, rel=0.03), line
     assert (sub["chair_plate"], sub["feet_plate"]) == ("none", 3)
     assert sub["marker_set"] == "plug-in-gait"
     assert "CONFIRM: NOT MEASURED" in text  # the chair height: the clip starts at seat-off
@@ -118,7 +115,7 @@ def test_init_vaila_child_pig(tmp_path, capsys):
 
 @pytest.mark.realdata
 def test_init_opencap_s4_mass_from_the_static_plates(tmp_path):
-    cfg, text = _init(_shared("opencap-s4"), tmp_path / "c.yaml")
+    cfg, text = _init(shared_folder("opencap-s4"), tmp_path / "c.yaml")
     sub = _only_subject(cfg)
     print(f"opencap-s4: mass {sub['mass_kg']} kg (static plates 588-591 N: 60.0 kg), "
           f"height {sub['height_m']} m, foot {sub['foot_length_m']} m")  # fmt: skip
@@ -134,7 +131,7 @@ def test_init_opencap_s4_mass_from_the_static_plates(tmp_path):
 @pytest.mark.realdata
 @pytest.mark.parametrize("name", ["opencap-sts1", "opencap-expert1"])
 def test_init_opencap_markers_only(tmp_path, name):
-    cfg, text = _init(_shared(name), tmp_path / "c.yaml")
+    cfg, text = _init(shared_folder(name), tmp_path / "c.yaml")
     sub = _only_subject(cfg)
     assert (sub["chair_plate"], sub["feet_plate"]) == ("none", "none")
     assert "CONFIRM: NOT MEASURED (no forces" in text  # the mass is a guess, and says so
