@@ -52,6 +52,11 @@ from sts_pipeline.kinematics.plates import (
     static_fit_warnings,
 )
 from sts_pipeline.signal import quintic_derivatives
+from sts_pipeline.thesis_values import (
+    THESIS_CHAIR_HEIGHT_M,
+    THESIS_HEAD_OFFSET_M,
+    thesis_value_warnings,
+)
 
 G = 9.81  # [m/s^2], as in the model core
 JOINTS = ("toe", "ankle", "knee", "hip", "head")
@@ -239,10 +244,10 @@ class SagittalOptions:
     """
 
     foot_length_m: float = 0.17
-    head_offset_m: float = 0.1536
+    head_offset_m: float = THESIS_HEAD_OFFSET_M
     chair_plate: int | tuple[int, ...] | None = 1
     feet_plate: int | tuple[int, ...] | None = 2
-    chair_height_m: float = 0.45
+    chair_height_m: float = THESIS_CHAIR_HEIGHT_M
     body_mass_kg: float | None = None
     height_m: float | None = None
     rise: str | int = "first_complete"
@@ -446,6 +451,7 @@ def sagittal_trial(
             f"body height {opt.height_m:.3f} m given but the recording says {file_height:.3f} m: "
             "the given height is used"
         )
+    warnings += thesis_value_warnings({"chair_height_m": opt.chair_height_m})
     mass = opt.body_mass_kg if opt.body_mass_kg is not None else subject_data.get("body_mass_kg")
     rate_m = float(meta.get("marker_rate_hz") or 1.0 / np.median(np.diff(markers["time_s"])))
     vertical, forward = resolve_axes(meta.get("lab_frame"), opt.forward_axis)
@@ -468,6 +474,7 @@ def sagittal_trial(
             (head.position - hip3) / np.linalg.norm(head.position - hip3, axis=-1, keepdims=True)
         )
         head_method = f"{head.method} moved {opt.head_offset_m} m toward the hip"
+        warnings += thesis_value_warnings({"head_offset_m": opt.head_offset_m})
     else:
         head3 = head.position
         head_method = head.method

@@ -25,9 +25,8 @@ from sts_pipeline.model.bodies import (
 )
 from sts_pipeline.model.contact_geometry import calibrate_geometry
 from sts_pipeline.model.fourlink import FourLinkModel
+from sts_pipeline.thesis_values import THESIS_B_X_M, THESIS_B_Y_M, thesis_value_warnings
 
-THESIS_B_X_M = 0.3156
-THESIS_B_Y_M = 0.0403
 MIN_SEATED_S = 0.2  # shortest quiet-sitting window used for b_x, b_y and the geometry
 SEATED_MARGIN_S = 0.05  # quiet sitting ends this long before the rise's start
 #: Columns of a sagittal table that ``trial_stats`` reads.
@@ -306,6 +305,7 @@ def build_subject_model(
         b_x, b_y, b_sd, b_per_trial = b_x_m, b_y_m, None, {}
         b_source = "configured (no trial with a chair plate and quiet sitting)"
         warnings.append(f"b_x, b_y not measured: using the configured {b_x_m}, {b_y_m} m")
+        warnings += thesis_value_warnings({"b_x_m": b_x_m, "b_y_m": b_y_m})
     if b_x >= l3 or b_y >= l3:
         warnings.append(
             f"b_x {b_x:.4f} m or b_y {b_y:.4f} m is not shorter than the thigh {l3:.4f} m "

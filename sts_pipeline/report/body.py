@@ -66,16 +66,18 @@ def _triple(values: Mapping[str, Any] | None) -> str:
 def subject_html(s: SubjectData) -> str:
     """The subject's Body block: the body used and why, the identified values with their
     standard errors beside the table's, the pooled route difference, the configured mass
-    against the plates'. Empty for a model JSON without ``body`` or ``identification``."""
+    against the plates', after the model JSON's warnings (:func:`model_warnings_html`). Only
+    the warnings for a model JSON without ``body`` or ``identification``."""
     model = s.model or {}
+    notes = model_warnings_html(s.name, model)
     ident = model.get("identification")
     if not isinstance(ident, Mapping):
-        return ""
+        return notes
     body = str(model.get("body") or "–")
     requested = str(model.get("body_requested") or body)
     used = bool(ident.get("used"))
     message = str(ident.get("message") or "")
-    parts = [f"<h4>Body of {esc(s.name)}</h4>"]
+    parts = [f"<h4>Body of {esc(s.name)}</h4>", notes]
     if used:
         parts.append(
             f"<p>Body used: <b>{esc(IDENTIFIED)}</b>: every segment's mass, centre of mass "
@@ -122,6 +124,16 @@ def subject_html(s: SubjectData) -> str:
     parts.append(_pooled_html(ident))
     parts.append(mass_table(s))
     return "".join(parts)
+
+
+def model_warnings_html(name: str, model: Mapping[str, Any]) -> str:
+    """The model JSON's ``warnings`` (values not measured, such as the thesis subject's b_x
+    and b_y; segment lengths out of range) as a warning list; "" without any."""
+    warnings = [str(w) for w in model.get("warnings") or []]
+    if not warnings:
+        return ""
+    items = "".join(f"<li>{esc(w)}</li>" for w in warnings)
+    return f'<div class="warn"><b>Model warnings of {esc(name)}</b><ul>{items}</ul></div>'
 
 
 def body_table(model: Mapping[str, Any]) -> str:

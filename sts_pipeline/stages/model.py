@@ -72,6 +72,7 @@ from sts_pipeline.stages.options import (
     body_choice,
     optional_float,
 )
+from sts_pipeline.thesis_values import THESIS_CHAIR_HEIGHT_M
 
 log = logging.getLogger(__name__)
 
@@ -94,7 +95,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--foot-length-m", type=float, required=True, help="l1 [m], measured")
     parser.add_argument(
-        "--chair-height-m", type=float, default=0.45, help="seat above the floor [m] (0.45)"
+        "--chair-height-m",
+        type=float,
+        default=THESIS_CHAIR_HEIGHT_M,
+        help="seat above the floor [m] (%(default)s, the thesis's chair)",
     )
     parser.add_argument(
         "--b-x-m",

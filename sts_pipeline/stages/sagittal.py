@@ -65,6 +65,7 @@ from sts_pipeline.kinematics.joint_centres import MarkerError
 from sts_pipeline.kinematics.markerset import static_table
 from sts_pipeline.kinematics.sagittal import SagittalOptions, parse_axis, sagittal_trial
 from sts_pipeline.stages.options import optional_float, plate_list, rise_choice
+from sts_pipeline.thesis_values import THESIS_CHAIR_HEIGHT_M, THESIS_HEAD_OFFSET_M
 
 log = logging.getLogger(__name__)
 
@@ -87,8 +88,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--head-offset-m",
         type=float,
-        default=0.1536,
-        help="shift of HEDO toward the hip [m] (thesis 3.2.2; default 0.1536)",
+        default=THESIS_HEAD_OFFSET_M,
+        help="shift of HEDO toward the hip [m] (thesis 3.2.2; default %(default)s, the thesis "
+        "subject's: a warning names it)",
     )
     parser.add_argument(
         "--chair-plate",
@@ -106,8 +108,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--chair-height-m",
         type=float,
-        default=0.45,
-        help="seat surface above the floor [m], for the COP transfer (default 0.45)",
+        default=THESIS_CHAIR_HEIGHT_M,
+        help="seat surface above the floor [m], for the COP transfer (default %(default)s, the "
+        "thesis's chair: a warning names it)",
     )
     parser.add_argument(
         "--body-mass-kg",
