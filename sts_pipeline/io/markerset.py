@@ -8,14 +8,17 @@ docs/real_data.md ("Marker-set maps") explains how to write one.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from functools import cache
 from pathlib import Path
 
 import jsonschema
+import pandas as pd
 import yaml
 
 from sts_pipeline.errors import InputError
-from sts_pipeline.kinematics.markerset import MarkerSet, Role
+from sts_pipeline.kinematics.joint_centres import MarkerError
+from sts_pipeline.kinematics.markerset import MarkerSet, Role, joint_centres_from_map
 
 MAPS_DIR = Path(__file__).resolve().parent.parent / "data" / "markersets"
 SCHEMA = MAPS_DIR / "markerset.schema.yaml"
@@ -82,3 +85,31 @@ def read_marker_set(name_or_path: str | Path) -> MarkerSet:
         segments={k: tuple(v) for k, v in segments.items()},
         foot_markers=tuple(data.get("foot_markers") or ()),
     )
+
+
+def first_fitting_map(
+    markers: pd.DataFrame,
+    *,
+    static: pd.DataFrame | None,
+    subject_data: Mapping | None = None,
+    height_m: float | None = None,
+    preferred: str | None = None,
+) -> tuple[MarkerSet | None, dict[str, str]]:
+    """The first shipped map (``preferred`` first, then by name) that computes every role on
+    a trial (``markers``) with its static pose (``static``, or None), and what each map tried
+    before it misses (map name -> the MarkerError's line); None when no map fits."""
+    names = shipped_marker_sets()
+    if preferred in names:
+        names.remove(preferred)
+        names.insert(0, preferred)
+    misses: dict[str, str] = {}
+    for name in names:
+        ms = read_marker_set(name)
+        try:
+            joint_centres_from_map(ms, markers, static=static, subject_data=subject_data,
+                                   height_m=height_m)  # fmt: skip
+        except MarkerError as exc:
+            misses[name] = str(exc)
+            continue
+        return ms, misses
+    return None, misses

@@ -465,7 +465,11 @@ def sagittal_trial(
         warnings += static_fit_warnings(jc.static_fit)
     else:
         if static_table(static) is not None:
-            warnings.append("a static trial is given but no --marker-set: static trial unused")
+            warnings.append(
+                "a static trial is given without a marker-set map: its pose serves "
+                "the arm angles only, not the joint centres (sts sagittal picks the "
+                "shipped map that fits it, or names what each map misses)"
+            )
         jc = joint_centres(markers, subject_data=subject_data, height_m=height)
         hip3 = jc.mean("hip")
         head = head_point(markers, hip=hip3, height_m=height)

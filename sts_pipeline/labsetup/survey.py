@@ -20,7 +20,7 @@ import pandas as pd
 
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.c3d import Recording
-from sts_pipeline.io.markerset import read_marker_set, shipped_marker_sets
+from sts_pipeline.io.markerset import first_fitting_map
 from sts_pipeline.io.recording import ingest_recording, static_meta, static_pose
 from sts_pipeline.kinematics import SagittalError
 from sts_pipeline.kinematics.joint_centres import (
@@ -29,7 +29,7 @@ from sts_pipeline.kinematics.joint_centres import (
     head_point,
     joint_centres,
 )
-from sts_pipeline.kinematics.markerset import MarkerSet, joint_centres_from_map
+from sts_pipeline.kinematics.markerset import MarkerSet
 from sts_pipeline.kinematics.sagittal import (
     FOOT_LENGTH_RANGE_M,
     SagittalOptions,
@@ -54,7 +54,8 @@ HIP_ABOVE_SEAT_PER_HEIGHT = 0.052
 #: head stand-in of kinematics/joint_centres.py uses the same table).
 LANDMARK_PER_HEIGHT = {"c7": 0.870, "acromion": 0.818}
 #: The head-band markers of :func:`head_vertex_height` (left/right front, left/right back).
-HEAD_BAND_MARKERS = (("LFHD",), ("RFHD",), ("LBHD",), ("RBHD",))
+HEAD_BAND_MARKERS = (("LFHD", "L_Head_Front"), ("RFHD", "R_Head_Front"),
+                     ("LBHD", "L_Head_Back"), ("RBHD", "R_Head_Back"))  # fmt: skip
 #: The vertex estimate's uncertainty: a head is flatter than a sphere (an overestimate of the
 #: order of 2 cm expected on an adult; no adult with head markers and a height to check here)
 #: and the band sits a marker's radius off the skin. Checked: +0.8 % on the vaila child
@@ -166,34 +167,25 @@ def choose_marker_set(
     ------
     InputError naming what each map and the built-in matching miss, when none fits.
     """
-    names = shipped_marker_sets()
-    if preferred in names:
-        names.remove(preferred)
-        names.insert(0, preferred)
     height = subject_data.get("height_m")
-    misses = []
-    for name in names:
-        ms = read_marker_set(name)
-        try:
-            joint_centres_from_map(ms, markers, static=static, subject_data=subject_data,
-                                   height_m=height)  # fmt: skip
-        except MarkerError as exc:
-            misses.append(str(exc))
-            continue
+    ms, misses = first_fitting_map(markers, static=static, subject_data=subject_data,
+                                   height_m=height, preferred=preferred)  # fmt: skip
+    if ms is not None:
         used = "; the static trial's pose through the map" if static is not None else ""
-        return ms, Inferred(name, f"the shipped map that computes every role{used}")
+        return ms, Inferred(ms.name, f"the shipped map that computes every role{used}")
     try:
         jc = joint_centres(markers, subject_data=subject_data, height_m=height)
         head_point(markers, hip=jc.mean("hip"), height_m=height)
     except MarkerError as exc:
         raise InputError(
-            None, "no marker-set map fits: " + "; ".join([*misses, str(exc)])
+            None, "no marker-set map fits: " + "; ".join([*misses.values(), str(exc)])
         ) from None
     if static is not None:
-        raise InputError(None, "a static trial is given but no shipped map fits it ("
-                         + "; ".join(misses) + "): write a map (docs/real_data.md)")  # fmt: skip
+        tried = "; ".join(misses.values())
+        raise InputError(None, f"a static trial is given but no shipped map fits it ({tried}): "
+                         "write a map (docs/real_data.md)")  # fmt: skip
     why = "; ".join(f"{n} misses {m.split('cannot compute role', 1)[-1].strip()[:90]}"
-                    for n, m in zip(names, misses, strict=True))  # fmt: skip
+                    for n, m in misses.items())  # fmt: skip
     return None, Inferred(None, f"built-in name matching (no shipped map fits: {why})")
 
 
@@ -307,7 +299,8 @@ def marker_height(trials: Sequence[_Trial], names: Sequence[str]) -> float | Non
 
 def head_vertex_height(trials: Sequence[_Trial]) -> float | None:
     """The standing vertex height from the four head-band markers (Plug-in Gait LFHD, RFHD,
-    LBHD, RBHD: temples and back of the head, in about one horizontal plane) [m]: the head as
+    LBHD, RBHD, or the opensim-medial-lateral map's names: temples and back of the head, in
+    about one horizontal plane) [m]: the head as
     a sphere whose equator passes through the markers, so the vertex is the markers' centroid
     plus their mean distance from it (per frame, then the median in standing). None without
     all four markers."""

@@ -22,7 +22,10 @@ Reads the ingest folder of one trial (``markers.parquet``, ``forces.parquet``,
 With --marker-set the joint centres and head come from a marker-set map (a
 shipped map or a YAML file), where the map says so computed in the static
 trial's pose (``static.parquet`` of the ingest folder) and carried by a rigid
-fit of a tracking cluster (docs/real_data.md). --chair-plate and --feet-plate
+fit of a tracking cluster (docs/real_data.md). A static trial without --marker-set goes
+through the first shipped map that computes every role with it (a warning names it); when
+none does, it gives the body mass from its plates only (a warning says so), and without
+plates it is an error naming what each map misses. --chair-plate and --feet-plate
 take one plate, plates separated by commas (summed; COP combined), or none.
 Where the markers give shoulder, elbow and wrist (the arm roles of --marker-set's map, else
 of the first shipped map that has them), the table also carries the arms' angles relative
@@ -54,15 +57,17 @@ import logging
 import time
 from pathlib import Path
 
+import pandas as pd
+
 from sts_pipeline.errors import InputError, check_options
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
 from sts_pipeline.io.layout import events_path
-from sts_pipeline.io.markerset import read_marker_set, shipped_marker_sets
+from sts_pipeline.io.markerset import first_fitting_map, read_marker_set, shipped_marker_sets
 from sts_pipeline.io.plausibility import check_recording, forward_axis_note
 from sts_pipeline.kinematics import SagittalError
 from sts_pipeline.kinematics.events import KINEMATIC_SEAT_OFF_RULES
 from sts_pipeline.kinematics.joint_centres import MarkerError
-from sts_pipeline.kinematics.markerset import static_table
+from sts_pipeline.kinematics.markerset import MarkerSet, static_table
 from sts_pipeline.kinematics.sagittal import SagittalOptions, parse_axis, sagittal_trial
 from sts_pipeline.stages.options import optional_float, plate_list, rise_choice
 from sts_pipeline.thesis_values import THESIS_CHAIR_HEIGHT_M, THESIS_HEAD_OFFSET_M
@@ -166,6 +171,34 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def _marker_set(
+    args: argparse.Namespace, static_path: Path, static, markers: pd.DataFrame, meta: dict
+) -> tuple[MarkerSet | None, str | None]:
+    """The map the trial's joint centres use, and a warning when it was not given: a static
+    trial without --marker-set goes through the first shipped map that computes every role
+    with it; with none, it is used for the body mass from its plates only (and says so), or,
+    without plates, it is an error naming what each map misses."""
+    if args.marker_set:
+        return read_marker_set(args.marker_set), None
+    if static_table(static) is None:
+        return None, None
+    ms, misses = first_fitting_map(markers, static=static, height_m=args.height_m,
+                                   subject_data=meta.get("subject_data") or {})  # fmt: skip
+    if ms is not None:
+        return ms, (f"a static trial is given without --marker-set: the shipped map "
+                    f"{ms.name!r}, which computes every role with it, is used (set "
+                    f"marker_set: {ms.name} to confirm)")  # fmt: skip
+    tried = "; ".join(misses.values())
+    if (meta.get("static") or {}).get("forces"):
+        return None, (f"a static trial is given without --marker-set and no shipped map "
+                      f"computes every role with it ({tried}): it gives the body mass from its "
+                      "plates only; give --marker-set to use its pose")  # fmt: skip
+    raise InputError(static_path, "a static trial is given without --marker-set, and no "
+                     f"shipped map computes every role with it ({tried}): give --marker-set "
+                     "(a map of the lab's markers, docs/real_data.md), or leave the static "
+                     "trial out")  # fmt: skip
+
+
 def run(args: argparse.Namespace) -> None:
     t0 = time.perf_counter()
     check_options(
@@ -197,7 +230,7 @@ def run(args: argparse.Namespace) -> None:
                     chair_plate=args.chair_plate, feet_plate=args.feet_plate)  # fmt: skip
     static_path = d / "static.parquet"
     static = read_parquet(static_path) if static_path.is_file() else None
-    marker_set = read_marker_set(args.marker_set) if args.marker_set else None
+    marker_set, static_note = _marker_set(args, static_path, static, markers, meta)
     if args.forward_axis != "auto":
         try:
             parse_axis(args.forward_axis)
@@ -241,8 +274,9 @@ def run(args: argparse.Namespace) -> None:
     if marker_set is not None:
         inputs.append(Path(marker_set.origin))
     events = dict(result.events)
-    if axis_note is not None:  # a warning the report shows (docs/cli_errors.md)
-        events["warnings"] = [*(events.get("warnings") or []), axis_note]
+    for note in (axis_note, static_note):  # warnings the report shows (docs/cli_errors.md)
+        if note is not None:
+            events["warnings"] = [*(events.get("warnings") or []), note]
     events["provenance"] = provenance(inputs)
     with AtomicGroup() as group:
         result.table.to_parquet(group.path(args.out), index=False)

@@ -129,3 +129,16 @@ def test_a_missing_role_names_the_near_miss_spelling():
     cols = {f"{n}_{a}_m": [0.1 * k] for k, n in enumerate(["L_knie", "r_knee"]) for a in "xyz"}
     with pytest.raises(MarkerSetError, match=r"L_knee \(found L_knie\)"):
         resolve_marker_set(read_marker_set("opencap"), MarkerTable(pd.DataFrame(cols)))
+
+
+def test_the_opensim_map_accepts_the_acromium_spelling():
+    rng = np.random.default_rng(1)
+    names = ["V_Sacral", "R_Pelvis", "L_Pelvis", "L_ASIS", "R_ASIS", "L_Heel", "R_Heel"]
+    names += [f"{s}_{j}_{m}" for s in "LR" for j in ("Knee", "Ankle") for m in ("Lat", "Med")]
+    names += [f"{s}_MTP{k}" for s in "LR" for k in (1, 5)] + ["L_Acromium", "R_Acromium"]
+    pos = {n: rng.normal(0.0, 0.3, 3) + [0.0, 0.0, 1.0] for n in names}
+    pose = pd.DataFrame({f"{n}_{a}_m": [p[i]] for n, p in pos.items() for i, a in enumerate("xyz")})
+    markers = pd.concat([pose, pose], ignore_index=True).assign(time_s=[0.0, 0.01])
+    _, head = joint_centres_from_map(read_marker_set("opensim-medial-lateral"), markers,
+                                     static=pose, height_m=1.7)  # fmt: skip
+    assert "L_Acromium" in head.method and head.kind == "trunk_substitute"

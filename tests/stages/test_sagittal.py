@@ -100,3 +100,32 @@ def test_feet_plate_list_on_the_command_line(tmp_path, trial, capsys):
     assert cli.main([*argv, "--feet-plate", "2,1", "--chair-plate", "none"]) == 0
     ev = json.loads(out.with_name("t1.events.json").read_text())
     assert ev["feet_plate"] == [2, 1] and ev["chair_plate"] is None
+
+
+def _static_pose(markers: pd.DataFrame) -> pd.DataFrame:
+    """A static trial's pose as ingest writes it: one row, the markers' median positions."""
+    return markers.drop(columns="time_s").median().to_frame().T
+
+
+def test_a_static_trial_without_a_map_goes_through_the_shipped_map_that_fits(tmp_path, trial):
+    m, f, meta, _ = trial
+    _write_ingest(tmp_path / "ing", m, f, meta)
+    _static_pose(m).to_parquet(tmp_path / "ing" / "static.parquet", index=False)
+    out = tmp_path / "sag" / "t1.parquet"
+    assert cli.main(["sagittal", "--ingest-dir", str(tmp_path / "ing"), "--out", str(out)]) == 0
+    ev = json.loads((tmp_path / "sag" / "t1.events.json").read_text())
+    used = [w for w in ev["warnings"] if "without --marker-set" in w]
+    assert len(used) == 1 and "'plug-in-gait'" in used[0], ev["warnings"]
+    assert not any("unused" in w for w in ev["warnings"])
+
+
+def test_a_static_trial_no_map_fits_is_an_error_naming_what_is_missing(tmp_path, capsys):
+    m, f, meta, _ = make_trial(drop=("LAJC", "LANK"))
+    _write_ingest(tmp_path / "ing", m, f, meta)
+    _static_pose(m).to_parquet(tmp_path / "ing" / "static.parquet", index=False)
+    out = tmp_path / "sag" / "t1.parquet"
+    assert cli.main(["sagittal", "--ingest-dir", str(tmp_path / "ing"), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "no shipped map computes every role" in err[0]
+    assert "plug-in-gait" in err[0] and "LANK" in err[0], err[0]
+    assert not out.exists()

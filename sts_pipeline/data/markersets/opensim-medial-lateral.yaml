@@ -27,4 +27,4 @@ roles:
     any:
       - {centroid: [L_Head_Front, R_Head_Front, L_Head_Back, R_Head_Back]}
       - {trunk_extension: C7}
-      - {trunk_extension: [L_Acromion, R_Acromion]}
+      - {trunk_extension: [[L_Acromion, L_Acromium], [R_Acromion, R_Acromium]]}   # both spellings in real labs
