@@ -64,6 +64,17 @@ def _rises_line(t: TrialSurvey) -> str:
     )
 
 
+def _lab_events_lines(trials: Sequence[TrialSurvey]) -> list[str]:
+    """Comments listing the events the lab set by hand, and the switch that uses them."""
+    rows = [f"    #   {t.name}: " + ", ".join(f"{e.get('label')} {float(e['time_s']):.2f} s"
+                                              for e in t.lab_events)
+            for t in trials if t.lab_events]  # fmt: skip
+    if not rows:
+        return []
+    return ["    # the lab's own events (c3d EVENT; the report shows them beside the detected "
+            "ones; seat_off_event: LABEL makes that label set the seat-off):", *rows]  # fmt: skip
+
+
 def config_text(surveys: Sequence[SubjectSurvey], document: dict[str, Any], *, header: str) -> str:
     """The YAML text of ``document`` with the survey's comments."""
     lines = [f"# {line}" if line else "#" for line in header.splitlines()]
@@ -88,6 +99,7 @@ def config_text(surveys: Sequence[SubjectSurvey], document: dict[str, Any], *, h
                      "the slow part); list more, or [] for none")  # fmt: skip
         lines.append("    # rises seen (sts sagittal's detection with these values):")
         lines += [_rises_line(t) for t in s.trials]
+        lines += _lab_events_lines(s.trials)
         for note in s.skipped:
             lines.append(f"    # NOT USED: {note}")
         for extra in s.files.extra_statics:

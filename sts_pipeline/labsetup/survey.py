@@ -97,7 +97,8 @@ class PlateRole:
 
 @dataclass(frozen=True)
 class TrialSurvey:
-    """One trial: its files, rises (events JSON entries), plates and duration [s]."""
+    """One trial: its files, rises (events JSON entries), plates and duration [s], and the
+    events the lab set by hand (meta.json ``events``: label, context, time_s)."""
 
     name: str
     files: RecordingFiles
@@ -106,6 +107,7 @@ class TrialSurvey:
     seat_off_method: str
     plates: tuple[PlateRole, ...]
     warnings: tuple[str, ...] = ()
+    lab_events: tuple[dict, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -511,7 +513,8 @@ def survey_subject(files: SubjectFiles, recs: Mapping[Any, Recording]) -> Subjec
                                    duration_s=float(tr.meta["duration_s"]),
                                    rises=tuple(tr.events["rises"]),
                                    seat_off_method=tr.events["seat_off_method"], plates=rs,
-                                   warnings=tuple(tr.events["warnings"])))  # fmt: skip
+                                   warnings=tuple(tr.events["warnings"]),
+                                   lab_events=tuple(tr.meta.get("events") or ())))  # fmt: skip
     # the second pass's floor is the plates' surface where there are plates (the marker floor
     # of the first sits a heel marker's height too high): the height again, on that floor
     height = _height_with_check(kept, subject_data) or height

@@ -246,3 +246,19 @@ def bottom_up_figure(inv: pd.DataFrame, source: str, seat_off_s: float, path: Pa
         a.set_xlabel("time [s]")
     rf._legend_once(fig, axes)
     rf._save(fig, path)
+
+
+def lab_event_notes(events: Mapping[str, Any]) -> list[str]:
+    """The report's lines for an events JSON's ``lab_events``: label, time, the nearest
+    detected event and the difference; which label set the seat-off, if one did."""
+    notes = []
+    for e in events.get("lab_events") or []:
+        n = e.get("nearest")
+        near = ""
+        if n:
+            near = (f"; detected {n['event'].replace('_', '-')} (rise {n['rise']}) "
+                    f"{n['time_s']:.2f} s, lab - detected {n['difference_s']:+.2f} s")  # fmt: skip
+        notes.append(f"lab event {e['label']} at {e['time_s']:.2f} s{near}")
+    if events.get("seat_off_from_lab_event"):
+        notes.append(f"seat-off from the lab event {events['seat_off_from_lab_event']!r}")
+    return notes

@@ -216,7 +216,7 @@ def _real_time_lines(ok: pd.DataFrame) -> list[str]:
 
 
 def data(ctx: Context) -> str:
-    from sts_pipeline.report import body
+    from sts_pipeline.report import body, checks
 
     parts = []
     for s in ctx.subjects:
@@ -303,13 +303,7 @@ def data(ctx: Context) -> str:
                     ev.get("seat_off_method", ""),
                     len(ev.get("rises") or []),
                     (
-                        esc(
-                            "; ".join(
-                                [
-                                    *(ev.get("warnings") or []),
-                                ]
-                            )
-                        ),
+                        esc("; ".join([*checks.lab_event_notes(ev), *(ev.get("warnings") or [])])),
                         "l",
                     ),
                 ]
@@ -326,7 +320,7 @@ def data(ctx: Context) -> str:
                     "seat-off [s]",
                     "seat-off method",
                     "rises",
-                    "warnings",
+                    "lab events (EVENT section) vs detected; warnings",
                 ],
                 rows,
                 left=3,

@@ -67,6 +67,7 @@ from sts_pipeline.io.plausibility import check_recording, forward_axis_note
 from sts_pipeline.kinematics import SagittalError
 from sts_pipeline.kinematics.events import KINEMATIC_SEAT_OFF_RULES
 from sts_pipeline.kinematics.joint_centres import MarkerError
+from sts_pipeline.kinematics.lab_events import compare_lab_events, lab_seat_off
 from sts_pipeline.kinematics.markerset import MarkerSet, static_table
 from sts_pipeline.kinematics.sagittal import SagittalOptions, parse_axis, sagittal_trial
 from sts_pipeline.stages.options import optional_float, plate_list, rise_choice
@@ -83,6 +84,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="ingest folder of one trial (markers.parquet, forces.parquet, meta.json)",
     )
     parser.add_argument("--out", required=True, type=Path, help="output parquet (sagittal table)")
+    parser.add_argument(
+        "--seat-off-event",
+        default=None,
+        metavar="LABEL",
+        help="the lab's event (c3d EVENT label in meta.json) that sets each rise's seat-off "
+        "instead of the detected one (default: detection; the lab's events are shown beside it)",
+    )
     parser.add_argument(
         "--events-out",
         type=Path,
@@ -199,6 +207,21 @@ def _marker_set(
                      "trial out")  # fmt: skip
 
 
+def _lab_events(
+    events: dict, meta: dict, label: str | None, meta_path: Path
+) -> tuple[dict, list[str]]:
+    """The events with the lab's own (meta.json ``events``) beside the detected ones
+    (``lab_events``) and, with ``label``, each rise's seat-off set by that lab event."""
+    lab = [e for e in meta.get("events") or [] if isinstance(e, dict) and "time_s" in e]
+    events["lab_events"] = compare_lab_events(lab, events["rises"])
+    if label is None:
+        return events, []
+    try:
+        return lab_seat_off(events, lab, label)
+    except ValueError as exc:
+        raise InputError(meta_path, f"--seat-off-event: {exc}") from None
+
+
 def run(args: argparse.Namespace) -> None:
     t0 = time.perf_counter()
     check_options(
@@ -273,8 +296,9 @@ def run(args: argparse.Namespace) -> None:
         inputs.append(static_path)
     if marker_set is not None:
         inputs.append(Path(marker_set.origin))
-    events = dict(result.events)
-    for note in (axis_note, static_note):  # warnings the report shows (docs/cli_errors.md)
+    events, lab_warnings = _lab_events(dict(result.events), meta, args.seat_off_event, meta_path)
+    # warnings the report shows (docs/cli_errors.md)
+    for note in (axis_note, static_note, *lab_warnings):
         if note is not None:
             events["warnings"] = [*(events.get("warnings") or []), note]
     events["provenance"] = provenance(inputs)

@@ -110,6 +110,7 @@ def test_init_vaila_child_pig(tmp_path, capsys):
     assert (sub["chair_plate"], sub["feet_plate"]) == ("none", 3)
     assert sub["marker_set"] == "plug-in-gait"
     assert "CONFIRM: NOT MEASURED" in text  # the chair height: the clip starts at seat-off
+    assert "C3D_to_CSV_01: Seating4 0.01 s, Standing4 0.89 s" in text  # the c3d EVENT section
     _commented(text, ("height_m", "mass_kg", "foot_length_m", "chair_height_m", "head_offset_m"))
 
 

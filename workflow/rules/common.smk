@@ -276,6 +276,11 @@ def sagittal_params(wildcards):
         f"--kinematic-seat-off {config['sagittal']['kinematic_seat_off']} "
         f"--mass-check-pct {config['sagittal']['mass_check_pct']}"
         + (f" --marker-set '{cfg['marker_set']}'" if cfg.get("marker_set") else "")
+        + (
+            f" --seat-off-event {shlex.quote(cfg['seat_off_event'])}"
+            if cfg.get("seat_off_event")
+            else ""
+        )
     )
 
 

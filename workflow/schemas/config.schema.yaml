@@ -123,6 +123,14 @@ properties:
           enum: [auto, "+x", "-x", "+y", "-y", "+z", "-z"]
           default: auto
           description: Direction the subject faces in the lab frame; auto detects it from the markers.
+        seat_off_event:
+          description: >-
+            The lab's own event (a c3d EVENT label, e.g. "Seat off") that sets each rise's
+            seat-off instead of the detected one; null (default) keeps the detection and shows
+            the lab's events beside it in the report.
+          type: [string, "null"]
+          minLength: 1
+          default: null
         rise:
           description: Which detected rise of each trial the later stages use ("first_complete" or a 0-based index).
           oneOf: [{const: first_complete}, {type: integer, minimum: 0}]
