@@ -52,6 +52,11 @@ from sts_pipeline.kinematics.plates import (
     static_fit_warnings,
 )
 from sts_pipeline.signal import quintic_derivatives
+from sts_pipeline.thesis_values import (
+    THESIS_CHAIR_HEIGHT_M,
+    THESIS_HEAD_OFFSET_M,
+    thesis_value_warnings,
+)
 
 G = 9.81  # [m/s^2], as in the model core
 JOINTS = ("toe", "ankle", "knee", "hip", "head")
@@ -203,6 +208,22 @@ def foot_angle(ankle_height_m: np.ndarray, foot_length_m: float) -> np.ndarray:
     return 1.5 * np.pi - np.arcsin(np.clip(a / foot_length_m, 0.0, 1.0))
 
 
+#: The toe-joint to ankle distances l1 of people, small children to tall adults [m]: a value
+#: outside is a unit or marker mistake (0.26 m is a whole foot, heel to toe tip).
+FOOT_LENGTH_RANGE_M = (0.07, 0.20)
+
+
+def toe_ankle_distance_m(table: pd.DataFrame) -> float | None:
+    """The mean toe-joint to ankle-centre distance of a sagittal table (the measured l1) [m],
+    or None when the table lacks the points or they are never finite."""
+    cols = ("toe_x_m", "toe_y_m", "ankle_x_m", "ankle_y_m")
+    if not set(cols) <= set(table.columns):
+        return None
+    d = np.hypot(table["ankle_x_m"] - table["toe_x_m"], table["ankle_y_m"] - table["toe_y_m"])
+    d = d[np.isfinite(d)]
+    return float(np.mean(d)) if len(d) else None
+
+
 @dataclass(frozen=True)
 class SagittalOptions:
     """Options of the sagittal stage (CLI flags; see ``sts sagittal --help``).
@@ -223,10 +244,10 @@ class SagittalOptions:
     """
 
     foot_length_m: float = 0.17
-    head_offset_m: float = 0.1536
+    head_offset_m: float = THESIS_HEAD_OFFSET_M
     chair_plate: int | tuple[int, ...] | None = 1
     feet_plate: int | tuple[int, ...] | None = 2
-    chair_height_m: float = 0.45
+    chair_height_m: float = THESIS_CHAIR_HEIGHT_M
     body_mass_kg: float | None = None
     height_m: float | None = None
     rise: str | int = "first_complete"
@@ -431,6 +452,7 @@ def sagittal_trial(
             f"body height {opt.height_m:.3f} m given but the recording says {file_height:.3f} m: "
             "the given height is used"
         )
+    warnings += thesis_value_warnings({"chair_height_m": opt.chair_height_m})
     mass = opt.body_mass_kg if opt.body_mass_kg is not None else subject_data.get("body_mass_kg")
     rate_m = float(meta.get("marker_rate_hz") or 1.0 / np.median(np.diff(markers["time_s"])))
     vertical, forward = resolve_axes(meta.get("lab_frame"), opt.forward_axis)
@@ -444,7 +466,11 @@ def sagittal_trial(
         warnings += static_fit_warnings(jc.static_fit)
     else:
         if static_table(static) is not None:
-            warnings.append("a static trial is given but no --marker-set: static trial unused")
+            warnings.append(
+                "a static trial is given without a marker-set map: its pose serves "
+                "the arm angles only, not the joint centres (sts sagittal picks the "
+                "shipped map that fits it, or names what each map misses)"
+            )
         jc = joint_centres(markers, subject_data=subject_data, height_m=height)
         hip3 = jc.mean("hip")
         head = head_point(markers, hip=hip3, height_m=height)
@@ -453,6 +479,7 @@ def sagittal_trial(
             (head.position - hip3) / np.linalg.norm(head.position - hip3, axis=-1, keepdims=True)
         )
         head_method = f"{head.method} moved {opt.head_offset_m} m toward the hip"
+        warnings += thesis_value_warnings({"head_offset_m": opt.head_offset_m})
     else:
         head3 = head.position
         head_method = head.method
