@@ -10,6 +10,8 @@ rule baseline:
         summary=path(summary_path(LAYOUT.baseline("{subject}", "{trial}"))),
     log:
         log_path("baseline/{subject}/{trial}.log"),
+    benchmark:
+        benchmark_path("baseline/{subject}/{trial}.tsv"),
     conda:
         "../envs/sts.yaml"
     threads: 1

@@ -43,6 +43,16 @@ def log_path(pattern):
     return os.path.join(LOGS, pattern)
 
 
+# Every job's wall, CPU and memory (Snakemake's benchmark TSV): benchmarks/workflow_table.py
+# turns them into the per-rule table of docs/results.md. Never committed (under results_dir).
+BENCHMARKS = os.path.join(RESULTS, "benchmarks")
+
+
+def benchmark_path(pattern):
+    """The benchmark file of a job: ``<results_dir>/benchmarks/<rule>/<wildcards>.tsv``."""
+    return os.path.join(BENCHMARKS, pattern)
+
+
 def path(p):
     """A layout path as the string Snakemake wants."""
     return str(p)

@@ -8,6 +8,8 @@ rule ingest:
         static=path(LAYOUT.ingest_dir("{subject}", "{trial}") / "static.parquet"),
     log:
         log_path("ingest/{subject}/{trial}.log"),
+    benchmark:
+        benchmark_path("ingest/{subject}/{trial}.tsv"),
     conda:
         "../envs/sts.yaml"
     params:

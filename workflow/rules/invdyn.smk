@@ -10,6 +10,8 @@ rule invdyn:
         summary=path(summary_path(LAYOUT.invdyn("{subject}", "{trial}"))),
     log:
         log_path("invdyn/{subject}/{trial}.log"),
+    benchmark:
+        benchmark_path("invdyn/{subject}/{trial}.tsv"),
     conda:
         "../envs/sts.yaml"
     params:
@@ -35,6 +37,8 @@ rule invdyn_true_body:
         summary=path(summary_path(LAYOUT.invdyn_true_body("{subject}", "{trial}"))),
     log:
         log_path("invdyn_true_body/{subject}/{trial}.log"),
+    benchmark:
+        benchmark_path("invdyn_true_body/{subject}/{trial}.tsv"),
     conda:
         "../envs/sts.yaml"
     params:

@@ -13,6 +13,8 @@ rule model:
         ),
     log:
         log_path("model/{subject}.log"),
+    benchmark:
+        benchmark_path("model/{subject}.tsv"),
     conda:
         "../envs/sts.yaml"
     params:

@@ -11,6 +11,8 @@ rule opensim_model:
         path(LAYOUT.opensim_model("{subject}")),
     log:
         log_path("opensim/{subject}.log"),
+    benchmark:
+        benchmark_path("opensim_model/{subject}.tsv"),
     conda:
         "../envs/sts.yaml"
     shell:
@@ -27,6 +29,8 @@ rule opensim_trial:
         [path(LAYOUT.opensim_trial("{subject}", "{trial}", k)) for k in OPENSIM_KINDS],
     log:
         log_path("opensim/{subject}/{trial}.log"),
+    benchmark:
+        benchmark_path("opensim_trial/{subject}/{trial}.tsv"),
     conda:
         "../envs/sts.yaml"
     params:
@@ -59,6 +63,8 @@ rule moco:
         table=path(LAYOUT.simulate("{subject}", "{trial}", "moco")),
     log:
         log_path("moco/{subject}/{trial}.log"),
+    benchmark:
+        benchmark_path("moco/{subject}/{trial}.tsv"),
     conda:
         "../envs/sts.yaml"
     threads: 2

@@ -10,6 +10,8 @@ rule template:
         path(LAYOUT.template()),
     log:
         log_path("predict/template.log"),
+    benchmark:
+        benchmark_path("template.tsv"),
     conda:
         "../envs/sts.yaml"
     params:
@@ -40,6 +42,8 @@ rule predict:
         summary=path(summary_path(PREDICTION_TABLE)),
     log:
         log_path("predict/{person}/{scenario}.log"),
+    benchmark:
+        benchmark_path("predict/{person}/{scenario}.tsv"),
     wildcard_constraints:
         person=NAME,
         scenario=NAME,
@@ -65,6 +69,8 @@ rule validate_prediction:
         motions=path(LAYOUT.validation_motions()),
     log:
         log_path("predict/validation.log"),
+    benchmark:
+        benchmark_path("validate_prediction.tsv"),
     conda:
         "../envs/sts.yaml"
     params:

@@ -17,6 +17,8 @@ rule report:
         ),
     log:
         log_path("report.log"),
+    benchmark:
+        benchmark_path("report.tsv"),
     conda:
         "../envs/sts.yaml"
     params:

@@ -9,6 +9,8 @@ rule sagittal:
         events=path(LAYOUT.events("{subject}", "{trial}")),
     log:
         log_path("sagittal/{subject}/{trial}.log"),
+    benchmark:
+        benchmark_path("sagittal/{subject}/{trial}.tsv"),
     conda:
         "../envs/sts.yaml"
     params:

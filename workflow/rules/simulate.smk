@@ -21,6 +21,8 @@ rule simulate:
         summary=path(summary_path(SIMULATE_TABLE)),
     log:
         log_path("simulate/{subject}/{trial}/{approach}_{posture}_{controller}.log"),
+    benchmark:
+        benchmark_path("simulate/{subject}/{trial}/{approach}_{posture}_{controller}.tsv"),
     conda:
         "../envs/sts.yaml"
     threads: 1

@@ -11,6 +11,8 @@ for _entry in config["synth"]:
             synth_outputs(_entry),
         log:
             log_path(f"synth/{_entry['subject']}.log"),
+        benchmark:
+            benchmark_path(f"synth/{_entry['subject']}.tsv"),
         conda:
             "../envs/sts.yaml"
         params:
@@ -33,6 +35,8 @@ for _entry in config["synth"]:
             tables=truth_outputs(_entry)[1:],
         log:
             log_path(f"truth/{_entry['subject']}.log"),
+        benchmark:
+            benchmark_path(f"truth/{_entry['subject']}.tsv"),
         conda:
             "../envs/sts.yaml"
         params:

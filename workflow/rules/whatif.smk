@@ -13,6 +13,8 @@ rule whatif:
         summary=path(summary_path(WHATIF_TABLE)),
     log:
         log_path("whatif/{subject}/{trial}.log"),
+    benchmark:
+        benchmark_path("whatif/{subject}/{trial}.tsv"),
     conda:
         "../envs/sts.yaml"
     threads: 1
