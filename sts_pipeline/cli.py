@@ -25,6 +25,7 @@ from sts_pipeline.stages.options import check_outputs, check_ranges
 # (subcommand, module, one-line help); order is the order of the pipeline.
 STAGES: list[tuple[str, str, str]] = [
     ("synth", "sts_pipeline.stages.synth", "generate the demo cohort (PiG c3d + ground truth)"),
+    ("compile", "sts_pipeline.stages.compile", "compile the numba kernels into numba's cache"),
     ("truth", "sts_pipeline.stages.truth", "copy a synthetic subject's truth into the results"),
     (
         "ingest",

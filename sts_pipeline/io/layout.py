@@ -146,5 +146,9 @@ class ResultsLayout:
     def report_dir(self) -> Path:
         return self.root / "report"
 
+    def numba_cache(self) -> Path:
+        """What ``sts compile`` compiled into numba's cache (the workflow's first job)."""
+        return self.root / "numba_cache.json"
+
     def logs(self) -> Path:
         return self.root / "logs"

@@ -249,6 +249,10 @@ def argv_truth(w: Path, o: Path) -> list[str]:
             "--out", str(o / "truth/ci.json")]  # fmt: skip
 
 
+def argv_compile(w: Path, o: Path) -> list[str]:
+    return ["compile", "--out", str(o / "numba_cache.json")]
+
+
 def argv_invdyn_trial01(w: Path, o: Path) -> list[str]:
     argv = argv_invdyn(w, o)
     return [a.replace("trial02", "trial01") for a in argv]
@@ -272,6 +276,7 @@ ARGV: dict[str, Callable[[Path, Path], list[str]]] = {
     "predict": argv_predict,
     "validate-prediction": argv_validate_prediction,
     "truth": argv_truth,
+    "compile": argv_compile,
 }
 
 
@@ -560,6 +565,8 @@ CASES: list[Case] = [
     option("synth", "zero-trials", "--trials", "0", names="--trials"),
     option("synth", "negative-duration", "--duration-s", "-1", names="--duration-s"),
     Case("synth-out-is-a-file", "synth", ("raw",), make_file),
+    # compile reads nothing either: only its output location can be bad
+    Case("compile-out-is-a-directory", "compile", ("adir",), make_directory, ("--out", "{w}/adir")),
     # ingest
     file("ingest", "missing", C3D, remove),
     file("ingest", "empty", C3D, empty),

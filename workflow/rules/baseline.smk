@@ -11,7 +11,7 @@ rule baseline:
     log:
         log_path("baseline/{subject}/{trial}.log"),
     benchmark:
-        benchmark_path("baseline/{subject}/{trial}.tsv"),
+        benchmark_path("baseline/{subject}/{trial}.tsv")
     conda:
         "../envs/sts.yaml"
     threads: 1

@@ -18,7 +18,7 @@ rule contact:
     log:
         log_path("contact/{subject}.log"),
     benchmark:
-        benchmark_path("contact/{subject}.tsv"),
+        benchmark_path("contact/{subject}.tsv")
     conda:
         "../envs/sts.yaml"
     threads: 1

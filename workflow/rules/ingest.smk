@@ -9,7 +9,7 @@ rule ingest:
     log:
         log_path("ingest/{subject}/{trial}.log"),
     benchmark:
-        benchmark_path("ingest/{subject}/{trial}.tsv"),
+        benchmark_path("ingest/{subject}/{trial}.tsv")
     conda:
         "../envs/sts.yaml"
     params:

@@ -11,7 +11,7 @@ rule invdyn:
     log:
         log_path("invdyn/{subject}/{trial}.log"),
     benchmark:
-        benchmark_path("invdyn/{subject}/{trial}.tsv"),
+        benchmark_path("invdyn/{subject}/{trial}.tsv")
     conda:
         "../envs/sts.yaml"
     params:
@@ -38,7 +38,7 @@ rule invdyn_true_body:
     log:
         log_path("invdyn_true_body/{subject}/{trial}.log"),
     benchmark:
-        benchmark_path("invdyn_true_body/{subject}/{trial}.tsv"),
+        benchmark_path("invdyn_true_body/{subject}/{trial}.tsv")
     conda:
         "../envs/sts.yaml"
     params:

@@ -14,7 +14,7 @@ rule model:
     log:
         log_path("model/{subject}.log"),
     benchmark:
-        benchmark_path("model/{subject}.tsv"),
+        benchmark_path("model/{subject}.tsv")
     conda:
         "../envs/sts.yaml"
     params:

@@ -12,7 +12,7 @@ rule opensim_model:
     log:
         log_path("opensim/{subject}.log"),
     benchmark:
-        benchmark_path("opensim_model/{subject}.tsv"),
+        benchmark_path("opensim_model/{subject}.tsv")
     conda:
         "../envs/sts.yaml"
     shell:
@@ -30,7 +30,7 @@ rule opensim_trial:
     log:
         log_path("opensim/{subject}/{trial}.log"),
     benchmark:
-        benchmark_path("opensim_trial/{subject}/{trial}.tsv"),
+        benchmark_path("opensim_trial/{subject}/{trial}.tsv")
     conda:
         "../envs/sts.yaml"
     params:
@@ -64,7 +64,7 @@ rule moco:
     log:
         log_path("moco/{subject}/{trial}.log"),
     benchmark:
-        benchmark_path("moco/{subject}/{trial}.tsv"),
+        benchmark_path("moco/{subject}/{trial}.tsv")
     conda:
         "../envs/sts.yaml"
     threads: 2

@@ -11,7 +11,7 @@ rule template:
     log:
         log_path("predict/template.log"),
     benchmark:
-        benchmark_path("template.tsv"),
+        benchmark_path("template.tsv")
     conda:
         "../envs/sts.yaml"
     params:
@@ -37,13 +37,14 @@ PREDICTION_TABLE = LAYOUT.prediction("{person}", "{scenario}")
 rule predict:
     input:
         template=path(LAYOUT.template()),
+        numba=ancient(NUMBA_CACHE),  # the kernels compiled once (compile.smk)
     output:
         table=path(PREDICTION_TABLE),
         summary=path(summary_path(PREDICTION_TABLE)),
     log:
         log_path("predict/{person}/{scenario}.log"),
     benchmark:
-        benchmark_path("predict/{person}/{scenario}.tsv"),
+        benchmark_path("predict/{person}/{scenario}.tsv")
     wildcard_constraints:
         person=NAME,
         scenario=NAME,
@@ -62,6 +63,7 @@ rule predict:
 rule validate_prediction:
     input:
         validation_files,
+        numba=ancient(NUMBA_CACHE),  # the kernels compiled once (compile.smk)
     output:
         table=path(LAYOUT.validation()),
         rises=path(LAYOUT.validation_rises()),
@@ -70,7 +72,7 @@ rule validate_prediction:
     log:
         log_path("predict/validation.log"),
     benchmark:
-        benchmark_path("validate_prediction.tsv"),
+        benchmark_path("validate_prediction.tsv")
     conda:
         "../envs/sts.yaml"
     params:

@@ -18,7 +18,7 @@ rule report:
     log:
         log_path("report.log"),
     benchmark:
-        benchmark_path("report.tsv"),
+        benchmark_path("report.tsv")
     conda:
         "../envs/sts.yaml"
     params:

@@ -10,7 +10,7 @@ rule sagittal:
     log:
         log_path("sagittal/{subject}/{trial}.log"),
     benchmark:
-        benchmark_path("sagittal/{subject}/{trial}.tsv"),
+        benchmark_path("sagittal/{subject}/{trial}.tsv")
     conda:
         "../envs/sts.yaml"
     params:

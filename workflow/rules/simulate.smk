@@ -16,13 +16,16 @@ rule simulate:
         model=path(LAYOUT.model("{subject}")),
         invdyn=path(LAYOUT.invdyn("{subject}", "{trial}")),
         contact=contact_input,
+        numba=ancient(NUMBA_CACHE),  # the kernels compiled once (compile.smk)
     output:
         table=path(SIMULATE_TABLE),
         summary=path(summary_path(SIMULATE_TABLE)),
     log:
         log_path("simulate/{subject}/{trial}/{approach}_{posture}_{controller}.log"),
     benchmark:
-        benchmark_path("simulate/{subject}/{trial}/{approach}_{posture}_{controller}.tsv"),
+        benchmark_path(
+            "simulate/{subject}/{trial}/{approach}_{posture}_{controller}.tsv"
+        )
     conda:
         "../envs/sts.yaml"
     threads: 1

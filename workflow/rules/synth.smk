@@ -12,7 +12,7 @@ for _entry in config["synth"]:
         log:
             log_path(f"synth/{_entry['subject']}.log"),
         benchmark:
-            benchmark_path(f"synth/{_entry['subject']}.tsv"),
+            benchmark_path(f"synth/{_entry['subject']}.tsv")
         conda:
             "../envs/sts.yaml"
         params:
@@ -36,7 +36,7 @@ for _entry in config["synth"]:
         log:
             log_path(f"truth/{_entry['subject']}.log"),
         benchmark:
-            benchmark_path(f"truth/{_entry['subject']}.tsv"),
+            benchmark_path(f"truth/{_entry['subject']}.tsv")
         conda:
             "../envs/sts.yaml"
         params:

@@ -8,13 +8,14 @@ rule whatif:
         events=path(LAYOUT.events("{subject}", "{trial}")),
         model=path(LAYOUT.model("{subject}")),
         contact=contact_input,
+        numba=ancient(NUMBA_CACHE),  # the kernels compiled once (compile.smk)
     output:
         table=path(WHATIF_TABLE),
         summary=path(summary_path(WHATIF_TABLE)),
     log:
         log_path("whatif/{subject}/{trial}.log"),
     benchmark:
-        benchmark_path("whatif/{subject}/{trial}.tsv"),
+        benchmark_path("whatif/{subject}/{trial}.tsv")
     conda:
         "../envs/sts.yaml"
     threads: 1
