@@ -12,8 +12,6 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
-from scipy.interpolate import make_interp_spline
-from scipy.signal import butter, filtfilt
 
 # [Hz] zero-lag Butterworth cut-off on the link angles before they are differentiated.
 KINEMATICS_LOWPASS_HZ = 3.5
@@ -32,6 +30,8 @@ def lowpass(y: np.ndarray, rate_hz: float, cutoff_hz: float) -> np.ndarray:
     y = np.asarray(y, dtype=float)
     if len(y) < 16 or cutoff_hz >= 0.5 * rate_hz:
         return y.copy()
+    from scipy.signal import butter, filtfilt  # here: importing scipy.signal costs ~0.4 s
+
     b, a = butter(2, cutoff_hz / (0.5 * rate_hz))  # applied twice by filtfilt: 4th order
     return filtfilt(b, a, y, axis=0, padlen=min(3 * max(len(a), len(b)), len(y) - 1))
 
@@ -43,6 +43,8 @@ def quintic_derivatives(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.nd
     without any smoothing factor". ``make_interp_spline(t, y, k=5)`` with the
     default not-a-knot conditions.
     """
+    from scipy.interpolate import make_interp_spline  # here: only stages that differentiate
+
     spl = make_interp_spline(t, y, k=5)
     return spl.derivative(1)(t), spl.derivative(2)(t)
 

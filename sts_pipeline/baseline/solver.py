@@ -27,6 +27,7 @@ from sts_pipeline.baseline.problem import (
     curve_sensitivities,
     reach_margin_and_jacobian,
 )
+from sts_pipeline.progress import Progress
 
 log = logging.getLogger(__name__)
 
@@ -291,6 +292,7 @@ class _RoundObjective:
         self.nfev = 0
         self.best_cost = np.inf
         self.best_theta = prob.theta()
+        self.progress = Progress(log, "cost evaluation")
 
     def cost(self, theta: np.ndarray) -> np.ndarray:
         """Unscaled cost of a batch (P, m) of control-point vectors."""
@@ -384,6 +386,7 @@ class _RoundObjective:
         self.nfev += 1
         if np.isfinite(c) and c < self.best_cost and self.feasible(theta):
             self.best_cost, self.best_theta = c, theta.copy()
+        self.progress(self.nfev, f"best cost {self.best_cost:.6g}")
 
     def f(self, theta: np.ndarray) -> float:
         """Normalised cost; value only (line searches do not need the gradient)."""

@@ -18,6 +18,7 @@ configuration or a failed step raises ``SimulationError`` with the time.
 
 from __future__ import annotations
 
+import logging
 import math
 import time
 from collections.abc import Callable
@@ -28,6 +29,9 @@ from scipy.integrate import RK45
 
 from sts_pipeline.control.osc import SingularConfigurationError
 from sts_pipeline.errors import SimulationError
+from sts_pipeline.progress import Progress
+
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -252,7 +256,9 @@ def integrate_zoh(
     j_ends = np.searchsorted(t_eval, t_ctrl[1:], side="right").tolist()
     times = t_ctrl.tolist()
     max_rate = settings.max_rate_rad_s
+    progress = Progress(log, "control step", n_ctrl)
     for k in range(n_ctrl):
+        progress(k)
         t0, t1 = times[k], times[k + 1]
         try:
             check_state(t0, y, n, max_rate)
