@@ -9,7 +9,10 @@ its log for more than 15 s (``benchmarks/log_silence.py`` checks it).
 from __future__ import annotations
 
 import logging
+import threading
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 #: [s] at most one progress line per this interval (the acceptance: no silence > 15 s).
 EVERY_S = 5.0
@@ -40,3 +43,68 @@ class Progress:
         of = "" if self.total is None else f" of {self.total}"
         extra = f", {detail}" if detail else ""
         self.log.info("%s %d%s (%.0f s%s)", self.what, k, of, now - self.start, extra)
+
+
+@contextmanager
+def heartbeat(log: logging.Logger, what: str, every_s: float = EVERY_S) -> Iterator[None]:
+    """Log "<what>: N s" every ``every_s`` from a thread while the block runs.
+
+    Only for work that makes progress by construction but cannot report it, such as numba
+    compiling a kernel (Python code: the thread gets the interpreter between its steps).
+    A loop that can count its steps uses :class:`Progress` instead.
+    """
+    done = threading.Event()
+    start = time.monotonic()
+
+    def beat() -> None:
+        while not done.wait(every_s):
+            log.info("%s: %.0f s", what, time.monotonic() - start)
+
+    thread = threading.Thread(target=beat, daemon=True)
+    thread.start()
+    try:
+        yield
+    finally:
+        done.set()
+        thread.join()
+
+
+# The child that stamps each line of a C library's output with the log's time format.
+_STAMPER = (
+    "import sys, time\n"
+    "for line in sys.stdin:\n"
+    "    sys.stdout.write(time.strftime('%H:%M:%S ') + sys.argv[1] + line)\n"
+    "    sys.stdout.flush()\n"
+)
+
+
+@contextmanager
+def timestamped_stdout(prefix: str) -> Iterator[None]:
+    """Lines a C/C++ library prints on fd 1 in the block (IPOPT's iteration and cost) get the
+    log's ``HH:MM:SS`` prefix, line by line, from a small child process.
+
+    The solver holds the interpreter while it runs, so no Python thread could stamp them;
+    the child needs none of this process. libc's stdout is made line-buffered meanwhile.
+    """
+    import ctypes
+    import os
+    import subprocess
+    import sys
+
+    libc = ctypes.CDLL(None)
+    c_stdout = ctypes.c_void_p.in_dll(libc, "stdout")
+    sys.stdout.flush()
+    libc.fflush(None)
+    stamper = subprocess.Popen([sys.executable, "-c", _STAMPER, prefix], stdin=subprocess.PIPE)
+    saved = os.dup(1)
+    os.dup2(stamper.stdin.fileno(), 1)
+    libc.setvbuf(c_stdout, None, 1, 0)  # _IOLBF: every line reaches the stamper at once
+    try:
+        yield
+    finally:
+        sys.stdout.flush()
+        libc.fflush(None)
+        os.dup2(saved, 1)
+        os.close(saved)
+        stamper.stdin.close()
+        stamper.wait()

@@ -13,6 +13,7 @@ loads. The data do not matter to numba, only the argument types, which are the s
 
 from __future__ import annotations
 
+import logging
 import time
 from dataclasses import dataclass
 
@@ -24,7 +25,10 @@ from sts_pipeline.control.simulate import SimulationSettings, simulate_trial
 from sts_pipeline.errors import SimulationError
 from sts_pipeline.model import ContactGeometry, FourLinkModel, winter_segments
 from sts_pipeline.model.contact_laws import THESIS_GAUSSIAN, THESIS_KELVIN_VOIGT
+from sts_pipeline.progress import heartbeat
 from sts_pipeline.synth.motion import smoothstep7
+
+log = logging.getLogger(__name__)
 
 #: The runs of :func:`warm_up`: (name, approach, posture, controller, bounded QP).
 RUNS: tuple[tuple[str, str, str, str, bool], ...] = (
@@ -57,12 +61,15 @@ def warm_up(*, t_end_s: float = 0.05) -> list[WarmUpRun]:
         settings = _settings(approach, posture, controller, bounded, q, t_end_s)
         start = time.perf_counter()
         try:
-            simulate_trial(
-                model=model, contact=contact, time_s=t, q=q, dq=dq, ddq=ddq, settings=settings
-            )
+            with heartbeat(log, f"{name}: compiling or loading"):
+                simulate_trial(
+                    model=model, contact=contact, time_s=t, q=q, dq=dq, ddq=ddq,
+                    settings=settings,
+                )  # fmt: skip
             success, message = True, "compiled or loaded"
         except SimulationError as exc:
             success, message = False, str(exc)
+        log.info("%s: %.2f s (%s)", name, time.perf_counter() - start, message)
         runs.append(WarmUpRun(name=name, wall_time_s=time.perf_counter() - start,
                               success=success, message=message))  # fmt: skip
     start = time.perf_counter()

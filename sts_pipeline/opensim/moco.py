@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from sts_pipeline.opensim.mapping import COORDINATES
+from sts_pipeline.progress import timestamped_stdout
 
 
 @dataclass(frozen=True)
@@ -141,7 +142,8 @@ def _solve(
     solver.set_transcription_scheme(settings.transcription)
     solver.set_parallel(settings.threads)
     n_mesh = int(solver.get_num_mesh_intervals())
-    solution = study.solve()
+    with timestamped_stdout("INFO moco.ipopt: "):  # IPOPT's iteration and cost, timed
+        solution = study.solve()
     wall = time.perf_counter() - t0
     solution.unseal()
     t = np.asarray(solution.getTimeMat(), dtype=float).ravel()

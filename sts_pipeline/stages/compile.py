@@ -37,9 +37,7 @@ def run(args: argparse.Namespace) -> None:
     from sts_pipeline.control.warmup import warm_up
 
     start = time.perf_counter()
-    runs = warm_up()
-    for r in runs:
-        log.info("%s: %.2f s (%s)", r.name, r.wall_time_s, r.message)
+    runs = warm_up()  # logs each run as it ends, and a line every 5 s while compiling
     wall = time.perf_counter() - start
     cache_dir = numba.config.CACHE_DIR or "__pycache__ beside the sources"
     write_json(
