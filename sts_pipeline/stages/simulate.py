@@ -194,7 +194,7 @@ def settings_from_args(
 
 
 def run(args: argparse.Namespace) -> None:
-    from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_parquet
+    from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance
 
     check_options(
         args,
@@ -204,8 +204,8 @@ def run(args: argparse.Namespace) -> None:
     )  # fmt: skip
     limits = verdict_limits(args)
     sag, t_all, q_all, dq_all, ddq_all, model, contact = read_trial(args)
-    if args.invdyn is not None:  # a missing or unreadable file fails before the simulation
-        read_parquet(args.invdyn, columns=["time_s"])
+    # read once, before the simulation: a missing or unreadable file fails first
+    ref_tau = None if args.invdyn is None else read_torque_reference(args.invdyn)
     window, events_file = trial_window(args, sag, t_all)
     t, q, dq, ddq = in_window(window, t_all, q_all, dq_all, ddq_all)
     log.info(
@@ -256,8 +256,7 @@ def run(args: argparse.Namespace) -> None:
         }
     tau_measured = None
     e3_reason = "no --invdyn file given"
-    if args.invdyn is not None:
-        ref_tau = read_torque_reference(args.invdyn)
+    if ref_tau is not None:
         tau_model, tau_measured = ref_tau.model, ref_tau.measured
         e2_source, e3_reason = ref_tau.e2_source, ref_tau.e3_skip_reason
     else:
@@ -269,7 +268,7 @@ def run(args: argparse.Namespace) -> None:
             result, tau_model_ref=tau_model, tau_measured_ref=tau_measured,
             e2_source=e2_source, e3_skip_reason=e3_reason,
         )  # fmt: skip
-        metrics.update(reference_routes(ref_tau if args.invdyn is not None else None))
+        metrics.update(reference_routes(ref_tau))
         metrics.update(
             ground_metrics(
                 result.ground, model=model, phi1_rad=float(q[0, 0]), limits=limits,
