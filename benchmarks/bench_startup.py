@@ -100,8 +100,9 @@ def main(argv: list[str] | None = None) -> int:
             wall = timed(sim, env_for(checkout, NUMBA_CACHE_DIR=cache), tmp)
             walls.setdefault(("sts simulate (empty numba cache)", name), []).append(wall)
     b0 = statistics.median(bare)
-    print(f"load average {os.getloadavg()[0]:.1f} {os.getloadavg()[1]:.1f}; A = {args.a}, "
-          f"B = {args.b}; medians of {args.repeats} (empty cache: {args.cold_repeats})")  # fmt: skip
+    load = os.getloadavg()
+    print(f"load average {load[0]:.1f} {load[1]:.1f}; A = {args.a}, B = {args.b}; "
+          f"medians of {args.repeats} (empty cache: {args.cold_repeats})")  # fmt: skip
     print(f"{'bare import numpy, pandas, scipy.linalg':42s} {b0:6.2f} s")
     print(f"{'':42s} {'A [s]':>7} {'B [s]':>7} {'A/bare':>7} {'B/bare':>7} {'B/A':>6}")
     for case in dict.fromkeys(c for c, _ in walls):
