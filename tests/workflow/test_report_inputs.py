@@ -9,39 +9,12 @@ results tree, not the config.
 from __future__ import annotations
 
 import shutil
-import subprocess
-import sys
 import time
 from pathlib import Path
 
 import pandas as pd
 import pytest
-import yaml
-
-REPO = Path(__file__).resolve().parents[2]
-SNAKEMAKE = [sys.executable, "-m", "snakemake"]
-
-
-def _config(tmp: Path, name: str, extra: dict) -> Path:
-    """config/ci.yaml reduced to what the schema requires (and the synth entry of its raw
-    data), plus ``extra``."""
-    ci = yaml.safe_load((REPO / "config" / "ci.yaml").read_text())
-    config = {k: ci[k] for k in ("raw_dir", "results_dir", "synth", "subjects")}
-    config.update(extra)
-    path = tmp / f"{name}.yaml"
-    path.write_text(yaml.safe_dump(config, sort_keys=False))
-    return path
-
-
-def _run(workdir: Path, configfile: Path) -> Path:
-    result = subprocess.run(
-        [*SNAKEMAKE, "--cores", "2", "--snakefile", str(REPO / "Snakefile"),
-         "--directory", str(workdir), "--configfile", str(configfile)],
-        capture_output=True, text=True, cwd=workdir,
-    )  # fmt: skip
-    assert result.returncode == 0, (result.stdout + result.stderr)[-3000:]
-    results_dir = yaml.safe_load(configfile.read_text())["results_dir"]
-    return workdir / results_dir
+from workflow_run import ci_config, run_workflow
 
 
 def _assert_one_row_per_json(results: Path) -> int:
@@ -69,11 +42,9 @@ def _assert_one_row_per_json(results: Path) -> int:
 
 
 @pytest.mark.slow
-def test_report_lists_every_run_of_a_partial_block_and_of_schema_defaults(tmp_path):
+def test_report_lists_every_run_of_a_partial_block_and_of_schema_defaults(partial_run, tmp_path):
     start = time.perf_counter()
-    partial = tmp_path / "partial"
-    partial.mkdir()
-    results = _run(partial, _config(tmp_path, "partial", {"simulate": {"approaches": ["one"]}}))
+    results = partial_run.results
     # approach one x 4 postures + triple + QP, what-if, knee limit (schema defaults); baseline;
     # Moco (opensim.moco.enabled by default)
     assert _assert_one_row_per_json(results) == 4 + 1 + 3 + 1 + 1
@@ -83,7 +54,8 @@ def test_report_lists_every_run_of_a_partial_block_and_of_schema_defaults(tmp_pa
     # only subjects: the defaults add approach two; the runs both configs share are reused
     # (same parameters, so Snakemake keeps them) to keep the test short
     full = tmp_path / "defaults"
-    shutil.copytree(partial, full, ignore=shutil.ignore_patterns("locks", "incomplete"))
-    results = _run(full, _config(tmp_path, "only_subjects", {}))
+    ignore = shutil.ignore_patterns("locks", "incomplete")
+    shutil.copytree(partial_run.workdir, full, ignore=ignore)
+    results = run_workflow(full, ci_config(tmp_path, "only_subjects", {})).results
     assert _assert_one_row_per_json(results) == 4 + 4 + 1 + 3 + 1 + 1
     print(f"test_report_inputs: {time.perf_counter() - start:.0f} s")
