@@ -82,6 +82,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.predict_template is not None:
         cases["sts predict --controller qp"] = [
             *STS, "predict", "--template", str(args.predict_template.resolve()),
+            "--height-m", "1.70", "--mass-kg", "65", "--chair-height-m", "0.45",
             "--controller", "qp", "--out", str(tmp / "pred.parquet"),
         ]  # fmt: skip
     checkouts = {"A": args.a, "B": args.b}

@@ -9,6 +9,7 @@ activity) and the end. Prints the jobs by longest silence and exits 1 when one e
 ``--limit-s`` (default 15 s, the acceptance). Usage (from the checkout, after the run):
 
     python benchmarks/log_silence.py --configfile config/config.yaml [--limit-s 15]
+        [--rules simulate whatif baseline moco predict numba_cache]
 """
 
 from __future__ import annotations
@@ -52,10 +53,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--configfile", default="config/config.yaml")
     parser.add_argument("--limit-s", type=float, default=15.0)
     parser.add_argument("--top", type=int, default=10, help="print this many jobs")
+    parser.add_argument("--rules", nargs="*", default=None, help="only these rules' jobs")
     args = parser.parse_args(argv)
     rows = []
     for job in dry_run_jobs(args.configfile):
         read_benchmark(job)
+        if args.rules is not None and job.rule not in args.rules:
+            continue
         if job.log and job.wall_s > 0 and Path(job.log).is_file():
             rows.append((longest_silence(job), job))
     if not rows:
