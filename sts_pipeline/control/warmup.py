@@ -53,7 +53,10 @@ class WarmUpRun:
 def warm_up(*, t_end_s: float = 0.05) -> list[WarmUpRun]:
     """Run every numba path once on a short synthetic rise (compiles or loads the kernels).
 
-    A run that diverges still compiled what it called; it is reported, not raised.
+    A run that fails still compiled what it called; it is reported, not raised. The bounded
+    QP runs stop at their first step on this synthetic pose (its torque rows are infeasible
+    there), after every bounded kernel has been compiled: tests/control/test_warmup.py
+    checks that a later bounded ``sts simulate`` loads them all from the cache.
     """
     model, contact, (t, q, dq, ddq) = _thesis_trial()
     runs = []
