@@ -30,6 +30,7 @@ from sts_pipeline.stages.options import check_outputs, check_ranges
 STAGES: list[tuple[str, str, str]] = [
     ("init", "sts_pipeline.stages.init", "write a workflow config for a folder of recordings"),
     ("synth", "sts_pipeline.stages.synth", "generate the demo cohort (PiG c3d + ground truth)"),
+    ("compile", "sts_pipeline.stages.compile", "compile the numba kernels into numba's cache"),
     ("truth", "sts_pipeline.stages.truth", "copy a synthetic subject's truth into the results"),
     (
         "ingest",

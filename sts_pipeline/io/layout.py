@@ -154,5 +154,9 @@ class ResultsLayout:
         """``report/complete.json``: present only when the workflow finished."""
         return self.report_dir() / REPORT_COMPLETE
 
+    def numba_cache(self) -> Path:
+        """What ``sts compile`` compiled into numba's cache (the workflow's first job)."""
+        return self.root / "numba_cache.json"
+
     def logs(self) -> Path:
         return self.root / "logs"

@@ -20,6 +20,8 @@ rule report:
         complete=path(LAYOUT.report_complete()),
     log:
         log_path("report.log"),
+    benchmark:
+        benchmark_path("report.tsv")
     conda:
         "../envs/sts.yaml"
     params:
