@@ -253,6 +253,10 @@ def argv_compile(w: Path, o: Path) -> list[str]:
     return ["compile", "--out", str(o / "numba_cache.json")]
 
 
+def argv_init(w: Path, o: Path) -> list[str]:
+    return ["init", str(w / "raw"), "--out", str(o / "init/ci.yaml")]
+
+
 def argv_invdyn_trial01(w: Path, o: Path) -> list[str]:
     argv = argv_invdyn(w, o)
     return [a.replace("trial02", "trial01") for a in argv]
@@ -277,6 +281,7 @@ ARGV: dict[str, Callable[[Path, Path], list[str]]] = {
     "validate-prediction": argv_validate_prediction,
     "truth": argv_truth,
     "compile": argv_compile,
+    "init": argv_init,
 }
 
 
@@ -369,6 +374,10 @@ def empty(path: Path) -> None:
 
 def garbage(path: Path) -> None:
     path.write_bytes(bytes(range(256)) * 64)
+
+
+def remove_tree(path: Path) -> None:
+    shutil.rmtree(path)
 
 
 def make_directory(path: Path) -> None:
@@ -567,6 +576,11 @@ CASES: list[Case] = [
     Case("synth-out-is-a-file", "synth", ("raw",), make_file),
     # compile reads nothing either: only its output location can be bad
     Case("compile-out-is-a-directory", "compile", ("adir",), make_directory, ("--out", "{w}/adir")),
+    # init reads every recording of a folder: a broken one, a missing folder, a bad output
+    file("init", "truncated", C3D, truncate),
+    file("init", "garbage", C3D, garbage),
+    Case("init-folder-missing", "init", ("raw",), remove_tree),
+    Case("init-out-is-a-directory", "init", ("adir",), make_directory, ("--out", "{w}/adir")),
     # ingest
     file("ingest", "missing", C3D, remove),
     file("ingest", "empty", C3D, empty),
