@@ -11,8 +11,11 @@ import contextlib
 import hashlib
 import json
 import os
+import re
 import tempfile
 from collections.abc import Callable, Iterator, Mapping, Sequence
+from functools import cache
+from importlib import metadata
 from pathlib import Path
 from typing import Any
 
@@ -44,11 +47,32 @@ def provenance_name(path: str | Path) -> str:
         return str(resolved)
 
 
+#: The distributions whose version can change a number in a result (the baseline's result
+#: depends on scipy's optimiser, the QP's on clarabel and cvxpy, the readers on ezc3d...).
+NUMERIC_DEPENDENCIES = ("numpy", "scipy", "pandas", "numba", "cvxpy", "clarabel", "ezc3d",
+                        "opensim")  # fmt: skip
+
+
+@cache
+def dependency_versions() -> dict[str, str | None]:
+    """The installed version of each of ``NUMERIC_DEPENDENCIES`` (None: not installed), read
+    from the package metadata (no import)."""
+    out: dict[str, str | None] = {}
+    for name in NUMERIC_DEPENDENCIES:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = None
+    return out
+
+
 def provenance(inputs: Sequence[str | Path] = ()) -> dict[str, Any]:
-    """The package version and the content hashes of ``inputs`` (named by ``provenance_name``)."""
+    """The package version, the versions of the dependencies that shape a number and the
+    content hashes of ``inputs`` (named by ``provenance_name``)."""
     return {
         "package": "sts-pipeline",
         "package_version": __version__,
+        "dependencies": dependency_versions(),
         "inputs": {provenance_name(p): sha256_file(p) for p in inputs if Path(p).is_file()},
     }
 
@@ -58,6 +82,19 @@ def output_error(exc: OSError, target: str | Path, note: str = "") -> InputError
     reason (``os.strerror``: a library's message may hide it in a longer text)."""
     reason = os.strerror(exc.errno) if exc.errno else (exc.strerror or str(exc))
     return InputError(target, f"cannot write the output ({reason}){note}")
+
+
+#: A file that each staged target's path is appended to, before it is staged (set by the job
+#: limits' supervisor for the stage it runs, sts_pipeline/guards.py): what a child killed
+#: past its limit staged can be removed by its supervisor (``discard_staged``).
+STAGING_LOG_ENV = "STS_STAGING_LOG"
+
+
+def _record_staging(target: Path) -> None:
+    log = os.environ.get(STAGING_LOG_ENV)
+    if log:
+        with contextlib.suppress(OSError), open(log, "a") as f:  # a record, not the output
+            f.write(os.path.abspath(target) + "\n")
 
 
 def _staging_path(target: Path) -> Path:
@@ -70,6 +107,7 @@ def _staging_path(target: Path) -> Path:
         raise InputError(target, "cannot write the output: it is a directory")
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
+        _record_staging(target)
         fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
     except OSError as exc:
         raise output_error(exc, target) from None
@@ -110,7 +148,7 @@ def _fsync(path: Path) -> None:
 
 def _write_journal(journal: Path, body: dict[str, Any]) -> None:
     """Write ``journal`` whole, synced, then rename it into place: never half a journal."""
-    fd, tmp = tempfile.mkstemp(prefix=".group.", suffix=".tmp", dir=journal.parent)
+    fd, tmp = tempfile.mkstemp(prefix=f".group.{os.getpid()}.", suffix=".tmp", dir=journal.parent)
     try:
         with os.fdopen(fd, "w") as f:
             json.dump(body, f)
@@ -158,6 +196,41 @@ def settle(directory: str | Path) -> None:
         for copy in copies:
             with contextlib.suppress(FileNotFoundError):
                 copy.unlink()
+
+
+def discard_staged(log: str | Path, pid: int) -> bool:
+    """Remove what writer process ``pid``, killed, left of the targets listed in ``log``
+    (one absolute path a line, ``STAGING_LOG_ENV``): a group it had journalled is finished
+    first (``settle``: the files were complete), then its staged temporaries of those
+    targets and its half-written journals go. A folder that cannot be settled (read-only)
+    keeps its staged files for the next reader. Returns whether a group of ``pid`` was
+    finished (its outputs are new)."""
+    try:
+        targets = [Path(line) for line in Path(log).read_text().splitlines() if line]
+    except OSError:  # it staged nothing
+        return False
+    finished = False
+    for directory in dict.fromkeys(t.parent for t in targets):
+        with contextlib.suppress(OSError):
+            finished |= any(
+                n.startswith(f".group.{pid}.") and n.endswith(JOURNAL_SUFFIX)
+                for n in os.listdir(directory)
+            )
+        try:
+            settle(directory)
+        except InputError:
+            continue
+        names = {t.name for t in targets if t.parent == directory}
+        staged = re.compile(
+            rf"\.({'|'.join(map(re.escape, names))})\.[A-Za-z0-9_]{{8}}\.tmp"
+            rf"|\.group\.{pid}\.[A-Za-z0-9_]{{8}}\.tmp"
+        )
+        with contextlib.suppress(OSError):
+            for entry in os.scandir(directory):
+                if staged.fullmatch(entry.name):
+                    with contextlib.suppress(OSError):
+                        os.unlink(entry.path)
+    return finished
 
 
 class AtomicGroup:

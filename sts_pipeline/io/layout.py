@@ -13,6 +13,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 EVENTS_SUFFIX = ".events.json"
+#: The file of a report whose workflow finished; a report built after a failed job (``sts
+#: report --partial``) has none, so the report rule, which declares it, reruns.
+REPORT_COMPLETE = "complete.json"
 #: Per-trial files under ``opensim/{subject}/``: kind -> name after the trial name.
 OPENSIM_TRIAL_FILES = {
     "coordinates": ".mot",
@@ -20,6 +23,7 @@ OPENSIM_TRIAL_FILES = {
     "loads_table": "_loads.mot",
     "invdyn": "_invdyn.sto",
     "check": "_id_check.json",
+    "check_table": "_id_check.parquet",  # the check's curves (``CHECK_TABLE`` columns)
 }
 
 
@@ -145,6 +149,14 @@ class ResultsLayout:
 
     def report_dir(self) -> Path:
         return self.root / "report"
+
+    def report_complete(self) -> Path:
+        """``report/complete.json``: present only when the workflow finished."""
+        return self.report_dir() / REPORT_COMPLETE
+
+    def numba_cache(self) -> Path:
+        """What ``sts compile`` compiled into numba's cache (the workflow's first job)."""
+        return self.root / "numba_cache.json"
 
     def logs(self) -> Path:
         return self.root / "logs"

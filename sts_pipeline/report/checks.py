@@ -24,9 +24,12 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from sts_pipeline.kinematics.body_load import G  # the g the plates' mass was found with
 from sts_pipeline.model.joints import JOINT_NAMES
+from sts_pipeline.report import verdicts
 from sts_pipeline.report.context import Context
 from sts_pipeline.report.html import esc, fmt, table
+from sts_pipeline.report.marks import TimeMarks, trial_marks
 
 MOCO_KEY = "moco"
 OSC_KEY = "one_inertia_analytic"  # the OSC run whose window the Moco run solves
@@ -44,12 +47,12 @@ def mass_check(events: Mapping[str, Any] | None, invdyn: Mapping[str, Any] | Non
 
 
 def mass_text(check: Mapping[str, Any]) -> str:
-    """'plates imply X kg (standard error e kg, static trial), given Y kg (+d %, threshold
-    t %)', or 'no body mass from the plates: <reason>'."""
+    """'plates imply W N = X kg (standard error e kg, static trial), given Y kg (+d %,
+    threshold t %)' (W = X g), or 'no body mass from the plates: <reason>'."""
     if check.get("plates_kg") is None:
         return f"no body mass from the plates: {check.get('reason') or 'no reason given'}"
     given, diff = check.get("given_kg"), check.get("difference_pct")
-    text = f"plates imply {check['plates_kg']:.1f} kg"
+    text = f"plates imply {check['plates_kg'] * G:.0f} N = {check['plates_kg']:.1f} kg"
     se, source = check.get("plates_se_kg"), check.get("source")
     bits = ([f"standard error {fmt(se)} kg"] if se is not None else []) + (
         [str(source).replace("_", " ")] if source else []
@@ -61,13 +64,29 @@ def mass_text(check: Mapping[str, Any]) -> str:
     return text
 
 
-def mass_html(where: str, check: Mapping[str, Any] | None) -> str:
+def unchecked_reason(settings: Mapping[str, Any] | None) -> str:
+    """Why a trial has no ``body_mass_check`` at all, from the subject's recorded
+    ``feet_plate``: none configured, or configured but the events JSON has no check."""
+    plate = (settings or {}).get("feet_plate")
+    if plate is None or str(plate).lower() in ("none", "null", "", "[]"):
+        return "no foot plate (feet_plate: none), so nothing to weigh the body with"
+    ids = ", ".join(map(str, plate)) if isinstance(plate, list | tuple) else str(plate)
+    return (
+        f"foot plate {ids} configured, but the events JSON has no body_mass_check "
+        "(written by an older sts sagittal: run it again)"
+    )
+
+
+def mass_html(
+    where: str, check: Mapping[str, Any] | None, settings: Mapping[str, Any] | None = None
+) -> str:
     """A warning block above the threshold, a line otherwise, a muted note (with the reason)
-    without a mass from the plates."""
+    without a mass from the plates; ``settings``: the subject's, for the reason when the
+    trial has no check at all (``unchecked_reason``)."""
     if check is None:
         return (
-            f'<p class="muted">{esc(where)}: body mass not checked (no foot plate: the events '
-            "JSON has no body_mass_check)</p>"
+            f'<p class="muted">{esc(where)}: body mass not checked: '
+            f"{esc(unchecked_reason(settings))}</p>"
         )
     if check.get("plates_kg") is None:
         return f'<p class="muted">{esc(where)}: body mass not checked: {esc(mass_text(check))}</p>'
@@ -129,11 +148,9 @@ def moco_items(ctx: Context) -> list[str]:
             if t_osc and np.isfinite(t_osc) and t_osc > 0
             else ""
         )
-        verdict = str(row.get("verdict") or "not judged")
-        reasons = str(row.get("verdict_reasons") or "")
+        verdict = verdicts.glance_text(row) if row.get("verdict") else "not judged"
         items.append(
             f"<li><b>{esc(o.method.label)}</b> {where}: {esc(verdict)}"
-            + (f" ({esc(reasons)})" if reasons else "")
             + f", max joint-angle error {fmt(deg * row.get('joint_angle_err_max_rad', math.nan))}"
             f" deg, head error max {fmt(1e3 * row.get('head_pos_err_max_m', math.nan))} mm, "
             f"compute time {fmt(t_moco)} s{ratio}</li>"
@@ -176,7 +193,7 @@ def section(ctx: Context) -> str:
         "<code>sagittal.mass_check_pct</code>) is a warning.</p>",
     ]
     parts += [
-        mass_html(f"{s.name} / {name}", mass_check(t.events, t.invdyn_summary))
+        mass_html(f"{s.name} / {name}", mass_check(t.events, t.invdyn_summary), s.settings)
         for s, name, t in _trials(ctx)
     ]
     rows = _bottom_up_rows(ctx)
@@ -208,20 +225,22 @@ def section(ctx: Context) -> str:
         source = str((bu or {}).get("top_down_source", ""))
         if t is None or not bu or not bottom_up_columns(t.invdyn, source):
             continue
+        marks = trial_marks(t, [o for o in ctx.runs(s.name, name).values() if o.status == "ok"])
         parts.append(
             ctx.fig(
                 f"{s.name}_{name}_bottom_up.png",
                 f"{s.name} / {name}: joint torques per side from the foot plates upward "
                 f"(bottom-up) and from the head down with the {source} chair force "
                 "(top-down), extension positive, and their difference; gaps where sts invdyn "
-                "has no bottom-up torque (no foot-plate moment there); dotted line: seat-off.",
-                lambda p, i=t.invdyn, src=source, so=t.seat_off_s: bottom_up_figure(i, src, so, p),
+                "has no bottom-up torque (no foot-plate moment there); lines: the events, "
+                "shaded: the analysed window.",
+                lambda p, i=t.invdyn, src=source, so=marks: bottom_up_figure(i, src, so, p),
             )
         )
     return "".join(parts)
 
 
-def bottom_up_figure(inv: pd.DataFrame, source: str, seat_off_s: float, path: Path) -> None:
+def bottom_up_figure(inv: pd.DataFrame, source: str, marks: TimeMarks, path: Path) -> None:
     """Bottom-up and top-down torques per joint (left) and their difference (right)."""
     from sts_pipeline.model.joints import EXTENSION_SIGN_BY_JOINT
     from sts_pipeline.report import figures as rf
@@ -241,8 +260,24 @@ def bottom_up_figure(inv: pd.DataFrame, source: str, seat_off_s: float, path: Pa
         ax.set_ylabel(f"{rf.JOINT_LABEL[j]}\n[N·m per side]")
         ax_d.set_ylabel("difference [N·m]")
         for a in (ax, ax_d):
-            rf._mark_seat_off(a, seat_off_s)
+            rf.mark_events(a, marks)
     for a in axes[-1]:
         a.set_xlabel("time [s]")
     rf._legend_once(fig, axes)
     rf._save(fig, path)
+
+
+def lab_event_notes(events: Mapping[str, Any]) -> list[str]:
+    """The report's lines for an events JSON's ``lab_events``: label, time, the nearest
+    detected event and the difference; which label set the seat-off, if one did."""
+    notes = []
+    for e in events.get("lab_events") or []:
+        n = e.get("nearest")
+        near = ""
+        if n:
+            near = (f"; detected {n['event'].replace('_', '-')} (rise {n['rise']}) "
+                    f"{n['time_s']:.2f} s, lab - detected {n['difference_s']:+.2f} s")  # fmt: skip
+        notes.append(f"lab event {e['label']} at {e['time_s']:.2f} s{near}")
+    if events.get("seat_off_from_lab_event"):
+        notes.append(f"seat-off from the lab event {events['seat_off_from_lab_event']!r}")
+    return notes

@@ -94,8 +94,9 @@ th{background:#eef2f7;text-align:center;font-size:12px;font-weight:600}
 td.l:first-child{min-width:200px} td.l,th.l{text-align:left}
 tr.ref td{background:#f4f1fa;font-style:italic} tr.na td{color:#777}
 td.good{background:#e3f4e6} td.bad{background:#fbe3e1}
-td.plausible{background:#e3f4e6} td.implausible{background:#fbe3e1;font-weight:600}
-td.failed{background:#eee;font-weight:600} tr.implausible td,tr.failed td{color:#555}
+td.plausible{background:#e3f4e6} td.implausible{background:#fbe3e1}
+td.failed{background:#eee} ul.why{font-size:.85em} tr.implausible td,tr.failed td{color:#555}
+td.plausible.l,td.implausible.l,td.failed.l{min-width:240px}
 figure{margin:12px 0;display:inline-block;max-width:100%} figure img{max-width:100%;height:auto;
  border:1px solid #e3e7ee} figcaption{font-size:13px;color:#4a5568;max-width:1100px}
 .skip{color:#9a4b00;background:#fff4e5;border-left:4px solid #f0a030;padding:5px 10px;margin:6px 0}
@@ -108,6 +109,7 @@ details{margin:6px 0} summary{cursor:pointer;color:#1f5fa8}
 
 SECTIONS = (
     ("glance", "At a glance"),
+    ("failed", "What failed"),
     ("data", "Subjects and data"),
     ("measurement", "Measurement"),
     ("contact", "Contact models"),
@@ -122,6 +124,7 @@ SECTIONS = (
     ("triple", "Triple pendulum"),
     ("baseline", "Bezier baseline"),
     ("prediction", "Prediction"),
+    ("opensim", "OpenSim: Moco and inverse-dynamics check"),
     ("comparison", "Comparison table"),
     ("provenance", "Provenance"),
 )
@@ -224,6 +227,11 @@ DISPLAY = (
         tuple(f"peak_tau_{j}_Nm_per_side" for j in JOINT_NAMES[:3]),
         1.0,
     ),
+    (
+        "peak τ hip / knee / ankle [N·m/kg per side]",
+        tuple(f"peak_tau_{j}_Nm_per_kg_per_side" for j in JOINT_NAMES[:3]),
+        1.0,
+    ),
     ("compute time [s]", ("compute_time_s",), 1.0),
     ("real-time factor [sim. s / compute s]", ("real_time_factor",), 1.0),
 )
@@ -236,6 +244,7 @@ _NOT_JUDGED = {
     "peak_tau_hip_Nm_per_side",
     "peak_tau_knee_Nm_per_side",
     "peak_tau_ankle_Nm_per_side",
+    *(f"peak_tau_{j}_Nm_per_kg_per_side" for j in JOINT_NAMES[:3]),
     "head_pos_err_rms_m",
     "real_time_factor",
 }
@@ -267,14 +276,35 @@ def display_cells(row: Mapping[str, Any], *, judge: bool) -> list[Any]:
     return cells
 
 
-def verdict_cell(row: Mapping[str, Any]) -> Any:
-    """The verdict and its reasons (summary.csv ``verdict``, ``verdict_reasons``)."""
-    verdict = cell_text(row.get("verdict"))
-    if not verdict:
-        return "–" if row.get("status") != "reference" else ""
-    reasons = cell_text(row.get("verdict_reasons"))
-    text = esc(verdict) + (f'<br><span class="muted">{esc(reasons)}</span>' if reasons else "")
-    return (text, f"{verdict} l")
+def window_phrase(start_reason: str, chair_force: str) -> str:
+    """Why a run's window starts where it does, in words (``supported_window``'s tokens)."""
+    if start_reason == "seat_off_no_chair_force":
+        return "from seat-off: no chair force"
+    if start_reason.endswith("_after_seat_off"):
+        return "after seat-off: no chair force"
+    if "_chair_model_" in start_reason:
+        cap = start_reason.split("_chair_model_")[0].replace("_", " ")
+        return f"from the {cap}, chair force modelled ({chair_force or 'contact law'})"
+    if start_reason == "no_seat_off_event_unchecked":
+        return "no seat-off event: support not checked"
+    return "start not explained (older run file)"
+
+
+def window_cell(row: Mapping[str, Any]) -> Any:
+    """The run's window [s] and why it starts there (summary.csv ``WINDOW_COLUMNS``)."""
+    start, end = row.get("window_start_s"), row.get("window_end_s")
+    if row.get("status") == "reference" or start is None or not np.isfinite(float(start)):
+        return "" if row.get("status") == "reference" else "–"
+    why = window_phrase(cell_text(row.get("window_start_reason")),
+                        cell_text(row.get("window_chair_force")))  # fmt: skip
+    return (f'{fmt(float(start))}–{fmt(float(end))}<br><span class="muted">{esc(why)}</span>', "l")
+
+
+def verdict_cell(row: Mapping[str, Any], note: int | None = None, prefix: str = "") -> Any:
+    """The verdicts, short, with footnote ``note`` (``sts_pipeline.report.verdicts.cell``)."""
+    from sts_pipeline.report import verdicts
+
+    return verdicts.cell(row, note, prefix)
 
 
 def sort_by_verdict(summary: pd.DataFrame) -> pd.DataFrame:
@@ -299,17 +329,27 @@ def sort_by_verdict(summary: pd.DataFrame) -> pd.DataFrame:
 
 
 def comparison_table_html(summary: pd.DataFrame, *, compact: bool = False) -> str:
-    """The comparison table; ``compact`` folds the runs without result into one row per trial."""
-    headers = ["method / variant", "subject / trial", "verdict", *(d[0] for d in DISPLAY)]
-    rows, classes = [], []
-    n_metrics = len(DISPLAY) + 1
+    """The comparison table; ``compact`` folds the runs without result into one row per trial.
+    Verdict cells are short; their reasons in full are a footnote list under the table."""
+    from sts_pipeline.report import verdicts
+
+    headers = ["method / variant", "subject / trial", "window [s]", "verdict",
+               *(d[0] for d in DISPLAY)]  # fmt: skip
+    rows, classes, notes = [], [], []
+    prefix = "g" if compact else "c"
+    n_metrics = len(DISPLAY) + 2
     folded: dict[str, list[str]] = {}
     for row in sort_by_verdict(summary).to_dict("records"):
         subject, trial = cell_text(row["subject"]), cell_text(row["trial"])
         where = f"{subject} / {trial}" if subject else "thesis"
         if row["status"] in ("ok", "reference"):
             cells = display_cells(row, judge=row["status"] == "ok")
-            rows.append([row["variant"], where, verdict_cell(row), *cells])
+            note = len(notes) + 1 if verdicts.has_reasons(row) else None
+            if note:
+                notes.append((note, row))
+            rows.append(
+                [row["variant"], where, window_cell(row), verdict_cell(row, note, prefix), *cells]
+            )
             verdict = cell_text(row.get("verdict"))
             classes.append("ref" if row["status"] == "reference" else verdict)
         elif compact:
@@ -324,7 +364,7 @@ def comparison_table_html(summary: pd.DataFrame, *, compact: bool = False) -> st
         line = f"no result for {len(names)} run(s): " + "; ".join(names)
         rows.append(["(runs without result)", where, (esc(line), "l", n_metrics)])
         classes.append("na")
-    return table(headers, rows, left=2, row_classes=classes)
+    return table(headers, rows, left=2, row_classes=classes) + verdicts.notes_html(notes, prefix)
 
 
 def page(title: str, bodies: Mapping[str, str], subjects: Sequence[str]) -> str:

@@ -17,9 +17,11 @@ import numpy as np
 from sts_pipeline.methods import APPROACH_LABEL, POSTURE_LABEL, THESIS_POSTURE, Method
 from sts_pipeline.model.joints import SCHULTZ_STRENGTH_NM_PER_SIDE
 from sts_pipeline.report import figures as rf
+from sts_pipeline.report import verdicts
 from sts_pipeline.report.collect import Outcome, TrialData
 from sts_pipeline.report.context import Context
 from sts_pipeline.report.html import esc, fmt, skip_html, table
+from sts_pipeline.report.marks import trial_marks
 from sts_pipeline.report.motion import (
     control_curves,
     initial_foot_angle,
@@ -29,6 +31,7 @@ from sts_pipeline.report.motion import (
     run_reference,
 )
 from sts_pipeline.report.summary import lookup, reduce_max, reduce_rms
+from sts_pipeline.report.units import CLINICAL_NOTE, PER_KG_NOTE, model_mass_kg
 
 
 def what_if_limits(runs: Sequence[Outcome]) -> dict[str, float]:
@@ -76,6 +79,7 @@ def posture(ctx: Context) -> str:
             }
             if not sel:
                 continue
+            marks = trial_marks(t, sel.values())
             parts.append(f"<h3>{esc(s.name)} / {esc(tname)}: {esc(APPROACH_LABEL[approach])}</h3>")
             tables = {
                 POSTURE_LABEL.get(p, p): o.table
@@ -113,10 +117,10 @@ def posture(ctx: Context) -> str:
                 parts.append(
                     ctx.fig(
                         f"{s.name}_{tname}_posture_{approach}.png",
-                        f"{APPROACH_LABEL[approach]}: link angles per posture "
-                        f"pseudo-inverse "
-                        "(left) and their error against the reference (right).",
-                        lambda p, r=t.sagittal, tb=tables, so=t.seat_off_s: rf.posture_comparison(
+                        f"{APPROACH_LABEL[approach]}: clinical joint angles per posture "
+                        "pseudo-inverse (left) and their error against the reference "
+                        f"(right). {CLINICAL_NOTE}",
+                        lambda p, r=t.sagittal, tb=tables, so=marks: rf.posture_comparison(
                             r, tb, so, p
                         ),
                     )
@@ -138,10 +142,10 @@ def approach(ctx: Context, approach: str) -> str:
             continue
         r = ctx.row(o)
         verdict = str(r.get("verdict") or "no verdict")
-        reasons = str(r.get("verdict_reasons") or "")
+        both = verdicts.full_text(r) if r.get("verdict") else ""
         parts.append(
             f"<p><b>{esc(o.method.label)}</b>: <i>{esc(verdict)}</i>"
-            + (f" ({esc(reasons)})" if reasons else "")
+            + (f" ({esc(both)})" if both and both != verdict else "")
             + "; max joint-angle error "
             f"{fmt(180 / math.pi * r.get('joint_angle_err_max_rad', math.nan))} deg (link angles "
             f"{fmt(180 / math.pi * r.get('angle_err_max_rad', math.nan))} deg), head "
@@ -150,7 +154,7 @@ def approach(ctx: Context, approach: str) -> str:
             f"deg, simulation {fmt(r.get('compute_time_s', math.nan))} s.</p>"
         )
         parts.append(detail_table(o.summary or {}, approach))
-        sim, so = o.table, t.seat_off_s
+        sim, so = o.table, trial_marks(t, [o])
         own = run_reference(sim)
         ref = own if own is not None else t.sagittal
         stem = f"{s.name}_{tname}_{o.method.key}"
@@ -211,34 +215,40 @@ def torques(ctx: Context) -> str:
         "of the simulations against inverse dynamics of the measured motion (e2: with the "
         "modelled chair force; e3: with the measured one, where a chair plate measured it; "
         "fig. 5.10, 5.18), and the generalised forces Γ (both sides) the controller commands "
-        "(eq. 4.25).</p>"
+        f"(eq. 4.25). Right-hand axes: {PER_KG_NOTE}.</p>"
     ]
     for s, tname, t in ctx.simulated_trials():
+        mass = model_mass_kg(s.model, s.settings)  # the N m/kg axes
         parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
         no_e3 = t is not None and "e1/e3" in t.reasons
         if no_e3:
             parts.append(skip_html(t.reasons["e1/e3"]))
-        sims = {}
+        sims, chosen = {}, []
         for approach in ("one", "two"):
             o = ctx.chosen(s.name, tname, approach)
             if o is not None:
                 sims[o.method.label] = o.table
+                chosen.append(o)
+                marks = trial_marks(t, [o])
                 parts.append(
                     ctx.fig(
                         f"{s.name}_{tname}_{o.method.key}_torques.png",
                         f"{o.method.label}: joint torques per side and errors e2 "
                         + ("(dash-dot)." if no_e3 else "(dash-dot), e3 (dashed)."),
-                        lambda p, m=o.table, i=t.invdyn, so=t.seat_off_s: rf.torques(
-                            {"simulation": m}, i, so, p
+                        lambda p, m=o.table, i=t.invdyn, so=marks, kg=mass: rf.torques(
+                            {"simulation": m}, i, so, p, mass_kg=kg
                         ),
                     )
                 )
         if sims:
+            all_marks = trial_marks(t, chosen)
             parts.append(
                 ctx.fig(
                     f"{s.name}_{tname}_gamma.png",
                     "Generalised forces Γ1..Γ4 (both sides) conjugate to the link angles.",
-                    lambda p, m=sims: rf.generalised_forces(m, p),
+                    lambda p, m=sims, so=all_marks, kg=mass: rf.generalised_forces(
+                        m, p, so, mass_kg=kg
+                    ),
                 )
             )
         else:
@@ -308,6 +318,7 @@ def qp(ctx: Context) -> str:
         "controller cannot express.</p>"
     ]
     for s, tname, t in ctx.simulated_trials():
+        mass = model_mass_kg(s.model, s.settings)  # the N m/kg axes
         runs = ctx.runs(s.name, tname)
         sel = [runs[k] for k in runs if runs[k].method.family in ("qp", "qp_whatif", "qp_limit")]
         if not sel:
@@ -315,6 +326,7 @@ def qp(ctx: Context) -> str:
         parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
         base = runs.get("one_inertia_analytic")
         group = ([base] if base is not None else []) + sel
+        marks = trial_marks(t, group)
         for o in group:
             if o.status != "ok":
                 parts.append(ctx.status_line(o, ""))
@@ -334,10 +346,9 @@ def qp(ctx: Context) -> str:
             parts.append(
                 ctx.fig(
                     f"{s.name}_{tname}_qp_angles.png",
-                    "Link angles: analytic controller, QP and the weakened-knee what-if "
-                    "against the "
-                    "reference.",
-                    lambda p, r=t.sagittal, tb=tables, so=t.seat_off_s: rf.posture_comparison(
+                    "Clinical joint angles: analytic controller, QP and the weakened-knee "
+                    f"what-if against the reference. {CLINICAL_NOTE}",
+                    lambda p, r=t.sagittal, tb=tables, so=marks: rf.posture_comparison(
                         r, tb, so, p
                     ),
                 )
@@ -349,9 +360,9 @@ def qp(ctx: Context) -> str:
                     f"{s.name}_{tname}_qp_torques.png",
                     f"Joint torques per side; dotted red: the what-if's limits (knee at "
                     f"{fmt(100 * knee)} % of 160 N·m).",
-                    lambda p, tb=tables, i=t.invdyn, so=t.seat_off_s, lim=limits: rf.torques(
-                        tb, i, so, p, joints=("hip", "knee", "ankle"), limits=lim
-                    ),
+                    lambda p, tb=tables, i=t.invdyn, so=marks, lim=limits, kg=mass: rf.torques(
+                        tb, i, so, p, joints=("hip", "knee", "ankle"), limits=lim, mass_kg=kg
+                    ),  # fmt: skip
                 )
             )
     return "".join(parts) if len(parts) > 1 else parts[0] + skip_html("no QP output")
@@ -364,29 +375,30 @@ def triple(ctx: Context) -> str:
         "appendix F: ankle and knee angles deviate up to 8 deg).</p>"
     ]
     for s, tname, t, o in ctx.runs_of("triple_none_analytic"):
+        mass = model_mass_kg(s.model, s.settings)  # the N m/kg axes
         parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
         if o.status != "ok" or o.table is None or t is None or t.sagittal is None:
             parts.append(ctx.status_line(o, "triple pendulum"))
             continue
         tables = {"triple pendulum": o.table}
+        marks = trial_marks(t, [o])
         one = ctx.chosen(s.name, tname, "one")
         if one is not None:
             tables["OSC approach one"] = one.table
         parts.append(
             ctx.fig(
                 f"{s.name}_{tname}_triple_angles.png",
-                "Link angles of the triple pendulum (and approach one) against the reference.",
-                lambda p, r=t.sagittal, tb=tables, so=t.seat_off_s: rf.posture_comparison(
-                    r, tb, so, p
-                ),
+                "Clinical joint angles of the triple pendulum (and approach one) against the "
+                f"reference. {CLINICAL_NOTE}",
+                lambda p, r=t.sagittal, tb=tables, so=marks: rf.posture_comparison(r, tb, so, p),
             )
         )
         parts.append(
             ctx.fig(
                 f"{s.name}_{tname}_triple_torques.png",
                 "Triple pendulum: joint torques per side and e2/e3.",
-                lambda p, m=o.table, i=t.invdyn, so=t.seat_off_s: rf.torques(
-                    {"triple pendulum": m}, i, so, p, joints=("hip", "knee", "ankle")
+                lambda p, m=o.table, i=t.invdyn, so=marks, kg=mass: rf.torques(
+                    {"triple pendulum": m}, i, so, p, joints=("hip", "knee", "ankle"), mass_kg=kg
                 ),
             )
         )
@@ -394,7 +406,7 @@ def triple(ctx: Context) -> str:
             ctx.fig(
                 f"{s.name}_{tname}_triple_head.png",
                 "Triple pendulum: head tracking.",
-                lambda p, m=o.table, so=t.seat_off_s: rf.head_tracking(m, so, p),
+                lambda p, m=o.table, so=marks: rf.head_tracking(m, so, p),
             )
         )
     return "".join(parts) if len(parts) > 1 else parts[0] + skip_html("no triple-pendulum output")
@@ -408,6 +420,7 @@ def baseline(ctx: Context) -> str:
         "8.0016e5 over 32 iterations).</p>"
     ]
     for s, tname, t, o in ctx.runs_of("baseline"):
+        mass = model_mass_kg(s.model, s.settings)  # the N m/kg axes
         parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
         if (
             o.status != "ok"
@@ -427,17 +440,19 @@ def baseline(ctx: Context) -> str:
             f"{fmt(r.get('compute_time_s'))} s.</p>"
         )
         model, ref, base = s.model, t.sagittal, o.table
+        marks = trial_marks(t, [o])
         parts.append(
             ctx.fig(
                 f"{s.name}_{tname}_baseline_curves.png",
                 "Control paths: reference (dashed), initial (dash-dot, when written by "
                 "the stage) "
                 "and optimised Bezier curves (thesis fig. 6.5, 6.8).",
-                lambda p, m=model, r=ref, b=base: rf.baseline_curves(
+                lambda p, m=model, r=ref, b=base, so=marks: rf.baseline_curves(
                     control_curves(m, b, variant="measured") or control_curves(m, r),
                     control_curves(m, b),
                     control_curves(m, b, variant="initial"),
                     p,
+                    so,
                 ),
             )
         )
@@ -445,8 +460,9 @@ def baseline(ctx: Context) -> str:
         parts.append(
             ctx.fig(
                 f"{s.name}_{tname}_baseline_angles.png",
-                "Angles φ1..φ4 of the optimised motion against the measurement (thesis fig. 6.6).",
-                lambda p, r=ref, tb=tables, so=t.seat_off_s: rf.posture_comparison(r, tb, so, p),
+                "Clinical joint angles of the optimised motion against the measurement (thesis "
+                f"fig. 6.6 in clinical angles). {CLINICAL_NOTE}",
+                lambda p, r=ref, tb=tables, so=marks: rf.posture_comparison(r, tb, so, p),
             )
         )
         sims = {"Bezier baseline": base}
@@ -459,8 +475,8 @@ def baseline(ctx: Context) -> str:
                 f"{s.name}_{tname}_baseline_torques.png",
                 "Joint torques per side: inverse dynamics of the measurement, OSC "
                 "approaches one and two and the Bezier baseline (thesis fig. 6.7).",
-                lambda p, tb=sims, i=t.invdyn, so=t.seat_off_s: rf.torques(
-                    tb, i, so, p, joints=("hip", "knee", "ankle")
+                lambda p, tb=sims, i=t.invdyn, so=marks, kg=mass: rf.torques(
+                    tb, i, so, p, joints=("hip", "knee", "ankle"), mass_kg=kg
                 ),
             )
         )

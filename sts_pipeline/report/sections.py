@@ -19,6 +19,7 @@ import pandas as pd
 
 from sts_pipeline import __version__
 from sts_pipeline.model.bodies import body_of
+from sts_pipeline.report import verdicts
 from sts_pipeline.report.collect import SubjectData
 from sts_pipeline.report.context import Context
 from sts_pipeline.report.html import (
@@ -29,23 +30,18 @@ from sts_pipeline.report.html import (
     sort_by_verdict,
     table,
 )
+from sts_pipeline.report.marks import events_table_html, trial_marks
 from sts_pipeline.report.motion import column, max_angle_diff
 from sts_pipeline.report.summary import thesis_row_for
+from sts_pipeline.report.units import CLINICAL_NOTE, PER_KG_NOTE, model_mass_kg
 
 
 def glance(ctx: Context) -> str:
-    from sts_pipeline.report import checks
+    from sts_pipeline.report import checks, failures, prediction
     from sts_pipeline.report import figures as rf
 
-    parts = [
-        "<p>How well each method reproduces the measured rise, whether what it produced is "
-        "humanly possible, at what cost, and how that compares with the thesis. Each run has "
-        "a verdict (plausible, implausible with its reasons, failed; docs/report.md). ✔ marks "
-        "a figure that meets the thesis's for the same method, ✘ one that does not; an "
-        "implausible run is never credited. Angles are clinical joint angles (ankle, knee, hip, "
-        "flexion positive); the thesis's 2 deg is of its link angles φ_i, shown beside.</p>"
-    ]
-    items = []
+    parts = [verdicts.GLANCE_INTRO]
+    items = failures.glance_items(ctx)  # first: a failed job costs rows further down
     ok = sort_by_verdict(ctx.summary[ctx.summary["status"] == "ok"])
     for row in ok.to_dict("records"):
         ref = thesis_row_for(row)
@@ -68,8 +64,7 @@ def glance(ctx: Context) -> str:
             mark = "✘" if not meets else "✔" if credible else "(not credited)"
             bits.append(f"{name} {fmt(scale * v)} {unit} (thesis {fmt(scale * rv)}) {mark}")
         if bits:
-            why = str(row.get("verdict_reasons") or "")
-            head = f"{verdict}: {why}" if verdict == "implausible" and why else verdict
+            head = verdicts.glance_text(row)
             cls = f' class="{verdict}"' if verdict else ""
             items.append(
                 f"<li{cls}><b>{esc(row['variant'])}</b> ({esc(row['trial'])})"
@@ -77,6 +72,7 @@ def glance(ctx: Context) -> str:
                 + f": {esc('; '.join(bits))}</li>"
             )
     items += _glance_extras(ctx, ok)
+    items += prediction.glance_items(ctx)  # the prediction against the naive predictor
     items += checks.glance_items(ctx)  # body-mass warnings, the Moco rows
     n_skip = int((ctx.summary["status"].isin(["skipped", "missing", "failed"])).sum())
     if items:
@@ -138,9 +134,11 @@ def _glance_extras(ctx: Context, ok: pd.DataFrame) -> list[str]:
             items.append(_what_if_line(ctx, row, where))
         elif row["method"] == "baseline":
             items.append(
-                f"<li><b>{esc(row['variant'])}</b>{where}: cost {fmt(row.get('cost_initial'))}"
+                f"<li class='{esc(row.get('verdict'))}'><b>{esc(row['variant'])}</b>{where}: "
+                f"<i>{esc(verdicts.glance_text(row))}</i>; cost {fmt(row.get('cost_initial'))}"
                 f" → {fmt(row.get('cost_final'))} over {fmt(row.get('n_iterations'))} "
-                f"iteration(s) (thesis 8.7756e5 → 8.0016e5 over 32), max link-angle error "
+                f"iteration(s) (thesis 8.7756e5 → 8.0016e5 over 32), max joint-angle error "
+                f"{fmt(deg * row.get('joint_angle_err_max_rad', math.nan))} deg, link angles "
                 f"{fmt(deg * angle)} deg, {fmt(row.get('compute_time_s'))} s</li>"
             )
     items += _real_time_lines(ok)
@@ -216,7 +214,7 @@ def _real_time_lines(ok: pd.DataFrame) -> list[str]:
 
 
 def data(ctx: Context) -> str:
-    from sts_pipeline.report import body
+    from sts_pipeline.report import body, checks
 
     parts = []
     for s in ctx.subjects:
@@ -303,13 +301,7 @@ def data(ctx: Context) -> str:
                     ev.get("seat_off_method", ""),
                     len(ev.get("rises") or []),
                     (
-                        esc(
-                            "; ".join(
-                                [
-                                    *(ev.get("warnings") or []),
-                                ]
-                            )
-                        ),
+                        esc("; ".join([*checks.lab_event_notes(ev), *(ev.get("warnings") or [])])),
                         "l",
                     ),
                 ]
@@ -326,7 +318,7 @@ def data(ctx: Context) -> str:
                     "seat-off [s]",
                     "seat-off method",
                     "rises",
-                    "warnings",
+                    "lab events (EVENT section) vs detected; warnings",
                 ],
                 rows,
                 left=3,
@@ -426,9 +418,8 @@ def measurement(ctx: Context) -> str:
         parts.append(
             ctx.fig(
                 f"{s.name}_measured_angles.png",
-                "Measured link angles φ1..φ4 (absolute, from the downward vertical) of every "
-                "trial, "
-                "aligned at seat-off.",
+                "Measured clinical joint angles of every trial, aligned at seat-off. "
+                + CLINICAL_NOTE,
                 lambda p, tr=trials: rf.measured_angles(tr, p),
             )
         )
@@ -648,7 +639,10 @@ def invdyn(ctx: Context) -> str:
         notes = [str(n) for n in js.get("notes") or []]
         if notes:
             parts.append("<ul>" + "".join(f"<li>{esc(n)}</li>" for n in notes) + "</ul>")
-        inv, so, bw = t.invdyn, t.seat_off_s, s.body_weight_n
+        inv, bw = t.invdyn, s.body_weight_n
+        kg = model_mass_kg(s.model, s.settings)  # the N m/kg axis
+        so = trial_marks(t, [o for o in ctx.runs(s.name, tname).values() if o.status == "ok"])
+        parts.append(events_table_html(t.events, so.windows))
         if measured:
             parts.append(
                 ctx.fig(
@@ -660,16 +654,17 @@ def invdyn(ctx: Context) -> str:
         route = _route_text(inv, js)
         caption = (
             f"Joint torques per side: {route}, and top-down with the measured and the "
-            "modelled chair force (left); their difference e1 (right); dotted line: seat-off."
+            "modelled chair force (left); their difference e1 (right); lines: the events, "
+            "shaded: the simulated windows."
             if measured
             else f"Joint torques per side: {route}, and top-down with the chair force "
-            f"{model_text}; dotted line: seat-off."
-        )
+            f"{model_text}; lines: the events, shaded: the simulated windows."
+        ) + f" Right axis: {PER_KG_NOTE}."
         parts.append(
             ctx.fig(
                 f"{s.name}_{tname}_invdyn.png",
                 caption,
-                lambda p, i=inv, so=so: rf.invdyn_torques(i, so, p),
+                lambda p, i=inv, so=so, kg=kg: rf.invdyn_torques(i, so, p, mass_kg=kg),
             )
         )
     parts.append(checks.section(ctx))  # body mass, bottom-up vs top-down
@@ -771,11 +766,12 @@ def provenance(ctx: Context) -> str:
 
 def section_bodies() -> dict[str, Callable[[Context], str]]:
     """Section id (``html.SECTIONS``) -> the function writing its body."""
-    from sts_pipeline.report import cohort, prediction, whatif
+    from sts_pipeline.report import cohort, failures, opensim_section, prediction, whatif
     from sts_pipeline.report import run_sections as runs
 
     return {
         "glance": glance,
+        "failed": failures.section,
         "data": data,
         "measurement": measurement,
         "contact": contact,
@@ -790,6 +786,7 @@ def section_bodies() -> dict[str, Callable[[Context], str]]:
         "triple": runs.triple,
         "baseline": runs.baseline,
         "prediction": prediction.section,
+        "opensim": opensim_section.section,
         "comparison": comparison,
         "provenance": provenance,
     }

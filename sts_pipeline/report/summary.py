@@ -27,6 +27,7 @@ from sts_pipeline.report.motion import (
     model_positions,
     run_reference,
 )
+from sts_pipeline.report.units import model_mass_kg, per_kg
 from sts_pipeline.signal import interp_within
 
 #: Clinical joint-angle errors first (``metrics.joint_angles``), then the link angles.
@@ -52,6 +53,8 @@ METRIC_COLUMNS: tuple[str, ...] = (
     *(f"e3_max_{j}_Nm_per_side" for j in JOINT_NAMES),
     *(f"e3_rms_{j}_Nm_per_side" for j in JOINT_NAMES),
     *(f"peak_tau_{j}_Nm_per_side" for j in JOINT_NAMES),
+    "body_mass_kg",
+    *(f"peak_tau_{j}_Nm_per_kg_per_side" for j in JOINT_NAMES),
     "knee_angle_min_rad",
     "hip_angle_min_rad",
     "feet_cop_outside_fraction",
@@ -73,13 +76,24 @@ ID_COLUMNS: tuple[str, ...] = (
     "status",
     "verdict",
     "verdict_reasons",
+    *(f"verdict_{v}{s}" for v in ("possible", "reproduces") for s in ("", "_reasons")),
     "reason",
 )
 #: What e2 and e3 compare with (text): e2 top-down with the modelled chair force, e3 the
 #: reported torques (bottom-up wherever the feet are on plates) or, for runs and invdyn
 #: files from before the reported route, top-down with the measured chair force.
 ROUTE_COLUMNS: tuple[str, ...] = ("e2_route", "e3_route")
-SUMMARY_COLUMNS = ID_COLUMNS + METRIC_COLUMNS + ("metrics_source", "note") + ROUTE_COLUMNS
+#: The run's window on the trial's clock [s], why it starts there and the chair force it
+#: rests on (``control.reference.supported_window``; issue 29).
+WINDOW_COLUMNS: tuple[str, ...] = (
+    "window_start_s",
+    "window_end_s",
+    "window_start_reason",
+    "window_chair_force",
+)
+SUMMARY_COLUMNS = (
+    ID_COLUMNS + METRIC_COLUMNS + ("metrics_source", "note") + ROUTE_COLUMNS + WINDOW_COLUMNS
+)
 
 _D = math.pi / 180.0
 # Thesis figures (chapters 5 and 6): upper bounds as reported, SI units.
@@ -493,7 +507,8 @@ def thesis_rows() -> list[dict[str, Any]]:
     for ref in THESIS_ROWS:
         row: dict[str, Any] = dict.fromkeys(SUMMARY_COLUMNS, math.nan)
         # text columns empty, not NaN: a reference row has no subject, verdict or route
-        row.update(dict.fromkeys((*ID_COLUMNS, "metrics_source", "note", *ROUTE_COLUMNS), ""))
+        row.update(dict.fromkeys((*ID_COLUMNS, "metrics_source", "note", *ROUTE_COLUMNS,
+                                  "window_start_reason", "window_chair_force"), ""))  # fmt: skip
         row.update(status="reference", metrics_source="thesis")
         row.update(ref)
         rows.append(row)
@@ -510,18 +525,62 @@ def thesis_row_for(row: Mapping[str, Any]) -> Mapping[str, Any] | None:
     return None
 
 
-def run_verdict(o: Outcome) -> tuple[str, str]:
-    """The run's plausibility verdict (``sts_pipeline.verdict``) and its reasons joined by
-    '; ': from the stage JSON; 'failed' for a failed run; '' where nothing was judged."""
+#: The verdict columns, each from the stage JSON's key of the same name.
+VERDICT_COLUMNS: tuple[str, ...] = tuple(c for c in ID_COLUMNS if c.startswith("verdict"))
+
+
+def run_verdict(o: Outcome) -> dict[str, str]:
+    """The run's verdicts (``sts_pipeline.verdict``): the combined ``verdict``, ``possible``
+    and ``reproduces``, each with its reasons joined by '; ', from the stage JSON; 'failed'
+    in all three for a failed run; '' where nothing was judged (a skipped run, or a JSON
+    from before the two verdicts for those two)."""
+    out = dict.fromkeys(VERDICT_COLUMNS, "")
     if o.status == "failed":
-        return "failed", o.reason
+        return out | {c: "failed" if not c.endswith("_reasons") else o.reason for c in out}
     if o.status != "ok" or o.summary is None:
-        return "", ""
-    verdict = o.summary.get("verdict")
-    reasons = o.summary.get("verdict_reasons") or []
-    if not isinstance(verdict, str):
-        return "", ""
-    return verdict, "; ".join(str(r) for r in reasons)
+        return out
+    return verdict_columns(o.summary)
+
+
+def verdict_columns(summary: Mapping[str, Any]) -> dict[str, str]:
+    """The ``VERDICT_COLUMNS`` of a stage JSON: its verdicts, reasons joined by '; ', ''
+    where it has none (or no combined ``verdict`` at all)."""
+    out = dict.fromkeys(VERDICT_COLUMNS, "")
+    if not isinstance(summary.get("verdict"), str):
+        return out
+    for c in VERDICT_COLUMNS:
+        value = summary.get(c)
+        if c.endswith("_reasons"):
+            out[c] = "; ".join(str(r) for r in value or [])
+        elif isinstance(value, str):
+            out[c] = value
+    return out
+
+
+def run_window(summary: Mapping[str, Any] | None) -> dict[str, Any]:
+    """The ``WINDOW_COLUMNS`` of a run from its JSON: the planned window ``window_s``'s ends
+    (else ``t_start_s``/``t_end_s``: a failed run's ``t_end_s`` is where it stopped),
+    ``window_start_reason`` and ``window_chair_force`` (else their ``window_s`` entries, else
+    the baseline's ``chair_force``); NaN / "" where not recorded."""
+    summary = summary or {}
+    window = summary.get("window_s") if isinstance(summary.get("window_s"), Mapping) else {}
+
+    def first(*values: Any) -> Any:
+        return next((v for v in values if v is not None), None)
+
+    start = first(window.get("start_s"), summary.get("t_start_s"))
+    end = first(window.get("end_s"), summary.get("t_end_s"))
+    chair = first(summary.get("window_chair_force"), window.get("chair_force"))
+    if chair is None and isinstance(summary.get("chair_force"), str):
+        chair = "none" if summary["chair_force"] == "none" else "gaussian"
+    return {
+        "window_start_s": math.nan if start is None else float(start),
+        "window_end_s": math.nan if end is None else float(end),
+        "window_start_reason": str(
+            first(summary.get("window_start_reason"), window.get("start_reason"), "")
+        ),
+        "window_chair_force": "" if chair is None else str(chair),
+    }
 
 
 def real_time_factor(row: Mapping[str, Any]) -> float:
@@ -530,6 +589,18 @@ def real_time_factor(row: Mapping[str, Any]) -> float:
     if sim is None or wall is None or not (np.isfinite(sim) and np.isfinite(wall)) or wall <= 0:
         return math.nan
     return float(sim) / float(wall)
+
+
+def per_kg_columns(row: Mapping[str, Any], mass_kg: float) -> dict[str, float]:
+    """``body_mass_kg`` (the model's whole-body mass) and every ``peak_tau_{joint}_Nm_per_side``
+    of ``row`` divided by it, ``peak_tau_{joint}_Nm_per_kg_per_side`` [N m/kg]
+    (``report.units``); NaN without a mass or a peak."""
+    out = {"body_mass_kg": mass_kg}
+    for j in JOINT_NAMES:
+        out[f"peak_tau_{j}_Nm_per_kg_per_side"] = per_kg(
+            row.get(f"peak_tau_{j}_Nm_per_side", math.nan), mass_kg
+        )
+    return out
 
 
 def build_summary(subjects: Sequence[SubjectData], outcomes: Sequence[Outcome]) -> pd.DataFrame:
@@ -559,8 +630,10 @@ def build_summary(subjects: Sequence[SubjectData], outcomes: Sequence[Outcome]) 
             metrics=metrics,
             source=source,
         )
-        row["verdict"], row["verdict_reasons"] = run_verdict(o)
+        row.update(run_verdict(o))
+        row.update(run_window(o.summary))
         row["real_time_factor"] = real_time_factor(row)
+        row.update(per_kg_columns(row, model_mass_kg(models.get(o.subject))))
         td = trials.get((o.subject, o.trial))
         ref = None if td is None or td.invdyn is None else e3_reference(td.invdyn)
         if any(np.isfinite(row.get(f"e2_rms_{j}_Nm_per_side", math.nan)) for j in JOINT_NAMES):

@@ -5,7 +5,8 @@ A workflow tool, not a pipeline stage: it asks Snakemake itself what the workflo
 (`snakemake --summary` for the given config, a dry run that plans nothing), so the list of
 outputs and the "older than its inputs" verdict are Snakemake's own. Then it opens every
 existing parquet, JSON and CSV output: one that does not parse (a truncated file, a disk
-that filled up) is reported too, which Snakemake's timestamps cannot see. It writes
+that filled up), or a table without a column of its contract (docs/contracts.md), is
+reported too, which Snakemake's timestamps cannot see. It writes
 nothing (a group write interrupted by a crash is finished first, as any reader does).
 
 Example, after `truncate -s 3000 results/ci/invdyn/ci/trial02.parquet`:
@@ -15,6 +16,9 @@ Example, after `truncate -s 3000 results/ci/invdyn/ci/trial02.parquet`:
     ...
     rebuild with:
     snakemake --cores 2 --configfile config/ci.yaml --forcerun results/ci/invdyn/...
+
+After a run in which a job failed, the report's ``complete.json`` is missing too, and one
+line points at the report's "What failed" section, which gives each failed job's reason.
 
 Exit code 0 when every expected output is present, readable and up to date, 3 when
 something needs rebuilding (the command is printed), 2 when the workflow cannot be planned
@@ -35,7 +39,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from sts_pipeline.errors import InputError
+from sts_pipeline.io.contracts import missing_columns
 from sts_pipeline.io.files import settle
+from sts_pipeline.io.layout import REPORT_COMPLETE
 
 log = logging.getLogger(__name__)
 
@@ -61,7 +67,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 @dataclass(frozen=True)
 class Problem:
     path: str  # as Snakemake names it, relative to the workflow folder
-    what: str  # "missing", "unreadable (...)", "older than its inputs (...)"
+    what: str  # "missing", "unreadable (...)", "older than its inputs (...)", "breaks ..."
     rule: str
 
 
@@ -88,6 +94,23 @@ def unreadable(path: Path) -> str | None:
     return None
 
 
+def breaks_contract(path: Path) -> str | None:
+    """Which required columns of its contract (docs/contracts.md, ``io/contracts.py``) the
+    parquet table ``path`` lacks, or None (a readable table without a contract: None)."""
+    if path.suffix.lower() != ".parquet" or not path.is_file():
+        return None
+    import pyarrow.parquet as pq
+
+    contract, missing = missing_columns(path.as_posix(), pq.read_schema(path).names)
+    if not missing:
+        return None
+    more = f" and {len(missing) - 5} more" if len(missing) > 5 else ""
+    return (
+        f"breaks its contract: no column {', '.join(missing[:5])}{more} "
+        f"(docs/contracts.md, {contract.section})"
+    )
+
+
 def parse_summary(text: str) -> list[dict[str, str]]:
     """The rows of `snakemake --summary` (tab-separated, one header line)."""
     lines = [line for line in text.splitlines() if "\t" in line]
@@ -109,7 +132,23 @@ def problems(rows: list[dict[str, str]], folder: Path) -> list[Problem]:
             found.append(Problem(path, f"older than its inputs or changed ({status})", rule))
         elif (why := unreadable(folder / path)) is not None:
             found.append(Problem(path, f"unreadable ({why})", rule))
+        elif (why := breaks_contract(folder / path)) is not None:
+            found.append(Problem(path, why, rule))
     return found
+
+
+def failed_run_note(found: list[Problem], folder: Path) -> str | None:
+    """The line pointing at the report's "What failed" when the report was built after a
+    failed job: its ``complete.json`` missing beside an ``index.html`` (docs/report.md)."""
+    for p in found:
+        report = Path(p.path).parent / "index.html"
+        if (
+            Path(p.path).name == REPORT_COMPLETE
+            and p.what == "missing"
+            and ((folder / report).is_file())
+        ):
+            return f"a job failed: {report} lists what failed and why ('What failed')"
+    return None
 
 
 def rebuild_command(found: list[Problem], configfile: str | None, cores: int) -> str:
@@ -201,6 +240,8 @@ def run(args: argparse.Namespace) -> int:
         return 0
     for p in found:
         print(f"{p.path}: {p.what} (rule {p.rule})")
+    if (note := failed_run_note(found, folder)) is not None:
+        print(note)
     print(f"{len(found)} of {len(rows)} expected outputs need rebuilding; rebuild with:")
     print(rebuild_command(found, args.configfile, args.cores))
     return EXIT_NEEDS_REBUILD

@@ -53,6 +53,7 @@ from sts_pipeline.dynamics.identify import identify_subject, rise_spans, table_s
 from sts_pipeline.errors import InputError, check_options
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
 from sts_pipeline.io.layout import events_path
+from sts_pipeline.kinematics.sagittal import FOOT_LENGTH_RANGE_M, toe_ankle_distance_m
 from sts_pipeline.model.bodies import BodyCheckError, check_segments
 from sts_pipeline.model.figures import segment_length_figure
 from sts_pipeline.model.subject import (
@@ -71,6 +72,7 @@ from sts_pipeline.stages.options import (
     body_choice,
     optional_float,
 )
+from sts_pipeline.thesis_values import THESIS_CHAIR_HEIGHT_M
 
 log = logging.getLogger(__name__)
 
@@ -93,7 +95,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--foot-length-m", type=float, required=True, help="l1 [m], measured")
     parser.add_argument(
-        "--chair-height-m", type=float, default=0.45, help="seat above the floor [m] (0.45)"
+        "--chair-height-m",
+        type=float,
+        default=THESIS_CHAIR_HEIGHT_M,
+        help="seat above the floor [m] (%(default)s, the thesis's chair)",
     )
     parser.add_argument(
         "--b-x-m",
@@ -131,15 +136,17 @@ def _foot_length_check(trials, foot_length_m: float, warnings: list[str]) -> dic
     the configured l1: a wrong l1 moves every joint above the foot against the plates' COP
     (on opencap-s4, 0.17 m assumed against 0.134 m measured: about 9 N m per side at the
     ankle). Warns above ``FOOT_LENGTH_TOLERANCE``."""
-    cols = ("toe_x_m", "toe_y_m", "ankle_x_m", "ankle_y_m")
-    dists = [
-        float(np.nanmean(np.hypot(tr.table["ankle_x_m"] - tr.table["toe_x_m"],
-                                  tr.table["ankle_y_m"] - tr.table["toe_y_m"])))
-        for tr in trials if set(cols) <= set(tr.table.columns)
-    ]  # fmt: skip
-    if not dists or not np.isfinite(dists).all():
+    dists = [toe_ankle_distance_m(tr.table) for tr in trials]
+    if not dists or None in dists or not np.isfinite(dists).all():
         return {"foot_length_markers_m": None}
     measured = float(np.mean(dists))
+    lo, hi = FOOT_LENGTH_RANGE_M
+    if not lo <= foot_length_m <= hi:
+        warnings.append(
+            f"--foot-length-m {foot_length_m:g} m is outside a person's toe-joint to ankle "
+            f"range {lo:g}-{hi:g} m (a whole foot, heel to toe tip?): the markers give "
+            f"{measured:.3f} m"
+        )
     if abs(measured - foot_length_m) > FOOT_LENGTH_TOLERANCE * measured:
         warnings.append(
             f"--foot-length-m {foot_length_m:g} m differs from the markers' toe-to-ankle "

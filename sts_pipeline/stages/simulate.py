@@ -14,8 +14,11 @@ rtol 1e-5 / atol 1e-9 with 1 ms output over 0..min(7 s, trial length)
 sagittal table (--events): the whole trial when its selected rise is the only
 rise in that span (the thesis's case); on a multi-rise trial from shortly before
 the selected rise's start (--window-pre-s) to shortly after standing
-(--window-post-s), capped by the neighbouring rises and sit-downs (docs/osc.md);
-output times stay on the trial's clock and the JSON records ``window_s``.
+(--window-post-s), capped by the neighbouring rises and sit-downs (docs/osc.md).
+Without --contact no force holds the seated body, so the window then starts at the
+selected rise's seat-off and ends by its seat-on (``control.reference.supported_window``).
+Output times stay on the trial's clock; the JSON records ``window_s``, ``t_start_s``,
+``t_end_s``, ``window_start_reason`` and ``window_chair_force`` (gaussian | none).
 
 Approaches: ``one`` commands (x, y, phi4) (eq. 5.2), ``two`` commands (y, phi4)
 (eq. 5.3), ``triple`` fixes the foot at the measured initial phi1 (triple
@@ -35,8 +38,9 @@ Writes ``--out`` (parquet: time_s, phi{i}_rad, dphi{i}_rad_s, ddphi{i}_rad_s2,
 phi{i}_ref_rad, head_x_m, head_y_m, head_phi_rad and their ``_des`` columns,
 Gamma{i}_Nm, tau_{hip,knee,ankle,toe}_Nm_per_side, chair_Fbx_N, chair_Fby_N, and the
 floor reaction the simulated motion implies: feet_Fx_N, feet_Fy_N, feet_Mz_Nm, feet_COPx_m)
-and a JSON beside it (same name, .json): success/status/message, the plausibility
-verdict (verdict, verdict_reasons, verdict_limits; --verdict-* options), metrics against
+and a JSON beside it (same name, .json): success/status/message, the two verdicts
+(verdict_possible, verdict_reproduces, their reasons, the combined verdict and
+verdict_reasons, verdict_limits; --verdict-* options; sts_pipeline.verdict), metrics against
 the reference (clinical joint angles ankle, knee, hip; link angles, rates, accelerations;
 the COP's fraction off the foot; head position, velocity,
 acceleration, orientation), torque errors e2 (vs inverse dynamics with the
@@ -61,6 +65,7 @@ from pathlib import Path
 import numpy as np
 
 from sts_pipeline.control.osc import THESIS_GAINS
+from sts_pipeline.control.reference import chair_force_of
 from sts_pipeline.control.simulate import (
     SimulationResult,
     SimulationSettings,
@@ -194,7 +199,7 @@ def settings_from_args(
 
 
 def run(args: argparse.Namespace) -> None:
-    from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_parquet
+    from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance
 
     check_options(
         args,
@@ -204,9 +209,9 @@ def run(args: argparse.Namespace) -> None:
     )  # fmt: skip
     limits = verdict_limits(args)
     sag, t_all, q_all, dq_all, ddq_all, model, contact = read_trial(args)
-    if args.invdyn is not None:  # a missing or unreadable file fails before the simulation
-        read_parquet(args.invdyn, columns=["time_s"])
-    window, events_file = trial_window(args, sag, t_all)
+    # read once, before the simulation: a missing or unreadable file fails first
+    ref_tau = None if args.invdyn is None else read_torque_reference(args.invdyn)
+    window, events_file = trial_window(args, sag, t_all, chair_force=chair_force_of(contact))
     t, q, dq, ddq = in_window(window, t_all, q_all, dq_all, ddq_all)
     log.info(
         "window %.3f..%.3f s (%s): %s", window.start_s, window.end_s, window.mode, window.reason
@@ -256,8 +261,7 @@ def run(args: argparse.Namespace) -> None:
         }
     tau_measured = None
     e3_reason = "no --invdyn file given"
-    if args.invdyn is not None:
-        ref_tau = read_torque_reference(args.invdyn)
+    if ref_tau is not None:
         tau_model, tau_measured = ref_tau.model, ref_tau.measured
         e2_source, e3_reason = ref_tau.e2_source, ref_tau.e3_skip_reason
     else:
@@ -269,7 +273,7 @@ def run(args: argparse.Namespace) -> None:
             result, tau_model_ref=tau_model, tau_measured_ref=tau_measured,
             e2_source=e2_source, e3_skip_reason=e3_reason,
         )  # fmt: skip
-        metrics.update(reference_routes(ref_tau if args.invdyn is not None else None))
+        metrics.update(reference_routes(ref_tau))
         metrics.update(
             ground_metrics(
                 result.ground, model=model, phi1_rad=float(q[0, 0]), limits=limits,
@@ -301,6 +305,8 @@ def run(args: argparse.Namespace) -> None:
         "t_start_s": float(t[0]),
         "t_end_s": float(result.t[-1]) if result is not None else float(t[0]),
         "window_s": window.to_json_dict(),
+        "window_start_reason": window.start_reason,
+        "window_chair_force": window.chair_force,
         "settings": _settings_json(settings),
         "reference": {
             "lowpass_hz": args.lowpass_hz,

@@ -249,6 +249,14 @@ def argv_truth(w: Path, o: Path) -> list[str]:
             "--out", str(o / "truth/ci.json")]  # fmt: skip
 
 
+def argv_compile(w: Path, o: Path) -> list[str]:
+    return ["compile", "--out", str(o / "numba_cache.json")]
+
+
+def argv_init(w: Path, o: Path) -> list[str]:
+    return ["init", str(w / "raw"), "--out", str(o / "init/ci.yaml")]
+
+
 def argv_invdyn_trial01(w: Path, o: Path) -> list[str]:
     argv = argv_invdyn(w, o)
     return [a.replace("trial02", "trial01") for a in argv]
@@ -272,6 +280,8 @@ ARGV: dict[str, Callable[[Path, Path], list[str]]] = {
     "predict": argv_predict,
     "validate-prediction": argv_validate_prediction,
     "truth": argv_truth,
+    "compile": argv_compile,
+    "init": argv_init,
 }
 
 
@@ -364,6 +374,10 @@ def empty(path: Path) -> None:
 
 def garbage(path: Path) -> None:
     path.write_bytes(bytes(range(256)) * 64)
+
+
+def remove_tree(path: Path) -> None:
+    shutil.rmtree(path)
 
 
 def make_directory(path: Path) -> None:
@@ -560,6 +574,13 @@ CASES: list[Case] = [
     option("synth", "zero-trials", "--trials", "0", names="--trials"),
     option("synth", "negative-duration", "--duration-s", "-1", names="--duration-s"),
     Case("synth-out-is-a-file", "synth", ("raw",), make_file),
+    # compile reads nothing either: only its output location can be bad
+    Case("compile-out-is-a-directory", "compile", ("adir",), make_directory, ("--out", "{w}/adir")),
+    # init reads every recording of a folder: a broken one, a missing folder, a bad output
+    file("init", "truncated", C3D, truncate),
+    file("init", "garbage", C3D, garbage),
+    Case("init-folder-missing", "init", ("raw",), remove_tree),
+    Case("init-out-is-a-directory", "init", ("adir",), make_directory, ("--out", "{w}/adir")),
     # ingest
     file("ingest", "missing", C3D, remove),
     file("ingest", "empty", C3D, empty),
@@ -937,6 +958,7 @@ CASES += [
     ),
     file("export-opensim", "osim-truncated", "opensim/ci/ci.osim", truncate),
     file("export-opensim", "osim-garbage", "opensim/ci/ci.osim", garbage),
+    file("export-opensim", "osim-is-a-folder", "opensim/ci/ci.osim", make_directory),
 ]
 
 
@@ -984,8 +1006,9 @@ def test_bad_input(case: Case, work: Path, capsys: pytest.CaptureFixture[str]) -
 
 
 def test_cases_cover_every_stage() -> None:
-    # `sts check` is a workflow tool: its bad inputs are in tests/workflow/test_check.py
-    assert {c.stage for c in CASES} == {s[0] for s in cli.STAGES} - {"check"}
+    # `sts check` is a workflow tool: its bad inputs are in tests/workflow/test_check.py;
+    # `sts docs-tables` a docs tool: its bad inputs are in tests/doctables/test_docs_tables.py
+    assert {c.stage for c in CASES} == {s[0] for s in cli.STAGES} - {"check", "docs-tables"}
     assert len({c.id for c in CASES}) == len(CASES)
 
 
@@ -1185,6 +1208,31 @@ def test_mot_with_repeated_rows_is_one_line(osim: Path, capsys) -> None:
     outcome = run_inprocess(osim_ingest(osim, osim.parent / "ing"), capsys)
     check_failure(outcome, "ingest", [mot])
     assert f"time does not increase at line {end + 3}" in outcome.stderr
+
+
+def test_osim_that_is_a_folder_says_so(work: Path, capsys) -> None:
+    """OpenSim reads a folder given as the model as std::bad_alloc: the line said "not a
+    readable OpenSim model (... std::bad_alloc)"."""
+    pytest.importorskip("opensim")
+    make_directory(work / "opensim/ci/ci.osim")
+    outcome = run_inprocess(ARGV["export-opensim"](work, work / "fresh"), capsys)
+    check_failure(outcome, "export-opensim", [work / "opensim/ci/ci.osim"])
+    assert "ci.osim: is a folder, not a model file" in outcome.stderr
+    assert "bad_alloc" not in outcome.stderr
+
+
+def test_mot_cut_short_is_one_line(osim: Path, capsys) -> None:
+    """A .mot with fewer rows than its header's nRows (a copy cut short) is refused like a
+    .trc with fewer rows than NumFrames (it was read as a shorter force file: the missing
+    second was only warned about later, by sts sagittal, as missing force data)."""
+    mot = osim / "trial01.mot"
+    lines = mot.read_text().splitlines()
+    end = lines.index("endheader") + 2
+    mot.write_text("\n".join(lines[: end + 200]) + "\n")
+    outcome = run_inprocess(osim_ingest(osim, osim.parent / "ing"), capsys)
+    check_failure(outcome, "ingest", [mot])
+    assert "nRows is 400 but the file has 200 rows" in outcome.stderr
+    assert not (osim.parent / "ing").exists()
 
 
 def test_trc_with_a_repeated_row_is_one_line(osim: Path, capsys) -> None:

@@ -5,6 +5,7 @@ import os
 import types
 import re
 import shlex
+import sys
 
 from snakemake.exceptions import WorkflowError
 
@@ -41,6 +42,16 @@ LOGS = os.path.join(RESULTS, "logs")
 def log_path(pattern):
     """The log file of a job: ``<results_dir>/logs/<pattern>``."""
     return os.path.join(LOGS, pattern)
+
+
+# Every job's wall, CPU and memory (Snakemake's benchmark TSV): benchmarks/workflow_table.py
+# turns them into the per-rule table of docs/results.md. Never committed (under results_dir).
+BENCHMARKS = os.path.join(RESULTS, "benchmarks")
+
+
+def benchmark_path(pattern):
+    """The benchmark file of a job: ``<results_dir>/benchmarks/<rule>/<wildcards>.tsv``."""
+    return os.path.join(BENCHMARKS, pattern)
 
 
 def path(p):
@@ -117,6 +128,24 @@ def ingest_files(wildcards, input):
     return options
 
 
+def simulate_run_stems(sim):
+    """The run names (``{approach}_{posture}_{controller}``) of the simulate config ``sim``:
+    approach x posture x controller, plus the extras, each once."""
+    runs = [
+        run_stem(a, p, c)
+        for a in sim["approaches"]
+        for p in sim["postures"]
+        for c in sim["controllers"]
+    ]
+    if sim["triple_pendulum"]:
+        runs.append("triple_none_analytic")
+    if sim["qp"]["enabled"]:
+        runs += ["one_inertia_qp", "one_inertia_qpweak"]
+        if sim["qp"]["knee_limit_run"]:
+            runs.append("one_inertia_qplimit")
+    return list(dict.fromkeys(runs))
+
+
 def check_config_references(cfg):
     """Names and cross-references the schema cannot check; a ``WorkflowError`` naming the
     config key, before any job is planned."""
@@ -140,6 +169,13 @@ def check_config_references(cfg):
                     f"{key}.{listed}: unknown trial(s) {', '.join(map(str, unknown))} "
                     f"(trials: {', '.join(sub['trials'])})"
                 )
+    moco = cfg["opensim"]["moco"]
+    runs = simulate_run_stems(cfg["simulate"])
+    if moco["enabled"] and moco["window_from"] not in runs:  # as all_moco plans it
+        problems.append(
+            f"opensim.moco.window_from: {moco['window_from']!r} is not a configured "
+            f"simulate run (runs: {', '.join(runs)})"
+        )
     for i, entry in enumerate(cfg.get("synth") or []):
         if entry["subject"] not in cfg["subjects"]:
             problems.append(
@@ -215,21 +251,9 @@ def contact_arg(wildcards, input):
 
 def simulation_runs(subject, trial):
     """Every simulate output of one trial: approach x posture x controller, plus extras."""
-    runs = [
-        run_stem(a, p, c)
-        for a in SIM["approaches"]
-        for p in SIM["postures"]
-        for c in SIM["controllers"]
-    ]
-    if SIM["triple_pendulum"]:
-        runs.append("triple_none_analytic")
-    if SIM["qp"]["enabled"]:
-        runs += ["one_inertia_qp", "one_inertia_qpweak"]
-        if SIM["qp"]["knee_limit_run"]:
-            runs.append("one_inertia_qplimit")
     return [
         path(summary_path(LAYOUT.simulate(subject, trial, run)))
-        for run in dict.fromkeys(runs)
+        for run in simulate_run_stems(SIM)
     ]
 
 
@@ -276,6 +300,11 @@ def sagittal_params(wildcards):
         f"--kinematic-seat-off {config['sagittal']['kinematic_seat_off']} "
         f"--mass-check-pct {config['sagittal']['mass_check_pct']}"
         + (f" --marker-set '{cfg['marker_set']}'" if cfg.get("marker_set") else "")
+        + (
+            f" --seat-off-event {shlex.quote(cfg['seat_off_event'])}"
+            if cfg.get("seat_off_event")
+            else ""
+        )
     )
 
 
@@ -442,6 +471,9 @@ def report_inputs(wildcards=None):
     runs = [*all_simulations(), *all_baselines(), *all_whatifs(), *all_moco()]
     files += [p for run in runs for p in (run, os.path.splitext(run)[0] + ".parquet")]
     files += all_predictions()  # the prediction section (issue 20)
+    files += (
+        opensim_check_files()
+    )  # the OpenSim section's inverse-dynamics check (issue 29)
     for f in all_predictions():
         if f.endswith(".json"):
             files.append(os.path.splitext(f)[0] + ".parquet")
@@ -452,7 +484,9 @@ def report_inputs(wildcards=None):
 
 OPENSIM = config["opensim"]
 OPENSIM_KINDS = [
-    k for k in OPENSIM_TRIAL_FILES if k != "check" or OPENSIM["check"] != "off"
+    k
+    for k in OPENSIM_TRIAL_FILES
+    if k not in ("check", "check_table") or OPENSIM["check"] != "off"
 ]
 
 
@@ -467,6 +501,18 @@ def all_opensim(wildcards=None):
                 path(LAYOUT.opensim_trial(subject, trial, k)) for k in OPENSIM_KINDS
             ]
     return files
+
+
+def opensim_check_files():
+    """The OpenSim inverse-dynamics check of every trial (JSON + curves), when configured."""
+    if not OPENSIM["enabled"] or OPENSIM["check"] == "off":
+        return []
+    return [
+        LAYOUT.opensim_trial(subject, trial, kind)
+        for subject, cfg in config["subjects"].items()
+        for trial in cfg["trials"]
+        for kind in ("check", "check_table")
+    ]
 
 
 def all_moco(wildcards=None):
@@ -586,3 +632,37 @@ def all_predictions(wildcards=None):
     if PREDICT.get("validate", True):
         files.append(path(LAYOUT.validation()))
     return files
+
+
+# ---------------------------------------------------------------- report (issue 29)
+REPORT_OPTIONS = (
+    f"--results {shlex.quote(RESULTS)} --out {shlex.quote(path(LAYOUT.report_dir()))} "
+    f"--logs {shlex.quote(LOGS)}"
+)
+
+
+def report_after_failure():
+    """After a failed job (with the profile's keep-going: once every other job is done),
+    the report of everything that exists, listing what failed (`sts report --partial`,
+    docs/report.md "When a job fails"). Snakemake still exits non-zero. Not after an
+    interruption (Ctrl-C: the scheduler's set of failed jobs is empty)."""
+    failed = getattr(getattr(workflow, "scheduler", None), "failed", None)
+    if failed is not None and not failed:
+        print(
+            "the workflow stopped without a failed job: no report built",
+            file=sys.stderr,
+        )
+        return
+    report_log = log_path("report.log")
+    try:
+        shell(f"sts report {REPORT_OPTIONS} --partial > {shlex.quote(report_log)} 2>&1")
+    except Exception:  # the report itself failed: its log says why
+        print(
+            f"the report of what exists failed too: see {report_log}", file=sys.stderr
+        )
+        return
+    html = LAYOUT.report_dir() / "index.html"
+    print(
+        f"a job failed; report of what exists: {html} (see its 'What failed')",
+        file=sys.stderr,
+    )
