@@ -1,21 +1,23 @@
 """Per-rule Slurm runtime and memory from measured Snakemake benchmarks (not a test).
 
 ``python benchmarks/slurm_resources.py measure [RESULTS_DIR]`` reads the ``benchmark:`` files
-of a finished run (``RESULTS_DIR/benchmarks/<rule>/<wildcards>.tsv``, or ``<rule>.tsv`` for a rule without
-wildcards; default ``results``) and writes
-``profiles/slurm/measured.tsv``: per rule the number of jobs, the longest wall time and the
-largest resident memory, with the machine, load and date they were measured on.
+of a finished run (``RESULTS_DIR/benchmarks/<rule>/<wildcards>.tsv``, or ``<rule>.tsv`` for
+a rule without wildcards; default ``results``) and writes ``profiles/slurm/measured.tsv``: per
+rule the number of jobs, the longest wall time and the largest resident memory, with the
+machine and the date they were read.
 
 ``python benchmarks/slurm_resources.py profile`` derives from that table the ``set-resources``
 block of ``profiles/slurm/config.yaml`` and rewrites it in place (the rest of the file is
-kept); ``--check`` only compares and exits 1 on a difference (tests/workflow/test_slurm_profile.py
-runs it, so the profile cannot drift from its measurements).
+kept); ``--check`` only compares and exits 1 on a difference
+(tests/workflow/test_slurm_profile.py does the same, so the profile cannot drift from its
+measurements).
 
 The derivation is deliberately generous, because a cluster node is not this machine and a job
 that hits its limit is lost: runtime = ``TIME_FACTOR`` x the longest wall, rounded up to whole
 minutes, at least ``MIN_RUNTIME_MIN``; memory = ``MEM_FACTOR`` x the largest RSS, rounded up
-to ``MEM_STEP_MB``, at least ``MIN_MEM_MB``. The walls include a job's numba compilation on
-an empty cache, the worst case a fresh cluster account meets.
+to ``MEM_STEP_MB``, at least ``MIN_MEM_MB``. Measure ``numba_cache`` on an empty numba cache
+(``NUMBA_CACHE_DIR=$(mktemp -d) snakemake ... --forcerun numba_cache``), the worst case a
+fresh cluster account meets; the other jobs only load what it compiled.
 """
 
 from __future__ import annotations
@@ -65,10 +67,9 @@ def measured_table(bench: pd.DataFrame, results: Path) -> pd.DataFrame:
         jobs=("s", "size"), max_wall_s=("s", "max"), max_rss_mb=("max_rss", "max")
     )
     table = table.round({"max_wall_s": 2, "max_rss_mb": 1}).reset_index()
-    load = os.getloadavg()[0]
     table["measured"] = (
-        f"{results} on {platform.node() or 'this machine'} ({os.cpu_count()} cores, "
-        f"load {load:.1f}), {date.today().isoformat()}"
+        f"{results} on {platform.node() or 'this machine'} ({os.cpu_count()} cores), "
+        f"read {date.today().isoformat()}"
     )
     return table
 
@@ -116,8 +117,10 @@ def main(argv: list[str] | None = None) -> int:
     new = replace_block(old, block)
     if args.check:
         if new != old:
-            print(f"{PROFILE}: set-resources differ from {MEASURED.name}; run "
-                  "`python benchmarks/slurm_resources.py profile`")
+            print(
+                f"{PROFILE}: set-resources differ from {MEASURED.name}; run "
+                "`python benchmarks/slurm_resources.py profile`"
+            )
             return 1
         print(f"{PROFILE}: set-resources match {MEASURED.name}")
         return 0

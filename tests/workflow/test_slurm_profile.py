@@ -92,7 +92,8 @@ def test_profile_matches_its_measurements():
 def test_derivation_is_generous_and_rounded():
     tool = _tool()
     table = pd.DataFrame(
-        {"rule": ["a", "b"], "jobs": [1, 3], "max_wall_s": [3.0, 600.0], "max_rss_mb": [90.0, 700.0]}
+        {"rule": ["a", "b"], "jobs": [1, 3], "max_wall_s": [3.0, 600.0]}
+        | {"max_rss_mb": [90.0, 700.0]}
     )
     got = tool.derive(table)
     assert got["a"] == {"runtime": tool.MIN_RUNTIME_MIN, "mem_mb": tool.MIN_MEM_MB}
