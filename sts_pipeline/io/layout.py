@@ -143,6 +143,10 @@ class ResultsLayout:
         """The validation's per-rise table (one row per held-out rise and method)."""
         return self.predict_dir() / "validation_rises.csv"
 
+    def validation_conditions(self) -> Path:
+        """The validation's per-condition table (one row per condition and method)."""
+        return self.predict_dir() / "validation_conditions.csv"
+
     def validation_motions(self) -> Path:
         """The validation's motions (the report's figures of the held-out rises)."""
         return self.predict_dir() / "validation_motions.parquet"

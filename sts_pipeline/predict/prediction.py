@@ -35,6 +35,7 @@ from sts_pipeline.predict.body import (
     seated_posture,
 )
 from sts_pipeline.predict.template import Template, curve, scale_length
+from sts_pipeline.predict.timing import DURATION_MODEL, TIMING_KINDS, TimingInput
 from sts_pipeline.signal import KINEMATICS_LOWPASS_HZ, smooth_trial
 
 #: quiet sitting simulated before the rise start [s] ...
@@ -53,13 +54,15 @@ SHORTFALL_NOTE_M = 0.01
 @dataclass(frozen=True, kw_only=True)
 class Subject:
     """Who is predicted: height [m], mass [kg], chair height [m], optional link lengths l1..l4
-    [m] and joint strengths (hip, knee, ankle) per side [N m] (default Schultz et al.)."""
+    [m], joint strengths (hip, knee, ankle) per side [N m] (default Schultz et al.) and the
+    timing the person gave (``timing.TimingInput``; None: the template's duration model)."""
 
     height_m: float
     mass_kg: float
     chair_height_m: float
     lengths_m: tuple[float, float, float, float] | None = None
     strength_Nm_per_side: tuple[float, float, float] | None = None
+    timing: TimingInput | None = None
 
     @property
     def strengths(self) -> tuple[float, float, float]:
@@ -101,6 +104,8 @@ class PredictedReference:
         lean far enough), 0 otherwise [m]
     shortfall_max_m : how far the template's head was out of the leg's reach [m]
     strengths : (hip, knee, ankle) strength per side after the scenario's scaling [N m]
+    timing : where the phase durations came from (``rise_phases``): source, input, rise
+        duration, seat-off fraction, note
     """
 
     t: np.ndarray
@@ -116,6 +121,43 @@ class PredictedReference:
     seat_off_com_miss_m: float
     shortfall_max_m: float
     strengths: tuple[float, float, float]
+    timing: dict
+
+
+def rise_phases(
+    template: Template, subject: Subject, *, chair_height_m: float, leg_length_m: float
+) -> tuple[float, float, dict]:
+    """The two phase durations of a prediction [s] and what they came from: the subject's
+    timing input through the template's timing model (split at its seat-off fraction), or
+    without one the duration model at this chair and leg (and a note that says so).
+
+    Raises
+    ------
+    ValueError : a timing input the template cannot map (no timing model for a 5xSTS time or
+        a chair-stand count, a value that maps to no rise), a phase the model makes too short
+    """
+    d1, d2 = template.durations.predict(chair_height_m=chair_height_m, leg_length_m=leg_length_m)
+    doc = {"source": DURATION_MODEL, "input": None, "duration_model": template.durations.method}
+    if subject.timing is None:
+        doc["note"] = (f"no timing input: phase durations from the template's duration model "
+                       f"({template.durations.method}; it knows the chair height and leg length "
+                       "only, not the person's speed)")  # fmt: skip
+    else:
+        kind, value = subject.timing.kind, subject.timing.value
+        model = template.timing
+        if model is None and kind != "rise_duration":
+            raise ValueError(f"the template has no timing model (no trial with two rises) to "
+                             f"map a {TIMING_KINDS[kind]}")  # fmt: skip
+        total = model.rise_duration(kind, value) if model is not None else float(value)
+        if not (math.isfinite(total) and total > 0):
+            raise ValueError(f"rise duration must be positive and finite, got {total}")
+        frac = model.seat_off_fraction if model is not None else d1 / (d1 + d2)
+        d1, d2 = frac * total, (1.0 - frac) * total
+        note = f"{TIMING_KINDS[kind]} {value:g} -> rise duration {total:.3f} s"
+        doc = {"source": kind, "input": float(value), "seat_off_fraction": float(frac),
+               "note": note}  # fmt: skip
+    doc["rise_duration_s"] = float(d1 + d2)
+    return d1, d2, doc
 
 
 def _smoothstep(x: np.ndarray) -> np.ndarray:
@@ -147,7 +189,7 @@ def predicted_reference(
     )  # fmt: skip
     leg = float(model.l[1] + model.l[2])
     s = scale_length(template.scaling, height_m=subject.height_m, leg_length_m=leg)
-    d1, d2 = template.durations.predict(chair_height_m=chair, leg_length_m=leg)
+    d1, d2, timing = rise_phases(template, subject, chair_height_m=chair, leg_length_m=leg)
     start, so = pre_s, pre_s + d1
     st = so + d2
     t = np.arange(0.0, st + post_s + 0.5 / RATE_HZ, 1.0 / RATE_HZ)
@@ -212,7 +254,7 @@ def predicted_reference(
         t=t, q=q, dq=dq, ddq=ddq, events_s=(start, so, st), model=model, contact=contact,
         chair_height_m=float(chair), q_seated=q_seat, q_seat_off=q_so,
         seat_off_com_miss_m=float(com_miss), shortfall_max_m=float(shortfall.max()),
-        strengths=strengths,
+        strengths=strengths, timing=timing,
     )  # fmt: skip
 
 

@@ -40,6 +40,10 @@ class MeasuredRise:
     body, sex, arms : the named body, sex and arm posture the model stage built the subject's
         model with (its JSON's ``body``, ``sex``, ``arms``; ``thesis_table_3_1`` from an old
         JSON's ``hat_convention`` or where the JSON does not say)
+    condition : how the trial's rises were asked for (``normal``, ``asymmetric``, ``fast``,
+        ``weak_legs`` ...; the config's trial ``condition``)
+    cycle_period_s : the trial's sit-stand-sit cycle period, (last - first seat-off) / (n - 1)
+        over its n >= 2 detected rises, or None with one rise [s] (``trial_cycle_period_s``)
     """
 
     subject: str
@@ -62,6 +66,8 @@ class MeasuredRise:
     body: str = THESIS_BODY
     sex: str = "unspecified"
     arms: str = DEFAULT_ARMS
+    condition: str = "normal"
+    cycle_period_s: float | None = None
 
     @property
     def durations_s(self) -> tuple[float, float]:
@@ -71,6 +77,11 @@ class MeasuredRise:
     @property
     def leg_length_m(self) -> float:
         return float(self.model.l[1] + self.model.l[2])
+
+    @property
+    def rise_duration_s(self) -> float:
+        """Rise start -> standing [s]."""
+        return self.standing_s - self.start_s
 
     def at(self, t_s: float) -> np.ndarray:
         """Link angles at ``t_s`` (linear between samples), (4,) [rad]."""
@@ -83,6 +94,18 @@ def _option_arms(arms: dict) -> str:
     return arms.get("option", arms.get("name", DEFAULT_ARMS))
 
 
+def trial_cycle_period_s(events: dict) -> float | None:
+    """The sit-stand-sit cycle period of a trial [s]: (last - first seat-off) / (n - 1) over
+    the n >= 2 rises of its events that have a seat-off (seat-off, not the rise start: a
+    clip may start with the first rise under way), None with fewer."""
+    so = [float(r["seat_off_s"]) for r in events.get("rises") or []
+          if r.get("seat_off_s") is not None and np.isfinite(float(r["seat_off_s"]))]  # fmt: skip
+    if len(so) < 2:
+        return None
+    so.sort()
+    return (so[-1] - so[0]) / (len(so) - 1)
+
+
 def measured_rise(
     *,
     subject: str,
@@ -93,6 +116,7 @@ def measured_rise(
     contact: dict | None,
     lowpass_hz: float = KINEMATICS_LOWPASS_HZ,
     rise_index: int | None = None,
+    condition: str = "normal",
 ) -> MeasuredRise:
     """The selected rise (or rise ``rise_index``) of one trial (contracts "sagittal", "model",
     "contact").
@@ -136,5 +160,6 @@ def measured_rise(
         # an identified subject stands for the table its identification started from
         body="de_leva" if body_of(model_doc) == "identified" else body_of(model_doc),
         sex=str(model_doc.get("sex") or "unspecified"),
-        arms=str(_option_arms(model_doc.get("arms") or {})),
+        arms=str(_option_arms(model_doc.get("arms") or {})), condition=condition,
+        cycle_period_s=trial_cycle_period_s(events),
     )  # fmt: skip

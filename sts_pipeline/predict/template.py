@@ -27,6 +27,7 @@ from sts_pipeline.baseline.bezier import BezierSegment, CompositeCurve, bernstei
 from sts_pipeline.model.bodies import DEFAULT_ARMS, DEFAULT_BODY
 from sts_pipeline.predict.body import BodyRatios
 from sts_pipeline.predict.rises import MeasuredRise
+from sts_pipeline.predict.timing import TimingModel, fit_timing
 
 log = logging.getLogger(__name__)
 
@@ -293,6 +294,25 @@ def _mean_contact(rises: list[MeasuredRise]) -> dict | None:
     return out
 
 
+def cohort_of(sources: tuple[dict, ...]) -> dict:
+    """What a template's rises are: its subjects (rises each) and conditions (rises, subjects,
+    mean rise duration [s]); sources without a condition (templates before issue 31) count
+    as "normal"."""
+    subjects: dict[str, int] = {}
+    conditions: dict[str, dict] = {}
+    for s in sources:
+        subjects[s["subject"]] = subjects.get(s["subject"], 0) + 1
+        c = conditions.setdefault(s.get("condition", "normal"), {"n_rises": 0, "subjects": [],
+                                                                 "durations": []})  # fmt: skip
+        c["n_rises"] += 1
+        if s["subject"] not in c["subjects"]:
+            c["subjects"].append(s["subject"])
+        c["durations"].append(sum(s["durations_s"]))
+    for c in conditions.values():
+        c["rise_duration_s_mean"] = float(np.mean(c.pop("durations")))
+    return {"n_rises": len(sources), "subjects": subjects, "conditions": conditions}
+
+
 @dataclass(frozen=True, kw_only=True)
 class Template:
     """A cohort's rise template (the JSON of ``sts template``).
@@ -314,6 +334,8 @@ class Template:
     scaling_selection : the cross-validation that chose ``scaling``, or None
     chair_fit : how its predictions fit the chair (``CHAIR_FITS``); templates written before
         the option are "start"
+    timing : the rise duration's model of the clinic's timing inputs (``timing.fit_timing``),
+        or None (no trial with two rises; templates written before issue 31)
     """
 
     scaling: str
@@ -328,6 +350,7 @@ class Template:
     sources: tuple[dict, ...]
     scaling_selection: dict | None = None
     chair_fit: str = "start"
+    timing: TimingModel | None = None
 
     def __post_init__(self) -> None:
         _check_chair_fit(self.chair_fit)
@@ -355,8 +378,10 @@ class Template:
             "contact": self.contact,
             "balance": self.balance,
             "sources": list(self.sources),
+            "cohort": cohort_of(self.sources),
             "scaling_selection": self.scaling_selection,
             "chair_fit": self.chair_fit,
+            "timing": None if self.timing is None else self.timing.to_json_dict(),
         }
 
     @classmethod
@@ -374,6 +399,7 @@ class Template:
             balance=d.get("balance"), sources=tuple(d.get("sources", ())),
             scaling_selection=d.get("scaling_selection"),
             chair_fit=str(d.get("chair_fit", "start")),
+            timing=TimingModel.from_json_dict(d["timing"]) if d.get("timing") else None,
         )  # fmt: skip
 
 
@@ -443,7 +469,8 @@ def build_template(
         arms=arms[0] if len(arms) == 1 else DEFAULT_ARMS,
     )  # fmt: skip
     sources = tuple(
-        {"subject": r.subject, "trial": r.trial, "height_m": r.height_m, "mass_kg": r.mass_kg,
+        {"subject": r.subject, "trial": r.trial, "rise": r.rise_index,
+         "condition": r.condition, "height_m": r.height_m, "mass_kg": r.mass_kg,
          "chair_height_m": r.chair_height_m, "leg_length_m": r.leg_length_m,
          "durations_s": list(r.durations_s)}
         for r in rises
@@ -458,5 +485,5 @@ def build_template(
         scaling=scaling, degree=degree, mean=mean, std=std,
         durations=fit_durations(rises, durations),
         seated=seated, body=ratios, contact=_mean_contact(rises), balance=balance,
-        sources=sources, chair_fit=chair_fit,
+        sources=sources, chair_fit=chair_fit, timing=fit_timing(rises),
     )  # fmt: skip

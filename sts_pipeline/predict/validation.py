@@ -12,6 +12,16 @@ predicted from height, mass and chair height only. Beside the prediction, on the
 * ``baseline``: the Bezier minimum-torque optimisation of the baseline stage on the
   held-out trial (its output is read, not recomputed), where the workflow ran it.
 
+And the two timing modes of issue 31, each predictor given the same information:
+
+* ``predicted_rise_time`` / ``naive_rise_time``: the prediction and the naive curves given
+  the held-out rise's measured rise duration (start -> standing), split into the phases at
+  the template's seat-off fraction (``timing.TimingModel``: neither knows the measured
+  seat-off);
+* ``predicted_five_sts``: the prediction given the held-out trial's 5xSTS time (4 cycle
+  periods + the mean rise duration, ``timing.five_times_sts_of``) through the others'
+  timing model (where both exist).
+
 Each row compares one method with the measurement over the measured rise (start ->
 standing, time from the rise start): clinical joint-angle RMS and max errors (ankle,
 knee, hip; ``metrics.joint_angles``), the same RMS after mapping the method's own events
@@ -46,13 +56,27 @@ from sts_pipeline.predict.template import (
     build_template,
     curve,
 )
+from sts_pipeline.predict.timing import TimingInput, five_times_sts_of
 
 JOINTS = ("ankle", "knee", "hip")
 TORQUE_JOINTS = ("hip", "knee", "ankle")
 #: the joints whose bottom-up torque (from the floor reaction) is a second reference: the
 #: chair force acts on the thigh, so the hip's bottom-up torque misses it while seated
 BOTTOM_UP_JOINTS = ("knee", "ankle")
-METHODS = ("predicted", "naive", "naive_predicted_timing", "baseline")
+METHODS = (
+    "predicted",
+    "naive",
+    "naive_predicted_timing",
+    "baseline",
+    "predicted_rise_time",
+    "naive_rise_time",
+    "predicted_five_sts",
+)
+#: the validation's timing modes: the methods given no timing and the measured rise time
+TIMING_MODES = {
+    "no timing input": ("predicted", "naive_predicted_timing"),
+    "measured rise time": ("predicted_rise_time", "naive_rise_time"),
+}
 N_COMPARE = 200
 #: signed per-rise errors; each also as ``*_abs_*`` (its absolute value)
 SIGNED_ERRORS = {
@@ -253,36 +277,80 @@ def select_scaling(
             "reason": "smallest median leave-one-out head-path RMS error"}  # fmt: skip
 
 
+def _given(r: MeasuredRise, kind: str, value: float | None):
+    """What the prediction may know of a held-out rise plus one timing input (None: none)."""
+    if value is None:
+        return None
+    return replace(subject_of(r), timing=TimingInput(kind=kind, value=float(value)))
+
+
 def _evaluate(
-    r: MeasuredRise, tpl: Template, *, group: str, n_train: int, simulate, tau_measured, baseline
+    r: MeasuredRise,
+    tpl: Template,
+    *,
+    group: str,
+    n_train: int,
+    simulate,
+    tau_measured,
+    baseline,
+    five_sts_s: float | None = None,
 ) -> tuple[list[dict], list[dict]]:
-    """The rows and motions of one held-out rise predicted from ``tpl``."""
+    """The rows and motions of one held-out rise predicted from ``tpl`` (``five_sts_s``: its
+    trial's 5xSTS time, None: no ``predicted_five_sts``)."""
     from sts_pipeline.errors import SimulationError
 
-    ref = predicted_reference(tpl, subject_of(r))
+    def run(subject) -> tuple[MethodMotion | None, str]:
+        if subject is None:
+            return None, "no timing input"
+        try:
+            ref = predicted_reference(tpl, subject)
+        except ValueError as exc:
+            return None, f"no prediction: {exc}"
+        try:
+            return predicted_motion(r, ref, simulate(ref)), "ok"
+        except SimulationError as exc:
+            return None, f"failed: {exc.message}"
+
+    def naive(subject) -> tuple[MethodMotion, str]:
+        ref = predicted_reference(tpl, subject)
+        shift = r.start_s - ref.events_s[0]
+        return naive_motion(r, tpl, tuple(e + shift for e in ref.events_s)), "ok"
+
     taus = tau_measured(r)
-    cases: dict[str, tuple[MethodMotion | None, str]] = {}
-    try:
-        cases["predicted"] = (predicted_motion(r, ref, simulate(ref)), "ok")
-    except SimulationError as exc:
-        cases["predicted"] = (None, f"failed: {exc.message}")
-    cases["naive"] = (naive_motion(r, tpl), "ok")
-    shift = r.start_s - ref.events_s[0]
-    cases["naive_predicted_timing"] = (
-        naive_motion(r, tpl, tuple(e + shift for e in ref.events_s)), "ok")  # fmt: skip
+    timed = _given(r, "rise_duration", r.rise_duration_s)
+    five = None if tpl.timing is None else _given(r, "five_times_sts", five_sts_s)
+    cases: dict[str, tuple[MethodMotion | None, str]] = {
+        "predicted": run(subject_of(r)),
+        "naive": (naive_motion(r, tpl), "ok"),
+        "naive_predicted_timing": naive(subject_of(r)),
+        "predicted_rise_time": run(timed),
+        "naive_rise_time": naive(timed),
+        "predicted_five_sts": run(five),
+    }
     b = baseline(r)
     cases["baseline"] = (b, "ok" if b is not None else "no baseline run")
     rows, motions = [], []
     for method in METHODS:
         motion, status = cases[method]
         row = {"group": group, "subject": r.subject.split("/")[0], "trial": r.trial,
-               "rise": r.rise_index, "method": method, "status": status,
-               "n_train": n_train}  # fmt: skip
+               "rise": r.rise_index, "condition": r.condition, "method": method,
+               "status": status, "n_train": n_train,
+               "rise_duration_measured_s": r.rise_duration_s}  # fmt: skip
+        if method == "predicted_five_sts":
+            row["five_sts_input_s"] = math.nan if five_sts_s is None else float(five_sts_s)
         if motion is not None:
             row.update(compare(r, motion, tau_measured=taus))
             motions.append({"group": group, "method": method, "rise": r, "motion": motion})
         rows.append(row)
     return rows, motions
+
+
+def _five_sts_by_trial(rises: list[MeasuredRise]) -> dict[tuple[str, str], float | None]:
+    """Each trial's 5xSTS time as the timing model defines it (``five_times_sts_of``)."""
+    by: dict[tuple[str, str], list[MeasuredRise]] = {}
+    for r in rises:
+        by.setdefault((r.subject, r.trial), []).append(r)
+    return {k: five_times_sts_of(v) for k, v in by.items()}
 
 
 def leave_one_out(
@@ -314,10 +382,12 @@ def leave_one_out(
         train = [r for k, rs in groups.items() if k != g for r in rs]
         tpl = build_template(train, scaling=scaling, degree=degree, durations=durations,
                              chair_fit=chair_fit)  # fmt: skip
+        five = _five_sts_by_trial(held)
         for r in held:
             progress(f"held out {g}: template of {len(train)} rise(s)")
             rw, mo = _evaluate(r, tpl, group=g, n_train=len(train), simulate=simulate,
-                               tau_measured=tau_measured, baseline=baseline)  # fmt: skip
+                               tau_measured=tau_measured, baseline=baseline,
+                               five_sts_s=five[(r.subject, r.trial)])  # fmt: skip
             rows += rw
             motions += mo
     return rows, motions
@@ -335,12 +405,13 @@ def against_template(
     """External validation: every rise predicted from one given template (e.g. a public
     recording from the demo cohort's template); rows as ``leave_one_out``'s."""
     rows, motions = [], []
+    five = _five_sts_by_trial(rises)
     for r in rises:
         g = f"{r.subject}/{r.trial}/rise{r.rise_index}"
         progress(f"{g}: predicted from the template of {len(template.sources)} rise(s)")
         rw, mo = _evaluate(r, template, group=g, n_train=len(template.sources),
                            simulate=simulate, tau_measured=tau_measured,
-                           baseline=baseline)  # fmt: skip
+                           baseline=baseline, five_sts_s=five[(r.subject, r.trial)])  # fmt: skip
         rows += rw
         motions += mo
     return rows, motions
@@ -390,4 +461,17 @@ def medians(rows: list[dict]) -> dict:
         out[method]["n"] = len(sel)
         if sel and "n_rises" in sel[0]:
             out[method]["n_rises"] = int(sum(r["n_rises"] for r in sel))
+    return out
+
+
+def per_condition(rows: list[dict], *, by: str = "group") -> list[dict]:
+    """One row per condition and method: per held-out subject the mean over its rises of that
+    condition (``per_subject``), then the median over those subjects (``medians``);
+    ``n`` subjects, ``n_rises`` rises."""
+    out = []
+    for cond in dict.fromkeys(r.get("condition", "normal") for r in rows):
+        mine = [r for r in rows if r.get("condition", "normal") == cond]
+        for method, med in medians(per_subject(mine, by=by)).items():
+            if med.get("n"):
+                out.append({"condition": cond, "method": method, **med})
     return out

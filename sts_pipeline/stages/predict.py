@@ -8,7 +8,9 @@ strengths (--strength-scale hip knee ankle) and add mass on the trunk (--added-m
 
 The body is Winter's four-link model (lengths from the template's length/height ratios
 unless given), the seated posture fits the chair by inverse kinematics, the phase durations
-come from the template's duration model, the task reference from the template's mean
+come from the timing the person gave (--rise-duration-s, --five-sts-s or --chair-stands-30s,
+mapped by the template's timing model) or, without one, the template's duration model (the
+JSON's ``prediction.timing`` says which), the task reference from the template's mean
 curves (head position times the subject's scale length) blended from the seated posture
 into the template's path with the foot flat, and the OSC controller (--approach triple by
 default: head x, y, phi4 with the foot held flat; --controller analytic, numba fast path)
@@ -70,6 +72,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="joint strengths per side [N m] (default Schultz et al.: 126 160 44)",
     )
     add_lowpass_argument(s, what="the predicted link angles are smoothed (as simulate does)")
+    t = parser.add_argument_group(
+        "timing the person gave (at most one; docs/predict.md, 'Timing the person can give')"
+    ).add_mutually_exclusive_group()
+    t.add_argument("--rise-duration-s", type=float, default=None,
+                   help="the measured rise duration, rise start -> standing [s]")  # fmt: skip
+    t.add_argument("--five-sts-s", type=float, default=None,
+                   help="a five-times-sit-to-stand time, seated to the fifth standing [s]; "
+                   "mapped to the rise duration by the template's timing model")  # fmt: skip
+    t.add_argument("--chair-stands-30s", type=float, default=None,
+                   help="a 30-second chair-stand count (full stands by 30 s); mapped to the "
+                   "rise duration by the template's timing model")  # fmt: skip
     c = parser.add_argument_group("scenario")
     c.add_argument("--scenario", default="base",
                    help="the scenario's name (informational; default %(default)s)")  # fmt: skip
@@ -128,6 +141,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def timing_input(args: argparse.Namespace):
+    """The timing option given (``timing.TimingInput``), or None: the duration model."""
+    from sts_pipeline.predict.timing import TimingInput
+
+    for kind, value, flag in (
+        ("rise_duration", args.rise_duration_s, "--rise-duration-s"),
+        ("five_times_sts", args.five_sts_s, "--five-sts-s"),
+        ("chair_stand_30s", args.chair_stands_30s, "--chair-stands-30s"),
+    ):
+        if value is not None:
+            if not (np.isfinite(value) and value > 0):
+                raise InputError(None, f"{flag} must be positive, got {value:g}")
+            return TimingInput(kind=kind, value=float(value))
+    return None  # fmt: skip
+
+
 def run(args: argparse.Namespace) -> None:
     from sts_pipeline.control.simulate import (
         empty_table,
@@ -159,6 +188,7 @@ def run(args: argparse.Namespace) -> None:
         height_m=args.height_m, mass_kg=args.mass_kg, chair_height_m=args.chair_height_m,
         lengths_m=None if args.lengths_m is None else tuple(args.lengths_m),
         strength_Nm_per_side=None if args.strength_nm is None else tuple(args.strength_nm),
+        timing=timing_input(args),
     )  # fmt: skip
     scenario = Scenario(
         name=args.scenario, chair_height_m=args.scenario_chair_height_m,
@@ -199,9 +229,9 @@ def run(args: argparse.Namespace) -> None:
     strength_given = args.strength_nm is not None or tuple(args.strength_scale) != (1, 1, 1)
     method = simulate_method(args.approach, args.posture, f"predict_{args.controller}",
                              controller=args.controller)  # fmt: skip
-    log.info("predict %s, scenario %s: chair %.3f m, rise %.2f s, %s controller",
+    log.info("predict %s, scenario %s: chair %.3f m, rise %.2f s (%s), %s controller",
              args.subject, args.scenario, ref.chair_height_m,
-             ref.events_s[2] - ref.events_s[0], args.controller)  # fmt: skip
+             ref.events_s[2] - ref.events_s[0], ref.timing["note"], args.controller)  # fmt: skip
     failure = None
     try:
         result = simulate_prediction(ref, settings)
@@ -256,7 +286,7 @@ def run(args: argparse.Namespace) -> None:
             "scenario": scenario.to_json_dict(), "chair_height_m": ref.chair_height_m,
             "events_s": {"start_s": ref.events_s[0], "seat_off_s": ref.events_s[1],
                          "standing_s": ref.events_s[2]},
-            "rise_duration_s": ref.events_s[2] - ref.events_s[0],
+            "rise_duration_s": ref.events_s[2] - ref.events_s[0], "timing": ref.timing,
             "strengths_Nm_per_side": dict(zip(("hip", "knee", "ankle"), ref.strengths,
                                               strict=True)),
             "q_seated_rad": ref.q_seated.tolist(), "reach_shortfall_max_m": ref.shortfall_max_m,

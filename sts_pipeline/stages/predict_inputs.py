@@ -29,6 +29,17 @@ def add_rise_arguments(parser: argparse.ArgumentParser) -> None:
         help="a selected rise of the cohort: sagittal/SUBJECT/TRIAL.parquet (+ .events.json), "
         "model/SUBJECT.json, contact/SUBJECT/gaussian.json (optional); repeat per rise",
     )  # fmt: skip
+    g.add_argument(
+        "--condition", nargs=3, action="append", default=[],
+        metavar=("SUBJECT", "TRIAL", "CONDITION"),
+        help="how the rises of a trial were asked for (normal, asymmetric, fast, weak_legs "
+        "...; default normal): recorded in the template's sources and the validation's rows",
+    )  # fmt: skip
+    g.add_argument("--all-rises", action="store_true",
+                   help="every complete rise of each trial's events, not only the selected "
+                   "one")  # fmt: skip
+    g.add_argument("--conditions", nargs="+", default=None, metavar="CONDITION",
+                   help="use only the rises of these conditions (default all)")  # fmt: skip
     add_lowpass_argument(g, what="the measured angles are smoothed (as simulate does)")
 
 
@@ -102,14 +113,21 @@ def read_rises(args: argparse.Namespace) -> tuple[list[MeasuredRise], list[Path]
     from sts_pipeline.predict.rises import ANGLES
 
     layout = ResultsLayout(args.results_dir)
+    conditions = {(s, t): c for s, t, c in args.condition}
+    unknown = sorted(set(conditions) - {tuple(r) for r in args.rise})
+    if unknown:
+        raise InputError(None, f"--condition names trials that no --rise names: {unknown}")
     rises, read = [], []
     for subject, trial in args.rise:
+        condition = conditions.get((subject, trial), "normal")
+        if args.conditions is not None and condition not in args.conditions:
+            continue
         files = rise_files(layout, subject, trial)
         table = read_parquet(files[0], columns=["time_s", *ANGLES])
         events, doc = read_json(files[1]), read_json(files[2])
         contact = read_json(files[3]) if len(files) > 3 else None
         which = [None]
-        if getattr(args, "all_rises", False):
+        if args.all_rises:
             every = events.get("rises") or []
             complete = [k for k, r in enumerate(every) if r.get("complete", True)]
             which = [k for k in complete if every[k].get("onset_observed", True)]
@@ -124,10 +142,13 @@ def read_rises(args: argparse.Namespace) -> tuple[list[MeasuredRise], list[Path]
                 rises.append(measured_rise(
                     subject=subject, trial=trial, table=table, events=events, model_doc=doc,
                     contact=contact, lowpass_hz=args.lowpass_hz, rise_index=k,
+                    condition=condition,
                 ))  # fmt: skip
         except (ValueError, KeyError) as exc:
             raise InputError(files[1], f"rise {subject}/{trial}: {exc}") from None
         if not which:
             raise InputError(files[1], f"rise {subject}/{trial}: no complete rise")
         read += files
+    if not rises:
+        raise InputError(None, f"no --rise of the conditions {args.conditions}")
     return rises, read

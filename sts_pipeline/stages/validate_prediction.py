@@ -57,11 +57,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "public recording from the demo cohort's template) instead of leaving one "
         "out; the inverse dynamics are then optional (kinematics only without)",
     )
-    v.add_argument(
-        "--all-rises",
-        action="store_true",
-        help="every complete rise of each trial's events, not only the selected one",
-    )
     parser.add_argument("--out", required=True, type=Path,
                         help="validation.csv (per subject; validation_rises.csv, "
                         "validation.json and validation_motions.parquet beside it)")  # fmt: skip
@@ -93,14 +88,22 @@ def rises_path(out: Path) -> Path:
     return out.with_name(f"{out.stem}_rises{out.suffix}")
 
 
+def conditions_path(out: Path) -> Path:
+    """The per-condition table beside --out (validation.csv -> validation_conditions.csv)."""
+    return out.with_name(f"{out.stem}_conditions{out.suffix}")
+
+
 def run(args: argparse.Namespace) -> None:
     from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_parquet
     from sts_pipeline.io.layout import ResultsLayout
     from sts_pipeline.predict.prediction import prediction_settings, simulate_prediction
     from sts_pipeline.predict.validation import (
+        METHODS,
+        TIMING_MODES,
         MethodMotion,
         leave_one_out,
         medians,
+        per_condition,
         per_subject,
     )
 
@@ -187,6 +190,14 @@ def run(args: argparse.Namespace) -> None:
         "n_rises": len({(r["group"], r["trial"], r["rise"]) for r in rows}),
         "medians": medians(subjects),
         "medians_over_rises": medians(rows),
+        "timing_modes": {mode: {"prediction": p, "naive": n} for mode, (p, n) in
+                         TIMING_MODES.items()},
+        "timing_modes_note": "no timing input: both from height, mass and chair height (the "
+        "duration model); measured rise time: both given the held-out rise's start -> "
+        "standing, split at the template's seat-off fraction; predicted_five_sts: the "
+        "trial's 5xSTS time (4 cycle periods + the mean rise) through the others' timing "
+        "model; naive: the measured seat-off and standing (more than either mode)",
+        "conditions": sorted({r["condition"] for r in rows}),
         "aggregation": "validation.csv: per held-out subject (group) and method, the mean over "
         "its rises of every per-rise number of validation_rises.csv (RMS: the mean of the "
         "rises' RMS errors; *_abs_*: the mean absolute error, the signed column the bias); "
@@ -199,11 +210,14 @@ def run(args: argparse.Namespace) -> None:
     with AtomicGroup() as group:
         table.to_csv(group.path(out), index=False, float_format="%.6g")
         pd.DataFrame(rows).to_csv(group.path(rises_path(out)), index=False, float_format="%.6g")
+        pd.DataFrame(per_condition(rows, by="group" if args.template is None else "subject")
+                     ).to_csv(group.path(conditions_path(out)), index=False,
+                              float_format="%.6g")  # fmt: skip
         group.path(out.with_suffix(".json")).write_text(dumps_json(summary))
         motions_path = out.with_name(ResultsLayout(".").validation_motions().name)
         motions_df.to_parquet(group.path(motions_path), index=False)
     med = summary["medians"]
-    for method in ("predicted", "naive", "naive_predicted_timing", "baseline"):
+    for method in METHODS:
         m = med[method]
         if m.get("n"):
             log.info("%s: median over %d subjects of the joint-angle RMS %.2f deg (%d rises)",

@@ -5,23 +5,19 @@ docs/results.md."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pandas as pd
 import pytest
 from predict_factory import write_cohort
+from shared_data import require
 
 from sts_pipeline.cli import main
-
-OPENCAP = Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "opencap-sts1"
-TRC = OPENCAP / "STS1_markers.trc"
+from sts_pipeline.predict.validation import METHODS
 
 
 @pytest.mark.slow
 def test_opencap_rises_predicted_from_a_template(tmp_path):
-    if not TRC.is_file():
-        pytest.skip(f"{TRC} absent (public recordings not available)")
+    (TRC,) = require("opencap-sts1/STS1_markers.trc")
     res = tmp_path / "res"
     ing = res / "ingest/oc/sts1"
     assert main(["-q", "ingest", str(TRC), "--out", str(ing), "--subject", "oc", "--trial",
@@ -47,11 +43,11 @@ def test_opencap_rises_predicted_from_a_template(tmp_path):
     pred = v[v["method"] == "predicted"]
     assert len(pred) == 4 and (pred["status"] == "ok").all()  # rises 1-4 (0: censored start)
     subject = pd.read_csv(out)  # one row per subject and method: the mean over the rises
-    assert len(subject) == 4 and set(subject["group"]) == {"oc"}
+    assert len(subject) == len(METHODS) and set(subject["group"]) == {"oc"}
     row = subject[subject["method"] == "predicted"].iloc[0]
     assert row["n_rises"] == 4 and row["status"] == "ok"
     assert row["knee_rms_rad"] == pytest.approx(pred["knee_rms_rad"].mean(), rel=1e-5)
-    assert set(v["method"]) == {"predicted", "naive", "naive_predicted_timing", "baseline"}
+    assert set(v["method"]) == set(METHODS)
     for col in ("knee_rms_rad", "hip_rms_rad", "seat_off_err_s", "standing_err_s"):
         assert np.isfinite(pred[col]).all(), col
     # a real person predicted from a synthetic cohort: errors of 20-30 deg (measured: phase-

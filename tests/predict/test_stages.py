@@ -11,6 +11,7 @@ from predict_factory import COHORT, read_rise, write_cohort, write_person
 
 from sts_pipeline.cli import main
 from sts_pipeline.control.simulate import empty_table
+from sts_pipeline.predict.validation import METHODS
 
 
 @pytest.fixture(scope="module")
@@ -121,11 +122,14 @@ def test_loso_writes_one_row_per_subject_and_method(cohort, tmp_path):
     assert main(["-q", "validate-prediction", "--results-dir", str(root), *rises,
                  "--out", str(out)]) == 0  # fmt: skip
     v = pd.read_csv(out)
-    methods = ["predicted", "naive", "naive_predicted_timing", "baseline"]
-    assert sorted(v["method"].unique()) == sorted(methods)
-    assert len(v) == 3 * 4 and set(v["subject"]) == {"s1", "s2", "s3"}
+    assert sorted(v["method"].unique()) == sorted(METHODS)
+    assert len(v) == 3 * len(METHODS) and set(v["subject"]) == {"s1", "s2", "s3"}
     ok = v[v["status"] == "ok"]
-    assert set(ok["method"]) == {"predicted", "naive", "naive_predicted_timing"}  # no baseline
+    # no baseline run; no 5xSTS time (one rise per trial: no cycle period, no timing model)
+    assert set(ok["method"]) == set(METHODS) - {"baseline", "predicted_five_sts"}
+    # given the measured rise time, both predictors end the rise when the person did
+    for m in ("predicted_rise_time", "naive_rise_time"):
+        assert ok[ok["method"] == m]["standing_err_s"].abs().max() < 1e-6, m
     for col in ("knee_rms_rad", "hip_max_rad", "head_path_rms_m", "seat_off_err_s",
                 "peak_knee_rel_err", "joint_rms_mean_phase_rad"):  # fmt: skip
         assert np.isfinite(ok[ok["method"] == "predicted"][col]).all(), col
@@ -163,10 +167,9 @@ def test_loso_aggregates_a_subjects_rises(tmp_path):
                  "--out", str(out)]) == 0  # fmt: skip
     per_rise = pd.read_csv(out.with_name("validation_rises.csv"))
     v = pd.read_csv(out)
-    assert len(per_rise) == 4 * 4 and len(v) == 3 * 4
+    assert len(per_rise) == 4 * len(METHODS) and len(v) == 3 * len(METHODS)
     assert set(zip(v["group"], v["method"], strict=True)) == {
-        (s, m) for s in ("s1", "s2", "s3")
-        for m in ("predicted", "naive", "naive_predicted_timing", "baseline")}  # fmt: skip
+        (s, m) for s in ("s1", "s2", "s3") for m in METHODS}  # fmt: skip
     pred = v[v["method"] == "predicted"].set_index("group")
     assert pred.loc["s1", "n_rises"] == 2 and pred.loc["s2", "n_rises"] == 1
     s1 = per_rise[(per_rise["subject"] == "s1") & (per_rise["method"] == "predicted")]

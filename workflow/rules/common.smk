@@ -543,11 +543,26 @@ def predict_rises():
     ]
 
 
+def trial_condition(subject, trial):
+    """The trial's `condition` in the config (None: not given, the stages say normal)."""
+    entry = config["subjects"][subject]["trials"][trial]
+    return None if isinstance(entry, str) else entry.get("condition")
+
+
 def rise_options(wildcards=None):
-    """--rise SUBJECT TRIAL for every template rise."""
-    return " ".join(
-        f"--rise {shlex.quote(s)} {shlex.quote(t)}" for s, t in predict_rises()
-    )
+    """--rise SUBJECT TRIAL for every template rise, --condition SUBJECT TRIAL CONDITION
+    where the config names one, --all-rises when predict.all_rises."""
+    opts = []
+    for s, t in predict_rises():
+        opts.append(f"--rise {shlex.quote(s)} {shlex.quote(t)}")
+        cond = trial_condition(s, t)
+        if cond:
+            opts.append(
+                f"--condition {shlex.quote(s)} {shlex.quote(t)} {shlex.quote(cond)}"
+            )
+    if PREDICT.get("all_rises", False):
+        opts.append("--all-rises")
+    return " ".join(opts)
 
 
 def rise_files(wildcards=None):

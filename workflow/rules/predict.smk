@@ -61,6 +61,7 @@ rule validate_prediction:
     output:
         table=path(LAYOUT.validation()),
         rises=path(LAYOUT.validation_rises()),
+        conditions=path(LAYOUT.validation_conditions()),
         summary=path(LAYOUT.validation().with_suffix(".json")),
         motions=path(LAYOUT.validation_motions()),
     log:

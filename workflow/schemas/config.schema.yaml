@@ -181,6 +181,7 @@ properties:
                 properties:
                   markers: {type: string, pattern: "\\.(c3d|trc|C3D|TRC)$"}
                   forces: {type: string, pattern: "\\.(mot|sto|MOT|STO)$"}
+                  condition: {type: string, pattern: "^[A-Za-z0-9_]+$", description: "How the rises of this trial were asked for (normal, asymmetric, fast, weak_legs ...): recorded in the rise template's sources and the validation's rows (sts template --condition; default normal)."}
                   static:
                     oneOf:
                       - {type: string, pattern: "\\.(c3d|trc|C3D|TRC)$"}
@@ -423,6 +424,7 @@ properties:
     properties:
       enabled: {type: boolean, default: false, description: "Build the template and run the predictions and the validation (off unless a config turns it on)."}
       trials: {enum: [average, simulate, all], default: average, description: "The rises of the template: each subject's average_trials, simulate_trials or all trials."}
+      all_rises: {type: boolean, default: false, description: "Every complete rise of each trial (sts template / validate-prediction --all-rises), not only the selected one: the real cohort's trials hold five rises each."}
       scaling: {enum: [auto, none, height, leg], default: auto, description: "What the head position is divided by; auto: the smallest leave-one-out head-path error."}
       degree: {type: integer, minimum: 2, maximum: 12, default: 5, description: "Bezier degree per phase."}
       chair_fit: {enum: [seat_off, start], default: seat_off, description: "How predictions fit the chair (sts template and sts validate-prediction --chair-fit): seat_off, the seated and the seat-off postures (thighs on the seat, the trunk leaning to keep the template's centre of mass over the feet); start, the seated posture only, blended into the template over the rise. docs/predict.md, Chair fit."}
