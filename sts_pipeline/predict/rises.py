@@ -42,6 +42,8 @@ class MeasuredRise:
         JSON's ``hat_convention`` or where the JSON does not say)
     condition : how the trial's rises were asked for (``normal``, ``asymmetric``, ``fast``,
         ``weak_legs`` ...; the config's trial ``condition``)
+    sit_down_s : the stand-to-sit onset after this rise (events' ``sit_down_s``), or None
+        where the subject does not sit back down in the trial [s]
     cycle_period_s : the trial's sit-stand-sit cycle period, (last - first seat-off) / (n - 1)
         over its n >= 2 detected rises, or None with one rise [s] (``trial_cycle_period_s``)
     """
@@ -67,6 +69,7 @@ class MeasuredRise:
     sex: str = "unspecified"
     arms: str = DEFAULT_ARMS
     condition: str = "normal"
+    sit_down_s: float | None = None
     cycle_period_s: float | None = None
 
     @property
@@ -161,5 +164,6 @@ def measured_rise(
         body="de_leva" if body_of(model_doc) == "identified" else body_of(model_doc),
         sex=str(model_doc.get("sex") or "unspecified"),
         arms=str(_option_arms(model_doc.get("arms") or {})), condition=condition,
+        sit_down_s=None if r.get("sit_down_s") is None else float(r["sit_down_s"]),
         cycle_period_s=trial_cycle_period_s(events),
     )  # fmt: skip

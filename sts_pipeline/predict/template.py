@@ -64,8 +64,10 @@ def rise_variables(rise: MeasuredRise, scaling: str, n: int = SAMPLES_PER_PHASE)
     """The template variables of one rise on the three phases' u grid: name -> (3, n)."""
     u = np.linspace(0.0, 1.0, n)
     d1, d2 = rise.durations_s
-    times = np.stack([rise.start_s + u * d1, rise.seat_off_s + u * d2,
-                      rise.standing_s + u * SETTLE_S])  # fmt: skip
+    settle = rise.standing_s + u * SETTLE_S
+    if rise.sit_down_s is not None:  # what follows the stand-to-sit onset is the next
+        settle = np.minimum(settle, max(rise.sit_down_s, rise.standing_s))  # movement: held
+    times = np.stack([rise.start_s + u * d1, rise.seat_off_s + u * d2, settle])
     s = scale_length(scaling, height_m=rise.height_m, leg_length_m=rise.leg_length_m)
     out = {}
     for name in VARIABLES:
