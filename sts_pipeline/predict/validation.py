@@ -170,9 +170,10 @@ def compare(
         row["seat_off_err_s"] = row["standing_err_s"] = math.nan
     win_m = (rise.start_s, rise.standing_s)
 
-    def peak(t_i, tau_i, window):
-        sel = (t_i >= window[0]) & (t_i <= window[1])
-        return float(np.nanmax(np.abs(tau_i[sel]))) / rise.mass_kg if np.any(sel) else math.nan
+    def peak(t_i, tau_i, window):  # NaN where the window holds no finite torque (no plates)
+        v = np.abs(tau_i[(t_i >= window[0]) & (t_i <= window[1])])
+        v = v[np.isfinite(v)]
+        return float(v.max()) / rise.mass_kg if v.size else math.nan
 
     def rel(pred, meas):
         return (pred / meas - 1.0) if meas and np.isfinite(pred) else math.nan
