@@ -40,8 +40,9 @@ def timed(rise, *, period_s: float, seat_off_fraction: float, trial: str):
 
 
 def trials(base):
+    plan = zip(base, (1.2, 2.0, 2.8), (0.3, 0.4, 0.5), strict=True)  # period, seat-off share
     return [timed(r, period_s=p, seat_off_fraction=f, trial=f"t{k}")
-            for k, (r, p, f) in enumerate(zip(base, (1.2, 2.0, 2.8), (0.3, 0.4, 0.5), strict=True))]  # fmt: skip
+            for k, (r, p, f) in enumerate(plan)]  # fmt: skip
 
 
 def test_cycle_period_from_the_seat_offs():
