@@ -14,7 +14,7 @@ results_dir: results/real_cohort
 
 subjects:
   opencap_sts1:
-    height_m: 1.75          # assumed: subject not stated in the file (config/real.yaml)
+    height_m: 1.94          # estimated: standing C7 1.69 m / 0.871 (s4's C7 / height below; config/real.yaml assumes 1.75)
     mass_kg: 70.0           # assumed
     foot_length_m: 0.17     # assumed
     chair_height_m: 0.50    # estimated: seated hip joint centre 0.59 m above the toe joint - 0.09 m
@@ -27,7 +27,7 @@ subjects:
       STS1: {markers: opencap-sts1/STS1_markers.trc, condition: normal}
 
   opencap_expert1:
-    height_m: 1.63          # assumed: not stated; C7 1.419 m in the static trial x 1.148 (s4's C7 / height)
+    height_m: 1.63          # estimated: not stated; C7 1.419 m in the static trial / 0.871 (s4's C7 / height)
     mass_kg: 59.0           # the expert-scaled model's total (../shared/data README; an assumption)
     foot_length_m: 0.13     # assumed; sts model warns where the sagittal table disagrees
     chair_height_m: 0.365   # estimated: seated hip joint centre 0.455 m above the toe joint - 0.09 m
@@ -45,7 +45,7 @@ subjects:
       STSweakLegs1: {markers: opencap-expert1/STSweakLegs1.trc, condition: weak_legs}
 
   opencap_s4:
-    height_m: 1.68          # assumed: about 1.68 m from C7 (../shared/data README)
+    height_m: 1.68          # estimated: about 1.68 m from C7 (../shared/data README: C7 1.463 m, 0.871 of it)
     mass_kg: 60.0           # the static trial's plates (588-591 N)
     foot_length_m: 0.134    # as config/real.yaml
     chair_height_m: 0.37    # estimated: seated hip joint centre 0.46 m above the toe joint - 0.09 m

@@ -24,7 +24,8 @@ And the two timing modes of issue 31, each predictor given the same information:
 
 Each row compares one method with the measurement over the measured rise (start ->
 standing, time from the rise start): clinical joint-angle RMS and max errors (ankle,
-knee, hip; ``metrics.joint_angles``), the same RMS after mapping the method's own events
+knee, hip; ``metrics.joint_angles``, each motion's ankle zero its own foot angle at the rise
+start), the same RMS after mapping the method's own events
 onto the measured ones (``*_rms_phase_rad``: the shape without the timing), the head-path
 RMS distance, seat-off and standing
 time errors, and peak joint torques per kg against the measured inverse dynamics (the signed
@@ -140,7 +141,11 @@ def compare(
     tt = np.linspace(rise.start_s, rise.standing_s, N_COMPARE)
     q_m = _interp(tt, rise.t, rise.q)
     q_p = _interp(tt, motion.t, motion.q)
-    err = joint_angles(q_p) - joint_angles(q_m)
+    # each motion's ankle zero is its own foot angle at the rise start (a foot flat on the
+    # floor): the real subjects' marker-defined foot angles differ by up to 13 deg, an offset
+    # that is no motion and that no predictor can know
+    f_m, f_p = float(q_m[0, 0]), float(q_p[0, 0])
+    err = joint_angles(q_p, phi1_flat_rad=f_p) - joint_angles(q_m, phi1_flat_rad=f_m)
     row: dict = {}
     for k, j in enumerate(JOINTS):
         row[f"{j}_rms_rad"] = float(np.sqrt(np.mean(err[:, k] ** 2)))
@@ -152,7 +157,9 @@ def compare(
         if motion.events_s is None
         else _warp(tt, (rise.start_s, rise.seat_off_s, rise.standing_s), motion.events_s)
     )
-    err_w = joint_angles(_interp(tw, motion.t, motion.q)) - joint_angles(q_m)
+    q_w = _interp(tw, motion.t, motion.q)
+    err_w = joint_angles(q_w, phi1_flat_rad=float(q_w[0, 0])) - joint_angles(
+        q_m, phi1_flat_rad=f_m)  # fmt: skip
     for k, j in enumerate(JOINTS):
         row[f"{j}_rms_phase_rad"] = float(np.sqrt(np.mean(err_w[:, k] ** 2)))
     row["joint_rms_mean_phase_rad"] = float(np.mean([row[f"{j}_rms_phase_rad"] for j in JOINTS]))
