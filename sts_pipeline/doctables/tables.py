@@ -179,9 +179,12 @@ def verdict_table(results: Path, options: Mapping[str, str]) -> Table:
 # -------------------------------------------------------------- prediction
 PREDICTION_METHODS = {
     "predicted": "prediction",
-    "naive": "naive, measured rise time",
+    "naive": "naive, measured seat-off and standing",
     "naive_predicted_timing": "naive, predicted rise time",
     "baseline": "Bezier baseline (simulated trials only)",
+    "predicted_rise_time": "prediction, measured rise time",
+    "naive_rise_time": "naive, measured rise time",
+    "predicted_five_sts": "prediction, the trial's 5xSTS time",
 }
 PREDICTION_COLUMNS = {
     "joint RMS [deg]": ("joint_rms_mean_rad", DEG_PER_RAD),
@@ -212,6 +215,7 @@ def prediction_table(results: Path, options: Mapping[str, str]) -> Table:
         (PREDICTION_METHODS.get(name, name),)
         + tuple(cell(values.get(k), scale) for k, scale in PREDICTION_COLUMNS.values())
         for name, values in medians.items()
+        if values.get("n", 1)  # not a method that ran on no subject (no baseline run)
     ]
     return Table((head, *PREDICTION_COLUMNS), tuple(rows), (path,))
 

@@ -130,9 +130,12 @@ def test_prediction_table_from_the_medians(tmp_path):
     medians = {"joint_rms_mean_rad": math.radians(11.6), "seat_off_abs_err_s": 0.12}
     path = tmp_path / "predict" / "validation.json"
     path.parent.mkdir()
-    path.write_text(json.dumps({"n_groups": 6, "n_rises": 21, "medians": {"predicted": medians}}))
+    none = {"joint_rms_mean_rad": None, "n": 0}  # e.g. no baseline run: no row
+    path.write_text(json.dumps({"n_groups": 6, "n_rises": 21,
+                                "medians": {"predicted": medians, "baseline": none}}))  # fmt: skip
     table = prediction_table(tmp_path, {})
     assert table.header[0] == "method (6 subjects, 21 rises)"
+    assert [r[0] for r in table.rows] == ["prediction"]
     row = dict(zip(table.header, table.rows[0], strict=True))
     assert row["joint RMS [deg]"] == "11.6"
     assert row["seat-off err [s]"] == "0.12"
