@@ -38,10 +38,12 @@ def build_report(
     skipped_files: Sequence[Path] = (),
     logs_dir: Path | None = None,
     partial: bool = False,
+    real_validation: Path | None = None,
 ) -> tuple[pd.DataFrame, dict[str, str]]:
     """Read the results tree, write index.html, figures/ and summary.csv under ``out``, and
     ``complete.json`` unless ``partial`` (the workflow stopped on a failed job: the page
-    says so and the report rule reruns on the next workflow run).
+    says so and the report rule reruns on the next workflow run). ``real_validation``: a
+    real cohort's validation.json, shown first in the prediction section.
 
     Returns the summary table and the figures that failed (file name -> error).
     """
@@ -66,7 +68,8 @@ def build_report(
     (staging / "figures").mkdir(parents=True)
     try:
         plan = FigurePlan(staging)
-        ctx = Context(collected, summary, plan, tuple(skipped_files), partial=partial)
+        ctx = Context(collected, summary, plan, tuple(skipped_files), partial=partial,
+                      real_validation=real_validation)  # fmt: skip
         writers = section_bodies()
         bodies = {sid: writers[sid](ctx) for sid, _ in SECTIONS if sid != "provenance"}
         plan.run()

@@ -26,6 +26,8 @@ class Context:
     plan : figure jobs, run after the sections are written
     skipped_files : the --skipped files (shown with their hashes in the provenance)
     partial : the page is built after the workflow stopped on a failed job (--partial)
+    real_validation : a real cohort's validation.json (--real-validation), shown first in the
+        prediction section, or None
     """
 
     collected: Collected
@@ -33,6 +35,7 @@ class Context:
     plan: FigurePlan
     skipped_files: Sequence[Path] = ()
     partial: bool = False
+    real_validation: Path | None = None
 
     @property
     def results(self) -> Results:

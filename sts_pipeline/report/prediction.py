@@ -20,13 +20,25 @@ from sts_pipeline.report.summary import verdict_columns
 
 DEG = 180.0 / math.pi
 METHOD_LABEL = {
-    "predicted": "prediction (template + OSC)",
-    "naive": "naive: others' mean angles, measured rise time",
+    "predicted": "prediction (template + OSC), no timing input",
     "naive_predicted_timing": "naive: others' mean angles, predicted rise time",
+    "predicted_rise_time": "prediction, given the measured rise time",
+    "naive_rise_time": "naive: others' mean angles, given the measured rise time",
+    "predicted_five_sts": "prediction, given the trial's 5xSTS time",
+    "naive": "naive: others' mean angles, measured seat-off and standing",
     "baseline": "Bezier baseline (minimum torque)",
 }
+#: the validation's per-subject table: (column, method, key, scale)
+SUBJECT_COLUMNS = (
+    ("joint RMS, no timing [deg]", "predicted", "joint_rms_mean_rad", DEG),
+    ("naive, no timing", "naive_predicted_timing", "joint_rms_mean_rad", DEG),
+    ("joint RMS, rise time given [deg]", "predicted_rise_time", "joint_rms_mean_rad", DEG),
+    ("naive, rise time given", "naive_rise_time", "joint_rms_mean_rad", DEG),
+    ("seat-off |err|, rise time given [s]", "predicted_rise_time", "seat_off_abs_err_s", 1.0),
+    ("5xSTS given [deg]", "predicted_five_sts", "joint_rms_mean_rad", DEG),
+)
 COLOURS = {"predicted": "tab:blue", "naive": "0.55", "naive_predicted_timing": "tab:purple",
-           "baseline": "tab:orange"}  # fmt: skip
+           "baseline": "tab:orange", "predicted_rise_time": "tab:green"}  # fmt: skip
 
 
 #: what the template's chair fit means, for the report (docs/predict.md, "Chair fit")
@@ -81,6 +93,8 @@ def angle_figure(motions: pd.DataFrame, path: Path) -> None:
                 ax = axes[r, k]
                 ax.plot(*_broken(t, a_m[:, k]), color="k", lw=1.6, label="measured")
                 for method, part in sel.groupby("method", sort=False):
+                    if method not in COLOURS:  # the figure keeps to the main methods
+                        continue
                     a = _angles(part[cols].to_numpy(float)) * DEG
                     ax.plot(*_broken(part["time_from_start_s"], a[:, k]),
                             color=COLOURS.get(method, "c"),
@@ -163,7 +177,8 @@ def _median_rows(med: dict) -> list[list]:
     """The validation table's rows: medians per method; timing and torque errors as the
     median absolute error with the median signed error (bias) beside it."""
     rows = []
-    for method, m in med.items():
+    order = [*(k for k in METHOD_LABEL if k in med), *(k for k in med if k not in METHOD_LABEL)]
+    for method, m in ((k, med[k]) for k in order):
         if not m.get("n"):
             continue
 
@@ -220,30 +235,118 @@ def _prediction_runs(ctx: Context) -> list[dict]:
                 v != 1 for v in sc["strength_scale"]) else None,
             "added_mass_kg": sc["added_mass_kg"] if sc["name"] == "base" or sc["added_mass_kg"]
             else None, "wall_time_s": s.get("wall_time_s"),
+            "timing": (p.get("timing") or {}).get("note", "duration model"),
         })  # fmt: skip
     return out
 
 
-def glance_items(ctx: Context) -> list[str]:
-    """ "At a glance": whether the prediction beats the naive predictor (others' mean angles
-    on the measured rise time) in the validation's median joint RMS, and by how much."""
-    val = ctx.results.json(ctx.results.layout.validation().with_suffix(".json"))
-    med = (val or {}).get("medians") or {}
-    ours = (med.get("predicted") or {}).get("joint_rms_mean_rad")
-    naive = (med.get("naive") or {}).get("joint_rms_mean_rad")
-    if ours is None or naive is None:
-        return []
+#: the glance's comparisons, (mode, prediction, naive predictor with the same information);
+#: a validation from before issue 31 has only the first method pair of ``OLD_GLANCE``
+GLANCE_MODES = (
+    ("no timing input", "predicted", "naive_predicted_timing"),
+    ("given the measured rise time", "predicted_rise_time", "naive_rise_time"),
+)
+OLD_GLANCE = (("", "predicted", "naive"),)
+
+
+def _glance_line(val: dict, mode: str, ours: float, naive: float) -> str:
     gap = DEG * (ours - naive)
-    how = (f"beats the naive predictor (others' mean angles, measured rise time: "
-           f"{fmt(DEG * naive)} deg) by {fmt(-gap)} deg" if gap < 0 else
-           f"does not beat the naive predictor (others' mean angles, measured rise time: "
-           f"{fmt(DEG * naive)} deg): {fmt(gap)} deg worse"
+    what = ("others' mean angles, measured rise time" if not mode else
+            "others' mean angles, the same information")  # fmt: skip
+    how = (f"beats the naive predictor ({what}: {fmt(DEG * naive)} deg) by {fmt(-gap)} deg"
+           if gap < 0 else
+           f"does not beat the naive predictor ({what}: {fmt(DEG * naive)} deg): "
+           f"{fmt(gap)} deg worse"
            + (f", {fmt(ours / naive)} x its error" if naive > 0 else ""))  # fmt: skip
     cls = "" if gap < 0 else ' class="warn"'
-    return [
-        f"<li{cls}><b>Prediction</b> (validation, {val.get('n_groups')} groups): median joint "
-        f"RMS {fmt(DEG * ours)} deg; it {esc(how)}.</li>"
-    ]
+    where = f"validation, {val.get('n_groups')} groups" + (f", {mode}" if mode else "")
+    return (f"<li{cls}><b>Prediction</b> ({esc(where)}): median joint RMS "
+            f"{fmt(DEG * ours)} deg; it {esc(how)}.</li>")  # fmt: skip
+
+
+def glance_items(ctx: Context) -> list[str]:
+    """ "At a glance": whether the prediction beats the naive predictor given the same
+    information (``GLANCE_MODES``: no timing input, the measured rise time; an older
+    validation: the naive predictor on the measured rise time) in the validation's median
+    joint RMS, and by how much."""
+    val = ctx.results.json(ctx.results.layout.validation().with_suffix(".json"))
+    med = (val or {}).get("medians") or {}
+    modes = GLANCE_MODES if "naive_predicted_timing" in med else OLD_GLANCE
+    out = []
+    for mode, ours_key, naive_key in modes:
+        ours = (med.get(ours_key) or {}).get("joint_rms_mean_rad")
+        naive = (med.get(naive_key) or {}).get("joint_rms_mean_rad")
+        if ours is not None and naive is not None:
+            out.append(_glance_line(val, mode, ours, naive))
+    return out
+
+
+def _per_subject_table(csv: Path) -> str:
+    """The validation's held-out subjects, one row each, in both timing modes (its
+    validation.csv); "" without one."""
+    try:
+        v = pd.read_csv(csv)
+    except (OSError, ValueError):
+        return ""
+    if v.empty or "group" not in v or "method" not in v:
+        return ""
+    rows = []
+    for g, mine in v.groupby("group", sort=False):
+        by = mine.set_index("method")
+        cells = []
+        for _, method, key, scale in SUBJECT_COLUMNS:
+            val = by[key].get(method) if key in by and method in by.index else None
+            cells.append("–" if val is None or not np.isfinite(val) else fmt(scale * val))
+        rows.append([g, *cells])
+    return table(["held-out subject", *(c[0] for c in SUBJECT_COLUMNS)], rows)
+
+
+def real_subjects(path: Path | None, ctx: Context) -> str:
+    """The real held-out subjects first (``sts report --real-validation``): the medians per
+    method and the per-subject table of a real cohort's validation; "" without one."""
+    if path is None:
+        return ""
+    val = ctx.results.json(path)
+    if not val or not isinstance(val.get("medians"), dict):
+        return skip_html(f"real-subject validation {path}: not found or without medians")
+    return (
+        f"<h3>Real held-out subjects ({val.get('n_groups')} subjects, {val.get('n_rises')} "
+        f"rises; {esc(str(path))})</h3><p>Leave-one-subject-out over real recordings: each "
+        "subject predicted from a template of the others, with no timing input (height, "
+        "mass and chair height: the duration model) and given the measured rise time; the "
+        "naive predictor gets the same information in each mode. Medians over the subjects "
+        "of each subject's mean over its rises (docs/predict.md, 'Real cohort and "
+        "timing').</p>"
+        + table(MEDIAN_HEADER, _median_rows(val["medians"]))
+        + _per_subject_table(path.with_suffix(".csv"))
+    )  # fmt: skip
+
+
+MEDIAN_HEADER = ["method", "n", "joint RMS [deg]", "knee RMS [deg]", "hip RMS [deg]",
+                 "phase-aligned RMS [deg]", "head path RMS [mm]", "seat-off |err| (bias) [s]",
+                 "standing |err| (bias) [s]", "peak knee τ |err| (bias) [%]",
+                 "peak hip τ |err| (bias) [%]",
+                 "peak knee τ vs bottom-up |err| (bias) [%]"]  # fmt: skip
+
+
+def _template_cohort(tpl: dict) -> str:
+    """The template's conditions and its timing model (issue 31), "" for older templates."""
+    out = []
+    conds = (tpl.get("cohort") or {}).get("conditions") or {}
+    if conds:
+        out.append("Rises per condition: " + "; ".join(
+            f"{esc(c)} {v['n_rises']} ({len(v['subjects'])} subject(s), rise "
+            f"{fmt(v['rise_duration_s_mean'])} s)" for c, v in conds.items()))  # fmt: skip
+    t = tpl.get("timing")
+    if t:
+        out.append(
+            f"timing model (5xSTS, 30-s chair stands -> rise duration): rise = "
+            f"{fmt(t['intercept_s'])} s + {fmt(t['slope'])} x cycle period over "
+            f"{len(t['trials'])} trials ({esc(t['method'])}; residual RMS {fmt(t['rmse_s'])} s, "
+            f"max {fmt(t['max_abs_residual_s'])} s), seat-off at {fmt(t['seat_off_fraction'])} "
+            "of the rise"
+        )  # fmt: skip
+    return f"<p>{'. '.join(out)}.</p>" if out else ""
 
 
 def section(ctx: Context) -> str:
@@ -252,14 +355,16 @@ def section(ctx: Context) -> str:
     val_file = layout.validation()
     val = ctx.results.json(val_file.with_suffix(".json"))
     runs = _prediction_runs(ctx)
-    if tpl is None and val is None and not runs:
+    real = real_subjects(getattr(ctx, "real_validation", None), ctx)
+    if tpl is None and val is None and not runs and not real:
         return skip_html("no prediction outputs (config predict.enabled; docs/predict.md)")
     parts = ["<p>A rise nobody measured, predicted from height, mass and chair height: the "
              "cohort's template (composite Bezier task variables between rise start, seat-off "
-             "and standing, scaled by a subject length; phase durations from the "
-             "cohort's duration model), the seated posture and, by default, the seat-off "
-             "posture fitted to the chair by inverse kinematics, and the OSC controller "
-             "(docs/predict.md).</p>"]  # fmt: skip
+             "and standing, scaled by a subject length; phase durations from the timing the "
+             "person gives, a rise duration, a 5xSTS time or a 30-s chair-stand count, or "
+             "without one the cohort's duration model), the seated posture and, by default, "
+             "the seat-off posture fitted to the chair by inverse kinematics, and the OSC "
+             "controller (docs/predict.md).</p>", real]  # fmt: skip
     if tpl is not None:
         sel = tpl.get("scaling_selection") or {}
         errs = sel.get("median_head_path_rms_m") or {}
@@ -277,6 +382,7 @@ def section(ctx: Context) -> str:
             + f"; body model: the cohort's body "
             f"{esc(body_of(tpl.get('body') or {}))}.</p>"
         )  # fmt: skip
+        parts.append(_template_cohort(tpl))
     if val is not None:
         per_subject = "medians_over_rises" in val
         parts.append(
@@ -300,13 +406,9 @@ def section(ctx: Context) -> str:
                "validation_rises.csv</a> (per rise)" if per_subject else "")
             + ".</p>"
         )  # fmt: skip
-        parts.append(table(
-            ["method", "n", "joint RMS [deg]", "knee RMS [deg]", "hip RMS [deg]",
-             "phase-aligned RMS [deg]", "head path RMS [mm]", "seat-off |err| (bias) [s]",
-             "standing |err| (bias) [s]", "peak knee τ |err| (bias) [%]",
-             "peak hip τ |err| (bias) [%]", "peak knee τ vs bottom-up |err| (bias) [%]"],
-            _median_rows(val["medians"]),
-        ))  # fmt: skip
+        parts.append(table(MEDIAN_HEADER, _median_rows(val["medians"])))
+        if per_subject:
+            parts.append(_per_subject_table(val_file))
         mfile = layout.validation_motions()
         full = None
         if mfile.is_file():  # string columns (group, method): not io.files.read_parquet
@@ -331,9 +433,9 @@ def section(ctx: Context) -> str:
     if runs:
         parts.append("<h3>Predicted people and scenarios</h3>")
         parts.append(table(
-            ["person", "scenario", "verdict", "rise [s]", "peak hip / knee / ankle [N·m/kg]",
-             "core [ms]", "reasons"],
-            [[r["person"], r["scenario"], r["verdict"], fmt(r["duration_s"]),
+            ["person", "scenario", "verdict", "rise [s]", "timing from",
+             "peak hip / knee / ankle [N·m/kg]", "core [ms]", "reasons"],
+            [[r["person"], r["scenario"], r["verdict"], fmt(r["duration_s"]), r["timing"],
               " / ".join(fmt(r["peak"][j]) for j in ("hip", "knee", "ankle")),
               "–" if r["wall_time_s"] is None else fmt(1e3 * r["wall_time_s"]), r["reasons"]]
              for r in runs],

@@ -20,7 +20,9 @@ a ``"reason"`` in its JSON, or listed in a --skipped file (JSON or YAML: a list 
 (--logs) whose output JSON is absent and that ends in the CLI's error line appears
 as "failed: <that line>"; an absent upstream output as "output not found: <path>".
 The page also tabulates, per subject and trial, which stages ran and why not, and lists
-every failed job and failed run with its one-line reason ("What failed"). Without
+every failed job and failed run with its one-line reason ("What failed"). With
+--real-validation a real cohort's leave-one-subject-out figures come first in the
+prediction section. Without
 --partial it also writes complete.json; --partial (the workflow's onerror handler: a job
 failed) marks the page as built from what exists and writes no complete.json. Only
 an unusable --results directory or an unreadable skip file is an error (exit 2).
@@ -46,11 +48,13 @@ class ReportSettings:
     skipped: tuple[Path, ...]
     logs: Path
     partial: bool
+    real_validation: Path | None = None
 
     @classmethod
     def from_args(cls, args: argparse.Namespace) -> ReportSettings:
         out = args.out if args.out is not None else args.results / "report"
-        return cls(args.results, out, args.title, tuple(args.skipped), args.logs, args.partial)
+        return cls(args.results, out, args.title, tuple(args.skipped), args.logs, args.partial,
+                   args.real_validation)  # fmt: skip
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -87,6 +91,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="the workflow stopped on a failed job (its onerror handler): say so on the page "
         "and write no complete.json, so the report rule reruns next time",
     )
+    parser.add_argument(
+        "--real-validation", type=Path, default=None, metavar="JSON",
+        help="a real cohort's validation.json (e.g. results/real_cohort/predict/validation.json "
+        "of config/real_cohort.yaml): its held-out real subjects come first in the prediction "
+        "section (issue 31)",
+    )  # fmt: skip
 
 
 def run(args: argparse.Namespace) -> None:
@@ -98,4 +108,5 @@ def run(args: argparse.Namespace) -> None:
         skipped_files=settings.skipped,
         logs_dir=settings.logs,
         partial=settings.partial,
+        real_validation=settings.real_validation,
     )

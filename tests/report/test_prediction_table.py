@@ -77,3 +77,62 @@ def test_the_section_says_how_the_template_fits_the_chair_and_builds_the_body(tm
         html[name] = section(ctx)
     assert "chair fit <b>seat_off</b>" in html["new"] and "body thesis_table_3_1" in html["new"]
     assert "chair fit <b>start</b>" in html["old"] and "seat_off</b>" not in html["old"]
+
+
+def test_real_held_out_subjects_come_first_with_both_timing_modes(tmp_path):
+    """--real-validation: the real cohort's medians and one row per held-out subject, before
+    the cohort's own validation; the glance compares each mode with the naive predictor
+    given the same information."""
+    import json
+    import math
+
+    import pandas as pd
+
+    from sts_pipeline.report.collect import Results
+    from sts_pipeline.report.prediction import glance_items, section
+
+    class _Context:
+        def __init__(self, root, real=None):
+            self.results = Results(root)
+            self.real_validation = real
+
+        def fig(self, name, caption, func):
+            return f"<figure>{name}</figure>"
+
+    def write(root, prefix, rms):
+        val = root / "predict" / "validation.json"
+        val.parent.mkdir(parents=True)
+        med = {m: {"n": 3, "n_rises": 27, "joint_rms_mean_rad": math.radians(v)}
+               for m, v in rms.items()}  # fmt: skip
+        val.write_text(json.dumps({"medians": med, "n_groups": 3, "n_rises": 27,
+                                   "group_by": "subject", "medians_over_rises": med}))  # fmt: skip
+        pd.DataFrame(
+            [
+                {
+                    "group": f"{prefix}{k}",
+                    "method": m,
+                    "joint_rms_mean_rad": math.radians(v + k),
+                    "seat_off_abs_err_s": 0.1,
+                }
+                for k in range(3)
+                for m, v in rms.items()
+            ]
+        ).to_csv(  # fmt: skip
+            val.with_suffix(".csv"), index=False
+        )
+        return val
+
+    rms = {"predicted": 18.7, "naive_predicted_timing": 20.0, "predicted_rise_time": 10.7,
+           "naive_rise_time": 9.2}  # fmt: skip
+    real = write(tmp_path / "real", "opencap_", rms)
+    write(tmp_path / "demo", "synth_", {"predicted": 12.5, "naive": 5.9})
+    html = section(_Context(tmp_path / "demo", real))
+    assert html.index("Real held-out subjects") < html.index("Leave-one-subject-out validation")
+    assert html.index("opencap_2") < html.index("synth_0")
+    assert "prediction, given the measured rise time" in html and "10.7" in html
+    assert "Real held-out subjects" not in section(_Context(tmp_path / "demo"))
+    lines = glance_items(_Context(tmp_path / "real"))
+    assert len(lines) == 2
+    assert "no timing input" in lines[0] and "beats the naive predictor" in lines[0]
+    assert "measured rise time" in lines[1] and "does not beat" in lines[1]
+    assert lines[1].startswith('<li class="warn">')

@@ -464,7 +464,13 @@ def report_inputs(wildcards=None):
             files.append(os.path.splitext(f)[0] + ".parquet")
         elif f.endswith("validation.csv"):
             files += [LAYOUT.validation_rises(), LAYOUT.validation_motions()]
-    return [path(f) for f in files]
+    out = [path(f) for f in files]
+    if PREDICT.get(
+        "real_validation"
+    ):  # another config's run (issue 31): not built here
+        real = PREDICT["real_validation"]
+        out += [real, os.path.splitext(real)[0] + ".csv"]
+    return out
 
 
 OPENSIM = config["opensim"]
@@ -638,6 +644,10 @@ def all_predictions(wildcards=None):
 REPORT_OPTIONS = (
     f"--results {shlex.quote(RESULTS)} --out {shlex.quote(path(LAYOUT.report_dir()))} "
     f"--logs {shlex.quote(LOGS)}"
+) + (
+    f" --real-validation {shlex.quote(PREDICT['real_validation'])}"
+    if PREDICT.get("real_validation")
+    else ""
 )
 
 
