@@ -247,6 +247,9 @@ RANGES["predict"] = {
     "knee_min_rad": Range(-1.6, 1.6, "knee-angle limit [rad]; nan: none", nan=True),
     "cop_limits_m": Range(-1, 1, "COP x in K0 [m]: within a metre of the toes"),
     "lowpass_hz": _LOWPASS,
+    "rise_duration_s": Range(0, 10, "a rise duration [s]", lo_open=True),
+    "five_sts_s": Range(0, 120, "a five-times-sit-to-stand time [s]", lo_open=True),
+    "chair_stands_30s": Range(1, 60, "full stands in 30 s"),
 }
 
 

@@ -145,16 +145,12 @@ def timing_input(args: argparse.Namespace):
     """The timing option given (``timing.TimingInput``), or None: the duration model."""
     from sts_pipeline.predict.timing import TimingInput
 
-    for kind, value, flag in (
-        ("rise_duration", args.rise_duration_s, "--rise-duration-s"),
-        ("five_times_sts", args.five_sts_s, "--five-sts-s"),
-        ("chair_stand_30s", args.chair_stands_30s, "--chair-stands-30s"),
-    ):
-        if value is not None:
-            if not (np.isfinite(value) and value > 0):
-                raise InputError(None, f"{flag} must be positive, got {value:g}")
+    given = (("rise_duration", args.rise_duration_s), ("five_times_sts", args.five_sts_s),
+             ("chair_stand_30s", args.chair_stands_30s))  # fmt: skip
+    for kind, value in given:
+        if value is not None:  # its range is checked by sts (stages/options.py RANGES)
             return TimingInput(kind=kind, value=float(value))
-    return None  # fmt: skip
+    return None
 
 
 def run(args: argparse.Namespace) -> None:

@@ -227,3 +227,27 @@ def test_peak_torques_against_the_top_down_and_the_bottom_up_route(tmp_path):
     assert "peak_hip_bottomup_rel_err" not in row  # the chair acts on the thigh
     row = compare(r, motion, tau_measured=MeasuredTorques(t=t, tau=tau))
     assert np.isnan(row["peak_knee_bottomup_rel_err"]) and row["peak_knee_rel_err"] == 0
+
+
+def test_predict_with_a_timing_input(cohort, tmp_path, capsys):
+    """--rise-duration-s sets the rise and the JSON says so; without it the JSON says the
+    duration model timed it; a 5xSTS time needs a timing model (the cohort's trials have one
+    rise each: none), and --condition must name a --rise."""
+    root, rises = cohort
+    runs = {}
+    for name, extra in (("model", ()), ("given", ("--rise-duration-s", "1.2"))):
+        assert main(predict_argv(root, tmp_path / f"{name}.parquet", *extra)) == 0
+        runs[name] = json.loads((tmp_path / f"{name}.json").read_text())["prediction"]
+    assert runs["model"]["timing"]["source"] == "duration_model"
+    assert "no timing input" in runs["model"]["timing"]["note"]
+    assert runs["given"]["timing"]["source"] == "rise_duration"
+    assert runs["given"]["rise_duration_s"] == pytest.approx(1.2)
+    assert runs["model"]["rise_duration_s"] != pytest.approx(1.2, abs=0.05)
+    capsys.readouterr()
+    out = tmp_path / "five.parquet"
+    assert main(predict_argv(root, out, "--five-sts-s", "10")) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "no timing model" in err[0] and not out.exists()
+    assert main(["-q", "template", "--results-dir", str(root), *rises, "--condition", "s9",
+                 "trial01", "fast", "--out", str(tmp_path / "t.json")]) == 2  # fmt: skip
+    assert "no --rise names" in capsys.readouterr().err
