@@ -10,9 +10,17 @@ rises are predicted from height, mass and chair height only with the analytic OS
 controller; the naive predictor (the others' mean time-normalised link angles on the
 measured phase durations) and the baseline are compared on the same split.
 
+Beside them, the two timing modes of issue 31 on the same split: the prediction and the
+naive predictor given the held-out rise's measured rise time (predicted_rise_time,
+naive_rise_time), and the prediction given the trial's 5xSTS time through the others'
+timing model (predicted_five_sts). --condition SUBJECT TRIAL CONDITION names a trial's
+condition (every row carries it).
+
 Writes --out (validation.csv: one row per held-out subject and method predicted | naive |
-naive_predicted_timing | baseline, each number the mean over the subject's rises, with
-n_rises), validation_rises.csv beside it (one row per held-out rise and method: joint-angle
+naive_predicted_timing | baseline | predicted_rise_time | naive_rise_time |
+predicted_five_sts, each number the mean over the subject's rises, with n_rises),
+validation_conditions.csv (per condition and method: the medians over the subjects of their
+mean over that condition's rises), validation_rises.csv beside it (one row per held-out rise and method: joint-angle
 RMS and max errors ankle, knee, hip [rad], their mean, the same after mapping the events
 (*_rms_phase_rad), head-path RMS [m], seat-off and standing time errors [s] and their
 absolute values, peak hip/knee/ankle torques per kg predicted and measured and their
