@@ -6,16 +6,16 @@ one JSON (--out, e.g. results/predict/template.json): head x, y relative to the 
 by the --scaling length), HAT angle phi4, foot angle phi1 and, for the naive predictor,
 shank and thigh angles phi2, phi3, each as a two-segment composite Bezier curve of degree
 --degree with control points at the events (rise start, seat-off, standing), the mean and
-between-subject SD of every control point; a model of the phase durations (--durations:
-the median over subjects by default, or a line in chair height / leg length); the timing
-model that maps a 5xSTS time or a 30-s chair-stand count to the rise duration (fitted on
-the trials' sit-stand-sit cycles: predict/timing.py); the seated posture; body proportions;
-the chair law per N of body weight; the rises used (subject, trial, rise index, condition:
+between-subject SD of every control point; a model of the phase durations (--durations: the
+median over subjects by default, or a line in chair height / leg length); the timing model
+that maps a 5xSTS time or a 30-s chair-stand count to the rise duration (fitted on the
+trials' sit-stand-sit cycles: predict/timing.py); the seated posture; body proportions; the
+chair law per N of body weight; the rises used (subject, trial, rise index, condition:
 --condition SUBJECT TRIAL CONDITION; --all-rises takes every complete rise of a trial,
---conditions only some) and a count per subject and condition; the provenance. --scaling auto picks none, height or leg length by leave-one-group-out
-head-path error (--group-by subject, or trial when a cohort has one subject) and records
-the errors (``scaling_selection``).
-"""
+--conditions only some) and a count per subject and condition; the provenance. --scaling
+auto picks none, height or leg length by leave-one-group-out head-path error (--group-by
+subject, or trial when a cohort has one subject) and records the errors
+(``scaling_selection``)."""
 
 from __future__ import annotations
 

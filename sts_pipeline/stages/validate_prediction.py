@@ -20,17 +20,17 @@ Writes --out (validation.csv: one row per held-out subject and method predicted 
 naive_predicted_timing | baseline | predicted_rise_time | naive_rise_time |
 predicted_five_sts, each number the mean over the subject's rises, with n_rises),
 validation_conditions.csv (per condition and method: the medians over the subjects of their
-mean over that condition's rises), validation_rises.csv beside it (one row per held-out rise and method: joint-angle
-RMS and max errors ankle, knee, hip [rad], their mean, the same after mapping the events
-(*_rms_phase_rad), head-path RMS [m], seat-off and standing time errors [s] and their
-absolute values, peak hip/knee/ankle torques per kg predicted and measured and their
-relative error (signed and absolute), status), validation.json (medians per method over
-the subjects and over the rises, the scaling, the provenance) and validation_motions.parquet
-(group, method, time from the rise start, predicted and measured link angles: the report's
-figures). With --template every rise is predicted from that template instead (external
-validation, e.g. the OpenCap recording from the demo cohort's template; one row per subject
-of the rises), --all-rises takes every complete rise of a trial.
-"""
+mean over that condition's rises), validation_rises.csv beside it (one row per held-out rise
+and method: joint-angle RMS and max errors ankle, knee, hip [rad], their mean, the same
+after mapping the events (*_rms_phase_rad), head-path RMS [m], seat-off and standing time
+errors [s] and their absolute values, peak hip/knee/ankle torques per kg predicted and
+measured and their relative error (signed and absolute), status), validation.json (medians
+per method over the subjects and over the rises, the scaling, the provenance) and
+validation_motions.parquet (group, method, time from the rise start, predicted and measured
+link angles: the report's figures). With --template every rise is predicted from that
+template instead (external validation, e.g. the OpenCap recording from the demo cohort's
+template; one row per subject of the rises), --all-rises takes every complete rise of a
+trial."""
 
 from __future__ import annotations
 
