@@ -133,3 +133,32 @@ def test_loso_over_the_real_subjects(cohort, tmp_path):
     assert set(cond["condition"]) == {"normal", "fast", "asymmetric"}
     summary = json.loads(out.with_suffix(".json").read_text())
     assert set(summary["timing_modes"]) == {"no timing input", "measured rise time"}
+
+
+@pytest.mark.slow
+def test_the_real_cohort_config_plans_template_and_validation(tmp_path):
+    """config/real_cohort.yaml validates and plans the template, the validation with every
+    rise and condition, and no simulation of the measured trials."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from shared_data import shared_data
+
+    require("opencap-sts1/STS1_markers.trc", "opencap-expert1/STS1.trc", "opencap-s4/STSAsym1.trc")
+    repo = Path(__file__).resolve().parents[2]
+    run = subprocess.run(
+        [sys.executable, "-m", "snakemake", "-n", "-p", "--cores", "1", "--snakefile",
+         str(repo / "Snakefile"), "--directory", str(tmp_path), "--configfile",
+         str(repo / "config/real_cohort.yaml"), "--config", f"raw_dir={shared_data()}"],
+        capture_output=True, text=True, cwd=repo,
+    )  # fmt: skip
+    assert run.returncode == 0, run.stderr[-2000:]
+    out = run.stdout
+    for rule in ("template", "validate_prediction", "predict", "report"):
+        assert f"\nrule {rule}:" in out, rule
+    assert "\nrule simulate:" not in out and "\nrule baseline:" not in out
+    validate = next(line for line in out.splitlines() if "sts validate-prediction" in line)
+    assert validate.count("--rise ") == 6 and "--all-rises" in validate
+    for cond in ("normal", "asymmetric", "fast", "weak_legs"):
+        assert f" {cond} " in validate, cond
