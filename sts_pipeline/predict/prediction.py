@@ -34,8 +34,13 @@ from sts_pipeline.predict.body import (
     seat_off_posture,
     seated_posture,
 )
-from sts_pipeline.predict.template import Template, curve, scale_length
-from sts_pipeline.predict.timing import DURATION_MODEL, TIMING_KINDS, TimingInput
+from sts_pipeline.predict.template import MIN_PHASE_S, Template, curve, scale_length
+from sts_pipeline.predict.timing import (
+    DURATION_MODEL,
+    TIMING_KINDS,
+    TimingInput,
+    TimingValueError,
+)
 from sts_pipeline.signal import KINEMATICS_LOWPASS_HZ, smooth_trial
 
 #: quiet sitting simulated before the rise start [s] ...
@@ -134,7 +139,9 @@ def rise_phases(
     Raises
     ------
     ValueError : a timing input the template cannot map (no timing model for a 5xSTS time or
-        a chair-stand count, a value that maps to no rise), a phase the model makes too short
+        a chair-stand count), a phase the duration model makes too short
+    TimingValueError (a ValueError) : a timing value that maps to no rise or to a phase
+        shorter than MIN_PHASE_S
     """
     d1, d2 = template.durations.predict(chair_height_m=chair_height_m, leg_length_m=leg_length_m)
     doc = {"source": DURATION_MODEL, "input": None, "duration_model": template.durations.method}
@@ -150,9 +157,15 @@ def rise_phases(
                              f"map a {TIMING_KINDS[kind]}")  # fmt: skip
         total = model.rise_duration(kind, value) if model is not None else float(value)
         if not (math.isfinite(total) and total > 0):
-            raise ValueError(f"rise duration must be positive and finite, got {total}")
+            raise TimingValueError(f"rise duration must be positive and finite, got {total}")
         frac = model.seat_off_fraction if model is not None else d1 / (d1 + d2)
         d1, d2 = frac * total, (1.0 - frac) * total
+        if min(d1, d2) < MIN_PHASE_S:
+            raise TimingValueError(
+                f"{TIMING_KINDS[kind]} {value:g} -> a rise of {total:.3f} s, phases "
+                f"{d1:.3f} + {d2:.3f} s (seat-off at {frac:.2f}); a phase must last at least "
+                f"{MIN_PHASE_S:g} s"
+            )
         note = f"{TIMING_KINDS[kind]} {value:g} -> rise duration {total:.3f} s"
         doc = {"source": kind, "input": float(value), "seat_off_fraction": float(frac),
                "note": note}  # fmt: skip

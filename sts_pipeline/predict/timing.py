@@ -44,6 +44,11 @@ CST_WINDOW_S = 30.0
 FIVE_STS_RISES = 5
 
 
+class TimingValueError(ValueError):
+    """A timing input's value that the timing model maps to no rise (the input's fault, not
+    the template's)."""
+
+
 @dataclass(frozen=True, kw_only=True)
 class TimingModel:
     """Rise duration d = intercept + slope x cycle period p [s], fitted over trials.
@@ -76,13 +81,16 @@ class TimingModel:
 
         Raises
         ------
-        ValueError : unknown kind, a value that is not positive and finite, or one the model
-            maps to no positive cycle (a 5xSTS time below five rises' worth, a count of < 1)
+        ValueError : unknown kind
+        TimingValueError (a ValueError) : a value that is not positive and finite, or one the
+            model maps to no positive cycle (a 5xSTS time below five rises' worth, a count
+            of < 1)
         """
         if kind not in TIMING_KINDS:
             raise ValueError(f"timing input must be one of {tuple(TIMING_KINDS)}, got {kind!r}")
         if not (math.isfinite(value) and value > 0):
-            raise ValueError(f"{TIMING_KINDS[kind]} must be positive and finite, got {value}")
+            raise TimingValueError(f"{TIMING_KINDS[kind]} must be positive and finite, "
+                                   f"got {value}")  # fmt: skip
         if kind == "rise_duration":
             return float(value)
         a, b = self.intercept_s, self.slope
@@ -90,11 +98,12 @@ class TimingModel:
             p = (value - a) / (FIVE_STS_RISES - 1 + b)
         else:  # (N - 0.5) p + a + b p = 30 s
             if value < 1:
-                raise ValueError(f"a 30-second chair-stand count must be >= 1, got {value:g}")
+                raise TimingValueError(f"a 30-second chair-stand count must be >= 1, "
+                                       f"got {value:g}")  # fmt: skip
             p = (CST_WINDOW_S - a) / (value - 0.5 + b)
         d = self.rise_duration_of_period(p)
         if not (p > 0 and d > 0):
-            raise ValueError(
+            raise TimingValueError(
                 f"{TIMING_KINDS[kind]} {value:g} maps to a cycle of {p:.3f} s and a rise of "
                 f"{d:.3f} s (timing model d = {a:.3f} + {b:.3f} p): no rise"
             )

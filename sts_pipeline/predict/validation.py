@@ -319,8 +319,11 @@ def _evaluate(
         except SimulationError as exc:
             return None, f"failed: {exc.message}"
 
-    def naive(subject) -> tuple[MethodMotion, str]:
-        ref = predicted_reference(tpl, subject)
+    def naive(subject) -> tuple[MethodMotion | None, str]:
+        try:
+            ref = predicted_reference(tpl, subject)  # its clock, as the prediction's
+        except ValueError as exc:
+            return None, f"no prediction: {exc}"
         shift = r.start_s - ref.events_s[0]
         return naive_motion(r, tpl, tuple(e + shift for e in ref.events_s)), "ok"
 

@@ -174,6 +174,7 @@ def run(args: argparse.Namespace) -> None:
         strength_reasons,
     )
     from sts_pipeline.predict.template import Template
+    from sts_pipeline.predict.timing import TimingValueError
     from sts_pipeline.verdict import ground_metrics, judge
 
     if args.cop_limits_m is not None and not args.cop_limits_m[0] < args.cop_limits_m[1]:
@@ -220,6 +221,10 @@ def run(args: argparse.Namespace) -> None:
         flag = "--chair-height-m" if args.scenario_chair_height_m is None else (
             "--scenario-chair-height-m")  # fmt: skip
         raise InputError(None, f"{flag} {exc.chair_height_m:g} m: {exc}") from None
+    except TimingValueError as exc:  # the timing option's value, not the template
+        flag = {"rise_duration": "--rise-duration-s", "five_times_sts": "--five-sts-s",
+                "chair_stand_30s": "--chair-stands-30s"}[subject.timing.kind]  # fmt: skip
+        raise InputError(None, f"{flag} {subject.timing.value:g}: {exc}") from None
     except ValueError as exc:
         raise InputError(args.template, str(exc)) from None
     strength_given = args.strength_nm is not None or tuple(args.strength_scale) != (1, 1, 1)

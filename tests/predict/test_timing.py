@@ -16,6 +16,7 @@ from sts_pipeline.predict.template import build_template
 from sts_pipeline.predict.timing import (
     DURATION_MODEL,
     TimingInput,
+    TimingValueError,
     fit_timing,
     five_times_sts_of,
 )
@@ -71,6 +72,8 @@ def test_a_known_five_sts_time_maps_to_the_fitted_rise_duration(base):
     # a faster test, a shorter rise
     assert m.rise_duration("five_times_sts", 8.0) < m.rise_duration("five_times_sts", 12.0)
     assert m.rise_duration("chair_stand_30s", 15) < m.rise_duration("chair_stand_30s", 10)
+    with pytest.raises(TimingValueError, match="no rise"):  # below the line's intercept
+        m.rise_duration("five_times_sts", 0.3)
 
 
 def test_the_timing_model_falls_back_and_refuses(base):
@@ -80,8 +83,9 @@ def test_the_timing_model_falls_back_and_refuses(base):
     ratios = [r.rise_duration_s / r.cycle_period_s for r in two]
     assert m.slope == pytest.approx(np.mean(ratios))
     assert fit_timing(base) is None  # one rise per trial: no cycle period
-    with pytest.raises(ValueError, match="five-times"):
+    with pytest.raises(TimingValueError, match="five-times"):
         m.rise_duration("five_times_sts", -1.0)
+
     with pytest.raises(ValueError, match="count must be >= 1"):
         m.rise_duration("chair_stand_30s", 0.5)
     with pytest.raises(ValueError, match="must be one of"):
@@ -106,3 +110,7 @@ def test_a_prediction_given_a_timing_input_says_so(base):
         assert st - start == pytest.approx(want, abs=1e-9), kind
         assert (so - start) / (st - start) == pytest.approx(0.4, abs=0.01), kind
         assert ref.timing["source"] == kind and ref.timing["input"] == value
+    with pytest.raises(TimingValueError, match="at least 0.2 s"):  # 0.3 s: phase 1 0.12 s
+        predicted_reference(
+            tpl, replace(person, timing=TimingInput(kind="rise_duration", value=0.3))
+        )
