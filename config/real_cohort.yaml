@@ -71,6 +71,9 @@ kinematics:
 
 predict:
   enabled: true
+  # the template has no chair law (no chair plate): its predictions simulate no chair force.
+  # After a run of config/cohort.yaml, borrow that cohort's law for the predicted people:
+  # chair_law_from: results/cohort/predict/template.json
   trials: all
   all_rises: true
   group_by: subject

@@ -80,6 +80,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     t.add_argument("--five-sts-s", type=float, default=None,
                    help="a five-times-sit-to-stand time, seated to the fifth standing [s]; "
                    "mapped to the rise duration by the template's timing model")  # fmt: skip
+    s.add_argument("--chair-law-from", type=Path, default=None, metavar="TEMPLATE",
+                   help="take the chair law (per N of body weight) from this other template, "
+                   "e.g. a cohort with chair plates, where --template has none (rises without "
+                   "a chair plate, config/real_cohort.yaml); the JSON records it")  # fmt: skip
     t.add_argument("--chair-stands-30s", type=float, default=None,
                    help="a 30-second chair-stand count (full stands by 30 s); mapped to the "
                    "rise duration by the template's timing model")  # fmt: skip
@@ -141,6 +145,28 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def _chair_law(template, other: Path | None):
+    """The template with the chair law of ``other`` (``--chair-law-from``) where given, and
+    what the JSON says about its chair law."""
+    from dataclasses import replace
+
+    from sts_pipeline.io.files import read_json_as
+    from sts_pipeline.predict.template import Template
+
+    if other is None:
+        if template.contact is None:
+            return template, {"source": "none", "note": "the template has no chair law (its "
+                              "rises had no chair plate): no chair force is simulated, the "
+                              "feet carry the seated body (--chair-law-from)"}  # fmt: skip
+        return template, {"source": "template", "from_subject": template.contact.get(
+            "from_subject")}  # fmt: skip
+    law = read_json_as(other, Template.from_json_dict, "rise template").contact
+    if law is None:
+        raise InputError(other, "--chair-law-from: this template has no chair law either")
+    return replace(template, contact=law), {"source": str(other),
+                                            "from_subject": law.get("from_subject")}  # fmt: skip
+
+
 def timing_input(args: argparse.Namespace):
     """The timing option given (``timing.TimingInput``), or None: the duration model."""
     from sts_pipeline.predict.timing import TimingInput
@@ -181,6 +207,7 @@ def run(args: argparse.Namespace) -> None:
         raise InputError(None, "--cop-limits-m: LO must be below HI")
     limits = verdict_limits(args)
     template = read_json_as(args.template, Template.from_json_dict, "rise template")
+    template, chair_law = _chair_law(template, args.chair_law_from)
     subject = Subject(
         height_m=args.height_m, mass_kg=args.mass_kg, chair_height_m=args.chair_height_m,
         lengths_m=None if args.lengths_m is None else tuple(args.lengths_m),
@@ -298,7 +325,8 @@ def run(args: argparse.Namespace) -> None:
             "notes": notes,
         },
     }  # fmt: skip
-    summary["provenance"] = provenance([args.template])
+    summary["prediction"]["chair_law"] = chair_law
+    summary["provenance"] = provenance([args.template, *filter(None, [args.chair_law_from])])
     table = result_table(result) if result is not None else empty_table()
     out = Path(args.out)
     with AtomicGroup() as group:

@@ -251,3 +251,31 @@ def test_predict_with_a_timing_input(cohort, tmp_path, capsys):
     assert main(["-q", "template", "--results-dir", str(root), *rises, "--condition", "s9",
                  "trial01", "fast", "--out", str(tmp_path / "t.json")]) == 2  # fmt: skip
     assert "no --rise names" in capsys.readouterr().err
+
+
+def test_a_template_without_a_chair_law_borrows_one(cohort, tmp_path, capsys):
+    """A template of rises without a chair plate has no chair law: its prediction says so
+    and simulates no chair force; --chair-law-from takes another template's law."""
+    root, _ = cohort
+    doc = json.loads((root / "predict/template.json").read_text())
+    bare = tmp_path / "bare.json"
+    bare.write_text(json.dumps({**doc, "contact": None}))
+    runs = {}
+    for name, extra in (
+        ("none", ()),
+        ("borrowed", ("--chair-law-from", str(root / "predict/template.json"))),
+    ):
+        argv = predict_argv(root, tmp_path / f"{name}.parquet", *extra)
+        argv[argv.index("--template") + 1] = str(bare)
+        assert main(argv) == 0
+        runs[name] = (json.loads((tmp_path / f"{name}.json").read_text())["prediction"],
+                      pd.read_parquet(tmp_path / f"{name}.parquet"))  # fmt: skip
+    law, table = runs["none"]
+    assert law["chair_law"]["source"] == "none" and "no chair force" in law["chair_law"]["note"]
+    assert table["chair_Fby_N"].abs().max() == 0.0
+    law, table = runs["borrowed"]
+    assert law["chair_law"]["source"].endswith("template.json")
+    assert table["chair_Fby_N"].iloc[0] > 100  # the seat carries the seated body
+    argv = predict_argv(root, tmp_path / "x.parquet", "--chair-law-from", str(bare))
+    assert main(argv) == 2
+    assert "has no chair law either" in capsys.readouterr().err

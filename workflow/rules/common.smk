@@ -623,6 +623,8 @@ def predict_options(wildcards):
         opts.append("--lengths-m " + " ".join(str(v) for v in p["lengths_m"]))
     if p.get("strength_nm"):
         opts.append("--strength-nm " + " ".join(str(v) for v in p["strength_nm"]))
+    if PREDICT.get("chair_law_from"):
+        opts.append(f"--chair-law-from {shlex.quote(PREDICT['chair_law_from'])}")
     return " ".join(opts)
 
 

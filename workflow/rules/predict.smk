@@ -35,6 +35,7 @@ PREDICTION_TABLE = LAYOUT.prediction("{person}", "{scenario}")
 rule predict:
     input:
         template=path(LAYOUT.template()),
+        chair_law=PREDICT.get("chair_law_from", []),
     output:
         table=path(PREDICTION_TABLE),
         summary=path(summary_path(PREDICTION_TABLE)),
