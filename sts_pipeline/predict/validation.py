@@ -57,7 +57,7 @@ from sts_pipeline.predict.template import (
     build_template,
     curve,
 )
-from sts_pipeline.predict.timing import TimingInput, five_times_sts_of
+from sts_pipeline.predict.timing import TimingInput, TimingValueError, five_times_sts_of
 
 JOINTS = ("ankle", "knee", "hip")
 TORQUE_JOINTS = ("hip", "knee", "ankle")
@@ -310,9 +310,9 @@ def _evaluate(
     def run(subject) -> tuple[MethodMotion | None, str]:
         if subject is None:
             return None, "no timing input"
-        try:
+        try:  # a timing input this rise cannot have; other errors stop the validation
             ref = predicted_reference(tpl, subject)
-        except ValueError as exc:
+        except TimingValueError as exc:
             return None, f"no prediction: {exc}"
         try:
             return predicted_motion(r, ref, simulate(ref)), "ok"
@@ -322,7 +322,7 @@ def _evaluate(
     def naive(subject) -> tuple[MethodMotion | None, str]:
         try:
             ref = predicted_reference(tpl, subject)  # its clock, as the prediction's
-        except ValueError as exc:
+        except TimingValueError as exc:
             return None, f"no prediction: {exc}"
         shift = r.start_s - ref.events_s[0]
         return naive_motion(r, tpl, tuple(e + shift for e in ref.events_s)), "ok"
