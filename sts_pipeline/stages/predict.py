@@ -8,7 +8,9 @@ strengths (--strength-scale hip knee ankle) and add mass on the trunk (--added-m
 
 The body is Winter's four-link model (lengths from the template's length/height ratios
 unless given), the seated posture fits the chair by inverse kinematics, the phase durations
-come from the template's duration model, the task reference from the template's mean
+come from the timing the person gave (--rise-duration-s, --five-sts-s or --chair-stands-30s,
+mapped by the template's timing model) or, without one, the template's duration model (the
+JSON's ``prediction.timing`` says which), the task reference from the template's mean
 curves (head position times the subject's scale length) blended from the seated posture
 into the template's path with the foot flat, and the OSC controller (--approach triple by
 default: head x, y, phi4 with the foot held flat; --controller analytic, numba fast path)
@@ -70,6 +72,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="joint strengths per side [N m] (default Schultz et al.: 126 160 44)",
     )
     add_lowpass_argument(s, what="the predicted link angles are smoothed (as simulate does)")
+    t = parser.add_argument_group(
+        "timing the person gave (at most one; docs/predict.md, 'Timing the person can give')"
+    ).add_mutually_exclusive_group()
+    t.add_argument("--rise-duration-s", type=float, default=None,
+                   help="the measured rise duration, rise start -> standing [s]")  # fmt: skip
+    t.add_argument("--five-sts-s", type=float, default=None,
+                   help="a five-times-sit-to-stand time, seated to the fifth standing [s]; "
+                   "mapped to the rise duration by the template's timing model")  # fmt: skip
+    s.add_argument("--chair-law-from", type=Path, default=None, metavar="TEMPLATE",
+                   help="take the chair law (per N of body weight) from this other template, "
+                   "e.g. a cohort with chair plates, where --template has none (rises without "
+                   "a chair plate, config/real_cohort.yaml); the JSON records it")  # fmt: skip
+    t.add_argument("--chair-stands-30s", type=float, default=None,
+                   help="a 30-second chair-stand count (full stands by 30 s); mapped to the "
+                   "rise duration by the template's timing model")  # fmt: skip
     c = parser.add_argument_group("scenario")
     c.add_argument("--scenario", default="base",
                    help="the scenario's name (informational; default %(default)s)")  # fmt: skip
@@ -128,6 +145,40 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def _chair_law(template, other: Path | None):
+    """The template with the chair law of ``other`` (``--chair-law-from``) where given, and
+    what the JSON says about its chair law."""
+    from dataclasses import replace
+
+    from sts_pipeline.io.files import read_json_as
+    from sts_pipeline.predict.template import Template
+
+    if other is None:
+        if template.contact is None:
+            return template, {"source": "none", "note": "the template has no chair law (its "
+                              "rises had no chair plate): no chair force is simulated, the "
+                              "feet carry the seated body (--chair-law-from)"}  # fmt: skip
+        return template, {"source": "template", "from_subject": template.contact.get(
+            "from_subject")}  # fmt: skip
+    law = read_json_as(other, Template.from_json_dict, "rise template").contact
+    if law is None:
+        raise InputError(other, "--chair-law-from: this template has no chair law either")
+    return replace(template, contact=law), {"source": str(other),
+                                            "from_subject": law.get("from_subject")}  # fmt: skip
+
+
+def timing_input(args: argparse.Namespace):
+    """The timing option given (``timing.TimingInput``), or None: the duration model."""
+    from sts_pipeline.predict.timing import TimingInput
+
+    given = (("rise_duration", args.rise_duration_s), ("five_times_sts", args.five_sts_s),
+             ("chair_stand_30s", args.chair_stands_30s))  # fmt: skip
+    for kind, value in given:
+        if value is not None:  # its range is checked by sts (stages/options.py RANGES)
+            return TimingInput(kind=kind, value=float(value))
+    return None
+
+
 def run(args: argparse.Namespace) -> None:
     from sts_pipeline.control.simulate import (
         empty_table,
@@ -149,16 +200,19 @@ def run(args: argparse.Namespace) -> None:
         strength_reasons,
     )
     from sts_pipeline.predict.template import Template
+    from sts_pipeline.predict.timing import TimingValueError
     from sts_pipeline.verdict import ground_metrics, judge
 
     if args.cop_limits_m is not None and not args.cop_limits_m[0] < args.cop_limits_m[1]:
         raise InputError(None, "--cop-limits-m: LO must be below HI")
     limits = verdict_limits(args)
     template = read_json_as(args.template, Template.from_json_dict, "rise template")
+    template, chair_law = _chair_law(template, args.chair_law_from)
     subject = Subject(
         height_m=args.height_m, mass_kg=args.mass_kg, chair_height_m=args.chair_height_m,
         lengths_m=None if args.lengths_m is None else tuple(args.lengths_m),
         strength_Nm_per_side=None if args.strength_nm is None else tuple(args.strength_nm),
+        timing=timing_input(args),
     )  # fmt: skip
     scenario = Scenario(
         name=args.scenario, chair_height_m=args.scenario_chair_height_m,
@@ -194,14 +248,18 @@ def run(args: argparse.Namespace) -> None:
         flag = "--chair-height-m" if args.scenario_chair_height_m is None else (
             "--scenario-chair-height-m")  # fmt: skip
         raise InputError(None, f"{flag} {exc.chair_height_m:g} m: {exc}") from None
+    except TimingValueError as exc:  # the timing option's value, not the template
+        flag = {"rise_duration": "--rise-duration-s", "five_times_sts": "--five-sts-s",
+                "chair_stand_30s": "--chair-stands-30s"}[subject.timing.kind]  # fmt: skip
+        raise InputError(None, f"{flag} {subject.timing.value:g}: {exc}") from None
     except ValueError as exc:
         raise InputError(args.template, str(exc)) from None
     strength_given = args.strength_nm is not None or tuple(args.strength_scale) != (1, 1, 1)
     method = simulate_method(args.approach, args.posture, f"predict_{args.controller}",
                              controller=args.controller)  # fmt: skip
-    log.info("predict %s, scenario %s: chair %.3f m, rise %.2f s, %s controller",
+    log.info("predict %s, scenario %s: chair %.3f m, rise %.2f s (%s), %s controller",
              args.subject, args.scenario, ref.chair_height_m,
-             ref.events_s[2] - ref.events_s[0], args.controller)  # fmt: skip
+             ref.events_s[2] - ref.events_s[0], ref.timing["note"], args.controller)  # fmt: skip
     failure = None
     try:
         result = simulate_prediction(ref, settings)
@@ -256,7 +314,7 @@ def run(args: argparse.Namespace) -> None:
             "scenario": scenario.to_json_dict(), "chair_height_m": ref.chair_height_m,
             "events_s": {"start_s": ref.events_s[0], "seat_off_s": ref.events_s[1],
                          "standing_s": ref.events_s[2]},
-            "rise_duration_s": ref.events_s[2] - ref.events_s[0],
+            "rise_duration_s": ref.events_s[2] - ref.events_s[0], "timing": ref.timing,
             "strengths_Nm_per_side": dict(zip(("hip", "knee", "ankle"), ref.strengths,
                                               strict=True)),
             "q_seated_rad": ref.q_seated.tolist(), "reach_shortfall_max_m": ref.shortfall_max_m,
@@ -267,7 +325,8 @@ def run(args: argparse.Namespace) -> None:
             "notes": notes,
         },
     }  # fmt: skip
-    summary["provenance"] = provenance([args.template])
+    summary["prediction"]["chair_law"] = chair_law
+    summary["provenance"] = provenance([args.template, *filter(None, [args.chair_law_from])])
     table = result_table(result) if result is not None else empty_table()
     out = Path(args.out)
     with AtomicGroup() as group:

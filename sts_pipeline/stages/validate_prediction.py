@@ -10,19 +10,27 @@ rises are predicted from height, mass and chair height only with the analytic OS
 controller; the naive predictor (the others' mean time-normalised link angles on the
 measured phase durations) and the baseline are compared on the same split.
 
+Beside them, the two timing modes of issue 31 on the same split: the prediction and the
+naive predictor given the held-out rise's measured rise time (predicted_rise_time,
+naive_rise_time), and the prediction given the trial's 5xSTS time through the others'
+timing model (predicted_five_sts). --condition SUBJECT TRIAL CONDITION names a trial's
+condition (every row carries it).
+
 Writes --out (validation.csv: one row per held-out subject and method predicted | naive |
-naive_predicted_timing | baseline, each number the mean over the subject's rises, with
-n_rises), validation_rises.csv beside it (one row per held-out rise and method: joint-angle
-RMS and max errors ankle, knee, hip [rad], their mean, the same after mapping the events
-(*_rms_phase_rad), head-path RMS [m], seat-off and standing time errors [s] and their
-absolute values, peak hip/knee/ankle torques per kg predicted and measured and their
-relative error (signed and absolute), status), validation.json (medians per method over
-the subjects and over the rises, the scaling, the provenance) and validation_motions.parquet
-(group, method, time from the rise start, predicted and measured link angles: the report's
-figures). With --template every rise is predicted from that template instead (external
-validation, e.g. the OpenCap recording from the demo cohort's template; one row per subject
-of the rises), --all-rises takes every complete rise of a trial.
-"""
+naive_predicted_timing | baseline | predicted_rise_time | naive_rise_time |
+predicted_five_sts, each number the mean over the subject's rises, with n_rises),
+validation_conditions.csv (per condition and method: the medians over the subjects of their
+mean over that condition's rises), validation_rises.csv beside it (one row per held-out rise
+and method: joint-angle RMS and max errors ankle, knee, hip [rad], their mean, the same
+after mapping the events (*_rms_phase_rad), head-path RMS [m], seat-off and standing time
+errors [s] and their absolute values, peak hip/knee/ankle torques per kg predicted and
+measured and their relative error (signed and absolute), status), validation.json (medians
+per method over the subjects and over the rises, the scaling, the provenance) and
+validation_motions.parquet (group, method, time from the rise start, predicted and measured
+link angles: the report's figures). With --template every rise is predicted from that
+template instead (external validation, e.g. the OpenCap recording from the demo cohort's
+template; one row per subject of the rises), --all-rises takes every complete rise of a
+trial."""
 
 from __future__ import annotations
 
@@ -57,11 +65,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "public recording from the demo cohort's template) instead of leaving one "
         "out; the inverse dynamics are then optional (kinematics only without)",
     )
-    v.add_argument(
-        "--all-rises",
-        action="store_true",
-        help="every complete rise of each trial's events, not only the selected one",
-    )
     parser.add_argument("--out", required=True, type=Path,
                         help="validation.csv (per subject; validation_rises.csv, "
                         "validation.json and validation_motions.parquet beside it)")  # fmt: skip
@@ -93,14 +96,22 @@ def rises_path(out: Path) -> Path:
     return out.with_name(f"{out.stem}_rises{out.suffix}")
 
 
+def conditions_path(out: Path) -> Path:
+    """The per-condition table beside --out (validation.csv -> validation_conditions.csv)."""
+    return out.with_name(f"{out.stem}_conditions{out.suffix}")
+
+
 def run(args: argparse.Namespace) -> None:
     from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_parquet
     from sts_pipeline.io.layout import ResultsLayout
     from sts_pipeline.predict.prediction import prediction_settings, simulate_prediction
     from sts_pipeline.predict.validation import (
+        METHODS,
+        TIMING_MODES,
         MethodMotion,
         leave_one_out,
         medians,
+        per_condition,
         per_subject,
     )
 
@@ -187,6 +198,14 @@ def run(args: argparse.Namespace) -> None:
         "n_rises": len({(r["group"], r["trial"], r["rise"]) for r in rows}),
         "medians": medians(subjects),
         "medians_over_rises": medians(rows),
+        "timing_modes": {mode: {"prediction": p, "naive": n} for mode, (p, n) in
+                         TIMING_MODES.items()},
+        "timing_modes_note": "no timing input: both from height, mass and chair height (the "
+        "duration model); measured rise time: both given the held-out rise's start -> "
+        "standing, split at the template's seat-off fraction; predicted_five_sts: the "
+        "trial's 5xSTS time (4 cycle periods + the mean rise) through the others' timing "
+        "model; naive: the measured seat-off and standing (more than either mode)",
+        "conditions": sorted({r["condition"] for r in rows}),
         "aggregation": "validation.csv: per held-out subject (group) and method, the mean over "
         "its rises of every per-rise number of validation_rises.csv (RMS: the mean of the "
         "rises' RMS errors; *_abs_*: the mean absolute error, the signed column the bias); "
@@ -199,11 +218,14 @@ def run(args: argparse.Namespace) -> None:
     with AtomicGroup() as group:
         table.to_csv(group.path(out), index=False, float_format="%.6g")
         pd.DataFrame(rows).to_csv(group.path(rises_path(out)), index=False, float_format="%.6g")
+        pd.DataFrame(per_condition(rows, by="group" if args.template is None else "subject")
+                     ).to_csv(group.path(conditions_path(out)), index=False,
+                              float_format="%.6g")  # fmt: skip
         group.path(out.with_suffix(".json")).write_text(dumps_json(summary))
         motions_path = out.with_name(ResultsLayout(".").validation_motions().name)
         motions_df.to_parquet(group.path(motions_path), index=False)
     med = summary["medians"]
-    for method in ("predicted", "naive", "naive_predicted_timing", "baseline"):
+    for method in METHODS:
         m = med[method]
         if m.get("n"):
             log.info("%s: median over %d subjects of the joint-angle RMS %.2f deg (%d rises)",

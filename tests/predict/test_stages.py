@@ -11,6 +11,7 @@ from predict_factory import COHORT, read_rise, write_cohort, write_person
 
 from sts_pipeline.cli import main
 from sts_pipeline.control.simulate import empty_table
+from sts_pipeline.predict.validation import METHODS
 
 
 @pytest.fixture(scope="module")
@@ -121,11 +122,14 @@ def test_loso_writes_one_row_per_subject_and_method(cohort, tmp_path):
     assert main(["-q", "validate-prediction", "--results-dir", str(root), *rises,
                  "--out", str(out)]) == 0  # fmt: skip
     v = pd.read_csv(out)
-    methods = ["predicted", "naive", "naive_predicted_timing", "baseline"]
-    assert sorted(v["method"].unique()) == sorted(methods)
-    assert len(v) == 3 * 4 and set(v["subject"]) == {"s1", "s2", "s3"}
+    assert sorted(v["method"].unique()) == sorted(METHODS)
+    assert len(v) == 3 * len(METHODS) and set(v["subject"]) == {"s1", "s2", "s3"}
     ok = v[v["status"] == "ok"]
-    assert set(ok["method"]) == {"predicted", "naive", "naive_predicted_timing"}  # no baseline
+    # no baseline run; no 5xSTS time (one rise per trial: no cycle period, no timing model)
+    assert set(ok["method"]) == set(METHODS) - {"baseline", "predicted_five_sts"}
+    # given the measured rise time, both predictors end the rise when the person did
+    for m in ("predicted_rise_time", "naive_rise_time"):
+        assert ok[ok["method"] == m]["standing_err_s"].abs().max() < 1e-6, m
     for col in ("knee_rms_rad", "hip_max_rad", "head_path_rms_m", "seat_off_err_s",
                 "peak_knee_rel_err", "joint_rms_mean_phase_rad"):  # fmt: skip
         assert np.isfinite(ok[ok["method"] == "predicted"][col]).all(), col
@@ -163,10 +167,9 @@ def test_loso_aggregates_a_subjects_rises(tmp_path):
                  "--out", str(out)]) == 0  # fmt: skip
     per_rise = pd.read_csv(out.with_name("validation_rises.csv"))
     v = pd.read_csv(out)
-    assert len(per_rise) == 4 * 4 and len(v) == 3 * 4
+    assert len(per_rise) == 4 * len(METHODS) and len(v) == 3 * len(METHODS)
     assert set(zip(v["group"], v["method"], strict=True)) == {
-        (s, m) for s in ("s1", "s2", "s3")
-        for m in ("predicted", "naive", "naive_predicted_timing", "baseline")}  # fmt: skip
+        (s, m) for s in ("s1", "s2", "s3") for m in METHODS}  # fmt: skip
     pred = v[v["method"] == "predicted"].set_index("group")
     assert pred.loc["s1", "n_rises"] == 2 and pred.loc["s2", "n_rises"] == 1
     s1 = per_rise[(per_rise["subject"] == "s1") & (per_rise["method"] == "predicted")]
@@ -224,3 +227,55 @@ def test_peak_torques_against_the_top_down_and_the_bottom_up_route(tmp_path):
     assert "peak_hip_bottomup_rel_err" not in row  # the chair acts on the thigh
     row = compare(r, motion, tau_measured=MeasuredTorques(t=t, tau=tau))
     assert np.isnan(row["peak_knee_bottomup_rel_err"]) and row["peak_knee_rel_err"] == 0
+
+
+def test_predict_with_a_timing_input(cohort, tmp_path, capsys):
+    """--rise-duration-s sets the rise and the JSON says so; without it the JSON says the
+    duration model timed it; a 5xSTS time needs a timing model (the cohort's trials have one
+    rise each: none), and --condition must name a --rise."""
+    root, rises = cohort
+    runs = {}
+    for name, extra in (("model", ()), ("given", ("--rise-duration-s", "1.2"))):
+        assert main(predict_argv(root, tmp_path / f"{name}.parquet", *extra)) == 0
+        runs[name] = json.loads((tmp_path / f"{name}.json").read_text())["prediction"]
+    assert runs["model"]["timing"]["source"] == "duration_model"
+    assert "no timing input" in runs["model"]["timing"]["note"]
+    assert runs["given"]["timing"]["source"] == "rise_duration"
+    assert runs["given"]["rise_duration_s"] == pytest.approx(1.2)
+    assert runs["model"]["rise_duration_s"] != pytest.approx(1.2, abs=0.05)
+    capsys.readouterr()
+    out = tmp_path / "five.parquet"
+    assert main(predict_argv(root, out, "--five-sts-s", "10")) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "no timing model" in err[0] and not out.exists()
+    assert main(["-q", "template", "--results-dir", str(root), *rises, "--condition", "s9",
+                 "trial01", "fast", "--out", str(tmp_path / "t.json")]) == 2  # fmt: skip
+    assert "no --rise names" in capsys.readouterr().err
+
+
+def test_a_template_without_a_chair_law_borrows_one(cohort, tmp_path, capsys):
+    """A template of rises without a chair plate has no chair law: its prediction says so
+    and simulates no chair force; --chair-law-from takes another template's law."""
+    root, _ = cohort
+    doc = json.loads((root / "predict/template.json").read_text())
+    bare = tmp_path / "bare.json"
+    bare.write_text(json.dumps({**doc, "contact": None}))
+    runs = {}
+    for name, extra in (
+        ("none", ()),
+        ("borrowed", ("--chair-law-from", str(root / "predict/template.json"))),
+    ):
+        argv = predict_argv(root, tmp_path / f"{name}.parquet", *extra)
+        argv[argv.index("--template") + 1] = str(bare)
+        assert main(argv) == 0
+        runs[name] = (json.loads((tmp_path / f"{name}.json").read_text())["prediction"],
+                      pd.read_parquet(tmp_path / f"{name}.parquet"))  # fmt: skip
+    law, table = runs["none"]
+    assert law["chair_law"]["source"] == "none" and "no chair force" in law["chair_law"]["note"]
+    assert table["chair_Fby_N"].abs().max() == 0.0
+    law, table = runs["borrowed"]
+    assert law["chair_law"]["source"].endswith("template.json")
+    assert table["chair_Fby_N"].iloc[0] > 100  # the seat carries the seated body
+    argv = predict_argv(root, tmp_path / "x.parquet", "--chair-law-from", str(bare))
+    assert main(argv) == 2
+    assert "has no chair law either" in capsys.readouterr().err

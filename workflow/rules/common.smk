@@ -479,7 +479,13 @@ def report_inputs(wildcards=None):
             files.append(os.path.splitext(f)[0] + ".parquet")
         elif f.endswith("validation.csv"):
             files += [LAYOUT.validation_rises(), LAYOUT.validation_motions()]
-    return [path(f) for f in files]
+    out = [path(f) for f in files]
+    if PREDICT.get(
+        "real_validation"
+    ):  # another config's run (issue 31): not built here
+        real = PREDICT["real_validation"]
+        out += [real, os.path.splitext(real)[0] + ".csv"]
+    return out
 
 
 OPENSIM = config["opensim"]
@@ -558,11 +564,26 @@ def predict_rises():
     ]
 
 
+def trial_condition(subject, trial):
+    """The trial's `condition` in the config (None: not given, the stages say normal)."""
+    entry = config["subjects"][subject]["trials"][trial]
+    return None if isinstance(entry, str) else entry.get("condition")
+
+
 def rise_options(wildcards=None):
-    """--rise SUBJECT TRIAL for every template rise."""
-    return " ".join(
-        f"--rise {shlex.quote(s)} {shlex.quote(t)}" for s, t in predict_rises()
-    )
+    """--rise SUBJECT TRIAL for every template rise, --condition SUBJECT TRIAL CONDITION
+    where the config names one, --all-rises when predict.all_rises."""
+    opts = []
+    for s, t in predict_rises():
+        opts.append(f"--rise {shlex.quote(s)} {shlex.quote(t)}")
+        cond = trial_condition(s, t)
+        if cond:
+            opts.append(
+                f"--condition {shlex.quote(s)} {shlex.quote(t)} {shlex.quote(cond)}"
+            )
+    if PREDICT.get("all_rises", False):
+        opts.append("--all-rises")
+    return " ".join(opts)
 
 
 def rise_files(wildcards=None):
@@ -617,6 +638,8 @@ def predict_options(wildcards):
         opts.append("--lengths-m " + " ".join(str(v) for v in p["lengths_m"]))
     if p.get("strength_nm"):
         opts.append("--strength-nm " + " ".join(str(v) for v in p["strength_nm"]))
+    if PREDICT.get("chair_law_from"):
+        opts.append(f"--chair-law-from {shlex.quote(PREDICT['chair_law_from'])}")
     return " ".join(opts)
 
 
@@ -638,6 +661,10 @@ def all_predictions(wildcards=None):
 REPORT_OPTIONS = (
     f"--results {shlex.quote(RESULTS)} --out {shlex.quote(path(LAYOUT.report_dir()))} "
     f"--logs {shlex.quote(LOGS)}"
+) + (
+    f" --real-validation {shlex.quote(PREDICT['real_validation'])}"
+    if PREDICT.get("real_validation")
+    else ""
 )
 
 

@@ -38,6 +38,7 @@ rule predict:
     input:
         template=path(LAYOUT.template()),
         numba=ancient(NUMBA_CACHE),  # the kernels compiled once (compile.smk)
+        chair_law=PREDICT.get("chair_law_from", []),
     output:
         table=path(PREDICTION_TABLE),
         summary=path(summary_path(PREDICTION_TABLE)),
@@ -67,6 +68,7 @@ rule validate_prediction:
     output:
         table=path(LAYOUT.validation()),
         rises=path(LAYOUT.validation_rises()),
+        conditions=path(LAYOUT.validation_conditions()),
         summary=path(LAYOUT.validation().with_suffix(".json")),
         motions=path(LAYOUT.validation_motions()),
     log:
