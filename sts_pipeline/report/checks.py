@@ -30,6 +30,7 @@ from sts_pipeline.report import verdicts
 from sts_pipeline.report.context import Context
 from sts_pipeline.report.html import esc, fmt, table
 from sts_pipeline.report.marks import TimeMarks, trial_marks
+from sts_pipeline.report.units import PER_KG_NOTE, add_per_kg_axis, model_mass_kg
 
 MOCO_KEY = "moco"
 OSC_KEY = "one_inertia_analytic"  # the OSC run whose window the Moco run solves
@@ -225,6 +226,7 @@ def section(ctx: Context) -> str:
         source = str((bu or {}).get("top_down_source", ""))
         if t is None or not bu or not bottom_up_columns(t.invdyn, source):
             continue
+        kg = model_mass_kg(s.model, s.settings)  # the N m/kg axis
         marks = trial_marks(t, [o for o in ctx.runs(s.name, name).values() if o.status == "ok"])
         parts.append(
             ctx.fig(
@@ -233,15 +235,25 @@ def section(ctx: Context) -> str:
                 f"(bottom-up) and from the head down with the {source} chair force "
                 "(top-down), extension positive, and their difference; gaps where sts invdyn "
                 "has no bottom-up torque (no foot-plate moment there); lines: the events, "
-                "shaded: the analysed window.",
-                lambda p, i=t.invdyn, src=source, so=marks: bottom_up_figure(i, src, so, p),
+                f"shaded: the analysed window; right axes: {PER_KG_NOTE}.",
+                lambda p, i=t.invdyn, src=source, so=marks, m=kg: bottom_up_figure(
+                    i, src, so, p, mass_kg=m
+                ),
             )
         )
     return "".join(parts)
 
 
-def bottom_up_figure(inv: pd.DataFrame, source: str, marks: TimeMarks, path: Path) -> None:
-    """Bottom-up and top-down torques per joint (left) and their difference (right)."""
+def bottom_up_figure(
+    inv: pd.DataFrame,
+    source: str,
+    marks: TimeMarks,
+    path: Path,
+    *,
+    mass_kg: float | None = None,
+) -> None:
+    """Bottom-up and top-down torques per joint (left) and their difference (right); with
+    ``mass_kg`` a right-hand axis in N m/kg on the torques."""
     from sts_pipeline.model.joints import EXTENSION_SIGN_BY_JOINT
     from sts_pipeline.report import figures as rf
 
@@ -258,6 +270,7 @@ def bottom_up_figure(inv: pd.DataFrame, source: str, marks: TimeMarks, path: Pat
         d = inv[diff].to_numpy(float) if diff in inv.columns else bu - td
         ax_d.plot(t, sgn * d, color=rf.PALETTE[1], label="bottom-up − top-down")
         ax.set_ylabel(f"{rf.JOINT_LABEL[j]}\n[N·m per side]")
+        add_per_kg_axis(ax, mass_kg)
         ax_d.set_ylabel("difference [N·m]")
         for a in (ax, ax_d):
             rf.mark_events(a, marks)

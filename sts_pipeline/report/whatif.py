@@ -21,6 +21,7 @@ from sts_pipeline.io.layout import summary_path
 from sts_pipeline.model.joints import SCHULTZ_STRENGTH_NM_PER_SIDE
 from sts_pipeline.report.context import Context
 from sts_pipeline.report.html import esc, fmt, table
+from sts_pipeline.report.units import PER_KG_NOTE, add_per_kg_axis, model_mass_kg, per_kg
 
 COLUMNS = ("knee_strength", "knee_limit_Nm_per_side", "success", "stands", "head_lag_max_m",
            "peak_knee_torque_Nm_per_side", "n_bound_active", "n_level1", "wall_time_s")  # fmt: skip
@@ -64,8 +65,9 @@ def consistency_html(block: Mapping[str, Any] | None) -> str:
     )
 
 
-def sweep_curve(sweep: pd.DataFrame, path: Path) -> None:
-    """Head lag [mm] and peak |tau_knee| [N m/side] over the knee strength [% of 160 N m]."""
+def sweep_curve(sweep: pd.DataFrame, path: Path, mass_kg: float | None = None) -> None:
+    """Head lag [mm] and peak |tau_knee| [N m/side] over the knee strength [% of 160 N m];
+    with ``mass_kg`` a right-hand axis in N m/kg on the torque."""
     from sts_pipeline.report import figures as rf  # matplotlib on the Agg backend
 
     fig, axes = rf._new(1, 2, width=11.0, row_height=3.2)
@@ -90,23 +92,20 @@ def sweep_curve(sweep: pd.DataFrame, path: Path) -> None:
                 color="tab:red", label="the bound")  # fmt: skip
         ax.set(xlabel="knee strength [% of 160 N·m]", ylabel="N·m per side",
                title="peak knee torque")  # fmt: skip
+        add_per_kg_axis(ax, mass_kg)
         ax.legend(fontsize=8)
     rf._save(fig, path)
 
 
-def _row(r: pd.Series) -> list:
+def _row(r: pd.Series, mass_kg: float = float("nan")) -> list:
     state = "stands" if r["stands"] else ("does not stand" if r["success"] else "diverged")
-    lag = r["head_lag_max_m"]
+    lag, peak = r["head_lag_max_m"], r["peak_knee_torque_Nm_per_side"]
     return [
         f"{fmt(100 * float(r['knee_strength']))} %",
         fmt(float(r["knee_limit_Nm_per_side"])),
         state,
         "–" if pd.isna(lag) else fmt(1e3 * float(lag)),
-        fmt(
-            None
-            if pd.isna(r["peak_knee_torque_Nm_per_side"])
-            else float(r["peak_knee_torque_Nm_per_side"])
-        ),  # fmt: skip
+        "–" if pd.isna(peak) else f"{fmt(float(peak))} / {fmt(per_kg(peak, mass_kg))}",
         "–" if pd.isna(r["n_bound_active"]) else str(int(r["n_bound_active"])),
         fmt(float(r["wall_time_s"])),
     ]
@@ -121,6 +120,7 @@ def section(ctx: Context) -> str:
         if sweep is None or sweep.empty:
             continue
         weakest = sweep.loc[sweep["stands"].astype(bool), "knee_strength"]
+        kg = model_mass_kg(s.model, s.settings)  # the N m/kg column and axis
         verdict = (
             f"the model still stands with the knee at {fmt(100 * float(weakest.min()))} % "
             "of 160 N·m" if len(weakest) else "the model stands at none of these strengths"
@@ -133,13 +133,13 @@ def section(ctx: Context) -> str:
         parts.append(consistency_html(summary.get("consistency")))
         parts.append(table(
             ["knee strength", "bound [N·m/side]", "outcome", "max head lag [mm]",
-             "peak |τ_knee| [N·m/side]", "steps at a bound", "run [s]"],
-            [_row(r) for _, r in sweep.iterrows()],
+             "peak |τ_knee| [N·m/side / N·m/kg]", "steps at a bound", "run [s]"],
+            [_row(r, kg) for _, r in sweep.iterrows()],
         ))  # fmt: skip
         parts.append(ctx.fig(
             f"{s.name}_{tname}_whatif_knee.png",
             "Knee-strength what-if: the head's lag behind its reference and the peak knee "
-            "torque over the knee's strength; dotted red: the bound.",
-            lambda p, sw=sweep: sweep_curve(sw, p),
+            f"torque over the knee's strength; dotted red: the bound; right axis: {PER_KG_NOTE}.",
+            lambda p, sw=sweep, m=kg: sweep_curve(sw, p, m),
         ))  # fmt: skip
     return "".join(parts)

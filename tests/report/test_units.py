@@ -133,3 +133,32 @@ def test_per_kg_columns_and_table():
     html = comparison_table_html(summary)
     assert "peak τ hip / knee / ankle [N·m/kg per side]" in html
     assert '<td class="">1.5 / 1.12 / –</td>' in html
+
+
+def test_bottom_up_and_what_if_figures_have_a_per_kg_axis(figures, monkeypatch):
+    from sts_pipeline.report import checks, whatif
+
+    monkeypatch.setattr(rf, "_save", lambda fig, path: figures.append(fig))
+    t = np.linspace(0.0, 3.0, 61)
+    inv = {"time_s": t}
+    for j in ("hip", "knee", "ankle", "toe"):
+        inv[f"tau_{j}_bottomup_Nm_per_side"] = 30.0 * np.sin(t)
+        inv[f"tau_{j}_measured_Nm_per_side"] = 31.0 * np.sin(t)
+    checks.bottom_up_figure(pd.DataFrame(inv), "measured", 1.2, "unused.png", mass_kg=MASS_KG)
+    sweep = pd.DataFrame({"knee_strength": [1.0, 0.5], "stands": [True, False],
+                          "success": [True, True], "head_lag_max_m": [0.01, 0.2],
+                          "peak_knee_torque_Nm_per_side": [90.0, 80.0]})  # fmt: skip
+    whatif.sweep_curve(sweep, "unused.png", MASS_KG)
+    bottom_up, sweep_fig = figures
+    torque_panels = [ax for ax in bottom_up.axes if ax.get_ylabel().endswith("[N·m per side]")]
+    assert len(torque_panels) == 4 and all(_secondary(ax) for ax in torque_panels)
+    assert _secondary(sweep_fig.axes[1]).get_ylabel() == "[N·m/kg]"
+
+
+def test_what_if_table_gives_the_peak_per_kg():
+    from sts_pipeline.report import whatif
+
+    row = pd.Series({"knee_strength": 0.5, "knee_limit_Nm_per_side": 80.0, "stands": True,
+                     "success": True, "head_lag_max_m": 0.01, "n_bound_active": 3,
+                     "peak_knee_torque_Nm_per_side": 90.0, "wall_time_s": 0.5})  # fmt: skip
+    assert whatif._row(row, MASS_KG)[4] == "90 / 1.5"  # 90 N m per side / 60 kg

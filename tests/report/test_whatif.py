@@ -36,7 +36,7 @@ class _Context:
         self.results = Results(root)
 
     def simulated_trials(self):
-        yield SimpleNamespace(name="ci"), "trial02", None
+        yield SimpleNamespace(name="ci", model={"mass_kg": 60.0}, settings={}), "trial02", None
 
     def fig(self, name, caption, func):
         return f"<figure>{name}</figure>"
