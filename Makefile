@@ -4,7 +4,7 @@ VENV   ?= .venv
 BIN     = $(VENV)/bin
 CORES  ?= 2
 
-.PHONY: demo test lint pytest e2e venv clean docs-tables docs-tables-check
+.PHONY: demo test lint pytest e2e wheel-e2e venv clean docs-tables docs-tables-check
 
 $(BIN)/sts: pyproject.toml
 	@command -v $(PYTHON) >/dev/null || { echo "need $(PYTHON) (set PYTHON=...)"; exit 1; }
@@ -51,5 +51,18 @@ e2e: venv
 	$(BIN)/sts -q docs-tables --check --results results/ci --config config/ci.yaml docs/results.md
 	STS_E2E_CONFIG=config/ci.yaml PATH="$(abspath $(BIN)):$$PATH" $(BIN)/python -m pytest tests/workflow/test_e2e_rerun.py tests/workflow/test_check.py
 
+## The CI cohort with the package installed from its wheel, not the editable checkout: the
+## package data (marker-set maps, body tables) must be inside the wheel (issue 28).
+WHEEL_DIR = build/wheel-e2e
+wheel-e2e: venv
+	rm -rf $(WHEEL_DIR) results/ci-wheel
+	$(BIN)/python -m pip wheel --quiet --no-deps --no-build-isolation --wheel-dir $(WHEEL_DIR) .
+	$(BIN)/python -m pip install --quiet --no-deps --target $(WHEEL_DIR)/site $(WHEEL_DIR)/sts_pipeline-*.whl
+	cd /tmp && PYTHONPATH=$(abspath $(WHEEL_DIR))/site $(abspath $(BIN))/python -c \
+	    "import sts_pipeline, sys; f = sts_pipeline.__file__; print(f); sys.exit('$(abspath $(WHEEL_DIR))/site' not in f)"
+	PYTHONPATH=$(abspath $(WHEEL_DIR))/site PATH="$(abspath $(WHEEL_DIR))/site/bin:$(abspath $(BIN)):$$PATH" \
+	    $(BIN)/snakemake --cores $(CORES) --configfile config/ci.yaml --config results_dir=results/ci-wheel
+	test -s results/ci-wheel/report/index.html && test -s results/ci-wheel/report/summary.csv
+
 clean:
-	rm -rf results logs raw/demo raw/ci .snakemake
+	rm -rf results logs raw/demo raw/ci .snakemake build
