@@ -50,6 +50,9 @@ def test_stages_after_compile_only_load_the_kernels(ci_inputs, tmp_path):
     base = [
         *("simulate --sagittal", f"{w}/sagittal/trial02.parquet", "--model", f"{w}/model.json"),
         *("--contact", f"{w}/contact/gaussian.json", "--t-end-s", "0.5"),
+        # no limits, so the stage runs in this process (with a limit it runs in a supervised
+        # child, guards.run_limited) and its dispatchers' cache statistics are here to count
+        *("--max-wall-s", "0", "--max-memory-gb", "0"),
     ]
     argvs = [
         [*base, "--controller", "analytic", "--out", str(tmp_path / "a.parquet")],
