@@ -92,7 +92,7 @@ class BaselineSettings:
         (central differences of the whole cost per control-point coordinate)
     """
 
-    max_iterations: int = 8
+    max_iterations: int = 6  # a 0.39 s rise at 100 Hz has room for 6 (config/real.yaml)
     tol: float = 1e-4
     init: Init = "thesis"
     method: OptimiserMethod = "SLSQP"

@@ -25,7 +25,7 @@ from sts_pipeline.io.contracts import table_contract
 from sts_pipeline.model.contact_geometry import ContactGeometry
 from sts_pipeline.model.contact_ratios import displacement_ratio, ratio_rates, stretch_ratio
 from sts_pipeline.model.fourlink import FourLinkModel
-from sts_pipeline.signal import smooth_trial
+from sts_pipeline.signal import KINEMATICS_LOWPASS_HZ, smooth_trial
 
 ANGLE_COLUMNS = [f"phi{i}_rad" for i in range(1, 5)]
 RATE_COLUMNS = [f"dphi{i}_rad_s" for i in range(1, 5)]
@@ -233,7 +233,7 @@ def trial_contact(
     model: FourLinkModel,
     geometry: ContactGeometry,
     body_weight_N: float,
-    lowpass_hz: float = 0.0,
+    lowpass_hz: float = KINEMATICS_LOWPASS_HZ,
 ) -> LoadedTrial:
     """Chair forces, contact ratios and COP shift of one trial with a chair plate.
 

@@ -224,8 +224,8 @@ class SagittalOptions:
 
     foot_length_m: float = 0.17
     head_offset_m: float = 0.1536
-    chair_plate: int | tuple[int, ...] | None = 1
-    feet_plate: int | tuple[int, ...] | None = 2
+    chair_plate: int | tuple[int, ...] | None = None
+    feet_plate: int | tuple[int, ...] | None = None
     chair_height_m: float = 0.45
     body_mass_kg: float | None = None
     height_m: float | None = None

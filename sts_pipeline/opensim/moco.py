@@ -25,7 +25,7 @@ from sts_pipeline.opensim.mapping import COORDINATES
 class MocoSettings:
     """Solver settings of the MocoTrack run (all stated in the result JSON)."""
 
-    mesh_interval_s: float = 0.02
+    mesh_interval_s: float = 0.04  # docs/opensim.md: 0.04 s, demo trial05 160 intervals
     tolerance: float = 1e-4  # Ipopt optimality and constraint tolerance
     tracking_weight: float = 10.0
     effort_weight: float = 1e-3

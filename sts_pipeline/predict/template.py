@@ -127,6 +127,8 @@ MIN_PHASE_S = 0.2
 #: leaning to put the centre of mass where the template has it)
 CHAIR_FITS = ("start", "seat_off")
 DEFAULT_CHAIR_FIT = "seat_off"
+#: the chair fit of a template JSON written before the option (those were fitted at the start)
+LEGACY_CHAIR_FIT = "start"
 
 
 def _check_chair_fit(chair_fit: str) -> None:
@@ -313,7 +315,7 @@ class Template:
     sources : the rises used (subject, trial, height, mass, chair, durations)
     scaling_selection : the cross-validation that chose ``scaling``, or None
     chair_fit : how its predictions fit the chair (``CHAIR_FITS``); templates written before
-        the option are "start"
+        the option are ``LEGACY_CHAIR_FIT``
     """
 
     scaling: str
@@ -327,7 +329,7 @@ class Template:
     balance: dict | None
     sources: tuple[dict, ...]
     scaling_selection: dict | None = None
-    chair_fit: str = "start"
+    chair_fit: str = DEFAULT_CHAIR_FIT
 
     def __post_init__(self) -> None:
         _check_chair_fit(self.chair_fit)
@@ -373,7 +375,7 @@ class Template:
             body=BodyRatios.from_json_dict(d["body"]), contact=d.get("contact"),
             balance=d.get("balance"), sources=tuple(d.get("sources", ())),
             scaling_selection=d.get("scaling_selection"),
-            chair_fit=str(d.get("chair_fit", "start")),
+            chair_fit=str(d.get("chair_fit", LEGACY_CHAIR_FIT)),
         )  # fmt: skip
 
 

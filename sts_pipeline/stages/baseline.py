@@ -76,7 +76,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--out", type=Path, required=True, help="output parquet (JSON written beside)"
     )
-    parser.add_argument("--max-iterations", type=int, default=8, help="degree-elevation rounds (8)")
+    parser.add_argument(
+        "--max-iterations",
+        type=int,
+        default=6,  # BaselineSettings.max_iterations (tests/workflow/test_config_keys.py)
+        help="degree-elevation rounds (default %(default)s)",
+    )
     parser.add_argument(
         "--tol", type=float, default=1e-4, help="stop below this relative cost decrease (1e-4)"
     )

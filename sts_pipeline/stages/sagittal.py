@@ -93,15 +93,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--chair-plate",
         type=plate_list,
-        default=1,
-        help="chair plate index (1-based), plates to sum ('1,2') or 'none' (default 1)",
+        default=None,
+        help="chair plate index (1-based), plates to sum ('1,2') or 'none' (default none: "
+        "the plate roles are the lab's, never guessed)",
     )
     parser.add_argument(
         "--feet-plate",
         type=plate_list,
-        default=2,
+        default=None,
         help="foot plate index (1-based), plates to sum (one per foot: '2,3') or 'none' "
-        "(default 2)",
+        "(default none)",
     )
     parser.add_argument(
         "--chair-height-m",
@@ -188,6 +189,9 @@ def run(args: argparse.Namespace) -> None:
             raise InputError(
                 meta_path, f"{key} is a {type(meta[key]).__name__}, not a {kind.__name__}"
             )
+    if args.chair_plate is None and args.feet_plate is None and meta.get("plates"):
+        log.warning("%s: %d force plate(s) recorded, none used (--chair-plate, --feet-plate)",
+                    meta_path, len(meta["plates"]))  # fmt: skip
     markers = read_parquet(markers_path, columns=["time_s"])
     forces = read_parquet(forces_path, columns=["time_s"])  # ingest always writes it
     check_recording(d, meta, markers, forces, body_mass_kg=args.body_mass_kg,

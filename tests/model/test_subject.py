@@ -194,7 +194,10 @@ def test_synthetic_cohort_against_truth(tmp_path):
         ing = tmp_path / "ingest" / tr
         assert cli.main(["-q", "ingest", str(raw / f"{tr}.c3d"), "--out", str(ing)]) == 0
         out = tmp_path / "sag" / f"{tr}.parquet"
-        assert cli.main(["-q", "sagittal", "--ingest-dir", str(ing), "--out", str(out)]) == 0
+        plates = ["--chair-plate", "1", "--feet-plate", "2"]  # the synthetic lab's (sts synth)
+        assert (
+            cli.main(["-q", "sagittal", "--ingest-dir", str(ing), "--out", str(out), *plates]) == 0
+        )
         sags.append(str(out))
         s, t = pd.read_parquet(out), pd.read_parquet(raw / f"{tr}.truth.parquet")
         for i in range(1, 5):

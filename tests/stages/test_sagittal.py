@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import logging
 from pathlib import Path
 
 import pandas as pd
@@ -27,12 +28,25 @@ def _write_ingest(folder: Path, markers, forces, meta):
 def test_cli_writes_both_files(tmp_path, trial, capsys):
     _write_ingest(tmp_path / "ing", *trial[:3])
     out = tmp_path / "sag" / "t1.parquet"
-    rc = cli.main(["sagittal", "--ingest-dir", str(tmp_path / "ing"), "--out", str(out)])
+    argv = ["sagittal", "--ingest-dir", str(tmp_path / "ing"), "--out", str(out)]
+    rc = cli.main([*argv, "--chair-plate", "1", "--feet-plate", "2"])
     assert rc == 0
     ev = json.loads((tmp_path / "sag" / "t1.events.json").read_text())
     assert "provenance" in ev and ev["seat_off_method"] == "chair_force"
     tab = pd.read_parquet(out)
     assert list(tab.columns[:3]) == ["time_s", "toe_x_m", "toe_y_m"]
+
+
+def test_cli_without_plate_options_uses_no_plate_and_says_so(tmp_path, trial, caplog):
+    """The plate roles are the lab's: without --chair-plate/--feet-plate no plate is used
+    (config subjects.*.chair_plate / feet_plate default none), and the log says so."""
+    _write_ingest(tmp_path / "ing", *trial[:3])
+    out = tmp_path / "sag" / "t1.parquet"
+    with caplog.at_level(logging.WARNING):
+        assert cli.main(["sagittal", "--ingest-dir", str(tmp_path / "ing"), "--out", str(out)]) == 0
+    ev = json.loads((tmp_path / "sag" / "t1.events.json").read_text())
+    assert ev["seat_off_method"] == "kinematic"
+    assert any("force plate(s) recorded, none used" in r.getMessage() for r in caplog.records)
 
 
 @pytest.mark.parametrize(
@@ -48,7 +62,8 @@ def test_cli_error_exit_2_no_output(tmp_path, capsys, drop, extra, expect):
     m, f, meta, _ = make_trial(drop=drop)
     _write_ingest(tmp_path / "ing", m, f, meta)
     out = tmp_path / "sag" / "t1.parquet"
-    argv = ["sagittal", "--ingest-dir", str(tmp_path / "ing"), "--out", str(out), *extra]
+    argv = ["sagittal", "--ingest-dir", str(tmp_path / "ing"), "--out", str(out),
+            "--chair-plate", "1", "--feet-plate", "2", *extra]  # fmt: skip
     assert cli.main(argv) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and expect in err[0]

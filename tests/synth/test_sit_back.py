@@ -32,7 +32,8 @@ def sit_back_trial(tmp_path_factory):
 def _sagittal(root, subject, chair):
     out = root / f"sag_{chair}" / "t1.parquet"
     argv = ["-q", "sagittal", "--ingest-dir", str(root / "ing"), "--out", str(out)]
-    argv += ["--chair-plate", chair, "--foot-length-m", str(subject.model.l[0])]
+    argv += ["--chair-plate", chair, "--feet-plate", "2"]
+    argv += ["--foot-length-m", str(subject.model.l[0])]
     assert cli.main(argv) == 0
     return out, json.loads(out.with_name("t1.events.json").read_text())
 
