@@ -224,13 +224,15 @@ def prediction_settings(
     posture: str = "none",
     knee_min_rad: float | None = 0.0,
     cop_limits_m: tuple[float, float] | None = None,
+    qp_backend: str = "clarabel",
     integrator: IntegratorSettings | None = None,
 ) -> SimulationSettings:
     """SimulationSettings of a prediction: the thesis's gains (default the triple pendulum:
     the foot held flat at the predicted angle), the posture target the final predicted foot
     angle; for the QP the strengths as torque bounds, the foot angle kept within
     its predicted range +- 2 deg, the knee at least ``knee_min_rad`` (None: free), and, where
-    the QP offers it, the COP within ``cop_limits_m``."""
+    the QP offers it, the COP within ``cop_limits_m``, each step solved by ``qp_backend``
+    (``QpSettings.backend``)."""
     from sts_pipeline.control.qp import QpSettings
 
     osc = OscSettings.thesis_defaults(
@@ -249,7 +251,7 @@ def prediction_settings(
                 raise ValueError("this QP has no balance constraint (cop_limits_m)")
             extra["cop_limits_m"] = tuple(cop_limits_m)
         qp = QpSettings(torque_limits_Nm_per_side=ref.strengths, angle_limits_rad=angles,
-                        **extra)  # fmt: skip
+                        backend=qp_backend, **extra)  # fmt: skip
     return SimulationSettings(
         osc=osc, integrator=integrator or IntegratorSettings(dt_out_s=DT_OUT_S),
         controller=controller,

@@ -111,6 +111,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="posture pseudo-inverse (default: none for triple, inertia for one and two)",
     )
+    k.add_argument("--qp-backend", choices=("clarabel", "cvxpy"), default="clarabel",
+                   help="QP: how each control step is solved (sts simulate --qp-backend; "
+                   "default clarabel)")  # fmt: skip
     k.add_argument("--knee-min-rad", type=float, default=0.0,
                    help="QP: knee-angle lower limit [rad] (default 0: no hyperextension); nan: "
                    "none")  # fmt: skip
@@ -188,7 +191,7 @@ def run(args: argparse.Namespace) -> None:
             cop = (heel + BALANCE_MARGIN_M, toe - BALANCE_MARGIN_M)
         settings = prediction_settings(
             ref, controller=args.controller, approach=args.approach, posture=args.posture,
-            knee_min_rad=knee, cop_limits_m=cop,
+            knee_min_rad=knee, cop_limits_m=cop, qp_backend=args.qp_backend,
         )  # fmt: skip
     except ChairHeightError as exc:  # the chair (an option) against the leg, not the template
         flag = "--chair-height-m" if args.scenario_chair_height_m is None else (

@@ -590,14 +590,18 @@ def predict_scenarios():
 
 
 def predict_options(wildcards):
-    """Person, scenario and controller options of one sts predict job."""
+    """Person, scenario and controller options of one sts predict job (the QP solved as
+    the simulate runs solve it: simulate.qp.backend)."""
     p = PREDICT["people"][wildcards.person]
+    controller = PREDICT.get("controller", "analytic")
     opts = [
         f"--subject {shlex.quote(wildcards.person)} --height-m {p['height_m']}",
         f"--mass-kg {p['mass_kg']} --chair-height-m {p['chair_height_m']}",
         f"--scenario {wildcards.scenario} {predict_scenarios()[wildcards.scenario]}",
-        f"--controller {PREDICT.get('controller', 'analytic')}",
+        f"--controller {controller}",
     ]
+    if controller == "qp":
+        opts.append(f"--qp-backend {SIM['qp']['backend']}")
     if p.get("lengths_m"):
         opts.append("--lengths-m " + " ".join(str(v) for v in p["lengths_m"]))
     if p.get("strength_nm"):
