@@ -1,0 +1,221 @@
+"""One table (sts_pipeline/stages/config_keys.py) names, for every config key a stage option
+carries, that option and the core defaults of the same thing. From it: the schema's bounds
+lie inside the option's range (stages/options.py RANGES), so a config the schema accepts
+never fails a job's range check; the schema's default is the option's default and every
+core default (settings field or keyword argument) is too, so a stand-alone ``sts <stage>``
+run, a core call and the workflow agree. The values are read from their declarations,
+never copied here."""
+
+from __future__ import annotations
+
+import argparse
+import ast
+import functools
+import importlib
+import inspect
+import math
+from pathlib import Path
+
+import pytest
+import yaml
+
+from sts_pipeline import cli, guards
+from sts_pipeline.stages.config_keys import CONFIG_KEYS, WORKFLOW_KEYS, ConfigKey
+from sts_pipeline.stages.options import RANGES, Range
+
+REPO = Path(__file__).resolve().parents[2]
+SCHEMA = yaml.safe_load((REPO / "workflow/schemas/config.schema.yaml").read_text())
+MODULES = {name: module for name, module, _ in cli.STAGES}
+
+
+def node(path: tuple[str, ...]) -> dict:
+    n = SCHEMA
+    for part in path:
+        if part == "*":
+            n = n["additionalProperties"]
+        elif part == "[]":
+            n = n["items"]
+        else:
+            n = n["properties"][part]
+    return n
+
+
+def schema_default(path: tuple[str, ...]):
+    """The key's schema default (a list item's: its list's), or ``inspect.Parameter.empty``."""
+    n = node(path)
+    if "default" in n:
+        return n["default"]
+    if path[-1] == "[]" and "default" in node(path[:-1]):
+        return node(path[:-1])["default"]
+    return inspect.Parameter.empty
+
+
+def numeric(n: dict) -> bool:
+    kinds = n.get("type", [])
+    kinds = kinds if isinstance(kinds, list) else [kinds]
+    return "number" in kinds or "integer" in kinds
+
+
+def bounds(n: dict) -> tuple[float, bool, float, bool]:
+    """(lo, lo_open, hi, hi_open) of a schema number; a missing end is infinite."""
+    lo, lo_open = n.get("minimum", n.get("exclusiveMinimum", -math.inf)), "exclusiveMinimum" in n
+    hi, hi_open = n.get("maximum", n.get("exclusiveMaximum", math.inf)), "exclusiveMaximum" in n
+    return float(lo), lo_open, float(hi), hi_open
+
+
+def inside(schema: tuple[float, bool, float, bool], cli_range: Range) -> bool:
+    lo, lo_open, hi, hi_open = schema
+    low_ok = lo > cli_range.lo or (lo == cli_range.lo and (lo_open or not cli_range.lo_open))
+    high_ok = hi < cli_range.hi or (hi == cli_range.hi and (hi_open or not cli_range.hi_open))
+    return low_ok and high_ok
+
+
+@functools.cache
+def actions(stage: str) -> dict[str, argparse.Action]:
+    """The options of ``sts <stage>`` by dest, as cli.main builds them."""
+    parser = argparse.ArgumentParser()
+    importlib.import_module(MODULES[stage]).add_arguments(parser)
+    if stage in guards.GUARDED_STAGES:
+        guards.add_limit_arguments(parser)
+    return {a.dest: a for a in parser._actions}
+
+
+def as_option(action: argparse.Action, value):
+    """What argparse makes of the config value the workflow passes (common.smk: a list of
+    plates as one comma list, other lists as one word per item; null: no option)."""
+    if value is None:
+        return action.default
+    if isinstance(value, list) and action.nargs in (None, "?"):
+        value = ",".join(str(v) for v in value)
+    convert = action.type or str
+    if isinstance(value, list):
+        return [convert(str(v)) for v in value]
+    return convert(str(value))
+
+
+def same(a, b) -> bool:
+    """Equal, numbers to the schema's written precision (7 significant digits)."""
+    if isinstance(a, list | tuple) and isinstance(b, list | tuple):
+        return len(a) == len(b) and all(same(x, y) for x, y in zip(a, b, strict=True))
+    if all(isinstance(v, int | float) and not isinstance(v, bool) for v in (a, b)):
+        return math.isclose(a, b, rel_tol=1e-6)
+    return a == b
+
+
+def core_default(ref: str):
+    """The default of ``"module:Callable.param"`` (a dataclass field is a class parameter)."""
+    module, qualname = ref.split(":")
+    owner, param = qualname.rsplit(".", 1)
+    obj = importlib.import_module(module)
+    for part in owner.split("."):
+        obj = getattr(obj, part)
+    default = inspect.signature(obj).parameters[param].default
+    assert default is not inspect.Parameter.empty, f"{ref} has no default"
+    return default
+
+
+def ids(entry: ConfigKey) -> str:
+    return f"{entry.key}->{entry.stage}--{entry.dest}"
+
+
+@pytest.mark.parametrize("entry", [e for e in CONFIG_KEYS if numeric(node(e.path))], ids=ids)
+def test_schema_bounds_lie_inside_the_cli_range(entry):
+    rule = RANGES[entry.stage][entry.dest]
+    got = bounds(node(entry.path))
+    assert inside(got, rule), f"{entry.key}: schema {got} outside {ids(entry)} {rule.text()}"
+
+
+@pytest.mark.parametrize("entry", CONFIG_KEYS, ids=ids)
+def test_the_option_exists(entry):
+    assert entry.dest in actions(entry.stage), f"sts {entry.stage} has no option {entry.dest}"
+
+
+DEFAULTED = [
+    e for e in CONFIG_KEYS if not e.unlike and schema_default(e.path) is not inspect.Parameter.empty
+]
+
+
+@pytest.mark.parametrize("entry", DEFAULTED, ids=ids)
+def test_schema_default_is_the_option_default(entry):
+    """A key left out of the config and an option left off the command line mean one value."""
+    action = actions(entry.stage)[entry.dest]
+    if action.required:
+        return  # the stage cannot run without the value: nothing to disagree with
+    want = as_option(action, schema_default(entry.path))
+    assert same(want, action.default), (
+        f"{entry.key}: schema default {schema_default(entry.path)!r} is {want!r} as "
+        f"--{entry.dest.replace('_', '-')}, but sts {entry.stage}'s default is "
+        f"{action.default!r}"
+    )
+
+
+CORE = [(e, ref) for e in CONFIG_KEYS for ref in e.core]
+
+
+@pytest.mark.parametrize(("entry", "ref"), CORE, ids=[f"{ids(e)}:{r}" for e, r in CORE])
+def test_core_default_is_the_option_default(entry, ref):
+    """The core's default of an option (settings field, keyword argument) is the CLI's."""
+    cli_default = actions(entry.stage)[entry.dest].default
+    got = core_default(ref)
+    assert same(got, cli_default), (
+        f"{ref} defaults to {got!r}, sts {entry.stage} --{entry.dest.replace('_', '-')} "
+        f"to {cli_default!r} ({entry.key})"
+    )
+
+
+def _schema_keys() -> tuple[set[str], set[str]]:
+    """(numeric keys, keys with a default) of the schema, dotted."""
+    numbers, defaults = set(), set()
+
+    def walk(n: dict, path: tuple[str, ...]) -> None:
+        if numeric(n):
+            numbers.add(".".join(path))
+        if "default" in n and not isinstance(n["default"], dict):
+            defaults.add(".".join(path))
+        for key, sub in n.get("properties", {}).items():
+            walk(sub, (*path, key))
+        if isinstance(n.get("additionalProperties"), dict):
+            walk(n["additionalProperties"], (*path, "*"))
+        if isinstance(n.get("items"), dict):
+            walk(n["items"], (*path, "[]"))
+
+    walk(SCHEMA, ())
+    return numbers, defaults
+
+
+def test_every_numeric_config_key_is_in_the_table():
+    """A numeric schema key not in CONFIG_KEYS is one the table forgot (or a new one)."""
+    numbers, _ = _schema_keys()
+    mapped = {e.key for e in CONFIG_KEYS}
+    # rise: an index into the detected rises (sts sagittal --rise, no range)
+    unmapped = {k for k in numbers - mapped if not k.endswith(".rise")}
+    assert unmapped == set()
+
+
+def test_every_schema_default_is_in_the_table_or_read_by_the_workflow_only():
+    """A default with a twin in a stage is compared above; the rest the workflow reads."""
+    _, defaults = _schema_keys()
+    mapped = {e.key for e in CONFIG_KEYS} | {e.key.removesuffix(".[]") for e in CONFIG_KEYS}
+    assert defaults - mapped - set(WORKFLOW_KEYS) == set()
+    assert set(WORKFLOW_KEYS) <= defaults, "a WORKFLOW_KEYS entry the schema has no default for"
+
+
+def test_core_keyword_cut_offs_are_the_one_definition():
+    """Every keyword argument ``lowpass_hz`` of the package with a default defaults to
+    ``signal.KINEMATICS_LOWPASS_HZ`` (the one definition; settings fields that record the
+    cut-off applied are not defaults of an option)."""
+    literal = []
+    for path in sorted((REPO / "sts_pipeline").rglob("*.py")):
+        for fn in ast.walk(ast.parse(path.read_text())):
+            if not isinstance(fn, ast.FunctionDef | ast.AsyncFunctionDef):
+                continue
+            a = fn.args
+            positional = a.args[len(a.args) - len(a.defaults) :]
+            pairs = [*zip(positional, a.defaults, strict=True),
+                     *zip(a.kwonlyargs, a.kw_defaults, strict=True)]  # fmt: skip
+            for arg, default in pairs:
+                if arg.arg != "lowpass_hz" or default is None:
+                    continue
+                if not (isinstance(default, ast.Name) and default.id == "KINEMATICS_LOWPASS_HZ"):
+                    literal.append(f"{path.relative_to(REPO)}:{fn.lineno} {fn.name}")
+    assert literal == []
