@@ -58,6 +58,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from sts_pipeline.control.osc import OscSettings, SingularConfigurationError
+from sts_pipeline.control.qp_data import LevelSolution, QpStructure, StepData
 from sts_pipeline.control.qp_kernels import POSTURE_CODE, step_numbers
 from sts_pipeline.errors import SimulationError
 
@@ -119,75 +120,6 @@ def joint_angle_map(model) -> np.ndarray:
     """D with ``theta = D @ phi_full`` (toe phi1, ankle, knee, hip relative angles), (4, 4)."""
     full = model.without_fixed_foot() if model.fixed_foot else model
     return np.column_stack([full.relative_angles(e) for e in np.eye(4)])
-
-
-@dataclass(frozen=True, kw_only=True)
-class QpStructure:
-    """What stays fixed over a run: sizes and the bound rows.
-
-    Attributes
-    ----------
-    n, m : joint and task dimensions
-    T_bounded : rows of ``torque_map`` of the bounded joints, shape (k_t, n)
-    limits : their bounds [N m per side], shape (k_t,)
-    Dh_lo, Dh_hi : ``h^2/2 D`` rows of the joint angles with a lower (an upper) bound
-        (columns of the model's links), (k_lo, n) and (k_hi, n); an infinite side has no row
-    cop_limits : (lo, hi) of the feet's COP x [m], or None
-    """
-
-    n: int
-    m: int
-    T_bounded: np.ndarray
-    limits: np.ndarray
-    Dh_lo: np.ndarray
-    Dh_hi: np.ndarray
-    cop_limits: tuple[float, float] | None = None
-
-    @property
-    def n_inequalities(self) -> int:
-        """Rows of the inequality block: two per torque bound, one per angle bound, two for
-        the COP."""
-        k_angles = self.Dh_lo.shape[0] + self.Dh_hi.shape[0]
-        return 2 * (len(self.limits) + (self.cop_limits is not None)) + k_angles
-
-
-@dataclass(frozen=True, kw_only=True)
-class StepData:
-    """The numbers of one control step (both levels).
-
-    Attributes
-    ----------
-    A : mass matrix (n, n) [kg m^2]
-    bias : ``b - g - Q`` (n,) [N m], so that ``Gamma = A ddq + bias``
-    J, r : task Jacobian (m, n) and the acceleration it must produce ``J ddq = r`` (m,)
-    Wsec, c : level-2 objective ``||Wsec ddq - c||^2``
-    lo, hi : angle bounds ``Dh_lo ddq >= lo`` (k_lo,), ``Dh_hi ddq <= hi`` (k_hi,) [rad]
-    Fy_row, Fy0 : the feet's vertical force ``Fy = Fy_row @ ddq + Fy0`` [N] (COP limits only)
-    cop_on : whether the COP limits apply on this step (the feet loaded)
-    """
-
-    A: np.ndarray
-    bias: np.ndarray
-    J: np.ndarray
-    r: np.ndarray
-    Wsec: np.ndarray
-    c: np.ndarray
-    lo: np.ndarray
-    hi: np.ndarray
-    Fy_row: np.ndarray | None = None
-    Fy0: float = 0.0
-    cop_on: bool = False
-
-
-@dataclass(frozen=True)
-class LevelSolution:
-    """One solved QP level: cvxpy's status vocabulary, ddq, Gamma, solver iterations."""
-
-    status: str
-    ddq: np.ndarray | None
-    gamma: np.ndarray | None
-    iterations: int = 0
-    closed_form: bool = False
 
 
 class CvxpyBackend:
@@ -370,6 +302,7 @@ class QpController:
         if self.qp.backend == "cvxpy":
             self.backend = CvxpyBackend(self.structure)
         else:
+            # deferred for start-up: scipy.sparse and clarabel load only for this backend
             from sts_pipeline.control.qp_clarabel import ClarabelBackend
 
             self.backend = ClarabelBackend(self.structure, CLARABEL_OPTIONS)

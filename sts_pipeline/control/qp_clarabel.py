@@ -31,7 +31,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from sts_pipeline.control.qp import LevelSolution, QpStructure, StepData
+from sts_pipeline.control.qp_data import LevelSolution, QpStructure, StepData
 from sts_pipeline.control.qp_kernels import closed_form, inequality_rows
 
 _STATUS = {
