@@ -21,7 +21,9 @@ import pandas as pd
 from sts_pipeline import __version__
 from sts_pipeline.metrics import JOINT_ANGLE_NAMES
 from sts_pipeline.model.joints import JOINT_NAMES
+from sts_pipeline.report import verdicts
 from sts_pipeline.report.summary import thesis_row_for
+from sts_pipeline.report.text import cell_text, esc, is_missing
 
 log = logging.getLogger(__name__)
 
@@ -128,25 +130,6 @@ SECTIONS = (
     ("comparison", "Comparison table"),
     ("provenance", "Provenance"),
 )
-
-
-def is_missing(v: Any) -> bool:
-    """None, NaN of any float type, pd.NA / NaT: a value the page must not print."""
-    if v is None or v is pd.NA or v is pd.NaT:
-        return True
-    if isinstance(v, float | np.floating):
-        return bool(np.isnan(v))
-    return False
-
-
-def cell_text(v: Any) -> str:
-    """A text cell: ``str(v)``, and "" for a missing value (pandas 3 reads an empty string
-    column back as NaN, which ``str`` would print as "nan")."""
-    return "" if is_missing(v) else str(v)
-
-
-def esc(x: Any) -> str:
-    return html.escape(cell_text(x))
 
 
 def table(
@@ -302,8 +285,6 @@ def window_cell(row: Mapping[str, Any]) -> Any:
 
 def verdict_cell(row: Mapping[str, Any], note: int | None = None, prefix: str = "") -> Any:
     """The verdicts, short, with footnote ``note`` (``sts_pipeline.report.verdicts.cell``)."""
-    from sts_pipeline.report import verdicts
-
     return verdicts.cell(row, note, prefix)
 
 
@@ -331,8 +312,6 @@ def sort_by_verdict(summary: pd.DataFrame) -> pd.DataFrame:
 def comparison_table_html(summary: pd.DataFrame, *, compact: bool = False) -> str:
     """The comparison table; ``compact`` folds the runs without result into one row per trial.
     Verdict cells are short; their reasons in full are a footnote list under the table."""
-    from sts_pipeline.report import verdicts
-
     headers = ["method / variant", "subject / trial", "window [s]", "verdict",
                *(d[0] for d in DISPLAY)]  # fmt: skip
     rows, classes, notes = [], [], []

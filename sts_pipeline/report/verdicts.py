@@ -15,7 +15,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from sts_pipeline.report.html import cell_text, esc
+from sts_pipeline.report.text import cell_text, esc
 
 #: (summary.csv column, the value that holds) of the two verdicts, in display order.
 PARTS: tuple[tuple[str, str], ...] = (
