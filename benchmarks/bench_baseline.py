@@ -44,8 +44,7 @@ def _find_trial() -> tuple[Path, Path, Path | None] | None:
 
 
 def _load(args):
-    from sts_pipeline.model import FourLinkModel
-    from sts_pipeline.model.contact_laws import GaussianContact
+    from sts_pipeline.io.model_files import read_gaussian_contact, read_model
 
     paths = (args.sagittal, args.model, args.contact) if args.sagittal else _find_trial()
     if paths is None:
@@ -56,8 +55,8 @@ def _load(args):
         return synthetic_trial()
     sag, model_path, contact_path = paths
     print(f"trial: {sag}")
-    model = FourLinkModel.from_json(model_path)
-    contact = GaussianContact.from_json(contact_path) if contact_path else None
+    model = read_model(model_path)
+    contact = read_gaussian_contact(contact_path) if contact_path else None
     return model, read_reference(Path(sag), chair_force=chair_force_of(contact)), contact
 
 

@@ -29,7 +29,7 @@ from sts_pipeline.dynamics import identify
 from sts_pipeline.dynamics.invdyn import feet_reaction, trial_inverse_dynamics
 from sts_pipeline.io.files import read_json, read_parquet
 from sts_pipeline.io.layout import events_path
-from sts_pipeline.model import FourLinkModel
+from sts_pipeline.io.model_files import read_model
 from sts_pipeline.model.bodies import checked_segments
 from sts_pipeline.signal import smooth_trial
 
@@ -56,7 +56,7 @@ def bench(folder: Path) -> None:
         return
     doc = read_json(model_json)
     seg_json = (doc.get("identification") or {}).get("table_segments")
-    model = FourLinkModel.from_json(model_json)
+    model = read_model(model_json)
     if seg_json:  # the table the identification started from
         from dataclasses import replace
 

@@ -75,16 +75,15 @@ def _trial_from_files(args):
     """A recorded trial (sagittal, model, contact files) in the DemoTrial shape."""
     import pandas as pd
 
-    from sts_pipeline.model import FourLinkModel
-    from sts_pipeline.model.contact_laws import GaussianContact
+    from sts_pipeline.io.model_files import read_gaussian_contact, read_model
     from sts_pipeline.signal import smooth_trial
 
     sag = pd.read_parquet(args.sagittal)
     t = sag["time_s"].to_numpy(float)
     q = sag[[f"phi{i}_rad" for i in range(1, 5)]].to_numpy(float)
     q, dq, ddq, _ = smooth_trial(t, q, {}, cutoff_hz=args.lowpass_hz)
-    return DemoTrial(model=FourLinkModel.from_json(args.model),
-                     contact=GaussianContact.from_json(args.contact), time_s=t - t[0], q=q,
+    return DemoTrial(model=read_model(args.model),
+                     contact=read_gaussian_contact(args.contact), time_s=t - t[0], q=q,
                      dq=dq, ddq=ddq)  # fmt: skip
 
 

@@ -24,6 +24,7 @@ import numpy as np
 import pandas as pd
 
 from sts_pipeline.errors import InputError
+from sts_pipeline.kinematics.axes import parse_axis
 
 log = logging.getLogger(__name__)
 
@@ -223,8 +224,6 @@ def forward_axis_note(
     opposite one mirrors the trial, so the note goes into the events JSON (the report
     shows it) and the log.
     """
-    from sts_pipeline.kinematics.sagittal import parse_axis
-
     detected = (lab_frame or {}).get("forward_axis")
     if forward_axis == "auto" or detected is None:
         return None

@@ -39,9 +39,7 @@ from sts_pipeline.kinematics.markerset import (
     resolve_marker_set,
     static_table,
 )
-
-#: the optional sagittal-table columns (docs/sagittal.md)
-ARM_COLUMNS = ("upper_arm_rel_rad", "forearm_rel_rad")
+from sts_pipeline.model.bodies import ARM_COLUMNS
 
 
 @dataclass(frozen=True)
@@ -152,25 +150,6 @@ def arm_angles(
         angle = np.arctan2(total[:, 1], total[:, 0])
         out.append(np.where(ok.any(axis=0), angle, np.nan))
     return out[0], out[1]
-
-
-def mean_posture(upper_arm_rad: np.ndarray, forearm_rad: np.ndarray) -> dict[str, float]:
-    """Circular means and SDs of per-frame arm angles over their finite frames [rad].
-
-    SD: the circular standard deviation sqrt(-2 ln R) (R the mean resultant length), equal
-    to the ordinary SD to second order for angles that vary little.
-    """
-    out: dict[str, float] = {}
-    for key, a in (("upper_arm", upper_arm_rad), ("forearm", forearm_rad)):
-        a = np.asarray(a, float)
-        a = a[np.isfinite(a)]
-        if a.size == 0:
-            raise ValueError("no finite arm angle")
-        c, s = float(np.mean(np.cos(a))), float(np.mean(np.sin(a)))
-        r = min(np.hypot(c, s), 1.0)
-        out[f"{key}_rad"] = float(np.arctan2(s, c))
-        out[f"{key}_sd_rad"] = float(np.sqrt(-2.0 * np.log(r))) if r > 0 else float("inf")
-    return out
 
 
 def arm_columns(

@@ -28,6 +28,7 @@ import pandas as pd
 
 from sts_pipeline.kinematics import SagittalError, body_load
 from sts_pipeline.kinematics.arms import arm_columns
+from sts_pipeline.kinematics.axes import parse_axis
 from sts_pipeline.kinematics.events import (
     detect_rises,
     seat_off_threshold_doc,
@@ -59,21 +60,6 @@ FOOT_MARKERS = ("HEE", "TOE", "_calc", "_toe", "_5meta", "ANK", "_ankle")
 
 
 # --------------------------------------------------------------------------- lab frame
-
-
-_AXES = {"x": 0, "y": 1, "z": 2}
-
-
-def parse_axis(label: str) -> np.ndarray:
-    """``"+x"``, ``"-y"``... -> unit 3-vector in lab coordinates."""
-    label = label.strip().lower()
-    if len(label) == 1:
-        label = "+" + label
-    if len(label) != 2 or label[0] not in "+-" or label[1] not in _AXES:
-        raise SagittalError(f"cannot parse axis {label!r} (expected +x, -x, +y, -y, +z, -z)")
-    v = np.zeros(3)
-    v[_AXES[label[1]]] = 1.0 if label[0] == "+" else -1.0
-    return v
 
 
 @dataclass(frozen=True)

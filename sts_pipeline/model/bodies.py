@@ -156,6 +156,28 @@ ARM_POSTURES = {
 #: clips without arm markers: the arms crossed on the chest, as in the thesis's simulated
 #: trial (thesis 5.2) and the usual sit-to-stand protocols
 DEFAULT_ARMS = "crossed"
+#: the sagittal table's optional arm angles relative to the HAT line (docs/sagittal.md;
+#: measured by ``kinematics.arms``, averaged by :func:`mean_posture` for the subject model)
+ARM_COLUMNS = ("upper_arm_rel_rad", "forearm_rel_rad")
+
+
+def mean_posture(upper_arm_rad: np.ndarray, forearm_rad: np.ndarray) -> dict[str, float]:
+    """Circular means and SDs of per-frame arm angles over their finite frames [rad].
+
+    SD: the circular standard deviation sqrt(-2 ln R) (R the mean resultant length), equal
+    to the ordinary SD to second order for angles that vary little.
+    """
+    out: dict[str, float] = {}
+    for key, a in (("upper_arm", upper_arm_rad), ("forearm", forearm_rad)):
+        a = np.asarray(a, float)
+        a = a[np.isfinite(a)]
+        if a.size == 0:
+            raise ValueError("no finite arm angle")
+        c, s = float(np.mean(np.cos(a))), float(np.mean(np.sin(a)))
+        r = min(np.hypot(c, s), 1.0)
+        out[f"{key}_rad"] = float(np.arctan2(s, c))
+        out[f"{key}_sd_rad"] = float(np.sqrt(-2.0 * np.log(r))) if r > 0 else float("inf")
+    return out
 
 
 def arm_posture(arms: str | ArmPosture) -> ArmPosture:

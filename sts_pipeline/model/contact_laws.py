@@ -24,7 +24,6 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 from numba import njit
@@ -106,13 +105,6 @@ class GaussianContact:
     vertical: Gauss5
     horizontal: Gauss5
     geometry: ContactGeometry | None = None
-
-    @classmethod
-    def from_json(cls, path: str | Path) -> GaussianContact:
-        """Read ``contact/{subject}/gaussian.json`` (docs/contracts.md, "contact")."""
-        from sts_pipeline.io.files import read_json_as
-
-        return read_json_as(path, cls.from_json_dict, "Gaussian contact file")
 
     @classmethod
     def from_json_dict(cls, data: dict) -> GaussianContact:
@@ -223,13 +215,6 @@ class KelvinVoigtContact:
     vertical: KelvinVoigtLaw
     horizontal: KelvinVoigtLaw
     geometry: ContactGeometry | None = None
-
-    @classmethod
-    def from_json(cls, path: str | Path) -> KelvinVoigtContact:
-        """Read ``contact/{subject}/kelvin_voigt.json`` (docs/contracts.md, "contact")."""
-        from sts_pipeline.io.files import read_json_as
-
-        return read_json_as(path, cls.from_json_dict, "Kelvin-Voigt contact file")
 
     @classmethod
     def from_json_dict(cls, data: dict) -> KelvinVoigtContact:

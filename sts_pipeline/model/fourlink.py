@@ -36,7 +36,6 @@ from __future__ import annotations
 
 import logging
 from dataclasses import dataclass, replace
-from pathlib import Path
 from typing import Literal
 
 import numpy as np
@@ -44,7 +43,6 @@ import numpy as np
 from sts_pipeline.model.anthropometry import SEGMENT_NAMES, SegmentTable
 from sts_pipeline.model.contact_geometry import ContactGeometry
 from sts_pipeline.model.joints import EXTENSION_SIGN
-from sts_pipeline.person import person_problem
 
 log = logging.getLogger(__name__)
 
@@ -155,21 +153,6 @@ class FourLinkModel:
         if fixed_foot is not False:
             model = model.with_fixed_foot(float(fixed_foot))
         return model
-
-    @classmethod
-    def from_json(cls, path: str | Path) -> FourLinkModel:
-        """Load ``results/model/{subject}.json`` (docs/contracts.md, "model")."""
-        from sts_pipeline.io.files import read_json_as
-
-        def parse(data: dict) -> FourLinkModel:  # a file is also checked against a person
-            model = cls.from_json_dict(data)
-            seg = model.segments
-            why = person_problem(seg.height_m, seg.body_mass_kg, seg.length_m, seg.mass_kg)
-            if why is not None:
-                raise ValueError(why)
-            return model
-
-        return read_json_as(path, parse, "model file")
 
     @classmethod
     def from_json_dict(cls, data: dict) -> FourLinkModel:

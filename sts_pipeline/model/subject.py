@@ -15,13 +15,14 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from sts_pipeline.kinematics.arms import ARM_COLUMNS, mean_posture
 from sts_pipeline.model.bodies import (
+    ARM_COLUMNS,
     DEFAULT_ARMS,
     DEFAULT_BODY,
     ArmPosture,
     arm_posture,
     checked_segments,
+    mean_posture,
 )
 from sts_pipeline.model.contact_geometry import calibrate_geometry
 from sts_pipeline.model.fourlink import FourLinkModel

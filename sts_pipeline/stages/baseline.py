@@ -158,16 +158,16 @@ def _settings(args: argparse.Namespace) -> BaselineSettings:
 
 
 def run(args: argparse.Namespace) -> None:
-    from sts_pipeline.model import FourLinkModel
+    from sts_pipeline.io.model_files import read_model
 
     settings = _settings(args)
     limits = verdict_limits(args)
-    model = FourLinkModel.from_json(args.model)
+    model = read_model(args.model)
     contact = None
     if args.contact is not None:
-        from sts_pipeline.model.contact_laws import GaussianContact
+        from sts_pipeline.io.model_files import read_gaussian_contact
 
-        contact = GaussianContact.from_json(args.contact)
+        contact = read_gaussian_contact(args.contact)
     elif settings.use_chair:
         log.warning("no --contact given: the baseline runs without a chair force")
     chair = chair_force_of(contact if settings.use_chair else None)

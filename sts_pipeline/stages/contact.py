@@ -57,6 +57,7 @@ from sts_pipeline.contact.trials import (
 from sts_pipeline.errors import InputError, check_options
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
 from sts_pipeline.io.layout import events_path
+from sts_pipeline.io.model_files import read_model
 from sts_pipeline.io.plausibility import check_events
 from sts_pipeline.model import ContactGeometry, FourLinkModel
 from sts_pipeline.signal import add_lowpass_argument
@@ -156,7 +157,7 @@ def run(args: argparse.Namespace) -> None:
     t0 = time.perf_counter()
     check_options(args, positive=("starts",), non_negative=("lowpass_hz",))
     model_json = read_json(args.model)
-    model = FourLinkModel.from_json(args.model)
+    model = read_model(args.model)
     geometry = model.contact_geometry
     subject = args.subject or model_json.get("subject") or args.out_dir.name
     if geometry is None:

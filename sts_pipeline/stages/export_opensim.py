@@ -46,7 +46,7 @@ from sts_pipeline.io.files import (
     sha256_file,
 )
 from sts_pipeline.io.layout import OPENSIM_TRIAL_FILES
-from sts_pipeline.model import FourLinkModel
+from sts_pipeline.io.model_files import read_model
 from sts_pipeline.opensim.export import agreement, load_trial
 from sts_pipeline.opensim.loads import external_loads_document
 from sts_pipeline.opensim.mapping import COORDINATES, opensim_available
@@ -99,7 +99,7 @@ def run(args: argparse.Namespace) -> None:
             "(pip install 'sts-pipeline[opensim]')",
         )
     model_json = read_json(args.model)
-    model = FourLinkModel.from_json(args.model)
+    model = read_model(args.model)
     subject = str(model_json.get("subject") or args.model.stem)
     doc = osim_document(model, name=subject, ankle_height_m=model_json.get("ankle_height_m"))
     if not trial_mode:

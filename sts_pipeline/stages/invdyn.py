@@ -91,9 +91,8 @@ from sts_pipeline.dynamics.routes import (
 from sts_pipeline.errors import InputError, check_options
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
 from sts_pipeline.io.layout import events_path, summary_path
+from sts_pipeline.io.model_files import read_gaussian_contact, read_model
 from sts_pipeline.io.plausibility import check_events, residual_notes
-from sts_pipeline.model import FourLinkModel
-from sts_pipeline.model.contact_laws import GaussianContact
 from sts_pipeline.signal import add_lowpass_argument, smooth_trial
 from sts_pipeline.verdict import VerdictLimits
 
@@ -177,8 +176,8 @@ def run(args: argparse.Namespace) -> None:
     ev_path = events_path(args.sagittal)
     events = read_json(ev_path)
     model_json = read_json(args.model)
-    model = FourLinkModel.from_json(args.model)
-    contact = GaussianContact.from_json(args.contact) if args.contact else None
+    model = read_model(args.model)
+    contact = read_gaussian_contact(args.contact) if args.contact else None
 
     t = table["time_s"].to_numpy(float)
     check_events(ev_path, events, args.sagittal, t)  # the events belong to this table

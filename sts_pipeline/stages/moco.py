@@ -37,6 +37,7 @@ from sts_pipeline.dynamics.ground import ground_reaction
 from sts_pipeline.errors import InputError, check_options
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
 from sts_pipeline.io.layout import events_path
+from sts_pipeline.io.model_files import read_model
 from sts_pipeline.methods import moco_method
 from sts_pipeline.metrics import head_errors, link_errors, reference_torque_errors
 from sts_pipeline.model import FourLinkModel
@@ -127,7 +128,7 @@ def run(args: argparse.Namespace) -> None:
     ev_path = events_path(args.sagittal)
     seat_off = read_json(ev_path).get("seat_off_s")
     inputs = [args.sagittal, ev_path, args.invdyn, args.model, args.window_from]
-    model = FourLinkModel.from_json(args.model)
+    model = read_model(args.model)
     ex = load_trial(model, args.sagittal, args.invdyn, lowpass_hz=args.lowpass_hz)
     inv = read_parquet(args.invdyn, columns=INVDYN_COLUMNS)  # the reference torques
     if not (ex.time_s[0] <= t0 < t1 <= ex.time_s[-1]):

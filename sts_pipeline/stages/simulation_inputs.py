@@ -314,7 +314,7 @@ def read_trial(args: argparse.Namespace):
     0 uses the sagittal table's own rates and accelerations (or splines when absent).
     """
     from sts_pipeline.io.files import read_parquet
-    from sts_pipeline.model import FourLinkModel
+    from sts_pipeline.io.model_files import read_model
 
     angles = [f"phi{i}_rad" for i in range(1, 5)]
     sag = read_parquet(args.sagittal, columns=["time_s", *angles])
@@ -340,12 +340,12 @@ def read_trial(args: argparse.Namespace):
             sag[rates].to_numpy(float) if have else None,
             sag[accs].to_numpy(float) if have else None,
         )
-    model = FourLinkModel.from_json(args.model)
+    model = read_model(args.model)
     contact = None
     if args.contact is not None:
-        from sts_pipeline.model.contact_laws import GaussianContact
+        from sts_pipeline.io.model_files import read_gaussian_contact
 
-        contact = GaussianContact.from_json(args.contact)
+        contact = read_gaussian_contact(args.contact)
         if contact.geometry is None and model.contact_geometry is None:
             raise InputError(args.contact, "no contact_geometry in the contact or model file")
     return sag, t, q, dq, ddq, model, contact

@@ -17,9 +17,10 @@ from sts_pipeline.cli import main as sts_main
 from sts_pipeline.contact import fit as cf
 from sts_pipeline.contact import trials as ct
 from sts_pipeline.io.layout import events_path
+from sts_pipeline.io.model_files import read_gaussian_contact
 from sts_pipeline.model import FourLinkModel, winter_segments
 from sts_pipeline.model.contact_geometry import calibrate_geometry
-from sts_pipeline.model.contact_laws import GaussianContact, gauss5, kelvin_voigt
+from sts_pipeline.model.contact_laws import gauss5, kelvin_voigt
 from sts_pipeline.model.contact_ratios import displacement_ratio, ratio_rates, stretch_ratio
 
 MASS = 48.0
@@ -306,7 +307,7 @@ def test_stage_writes_the_contract(stage_run):
 
 def test_stage_fit_reproduces_the_true_law(stage_run):
     model, geom, (out, _), _ = stage_run
-    law = GaussianContact.from_json(out / "gaussian.json")
+    law = read_gaussian_contact(out / "gaussian.json")
     kv = json.loads((out / "kelvin_voigt.json").read_text())
     g = json.loads((out / "gaussian.json").read_text())
     lam = np.linspace(g["vertical"]["fitted_range"][0], 1.0, 300, endpoint=False)

@@ -21,6 +21,7 @@ from sts_pipeline.cli import main as sts_main
 from sts_pipeline.dynamics import invdyn
 from sts_pipeline.dynamics import routes as invdyn_routes
 from sts_pipeline.io.layout import events_path
+from sts_pipeline.io.model_files import read_gaussian_contact, read_model
 from sts_pipeline.model import FourLinkModel, winter_segments
 from sts_pipeline.model.contact_geometry import calibrate_geometry
 from sts_pipeline.model.contact_laws import Gauss5, GaussianContact
@@ -310,8 +311,8 @@ def test_ci_cohort_end_to_end_against_truth(tmp_path):
     contact = tmp_path / "contact"
     argv = ["-q", "contact", "--model", str(model_path), "--sagittal", *map(str, sag.values())]
     assert sts_main([*argv, "--out-dir", str(contact)]) == 0
-    m = FourLinkModel.from_json(model_path)
-    law = GaussianContact.from_json(contact / "gaussian.json")
+    m = read_model(model_path)
+    law = read_gaussian_contact(contact / "gaussian.json")
     for tr in trials:
         out = tmp_path / "invdyn" / f"{tr}.parquet"
         argv = ["-q", "invdyn", "--sagittal", str(sag[tr]), "--model", str(model_path)]

@@ -13,8 +13,9 @@ from sagittal_factory import DATA, LAT, _run, chain, make_trial, to_lab
 
 from sts_pipeline import cli
 from sts_pipeline.io.markerset import read_marker_set
-from sts_pipeline.kinematics.arms import ARM_COLUMNS, arm_angles, mean_posture
+from sts_pipeline.kinematics.arms import arm_angles
 from sts_pipeline.kinematics.sagittal import SagittalOptions, sagittal_trial
+from sts_pipeline.model.bodies import ARM_COLUMNS, mean_posture
 
 S4 = DATA / "opencap-s4"
 

@@ -7,13 +7,12 @@ import pytest
 
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.files import write_json
+from sts_pipeline.io.model_files import read_gaussian_contact, read_kelvin_voigt_contact
 from sts_pipeline.model import FourLinkModel, winter_segments
 from sts_pipeline.model.contact_geometry import ContactGeometry, calibrate_geometry
 from sts_pipeline.model.contact_laws import (
     THESIS_GAUSSIAN,
     THESIS_KELVIN_VOIGT,
-    GaussianContact,
-    KelvinVoigtContact,
     gauss5,
     kelvin_voigt,
     mooney_rivlin,
@@ -125,7 +124,7 @@ def test_laws_forces_api_and_json(tmp_path):
             "contact_geometry": geom.to_json_dict(),
         },
     )
-    law = GaussianContact.from_json(gpath)
+    law = read_gaussian_contact(gpath)
     assert law.geometry == geom
     np.testing.assert_array_equal(law.forces(m, q, dq), (fx, fy))
 
@@ -138,7 +137,7 @@ def test_laws_forces_api_and_json(tmp_path):
             "horizontal": {"mu1_N": hz.mu1_N, "mu2_N": hz.mu2_N, "c_N_s_m": hz.c_N_s_m},
         },
     )
-    kv = KelvinVoigtContact.from_json(kpath)
+    kv = read_kelvin_voigt_contact(kpath)
     assert kv.geometry is None
     fx_k, fy_k = kv.forces(m.with_contact_geometry(geom), q, np.full_like(q, 0.1))
     assert fy_k.shape == (3,) and fy_k[1] == 0.0
@@ -146,9 +145,9 @@ def test_laws_forces_api_and_json(tmp_path):
     bad = tmp_path / "bad.json"
     write_json(bad, {"vertical": {"a_N": [1, 2]}})
     with pytest.raises(InputError, match="bad.json"):
-        GaussianContact.from_json(bad)
+        read_gaussian_contact(bad)
     with pytest.raises(InputError, match="bad.json"):
-        KelvinVoigtContact.from_json(bad)
+        read_kelvin_voigt_contact(bad)
 
 
 def test_contact_geometry_validation():

@@ -12,6 +12,7 @@ from scipy.integrate import solve_ivp
 
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.files import write_json
+from sts_pipeline.io.model_files import read_model
 from sts_pipeline.model import FourLinkModel, SegmentTable, winter_segments
 from sts_pipeline.model.contact_geometry import ContactGeometry
 
@@ -524,7 +525,7 @@ def test_json_round_trip(tmp_path):
     path = tmp_path / "model" / "s01.json"
     data = {"subject": "s01", **model.to_json_dict(), "ankle_height_m": 0.067}
     write_json(path, data)
-    back = FourLinkModel.from_json(path)
+    back = read_model(path)
     for name in ("m", "l", "s", "J"):
         np.testing.assert_array_equal(getattr(back, name), getattr(model, name))
     assert (back.b_x_m, back.b_y_m, back.g_m_s2) == (model.b_x_m, model.b_y_m, model.g_m_s2)
@@ -539,13 +540,13 @@ def test_json_segments_in_any_order(tmp_path):
     data["segments"] = data["segments"][::-1]
     path = tmp_path / "m.json"
     write_json(path, data)
-    np.testing.assert_array_equal(FourLinkModel.from_json(path).m, model.m)
+    np.testing.assert_array_equal(read_model(path).m, model.m)
 
 
 def test_json_bad_file_is_input_error(tmp_path):
     path = tmp_path / "bad.json"
     write_json(path, {"segments": [{"name": "foot"}], "b_x_m": 0.3, "b_y_m": 0.04})
     with pytest.raises(InputError, match="bad.json"):
-        FourLinkModel.from_json(path)
+        read_model(path)
     with pytest.raises(InputError, match="not found"):
-        FourLinkModel.from_json(tmp_path / "missing.json")
+        read_model(tmp_path / "missing.json")

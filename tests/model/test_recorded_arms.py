@@ -13,8 +13,7 @@ from sagittal_factory import _run, make_trial
 
 from sts_pipeline import cli
 from sts_pipeline.dynamics.identify import rise_spans
-from sts_pipeline.kinematics.arms import ARM_COLUMNS
-from sts_pipeline.model.bodies import ArmPosture, de_leva_segments, de_leva_table
+from sts_pipeline.model.bodies import ARM_COLUMNS, ArmPosture, de_leva_segments, de_leva_table
 from sts_pipeline.model.subject import TrialData, build_subject_model, recorded_arm_posture
 
 H, M = 1.59, 48.0

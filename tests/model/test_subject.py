@@ -12,7 +12,7 @@ from sagittal_factory import LENGTHS, SEATED, _run, make_trial
 
 from sts_pipeline import cli
 from sts_pipeline.io.layout import events_path
-from sts_pipeline.model import FourLinkModel
+from sts_pipeline.io.model_files import read_model
 from sts_pipeline.model.bodies import de_leva_segments
 from sts_pipeline.model.subject import TrialData, build_subject_model
 
@@ -144,7 +144,7 @@ def test_cli_model_and_figure(tmp_path, trials):
     argv += ["--height-m", str(H), "--mass-kg", str(M), "--foot-length-m", "0.17"]
     argv += ["--chair-height-m", str(seat_h), "--subject", "fx"]
     assert cli.main(argv) == 0
-    model = FourLinkModel.from_json(out)
+    model = read_model(out)
     assert model.b_x_m == pytest.approx(B_X, abs=1e-6)
     assert fig.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     doc = json.loads(out.read_text())

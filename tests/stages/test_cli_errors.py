@@ -1032,7 +1032,7 @@ def test_internal_error_exits_1_with_traceback(
     def broken(*args, **kwargs):
         raise ZeroDivisionError("a bug")
 
-    monkeypatch.setattr(FourLinkModel, "from_json", broken)
+    monkeypatch.setattr(FourLinkModel, "from_json_dict", broken)
     outcome = run_inprocess(ARGV["invdyn"](work, work / "fresh"), capsys)
     assert outcome.code == 1
     assert "Traceback" in outcome.stderr
