@@ -9,3 +9,6 @@
 The laws themselves (evaluation) and the ratios are the model core's
 (``sts_pipeline.model.contact_laws``, ``sts_pipeline.model.contact_ratios``).
 """
+
+#: the public modules
+__all__ = ["figures", "fit", "trials"]

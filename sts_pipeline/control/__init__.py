@@ -6,3 +6,7 @@ hold), ``fast`` (numba Dormand-Prince fast path), ``qp`` (cvxpy/Clarabel QP cont
 ``simulate`` (one trial: settings, run, metrics, result table) ties them together; the
 edge of ``sts simulate`` is ``sts_pipeline.stages.simulate``.
 """
+
+#: the public modules; ``fast``, ``qp_clarabel``, ``qp_data`` and ``qp_kernels`` are the fast
+#: paths' and the QP backends' internals
+__all__ = ["integrate", "osc", "qp", "qp_whatif", "reference", "simulate"]

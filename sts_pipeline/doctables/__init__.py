@@ -4,3 +4,6 @@
 blocks of a Markdown page, rewrites them and compares them with a tolerance. The edge is
 ``sts docs-tables`` (``sts_pipeline.stages.docs_tables``).
 """
+
+#: the public modules
+__all__ = ["blocks", "tables"]

@@ -13,3 +13,18 @@ docs/sagittal.md has the methods and the thesis sections they follow.
 
 class SagittalError(ValueError):
     """The trial cannot be projected or segmented (bad or unsuitable input)."""
+
+
+#: the public modules, and the error they raise
+__all__ = [
+    "SagittalError",
+    "arms",
+    "axes",
+    "body_load",
+    "events",
+    "joint_centres",
+    "markerset",
+    "plates",
+    "rigid",
+    "sagittal",
+]

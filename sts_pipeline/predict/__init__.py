@@ -7,3 +7,6 @@ subject's four-link model from height and mass, the seated and path inverse kine
 ``validation`` (leave-one-subject-out against the measurement, the naive predictor and the
 Bezier baseline). Pure cores: no paths, no config.
 """
+
+#: the public modules
+__all__ = ["body", "prediction", "rises", "template", "validation"]

@@ -6,3 +6,7 @@
 function per section), ``figures`` (matplotlib) and ``build`` (``build_report``). The
 command-line edge is ``sts_pipeline.stages.report``; see docs/report.md.
 """
+
+#: the public modules: ``build.build_report`` writes the page from ``collect``'s results and
+#: ``summary``'s rows; the sections, figures and HTML helpers are its internals
+__all__ = ["build", "collect", "summary"]

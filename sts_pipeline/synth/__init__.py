@@ -37,6 +37,9 @@ from sts_pipeline.synth.motion import (
 
 log = logging.getLogger(__name__)
 
+#: the public face: a subject from a spec, one trial of it; the cohorts in ``synth.cohort``
+__all__ = ["SubjectModel", "SynthTrial", "build_subject", "generate_trial"]
+
 JOINTS = ("toe", "ankle", "knee", "hip", "head")
 TORQUE_JOINTS = ("hip", "knee", "ankle", "toe")
 
