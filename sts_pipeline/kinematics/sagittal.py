@@ -28,6 +28,7 @@ import pandas as pd
 
 from sts_pipeline.kinematics import SagittalError, body_load
 from sts_pipeline.kinematics.arms import arm_columns
+from sts_pipeline.kinematics.axes import parse_axis
 from sts_pipeline.kinematics.events import (
     detect_rises,
     seat_off_threshold_doc,
@@ -64,21 +65,6 @@ FOOT_MARKERS = ("HEE", "TOE", "_calc", "_toe", "_5meta", "ANK", "_ankle")
 
 
 # --------------------------------------------------------------------------- lab frame
-
-
-_AXES = {"x": 0, "y": 1, "z": 2}
-
-
-def parse_axis(label: str) -> np.ndarray:
-    """``"+x"``, ``"-y"``... -> unit 3-vector in lab coordinates."""
-    label = label.strip().lower()
-    if len(label) == 1:
-        label = "+" + label
-    if len(label) != 2 or label[0] not in "+-" or label[1] not in _AXES:
-        raise SagittalError(f"cannot parse axis {label!r} (expected +x, -x, +y, -y, +z, -z)")
-    v = np.zeros(3)
-    v[_AXES[label[1]]] = 1.0 if label[0] == "+" else -1.0
-    return v
 
 
 @dataclass(frozen=True)
@@ -245,8 +231,8 @@ class SagittalOptions:
 
     foot_length_m: float = 0.17
     head_offset_m: float = THESIS_HEAD_OFFSET_M
-    chair_plate: int | tuple[int, ...] | None = 1
-    feet_plate: int | tuple[int, ...] | None = 2
+    chair_plate: int | tuple[int, ...] | None = None
+    feet_plate: int | tuple[int, ...] | None = None
     chair_height_m: float = THESIS_CHAIR_HEIGHT_M
     body_mass_kg: float | None = None
     height_m: float | None = None

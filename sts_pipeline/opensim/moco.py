@@ -26,7 +26,7 @@ from sts_pipeline.progress import timestamped_stdout
 class MocoSettings:
     """Solver settings of the MocoTrack run (all stated in the result JSON)."""
 
-    mesh_interval_s: float = 0.02
+    mesh_interval_s: float = 0.04  # docs/opensim.md: 0.04 s, demo trial05 160 intervals
     tolerance: float = 1e-4  # Ipopt optimality and constraint tolerance
     tracking_weight: float = 10.0
     effort_weight: float = 1e-3

@@ -76,7 +76,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--out", type=Path, required=True, help="output parquet (JSON written beside)"
     )
-    parser.add_argument("--max-iterations", type=int, default=8, help="degree-elevation rounds (8)")
+    parser.add_argument(
+        "--max-iterations",
+        type=int,
+        default=6,  # BaselineSettings.max_iterations (tests/workflow/test_config_keys.py)
+        help="degree-elevation rounds (default %(default)s)",
+    )
     parser.add_argument(
         "--tol", type=float, default=1e-4, help="stop below this relative cost decrease (1e-4)"
     )
@@ -153,16 +158,16 @@ def _settings(args: argparse.Namespace) -> BaselineSettings:
 
 
 def run(args: argparse.Namespace) -> None:
-    from sts_pipeline.model import FourLinkModel
+    from sts_pipeline.io.model_files import read_model
 
     settings = _settings(args)
     limits = verdict_limits(args)
-    model = FourLinkModel.from_json(args.model)
+    model = read_model(args.model)
     contact = None
     if args.contact is not None:
-        from sts_pipeline.model.contact_laws import GaussianContact
+        from sts_pipeline.io.model_files import read_gaussian_contact
 
-        contact = GaussianContact.from_json(args.contact)
+        contact = read_gaussian_contact(args.contact)
     elif settings.use_chair:
         log.warning("no --contact given: the baseline runs without a chair force")
     chair = chair_force_of(contact if settings.use_chair else None)
