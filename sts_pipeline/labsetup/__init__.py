@@ -1,0 +1,4 @@
+
+
+#: the public modules
+__all__ = ["config_text", "folder", "survey"]

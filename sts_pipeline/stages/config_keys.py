@@ -88,6 +88,7 @@ CONFIG_KEYS: tuple[ConfigKey, ...] = (
     ConfigKey("subjects.*.body", "model", "body", unlike="None: --body's own default, named"),
     ConfigKey("subjects.*.sex", "model", "sex", (f"{_SUBJECT}.sex",)),
     ConfigKey("subjects.*.arms", "model", "arms", (f"{_SUBJECT}.arms",)),
+    ConfigKey("subjects.*.seat_off_event", "sagittal", "seat_off_event"),
     ConfigKey("ingest.max_gap_s", "ingest", "max_gap_s",
               ("sts_pipeline.io.recording:ingest_recording.max_gap_s",
                "sts_pipeline.io.gaps:fill_gaps.max_gap_s")),
@@ -207,6 +208,7 @@ WORKFLOW_KEYS = (
     "predict.enabled",
     "predict.trials",
     "predict.validate",
+    "predict.all_rises",  # a flag (--all-rises of template and validate-prediction)
     "predict.scenarios.chair_height_m",
     "predict.scenarios.strength_scale",
     "predict.scenarios.added_mass_kg",
