@@ -55,7 +55,8 @@ def _sagittal(tmp_path, *extra):
     f.to_parquet(d / "forces.parquet", index=False)
     (d / "meta.json").write_text(json.dumps(meta))
     out = tmp_path / "sag" / "t.parquet"
-    rc = cli.main(["sagittal", "--ingest-dir", str(d), "--out", str(out), *extra])
+    plates = ("--chair-plate", "1", "--feet-plate", "2")  # make_trial's plates (no default)
+    rc = cli.main(["sagittal", "--ingest-dir", str(d), "--out", str(out), *plates, *extra])
     ev = json.loads((tmp_path / "sag" / "t.events.json").read_text()) if rc == 0 else None
     return rc, ev
 

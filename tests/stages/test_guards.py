@@ -239,9 +239,10 @@ def test_a_killed_job_leaves_nothing(tmp_path, whom, sig, code, line):
 @needs_proc
 def test_a_limit_holds_inside_ipopt(good_tree, tmp_path):  # noqa: F811
     """The campaign's case: a real `sts moco` with a fine mesh (Ipopt holds the GIL for
-    the whole solve; 2 ms intervals, so that it outlasts the limit on a quiet machine too:
-    at 5 ms it took 80 s under load but finished inside 20 s on a quiet one) under
-    --max-wall-s 20: stopped at 20 s, one line, exit 2,
+    the whole solve; 5 ms intervals and Ipopt tolerance 1e-8, so that it outlasts the
+    limit on a quiet machine too: 289 s unlimited there, against 12.6 s at the default
+    tolerance, which finished inside the limit) under --max-wall-s 20: stopped at 20 s,
+    one line, exit 2,
     nothing written; Ipopt's own lines reached stdout as it printed them (it starts about
     9 s after the fork here). Before: it ran the whole solve (78.6 s) and exited after
     it."""
@@ -250,7 +251,7 @@ def test_a_limit_holds_inside_ipopt(good_tree, tmp_path):  # noqa: F811
     env = {**os.environ, "PYTHONPATH": str(REPO), "STS_WATCH_INTERVAL_S": "0.1"}
     command = [sys.executable, "-m", "sts_pipeline.cli", "-q", *argv]
     result = subprocess.run(
-        [*command, "--mesh-interval-s", "0.002", "--max-wall-s", "20"],
+        [*command, "--mesh-interval-s", "0.005", "--tolerance", "1e-8", "--max-wall-s", "20"],
         capture_output=True, text=True, env=env, timeout=300,
     )  # fmt: skip
     lines = result.stderr.strip().splitlines()
