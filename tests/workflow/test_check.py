@@ -196,7 +196,8 @@ def _without_clocks(data, results: Path):
 
 
 def stable_outputs(results: Path) -> dict[str, str]:
-    """Every output under ``results`` as compared bytes (logs excepted)."""
+    """Every output under ``results`` as compared bytes (logs and the benchmark TSVs, which
+    are timings, excepted)."""
     import json
 
     import pandas as pd
@@ -205,7 +206,7 @@ def stable_outputs(results: Path) -> dict[str, str]:
     out = {}
     for p in sorted(results.rglob("*")):
         key = str(p.relative_to(results))
-        if not p.is_file() or "logs" in p.parts or key in NOT_COMPARED:
+        if not p.is_file() or {"logs", "benchmarks"} & set(p.parts) or key in NOT_COMPARED:
             continue
         if p.suffix == ".json":
             data = _without_clocks(json.loads(p.read_text()), results)
