@@ -132,7 +132,7 @@ def moco_figures(ctx: Context, o, s: SubjectData | None, mass_kg: float) -> list
     if osc is not None and osc.status == "ok" and osc.table is not None:
         runs[osc.method.label] = osc.table
     stem = f"{o.subject}_{o.trial}_moco"
-    so = trial_marks(t, [o, osc] if osc is not None else [o])
+    so = trial_marks(t, [o, osc])  # trial_marks skips a missing run
     return [
         ctx.fig(
             f"{stem}_angles.png",

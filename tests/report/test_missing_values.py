@@ -9,34 +9,18 @@ produces (NaN, pd.NA, None, NaN strings read back from CSV).
 
 from __future__ import annotations
 
-import html as html_lib
 import math
-import re
 
 import numpy as np
 import pandas as pd
 import pytest
 from body_fixture import add_identified_body
+from page_words import missing_words
 from report_fixture import write_results_tree
 
 from sts_pipeline.report.build import build_report
 from sts_pipeline.report.html import cell_text, comparison_table_html, fmt, table, verdict_cell
 from sts_pipeline.report.summary import thesis_rows
-
-MISSING_WORD = re.compile(r"\b(?:nan|NaN|NAN|None)\b")
-
-
-def page_text(page: str) -> str:
-    """The page's visible text and attribute-free markup: no scripts, styles or URLs."""
-    page = re.sub(r"<(script|style)\b.*?</\1>", " ", page, flags=re.S | re.I)
-    page = re.sub(r'\b(?:src|href)="[^"]*"', " ", page)
-    page = re.sub(r"<[^>]+>", " ", page)
-    return html_lib.unescape(page)
-
-
-def missing_words(page: str) -> list[str]:
-    body = page_text(page)
-    return [body[max(0, m.start() - 60) : m.end() + 20] for m in MISSING_WORD.finditer(body)]
 
 
 def test_the_search_finds_what_it_is_for():

@@ -120,14 +120,9 @@ def test_deleting_one_trial_output_reruns_only_its_dependants(tmp_path):
 def test_report_of_the_run_has_no_missing_value_words():
     """The real page of the run, not only the fixture's (tests/report/test_missing_values.py):
     no "nan", "NaN" or "None" in its visible text (issue 29, item 5)."""
-    import importlib.util
+    from page_words import missing_words
 
-    spec = importlib.util.spec_from_file_location(
-        "test_missing_values", REPO / "tests" / "report" / "test_missing_values.py"
-    )
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
     config = yaml.safe_load((REPO / CONFIG).read_text())
     page = REPO / config.get("results_dir", "results") / "report" / "index.html"
     assert page.is_file(), page
-    assert module.missing_words(page.read_text()) == []
+    assert missing_words(page.read_text()) == []
