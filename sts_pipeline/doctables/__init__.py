@@ -6,4 +6,4 @@ blocks of a Markdown page, rewrites them and compares them with a tolerance. The
 """
 
 #: the public modules
-__all__ = ["blocks", "tables"]
+__all__ = ["blocks", "kinds", "opensim", "tables", "truth"]

@@ -8,7 +8,7 @@ A block is::
     <!-- end generated -->
 
 The id is ``<name>-<kind>``: the name says which results it belongs to (``demo``, ``ci``,
-``cohort``), the kind which table it is (``sts_pipeline.doctables.tables.BUILDERS``).
+``cohort``), the kind which table it is (``sts_pipeline.doctables.kinds.BUILDERS``).
 ``config``, ``commit`` and ``date`` are the block's provenance (the config of the run, the
 checkout's commit and the results' date when the table was last written); every other
 option goes to the table's builder.

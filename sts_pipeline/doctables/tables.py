@@ -13,6 +13,9 @@ Kinds:
 - ``prediction``: predict/validation.json, the leave-one-subject-out medians per method;
 - ``body-gap``: the report's cohort view (truth/, invdyn/, invdyn_true_body/), per subject.
 
+The registry of every kind, these and the truth and OpenSim ones, is
+``sts_pipeline.doctables.kinds.BUILDERS``.
+
 Timings (compute seconds, real-time factors) are left out on purpose: they depend on the
 machine and its load, and stay with benchmarks/ (docs/results.md, "Speed").
 """
@@ -247,11 +250,3 @@ def body_gap_table(results: Path, options: Mapping[str, str]) -> Table:
         "true body hip/knee/ankle, worst trial",
     )
     return Table(header, tuple(rows), (results / "truth", results / "invdyn"))
-
-
-BUILDERS: dict[str, Builder] = {
-    "simulation": simulation_table,
-    "verdicts": verdict_table,
-    "prediction": prediction_table,
-    "body-gap": body_gap_table,
-}

@@ -9,8 +9,10 @@ workflow can reproduce sits in a generated block (sts_pipeline/doctables/blocks.
     <!-- end generated -->
 
 This command rebuilds the blocks whose ``config=`` is the given --config from the
---results tree of that config's run (summary.csv, predict/validation.json, the truth and
-inverse dynamics), then either rewrites the pages (default) or only compares (--check).
+--results tree of that config's run (summary.csv, predict/validation.json, the truth,
+model, contact fits, inverse dynamics and OpenSim runs; for the true link angles and toe
+torque also the folders ``sts synth`` wrote under --raw, a block's ``synth=``), then either
+rewrites the pages (default) or only compares (--check).
 
 A block is rewritten only when its table no longer agrees with the results (tolerance
 below), so running it again on the same results changes nothing, and a rewritten block's
@@ -26,6 +28,8 @@ Examples:
 
     sts docs-tables --results results --config config/config.yaml docs/results.md
     sts docs-tables --check --results results/ci --config config/ci.yaml docs/results.md
+    sts docs-tables --results ../main/results --raw ../main/raw --config config/config.yaml \
+        docs/results.md
 
 Exit code 0 when every block agrees (or was rewritten), 3 when --check found a block that
 differs (one line per differing cell), 2 for bad input (a missing results file, a marker
@@ -51,7 +55,8 @@ from sts_pipeline.doctables.blocks import (
     render,
     replace_blocks,
 )
-from sts_pipeline.doctables.tables import BUILDERS, Table
+from sts_pipeline.doctables.kinds import BUILDERS
+from sts_pipeline.doctables.tables import Table
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.files import atomic_path
 
@@ -64,6 +69,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--results", required=True, type=Path, help="the run's results tree")
     parser.add_argument(
         "--config", required=True, help="the run's config, as the blocks name it (config=...)"
+    )
+    parser.add_argument(
+        "--raw",
+        type=Path,
+        default=Path("raw"),
+        help="the run's raw_dir (default %(default)s): a block's synth=demo names the folder "
+        "<raw>/demo that sts synth wrote the subjects' truth into",
     )
     parser.add_argument(
         "--check", action="store_true", help="only compare; exit 3 when a table differs"
@@ -108,15 +120,19 @@ def results_date(table: Table) -> str:
     return datetime.datetime.fromtimestamp(stamp, tz=datetime.UTC).date().isoformat()
 
 
-def build(block: Block, results: Path, page: Path) -> Table:
-    """The fresh table of one block (bad input for an unknown kind)."""
+def build(block: Block, results: Path, page: Path, raw: Path = Path("raw")) -> Table:
+    """The fresh table of one block (bad input for an unknown kind); a ``synth=`` option
+    is a folder under the run's raw_dir ``raw``."""
     builder = BUILDERS.get(block.kind)
     if builder is None:
         known = ", ".join(sorted(BUILDERS))
         raise InputError(
             page, f"line {block.begin + 1}: unknown table kind '{block.kind}' (known: {known})"
         )
-    return builder(results, block.builder_options)
+    options = block.builder_options
+    if "synth" in options:
+        options["synth"] = str(raw / options["synth"])
+    return builder(results, options)
 
 
 def page_blocks(page: Path, config: str) -> tuple[str, list[Block]]:
@@ -142,7 +158,7 @@ def run(args: argparse.Namespace) -> int:
     for page, (text, blocks) in pages.items():
         new: dict[int, tuple[str, list[str]]] = {}
         for block in blocks:
-            table = build(block, args.results, page)
+            table = build(block, args.results, page, args.raw)
             lines = render(table)
             diffs = list(differences(block.lines, lines, args.rel_tol))
             if args.check:
