@@ -24,12 +24,13 @@ demo: venv
 ## The CI cohort's tables: results/ci and config/ci.yaml; the whole cohort's: results/cohort.
 DOCS_RESULTS ?= results
 DOCS_CONFIG  ?= config/config.yaml
+DOCS_RAW     ?= raw
 docs-tables: venv
-	$(BIN)/sts -q docs-tables --results $(DOCS_RESULTS) --config $(DOCS_CONFIG) docs/results.md
+	$(BIN)/sts -q docs-tables --results $(DOCS_RESULTS) --raw $(DOCS_RAW) --config $(DOCS_CONFIG) docs/results.md
 
 ## Compare (not rewrite) the tables of a config with its results tree; exit 3 when they differ.
 docs-tables-check: venv
-	$(BIN)/sts -q docs-tables --check --results $(DOCS_RESULTS) --config $(DOCS_CONFIG) docs/results.md
+	$(BIN)/sts -q docs-tables --check --results $(DOCS_RESULTS) --raw $(DOCS_RAW) --config $(DOCS_CONFIG) docs/results.md
 
 ## The whole test suite: linters, pytest, and an end-to-end run of the small CI cohort.
 test: venv lint pytest e2e
