@@ -24,12 +24,13 @@ demo: venv
 ## The CI cohort's tables: results/ci and config/ci.yaml; the whole cohort's: results/cohort.
 DOCS_RESULTS ?= results
 DOCS_CONFIG  ?= config/config.yaml
+DOCS_RAW     ?= raw
 docs-tables: venv
-	$(BIN)/sts -q docs-tables --results $(DOCS_RESULTS) --config $(DOCS_CONFIG) docs/results.md
+	$(BIN)/sts -q docs-tables --results $(DOCS_RESULTS) --raw $(DOCS_RAW) --config $(DOCS_CONFIG) docs/results.md
 
 ## Compare (not rewrite) the tables of a config with its results tree; exit 3 when they differ.
 docs-tables-check: venv
-	$(BIN)/sts -q docs-tables --check --results $(DOCS_RESULTS) --config $(DOCS_CONFIG) docs/results.md
+	$(BIN)/sts -q docs-tables --check --results $(DOCS_RESULTS) --raw $(DOCS_RAW) --config $(DOCS_CONFIG) docs/results.md
 
 ## The whole test suite: linters, pytest, and an end-to-end run of the small CI cohort.
 test: venv lint pytest e2e
@@ -49,7 +50,7 @@ e2e: venv
 	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/snakemake --cores 1 --configfile config/ci.yaml --report results/ci/snakemake_report.html
 	test -s results/ci/snakemake_report.html
 	$(BIN)/sts -q docs-tables --check --results results/ci --config config/ci.yaml docs/results.md
-	STS_E2E_CONFIG=config/ci.yaml PATH="$(abspath $(BIN)):$$PATH" $(BIN)/python -m pytest tests/workflow/test_e2e_rerun.py tests/workflow/test_check.py
+	STS_E2E_CONFIG=config/ci.yaml PATH="$(abspath $(BIN)):$$PATH" $(BIN)/python -m pytest tests/workflow/test_e2e_rerun.py tests/workflow/test_check.py tests/doctables/test_truth_tables.py
 
 ## The CI cohort with the package installed from its wheel, not the editable checkout: the
 ## package data (marker-set maps, body tables) must be inside the wheel (issue 28).
