@@ -9,7 +9,7 @@ so any cohort (demo, lab, OpenCap) works.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pandas as pd
@@ -46,6 +46,11 @@ class MeasuredRise:
         where the subject does not sit back down in the trial [s]
     cycle_period_s : the trial's sit-stand-sit cycle period, (last - first seat-off) / (n - 1)
         over its n >= 2 detected rises, or None with one rise [s] (``trial_cycle_period_s``)
+    seat_off_rule : how ``seat_off_s`` was found (the events' ``seat_off_method``:
+        ``chair_force``, ``foot_plates``, ``kinematic``; ``unknown`` where not recorded)
+    kinematic_seat_off_s : the kinematic seat-off of the same rise where the events record
+        it (the seat-off itself for a ``kinematic`` rise; a foot-plate trial's
+        ``seat_off_threshold.kinematic_seat_off``), else None [s]
     """
 
     subject: str
@@ -71,6 +76,8 @@ class MeasuredRise:
     condition: str = "normal"
     sit_down_s: float | None = None
     cycle_period_s: float | None = None
+    seat_off_rule: str = "unknown"
+    kinematic_seat_off_s: float | None = None
 
     @property
     def durations_s(self) -> tuple[float, float]:
@@ -107,6 +114,61 @@ def trial_cycle_period_s(events: dict) -> float | None:
         return None
     so.sort()
     return (so[-1] - so[0]) / (len(so) - 1)
+
+
+def _kinematic_seat_off(events: dict, rule: str, index: int, seat_off_s: float) -> float | None:
+    """The kinematic seat-off the events record for rise ``index`` (as
+    ``MeasuredRise.kinematic_seat_off_s``), or None [s]."""
+    if rule == "kinematic":
+        return seat_off_s
+    per = (events.get("seat_off_threshold") or {}).get("kinematic_seat_off") or []
+    if index < len(per) and per[index].get("seat_off_s") is not None:
+        v = float(per[index]["seat_off_s"])
+        return v if np.isfinite(v) else None
+    return None
+
+
+#: ``one_seat_off_rule`` modes: ``auto`` (one definition where the cohort mixes them and the
+#: kinematic one is recorded for every rise), ``recorded`` (each rise's own)
+SEAT_OFF_RULES = ("auto", "recorded")
+
+
+def one_seat_off_rule(
+    rises: list[MeasuredRise], mode: str = "auto"
+) -> tuple[list[MeasuredRise], str | None]:
+    """The rises with one seat-off definition, and a note saying what was changed (None:
+    nothing).
+
+    A template averages its rises registered at seat-off (``template.rise_variables``), so
+    the seat-offs must mean the same instant: on the real cohort the foot-plate seat-off of
+    opencap_s4 comes 0.21-0.28 s after the kinematic one that the other subjects have
+    (docs/predict.md, "What the error is made of"). With ``mode`` ``auto`` and rises of more
+    than one rule, every rise takes its kinematic seat-off when each records one (the only
+    rule every rise can have); otherwise (or ``recorded``) the rises are returned as read.
+
+    Raises
+    ------
+    ValueError : unknown mode
+    """
+    if mode not in SEAT_OFF_RULES:
+        raise ValueError(f"seat-off rule must be one of {', '.join(SEAT_OFF_RULES)}, got {mode!r}")
+    rules = sorted({r.seat_off_rule for r in rises})
+    if mode == "recorded" or len(rules) < 2:
+        return rises, None
+    if any(r.kinematic_seat_off_s is None for r in rises):
+        return rises, (f"the rises' seat-offs mix rules ({', '.join(rules)}) and not every rise "
+                       "records a kinematic seat-off: each rise keeps its own")  # fmt: skip
+    out = []
+    for r in rises:
+        so = float(r.kinematic_seat_off_s)
+        if not r.start_s < so < r.standing_s:
+            where = f"{r.subject}/{r.trial} rise {r.rise_index}"
+            return rises, (f"{where}: its kinematic seat-off {so:.3f} s is outside its rise: "
+                           "each rise keeps its own seat-off")  # fmt: skip
+        out.append(replace(r, seat_off_s=so, seat_off_rule="kinematic"))
+    moved = [f"{r.subject}/{r.trial}" for r in rises if r.seat_off_rule != "kinematic"]
+    return out, (f"the rises' seat-offs mix rules ({', '.join(rules)}): every rise takes its "
+                 f"kinematic seat-off (changed: {', '.join(dict.fromkeys(moved))})")  # fmt: skip
 
 
 def measured_rise(
@@ -148,6 +210,7 @@ def measured_rise(
         from sts_pipeline.control.reference import joint_samples
 
         q, dq, ddq = joint_samples(t, q)
+    rule = str(events.get("seat_off_method") or "unknown")
     model = FourLinkModel.from_json_dict(model_doc)
     chair = model_doc.get("chair_height_m")
     if chair is None and model.contact_geometry is not None:
@@ -166,4 +229,5 @@ def measured_rise(
         arms=str(_option_arms(model_doc.get("arms") or {})), condition=condition,
         sit_down_s=None if r.get("sit_down_s") is None else float(r["sit_down_s"]),
         cycle_period_s=trial_cycle_period_s(events),
+        seat_off_rule=rule, kinematic_seat_off_s=_kinematic_seat_off(events, rule, int(sel), so),
     )  # fmt: skip

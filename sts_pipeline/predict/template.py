@@ -476,7 +476,7 @@ def build_template(
         {"subject": r.subject, "trial": r.trial, "rise": r.rise_index,
          "condition": r.condition, "height_m": r.height_m, "mass_kg": r.mass_kg,
          "chair_height_m": r.chair_height_m, "leg_length_m": r.leg_length_m,
-         "durations_s": list(r.durations_s)}
+         "durations_s": list(r.durations_s), "seat_off_rule": r.seat_off_rule}
         for r in rises
     )  # fmt: skip
     fr = [f for f in (cop_outside_fraction_of(r) for r in rises) if f is not None]

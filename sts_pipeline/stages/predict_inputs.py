@@ -14,7 +14,12 @@ from pathlib import Path
 
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.layout import ResultsLayout
-from sts_pipeline.predict.rises import MeasuredRise, measured_rise
+from sts_pipeline.predict.rises import (
+    SEAT_OFF_RULES,
+    MeasuredRise,
+    measured_rise,
+    one_seat_off_rule,
+)
 from sts_pipeline.signal import add_lowpass_argument
 
 log = logging.getLogger(__name__)
@@ -40,6 +45,11 @@ def add_rise_arguments(parser: argparse.ArgumentParser) -> None:
                    "one")  # fmt: skip
     g.add_argument("--conditions", nargs="+", default=None, metavar="CONDITION",
                    help="use only the rises of these conditions (default all)")  # fmt: skip
+    g.add_argument("--seat-off", choices=SEAT_OFF_RULES, default="auto",
+                   help="the seat-off the rises are registered at: auto (default: where the "
+                   "rises mix rules, e.g. foot plates beside kinematic, every rise takes its "
+                   "recorded kinematic seat-off) or recorded (each rise's own); "
+                   "docs/predict.md")  # fmt: skip
     add_lowpass_argument(g, what="the measured angles are smoothed (as simulate does)")
 
 
@@ -151,4 +161,7 @@ def read_rises(args: argparse.Namespace) -> tuple[list[MeasuredRise], list[Path]
         read += files
     if not rises:
         raise InputError(None, f"no --rise of the conditions {args.conditions}")
+    rises, note = one_seat_off_rule(rises, getattr(args, "seat_off", "auto"))
+    if note:
+        log.info("seat-off: %s", note)
     return rises, read
