@@ -76,6 +76,11 @@ predict:
   # chair_law_from: results/cohort/predict/template.json
   trials: all
   all_rises: true
+  # leg, not auto: auto's leave-one-out head-path errors are a tie (none 0.237, height 0.246,
+  # leg 0.245 m with one seat-off definition; 0.251 / 0.248 / 0.248 m before) and flipped to
+  # none, which puts a 1.94 m person's head on the path of 1.63-1.68 m people (median joint
+  # RMS 27.9 against 18.7 deg; docs/predict.md, "What the error is made of")
+  scaling: leg
   group_by: subject
   validate: true
   people:

@@ -165,7 +165,8 @@ def one_seat_off_rule(
             where = f"{r.subject}/{r.trial} rise {r.rise_index}"
             return rises, (f"{where}: its kinematic seat-off {so:.3f} s is outside its rise: "
                            "each rise keeps its own seat-off")  # fmt: skip
-        out.append(replace(r, seat_off_s=so, seat_off_rule="kinematic"))
+        out.append(r if r.seat_off_rule == "kinematic"
+                   else replace(r, seat_off_s=so, seat_off_rule="kinematic"))  # fmt: skip
     moved = [f"{r.subject}/{r.trial}" for r in rises if r.seat_off_rule != "kinematic"]
     return out, (f"the rises' seat-offs mix rules ({', '.join(rules)}): every rise takes its "
                  f"kinematic seat-off (changed: {', '.join(dict.fromkeys(moved))})")  # fmt: skip
