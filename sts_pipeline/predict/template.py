@@ -120,10 +120,11 @@ def curve(control: np.ndarray, *, start_s: float, seat_off_s: float, standing_s:
 #: error of the durations on the demo cohort (docs/predict.md, "Phase durations")
 DURATION_MODELS = ("median", "linear", "subject_linear", "theil_sen")
 DEFAULT_DURATIONS = "median"
-#: the shortest phase a duration model may give [s]: the fastest rises of young adults take
-#: about 0.3-0.4 s per phase; a model below it (a negative intercept, a slope extrapolated
-#: far beyond the cohort's chairs) is refused rather than clamped
-MIN_PHASE_S = 0.2
+#: the shortest phase a duration model may give [s]: below the shortest phase measured on a
+#: real rise (OpenCap sts1: rise start -> seat-off 0.18 s; docs/predict.md); a model below it
+#: (a negative intercept, a slope extrapolated far beyond the cohort's chairs) is refused
+#: rather than clamped
+MIN_PHASE_S = 0.1
 #: how a prediction fits the chair (docs/predict.md, "Chair fit"): ``start``, the seated
 #: posture at the rise start only (blended into the template's path over the rise);
 #: ``seat_off``, the seated posture and the seat-off posture (thighs on the seat, the trunk

@@ -120,15 +120,8 @@ def test_loso_over_the_real_subjects(cohort, tmp_path):
     assert set(v["group"]) == set(SUBJECTS) and set(v["method"]) == set(METHODS)
     per_rise = pd.read_csv(out.with_name("validation_rises.csv"))
     ok = per_rise[per_rise["status"] == "ok"]
-    for m in ("predicted", "predicted_rise_time", "naive_rise_time"):
+    for m in ("predicted", "predicted_rise_time", "naive_rise_time", "predicted_five_sts"):
         assert (ok["method"] == m).sum() == (per_rise["method"] == m).sum(), m
-    # a 5xSTS time may map to a phase under MIN_PHASE_S: refused as a row status, never a
-    # failure (with every rise at its kinematic seat-off, expert1's fast trial's 5.6 s maps to
-    # phase 1 = 0.199 s; sts1's own measured phase 1 is 0.18-0.41 s)
-    five = per_rise[per_rise["method"] == "predicted_five_sts"]
-    refused = five[five["status"] != "ok"]["status"]
-    assert refused.str.contains("a phase must last at least").all()
-    assert len(refused) < len(five) / 2
     # given the measured rise time, both end the rise when the person did
     timed = ok[ok["method"].isin(["predicted_rise_time", "naive_rise_time"])]
     assert timed["standing_err_s"].abs().max() < 1e-6

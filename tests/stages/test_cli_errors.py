@@ -1306,7 +1306,7 @@ def predict_argv(template: Path, out: Path, *extra: str) -> list[str]:
 def test_template_with_a_non_positive_phase_is_refused(
     template_json: Path, tmp_path: Path, capsys, phase: int, intercept_s: float
 ) -> None:
-    """Class 7: a duration model that gives a phase under 0.2 s (negative, zero) is refused
+    """Class 7: a duration model that gives a phase under 0.1 s (negative, zero) is refused
     with one line naming the template and the phase (it was clamped to 0.2 s silently)."""
     good = run_inprocess(predict_argv(template_json, tmp_path / "good"), capsys)
     assert good.code == 0, good.stderr
@@ -1315,7 +1315,7 @@ def test_template_with_a_non_positive_phase_is_refused(
     )
     outcome = run_inprocess(predict_argv(template_json, tmp_path / "fresh"), capsys)
     check_failure(outcome, "predict", [template_json])
-    assert f"phase {phase + 1} (" in outcome.stderr and "at least 0.2 s" in outcome.stderr
+    assert f"phase {phase + 1} (" in outcome.stderr and "at least 0.1 s" in outcome.stderr
     assert not (tmp_path / "fresh").exists()
 
 
