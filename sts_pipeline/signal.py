@@ -20,6 +20,11 @@ KINEMATICS_LOWPASS_HZ = 3.5
 def lowpass(y: np.ndarray, rate_hz: float, cutoff_hz: float) -> np.ndarray:
     """4th-order zero-lag Butterworth low-pass along axis 0.
 
+    A 2nd-order digital Butterworth (``butter_coefficients``) run forward and backward
+    (``filtfilt``): the result equals ``scipy.signal.filtfilt(*scipy.signal.butter(2, Wn), y,
+    axis=0, padlen=min(9, n - 1))`` bit for bit (tests/test_signal.py), without importing
+    scipy.signal (~0.2 s of every job's start-up, issue 30).
+
     Parameters
     ----------
     y : samples, shape (n,) or (n, k)
@@ -30,10 +35,119 @@ def lowpass(y: np.ndarray, rate_hz: float, cutoff_hz: float) -> np.ndarray:
     y = np.asarray(y, dtype=float)
     if len(y) < 16 or cutoff_hz >= 0.5 * rate_hz:
         return y.copy()
-    from scipy.signal import butter, filtfilt  # here: importing scipy.signal costs ~0.4 s
+    b, a = butter_coefficients(cutoff_hz / (0.5 * rate_hz))  # twice by filtfilt: 4th order
+    return filtfilt(b, a, y, padlen=min(3 * max(len(a), len(b)), len(y) - 1))
 
-    b, a = butter(2, cutoff_hz / (0.5 * rate_hz))  # applied twice by filtfilt: 4th order
-    return filtfilt(b, a, y, axis=0, padlen=min(3 * max(len(a), len(b)), len(y) - 1))
+
+def butter_coefficients(wn: float) -> tuple[np.ndarray, np.ndarray]:
+    """Numerator b and denominator a of the 2nd-order digital Butterworth low-pass.
+
+    The analog prototype's poles ``-exp(i pi m / 4)``, m = -1, 1, scaled to the cut-off
+    pre-warped for the bilinear transform (fs = 2: ``4 tan(pi wn / 2)``), mapped by
+    ``(4 + p) / (4 - p)`` with both zeros at z = -1, gain ``w^2 / prod(4 - p)``; b and a
+    are the polynomials of zeros and poles. These are the steps and the operation order of
+    ``scipy.signal.butter(2, wn)`` (zpk design, ``bilinear_zpk``, ``zpk2tf``), so the
+    coefficients are the same doubles.
+
+    Parameters
+    ----------
+    wn : cut-off as a fraction of the Nyquist frequency, 0 < wn < 1
+    """
+    if not 0.0 < wn < 1.0:
+        raise ValueError(f"Butterworth cut-off {wn!r} must be inside (0, 1) of Nyquist")
+    order = 2
+    m = np.arange(-order + 1, order, 2, dtype=np.float64)
+    p = -np.exp(1j * np.pi * m / (2 * order))  # analog prototype, gain 1, no zeros
+    fs = 2.0
+    warped = float(2 * fs * np.tan(np.pi * np.asarray(wn, dtype=np.float64) / fs))
+    p = warped * p
+    k = 1.0 * warped**order
+    fs2 = 2.0 * fs
+    p_z = (fs2 + p) / (fs2 - p)
+    z_z = -np.ones(order)  # the zeros at infinity go to Nyquist
+    k_z = k * np.real(np.prod(fs2 - np.zeros(0)) / np.prod(fs2 - p))
+    b = np.multiply(np.asarray(k_z, dtype=np.float64), _poly(z_z))
+    a = _poly(p_z)
+    if np.all(np.sort(np.imag(p_z)) == np.sort(np.imag(np.conj(p_z)))):
+        a = np.real(a).copy()  # conjugate pole pairs: a real polynomial
+    return b, a
+
+
+def _poly(roots: np.ndarray) -> np.ndarray:
+    """Coefficients of prod (x - r), highest power first (``np.poly``'s convolutions)."""
+    c = np.ones((1,), dtype=roots.dtype)
+    one = np.ones_like(roots[0])
+    for r in roots:
+        c = np.convolve(c, np.stack((one, -r)), mode="full")
+    return c
+
+
+def filtfilt(b: np.ndarray, a: np.ndarray, y: np.ndarray, *, padlen: int) -> np.ndarray:
+    """Zero-phase filtering of ``y`` along axis 0 by the biquad (b, a), forward and backward.
+
+    Gustafsson's "pad" method as ``scipy.signal.filtfilt`` does it: an odd extension of
+    ``padlen`` samples at each end (``2 y[0] - y[padlen:0:-1]``), the filter started in the
+    steady state of its step response (``lfilter_zi``) times the first sample, run forward,
+    restarted the same way from the last output, run backward, the padding cut off.
+
+    Parameters
+    ----------
+    b, a : numerator and denominator, shape (3,) each, a[0] == 1
+    y : samples, shape (n,) or (n, k), n > padlen
+    padlen : extension at each end [samples]
+    """
+    y = np.asarray(y, dtype=float)
+    if len(b) != 3 or len(a) != 3 or a[0] != 1.0:
+        raise ValueError("filtfilt here takes a normalised biquad (3 + 3 coefficients)")
+    if not 0 <= padlen < len(y):
+        raise ValueError(f"padlen {padlen} must be in [0, {len(y)})")
+    if padlen > 0:
+        ext = np.concatenate(
+            (2 * y[0:1] - y[padlen:0:-1], y, 2 * y[-1:] - y[-2 : -(padlen + 2) : -1]), axis=0
+        )
+    else:
+        ext = y
+    zi = lfilter_zi(b, a)
+    lanes = ext.reshape(len(ext), -1)
+    out = np.empty_like(lanes)
+    for j in range(lanes.shape[1]):
+        x = lanes[:, j].tolist()
+        forward = _biquad(b, a, x, zi * x[0])
+        backward = _biquad(b, a, forward[::-1], zi * forward[-1])
+        out[:, j] = backward[::-1]
+    out = out.reshape(ext.shape)
+    return out[padlen : len(out) - padlen] if padlen > 0 else out
+
+
+def lfilter_zi(b: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """The filter's delays in the steady state of its unit step response, shape (2,).
+
+    Solves ``zi = C^T zi + (b[1:] - a[1:] b[0])`` with C the companion matrix of a
+    (``scipy.signal.lfilter_zi``'s linear system, solved by ``np.linalg.solve`` as there).
+    """
+    n = len(a)
+    companion = np.zeros((n - 1, n - 1))
+    companion[0, :] = -a[1:] / (1.0 * a[0:1])
+    companion[np.arange(1, n - 1), np.arange(0, n - 2)] = 1
+    return np.linalg.solve(np.eye(n - 1) - companion.T, b[1:] - a[1:] * b[0])
+
+
+def _biquad(b: np.ndarray, a: np.ndarray, x: list[float], zi: np.ndarray) -> list[float]:
+    """Direct form II transposed over the samples ``x`` from the delays ``zi``.
+
+    y = z0 + b0 x; z0 <- z1 + x b1 - y a1; z1 <- x b2 - y a2: the recursion and the
+    operation order of scipy's ``lfilter`` (Python floats: the same IEEE doubles).
+    """
+    b0, b1, b2 = (float(v) for v in b)
+    a1, a2 = float(a[1]), float(a[2])
+    z0, z1 = float(zi[0]), float(zi[1])
+    out = [0.0] * len(x)
+    for i, xn in enumerate(x):
+        yn = z0 + b0 * xn
+        z0 = z1 + xn * b1 - yn * a1
+        z1 = xn * b2 - yn * a2
+        out[i] = yn
+    return out
 
 
 def quintic_derivatives(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
