@@ -4,7 +4,9 @@ A hand-written Dormand-Prince 5(4) integrator with exactly scipy's RK45 step
 control (initial step selection, safety 0.9, factor limits 0.2..10, no growth
 after a rejection, RMS error norm with ``atol + rtol max(|y|, |y_new|)``) and
 scipy's dense output on the output grid; the Butcher tableau and the dense
-output matrix are taken from ``scipy.integrate.RK45`` at run time. The
+output matrix are those of ``scipy.integrate.RK45`` (written out in ``tableau``, so that
+this module does not import scipy.integrate and scipy.optimize behind it; a test compares
+them with scipy's). The
 right-hand side evaluates the model core's numba kernel
 (``sts_pipeline.model.kernels.dynamics_terms``) and the task reference as
 piecewise quintic polynomials (the same coefficients as the scipy path).
@@ -26,7 +28,6 @@ import time
 import numpy as np
 from numba import njit
 from numba.extending import overload
-from scipy.integrate import RK45
 
 from sts_pipeline.control.integrate import IntegratorSettings, Trajectory, output_grid
 from sts_pipeline.control.osc import DLS_EPS, DLS_LAMBDA_MAX, SINGULAR_RTOL, OscSettings
@@ -448,11 +449,43 @@ def _dopri(y0, t_eval, rtol, atol, max_rate, max_steps, args, TA, TB, TC, TE, TP
 
 
 def tableau() -> tuple[np.ndarray, ...]:
-    """scipy's Dormand-Prince tableau (A padded to 6x6), B, C, E and dense-output P."""
+    """The Dormand-Prince 5(4) tableau: A (padded to 6x6), B, C, E and the dense output P.
+
+    Dormand and Prince (1980) for A, B, C and the error weights E = B* - B (with the
+    seventh, FSAL stage); P the interpolant of Shampine (1986) with the free parameter of
+    Dormand's optimum, as ``scipy.integrate.RK45.A/B/C/E/P`` hold them (the same rational
+    expressions, hence the same doubles: tests/control/test_fast.py).
+
+    References
+    ----------
+    J. R. Dormand, P. J. Prince, "A family of embedded Runge-Kutta formulae", J. Comput.
+    Appl. Math. 6(1), 1980. L. F. Shampine, "Some practical Runge-Kutta formulas", Math.
+    Comput. 46(173), 1986.
+    """
     A = np.zeros((6, 6))
-    A[:, :5] = RK45.A
-    return (A, np.asarray(RK45.B, float), np.asarray(RK45.C, float),
-            np.asarray(RK45.E, float), np.asarray(RK45.P, float))  # fmt: skip
+    A[:, :5] = [
+        [0, 0, 0, 0, 0],
+        [1 / 5, 0, 0, 0, 0],
+        [3 / 40, 9 / 40, 0, 0, 0],
+        [44 / 45, -56 / 15, 32 / 9, 0, 0],
+        [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0],
+        [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656],
+    ]
+    B = np.array([35 / 384, 0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84])
+    C = np.array([0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1], dtype=float)
+    E = np.array([-71 / 57600, 0, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525, 1 / 40])
+    P = np.array([
+        [1, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
+        [0, 0, 0, 0],
+        [0, 131558114200 / 32700410799, -68118460800 / 10900136933,
+         87487479700 / 32700410799],
+        [0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
+        [0, 127303824393 / 49829197408, -318862633887 / 49829197408,
+         701980252875 / 199316789632],
+        [0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
+        [0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
+    ], dtype=float)  # fmt: skip
+    return A, B, C, E, P
 
 
 def pack_arguments(*, model, reference, osc: OscSettings) -> tuple:

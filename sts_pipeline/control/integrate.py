@@ -25,7 +25,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import RK45
 
 from sts_pipeline.control.osc import SingularConfigurationError
 from sts_pipeline.errors import SimulationError
@@ -181,6 +180,8 @@ def run_rk45(
     nfev : right-hand-side evaluations
     nsteps : accepted steps
     """
+    from scipy.integrate import RK45  # here: scipy.integrate brings scipy.optimize (~0.1 s)
+
     t0 = float(t_eval[0])
     solver = RK45(rhs, t0, y0, float(t_eval[-1]), rtol=settings.rtol,
                   atol=settings.atol)  # fmt: skip
