@@ -85,6 +85,12 @@ STAGES: list[tuple[str, str, str]] = [
 
 log = logging.getLogger("sts_pipeline")
 
+# Stages whose imports take seconds (tens under load): their log starts before the imports,
+# with a line every few seconds while they run, so that no job is silent for more than 15 s
+# (issue 30, benchmarks/log_silence.py).
+ANNOUNCED_STAGES = ("compile", *guards.GUARDED_STAGES, "predict", "validate-prediction")
+LOG_FORMAT = "%(asctime)s %(levelname)s %(name)s: %(message)s"
+
 
 def _build_parser(argv: list[str]) -> tuple[argparse.ArgumentParser, dict[str, object]]:
     parser = argparse.ArgumentParser(
@@ -110,16 +116,37 @@ def _build_parser(argv: list[str]) -> tuple[argparse.ArgumentParser, dict[str, o
     return parser, modules
 
 
+def _announced(argv: list[str]) -> str | None:
+    """The stage of ``argv`` if it is announced before its imports (``ANNOUNCED_STAGES``;
+    not with -q, --help or --version), else None."""
+    stage = next((a for a in argv if not a.startswith("-")), None)
+    if stage not in ANNOUNCED_STAGES:
+        return None
+    quiet = {"-q", "--quiet"} & set(argv[: argv.index(stage)])
+    if quiet or {"-h", "--help", "--version"} & set(argv):
+        return None
+    return stage
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    parser, modules = _build_parser(argv)
+    announced = _announced(argv)
+    if announced is None:
+        parser, modules = _build_parser(argv)
+    else:  # the first line before the stage's imports (numpy, scipy, numba: seconds)
+        from sts_pipeline.progress import heartbeat
+
+        logging.basicConfig(level=logging.INFO, format=LOG_FORMAT, datefmt="%H:%M:%S")
+        log.info("sts %s: starting (pid %d)", announced, os.getpid())
+        with heartbeat(log, f"sts {announced}: importing its modules"):
+            parser, modules = _build_parser(argv)
     args = parser.parse_args(argv)
     if args.stage is None:
         parser.print_help()
         return 0
     logging.basicConfig(
         level=logging.WARNING if args.quiet else logging.INFO,
-        format="%(asctime)s %(levelname)s %(name)s: %(message)s",
+        format=LOG_FORMAT,
         datefmt="%H:%M:%S",
     )
     # stop when the workflow that started us is gone; the long stages under their limits

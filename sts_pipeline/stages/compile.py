@@ -32,11 +32,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> None:
-    import numba  # the stage's own dependencies, imported when it runs
-
-    from sts_pipeline.control.warmup import warm_up
+    from sts_pipeline.progress import heartbeat
 
     start = time.perf_counter()
+    # the stage's own dependencies, imported when it runs: seconds (tens under load), so
+    # the log says so before them and every few seconds while they load
+    log.info("importing numba and the stages' numerical modules")
+    with heartbeat(log, "importing numba and the stages' numerical modules"):
+        import numba
+
+        from sts_pipeline.control.warmup import warm_up
+    log.info("imported in %.1f s; compiling or loading the kernels", time.perf_counter() - start)
     runs = warm_up()  # logs each run as it ends, and a line every 5 s while compiling
     wall = time.perf_counter() - start
     cache_dir = numba.config.CACHE_DIR or "__pycache__ beside the sources"
