@@ -85,7 +85,7 @@ def _poly(roots: np.ndarray) -> np.ndarray:
 def filtfilt(b: np.ndarray, a: np.ndarray, y: np.ndarray, *, padlen: int) -> np.ndarray:
     """Zero-phase filtering of ``y`` along axis 0 by the biquad (b, a), forward and backward.
 
-    Gustafsson's "pad" method as ``scipy.signal.filtfilt`` does it: an odd extension of
+    ``scipy.signal.filtfilt``'s default "pad" method, step for step: an odd extension of
     ``padlen`` samples at each end (``2 y[0] - y[padlen:0:-1]``), the filter started in the
     steady state of its step response (``lfilter_zi``) times the first sample, run forward,
     restarted the same way from the last output, run backward, the padding cut off.

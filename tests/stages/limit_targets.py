@@ -74,7 +74,9 @@ def main(target: str, out: Path, options: list[str]) -> int:
         return 0
 
     whatif.run = run
-    argv = ["whatif", *"--sagittal s.parquet --events e.json --model m.json".split()]
+    # -q, as the simulate and moco limit tests: the tests count the job's error lines, and
+    # a long stage's log now starts with a line of its own (cli.ANNOUNCED_STAGES)
+    argv = ["-q", "whatif", *"--sagittal s.parquet --events e.json --model m.json".split()]
     argv += [*"--contact c.json --out".split(), str(out), *options]
     return cli.main(argv)
 
