@@ -40,6 +40,20 @@ class InputError(Exception):
         return f"{self.path}: {self.message}" if self.path else self.message
 
 
+class DataError(ValueError):
+    """Bad input data found by a core function, which knows no paths.
+
+    ``source`` names the input at fault with a key the stage maps to its file (for
+    example "sagittal", "events", "contact"), or is None when no one file is at fault;
+    the stage raises ``InputError(path, message)`` from it.
+    """
+
+    def __init__(self, source: str | None, message: str) -> None:
+        self.source = source
+        self.message = message
+        super().__init__(message)
+
+
 class SimulationError(InputError):
     """A simulation that diverged, hit a singular configuration or went non-finite.
 

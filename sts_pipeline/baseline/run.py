@@ -31,6 +31,7 @@ from sts_pipeline.dynamics.ground import GroundReaction, ground_reaction
 from sts_pipeline.dynamics.invdyn import modelled_force_torques
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.layout import events_path
+from sts_pipeline.io.torques import TorqueReference, reference_routes
 from sts_pipeline.methods import baseline_method
 from sts_pipeline.metrics import head_errors, link_errors, reference_torque_errors
 from sts_pipeline.model.joints import JOINT_NAMES
@@ -269,6 +270,69 @@ def plausibility(
     # the baseline has no desired head: the model's head of the measured angles is its path
     metric.update(head_errors(model.head_pose(result.q), model.head_pose(reference.phi)))
     return ground, judge(metric, limits=limits, body_mass_kg=model.total_mass_kg)
+
+
+def evaluate(
+    result: BaselineResult,
+    model: Any,
+    limits: VerdictLimits,
+    *,
+    reference: TrialReference,
+    contact: Any | None,
+    torques: TorqueReference | None,
+) -> tuple[dict[str, Any], GroundReaction, Judgement]:
+    """The run's metrics (``metrics``, their routes, ``plausibility``'s), floor reaction and
+    verdict.
+
+    ``torques`` are the invdyn file's reference torques (e2 modelled, e3 measured chair
+    force); without them e2 compares with this module's top-down inverse dynamics of the
+    reference (``reference_torques``) and e3 is absent.
+    """
+    if torques is not None:
+        tau_model, tau_measured = torques.model, torques.measured
+        e2_source, e3_reason = torques.e2_source, torques.e3_skip_reason
+    else:
+        own = reference_torques(model, contact, reference)
+        tau_model = None if own is None else (reference.time_s, own)
+        tau_measured, e3_reason = None, "no --invdyn file given"
+        e2_source = "inverse dynamics of the reference with the modelled chair force (this stage)"
+    metric = metrics(
+        result,
+        reference,
+        tau_model_ref=tau_model,
+        tau_measured_ref=tau_measured,
+        e2_source=e2_source,
+        e3_skip_reason=e3_reason,
+    )
+    metric.update(reference_routes(torques))
+    ground, verdict = plausibility(
+        result, model, metric, limits, reference=reference, contact=contact
+    )
+    return metric, ground, verdict
+
+
+def document(
+    result: BaselineResult,
+    metric: dict[str, Any],
+    verdict: Judgement,
+    limits: VerdictLimits,
+    *,
+    reference: TrialReference,
+    with_contact: bool,
+) -> dict[str, Any]:
+    """The JSON beside the parquet, without provenance: ``summary``, the verdict, its limits,
+    the chair force and the window."""
+    window = reference.window
+    data = summary(result, metric)
+    data.update(verdict.to_json_dict())
+    data["verdict_limits"] = limits.to_json_dict()
+    data["chair_force"] = "gaussian contact law" if with_contact else "none"
+    data["window_s"] = window
+    data["t_start_s"], data["t_end_s"] = float(reference.time_s[0]), float(reference.time_s[-1])
+    data["window_start_reason"] = window["start_reason"]
+    data["window_chair_force"] = window["chair_force"]
+    data["reference"] = {"lowpass_hz": reference.lowpass_hz}
+    return data
 
 
 def result_table(result: BaselineResult, ground: GroundReaction | None = None) -> pd.DataFrame:

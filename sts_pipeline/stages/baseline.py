@@ -47,19 +47,17 @@ from pathlib import Path
 
 from sts_pipeline.baseline.problem import BaselineSettings
 from sts_pipeline.baseline.run import (
-    metrics,
-    plausibility,
+    document,
+    evaluate,
     read_reference,
-    reference_torques,
     result_table,
     run_baseline,
-    summary,
 )
 from sts_pipeline.control.reference import chair_force_of
 from sts_pipeline.errors import InputError, check_options
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance
 from sts_pipeline.io.layout import events_path, summary_path
-from sts_pipeline.io.torques import read_torque_reference, reference_routes
+from sts_pipeline.io.torques import read_torque_reference
 from sts_pipeline.signal import add_lowpass_argument
 from sts_pipeline.stages.options import add_verdict_arguments, verdict_limits
 
@@ -179,37 +177,13 @@ def run(args: argparse.Namespace) -> None:
         result = run_baseline(model=model, reference=reference, contact=contact, settings=settings)
     except ValueError as exc:
         raise InputError(args.sagittal, str(exc)) from None
-    t_ref = reference.time_s
-    tau_measured, e3_reason = None, "no --invdyn file given"
-    if args.invdyn is not None:
-        ref_tau = read_torque_reference(args.invdyn)
-        tau_model, tau_measured = ref_tau.model, ref_tau.measured
-        e2_source, e3_reason = ref_tau.e2_source, ref_tau.e3_skip_reason
-    else:
-        ref_tau = reference_torques(model, contact, reference)
-        tau_model = None if ref_tau is None else (t_ref, ref_tau)
-        e2_source = "inverse dynamics of the reference with the modelled chair force (this stage)"
-    metric = metrics(
-        result,
-        reference,
-        tau_model_ref=tau_model,
-        tau_measured_ref=tau_measured,
-        e2_source=e2_source,
-        e3_skip_reason=e3_reason,
+    torques = read_torque_reference(args.invdyn) if args.invdyn is not None else None
+    metric, ground, verdict = evaluate(
+        result, model, limits, reference=reference, contact=contact, torques=torques
     )
-    metric.update(reference_routes(ref_tau if args.invdyn is not None else None))
-    ground, verdict = plausibility(
-        result, model, metric, limits, reference=reference, contact=contact
+    data = document(
+        result, metric, verdict, limits, reference=reference, with_contact=contact is not None
     )
-    data = summary(result, metric)
-    data.update(verdict.to_json_dict())
-    data["verdict_limits"] = limits.to_json_dict()
-    data["chair_force"] = "gaussian contact law" if contact is not None else "none"
-    data["window_s"] = window
-    data["t_start_s"], data["t_end_s"] = float(t_ref[0]), float(t_ref[-1])
-    data["window_start_reason"] = window["start_reason"]
-    data["window_chair_force"] = window["chair_force"]
-    data["reference"] = {"lowpass_hz": reference.lowpass_hz}
     inputs = [p for p in (args.sagittal, args.model, args.contact, args.invdyn) if p is not None]
     inputs.append(events_path(args.sagittal))
     data["provenance"] = provenance(inputs)

@@ -41,20 +41,17 @@ import numpy as np
 import pandas as pd
 
 from sts_pipeline.contact.figures import draw_figures
-from sts_pipeline.contact.fit import fit_contact
+from sts_pipeline.contact.subject import FIGURES, fit_subject, loaded_line
 from sts_pipeline.contact.trials import (
     ANGLE_COLUMNS,
     CHAIR_COLUMNS,
     RATE_COLUMNS,
-    CopShift,
     LoadedTrial,
-    TrialContact,
     TrialSkipped,
     check_chair_force,
-    cop_summary,
     trial_contact,
 )
-from sts_pipeline.errors import InputError, check_options
+from sts_pipeline.errors import DataError, InputError, check_options
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
 from sts_pipeline.io.layout import events_path
 from sts_pipeline.io.model_files import read_model
@@ -169,113 +166,39 @@ def run(args: argparse.Namespace) -> None:
     if args.starts < 1:
         raise InputError(None, "--starts must be at least 1")
 
-    trials: list[TrialContact] = []
-    shifts: list[tuple[str, CopShift]] = []
+    trials: list[LoadedTrial] = []
     skipped: list[dict[str, str]] = []
-    dr_sources = set()
     for path in args.sagittal:
         try:
-            loaded = _load_trial(path, model, geometry, body_weight_N=W, lowpass_hz=args.lowpass_hz)
+            trials.append(
+                _load_trial(path, model, geometry, body_weight_N=W, lowpass_hz=args.lowpass_hz)
+            )
         except TrialSkipped as exc:
-            reason = str(exc)
-            log.warning("skipping %s: %s", path, reason)
-            skipped.append({"trial": path.stem, "file": str(path), "reason": reason})
+            log.warning("skipping %s: %s", path, exc)
+            skipped.append({"trial": path.stem, "file": str(path), "reason": str(exc)})
             continue
-        trial, shift = loaded.contact, loaded.cop_shift
-        trials.append(trial)
-        shifts.append((trial.name, shift))
-        dr_sources.add(loaded.cop_source)
-        log.info(
-            "%s: seat-off %.3f s, lambda seated %.3f, eta seated %.3f, COP shift seated %.4f m, "
-            "max %.4f m",
-            trial.name,
-            trial.seat_off_s,
-            float(trial.lam[0]),
-            float(trial.eta[0]),
-            shift.seated_m,
-            shift.max_before_seat_off_m,
-        )
-    if not trials:
-        if all(s["reason"].startswith("no chair plate") for s in skipped):
-            raise InputError(None, f"no trial of subject {subject} has a chair plate")
-        why = "; ".join(f"{s['file']}: {s['reason']}" for s in skipped)
-        raise InputError(None, f"no usable trial of subject {subject} ({why})")
-
+        log.info("%s", loaded_line(trials[-1]))
     t_fit = time.perf_counter()
     try:
-        fits = fit_contact(
-            trials, body_weight_N=W, L_m=geometry.L_m, R_m=geometry.R_m, n_starts=args.starts
-        )
-    except ValueError as exc:
-        raise InputError(None, f"subject {subject}: contact fit impossible ({exc})") from None
-    fit_time = time.perf_counter() - t_fit
-    log.info(
-        "fit times: gauss5 vertical %.2f s, horizontal %.2f s; Kelvin-Voigt vertical %.2f s, "
-        "horizontal %.2f s; total %.2f s",
-        fits.gauss_vertical.wall_time_s,
-        fits.gauss_horizontal.wall_time_s,
-        fits.kv_vertical.wall_time_s,
-        fits.kv_horizontal.wall_time_s,
-        fit_time,
-    )
+        result = fit_subject(
+            trials, skipped, subject=subject, body_mass_kg=mass, body_weight_N=W,
+            geometry=geometry, lowpass_hz=args.lowpass_hz, n_starts=args.starts,
+        )  # fmt: skip
+    except DataError as exc:
+        raise InputError(None, exc.message) from None
+    log.info("%s; total %.2f s", result.fit_times_line(), time.perf_counter() - t_fit)
 
     inputs = [args.model, *args.sagittal, *(events_path(p) for p in args.sagittal)]
-    common = {
-        "subject": subject,
-        "body_mass_kg": mass,
-        "body_weight_N": W,
-        "contact_geometry": geometry.to_json_dict(),
-        "trials_used": [t.name for t in trials],
-        "lowpass_hz": args.lowpass_hz,
-        "trials_skipped": skipped,
-        "n_trials": len(trials),
-        "cop_shift": cop_summary(shifts, " / ".join(sorted(dr_sources))),
-    }
-    gaussian = {
-        "law": "F = sum_i a_i exp(-((x - b_i)/c_i)^2) for x < 1, 0 for x >= 1 (gauss5, eq. 3.7)",
-        "vertical": fits.gauss_vertical.to_json_dict(),
-        "horizontal": fits.gauss_horizontal.to_json_dict(),
-        "reference_thesis": {
-            "source": "thesis Tables 3.4 (vertical) and 3.5 (horizontal) on our mean data",
-            "vertical": fits.thesis_gauss["vertical"].to_json_dict(),
-            "horizontal": fits.thesis_gauss["horizontal"].to_json_dict(),
-        },
-        **common,
-    }
-    kelvin = {
-        "law": "F = -F_spring + clamp(c L dx/dt, |F_spring|), F_spring = mu1 (x - x^-2) + "
-        "mu2 (x^-3 - 1), x < 1; 0 for x >= 1 (eq. 3.4, 3.6)",
-        "vertical": fits.kv_vertical.to_json_dict(),
-        "horizontal": fits.kv_horizontal.to_json_dict(),
-        "reference_thesis": {
-            "source": "thesis Tables 3.2 (vertical) and 3.3 (horizontal) with our L, R",
-            "vertical": fits.thesis_kv["vertical"].to_json_dict(),
-            "horizontal": fits.thesis_kv["horizontal"].to_json_dict(),
-        },
-        **common,
-    }
+    documents = {"gaussian.json": result.gaussian_json(),
+                 "kelvin_voigt.json": result.kelvin_voigt_json()}  # fmt: skip
     figures_dir = args.figures_dir or args.out_dir / "figures"
     prov = provenance(inputs)
     with AtomicGroup() as group:
-        for name, data in (("gaussian.json", gaussian), ("kelvin_voigt.json", kelvin)):
+        for name, data in documents.items():
             group.path(args.out_dir / name).write_text(dumps_json({**data, "provenance": prov}))
-        pd.DataFrame(fits.mean.columns()).to_parquet(
+        pd.DataFrame(result.fits.mean.columns()).to_parquet(
             group.path(args.out_dir / "mean_forces.parquet"), index=False
         )
-        fig_paths = {
-            key: group.path(figures_dir / f"{key}.png")
-            for key in ("vertical_time", "horizontal_time", "vertical_ratio", "horizontal_ratio")
-        }
-        draw_figures(fits, fig_paths, subject=subject)
-    log.info(
-        "%s: Gaussian RMSE vertical %.2f %% BW, horizontal %.2f %% BW; Kelvin-Voigt vertical "
-        "%.2f %% BW, horizontal %.2f %% BW; %d trial(s) used, %d skipped; %.2f s",
-        subject,
-        fits.gauss_vertical.score.rmse_pct_bw,
-        fits.gauss_horizontal.score.rmse_pct_bw,
-        fits.kv_vertical.score.rmse_pct_bw,
-        fits.kv_horizontal.score.rmse_pct_bw,
-        len(trials),
-        len(skipped),
-        time.perf_counter() - t0,
-    )
+        fig_paths = {key: group.path(figures_dir / f"{key}.png") for key in FIGURES}
+        draw_figures(result.fits, fig_paths, subject=subject)
+    log.info("%s; %.2f s", result.summary_line(), time.perf_counter() - t0)

@@ -66,52 +66,19 @@ import logging
 import time
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
-from sts_pipeline.dynamics.ground import foot_support
-from sts_pipeline.dynamics.identify import rise_spans, trial_out_of_sample
-from sts_pipeline.dynamics.invdyn import (
-    chair_moment_about_origin,
-    feet_reaction,
-    residual_window,
-    trial_inverse_dynamics,
-    zero_after_seat_off,
-)
-from sts_pipeline.dynamics.routes import (
-    CHAIR_ON_FEET_CHOICES,
-    ROUTE_GAP_FRACTION,
-    ROUTE_GAP_NM,
-    detect_chair_on_feet,
-    flagged_joints,
-    reported_torques,
-    route_difference,
-    seated_frames,
-)
-from sts_pipeline.errors import InputError, check_options
+from sts_pipeline.dynamics.routes import CHAIR_ON_FEET_CHOICES, ROUTE_GAP_FRACTION, ROUTE_GAP_NM
+from sts_pipeline.dynamics.trial import CHAIR_POINTS, TABLE_COLUMNS, InvdynSettings, invdyn_trial
+from sts_pipeline.errors import DataError, InputError, check_options
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
 from sts_pipeline.io.layout import events_path, summary_path
 from sts_pipeline.io.model_files import read_gaussian_contact, read_model
 from sts_pipeline.io.plausibility import check_events, residual_notes
-from sts_pipeline.signal import add_lowpass_argument, smooth_trial
+from sts_pipeline.signal import add_lowpass_argument
 from sts_pipeline.verdict import VerdictLimits
 
 log = logging.getLogger(__name__)
-
-ANGLES = [f"phi{i}_rad" for i in range(1, 5)]
-RATES = [f"dphi{i}_rad_s" for i in range(1, 5)]
-ACCELS = [f"ddphi{i}_rad_s2" for i in range(1, 5)]
-#: --chair-point choices (the config key invdyn.chair_point).
-CHAIR_POINTS = ("cop", "model")
-
-
-def _optional_time(events: dict, key: str, path: Path) -> float | None:
-    value = events.get(key)
-    if value is None:
-        return None
-    if not isinstance(value, int | float):
-        raise InputError(path, f"{key} {value!r} is not a number")
-    return float(value)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -172,172 +139,41 @@ def run(args: argparse.Namespace) -> None:
     check_options(
         args, positive=("route_gap_nm", "route_gap_fraction"), non_negative=("lowpass_hz",)
     )
-    table = read_parquet(args.sagittal, columns=["time_s", *ANGLES, *RATES, *ACCELS])
+    limits = VerdictLimits()
+    settings = InvdynSettings(
+        heel_behind_ankle_m=limits.heel_behind_ankle_m,
+        toes_ahead_m=limits.toes_ahead_m,
+        chair_point=args.chair_point,
+        chair_on_foot_plates=args.chair_on_foot_plates,
+        route_gap_nm=args.route_gap_nm,
+        route_gap_fraction=args.route_gap_fraction,
+        lowpass_hz=args.lowpass_hz,
+    )
+    table = read_parquet(args.sagittal, columns=TABLE_COLUMNS)
     ev_path = events_path(args.sagittal)
     events = read_json(ev_path)
     model_json = read_json(args.model)
     model = read_model(args.model)
     contact = read_gaussian_contact(args.contact) if args.contact else None
-
-    t = table["time_s"].to_numpy(float)
-    check_events(ev_path, events, args.sagittal, t)  # the events belong to this table
-    q = table[ANGLES].to_numpy(float)
-    dq = table[RATES].to_numpy(float)
-    ddq = table[ACCELS].to_numpy(float)
-    if t.size < 2 or not np.isfinite(q).any():
-        raise InputError(args.sagittal, "no finite link angles")
-    seat_off = events.get("seat_off_s")
-    if seat_off is not None and not isinstance(seat_off, int | float):
-        raise InputError(ev_path, f"seat_off_s {seat_off!r} is not a number")
-    seat_off = float(seat_off) if seat_off is not None else None
-    seat_on, sit_down = (_optional_time(events, k, ev_path) for k in ("seat_on_s", "sit_down_s"))
-    notes: list[str] = []
-    reseated = t >= seat_on if seat_on is not None else np.zeros(t.size, dtype=bool)
-    in_window = t < sit_down if sit_down is not None else np.ones(t.size, dtype=bool)
-    if seat_on is not None:
-        notes.append(
-            f"re-seated from {seat_on:.3f} s (seat-on): frames marked 'reseated'; the "
-            f"summaries stop at the stand-to-sit onset {sit_down:.3f} s"
-        )
-
-    force_cols = [
-        c
-        for c in ("chair_Fx_N", "chair_Fy_N", "feet_Fx_N", "feet_Fy_N", "feet_COPx_m", "feet_Mz_Nm")
-        if c in table.columns
-    ]
-    signals = {c: table[c].to_numpy(float) for c in force_cols}
-    has_chair = {"chair_Fx_N", "chair_Fy_N"} <= set(table.columns)
-    chair_point, cop_frames = _chair_moment(args, table, events, ev_path, model, signals, has_chair)
-    if args.lowpass_hz and args.lowpass_hz > 0:
-        if not np.isfinite(q).all():
-            raise InputError(args.sagittal, "link angles contain NaN: cannot low-pass them")
-        # COP is not filtered (it is a ratio); the moment about the origin is
-        signals.pop("feet_COPx_m", None)
-        try:
-            q, dq, ddq, signals = smooth_trial(t, q, signals, cutoff_hz=args.lowpass_hz)
-        except ValueError as exc:
-            raise InputError(args.sagittal, str(exc)) from None
-        if "feet_COPx_m" in table.columns:
-            signals["feet_COPx_m"] = table["feet_COPx_m"].to_numpy(float)
-        smoothing = f"{args.lowpass_hz:g} Hz zero-lag Butterworth on phi and plate forces"
-    else:
-        smoothing = "none (sagittal table's quintic-spline rates)"
-
-    F_meas = np.stack([signals["chair_Fx_N"], signals["chair_Fy_N"]], axis=1) if has_chair else None
-    if not has_chair:
-        notes.append("no chair plate: measured chair force unavailable (left empty), not invented")
-
-    if contact is not None:
-        geom = contact.geometry or model.contact_geometry
-        if geom is None:
-            raise InputError(args.contact, "no contact_geometry in the contact or model file")
-        # the law itself gives no shear without seat contact (F_bx = 0 where lambda >= 1)
-        fx, fy = contact.forces(model.with_contact_geometry(geom), q, dq)
-        F_model = np.stack([fx, fy], axis=1)
-        model_source = "gaussian"
-    else:
-        if seat_off is None:
-            raise InputError(ev_path, "no seat_off_s: cannot place the zero chair force")
-        # 0 while off the seat in every rise of the clip (not only the selected one)
-        F_model = zero_after_seat_off(t, seat_off, seat_on, rises=events.get("rises"))
-        model_source = "zero_after_seat_off"
-        notes.append(
-            "no contact law given: modelled chair force = 0 after seat-off, NaN while seated"
-        )
-
-    feet, feet_note = feet_reaction(signals, t.size)
-    has_feet = feet is not None
-    if feet_note is not None:
-        notes.append(feet_note)
-    mask, window = residual_window(t, has_chair=has_chair, seat_off_s=seat_off, seat_on_s=seat_on)
-    mask &= in_window
-
-    res = trial_inverse_dynamics(
-        model,
-        time_s=t,
-        q=q,
-        dq=dq,
-        ddq=ddq,
-        F_measured_N=F_meas,
-        F_model_N=F_model,
-        feet=feet,
-        residual_mask=mask,
-        chair_Mz_origin_Nm=signals.get("chair_Mz_Nm"),
-    )
-    seated = seated_frames(t, seat_off_s=seat_off, seat_on_s=seat_on, rises=events.get("rises"))
-    # the headline's frames: every rise's supported stance (seat-off to stand-to-sit onset)
-    stance = np.zeros(t.size, dtype=bool)
-    for _, lo, hi in rise_spans(events, float(t[-1])):
-        stance |= (t >= lo) & (t < hi)
-    if not stance.any():
-        stance = ~seated & in_window
-    reported, gap = _reported(args, model, res, q, seated, seat_off, stance, has_chair, feet)
-    if gap is not None and gap["any_flagged"]:
-        notes.append(
-            "bottom-up and top-down differ after seat-off by more than the threshold at "
-            + ", ".join(
-                f"{j} ({gap['rms_Nm_per_side'][j]:.1f} N m RMS > "
-                f"{gap['threshold_Nm_per_side'][j]:.1f})"
-                for j in flagged_joints(gap)
-            )
-            + ": the body model, the mass or the plates are off"
-        )
+    check_events(ev_path, events, args.sagittal, table["time_s"].to_numpy(float))
     trial = args.sagittal.stem
-    subject = model_json.get("subject") or args.sagittal.parent.name
-    summary = {
-        "subject": subject,
-        "trial": trial,
-        "seat_off_s": seat_off,
-        "smoothing": smoothing,
-        "forces_available": {
-            "chair_measured": has_chair,
-            "chair_model": model_source,
-            "feet": has_feet,
-        },
-        "chair_point": {
-            "option": args.chair_point,
-            "measured_force_at": chair_point,
-            "frames_at_cop": cop_frames,
-        },
-        "tau_toe_post_source": (
-            None if not has_feet else ("measured" if has_chair else f"model ({model_source})")
-        ),
-        "residual_window": window if has_feet else None,
-        **res.residual_summary(),
-        "body_weight_N": res.body_weight_N,
-        **res.e1_summary(in_window),
-        "peak_abs_tau_Nm_per_side": res.peak_torque_summary(in_window),
-        "bottom_up": res.bottom_up_summary(in_window) if has_feet else None,
-        "reported": reported.summary(frames=in_window, mass_kg=model.total_mass_kg),
-        "route_difference": gap,
-        "route_difference_out_of_sample": trial_out_of_sample(
-            model_json.get("identification"), args.sagittal.stem
-        ),
-        "body": model_json.get("body"),
-        "seat_on_s": seat_on,
-        "body_mass_check": events.get("body_mass_check"),
-        "summary_window": {
-            "end_s": sit_down,
-            "description": "whole trial"
-            if sit_down is None
-            else "up to the stand-to-sit onset (sit_down_s of the selected rise)",
-        },
-        "torque_sign": "tau_j on the link above joint j, counter-clockwise positive (x fwd, y up)",
-        "notes": notes,
-    }
-    notes += residual_notes(args.sagittal, summary)  # in summary["notes"] too (same list)
-    for note in notes:
+    try:
+        out = invdyn_trial(
+            table, events, model, contact, settings=settings, trial=trial,
+            subject=model_json.get("subject") or args.sagittal.parent.name,
+            identification=model_json.get("identification"), body=model_json.get("body"),
+        )  # fmt: skip
+    except DataError as exc:
+        files = {"sagittal": args.sagittal, "events": ev_path, "contact": args.contact}
+        raise InputError(files[exc.source], exc.message) from None
+    summary = out.to_json_dict()
+    out.notes.extend(residual_notes(args.sagittal, summary))  # summary["notes"] is out.notes
+    for note in out.notes:
         log.info("%s: %s", trial, note)
     json_out = args.json_out or summary_path(args.out)
     inputs = [args.sagittal, ev_path, args.model] + ([args.contact] if args.contact else [])
     with AtomicGroup() as group:
-        columns = {
-            **res.columns(),
-            **reported.columns(),
-            "reseated": reseated,
-            "in_rise_window": in_window,
-        }
-        pd.DataFrame(columns).to_parquet(group.path(args.out), index=False)
+        pd.DataFrame(out.columns()).to_parquet(group.path(args.out), index=False)
         group.path(json_out).write_text(dumps_json({**summary, "provenance": provenance(inputs)}))
     rms = summary["residual_rms_N"]
     log.info(
@@ -347,78 +183,3 @@ def run(args: argparse.Namespace) -> None:
         "n/a" if rms is None else f"{rms:.2f} N ({summary['residual_rms_pct_bw']:.2f} % BW)",
         time.perf_counter() - t0,
     )
-
-
-def _reported(args, model, res, q, seated, seat_off, stance, has_chair, feet):
-    """The reported torques (route per frame) and the headline route difference over
-    ``stance`` (None without a foot plate)."""
-    source = "measured" if has_chair else "model"
-    chair_on_feet = None
-    if feet is not None:
-        t = res.time_s
-        before = seated_frames(t, seat_off_s=seat_off)  # the seat-on part is not "quiet"
-        phi1 = float(np.nanmedian(q[before, 0] if before.any() else q[:, 0]))
-        heel_x, _ = foot_support(
-            model,
-            phi1,
-            heel_behind_ankle_m=VerdictLimits().heel_behind_ankle_m,
-            toes_ahead_m=VerdictLimits().toes_ahead_m,
-        )
-        chair_on_feet = detect_chair_on_feet(
-            option=args.chair_on_foot_plates,
-            time_s=t,
-            seated=before,
-            feet_Fy_N=feet.Fy_N,
-            feet_Mz_origin_Nm=feet.Mz_origin_Nm,
-            body_weight_N=res.body_weight_N,
-            heel_x_m=heel_x,
-        )
-    reported = reported_torques(
-        seated=seated,
-        has_chair_plate=has_chair,
-        chair_on_feet=chair_on_feet,
-        tau_bottom_up=res.tau_bottom_up_Nm_per_side,
-        tau_top_down=res.tau_Nm_per_side[source],
-        top_down_source=source,
-    )
-    if feet is None:
-        return reported, None
-    gap = route_difference(
-        res.bottom_up_difference(),
-        reported.tau_Nm_per_side,
-        frames=~seated & stance,
-        threshold_Nm=args.route_gap_nm,
-        threshold_fraction=args.route_gap_fraction,
-        window="after seat-off (before a re-seating and the stand-to-sit onset), every rise",
-    )
-    return reported, gap
-
-
-def _chair_moment(args, table, events, ev_path, model, signals, has_chair):
-    """Put ``chair_Mz_Nm`` (moment of the measured chair force about the K0 origin, at its
-    seat COP; at the nearest defined COP where it is undefined) into ``signals`` for
-    --chair-point cop; return (what the measured force is applied at, frames at the COP)."""
-    if not has_chair:
-        return None, 0
-    if args.chair_point == "model":
-        return "model points P_x, P_y (eq. 3.2)", 0
-    if "chair_seat_COPx_m" not in table.columns:
-        return "model points P_x, P_y (eq. 3.2): the sagittal table has no chair COP", 0
-    height = events.get("chair_height_m")
-    if not isinstance(height, int | float) or not np.isfinite(height):
-        raise InputError(
-            ev_path,
-            f"chair_height_m {height!r} is not a number: the seat height the chair COP lies "
-            "at (or use --chair-point model)",
-        )
-    F = np.stack([signals["chair_Fx_N"], signals["chair_Fy_N"]], axis=1)
-    cop = table["chair_seat_COPx_m"].to_numpy(float)
-    at_cop = np.isfinite(cop)
-    if not at_cop.any():
-        return "model points P_x, P_y (eq. 3.2): the chair COP is never defined", 0
-    # where the COP is undefined (a light or unloaded plate) the force stays at the nearest
-    # measured COP, so that its moment goes to 0 with the load instead of jumping
-    frames = np.arange(cop.size)
-    held = np.interp(frames, frames[at_cop], cop[at_cop])
-    signals["chair_Mz_Nm"] = chair_moment_about_origin(held, F, float(height))
-    return "measured COP on the seat (chair_seat_COPx_m at chair_height_m)", int(at_cop.sum())

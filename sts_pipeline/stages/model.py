@@ -44,27 +44,17 @@ from __future__ import annotations
 import argparse
 import logging
 import time
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
-from sts_pipeline.dynamics.identify import identify_subject, rise_spans, table_segments
-from sts_pipeline.errors import InputError, check_options
+from sts_pipeline.dynamics.subject_model import ModelSettings, subject_model
+from sts_pipeline.errors import DataError, InputError, check_options
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
 from sts_pipeline.io.layout import events_path
-from sts_pipeline.kinematics.sagittal import FOOT_LENGTH_RANGE_M, toe_ankle_distance_m
-from sts_pipeline.model.bodies import BodyCheckError, check_segments
+from sts_pipeline.io.plausibility import check_selected_rise
 from sts_pipeline.model.figures import segment_length_figure
-from sts_pipeline.model.subject import (
-    NEEDED,
-    THESIS_B_X_M,
-    THESIS_B_Y_M,
-    ModelInputError,
-    TrialData,
-    build_subject_model,
-    recorded_arm_posture,
-)
+from sts_pipeline.model.subject import NEEDED, THESIS_B_X_M, THESIS_B_Y_M, TrialData
 from sts_pipeline.signal import add_lowpass_argument
 from sts_pipeline.stages.options import (
     IDENTIFIED,
@@ -127,68 +117,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_lowpass_argument(parser, what="the body identification (as sts invdyn)")
 
 
-#: A configured foot length this far from the markers' toe-to-ankle distance is warned about.
-FOOT_LENGTH_TOLERANCE = 0.10
-
-
-def _foot_length_check(trials, foot_length_m: float, warnings: list[str]) -> dict:
-    """The toe-joint to ankle-centre distance of the sagittal tables (mean over trials) beside
-    the configured l1: a wrong l1 moves every joint above the foot against the plates' COP
-    (on opencap-s4, 0.17 m assumed against 0.134 m measured: about 9 N m per side at the
-    ankle). Warns above ``FOOT_LENGTH_TOLERANCE``."""
-    dists = [toe_ankle_distance_m(tr.table) for tr in trials]
-    if not dists or None in dists or not np.isfinite(dists).all():
-        return {"foot_length_markers_m": None}
-    measured = float(np.mean(dists))
-    lo, hi = FOOT_LENGTH_RANGE_M
-    if not lo <= foot_length_m <= hi:
-        warnings.append(
-            f"--foot-length-m {foot_length_m:g} m is outside a person's toe-joint to ankle "
-            f"range {lo:g}-{hi:g} m (a whole foot, heel to toe tip?): the markers give "
-            f"{measured:.3f} m"
-        )
-    if abs(measured - foot_length_m) > FOOT_LENGTH_TOLERANCE * measured:
-        warnings.append(
-            f"--foot-length-m {foot_length_m:g} m differs from the markers' toe-to-ankle "
-            f"distance {measured:.3f} m by {100 * (foot_length_m / measured - 1):+.0f} %: the "
-            "model's joints above the foot sit off the plates' COP (set it to the measured one)"
-        )
-    return {"foot_length_markers_m": measured}
-
-
-def _identified(table_model, trials, cutoff_hz: float, doc: dict) -> dict:
-    """The model JSON entries of ``--body identified``: the identified body where the plates
-    allow it (segments, mass), else the de Leva table with the reason (docs/model.md)."""
-    segments = [
-        seg
-        for tr in trials
-        for seg in table_segments(tr.name, tr.table, tr.events, cutoff_hz=cutoff_hz)
-    ]
-    out: dict = {"body_requested": IDENTIFIED, "mass_kg_configured": doc["mass_kg"]}
-    if not segments:
-        out["identification"] = {"used": False, "message": "no foot-plate data after a "
-                                 "seat-off in any trial (no foot plate, or no rise found): "
-                                 "the de Leva table is used"}  # fmt: skip
-        out["warnings"] = [*doc["warnings"], out["identification"]["message"]]
-        return out
-    result = identify_subject(table_model, segments, cutoff_hz=cutoff_hz)
-    ident = result.document
-    if result.used:
-        try:
-            check_segments(result.model.segments, body=IDENTIFIED)
-        except BodyCheckError as exc:
-            ident = {**ident, "used": False, "message": f"identified body rejected: {exc}"}
-    out["identification"] = ident
-    if not ident["used"]:
-        out["warnings"] = [*doc["warnings"], f"body not identified ({ident['message']}): the "
-                           "de Leva table is used"]  # fmt: skip
-        return out
-    model = replace(table_model, segments=replace(result.model.segments, body=IDENTIFIED))
-    out.update(model.to_json_dict())
-    out["body"] = IDENTIFIED
-    return out
-
-
 def run(args: argparse.Namespace) -> None:
     t0 = time.perf_counter()
     check_options(args, non_negative=("lowpass_hz",))
@@ -202,30 +130,7 @@ def run(args: argparse.Namespace) -> None:
         ev_path = events_path(p)
         table = read_parquet(p, columns=NEEDED)
         events = read_json(ev_path)
-        if not events.get("rises"):
-            raise InputError(ev_path, "no rises in the events file")
-        sel = events.get("selected_rise", 0)
-        if not isinstance(sel, int) or not 0 <= sel < len(events["rises"]):
-            raise InputError(ev_path, f"selected_rise {sel!r} is not one of the rises")
-        rise = events["rises"][sel]
-        if not (
-            isinstance(rise, dict)
-            and isinstance(rise.get("start_s"), int | float)
-            and "seat_off_s" in rise
-        ):
-            raise InputError(
-                ev_path, f"the selected rise lacks start_s or seat_off_s: {rise!r:.60}"
-            )
-        t = table["time_s"].to_numpy(float)
-        so = events.get("seat_off_s", events["rises"][sel].get("seat_off_s"))
-        if not isinstance(so, int | float):
-            raise InputError(ev_path, f"seat_off_s {so!r} is not a number")
-        if not t[0] <= so <= t[-1]:
-            span = f"{t[0]:g}..{t[-1]:g} s"
-            raise InputError(ev_path, f"seat_off_s {so:.4g} s is outside {p}'s time span {span}")
-        empty = [c for c in NEEDED if not np.isfinite(table[c].to_numpy(float)).any()]
-        if empty:
-            raise InputError(p, f"no finite value in column(s) {', '.join(empty)}")
+        check_selected_rise(ev_path, events, p, table, NEEDED)
         trials.append(TrialData(name=p.stem, table=table, events=events))
         inputs += [p, ev_path]
     ev0 = trials[0].events
@@ -236,43 +141,28 @@ def run(args: argparse.Namespace) -> None:
     subject = args.subject or ev0.get("subject") or args.out.stem
     choice = body_choice(args)
     identify = args.body in (None, IDENTIFIED) and args.hat_convention is None
-    if identify:
-        choice["body"] = "de_leva"
-    recorded, arms_note = None, "not used: --arms-from-markers off"
-    if args.arms_from_markers == "auto":
-        spans = {tr.name: [(lo, hi) for _, lo, hi in
-                           rise_spans(tr.events, float(tr.table["time_s"].iloc[-1]))]
-                 for tr in trials}  # fmt: skip
-        recorded = recorded_arm_posture(trials, spans=spans)
-        arms_note = (
-            "no arm angles in the sagittal tables' rises (no shoulder, elbow and wrist markers)"
-        )
+    settings = ModelSettings(
+        foot_length_m=args.foot_length_m,
+        chair_height_m=args.chair_height_m,
+        b_x_m=args.b_x_m,
+        b_y_m=args.b_y_m,
+        eta_seated=args.eta_seated,
+        **{**choice, "body": "de_leva"} if identify else choice,
+        identified=IDENTIFIED if identify else None,
+        arms_from_markers=args.arms_from_markers,
+        lowpass_hz=args.lowpass_hz,
+    )
     try:
-        result = build_subject_model(
-            trials=trials,
-            subject=subject,
-            height_m=float(height),
-            mass_kg=float(mass),
-            foot_length_m=args.foot_length_m,
-            chair_height_m=args.chair_height_m,
-            b_x_m=args.b_x_m,
-            b_y_m=args.b_y_m,
-            eta_seated=args.eta_seated,
-            recorded_arms=recorded,
-            arms_note=None if recorded is not None else arms_note,
-            **choice,
+        built = subject_model(
+            trials, subject=subject, height_m=height, mass_kg=mass, settings=settings
         )
-    except (ModelInputError, ValueError) as exc:
-        raise InputError(args.sagittal[0], str(exc)) from None
-    doc = dict(result.document)
-    doc.update(_foot_length_check(trials, args.foot_length_m, doc["warnings"]))
-    if identify:
-        doc.update(_identified(result.model, trials, args.lowpass_hz, doc))
-    doc["provenance"] = provenance(inputs)
+    except DataError as exc:
+        raise InputError(args.sagittal[0], exc.message) from None
+    doc = {**built.document, "provenance": provenance(inputs)}
     with AtomicGroup() as group:
         group.path(args.out).write_text(dumps_json(doc))
         if args.figure is not None:
-            segment_length_figure(trials, result.stats, group.path(args.figure))
+            segment_length_figure(trials, built.stats, group.path(args.figure))
     for w in doc["warnings"]:
         log.warning(w)
     lengths = [s["length_m"] for s in doc["segments"]]

@@ -176,27 +176,8 @@ def run(args: argparse.Namespace) -> None:
             *(s["peak_tau_extension_Nm_per_side"][j] for j in ("hip", "knee", "ankle")),
             time.perf_counter() - t0,
         )
-    cohort = {
-        "subject": spec.to_json_dict(),
-        "seed": int(args.seed),
-        "trials": names,
-        "ankle_height_m": subject.ankle_height_m,
-        "seated_q_rad": subject.q_sit.tolist(),
-        "contact_geometry": subject.geometry.to_json_dict(),
-        "model": subject.model.to_json_dict(),
-        "sex": spec.sex,
-        "age_group": spec.age_group,
-        "anthropometry": spec.anthropometry,
-        "body": subject.body,
-        "support": subject.support.to_json_dict(),
-        "provenance": provenance(),
-    }
-    true_model = {
-        "subject": spec.name,
-        "source": f"sts synth truth ({spec.anthropometry} body), not an estimate",
-        **subject.model.to_json_dict(),
-        "provenance": provenance(),
-    }
+    cohort = {**subject.cohort_json(seed=args.seed, trials=names), "provenance": provenance()}
+    true_model = {**subject.true_model_json(), "provenance": provenance()}
     with AtomicGroup() as group:
         group.path(out / "cohort.json").write_text(dumps_json(cohort))
         group.path(out / "true_model.json").write_text(dumps_json(true_model))

@@ -74,6 +74,32 @@ class SubjectModel:
     support: F.Support
     body: dict = field(default_factory=dict)
 
+    def cohort_json(self, *, seed: int, trials: list[str]) -> dict:
+        """cohort.json without provenance: the spec, the seed, the trials and the truth."""
+        spec = self.spec
+        return {
+            "subject": spec.to_json_dict(),
+            "seed": int(seed),
+            "trials": list(trials),
+            "ankle_height_m": self.ankle_height_m,
+            "seated_q_rad": self.q_sit.tolist(),
+            "contact_geometry": self.geometry.to_json_dict(),
+            "model": self.model.to_json_dict(),
+            "sex": spec.sex,
+            "age_group": spec.age_group,
+            "anthropometry": spec.anthropometry,
+            "body": self.body,
+            "support": self.support.to_json_dict(),
+        }
+
+    def true_model_json(self) -> dict:
+        """true_model.json without provenance: the true model in the model stage's format."""
+        return {
+            "subject": self.spec.name,
+            "source": f"sts synth truth ({self.spec.anthropometry} body), not an estimate",
+            **self.model.to_json_dict(),
+        }
+
 
 def _nominal_params(spec: SubjectSpec) -> RiseParameters:
     mid = lambda b: 0.5 * (b[0] + b[1])  # noqa: E731

@@ -156,15 +156,15 @@ def test_a_foot_length_outside_a_persons_range_warns_with_the_measured_one():
 
     import pandas as pd
 
-    from sts_pipeline.stages.model import _foot_length_check
+    from sts_pipeline.dynamics.subject_model import foot_length_check
 
     table = pd.DataFrame({"toe_x_m": [0.0], "toe_y_m": [0.0], "ankle_x_m": [-0.12],
                           "ankle_y_m": [0.08]})  # fmt: skip
     trials = [SimpleNamespace(table=table)]
     warnings: list[str] = []
-    doc = _foot_length_check(trials, 0.26, warnings)
+    doc = foot_length_check(trials, 0.26, warnings)
     assert doc["foot_length_markers_m"] == pytest.approx(np.hypot(0.12, 0.08))
     assert any("outside a person's" in w and "0.144 m" in w for w in warnings)
     warnings.clear()
-    _foot_length_check(trials, 0.144, warnings)
+    foot_length_check(trials, 0.144, warnings)
     assert warnings == []
