@@ -15,11 +15,15 @@ from __future__ import annotations
 
 import re
 import tempfile
+import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
 from sts_pipeline.errors import InputError
+from sts_pipeline.opensim.export import OpenSimTrial, agreement
 from sts_pipeline.opensim.mapping import COORDINATES
 
 
@@ -130,3 +134,76 @@ def inverse_dynamics_solver(
         tau = solver.solve(state, udot)
         out[n] = [tau.get(k) for k in order]
     return out
+
+
+def check_table(
+    time_s: np.ndarray, ours: np.ndarray, tool: np.ndarray, solver: np.ndarray
+) -> pd.DataFrame:
+    """The check's curves, (n, 4) each in ``COORDINATES`` order [N m, both sides]: ours
+    (NaN where undefined), InverseDynamicsTool's and InverseDynamicsSolver's."""
+    cols = {"time_s": np.asarray(time_s, float)}
+    for name, x in (("sts", ours), ("opensim_tool", tool), ("opensim_solver", solver)):
+        for j, c in enumerate(COORDINATES):
+            cols[f"{c}_{name}_Nm"] = np.asarray(x, float)[:, j]
+    return pd.DataFrame(cols)
+
+
+@dataclass(frozen=True)
+class IdCheck:
+    """The check of one exported trial: the summary JSON's entries, the curves
+    (``check_table``) and one line saying how it went (the stage logs it)."""
+
+    summary: dict
+    curves: pd.DataFrame
+    message: str
+
+
+def skipped_check() -> IdCheck:
+    """The check without opensim: a ``skipped`` document and a table with no rows."""
+    reason = "opensim not installed (pip install 'sts-pipeline[opensim]')"
+    empty = np.zeros((0, len(COORDINATES)))
+    return IdCheck(
+        summary={"skipped": True, "reason": reason},
+        curves=check_table(np.zeros(0), empty, empty, empty),
+        message=f"OpenSim check skipped: {reason}",
+    )
+
+
+def id_check(ex: OpenSimTrial, osim_path: Path, mot: Path, loads: Path) -> IdCheck:
+    """OpenSim's inverse dynamics (tool and solver) on the exported files of ``ex`` beside
+    our torques. An ``InputError`` names the model if OpenSim rejects it (the files beside
+    it are ours), or the ``.mot`` if the tool returns other frames."""
+    t1 = time.perf_counter()
+    try:
+        t_tool, tool = inverse_dynamics_tool(osim_path, mot, loads)
+        t2 = time.perf_counter()
+        if t_tool.size != ex.time_s.size or not np.allclose(t_tool, ex.time_s, atol=1e-9):
+            raise InputError(mot, "InverseDynamicsTool returned other frames than the .mot")
+        solver = inverse_dynamics_solver(
+            osim_path, loads, ex.time_s, ex.coordinates_rad, ex.speeds_rad_s,
+            ex.accelerations_rad_s2,
+        )  # fmt: skip
+    except RuntimeError as exc:  # SimTK exceptions reach Python as RuntimeError
+        raise InputError(
+            osim_path, f"OpenSim's inverse dynamics failed on this model ({simtk_reason(exc)})"
+        ) from None
+    t3 = time.perf_counter()
+    tool_fig = agreement(ex.moments_Nm, tool, ex.compare_mask)
+    solver_fig = agreement(ex.moments_Nm, solver, ex.compare_mask, edge_frames=0)
+    worst_all = max(v for v in tool_fig["max_abs_diff_all_frames_Nm"].values() if v is not None)
+    message = (
+        f"InverseDynamicsTool vs sts invdyn: max |diff| {tool_fig['worst_interior_Nm']:.3g} N m "
+        f"(interior), {worst_all:.3g} N m (all); InverseDynamicsSolver on our rates: "
+        f"{solver_fig['worst_interior_Nm']:.3g} N m"
+    )
+    summary = {
+        "skipped": False,
+        "inverse_dynamics_tool": {
+            **tool_fig,
+            "wall_time_s": t2 - t1,
+            "lowpass_cutoff_frequency_for_coordinates": -1,
+        },
+        "inverse_dynamics_solver": {**solver_fig, "wall_time_s": t3 - t2},
+        "units": "N m, both sides, generalised forces of the OpenSim coordinates",
+    }
+    return IdCheck(summary, check_table(ex.time_s, ex.moments_Nm, tool, solver), message)

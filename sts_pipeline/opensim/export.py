@@ -33,8 +33,9 @@ import pandas as pd
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.files import read_parquet
 from sts_pipeline.model.fourlink import FourLinkModel
-from sts_pipeline.opensim.loads import loads_columns
+from sts_pipeline.opensim.loads import external_loads_document, loads_columns
 from sts_pipeline.opensim.mapping import COORDINATES, coordinates_from_phi
+from sts_pipeline.opensim.storage import write_table
 from sts_pipeline.signal import smooth_trial
 
 ANGLES = [f"phi{i}_rad" for i in range(1, 5)]
@@ -185,6 +186,27 @@ def load_trial(
         return export_trial(model, sag, inv, lowpass_hz=float(lowpass_hz or 0.0))
     except ValueError as exc:
         raise InputError(sagittal, str(exc)) from None
+
+
+def write_trial_files(ex: OpenSimTrial, files: dict[str, Path], *, trial: str) -> None:
+    """Write the trial's OpenSim files: ``files`` maps the kinds ``coordinates`` (``.mot``,
+    degrees), ``loads_table`` (``.mot``), ``loads`` (ExternalLoads ``.xml``, which names the
+    loads table by its file name, so the files keep their final names) and ``invdyn``
+    (our torques, ``.sto``) to their paths (``io.layout.OPENSIM_TRIAL_FILES``)."""
+    deg = {c: np.degrees(ex.coordinates_rad[:, j]) for j, c in enumerate(COORDINATES)}
+    write_table(files["coordinates"], ex.time_s, deg, name=trial, in_degrees=True)
+    write_table(files["loads_table"], ex.time_s, ex.loads, name=f"{trial}_loads", in_degrees=False)
+    external_loads_document(files["loads_table"].name, feet=ex.has_feet, chair_torque=True).write(
+        files["loads"], xml_declaration=True, encoding="UTF-8"
+    )
+    write_table(
+        files["invdyn"],
+        ex.time_s,
+        ex.moment_columns(),
+        name=f"{trial}_invdyn",
+        in_degrees=False,
+        allow_nan=True,
+    )
 
 
 def agreement(

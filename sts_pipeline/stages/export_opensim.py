@@ -33,9 +33,6 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-import pandas as pd
-
 from sts_pipeline.errors import InputError, check_options
 from sts_pipeline.io.files import (
     AtomicGroup,
@@ -47,11 +44,9 @@ from sts_pipeline.io.files import (
 )
 from sts_pipeline.io.layout import OPENSIM_TRIAL_FILES
 from sts_pipeline.io.model_files import read_model
-from sts_pipeline.opensim.export import agreement, load_trial
-from sts_pipeline.opensim.loads import external_loads_document
-from sts_pipeline.opensim.mapping import COORDINATES, opensim_available
+from sts_pipeline.opensim.export import load_trial, write_trial_files
+from sts_pipeline.opensim.mapping import opensim_available
 from sts_pipeline.opensim.model_xml import osim_document
-from sts_pipeline.opensim.storage import write_table
 from sts_pipeline.signal import add_lowpass_argument
 
 log = logging.getLogger(__name__)
@@ -108,19 +103,15 @@ def run(args: argparse.Namespace) -> None:
         log.info("%s: wrote %s", subject, args.osim_out)
         return
 
-    # a trial: every input is read and checked, every file written and checked in a
-    # temporary folder, then all of them (the .osim too) move into place together, so a
-    # bad input leaves nothing new behind
+    # a trial: every input is read and checked, every file written (under its final name:
+    # the loads document names its table) and checked in a temporary folder, then all of
+    # them (the .osim too) move into place together, so a bad input leaves nothing new behind
     trial = args.sagittal.stem
     ex = load_trial(model, args.sagittal, args.invdyn, lowpass_hz=args.lowpass_hz)
     for note in ex.notes:
         log.info("%s: %s", trial, note)
     names = {kind: trial + suffix for kind, suffix in OPENSIM_TRIAL_FILES.items()}
     osim_path = args.osim or args.osim_out or args.out_dir / f"{subject}.osim"
-    inputs = [args.model, args.sagittal, args.invdyn]
-    deg = {c: np.degrees(ex.coordinates_rad[:, j]) for j, c in enumerate(COORDINATES)}
-    # written under their final names first (the loads document names its table), checked
-    # there, then moved into place together
     with tempfile.TemporaryDirectory() as tmp:
         staged = {kind: Path(tmp) / name for kind, name in names.items()}
         osim_staged = None
@@ -131,31 +122,10 @@ def run(args: argparse.Namespace) -> None:
         check_osim = osim_staged if args.osim is None and osim_staged is not None else osim_path
         if args.check != "off" and not check_osim.exists():
             raise InputError(osim_path, "no .osim model for the check (give --osim)")
-        write_table(staged["coordinates"], ex.time_s, deg, name=trial, in_degrees=True)
-        write_table(
-            staged["loads_table"], ex.time_s, ex.loads, name=f"{trial}_loads", in_degrees=False
-        )
-        _write_xml(
-            external_loads_document(names["loads_table"], feet=ex.has_feet, chair_torque=True),
-            staged["loads"],
-        )
-        write_table(
-            staged["invdyn"],
-            ex.time_s,
-            ex.moment_columns(),
-            name=f"{trial}_invdyn",
-            in_degrees=False,
-            allow_nan=True,
-        )
+        write_trial_files(ex, staged, trial=trial)
         if args.check != "off":
-            summary, curves = _check(ex, check_osim, staged)
-            curves.to_parquet(staged["check_table"], index=False)
-            summary.update(
-                subject=subject, trial=trial, chair_source=ex.chair_source, notes=list(ex.notes)
-            )
-            prov = provenance(inputs)
-            prov["inputs"][provenance_name(osim_path)] = sha256_file(check_osim)
-            staged["check"].write_text(dumps_json({**summary, "provenance": prov}))
+            _check(ex, check_osim, staged, osim_path, [args.model, args.sagittal, args.invdyn],
+                   subject=subject, trial=trial)  # fmt: skip
         with AtomicGroup() as group:
             if osim_staged is not None:
                 shutil.copyfile(osim_staged, group.path(args.osim_out))
@@ -167,62 +137,20 @@ def run(args: argparse.Namespace) -> None:
     log.info("%s: OpenSim files in %s (%.2f s)", trial, args.out_dir, time.perf_counter() - t0)
 
 
-def check_table(
-    time_s: np.ndarray, ours: np.ndarray, tool: np.ndarray, solver: np.ndarray
-) -> pd.DataFrame:
-    """The check's curves, (n, 4) each in ``COORDINATES`` order [N m, both sides]: ours
-    (NaN where undefined), InverseDynamicsTool's and InverseDynamicsSolver's."""
-    cols = {"time_s": np.asarray(time_s, float)}
-    for name, x in (("sts", ours), ("opensim_tool", tool), ("opensim_solver", solver)):
-        for j, c in enumerate(COORDINATES):
-            cols[f"{c}_{name}_Nm"] = np.asarray(x, float)[:, j]
-    return pd.DataFrame(cols)
-
-
-def _check(ex, osim_path: Path, files: dict[str, Path]) -> tuple[dict, pd.DataFrame]:
-    """Run OpenSim on the staged files: the summary and the curves (``check_table``); a
-    ``skipped`` document and a table with no rows without opensim."""
-    if not opensim_available():
-        reason = "opensim not installed (pip install 'sts-pipeline[opensim]')"
-        log.info("OpenSim check skipped: %s", reason)
-        empty = np.zeros((0, len(COORDINATES)))
-        return {"skipped": True, "reason": reason}, check_table(np.zeros(0), empty, empty, empty)
+def _check(ex, check_osim: Path, staged: dict[str, Path], osim_path: Path, inputs: list[Path],
+           *, subject: str, trial: str) -> None:  # fmt: skip
+    """Run OpenSim's inverse dynamics on the staged files (skipped without opensim) and
+    write the check's JSON and curves beside them."""
     from sts_pipeline.opensim import check
 
-    mot, loads = files["coordinates"], files["loads"]
-    t1 = time.perf_counter()
-    try:  # the files beside the model are ours: what OpenSim rejects is the model
-        t_tool, tool = check.inverse_dynamics_tool(osim_path, mot, loads)
-        t2 = time.perf_counter()
-        if t_tool.size != ex.time_s.size or not np.allclose(t_tool, ex.time_s, atol=1e-9):
-            raise InputError(mot, "InverseDynamicsTool returned other frames than the .mot")
-        solver = check.inverse_dynamics_solver(
-            osim_path, loads, ex.time_s, ex.coordinates_rad, ex.speeds_rad_s,
-            ex.accelerations_rad_s2,
-        )  # fmt: skip
-    except RuntimeError as exc:  # SimTK exceptions reach Python as RuntimeError
-        reason = check.simtk_reason(exc)
-        raise InputError(
-            osim_path, f"OpenSim's inverse dynamics failed on this model ({reason})"
-        ) from None
-    t3 = time.perf_counter()
-    tool_fig = agreement(ex.moments_Nm, tool, ex.compare_mask)
-    solver_fig = agreement(ex.moments_Nm, solver, ex.compare_mask, edge_frames=0)
-    log.info(
-        "InverseDynamicsTool vs sts invdyn: max |diff| %.3g N m (interior), %.3g N m (all); "
-        "InverseDynamicsSolver on our rates: %.3g N m",
-        tool_fig["worst_interior_Nm"],
-        max(v for v in tool_fig["max_abs_diff_all_frames_Nm"].values() if v is not None),
-        solver_fig["worst_interior_Nm"],
-    )
-    summary = {
-        "skipped": False,
-        "inverse_dynamics_tool": {
-            **tool_fig,
-            "wall_time_s": t2 - t1,
-            "lowpass_cutoff_frequency_for_coordinates": -1,
-        },
-        "inverse_dynamics_solver": {**solver_fig, "wall_time_s": t3 - t2},
-        "units": "N m, both sides, generalised forces of the OpenSim coordinates",
-    }
-    return summary, check_table(ex.time_s, ex.moments_Nm, tool, solver)
+    if opensim_available():
+        result = check.id_check(ex, check_osim, staged["coordinates"], staged["loads"])
+    else:
+        result = check.skipped_check()
+    log.info("%s", result.message)
+    result.curves.to_parquet(staged["check_table"], index=False)
+    summary = {**result.summary, "subject": subject, "trial": trial,
+               "chair_source": ex.chair_source, "notes": list(ex.notes)}  # fmt: skip
+    prov = provenance(inputs)
+    prov["inputs"][provenance_name(osim_path)] = sha256_file(check_osim)
+    staged["check"].write_text(dumps_json({**summary, "provenance": prov}))

@@ -27,45 +27,23 @@ from __future__ import annotations
 
 import argparse
 import logging
-import tempfile
 from pathlib import Path
 
-import numpy as np
-import pandas as pd
-
-from sts_pipeline.dynamics.ground import ground_reaction
 from sts_pipeline.errors import InputError, check_options
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
 from sts_pipeline.io.layout import events_path
 from sts_pipeline.io.model_files import read_model
 from sts_pipeline.methods import moco_method
-from sts_pipeline.metrics import head_errors, link_errors, reference_torque_errors
-from sts_pipeline.model import FourLinkModel
-from sts_pipeline.model.joints import JOINT_NAMES
 from sts_pipeline.opensim.export import INVDYN_COLUMNS, load_trial
-from sts_pipeline.opensim.loads import external_loads_document
-from sts_pipeline.opensim.mapping import COORDINATES, opensim_available, phi_from_coordinates
-from sts_pipeline.opensim.model_xml import coordinate_actuators, osim_document
-from sts_pipeline.opensim.storage import window_as_written, write_table
+from sts_pipeline.opensim.mapping import opensim_available
+from sts_pipeline.opensim.storage import window_as_written
+from sts_pipeline.opensim.tracking import skipped_outcome, track_trial, tracking_outcome
 from sts_pipeline.signal import add_lowpass_argument
 from sts_pipeline.stages.options import add_verdict_arguments, verdict_limits
-from sts_pipeline.verdict import VerdictLimits, ground_metrics, judge
-
-#: The trajectory's columns (simulate's contract plus the chair and floor forces).
-TABLE_COLUMNS = (
-    "time_s",
-    *(f"{k}{i}_{u}" for i in range(1, 5) for k, u in (("phi", "rad"), ("dphi", "rad_s"),
-                                                       ("ddphi", "rad_s2"))),
-    *(f"phi{i}_ref_rad" for i in range(1, 5)),
-    *(f"{n}{d}" for n in ("head_x_m", "head_y_m", "head_phi_rad") for d in ("", "_des")),
-    *(f"Gamma{i}_Nm" for i in range(1, 5)),
-    *(f"tau_{j}_Nm_per_side" for j in JOINT_NAMES),
-    "chair_Fbx_N",
-    "chair_Fby_N",
-    *("feet_Fx_N", "feet_Fy_N", "feet_Mz_Nm", "feet_COPx_m"),  # GroundReaction.columns
-)  # fmt: skip
 
 log = logging.getLogger(__name__)
+#: The MocoSettings fields set from the options of the same name.
+OPTIONS = ("mesh_interval_s", "tolerance", "tracking_weight", "effort_weight", "threads")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -136,169 +114,32 @@ def run(args: argparse.Namespace) -> None:
     t0, t1 = window_as_written(t0, t1, ex.time_s)  # the reference .sto's clock
     method = moco_method().to_json_dict()
     if not opensim_available():
-        reason = "Moco row not run: opensim not installed (pip install 'sts-pipeline[opensim]')"
-        log.info("moco skipped: %s", reason)
-        doc = {"skipped": True, "reason": reason, "method": method}
-        with AtomicGroup() as group:
-            empty = pd.DataFrame({c: np.zeros(0) for c in TABLE_COLUMNS})
-            empty.to_parquet(group.path(args.out.with_suffix(".parquet")), index=False)
-            group.path(args.out).write_text(dumps_json({**doc, "provenance": provenance(inputs)}))
-        return
-    from sts_pipeline.opensim.moco import MocoSettings, moco_track, reference_columns
+        outcome = skipped_outcome(method)
+        log.info("moco skipped: %s", outcome.summary["reason"])
+    else:
+        from sts_pipeline.opensim.moco import MocoSettings
 
-    settings = MocoSettings(
-        mesh_interval_s=args.mesh_interval_s,
-        tolerance=args.tolerance,
-        tracking_weight=args.tracking_weight,
-        effort_weight=args.effort_weight,
-        threads=args.threads,
-    )
-    inside = (ex.time_s >= t0) & (ex.time_s <= t1)
-    margin = settings.bound_margin_rad
-    bounds = np.stack(
-        [ex.coordinates_rad[inside].min(0) - margin, ex.coordinates_rad[inside].max(0) + margin],
-        axis=1,
-    )
-    with tempfile.TemporaryDirectory() as tmp:
-        work = Path(tmp)
-        doc = osim_document(model, name="moco")
-        coordinate_actuators(
-            doc, optimal_force_Nm=settings.optimal_force_Nm, max_control=settings.max_control
-        ).write(work / "model.osim")
-        write_table(
-            work / "reference.sto",
-            ex.time_s,
-            reference_columns(ex.coordinates_rad, ex.speeds_rad_s),
-            name="reference",
-            in_degrees=False,
-        )
-        write_table(work / "chair.mot", ex.time_s, ex.loads, name="chair", in_degrees=False)
-        external_loads_document("chair.mot", feet=False, chair_torque=True).write(
-            work / "chair.xml"
-        )
-        log.info(
-            "MocoTrack %.3f-%.3f s, mesh %.3g s, tol %.0e ...",
-            t0,
-            t1,
-            settings.mesh_interval_s,
-            settings.tolerance,
-        )
-        res = moco_track(
-            work / "model.osim",
-            work / "chair.xml",
-            work / "reference.sto",
-            t_start_s=t0,
-            t_end_s=t1,
-            bounds_rad=bounds,
-            settings=settings,
-            workdir=work,
-        )
-    table, metrics = _result(model, ex, inv, res, limits)
-    verdict = judge(
-        metrics, limits=limits, body_mass_kg=model.total_mass_kg,
-        failure=None if res.success else res.message,
-    )  # fmt: skip
-    summary = {
-        "method": method,
-        "success": res.success,
-        "status": 0 if res.success else 1,
-        "message": res.message,
-        "nit": res.nit,
-        "metrics": metrics,
-        **verdict.to_json_dict(),
-        "verdict_limits": limits.to_json_dict(),
-        "wall_time_s": res.wall_time_s,
-        "solver_time_s": res.solver_time_s,
-        "t_start_s": t0,
-        "t_end_s": t1,
-        "seat_off_s": seat_off,
-        "window_s": window.get("window_s"),
-        "solver": {
-            "name": "MocoCasADiSolver (Ipopt, MUMPS)",
-            "n_mesh_intervals": res.n_mesh_intervals,
-            **settings.to_json_dict(),
-        },
-        "problem": "MocoTrack: states tracking of the low-passed coordinates and speeds + "
-        "control effort; CoordinateActuators; measured chair force as external load; "
-        "same model and window as the OSC run",
-    }
+        settings = MocoSettings(**{name: getattr(args, name) for name in OPTIONS})
+        log.info("MocoTrack %.3f-%.3f s, mesh %.3g s, tol %.0e ...",
+                 t0, t1, settings.mesh_interval_s, settings.tolerance)  # fmt: skip
+        res = track_trial(model, ex, t_start_s=t0, t_end_s=t1, settings=settings)
+        outcome = tracking_outcome(
+            model, ex, inv, res, limits=limits, settings=settings, method=method,
+            window=(t0, t1), seat_off_s=seat_off, window_s=window.get("window_s"),
+        )  # fmt: skip
     with AtomicGroup() as group:
-        table.to_parquet(group.path(args.out.with_suffix(".parquet")), index=False)
-        group.path(args.out).write_text(dumps_json({**summary, "provenance": provenance(inputs)}))
-    log.info(
-        "moco: %s in %.1f s (%d iterations), angle err max %s rad: %s%s",
-        res.status,
-        res.wall_time_s,
-        res.nit,
-        metrics["angle_err_max_rad"],
-        verdict.verdict,
-        "".join(f"; {r}" for r in verdict.reasons),
-    )
-
-
-def _result(
-    model: FourLinkModel, ex, inv: pd.DataFrame, res, limits: VerdictLimits
-) -> tuple[pd.DataFrame, dict]:
-    """The simulate-contract table and metrics of a Moco solution, with the verdict's
-    ground-reaction inputs: the floor reaction of the solution and of the tracked motion
-    under the chair force Moco applied (``verdict.ground_metrics``, as ``sts simulate``)."""
-    t = res.time_s
-    phi = phi_from_coordinates(res.coordinates_rad)
-    dphi = phi_from_coordinates(res.speeds_rad_s)
-    ddphi = np.gradient(dphi, t, axis=0)
-
-    def on_t(x: np.ndarray) -> np.ndarray:
-        return np.column_stack([np.interp(t, ex.time_s, x[:, j]) for j in range(x.shape[1])])
-
-    phi_ref = phi_from_coordinates(on_t(ex.coordinates_rad))
-    dphi_ref = phi_from_coordinates(on_t(ex.speeds_rad_s))
-    ddphi_ref = phi_from_coordinates(on_t(ex.accelerations_rad_s2))
-    # actuator torques are OpenSim's generalised forces (toe, ankle, knee, hip), both sides
-    F = res.torques_Nm
-    gamma = F - np.concatenate([F[:, 1:], np.zeros((len(t), 1))], axis=1)
-    tau = 0.5 * F[:, [COORDINATES.index(j) for j in JOINT_NAMES]]
-    head, head_des = model.head_pose(phi), model.head_pose(phi_ref)
-    cols = {"time_s": t}
-    for i in range(4):
-        cols[f"phi{i + 1}_rad"] = phi[:, i]
-        cols[f"dphi{i + 1}_rad_s"] = dphi[:, i]
-        cols[f"ddphi{i + 1}_rad_s2"] = ddphi[:, i]
-        cols[f"phi{i + 1}_ref_rad"] = phi_ref[:, i]
-    for k, name in enumerate(("head_x_m", "head_y_m", "head_phi_rad")):
-        cols[name], cols[f"{name}_des"] = head[:, k], head_des[:, k]
-    for i in range(4):
-        cols[f"Gamma{i + 1}_Nm"] = gamma[:, i]
-    for j, joint in enumerate(JOINT_NAMES):
-        cols[f"tau_{joint}_Nm_per_side"] = tau[:, j]
-    t_inv = inv["time_s"].to_numpy(float)
-    # the chair force in the ExternalLoads (export_trial: unknown frames carry zero)
-    chair = inv[[f"Fbx_{ex.chair_source}_N", f"Fby_{ex.chair_source}_N"]].to_numpy(float)
-    chair = np.nan_to_num(chair, nan=0.0)
-    chair_t = np.column_stack([np.interp(t, t_inv, chair[:, k]) for k in range(2)])
-    cols["chair_Fbx_N"], cols["chair_Fby_N"] = chair_t[:, 0], chair_t[:, 1]
-    ground = ground_reaction(model, phi, dphi, ddphi, chair_t)
-    cols.update(ground.columns())
-    m = link_errors(phi, phi_ref, dphi, dphi_ref, ddphi, ddphi_ref)
-    m.update(head_errors(head, head_des))
-    m.update(
-        ground_metrics(
-            ground, model=model, phi1_rad=float(phi_ref[0, 0]), limits=limits,
-            reference=ground_reaction(model, phi_ref, dphi_ref, ddphi_ref, chair_t),
+        outcome.table.to_parquet(group.path(args.out.with_suffix(".parquet")), index=False)
+        group.path(args.out).write_text(
+            dumps_json({**outcome.summary, "provenance": provenance(inputs)})
         )
-    )  # fmt: skip
-
-    def ref(src: str):
-        return t_inv, inv[[f"tau_{j}_{src}_Nm_per_side" for j in JOINT_NAMES]].to_numpy(float)
-
-    measured = ref("measured")
-    m.update(
-        reference_torque_errors(
-            t,
-            tau,
-            tau_model_ref=ref("model"),
-            tau_measured_ref=measured if np.isfinite(measured[1]).any() else None,
-            e2_source="invdyn (modelled chair force)",
-            e3_skip_reason="no chair plate",
+    if outcome.verdict is not None:
+        v, metrics = outcome.verdict, outcome.summary["metrics"]
+        log.info(
+            "moco: %s in %.1f s (%d iterations), angle err max %s rad: %s%s",
+            res.status,
+            res.wall_time_s,
+            res.nit,
+            metrics["angle_err_max_rad"],
+            v.verdict,
+            "".join(f"; {r}" for r in v.reasons),
         )
-    )
-    return pd.DataFrame(cols)[list(TABLE_COLUMNS)], m

@@ -21,7 +21,7 @@ from sts_pipeline.cli import main as sts_main
 from sts_pipeline.io.layout import OPENSIM_TRIAL_FILES, ResultsLayout
 from sts_pipeline.opensim.mapping import opensim_available
 from sts_pipeline.opensim.storage import read_table
-from sts_pipeline.stages.moco import TABLE_COLUMNS
+from sts_pipeline.opensim.tracking import TABLE_COLUMNS
 from sts_pipeline.verdict import VerdictLimits, judge
 
 pytestmark = pytest.mark.slow
@@ -239,7 +239,6 @@ def test_moco_skipped_without_opensim(ci_trial, tmp_path, monkeypatch):
 
     from sts_pipeline.io.layout import summary_path
     from sts_pipeline.report.build import build_report
-    from sts_pipeline.stages import moco
 
     monkeypatch.setitem(sys.modules, "opensim", None)  # import opensim -> ImportError
     assert not opensim_available()
@@ -254,7 +253,7 @@ def test_moco_skipped_without_opensim(ci_trial, tmp_path, monkeypatch):
     assert res["reason"].startswith("Moco row not run: opensim not installed")
     assert res["method"]["family"] == "moco"
     table = pd.read_parquet(out.with_suffix(".parquet"))  # the rule's declared output
-    assert len(table) == 0 and list(table.columns) == list(moco.TABLE_COLUMNS)
+    assert len(table) == 0 and list(table.columns) == list(TABLE_COLUMNS)
     summary, _ = build_report(results=root, out=tmp_path / "report")
     row = summary[summary["method"] == "moco"].iloc[0]
     assert row["status"] == "skipped" and row["trial"] == "trial01"

@@ -15,6 +15,7 @@ from report_fixture import write_results_tree
 
 from sts_pipeline.io.layout import ResultsLayout
 from sts_pipeline.model.joints import JOINT_NAMES
+from sts_pipeline.opensim.check import check_table
 from sts_pipeline.opensim.mapping import COORDINATES
 from sts_pipeline.report import figures as rf
 from sts_pipeline.report.build import build_report
@@ -23,7 +24,6 @@ from sts_pipeline.report.opensim_section import (
     NOT_CONFIGURED_MOCO,
     id_check_figure,
 )
-from sts_pipeline.stages.export_opensim import check_table
 
 MOCO = {"key": "moco", "family": "moco", "approach": "", "posture": "",
         "controller": "moco_track", "variant": "moco",
