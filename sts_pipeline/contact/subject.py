@@ -75,35 +75,32 @@ class SubjectContact:
             "cop_shift": cop_summary(shifts, sources),
         }
 
-    def gaussian_json(self) -> dict[str, Any]:
-        """gaussian.json (without provenance)."""
-        f = self.fits
+    def _document(self, law: str, vertical, horizontal, thesis: Mapping, source: str) -> dict:
         return {
-            "law": GAUSSIAN_LAW,
-            "vertical": f.gauss_vertical.to_json_dict(),
-            "horizontal": f.gauss_horizontal.to_json_dict(),
+            "law": law,
+            "vertical": vertical.to_json_dict(),
+            "horizontal": horizontal.to_json_dict(),
             "reference_thesis": {
-                "source": "thesis Tables 3.4 (vertical) and 3.5 (horizontal) on our mean data",
-                "vertical": f.thesis_gauss["vertical"].to_json_dict(),
-                "horizontal": f.thesis_gauss["horizontal"].to_json_dict(),
+                "source": source,
+                "vertical": thesis["vertical"].to_json_dict(),
+                "horizontal": thesis["horizontal"].to_json_dict(),
             },
             **self._common(),
         }
 
+    def gaussian_json(self) -> dict[str, Any]:
+        """gaussian.json (without provenance)."""
+        f = self.fits
+        source = "thesis Tables 3.4 (vertical) and 3.5 (horizontal) on our mean data"
+        return self._document(
+            GAUSSIAN_LAW, f.gauss_vertical, f.gauss_horizontal, f.thesis_gauss, source
+        )
+
     def kelvin_voigt_json(self) -> dict[str, Any]:
         """kelvin_voigt.json (without provenance)."""
         f = self.fits
-        return {
-            "law": KELVIN_VOIGT_LAW,
-            "vertical": f.kv_vertical.to_json_dict(),
-            "horizontal": f.kv_horizontal.to_json_dict(),
-            "reference_thesis": {
-                "source": "thesis Tables 3.2 (vertical) and 3.3 (horizontal) with our L, R",
-                "vertical": f.thesis_kv["vertical"].to_json_dict(),
-                "horizontal": f.thesis_kv["horizontal"].to_json_dict(),
-            },
-            **self._common(),
-        }
+        source = "thesis Tables 3.2 (vertical) and 3.3 (horizontal) with our L, R"
+        return self._document(KELVIN_VOIGT_LAW, f.kv_vertical, f.kv_horizontal, f.thesis_kv, source)
 
     def fit_times_line(self) -> str:
         """The fits' wall times, one line (logged, never written: outputs stay byte-stable)."""

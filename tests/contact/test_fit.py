@@ -347,3 +347,32 @@ def test_stage_without_any_chair_plate_exits_2(tmp_path, model_geom, capsys):
     assert sts_main([*argv, "--out-dir", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert err == ["sts contact: error: no trial of subject synthetic has a chair plate"]
+
+
+def test_fit_subject_says_why_no_trial_could_be_fitted():
+    """``contact.subject.fit_subject`` (the stage's core): without a usable trial it raises a
+    ``DataError`` tied to no one file, naming the subject and each trial's reason."""
+    from sts_pipeline.contact.subject import fit_subject
+    from sts_pipeline.errors import DataError
+
+    kw = dict(subject="S", body_mass_kg=48.0, body_weight_N=W, geometry=None, lowpass_hz=3.5,
+              n_starts=1)  # fmt: skip
+    plates = [{"trial": "t1", "file": "a/t1.parquet", "reason": "no chair plate columns"}]
+    with pytest.raises(DataError) as err:
+        fit_subject([], plates, **kw)
+    assert err.value.source is None
+    assert err.value.message == "no trial of subject S has a chair plate"
+    other = [*plates, {"trial": "t2", "file": "a/t2.parquet", "reason": "no seat-off in x"}]
+    with pytest.raises(DataError, match=r"no usable trial of subject S \(a/t1.parquet: no chair"):
+        fit_subject([], other, **kw)
+
+
+def test_subject_documents_share_the_common_block(stage_run):
+    """gaussian.json and kelvin_voigt.json carry the same subject block beside their law."""
+    _, _, (out, _), _ = stage_run
+    docs = [json.loads((out / name).read_text()) for name in ("gaussian.json", "kelvin_voigt.json")]
+    common = ("subject", "body_mass_kg", "body_weight_N", "contact_geometry", "trials_used",
+              "lowpass_hz", "trials_skipped", "n_trials", "cop_shift")  # fmt: skip
+    assert all(docs[0][k] == docs[1][k] for k in common)
+    assert docs[0]["law"].startswith("F = sum_i a_i") and docs[0]["n_trials"] == 3
+    assert docs[1]["law"].startswith("F = -F_spring")

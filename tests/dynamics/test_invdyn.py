@@ -525,3 +525,99 @@ def test_stage_flags_a_route_gap_over_the_threshold(tmp_path, model, trial):
     _, summary = _run_stage(tmp_path, model, trial, "--route-gap-nm", "20",
                             "--route-gap-fraction", "1", edit=biased)  # fmt: skip
     assert summary["route_difference"]["any_flagged"] is False
+
+
+def _table(trial, *, chair: bool = True, feet: bool = True) -> pd.DataFrame:
+    cols = {"time_s": trial["t"]}
+    for name, key in (("phi{}_rad", "q"), ("dphi{}_rad_s", "dq"), ("ddphi{}_rad_s2", "ddq")):
+        for i in range(4):
+            cols[name.format(i + 1)] = trial[key][:, i]
+    if chair:
+        cols["chair_Fx_N"], cols["chair_Fy_N"] = trial["F_chair"][:, 0], trial["F_chair"][:, 1]
+    if feet:
+        cols["feet_Fx_N"], cols["feet_Fy_N"] = trial["F_feet"][:, 0], trial["F_feet"][:, 1]
+        cols["feet_Mz_Nm"] = trial["Mz"]
+    return pd.DataFrame(cols)
+
+
+def _settings(**kw):
+    from sts_pipeline.dynamics.trial import InvdynSettings
+    from sts_pipeline.verdict import VerdictLimits
+
+    limits = VerdictLimits()
+    return InvdynSettings(
+        heel_behind_ankle_m=limits.heel_behind_ankle_m,
+        toes_ahead_m=limits.toes_ahead_m,
+        **{"lowpass_hz": 0.0, **kw},
+    )
+
+
+def test_trial_core_on_exact_data_gives_zero_errors(model, trial):
+    """``dynamics.trial.invdyn_trial`` (the stage's core, no paths) on the exact trial with the
+    true law: e1, the whole-body residual and bottom-up - top-down vanish; the summary says
+    which forces it had and where the measured force acted."""
+    from sts_pipeline.dynamics.trial import TORQUE_SIGN, invdyn_trial
+
+    out = invdyn_trial(
+        _table(trial), {"seat_off_s": trial["seat_off"]}, model, LAW,
+        settings=_settings(), trial="trial01", subject="S",
+    )  # fmt: skip
+    s = out.to_json_dict()
+    assert (s["subject"], s["trial"], s["seat_off_s"]) == ("S", "trial01", trial["seat_off"])
+    assert s["forces_available"] == {"chair_measured": True, "chair_model": "gaussian",
+                                     "feet": True}  # fmt: skip
+    assert s["chair_point"]["measured_force_at"].endswith("the sagittal table has no chair COP")
+    assert s["smoothing"].startswith("none")
+    assert s["residual_rms_N"] < 1e-6
+    assert max(s["e1_rms_Nm_per_side"].values()) < 1e-6
+    assert max(s["bottom_up"]["difference_rms_Nm_per_side"].values()) < 1e-6
+    assert s["route_difference"]["any_flagged"] is False
+    assert s["torque_sign"] == TORQUE_SIGN and s["notes"] == []
+    cols = out.columns()
+    assert not cols["reseated"].any() and cols["in_rise_window"].all()
+    np.testing.assert_allclose(cols["tau_knee_measured_Nm_per_side"], trial["tau"][:, 1], atol=1e-9)
+
+
+def test_trial_core_without_a_law_or_a_plate(model, trial):
+    """No law: the modelled force is 0 after seat-off and NaN before; no chair plate: the
+    measured columns are NaN and the notes say both."""
+    from sts_pipeline.dynamics.trial import invdyn_trial
+
+    out = invdyn_trial(
+        _table(trial, chair=False), {"seat_off_s": trial["seat_off"]}, model, None,
+        settings=_settings(), trial="trial01", subject="S",
+    )  # fmt: skip
+    s, cols = out.to_json_dict(), out.columns()
+    assert s["forces_available"]["chair_model"] == "zero_after_seat_off"
+    after = trial["t"] >= trial["seat_off"]
+    assert np.all(cols["Fby_model_N"][after] == 0.0) and np.isnan(cols["Fby_model_N"][~after]).all()
+    assert np.isnan(cols["Fby_measured_N"]).all()
+    assert s["residual_window"].startswith("after seat-off only")
+    assert any(n.startswith("no chair plate") for n in s["notes"])
+    assert any(n.startswith("no contact law given") for n in s["notes"])
+
+
+@pytest.mark.parametrize(
+    ("events", "law", "edit", "source", "words"),
+    [
+        ({"seat_off_s": "soon"}, LAW, None, "events", "seat_off_s 'soon' is not a number"),
+        ({"seat_on_s": "later"}, LAW, None, "events", "seat_on_s 'later' is not a number"),
+        ({}, None, None, "events", "no seat_off_s: cannot place the zero chair force"),
+        ({"seat_off_s": 1.0}, LAW, "nan", "sagittal", "no finite link angles"),
+        ({"seat_off_s": 1.0}, "lowpass", "one_nan", "sagittal", "contain NaN"),
+    ],
+)
+def test_trial_core_names_the_input_at_fault(model, trial, events, law, edit, source, words):
+    from sts_pipeline.dynamics.trial import invdyn_trial
+    from sts_pipeline.errors import DataError
+
+    table = _table(trial)
+    if edit == "nan":
+        table[ANGLES_] = np.nan
+    elif edit == "one_nan":
+        table.loc[3, "phi2_rad"] = np.nan
+    settings = _settings(**({"lowpass_hz": 3.5} if law == "lowpass" else {}))
+    with pytest.raises(DataError) as err:
+        invdyn_trial(table, events, model, LAW if law == "lowpass" else law, settings=settings,
+                     trial="trial01", subject="S")  # fmt: skip
+    assert err.value.source == source and words in err.value.message
