@@ -89,6 +89,8 @@ log = logging.getLogger("sts_pipeline")
 # with a line every few seconds while they run, so that no job is silent for more than 15 s
 # (issue 30, benchmarks/log_silence.py).
 ANNOUNCED_STAGES = ("compile", *guards.GUARDED_STAGES, "predict", "validate-prediction")
+#: seconds of importing before the first such line (then one every progress.EVERY_S)
+IMPORT_NOTICE_S = 2.0
 LOG_FORMAT = "%(asctime)s %(levelname)s %(name)s: %(message)s"
 
 
@@ -133,12 +135,13 @@ def main(argv: list[str] | None = None) -> int:
     announced = _announced(argv)
     if announced is None:
         parser, modules = _build_parser(argv)
-    else:  # the first line before the stage's imports (numpy, scipy, numba: seconds)
+    else:  # a line while the stage's imports (numpy, scipy, numba) take seconds under load;
+        # none when they are quick, so that bad input stays one line
         from sts_pipeline.progress import heartbeat
 
         logging.basicConfig(level=logging.INFO, format=LOG_FORMAT, datefmt="%H:%M:%S")
-        log.info("sts %s: starting (pid %d)", announced, os.getpid())
-        with heartbeat(log, f"sts {announced}: importing its modules"):
+        what = f"sts {announced} (pid {os.getpid()}): importing its modules"
+        with heartbeat(log, what, first_s=IMPORT_NOTICE_S):
             parser, modules = _build_parser(argv)
     args = parser.parse_args(argv)
     if args.stage is None:

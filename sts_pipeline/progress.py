@@ -46,8 +46,11 @@ class Progress:
 
 
 @contextmanager
-def heartbeat(log: logging.Logger, what: str, every_s: float = EVERY_S) -> Iterator[None]:
-    """Log "<what>: N s" every ``every_s`` from a thread while the block runs.
+def heartbeat(
+    log: logging.Logger, what: str, every_s: float = EVERY_S, first_s: float | None = None
+) -> Iterator[None]:
+    """Log "<what>: N s" every ``every_s`` (the first after ``first_s``, default ``every_s``)
+    from a thread while the block runs.
 
     Only for work that makes progress by construction but cannot report it, such as numba
     compiling a kernel (Python code: the thread gets the interpreter between its steps).
@@ -57,8 +60,10 @@ def heartbeat(log: logging.Logger, what: str, every_s: float = EVERY_S) -> Itera
     start = time.monotonic()
 
     def beat() -> None:
-        while not done.wait(every_s):
+        wait = every_s if first_s is None else first_s
+        while not done.wait(wait):
             log.info("%s: %.0f s", what, time.monotonic() - start)
+            wait = every_s
 
     thread = threading.Thread(target=beat, daemon=True)
     thread.start()

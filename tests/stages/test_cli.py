@@ -44,25 +44,28 @@ def test_unknown_stage_is_a_usage_error():
     assert "invalid choice" in result.stderr
 
 
-def test_a_long_stage_logs_before_its_imports():
-    """A long stage's first log line comes before its heavy imports (issue 30: no job silent
-    for more than 15 s); not with -q or --help, nor for a short stage."""
+def test_a_long_stage_logs_while_its_imports_take_seconds():
+    """A long stage whose imports take seconds logs while they run (issue 30: no job silent
+    for more than 15 s), and nothing when they are quick (bad input stays one line); not
+    with -q or --help, nor for a short stage."""
     code = (
-        "import sys, logging; from sts_pipeline import cli; "
-        "cli._build_parser = lambda argv: (print('numpy' in sys.modules, file=sys.stderr), "
-        "sys.exit(0)); cli.main(sys.argv[1:])"
+        "import sys, time, logging; from sts_pipeline import cli; "
+        "cli.IMPORT_NOTICE_S = 0.2; "
+        "cli._build_parser = lambda argv: (time.sleep(float(sys.argv[1])), "
+        "print('numpy' in sys.modules, file=sys.stderr), sys.exit(0)); "
+        "cli.main(sys.argv[2:])"
     )
 
-    def stderr_of(*argv: str) -> list[str]:
-        done = subprocess.run([sys.executable, "-c", code, *argv], capture_output=True,
-                              text=True, check=True)  # fmt: skip
+    def stderr_of(import_s: float, *argv: str) -> list[str]:
+        done = subprocess.run([sys.executable, "-c", code, str(import_s), *argv],
+                              capture_output=True, text=True, check=True)  # fmt: skip
         return done.stderr.strip().splitlines()
 
-    lines = stderr_of("compile", "--out", "x.json")
-    assert len(lines) == 2 and " INFO sts_pipeline: sts compile: starting (pid " in lines[0]
-    assert lines[1] == "False"  # the line came before numpy (the stage's imports)
-    assert stderr_of("-q", "simulate", "--out", "x")[-1] == "False"
-    assert len(stderr_of("-q", "simulate", "--out", "x")) == 1
-    assert len(stderr_of("simulate", "--help")) == 1
-    assert len(stderr_of("ingest", "--out", "x")) == 1
+    lines = stderr_of(0.5, "compile", "--out", "x.json")
+    assert len(lines) == 2 and " INFO sts_pipeline: sts compile (pid " in lines[0], lines
+    assert "importing its modules: 0 s" in lines[0] and lines[1] == "False"
+    assert stderr_of(0.0, "compile", "--out", "x.json") == ["False"]  # quick: silent
+    assert stderr_of(0.5, "-q", "simulate", "--out", "x") == ["False"]
+    assert len(stderr_of(0.5, "simulate", "--help")) == 1
+    assert len(stderr_of(0.5, "ingest", "--out", "x")) == 1
     assert set(cli.ANNOUNCED_STAGES) <= {name for name, _, _ in cli.STAGES}
