@@ -14,24 +14,10 @@ together (osc, qp, qp_whatif, qp_limit, triple, baseline, moco).
 
 from __future__ import annotations
 
-import math
 from dataclasses import asdict, dataclass
 from typing import Any
 
-APPROACH_LABEL = {
-    "one": "approach one (x, y, φ)",
-    "two": "approach two (y, φ)",
-    "triple": "triple pendulum",
-}
-POSTURE_LABEL = {
-    "none": "no posture control",
-    "inertia": "inertia-weighted",
-    "moore_penrose": "Moore-Penrose",
-    "general": "general (tuned)",
-}
-# The posture inverse the thesis retained per approach (5.1: inertia; 5.2: general).
-THESIS_POSTURE = {"one": "inertia", "two": "general"}
-FAMILIES = ("osc", "qp", "qp_whatif", "qp_limit", "triple", "baseline", "moco")
+from sts_pipeline.control.registry import family_and_label
 
 
 @dataclass(frozen=True)
@@ -41,10 +27,10 @@ class Method:
     Attributes
     ----------
     key : file stem ("one_inertia_analytic", "baseline")
-    family : "osc" | "qp" | "qp_whatif" | "qp_limit" | "triple" | "baseline" | "moco"
+    family : one of ``control.registry.FAMILIES``
     approach, posture : task approach and posture pseudo-inverse ("" when not applicable)
-    controller : "analytic" | "qp" | "bezier"
-    variant : the stem's last part ("analytic", "qp", "qpweak", "qplimit"; "bezier")
+    controller : a ``control.registry`` controller, or "bezier", "moco_track"
+    variant : the stem's last part (a ``control.registry`` variant; "bezier", "moco")
     label : human-readable variant name
     """
 
@@ -103,10 +89,9 @@ def simulate_method(
 
     Parameters
     ----------
-    approach : "one" | "two" | "triple"
-    posture : posture pseudo-inverse ("none" | "inertia" | "moore_penrose" | "general")
-    variant : "analytic" | "qp" | "qpweak" (torque-limited what-if) | "qplimit" (joint-angle
-        limits) or another label given with ``sts simulate --label``
+    approach, posture : ``control.registry`` names
+    variant : a ``control.registry`` variant (its family and label) or another label given
+        with ``sts simulate --label`` (the controller's family)
     controller : "analytic" | "qp"; None takes "analytic" for the variant "analytic" and
         "qp" otherwise (the workflow's variants)
     knee_strength : the what-if's knee torque limit as a fraction of the Schultz strength
@@ -115,19 +100,8 @@ def simulate_method(
     key = f"{approach}_{posture}_{variant}"
     if controller is None:
         controller = "analytic" if variant == "analytic" else "qp"
-    plabel = POSTURE_LABEL.get(posture, posture)
-    if approach == "triple":
-        return Method(
-            key, "triple", approach, posture, controller, variant,
-            "triple pendulum (foot fixed), " + variant,
-        )  # fmt: skip
-    alabel = APPROACH_LABEL.get(approach, approach)
-    pct = "" if knee_strength is None else f" {100 * knee_strength:.0f} %"
-    lim = "" if knee_min_rad is None else f" {math.degrees(knee_min_rad):.0f} deg"
-    family, label = {
-        "analytic": ("osc", f"OSC {alabel}, {plabel}"),
-        "qp": ("qp", f"QP {alabel}, {plabel}"),
-        "qpweak": ("qp_whatif", f"QP what-if: knee strength{pct}, {alabel}, {plabel}"),
-        "qplimit": ("qp_limit", f"QP knee-angle limit{lim}, {alabel}, {plabel}"),
-    }.get(variant, ("osc" if controller == "analytic" else "qp", f"{alabel}, {plabel}, {variant}"))
+    family, label = family_and_label(
+        approach, posture, variant, controller,
+        knee_strength=knee_strength, knee_min_rad=knee_min_rad,
+    )  # fmt: skip
     return Method(key, family, approach, posture, controller, variant, label)

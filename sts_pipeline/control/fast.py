@@ -28,13 +28,14 @@ from numba import njit
 from numba.extending import overload
 from scipy.integrate import RK45
 
+from sts_pipeline.control import registry
 from sts_pipeline.control.integrate import IntegratorSettings, Trajectory, output_grid
 from sts_pipeline.control.osc import DLS_EPS, DLS_LAMBDA_MAX, SINGULAR_RTOL, OscSettings
 from sts_pipeline.errors import SimulationError
 from sts_pipeline.model.contact_laws import GaussianContact, gaussian_forces_kernel
 from sts_pipeline.model.kernels import chair_points, dynamics_terms, forward_dynamics, head_pose
 
-_POSTURE_CODE = {"none": 0, "inertia": 1, "moore_penrose": 2, "general": 3}
+_POSTURE_CODE = {p.name: p.code for p in registry.POSTURES}
 # status codes of _dopri
 _OK, _DIVERGED, _NONFINITE, _TOO_SMALL, _TOO_MANY = 0, 1, 2, 3, 4
 

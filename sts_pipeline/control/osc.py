@@ -39,8 +39,10 @@ import numpy as np
 import scipy.linalg
 from numba import njit
 
-APPROACHES = ("one", "two", "triple")
-POSTURES = ("none", "inertia", "moore_penrose", "general")
+from sts_pipeline.control import registry
+
+APPROACHES = registry.names("approach")
+POSTURES = registry.names("posture")
 TASK_INVERSES = ("inertia", "weighted")
 
 # Table 5.1 (approach one) and 5.2 (approach two); triple uses Table 5.1 (appendix F:
@@ -268,16 +270,22 @@ def posture_pseudo_inverse(
     it, else one solve); ``moore_penrose``: ``e_1`` (eq. 4.32 with W = I);
     ``general``: the tuned vector (eq. 4.33); ``none``: 0.
     """
-    n = A.shape[0]
-    if settings.posture == "none":
-        return np.zeros(n)
-    if settings.posture == "inertia":
-        # A^-1 J_p^T (J_p A^-1 J_p^T)^-1 with J_p = e1: the first column of A^-1 over its top
-        u = np.linalg.solve(A, posture_jacobian(n)[0]) if A_inv is None else A_inv[:, 0]
-        return u / u[0]
-    if settings.posture == "moore_penrose":
-        return posture_jacobian(n)[0].copy()
-    return np.asarray(settings.general_inverse, dtype=float)
+    return _POSTURE_INVERSES[settings.posture](A, settings, A_inv)
+
+
+def _inertia_inverse(A: np.ndarray, settings: OscSettings, A_inv: np.ndarray | None):
+    # A^-1 J_p^T (J_p A^-1 J_p^T)^-1 with J_p = e1: the first column of A^-1 over its top
+    u = np.linalg.solve(A, posture_jacobian(A.shape[0])[0]) if A_inv is None else A_inv[:, 0]
+    return u / u[0]
+
+
+#: the dispatch: one J_p^+ per ``control.registry`` posture (a test holds the keys to it)
+_POSTURE_INVERSES: dict[str, Callable[..., np.ndarray]] = {
+    "none": lambda A, settings, A_inv: np.zeros(A.shape[0]),
+    "inertia": _inertia_inverse,
+    "moore_penrose": lambda A, settings, A_inv: posture_jacobian(A.shape[0])[0].copy(),
+    "general": lambda A, settings, A_inv: np.asarray(settings.general_inverse, dtype=float),
+}
 
 
 @njit(cache=True)

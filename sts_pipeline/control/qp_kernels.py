@@ -14,10 +14,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from sts_pipeline.control import registry
 from sts_pipeline.model.kernels import dynamics_terms, head_pose
 
 # posture codes: 0 = none (or the fixed foot): min ||L^T ddq||, W = L L^T the task weight
-POSTURE_CODE = {"none": 0, "inertia": 1, "moore_penrose": 2, "general": 3}
+POSTURE_CODE = {p.name: p.code for p in registry.POSTURES}
 
 
 @njit(cache=True)

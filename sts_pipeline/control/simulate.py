@@ -137,6 +137,59 @@ def plant_accelerations(model, contact):
     return plant
 
 
+def _run_analytic(*, settings, sim_model, ctl, plant, ref, contact, q0, dq0, t_end):
+    """The analytic controller's closed loop: the numba fast path where it applies, else
+    scipy RK45. Returns (trajectory, path, QP statistics: None)."""
+    osc = settings.osc
+    if settings.fast:
+        from sts_pipeline.control import fast
+
+        if fast.supports(osc, contact):
+            traj = fast.integrate_fast(
+                model=sim_model, reference=ref, osc=osc, q0=q0, dq0=dq0, t_end_s=t_end,
+                settings=settings.integrator,
+            )  # fmt: skip
+            return traj, "fast", None
+    traj = integrate_continuous(
+        accel=ctl.closed_loop_accelerations,
+        q0=q0,
+        dq0=dq0,
+        t_end_s=t_end,
+        settings=settings.integrator,
+    )
+    return traj, "scipy", None
+
+
+def _run_qp(*, settings, sim_model, ctl, plant, ref, contact, q0, dq0, t_end):
+    """The QP controller under a zero-order hold (the numba plant where it applies).
+    Returns (trajectory, path, QP statistics)."""
+    from sts_pipeline.control.qp import QpController, QpSettings
+
+    qps = settings.qp if settings.qp is not None else QpSettings()
+    qpc = QpController(model=sim_model, reference=ref, settings=settings.osc, contact=contact,
+                       qp=qps)  # fmt: skip
+    interval, path = None, "scipy-zoh"
+    if settings.fast:
+        from sts_pipeline.control import fast
+
+        if fast.supports_plant(contact):
+            interval = fast.held_interval(sim_model, contact, settings.integrator)
+            path = "fast-zoh"
+    traj = integrate_zoh(
+        control=qpc.torques, plant=plant, q0=q0, dq0=dq0, t_end_s=t_end,
+        control_rate_hz=qps.control_rate_hz, settings=settings.integrator,
+        interval=interval,
+    )  # fmt: skip
+    return traj, path, qpc.statistics()
+
+
+#: the dispatch: one runner per ``control.registry`` controller (a test holds the keys to it)
+_CONTROLLERS: dict[str, Callable[..., tuple[Trajectory, str, dict | None]]] = {
+    "analytic": _run_analytic,
+    "qp": _run_qp,
+}
+
+
 def simulate_trial(
     *,
     model,
@@ -173,48 +226,16 @@ def simulate_trial(
     q0, dq0 = np.asarray(q[0, cols], float), np.asarray(dq[0, cols], float)
     ctl = AnalyticController(model=sim_model, reference=ref, settings=osc, contact=contact)
     plant = plant_accelerations(sim_model, contact)
-    qp_stats = None
+    run = _CONTROLLERS.get(settings.controller)
+    if run is None:
+        raise ValueError(
+            f"controller must be one of {', '.join(_CONTROLLERS)}, got {settings.controller!r}"
+        )
     wall = time.perf_counter()
-    if settings.controller == "analytic":
-        traj = None
-        if settings.fast:
-            from sts_pipeline.control import fast
-
-            if fast.supports(osc, contact):
-                traj = fast.integrate_fast(
-                    model=sim_model, reference=ref, osc=osc, q0=q0, dq0=dq0, t_end_s=t_end,
-                    settings=settings.integrator,
-                )  # fmt: skip
-                path = "fast"
-        if traj is None:
-            traj = integrate_continuous(
-                accel=ctl.closed_loop_accelerations,
-                q0=q0,
-                dq0=dq0,
-                t_end_s=t_end,
-                settings=settings.integrator,
-            )
-            path = "scipy"
-    elif settings.controller == "qp":
-        from sts_pipeline.control.qp import QpController, QpSettings
-
-        qps = settings.qp if settings.qp is not None else QpSettings()
-        qpc = QpController(model=sim_model, reference=ref, settings=osc, contact=contact, qp=qps)
-        interval, path = None, "scipy-zoh"
-        if settings.fast:
-            from sts_pipeline.control import fast
-
-            if fast.supports_plant(contact):
-                interval = fast.held_interval(sim_model, contact, settings.integrator)
-                path = "fast-zoh"
-        traj = integrate_zoh(
-            control=qpc.torques, plant=plant, q0=q0, dq0=dq0, t_end_s=t_end,
-            control_rate_hz=qps.control_rate_hz, settings=settings.integrator,
-            interval=interval,
-        )  # fmt: skip
-        qp_stats = qpc.statistics()
-    else:
-        raise ValueError(f"controller must be 'analytic' or 'qp', got {settings.controller!r}")
+    traj, path, qp_stats = run(
+        settings=settings, sim_model=sim_model, ctl=ctl, plant=plant, ref=ref, contact=contact,
+        q0=q0, dq0=dq0, t_end=t_end,
+    )  # fmt: skip
     wall = time.perf_counter() - wall
     result = _post_process(
         model=model, sim_model=sim_model, contact=contact, ctl=ctl, plant=plant, ref=ref,

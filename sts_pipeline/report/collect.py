@@ -24,10 +24,11 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from sts_pipeline.control.registry import APPROACH_LABEL, FAMILIES, POSTURE_LABEL
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.files import read_json, read_parquet
 from sts_pipeline.io.layout import EVENTS_SUFFIX, ResultsLayout, summary_path
-from sts_pipeline.methods import APPROACH_LABEL, FAMILIES, POSTURE_LABEL, Method
+from sts_pipeline.methods import Method
 
 log = logging.getLogger(__name__)
 

@@ -10,7 +10,7 @@ from typing import Any
 
 import pandas as pd
 
-from sts_pipeline.methods import THESIS_POSTURE
+from sts_pipeline.control.registry import THESIS_POSTURE
 from sts_pipeline.report.collect import Collected, Outcome, Results, SubjectData, TrialData
 from sts_pipeline.report.html import FigurePlan, skip_html
 

@@ -14,7 +14,9 @@ from typing import Any
 
 import numpy as np
 
-from sts_pipeline.methods import APPROACH_LABEL, POSTURE_LABEL, THESIS_POSTURE, Method
+from sts_pipeline.control import registry
+from sts_pipeline.control.registry import APPROACH_LABEL, POSTURE_LABEL, THESIS_POSTURE
+from sts_pipeline.methods import Method
 from sts_pipeline.model.joints import SCHULTZ_STRENGTH_NM_PER_SIDE
 from sts_pipeline.report import figures as rf
 from sts_pipeline.report import verdicts
@@ -320,7 +322,7 @@ def qp(ctx: Context) -> str:
     for s, tname, t in ctx.simulated_trials():
         mass = model_mass_kg(s.model, s.settings)  # the N m/kg axes
         runs = ctx.runs(s.name, tname)
-        sel = [runs[k] for k in runs if runs[k].method.family in ("qp", "qp_whatif", "qp_limit")]
+        sel = [runs[k] for k in runs if runs[k].method.family in registry.families("qp")]
         if not sel:
             continue
         parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
@@ -548,11 +550,5 @@ def detail_table(summary: Mapping[str, Any], approach: str) -> str:
 
 
 def _short(method: Method) -> str:
-    """A short legend label for the QP figures."""
-    if method.family == "qp_whatif":
-        return "QP what-if (" + method.label.split(",")[0].removeprefix("QP what-if: ") + ")"
-    if method.family == "qp":
-        return "QP (inactive bounds)"
-    if method.family == "qp_limit":
-        return "QP (knee-angle limit)"
-    return "analytic controller"
+    """A short legend label for the QP figures (the variant's legend, control.registry)."""
+    return registry.legend(method.family, method.label)

@@ -17,6 +17,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from sts_pipeline.control import registry
+
 
 @dataclass(frozen=True)
 class ConfigKey:
@@ -132,11 +134,16 @@ CONFIG_KEYS: tuple[ConfigKey, ...] = (
     ConfigKey("simulate.qp.backend", "simulate", "qp_backend", (f"{_QP}.backend",)),
     ConfigKey("simulate.qp.backend", "whatif", "qp_backend"),
     ConfigKey("simulate.qp.backend", "predict", "qp_backend"),
-    ConfigKey("simulate.qp.what_if_knee_strength", "simulate", "torque_limit_scale",
-              unlike="the knee's entry of the qpweak run's scale (common.smk)"),
+    *(  # the QP variants' settings (control.registry)
+        ConfigKey(f"simulate.qp.{key}", "simulate", dest,
+                  unlike=f"an entry of the {v.name} run's --{dest.replace('_', '-')} "
+                  "(control.registry)")
+        for v in registry.VARIANTS
+        for dest, values in (("torque_limit_scale", v.torque_limit_scale),
+                             ("angle_limits", v.angle_limits))
+        for key in dict.fromkeys(x for x in values or () if isinstance(x, str))
+    ),
     ConfigKey("simulate.qp.knee_strength_sweep.[]", "whatif", "knee_strengths"),
-    ConfigKey("simulate.qp.knee_min_rad", "simulate", "angle_limits",
-              unlike="the knee's lower entry of the qplimit run's limits (common.smk)"),
     ConfigKey("baseline.max_iterations", "baseline", "max_iterations",
               ("sts_pipeline.baseline.problem:BaselineSettings.max_iterations",)),
     ConfigKey("baseline.init", "baseline", "init",
@@ -199,7 +206,7 @@ WORKFLOW_KEYS = (
     "simulate.controllers",
     "simulate.triple_pendulum",
     "simulate.qp.enabled",
-    "simulate.qp.knee_limit_run",
+    *(f"simulate.qp.{v.switch}" for v in registry.VARIANTS if v.switch),  # control.registry
     "simulate.qp.knee_strength_sweep",
     "baseline.enabled",
     "opensim.enabled",

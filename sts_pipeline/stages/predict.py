@@ -41,6 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sts_pipeline.control import registry
 from sts_pipeline.errors import InputError, SimulationError
 from sts_pipeline.stages.options import add_verdict_arguments, verdict_limits
 
@@ -108,13 +109,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     k = parser.add_argument_group("controller")
     k.add_argument(
         "--controller",
-        choices=("analytic", "qp"),
+        choices=registry.names("controller"),
         default="analytic",
         help="analytic OSC (default) or the QP with the strength bounds",
     )
     k.add_argument(
         "--approach",
-        choices=("one", "two", "triple"),
+        choices=registry.names("approach"),
         default=None,
         help="task: triple = head x, y, phi4 with the foot held flat at its predicted angle "
         "(default with the analytic controller: the thesis's triple pendulum, appendix F; no "
@@ -124,7 +125,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     k.add_argument(
         "--posture",
-        choices=("none", "inertia", "moore_penrose", "general"),
+        choices=registry.names("posture"),
         default=None,
         help="posture pseudo-inverse (default: none for triple, inertia for one and two)",
     )

@@ -64,6 +64,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sts_pipeline.control import registry
 from sts_pipeline.control.osc import THESIS_GAINS
 from sts_pipeline.control.reference import chair_force_of
 from sts_pipeline.control.simulate import (
@@ -129,15 +130,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_controller_arguments(c)
     c.add_argument(
         "--controller",
-        choices=("analytic", "qp"),
+        choices=registry.names("controller"),
         default="analytic",
         help="analytic: closed form (default); qp: prioritised QP with optional limits",
     )
     c.add_argument(
         "--label",
         default=None,
-        help="controller part of the output name (default: controller, or "
-        "'qpweak' with --torque-limit-scale); informational",
+        help="controller part of the output name, the run's variant (control.registry: "
+        "its family and label; default: the controller's variant without limits, or with "
+        "--torque-limit-scale the torque-limited one, qpweak); informational",
     )
     add_integration_arguments(parser.add_argument_group("integration (thesis 4.5.3)"))
     q = parser.add_argument_group("QP controller")
@@ -224,10 +226,9 @@ def run(args: argparse.Namespace) -> None:
         )
     except ValueError as exc:  # inconsistent controller options (gain counts, weights)
         raise InputError(None, str(exc)) from None
-    label = args.label or (
-        "qpweak" if args.controller == "qp" and args.torque_limit_scale is not None
-        else args.controller
-    )  # fmt: skip
+    label = args.label or registry.default_variant(
+        args.controller, torque_limited=args.torque_limit_scale is not None
+    )
     log.info(
         "simulate %s: approach %s, posture %s, controller %s (%s)",
         args.sagittal, settings.osc.approach, settings.osc.posture, args.controller, label,

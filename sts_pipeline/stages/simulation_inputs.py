@@ -16,8 +16,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from sts_pipeline.control import registry
 from sts_pipeline.control.integrate import IntegratorSettings
-from sts_pipeline.control.osc import APPROACHES, POSTURES, OscSettings
+from sts_pipeline.control.osc import OscSettings
 from sts_pipeline.control.qp import BACKENDS, QpSettings
 from sts_pipeline.control.reference import (
     WINDOW_POST_S,
@@ -64,13 +65,13 @@ def add_controller_arguments(group) -> None:
     """Approach, posture pseudo-inverse, gains, posture target, task pseudo-inverse."""
     group.add_argument(
         "--approach",
-        choices=APPROACHES,
+        choices=registry.names("approach"),
         default="one",
         help="one: x, y, phi4 (eq. 5.2); two: y, phi4 (eq. 5.3); triple: fixed foot",
     )
     group.add_argument(
         "--posture",
-        choices=POSTURES,
+        choices=registry.names("posture"),
         default="inertia",
         help="posture pseudo-inverse: none, inertia (4.31), moore_penrose (4.32), general (4.33)",
     )

@@ -9,6 +9,7 @@ import sys
 
 from snakemake.exceptions import WorkflowError
 
+from sts_pipeline.control import registry
 from sts_pipeline.guards import WORKFLOW_ENV, workflow_token
 from sts_pipeline.io.layout import (
     OPENSIM_TRIAL_FILES,
@@ -66,9 +67,10 @@ NAME = r"[\w\-]+"
 wildcard_constraints:
     subject=NAME,
     trial=NAME,
-    approach=r"one|two|triple",
-    posture=r"none|inertia|moore_penrose|general",
-    controller=r"analytic|qp|qpweak|qplimit",
+    # the method names of sts_pipeline/control/registry.py
+    approach=registry.wildcard("approach"),
+    posture=registry.wildcard("posture"),
+    controller=registry.wildcard("variant"),
 
 
 def subject_cfg(wildcards):
@@ -130,20 +132,9 @@ def ingest_files(wildcards, input):
 
 def simulate_run_stems(sim):
     """The run names (``{approach}_{posture}_{controller}``) of the simulate config ``sim``:
-    approach x posture x controller, plus the extras, each once."""
-    runs = [
-        run_stem(a, p, c)
-        for a in sim["approaches"]
-        for p in sim["postures"]
-        for c in sim["controllers"]
-    ]
-    if sim["triple_pendulum"]:
-        runs.append("triple_none_analytic")
-    if sim["qp"]["enabled"]:
-        runs += ["one_inertia_qp", "one_inertia_qpweak"]
-        if sim["qp"]["knee_limit_run"]:
-            runs.append("one_inertia_qplimit")
-    return list(dict.fromkeys(runs))
+    approach x posture x controller, plus the triple pendulum and the QP variants switched
+    on (``registry.workflow_runs``), each once."""
+    return [run_stem(*run) for run in registry.workflow_runs(sim)]
 
 
 def check_config_references(cfg):
@@ -321,23 +312,10 @@ def model_params(wildcards):
 
 
 def controller_options(wildcards):
-    """Controller flags: the QP what-if weakens the knee (thesis 5.1: Schultz et al.);
-    qplimit bounds the knee angle from below (no hyperextension by default)."""
-    if wildcards.controller == "analytic":
-        return "--controller analytic"
-    rate = f"--control-rate-hz {SIM['qp']['control_rate_hz']}"
-    if wildcards.controller == "qpweak":
-        knee = SIM["qp"]["what_if_knee_strength"]
-        return (
-            f"--controller qp {rate} --torque-limit-scale 1 {knee} inf --label qpweak"
-        )
-    if wildcards.controller == "qplimit":
-        knee_min = SIM["qp"]["knee_min_rad"]
-        return (
-            f"--controller qp {rate} --angle-limits nan nan nan nan {knee_min} nan nan nan "
-            "--label qplimit"
-        )
-    return f"--controller qp {rate}"
+    """Controller flags of the run's variant (``registry.variant_options``): e.g. the QP
+    what-if weakens the knee (thesis 5.1: Schultz et al.), qplimit bounds the knee angle
+    from below; the settings come from config simulate.qp."""
+    return registry.variant_options(wildcards.controller, SIM["qp"])
 
 
 def controller_gains(wildcards):
@@ -532,7 +510,7 @@ def all_moco(wildcards=None):
 
 
 def qp_backend_option(wildcards):
-    if wildcards.controller == "analytic":
+    if registry.VARIANT[wildcards.controller].controller != "qp":
         return ""
     return f"--qp-backend {SIM['qp']['backend']}"
 
