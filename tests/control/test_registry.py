@@ -163,19 +163,25 @@ def test_the_four_variants_write_what_they_wrote_before():
 
 
 def test_the_workflow_run_list():
+    """approach x posture x controller, the triple pendulum, then the QP variants that are
+    switched on, each once (the stems common.smk planned before the registry)."""
+    switches = {v.switch: False for v in registry.VARIANTS if v.switch}
     sim = {"approaches": ["one", "two"], "postures": ["inertia", "general"],
            "controllers": ["analytic"], "triple_pendulum": True,
-           "qp": {"enabled": True, "knee_limit_run": False}}  # fmt: skip
+           "qp": {"enabled": True, **switches}}  # fmt: skip
     stems = ["_".join(r) for r in registry.workflow_runs(sim)]
+    unswitched = [f"one_inertia_{v.name}" for v in registry.VARIANTS
+                  if v.workflow and v.switch is None]  # fmt: skip
     assert stems == ["one_inertia_analytic", "one_general_analytic", "two_inertia_analytic",
-                     "two_general_analytic", "triple_none_analytic", "one_inertia_qp",
-                     "one_inertia_qpweak"]  # fmt: skip
-    sim["qp"]["knee_limit_run"] = True
+                     "two_general_analytic", "triple_none_analytic", *unswitched]  # fmt: skip
+    assert unswitched[:2] == ["one_inertia_qp", "one_inertia_qpweak"]
+    sim["qp"].update(dict.fromkeys(switches, True))
     sim["controllers"] = ["analytic", "qp"]
     stems = ["_".join(r) for r in registry.workflow_runs(sim)]
-    assert stems.count("one_inertia_qp") == 1 and stems[-1] == "one_inertia_qplimit"
+    assert stems.count("one_inertia_qp") == 1 and "one_inertia_qplimit" in stems
+    assert len(stems) == 9 + len(switches) + len(unswitched) - 1
     sim["qp"]["enabled"] = False
-    assert all(v != "qplimit" for *_, v in registry.workflow_runs(sim))
+    assert {v for *_, v in registry.workflow_runs(sim)} == {"analytic", "qp"}  # controllers
 
 
 def test_the_dispatch_is_the_registry():
