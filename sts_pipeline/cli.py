@@ -85,12 +85,12 @@ STAGES: list[tuple[str, str, str]] = [
 
 log = logging.getLogger("sts_pipeline")
 
-# Stages whose imports take seconds (tens under load): their log starts before the imports,
-# with a line every few seconds while they run, so that no job is silent for more than 15 s
-# (issue 30, benchmarks/log_silence.py).
-ANNOUNCED_STAGES = ("compile", *guards.GUARDED_STAGES, "predict", "validate-prediction")
-#: seconds of importing before the first such line (then one every progress.EVERY_S)
-IMPORT_NOTICE_S = 2.0
+# Every stage logs while its imports (numpy, scipy, numba: seconds, tens under load) run past
+# IMPORT_NOTICE_S, then every progress.EVERY_S, so that no job is silent for more than 15 s
+# (issue 30, benchmarks/log_silence.py); a quick start and bad input stay silent / one line.
+ANNOUNCED_STAGES = tuple(name for name, _, _ in STAGES)
+#: seconds of importing before the first such line
+IMPORT_NOTICE_S = 5.0
 LOG_FORMAT = "%(asctime)s %(levelname)s %(name)s: %(message)s"
 
 

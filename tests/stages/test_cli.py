@@ -45,9 +45,9 @@ def test_unknown_stage_is_a_usage_error():
 
 
 def test_a_long_stage_logs_while_its_imports_take_seconds():
-    """A long stage whose imports take seconds logs while they run (issue 30: no job silent
-    for more than 15 s), and nothing when they are quick (bad input stays one line); not
-    with -q or --help, nor for a short stage."""
+    """A stage whose imports take seconds logs while they run (issue 30: no job silent for
+    more than 15 s), and nothing when they are quick (bad input stays one line); not with -q
+    or --help."""
     code = (
         "import sys, time, logging; from sts_pipeline import cli; "
         "cli.IMPORT_NOTICE_S = 0.2; "
@@ -67,5 +67,5 @@ def test_a_long_stage_logs_while_its_imports_take_seconds():
     assert stderr_of(0.0, "compile", "--out", "x.json") == ["False"]  # quick: silent
     assert stderr_of(0.5, "-q", "simulate", "--out", "x") == ["False"]
     assert len(stderr_of(0.5, "simulate", "--help")) == 1
-    assert len(stderr_of(0.5, "ingest", "--out", "x")) == 1
-    assert set(cli.ANNOUNCED_STAGES) <= {name for name, _, _ in cli.STAGES}
+    assert len(stderr_of(0.5, "ingest", "--out", "x")) == 2  # every stage
+    assert set(cli.ANNOUNCED_STAGES) == {name for name, _, _ in cli.STAGES}
