@@ -12,6 +12,7 @@ import hashlib
 import json
 import os
 import re
+import subprocess
 import tempfile
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from functools import cache
@@ -75,6 +76,26 @@ def provenance(inputs: Sequence[str | Path] = ()) -> dict[str, Any]:
         "dependencies": dependency_versions(),
         "inputs": {provenance_name(p): sha256_file(p) for p in inputs if Path(p).is_file()},
     }
+
+
+def source_commit() -> str | None:
+    """The short git commit of the checkout this package runs from, "-dirty" appended when
+    its tracked files differ from it; None outside a git checkout (an installed wheel).
+
+    Written by the report into ``complete.json``, so a results tree names the code that made
+    it (``sts docs-tables`` stamps its tables with it)."""
+    root = Path(__file__).resolve().parents[2]
+    if not (root / ".git").exists() or not (root / "sts_pipeline").is_dir():
+        return None
+    try:
+        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=root,
+                              capture_output=True, text=True, check=True)  # fmt: skip
+        dirty = subprocess.run(["git", "diff", "--quiet", "HEAD", "--"], cwd=root,
+                               capture_output=True)  # fmt: skip
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    commit = head.stdout.strip()
+    return (commit + ("-dirty" if dirty.returncode == 1 else "")) if commit else None
 
 
 def output_error(exc: OSError, target: str | Path, note: str = "") -> InputError:

@@ -17,7 +17,7 @@ from pathlib import Path
 import pandas as pd
 
 from sts_pipeline.errors import InputError
-from sts_pipeline.io.files import dumps_json, provenance
+from sts_pipeline.io.files import dumps_json, provenance, source_commit
 from sts_pipeline.io.layout import REPORT_COMPLETE
 from sts_pipeline.report.collect import Results, SkipRegistry, collect
 from sts_pipeline.report.context import Context
@@ -78,7 +78,7 @@ def build_report(
         (staging / "index.html").write_text(text, encoding="utf-8")
         summary.to_csv(staging / "summary.csv", index=False, na_rep="", float_format="%.9g")
         if not partial:
-            done = {"complete": True, "provenance": provenance()}
+            done = {"complete": True, "source_commit": source_commit(), "provenance": provenance()}
             (staging / REPORT_COMPLETE).write_text(dumps_json(done))
         _replace(out, staging)
     finally:

@@ -16,7 +16,8 @@ rewrites the pages (default) or only compares (--check).
 
 A block is rewritten only when its table no longer agrees with the results (tolerance
 below), so running it again on the same results changes nothing, and a rewritten block's
-marker gets the checkout's commit and the date of the results it was made from.
+marker gets the commit that made the results (``source_commit`` of the results' report
+``complete.json``; else the checkout's) and the date of the results it was made from.
 
 Tolerance: numbers agree within --rel-tol (default 1 %) of the larger magnitude or one unit
 of the committed number's last printed digit, whichever is larger; the text around the
@@ -40,6 +41,7 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import json
 import logging
 import subprocess
 import sys
@@ -59,6 +61,7 @@ from sts_pipeline.doctables.kinds import BUILDERS
 from sts_pipeline.doctables.tables import Table
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.files import atomic_path
+from sts_pipeline.io.layout import REPORT_COMPLETE
 
 log = logging.getLogger(__name__)
 CHECK_FAILED = 3
@@ -91,7 +94,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--force", action="store_true", help="rewrite every block whose text differs at all"
     )
     parser.add_argument(
-        "--commit", default=None, help="commit for rewritten markers (default: git HEAD)"
+        "--commit",
+        default=None,
+        help="commit for rewritten markers (default: the results' report/complete.json "
+        "source_commit, else git HEAD)",
     )
 
 
@@ -108,6 +114,17 @@ def git_commit(where: Path) -> str:
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
     return out.stdout.strip() or "unknown"
+
+
+def results_commit(results: Path) -> str | None:
+    """The commit that made ``results`` (its report's ``complete.json``, ``source_commit``),
+    None when the tree does not say (a partial report, an older tree, an installed wheel)."""
+    try:
+        done = json.loads((results / "report" / REPORT_COMPLETE).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    commit = done.get("source_commit") if isinstance(done, dict) else None
+    return commit if isinstance(commit, str) and commit else None
 
 
 def results_date(table: Table) -> str:
@@ -153,7 +170,7 @@ def run(args: argparse.Namespace) -> int:
     if not any(blocks for _, blocks in pages.values()):
         names = " ".join(str(p) for p in args.pages)
         raise InputError(None, f"no generated block with config={args.config} in {names}")
-    commit = args.commit or git_commit(args.pages[0])
+    commit = args.commit or results_commit(args.results) or git_commit(args.pages[0])
     n_diff = 0
     for page, (text, blocks) in pages.items():
         new: dict[int, tuple[str, list[str]]] = {}

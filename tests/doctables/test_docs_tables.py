@@ -156,3 +156,18 @@ def test_every_table_of_results_md_says_where_its_figures_come_from():
             if not ok:
                 unmarked.append(f"line {i + 1}: {line[:60]}")
     assert unmarked == []
+
+
+def test_markers_name_the_commit_that_made_the_results(results, tmp_path):
+    """Without --commit a rewritten marker takes the results' own commit (their report's
+    complete.json), not the checkout's: a tree made by other code says so."""
+    complete = results / "report" / "complete.json"
+    page = tmp_path / "results.md"
+    page.write_text(PAGE)
+    try:
+        complete.write_text('{"complete": true, "source_commit": "feed123-dirty"}')
+        assert docs_tables(results, page) == 0
+    finally:
+        complete.unlink()
+    blocks = {b.block_id: b for b in find_blocks(page.read_text())}
+    assert blocks["ci-simulation"].options["commit"] == "feed123-dirty"
