@@ -4,12 +4,18 @@ description: >
   accepted without the _study suffix): hip joint centres RHJC/LHJC, knee and ankle from
   the lateral/medial midpoints, toe joint from the toe and fifth-metatarsal markers, no
   head markers (C7 extended along the trunk). The lab's own export (no _study suffix) has
-  the medial knee and ankle markers in the static trial only: there the knee and ankle
-  midpoints are computed in the static pose and carried by the shank cluster.
+  the medial knee and ankle markers in the static trial only: there the knee midpoint
+  (femoral epicondyles) is computed in the static pose and carried by the thigh cluster,
+  the ankle midpoint (malleoli) by the shank cluster. The clusters hold only the markers
+  that stay rigid with each other (inter-marker distance SD 0.2-1.4 mm in the sit-to-stand
+  trials); the lateral knee and ankle markers move 1.2-9.7 mm against them and are left out
+  (docs/real_data.md, "OpenCap lab: static-only medial markers").
 segments:
   pelvis: [[r.ASIS_study, r.ASIS], [L.ASIS_study, L.ASIS], [r.PSIS_study, r.PSIS], [L.PSIS_study, L.PSIS]]
-  R_shank: [r_sh1, r_sh2, r_sh3, r_sh4, r_shank_antsup, [r_knee_study, r_knee], [r_ankle_study, r_ankle]]
-  L_shank: [L_sh1, L_sh2, L_sh3, L_sh4, L_shank_antsup, [L_knee_study, L_knee], [L_ankle_study, L_ankle]]
+  R_thigh: [r_thigh1, r_thigh2, r_thigh3, r_thigh4, r_thigh5]
+  L_thigh: [L_thigh1, L_thigh2, L_thigh3, L_thigh4, L_thigh5]
+  R_shank: [r_sh1, r_sh2, r_sh3, r_sh4, r_shank_antsup]
+  L_shank: [L_sh1, L_sh2, L_sh3, L_sh4, L_shank_antsup]
 foot_markers: [r_calc_study, L_calc_study, r_toe_study, L_toe_study, r_5meta_study, L_5meta_study,
                r_calc, L_calc, r_toe, L_toe, r_5meta, L_5meta]
 roles:
@@ -33,10 +39,10 @@ roles:
     segment: pelvis
   L_knee:
     midpoint: [[L_knee_study, L_knee], [L_mknee_study, L_mknee]]
-    segment: L_shank
+    segment: L_thigh
   R_knee:
     midpoint: [[r_knee_study, r_knee], [r_mknee_study, r_mknee]]
-    segment: R_shank
+    segment: R_thigh
   L_ankle:
     midpoint: [[L_ankle_study, L_ankle], [L_mankle_study, L_mankle]]
     segment: L_shank
