@@ -324,6 +324,69 @@ def static_table(static: pd.DataFrame | None):
     return MarkerTable(static.iloc[:1].reset_index(drop=True))
 
 
+#: a carried segment length this far from the static trial's own (median over the trial) warns
+STATIC_LENGTH_TOL_M = 0.005
+
+
+def static_length_check(
+    ms: MarkerSet,
+    static: pd.DataFrame | None,
+    jc: JointCentres,
+    keep: slice | np.ndarray,
+    *,
+    subject_data: Mapping | None = None,
+    height_m: float | None = None,
+) -> tuple[dict, list[str]]:
+    """Thigh (hip to knee) and shank (knee to ankle) lengths per side: those the static trial
+    gives directly (its own roles, e.g. the medial-lateral midpoints) against the trial's
+    frame-by-frame ones (median, 5th and 95th percentile over the frames ``keep``), for a
+    trial whose joint centres are carried from the static trial (``jc.static_fit``).
+
+    Returns
+    -------
+    (check, warnings): ``{"tolerance_m", "L": {"thigh": {...}, "shank": {...}}, "R": ...}``
+    ({} when nothing is carried or the static pose cannot give the leg roles) and one warning
+    per length whose median differs by more than :data:`STATIC_LENGTH_TOL_M`.
+    """
+    pose = static_table(static)
+    if pose is None or not jc.static_fit:
+        return {}, []
+    legs = {f"{s}_{j}" for s in "LR" for j in ("hip", "knee", "ankle")}
+    try:
+        direct = resolve_marker_set(
+            replace(ms, roles={k: v for k, v in ms.roles.items() if k in legs}),
+            pose,
+            subject_data=subject_data,
+            height_m=height_m,
+        ).points
+    except MarkerError:
+        return {}, []
+    check: dict = {"tolerance_m": STATIC_LENGTH_TOL_M}
+    warnings: list[str] = []
+    for side, points in (("L", jc.left), ("R", jc.right)):
+        check[side] = {}
+        for segment, (a, b) in (("thigh", ("hip", "knee")), ("shank", ("knee", "ankle"))):
+            ref = float(np.linalg.norm(direct[f"{side}_{a}"][0] - direct[f"{side}_{b}"][0]))
+            d = np.linalg.norm(points[a][keep] - points[b][keep], axis=-1)
+            med, p5, p95 = (float(v) for v in np.nanpercentile(d, [50, 5, 95]))
+            check[side][segment] = {
+                "static_m": ref,
+                "dynamic_median_m": med,
+                "dynamic_p5_m": p5,
+                "dynamic_p95_m": p95,
+                "difference_m": med - ref,
+            }
+            if abs(med - ref) > STATIC_LENGTH_TOL_M:
+                warnings.append(
+                    f"static trial: the {side} {segment} is {1000 * abs(med - ref):.1f} mm "
+                    f"{'longer' if med > ref else 'shorter'} in this trial (median over the "
+                    f"frames) than the static trial gives directly ({1000 * ref:.1f} mm; "
+                    f"tolerance {1000 * STATIC_LENGTH_TOL_M:.0f} mm): its ends are carried by "
+                    "clusters that move against each other (soft tissue, docs/real_data.md)"
+                )
+    return check, warnings
+
+
 def joint_centres_from_map(
     ms: MarkerSet,
     markers: pd.DataFrame,

@@ -42,7 +42,12 @@ from sts_pipeline.kinematics.joint_centres import (
     head_point,
     joint_centres,
 )
-from sts_pipeline.kinematics.markerset import MarkerSet, joint_centres_from_map, static_table
+from sts_pipeline.kinematics.markerset import (
+    MarkerSet,
+    joint_centres_from_map,
+    static_length_check,
+    static_table,
+)
 from sts_pipeline.kinematics.plates import (
     PlateSagittal,
     cop_off_foot_warnings,
@@ -484,6 +489,12 @@ def sagittal_trial(
     }
     keep, w = _trim_invalid(points3, t_all)
     warnings += w
+    length_check: dict = {}
+    if marker_set is not None:
+        length_check, w = static_length_check(
+            marker_set, static, jc, keep, subject_data=subject_data, height_m=height
+        )
+        warnings += w
     t = t_all[keep]
 
     def lr(j):
@@ -719,6 +730,7 @@ def sagittal_trial(
         "marker_rate_hz": rate_m,
         "joint_centres": {**jc.methods, "head": head_method},
         "static_fit": jc.static_fit,
+        **({"static_lengths": length_check} if length_check else {}),
         "arm_angles": arms_doc,
         "warnings": warnings,
     }
