@@ -124,7 +124,9 @@ def test_init_opencap_s4_mass_from_the_static_plates(tmp_path):
     assert (sub["chair_plate"], sub["feet_plate"]) == ("none", [1, 2])
     assert sub["marker_set"] == "opencap"
     assert sub["static"] == {"markers": "static1.trc", "forces": "static1_grf.mot"}
-    assert sub["foot_length_m"] == pytest.approx(0.134, abs=0.003)
+    # 0.134 m while the ankle rode a cluster with the lateral knee and ankle markers; 0.131 m
+    # with the rigid shank cluster (issue 28, docs/real_data.md "OpenCap lab: static-only ...")
+    assert sub["foot_length_m"] == pytest.approx(0.131, abs=0.003)
     assert 1.55 < sub["height_m"] < 1.75  # about 1.68 m from C7 (data README)
     _commented(text, ("height_m", "mass_kg", "foot_length_m", "chair_height_m", "feet_plate"))
 
