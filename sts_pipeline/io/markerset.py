@@ -18,7 +18,7 @@ import yaml
 
 from sts_pipeline.errors import InputError
 from sts_pipeline.kinematics.joint_centres import MarkerError
-from sts_pipeline.kinematics.markerset import MarkerSet, Role, joint_centres_from_map
+from sts_pipeline.kinematics.markerset import LINKS_AT, MarkerSet, Role, joint_centres_from_map
 
 MAPS_DIR = Path(__file__).resolve().parent.parent / "data" / "markersets"
 SCHEMA = MAPS_DIR / "markerset.schema.yaml"
@@ -75,9 +75,21 @@ def read_marker_set(name_or_path: str | Path) -> MarkerSet:
         prefer = bool(spec.pop("prefer_static", False))
         if len(spec) != 1:
             raise InputError(path, f"role {name}: exactly one source method, got {sorted(spec)}")
-        if segment is not None and segment not in segments:
-            raise InputError(path, f"role {name}: segment {segment!r} is not under segments")
-        roles[name] = Role(source=spec, segment=segment, prefer_static=prefer)
+        links: dict[str, str] = {}
+        if isinstance(segment, Mapping):  # one cluster per link ending at the joint
+            links, segment = {str(k): str(v) for k, v in segment.items()}, None
+            allowed = LINKS_AT.get(name[2:], ()) if name[:2] in ("L_", "R_") else ()
+            wrong = sorted(set(links) - set(allowed))
+            if wrong:
+                raise InputError(
+                    path,
+                    f"role {name}: segment per link names {', '.join(wrong)}, but the links "
+                    f"ending at it are {', '.join(allowed) or 'none (use one segment name)'}",
+                )
+        for seg in [segment, *links.values()]:
+            if seg is not None and seg not in segments:
+                raise InputError(path, f"role {name}: segment {seg!r} is not under segments")
+        roles[name] = Role(source=spec, segment=segment, prefer_static=prefer, links=links)
     return MarkerSet(
         name=str(data["name"]),
         origin=str(path),

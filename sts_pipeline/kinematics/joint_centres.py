@@ -57,16 +57,35 @@ class JointCentres:
     methods : dict ``"<side> <joint>"`` -> how it was obtained (for events.json)
     static_fit : segment -> rigid-fit residual summary, for points carried from a
         static trial (empty otherwise)
+    copies : side (``L``/``R``) -> joint -> link -> (n, 3) [m]: a joint carried per link
+        by each link's own cluster (a marker-set map's ``segment: {link: cluster}``,
+        :mod:`sts_pipeline.kinematics.markerset`); ``left``/``right`` then hold their mean
     """
 
     left: dict[str, np.ndarray]
     right: dict[str, np.ndarray]
     methods: dict[str, str] = field(default_factory=dict)
     static_fit: dict[str, dict] = field(default_factory=dict)
+    copies: dict[str, dict[str, dict[str, np.ndarray]]] = field(default_factory=dict)
 
     def mean(self, joint: str) -> np.ndarray:
         """Left/right mean of a joint centre, shape (n, 3) [m] (thesis 3.2.1)."""
         return 0.5 * (self.left[joint] + self.right[joint])
+
+    def end(self, side: str, joint: str, link: str) -> np.ndarray:
+        """The joint as the end of ``link`` (``foot``, ``shank``, ``thigh``, ``trunk``) on a
+        side (``L``/``R``): the link's own copy when the joint is carried per link, else the
+        joint centre itself (the same array)."""
+        copy = self.copies.get(side, {}).get(joint, {}).get(link)
+        if copy is not None:
+            return copy
+        return (self.left if side == "L" else self.right)[joint]
+
+    def end_mean(self, joint: str, link: str) -> np.ndarray:
+        """Left/right mean of :meth:`end` (:meth:`mean` when nothing is carried per link)."""
+        if not self.copies:
+            return self.mean(joint)
+        return 0.5 * (self.end("L", joint, link) + self.end("R", joint, link))
 
 
 class MarkerTable:

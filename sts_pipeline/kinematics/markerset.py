@@ -21,6 +21,14 @@ A role may name a ``segment`` (a cluster of at least three tracking markers list
 ``prefer_static: true``, it is computed in the static trial's mean pose and carried to
 every frame by a least-squares rigid fit of the segment's markers
 (:mod:`sts_pipeline.kinematics.rigid`), whose residual is reported.
+
+A joint may instead be carried by one cluster per model link that ends at it
+(``segment: {thigh: L_thigh, shank: L_shank}`` for a knee; :data:`LINKS_AT`): each link then
+has its own copy of the point, defined in its own cluster's frame (6-DOF segment tracking),
+so the sagittal stage measures the thigh from the hip to the thigh's copy and the shank from
+the shank's copy to the ankle. The copies may separate by soft-tissue artefact
+(:func:`joint_separation`); the chain's single joint point (the table's ``knee_x_m``, the
+body centre of mass) is their mean. A link not named uses that mean.
 """
 
 from __future__ import annotations
@@ -37,6 +45,9 @@ from sts_pipeline.kinematics.joint_centres import HeadPoint, JointCentres, Marke
 from sts_pipeline.kinematics.rigid import fit_rigid
 
 SIDE_ROLES = ("hip", "knee", "ankle", "toe")
+#: the model links (thesis fig. 3.3) that end at each joint a map may carry per link: a
+#: role's ``segment: {link: cluster}`` names, per link, the cluster carrying that link's copy
+LINKS_AT = {"hip": ("thigh", "trunk"), "knee": ("thigh", "shank"), "ankle": ("shank", "foot")}
 REQUIRED_ROLES = tuple(f"{s}_{j}" for s in "LR" for j in SIDE_ROLES) + ("head",)
 #: the arm joints (optional roles, read by :mod:`sts_pipeline.kinematics.arms` only)
 ARM_JOINTS = ("shoulder", "elbow", "wrist")
@@ -65,6 +76,14 @@ class Role:
     source: Mapping
     segment: str | None = None
     prefer_static: bool = False
+    #: link -> cluster carrying that link's copy of the point (instead of ``segment``)
+    links: Mapping[str, str] = field(default_factory=dict)
+
+    def carriers(self) -> list[tuple[str | None, str]]:
+        """(link or None for every link, cluster) pairs that carry the point."""
+        if self.links:
+            return list(self.links.items())
+        return [] if self.segment is None else [(None, self.segment)]
 
 
 @dataclass(frozen=True)
@@ -207,14 +226,17 @@ class ResolvedMarkerSet:
 
     Attributes
     ----------
-    points : role -> (n, 3) [m]; methods : role -> text; head_kind : ``hedo``,
-    ``trunk_substitute`` or ``point``; static_fit : segment -> residual summary [m]
+    points : role -> (n, 3) [m] (for a role carried per link, the mean of its copies);
+    methods : role -> text; head_kind : ``hedo``, ``trunk_substitute`` or ``point``;
+    static_fit : segment -> residual summary [m]; copies : role -> link -> (n, 3) [m], for
+    the roles carried per link only
     """
 
     points: dict[str, np.ndarray]
     methods: dict[str, str]
     head_kind: str
     static_fit: dict[str, dict]
+    copies: dict[str, dict[str, np.ndarray]] = field(default_factory=dict)
 
 
 def _summary(fit, markers: list[str]) -> dict:
@@ -254,6 +276,7 @@ def resolve_marker_set(
     methods: dict[str, str] = {}
     fits: dict[str, dict] = {}
     fit_cache: dict[str, object] = {}
+    copies: dict[str, dict[str, np.ndarray]] = {}
     problems: list[str] = []
     head_kind = "point"
     order = [r for r in ("L_hip", "R_hip") if r in ms.roles] + [
@@ -264,38 +287,53 @@ def resolve_marker_set(
         side = role_name[0] if role_name[:2] in ("L_", "R_") else None
         result = None
         why_dynamic = None
-        if not role.prefer_static or stat is None or role.segment is None:
+        carriers = role.carriers()
+        if not role.prefer_static or stat is None or not carriers:
             try:
                 result = _evaluate(role.source, dyn, side=side)
             except _Missing as exc:
                 why_dynamic = exc.names
-        if result is None and role.segment is not None and stat is not None:
+        if result is None and carriers and stat is not None:
             try:
                 p_static, how, kind = _evaluate(role.source, stat, side=side)
-                seg = role.segment
-                if seg not in fit_cache:
-                    alts = [[n] if isinstance(n, str) else list(n) for n in ms.segments[seg]]
-                    names = [markers.find(*a) for a in alts if markers.has(*a) and static.has(*a)]
-                    if len(names) < 3:
-                        raise _Missing(
-                            [f"3 markers of segment {seg!r} in both trials (have {names})"]
-                        )
-                    ref = np.stack([static.get(static.find(n))[0] for n in names])
-                    obs = np.stack([markers.get(n) for n in names], axis=1)
-                    fit_cache[seg] = fit_rigid(ref, obs)
-                    fits[seg] = _summary(fit_cache[seg], names)
-                result = (
-                    fit_cache[seg].carry(p_static[0]),
-                    f"{how} in the static pose, carried by segment {seg}",
-                    kind,
-                )
+                carried = {}
+                for link, seg in carriers:
+                    if seg not in fit_cache:
+                        alts = [[n] if isinstance(n, str) else list(n) for n in ms.segments[seg]]
+                        names = [
+                            markers.find(*a) for a in alts if markers.has(*a) and static.has(*a)
+                        ]
+                        if len(names) < 3:
+                            raise _Missing(
+                                [f"3 markers of segment {seg!r} in both trials (have {names})"]
+                            )
+                        ref = np.stack([static.get(static.find(n))[0] for n in names])
+                        obs = np.stack([markers.get(n) for n in names], axis=1)
+                        fit_cache[seg] = fit_rigid(ref, obs)
+                        fits[seg] = _summary(fit_cache[seg], names)
+                    carried[link] = fit_cache[seg].carry(p_static[0])
+                if role.links:
+                    copies[role_name] = carried
+                    by = ", ".join(f"{seg} ({link})" for link, seg in carriers)
+                    result = (
+                        np.mean(list(carried.values()), axis=0),
+                        f"{how} in the static pose, carried per link by segment {by}; "
+                        "joint point: the mean of the copies",
+                        kind,
+                    )
+                else:
+                    result = (
+                        carried[None],
+                        f"{how} in the static pose, carried by segment {carriers[0][1]}",
+                        kind,
+                    )
             except _Missing as exc:
                 problems.append(f"{role_name} (static trial: needs {', '.join(exc.names)})")
                 continue
         if result is None:
             if why_dynamic is None:  # prefer_static without a static trial or segment
                 why_dynamic = ["a static trial"]
-            hint = "" if role.segment is None or stat is not None else "; or give a static trial"
+            hint = "" if not carriers or stat is not None else "; or give a static trial"
             problems.append(f"{role_name} (needs {', '.join(why_dynamic)}{hint})")
             continue
         points[role_name], methods[role_name], kind = result
@@ -314,7 +352,9 @@ def resolve_marker_set(
     problems = [p for p in problems if p not in optional]
     if problems:
         raise MarkerSetError(f"{ms.label()}: cannot compute role " + "; ".join(problems))
-    return ResolvedMarkerSet(points=points, methods=methods, head_kind=head_kind, static_fit=fits)
+    return ResolvedMarkerSet(
+        points=points, methods=methods, head_kind=head_kind, static_fit=fits, copies=copies
+    )
 
 
 def static_table(static: pd.DataFrame | None):
@@ -340,7 +380,9 @@ def static_length_check(
     """Thigh (hip to knee) and shank (knee to ankle) lengths per side: those the static trial
     gives directly (its own roles, e.g. the medial-lateral midpoints) against the trial's
     frame-by-frame ones (median, 5th and 95th percentile over the frames ``keep``), for a
-    trial whose joint centres are carried from the static trial (``jc.static_fit``).
+    trial whose joint centres are carried from the static trial (``jc.static_fit``). Each
+    segment is measured between its own ends (``jc.end``: a joint carried per link counts
+    with that link's copy), as the sagittal stage measures it.
 
     Returns
     -------
@@ -363,11 +405,12 @@ def static_length_check(
         return {}, []
     check: dict = {"tolerance_m": STATIC_LENGTH_TOL_M}
     warnings: list[str] = []
-    for side, points in (("L", jc.left), ("R", jc.right)):
+    for side in "LR":
         check[side] = {}
         for segment, (a, b) in (("thigh", ("hip", "knee")), ("shank", ("knee", "ankle"))):
             ref = float(np.linalg.norm(direct[f"{side}_{a}"][0] - direct[f"{side}_{b}"][0]))
-            d = np.linalg.norm(points[a][keep] - points[b][keep], axis=-1)
+            ends = jc.end(side, a, segment), jc.end(side, b, segment)
+            d = np.linalg.norm(ends[0][keep] - ends[1][keep], axis=-1)
             med, p5, p95 = (float(v) for v in np.nanpercentile(d, [50, 5, 95]))
             check[side][segment] = {
                 "static_m": ref,
@@ -385,6 +428,35 @@ def static_length_check(
                     "clusters that move against each other (soft tissue, docs/real_data.md)"
                 )
     return check, warnings
+
+
+def joint_separation(jc: JointCentres, keep: slice | np.ndarray) -> dict:
+    """Per side and joint carried per link, the 3-D distance between its two links' copies
+    over the frames ``keep``: ``{"L": {"knee": {"links": [...], "median_m", "p95_m",
+    "max_m"}}, ...}``; {} when no joint is carried per link. (More than two copies: the
+    largest distance between any two, frame by frame.)"""
+    out: dict = {}
+    for side, joints in sorted(jc.copies.items()):
+        for joint, per_link in joints.items():
+            links = list(per_link)
+            if len(links) < 2:
+                continue
+            d = np.max(
+                [
+                    np.linalg.norm(per_link[a][keep] - per_link[b][keep], axis=-1)
+                    for i, a in enumerate(links)
+                    for b in links[i + 1 :]
+                ],
+                axis=0,
+            )
+            med, p95 = (float(v) for v in np.nanpercentile(d, [50, 95]))
+            out.setdefault(side, {})[joint] = {
+                "links": links,
+                "median_m": med,
+                "p95_m": p95,
+                "max_m": float(np.nanmax(d)),
+            }
+    return out
 
 
 def joint_centres_from_map(
@@ -421,5 +493,10 @@ def joint_centres_from_map(
         res.head_kind, "head_markers"
     )
     head = HeadPoint(position=res.points["head"], kind=kind, method=res.methods["head"])
-    jc = JointCentres(left=side["L"], right=side["R"], methods=methods, static_fit=res.static_fit)
+    copies: dict[str, dict[str, dict[str, np.ndarray]]] = {}
+    for role, per_link in res.copies.items():
+        copies.setdefault(role[0], {})[role[2:]] = per_link
+    jc = JointCentres(
+        left=side["L"], right=side["R"], methods=methods, static_fit=res.static_fit, copies=copies
+    )
     return jc, head

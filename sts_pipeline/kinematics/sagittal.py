@@ -45,6 +45,7 @@ from sts_pipeline.kinematics.joint_centres import (
 from sts_pipeline.kinematics.markerset import (
     MarkerSet,
     joint_centres_from_map,
+    joint_separation,
     static_length_check,
     static_table,
 )
@@ -495,6 +496,7 @@ def sagittal_trial(
             marker_set, static, jc, keep, subject_data=subject_data, height_m=height
         )
         warnings += w
+    separation = joint_separation(jc, keep)
     t = t_all[keep]
 
     def lr(j):
@@ -540,15 +542,20 @@ def sagittal_trial(
     # the model's toe joint is the pivot on the floor (thesis fig. 3.3)
     P["toe"][:, 1] = 0.0
 
-    # --- lengths (3-D, per side, then L/R mean) and ankle height
+    def end(joint: str, link: str) -> np.ndarray:
+        """K0 position of a joint as the end of a link: the link's own copy when the map
+        carries the joint per link (markerset.LINKS_AT), else the chain's joint point."""
+        if not jc.copies:
+            return P[joint]
+        return frame.project(jc.end_mean(joint, link)[keep])
+
+    # --- lengths (3-D, per side, then L/R mean; each link between its own ends) and ankle height
     def dist(a, b):
         return np.linalg.norm(a[keep] - b[keep], axis=-1)
 
-    shank = 0.5 * (
-        dist(jc.left["knee"], jc.left["ankle"]) + dist(jc.right["knee"], jc.right["ankle"])
-    )
-    thigh = 0.5 * (dist(jc.left["hip"], jc.left["knee"]) + dist(jc.right["hip"], jc.right["knee"]))
-    ankle_h = P["ankle"][:, 1]
+    shank = 0.5 * sum(dist(jc.end(s, "knee", "shank"), jc.end(s, "ankle", "shank")) for s in "LR")
+    thigh = 0.5 * sum(dist(jc.end(s, "hip", "thigh"), jc.end(s, "knee", "thigh")) for s in "LR")
+    ankle_h = end("ankle", "foot")[:, 1]
     if np.nanmin(ankle_h) < 0:
         warnings.append(
             f"ankle below the floor (min {np.nanmin(ankle_h):.4f} m): clipped to 0 in eq. 3.1"
@@ -558,9 +565,9 @@ def sagittal_trial(
     phi = np.column_stack(
         [
             foot_angle(ankle_h, opt.foot_length_m),
-            link_angle(P["ankle"], P["knee"]),
-            link_angle(P["knee"], P["hip"]),
-            link_angle(P["hip"], P["head"]),
+            link_angle(end("ankle", "shank"), end("knee", "shank")),
+            link_angle(end("knee", "thigh"), end("hip", "thigh")),
+            link_angle(end("hip", "trunk"), P["head"]),
         ]
     )
     dphi = np.empty_like(phi)
@@ -731,6 +738,7 @@ def sagittal_trial(
         "joint_centres": {**jc.methods, "head": head_method},
         "static_fit": jc.static_fit,
         **({"static_lengths": length_check} if length_check else {}),
+        **({"joint_separation": separation} if separation else {}),
         "arm_angles": arms_doc,
         "warnings": warnings,
     }

@@ -35,7 +35,17 @@ $defs:
     allOf:
       - {$ref: "#/$defs/source"}
     properties:
-      segment: {type: string, description: "segment carrying the point from the static pose"}
+      segment:
+        description: >
+          the cluster carrying the point from the static pose (a name under segments), or,
+          per link of the model that ends at the point, the cluster carrying that link's copy
+          ({thigh: L_thigh, shank: L_shank} for a knee; docs/real_data.md "Writing a map")
+        oneOf:
+          - {type: string}
+          - type: object
+            minProperties: 1
+            propertyNames: {enum: [foot, shank, thigh, trunk]}
+            additionalProperties: {type: string}
       prefer_static: {type: boolean, default: false}
   source:
     type: object
