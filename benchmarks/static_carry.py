@@ -29,6 +29,7 @@ from sts_pipeline.io.markerset import read_marker_set
 from sts_pipeline.kinematics.joint_centres import MarkerTable
 from sts_pipeline.kinematics.markerset import (
     joint_centres_from_map,
+    joint_separation,
     static_length_check,
     static_table,
 )
@@ -113,13 +114,20 @@ def main() -> None:
                     fits = ", ".join(f"{s} {1000 * f['residual_rms_mean_m']:.1f}"
                                      for s, f in jc.static_fit.items())  # fmt: skip
                     print(f"  map {m}: cluster residual RMS [mm] {fits}")
-                    for side, pts in (("L", jc.left), ("R", jc.right)):
-                        seated, standing = phases(pts["hip"], pts["knee"])
-                        for seg, a, b in SEGMENTS:
-                            d = np.linalg.norm(pts[a] - pts[b], axis=1)
+                    for side in "LR":
+                        seated, standing = phases(
+                            jc.end(side, "hip", "thigh"), jc.end(side, "knee", "thigh")
+                        )
+                        for seg, a, b in SEGMENTS:  # each segment between its own ends
+                            ends = jc.end(side, a, seg), jc.end(side, b, seg)
+                            d = np.linalg.norm(ends[0] - ends[1], axis=1)
                             d = 1000 * (d - check[side][seg]["static_m"])
                             ref = 1000 * check[side][seg]["static_m"]
                             print(f"    {side} {seg} (static {ref:.1f}) {fmt(d, seated, standing)}")
+                        for joint, sep in joint_separation(jc, slice(None)).get(side, {}).items():
+                            print(f"    {side} {joint} copies {'/'.join(sep['links'])} apart: "
+                                  f"median {1000 * sep['median_m']:.1f}, "
+                                  f"p95 {1000 * sep['p95_m']:.1f} mm")  # fmt: skip
                 if static_table(static) is not None:
                     print("  raw markers, no carrying:")
                     raw_markers(markers, static)

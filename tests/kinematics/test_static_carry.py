@@ -4,11 +4,14 @@ markers, carried into the sit-to-stand trials by the segments' clusters (``openc
 The sagittal stage's thigh and shank lengths (events ``static_lengths`` per side, the
 table's L/R mean) against those the static trial gives directly: its medial-lateral
 midpoints and R/L_HJC, read here from the trc text with numpy (median over the frames), not
-with the package's reader. The thigh holds within 5 mm on every side and trial; the shank
-does not (docs/real_data.md, "OpenCap lab: static-only medial markers": the thigh and shank
-clusters disagree on the knee by 14-33 mm, the raw lateral knee and ankle markers show the
-same shortening; 3 of the 10 sides are within 5 mm), so its check is a strict expected
-failure.
+with the package's reader. Each segment is measured between its own ends (6-DOF segment
+tracking): the thigh from the HJC to the knee its thigh cluster carries, the shank from the
+knee its shank cluster carries to the ankle. Both hold within 5 mm on every side and trial.
+This fails on main (knee and ankle both on a shank cluster holding the non-rigid lateral
+markers: thigh -12.0 mm on s4 R) and on branch thigh28 (one knee, carried by the thigh
+cluster: shank -4.4 to -20.5 mm on 7 of 10 sides): the two clusters' knees are 14-33 mm
+apart (soft tissue; events ``joint_separation``, docs/real_data.md "OpenCap lab: static-only
+medial markers").
 """
 
 from __future__ import annotations
@@ -69,11 +72,18 @@ def carried(request, tmp_path_factory):
     return static_lengths(folder / "static1.trc"), events, pd.read_parquet(out / "t.parquet")
 
 
-def test_the_knee_is_carried_by_the_thigh_cluster_and_the_ankle_by_the_shank(carried):
+def test_the_knee_is_carried_per_segment_and_the_ankle_by_the_shank(carried):
     _, ev, _ = carried
     for side in "LR":
-        assert ev["joint_centres"][f"{side} knee"].endswith(f"carried by segment {side}_thigh")
+        how = ev["joint_centres"][f"{side} knee"]
+        assert f"carried per link by segment {side}_thigh (thigh), {side}_shank (shank)" in how
         assert ev["joint_centres"][f"{side} ankle"].endswith(f"carried by segment {side}_shank")
+        sep = ev["joint_separation"][side]["knee"]
+        assert sep["links"] == ["thigh", "shank"]
+        # the two clusters' knees separate by soft tissue (docs/real_data.md): reported, and
+        # of the size measured there (14-33 mm median), not zero and not a misplaced cluster
+        assert 0.005 < sep["median_m"] <= sep["p95_m"] < 0.06, sep
+        assert "ankle" not in ev["joint_separation"][side]
     # the clusters hold only markers that stay rigid with each other
     assert all(f["residual_rms_mean_m"] < 0.004 for f in ev["static_fit"].values())
 
@@ -86,25 +96,13 @@ def test_the_static_lengths_are_the_static_trials_own(carried):
             assert got == pytest.approx(ref[side][seg], abs=1e-6)
 
 
-def test_the_thigh_agrees_within_5_mm_with_the_static_trial(carried):
+def test_the_thigh_and_the_shank_agree_within_5_mm_with_the_static_trial(carried):
     ref, ev, table = carried
     # the table's L/R mean (what the model stage averages; in the table before issue 28)
-    lr = 0.5 * (ref["L"]["thigh"] + ref["R"]["thigh"])
-    assert abs(float(np.median(table["thigh_length_m"])) - lr) <= TOL_M
-    for side in "LR":
-        got = ev["static_lengths"][side]["thigh"]["dynamic_median_m"]
-        assert abs(got - ref[side]["thigh"]) <= TOL_M, (side, got, ref[side]["thigh"])
-
-
-@pytest.mark.xfail(
-    strict=True,
-    raises=AssertionError,
-    reason="the shank cluster's knee lies 14-33 mm (median) from the thigh cluster's, the "
-    "shank 4-21 mm short: soft tissue (docs/real_data.md, 'OpenCap lab: static-only medial "
-    "markers')",
-)
-def test_the_shank_agrees_within_5_mm_with_the_static_trial(carried):
-    ref, ev, _ = carried
-    for side in "LR":
-        got = ev["static_lengths"][side]["shank"]["dynamic_median_m"]
-        assert abs(got - ref[side]["shank"]) <= TOL_M, (side, got, ref[side]["shank"])
+    for seg in ("thigh", "shank"):
+        lr = 0.5 * (ref["L"][seg] + ref["R"][seg])
+        got = float(np.median(table[f"{seg}_length_m"]))
+        assert abs(got - lr) <= TOL_M, (seg, got, lr)
+        for side in "LR":
+            got = ev["static_lengths"][side][seg]["dynamic_median_m"]
+            assert abs(got - ref[side][seg]) <= TOL_M, (side, seg, got, ref[side][seg])

@@ -4,9 +4,11 @@ description: >
   accepted without the _study suffix): hip joint centres RHJC/LHJC, knee and ankle from
   the lateral/medial midpoints, toe joint from the toe and fifth-metatarsal markers, no
   head markers (C7 extended along the trunk). The lab's own export (no _study suffix) has
-  the medial knee and ankle markers in the static trial only: there the knee midpoint
-  (femoral epicondyles) is computed in the static pose and carried by the thigh cluster,
-  the ankle midpoint (malleoli) by the shank cluster. The clusters hold only the markers
+  the medial knee and ankle markers in the static trial only: there the knee and ankle
+  midpoints are computed in the static pose and carried per segment (6-DOF segment
+  tracking): the knee by the thigh cluster as the thigh's distal end and by the shank
+  cluster as the shank's proximal end, the ankle (malleoli) by the shank cluster; the two
+  knee copies separate by soft tissue (events joint_separation). The clusters hold only the markers
   that stay rigid with each other (inter-marker distance SD 0.2-1.4 mm in the sit-to-stand
   trials); the lateral knee and ankle markers move 1.2-9.7 mm against them and are left out
   (docs/real_data.md, "OpenCap lab: static-only medial markers").
@@ -39,10 +41,10 @@ roles:
     segment: pelvis
   L_knee:
     midpoint: [[L_knee_study, L_knee], [L_mknee_study, L_mknee]]
-    segment: L_thigh
+    segment: {thigh: L_thigh, shank: L_shank}
   R_knee:
     midpoint: [[r_knee_study, r_knee], [r_mknee_study, r_mknee]]
-    segment: R_thigh
+    segment: {thigh: R_thigh, shank: R_shank}
   L_ankle:
     midpoint: [[L_ankle_study, L_ankle], [L_mankle_study, L_mankle]]
     segment: L_shank
