@@ -110,7 +110,7 @@ def test_a_prediction_given_a_timing_input_says_so(base):
         assert st - start == pytest.approx(want, abs=1e-9), kind
         assert (so - start) / (st - start) == pytest.approx(0.4, abs=0.01), kind
         assert ref.timing["source"] == kind and ref.timing["input"] == value
-    with pytest.raises(TimingValueError, match="at least 0.2 s"):  # 0.3 s: phase 1 0.12 s
+    with pytest.raises(TimingValueError, match="at least 0.1 s"):  # 0.2 s: phase 1 0.08 s
         predicted_reference(
-            tpl, replace(person, timing=TimingInput(kind="rise_duration", value=0.3))
+            tpl, replace(person, timing=TimingInput(kind="rise_duration", value=0.2))
         )
