@@ -1279,9 +1279,12 @@ def test_static_trial_of_another_person_is_a_warning(osim: Path, tmp_path: Path,
         format_trc("static.trc", list(rec.labels), big, rate_hz=rec.marker_rate_hz)
     )
     got = [w for w in osim_warnings(osim, tmp_path / "big", capsys) if w.startswith("static")]
-    assert len(got) == 1 and "pelvis cluster" in got[0], got
-    rms = float(re.search(r"residual of ([\d.]+) mm RMS", got[0]).group(1))
-    assert 20 < rms < 30 and "more than 15 mm" in got[0]
+    pelvis = [w for w in got if "pelvis cluster" in w]
+    assert len(pelvis) == 1, got
+    rms = float(re.search(r"residual of ([\d.]+) mm RMS", pelvis[0]).group(1))
+    assert 20 < rms < 30 and "more than 15 mm" in pelvis[0]
+    # the carried joint centres of a 20 % larger person: segment lengths off the static's too
+    assert all("tolerance 5 mm" in w for w in got if w not in pelvis), got
 
 
 @pytest.fixture
