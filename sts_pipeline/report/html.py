@@ -1,6 +1,7 @@
-"""HTML of the report: the stylesheet, the section list, tables, figure placeholders, the page.
+"""HTML of the report: the section list, tables, figure placeholders, the page.
 
-The page is built in Python with ``html.escape`` (no template engine). Figures are
+The page skeleton, tables and figure blocks are templates (``render``,
+``templates/``); the sections not yet converted still write HTML in Python. Figures are
 collected as jobs while the sections are written (``FigurePlan``), run afterwards, and
 their placeholders replaced by ``<figure>`` blocks or by the reason they failed.
 """
@@ -22,6 +23,7 @@ from sts_pipeline import __version__
 from sts_pipeline.metrics import JOINT_ANGLE_NAMES
 from sts_pipeline.model.joints import JOINT_NAMES
 from sts_pipeline.report import verdicts
+from sts_pipeline.report.render import Markup, render
 from sts_pipeline.report.summary import thesis_row_for
 from sts_pipeline.report.text import cell_text, esc, is_missing
 
@@ -61,53 +63,16 @@ class FigurePlan:
                 continue
             j = page.find("-->", i)
             alt = page[i + len(token_start) : j]
-            if filename in self.failed:
-                block = (
-                    f'<figure class="missing"><div class="skip">figure not available: '
-                    f"{html.escape(self.failed[filename])}</div>"
-                    f"<figcaption>{caption}</figcaption></figure>"
-                )
-            else:
-                block = (
-                    f'<figure><a href="figures/{html.escape(filename)}">'
-                    f'<img src="figures/{html.escape(filename)}" alt="{alt}">'
-                    f"</a><figcaption>{caption}</figcaption></figure>"
-                )
+            block = render(
+                "figure.html",
+                filename=filename,
+                alt=Markup(alt),  # escaped when the placeholder was written
+                caption=Markup(caption),
+                failed=self.failed.get(filename),
+            )
             page = page[:i] + block + page[j + 3 :]
         return page
 
-
-CSS = """
-body{font-family:system-ui,-apple-system,"Segoe UI",Roboto,sans-serif;margin:0;color:#1d2330;
- background:#fafbfc;line-height:1.45;font-size:15px}
-header{background:#1f3552;color:#fff;padding:18px 32px}
-header h1{margin:0;font-size:24px} header p{margin:4px 0 0;opacity:.85}
-nav{position:sticky;top:0;background:#fff;border-bottom:1px solid #d9dee6;padding:6px 32px;
- z-index:5;display:flex;flex-wrap:wrap;row-gap:2px;
- font-size:13.5px} nav a{margin-right:14px;color:#1f5fa8;text-decoration:none;white-space:nowrap}
-main{padding:8px 32px 40px;max-width:1400px}
-section{background:#fff;border:1px solid #e3e7ee;border-radius:8px;padding:6px 22px 16px;
- margin:18px 0}
-h2{font-size:20px;border-bottom:2px solid #e3e7ee;padding-bottom:4px}
-h3{font-size:16.5px;margin-top:22px}
-table{border-collapse:collapse;margin:8px 0;font-size:13px}
-th,td{border:1px solid #d9dee6;padding:3px 7px;text-align:right;vertical-align:top}
-th{background:#eef2f7;text-align:center;font-size:12px;font-weight:600}
-td.l:first-child{min-width:200px} td.l,th.l{text-align:left}
-tr.ref td{background:#f4f1fa;font-style:italic} tr.na td{color:#777}
-td.good{background:#e3f4e6} td.bad{background:#fbe3e1}
-td.plausible{background:#e3f4e6} td.implausible{background:#fbe3e1}
-td.failed{background:#eee} ul.why{font-size:.85em} tr.implausible td,tr.failed td{color:#555}
-td.plausible.l,td.implausible.l,td.failed.l{min-width:240px}
-figure{margin:12px 0;display:inline-block;max-width:100%} figure img{max-width:100%;height:auto;
- border:1px solid #e3e7ee} figcaption{font-size:13px;color:#4a5568;max-width:1100px}
-.skip{color:#9a4b00;background:#fff4e5;border-left:4px solid #f0a030;padding:5px 10px;margin:6px 0}
-.warn{color:#7a1010;background:#fdecea;border-left:4px solid #d1495b;padding:6px 10px;margin:6px 0}
-li.warn{list-style:none;margin-left:-1em}
-.glance li{margin:3px 0} .muted{color:#667} code{background:#f1f3f6;padding:0 3px;border-radius:3px}
-details{margin:6px 0} summary{cursor:pointer;color:#1f5fa8}
-.wide{overflow-x:auto}
-"""
 
 SECTIONS = (
     ("glance", "At a glance"),
@@ -139,28 +104,21 @@ def table(
     left: int = 1,
     row_classes: Sequence[str] | None = None,
 ) -> str:
-    head = "".join(
-        f'<th class="{"l" if k < left else ""}">{esc(h)}</th>' for k, h in enumerate(headers)
-    )
+    """The HTML of a table (``templates/table.html``): the first ``left`` columns left-aligned;
+    a cell is a value (escaped, "–" where missing) or ``(html, css class[, colspan])``."""
+    heads = [("l" if k < left else "", h) for k, h in enumerate(headers)]
     body = []
     for r, row in enumerate(rows):
-        cls = f' class="{row_classes[r]}"' if row_classes and row_classes[r] else ""
         cells = []
         for k, cell in enumerate(row):
-            if isinstance(cell, tuple):  # (html, css class[, colspan])
-                span = f' colspan="{cell[2]}"' if len(cell) > 2 else ""
-                cells.append(
-                    f'<td class="{cell[1]}{" l" if k < left else ""}"{span}>{cell[0]}</td>'
-                )
+            if isinstance(cell, tuple):
+                css = f"{cell[1]}{' l' if k < left else ''}"
+                cells.append((css, Markup(cell[0]), cell[2] if len(cell) > 2 else None))
             else:
-                shown = "–" if is_missing(cell) else esc(cell)
-                cells.append(f'<td class="{"l" if k < left else ""}">{shown}</td>')
-        body.append(f"<tr{cls}>{''.join(cells)}</tr>")
-    rows_html = "".join(body)
-    return (
-        f'<div class="wide"><table><thead><tr>{head}</tr></thead>'
-        f"<tbody>{rows_html}</tbody></table></div>"
-    )
+                shown = "–" if is_missing(cell) else cell
+                cells.append(("l" if k < left else "", shown, None))
+        body.append((row_classes[r] if row_classes else "", cells))
+    return render("table.html", headers=heads, rows=body)
 
 
 def fmt(v: Any, digits: int = 3) -> str:
@@ -348,17 +306,13 @@ def comparison_table_html(summary: pd.DataFrame, *, compact: bool = False) -> st
 
 def page(title: str, bodies: Mapping[str, str], subjects: Sequence[str]) -> str:
     """The whole page: header, navigation and the sections in ``SECTIONS`` order."""
-    nav = "".join(f'<a href="#{sid}">{esc(name)}</a>' for sid, name in SECTIONS)
-    sections = "".join(
-        f'<section id="{sid}"><h2>{esc(name)}</h2>{bodies.get(sid, "")}</section>'
-        for sid, name in SECTIONS
-    )
-    who = ", ".join(subjects)
     return (
-        f'<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">'
-        f'<meta name="viewport" content="width=device-width, initial-scale=1">'
-        f"<title>{esc(title)}</title><style>{CSS}</style></head><body>"
-        f"<header><h1>{esc(title)}</h1><p>subjects: {esc(who)} · sts-pipeline {esc(__version__)} · "
-        f"thesis reference: OSC of a planar four-link model (chapters 3-6)</p></header>"
-        f"<nav>{nav}</nav><main>{sections}</main></body></html>\n"
+        render(
+            "page.html",
+            title=title,
+            who=", ".join(subjects),
+            version=__version__,
+            sections=[(sid, name, Markup(bodies.get(sid, ""))) for sid, name in SECTIONS],
+        )
+        + "\n"
     )
