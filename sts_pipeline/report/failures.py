@@ -19,6 +19,7 @@ from pathlib import Path
 from sts_pipeline.report.collect import Results, log_error_line, run_json
 from sts_pipeline.report.context import Context
 from sts_pipeline.report.html import esc, table
+from sts_pipeline.report.render import Markup, render
 
 #: the workflow's stages in pipeline order (the order of the rows)
 STAGE_ORDER = ("synth", "truth", "ingest", "sagittal", "model", "contact", "invdyn",
@@ -127,25 +128,11 @@ def glance_items(ctx: Context) -> list[str]:
 def section(ctx: Context) -> str:
     """The "What failed" section: the banner of a partial run and one row per failure."""
     found = failures(ctx)
-    parts = []
-    if ctx.partial:
-        parts.append(
-            '<div class="warn"><b>The workflow did not finish</b>: at least one job failed, so '
-            "Snakemake's <code>onerror</code> handler built this page from every output that "
-            "exists. Outputs downstream of a failed job were not made; fix its input and rerun "
-            "the workflow (the failed jobs and this page are recomputed).</div>"
-        )
-    if not found:
-        parts.append("<p>Nothing failed: every job that ran wrote its outputs.</p>")
-        return "".join(parts)
-    parts.append(
-        "<p>Each failed job (its log's error line; it wrote no output) and each run whose "
-        "result records a failure. Everything else on the page is shown as usual; the stage "
-        "table of each subject ('Subjects and data') says which outputs are absent.</p>"
-    )
-    parts.append(table(["stage", "subject", "trial", "method / job", "reason", "log or output"],
-                       rows(found), left=6, row_classes=["failed"] * len(found)))  # fmt: skip
-    return "".join(parts)
+    rows_html = ""
+    if found:
+        rows_html = table(["stage", "subject", "trial", "method / job", "reason", "log or output"],
+                          rows(found), left=6, row_classes=["failed"] * len(found))  # fmt: skip
+    return render("sections/failed.html", partial=ctx.partial, table=Markup(rows_html))
 
 
 def rows(found: Sequence[Failure]) -> list[list[str | None]]:

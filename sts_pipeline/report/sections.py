@@ -19,7 +19,7 @@ import pandas as pd
 
 from sts_pipeline import __version__
 from sts_pipeline.model.bodies import body_of
-from sts_pipeline.report import verdicts
+from sts_pipeline.report import quoted, verdicts
 from sts_pipeline.report.collect import SubjectData
 from sts_pipeline.report.context import Context
 from sts_pipeline.report.html import (
@@ -32,6 +32,7 @@ from sts_pipeline.report.html import (
 )
 from sts_pipeline.report.marks import events_table_html, trial_marks
 from sts_pipeline.report.motion import column, max_angle_diff
+from sts_pipeline.report.render import Markup, render
 from sts_pipeline.report.summary import thesis_row_for
 from sts_pipeline.report.units import CLINICAL_NOTE, PER_KG_NOTE, model_mass_kg
 
@@ -40,7 +41,6 @@ def glance(ctx: Context) -> str:
     from sts_pipeline.report import checks, failures, prediction
     from sts_pipeline.report import figures as rf
 
-    parts = [verdicts.GLANCE_INTRO]
     items = failures.glance_items(ctx)  # first: a failed job costs rows further down
     ok = sort_by_verdict(ctx.summary[ctx.summary["status"] == "ok"])
     for row in ok.to_dict("records"):
@@ -75,27 +75,22 @@ def glance(ctx: Context) -> str:
     items += prediction.glance_items(ctx)  # the prediction against the naive predictor
     items += checks.glance_items(ctx)  # body-mass warnings, the Moco rows
     n_skip = int((ctx.summary["status"].isin(["skipped", "missing", "failed"])).sum())
-    if items:
-        parts.append(f'<ul class="glance">{"".join(items)}</ul>')
-    if n_skip:
-        parts.append(
-            skip_html(
-                f"{n_skip} run(s) have no result; see the "
-                "comparison table and 'Subjects and data' for the reasons."
-            )
-        )
-    parts.append(comparison_table_html(ctx.summary, compact=True))
+    figure = ""
     if len(ok):
-        parts.append(
-            ctx.fig(
-                "glance_comparison.png",
-                "Maximum joint-angle error, maximum head-position error and "
-                "compute time of every method that produced a result (hatched: implausible).",
-                lambda p: rf.comparison_bars(ok, p),
-            )
+        figure = ctx.fig(
+            "glance_comparison.png",
+            "Maximum joint-angle error, maximum head-position error and "
+            "compute time of every method that produced a result (hatched: implausible).",
+            lambda p: rf.comparison_bars(ok, p),
         )
-    parts.append('<p>Full table: <a href="summary.csv">summary.csv</a> (SI units, radians).</p>')
-    return "".join(parts)
+    return render(
+        "sections/glance.html",
+        intro=Markup(verdicts.GLANCE_INTRO),
+        items=[Markup(i) for i in items],
+        n_skip=n_skip,
+        table=Markup(comparison_table_html(ctx.summary, compact=True)),
+        figure=Markup(figure),
+    )
 
 
 def _glance_extras(ctx: Context, ok: pd.DataFrame) -> list[str]:
@@ -137,7 +132,8 @@ def _glance_extras(ctx: Context, ok: pd.DataFrame) -> list[str]:
                 f"<li class='{esc(row.get('verdict'))}'><b>{esc(row['variant'])}</b>{where}: "
                 f"<i>{esc(verdicts.glance_text(row))}</i>; cost {fmt(row.get('cost_initial'))}"
                 f" → {fmt(row.get('cost_final'))} over {fmt(row.get('n_iterations'))} "
-                f"iteration(s) (thesis 8.7756e5 → 8.0016e5 over 32), max joint-angle error "
+                f"iteration(s) (thesis {quoted.thesis_costs()} over "
+                f"{quoted.THESIS_BASELINE['n_iterations']}), max joint-angle error "
                 f"{fmt(deg * row.get('joint_angle_err_max_rad', math.nan))} deg, link angles "
                 f"{fmt(deg * angle)} deg, {fmt(row.get('compute_time_s'))} s</li>"
             )
@@ -165,7 +161,8 @@ def _what_if_line(ctx: Context, row: Mapping[str, Any], where: str) -> str:
             head
             + esc(
                 f"not meaningful for this subject: the what-if weakens Schultz et al.'s adult knee "
-                f"strength (160 N·m per side), which is {fmt(adult)} N·m/kg for {fmt(mass)} kg, "
+                f"strength ({quoted.strength('knee')} N·m per side), which is {fmt(adult)} "
+                f"N·m/kg for {fmt(mass)} kg, "
                 f"beyond the {fmt(bound)} N·m/kg human-strength bound; no judgement."
             )
             + "</li>"
@@ -685,20 +682,12 @@ def _route_text(inv, js: Mapping[str, Any]) -> str:
 
 
 def comparison(ctx: Context) -> str:
-    parts = [
-        "<p>One row per run found (its JSON, a skip entry or a failed job's log), and the thesis's "
-        "reported figures (italic rows) where it gives them. Also in "
-        '<a href="summary.csv">summary.csv</a> (SI units, radians, empty where no value '
-        "exists; <code>metrics_source</code> says whether a value comes from the stage's "
-        "JSON or was recomputed by the report from the time series).</p>",
-        comparison_table_html(ctx.summary),
-    ]
     notes = [[r["variant"], r["note"]] for r in ctx.summary.to_dict("records") if r["note"]]
-    if notes:
-        parts.append(
-            "<h3>Thesis reference rows</h3>" + table(["row", "thesis figure"], notes, left=2)
-        )
-    return "".join(parts)
+    return render(
+        "sections/comparison.html",
+        table=Markup(comparison_table_html(ctx.summary)),
+        notes=Markup(table(["row", "thesis figure"], notes, left=2) if notes else ""),
+    )
 
 
 def provenance(ctx: Context) -> str:
@@ -709,19 +698,11 @@ def provenance(ctx: Context) -> str:
     digest = hashlib.sha256()
     for path in sorted(p for p, data in ctx.results.json_cache.items() if data is not None):
         digest.update(ctx.results.rel(path).encode() + b"\0" + path.read_bytes())
-    parts = [
-        f"<p>Report written by sts-pipeline {esc(__version__)} from results "
-        f"<code>{esc(ctx.results.root)}</code>"
-        + (f" and job logs <code>{esc(logs)}</code>" if logs is not None else "")
-        + f"; digest of the stage JSONs read: <code>{digest.hexdigest()[:16]}</code>.</p>"
-    ]
     skip_rows = [
         [str(p), f"{hashlib.sha256(p.read_bytes()).hexdigest()[:16]}…"]
         for p in ctx.skipped_files
         if p.is_file()
     ]
-    if skip_rows:
-        parts.append("<p>Skip files (--skipped):</p>" + table(["file", "sha256"], skip_rows))
     versions: dict[str, list[str]] = {}
     rows = []
     for path, data in sorted(ctx.results.json_cache.items()):
@@ -730,38 +711,24 @@ def provenance(ctx: Context) -> str:
         prov = data.get("provenance") or {}
         v = prov.get("package_version", "?")
         versions.setdefault(str(v), []).append(ctx.results.rel(path))
-        for inp, digest in (prov.get("inputs") or {}).items():
-            rows.append([ctx.results.rel(path), inp, f"{str(digest)[:16]}…", v])
-    if len(versions) > 1:
-        parts.append(
-            skip_html(
-                "stage outputs come from different package versions: "
-                + ", ".join(f"{k} ({len(v)} files)" for k, v in versions.items())
-            )
-        )
-    elif versions:
-        parts.append(
-            f"<p>All {sum(len(v) for v in versions.values())} stage JSONs were written by "
-            f"package version {esc(next(iter(versions)))}.</p>"
-        )
-    if ctx.results.errors:
-        parts.append(
-            skip_html(
-                "unreadable files: " + "; ".join(f"{k}: {v}" for k, v in ctx.results.errors.items())
-            )
-        )
-    parts.append(
-        f"<details><summary>Input hashes of every stage output ({len(rows)})</summary>"
-        + table(["stage output", "input", "sha256", "package"], rows, left=2)
-        + "</details>"
+        for inp, digest_of in (prov.get("inputs") or {}).items():
+            rows.append([ctx.results.rel(path), inp, f"{str(digest_of)[:16]}…", v])
+    mixed = ", ".join(f"{k} ({len(v)} files)" for k, v in versions.items())
+    return render(
+        "sections/provenance.html",
+        version=__version__,
+        root=ctx.results.root,
+        logs=logs,
+        digest=digest.hexdigest()[:16],
+        skip_table=Markup(table(["file", "sha256"], skip_rows) if skip_rows else ""),
+        mixed_versions=mixed if len(versions) > 1 else "",
+        one_version=next(iter(versions)) if len(versions) == 1 else None,
+        n_jsons=sum(len(v) for v in versions.values()),
+        unreadable="; ".join(f"{k}: {v}" for k, v in ctx.results.errors.items()),
+        hashes=Markup(table(["stage output", "input", "sha256", "package"], rows, left=2)),
+        n_hashes=len(rows),
+        failed_figures="; ".join(f"{k}: {v}" for k, v in ctx.plan.failed.items()),
     )
-    if ctx.plan.failed:
-        parts.append(
-            skip_html(
-                "figures that failed: " + "; ".join(f"{k}: {v}" for k, v in ctx.plan.failed.items())
-            )
-        )
-    return "".join(parts)
 
 
 def section_bodies() -> dict[str, Callable[[Context], str]]:
