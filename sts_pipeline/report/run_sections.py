@@ -19,7 +19,7 @@ from sts_pipeline.control.registry import APPROACH_LABEL, POSTURE_LABEL, THESIS_
 from sts_pipeline.methods import Method
 from sts_pipeline.model.joints import SCHULTZ_STRENGTH_NM_PER_SIDE
 from sts_pipeline.report import figures as rf
-from sts_pipeline.report import verdicts
+from sts_pipeline.report import quoted, verdicts
 from sts_pipeline.report.collect import Outcome, TrialData
 from sts_pipeline.report.context import Context
 from sts_pipeline.report.html import esc, fmt, skip_html, table
@@ -34,6 +34,9 @@ from sts_pipeline.report.motion import (
 )
 from sts_pipeline.report.summary import lookup, reduce_max, reduce_rms
 from sts_pipeline.report.units import CLINICAL_NOTE, PER_KG_NOTE, model_mass_kg
+
+#: the thesis's baseline cost before and after (6.2), drawn in the cost figure
+THESIS_COSTS = (quoted.THESIS_BASELINE["cost_initial"], quoted.THESIS_BASELINE["cost_final"])
 
 
 def what_if_limits(runs: Sequence[Outcome]) -> dict[str, float]:
@@ -315,7 +318,7 @@ def qp(ctx: Context) -> str:
     parts = [
         "<p>The QP controller (cvxpy + Clarabel) with inactive bounds should reproduce the "
         "analytic controller; the what-if limits the knee to a fraction of the Schultz et "
-        "al. strength (thesis 5.1: hip 126, knee 160, ankle 44 N·m per side), and the "
+        f"al. strength (thesis 5.1: {quoted.strengths()} N·m per side), and the "
         "knee-limit run keeps the knee out of hyperextension: bounds the analytic "
         "controller cannot express.</p>"
     ]
@@ -361,7 +364,7 @@ def qp(ctx: Context) -> str:
                 ctx.fig(
                     f"{s.name}_{tname}_qp_torques.png",
                     f"Joint torques per side; dotted red: the what-if's limits (knee at "
-                    f"{fmt(100 * knee)} % of 160 N·m).",
+                    f"{fmt(100 * knee)} % of {quoted.strength('knee')} N·m).",
                     lambda p, tb=tables, i=t.invdyn, so=marks, lim=limits, kg=mass: rf.torques(
                         tb, i, so, p, joints=("hip", "knee", "ankle"), limits=lim, mass_kg=kg
                     ),  # fmt: skip
@@ -418,8 +421,8 @@ def baseline(ctx: Context) -> str:
     parts = [
         "<p>The Norman-Gerum dynamic optimisation over composite Bezier curves of hip X, "
         "Y (relative to the ankle) and HAT inclination, foot fixed (thesis chapter 6, fig. "
-        "6.5-6.7). The thesis's optimum stayed far from the human motion (cost 8.7756e5 → "
-        "8.0016e5 over 32 iterations).</p>"
+        "6.5-6.7). The thesis's optimum stayed far from the human motion (cost "
+        f"{quoted.thesis_costs()} over {quoted.THESIS_BASELINE['n_iterations']} iterations).</p>"
     ]
     for s, tname, t, o in ctx.runs_of("baseline"):
         mass = model_mass_kg(s.model, s.settings)  # the N m/kg axes
@@ -490,9 +493,7 @@ def baseline(ctx: Context) -> str:
                 ctx.fig(
                     f"{s.name}_{tname}_baseline_cost.png",
                     "Cost after each degree-elevation iteration.",
-                    lambda p, h=flat, u=units: rf.cost_history(
-                        h, p, thesis=(8.7756e5, 8.0016e5), units=u
-                    ),
+                    lambda p, h=flat, u=units: rf.cost_history(h, p, thesis=THESIS_COSTS, units=u),
                 )
             )
     return "".join(parts) if len(parts) > 1 else parts[0] + skip_html("no baseline output")

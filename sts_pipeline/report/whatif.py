@@ -19,6 +19,7 @@ import pandas as pd
 
 from sts_pipeline.io.layout import summary_path
 from sts_pipeline.model.joints import SCHULTZ_STRENGTH_NM_PER_SIDE
+from sts_pipeline.report import quoted
 from sts_pipeline.report.context import Context
 from sts_pipeline.report.html import esc, fmt, table
 from sts_pipeline.report.units import PER_KG_NOTE, add_per_kg_axis, model_mass_kg, per_kg
@@ -66,11 +67,12 @@ def consistency_html(block: Mapping[str, Any] | None) -> str:
 
 
 def sweep_curve(sweep: pd.DataFrame, path: Path, mass_kg: float | None = None) -> None:
-    """Head lag [mm] and peak |tau_knee| [N m/side] over the knee strength [% of 160 N m];
-    with ``mass_kg`` a right-hand axis in N m/kg on the torque."""
+    """Head lag [mm] and peak |tau_knee| [N m/side] over the knee strength [% of Schultz's
+    knee]; with ``mass_kg`` a right-hand axis in N m/kg on the torque."""
     from sts_pipeline.report import figures as rf  # matplotlib on the Agg backend
 
     fig, axes = rf._new(1, 2, width=11.0, row_height=3.2)
+    strength = f"knee strength [% of {quoted.strength('knee')} N·m]"
     pct = 100 * sweep["knee_strength"].to_numpy(float)
     stands = sweep["stands"].to_numpy(bool)
     failed = ~sweep["success"].to_numpy(bool)
@@ -82,7 +84,7 @@ def sweep_curve(sweep: pd.DataFrame, path: Path, mass_kg: float | None = None) -
                    marker="x", label="does not stand", zorder=2)  # fmt: skip
         for k, p in enumerate(pct[failed]):
             ax.axvline(p, color="tab:red", ls=":", lw=1.0, label="diverged" if k == 0 else None)
-        ax.set(xlabel="knee strength [% of 160 N·m]", ylabel="max head lag [mm]",
+        ax.set(xlabel=strength, ylabel="max head lag [mm]",
                title="task lag")  # fmt: skip
         ax.legend(fontsize=8)
         tau, ax = sweep["peak_knee_torque_Nm_per_side"].to_numpy(float), axes[0, 1]
@@ -90,7 +92,7 @@ def sweep_curve(sweep: pd.DataFrame, path: Path, mass_kg: float | None = None) -
         grid = np.linspace(0, max(pct.max(), 1.0), 50)
         ax.plot(grid, grid / 100 * SCHULTZ_STRENGTH_NM_PER_SIDE["knee"], ls=":",
                 color="tab:red", label="the bound")  # fmt: skip
-        ax.set(xlabel="knee strength [% of 160 N·m]", ylabel="N·m per side",
+        ax.set(xlabel=strength, ylabel="N·m per side",
                title="peak knee torque")  # fmt: skip
         add_per_kg_axis(ax, mass_kg)
         ax.legend(fontsize=8)
@@ -123,11 +125,13 @@ def section(ctx: Context) -> str:
         kg = model_mass_kg(s.model, s.settings)  # the N m/kg column and axis
         verdict = (
             f"the model still stands with the knee at {fmt(100 * float(weakest.min()))} % "
-            "of 160 N·m" if len(weakest) else "the model stands at none of these strengths"
+            f"of {quoted.strength('knee')} N·m" if len(weakest)
+            else "the model stands at none of these strengths"
         )  # fmt: skip
         parts.append(
             f"<h3>{esc(s.name)} / {esc(tname)}: knee-strength sweep</h3><p>One QP run per "
-            f"knee strength (hip 126 N·m per side, ankle free): {esc(verdict)}.</p>"
+            f"knee strength (hip {quoted.strength('hip')} N·m per side, ankle free): "
+            f"{esc(verdict)}.</p>"
         )
         summary = ctx.results.json(summary_path(file)) or {}
         parts.append(consistency_html(summary.get("consistency")))

@@ -1,0 +1,45 @@
+"""Figures the page quotes from the thesis and the literature, written from their
+definitions: the text never restates a constant (issue 27, item 5).
+
+The Schultz et al. strengths are ``model.joints.SCHULTZ_STRENGTH_NM_PER_SIDE``; the thesis's
+figures are ``summary.THESIS_ROWS`` (the rows of the comparison table).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from sts_pipeline.model.joints import SCHULTZ_STRENGTH_NM_PER_SIDE
+from sts_pipeline.report.html import fmt
+from sts_pipeline.report.summary import THESIS_ROWS
+
+
+def thesis_row(controller: str) -> Mapping[str, Any]:
+    """The thesis's row of a controller (``"bezier"``: the baseline of chapter 6)."""
+    return next(r for r in THESIS_ROWS if r["controller"] == controller)
+
+
+#: the thesis's Bezier baseline (6.2): cost before and after, iterations
+THESIS_BASELINE = thesis_row("bezier")
+
+
+def strength(joint: str) -> str:
+    """Schultz et al.'s strength of a joint [N m per side] as the page writes it: "160"."""
+    return fmt(SCHULTZ_STRENGTH_NM_PER_SIDE[joint])
+
+
+def strengths() -> str:
+    """All three, "hip 126, knee 160, ankle 44"."""
+    return ", ".join(f"{j} {strength(j)}" for j in SCHULTZ_STRENGTH_NM_PER_SIDE)
+
+
+def sci(value: float) -> str:
+    """A cost as the thesis writes it: 877560.0 -> "8.7756e5"."""
+    mantissa, exponent = f"{value:e}".split("e")
+    return f"{mantissa.rstrip('0').rstrip('.')}e{int(exponent)}"
+
+
+def thesis_costs() -> str:
+    """The baseline's cost before and after, "8.7756e5 → 8.0016e5"."""
+    return f"{sci(THESIS_BASELINE['cost_initial'])} → {sci(THESIS_BASELINE['cost_final'])}"
