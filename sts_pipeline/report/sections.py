@@ -213,16 +213,15 @@ def _real_time_lines(ok: pd.DataFrame) -> list[str]:
 def data(ctx: Context) -> str:
     from sts_pipeline.report import body, checks
 
-    parts = []
+    subjects = []
     for s in ctx.subjects:
-        parts.append(f"<h3>Subject {esc(s.name)}</h3>")
         c = s.settings  # as the sagittal stage recorded them in the events JSON
         # the configured mass (an identified body's own mass is in its Body block)
         mass = (s.model or {}).get("mass_kg_configured") or (s.model or {}).get(
             "mass_kg", c.get("body_mass_kg")
         )
         height = (s.model or {}).get("height_m", c.get("height_m"))
-        parts.append(
+        settings = Markup(
             table(
                 [
                     "height [m]",
@@ -247,13 +246,10 @@ def data(ctx: Context) -> str:
                 left=0,
             )
         )
+        model = None
         if s.model:
             segs = s.model.get("segments", [])
-            name = body_of(dict(s.model))
-            parts.append(
-                f"<p>Subject model (body <b>{esc(name)}</b>; the layout of thesis Table 3.1):</p>"
-            )
-            parts.append(
+            segments = Markup(
                 table(
                     [
                         "segment",
@@ -277,12 +273,12 @@ def data(ctx: Context) -> str:
                 )
             )
             extra = {k: s.model.get(k) for k in ("b_x_m", "b_y_m", "ankle_height_m")}
-            parts.append(
-                "<p class='muted'>"
-                + esc(", ".join(f"{k} = {fmt(v)}" for k, v in extra.items()))
-                + "</p>"
-            )
-            parts.append(body.subject_html(s))
+            model = {
+                "body": body_of(dict(s.model)),
+                "segments": segments,
+                "extra": ", ".join(f"{k} = {fmt(v)}" for k, v in extra.items()),
+                "body_block": Markup(body.subject_html(s)),
+            }
         rows = []
         for t in s.trials.values():
             meta, ev = t.meta or {}, t.events or {}
@@ -303,7 +299,7 @@ def data(ctx: Context) -> str:
                     ),
                 ]
             )
-        parts.append(
+        trials = Markup(
             table(
                 [
                     "trial",
@@ -321,9 +317,16 @@ def data(ctx: Context) -> str:
                 left=3,
             )
         )
-        parts.append("<p>Stages for this subject (✔ ran; otherwise why not):</p>")
-        parts.append(stage_table(ctx, s))
-    return "".join(parts)
+        subjects.append(
+            {
+                "name": s.name,
+                "settings": settings,
+                "model": model,
+                "trials": trials,
+                "stages": Markup(stage_table(ctx, s)),
+            }
+        )
+    return render("sections/data.html", subjects=subjects)
 
 
 def _plate(settings: Mapping[str, Any], key: str) -> str:
