@@ -21,8 +21,8 @@ from sts_pipeline.io.files import dumps_json, provenance, source_commit
 from sts_pipeline.io.layout import REPORT_COMPLETE
 from sts_pipeline.report.collect import Results, SkipRegistry, collect
 from sts_pipeline.report.context import Context
-from sts_pipeline.report.html import SECTIONS, FigurePlan, page
-from sts_pipeline.report.sections import section_bodies
+from sts_pipeline.report.html import FigurePlan, page
+from sts_pipeline.report.sections import PAGE
 from sts_pipeline.report.summary import build_summary
 
 log = logging.getLogger(__name__)
@@ -70,11 +70,11 @@ def build_report(
         plan = FigurePlan(staging)
         ctx = Context(collected, summary, plan, tuple(skipped_files), partial=partial,
                       real_validation=real_validation)  # fmt: skip
-        writers = section_bodies()
-        bodies = {sid: writers[sid](ctx) for sid, _ in SECTIONS if sid != "provenance"}
+        bodies = {s.id: s.write(ctx) for s in PAGE if not s.after_figures}
         plan.run()
-        bodies["provenance"] = writers["provenance"](ctx)  # lists the figures that failed
-        text = plan.substitute(page(title, bodies, [s.name for s in collected.subjects]))
+        bodies.update({s.id: s.write(ctx) for s in PAGE if s.after_figures})
+        sections = [(s.id, s.title, bodies[s.id]) for s in PAGE]
+        text = plan.substitute(page(title, sections, [s.name for s in collected.subjects]))
         (staging / "index.html").write_text(text, encoding="utf-8")
         summary.to_csv(staging / "summary.csv", index=False, na_rep="", float_format="%.9g")
         if not partial:

@@ -74,29 +74,6 @@ class FigurePlan:
         return page
 
 
-SECTIONS = (
-    ("glance", "At a glance"),
-    ("failed", "What failed"),
-    ("data", "Subjects and data"),
-    ("measurement", "Measurement"),
-    ("contact", "Contact models"),
-    ("invdyn", "Inverse dynamics"),
-    ("cohort", "Cohort vs truth"),
-    ("posture", "Posture pseudo-inverses"),
-    ("approach-one", "Approach one"),
-    ("approach-two", "Approach two"),
-    ("torques", "Torques"),
-    ("sequences", "Stick figures"),
-    ("qp", "QP what-if"),
-    ("triple", "Triple pendulum"),
-    ("baseline", "Bezier baseline"),
-    ("prediction", "Prediction"),
-    ("opensim", "OpenSim: Moco and inverse-dynamics check"),
-    ("comparison", "Comparison table"),
-    ("provenance", "Provenance"),
-)
-
-
 def table(
     headers: Sequence[str],
     rows: Sequence[Sequence[Any]],
@@ -304,15 +281,15 @@ def comparison_table_html(summary: pd.DataFrame, *, compact: bool = False) -> st
     return table(headers, rows, left=2, row_classes=classes) + verdicts.notes_html(notes, prefix)
 
 
-def page(title: str, bodies: Mapping[str, str], subjects: Sequence[str]) -> str:
-    """The whole page: header, navigation and the sections in ``SECTIONS`` order."""
+def page(title: str, sections: Sequence[tuple[str, str, str]], subjects: Sequence[str]) -> str:
+    """The whole page: header, navigation and the sections, each (id, title, its HTML)."""
     return (
         render(
             "page.html",
             title=title,
             who=", ".join(subjects),
             version=__version__,
-            sections=[(sid, name, Markup(bodies.get(sid, ""))) for sid, name in SECTIONS],
+            sections=[(sid, name, Markup(body)) for sid, name, body in sections],
         )
         + "\n"
     )

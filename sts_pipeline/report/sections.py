@@ -1,6 +1,6 @@
 """The sections of the page about the data: at a glance, subjects, measurement, contact,
-inverse dynamics, the comparison table and the provenance; ``SECTION_BODIES`` lists every
-section's function (the runs' sections are in ``run_sections``).
+inverse dynamics, the comparison table and the provenance; ``PAGE`` lists every section in
+page order with its title and its function (the runs' sections are in ``run_sections``).
 
 Each function takes the ``Context`` and returns its section's HTML; figures are added to
 the context's figure plan and appear as placeholders until the plan has run.
@@ -12,6 +12,7 @@ import hashlib
 import math
 import shutil
 from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -19,7 +20,16 @@ import pandas as pd
 
 from sts_pipeline import __version__
 from sts_pipeline.model.bodies import body_of
-from sts_pipeline.report import quoted, verdicts
+from sts_pipeline.report import (
+    cohort,
+    failures,
+    opensim_section,
+    prediction,
+    quoted,
+    verdicts,
+    whatif,
+)
+from sts_pipeline.report import run_sections as runs
 from sts_pipeline.report.collect import SubjectData
 from sts_pipeline.report.context import Context
 from sts_pipeline.report.html import (
@@ -38,7 +48,7 @@ from sts_pipeline.report.units import CLINICAL_NOTE, PER_KG_NOTE, model_mass_kg
 
 
 def glance(ctx: Context) -> str:
-    from sts_pipeline.report import checks, failures, prediction
+    from sts_pipeline.report import checks
     from sts_pipeline.report import figures as rf
 
     items = failures.glance_items(ctx)  # first: a failed job costs rows further down
@@ -734,29 +744,41 @@ def provenance(ctx: Context) -> str:
     )
 
 
-def section_bodies() -> dict[str, Callable[[Context], str]]:
-    """Section id (``html.SECTIONS``) -> the function writing its body."""
-    from sts_pipeline.report import cohort, failures, opensim_section, prediction, whatif
-    from sts_pipeline.report import run_sections as runs
+@dataclass(frozen=True)
+class Section:
+    """One section of the page: its anchor, its title (heading and navigation) and the
+    function writing its body from the context; ``after_figures``: written after the
+    figures ran (the provenance lists those that failed)."""
 
-    return {
-        "glance": glance,
-        "failed": failures.section,
-        "data": data,
-        "measurement": measurement,
-        "contact": contact,
-        "invdyn": invdyn,
-        "cohort": cohort.section,
-        "posture": runs.posture,
-        "approach-one": lambda ctx: runs.approach(ctx, "one"),
-        "approach-two": lambda ctx: runs.approach(ctx, "two"),
-        "torques": runs.torques,
-        "sequences": runs.sequences,
-        "qp": lambda ctx: runs.qp(ctx) + whatif.section(ctx),
-        "triple": runs.triple,
-        "baseline": runs.baseline,
-        "prediction": prediction.section,
-        "opensim": opensim_section.section,
-        "comparison": comparison,
-        "provenance": provenance,
-    }
+    id: str
+    title: str
+    write: Callable[[Context], str]
+    after_figures: bool = False
+
+
+#: The page's sections in order: adding one is a line here and its template (docs/report.md,
+#: "Adding a section").
+PAGE: tuple[Section, ...] = (
+    Section("glance", "At a glance", glance),
+    Section("failed", "What failed", failures.section),
+    Section("data", "Subjects and data", data),
+    Section("measurement", "Measurement", measurement),
+    Section("contact", "Contact models", contact),
+    Section("invdyn", "Inverse dynamics", invdyn),
+    Section("cohort", "Cohort vs truth", cohort.section),
+    Section("posture", "Posture pseudo-inverses", runs.posture),
+    Section("approach-one", "Approach one", lambda ctx: runs.approach(ctx, "one")),
+    Section("approach-two", "Approach two", lambda ctx: runs.approach(ctx, "two")),
+    Section("torques", "Torques", runs.torques),
+    Section("sequences", "Stick figures", runs.sequences),
+    Section("qp", "QP what-if", lambda ctx: runs.qp(ctx) + whatif.section(ctx)),
+    Section("triple", "Triple pendulum", runs.triple),
+    Section("baseline", "Bezier baseline", runs.baseline),
+    Section("prediction", "Prediction", prediction.section),
+    Section("opensim", "OpenSim: Moco and inverse-dynamics check", opensim_section.section),
+    Section("comparison", "Comparison table", comparison),
+    Section("provenance", "Provenance", provenance, after_figures=True),
+)
+
+#: (id, title) of every section, in page order
+SECTIONS: tuple[tuple[str, str], ...] = tuple((s.id, s.title) for s in PAGE)

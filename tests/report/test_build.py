@@ -15,7 +15,7 @@ from report_fixture import KNOWN_ANGLE_ERR_MAX_RAD, write_results_tree
 
 from sts_pipeline import cli
 from sts_pipeline.report.build import build_report
-from sts_pipeline.report.html import SECTIONS
+from sts_pipeline.report.sections import SECTIONS
 from sts_pipeline.report.summary import METRIC_COLUMNS, SUMMARY_COLUMNS, json_metrics
 
 CHROMIUM = Path("/usr/bin/chromium")

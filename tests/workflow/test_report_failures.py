@@ -23,7 +23,7 @@ import pytest
 import yaml
 
 from sts_pipeline.cli import main as sts_main
-from sts_pipeline.report.html import SECTIONS
+from sts_pipeline.report.sections import SECTIONS
 
 REPO = Path(__file__).resolve().parents[2]
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
