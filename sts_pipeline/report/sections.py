@@ -1,6 +1,6 @@
 """The sections of the page about the data: at a glance, subjects, measurement, contact,
-inverse dynamics, the comparison table and the provenance; ``SECTION_BODIES`` lists every
-section's function (the runs' sections are in ``run_sections``).
+inverse dynamics, the comparison table and the provenance; ``PAGE`` lists every section in
+page order with its title and its function (the runs' sections are in ``run_sections``).
 
 Each function takes the ``Context`` and returns its section's HTML; figures are added to
 the context's figure plan and appear as placeholders until the plan has run.
@@ -12,6 +12,7 @@ import hashlib
 import math
 import shutil
 from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -19,7 +20,16 @@ import pandas as pd
 
 from sts_pipeline import __version__
 from sts_pipeline.model.bodies import body_of
-from sts_pipeline.report import verdicts
+from sts_pipeline.report import (
+    cohort,
+    failures,
+    opensim_section,
+    prediction,
+    quoted,
+    verdicts,
+    whatif,
+)
+from sts_pipeline.report import run_sections as runs
 from sts_pipeline.report.collect import SubjectData
 from sts_pipeline.report.context import Context
 from sts_pipeline.report.html import (
@@ -32,15 +42,15 @@ from sts_pipeline.report.html import (
 )
 from sts_pipeline.report.marks import events_table_html, trial_marks
 from sts_pipeline.report.motion import column, max_angle_diff
+from sts_pipeline.report.render import Markup, render
 from sts_pipeline.report.summary import thesis_row_for
 from sts_pipeline.report.units import CLINICAL_NOTE, PER_KG_NOTE, model_mass_kg
 
 
 def glance(ctx: Context) -> str:
-    from sts_pipeline.report import checks, failures, prediction
+    from sts_pipeline.report import checks
     from sts_pipeline.report import figures as rf
 
-    parts = [verdicts.GLANCE_INTRO]
     items = failures.glance_items(ctx)  # first: a failed job costs rows further down
     ok = sort_by_verdict(ctx.summary[ctx.summary["status"] == "ok"])
     for row in ok.to_dict("records"):
@@ -75,27 +85,22 @@ def glance(ctx: Context) -> str:
     items += prediction.glance_items(ctx)  # the prediction against the naive predictor
     items += checks.glance_items(ctx)  # body-mass warnings, the Moco rows
     n_skip = int((ctx.summary["status"].isin(["skipped", "missing", "failed"])).sum())
-    if items:
-        parts.append(f'<ul class="glance">{"".join(items)}</ul>')
-    if n_skip:
-        parts.append(
-            skip_html(
-                f"{n_skip} run(s) have no result; see the "
-                "comparison table and 'Subjects and data' for the reasons."
-            )
-        )
-    parts.append(comparison_table_html(ctx.summary, compact=True))
+    figure = ""
     if len(ok):
-        parts.append(
-            ctx.fig(
-                "glance_comparison.png",
-                "Maximum joint-angle error, maximum head-position error and "
-                "compute time of every method that produced a result (hatched: implausible).",
-                lambda p: rf.comparison_bars(ok, p),
-            )
+        figure = ctx.fig(
+            "glance_comparison.png",
+            "Maximum joint-angle error, maximum head-position error and "
+            "compute time of every method that produced a result (hatched: implausible).",
+            lambda p: rf.comparison_bars(ok, p),
         )
-    parts.append('<p>Full table: <a href="summary.csv">summary.csv</a> (SI units, radians).</p>')
-    return "".join(parts)
+    return render(
+        "sections/glance.html",
+        intro=Markup(verdicts.GLANCE_INTRO),
+        items=[Markup(i) for i in items],
+        n_skip=n_skip,
+        table=Markup(comparison_table_html(ctx.summary, compact=True)),
+        figure=Markup(figure),
+    )
 
 
 def _glance_extras(ctx: Context, ok: pd.DataFrame) -> list[str]:
@@ -137,7 +142,8 @@ def _glance_extras(ctx: Context, ok: pd.DataFrame) -> list[str]:
                 f"<li class='{esc(row.get('verdict'))}'><b>{esc(row['variant'])}</b>{where}: "
                 f"<i>{esc(verdicts.glance_text(row))}</i>; cost {fmt(row.get('cost_initial'))}"
                 f" → {fmt(row.get('cost_final'))} over {fmt(row.get('n_iterations'))} "
-                f"iteration(s) (thesis 8.7756e5 → 8.0016e5 over 32), max joint-angle error "
+                f"iteration(s) (thesis {quoted.thesis_costs()} over "
+                f"{quoted.THESIS_BASELINE['n_iterations']}), max joint-angle error "
                 f"{fmt(deg * row.get('joint_angle_err_max_rad', math.nan))} deg, link angles "
                 f"{fmt(deg * angle)} deg, {fmt(row.get('compute_time_s'))} s</li>"
             )
@@ -165,7 +171,8 @@ def _what_if_line(ctx: Context, row: Mapping[str, Any], where: str) -> str:
             head
             + esc(
                 f"not meaningful for this subject: the what-if weakens Schultz et al.'s adult knee "
-                f"strength (160 N·m per side), which is {fmt(adult)} N·m/kg for {fmt(mass)} kg, "
+                f"strength ({quoted.strength('knee')} N·m per side), which is {fmt(adult)} "
+                f"N·m/kg for {fmt(mass)} kg, "
                 f"beyond the {fmt(bound)} N·m/kg human-strength bound; no judgement."
             )
             + "</li>"
@@ -216,16 +223,15 @@ def _real_time_lines(ok: pd.DataFrame) -> list[str]:
 def data(ctx: Context) -> str:
     from sts_pipeline.report import body, checks
 
-    parts = []
+    subjects = []
     for s in ctx.subjects:
-        parts.append(f"<h3>Subject {esc(s.name)}</h3>")
         c = s.settings  # as the sagittal stage recorded them in the events JSON
         # the configured mass (an identified body's own mass is in its Body block)
         mass = (s.model or {}).get("mass_kg_configured") or (s.model or {}).get(
             "mass_kg", c.get("body_mass_kg")
         )
         height = (s.model or {}).get("height_m", c.get("height_m"))
-        parts.append(
+        settings = Markup(
             table(
                 [
                     "height [m]",
@@ -250,13 +256,10 @@ def data(ctx: Context) -> str:
                 left=0,
             )
         )
+        model = None
         if s.model:
             segs = s.model.get("segments", [])
-            name = body_of(dict(s.model))
-            parts.append(
-                f"<p>Subject model (body <b>{esc(name)}</b>; the layout of thesis Table 3.1):</p>"
-            )
-            parts.append(
+            segments = Markup(
                 table(
                     [
                         "segment",
@@ -280,12 +283,12 @@ def data(ctx: Context) -> str:
                 )
             )
             extra = {k: s.model.get(k) for k in ("b_x_m", "b_y_m", "ankle_height_m")}
-            parts.append(
-                "<p class='muted'>"
-                + esc(", ".join(f"{k} = {fmt(v)}" for k, v in extra.items()))
-                + "</p>"
-            )
-            parts.append(body.subject_html(s))
+            model = {
+                "body": body_of(dict(s.model)),
+                "segments": segments,
+                "extra": ", ".join(f"{k} = {fmt(v)}" for k, v in extra.items()),
+                "body_block": Markup(body.subject_html(s)),
+            }
         rows = []
         for t in s.trials.values():
             meta, ev = t.meta or {}, t.events or {}
@@ -306,7 +309,7 @@ def data(ctx: Context) -> str:
                     ),
                 ]
             )
-        parts.append(
+        trials = Markup(
             table(
                 [
                     "trial",
@@ -324,9 +327,16 @@ def data(ctx: Context) -> str:
                 left=3,
             )
         )
-        parts.append("<p>Stages for this subject (✔ ran; otherwise why not):</p>")
-        parts.append(stage_table(ctx, s))
-    return "".join(parts)
+        subjects.append(
+            {
+                "name": s.name,
+                "settings": settings,
+                "model": model,
+                "trials": trials,
+                "stages": Markup(stage_table(ctx, s)),
+            }
+        )
+    return render("sections/data.html", subjects=subjects)
 
 
 def _plate(settings: Mapping[str, Any], key: str) -> str:
@@ -685,20 +695,12 @@ def _route_text(inv, js: Mapping[str, Any]) -> str:
 
 
 def comparison(ctx: Context) -> str:
-    parts = [
-        "<p>One row per run found (its JSON, a skip entry or a failed job's log), and the thesis's "
-        "reported figures (italic rows) where it gives them. Also in "
-        '<a href="summary.csv">summary.csv</a> (SI units, radians, empty where no value '
-        "exists; <code>metrics_source</code> says whether a value comes from the stage's "
-        "JSON or was recomputed by the report from the time series).</p>",
-        comparison_table_html(ctx.summary),
-    ]
     notes = [[r["variant"], r["note"]] for r in ctx.summary.to_dict("records") if r["note"]]
-    if notes:
-        parts.append(
-            "<h3>Thesis reference rows</h3>" + table(["row", "thesis figure"], notes, left=2)
-        )
-    return "".join(parts)
+    return render(
+        "sections/comparison.html",
+        table=Markup(comparison_table_html(ctx.summary)),
+        notes=Markup(table(["row", "thesis figure"], notes, left=2) if notes else ""),
+    )
 
 
 def provenance(ctx: Context) -> str:
@@ -709,19 +711,11 @@ def provenance(ctx: Context) -> str:
     digest = hashlib.sha256()
     for path in sorted(p for p, data in ctx.results.json_cache.items() if data is not None):
         digest.update(ctx.results.rel(path).encode() + b"\0" + path.read_bytes())
-    parts = [
-        f"<p>Report written by sts-pipeline {esc(__version__)} from results "
-        f"<code>{esc(ctx.results.root)}</code>"
-        + (f" and job logs <code>{esc(logs)}</code>" if logs is not None else "")
-        + f"; digest of the stage JSONs read: <code>{digest.hexdigest()[:16]}</code>.</p>"
-    ]
     skip_rows = [
         [str(p), f"{hashlib.sha256(p.read_bytes()).hexdigest()[:16]}…"]
         for p in ctx.skipped_files
         if p.is_file()
     ]
-    if skip_rows:
-        parts.append("<p>Skip files (--skipped):</p>" + table(["file", "sha256"], skip_rows))
     versions: dict[str, list[str]] = {}
     rows = []
     for path, data in sorted(ctx.results.json_cache.items()):
@@ -730,63 +724,61 @@ def provenance(ctx: Context) -> str:
         prov = data.get("provenance") or {}
         v = prov.get("package_version", "?")
         versions.setdefault(str(v), []).append(ctx.results.rel(path))
-        for inp, digest in (prov.get("inputs") or {}).items():
-            rows.append([ctx.results.rel(path), inp, f"{str(digest)[:16]}…", v])
-    if len(versions) > 1:
-        parts.append(
-            skip_html(
-                "stage outputs come from different package versions: "
-                + ", ".join(f"{k} ({len(v)} files)" for k, v in versions.items())
-            )
-        )
-    elif versions:
-        parts.append(
-            f"<p>All {sum(len(v) for v in versions.values())} stage JSONs were written by "
-            f"package version {esc(next(iter(versions)))}.</p>"
-        )
-    if ctx.results.errors:
-        parts.append(
-            skip_html(
-                "unreadable files: " + "; ".join(f"{k}: {v}" for k, v in ctx.results.errors.items())
-            )
-        )
-    parts.append(
-        f"<details><summary>Input hashes of every stage output ({len(rows)})</summary>"
-        + table(["stage output", "input", "sha256", "package"], rows, left=2)
-        + "</details>"
+        for inp, digest_of in (prov.get("inputs") or {}).items():
+            rows.append([ctx.results.rel(path), inp, f"{str(digest_of)[:16]}…", v])
+    mixed = ", ".join(f"{k} ({len(v)} files)" for k, v in versions.items())
+    return render(
+        "sections/provenance.html",
+        version=__version__,
+        root=ctx.results.root,
+        logs=logs,
+        digest=digest.hexdigest()[:16],
+        skip_table=Markup(table(["file", "sha256"], skip_rows) if skip_rows else ""),
+        mixed_versions=mixed if len(versions) > 1 else "",
+        one_version=next(iter(versions)) if len(versions) == 1 else None,
+        n_jsons=sum(len(v) for v in versions.values()),
+        unreadable="; ".join(f"{k}: {v}" for k, v in ctx.results.errors.items()),
+        hashes=Markup(table(["stage output", "input", "sha256", "package"], rows, left=2)),
+        n_hashes=len(rows),
+        failed_figures="; ".join(f"{k}: {v}" for k, v in ctx.plan.failed.items()),
     )
-    if ctx.plan.failed:
-        parts.append(
-            skip_html(
-                "figures that failed: " + "; ".join(f"{k}: {v}" for k, v in ctx.plan.failed.items())
-            )
-        )
-    return "".join(parts)
 
 
-def section_bodies() -> dict[str, Callable[[Context], str]]:
-    """Section id (``html.SECTIONS``) -> the function writing its body."""
-    from sts_pipeline.report import cohort, failures, opensim_section, prediction, whatif
-    from sts_pipeline.report import run_sections as runs
+@dataclass(frozen=True)
+class Section:
+    """One section of the page: its anchor, its title (heading and navigation) and the
+    function writing its body from the context; ``after_figures``: written after the
+    figures ran (the provenance lists those that failed)."""
 
-    return {
-        "glance": glance,
-        "failed": failures.section,
-        "data": data,
-        "measurement": measurement,
-        "contact": contact,
-        "invdyn": invdyn,
-        "cohort": cohort.section,
-        "posture": runs.posture,
-        "approach-one": lambda ctx: runs.approach(ctx, "one"),
-        "approach-two": lambda ctx: runs.approach(ctx, "two"),
-        "torques": runs.torques,
-        "sequences": runs.sequences,
-        "qp": lambda ctx: runs.qp(ctx) + whatif.section(ctx),
-        "triple": runs.triple,
-        "baseline": runs.baseline,
-        "prediction": prediction.section,
-        "opensim": opensim_section.section,
-        "comparison": comparison,
-        "provenance": provenance,
-    }
+    id: str
+    title: str
+    write: Callable[[Context], str]
+    after_figures: bool = False
+
+
+#: The page's sections in order: adding one is a line here and its template (docs/report.md,
+#: "Adding a section").
+PAGE: tuple[Section, ...] = (
+    Section("glance", "At a glance", glance),
+    Section("failed", "What failed", failures.section),
+    Section("data", "Subjects and data", data),
+    Section("measurement", "Measurement", measurement),
+    Section("contact", "Contact models", contact),
+    Section("invdyn", "Inverse dynamics", invdyn),
+    Section("cohort", "Cohort vs truth", cohort.section),
+    Section("posture", "Posture pseudo-inverses", runs.posture),
+    Section("approach-one", "Approach one", lambda ctx: runs.approach(ctx, "one")),
+    Section("approach-two", "Approach two", lambda ctx: runs.approach(ctx, "two")),
+    Section("torques", "Torques", runs.torques),
+    Section("sequences", "Stick figures", runs.sequences),
+    Section("qp", "QP what-if", lambda ctx: runs.qp(ctx) + whatif.section(ctx)),
+    Section("triple", "Triple pendulum", runs.triple),
+    Section("baseline", "Bezier baseline", runs.baseline),
+    Section("prediction", "Prediction", prediction.section),
+    Section("opensim", "OpenSim: Moco and inverse-dynamics check", opensim_section.section),
+    Section("comparison", "Comparison table", comparison),
+    Section("provenance", "Provenance", provenance, after_figures=True),
+)
+
+#: (id, title) of every section, in page order
+SECTIONS: tuple[tuple[str, str], ...] = tuple((s.id, s.title) for s in PAGE)
