@@ -1,5 +1,6 @@
-"""The wheel carries the package data (marker-set maps, anthropometric tables) and the
-licence; provenance records the versions of the dependencies that shape a number."""
+"""The wheel carries the package data (marker-set maps, anthropometric tables, the report's
+templates) and the licence; provenance records the versions of the dependencies that shape a
+number."""
 
 from __future__ import annotations
 
@@ -42,6 +43,10 @@ def test_wheel_carries_the_data_files(tmp_path):
     assert {"sts_pipeline/data/markersets/plug-in-gait.yaml",
             "sts_pipeline/data/markersets/markerset.schema.yaml"} <= shipped  # fmt: skip
     assert shipped <= names, sorted(shipped - names)
+    tdir = REPO / "sts_pipeline/report/templates"
+    templates = {p.relative_to(REPO).as_posix() for p in tdir.rglob("*") if p.is_file()}
+    assert "sts_pipeline/report/templates/page.html" in templates
+    assert templates <= names, sorted(templates - names)  # the report's jinja2 templates
     meta = next(n for n in names if n.endswith(".dist-info/METADATA"))
     text = zipfile.ZipFile(wheel).read(meta).decode()
     assert "License-Expression: MIT" in text
