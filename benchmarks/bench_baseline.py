@@ -25,9 +25,10 @@ import numpy as np
 
 from sts_pipeline.baseline.cost import BaselineCost, trapezoid_weights
 from sts_pipeline.baseline.problem import BaselineSettings, build_problem
-from sts_pipeline.baseline.run import read_reference, run_baseline
+from sts_pipeline.baseline.run import run_baseline, trial_reference
 from sts_pipeline.baseline.solver import _RoundObjective
-from sts_pipeline.control.reference import chair_force_of
+from sts_pipeline.io.trial import read_trial
+from sts_pipeline.kinematics.windows import chair_force_of
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -57,7 +58,11 @@ def _load(args):
     print(f"trial: {sag}")
     model = read_model(model_path)
     contact = read_gaussian_contact(contact_path) if contact_path else None
-    return model, read_reference(Path(sag), chair_force=chair_force_of(contact)), contact
+    return (
+        model,
+        trial_reference(read_trial(Path(sag)), chair_force=chair_force_of(contact)),
+        contact,
+    )
 
 
 def _time(fn, n: int) -> float:

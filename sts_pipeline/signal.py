@@ -163,6 +163,30 @@ def quintic_derivatives(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.nd
     return spl.derivative(1)(t), spl.derivative(2)(t)
 
 
+def joint_samples(
+    time_s: np.ndarray,
+    phi: np.ndarray,
+    dphi: np.ndarray | None = None,
+    ddphi: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Angles, rates and accelerations at the samples.
+
+    When rates/accelerations are not given (or not finite), they come from an
+    interpolating quintic spline of phi.
+    """
+    phi = np.asarray(phi, dtype=float)
+    if (
+        dphi is None
+        or ddphi is None
+        or not (np.all(np.isfinite(dphi)) and np.all(np.isfinite(ddphi)))
+    ):
+        from scipy.interpolate import make_interp_spline  # heavy: only when differentiating
+
+        spl = make_interp_spline(time_s, phi, k=5)
+        dphi, ddphi = spl(time_s, 1), spl(time_s, 2)
+    return phi, np.asarray(dphi, dtype=float), np.asarray(ddphi, dtype=float)
+
+
 def resample_to_frames(t_a: np.ndarray, y: np.ndarray, t_m: np.ndarray, rate_m: float):
     """Mean of the analog samples in each marker frame's interval [t - dt/2, t + dt/2].
 

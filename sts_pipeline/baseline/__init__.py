@@ -13,6 +13,12 @@ See docs/baseline.md.
 """
 
 from sts_pipeline.baseline.problem import BaselineSettings, TrialReference
-from sts_pipeline.baseline.run import BaselineResult, read_reference, run_baseline
+from sts_pipeline.baseline.run import BaselineResult, run_baseline, trial_reference
 
-__all__ = ["BaselineResult", "BaselineSettings", "TrialReference", "read_reference", "run_baseline"]
+__all__ = [
+    "BaselineResult",
+    "BaselineSettings",
+    "TrialReference",
+    "trial_reference",
+    "run_baseline",
+]

@@ -4,14 +4,13 @@
 ``metrics`` compares its motion and torques with the reference through
 :mod:`sts_pipeline.metrics` (the same keys as ``sts simulate``); ``result_table`` and
 ``summary`` are the parquet and JSON contents (docs/contracts.md, "baseline");
-``read_reference`` reads the measured trial from the sagittal table and its events JSON.
+``trial_reference`` takes the measured trial as ``io.trial.read_trial`` reads it.
 """
 
 from __future__ import annotations
 
 import logging
 from dataclasses import dataclass, field, replace
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -30,13 +29,13 @@ from sts_pipeline.baseline.solver import OptimisationResult, optimise_controls
 from sts_pipeline.dynamics.ground import GroundReaction, ground_reaction
 from sts_pipeline.dynamics.invdyn import modelled_force_torques
 from sts_pipeline.errors import InputError
-from sts_pipeline.io.layout import events_path
 from sts_pipeline.io.torques import TorqueReference, reference_routes
+from sts_pipeline.io.trial import Trial, cut, smoothed, trial_window
 from sts_pipeline.methods import baseline_method
 from sts_pipeline.metrics import head_errors, link_errors, reference_torque_errors
 from sts_pipeline.model.joints import JOINT_NAMES
 from sts_pipeline.model.leg import leg_inverse_kinematics_numerical
-from sts_pipeline.signal import KINEMATICS_LOWPASS_HZ, smooth_trial
+from sts_pipeline.signal import KINEMATICS_LOWPASS_HZ
 from sts_pipeline.verdict import Judgement, VerdictLimits, ground_metrics, judge
 
 log = logging.getLogger(__name__)
@@ -430,76 +429,43 @@ def summary(result: BaselineResult, metric: dict[str, Any]) -> dict[str, Any]:
     }
 
 
-def read_reference(
-    sagittal: Path, *, chair_force: str, lowpass_hz: float = KINEMATICS_LOWPASS_HZ
+def trial_reference(
+    trial: Trial, *, chair_force: str, lowpass_hz: float = KINEMATICS_LOWPASS_HZ
 ) -> TrialReference:
-    """Reference angles from the sagittal parquet and the rise timing from its events JSON.
+    """Reference angles and the rise timing of a read trial (``io.trial.read_trial``).
 
     With ``lowpass_hz`` > 0 the link angles of the whole trial are low-passed and their
-    rates and accelerations re-derived (``signal.smooth_trial``), as ``sts simulate`` and
+    rates and accelerations re-derived (``io.trial.smoothed``), as ``sts simulate`` and
     ``sts invdyn`` do, so the baseline's reference is simulate's; 0 keeps the sagittal
     table's angles and unsmoothed spline rates (None when the table has none).
     On a multi-rise trial the samples are then cut to the window around the selected rise
-    that ``sts simulate`` uses (``control.reference.simulation_window``, no duration cap),
+    that ``sts simulate`` uses (``kinematics.windows.simulation_window``, no duration cap),
     so the sitting and standing parts are those of that rise; a single-rise trial is kept
     whole. Without a chair force the window starts at the rise's seat-off and ends by its
-    seat-on (``control.reference.supported_window``): no force would hold the seated body.
+    seat-on (``kinematics.windows.supported_window``): no force would hold the seated body.
 
     Parameters
     ----------
-    sagittal : the sagittal parquet; its events JSON is ``io.layout.events_path`` of it
-    chair_force : the chair force the baseline applies (``control.reference.CHAIR_FORCES``)
+    trial : the sagittal table and its events (``io.trial.Trial``, events read)
+    chair_force : the chair force the baseline applies (``kinematics.windows.CHAIR_FORCES``)
     lowpass_hz : zero-lag Butterworth cut-off on the link angles [Hz], 0 for none
     """
-    from sts_pipeline.control.reference import simulation_window
-    from sts_pipeline.io.files import read_json, read_parquet
-    from sts_pipeline.io.plausibility import check_events
-
-    phi_cols = [f"phi{i}_rad" for i in range(1, 5)]
-    table = read_parquet(sagittal, columns=["time_s", *phi_cols])
-    events_file = events_path(sagittal)
-    events = read_json(events_file)
-    check_events(events_file, events, sagittal, table["time_s"].to_numpy(float))
+    rise, events = trial.rise, trial.events
+    if rise is None:
+        raise InputError(trial.path, "the baseline needs the trial's events (none read)")
+    start, standing = float(rise["start_s"]), float(rise["standing_s"])
     try:
-        rises = events["rises"]
-        rise = rises[int(events.get("selected_rise", 0))]
-        start, standing = float(rise["start_s"]), float(rise["standing_s"])
         seat_off = float(events.get("seat_off_s", rise.get("seat_off_s", start)))
-    except (KeyError, IndexError, TypeError, ValueError) as exc:
-        raise InputError(events_file, f"no usable selected rise ({exc})") from None
-    t = table["time_s"].to_numpy(float)
-    phi = table[phi_cols].to_numpy(float)
-    if not np.all(np.isfinite(phi)):
-        raise InputError(sagittal, "reference link angles contain NaN")
-    if not standing > start:
-        raise InputError(events_file, f"rise start {start} s is not before standing {standing} s")
-    try:
-        window = simulation_window(
-            time_s=t,
-            rises=rises,
-            selected=int(events.get("selected_rise", 0)),
-            t_end_s=np.inf,
-            chair_force=chair_force,
-            hip_y_m=table["hip_y_m"].to_numpy(float) if "hip_y_m" in table else None,
-        )
-    except (KeyError, TypeError, ValueError) as exc:
-        raise InputError(events_file, f"no usable simulation window ({exc})") from None
-    dcols = [f"dphi{i}_rad_s" for i in range(1, 5)]
-    ddcols = [f"ddphi{i}_rad_s2" for i in range(1, 5)]
-    if lowpass_hz > 0:  # on the whole trial, as simulate, then cut to the window
-        try:
-            phi, dphi, ddphi, _ = smooth_trial(t, phi, {}, cutoff_hz=lowpass_hz)
-        except ValueError as exc:
-            raise InputError(sagittal, str(exc)) from None
-    else:
-        dphi = table[dcols].to_numpy(float) if all(c in table for c in dcols) else None
-        ddphi = table[ddcols].to_numpy(float) if all(c in table for c in ddcols) else None
-    keep = (t >= window.start_s - 1e-9) & (t <= window.end_s + 1e-9)
+    except (TypeError, ValueError) as exc:
+        raise InputError(trial.events_path, f"no usable seat-off ({exc})") from None
+    window = trial_window(trial, chair_force=chair_force)
+    # on the whole trial, as simulate, then cut to the window
+    ref = cut(smoothed(trial, lowpass_hz), window)
     return TrialReference(
-        time_s=t[keep],
-        phi=phi[keep],
-        dphi=None if dphi is None else dphi[keep],
-        ddphi=None if ddphi is None else ddphi[keep],
+        time_s=ref.time_s,
+        phi=ref.phi,
+        dphi=ref.dphi,
+        ddphi=ref.ddphi,
         t_rise_start_s=start,
         t_standing_s=standing,
         t_seat_off_s=seat_off,

@@ -25,10 +25,11 @@ from sts_pipeline.io.contracts import table_contract
 from sts_pipeline.model.contact_geometry import ContactGeometry
 from sts_pipeline.model.contact_ratios import displacement_ratio, ratio_rates, stretch_ratio
 from sts_pipeline.model.fourlink import FourLinkModel
+from sts_pipeline.model.joints import phi_cols
 from sts_pipeline.signal import KINEMATICS_LOWPASS_HZ, smooth_trial
 
-ANGLE_COLUMNS = [f"phi{i}_rad" for i in range(1, 5)]
-RATE_COLUMNS = [f"dphi{i}_rad_s" for i in range(1, 5)]
+ANGLE_COLUMNS = phi_cols()
+RATE_COLUMNS = phi_cols(1)
 CHAIR_COLUMNS = ["chair_Fx_N", "chair_Fy_N"]
 
 

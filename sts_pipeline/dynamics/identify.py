@@ -51,7 +51,7 @@ from sts_pipeline.dynamics.invdyn import (
 from sts_pipeline.metrics import error_stats
 from sts_pipeline.model.bodies import MAX_PERP_FRACTION, RHO_RANGES
 from sts_pipeline.model.fourlink import FourLinkModel
-from sts_pipeline.model.joints import JOINT_NAMES
+from sts_pipeline.model.joints import JOINT_NAMES, phi_cols
 from sts_pipeline.signal import smooth_trial
 
 LINKS = ("foot", "shank", "thigh", "hat")
@@ -584,7 +584,7 @@ def table_segments(name: str, table, events: dict, *, cutoff_hz: float) -> list[
     """:func:`trial_segments` of a sagittal table, low-passed as ``sts invdyn`` does
     (``signal.smooth_trial`` on phi and the plate forces; the COP is not filtered)."""
     t = table["time_s"].to_numpy(float)
-    q = table[[f"phi{i}_rad" for i in range(1, 5)]].to_numpy(float)
+    q = table[phi_cols()].to_numpy(float)
     signals = {c: table[c].to_numpy(float) for c in PLATE_COLUMNS if c in table.columns}
     if not {"feet_Fx_N", "feet_Fy_N"} <= set(signals) or t.size < 4:
         return []
@@ -592,8 +592,8 @@ def table_segments(name: str, table, events: dict, *, cutoff_hz: float) -> list[
     if cutoff_hz > 0:
         q, dq, ddq, signals = smooth_trial(t, q, signals, cutoff_hz=cutoff_hz)
     else:
-        dq = table[[f"dphi{i}_rad_s" for i in range(1, 5)]].to_numpy(float)
-        ddq = table[[f"ddphi{i}_rad_s2" for i in range(1, 5)]].to_numpy(float)
+        dq = table[phi_cols(1)].to_numpy(float)
+        ddq = table[phi_cols(2)].to_numpy(float)
     if cop is not None and "feet_Mz_Nm" not in signals:
         signals["feet_COPx_m"] = cop
     return trial_segments(name, t, q, dq, ddq, signals, events)

@@ -40,11 +40,12 @@ from sts_pipeline.dynamics.routes import (
 )
 from sts_pipeline.errors import DataError
 from sts_pipeline.model.fourlink import FourLinkModel
+from sts_pipeline.model.joints import phi_cols
 from sts_pipeline.signal import KINEMATICS_LOWPASS_HZ, smooth_trial
 
-ANGLES = [f"phi{i}_rad" for i in range(1, 5)]
-RATES = [f"dphi{i}_rad_s" for i in range(1, 5)]
-ACCELS = [f"ddphi{i}_rad_s2" for i in range(1, 5)]
+ANGLES = phi_cols()
+RATES = phi_cols(1)
+ACCELS = phi_cols(2)
 #: The sagittal table's columns the stage reads (the plate columns come when present).
 TABLE_COLUMNS = ["time_s", *ANGLES, *RATES, *ACCELS]
 #: The plate signals used when the sagittal table has them.

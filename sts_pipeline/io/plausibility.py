@@ -209,45 +209,6 @@ def check_events(
         )
 
 
-def check_selected_rise(
-    events_file: str | Path,
-    events: Mapping[str, Any],
-    table_file: str | Path,
-    table: pd.DataFrame,
-    columns: tuple[str, ...],
-) -> None:
-    """The events name a selected rise with a start and a seat-off on the table's clock, and
-    every one of ``columns`` holds a finite value (what ``sts model`` builds on); otherwise
-    an ``InputError`` naming the events file or the table."""
-    rises = events.get("rises")
-    if not rises:
-        raise InputError(events_file, "no rises in the events file")
-    sel = events.get("selected_rise", 0)
-    if not isinstance(sel, int) or not 0 <= sel < len(rises):
-        raise InputError(events_file, f"selected_rise {sel!r} is not one of the rises")
-    rise = rises[sel]
-    if not (
-        isinstance(rise, dict)
-        and isinstance(rise.get("start_s"), int | float)
-        and "seat_off_s" in rise
-    ):
-        raise InputError(
-            events_file, f"the selected rise lacks start_s or seat_off_s: {rise!r:.60}"
-        )
-    t = table["time_s"].to_numpy(float)
-    so = events.get("seat_off_s", rise.get("seat_off_s"))
-    if not isinstance(so, int | float):
-        raise InputError(events_file, f"seat_off_s {so!r} is not a number")
-    if not t[0] <= so <= t[-1]:
-        span = f"{t[0]:g}..{t[-1]:g} s"
-        raise InputError(
-            events_file, f"seat_off_s {so:.4g} s is outside {table_file}'s time span {span}"
-        )
-    empty = [c for c in columns if not np.isfinite(table[c].to_numpy(float)).any()]
-    if empty:
-        raise InputError(table_file, f"no finite value in column(s) {', '.join(empty)}")
-
-
 FORWARD_AXIS_MAX_DEG = 45.0  # beyond: another plane (90 deg) or a mirrored trial (180 deg)
 
 

@@ -27,3 +27,14 @@ EXTENSION_SIGN_BY_JOINT: dict[str, float] = {
 #: Joint strengths per side [N m] (thesis 5.1 after Schultz et al.), the torque limits
 #: that the QP controller's what-if scales.
 SCHULTZ_STRENGTH_NM_PER_SIDE: dict[str, float] = {"hip": 126.0, "knee": 160.0, "ankle": 44.0}
+
+#: Links 1..4 (foot, shank, thigh, HAT) in the order of the angles phi1..phi4.
+LINK_NUMBERS: tuple[int, int, int, int] = (1, 2, 3, 4)
+_PHI_TEMPLATES = ("phi{i}_rad", "dphi{i}_rad_s", "ddphi{i}_rad_s2")
+
+
+def phi_cols(order: int = 0) -> list[str]:
+    """The sagittal table's columns of the link angles (``order`` 0), their rates (1) or
+    accelerations (2): ``phi1_rad .. phi4_rad``, ``dphi1_rad_s ..``, ``ddphi1_rad_s2 ..``
+    (docs/contracts.md, "sagittal")."""
+    return [_PHI_TEMPLATES[order].format(i=i) for i in LINK_NUMBERS]

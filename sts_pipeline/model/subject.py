@@ -26,13 +26,14 @@ from sts_pipeline.model.bodies import (
 )
 from sts_pipeline.model.contact_geometry import calibrate_geometry
 from sts_pipeline.model.fourlink import FourLinkModel
+from sts_pipeline.model.joints import phi_cols
 from sts_pipeline.thesis_values import THESIS_B_X_M, THESIS_B_Y_M, thesis_value_warnings
 
 MIN_SEATED_S = 0.2  # shortest quiet-sitting window used for b_x, b_y and the geometry
 SEATED_MARGIN_S = 0.05  # quiet sitting ends this long before the rise's start
 #: Columns of a sagittal table that ``trial_stats`` reads.
 NEEDED = ("time_s", "shank_length_m", "thigh_length_m", "ankle_height_m", "hip_x_m", "hip_y_m")
-NEEDED += tuple(f"phi{i}_rad" for i in range(1, 5))
+NEEDED += tuple(phi_cols())
 
 
 class ModelInputError(ValueError):
@@ -79,7 +80,7 @@ def trial_stats(trial: TrialData) -> TrialStats:
     """Means over time of one trial, its quiet-sitting and seat-off states (thesis 3.2.1)."""
     tab, ev = trial.table, trial.events
     t = tab["time_s"].to_numpy(float)
-    phi = tab[[f"phi{i}_rad" for i in range(1, 5)]].to_numpy(float)
+    phi = tab[phi_cols()].to_numpy(float)
     sel = int(ev.get("selected_rise", 0))
     rise = ev["rises"][sel]
     so = float(ev.get("seat_off_s", rise["seat_off_s"]))

@@ -31,14 +31,15 @@ import numpy as np
 import pandas as pd
 
 from sts_pipeline.errors import InputError
-from sts_pipeline.io.files import read_parquet
+from sts_pipeline.io.trial import Trial
 from sts_pipeline.model.fourlink import FourLinkModel
+from sts_pipeline.model.joints import phi_cols
 from sts_pipeline.opensim.loads import external_loads_document, loads_columns
 from sts_pipeline.opensim.mapping import COORDINATES, coordinates_from_phi
 from sts_pipeline.opensim.storage import write_table
 from sts_pipeline.signal import smooth_trial
 
-ANGLES = [f"phi{i}_rad" for i in range(1, 5)]
+ANGLES = phi_cols()
 #: The columns of the ``sts invdyn`` table that ``export_trial`` reads.
 INVDYN_COLUMNS = ["time_s", "Fbx_measured_N", "Fby_measured_N", "Fbx_model_N", "Fby_model_N"]
 INVDYN_COLUMNS += [f"tau_{j}_{s}_Nm_per_side" for s in ("measured", "model") for j in COORDINATES]
@@ -114,8 +115,8 @@ def export_trial(
     if lowpass_hz > 0:
         q, dq, ddq, signals = smooth_trial(t, q, signals, cutoff_hz=lowpass_hz)
     else:
-        dq = sagittal[[f"dphi{i}_rad_s" for i in range(1, 5)]].to_numpy(float)
-        ddq = sagittal[[f"ddphi{i}_rad_s2" for i in range(1, 5)]].to_numpy(float)
+        dq = sagittal[phi_cols(1)].to_numpy(float)
+        ddq = sagittal[phi_cols(2)].to_numpy(float)
     notes: list[str] = []
 
     measured = invdyn[["Fbx_measured_N", "Fby_measured_N"]].to_numpy(float)
@@ -171,21 +172,26 @@ def export_trial(
     )
 
 
-def load_trial(
-    model: FourLinkModel, sagittal: Path, invdyn: Path, *, lowpass_hz: float
+def opensim_trial(
+    model: FourLinkModel,
+    trial: Trial,
+    invdyn: pd.DataFrame,
+    *,
+    lowpass_hz: float,
+    invdyn_file: str | Path = "the invdyn table",
 ) -> OpenSimTrial:
-    """``export_trial`` on a sagittal and an invdyn file (the stages' shared reading step).
+    """``export_trial`` on a read trial (``io.trial.read_trial``) and its invdyn table (the
+    stages' shared step; ``invdyn_file`` names that table in the messages).
 
-    Raises ``InputError`` naming the file for a missing column or a mismatch.
+    Raises ``InputError`` naming the file for a mismatch or an impossible low-pass.
     """
-    sag = read_parquet(sagittal, columns=["time_s", *ANGLES])
-    inv = read_parquet(invdyn, columns=INVDYN_COLUMNS)
-    if len(inv) != len(sag) or not np.allclose(inv["time_s"], sag["time_s"]):
-        raise InputError(invdyn, f"not on the frames of {sagittal}")
+    sag = trial.table
+    if len(invdyn) != len(sag) or not np.allclose(invdyn["time_s"], sag["time_s"]):
+        raise InputError(invdyn_file, f"not on the frames of {trial.path}")
     try:
-        return export_trial(model, sag, inv, lowpass_hz=float(lowpass_hz or 0.0))
+        return export_trial(model, sag, invdyn, lowpass_hz=float(lowpass_hz or 0.0))
     except ValueError as exc:
-        raise InputError(sagittal, str(exc)) from None
+        raise InputError(trial.path, str(exc)) from None
 
 
 def write_trial_files(ex: OpenSimTrial, files: dict[str, Path], *, trial: str) -> None:

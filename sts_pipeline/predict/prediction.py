@@ -41,7 +41,7 @@ from sts_pipeline.predict.timing import (
     TimingInput,
     TimingValueError,
 )
-from sts_pipeline.signal import KINEMATICS_LOWPASS_HZ, smooth_trial
+from sts_pipeline.signal import KINEMATICS_LOWPASS_HZ, joint_samples, smooth_trial
 
 #: quiet sitting simulated before the rise start [s] ...
 PRE_S = 0.5
@@ -236,8 +236,6 @@ def predicted_reference(
     if lowpass_hz > 0:
         q, dq, ddq, _ = smooth_trial(t, q, {}, cutoff_hz=lowpass_hz)
     else:
-        from sts_pipeline.control.reference import joint_samples
-
         q, dq, ddq = joint_samples(t, q)
     contact = None
     if template.contact is not None:

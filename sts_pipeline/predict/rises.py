@@ -16,9 +16,10 @@ import pandas as pd
 
 from sts_pipeline.model.bodies import DEFAULT_ARMS, THESIS_BODY, body_of
 from sts_pipeline.model.fourlink import FourLinkModel
-from sts_pipeline.signal import KINEMATICS_LOWPASS_HZ, smooth_trial
+from sts_pipeline.model.joints import phi_cols
+from sts_pipeline.signal import KINEMATICS_LOWPASS_HZ, joint_samples, smooth_trial
 
-ANGLES = tuple(f"phi{i}_rad" for i in range(1, 5))
+ANGLES = tuple(phi_cols())
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -208,8 +209,6 @@ def measured_rise(
     if lowpass_hz > 0:
         q, dq, ddq, _ = smooth_trial(t, q, {}, cutoff_hz=lowpass_hz)
     else:
-        from sts_pipeline.control.reference import joint_samples
-
         q, dq, ddq = joint_samples(t, q)
     rule = str(events.get("seat_off_method") or "unknown")
     model = FourLinkModel.from_json_dict(model_doc)

@@ -3,7 +3,7 @@
 ``TimeMarks`` holds a trial's detected events (rise start, seat-off, standing, sit-down,
 seat-on of every rise in its events JSON; contracts "sagittal") and the windows its runs
 analysed (``report.summary.run_window``: the planned ``window_s`` of their JSONs;
-``control.reference.supported_window``).
+``kinematics.windows.supported_window``).
 ``mark_events`` draws them on one matplotlib Axes: a vertical line per event, styled and
 labelled per kind (the figure's single legend names each kind once), and each window as a
 shaded span labelled with its ends. It is the one helper every time-series figure of

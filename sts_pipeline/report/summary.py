@@ -84,7 +84,7 @@ ID_COLUMNS: tuple[str, ...] = (
 #: files from before the reported route, top-down with the measured chair force.
 ROUTE_COLUMNS: tuple[str, ...] = ("e2_route", "e3_route")
 #: The run's window on the trial's clock [s], why it starts there and the chair force it
-#: rests on (``control.reference.supported_window``; issue 29).
+#: rests on (``kinematics.windows.supported_window``; issue 29).
 WINDOW_COLUMNS: tuple[str, ...] = (
     "window_start_s",
     "window_end_s",

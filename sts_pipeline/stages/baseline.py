@@ -49,15 +49,16 @@ from sts_pipeline.baseline.problem import BaselineSettings
 from sts_pipeline.baseline.run import (
     document,
     evaluate,
-    read_reference,
     result_table,
     run_baseline,
+    trial_reference,
 )
-from sts_pipeline.control.reference import chair_force_of
 from sts_pipeline.errors import InputError, check_options
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance
 from sts_pipeline.io.layout import events_path, summary_path
 from sts_pipeline.io.torques import read_torque_reference
+from sts_pipeline.io.trial import read_trial
+from sts_pipeline.kinematics.windows import chair_force_of
 from sts_pipeline.signal import add_lowpass_argument
 from sts_pipeline.stages.options import add_verdict_arguments, verdict_limits
 
@@ -169,7 +170,8 @@ def run(args: argparse.Namespace) -> None:
     elif settings.use_chair:
         log.warning("no --contact given: the baseline runs without a chair force")
     chair = chair_force_of(contact if settings.use_chair else None)
-    reference = read_reference(args.sagittal, chair_force=chair, lowpass_hz=args.lowpass_hz)
+    trial = read_trial(args.sagittal)
+    reference = trial_reference(trial, chair_force=chair, lowpass_hz=args.lowpass_hz)
     window = reference.window
     log.info("window %.3f..%.3f s (%s): %s", window["start_s"], window["end_s"],
              window["start_reason"], window["reason"])  # fmt: skip

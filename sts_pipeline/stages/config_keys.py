@@ -37,7 +37,7 @@ class ConfigKey:
 
 _LOWPASS_CORE = {
     "contact": ("sts_pipeline.contact.trials:trial_contact.lowpass_hz",),
-    "baseline": ("sts_pipeline.baseline.run:read_reference.lowpass_hz",),
+    "baseline": ("sts_pipeline.baseline.run:trial_reference.lowpass_hz",),
     "template": ("sts_pipeline.predict.rises:measured_rise.lowpass_hz",),
     "predict": ("sts_pipeline.predict.prediction:predicted_reference.lowpass_hz",),
 }

@@ -43,7 +43,6 @@ import pandas as pd
 from sts_pipeline.contact.figures import draw_figures
 from sts_pipeline.contact.subject import FIGURES, fit_subject, loaded_line
 from sts_pipeline.contact.trials import (
-    ANGLE_COLUMNS,
     CHAIR_COLUMNS,
     RATE_COLUMNS,
     LoadedTrial,
@@ -52,10 +51,10 @@ from sts_pipeline.contact.trials import (
     trial_contact,
 )
 from sts_pipeline.errors import DataError, InputError, check_options
-from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
+from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json
 from sts_pipeline.io.layout import events_path
 from sts_pipeline.io.model_files import read_model
-from sts_pipeline.io.plausibility import check_events
+from sts_pipeline.io.trial import read_trial
 from sts_pipeline.model import ContactGeometry, FourLinkModel
 from sts_pipeline.signal import add_lowpass_argument
 
@@ -91,25 +90,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _rise_times(events: dict, ev_path: Path) -> tuple[float, float | None]:
-    """Seat-off and the selected rise's start from an events file [s]."""
-    seat_off = events.get("seat_off_s")
-    if seat_off is None or not np.isfinite(seat_off):
-        raise TrialSkipped(f"no seat-off in {ev_path.name}")
-    rises = events.get("rises") or []
-    sel = events.get("selected_rise", 0) or 0
-    if rises and not (isinstance(sel, int) and 0 <= sel < len(rises)):
-        raise InputError(ev_path, f"selected_rise {sel!r} is not one of the {len(rises)} rise(s)")
-    try:
-        start = rises[sel].get("start_s") if rises else None
-        rise_start = float(start) if start is not None else None
-    except (AttributeError, TypeError, ValueError):
-        raise InputError(
-            ev_path, f"rise {sel} has no numeric start_s: {rises[sel]!r:.60}"
-        ) from None
-    return float(seat_off), rise_start
-
-
 def _load_trial(
     path: Path,
     model: FourLinkModel,
@@ -119,18 +99,18 @@ def _load_trial(
     lowpass_hz: float,
 ) -> LoadedTrial:
     """Read one sagittal table and its events; ``TrialSkipped`` if it cannot contribute."""
-    table = read_parquet(path, columns=["time_s", *ANGLE_COLUMNS, *RATE_COLUMNS])
-    check_chair_force(table, body_weight_N=body_weight_N)
-    ev_path = events_path(path)
-    events = read_json(ev_path)
-    check_events(ev_path, events, path, table["time_s"].to_numpy(float))
-    seat_off, rise_start = _rise_times(events, ev_path)
+    trial = read_trial(path, columns=RATE_COLUMNS)
+    check_chair_force(trial.table, body_weight_N=body_weight_N)
+    seat_off = trial.events.get("seat_off_s")
+    if seat_off is None or not np.isfinite(seat_off):
+        raise TrialSkipped(f"no seat-off in {trial.events_path.name}")
+    start = trial.rise["start_s"]
     try:
         return trial_contact(
-            table,
-            name=path.stem,
-            seat_off_s=seat_off,
-            rise_start_s=rise_start,
+            trial.table,
+            name=trial.name,
+            seat_off_s=float(seat_off),
+            rise_start_s=float(start),
             model=model,
             geometry=geometry,
             body_weight_N=body_weight_N,

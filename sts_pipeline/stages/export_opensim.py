@@ -40,11 +40,13 @@ from sts_pipeline.io.files import (
     provenance,
     provenance_name,
     read_json,
+    read_parquet,
     sha256_file,
 )
 from sts_pipeline.io.layout import OPENSIM_TRIAL_FILES
 from sts_pipeline.io.model_files import read_model
-from sts_pipeline.opensim.export import load_trial, write_trial_files
+from sts_pipeline.io.trial import read_trial
+from sts_pipeline.opensim.export import INVDYN_COLUMNS, opensim_trial, write_trial_files
 from sts_pipeline.opensim.mapping import opensim_available
 from sts_pipeline.opensim.model_xml import osim_document
 from sts_pipeline.signal import add_lowpass_argument
@@ -107,7 +109,9 @@ def run(args: argparse.Namespace) -> None:
     # the loads document names its table) and checked in a temporary folder, then all of
     # them (the .osim too) move into place together, so a bad input leaves nothing new behind
     trial = args.sagittal.stem
-    ex = load_trial(model, args.sagittal, args.invdyn, lowpass_hz=args.lowpass_hz)
+    sag = read_trial(args.sagittal, events_optional=True)
+    inv = read_parquet(args.invdyn, columns=INVDYN_COLUMNS)
+    ex = opensim_trial(model, sag, inv, lowpass_hz=args.lowpass_hz, invdyn_file=args.invdyn)
     for note in ex.notes:
         log.info("%s: %s", trial, note)
     names = {kind: trial + suffix for kind, suffix in OPENSIM_TRIAL_FILES.items()}

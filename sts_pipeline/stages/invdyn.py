@@ -71,10 +71,11 @@ import pandas as pd
 from sts_pipeline.dynamics.routes import CHAIR_ON_FEET_CHOICES, ROUTE_GAP_FRACTION, ROUTE_GAP_NM
 from sts_pipeline.dynamics.trial import CHAIR_POINTS, TABLE_COLUMNS, InvdynSettings, invdyn_trial
 from sts_pipeline.errors import DataError, InputError, check_options
-from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
-from sts_pipeline.io.layout import events_path, summary_path
+from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json
+from sts_pipeline.io.layout import summary_path
 from sts_pipeline.io.model_files import read_gaussian_contact, read_model
-from sts_pipeline.io.plausibility import check_events, residual_notes
+from sts_pipeline.io.plausibility import residual_notes
+from sts_pipeline.io.trial import read_trial
 from sts_pipeline.signal import add_lowpass_argument
 from sts_pipeline.verdict import VerdictLimits
 
@@ -149,13 +150,11 @@ def run(args: argparse.Namespace) -> None:
         route_gap_fraction=args.route_gap_fraction,
         lowpass_hz=args.lowpass_hz,
     )
-    table = read_parquet(args.sagittal, columns=TABLE_COLUMNS)
-    ev_path = events_path(args.sagittal)
-    events = read_json(ev_path)
+    sag = read_trial(args.sagittal, columns=TABLE_COLUMNS)
+    table, events, ev_path = sag.table, sag.events, sag.events_path
     model_json = read_json(args.model)
     model = read_model(args.model)
     contact = read_gaussian_contact(args.contact) if args.contact else None
-    check_events(ev_path, events, args.sagittal, table["time_s"].to_numpy(float))
     trial = args.sagittal.stem
     try:
         out = invdyn_trial(

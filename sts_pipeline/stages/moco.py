@@ -31,10 +31,10 @@ from pathlib import Path
 
 from sts_pipeline.errors import InputError, check_options
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
-from sts_pipeline.io.layout import events_path
 from sts_pipeline.io.model_files import read_model
+from sts_pipeline.io.trial import read_trial
 from sts_pipeline.methods import moco_method
-from sts_pipeline.opensim.export import INVDYN_COLUMNS, load_trial
+from sts_pipeline.opensim.export import INVDYN_COLUMNS, opensim_trial
 from sts_pipeline.opensim.mapping import opensim_available
 from sts_pipeline.opensim.storage import window_as_written
 from sts_pipeline.opensim.tracking import skipped_outcome, track_trial, tracking_outcome
@@ -103,12 +103,12 @@ def run(args: argparse.Namespace) -> None:
         t0, t1 = float(window["t_start_s"]), float(window["t_end_s"])
     except (KeyError, TypeError, ValueError):
         raise InputError(args.window_from, "no numeric t_start_s / t_end_s") from None
-    ev_path = events_path(args.sagittal)
-    seat_off = read_json(ev_path).get("seat_off_s")
-    inputs = [args.sagittal, ev_path, args.invdyn, args.model, args.window_from]
+    sag = read_trial(args.sagittal)
+    seat_off = sag.events.get("seat_off_s")
+    inputs = [*sag.files(), args.invdyn, args.model, args.window_from]
     model = read_model(args.model)
-    ex = load_trial(model, args.sagittal, args.invdyn, lowpass_hz=args.lowpass_hz)
     inv = read_parquet(args.invdyn, columns=INVDYN_COLUMNS)  # the reference torques
+    ex = opensim_trial(model, sag, inv, lowpass_hz=args.lowpass_hz, invdyn_file=args.invdyn)
     if not (ex.time_s[0] <= t0 < t1 <= ex.time_s[-1]):
         raise InputError(args.window_from, f"window {t0}-{t1} s is not inside the trial")
     t0, t1 = window_as_written(t0, t1, ex.time_s)  # the reference .sto's clock

@@ -50,9 +50,8 @@ import numpy as np
 
 from sts_pipeline.dynamics.subject_model import ModelSettings, subject_model
 from sts_pipeline.errors import DataError, InputError, check_options
-from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
-from sts_pipeline.io.layout import events_path
-from sts_pipeline.io.plausibility import check_selected_rise
+from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance
+from sts_pipeline.io.trial import read_trial, seat_off_s
 from sts_pipeline.model.figures import segment_length_figure
 from sts_pipeline.model.subject import NEEDED, THESIS_B_X_M, THESIS_B_Y_M, TrialData
 from sts_pipeline.signal import add_lowpass_argument
@@ -127,12 +126,10 @@ def run(args: argparse.Namespace) -> None:
     trials = []
     inputs = []
     for p in args.sagittal:
-        ev_path = events_path(p)
-        table = read_parquet(p, columns=NEEDED)
-        events = read_json(ev_path)
-        check_selected_rise(ev_path, events, p, table, NEEDED)
-        trials.append(TrialData(name=p.stem, table=table, events=events))
-        inputs += [p, ev_path]
+        trial = read_trial(p, columns=NEEDED)
+        seat_off_s(trial)  # the body identification starts from it
+        trials.append(TrialData(name=trial.name, table=trial.table, events=trial.events))
+        inputs += trial.files()
     ev0 = trials[0].events
     height = args.height_m if args.height_m is not None else ev0.get("height_m")
     mass = args.mass_kg if args.mass_kg is not None else ev0.get("body_mass_kg")

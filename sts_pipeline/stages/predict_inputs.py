@@ -119,8 +119,8 @@ def rise_files(layout: ResultsLayout, subject: str, trial: str) -> list[Path]:
 
 def read_rises(args: argparse.Namespace) -> tuple[list[MeasuredRise], list[Path]]:
     """The rises of ``--rise`` and the files read (for the provenance)."""
-    from sts_pipeline.io.files import read_json, read_parquet
-    from sts_pipeline.predict.rises import ANGLES
+    from sts_pipeline.io.files import read_json
+    from sts_pipeline.io.trial import read_trial
 
     layout = ResultsLayout(args.results_dir)
     conditions = {(s, t): c for s, t, c in args.condition}
@@ -133,8 +133,8 @@ def read_rises(args: argparse.Namespace) -> tuple[list[MeasuredRise], list[Path]
         if args.conditions is not None and condition not in args.conditions:
             continue
         files = rise_files(layout, subject, trial)
-        table = read_parquet(files[0], columns=["time_s", *ANGLES])
-        events, doc = read_json(files[1]), read_json(files[2])
+        trial = read_trial(files[0], events=files[1])
+        table, events, doc = trial.table, trial.events, read_json(files[2])
         contact = read_json(files[3]) if len(files) > 3 else None
         which = [None]
         if args.all_rises:

@@ -16,7 +16,7 @@ rise in that span (the thesis's case); on a multi-rise trial from shortly before
 the selected rise's start (--window-pre-s) to shortly after standing
 (--window-post-s), capped by the neighbouring rises and sit-downs (docs/osc.md).
 Without --contact no force holds the seated body, so the window then starts at the
-selected rise's seat-off and ends by its seat-on (``control.reference.supported_window``).
+selected rise's seat-off and ends by its seat-on (``kinematics.windows.supported_window``).
 Output times stay on the trial's clock; the JSON records ``window_s``, ``t_start_s``,
 ``t_end_s``, ``window_start_reason`` and ``window_chair_force`` (gaussian | none).
 
@@ -66,7 +66,6 @@ import numpy as np
 
 from sts_pipeline.control import registry
 from sts_pipeline.control.osc import THESIS_GAINS
-from sts_pipeline.control.reference import chair_force_of
 from sts_pipeline.control.simulate import (
     SimulationResult,
     SimulationSettings,
@@ -82,6 +81,8 @@ from sts_pipeline.dynamics.invdyn import modelled_force_torques
 from sts_pipeline.errors import InputError, SimulationError, check_options
 from sts_pipeline.io.layout import summary_path
 from sts_pipeline.io.torques import read_torque_reference, reference_routes
+from sts_pipeline.io.trial import in_window
+from sts_pipeline.kinematics.windows import chair_force_of
 from sts_pipeline.methods import Method, simulate_method
 from sts_pipeline.model.joints import JOINT_NAMES, SCHULTZ_STRENGTH_NM_PER_SIDE
 from sts_pipeline.stages.options import add_verdict_arguments, verdict_limits
@@ -90,12 +91,11 @@ from sts_pipeline.stages.simulation_inputs import (
     add_integration_arguments,
     add_qp_arguments,
     add_trial_arguments,
-    in_window,
     integrator_settings,
     osc_settings,
     qp_settings,
-    read_trial,
-    trial_window,
+    read_inputs,
+    simulated_window,
 )
 from sts_pipeline.verdict import ground_metrics, judge
 
@@ -210,11 +210,12 @@ def run(args: argparse.Namespace) -> None:
                       "torque_limit_scale"),
     )  # fmt: skip
     limits = verdict_limits(args)
-    sag, t_all, q_all, dq_all, ddq_all, model, contact = read_trial(args)
+    trial, model, contact = read_inputs(args)
     # read once, before the simulation: a missing or unreadable file fails first
     ref_tau = None if args.invdyn is None else read_torque_reference(args.invdyn)
-    window, events_file = trial_window(args, sag, t_all, chair_force=chair_force_of(contact))
-    t, q, dq, ddq = in_window(window, t_all, q_all, dq_all, ddq_all)
+    window = simulated_window(args, trial, chair_force=chair_force_of(contact))
+    t, q, dq, ddq = in_window(window, trial.time_s, trial.phi, trial.dphi, trial.ddphi)
+    events_file = trial.events_path
     log.info(
         "window %.3f..%.3f s (%s): %s", window.start_s, window.end_s, window.mode, window.reason
     )

@@ -3,33 +3,27 @@ whatif``); not a stage (no stage imports another stage).
 
 The option groups are added to a caller's argument group; ``osc_settings``,
 ``integrator_settings`` and ``qp_settings`` turn the parsed options into the frozen settings
-of ``control.simulate``; ``read_trial`` reads and smooths the trial and ``trial_window`` picks
-the simulated window from its events JSON (docs/osc.md).
+of ``control.simulate``; ``read_inputs`` reads (``io.trial``) and smooths the trial and
+``simulated_window`` picks the simulated window from its events (docs/osc.md).
 """
 
 from __future__ import annotations
 
 import argparse
 import logging
+from dataclasses import replace
 from pathlib import Path
-
-import numpy as np
-import pandas as pd
 
 from sts_pipeline.control import registry
 from sts_pipeline.control.integrate import IntegratorSettings
 from sts_pipeline.control.osc import OscSettings
 from sts_pipeline.control.qp import BACKENDS, QpSettings
-from sts_pipeline.control.reference import (
-    WINDOW_POST_S,
-    WINDOW_PRE_S,
-    SimulationWindow,
-    joint_samples,
-    simulation_window,
-)
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.layout import events_path
-from sts_pipeline.signal import add_lowpass_argument
+from sts_pipeline.io.trial import Trial, read_trial, smoothed, trial_window
+from sts_pipeline.kinematics.windows import WINDOW_POST_S, WINDOW_PRE_S, SimulationWindow
+from sts_pipeline.model.fourlink import FourLinkModel
+from sts_pipeline.signal import add_lowpass_argument, joint_samples
 
 log = logging.getLogger(__name__)
 
@@ -308,92 +302,44 @@ def qp_settings(
     )
 
 
-def read_trial(args: argparse.Namespace):
-    """(sagittal table, t, q, dq, ddq, model, contact) of --sagittal, --model, --contact.
+def read_inputs(args: argparse.Namespace) -> tuple[Trial, FourLinkModel, object | None]:
+    """(trial, model, contact) of --sagittal (+ --events), --model, --contact.
 
-    The angles are low-passed like the invdyn stage (--lowpass-hz) and differentiated;
-    0 uses the sagittal table's own rates and accelerations (or splines when absent).
+    The trial is ``io.trial.read_trial``'s (its events optional without --events: then the
+    whole trial is simulated from its first sample), its angles low-passed like the invdyn
+    stage (--lowpass-hz, ``io.trial.smoothed``) with their rates re-derived; 0 keeps the
+    sagittal table's own rates and accelerations (splines when absent).
     """
-    from sts_pipeline.io.files import read_parquet
-    from sts_pipeline.io.model_files import read_model
+    from sts_pipeline.io.model_files import read_gaussian_contact, read_model
 
-    angles = [f"phi{i}_rad" for i in range(1, 5)]
-    sag = read_parquet(args.sagittal, columns=["time_s", *angles])
-    t = sag["time_s"].to_numpy(float)
-    q = sag[angles].to_numpy(float)
-    if len(t) < 6 or np.any(np.diff(t) <= 0) or not np.all(np.isfinite(q)):
-        raise InputError(args.sagittal, "phi1..phi4 must be finite on >= 6 increasing samples")
-    rates = [f"dphi{i}_rad_s" for i in range(1, 5)]
-    accs = [f"ddphi{i}_rad_s2" for i in range(1, 5)]
-    if args.lowpass_hz > 0:
-        # the invdyn stage's smoothing, so the reference and e2/e3 share one bandwidth
-        from sts_pipeline.signal import smooth_trial
-
-        try:
-            q, dq, ddq, _ = smooth_trial(t, q, {}, cutoff_hz=args.lowpass_hz)
-        except ValueError as exc:
-            raise InputError(args.sagittal, str(exc)) from None
-    else:
-        have = all(c in sag.columns for c in rates + accs)
-        q, dq, ddq = joint_samples(
-            t,
-            q,
-            sag[rates].to_numpy(float) if have else None,
-            sag[accs].to_numpy(float) if have else None,
-        )
+    trial = read_trial(args.sagittal, events=args.events, events_optional=True)
+    if trial.events_path is None:
+        log.warning("no events file %s: simulating from the first sample",
+                    events_path(args.sagittal))  # fmt: skip
+    # the invdyn stage's smoothing, so the reference and e2/e3 share one bandwidth
+    trial = smoothed(trial, args.lowpass_hz)
+    _, dq, ddq = joint_samples(trial.time_s, trial.phi, trial.dphi, trial.ddphi)
+    trial = replace(trial, dphi=dq, ddphi=ddq)
     model = read_model(args.model)
     contact = None
     if args.contact is not None:
-        from sts_pipeline.io.model_files import read_gaussian_contact
-
         contact = read_gaussian_contact(args.contact)
         if contact.geometry is None and model.contact_geometry is None:
             raise InputError(args.contact, "no contact_geometry in the contact or model file")
-    return sag, t, q, dq, ddq, model, contact
+    return trial, model, contact
 
 
-def trial_window(
-    args: argparse.Namespace, sag: pd.DataFrame, t: np.ndarray, *, chair_force: str
-) -> tuple[SimulationWindow, Path | None]:
-    """The simulated window from the events JSON (contracts "sagittal"), or the whole trial,
-    cut to its supported phase: without a chair force (``chair_force`` "none") from the
-    selected rise's seat-off (``control.reference.supported_window``).
-
-    Returns the window and the events file it was read from (None when none was read).
-    """
-    from sts_pipeline.io.files import read_json
-    from sts_pipeline.io.plausibility import check_events
-
-    events_file = Path(args.events) if args.events is not None else events_path(args.sagittal)
-    rises = selected = None
-    read = None
-    if args.events is None and not events_file.is_file():
-        log.warning("no events file %s: simulating from the first sample", events_file)
-    else:
-        events = read_json(events_file)
-        read = events_file
-        check_events(events_file, events, args.sagittal, t)  # belongs to this table
-        rises, selected = events.get("rises"), events.get("selected_rise", 0)
-        if not isinstance(rises, list) or not all(
-            isinstance(r, dict) and "start_s" in r and "standing_s" in r for r in rises
-        ):
-            raise InputError(events_file, "'rises' must be a list of {start_s, standing_s}")
-    hip_y = sag["hip_y_m"].to_numpy(float) if "hip_y_m" in sag.columns else None
-    try:
-        window = simulation_window(
-            time_s=t, rises=rises, selected=selected, t_end_s=args.t_end_s,
-            chair_force=chair_force, pre_s=args.window_pre_s, post_s=args.window_post_s,
-            hip_y_m=hip_y, whole=args.window == "whole",
-        )  # fmt: skip
-    except ValueError as exc:
-        raise InputError(events_file, str(exc)) from None
+def simulated_window(
+    args: argparse.Namespace, trial: Trial, *, chair_force: str
+) -> SimulationWindow:
+    """The simulated window from the trial's events (contracts "sagittal"), or the whole
+    trial, cut to its supported phase: without a chair force (``chair_force`` "none") from
+    the selected rise's seat-off (``kinematics.windows.supported_window``)."""
+    window = trial_window(
+        trial, chair_force=chair_force, t_end_s=args.t_end_s, pre_s=args.window_pre_s,
+        post_s=args.window_post_s, whole=args.window == "whole",
+    )  # fmt: skip
     if window.start_reason == "no_seat_off_event_unchecked":
         log.warning("no chair force and no seat-off event: the window %.3f..%.3f s may hold a "
                     "seated phase no force supports", window.start_s, window.end_s)  # fmt: skip
-    return window, read
-
-
-def in_window(window: SimulationWindow, t: np.ndarray, *series: np.ndarray) -> list[np.ndarray]:
-    """t and each of ``series`` (rows = samples of t) restricted to the simulated window."""
-    keep = (t >= window.start_s - 1e-9) & (t <= window.end_s + 1e-9)
-    return [t[keep], *(x[keep] for x in series)]
+    return window

@@ -42,6 +42,7 @@ import numpy as np
 import pandas as pd
 
 from sts_pipeline.errors import InputError
+from sts_pipeline.model.joints import phi_cols
 from sts_pipeline.stages.predict_inputs import (
     add_rise_arguments,
     add_template_arguments,
@@ -135,7 +136,7 @@ def run(args: argparse.Namespace) -> None:
             return None
         read.append(p)
         df = read_parquet(p)
-        q = df[[f"phi{i}_rad" for i in range(1, 5)]].to_numpy(float)
+        q = df[phi_cols()].to_numpy(float)
         tau = df[[f"tau_{j}_Nm_per_side" for j in ("hip", "knee", "ankle")]].to_numpy(float)
         return MethodMotion(
             t=df["time_s"].to_numpy(float),

@@ -35,22 +35,22 @@ from sts_pipeline.control.qp_whatif import (
     knee_strength_sweep,
     sweep_consistency,
 )
-from sts_pipeline.control.reference import chair_force_of
 from sts_pipeline.control.simulate import SimulationSettings
 from sts_pipeline.errors import InputError, check_options
 from sts_pipeline.io.layout import summary_path
+from sts_pipeline.io.trial import in_window
+from sts_pipeline.kinematics.windows import chair_force_of
 from sts_pipeline.model.joints import SCHULTZ_STRENGTH_NM_PER_SIDE
 from sts_pipeline.stages.simulation_inputs import (
     add_controller_arguments,
     add_integration_arguments,
     add_qp_arguments,
     add_trial_arguments,
-    in_window,
     integrator_settings,
     osc_settings,
     qp_settings,
-    read_trial,
-    trial_window,
+    read_inputs,
+    simulated_window,
 )
 
 log = logging.getLogger(__name__)
@@ -111,9 +111,10 @@ def run(args: argparse.Namespace) -> None:
         non_negative=("lowpass_hz", "window_pre_s", "window_post_s", "angle_horizon_s",
                       "stand_tolerance_m"),
     )  # fmt: skip
-    sag, t_all, q_all, dq_all, ddq_all, model, contact = read_trial(args)
-    window, events_file = trial_window(args, sag, t_all, chair_force=chair_force_of(contact))
-    t, q, dq, ddq = in_window(window, t_all, q_all, dq_all, ddq_all)
+    trial, model, contact = read_inputs(args)
+    window = simulated_window(args, trial, chair_force=chair_force_of(contact))
+    t, q, dq, ddq = in_window(window, trial.time_s, trial.phi, trial.dphi, trial.ddphi)
+    events_file = trial.events_path
     hip = args.hip_strength * SCHULTZ_STRENGTH_NM_PER_SIDE["hip"]
     try:
         qp = qp_settings(

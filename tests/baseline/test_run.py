@@ -10,12 +10,13 @@ from sts_pipeline.baseline.problem import BaselineSettings
 from sts_pipeline.baseline.run import (
     metrics,
     plausibility,
-    read_reference,
     reference_torques,
     result_table,
     run_baseline,
+    trial_reference,
 )
 from sts_pipeline.errors import InputError
+from sts_pipeline.io.trial import read_trial
 from sts_pipeline.signal import smooth_trial
 from sts_pipeline.verdict import VerdictLimits
 
@@ -79,19 +80,19 @@ def test_baseline_lowers_the_cost_monotonically_and_reports_status(trial):
     assert verdict.to_json_dict()["verdict_reproduces"] in ("reproduces", "deviates")
 
 
-def test_read_reference_is_low_passed_as_simulate_s_reference(tmp_path, trial):
+def test_trial_reference_is_low_passed_as_simulate_s_reference(tmp_path, trial):
     """--lowpass-hz > 0: phi low-passed and rates re-derived by signal.smooth_trial on the
     whole trial (simulate's reference); 0: the table's angles and spline rates unchanged."""
     _, ref, _ = trial
     sag, _, _ = write_inputs(tmp_path, trial)
-    raw = read_reference(sag, chair_force="gaussian", lowpass_hz=0.0)
+    raw = trial_reference(read_trial(sag), chair_force="gaussian", lowpass_hz=0.0)
     assert raw.lowpass_hz == 0.0
     assert np.array_equal(raw.phi, ref.phi) and np.array_equal(raw.ddphi, ref.ddphi)
-    smooth = read_reference(sag, chair_force="gaussian", lowpass_hz=3.5)
+    smooth = trial_reference(read_trial(sag), chair_force="gaussian", lowpass_hz=3.5)
     phi, dphi, ddphi, _ = smooth_trial(ref.time_s, ref.phi, {}, cutoff_hz=3.5)
     assert smooth.lowpass_hz == 3.5 and np.array_equal(smooth.time_s, raw.time_s)
     for got, want in ((smooth.phi, phi), (smooth.dphi, dphi), (smooth.ddphi, ddphi)):
         assert np.array_equal(got, want)
     assert not np.array_equal(smooth.ddphi, raw.ddphi)
     with pytest.raises(InputError, match="Nyquist"):
-        read_reference(sag, chair_force="gaussian", lowpass_hz=60.0)
+        trial_reference(read_trial(sag), chair_force="gaussian", lowpass_hz=60.0)

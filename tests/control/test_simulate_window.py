@@ -1,7 +1,7 @@
 """The simulated window (selected rise of a multi-rise trial) and --record-failure.
 
 sts simulate and sts baseline cut a multi-rise trial to a window around the selected rise
-(``control.reference.simulation_window``); a single-rise trial that fits the default
+(``kinematics.windows.simulation_window``); a single-rise trial that fits the default
 0..min(t_end, length) span is simulated whole, as before. ``--record-failure`` turns a
 divergence into a result (JSON success false, partial trajectory), exit 0.
 """
@@ -17,8 +17,8 @@ import pytest
 from control_factory import contact_json_dict, demo_trial
 
 from sts_pipeline.cli import main
-from sts_pipeline.control.reference import SIT_DOWN_DROP_MIN_M, simulation_window
 from sts_pipeline.io.files import write_json
+from sts_pipeline.kinematics.windows import SIT_DOWN_DROP_MIN_M, simulation_window
 
 DEMO = demo_trial(t_end_s=4.0)  # rise 0.5 .. 2.0 s, standing to 4 s
 
@@ -254,24 +254,26 @@ def test_cli_without_chair_force_simulates_from_seat_off_and_peaks_inside(tmp_pa
 
 
 def test_baseline_without_chair_force_starts_at_seat_off(tmp_path):
-    from sts_pipeline.baseline import read_reference
+    from sts_pipeline.baseline import trial_reference
+    from sts_pipeline.io.trial import read_trial
 
     _write_inputs(tmp_path, _rises((0.5, 2.0)), 0, contact=False)
-    ref = read_reference(tmp_path / "trial.parquet", chair_force="none")
+    ref = trial_reference(read_trial(tmp_path / "trial.parquet"), chair_force="none")
     assert ref.time_s[0] == pytest.approx(1.25) and ref.t_seat_off_s == 1.25
     assert ref.window["start_reason"] == "seat_off_no_chair_force"
 
 
 # ------------------------------------------------------------------ baseline
 def test_baseline_reference_is_cut_to_the_same_window(tmp_path):
-    from sts_pipeline.baseline import read_reference
+    from sts_pipeline.baseline import trial_reference
+    from sts_pipeline.io.trial import read_trial
 
     _write_inputs(tmp_path, _rises((0.0, 0.2), (0.5, 2.0)), 1)
-    ref = read_reference(tmp_path / "trial.parquet", chair_force="gaussian")
+    ref = trial_reference(read_trial(tmp_path / "trial.parquet"), chair_force="gaussian")
     assert (ref.time_s[0], ref.time_s[-1]) == (0.2, 3.0)  # as simulate's, without t_end cap
     assert ref.window["mode"] == "selected_rise" and len(ref.phi) == len(ref.time_s) == 281
     _write_inputs(tmp_path, _rises((0.5, 2.0)), 0)
-    ref = read_reference(tmp_path / "trial.parquet", chair_force="gaussian")
+    ref = trial_reference(read_trial(tmp_path / "trial.parquet"), chair_force="gaussian")
     assert (ref.time_s[0], ref.time_s[-1]) == (0.0, 4.0) and ref.window["mode"] == "whole_trial"
 
 

@@ -10,9 +10,10 @@ import pandas as pd
 import pytest
 
 from sts_pipeline import cli
-from sts_pipeline.baseline.run import read_reference
-from sts_pipeline.control.reference import simulation_window
+from sts_pipeline.baseline.run import trial_reference
 from sts_pipeline.io.c3d_write import write_c3d
+from sts_pipeline.io.trial import read_trial
+from sts_pipeline.kinematics.windows import simulation_window
 from sts_pipeline.synth import build_subject, generate_trial
 from sts_pipeline.synth.cohort import SUBJECTS, draw_trial
 from sts_pipeline.synth.variants import sit_back
@@ -65,7 +66,7 @@ def test_seat_on_event_and_windows_stop_before_the_sit_down(sit_back_trial, chai
     )
     assert w.mode == "selected_rise" and w.end_s <= rise["sit_down_s"]
     # the baseline's reference window is simulate's
-    ref = read_reference(out, chair_force="gaussian", lowpass_hz=0.0)
+    ref = trial_reference(read_trial(out), chair_force="gaussian", lowpass_hz=0.0)
     assert ref.time_s[-1] <= rise["sit_down_s"] + 1e-9
     assert ref.window["end_s"] == pytest.approx(w.end_s)
 
