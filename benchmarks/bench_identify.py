@@ -60,9 +60,9 @@ def bench(folder: Path) -> None:
     if seg_json:  # the table the identification started from
         from dataclasses import replace
 
-        from sts_pipeline.model import SegmentTable
+        from sts_pipeline.io.model_files import segments_from_json
 
-        model = replace(model, segments=SegmentTable.from_json_list(seg_json))
+        model = replace(model, segments=segments_from_json(seg_json))
     trials = []
     for p in sorted(folder.glob("*.parquet")):
         trials.append((p.stem, read_parquet(p), read_json(events_path(p))))

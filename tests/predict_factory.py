@@ -18,9 +18,9 @@ import pandas as pd
 from control_factory import synthetic_rise
 
 from sts_pipeline.io.layout import ResultsLayout
+from sts_pipeline.io.model_files import gaussian_from_json
 from sts_pipeline.model import FourLinkModel, winter_segments
 from sts_pipeline.model.contact_geometry import calibrate_geometry
-from sts_pipeline.model.contact_laws import GaussianContact
 from sts_pipeline.predict.body import seated_posture
 
 THESIS_LENGTHS = np.array([0.17, 0.3717, 0.3771, 0.7742])
@@ -78,7 +78,7 @@ def write_person(root: Path, p: Person, trial: str = "trial01", t_end_s: float =
     geometry = calibrate_geometry(model, marks[0], marks[1], seat_height_m=p.chair_height_m)
     model = model.with_contact_geometry(geometry)
     law_d = _law_dict(model.total_mass_kg * model.g_m_s2, geometry)
-    law = GaussianContact.from_json_dict(law_d)
+    law = gaussian_from_json(law_d)
     for path in (lay.sagittal(p.name, trial), lay.model(p.name), lay.contact(p.name),
                  lay.invdyn(p.name, trial)):  # fmt: skip
         path.parent.mkdir(parents=True, exist_ok=True)

@@ -178,19 +178,6 @@ class SegmentTable:
             for i in range(4)
         ]
 
-    @classmethod
-    def from_json_list(cls, segments: list[dict]) -> SegmentTable:
-        """Inverse of :meth:`to_json_list`; raises ``KeyError``/``ValueError`` on bad input."""
-        if len(segments) != 4:
-            raise ValueError(f"expected 4 segments, got {len(segments)}")
-        keys = ("mass_kg", "length_m", "com_m", "radius_of_gyration_m", "inertia_kg_m2")
-        vals = {k: [float(seg[k]) for seg in segments] for k in keys}
-        vals["com_perp_m"] = [float(seg.get("com_perp_m", 0.0)) for seg in segments]
-        return cls(
-            names=tuple(str(seg.get("name", SEGMENT_NAMES[i])) for i, seg in enumerate(segments)),
-            **vals,
-        )
-
 
 def checked_lengths(*, height_m: float, mass_kg: float, lengths_m) -> np.ndarray:
     """The four link lengths as an array (4,) [m], after checking a body table's inputs:

@@ -68,16 +68,6 @@ class ContactGeometry:
             "eta_seated": float(self.eta_seated),
         }
 
-    @classmethod
-    def from_json_dict(cls, data: dict) -> ContactGeometry:
-        return cls(
-            seat_height_m=float(data["seat_height_m"]),
-            L_m=float(data["L_m"]),
-            R_m=float(data["R_m"]),
-            x_ref_m=float(data["x_ref_m"]),
-            eta_seated=float(data.get("eta_seated", 0.5)),
-        )
-
 
 def calibrate_geometry(
     model: ChairPointModel,

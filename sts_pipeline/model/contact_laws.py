@@ -106,18 +106,6 @@ class GaussianContact:
     horizontal: Gauss5
     geometry: ContactGeometry | None = None
 
-    @classmethod
-    def from_json_dict(cls, data: dict) -> GaussianContact:
-        def law(d: dict) -> Gauss5:
-            return Gauss5(a=d["a_N"], b=d["b"], c=d["c"])
-
-        geom = data.get("contact_geometry")
-        return cls(
-            vertical=law(data["vertical"]),
-            horizontal=law(data["horizontal"]),
-            geometry=ContactGeometry.from_json_dict(geom) if geom else None,
-        )
-
     def with_geometry(self, geometry: ContactGeometry | None) -> GaussianContact:
         return GaussianContact(
             vertical=self.vertical, horizontal=self.horizontal, geometry=geometry
@@ -215,18 +203,6 @@ class KelvinVoigtContact:
     vertical: KelvinVoigtLaw
     horizontal: KelvinVoigtLaw
     geometry: ContactGeometry | None = None
-
-    @classmethod
-    def from_json_dict(cls, data: dict) -> KelvinVoigtContact:
-        def law(d: dict) -> KelvinVoigtLaw:
-            return KelvinVoigtLaw(float(d["mu1_N"]), float(d["mu2_N"]), float(d["c_N_s_m"]))
-
-        geom = data.get("contact_geometry")
-        return cls(
-            vertical=law(data["vertical"]),
-            horizontal=law(data["horizontal"]),
-            geometry=ContactGeometry.from_json_dict(geom) if geom else None,
-        )
 
     def with_geometry(self, geometry: ContactGeometry | None) -> KelvinVoigtContact:
         return KelvinVoigtContact(

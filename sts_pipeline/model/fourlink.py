@@ -40,7 +40,7 @@ from typing import Literal
 
 import numpy as np
 
-from sts_pipeline.model.anthropometry import SEGMENT_NAMES, SegmentTable
+from sts_pipeline.model.anthropometry import SegmentTable
 from sts_pipeline.model.contact_geometry import ContactGeometry
 from sts_pipeline.model.joints import EXTENSION_SIGN
 
@@ -153,28 +153,6 @@ class FourLinkModel:
         if fixed_foot is not False:
             model = model.with_fixed_foot(float(fixed_foot))
         return model
-
-    @classmethod
-    def from_json_dict(cls, data: dict) -> FourLinkModel:
-        """Model from the parsed model JSON (raises KeyError/ValueError on bad content)."""
-        segments = list(data["segments"])
-        names = [seg.get("name") for seg in segments]
-        if sorted(map(str, names)) == sorted(SEGMENT_NAMES) and names != list(SEGMENT_NAMES):
-            segments = sorted(segments, key=lambda seg: SEGMENT_NAMES.index(seg["name"]))
-        table = SegmentTable.from_json_list(segments)
-        table = replace(
-            table,
-            height_m=float(data.get("height_m", float("nan")) or float("nan")),
-            body_mass_kg=float(data.get("mass_kg", float("nan")) or float("nan")),
-        )
-        geom = data.get("contact_geometry")
-        return cls(
-            segments=table,
-            b_x_m=float(data["b_x_m"]),
-            b_y_m=float(data["b_y_m"]),
-            g_m_s2=float(data.get("g_m_s2", 9.81)),
-            contact_geometry=None if not geom else ContactGeometry.from_json_dict(geom),
-        )
 
     def to_json_dict(self) -> dict:
         """The model part of ``model/{subject}.json`` (no provenance; ``write_json`` adds it)."""

@@ -14,6 +14,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 import pandas as pd
 
+from sts_pipeline.io.model_files import model_from_json
 from sts_pipeline.model.bodies import DEFAULT_ARMS, THESIS_BODY, body_of
 from sts_pipeline.model.fourlink import FourLinkModel
 from sts_pipeline.model.joints import phi_cols
@@ -211,7 +212,7 @@ def measured_rise(
     else:
         q, dq, ddq = joint_samples(t, q)
     rule = str(events.get("seat_off_method") or "unknown")
-    model = FourLinkModel.from_json_dict(model_doc)
+    model = model_from_json(model_doc)
     chair = model_doc.get("chair_height_m")
     if chair is None and model.contact_geometry is not None:
         chair = model.contact_geometry.seat_height_m

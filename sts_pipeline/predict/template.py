@@ -243,14 +243,14 @@ def cop_outside_fraction_of(rise: MeasuredRise) -> float | None:
     the floor COP its motion implies through its model and chair law off the foot (default
     ``VerdictLimits`` support): the cohort's own balance, the tolerance of a prediction's."""
     from sts_pipeline.dynamics.ground import cop_outside_fraction, foot_support, ground_reaction
-    from sts_pipeline.model.contact_laws import GaussianContact
+    from sts_pipeline.io.model_files import gaussian_from_json
     from sts_pipeline.verdict import VerdictLimits
 
     if rise.contact is None:
         return None
     lim = VerdictLimits()
     sel = (rise.t >= rise.start_s) & (rise.t <= rise.standing_s + SETTLE_S)
-    law = GaussianContact.from_json_dict(rise.contact)
+    law = gaussian_from_json(rise.contact)
     if law.geometry is None and rise.model.contact_geometry is None:
         return None
     q, dq, ddq = rise.q[sel], rise.dq[sel], rise.ddq[sel]

@@ -41,9 +41,9 @@ def run_reference(sim: pd.DataFrame) -> pd.DataFrame | None:
 
 def model_positions(model_json: Mapping[str, Any] | None, q: np.ndarray) -> np.ndarray:
     """Joint positions (n, 5, 2) [m] of link angles ``q`` (n, 4) [rad] through the model core."""
-    from sts_pipeline.model import FourLinkModel
+    from sts_pipeline.io.model_files import model_from_json  # numba: not at import
 
-    model = FourLinkModel.from_json_dict(dict(model_json))
+    model = model_from_json(dict(model_json))
     return np.asarray(model.joint_positions(q))
 
 

@@ -521,12 +521,12 @@ def contact(ctx: Context) -> str:
 
 def _contact_models(s: SubjectData, mean: pd.DataFrame):
     """Laws evaluated on the mean ratios (over time) and on a ratio grid."""
-    from sts_pipeline.model.contact_geometry import ContactGeometry
-    from sts_pipeline.model.contact_laws import (
-        THESIS_GAUSSIAN,
-        GaussianContact,
-        KelvinVoigtContact,
+    from sts_pipeline.io.model_files import (
+        gaussian_from_json,
+        geometry_from_json,
+        kelvin_voigt_from_json,
     )
+    from sts_pipeline.model.contact_laws import THESIS_GAUSSIAN
 
     lam = mean["lambda_mean"].to_numpy(dtype=float)
     eta = mean["eta_mean"].to_numpy(dtype=float)
@@ -539,7 +539,7 @@ def _contact_models(s: SubjectData, mean: pd.DataFrame):
     over_ratio: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}
     gjson = s.contact.get("gaussian")
     if gjson:
-        gc = GaussianContact.from_json_dict(gjson)
+        gc = gaussian_from_json(gjson)
         over_time["Gaussian fit"] = gc.forces_from_ratios(lam, eta)
         fx, _ = gc.forces_from_ratios(lg, eg)
         _, fy = gc.forces_from_ratios(lg, eg)
@@ -547,8 +547,8 @@ def _contact_models(s: SubjectData, mean: pd.DataFrame):
     kjson = s.contact.get("kelvin_voigt")
     geom_json = (kjson or {}).get("contact_geometry") or (s.model or {}).get("contact_geometry")
     if kjson and geom_json and dlam is not None and deta is not None:
-        kc = KelvinVoigtContact.from_json_dict(kjson)
-        geom = ContactGeometry.from_json_dict(geom_json)
+        kc = kelvin_voigt_from_json(kjson)
+        geom = geometry_from_json(geom_json)
         fx_kv, fy_kv = kc.forces_from_ratios(lam, eta, dlam, deta, geom)
         over_time["Kelvin-Voigt fit"] = (fx_kv, fy_kv)
         over_ratio["Kelvin-Voigt fit (mean rates)"] = (

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from sts_pipeline.cli import main
+from sts_pipeline.io.model_files import segments_from_json
 from sts_pipeline.model import FourLinkModel, SegmentTable, winter_segments, winter_table
 
 LENGTHS = (0.17, 0.3717, 0.3771, 0.7742)
@@ -79,7 +80,7 @@ def test_segment_table_is_read_only_and_validated():
             radius_of_gyration_m=[1] * 4,
             inertia_kg_m2=[1] * 4,
         )
-    back = SegmentTable.from_json_list(table.to_json_list())
+    back = segments_from_json(table.to_json_list())
     np.testing.assert_array_equal(back.inertia_kg_m2, table.inertia_kg_m2)
 
 

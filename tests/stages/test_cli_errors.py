@@ -1048,12 +1048,12 @@ def test_internal_error_exits_1_with_traceback(
     work: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """A bug (not bad input) is exit 1 with the traceback, and still writes nothing."""
-    from sts_pipeline.model import FourLinkModel
+    from sts_pipeline.io import model_files
 
     def broken(*args, **kwargs):
         raise ZeroDivisionError("a bug")
 
-    monkeypatch.setattr(FourLinkModel, "from_json_dict", broken)
+    monkeypatch.setattr(model_files, "model_from_json", broken)
     outcome = run_inprocess(ARGV["invdyn"](work, work / "fresh"), capsys)
     assert outcome.code == 1
     assert "Traceback" in outcome.stderr

@@ -200,9 +200,9 @@ def test_written_forces_balance_the_true_body_with_offsets(f153_files):
     out, _ = f153_files
     table = pd.read_parquet(out / "trial01.truth.parquet")
     model = json.loads((out / "true_model.json").read_text())
-    from sts_pipeline.model import SegmentTable
+    from sts_pipeline.io.model_files import segments_from_json
 
-    seg = SegmentTable.from_json_list(model["segments"])
+    seg = segments_from_json(model["segments"])
     q = table[[f"phi{i}_rad" for i in range(1, 5)]].to_numpy()
     dq = table[[f"dphi{i}_rad_s" for i in range(1, 5)]].to_numpy()
     ddq = table[[f"ddphi{i}_rad_s2" for i in range(1, 5)]].to_numpy()
