@@ -255,7 +255,7 @@ def _child(run: Callable[[], int], parent: int, scratch: Path, relays: _Relays) 
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # the supervisor answers Ctrl-C
         signal.signal(signal.SIGTERM, signal.SIG_DFL)  # ends it wherever it is
         _die_with(parent)
-        from sts_pipeline.io.files import STAGING_LOG_ENV
+        from sts_pipeline.io.files import STAGING_LOG_ENV  # numpy, pandas: not for `sts --help`
 
         tempfile.tempdir = str(scratch)  # a solver's temporary folders go with the job
         os.environ["TMPDIR"] = str(scratch)
@@ -337,7 +337,7 @@ def resident_bytes(pid: int) -> int:
 def _stop(pid: int, relays: _Relays, scratch: Path) -> None:
     """Terminate child ``pid`` (SIGTERM, then SIGKILL after ``KILL_GRACE_S``), reap it and
     remove what it staged."""
-    from sts_pipeline.io.files import discard_staged
+    from sts_pipeline.io.files import discard_staged  # numpy, pandas: not for `sts --help`
 
     for sig, wait_s in ((signal.SIGTERM, KILL_GRACE_S), (signal.SIGKILL, 60.0)):
         with contextlib.suppress(ProcessLookupError):

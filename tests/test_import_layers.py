@@ -150,22 +150,47 @@ def test_no_deferred_import_would_close_a_cycle():
     """Each function-level import of a sts_pipeline module, moved to module level, leaves the
     module graph acyclic (named one by one, so a failure says which import dodges what)."""
     edges = graph(deferred=False)
-
-    def reaches(a: str, b: str) -> bool:
-        seen, todo = set(), [a]
-        while todo:
-            v = todo.pop()
-            if v == b:
-                return True
-            if v not in seen:
-                seen.add(v)
-                todo.extend(edges[v])
-        return False
-
     dodging = [
         f"{MODULES[m].relative_to(PACKAGE.parent)}:{line} imports {target}"
         for m, path in MODULES.items()
         for target, line, inner in imports(path.read_text())
-        if inner and target != m and reaches(target, m)
+        if inner and target != m and reaches(edges, target, m)
     ]
     assert dodging == []
+
+
+def test_no_deferred_import_of_a_sibling_package_would_close_a_package_cycle():
+    """Each function-level import of another package (``predict`` importing ``control``),
+    moved to module level, leaves the package graph acyclic: a deferred import may put off
+    a heavy dependency (numba, cvxpy, clarabel, opensim), never hide that two packages
+    need each other."""
+    edges = packages(graph(deferred=False))
+    dodging = [
+        f"{MODULES[m].relative_to(PACKAGE.parent)}:{line} imports {target}"
+        for m, path in MODULES.items()
+        for target, line, inner in imports(path.read_text())
+        if inner
+        and package_of(target) != package_of(m)
+        and reaches(edges, package_of(target), package_of(m))
+    ]
+    assert dodging == []
+
+
+def test_the_dodge_finder_names_a_deferred_import_that_closes_a_cycle():
+    """io -> model at module level; model -> io inside a function closes io -> model -> io."""
+    edges = {"io": {"model"}, "model": set(), "signal": set()}
+    assert reaches(edges, "io", "model") and not reaches(edges, "model", "io")
+    assert reaches(edges, "model", "model") and not reaches(edges, "signal", "io")
+
+
+def reaches(edges: dict[str, set[str]], a: str, b: str) -> bool:
+    """Whether ``b`` is reachable from ``a`` (or is ``a``) along ``edges``."""
+    seen, todo = set(), [a]
+    while todo:
+        v = todo.pop()
+        if v == b:
+            return True
+        if v not in seen:
+            seen.add(v)
+            todo.extend(edges.get(v, ()))
+    return False

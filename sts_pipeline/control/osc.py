@@ -579,7 +579,7 @@ class AnalyticController:
 
         From the model core's numba kernel (one call instead of six numpy evaluations).
         """
-        from sts_pipeline.model.kernels import dynamics_terms, head_pose
+        from sts_pipeline.model.kernels import dynamics_terms, head_pose  # numba: on first use
 
         A, b, g, Jb, Jt3, Jd3 = dynamics_terms(self._params, q, dq)
         rows = self._rows

@@ -142,7 +142,7 @@ def _run_analytic(*, settings, sim_model, ctl, plant, ref, contact, q0, dq0, t_e
     scipy RK45. Returns (trajectory, path, QP statistics: None)."""
     osc = settings.osc
     if settings.fast:
-        from sts_pipeline.control import fast
+        from sts_pipeline.control import fast  # numba kernels: compiled only for the fast path
 
         if fast.supports(osc, contact):
             traj = fast.integrate_fast(
@@ -163,14 +163,14 @@ def _run_analytic(*, settings, sim_model, ctl, plant, ref, contact, q0, dq0, t_e
 def _run_qp(*, settings, sim_model, ctl, plant, ref, contact, q0, dq0, t_end):
     """The QP controller under a zero-order hold (the numba plant where it applies).
     Returns (trajectory, path, QP statistics)."""
-    from sts_pipeline.control.qp import QpController, QpSettings
+    from sts_pipeline.control.qp import QpController, QpSettings  # cvxpy: only for a QP run
 
     qps = settings.qp if settings.qp is not None else QpSettings()
     qpc = QpController(model=sim_model, reference=ref, settings=settings.osc, contact=contact,
                        qp=qps)  # fmt: skip
     interval, path = None, "scipy-zoh"
     if settings.fast:
-        from sts_pipeline.control import fast
+        from sts_pipeline.control import fast  # numba kernels: compiled only for the fast path
 
         if fast.supports_plant(contact):
             interval = fast.held_interval(sim_model, contact, settings.integrator)

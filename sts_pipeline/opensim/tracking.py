@@ -74,7 +74,7 @@ def track_trial(
     ``settings`` (``opensim.moco.MocoSettings``): the state bounds are the reference's range
     in the window +- ``settings.bound_margin_rad``; the files Moco reads are written to a
     temporary folder. Returns the ``opensim.moco.MocoResult``."""
-    from sts_pipeline.opensim.moco import moco_track, reference_columns
+    from sts_pipeline.opensim.moco import moco_track, reference_columns  # opensim: only here
 
     inside = (ex.time_s >= t_start_s) & (ex.time_s <= t_end_s)
     margin = settings.bound_margin_rad

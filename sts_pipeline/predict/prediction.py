@@ -286,7 +286,7 @@ def prediction_settings(
     its predicted range +- 2 deg, the knee at least ``knee_min_rad`` (None: free), and, where
     the QP offers it, the COP within ``cop_limits_m``, each step solved by ``qp_backend``
     (``QpSettings.backend``)."""
-    from sts_pipeline.control.qp import QpSettings
+    from sts_pipeline.control.qp import QpSettings  # cvxpy: only for a QP prediction
 
     osc = OscSettings.thesis_defaults(
         approach=approach, posture=posture, phi1_des_rad=float(ref.q[-1, 0])

@@ -24,10 +24,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from sts_pipeline.baseline.bezier import BezierSegment, CompositeCurve, bernstein
+from sts_pipeline.dynamics.ground import cop_outside_fraction, foot_support, ground_reaction
+from sts_pipeline.io.model_files import gaussian_from_json
 from sts_pipeline.model.bodies import DEFAULT_ARMS, DEFAULT_BODY
+from sts_pipeline.model.contact_laws import gauss5
 from sts_pipeline.predict.body import BodyRatios
 from sts_pipeline.predict.rises import MeasuredRise
 from sts_pipeline.predict.timing import TimingModel, fit_timing
+from sts_pipeline.verdict import VerdictLimits
 
 log = logging.getLogger(__name__)
 
@@ -242,10 +246,6 @@ def cop_outside_fraction_of(rise: MeasuredRise) -> float | None:
     """Fraction of the loaded samples of a measured rise (start -> standing + SETTLE_S) with
     the floor COP its motion implies through its model and chair law off the foot (default
     ``VerdictLimits`` support): the cohort's own balance, the tolerance of a prediction's."""
-    from sts_pipeline.dynamics.ground import cop_outside_fraction, foot_support, ground_reaction
-    from sts_pipeline.io.model_files import gaussian_from_json
-    from sts_pipeline.verdict import VerdictLimits
-
     if rise.contact is None:
         return None
     lim = VerdictLimits()
@@ -267,8 +267,6 @@ def _mean_contact(rises: list[MeasuredRise]) -> dict | None:
     """The chair law per N of body weight: the subject's law nearest (RMS over its fitted
     range, both directions) to the mean over subjects of F(ratio) / (m g). A measured law
     rather than a refit of the mean: a gauss5 refit extrapolates wildly outside its range."""
-    from sts_pipeline.model.contact_laws import gauss5
-
     laws = [(r.contact, r.mass_kg * r.model.g_m_s2, r.subject) for r in rises if r.contact]
     if not laws:
         return None

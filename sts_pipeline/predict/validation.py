@@ -42,6 +42,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from sts_pipeline.errors import SimulationError
 from sts_pipeline.metrics import joint_angles
 from sts_pipeline.predict.prediction import (
     PredictedReference,
@@ -305,7 +306,6 @@ def _evaluate(
 ) -> tuple[list[dict], list[dict]]:
     """The rows and motions of one held-out rise predicted from ``tpl`` (``five_sts_s``: its
     trial's 5xSTS time, None: no ``predicted_five_sts``)."""
-    from sts_pipeline.errors import SimulationError
 
     def run(subject) -> tuple[MethodMotion | None, str]:
         if subject is None:
