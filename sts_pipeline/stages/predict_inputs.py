@@ -133,8 +133,8 @@ def read_rises(args: argparse.Namespace) -> tuple[list[MeasuredRise], list[Path]
         if args.conditions is not None and condition not in args.conditions:
             continue
         files = rise_files(layout, subject, trial)
-        trial = read_trial(files[0], events=files[1])
-        table, events, doc = trial.table, trial.events, read_json(files[2])
+        sag = read_trial(files[0], events=files[1])
+        table, events, doc = sag.table, sag.events, read_json(files[2])
         contact = read_json(files[3]) if len(files) > 3 else None
         which = [None]
         if args.all_rises:

@@ -652,7 +652,7 @@ CASES: list[Case] = [
         "contact",
         (SAG1, SAG),
         nan_columns("phi"),
-        names="no usable trial of subject ci ({w}/sagittal/ci/trial01.parquet: link angles",
+        names="{w}/sagittal/ci/trial01.parquet: phi1..phi4 are not finite at every sample",
     ),
     # a subject-level problem (each trial's reason is logged as a warning before it)
     Case(
@@ -686,7 +686,7 @@ CASES: list[Case] = [
     option("sagittal", "rise-word", "--rise", "last", names="--rise"),
     option("sagittal", "negative-foot", "--foot-length-m", "-0.17", names="--foot-length-m"),
     option("sagittal", "zero-threshold", "--seat-off-threshold-bw", "0", names="--seat-off"),
-    Case("model-sagittal-three-rows", "model", (SAG1,), keep_rows(3), names="{w}/" + EVENTS1),
+    file("model", "sagittal-three-rows", SAG1, keep_rows(3)),  # io.trial: too few samples
     file("model", "events-seat-off-text", EVENTS, json_edit(lambda d: d.update(seat_off_s="x"))),
     file("model", "events-rise-7", EVENTS1, json_edit(lambda d: d.update(selected_rise=7))),
     file("model", "sagittal-constant-time", SAG1, constant_time),
@@ -723,7 +723,7 @@ CASES: list[Case] = [
     option("baseline", "zero-iterations", "--max-iterations", "0", names="--max-iterations"),
     option("baseline", "zero-grid", "--grid-hz", "0", names="--grid-hz"),
     # the events file's rise does not fit the table: blaming the events file is fair
-    Case("baseline-sagittal-three-rows", "baseline", (SAG,), keep_rows(3), names="{w}/" + EVENTS),
+    file("baseline", "sagittal-three-rows", SAG, keep_rows(3)),  # io.trial: too few samples
     file("baseline", "events-rise-7", EVENTS, json_edit(lambda d: d.update(selected_rise=7))),
     file(
         "sagittal",
