@@ -452,7 +452,7 @@ def trial_reference(
     """
     rise, events = trial.rise, trial.events
     if rise is None:
-        raise InputError(trial.path, "the baseline needs the trial's events (none read)")
+        raise InputError(trial.events_path or trial.path, "no rises in the events file")
     start, standing = float(rise["start_s"]), float(rise["standing_s"])
     try:
         seat_off = float(events.get("seat_off_s", rise.get("seat_off_s", start)))

@@ -12,8 +12,9 @@ checks are the strictest that every table and events file the sagittal stage wri
   ``phi1_rad .. phi4_rad`` finite at every sample, and every further column the caller
   needs present with at least one finite value;
 - the events: a JSON object whose event times lie on the table's clock
-  (``io.plausibility.check_events``), a non-empty list of ``rises`` each with numeric
-  ``start_s`` before ``standing_s``, and a ``selected_rise`` that indexes it.
+  (``io.plausibility.check_events``), ``rises`` (when given) a list of rises each with
+  numeric ``start_s`` before ``standing_s``, and a ``selected_rise`` that indexes it.
+  A stage that needs a rise (baseline, contact, template) says so when it has none.
 
 :func:`smoothed` low-passes the angles and re-derives their rates (``signal.smooth_trial``,
 the bandwidth every dynamics stage shares); :func:`trial_window` is the simulated window
@@ -61,8 +62,8 @@ class Trial:
         quintic-spline ones (None when the table has none) or, after :func:`smoothed`,
         those of the low-passed angles
     events : the events JSON ({} when none was read)
-    rises : the events' rises (empty when none was read)
-    selected_rise : index of the selected rise in ``rises``, None when none was read
+    rises : the events' rises (empty when none was read or the events have none)
+    selected_rise : index of the selected rise in ``rises``, None without rises
     lowpass_hz : the cut-off the angles were low-passed at [Hz], 0 for the table's own
     """
 
@@ -155,11 +156,13 @@ def _number(value: Any) -> float | None:
     return float(value) if ok and math.isfinite(value) else None
 
 
-def _checked_rises(path: Path, events: Mapping[str, Any]) -> tuple[tuple, int]:
+def _checked_rises(path: Path, events: Mapping[str, Any]) -> tuple[tuple, int | None]:
     """The events' rises and the selected one's index, checked (module docstring)."""
     rises = events.get("rises")
-    if not isinstance(rises, list) or not rises:
-        raise InputError(path, "no rises in the events file ('rises' must be a non-empty list)")
+    if rises is None or rises == []:  # events without rises (invdyn): no selected rise
+        return (), None
+    if not isinstance(rises, list):
+        raise InputError(path, f"'rises' must be a list of rises, got {rises!r:.60}")
     for k, rise in enumerate(rises):
         start = _number(rise.get("start_s")) if isinstance(rise, Mapping) else None
         standing = _number(rise.get("standing_s")) if isinstance(rise, Mapping) else None

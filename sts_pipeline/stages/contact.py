@@ -104,13 +104,13 @@ def _load_trial(
     seat_off = trial.events.get("seat_off_s")
     if seat_off is None or not np.isfinite(seat_off):
         raise TrialSkipped(f"no seat-off in {trial.events_path.name}")
-    start = trial.rise["start_s"]
+    start = None if trial.rise is None else float(trial.rise["start_s"])
     try:
         return trial_contact(
             trial.table,
             name=trial.name,
             seat_off_s=float(seat_off),
-            rise_start_s=float(start),
+            rise_start_s=start,
             model=model,
             geometry=geometry,
             body_weight_N=body_weight_N,

@@ -45,6 +45,11 @@ def test_a_good_trial_is_read_with_its_events(tmp_path):
     assert trial.files() == [sag, tmp_path / "T.events.json"]
 
 
+def test_events_without_rises_have_no_selected_rise(tmp_path):
+    trial = read_trial(_write(tmp_path, events={"seat_off_s": 1.0}))
+    assert trial.rises == () and trial.rise is None and seat_off_s(trial) == 1.0
+
+
 def test_the_events_are_optional_only_when_asked(tmp_path):
     sag = _write(tmp_path)
     assert read_trial(sag, events_optional=True).events_path is None
@@ -75,7 +80,7 @@ def test_a_bad_table_names_the_table(tmp_path, table, words):
 @pytest.mark.parametrize(
     ("events", "words"),
     [
-        ({}, "no rises in the events file"),
+        ({"rises": {"start_s": 0.5}}, "'rises' must be a list of rises"),
         ({"rises": [RISE], "selected_rise": 1}, "selected_rise 1 is not one of the 1 rise(s)"),
         ({"rises": [RISE], "selected_rise": True}, "selected_rise True is not one"),
         ({"rises": [{"start_s": "x", "standing_s": 1.0}]}, "rises[0] needs numeric start_s"),
