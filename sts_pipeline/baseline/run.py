@@ -30,7 +30,7 @@ from sts_pipeline.dynamics.ground import GroundReaction, ground_reaction
 from sts_pipeline.dynamics.invdyn import modelled_force_torques
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.torques import TorqueReference, reference_routes
-from sts_pipeline.io.trial import Trial, cut, smoothed, trial_window
+from sts_pipeline.io.trial import Trial, cut, need_rise, smoothed, trial_window
 from sts_pipeline.methods import baseline_method
 from sts_pipeline.metrics import head_errors, link_errors, reference_torque_errors
 from sts_pipeline.model.joints import JOINT_NAMES
@@ -450,9 +450,7 @@ def trial_reference(
     chair_force : the chair force the baseline applies (``kinematics.windows.CHAIR_FORCES``)
     lowpass_hz : zero-lag Butterworth cut-off on the link angles [Hz], 0 for none
     """
-    rise, events = trial.rise, trial.events
-    if rise is None:
-        raise InputError(trial.events_path or trial.path, "no rises in the events file")
+    rise, events = need_rise(trial), trial.events
     start, standing = float(rise["start_s"]), float(rise["standing_s"])
     try:
         seat_off = float(events.get("seat_off_s", rise.get("seat_off_s", start)))

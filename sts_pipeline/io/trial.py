@@ -248,3 +248,11 @@ def seat_off_s(trial: Trial) -> float:
         span = f"{t[0]:g}..{t[-1]:g} s"
         raise InputError(where, f"seat_off_s {so:.4g} s is outside {trial.path}'s time span {span}")
     return float(so)
+
+
+def need_rise(trial: Trial) -> Mapping[str, Any]:
+    """The selected rise of a trial whose events were read; an ``InputError`` naming the
+    events file when they hold no rises (every stage but ``sts invdyn`` needs one)."""
+    if trial.rise is None:
+        raise InputError(trial.events_path or trial.path, "no rises in the events file")
+    return trial.rise

@@ -51,7 +51,7 @@ import numpy as np
 from sts_pipeline.dynamics.subject_model import ModelSettings, subject_model
 from sts_pipeline.errors import DataError, InputError, check_options
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance
-from sts_pipeline.io.trial import read_trial, seat_off_s
+from sts_pipeline.io.trial import need_rise, read_trial, seat_off_s
 from sts_pipeline.model.figures import segment_length_figure
 from sts_pipeline.model.subject import NEEDED, THESIS_B_X_M, THESIS_B_Y_M, TrialData
 from sts_pipeline.signal import add_lowpass_argument
@@ -127,6 +127,7 @@ def run(args: argparse.Namespace) -> None:
     inputs = []
     for p in args.sagittal:
         trial = read_trial(p, columns=NEEDED)
+        need_rise(trial)
         seat_off_s(trial)  # the body identification starts from it
         trials.append(TrialData(name=trial.name, table=trial.table, events=trial.events))
         inputs += trial.files()

@@ -20,7 +20,7 @@ from sts_pipeline.control.osc import OscSettings
 from sts_pipeline.control.qp import BACKENDS, QpSettings
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.layout import events_path
-from sts_pipeline.io.trial import Trial, read_trial, smoothed, trial_window
+from sts_pipeline.io.trial import Trial, need_rise, read_trial, smoothed, trial_window
 from sts_pipeline.kinematics.windows import WINDOW_POST_S, WINDOW_PRE_S, SimulationWindow
 from sts_pipeline.model.fourlink import FourLinkModel
 from sts_pipeline.signal import add_lowpass_argument, joint_samples
@@ -316,6 +316,8 @@ def read_inputs(args: argparse.Namespace) -> tuple[Trial, FourLinkModel, object 
     if trial.events_path is None:
         log.warning("no events file %s: simulating from the first sample",
                     events_path(args.sagittal))  # fmt: skip
+    else:
+        need_rise(trial)
     # the invdyn stage's smoothing, so the reference and e2/e3 share one bandwidth
     trial = smoothed(trial, args.lowpass_hz)
     _, dq, ddq = joint_samples(trial.time_s, trial.phi, trial.dphi, trial.ddphi)

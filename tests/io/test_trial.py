@@ -11,7 +11,14 @@ import pandas as pd
 import pytest
 
 from sts_pipeline.errors import InputError
-from sts_pipeline.io.trial import cut, read_trial, seat_off_s, smoothed, trial_window
+from sts_pipeline.io.trial import (
+    cut,
+    need_rise,
+    read_trial,
+    seat_off_s,
+    smoothed,
+    trial_window,
+)
 from sts_pipeline.kinematics.windows import simulation_window
 from sts_pipeline.model.joints import phi_cols
 from sts_pipeline.signal import smooth_trial
@@ -48,6 +55,8 @@ def test_a_good_trial_is_read_with_its_events(tmp_path):
 def test_events_without_rises_have_no_selected_rise(tmp_path):
     trial = read_trial(_write(tmp_path, events={"seat_off_s": 1.0}))
     assert trial.rises == () and trial.rise is None and seat_off_s(trial) == 1.0
+    with pytest.raises(InputError, match="no rises in the events file"):
+        need_rise(trial)
 
 
 def test_the_events_are_optional_only_when_asked(tmp_path):
