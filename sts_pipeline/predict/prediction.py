@@ -41,7 +41,7 @@ from sts_pipeline.predict.timing import (
     TimingInput,
     TimingValueError,
 )
-from sts_pipeline.signal import KINEMATICS_LOWPASS_HZ, smooth_trial
+from sts_pipeline.signal import KINEMATICS_LOWPASS_HZ, joint_samples, smooth_trial
 
 #: quiet sitting simulated before the rise start [s] ...
 PRE_S = 0.5
@@ -236,8 +236,6 @@ def predicted_reference(
     if lowpass_hz > 0:
         q, dq, ddq, _ = smooth_trial(t, q, {}, cutoff_hz=lowpass_hz)
     else:
-        from sts_pipeline.control.reference import joint_samples
-
         q, dq, ddq = joint_samples(t, q)
     contact = None
     if template.contact is not None:
@@ -288,7 +286,7 @@ def prediction_settings(
     its predicted range +- 2 deg, the knee at least ``knee_min_rad`` (None: free), and, where
     the QP offers it, the COP within ``cop_limits_m``, each step solved by ``qp_backend``
     (``QpSettings.backend``)."""
-    from sts_pipeline.control.qp import QpSettings
+    from sts_pipeline.control.qp import QpSettings  # cvxpy: only for a QP prediction
 
     osc = OscSettings.thesis_defaults(
         approach=approach, posture=posture, phi1_des_rad=float(ref.q[-1, 0])

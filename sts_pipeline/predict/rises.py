@@ -14,11 +14,13 @@ from dataclasses import dataclass, replace
 import numpy as np
 import pandas as pd
 
+from sts_pipeline.io.model_files import model_from_json
 from sts_pipeline.model.bodies import DEFAULT_ARMS, THESIS_BODY, body_of
 from sts_pipeline.model.fourlink import FourLinkModel
-from sts_pipeline.signal import KINEMATICS_LOWPASS_HZ, smooth_trial
+from sts_pipeline.model.joints import phi_cols
+from sts_pipeline.signal import KINEMATICS_LOWPASS_HZ, joint_samples, smooth_trial
 
-ANGLES = tuple(f"phi{i}_rad" for i in range(1, 5))
+ANGLES = tuple(phi_cols())
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -208,11 +210,9 @@ def measured_rise(
     if lowpass_hz > 0:
         q, dq, ddq, _ = smooth_trial(t, q, {}, cutoff_hz=lowpass_hz)
     else:
-        from sts_pipeline.control.reference import joint_samples
-
         q, dq, ddq = joint_samples(t, q)
     rule = str(events.get("seat_off_method") or "unknown")
-    model = FourLinkModel.from_json_dict(model_doc)
+    model = model_from_json(model_doc)
     chair = model_doc.get("chair_height_m")
     if chair is None and model.contact_geometry is not None:
         chair = model.contact_geometry.seat_height_m
