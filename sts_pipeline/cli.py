@@ -115,6 +115,7 @@ def _build_parser(argv: list[str]) -> tuple[argparse.ArgumentParser, dict[str, o
             if name in guards.GUARDED_STAGES:
                 guards.add_limit_arguments(sp)
             modules[name] = module
+            parser.stage_parser = sp  # its declared options' ranges (cli.main)
     return parser, modules
 
 
@@ -158,7 +159,8 @@ def main(argv: list[str] | None = None) -> int:
 
     def start() -> object:
         stops.append(guards.watch_workflow(args.stage))  # gone already: WorkflowGone, 130
-        check_ranges(args.stage, args)  # every numeric option against its range (options.py)
+        # every numeric option against its range (stages/options.py, the declared fields')
+        check_ranges(args.stage, args, parser.stage_parser)
         check_outputs(args.stage, args)  # no output location that cannot be written
         if args.stage not in guards.GUARDED_STAGES:
             return module.run(args)  # a workflow tool may return its exit code

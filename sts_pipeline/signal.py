@@ -10,8 +10,12 @@ to every one of them through :func:`add_lowpass_argument`).
 from __future__ import annotations
 
 import argparse
+import dataclasses
+from dataclasses import dataclass
 
 import numpy as np
+
+from sts_pipeline.settings import KEY, Range, option
 
 # [Hz] zero-lag Butterworth cut-off on the link angles before they are differentiated.
 KINEMATICS_LOWPASS_HZ = 3.5
@@ -249,17 +253,29 @@ def interp_within(t_new: np.ndarray, t: np.ndarray, y: np.ndarray) -> np.ndarray
     return out
 
 
+@dataclass(frozen=True)
+class Lowpass:
+    """The one low-pass option of every dynamics stage (``--lowpass-hz``, config
+    ``kinematics.lowpass_hz``); its help is completed per stage by :func:`add_lowpass_argument`."""
+
+    lowpass_hz: float = option(
+        KINEMATICS_LOWPASS_HZ, unit="Hz", config="kinematics.lowpass_hz",
+        range=Range(0, 100, "Butterworth cut-off; 0 = no filter; STS kinematics are < 10 Hz"),
+        help="zero-lag Butterworth cut-off on the measured link angles (rates re-derived by "
+        "quintic spline) before {what} [Hz]; 0 uses the sagittal table's unsmoothed spline "
+        "rates unchanged (default %(default)s, the same for every dynamics stage)",
+    )  # fmt: skip
+
+
 def add_lowpass_argument(parser: argparse._ActionsContainer, *, what: str) -> None:
-    """The ``--lowpass-hz`` option, one definition for every dynamics stage.
+    """The ``--lowpass-hz`` option (``Lowpass``), one declaration for every dynamics stage.
 
     ``what`` completes the sentence "zero-lag Butterworth cut-off on the measured link
     angles (rates re-derived by quintic spline) before ..." for the stage's help.
     """
-    parser.add_argument(
-        "--lowpass-hz",
-        type=float,
-        default=KINEMATICS_LOWPASS_HZ,
-        help="zero-lag Butterworth cut-off on the measured link angles (rates re-derived by "
-        f"quintic spline) before {what} [Hz]; 0 uses the sagittal table's unsmoothed spline "
-        "rates unchanged (default %(default)s, the same for every dynamics stage)",
+    f = dataclasses.fields(Lowpass)[0]
+    opt = f.metadata[KEY]
+    action = parser.add_argument(
+        "--lowpass-hz", type=float, default=f.default, help=opt.help.replace("{what}", what)
     )
+    action.range, action.declared = opt.range, (Lowpass, f.name)

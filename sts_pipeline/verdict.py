@@ -41,11 +41,20 @@ import numpy as np
 
 from sts_pipeline.dynamics.ground import GroundReaction, cop_outside_fraction, foot_support
 from sts_pipeline.metrics import RISE_TOLERANCE_M
+from sts_pipeline.settings import Range, option
 
 VERDICTS = ("plausible", "implausible", "failed")
 POSSIBLE = ("possible", "impossible", "failed")
 REPRODUCES = ("reproduces", "deviates", "failed")
 _DEG = math.pi / 180.0
+
+
+def _limit(default: float, unit: str, metavar: str, allowed: Range, what: str) -> float:
+    """A verdict limit's field: ``sts ... --verdict-<name>``, config ``verdict.<name>``."""
+    return option(
+        default, unit=unit, metavar=metavar, range=allowed, config="verdict.",
+        help=f"{what} [{unit}] (default %(default).4g)",
+    )  # fmt: skip
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -73,18 +82,93 @@ class VerdictLimits:
     head_drift_max_m : largest head position error of such a run [m]
     """
 
-    knee_min_rad: float = -5.0 * _DEG
-    hip_min_rad: float = -20.0 * _DEG
-    angle_margin_rad: float = 5.0 * _DEG
-    torque_max_Nm_per_kg: float = 4.0
-    torque_margin_fraction: float = 0.10
-    cop_outside_max_fraction: float = 0.10
-    cop_min_load_bw: float = 0.25
-    heel_behind_ankle_m: float = 0.05
-    toes_ahead_m: float = 0.05
-    joint_angle_rms_max_rad: float = 5.0 * _DEG
-    joint_angle_err_max_rad: float = 10.0 * _DEG
-    head_drift_max_m: float = 0.15
+    knee_min_rad: float = _limit(
+        -5.0 * _DEG,
+        "rad",
+        "RAD",
+        Range(-1.6, 1.6, "knee flexion limit [rad]: within +-90 deg"),
+        "knee flexion below this is hyperextension",
+    )
+    hip_min_rad: float = _limit(
+        -20.0 * _DEG,
+        "rad",
+        "RAD",
+        Range(-1.6, 1.6, "hip flexion limit [rad]: within +-90 deg"),
+        "hip flexion below this is extension beyond the normal range",
+    )
+    angle_margin_rad: float = _limit(
+        5.0 * _DEG,
+        "rad",
+        "RAD",
+        Range(0, 0.8, "joint-angle margin [rad]: within 45 deg"),
+        "where the reference itself passes the knee or hip limit, "
+        "the limit is the reference's least flexion minus this",
+    )
+    torque_max_Nm_per_kg: float = _limit(
+        4.0,
+        "N m/kg",
+        "NM/KG",
+        Range(0, 50, "per-side torque per kg", lo_open=True),
+        "per-side joint torque bound per kg of body mass",
+    )
+    torque_margin_fraction: float = _limit(
+        0.10,
+        "1",
+        "FRACTION",
+        Range(0, 10, "a fraction of the reference's peak"),
+        "where the reference itself needs more than the torque "
+        "bound, the bound is its peak times 1 + this",
+    )
+    cop_outside_max_fraction: float = _limit(
+        0.10,
+        "1",
+        "FRACTION",
+        Range(0, 1, "a fraction of the loaded samples"),
+        "largest fraction of the loaded samples with the "
+        "COP of the simulated ground reaction off the foot",
+    )
+    cop_min_load_bw: float = _limit(
+        0.25,
+        "1",
+        "FRACTION",
+        Range(0, 1, "a fraction of body weight"),
+        "a sample is loaded when the feet carry this fraction of body weight",
+    )
+    heel_behind_ankle_m: float = _limit(
+        0.05,
+        "m",
+        "M",
+        Range(0, 0.3, "heel behind the ankle [m]"),
+        "the heel's distance behind the ankle (back of the support)",
+    )
+    toes_ahead_m: float = _limit(
+        0.05,
+        "m",
+        "M",
+        Range(0, 0.3, "toes ahead of the toe joint [m]"),
+        "the toes' reach ahead of the toe joint (front of the support)",
+    )
+    joint_angle_rms_max_rad: float = _limit(
+        5.0 * _DEG,
+        "rad",
+        "RAD",
+        Range(0, 3.2, "joint-angle RMS [rad]", lo_open=True),
+        "largest joint-angle RMS error of a run that reproduces the rise",
+    )
+    joint_angle_err_max_rad: float = _limit(
+        10.0 * _DEG,
+        "rad",
+        "RAD",
+        Range(0, 3.2, "joint-angle error [rad]", lo_open=True),
+        "largest worst-instant joint-angle error of a run that reproduces the rise",
+    )
+    head_drift_max_m: float = _limit(
+        0.15,
+        "m",
+        "M",
+        Range(0, 2, "head position error [m]", lo_open=True),
+        "largest head position error of a run that reproduces the rise",
+    )
 
     def to_json_dict(self) -> dict[str, float]:
         return asdict(self)

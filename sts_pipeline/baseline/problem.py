@@ -25,6 +25,7 @@ from sts_pipeline.baseline.bezier import (
     segment_sensitivities,
 )
 from sts_pipeline.model.leg import leg_forward_kinematics
+from sts_pipeline.settings import Range, option
 
 CONTROL_NAMES: tuple[str, str, str] = ("hip_x", "hip_y", "hat_phi")
 #: scipy.optimize.minimize methods (the fmincon analogues); not ``methods.Method``
@@ -92,23 +93,58 @@ class BaselineSettings:
         (central differences of the whole cost per control-point coordinate)
     """
 
-    max_iterations: int = 6  # a 0.39 s rise at 100 Hz has room for 6 (config/real.yaml)
-    tol: float = 1e-4
-    init: Init = "thesis"
-    method: OptimiserMethod = "SLSQP"
-    maxiter: int = 200
-    maxfev: int = 200_000
-    ftol: float = 1e-10
-    grid_hz: float = 100.0
+    # a 0.39 s rise at 100 Hz has room for 6 (config/real.yaml)
+    max_iterations: int = option(
+        6, config="baseline.max_iterations",
+        range=Range(1, 50, "degree-elevation rounds, each a full optimisation"),
+        help="degree-elevation rounds (default %(default)s)",
+    )  # fmt: skip
+    tol: float = option(
+        1e-4, unit="1", range=Range(0, 1, "relative cost decrease", hi_open=True),
+        help="stop below this relative cost decrease (%(default)g)",
+    )  # fmt: skip
+    init: Init = option(
+        "thesis", choices=("thesis", "measured"), config="baseline.init",
+        help="initial curves: fig. 6.2 (thesis, the default) or fitted (measured, fig. 6.8)",
+    )  # fmt: skip
+    method: OptimiserMethod = option(
+        "SLSQP", choices=("SLSQP", "trust-constr"),
+        help="scipy.optimize.minimize method (default %(default)s)",
+    )  # fmt: skip
+    maxiter: int = option(
+        200, range=Range(1, 1e5, "optimiser iterations per round"),
+        help="optimiser iterations per round (%(default)s)",
+    )  # fmt: skip
+    maxfev: int = option(
+        200_000, range=Range(1, 1e8, "cost evaluations per round"),
+        help="cap on trajectory evaluations per round (%(default)s)",
+    )  # fmt: skip
+    ftol: float = option(
+        1e-10, range=Range(0, 1, "optimiser tolerance", lo_open=True, hi_open=True),
+        help="SLSQP ftol on the normalised cost (%(default)g)",
+    )  # fmt: skip
+    grid_hz: float = option(
+        100.0, unit="Hz", range=Range(1, 1000, "cost grid: at 1 MHz the grid runs out of memory"),
+        help="cost integration grid (%(default)g Hz)",
+    )  # fmt: skip
     w_h: float = 1.0
     w_l: float = 1.0
-    min_dt_du_fraction: float = 0.02
+    min_dt_du_fraction: float = option(
+        0.02, unit="1", range=Range(0, 1, "time-ordering margin", hi_open=True),
+        help="time-ordering margin: dt/du >= this x motion duration (%(default)g)",
+    )  # fmt: skip
+    samples_per_gap: float = option(
+        4.0, range=Range(1, 100, "grid samples per control-time gap"),
+        help="grid samples per control-time gap at the highest degree (%(default)g)",
+    )  # fmt: skip
     use_chair: bool = True
     fd_step: float = 6e-6
-    gradient: Literal["chain", "fd"] = "chain"
+    gradient: Literal["chain", "fd"] = option(
+        "chain", choices=("chain", "fd"),
+        help="chain: sample-wise differences x analytic Bezier sensitivities; fd: full",
+    )  # fmt: skip
     reach_ks_rho: float | None = 2000.0
     scale_variables: bool = True
-    samples_per_gap: float = 4.0
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -29,6 +29,7 @@ import numpy as np
 from sts_pipeline.control.osc import SingularConfigurationError
 from sts_pipeline.errors import SimulationError
 from sts_pipeline.progress import Progress
+from sts_pipeline.settings import Range, option
 
 log = logging.getLogger(__name__)
 
@@ -47,10 +48,24 @@ class IntegratorSettings:
         rather than left to run unbounded; the thesis runs take ~1e3-1e4
     """
 
-    rtol: float = 1e-5
-    atol: float = 1e-9
-    dt_out_s: float = 1e-3
-    max_rate_rad_s: float = 50.0
+    rtol: float = option(
+        1e-5, range=Range(1e-12, 0.1, "RK45 relative tolerance (thesis 1e-5)"),
+        help="RK45 relative tolerance (default %(default)s)",
+    )  # fmt: skip
+    atol: float = option(
+        1e-9, range=Range(0, 1, "RK45 absolute tolerance (thesis 1e-9)", lo_open=True),
+        help="RK45 absolute tolerance (default %(default)s)",
+    )  # fmt: skip
+    dt_out_s: float = option(
+        1e-3, unit="s",
+        range=Range(1e-4, 1, "output grid: 60 s at 0.1 ms is 600k rows (thesis 1 ms)"),
+        help="output grid (default %(default)s s)",
+    )  # fmt: skip
+    max_rate_rad_s: float = option(
+        50.0, unit="rad/s",
+        range=Range(0, 1e4, "divergence threshold on link rates", lo_open=True),
+        help="a link rate beyond this is divergence (default %(default)s rad/s)",
+    )  # fmt: skip
     max_steps: int = 1_000_000
 
 

@@ -40,10 +40,14 @@ import scipy.linalg
 from numba import njit
 
 from sts_pipeline.control import registry
+from sts_pipeline.settings import Range, option
 
 APPROACHES = registry.names("approach")
 POSTURES = registry.names("posture")
 TASK_INVERSES = ("inertia", "weighted")
+# negative gains destabilise on purpose (a divergence what-if, tests/control/test_simulate.py)
+GAIN_RANGE = Range(-1e4, 1e4, "controller gains (thesis 50-150); NaN/inf make the control law NaN")
+_GAINS = "simulate.gains.{approach}."
 
 # Table 5.1 (approach one) and 5.2 (approach two); triple uses Table 5.1 (appendix F:
 # "identical gain matrices").
@@ -93,16 +97,62 @@ class OscSettings:
     task_weights : diagonal of W for eq. 4.29 (positive); None = identity
     """
 
-    approach: str
-    posture: str
-    k_task_1_s2: tuple[float, ...]
-    xi_task_1_s: tuple[float, ...]
-    k_posture_1_s2: float = 0.0
-    xi_posture_1_s: float = 0.0
-    phi1_des_rad: float = np.pi
-    general_inverse: tuple[float, ...] | None = None
-    task_inverse: str = "inertia"
-    task_weights: tuple[float, ...] | None = None
+    approach: str = option(
+        choices=APPROACHES, cli_default="one",
+        help="one: x, y, phi4 (eq. 5.2); two: y, phi4 (eq. 5.3); triple: fixed foot",
+    )  # fmt: skip
+    posture: str = option(
+        choices=POSTURES, cli_default="inertia",
+        help="posture pseudo-inverse: none, inertia (4.31), moore_penrose (4.32), general (4.33)",
+    )  # fmt: skip
+    k_task_1_s2: tuple[float, ...] = option(
+        flag="--k", nargs="+", type=float, unit="1/s^2", range=GAIN_RANGE,
+        config=_GAINS + "k_task_1_s2",
+        help="task position gains K_t, one per task coordinate [1/s^2] (default: Table 5.1 "
+        "50 50 50 for approaches one and triple, Table 5.2 30 50 for two; workflow: config "
+        "simulate.gains.<approach>.k_task_1_s2)",
+    )  # fmt: skip
+    xi_task_1_s: tuple[float, ...] = option(
+        flag="--xi", nargs="+", type=float, unit="1/s", range=GAIN_RANGE,
+        config=_GAINS + "xi_task_1_s",
+        help="task velocity gains Xi_t [1/s] (default: Table 5.1 20 20 20, Table 5.2 15 20; "
+        "workflow: config simulate.gains.<approach>.xi_task_1_s)",
+    )  # fmt: skip
+    k_posture_1_s2: float = option(
+        0.0, flag="--k-posture", cli_default=None, unit="1/s^2", range=GAIN_RANGE,
+        config=_GAINS + "k_posture_1_s2",
+        help="posture gain k_posture of eq. 4.30 [1/s^2] (default: Table 5.1 100, Table 5.2 "
+        "150; 0 for the triple pendulum; workflow: simulate.gains.<approach>.k_posture_1_s2)",
+    )  # fmt: skip
+    xi_posture_1_s: float = option(
+        0.0, flag="--xi-posture", cli_default=None, unit="1/s", range=GAIN_RANGE,
+        config=_GAINS + "xi_posture_1_s",
+        help="posture gain xi_posture of eq. 4.30 [1/s] (default: Table 5.1 70, Table 5.2 "
+        "140; 0 for the triple pendulum; workflow: simulate.gains.<approach>.xi_posture_1_s)",
+    )  # fmt: skip
+    general_inverse: tuple[float, ...] | None = option(
+        None, nargs=4, type=float, unit="1",
+        range=Range(-100, 100, "a pseudo-inverse of a unit-gain row (eq. 4.33)"),
+        config=_GAINS + "general_inverse",
+        help="general posture pseudo-inverse of eq. 4.33 (default: thesis 1 -0.1 0.1 0 for "
+        "approach one, 1 -0.3 0.1 0 for two; workflow: simulate.gains.<approach>."
+        "general_inverse)",
+    )  # fmt: skip
+    phi1_des_rad: float = option(
+        np.pi, cli_default=None, unit="rad", range=Range(-np.pi, np.pi, "a foot angle"),
+        config="simulate.phi1_des_rad",
+        help="posture target foot angle phi1_des of eq. 4.30 [rad] (default: the last sample "
+        "of the simulated window; workflow: simulate.phi1_des_rad)",
+    )  # fmt: skip
+    task_inverse: str = option(
+        "inertia", choices=TASK_INVERSES,
+        help="task pseudo-inverse: inertia (4.28) or weighted (4.29)",
+    )  # fmt: skip
+    task_weights: tuple[float, ...] | None = option(
+        None, nargs=4, type=float, unit="1",
+        range=Range(0, 1e6, "weights of the weighted task inverse", lo_open=True),
+        help="diagonal of W for --task-inverse weighted (default: identity)",
+    )  # fmt: skip
 
     def __post_init__(self) -> None:
         if self.approach not in APPROACHES:

@@ -61,6 +61,7 @@ from sts_pipeline.control.osc import OscSettings, SingularConfigurationError
 from sts_pipeline.control.qp_data import LevelSolution, QpStructure, StepData
 from sts_pipeline.control.qp_kernels import POSTURE_CODE, step_numbers
 from sts_pipeline.errors import SimulationError
+from sts_pipeline.settings import Range, option
 
 log = logging.getLogger(__name__)
 
@@ -91,13 +92,36 @@ class QpSettings:
     backend : "clarabel" (closed-form KKT + Clarabel's own API) or "cvxpy" (the definition)
     """
 
-    control_rate_hz: float = 1000.0
+    control_rate_hz: float = option(
+        1000.0, unit="Hz", config="simulate.qp.control_rate_hz",
+        range=Range(1, 1e4, "one QP per control step: 60 s at 10 kHz is 600k"),
+        help="zero-order-hold control rate (default %(default)s Hz)",
+    )  # fmt: skip
     torque_limits_Nm_per_side: tuple[float, float, float] | None = None
     angle_limits_rad: tuple[tuple[float, float], ...] | None = None
-    angle_horizon_s: float = 0.05
-    cop_limits_m: tuple[float, float] | None = None
-    cop_min_load_bw: float = 0.25
-    backend: str = "clarabel"
+    angle_horizon_s: float = option(
+        0.05, unit="s", range=Range(0, 1, "look-ahead of the angle limits"),
+        help="look-ahead of the angle limits (default %(default)s s)",
+    )  # fmt: skip
+    cop_limits_m: tuple[float, float] | None = option(
+        None, nargs=2, type=float, metavar=("LO", "HI"), unit="m",
+        range=Range(-1, 1, "COP x from the toe joint [m]: within a metre of it"),
+        help="balance constraint: keep the feet's centre of pressure x within [LO, HI] m in "
+        "K0 (toe joint at 0, x anterior; the JSON's feet_COPx_m frame), e.g. heel and toe "
+        "ends of the foot; approaches one and two; default: none (docs/osc.md)",
+    )  # fmt: skip
+    cop_min_load_bw: float = option(
+        0.25, unit="1", range=Range(0, 1, "a fraction of body weight"),
+        help="the COP limits apply while the feet carry at least this fraction of body "
+        "weight (seated, the chair carries the balance; 0: always; default %(default)s)",
+    )  # fmt: skip
+    backend: str = option(
+        "clarabel", flag="--qp-backend", choices=BACKENDS, config="simulate.qp.backend",
+        help="how each control step's QP is solved: clarabel = closed-form KKT when no bound "
+        "is active, else Clarabel's own API with the data updated in place (default); cvxpy "
+        "= the cvxpy definition of the same problem (reference, ~30x slower); same result "
+        "to solver tolerance (docs/osc.md)",
+    )  # fmt: skip
 
     def __post_init__(self) -> None:
         if self.backend not in BACKENDS:

@@ -14,6 +14,7 @@ Thesis chapter 4 (4.5: reference, integration), chapter 5 (Tables 5.1, 5.2), app
 
 from __future__ import annotations
 
+import argparse
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
@@ -22,6 +23,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pandas as pd
 
+from sts_pipeline.control import registry
 from sts_pipeline.control.integrate import (
     IntegratorSettings,
     Trajectory,
@@ -34,6 +36,7 @@ from sts_pipeline.dynamics.ground import GroundReaction, ground_reaction
 from sts_pipeline.errors import SimulationError
 from sts_pipeline.metrics import head_errors, link_errors, reference_torque_errors
 from sts_pipeline.model.joints import JOINT_NAMES
+from sts_pipeline.settings import Range, option
 
 if TYPE_CHECKING:  # cvxpy is imported only for a QP run
     from sts_pipeline.control.qp import QpSettings
@@ -56,9 +59,21 @@ class SimulationSettings:
 
     osc: OscSettings
     integrator: IntegratorSettings = field(default_factory=IntegratorSettings)
-    controller: str = "analytic"
-    fast: bool = True
-    t_end_s: float = 7.0
+    controller: str = option(
+        "analytic", choices=registry.names("controller"),
+        help="analytic: closed form (default); qp: prioritised QP with optional limits",
+    )  # fmt: skip
+    fast: bool = option(
+        True, action=argparse.BooleanOptionalAction,
+        help="numba fast paths: the analytic closed loop, and the plant of the QP's "
+        "zero-order-hold intervals (same steps as scipy's RK45)",
+    )  # fmt: skip
+    t_end_s: float = option(
+        7.0, unit="s", config="simulate.t_end_s",
+        range=Range(0, 60, "simulated time; with --dt-out-s bounds the output rows", lo_open=True),
+        help="longest simulated duration from the window start, capped by the trial "
+        "(default %(default)s s)",
+    )  # fmt: skip
     qp: QpSettings | None = None
 
 

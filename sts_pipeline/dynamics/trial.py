@@ -29,6 +29,7 @@ from sts_pipeline.dynamics.invdyn import (
     zero_after_seat_off,
 )
 from sts_pipeline.dynamics.routes import (
+    CHAIR_ON_FEET_CHOICES,
     ROUTE_GAP_FRACTION,
     ROUTE_GAP_NM,
     ReportedTorques,
@@ -40,6 +41,7 @@ from sts_pipeline.dynamics.routes import (
 )
 from sts_pipeline.errors import DataError
 from sts_pipeline.model.fourlink import FourLinkModel
+from sts_pipeline.settings import Range, option
 from sts_pipeline.signal import KINEMATICS_LOWPASS_HZ, smooth_trial
 
 ANGLES = [f"phi{i}_rad" for i in range(1, 5)]
@@ -71,11 +73,32 @@ class InvdynSettings:
 
     heel_behind_ankle_m: float
     toes_ahead_m: float
-    chair_point: str = "cop"
-    chair_on_foot_plates: str = "auto"
-    route_gap_nm: float = ROUTE_GAP_NM
-    route_gap_fraction: float = ROUTE_GAP_FRACTION
-    lowpass_hz: float = KINEMATICS_LOWPASS_HZ
+    chair_point: str = option(
+        "cop", choices=CHAIR_POINTS, config="invdyn.chair_point",
+        help="where the measured chair force acts: cop = at the chair plate's measured COP "
+        "on the seat (default; the model points where the COP is undefined), model = at the "
+        "model's fixed thigh points P_x, P_y (thesis eq. 3.2)",
+    )  # fmt: skip
+    chair_on_foot_plates: str = option(
+        "auto", choices=CHAIR_ON_FEET_CHOICES, config="subjects.{subject}.chair_on_foot_plates",
+        help="whether the chair stands on (or the seat load otherwise reaches) the foot plates: "
+        "then bottom-up torques while seated are invalid and not reported; auto (default) = "
+        "detected from the seated feet load (>= 0.9 body weight) or the feet COP (>= 5 cm "
+        "behind the heel)",
+    )  # fmt: skip
+    route_gap_nm: float = option(
+        ROUTE_GAP_NM, unit="N m", config="invdyn.route_gap_Nm",
+        range=Range(0, 1000, "route-gap threshold [N m per side]", lo_open=True),
+        help="flag RMS(bottom-up - top-down) after seat-off over this [N m per side] "
+        "(default %(default)g) ...",
+    )  # fmt: skip
+    route_gap_fraction: float = option(
+        ROUTE_GAP_FRACTION, unit="1", config="invdyn.route_gap_fraction",
+        range=Range(0, 1, "a fraction of the peak torque", lo_open=True),
+        help="... or over this fraction of the joint's peak |reported torque| after seat-off, "
+        "whichever is smaller (default %(default)g)",
+    )  # fmt: skip
+    lowpass_hz: float = KINEMATICS_LOWPASS_HZ  # the option: signal.Lowpass
 
 
 @dataclass(frozen=True)

@@ -54,10 +54,11 @@ from sts_pipeline.baseline.run import (
     run_baseline,
 )
 from sts_pipeline.control.reference import chair_force_of
-from sts_pipeline.errors import InputError, check_options
+from sts_pipeline.errors import InputError
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance
 from sts_pipeline.io.layout import events_path, summary_path
 from sts_pipeline.io.torques import read_torque_reference
+from sts_pipeline.settings import add_options, from_args
 from sts_pipeline.signal import add_lowpass_argument
 from sts_pipeline.stages.options import add_verdict_arguments, verdict_limits
 
@@ -74,85 +75,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--out", type=Path, required=True, help="output parquet (JSON written beside)"
     )
-    parser.add_argument(
-        "--max-iterations",
-        type=int,
-        default=6,  # BaselineSettings.max_iterations (tests/workflow/test_config_keys.py)
-        help="degree-elevation rounds (default %(default)s)",
-    )
-    parser.add_argument(
-        "--tol", type=float, default=1e-4, help="stop below this relative cost decrease (1e-4)"
-    )
-    parser.add_argument(
-        "--init",
-        choices=["thesis", "measured"],
-        default="thesis",
-        help="initial curves: fig. 6.2 (thesis, the default) or fitted (measured, fig. 6.8)",
-    )
-    parser.add_argument(
-        "--method",
-        choices=["SLSQP", "trust-constr"],
-        default="SLSQP",
-        help="scipy.optimize.minimize method (default SLSQP)",
-    )
-    parser.add_argument(
-        "--maxiter", type=int, default=200, help="optimiser iterations per round (200)"
-    )
-    parser.add_argument(
-        "--maxfev",
-        type=int,
-        default=200_000,
-        help="cap on trajectory evaluations per round (200000)",
-    )
-    parser.add_argument(
-        "--ftol", type=float, default=1e-10, help="SLSQP ftol on the normalised cost (1e-10)"
-    )
-    parser.add_argument(
-        "--grid-hz", type=float, default=100.0, help="cost integration grid (100 Hz)"
-    )
+    first = ("max_iterations", "tol", "init", "method", "maxiter", "maxfev", "ftol", "grid_hz")
+    add_options(parser, BaselineSettings, only=first)
     parser.add_argument("--no-chair", action="store_true", help="ignore --contact (no chair force)")
-    parser.add_argument(
-        "--min-dt-du-fraction",
-        type=float,
-        default=0.02,
-        help="time-ordering margin: dt/du >= this x motion duration (0.02)",
-    )
-    parser.add_argument(
-        "--samples-per-gap",
-        type=float,
-        default=4.0,
-        help="grid samples per control-time gap at the highest degree (4)",
-    )
-    parser.add_argument(
-        "--gradient",
-        choices=["chain", "fd"],
-        default="chain",
-        help="chain: sample-wise differences x analytic Bezier sensitivities; fd: full",
-    )
+    add_options(parser, BaselineSettings, exclude=first)
     add_lowpass_argument(parser, what="the baseline's errors are measured against them")
     add_verdict_arguments(parser)
 
 
 def _settings(args: argparse.Namespace) -> BaselineSettings:
-    check_options(
-        args,
-        positive=("max_iterations", "maxiter", "maxfev", "ftol", "grid_hz", "samples_per_gap"),
-        non_negative=("tol", "min_dt_du_fraction", "lowpass_hz"),
-    )
-    return BaselineSettings(
-        max_iterations=args.max_iterations,
-        tol=args.tol,
-        init=args.init,
-        method=args.method,
-        maxiter=args.maxiter,
-        maxfev=args.maxfev,
-        ftol=args.ftol,
-        grid_hz=args.grid_hz,
-        use_chair=not args.no_chair,
-        min_dt_du_fraction=args.min_dt_du_fraction,
-        samples_per_gap=args.samples_per_gap,
-        gradient=args.gradient,
-    )
+    return from_args(BaselineSettings, args, use_chair=not args.no_chair)
 
 
 def run(args: argparse.Namespace) -> None:

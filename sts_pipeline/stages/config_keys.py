@@ -1,5 +1,10 @@
 """Which stage option each config key becomes, and where the core states the same default.
 
+A settings field that declares its option (``sts_pipeline.settings.option``; the classes of
+``DECLARED``) names its config key itself: its flag, default and range are the CLI's and
+the core's by construction, and the workflow passes the key through them
+(``common.smk`` ``flags``). The table below is for the options not declared that way.
+
 The workflow passes a config key to ``sts <stage>`` as one option (workflow/rules/common.smk
 and the rule files build the command lines); the stage's argparse default and the core's
 default (a settings field or a keyword argument) state the same value a second and third
@@ -18,6 +23,19 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from sts_pipeline.control import registry
+
+#: The settings classes whose fields declare their options and config keys (module:Class);
+#: tests/workflow/test_config_keys.py compares each declared key with the schema.
+DECLARED = (
+    "sts_pipeline.control.osc:OscSettings",
+    "sts_pipeline.control.integrate:IntegratorSettings",
+    "sts_pipeline.control.simulate:SimulationSettings",
+    "sts_pipeline.control.qp:QpSettings",
+    "sts_pipeline.verdict:VerdictLimits",
+    "sts_pipeline.baseline.problem:BaselineSettings",
+    "sts_pipeline.dynamics.trial:InvdynSettings",
+    "sts_pipeline.signal:Lowpass",
+)
 
 
 @dataclass(frozen=True)
@@ -41,31 +59,13 @@ _LOWPASS_CORE = {
     "template": ("sts_pipeline.predict.rises:measured_rise.lowpass_hz",),
     "predict": ("sts_pipeline.predict.prediction:predicted_reference.lowpass_hz",),
 }
-_SIM = "sts_pipeline.control.simulate:SimulationSettings"
 _QP = "sts_pipeline.control.qp:QpSettings"
 _SAG = "sts_pipeline.kinematics.sagittal:SagittalOptions"
 _SUBJECT = "sts_pipeline.model.subject:build_subject_model"
 _MOCO = "sts_pipeline.opensim.moco:MocoSettings"
-_VERDICT = "sts_pipeline.verdict:VerdictLimits"
 _TEMPLATE = "sts_pipeline.predict.template"
 _VALIDATION = "sts_pipeline.predict.validation:select_scaling"
 _LOO = "sts_pipeline.predict.validation:leave_one_out"
-_GAINS = "the approach's thesis gains (control.osc) when the option is not given"
-
-VERDICT_KEYS = (
-    "knee_min_rad",
-    "hip_min_rad",
-    "torque_max_Nm_per_kg",
-    "cop_outside_max_fraction",
-    "cop_min_load_bw",
-    "heel_behind_ankle_m",
-    "toes_ahead_m",
-    "angle_margin_rad",
-    "torque_margin_fraction",
-    "joint_angle_rms_max_rad",
-    "joint_angle_err_max_rad",
-    "head_drift_max_m",
-)
 
 CONFIG_KEYS: tuple[ConfigKey, ...] = (
     ConfigKey("synth.[].trials", "synth", "trials"),
@@ -84,7 +84,6 @@ CONFIG_KEYS: tuple[ConfigKey, ...] = (
     ConfigKey("subjects.*.feet_plate", "sagittal", "feet_plate", (f"{_SAG}.feet_plate",)),
     ConfigKey("subjects.*.rise", "sagittal", "rise", (f"{_SAG}.rise",)),
     ConfigKey("subjects.*.forward_axis", "sagittal", "forward_axis", (f"{_SAG}.forward_axis",)),
-    ConfigKey("subjects.*.chair_on_foot_plates", "invdyn", "chair_on_foot_plates"),
     ConfigKey("subjects.*.b_x_m", "model", "b_x_m", (f"{_SUBJECT}.b_x_m",)),
     ConfigKey("subjects.*.b_y_m", "model", "b_y_m", (f"{_SUBJECT}.b_y_m",)),
     ConfigKey("subjects.*.body", "model", "body", unlike="None: --body's own default, named"),
@@ -110,30 +109,7 @@ CONFIG_KEYS: tuple[ConfigKey, ...] = (
               (f"{_SUBJECT}.eta_seated",
                "sts_pipeline.model.contact_geometry:ContactGeometry.eta_seated")),
     ConfigKey("contact.starts", "contact", "starts"),
-    ConfigKey("invdyn.chair_point", "invdyn", "chair_point"),
-    ConfigKey("invdyn.route_gap_Nm", "invdyn", "route_gap_nm"),
-    ConfigKey("invdyn.route_gap_fraction", "invdyn", "route_gap_fraction"),
-    ConfigKey("simulate.t_end_s", "simulate", "t_end_s", (f"{_SIM}.t_end_s",)),
-    ConfigKey("simulate.t_end_s", "whatif", "t_end_s"),
-    ConfigKey("simulate.phi1_des_rad", "simulate", "phi1_des_rad"),
-    *(
-        ConfigKey(f"simulate.gains.{g}.{key}{item}", "simulate", dest, unlike=_GAINS)
-        for g in ("one", "two", "triple")
-        for key, item, dest in (
-            ("k_task_1_s2", ".[]", "k"),
-            ("xi_task_1_s", ".[]", "xi"),
-            ("k_posture_1_s2", "", "k_posture"),
-            ("xi_posture_1_s", "", "xi_posture"),
-            ("general_inverse", ".[]", "general_inverse"),
-        )
-        if g != "triple" or key in ("k_task_1_s2", "xi_task_1_s")
-    ),
-    ConfigKey("simulate.qp.control_rate_hz", "simulate", "control_rate_hz",
-              (f"{_QP}.control_rate_hz",)),
-    ConfigKey("simulate.qp.control_rate_hz", "whatif", "control_rate_hz"),
-    ConfigKey("simulate.qp.backend", "simulate", "qp_backend", (f"{_QP}.backend",)),
-    ConfigKey("simulate.qp.backend", "whatif", "qp_backend"),
-    ConfigKey("simulate.qp.backend", "predict", "qp_backend"),
+    ConfigKey("simulate.qp.backend", "predict", "qp_backend", (f"{_QP}.backend",)),
     *(  # the QP variants' settings (control.registry)
         ConfigKey(f"simulate.qp.{key}", "simulate", dest,
                   unlike=f"an entry of the {v.name} run's --{dest.replace('_', '-')} "
@@ -144,10 +120,6 @@ CONFIG_KEYS: tuple[ConfigKey, ...] = (
         for key in dict.fromkeys(x for x in values or () if isinstance(x, str))
     ),
     ConfigKey("simulate.qp.knee_strength_sweep.[]", "whatif", "knee_strengths"),
-    ConfigKey("baseline.max_iterations", "baseline", "max_iterations",
-              ("sts_pipeline.baseline.problem:BaselineSettings.max_iterations",)),
-    ConfigKey("baseline.init", "baseline", "init",
-              ("sts_pipeline.baseline.problem:BaselineSettings.init",)),
     ConfigKey("opensim.check", "export-opensim", "check"),
     ConfigKey("opensim.moco.mesh_interval_s", "moco", "mesh_interval_s",
               (f"{_MOCO}.mesh_interval_s",)),
@@ -185,11 +157,6 @@ CONFIG_KEYS: tuple[ConfigKey, ...] = (
         ConfigKey(f"limits.{key}", stage, dest)
         for key, dest in (("wall_s", "max_wall_s"), ("memory_gb", "max_memory_gb"))
         for stage in ("contact", "simulate", "whatif", "baseline", "moco")
-    ),
-    *(
-        ConfigKey(f"verdict.{key}", stage, f"verdict_{key}", (f"{_VERDICT}.{key}",))
-        for key in VERDICT_KEYS
-        for stage in ("simulate", "baseline", "predict", "moco")
     ),
 )  # fmt: skip
 

@@ -68,13 +68,13 @@ from pathlib import Path
 
 import pandas as pd
 
-from sts_pipeline.dynamics.routes import CHAIR_ON_FEET_CHOICES, ROUTE_GAP_FRACTION, ROUTE_GAP_NM
-from sts_pipeline.dynamics.trial import CHAIR_POINTS, TABLE_COLUMNS, InvdynSettings, invdyn_trial
-from sts_pipeline.errors import DataError, InputError, check_options
+from sts_pipeline.dynamics.trial import TABLE_COLUMNS, InvdynSettings, invdyn_trial
+from sts_pipeline.errors import DataError, InputError
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
 from sts_pipeline.io.layout import events_path, summary_path
 from sts_pipeline.io.model_files import read_gaussian_contact, read_model
 from sts_pipeline.io.plausibility import check_events, residual_notes
+from sts_pipeline.settings import add_options, from_args
 from sts_pipeline.signal import add_lowpass_argument
 from sts_pipeline.verdict import VerdictLimits
 
@@ -100,55 +100,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--json-out", type=Path, default=None, help="summary JSON (default: beside --out)"
     )
-    parser.add_argument(
-        "--chair-point",
-        choices=CHAIR_POINTS,
-        default="cop",
-        help="where the measured chair force acts: cop = at the chair plate's measured COP "
-        "on the seat (default; the model points where the COP is undefined), model = at the "
-        "model's fixed thigh points P_x, P_y (thesis eq. 3.2)",
-    )
-    parser.add_argument(
-        "--chair-on-foot-plates",
-        choices=CHAIR_ON_FEET_CHOICES,
-        default="auto",
-        help="whether the chair stands on (or the seat load otherwise reaches) the foot plates: "
-        "then bottom-up torques while seated are invalid and not reported; auto (default) = "
-        "detected from the seated feet load (>= 0.9 body weight) or the feet COP (>= 5 cm "
-        "behind the heel)",
-    )
-    parser.add_argument(
-        "--route-gap-nm",
-        type=float,
-        default=ROUTE_GAP_NM,
-        help="flag RMS(bottom-up - top-down) after seat-off over this [N m per side] "
-        f"(default {ROUTE_GAP_NM:g}) ...",
-    )
-    parser.add_argument(
-        "--route-gap-fraction",
-        type=float,
-        default=ROUTE_GAP_FRACTION,
-        help="... or over this fraction of the joint's peak |reported torque| after seat-off, "
-        f"whichever is smaller (default {ROUTE_GAP_FRACTION:g})",
-    )
+    add_options(parser, InvdynSettings)
     add_lowpass_argument(parser, what="inverse dynamics (the plate forces get the same filter)")
 
 
 def run(args: argparse.Namespace) -> None:
     t0 = time.perf_counter()
-    check_options(
-        args, positive=("route_gap_nm", "route_gap_fraction"), non_negative=("lowpass_hz",)
-    )
     limits = VerdictLimits()
-    settings = InvdynSettings(
-        heel_behind_ankle_m=limits.heel_behind_ankle_m,
-        toes_ahead_m=limits.toes_ahead_m,
-        chair_point=args.chair_point,
-        chair_on_foot_plates=args.chair_on_foot_plates,
-        route_gap_nm=args.route_gap_nm,
-        route_gap_fraction=args.route_gap_fraction,
-        lowpass_hz=args.lowpass_hz,
-    )
+    settings = from_args(
+        InvdynSettings, args, heel_behind_ankle_m=limits.heel_behind_ankle_m,
+        toes_ahead_m=limits.toes_ahead_m, lowpass_hz=args.lowpass_hz,
+    )  # fmt: skip
     table = read_parquet(args.sagittal, columns=TABLE_COLUMNS)
     ev_path = events_path(args.sagittal)
     events = read_json(ev_path)

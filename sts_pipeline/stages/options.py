@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import argparse
 import math
-from dataclasses import dataclass
 from pathlib import Path
 
 from sts_pipeline.errors import InputError
 from sts_pipeline.guards import GUARDED_STAGES
 from sts_pipeline.person import PERSON_HEIGHT_M, PERSON_MASS_KG, SEGMENT_LENGTH_M
+from sts_pipeline.settings import Range, add_options, declared_ranges, from_args
 
 
 def plate_index(value: str) -> int | None:
@@ -61,69 +61,19 @@ def rise_choice(value: str) -> str | int:
 
 
 # --------------------------------------------------------------------------- ranges
-# Every numeric option of every stage, with its physical or practical range and why
-# (docs/cli_errors.md "Option ranges" is this table). ``cli.main`` checks the parsed
-# options against it before a stage runs, so no stage repeats these checks. A value
+# Every numeric option of every stage not declared by a settings field (sts_pipeline/settings.py:
+# those carry their own ``Range``), with its physical or practical range and why
+# (docs/cli_errors.md "Option ranges" is this table and the declared ranges, ``stage_ranges``).
+# ``cli.main`` checks the parsed options against both before a stage runs, so no stage
+# repeats these checks. A value
 # outside its range, NaN, or an infinity (unless the option says what inf/NaN means)
 # is an ``InputError`` naming the option: exit 2, one line.
 
 
-@dataclass(frozen=True)
-class Range:
-    """The allowed values of one numeric option: ``lo``..``hi`` (``open`` ends excluded).
-
-    ``nan`` / ``inf``: the option gives NaN or +inf a meaning (no limit), so they pass.
-    """
-
-    lo: float
-    hi: float
-    why: str
-    lo_open: bool = False
-    hi_open: bool = False
-    nan: bool = False
-    inf: bool = False
-
-    def text(self) -> str:
-        """The range as written in the error line and in the docs table."""
-        left = "(" if self.lo_open else "["
-        right = ")" if self.hi_open else "]"
-        extra = [w for w, ok in (("nan", self.nan), ("inf", self.inf)) if ok]
-        also = f" or {' or '.join(extra)}" if extra else ""
-        return f"{left}{self.lo:.10g}, {self.hi:.10g}{right}{also}"
-
-    def allows(self, value: float) -> bool:
-        if math.isnan(value):
-            return self.nan
-        if math.isinf(value) and value > 0 and self.inf:
-            return True
-        above = value > self.lo if self.lo_open else value >= self.lo
-        below = value < self.hi if self.hi_open else value <= self.hi
-        return above and below
-
-
-# negative gains destabilise on purpose (a divergence what-if, tests/control/test_simulate.py)
-_GAIN = Range(-1e4, 1e4, "controller gains (thesis 50-150); NaN/inf make the control law NaN")
-_LOWPASS = Range(0, 100, "Butterworth cut-off; 0 = no filter; STS kinematics are < 10 Hz")
 _HEIGHT = Range(*PERSON_HEIGHT_M, "body height of a person (config schema)", lo_open=True)
 _MASS = Range(*PERSON_MASS_KG, "body mass of a person (config schema)", lo_open=True)
 _FOOT = Range(0.03, 0.4, "toe-to-ankle length l1 of a foot (config schema)", lo_open=True)
 _CHAIR = Range(0.2, 1.0, "seat height above the floor (config schema)")
-
-# the plausibility limits of sts_pipeline.verdict (simulate, baseline and moco)
-_VERDICT = {
-    "verdict_knee_min_rad": Range(-1.6, 1.6, "knee flexion limit [rad]: within +-90 deg"),
-    "verdict_hip_min_rad": Range(-1.6, 1.6, "hip flexion limit [rad]: within +-90 deg"),
-    "verdict_torque_max_Nm_per_kg": Range(0, 50, "per-side torque per kg", lo_open=True),
-    "verdict_cop_outside_max_fraction": Range(0, 1, "a fraction of the loaded samples"),
-    "verdict_cop_min_load_bw": Range(0, 1, "a fraction of body weight"),
-    "verdict_heel_behind_ankle_m": Range(0, 0.3, "heel behind the ankle [m]"),
-    "verdict_toes_ahead_m": Range(0, 0.3, "toes ahead of the toe joint [m]"),
-    "verdict_head_drift_max_m": Range(0, 2, "head position error [m]", lo_open=True),
-    "verdict_angle_margin_rad": Range(0, 0.8, "joint-angle margin [rad]: within 45 deg"),
-    "verdict_torque_margin_fraction": Range(0, 10, "a fraction of the reference's peak"),
-    "verdict_joint_angle_rms_max_rad": Range(0, 3.2, "joint-angle RMS [rad]", lo_open=True),
-    "verdict_joint_angle_err_max_rad": Range(0, 3.2, "joint-angle error [rad]", lo_open=True),
-}
 
 RANGES: dict[str, dict[str, Range]] = {
     "synth": {
@@ -163,33 +113,10 @@ RANGES: dict[str, dict[str, Range]] = {
     },
     "contact": {
         "starts": Range(1, 100, "least-squares starts, each a full fit (config schema)"),
-        "lowpass_hz": _LOWPASS,
     },
-    "invdyn": {
-        "lowpass_hz": _LOWPASS,
-        "route_gap_nm": Range(0, 1000, "route-gap threshold [N m per side]", lo_open=True),
-        "route_gap_fraction": Range(0, 1, "a fraction of the peak torque", lo_open=True),
-    },
-    "simulate": {
-        **_VERDICT,
-        "lowpass_hz": _LOWPASS,
-        "k": _GAIN,
-        "xi": _GAIN,
-        "k_posture": _GAIN,
-        "xi_posture": _GAIN,
-        "general_inverse": Range(-100, 100, "a pseudo-inverse of a unit-gain row (eq. 4.33)"),
-        "phi1_des_rad": Range(-math.pi, math.pi, "a foot angle"),
-        "task_weights": Range(0, 1e6, "weights of the weighted task inverse", lo_open=True),
-        "t_end_s": Range(
-            0, 60, "simulated time; with --dt-out-s bounds the output rows", lo_open=True
-        ),  # fmt: skip
+    "simulate": {  # and the declared fields of OscSettings, IntegratorSettings, QpSettings
         "window_pre_s": Range(0, 10, "margin before the rise"),
         "window_post_s": Range(0, 10, "margin after the rise"),
-        "rtol": Range(1e-12, 0.1, "RK45 relative tolerance (thesis 1e-5)"),
-        "atol": Range(0, 1, "RK45 absolute tolerance (thesis 1e-9)", lo_open=True),
-        "dt_out_s": Range(1e-4, 1, "output grid: 60 s at 0.1 ms is 600k rows (thesis 1 ms)"),
-        "max_rate_rad_s": Range(0, 1e4, "divergence threshold on link rates", lo_open=True),
-        "control_rate_hz": Range(1, 1e4, "one QP per control step: 60 s at 10 kHz is 600k"),
         "torque_limit_scale": Range(
             0, 1e3, "fraction of the joint strengths; inf: none", inf=True
         ),  # fmt: skip
@@ -197,25 +124,9 @@ RANGES: dict[str, dict[str, Range]] = {
             -2 * math.pi, 2 * math.pi, "joint angles; nan: no limit", nan=True
         ),  # fmt: skip
         "foot_angle_margin_rad": Range(0, 0.5, "margin of the foot-angle limits"),
-        "angle_horizon_s": Range(0, 1, "look-ahead of the angle limits"),
-        "cop_limits_m": Range(-1, 1, "COP x from the toe joint [m]: within a metre of it"),
-        "cop_min_load_bw": Range(0, 1, "a fraction of body weight"),
     },
-    "baseline": {
-        **_VERDICT,
-        "max_iterations": Range(1, 50, "degree-elevation rounds, each a full optimisation"),
-        "tol": Range(0, 1, "relative cost decrease", hi_open=True),
-        "maxiter": Range(1, 1e5, "optimiser iterations per round"),
-        "maxfev": Range(1, 1e8, "cost evaluations per round"),
-        "ftol": Range(0, 1, "optimiser tolerance", lo_open=True, hi_open=True),
-        "grid_hz": Range(1, 1000, "cost grid: at 1 MHz the grid runs out of memory"),
-        "min_dt_du_fraction": Range(0, 1, "time-ordering margin", hi_open=True),
-        "samples_per_gap": Range(1, 100, "grid samples per control-time gap"),
-        "lowpass_hz": _LOWPASS,
-    },
-    "export-opensim": {"lowpass_hz": _LOWPASS},
+    "baseline": {},  # BaselineSettings declares its options
     "moco": {
-        **_VERDICT,
         "mesh_interval_s": Range(
             0.005, 1, "Moco mesh interval: finer meshes grow the NLP", lo_open=False
         ),
@@ -223,19 +134,16 @@ RANGES: dict[str, dict[str, Range]] = {
         "tracking_weight": Range(0, 1e6, "weight of the states-tracking cost"),
         "effort_weight": Range(0, 1e6, "weight of the control-effort cost"),
         "threads": Range(1, 64, "CasADi threads"),
-        "lowpass_hz": _LOWPASS,
     },
     "check": {"cores": Range(1, 1024, "--cores of the printed snakemake command")},
 }
 
 
 _DEGREE = Range(2, 12, "Bezier degree per phase: each raises the least-squares size")
-RANGES["model"]["lowpass_hz"] = _LOWPASS
 RANGES["docs-tables"] = {"rel_tol": Range(0, 1, "a fraction of the number's magnitude")}
-RANGES["template"] = {"degree": _DEGREE, "lowpass_hz": _LOWPASS}
-RANGES["validate-prediction"] = {"degree": _DEGREE, "lowpass_hz": _LOWPASS}
+RANGES["template"] = {"degree": _DEGREE}
+RANGES["validate-prediction"] = {"degree": _DEGREE}
 RANGES["predict"] = {
-    **_VERDICT,
     "height_m": _HEIGHT,
     "mass_kg": _MASS,
     "chair_height_m": _CHAIR,
@@ -246,7 +154,6 @@ RANGES["predict"] = {
     "added_mass_kg": Range(0, 200, "mass carried on the trunk [kg]"),
     "knee_min_rad": Range(-1.6, 1.6, "knee-angle limit [rad]; nan: none", nan=True),
     "cop_limits_m": Range(-1, 1, "COP x in K0 [m]: within a metre of the toes"),
-    "lowpass_hz": _LOWPASS,
     "rise_duration_s": Range(0, 10, "a rise duration [s]", lo_open=True),
     "five_sts_s": Range(0, 120, "a five-times-sit-to-stand time [s]", lo_open=True),
     "chair_stands_30s": Range(1, 60, "full stands in 30 s"),
@@ -254,7 +161,7 @@ RANGES["predict"] = {
 
 
 RANGES["whatif"] = {
-    **{k: v for k, v in RANGES["simulate"].items() if not k.startswith("verdict_")},
+    **RANGES["simulate"],
     "knee_strengths": Range(0, 2, "fractions of the Schultz knee strength", lo_open=True),
     "hip_strength": Range(0, 2, "fraction of the Schultz hip strength", lo_open=True, inf=True),
     "stand_tolerance_m": Range(0, 0.5, "head height short of its target that still stands"),
@@ -272,14 +179,23 @@ DISTINCT: dict[str, tuple[tuple[str, str, str], ...]] = {
 }
 
 
-def check_ranges(stage: str, args: argparse.Namespace) -> None:
-    """Raise ``InputError`` naming the first option of ``args`` outside its ``RANGES`` entry.
+def stage_ranges(stage: str, parser: argparse.ArgumentParser | None = None) -> dict[str, Range]:
+    """dest -> Range of every ranged option of ``sts <stage>``: the ``RANGES`` entries and
+    the declared fields' ranges of ``parser`` (``settings.declared_ranges``)."""
+    return {**RANGES.get(stage, {}), **(declared_ranges(parser) if parser is not None else {})}
+
+
+def check_ranges(
+    stage: str, args: argparse.Namespace, parser: argparse.ArgumentParser | None = None
+) -> None:
+    """Raise ``InputError`` naming the first option of ``args`` outside its range
+    (``stage_ranges``: ``RANGES`` and the declared options of ``parser``).
 
     None (an option left unset) passes. A float option without an entry must still be
     finite. A list value (``nargs``) must hold only allowed values. The ``DISTINCT``
     pairs must differ.
     """
-    table = RANGES.get(stage, {})
+    table = stage_ranges(stage, parser)
     for name, value in vars(args).items():
         values = value if isinstance(value, list | tuple) else [value]
         numbers = [v for v in values if isinstance(v, int | float) and not isinstance(v, bool)]
@@ -341,71 +257,24 @@ def check_outputs(stage: str, args: argparse.Namespace) -> None:
 
 
 def add_verdict_arguments(parser: argparse.ArgumentParser) -> None:
-    """The limits of both verdicts of ``sts_pipeline.verdict`` as options (config ``verdict:``)."""
+    """The limits of both verdicts of ``sts_pipeline.verdict`` as options (config ``verdict:``):
+    ``VerdictLimits``' declared fields, ``--verdict-<field>``."""
     from sts_pipeline.verdict import VerdictLimits
 
-    d = VerdictLimits()
     g = parser.add_argument_group("verdicts: possible, reproduces (docs/report.md, 'Verdicts')")
-    for name, unit, what in (
-        ("knee_min_rad", "rad", "knee flexion below this is hyperextension"),
-        ("hip_min_rad", "rad", "hip flexion below this is extension beyond the normal range"),
-        ("torque_max_Nm_per_kg", "N m/kg", "per-side joint torque bound per kg of body mass"),
-        (
-            "cop_outside_max_fraction",
-            "1",
-            "largest fraction of the loaded samples with the "
-            "COP of the simulated ground reaction off the foot",
-        ),
-        (
-            "cop_min_load_bw",
-            "1",
-            "a sample is loaded when the feet carry this fraction of body weight",
-        ),
-        ("heel_behind_ankle_m", "m", "the heel's distance behind the ankle (back of the support)"),
-        ("toes_ahead_m", "m", "the toes' reach ahead of the toe joint (front of the support)"),
-        ("angle_margin_rad", "rad", "where the reference itself passes the knee or hip limit, "
-         "the limit is the reference's least flexion minus this"),
-        ("torque_margin_fraction", "1", "where the reference itself needs more than the torque "
-         "bound, the bound is its peak times 1 + this"),
-        ("joint_angle_rms_max_rad", "rad", "largest joint-angle RMS error of a run that "
-         "reproduces the rise"),
-        ("joint_angle_err_max_rad", "rad", "largest worst-instant joint-angle error of a run "
-         "that reproduces the rise"),
-        ("head_drift_max_m", "m", "largest head position error of a run that reproduces the "
-         "rise"),
-    ):  # fmt: skip
-        g.add_argument(
-            "--verdict-" + name.replace("_", "-"),
-            dest="verdict_" + name,
-            type=float,
-            default=getattr(d, name),
-            metavar="FRACTION" if unit == "1" else unit.upper().replace(" ", ""),
-            help=f"{what} [{unit}] (default {getattr(d, name):.4g})",
-        )
+    add_options(g, VerdictLimits, prefix=VERDICT_PREFIX)
+
+
+#: the dests of the verdict options: ``verdict_`` + the ``VerdictLimits`` field
+VERDICT_PREFIX = "verdict_"
 
 
 def verdict_limits(args: argparse.Namespace):
-    """The ``VerdictLimits`` of the options of ``add_verdict_arguments`` (InputError when out
-    of range)."""
-    from sts_pipeline.errors import InputError, check_options
+    """The ``VerdictLimits`` of the options of ``add_verdict_arguments`` (their ranges are
+    checked by ``cli.main`` before the stage runs)."""
     from sts_pipeline.verdict import VerdictLimits
 
-    check_options(
-        args,
-        positive=("verdict_torque_max_Nm_per_kg", "verdict_head_drift_max_m",
-                  "verdict_joint_angle_rms_max_rad", "verdict_joint_angle_err_max_rad"),
-        non_negative=("verdict_heel_behind_ankle_m", "verdict_toes_ahead_m",
-                      "verdict_cop_outside_max_fraction", "verdict_cop_min_load_bw",
-                      "verdict_angle_margin_rad", "verdict_torque_margin_fraction"),
-    )  # fmt: skip
-    for name in ("cop_outside_max_fraction", "cop_min_load_bw"):
-        value = getattr(args, "verdict_" + name)
-        if value > 1:
-            flag = "--verdict-" + name.replace("_", "-")
-            raise InputError(None, f"{flag} must be at most 1, got {value}")
-    return VerdictLimits(
-        **{f: getattr(args, "verdict_" + f) for f in VerdictLimits.__dataclass_fields__}
-    )
+    return from_args(VerdictLimits, args, prefix=VERDICT_PREFIX)
 
 
 #: ``sts model --body identified``: the de Leva body with every segment identified from the

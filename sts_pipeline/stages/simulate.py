@@ -79,11 +79,12 @@ from sts_pipeline.control.simulate import (
     simulation_metrics,
 )
 from sts_pipeline.dynamics.invdyn import modelled_force_torques
-from sts_pipeline.errors import InputError, SimulationError, check_options
+from sts_pipeline.errors import InputError, SimulationError
 from sts_pipeline.io.layout import summary_path
 from sts_pipeline.io.torques import read_torque_reference, reference_routes
 from sts_pipeline.methods import Method, simulate_method
 from sts_pipeline.model.joints import JOINT_NAMES, SCHULTZ_STRENGTH_NM_PER_SIDE
+from sts_pipeline.settings import add_options, from_args
 from sts_pipeline.stages.options import add_verdict_arguments, verdict_limits
 from sts_pipeline.stages.simulation_inputs import (
     add_controller_arguments,
@@ -128,12 +129,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     c = parser.add_argument_group("controller (thesis Tables 5.1, 5.2)")
     add_controller_arguments(c)
-    c.add_argument(
-        "--controller",
-        choices=registry.names("controller"),
-        default="analytic",
-        help="analytic: closed form (default); qp: prioritised QP with optional limits",
-    )
+    add_options(c, SimulationSettings, only=("controller",))
     c.add_argument(
         "--label",
         default=None,
@@ -194,21 +190,12 @@ def settings_from_args(
             args, torque_limits_Nm_per_side=limits, angle_limits_rad=angles,
             phi1_range=phi1_range,
         )  # fmt: skip
-    return SimulationSettings(
-        osc=osc, integrator=integrator_settings(args), controller=args.controller,
-        fast=args.fast, t_end_s=args.t_end_s, qp=qp,
-    )  # fmt: skip
+    return from_args(SimulationSettings, args, osc=osc, integrator=integrator_settings(args), qp=qp)
 
 
 def run(args: argparse.Namespace) -> None:
     from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance
 
-    check_options(
-        args,
-        positive=("t_end_s", "rtol", "atol", "dt_out_s", "max_rate_rad_s", "control_rate_hz"),
-        non_negative=("lowpass_hz", "window_pre_s", "window_post_s", "angle_horizon_s",
-                      "torque_limit_scale"),
-    )  # fmt: skip
     limits = verdict_limits(args)
     sag, t_all, q_all, dq_all, ddq_all, model, contact = read_trial(args)
     # read once, before the simulation: a missing or unreadable file fails first

@@ -16,10 +16,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from sts_pipeline.control import registry
 from sts_pipeline.control.integrate import IntegratorSettings
 from sts_pipeline.control.osc import OscSettings
-from sts_pipeline.control.qp import BACKENDS, QpSettings
+from sts_pipeline.control.qp import QpSettings
 from sts_pipeline.control.reference import (
     WINDOW_POST_S,
     WINDOW_PRE_S,
@@ -27,8 +26,10 @@ from sts_pipeline.control.reference import (
     joint_samples,
     simulation_window,
 )
+from sts_pipeline.control.simulate import SimulationSettings
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.layout import events_path
+from sts_pipeline.settings import add_options, from_args
 from sts_pipeline.signal import add_lowpass_argument
 
 log = logging.getLogger(__name__)
@@ -62,90 +63,14 @@ def add_trial_arguments(group) -> None:
 
 
 def add_controller_arguments(group) -> None:
-    """Approach, posture pseudo-inverse, gains, posture target, task pseudo-inverse."""
-    group.add_argument(
-        "--approach",
-        choices=registry.names("approach"),
-        default="one",
-        help="one: x, y, phi4 (eq. 5.2); two: y, phi4 (eq. 5.3); triple: fixed foot",
-    )
-    group.add_argument(
-        "--posture",
-        choices=registry.names("posture"),
-        default="inertia",
-        help="posture pseudo-inverse: none, inertia (4.31), moore_penrose (4.32), general (4.33)",
-    )
-    group.add_argument(
-        "--k",
-        type=float,
-        nargs="+",
-        default=None,
-        help="task position gains K_t, one per task coordinate [1/s^2] (default: Table 5.1 "
-        "50 50 50 for approaches one and triple, Table 5.2 30 50 for two; workflow: config "
-        "simulate.gains.<approach>.k_task_1_s2)",
-    )
-    group.add_argument(
-        "--xi",
-        type=float,
-        nargs="+",
-        default=None,
-        help="task velocity gains Xi_t [1/s] (default: Table 5.1 20 20 20, Table 5.2 15 20; "
-        "workflow: config simulate.gains.<approach>.xi_task_1_s)",
-    )
-    group.add_argument(
-        "--k-posture",
-        type=float,
-        default=None,
-        help="posture gain k_posture of eq. 4.30 [1/s^2] (default: Table 5.1 100, Table 5.2 "
-        "150; 0 for the triple pendulum; workflow: simulate.gains.<approach>.k_posture_1_s2)",
-    )
-    group.add_argument(
-        "--xi-posture",
-        type=float,
-        default=None,
-        help="posture gain xi_posture of eq. 4.30 [1/s] (default: Table 5.1 70, Table 5.2 "
-        "140; 0 for the triple pendulum; workflow: simulate.gains.<approach>.xi_posture_1_s)",
-    )
-    group.add_argument(
-        "--general-inverse",
-        type=float,
-        nargs=4,
-        default=None,
-        help="general posture pseudo-inverse of eq. 4.33 (default: thesis 1 -0.1 0.1 0 for "
-        "approach one, 1 -0.3 0.1 0 for two; workflow: simulate.gains.<approach>."
-        "general_inverse)",
-    )
-    group.add_argument(
-        "--phi1-des-rad",
-        type=float,
-        default=None,
-        help="posture target foot angle phi1_des of eq. 4.30 [rad] (default: the last sample "
-        "of the simulated window; workflow: simulate.phi1_des_rad)",
-    )
-    group.add_argument(
-        "--task-inverse",
-        choices=("inertia", "weighted"),
-        default="inertia",
-        help="task pseudo-inverse: inertia (4.28) or weighted (4.29)",
-    )
-    group.add_argument(
-        "--task-weights",
-        type=float,
-        nargs=4,
-        default=None,
-        help="diagonal of W for --task-inverse weighted (default: identity)",
-    )
+    """Approach, posture pseudo-inverse, gains, posture target, task pseudo-inverse
+    (``OscSettings``' declared fields)."""
+    add_options(group, OscSettings)
 
 
 def add_integration_arguments(group) -> None:
     """Simulated span and window, RK45 tolerances, output grid, divergence limit, --fast."""
-    group.add_argument(
-        "--t-end-s",
-        type=float,
-        default=7.0,
-        help="longest simulated duration from the window start, capped by the trial "
-        "(default %(default)s s)",
-    )
+    add_options(group, SimulationSettings, only=("t_end_s",))
     group.add_argument(
         "--window",
         choices=("auto", "whole"),
@@ -169,48 +94,15 @@ def add_integration_arguments(group) -> None:
         help="window end after the selected rise's standing_s (default %(default)s s; also "
         "capped by --t-end-s, the next rise and the onset of the next sit-down)",
     )
-    group.add_argument(
-        "--rtol", type=float, default=1e-5, help="RK45 relative tolerance (default %(default)s)"
-    )
-    group.add_argument(
-        "--atol", type=float, default=1e-9, help="RK45 absolute tolerance (default %(default)s)"
-    )
-    group.add_argument(
-        "--dt-out-s", type=float, default=1e-3, help="output grid (default %(default)s s)"
-    )
-    group.add_argument(
-        "--max-rate-rad-s",
-        type=float,
-        default=50.0,
-        help="a link rate beyond this is divergence (default %(default)s rad/s)",
-    )
-    group.add_argument(
-        "--fast",
-        action=argparse.BooleanOptionalAction,
-        default=True,
-        help="numba fast paths: the analytic closed loop, and the plant of the QP's "
-        "zero-order-hold intervals (same steps as scipy's RK45)",
-    )
+    add_options(group, IntegratorSettings)
+    add_options(group, SimulationSettings, only=("fast",))
 
 
 def add_qp_arguments(group) -> None:
-    """--qp-backend, --control-rate-hz, --foot-angle-margin-rad, --angle-horizon-s,
-    --cop-limits-m, --cop-min-load-bw."""
-    group.add_argument(
-        "--qp-backend",
-        choices=BACKENDS,
-        default=BACKENDS[0],
-        help="how each control step's QP is solved: clarabel = closed-form KKT when no bound "
-        "is active, else Clarabel's own API with the data updated in place (default); cvxpy "
-        "= the cvxpy definition of the same problem (reference, ~30x slower); same result "
-        "to solver tolerance (docs/osc.md)",
-    )
-    group.add_argument(
-        "--control-rate-hz",
-        type=float,
-        default=1000.0,
-        help="zero-order-hold control rate (default %(default)s Hz)",
-    )
+    """``QpSettings``' declared fields (--qp-backend, --control-rate-hz first) and
+    --foot-angle-margin-rad."""
+    first = ("backend", "control_rate_hz")
+    add_options(group, QpSettings, only=first)
     group.add_argument(
         "--foot-angle-margin-rad",
         type=float,
@@ -219,29 +111,7 @@ def add_qp_arguments(group) -> None:
         "measured range +- this margin (the foot stays on the floor; without it a bounded "
         "ankle lets the light foot link spin); negative: off (default %(default)s rad)",
     )
-    group.add_argument(
-        "--angle-horizon-s",
-        type=float,
-        default=0.05,
-        help="look-ahead of the angle limits (default %(default)s s)",
-    )
-    group.add_argument(
-        "--cop-limits-m",
-        type=float,
-        nargs=2,
-        default=None,
-        metavar=("LO", "HI"),
-        help="balance constraint: keep the feet's centre of pressure x within [LO, HI] m in "
-        "K0 (toe joint at 0, x anterior; the JSON's feet_COPx_m frame), e.g. heel and toe "
-        "ends of the foot; approaches one and two; default: none (docs/osc.md)",
-    )
-    group.add_argument(
-        "--cop-min-load-bw",
-        type=float,
-        default=QpSettings.cop_min_load_bw,
-        help="the COP limits apply while the feet carry at least this fraction of body "
-        "weight (seated, the chair carries the balance; 0: always; default %(default)s)",
-    )
+    add_options(group, QpSettings, exclude=first)
 
 
 def osc_settings(args: argparse.Namespace, *, phi1_des_rad: float) -> OscSettings:
@@ -268,9 +138,7 @@ def osc_settings(args: argparse.Namespace, *, phi1_des_rad: float) -> OscSetting
 
 def integrator_settings(args: argparse.Namespace) -> IntegratorSettings:
     """IntegratorSettings from the integration options."""
-    return IntegratorSettings(
-        rtol=args.rtol, atol=args.atol, dt_out_s=args.dt_out_s, max_rate_rad_s=args.max_rate_rad_s
-    )
+    return from_args(IntegratorSettings, args)
 
 
 def qp_settings(
@@ -297,15 +165,10 @@ def qp_settings(
     if angles is None and bounded and m >= 0 and phi1_range:
         inf = float("inf")
         angles = ((phi1_range[0] - m, phi1_range[1] + m),) + ((-inf, inf),) * 3
-    return QpSettings(
-        control_rate_hz=args.control_rate_hz,
-        torque_limits_Nm_per_side=torque_limits_Nm_per_side,
-        angle_limits_rad=angles,
-        angle_horizon_s=args.angle_horizon_s,
-        cop_limits_m=cop,
-        cop_min_load_bw=args.cop_min_load_bw,
-        backend=args.qp_backend,
-    )
+    return from_args(
+        QpSettings, args, torque_limits_Nm_per_side=torque_limits_Nm_per_side,
+        angle_limits_rad=angles, cop_limits_m=cop,
+    )  # fmt: skip
 
 
 def read_trial(args: argparse.Namespace):

@@ -37,7 +37,7 @@ from sts_pipeline.control.qp_whatif import (
 )
 from sts_pipeline.control.reference import chair_force_of
 from sts_pipeline.control.simulate import SimulationSettings
-from sts_pipeline.errors import InputError, check_options
+from sts_pipeline.errors import InputError
 from sts_pipeline.io.layout import summary_path
 from sts_pipeline.model.joints import SCHULTZ_STRENGTH_NM_PER_SIDE
 from sts_pipeline.stages.simulation_inputs import (
@@ -104,13 +104,6 @@ def outcome_table(outcomes: list[WhatIfOutcome]) -> pd.DataFrame:
 def run(args: argparse.Namespace) -> None:
     from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance
 
-    check_options(
-        args,
-        positive=("t_end_s", "rtol", "atol", "dt_out_s", "max_rate_rad_s", "control_rate_hz",
-                  "knee_strengths", "hip_strength"),
-        non_negative=("lowpass_hz", "window_pre_s", "window_post_s", "angle_horizon_s",
-                      "stand_tolerance_m"),
-    )  # fmt: skip
     sag, t_all, q_all, dq_all, ddq_all, model, contact = read_trial(args)
     window, events_file = trial_window(args, sag, t_all, chair_force=chair_force_of(contact))
     t, q, dq, ddq = in_window(window, t_all, q_all, dq_all, ddq_all)

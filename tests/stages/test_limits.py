@@ -22,18 +22,39 @@ from sts_pipeline.control.osc import OscSettings
 from sts_pipeline.control.simulate import SimulationSettings, simulate_trial
 from sts_pipeline.errors import InputError, SimulationError
 from sts_pipeline.io.plausibility import residual_notes
-from sts_pipeline.stages.options import DISTINCT, RANGES, Range, check_ranges
+from sts_pipeline.stages.options import DISTINCT, Range, check_ranges, stage_ranges
 
 REPO = Path(__file__).resolve().parents[2]
 DEMO = demo_trial(t_end_s=1.0)
 
 
+def _stage_parser(stage: str) -> argparse.ArgumentParser:
+    """The options of ``sts <stage>`` as cli.main builds them (limits of the long stages)."""
+    import importlib
+
+    from sts_pipeline import cli, guards
+
+    parser = argparse.ArgumentParser()
+    importlib.import_module(dict((n, m) for n, m, _ in cli.STAGES)[stage]).add_arguments(parser)
+    if stage in guards.GUARDED_STAGES:
+        guards.add_limit_arguments(parser)
+    return parser
+
+
+def _all_ranges() -> dict[str, dict[str, Range]]:
+    from sts_pipeline import cli
+
+    stages = [n for n, _, _ in cli.STAGES]
+    return {s: stage_ranges(s, _stage_parser(s)) for s in stages}
+
+
 def test_docs_table_is_the_ranges_table():
+    """docs/cli_errors.md's rows are RANGES and the declared fields' ranges, stage by stage."""
     text = (REPO / "docs/cli_errors.md").read_text()
     rows = set(re.findall(r"^\| ([\w-]+) \| `--([\w-]+)` \| `([^`]+)` \|", text, re.MULTILINE))
     expected = {
         (stage, dest.replace("_", "-"), rule.text())
-        for stage, table in RANGES.items()
+        for stage, table in _all_ranges().items()
         for dest, rule in table.items()
     }
     assert rows == expected
@@ -72,11 +93,10 @@ def test_every_numeric_option_has_a_range():
     for name, module_name, _ in cli.STAGES:
         parser = argparse.ArgumentParser()
         importlib.import_module(module_name).add_arguments(parser)
+        ranged = stage_ranges(name, parser)
         for action in parser._actions:
             kind = getattr(action.type, "__name__", None)
-            if kind in ("float", "int", "optional_float") and action.dest not in RANGES.get(
-                name, {}
-            ):
+            if kind in ("float", "int", "optional_float") and action.dest not in ranged:
                 missing.append(f"{name} --{action.dest}")
     assert missing == []
 

@@ -1,10 +1,15 @@
-"""One table (sts_pipeline/stages/config_keys.py) names, for every config key a stage option
-carries, that option and the core defaults of the same thing. From it: the schema's bounds
-lie inside the option's range (stages/options.py RANGES), so a config the schema accepts
-never fails a job's range check; the schema's default is the option's default and every
-core default (settings field or keyword argument) is too, so a stand-alone ``sts <stage>``
-run, a core call and the workflow agree. The values are read from their declarations,
-never copied here."""
+"""Config keys against the options they become.
+
+A settings field that declares its option (sts_pipeline/settings.py; the classes of
+``config_keys.DECLARED``) is the one declaration of its default, range, flag and config key:
+the CLI and the core read it, so they cannot disagree; the tests below derive each declared
+key's default and bounds from the field and compare the schema with them. For the options
+not declared that way, one table (sts_pipeline/stages/config_keys.py) names, for every config
+key, the stage option and the core defaults of the same thing. From both: the schema's bounds
+lie inside the option's range, so a config the schema accepts never fails a job's range
+check; the schema's default is the option's default and every core default is too, so a
+stand-alone ``sts <stage>`` run, a core call and the workflow agree. The values are read from
+their declarations, never copied here."""
 
 from __future__ import annotations
 
@@ -19,9 +24,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from sts_pipeline import cli, guards
-from sts_pipeline.stages.config_keys import CONFIG_KEYS, WORKFLOW_KEYS, ConfigKey
-from sts_pipeline.stages.options import RANGES, Range
+from sts_pipeline import cli, guards, settings
+from sts_pipeline.stages.config_keys import CONFIG_KEYS, DECLARED, WORKFLOW_KEYS, ConfigKey
+from sts_pipeline.stages.options import Range, stage_ranges
 
 REPO = Path(__file__).resolve().parents[2]
 SCHEMA = yaml.safe_load((REPO / "workflow/schemas/config.schema.yaml").read_text())
@@ -71,13 +76,18 @@ def inside(schema: tuple[float, bool, float, bool], cli_range: Range) -> bool:
 
 
 @functools.cache
-def actions(stage: str) -> dict[str, argparse.Action]:
-    """The options of ``sts <stage>`` by dest, as cli.main builds them."""
+def parser_of(stage: str) -> argparse.ArgumentParser:
+    """The parser of ``sts <stage>``, as cli.main builds it."""
     parser = argparse.ArgumentParser()
     importlib.import_module(MODULES[stage]).add_arguments(parser)
     if stage in guards.GUARDED_STAGES:
         guards.add_limit_arguments(parser)
-    return {a.dest: a for a in parser._actions}
+    return parser
+
+
+def actions(stage: str) -> dict[str, argparse.Action]:
+    """The options of ``sts <stage>`` by dest."""
+    return {a.dest: a for a in parser_of(stage)._actions}
 
 
 def as_option(action: argparse.Action, value):
@@ -120,7 +130,7 @@ def ids(entry: ConfigKey) -> str:
 
 @pytest.mark.parametrize("entry", [e for e in CONFIG_KEYS if numeric(node(e.path))], ids=ids)
 def test_schema_bounds_lie_inside_the_cli_range(entry):
-    rule = RANGES[entry.stage][entry.dest]
+    rule = stage_ranges(entry.stage, parser_of(entry.stage))[entry.dest]
     got = bounds(node(entry.path))
     assert inside(got, rule), f"{entry.key}: schema {got} outside {ids(entry)} {rule.text()}"
 
@@ -163,6 +173,116 @@ def test_core_default_is_the_option_default(entry, ref):
     )
 
 
+# ---------------------------------------------------------------- declared options
+def _declared_fields():
+    """(class, field, Option) of every declared field of ``DECLARED`` with a config key."""
+    out = []
+    for ref in DECLARED:
+        module, name = ref.split(":")
+        cls = getattr(importlib.import_module(module), name)
+        for field_name, (f, opt) in settings.declared(cls).items():
+            if settings.config_key(field_name, opt) is not None:
+                out.append((cls, f, opt))
+    return out
+
+
+DECLARED_FIELDS = _declared_fields()
+
+
+def schema_paths(key: str) -> list[tuple[str, ...]]:
+    """The schema paths of a declared key: a ``{name}`` part is every name the schema
+    lists there (``*`` under additionalProperties), only where the rest of the key exists."""
+    paths: list[tuple[str, ...]] = [()]
+    for part in key.split("."):
+        grown = []
+        for path in paths:
+            n = node(path)
+            if part.startswith("{"):
+                names = list(n.get("properties", {}))
+                names += ["*"] if isinstance(n.get("additionalProperties"), dict) else []
+            else:
+                names = [part] if part in n.get("properties", {}) else []
+            grown += [(*path, name) for name in names]
+        paths = grown
+    return paths
+
+
+def _declared_ids(item) -> str:
+    cls, f, opt = item
+    return f"{cls.__name__}.{f.name}"
+
+
+def _items(n: dict) -> dict:
+    """A list's item node, else the node."""
+    return n["items"] if n.get("type") == "array" and isinstance(n.get("items"), dict) else n
+
+
+@pytest.mark.parametrize("item", DECLARED_FIELDS, ids=_declared_ids)
+def test_declared_key_is_in_the_schema(item):
+    cls, f, opt = item
+    key = settings.config_key(f.name, opt)
+    assert schema_paths(key), f"{cls.__name__}.{f.name}: config key {key} is not in the schema"
+
+
+@pytest.mark.parametrize("item", DECLARED_FIELDS, ids=_declared_ids)
+def test_schema_bounds_lie_inside_the_declared_range(item):
+    cls, f, opt = item
+    for path in schema_paths(settings.config_key(f.name, opt)):
+        n = _items(node(path))
+        if not numeric(n):
+            continue
+        assert opt.range is not None, f"{cls.__name__}.{f.name}: a number without a range"
+        got = bounds(n)
+        assert inside(got, opt.range), (
+            f"{'.'.join(path)}: schema {got} outside {cls.__name__}.{f.name} {opt.range.text()}"
+        )
+
+
+@pytest.mark.parametrize("item", DECLARED_FIELDS, ids=_declared_ids)
+def test_schema_default_is_the_declared_default(item):
+    """The key left out of the config, the option left off the command line and the field
+    left to its default mean one value: the field's. (A None option default means the stage
+    decides, e.g. the approach's thesis gains: nothing to compare.)"""
+    cls, f, opt = item
+    want = settings.default_of(f, opt)
+    if want is None:
+        return
+    for path in schema_paths(settings.config_key(f.name, opt)):
+        got = schema_default(path)
+        if got is inspect.Parameter.empty:
+            continue
+        assert same(got, want), (
+            f"{'.'.join(path)}: schema default {got!r}, {cls.__name__}.{f.name} {want!r}"
+        )
+
+
+@functools.cache
+def _all_actions() -> list[tuple[str, argparse.Action]]:
+    return [(stage, a) for stage in MODULES for a in parser_of(stage)._actions]
+
+
+@pytest.mark.parametrize("item", DECLARED_FIELDS, ids=_declared_ids)
+def test_declared_option_is_a_stage_option_with_its_default_and_range(item):
+    """Some stage offers the declared option, with the field's default and range."""
+    cls, f, opt = item
+    found = [(s, a) for s, a in _all_actions() if getattr(a, "declared", None) == (cls, f.name)]
+    assert found, f"{cls.__name__}.{f.name}: no stage offers it"
+    want = settings.default_of(f, opt)
+    for stage, action in found:
+        default = tuple(action.default) if isinstance(action.default, list) else action.default
+        flag = action.option_strings[0]
+        assert same(default, want), f"sts {stage} {flag}: default {default!r}, field {want!r}"
+        assert action.range == opt.range, f"sts {stage} {flag}: range"
+
+
+def _declared_schema_keys() -> set[str]:
+    keys = set()
+    for _, f, opt in DECLARED_FIELDS:
+        for path in schema_paths(settings.config_key(f.name, opt)):
+            keys |= {".".join(path), ".".join(path) + ".[]"}
+    return keys
+
+
 def _schema_keys() -> tuple[set[str], set[str]]:
     """(numeric keys, keys with a default) of the schema, dotted."""
     numbers, defaults = set(), set()
@@ -186,7 +306,7 @@ def _schema_keys() -> tuple[set[str], set[str]]:
 def test_every_numeric_config_key_is_in_the_table():
     """A numeric schema key not in CONFIG_KEYS is one the table forgot (or a new one)."""
     numbers, _ = _schema_keys()
-    mapped = {e.key for e in CONFIG_KEYS}
+    mapped = {e.key for e in CONFIG_KEYS} | _declared_schema_keys()
     # rise: an index into the detected rises (sts sagittal --rise, no range)
     unmapped = {k for k in numbers - mapped if not k.endswith(".rise")}
     assert unmapped == set()
@@ -196,6 +316,7 @@ def test_every_schema_default_is_in_the_table_or_read_by_the_workflow_only():
     """A default with a twin in a stage is compared above; the rest the workflow reads."""
     _, defaults = _schema_keys()
     mapped = {e.key for e in CONFIG_KEYS} | {e.key.removesuffix(".[]") for e in CONFIG_KEYS}
+    mapped |= _declared_schema_keys()
     assert defaults - mapped - set(WORKFLOW_KEYS) == set()
     assert set(WORKFLOW_KEYS) <= defaults, "a WORKFLOW_KEYS entry the schema has no default for"
 

@@ -21,12 +21,10 @@ rule baseline:
     params:
         limits=JOB_LIMITS,
         contact=contact_arg,
-        iterations=config["baseline"]["max_iterations"],
-        init=config["baseline"]["init"],
-        lowpass=config["kinematics"]["lowpass_hz"],
-        verdict=verdict_options,
+        settings=flags(BaselineSettings, "max_iterations", "init"),
+        lowpass=flags(Lowpass, "lowpass_hz"),
+        verdict=VERDICT,
     shell:
         # the events JSON is read beside --sagittal (io.layout.events_path): an input, no option
         "sts baseline --sagittal {input.sagittal:q} --model {input.model:q} {params.contact} "
-        "--invdyn {input.invdyn:q} --max-iterations {params.iterations} --init {params.init} "
-        "--lowpass-hz {params.lowpass} {params.verdict} --out {output.table:q} {params.limits} > {log:q} 2>&1"
+        "--invdyn {input.invdyn:q} {params.settings} {params.lowpass} {params.verdict} --out {output.table:q} {params.limits} > {log:q} 2>&1"

@@ -2,14 +2,18 @@
 # Every path under results_dir comes from the package's one layout (sts_pipeline/io/layout.py):
 # LAYOUT.sagittal("{subject}", "{trial}") is the rule pattern of a sagittal table.
 import os
-import types
 import re
 import shlex
 import sys
 
 from snakemake.exceptions import WorkflowError
 
+from sts_pipeline.baseline.problem import BaselineSettings
 from sts_pipeline.control import registry
+from sts_pipeline.control.osc import OscSettings
+from sts_pipeline.control.qp import QpSettings
+from sts_pipeline.control.simulate import SimulationSettings
+from sts_pipeline.dynamics.trial import InvdynSettings
 from sts_pipeline.guards import WORKFLOW_ENV, workflow_token
 from sts_pipeline.io.layout import (
     OPENSIM_TRIAL_FILES,
@@ -17,6 +21,10 @@ from sts_pipeline.io.layout import (
     run_stem,
     summary_path,
 )
+from sts_pipeline.settings import config_flags
+from sts_pipeline.signal import Lowpass
+from sts_pipeline.stages.options import VERDICT_PREFIX
+from sts_pipeline.verdict import VerdictLimits
 
 # Jobs stop when this snakemake process is gone (killed alone, they were orphaned before):
 # sts_pipeline/guards.py watches the process named here.
@@ -58,6 +66,20 @@ def benchmark_path(pattern):
 def path(p):
     """A layout path as the string Snakemake wants."""
     return str(p)
+
+
+def flags(cls, *names, prefix="", **keys):
+    """A rule's params: the options ``names`` of the settings class ``cls`` from their config
+    keys, as the fields declare them (``sts_pipeline.settings.config_flags``: flag, config
+    key, default when the config lacks the key); ``{wildcard}`` parts of a key from the job's
+    wildcards, or from ``keys``."""
+
+    def params(wildcards):
+        return config_flags(
+            config, cls, names, keys={**dict(wildcards.items()), **keys}, prefix=prefix
+        )
+
+    return params
 
 
 # Names: letters (any script), digits, _ and -; no dot (a file extension) or space.
@@ -192,19 +214,6 @@ def has_chair(subject):
     return plate_arg(config["subjects"][subject].get("chair_plate", "none")) != "none"
 
 
-def invdyn_route_options(wildcards):
-    """sts invdyn's reported-route options: whether the chair load reaches the foot plates
-    (subjects.<s>.chair_on_foot_plates; YAML true/false or auto) and the route-gap threshold.
-    """
-    value = config["subjects"][wildcards.subject].get("chair_on_foot_plates", "auto")
-    chair = value if value == "auto" else str(bool(value)).lower()
-    inv = config["invdyn"]
-    return (
-        f"--chair-on-foot-plates {chair} --route-gap-nm {inv['route_gap_Nm']} "
-        f"--route-gap-fraction {inv['route_gap_fraction']}"
-    )
-
-
 def average_trials(subject):
     cfg = config["subjects"][subject]
     return cfg.get("average_trials") or list(cfg["trials"])
@@ -318,34 +327,19 @@ def controller_options(wildcards):
     return registry.variant_options(wildcards.controller, SIM["qp"])
 
 
+GAINS = ("k_task_1_s2", "xi_task_1_s", "k_posture_1_s2", "xi_posture_1_s")
+
+
 def controller_gains(wildcards):
     """Gains and posture target of the run's approach (config simulate.gains, thesis
-    Tables 5.1 / 5.2 by default): no posture gains for the triple pendulum, the general
+    Tables 5.1 / 5.2 by default; the triple pendulum has no posture gains), the general
     pseudo-inverse only for the posture 'general' runs."""
-    gains = SIM["gains"][wildcards.approach]
-
-    def numbers(values):
-        return " ".join(str(v) for v in values)
-
-    options = (
-        f"--k {numbers(gains['k_task_1_s2'])} --xi {numbers(gains['xi_task_1_s'])}"
-    )
-    if wildcards.approach != "triple":
-        options += f" --k-posture {gains['k_posture_1_s2']} --xi-posture {gains['xi_posture_1_s']}"
-    if wildcards.posture == "general":
-        options += f" --general-inverse {numbers(gains['general_inverse'])}"
-    if SIM["phi1_des_rad"] is not None:
-        options += f" --phi1-des-rad {SIM['phi1_des_rad']}"
-    return options
+    general = ("general_inverse",) if wildcards.posture == "general" else ()
+    return flags(OscSettings, *GAINS, *general, "phi1_des_rad")(wildcards)
 
 
-def verdict_options(wildcards=None):
-    """The plausibility limits (config verdict:, schema defaults) as sts simulate / sts
-    baseline options."""
-    return " ".join(
-        f"--verdict-{key.replace('_', '-')} {value}"
-        for key, value in config["verdict"].items()
-    )
+# The plausibility limits (config verdict:) as sts simulate / baseline options.
+VERDICT = flags(VerdictLimits, *config["verdict"], prefix=VERDICT_PREFIX)
 
 
 def synth_outputs(entry):
@@ -512,12 +506,7 @@ def all_moco(wildcards=None):
 def qp_backend_option(wildcards):
     if registry.VARIANT[wildcards.controller].controller != "qp":
         return ""
-    return f"--qp-backend {SIM['qp']['backend']}"
-
-
-def whatif_gains(wildcards):
-    """The approach-one / inertia gains and posture target of the simulate runs."""
-    return controller_gains(types.SimpleNamespace(approach="one", posture="inertia"))
+    return flags(QpSettings, "backend")(wildcards)
 
 
 def whatif_strengths(wildcards):

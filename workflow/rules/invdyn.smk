@@ -1,4 +1,11 @@
 # invdyn reads the events JSON beside the sagittal table (seat-off, quiet standing): an input.
+# Its settings: config invdyn.chair_point, subjects.<s>.chair_on_foot_plates (YAML true/false
+# or auto) and the route-gap thresholds (InvdynSettings declares the keys).
+INVDYN = flags(
+    InvdynSettings, "chair_point", "chair_on_foot_plates", "route_gap_nm", "route_gap_fraction"
+)
+
+
 rule invdyn:
     input:
         sagittal=path(LAYOUT.sagittal("{subject}", "{trial}")),
@@ -16,13 +23,11 @@ rule invdyn:
         "../envs/sts.yaml"
     params:
         contact=contact_arg,
-        lowpass=config["kinematics"]["lowpass_hz"],
-        chair_point=config["invdyn"]["chair_point"],
-        routes=invdyn_route_options,
+        lowpass=flags(Lowpass, "lowpass_hz"),
+        settings=INVDYN,
     shell:
         "sts invdyn --sagittal {input.sagittal:q} --model {input.model:q} {params.contact} "
-        "--out {output.table:q} --lowpass-hz {params.lowpass} "
-        "--chair-point {params.chair_point} {params.routes} > {log:q} 2>&1"
+        "--out {output.table:q} {params.lowpass} {params.settings} > {log:q} 2>&1"
 
 
 # The same inverse dynamics with a synthetic subject's TRUE body (its true_model.json): the
@@ -42,10 +47,8 @@ rule invdyn_true_body:
     conda:
         "../envs/sts.yaml"
     params:
-        lowpass=config["kinematics"]["lowpass_hz"],
-        chair_point=config["invdyn"]["chair_point"],
-        routes=invdyn_route_options,
+        lowpass=flags(Lowpass, "lowpass_hz"),
+        settings=INVDYN,
     shell:
         "sts invdyn --sagittal {input.sagittal:q} --model {input.model:q} "
-        "--out {output.table:q} --lowpass-hz {params.lowpass} "
-        "--chair-point {params.chair_point} {params.routes} > {log:q} 2>&1"
+        "--out {output.table:q} {params.lowpass} {params.settings} > {log:q} 2>&1"

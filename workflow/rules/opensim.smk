@@ -78,7 +78,7 @@ rule moco:
         track=OPENSIM["moco"]["tracking_weight"],
         effort=OPENSIM["moco"]["effort_weight"],
         lowpass=config["kinematics"]["lowpass_hz"],
-        verdict=verdict_options,
+        verdict=VERDICT,
     shell:
         "sts moco --sagittal {input.sagittal:q} --invdyn {input.invdyn:q} "
         "--model {input.model:q} --window-from {input.window:q} --out {output.summary:q} "

@@ -54,7 +54,7 @@ rule predict:
     params:
         options=predict_options,
         lowpass=config["kinematics"]["lowpass_hz"],
-        verdict=verdict_options,
+        verdict=VERDICT,
     shell:
         "sts predict --template {input.template:q} {params.options} "
         "--lowpass-hz {params.lowpass} {params.verdict} --out {output.table:q} "

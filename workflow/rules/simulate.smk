@@ -38,13 +38,13 @@ rule simulate:
         controller=controller_options,
         backend=qp_backend_option,
         gains=controller_gains,
-        t_end=SIM["t_end_s"],
-        lowpass=config["kinematics"]["lowpass_hz"],
-        verdict=verdict_options,
+        t_end=flags(SimulationSettings, "t_end_s"),
+        lowpass=flags(Lowpass, "lowpass_hz"),
+        verdict=VERDICT,
     shell:
         "sts simulate --sagittal {input.sagittal:q} --events {input.events:q} "
         "--model {input.model:q} {params.contact} "
         "--invdyn {input.invdyn:q} --approach {wildcards.approach} "
         "--posture {wildcards.posture} {params.controller} {params.backend} {params.gains} "
-        "--t-end-s {params.t_end} --out {output.table:q} --lowpass-hz {params.lowpass} "
+        "{params.t_end} --out {output.table:q} {params.lowpass} "
         "{params.verdict} --record-failure {params.limits} > {log:q} 2>&1"

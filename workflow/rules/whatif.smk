@@ -25,15 +25,13 @@ rule whatif:
     params:
         limits=JOB_LIMITS,
         contact=contact_arg,
-        gains=whatif_gains,
+        gains=flags(OscSettings, *GAINS, "phi1_des_rad", approach="one"),
         strengths=whatif_strengths,
-        rate=SIM["qp"]["control_rate_hz"],
-        backend=SIM["qp"]["backend"],
-        t_end=SIM["t_end_s"],
-        lowpass=config["kinematics"]["lowpass_hz"],
+        qp=flags(QpSettings, "control_rate_hz", "backend"),
+        t_end=flags(SimulationSettings, "t_end_s"),
+        lowpass=flags(Lowpass, "lowpass_hz"),
     shell:
         "sts whatif --sagittal {input.sagittal:q} --events {input.events:q} "
         "--model {input.model:q} {params.contact} --approach one --posture inertia "
-        "{params.gains} --knee-strengths {params.strengths} --control-rate-hz {params.rate} "
-        "--qp-backend {params.backend} --t-end-s {params.t_end} "
-        "--lowpass-hz {params.lowpass} --out {output.table:q} {params.limits} > {log:q} 2>&1"
+        "{params.gains} --knee-strengths {params.strengths} {params.qp} {params.t_end} "
+        "{params.lowpass} --out {output.table:q} {params.limits} > {log:q} 2>&1"

@@ -1,0 +1,250 @@
+"""One declaration per option: a settings dataclass's fields state their options.
+
+A field made with :func:`option` carries, beside its default, the option's help, unit,
+allowed range (:class:`Range`), command-line flag and config key. From those fields alone:
+
+* :func:`add_options` adds the fields to an argparse group (flag, type, default, help,
+  metavar, nargs, choices), each action carrying its ``Range`` (``action.range``);
+* :func:`from_args` builds the settings from the parsed options;
+* :func:`declared_ranges` collects the ranges of a parser's declared options, which
+  ``cli.main`` checks before a stage runs (``stages.options.check_ranges``): a value out of
+  range is one line naming the flag and the range, exit 2;
+* :func:`config_flags` turns the validated workflow config into the same options (the
+  rules call it through ``workflow/rules/common.smk``), so the config key, the flag and the
+  default are written once, in the field.
+
+The module imports nothing of the package: the core's settings modules import it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import MISSING, dataclass
+from typing import Any
+
+#: the metadata key of a declared field
+KEY = "sts_option"
+
+
+@dataclass(frozen=True)
+class Range:
+    """The allowed values of one numeric option: ``lo``..``hi`` (``open`` ends excluded).
+
+    ``nan`` / ``inf``: the option gives NaN or +inf a meaning (no limit), so they pass.
+    """
+
+    lo: float
+    hi: float
+    why: str
+    lo_open: bool = False
+    hi_open: bool = False
+    nan: bool = False
+    inf: bool = False
+
+    def text(self) -> str:
+        """The range as written in the error line and in the docs table."""
+        left = "(" if self.lo_open else "["
+        right = ")" if self.hi_open else "]"
+        extra = [w for w, ok in (("nan", self.nan), ("inf", self.inf)) if ok]
+        also = f" or {' or '.join(extra)}" if extra else ""
+        return f"{left}{self.lo:.10g}, {self.hi:.10g}{right}{also}"
+
+    def allows(self, value: float) -> bool:
+        if math.isnan(value):
+            return self.nan
+        if math.isinf(value) and value > 0 and self.inf:
+            return True
+        above = value > self.lo if self.lo_open else value >= self.lo
+        below = value < self.hi if self.hi_open else value <= self.hi
+        return above and below
+
+
+#: ``Option.cli_default`` when the option's default is the field's
+SAME = object()
+
+
+@dataclass(frozen=True)
+class Option:
+    """What a settings field declares about its option (``field.metadata[KEY]``).
+
+    Attributes
+    ----------
+    help : argparse help; ``%(default)s`` (or ``%(default).4g``) shows the default
+    unit : the value's unit ("1" for a fraction), for readers and the docs
+    range : allowed values, checked before a stage runs (None: finite, if a number)
+    flag : the command-line flag (default ``--`` + the field name with dashes)
+    config : dotted key of the workflow config (``{name}`` fields filled from the job's
+        wildcards, e.g. ``simulate.gains.{approach}.k_task_1_s2``; ending in a dot: the
+        field's name follows, ``verdict.``); None: not in the config
+    type : argparse type (default: the type of the default, float for a number)
+    nargs, metavar, choices : as argparse's
+    cli_default : the option's default when it is not the field's (``SAME``); None: the
+        stage decides (its help says how), e.g. the approach's thesis gains
+    action : an argparse action instead of a typed value (``argparse.BooleanOptionalAction``)
+    """
+
+    help: str
+    unit: str | None = None
+    range: Range | None = None
+    flag: str | None = None
+    config: str | None = None
+    type: Callable[[str], Any] | None = None
+    nargs: int | str | None = None
+    metavar: str | tuple[str, ...] | None = None
+    choices: Sequence[str] | None = None
+    cli_default: Any = SAME
+    action: Any = None
+
+
+def option(default: Any = MISSING, **declared: Any) -> Any:
+    """A dataclass field that declares its option (the keywords of :class:`Option`)."""
+    meta = {KEY: Option(**declared)}
+    if default is MISSING:
+        return dataclasses.field(metadata=meta)
+    return dataclasses.field(default=default, metadata=meta)
+
+
+def declared(cls: type) -> dict[str, tuple[dataclasses.Field, Option]]:
+    """The declared fields of a settings class by field name, in field order."""
+    return {f.name: (f, f.metadata[KEY]) for f in dataclasses.fields(cls) if KEY in f.metadata}
+
+
+def default_of(f: dataclasses.Field, opt: Option) -> Any:
+    """The option's default: ``cli_default``, else the field's (None when it has none)."""
+    if opt.cli_default is not SAME:
+        return opt.cli_default
+    if f.default is not MISSING:
+        return f.default
+    return None
+
+
+def flag_of(name: str, opt: Option, prefix: str = "") -> str:
+    return opt.flag or "--" + (prefix + name).replace("_", "-")
+
+
+def dest_of(name: str, opt: Option, prefix: str = "") -> str:
+    return flag_of(name, opt, prefix).removeprefix("--").replace("-", "_")
+
+
+def _type_of(f: dataclasses.Field, opt: Option, default: Any) -> Callable[[str], Any] | None:
+    if opt.type is not None or opt.choices is not None:
+        return opt.type
+    sample = f.default if f.default is not MISSING else default
+    if isinstance(sample, tuple):
+        sample = sample[0] if sample else None
+    if isinstance(sample, bool) or isinstance(sample, str):
+        return None
+    if isinstance(sample, int):
+        return int
+    return float
+
+
+def add_options(
+    group: argparse._ActionsContainer,
+    cls: type,
+    *,
+    only: Iterable[str] | None = None,
+    exclude: Iterable[str] = (),
+    prefix: str = "",
+) -> None:
+    """Add the declared fields of ``cls`` to ``group``: all in field order but ``exclude``,
+    or ``only`` these in that order. Each action keeps the field's range (``action.range``)
+    and its declaration (``action.declared``: class, field name).
+    """
+    fields = declared(cls)
+    names = [n for n in fields if n not in set(exclude)] if only is None else only
+    for name in names:
+        f, opt = fields[name]
+        default = default_of(f, opt)
+        kwargs: dict[str, Any] = {"dest": dest_of(name, opt, prefix), "help": opt.help}
+        if opt.action is not None:
+            kwargs |= {"action": opt.action, "default": default}
+        else:
+            kwargs["default"] = list(default) if isinstance(default, tuple) else default
+            kind = _type_of(f, opt, default)
+            for key, value in (("type", kind), ("nargs", opt.nargs),
+                               ("metavar", opt.metavar), ("choices", opt.choices)):  # fmt: skip
+                if value is not None:
+                    kwargs[key] = value
+        action = group.add_argument(flag_of(name, opt, prefix), **kwargs)
+        action.range, action.declared = opt.range, (cls, name)
+
+
+def from_args(cls: type, args: argparse.Namespace, *, prefix: str = "", **given: Any) -> Any:
+    """``cls`` from the parsed options of its declared fields (lists become tuples, a None
+    option leaves the field's default) and ``given`` (the fields the stage decides)."""
+    values = dict(given)
+    for name, (_, opt) in declared(cls).items():
+        if name in values:
+            continue
+        value = getattr(args, dest_of(name, opt, prefix))
+        if value is None:
+            continue
+        values[name] = tuple(value) if isinstance(value, list) else value
+    return cls(**values)
+
+
+def declared_ranges(parser: argparse.ArgumentParser) -> dict[str, Range]:
+    """dest -> Range of the declared options of ``parser`` (added by :func:`add_options`)."""
+    return {a.dest: a.range for a in parser._actions if getattr(a, "range", None) is not None}
+
+
+def config_key(name: str, opt: Option) -> str | None:
+    """The field's dotted config key (None: the option is not in the config)."""
+    if opt.config is None or not opt.config.endswith("."):
+        return opt.config
+    return opt.config + name
+
+
+_ABSENT = object()
+
+
+def config_value(config: Mapping, key: str) -> Any:
+    """The value at the dotted ``key`` of ``config``, or ``_ABSENT``."""
+    node: Any = config
+    for part in key.split("."):
+        if not isinstance(node, Mapping) or part not in node:
+            return _ABSENT
+        node = node[part]
+    return node
+
+
+def word(value: Any) -> str:
+    """A config value as the command-line word(s) of its option (a list: one word per item;
+    a boolean as YAML spells it)."""
+    if isinstance(value, bool):
+        return str(value).lower()
+    if isinstance(value, list | tuple):
+        return " ".join(word(v) for v in value)
+    return str(value)
+
+
+def config_flags(
+    config: Mapping,
+    cls: type,
+    names: Iterable[str],
+    *,
+    keys: Mapping[str, str] | None = None,
+    prefix: str = "",
+) -> str:
+    """The options ``names`` of ``cls`` (in that order) from their config keys: ``--flag
+    value``; a key the config lacks gives the option's default; a None value, no option.
+
+    ``keys`` fill the ``{name}`` fields of the config keys (a job's wildcards).
+    """
+    fields = declared(cls)
+    words = []
+    for name in names:
+        f, opt = fields[name]
+        if config_key(name, opt) is None:
+            raise KeyError(f"{cls.__name__}.{name} has no config key")
+        value = config_value(config, config_key(name, opt).format(**(keys or {})))
+        if value is _ABSENT:
+            value = default_of(f, opt)
+        if value is None:
+            continue
+        words.append(f"{flag_of(name, opt, prefix)} {word(value)}")
+    return " ".join(words)
