@@ -225,17 +225,22 @@ def word(value: Any) -> str:
 def config_flags(
     config: Mapping,
     cls: type,
-    names: Iterable[str],
+    names: Iterable[str] | None = None,
     *,
     keys: Mapping[str, str] | None = None,
     prefix: str = "",
+    exclude: Iterable[str] = (),
 ) -> str:
-    """The options ``names`` of ``cls`` (in that order) from their config keys: ``--flag
-    value``; a key the config lacks gives the option's default; a None value, no option.
+    """The options ``names`` of ``cls`` (in that order; None: every field with a config key
+    but ``exclude``, in field order) from their config keys: ``--flag value``; a key the
+    config lacks gives the option's default; a None value, no option.
 
     ``keys`` fill the ``{name}`` fields of the config keys (a job's wildcards).
     """
     fields = declared(cls)
+    if names is None:
+        skip = set(exclude)
+        names = [n for n, (_, o) in fields.items() if config_key(n, o) and n not in skip]
     words = []
     for name in names:
         f, opt = fields[name]

@@ -21,7 +21,7 @@ rule baseline:
     params:
         limits=JOB_LIMITS,
         contact=contact_arg,
-        settings=flags(BaselineSettings, "max_iterations", "init"),
+        settings=flags(BaselineSettings),
         lowpass=flags(Lowpass, "lowpass_hz"),
         verdict=VERDICT,
     shell:

@@ -10,6 +10,7 @@ from snakemake.exceptions import WorkflowError
 
 from sts_pipeline.baseline.problem import BaselineSettings
 from sts_pipeline.control import registry
+from sts_pipeline.control.integrate import IntegratorSettings
 from sts_pipeline.control.osc import OscSettings
 from sts_pipeline.control.qp import QpSettings
 from sts_pipeline.control.simulate import SimulationSettings
@@ -68,16 +69,23 @@ def path(p):
     return str(p)
 
 
-def flags(cls, *names, prefix="", **keys):
-    """A rule's params: the options ``names`` of the settings class ``cls`` from their config
-    keys, as the fields declare them (``sts_pipeline.settings.config_flags``: flag, config
-    key, default when the config lacks the key); ``{wildcard}`` parts of a key from the job's
-    wildcards, or from ``keys``."""
+def flags(cls, *more, prefix="", exclude=(), **keys):
+    """A rule's params: options of settings classes from their config keys, as the fields
+    declare them (``sts_pipeline.settings.config_flags``: flag, config key, the default when
+    the config lacks the key). ``flags(A, B)``: every field of A, then of B, with a config
+    key (but ``exclude``), so a new field with a config key reaches the job by itself;
+    ``flags(A, "x", "y")``: those fields of A, in that order. ``{wildcard}`` parts of a key
+    come from the job's wildcards, or from ``keys``."""
+    classes = [cls, *(m for m in more if isinstance(m, type))]
+    names = [m for m in more if isinstance(m, str)] or None
 
     def params(wildcards):
-        return config_flags(
-            config, cls, names, keys={**dict(wildcards.items()), **keys}, prefix=prefix
+        filled = {**dict(wildcards.items()), **keys}
+        words = (
+            config_flags(config, c, names, keys=filled, prefix=prefix, exclude=exclude)
+            for c in classes
         )
+        return " ".join(w for w in words if w)
 
     return params
 
@@ -506,7 +514,8 @@ def all_moco(wildcards=None):
 def qp_backend_option(wildcards):
     if registry.VARIANT[wildcards.controller].controller != "qp":
         return ""
-    return flags(QpSettings, "backend")(wildcards)
+    # the control rate comes with the variant's flags (registry.variant_options)
+    return flags(QpSettings, exclude=("control_rate_hz",))(wildcards)
 
 
 def whatif_strengths(wildcards):

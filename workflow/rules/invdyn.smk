@@ -1,9 +1,7 @@
 # invdyn reads the events JSON beside the sagittal table (seat-off, quiet standing): an input.
 # Its settings: config invdyn.chair_point, subjects.<s>.chair_on_foot_plates (YAML true/false
 # or auto) and the route-gap thresholds (InvdynSettings declares the keys).
-INVDYN = flags(
-    InvdynSettings, "chair_point", "chair_on_foot_plates", "route_gap_nm", "route_gap_fraction"
-)
+INVDYN = flags(InvdynSettings)
 
 
 rule invdyn:

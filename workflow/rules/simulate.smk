@@ -38,7 +38,7 @@ rule simulate:
         controller=controller_options,
         backend=qp_backend_option,
         gains=controller_gains,
-        t_end=flags(SimulationSettings, "t_end_s"),
+        run=flags(SimulationSettings, IntegratorSettings),
         lowpass=flags(Lowpass, "lowpass_hz"),
         verdict=VERDICT,
     shell:
@@ -46,5 +46,5 @@ rule simulate:
         "--model {input.model:q} {params.contact} "
         "--invdyn {input.invdyn:q} --approach {wildcards.approach} "
         "--posture {wildcards.posture} {params.controller} {params.backend} {params.gains} "
-        "{params.t_end} --out {output.table:q} {params.lowpass} "
+        "{params.run} --out {output.table:q} {params.lowpass} "
         "{params.verdict} --record-failure {params.limits} > {log:q} 2>&1"

@@ -27,11 +27,11 @@ rule whatif:
         contact=contact_arg,
         gains=flags(OscSettings, *GAINS, "phi1_des_rad", approach="one"),
         strengths=whatif_strengths,
-        qp=flags(QpSettings, "control_rate_hz", "backend"),
-        t_end=flags(SimulationSettings, "t_end_s"),
+        qp=flags(QpSettings),
+        run=flags(SimulationSettings, IntegratorSettings),
         lowpass=flags(Lowpass, "lowpass_hz"),
     shell:
         "sts whatif --sagittal {input.sagittal:q} --events {input.events:q} "
         "--model {input.model:q} {params.contact} --approach one --posture inertia "
-        "{params.gains} --knee-strengths {params.strengths} {params.qp} {params.t_end} "
+        "{params.gains} --knee-strengths {params.strengths} {params.qp} {params.run} "
         "{params.lowpass} --out {output.table:q} {params.limits} > {log:q} 2>&1"
