@@ -160,7 +160,7 @@ def main(argv: list[str] | None = None) -> int:
     def start() -> object:
         stops.append(guards.watch_workflow(args.stage))  # gone already: WorkflowGone, 130
         # every numeric option against its range (stages/options.py, the declared fields')
-        check_ranges(args.stage, args, parser.stage_parser)
+        check_ranges(args.stage, args, getattr(parser, "stage_parser", None))
         check_outputs(args.stage, args)  # no output location that cannot be written
         if args.stage not in guards.GUARDED_STAGES:
             return module.run(args)  # a workflow tool may return its exit code
