@@ -36,7 +36,7 @@ from sts_pipeline.control.qp_whatif import (
     sweep_consistency,
 )
 from sts_pipeline.control.simulate import SimulationSettings
-from sts_pipeline.errors import InputError, check_options
+from sts_pipeline.errors import InputError
 from sts_pipeline.io.layout import summary_path
 from sts_pipeline.io.trial import in_window
 from sts_pipeline.kinematics.windows import chair_force_of
@@ -104,13 +104,6 @@ def outcome_table(outcomes: list[WhatIfOutcome]) -> pd.DataFrame:
 def run(args: argparse.Namespace) -> None:
     from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance
 
-    check_options(
-        args,
-        positive=("t_end_s", "rtol", "atol", "dt_out_s", "max_rate_rad_s", "control_rate_hz",
-                  "knee_strengths", "hip_strength"),
-        non_negative=("lowpass_hz", "window_pre_s", "window_post_s", "angle_horizon_s",
-                      "stand_tolerance_m"),
-    )  # fmt: skip
     trial, model, contact = read_inputs(args)
     window = simulated_window(args, trial, chair_force=chair_force_of(contact))
     t, q, dq, ddq = in_window(window, trial.time_s, trial.phi, trial.dphi, trial.ddphi)
