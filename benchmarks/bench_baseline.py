@@ -24,8 +24,9 @@ from pathlib import Path
 import numpy as np
 
 from sts_pipeline.baseline.cost import BaselineCost, trapezoid_weights
-from sts_pipeline.baseline.problem import BaselineSettings, build_problem
+from sts_pipeline.baseline.problem import build_problem
 from sts_pipeline.baseline.run import run_baseline, trial_reference
+from sts_pipeline.baseline.settings import BaselineSettings
 from sts_pipeline.baseline.solver import _RoundObjective
 from sts_pipeline.io.trial import read_trial
 from sts_pipeline.kinematics.windows import chair_force_of

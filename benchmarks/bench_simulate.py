@@ -42,15 +42,15 @@ from pathlib import Path
 import numpy as np
 
 from sts_pipeline.control import fast
-from sts_pipeline.control.integrate import IntegratorSettings, integrate_zoh
-from sts_pipeline.control.osc import AnalyticController, OscSettings
-from sts_pipeline.control.qp import QpSettings
-from sts_pipeline.control.simulate import (
+from sts_pipeline.control.integrate import integrate_zoh
+from sts_pipeline.control.osc import AnalyticController
+from sts_pipeline.control.settings import (
+    IntegratorSettings,
+    OscSettings,
+    QpSettings,
     SimulationSettings,
-    plant_accelerations,
-    simulate_trial,
-    trial_reference,
 )
+from sts_pipeline.control.simulate import plant_accelerations, simulate_trial, trial_reference
 from sts_pipeline.errors import SimulationError
 
 # the exact-model demo trial is a test fixture (tests/control_factory.py)

@@ -3,8 +3,10 @@
 Times fresh ``snakemake -n --forceall --configfile <config>`` processes, interleaved
 (A, B, A, B, ...; medians), each in its own checkout with ``PYTHONPATH=<checkout>`` (the
 venv's packages are shared), and prints the medians and B / A. Issue 27: the rules' flags
-come from the settings classes' declarations, so ``common.smk`` imports the core modules
-that declare them (numpy, scipy, numba) where it imported the layout and the registry only.
+come from the settings classes' declarations, so ``common.smk`` imports the modules that
+declare them; those (``control.settings``, ``baseline.settings``, ``dynamics.settings``,
+``signal``, ``verdict``) load numpy and the standard library only, not numba, scipy or
+pandas (measured against the parent of the options merge: 2.29 s against 2.24 s, 1.02x).
 Usage:
 
     python benchmarks/dryrun_time.py --a /path/to/main --b . [--config config/ci.yaml]

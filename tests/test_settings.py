@@ -9,8 +9,7 @@ from dataclasses import dataclass
 import pytest
 
 from sts_pipeline import settings
-from sts_pipeline.control.integrate import IntegratorSettings
-from sts_pipeline.control.qp import QpSettings
+from sts_pipeline.control.settings import IntegratorSettings, QpSettings
 from sts_pipeline.errors import InputError
 from sts_pipeline.settings import Range, add_options, config_flags, from_args, option
 from sts_pipeline.stages.options import check_ranges

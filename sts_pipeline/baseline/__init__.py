@@ -8,17 +8,11 @@ A pure core, data in and data out (``sts baseline`` is its edge,
     cost     controls -> link states (two-link leg IK, ``model.leg``) -> eq. 6.3 + 6.8
     solver   rounds of SLSQP / trust-constr with degree elevation (eq. 6.4-6.7)
     run      one trial: run_baseline, metrics, the result table and summary JSON
+    settings BaselineSettings, the options' one declaration (light: read by the workflow)
 
 See docs/baseline.md.
 """
 
-from sts_pipeline.baseline.problem import BaselineSettings, TrialReference
-from sts_pipeline.baseline.run import BaselineResult, run_baseline, trial_reference
-
-__all__ = [
-    "BaselineResult",
-    "BaselineSettings",
-    "TrialReference",
-    "trial_reference",
-    "run_baseline",
-]
+#: the public modules (imported where used, as in ``control``: ``settings``, read by the
+#: workflow, then loads without the optimiser and scipy)
+__all__ = ["bezier", "cost", "problem", "run", "settings", "solver"]

@@ -19,12 +19,12 @@ import pandas as pd
 from sts_pipeline.baseline.cost import BaselineCost, trapezoid_weights
 from sts_pipeline.baseline.problem import (
     CONTROL_NAMES,
-    BaselineSettings,
     ControlProblem,
     TrialReference,
     build_problem,
     motion_grid,
 )
+from sts_pipeline.baseline.settings import BaselineSettings
 from sts_pipeline.baseline.solver import OptimisationResult, optimise_controls
 from sts_pipeline.dynamics.ground import GroundReaction, ground_reaction
 from sts_pipeline.dynamics.invdyn import modelled_force_torques

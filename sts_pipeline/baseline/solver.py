@@ -22,11 +22,11 @@ import numpy as np
 from scipy import optimize
 
 from sts_pipeline.baseline.problem import (
-    BaselineSettings,
     ControlProblem,
     curve_sensitivities,
     reach_margin_and_jacobian,
 )
+from sts_pipeline.baseline.settings import BaselineSettings
 from sts_pipeline.progress import Progress
 
 log = logging.getLogger(__name__)

@@ -30,8 +30,9 @@ from numba import njit
 from numba.extending import overload
 
 from sts_pipeline.control import registry
-from sts_pipeline.control.integrate import IntegratorSettings, Trajectory, output_grid
-from sts_pipeline.control.osc import DLS_EPS, DLS_LAMBDA_MAX, SINGULAR_RTOL, OscSettings
+from sts_pipeline.control.integrate import Trajectory, output_grid
+from sts_pipeline.control.osc import DLS_EPS, DLS_LAMBDA_MAX, SINGULAR_RTOL
+from sts_pipeline.control.settings import IntegratorSettings, OscSettings
 from sts_pipeline.errors import SimulationError
 from sts_pipeline.model.contact_laws import GaussianContact, gaussian_forces_kernel
 from sts_pipeline.model.kernels import chair_points, dynamics_terms, forward_dynamics, head_pose

@@ -27,46 +27,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from sts_pipeline.control.osc import SingularConfigurationError
+from sts_pipeline.control.settings import IntegratorSettings
 from sts_pipeline.errors import SimulationError
 from sts_pipeline.progress import Progress
-from sts_pipeline.settings import Range, option
 
 log = logging.getLogger(__name__)
-
-
-@dataclass(frozen=True, kw_only=True)
-class IntegratorSettings:
-    """Integration options (thesis 4.5.3).
-
-    Attributes
-    ----------
-    rtol, atol : RK45 tolerances (thesis: 1e-5, 1e-9)
-    dt_out_s : output grid spacing [s] (thesis: 1 ms)
-    max_rate_rad_s : |dphi_i| above this counts as divergence [rad/s]
-    max_steps : at most this many integrator steps (accepted or rejected) in one
-        integration: a closed loop that needs more is stopped (``SimulationError``)
-        rather than left to run unbounded; the thesis runs take ~1e3-1e4
-    """
-
-    rtol: float = option(
-        1e-5, range=Range(1e-12, 0.1, "RK45 relative tolerance (thesis 1e-5)"),
-        help="RK45 relative tolerance (default %(default)s)",
-    )  # fmt: skip
-    atol: float = option(
-        1e-9, range=Range(0, 1, "RK45 absolute tolerance (thesis 1e-9)", lo_open=True),
-        help="RK45 absolute tolerance (default %(default)s)",
-    )  # fmt: skip
-    dt_out_s: float = option(
-        1e-3, unit="s",
-        range=Range(1e-4, 1, "output grid: 60 s at 0.1 ms is 600k rows (thesis 1 ms)"),
-        help="output grid (default %(default)s s)",
-    )  # fmt: skip
-    max_rate_rad_s: float = option(
-        50.0, unit="rad/s",
-        range=Range(0, 1e4, "divergence threshold on link rates", lo_open=True),
-        help="a link rate beyond this is divergence (default %(default)s rad/s)",
-    )  # fmt: skip
-    max_steps: int = 1_000_000
 
 
 @dataclass(frozen=True, kw_only=True)

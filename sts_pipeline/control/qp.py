@@ -57,11 +57,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sts_pipeline.control.osc import OscSettings, SingularConfigurationError
+from sts_pipeline.control.osc import SingularConfigurationError
 from sts_pipeline.control.qp_data import LevelSolution, QpStructure, StepData
 from sts_pipeline.control.qp_kernels import POSTURE_CODE, step_numbers
+from sts_pipeline.control.settings import OscSettings, QpSettings
 from sts_pipeline.errors import SimulationError
-from sts_pipeline.settings import Range, option
 
 log = logging.getLogger(__name__)
 
@@ -69,69 +69,6 @@ OK = ("optimal",)
 OK_INACCURATE = ("optimal_inaccurate",)
 INFEASIBLE = ("infeasible", "infeasible_inaccurate")
 CLARABEL_OPTIONS = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10}
-BACKENDS = ("clarabel", "cvxpy")
-
-
-@dataclass(frozen=True, kw_only=True)
-class QpSettings:
-    """QP controller options.
-
-    Attributes
-    ----------
-    control_rate_hz : zero-order-hold rate [Hz]
-    torque_limits_Nm_per_side : (hip, knee, ankle) bounds on |tau| per side [N m], or None;
-        a non-finite entry leaves that joint unbounded
-    angle_limits_rad : ((lo, hi) for toe phi1, ankle, knee, hip joint angles) [rad], or None;
-        a non-finite pair leaves that joint free
-    angle_horizon_s : look-ahead of the joint-angle limits [s]
-    cop_limits_m : (lo, hi) of the feet's centre of pressure x in K0 (the toe joint at 0,
-        x anterior; simulate's ``feet_COPx_m``) [m], or None; four-link model only
-    cop_min_load_bw : the COP limits apply on a step when the feet carry at least this
-        fraction of body weight (seated, the chair carries the balance); 0: on every step
-        (the rows then also keep ``Fy >= 0``: the floor does not pull) [1]
-    backend : "clarabel" (closed-form KKT + Clarabel's own API) or "cvxpy" (the definition)
-    """
-
-    control_rate_hz: float = option(
-        1000.0, unit="Hz", config="simulate.qp.control_rate_hz",
-        range=Range(1, 1e4, "one QP per control step: 60 s at 10 kHz is 600k"),
-        help="zero-order-hold control rate (default %(default)s Hz)",
-    )  # fmt: skip
-    torque_limits_Nm_per_side: tuple[float, float, float] | None = None
-    angle_limits_rad: tuple[tuple[float, float], ...] | None = None
-    angle_horizon_s: float = option(
-        0.05, unit="s", range=Range(0, 1, "look-ahead of the angle limits"),
-        help="look-ahead of the angle limits (default %(default)s s)",
-    )  # fmt: skip
-    cop_limits_m: tuple[float, float] | None = option(
-        None, nargs=2, type=float, metavar=("LO", "HI"), unit="m",
-        range=Range(-1, 1, "COP x from the toe joint [m]: within a metre of it"),
-        help="balance constraint: keep the feet's centre of pressure x within [LO, HI] m in "
-        "K0 (toe joint at 0, x anterior; the JSON's feet_COPx_m frame), e.g. heel and toe "
-        "ends of the foot; approaches one and two; default: none (docs/osc.md)",
-    )  # fmt: skip
-    cop_min_load_bw: float = option(
-        0.25, unit="1", range=Range(0, 1, "a fraction of body weight"),
-        help="the COP limits apply while the feet carry at least this fraction of body "
-        "weight (seated, the chair carries the balance; 0: always; default %(default)s)",
-    )  # fmt: skip
-    backend: str = option(
-        "clarabel", flag="--qp-backend", choices=BACKENDS, config="simulate.qp.backend",
-        help="how each control step's QP is solved: clarabel = closed-form KKT when no bound "
-        "is active, else Clarabel's own API with the data updated in place (default); cvxpy "
-        "= the cvxpy definition of the same problem (reference, ~30x slower); same result "
-        "to solver tolerance (docs/osc.md)",
-    )  # fmt: skip
-
-    def __post_init__(self) -> None:
-        if self.backend not in BACKENDS:
-            raise ValueError(f"QP backend must be one of {BACKENDS}, got {self.backend!r}")
-        if self.cop_limits_m is not None:
-            lo, hi = (float(v) for v in self.cop_limits_m)
-            if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
-                raise ValueError(f"COP limits must be finite with lo < hi, got {lo:g} {hi:g}")
-        if not 0.0 <= self.cop_min_load_bw <= 1.0:
-            raise ValueError(f"cop_min_load_bw must be in [0, 1], got {self.cop_min_load_bw:g}")
 
 
 def torque_map(model) -> np.ndarray:

@@ -28,7 +28,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from sts_pipeline.control.simulate import SimulationSettings, simulate_trial
+from sts_pipeline.control.settings import SimulationSettings
+from sts_pipeline.control.simulate import simulate_trial
 from sts_pipeline.errors import SimulationError
 from sts_pipeline.model.joints import SCHULTZ_STRENGTH_NM_PER_SIDE
 

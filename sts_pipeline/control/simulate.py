@@ -14,67 +14,28 @@ Thesis chapter 4 (4.5: reference, integration), chapter 5 (Tables 5.1, 5.2), app
 
 from __future__ import annotations
 
-import argparse
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
 
-from sts_pipeline.control import registry
-from sts_pipeline.control.integrate import (
-    IntegratorSettings,
-    Trajectory,
-    integrate_continuous,
-    integrate_zoh,
-)
-from sts_pipeline.control.osc import AnalyticController, OscSettings
+from sts_pipeline.control.integrate import Trajectory, integrate_continuous, integrate_zoh
+from sts_pipeline.control.osc import AnalyticController
 from sts_pipeline.control.reference import TaskReference, build_reference
+from sts_pipeline.control.settings import (
+    OscSettings,
+    SimulationSettings,
+)
 from sts_pipeline.dynamics.ground import GroundReaction, ground_reaction
 from sts_pipeline.errors import SimulationError
 from sts_pipeline.metrics import head_errors, link_errors, reference_torque_errors
 from sts_pipeline.model.joints import JOINT_NAMES
-from sts_pipeline.settings import Range, option
 
 if TYPE_CHECKING:  # cvxpy is imported only for a QP run
-    from sts_pipeline.control.qp import QpSettings
-
-
-@dataclass(frozen=True, kw_only=True)
-class SimulationSettings:
-    """Everything that defines one run besides the data.
-
-    Attributes
-    ----------
-    osc : controller gains and choices
-    integrator : RK45 tolerances, output grid, divergence limit
-    controller : "analytic" or "qp"
-    fast : use the numba fast paths (analytic closed loop; the plant of the QP's hold intervals),
-        falling back to scipy
-    t_end_s : requested end time; the trial's length caps it [s]
-    qp : QP options (``sts_pipeline.control.qp.QpSettings``) for controller "qp"
-    """
-
-    osc: OscSettings
-    integrator: IntegratorSettings = field(default_factory=IntegratorSettings)
-    controller: str = option(
-        "analytic", choices=registry.names("controller"),
-        help="analytic: closed form (default); qp: prioritised QP with optional limits",
-    )  # fmt: skip
-    fast: bool = option(
-        True, action=argparse.BooleanOptionalAction,
-        help="numba fast paths: the analytic closed loop, and the plant of the QP's "
-        "zero-order-hold intervals (same steps as scipy's RK45)",
-    )  # fmt: skip
-    t_end_s: float = option(
-        7.0, unit="s", config="simulate.t_end_s",
-        range=Range(0, 60, "simulated time; with --dt-out-s bounds the output rows", lo_open=True),
-        help="longest simulated duration from the window start, capped by the trial "
-        "(default %(default)s s)",
-    )  # fmt: skip
-    qp: QpSettings | None = None
+    pass
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -19,9 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sts_pipeline.control.osc import OscSettings
-from sts_pipeline.control.qp import QpSettings
-from sts_pipeline.control.simulate import SimulationSettings, simulate_trial
+from sts_pipeline.control.settings import OscSettings, QpSettings, SimulationSettings
+from sts_pipeline.control.simulate import simulate_trial
 from sts_pipeline.errors import SimulationError
 from sts_pipeline.model import ContactGeometry, FourLinkModel, winter_segments
 from sts_pipeline.model.contact_laws import THESIS_GAUSSIAN, THESIS_KELVIN_VOIGT

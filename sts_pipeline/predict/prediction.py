@@ -20,9 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sts_pipeline.control.integrate import IntegratorSettings
-from sts_pipeline.control.osc import OscSettings
-from sts_pipeline.control.simulate import SimulationResult, SimulationSettings, simulate_trial
+from sts_pipeline.control.settings import IntegratorSettings, OscSettings, SimulationSettings
+from sts_pipeline.control.simulate import SimulationResult, simulate_trial
 from sts_pipeline.model.contact_geometry import calibrate_geometry
 from sts_pipeline.model.contact_laws import Gauss5, GaussianContact
 from sts_pipeline.model.fourlink import FourLinkModel

@@ -45,7 +45,6 @@ import argparse
 import logging
 from pathlib import Path
 
-from sts_pipeline.baseline.problem import BaselineSettings
 from sts_pipeline.baseline.run import (
     document,
     evaluate,
@@ -53,6 +52,7 @@ from sts_pipeline.baseline.run import (
     run_baseline,
     trial_reference,
 )
+from sts_pipeline.baseline.settings import BaselineSettings
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance
 from sts_pipeline.io.layout import events_path, summary_path

@@ -68,7 +68,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from sts_pipeline.dynamics.trial import TABLE_COLUMNS, InvdynSettings, invdyn_trial
+from sts_pipeline.dynamics.settings import InvdynSettings
+from sts_pipeline.dynamics.trial import TABLE_COLUMNS, invdyn_trial
 from sts_pipeline.errors import DataError, InputError
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json
 from sts_pipeline.io.layout import summary_path

@@ -65,10 +65,9 @@ from pathlib import Path
 import numpy as np
 
 from sts_pipeline.control import registry
-from sts_pipeline.control.osc import THESIS_GAINS
+from sts_pipeline.control.settings import THESIS_GAINS, SimulationSettings
 from sts_pipeline.control.simulate import (
     SimulationResult,
-    SimulationSettings,
     empty_table,
     failure_kind,
     partial_simulation,

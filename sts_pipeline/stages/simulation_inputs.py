@@ -14,10 +14,12 @@ import logging
 from dataclasses import replace
 from pathlib import Path
 
-from sts_pipeline.control.integrate import IntegratorSettings
-from sts_pipeline.control.osc import OscSettings
-from sts_pipeline.control.qp import QpSettings
-from sts_pipeline.control.simulate import SimulationSettings
+from sts_pipeline.control.settings import (
+    IntegratorSettings,
+    OscSettings,
+    QpSettings,
+    SimulationSettings,
+)
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.layout import events_path
 from sts_pipeline.io.trial import Trial, need_rise, read_trial, smoothed, trial_window

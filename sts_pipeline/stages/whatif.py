@@ -35,7 +35,7 @@ from sts_pipeline.control.qp_whatif import (
     knee_strength_sweep,
     sweep_consistency,
 )
-from sts_pipeline.control.simulate import SimulationSettings
+from sts_pipeline.control.settings import SimulationSettings
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.layout import summary_path
 from sts_pipeline.io.trial import in_window

@@ -7,7 +7,8 @@ import pytest
 from baseline_factory import synthetic_trial
 
 from sts_pipeline.baseline.cost import BaselineCost, controls_to_states
-from sts_pipeline.baseline.problem import BaselineSettings, build_problem
+from sts_pipeline.baseline.problem import build_problem
+from sts_pipeline.baseline.settings import BaselineSettings
 
 
 @pytest.fixture(scope="module")

@@ -8,12 +8,8 @@ import numpy as np
 import pytest
 from baseline_factory import synthetic_trial
 
-from sts_pipeline.baseline.problem import (
-    CONTROL_NAMES,
-    BaselineSettings,
-    build_problem,
-    reach_margin_and_jacobian,
-)
+from sts_pipeline.baseline.problem import CONTROL_NAMES, build_problem, reach_margin_and_jacobian
+from sts_pipeline.baseline.settings import BaselineSettings
 
 
 @pytest.fixture(scope="module")

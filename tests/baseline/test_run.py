@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 from baseline_factory import synthetic_trial, write_inputs
 
-from sts_pipeline.baseline.problem import BaselineSettings
 from sts_pipeline.baseline.run import (
     metrics,
     plausibility,
@@ -15,6 +14,7 @@ from sts_pipeline.baseline.run import (
     run_baseline,
     trial_reference,
 )
+from sts_pipeline.baseline.settings import BaselineSettings
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.trial import read_trial
 from sts_pipeline.signal import smooth_trial

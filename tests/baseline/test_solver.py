@@ -10,8 +10,9 @@ import pytest
 from baseline_factory import synthetic_trial
 
 from sts_pipeline.baseline.cost import BaselineCost, trapezoid_weights
-from sts_pipeline.baseline.problem import BaselineSettings, build_problem
+from sts_pipeline.baseline.problem import build_problem
 from sts_pipeline.baseline.run import run_baseline
+from sts_pipeline.baseline.settings import BaselineSettings
 from sts_pipeline.baseline.solver import (
     STATUS_CONVERGED,
     STATUS_DIVERGED,

@@ -9,7 +9,6 @@ from control_factory import demo_trial
 
 from sts_pipeline.control.osc import (
     AnalyticController,
-    OscSettings,
     SingularConfigurationError,
     null_space_basis,
     null_space_projector,
@@ -21,6 +20,7 @@ from sts_pipeline.control.osc import (
     weighted_pseudo_inverse,
 )
 from sts_pipeline.control.reference import build_reference, quintic_hermite
+from sts_pipeline.control.settings import OscSettings
 
 DEMO = demo_trial()
 MODEL = DEMO.model

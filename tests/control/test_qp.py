@@ -8,9 +8,10 @@ import numpy as np
 import pytest
 from control_factory import demo_trial
 
-from sts_pipeline.control.integrate import IntegratorSettings, integrate_zoh
-from sts_pipeline.control.osc import AnalyticController, OscSettings
-from sts_pipeline.control.qp import QpController, QpSettings, torque_map
+from sts_pipeline.control.integrate import integrate_zoh
+from sts_pipeline.control.osc import AnalyticController
+from sts_pipeline.control.qp import QpController, torque_map
+from sts_pipeline.control.settings import IntegratorSettings, OscSettings, QpSettings
 from sts_pipeline.control.simulate import plant_accelerations, trial_reference
 from sts_pipeline.errors import SimulationError
 

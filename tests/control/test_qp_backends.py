@@ -7,10 +7,14 @@ import pytest
 from control_factory import demo_trial
 
 from sts_pipeline.control import fast
-from sts_pipeline.control.integrate import IntegratorSettings, run_rk45
-from sts_pipeline.control.osc import OscSettings
-from sts_pipeline.control.qp import QpSettings
-from sts_pipeline.control.simulate import SimulationSettings, plant_accelerations, simulate_trial
+from sts_pipeline.control.integrate import run_rk45
+from sts_pipeline.control.settings import (
+    IntegratorSettings,
+    OscSettings,
+    QpSettings,
+    SimulationSettings,
+)
+from sts_pipeline.control.simulate import plant_accelerations, simulate_trial
 from sts_pipeline.model.joints import SCHULTZ_STRENGTH_NM_PER_SIDE
 
 DEMO = demo_trial(t_end_s=2.5)

@@ -16,9 +16,9 @@ import pytest
 from control_factory import demo_trial
 
 from sts_pipeline import cli
-from sts_pipeline.control.osc import OscSettings
-from sts_pipeline.control.qp import QpController, QpSettings
-from sts_pipeline.control.simulate import SimulationSettings, simulate_trial, trial_reference
+from sts_pipeline.control.qp import QpController
+from sts_pipeline.control.settings import OscSettings, QpSettings, SimulationSettings
+from sts_pipeline.control.simulate import simulate_trial, trial_reference
 from sts_pipeline.dynamics.ground import ground_reaction
 
 DEMO = demo_trial(t_end_s=2.5)

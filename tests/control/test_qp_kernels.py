@@ -7,14 +7,14 @@ import pytest
 from control_factory import demo_trial
 
 from sts_pipeline.control.osc import (
-    OscSettings,
     SingularConfigurationError,
     posture_acceleration,
     posture_pseudo_inverse,
     task_acceleration,
 )
-from sts_pipeline.control.qp import QpController, QpSettings, joint_angle_map
+from sts_pipeline.control.qp import QpController, joint_angle_map
 from sts_pipeline.control.qp_kernels import closed_form
+from sts_pipeline.control.settings import OscSettings, QpSettings
 from sts_pipeline.control.simulate import trial_reference
 
 DEMO = demo_trial(t_end_s=2.5)

@@ -12,10 +12,8 @@ from control_factory import demo_trial
 
 from sts_pipeline import cli
 from sts_pipeline.control import qp_whatif
-from sts_pipeline.control.osc import OscSettings
-from sts_pipeline.control.qp import QpSettings
 from sts_pipeline.control.qp_whatif import WhatIfOutcome, knee_strength_sweep, sweep_consistency
-from sts_pipeline.control.simulate import SimulationSettings
+from sts_pipeline.control.settings import OscSettings, QpSettings, SimulationSettings
 
 DEMO = demo_trial(t_end_s=2.5)
 FOOT = ((float(DEMO.q[:, 0].min()) - 0.035, float(DEMO.q[:, 0].max()) + 0.035),)

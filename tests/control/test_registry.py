@@ -186,11 +186,11 @@ def test_the_workflow_run_list():
 
 def test_the_dispatch_is_the_registry():
     """One runner per controller, one J_p^+ and one kernel code per posture."""
-    from sts_pipeline.control import fast, osc, qp_kernels, simulate
+    from sts_pipeline.control import fast, osc, qp_kernels, settings, simulate
 
     assert tuple(simulate._CONTROLLERS) == registry.names("controller")
     assert tuple(osc._POSTURE_INVERSES) == registry.names("posture")
-    assert osc.APPROACHES == registry.names("approach")
+    assert settings.APPROACHES == registry.names("approach")
     codes = {p.name: p.code for p in registry.POSTURES}
     assert qp_kernels.POSTURE_CODE == codes == fast._POSTURE_CODE
     assert len(set(codes.values())) == len(codes)

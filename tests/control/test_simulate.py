@@ -11,8 +11,8 @@ import pytest
 from control_factory import contact_json_dict, demo_trial, synthetic_rise
 
 from sts_pipeline.cli import main
-from sts_pipeline.control.osc import OscSettings
-from sts_pipeline.control.simulate import SimulationSettings, simulate_trial
+from sts_pipeline.control.settings import OscSettings, SimulationSettings
+from sts_pipeline.control.simulate import simulate_trial
 from sts_pipeline.dynamics.invdyn import modelled_force_torques
 from sts_pipeline.errors import SimulationError
 from sts_pipeline.io.files import write_json
@@ -265,7 +265,7 @@ def test_config_defaults_are_the_thesis_gains_the_cli_defaults_to(approach, post
     controller_gains does, give the settings of a run without them (identical outputs)."""
     import yaml
 
-    from sts_pipeline.control.osc import THESIS_GAINS, THESIS_GENERAL_INVERSE
+    from sts_pipeline.control.settings import THESIS_GAINS, THESIS_GENERAL_INVERSE
 
     schema = Path(__file__).resolve().parents[2] / "workflow" / "schemas" / "config.schema.yaml"
     sim = yaml.safe_load(schema.read_text())["properties"]["simulate"]["properties"]

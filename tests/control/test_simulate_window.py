@@ -254,7 +254,7 @@ def test_cli_without_chair_force_simulates_from_seat_off_and_peaks_inside(tmp_pa
 
 
 def test_baseline_without_chair_force_starts_at_seat_off(tmp_path):
-    from sts_pipeline.baseline import trial_reference
+    from sts_pipeline.baseline.run import trial_reference
     from sts_pipeline.io.trial import read_trial
 
     _write_inputs(tmp_path, _rises((0.5, 2.0)), 0, contact=False)
@@ -265,7 +265,7 @@ def test_baseline_without_chair_force_starts_at_seat_off(tmp_path):
 
 # ------------------------------------------------------------------ baseline
 def test_baseline_reference_is_cut_to_the_same_window(tmp_path):
-    from sts_pipeline.baseline import trial_reference
+    from sts_pipeline.baseline.run import trial_reference
     from sts_pipeline.io.trial import read_trial
 
     _write_inputs(tmp_path, _rises((0.0, 0.2), (0.5, 2.0)), 1)

@@ -541,7 +541,7 @@ def _table(trial, *, chair: bool = True, feet: bool = True) -> pd.DataFrame:
 
 
 def _settings(**kw):
-    from sts_pipeline.dynamics.trial import InvdynSettings
+    from sts_pipeline.dynamics.settings import InvdynSettings
     from sts_pipeline.verdict import VerdictLimits
 
     limits = VerdictLimits()

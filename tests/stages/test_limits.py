@@ -17,9 +17,8 @@ import numpy as np
 import pytest
 from control_factory import demo_trial
 
-from sts_pipeline.control.integrate import IntegratorSettings
-from sts_pipeline.control.osc import OscSettings
-from sts_pipeline.control.simulate import SimulationSettings, simulate_trial
+from sts_pipeline.control.settings import IntegratorSettings, OscSettings, SimulationSettings
+from sts_pipeline.control.simulate import simulate_trial
 from sts_pipeline.errors import InputError, SimulationError
 from sts_pipeline.io.plausibility import residual_notes
 from sts_pipeline.stages.options import DISTINCT, Range, check_ranges, stage_ranges

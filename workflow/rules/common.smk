@@ -8,13 +8,15 @@ import sys
 
 from snakemake.exceptions import WorkflowError
 
-from sts_pipeline.baseline.problem import BaselineSettings
+from sts_pipeline.baseline.settings import BaselineSettings
 from sts_pipeline.control import registry
-from sts_pipeline.control.integrate import IntegratorSettings
-from sts_pipeline.control.osc import OscSettings
-from sts_pipeline.control.qp import QpSettings
-from sts_pipeline.control.simulate import SimulationSettings
-from sts_pipeline.dynamics.trial import InvdynSettings
+from sts_pipeline.control.settings import (
+    IntegratorSettings,
+    OscSettings,
+    QpSettings,
+    SimulationSettings,
+)
+from sts_pipeline.dynamics.settings import InvdynSettings
 from sts_pipeline.guards import WORKFLOW_ENV, workflow_token
 from sts_pipeline.io.layout import (
     OPENSIM_TRIAL_FILES,
