@@ -66,6 +66,10 @@ class SimulationError(InputError):
             message = f"{message} (at t = {time_s:.4f} s)"
         super().__init__(path, message)
 
+    def naming(self, path: str | Path | None) -> SimulationError:
+        """The same error naming ``path`` (a core's error, raised by the stage for its input)."""
+        return SimulationError(path, self.message.split(" (at t =")[0], self.time_s)
+
 
 def check_options(
     args: object, *, positive: tuple[str, ...] = (), non_negative: tuple[str, ...] = ()

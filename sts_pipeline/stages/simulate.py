@@ -59,28 +59,16 @@ from __future__ import annotations
 
 import argparse
 import logging
-from dataclasses import asdict, replace
 from pathlib import Path
 
 import numpy as np
 
 from sts_pipeline.control import registry
-from sts_pipeline.control.osc import THESIS_GAINS
-from sts_pipeline.control.simulate import (
-    SimulationResult,
-    SimulationSettings,
-    empty_table,
-    failure_kind,
-    partial_simulation,
-    reference_ground,
-    result_table,
-    simulate_trial,
-    simulation_metrics,
-)
-from sts_pipeline.dynamics.invdyn import modelled_force_torques
+from sts_pipeline.control.simulate import SimulationSettings
+from sts_pipeline.control.trial import simulate_window
 from sts_pipeline.errors import InputError, SimulationError, check_options
 from sts_pipeline.io.layout import summary_path
-from sts_pipeline.io.torques import read_torque_reference, reference_routes
+from sts_pipeline.io.torques import read_torque_reference
 from sts_pipeline.io.trial import in_window
 from sts_pipeline.kinematics.windows import chair_force_of
 from sts_pipeline.methods import Method, simulate_method
@@ -97,7 +85,6 @@ from sts_pipeline.stages.simulation_inputs import (
     read_inputs,
     simulated_window,
 )
-from sts_pipeline.verdict import ground_metrics, judge
 
 log = logging.getLogger(__name__)
 
@@ -215,7 +202,6 @@ def run(args: argparse.Namespace) -> None:
     ref_tau = None if args.invdyn is None else read_torque_reference(args.invdyn)
     window = simulated_window(args, trial, chair_force=chair_force_of(contact))
     t, q, dq, ddq = in_window(window, trial.time_s, trial.phi, trial.dphi, trial.ddphi)
-    events_file = trial.events_path
     log.info(
         "window %.3f..%.3f s (%s): %s", window.start_s, window.end_s, window.mode, window.reason
     )
@@ -227,133 +213,50 @@ def run(args: argparse.Namespace) -> None:
         )
     except ValueError as exc:  # inconsistent controller options (gain counts, weights)
         raise InputError(None, str(exc)) from None
-    label = args.label or registry.default_variant(
-        args.controller, torque_limited=args.torque_limit_scale is not None
-    )
+    method = run_method(args, settings)
     log.info(
         "simulate %s: approach %s, posture %s, controller %s (%s)",
-        args.sagittal, settings.osc.approach, settings.osc.posture, args.controller, label,
+        args.sagittal, settings.osc.approach, settings.osc.posture, args.controller, method.variant,
     )  # fmt: skip
-
-    def simulate(t_end_s: float) -> SimulationResult:
-        return simulate_trial(
-            model=model, contact=contact, time_s=t, q=q, dq=dq, ddq=ddq,
-            settings=replace(settings, t_end_s=t_end_s),
-        )  # fmt: skip
-
-    failure = None
     try:
-        result = simulate(settings.t_end_s)
-    except SimulationError as exc:
-        detail = exc.message.split(" (at t =")[0]
-        if not args.record_failure:
-            raise SimulationError(args.sagittal, detail, exc.time_s) from None
-        t_fail = float(t[0] + (exc.time_s if exc.time_s is not None else 0.0))
-        kind = failure_kind(detail)
-        detail = detail.removeprefix("simulation stopped: ").removeprefix("diverged: ")
-        log.warning("%s at t = %.4f s (%s): recording the failure", kind, t_fail, detail)
-        result, t_cut = partial_simulation(
-            t_fail_s=t_fail - t[0], simulate=simulate, dt_out_s=settings.integrator.dt_out_s
-        )
-        failure = {
-            "kind": kind,
-            "time_s": t_fail,
-            "detail": detail,
-            "partial_end_s": None if t_cut is None else float(t[0] + t_cut),
-        }
-    tau_measured = None
-    e3_reason = "no --invdyn file given"
-    if ref_tau is not None:
-        tau_model, tau_measured = ref_tau.model, ref_tau.measured
-        e2_source, e3_reason = ref_tau.e2_source, ref_tau.e3_skip_reason
-    else:
-        tau_model = (t, modelled_force_torques(model, contact, q, dq, ddq))
-        e2_source = "inverse dynamics of the reference with the modelled chair force (this stage)"
-    metrics = None
-    if result is not None:
-        metrics = simulation_metrics(
-            result, tau_model_ref=tau_model, tau_measured_ref=tau_measured,
-            e2_source=e2_source, e3_skip_reason=e3_reason,
+        sim = simulate_window(
+            model=model, contact=contact, t=t, q=q, dq=dq, ddq=ddq, settings=settings,
+            window=window, method=method.to_json_dict(), limits=limits, ref_tau=ref_tau,
+            lowpass_hz=args.lowpass_hz, record_failure=args.record_failure, log=log,
         )  # fmt: skip
-        metrics.update(reference_routes(ref_tau))
-        metrics.update(
-            ground_metrics(
-                result.ground, model=model, phi1_rad=float(q[0, 0]), limits=limits,
-                reference=reference_ground(model, contact, result),
-            )
-        )  # fmt: skip
-    tr = result.trajectory if result is not None else None
-    summary = {
-        "success": failure is None,
-        "status": 0 if failure is None else -1,
-        "message": tr.message
-        if failure is None
-        else (f"{failure['kind']} at t = {failure['time_s']:.3f} s ({failure['detail']})"),
-        "approach": settings.osc.approach,
-        "posture": settings.osc.posture,
-        "controller": label,
-        "method": run_method(args, settings, label).to_json_dict(),
-        "metrics": metrics,
-        "wall_time_s": None if tr is None else tr.wall_time_s,
-        "wall_time_total_s": None if result is None else result.wall_time_s,
-        "nfev": None if tr is None else tr.nfev,
-        "n_steps": None if tr is None else tr.n_steps,
-        "solver": {
-            "integrator": "RK45 (Dormand-Prince 5(4))",
-            "path": None if result is None else result.path,
-            "n_control": None if tr is None else tr.n_control,
-            "qp": None if result is None else result.qp_stats,
-        },
-        "t_start_s": float(t[0]),
-        "t_end_s": float(result.t[-1]) if result is not None else float(t[0]),
-        "window_s": window.to_json_dict(),
-        "window_start_reason": window.start_reason,
-        "window_chair_force": window.chair_force,
-        "settings": _settings_json(settings),
-        "reference": {
-            "lowpass_hz": args.lowpass_hz,
-            "phi1_des_rad": settings.osc.phi1_des_rad,
-            "initial_state": {"q_rad": q[0], "dq_rad_s": dq[0]},
-        },
-    }
-    verdict = judge(
-        metrics, limits=limits, body_mass_kg=model.total_mass_kg,
-        failure=None if failure is None else summary["message"],
-    )  # fmt: skip
-    summary.update(verdict.to_json_dict())
-    summary["verdict_limits"] = limits.to_json_dict()
-    if failure is not None:
-        summary["failure_time_s"] = failure["time_s"]
-        summary["failure"] = failure
-        summary["partial"] = True
-    table = result_table(result) if result is not None else empty_table()
+    except SimulationError as exc:  # the error names the trial
+        raise exc.naming(args.sagittal) from None
+    table = sim.table()
     out = Path(args.out)
     inputs = [
-        p
-        for p in (args.sagittal, events_file, args.model, args.contact, args.invdyn)
-        if p is not None
+        *filter(None, (args.sagittal, trial.events_path, args.model, args.contact, args.invdyn))
     ]
-    summary["provenance"] = provenance(inputs)
+    summary = {**sim.to_json_dict(), "provenance": provenance(inputs)}
     with AtomicGroup() as group:
         table.to_parquet(group.path(out), index=False)
         group.path(summary_path(out)).write_text(dumps_json(summary))
-    if failure is not None:
+    if sim.failure is not None:
         log.info("wrote %s: %s; partial trajectory of %d samples", out, summary["message"],
                  len(table))  # fmt: skip
         return
+    metrics, verdict = sim.metrics, sim.verdict
     log.info(
         "wrote %s (%d samples, %.3f s wall, head error max %.2f mm, joint-angle error max "
         "%.2f deg): %s%s",
-        out, len(table), tr.wall_time_s, 1e3 * metrics["head_pos_err_max_m"],
+        out, len(table), summary["wall_time_s"], 1e3 * metrics["head_pos_err_max_m"],
         np.rad2deg(max(v for v in metrics["joint_angle_err_max_rad"].values() if v is not None)),
         verdict.verdict, "".join(f"; {r}" for r in verdict.reasons),
     )  # fmt: skip
 
 
-def run_method(args: argparse.Namespace, settings: SimulationSettings, label: str) -> Method:
-    """What the run is (``methods.simulate_method``): variant = the label; the knee's
+def run_method(args: argparse.Namespace, settings: SimulationSettings) -> Method:
+    """What the run is (``methods.simulate_method``): variant = --label (default: the
+    controller's variant, torque-limited with --torque-limit-scale); the knee's
     torque-limit scale of a torque-limited QP and the knee's lower angle limit of an
     angle-limited one (None where the knee is not bounded)."""
+    label = args.label or registry.default_variant(
+        args.controller, torque_limited=args.torque_limit_scale is not None
+    )
     knee_strength = knee_min_rad = None
     if settings.qp is not None:
         if args.torque_limit_scale is not None and np.isfinite(args.torque_limit_scale[1]):
@@ -365,17 +268,3 @@ def run_method(args: argparse.Namespace, settings: SimulationSettings, label: st
         settings.osc.approach, settings.osc.posture, label, controller=args.controller,
         knee_strength=knee_strength, knee_min_rad=knee_min_rad,
     )  # fmt: skip
-
-
-def _settings_json(settings: SimulationSettings) -> dict:
-    out = {
-        "osc": asdict(settings.osc),
-        "integrator": asdict(settings.integrator),
-        "controller": settings.controller,
-        "fast": settings.fast,
-        "t_end_s": settings.t_end_s,
-        "thesis_gains": THESIS_GAINS[settings.osc.approach],
-    }
-    if settings.qp is not None:
-        out["qp"] = asdict(settings.qp)
-    return out
