@@ -17,16 +17,20 @@ A diverging run is an outcome (``success`` false, ``stands`` false, the failure 
 an error; so is a run whose outcome is not finite (NaN torques or head pose: ``success``
 false, "non-finite outcome"), which must not pass as a number. ``sweep_consistency`` checks
 that the outcomes follow the strength (a stronger knee fails no earlier, stands whenever a
-weaker one does, saturates no more often, lags no more). Pure core: no paths, no config.
+weaker one does, saturates no more often, lags no more). ``what_if_sweep`` is the core of
+``sts whatif``: the sweep of one trial's window, its table and the JSON summary
+(``WhatIfSweep``). Pure core: no paths, no config.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass, replace
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import asdict, dataclass, replace
+from typing import Any
 
 import numpy as np
+import pandas as pd
 
 from sts_pipeline.control.simulate import SimulationSettings, simulate_trial
 from sts_pipeline.errors import SimulationError
@@ -167,3 +171,96 @@ def sweep_consistency(outcomes: Sequence[WhatIfOutcome]) -> dict:
     }
     bad = [k for k, v in checks.items() if not v]
     return {**checks, "consistent": not bad, "inconsistent": bad}
+
+
+def outcome_table(outcomes: Sequence[WhatIfOutcome]) -> pd.DataFrame:
+    """One row per strength (the columns of ``sts whatif``'s parquet)."""
+    return pd.DataFrame([asdict(o) for o in outcomes])
+
+
+@dataclass(frozen=True, kw_only=True)
+class WhatIfSweep:
+    """The sweep of one trial (``what_if_sweep``): its points and what the JSON says.
+
+    Attributes
+    ----------
+    outcomes : one point per knee strength, in the order given
+    settings : the QP run's settings (all but the torque limits)
+    knee_strengths, hip_strength, stand_tolerance_m : the sweep's options
+    window_s : the simulated window (``kinematics.windows.SimulationWindow.to_json_dict``)
+    wall_time_s : wall time of the whole sweep [s]
+    """
+
+    outcomes: tuple[WhatIfOutcome, ...]
+    settings: SimulationSettings
+    knee_strengths: tuple[float, ...]
+    hip_strength: float
+    stand_tolerance_m: float
+    window_s: Mapping[str, Any]
+    wall_time_s: float
+
+    def table(self) -> pd.DataFrame:
+        return outcome_table(self.outcomes)
+
+    def consistency(self) -> dict:
+        return sweep_consistency(self.outcomes)
+
+    def to_json_dict(self) -> dict[str, Any]:
+        """The JSON summary without provenance (``sts whatif``)."""
+        table = self.table()
+        settings = self.settings
+        return {
+            "what": "knee-strength what-if: QP run per knee strength (fractions of 160 N m per "
+            "side), hip at hip_strength x 126 N m, ankle free",
+            "approach": settings.osc.approach,
+            "posture": settings.osc.posture,
+            "knee_strengths": list(self.knee_strengths),
+            "hip_strength": self.hip_strength,
+            "stand_tolerance_m": self.stand_tolerance_m,
+            "n_stands": int(table["stands"].sum()),
+            "weakest_standing": (
+                float(table.loc[table["stands"], "knee_strength"].min())
+                if table["stands"].any()
+                else None
+            ),  # fmt: skip
+            "consistency": self.consistency(),
+            "wall_time_s": self.wall_time_s,
+            "window_s": dict(self.window_s),
+            "settings": {
+                "osc": asdict(settings.osc),
+                "integrator": asdict(settings.integrator),
+                "qp": asdict(settings.qp),
+                "fast": settings.fast,
+                "t_end_s": settings.t_end_s,
+            },  # fmt: skip
+        }
+
+
+def what_if_sweep(
+    *,
+    model,
+    contact,
+    time_s: np.ndarray,
+    q: np.ndarray,
+    dq: np.ndarray,
+    ddq: np.ndarray,
+    settings: SimulationSettings,
+    strengths: Sequence[float],
+    hip_strength: float = 1.0,
+    stand_tolerance_m: float = STAND_TOLERANCE_M,
+    window_s: Mapping[str, Any],
+    progress: Callable[[WhatIfOutcome], None] | None = None,
+) -> WhatIfSweep:
+    """``knee_strength_sweep`` of one trial's window, timed, as a ``WhatIfSweep``."""
+    wall = time.perf_counter()
+    outcomes = knee_strength_sweep(
+        model=model, contact=contact, time_s=time_s, q=q, dq=dq, ddq=ddq, settings=settings,
+        strengths=strengths, hip_strength=hip_strength, stand_tolerance_m=stand_tolerance_m,
+        progress=progress,
+    )  # fmt: skip
+    return WhatIfSweep(
+        outcomes=tuple(outcomes), settings=settings,
+        knee_strengths=tuple(float(s) for s in strengths), hip_strength=hip_strength,
+        stand_tolerance_m=stand_tolerance_m, window_s=window_s,
+        wall_time_s=time.perf_counter() - wall,
+    )  # fmt: skip

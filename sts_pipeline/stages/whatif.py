@@ -23,18 +23,9 @@ from __future__ import annotations
 
 import argparse
 import logging
-import time
-from dataclasses import asdict
 from pathlib import Path
 
-import pandas as pd
-
-from sts_pipeline.control.qp_whatif import (
-    STAND_TOLERANCE_M,
-    WhatIfOutcome,
-    knee_strength_sweep,
-    sweep_consistency,
-)
+from sts_pipeline.control.qp_whatif import STAND_TOLERANCE_M, WhatIfOutcome, what_if_sweep
 from sts_pipeline.control.simulate import SimulationSettings
 from sts_pipeline.errors import InputError, check_options
 from sts_pipeline.io.layout import summary_path
@@ -96,11 +87,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_qp_arguments(parser.add_argument_group("QP controller"))
 
 
-def outcome_table(outcomes: list[WhatIfOutcome]) -> pd.DataFrame:
-    """One row per strength (the columns of the module doc)."""
-    return pd.DataFrame([asdict(o) for o in outcomes])
-
-
 def run(args: argparse.Namespace) -> None:
     from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance
 
@@ -142,46 +128,21 @@ def run(args: argparse.Namespace) -> None:
                  100 * o.knee_strength, o.knee_limit_Nm_per_side, state, lag,
                  o.wall_time_s)  # fmt: skip
 
-    wall = time.perf_counter()
-    outcomes = knee_strength_sweep(
+    sweep = what_if_sweep(
         model=model, contact=contact, time_s=t, q=q, dq=dq, ddq=ddq, settings=settings,
         strengths=args.knee_strengths, hip_strength=args.hip_strength,
-        stand_tolerance_m=args.stand_tolerance_m, progress=progress,
+        stand_tolerance_m=args.stand_tolerance_m, window_s=window.to_json_dict(),
+        progress=progress,
     )  # fmt: skip
-    wall = time.perf_counter() - wall
-    table = outcome_table(outcomes)
-    consistency = sweep_consistency(outcomes)
-    for name in consistency["inconsistent"]:
+    table = sweep.table()
+    summary = sweep.to_json_dict()
+    for name in summary["consistency"]["inconsistent"]:
         log.warning("the outcomes do not follow the knee strength: %s fails", name)
-    summary = {
-        "what": "knee-strength what-if: QP run per knee strength (fractions of 160 N m per "
-        "side), hip at hip_strength x 126 N m, ankle free",
-        "approach": settings.osc.approach,
-        "posture": settings.osc.posture,
-        "knee_strengths": [float(s) for s in args.knee_strengths],
-        "hip_strength": args.hip_strength,
-        "stand_tolerance_m": args.stand_tolerance_m,
-        "n_stands": int(table["stands"].sum()),
-        "weakest_standing": (
-            float(table.loc[table["stands"], "knee_strength"].min())
-            if table["stands"].any()
-            else None
-        ),  # fmt: skip
-        "consistency": consistency,
-        "wall_time_s": wall,
-        "window_s": window.to_json_dict(),
-        "settings": {
-            "osc": asdict(settings.osc),
-            "integrator": asdict(settings.integrator),
-            "qp": asdict(settings.qp),
-            "fast": settings.fast,
-            "t_end_s": settings.t_end_s,
-        },  # fmt: skip
-    }
     inputs = [p for p in (args.sagittal, events_file, args.model, args.contact) if p is not None]
     summary["provenance"] = provenance(inputs)
     out = Path(args.out)
     with AtomicGroup() as group:
         table.to_parquet(group.path(out), index=False)
         group.path(summary_path(out)).write_text(dumps_json(summary))
-    log.info("wrote %s: %d strengths, %d stand, %.2f s wall", out, n, summary["n_stands"], wall)
+    log.info("wrote %s: %d strengths, %d stand, %.2f s wall", out, n, summary["n_stands"],
+             sweep.wall_time_s)  # fmt: skip
