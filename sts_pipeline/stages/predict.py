@@ -36,20 +36,15 @@ from __future__ import annotations
 
 import argparse
 import logging
-from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
 
 from sts_pipeline.control import registry
-from sts_pipeline.errors import InputError, SimulationError
+from sts_pipeline.errors import InputError
 from sts_pipeline.stages.options import add_verdict_arguments, verdict_limits
 
 log = logging.getLogger(__name__)
-
-#: --balance foot keeps the COP this far inside the verdict's support [m] (the bound is met
-#: to solver accuracy and the 1 ms hold; the verdict counts a COP on the line as off)
-BALANCE_MARGIN_M = 0.0005
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -183,35 +178,10 @@ def timing_input(args: argparse.Namespace):
     return None
 
 
-def run(args: argparse.Namespace) -> None:
-    from sts_pipeline.control.simulate import (
-        empty_table,
-        result_table,
-        simulation_metrics,
-    )
-    from sts_pipeline.dynamics.invdyn import modelled_force_torques
-    from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json_as
-    from sts_pipeline.io.layout import summary_path
-    from sts_pipeline.methods import simulate_method
-    from sts_pipeline.predict.body import ChairHeightError
-    from sts_pipeline.predict.prediction import (
-        SHORTFALL_NOTE_M,
-        Scenario,
-        Subject,
-        predicted_reference,
-        prediction_settings,
-        simulate_prediction,
-        strength_reasons,
-    )
-    from sts_pipeline.predict.template import Template
-    from sts_pipeline.predict.timing import TimingValueError
-    from sts_pipeline.verdict import ground_metrics, judge
+def subject_from_args(args: argparse.Namespace):
+    """The subject (``prediction.Subject``) and the scenario (``prediction.Scenario``)."""
+    from sts_pipeline.predict.prediction import Scenario, Subject
 
-    if args.cop_limits_m is not None and not args.cop_limits_m[0] < args.cop_limits_m[1]:
-        raise InputError(None, "--cop-limits-m: LO must be below HI")
-    limits = verdict_limits(args)
-    template = read_json_as(args.template, Template.from_json_dict, "rise template")
-    template, chair_law = _chair_law(template, args.chair_law_from)
     subject = Subject(
         height_m=args.height_m, mass_kg=args.mass_kg, chair_height_m=args.chair_height_m,
         lengths_m=None if args.lengths_m is None else tuple(args.lengths_m),
@@ -222,32 +192,55 @@ def run(args: argparse.Namespace) -> None:
         name=args.scenario, chair_height_m=args.scenario_chair_height_m,
         strength_scale=tuple(args.strength_scale), added_mass_kg=args.added_mass_kg,
     )  # fmt: skip
+    return subject, scenario
+
+
+def settings_from_args(args: argparse.Namespace, ref, limits):
+    """The prediction's ``SimulationSettings`` from the controller options and the predicted
+    reference ``ref`` (--balance foot: the COP bounds of its foot; ``limits``: the verdict's
+    support)."""
+    from sts_pipeline.predict.outcome import foot_cop_limits
+    from sts_pipeline.predict.prediction import prediction_settings
+
+    knee = None if np.isnan(args.knee_min_rad) else args.knee_min_rad
+    cop = None if args.cop_limits_m is None else tuple(args.cop_limits_m)
+    if cop is None and args.controller == "qp" and args.balance == "foot":
+        if args.approach == "triple":
+            raise InputError(
+                None,
+                "--balance foot needs --approach one or two (the triple "
+                "pendulum's QP has no foot torque); or --balance none",
+            )
+        cop = foot_cop_limits(ref, limits)
+    return prediction_settings(
+        ref, controller=args.controller, approach=args.approach, posture=args.posture,
+        knee_min_rad=knee, cop_limits_m=cop, qp_backend=args.qp_backend,
+    )  # fmt: skip
+
+
+def run(args: argparse.Namespace) -> None:
+    from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json_as
+    from sts_pipeline.io.layout import summary_path
+    from sts_pipeline.methods import simulate_method
+    from sts_pipeline.predict.body import ChairHeightError
+    from sts_pipeline.predict.outcome import run_prediction
+    from sts_pipeline.predict.prediction import predicted_reference
+    from sts_pipeline.predict.template import Template
+    from sts_pipeline.predict.timing import TimingValueError
+
+    if args.cop_limits_m is not None and not args.cop_limits_m[0] < args.cop_limits_m[1]:
+        raise InputError(None, "--cop-limits-m: LO must be below HI")
+    limits = verdict_limits(args)
+    template = read_json_as(args.template, Template.from_json_dict, "rise template")
+    template, chair_law = _chair_law(template, args.chair_law_from)
+    subject, scenario = subject_from_args(args)
     if args.approach is None:
         args.approach = "triple" if args.controller == "analytic" else "one"
     if args.posture is None:
         args.posture = "none" if args.approach == "triple" else "inertia"
     try:
         ref = predicted_reference(template, subject, scenario, lowpass_hz=args.lowpass_hz)
-        knee = None if np.isnan(args.knee_min_rad) else args.knee_min_rad
-        cop = None if args.cop_limits_m is None else tuple(args.cop_limits_m)
-        if cop is None and args.controller == "qp" and args.balance == "foot":
-            if args.approach == "triple":
-                raise InputError(
-                    None,
-                    "--balance foot needs --approach one or two (the triple "
-                    "pendulum's QP has no foot torque); or --balance none",
-                )
-            from sts_pipeline.dynamics.ground import foot_support
-
-            heel, toe = foot_support(ref.model, float(ref.q[0, 0]),
-                                     heel_behind_ankle_m=limits.heel_behind_ankle_m,
-                                     toes_ahead_m=limits.toes_ahead_m)  # fmt: skip
-            # a COP riding the bound must be judged on the foot: 0.5 mm inside the support
-            cop = (heel + BALANCE_MARGIN_M, toe - BALANCE_MARGIN_M)
-        settings = prediction_settings(
-            ref, controller=args.controller, approach=args.approach, posture=args.posture,
-            knee_min_rad=knee, cop_limits_m=cop, qp_backend=args.qp_backend,
-        )  # fmt: skip
+        settings = settings_from_args(args, ref, limits)
     except ChairHeightError as exc:  # the chair (an option) against the leg, not the template
         flag = "--chair-height-m" if args.scenario_chair_height_m is None else (
             "--scenario-chair-height-m")  # fmt: skip
@@ -258,83 +251,22 @@ def run(args: argparse.Namespace) -> None:
         raise InputError(None, f"{flag} {subject.timing.value:g}: {exc}") from None
     except ValueError as exc:
         raise InputError(args.template, str(exc)) from None
-    strength_given = args.strength_nm is not None or tuple(args.strength_scale) != (1, 1, 1)
     method = simulate_method(args.approach, args.posture, f"predict_{args.controller}",
                              controller=args.controller)  # fmt: skip
     log.info("predict %s, scenario %s: chair %.3f m, rise %.2f s (%s), %s controller",
              args.subject, args.scenario, ref.chair_height_m,
              ref.events_s[2] - ref.events_s[0], ref.timing["note"], args.controller)  # fmt: skip
-    failure = None
-    try:
-        result = simulate_prediction(ref, settings)
-    except SimulationError as exc:
-        result, failure = None, exc.message
-        log.warning("prediction failed: %s", failure)
-    metrics = None
-    extra: list[str] = []
-    if result is not None:
-        tau_ref = (ref.t, modelled_force_torques(ref.model, ref.contact, ref.q, ref.dq, ref.ddq))
-        metrics = simulation_metrics(
-            result, tau_model_ref=tau_ref, tau_measured_ref=None,
-            e2_source="inverse dynamics of the predicted reference with the modelled chair force",
-            e3_skip_reason="a prediction has no measured chair force",
-        )  # fmt: skip
-        metrics.update(ground_metrics(result.ground, model=ref.model,
-                                      phi1_rad=float(ref.q[0, 0]), limits=limits))  # fmt: skip
-        # the tolerance: the template's measured rises' own COP off the foot (same model)
-        balance = template.balance or {}
-        metrics["feet_cop_outside_fraction_reference"] = balance.get("cop_outside_fraction_mean")
-        if strength_given:
-            extra = strength_reasons(metrics.get("peak_tau_Nm_per_side") or {}, ref.strengths)
-    verdict = judge(metrics, limits=limits, body_mass_kg=ref.model.total_mass_kg,
-                    failure=failure).with_impossible(extra)  # fmt: skip
-    notes = []
-    if ref.shortfall_max_m > SHORTFALL_NOTE_M:
-        notes.append(f"the template's head path was {1000 * ref.shortfall_max_m:.0f} mm out of "
-                     "this leg's reach (knee kept 3 deg from straight)")  # fmt: skip
-    if ref.seat_off_com_miss_m > SHORTFALL_NOTE_M:
-        notes.append(f"at seat-off the trunk cannot lean far enough to put the centre of mass "
-                     f"where the template has it: it misses by "
-                     f"{1000 * ref.seat_off_com_miss_m:.0f} mm")  # fmt: skip
-    tr = None if result is None else result.trajectory
-    summary = {
-        "success": failure is None, "status": 0 if failure is None else -1,
-        "message": tr.message if failure is None else failure,
-        "approach": args.approach, "posture": args.posture, "controller": method.variant,
-        "method": method.to_json_dict(), "metrics": metrics,
-        **verdict.to_json_dict(), "verdict_limits": limits.to_json_dict(),
-        "wall_time_s": None if tr is None else tr.wall_time_s,
-        "wall_time_total_s": None if result is None else result.wall_time_s,
-        "nfev": None if tr is None else tr.nfev, "n_steps": None if tr is None else tr.n_steps,
-        "solver": {"path": None if result is None else result.path,
-                   "qp": None if result is None else result.qp_stats},
-        "t_start_s": 0.0, "t_end_s": float(ref.t[-1] if result is None else result.t[-1]),
-        "settings": {"osc": asdict(settings.osc), "integrator": asdict(settings.integrator),
-                     "controller": settings.controller,
-                     "qp": None if settings.qp is None else asdict(settings.qp)},
-        "prediction": {
-            "subject": args.subject, "height_m": args.height_m, "mass_kg": args.mass_kg,
-            "body_mass_kg": ref.model.total_mass_kg, "lengths_m": ref.model.l.tolist(),
-            "scenario": scenario.to_json_dict(), "chair_height_m": ref.chair_height_m,
-            "events_s": {"start_s": ref.events_s[0], "seat_off_s": ref.events_s[1],
-                         "standing_s": ref.events_s[2]},
-            "rise_duration_s": ref.events_s[2] - ref.events_s[0], "timing": ref.timing,
-            "strengths_Nm_per_side": dict(zip(("hip", "knee", "ankle"), ref.strengths,
-                                              strict=True)),
-            "q_seated_rad": ref.q_seated.tolist(), "reach_shortfall_max_m": ref.shortfall_max_m,
-            "chair_fit": template.chair_fit,
-            "q_seat_off_rad": None if ref.q_seat_off is None else ref.q_seat_off.tolist(),
-            "seat_off_com_miss_m": ref.seat_off_com_miss_m,
-            "template_scaling": template.scaling, "template_sources": len(template.sources),
-            "notes": notes,
-        },
-    }  # fmt: skip
-    summary["prediction"]["chair_law"] = chair_law
-    summary["provenance"] = provenance([args.template, *filter(None, [args.chair_law_from])])
-    table = result_table(result) if result is not None else empty_table()
+    pred = run_prediction(
+        template=template, ref=ref, settings=settings, scenario=scenario, method=method,
+        limits=limits, chair_law=chair_law, log=log,
+        subject={"subject": args.subject, "height_m": args.height_m, "mass_kg": args.mass_kg},
+        strength_given=args.strength_nm is not None or tuple(args.strength_scale) != (1, 1, 1),
+    )  # fmt: skip
+    inputs = [args.template, *filter(None, [args.chair_law_from])]
+    summary = {**pred.to_json_dict(), "provenance": provenance(inputs)}
     out = Path(args.out)
     with AtomicGroup() as group:
-        table.to_parquet(group.path(out), index=False)
+        pred.table().to_parquet(group.path(out), index=False)
         group.path(summary_path(out)).write_text(dumps_json(summary))
-    log.info("wrote %s: %s%s", out, verdict.verdict,
-             "".join(f"; {r}" for r in verdict.reasons))  # fmt: skip
+    log.info("wrote %s: %s%s", out, pred.verdict.verdict,
+             "".join(f"; {r}" for r in pred.verdict.reasons))  # fmt: skip

@@ -15,7 +15,7 @@ from predict_factory import COHORT, read_rise, write_cohort
 from sts_pipeline import cli
 from sts_pipeline.errors import SimulationError
 from sts_pipeline.io.files import dumps_json
-from sts_pipeline.predict import prediction
+from sts_pipeline.predict import outcome, prediction
 from sts_pipeline.predict.template import build_template
 
 REPO = Path(__file__).resolve().parents[2]
@@ -40,7 +40,7 @@ def test_predict_qp_uses_the_given_backend(template, tmp_path, monkeypatch, extr
         seen.append(settings.qp.backend)
         raise SimulationError(None, "stopped by the test")
 
-    monkeypatch.setattr(prediction, "simulate_prediction", stop)
+    monkeypatch.setattr(outcome, "simulate_prediction", stop)
     p = COHORT[0]
     out = tmp_path / "p.parquet"
     argv = ["-q", "predict", "--template", str(template), "--height-m", str(p.height_m),
