@@ -312,11 +312,14 @@ def prediction_settings(
     )  # fmt: skip
 
 
-def simulate_prediction(ref: PredictedReference, settings: SimulationSettings) -> SimulationResult:
-    """The OSC/QP simulation of a predicted reference (``simulate_trial``, unchanged)."""
+def simulate_prediction(
+    ref: PredictedReference, settings: SimulationSettings | None = None
+) -> SimulationResult:
+    """The OSC/QP simulation of a predicted reference (``simulate_trial``, unchanged); without
+    ``settings`` those of ``prediction_settings(ref)`` (the analytic triple pendulum)."""
     return simulate_trial(
         model=ref.model, contact=ref.contact, time_s=ref.t, q=ref.q, dq=ref.dq, ddq=ref.ddq,
-        settings=settings,
+        settings=prediction_settings(ref) if settings is None else settings,
     )  # fmt: skip
 
 

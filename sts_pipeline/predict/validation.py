@@ -32,6 +32,8 @@ time errors, and peak joint torques per kg against the measured inverse dynamics
 errors and their absolute values). :func:`per_subject` aggregates the rows of a held-out
 subject (its rises) into one row per subject and method, the mean over its rises of every
 number; :func:`medians` gives the medians per method over subjects (or over rises).
+:class:`Validation` holds one validation's rows and motions with the tables and the summary
+that ``sts validate-prediction`` writes.
 """
 
 from __future__ import annotations
@@ -39,8 +41,10 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
+import pandas as pd
 
 from sts_pipeline.errors import SimulationError
 from sts_pipeline.metrics import joint_angles
@@ -486,3 +490,103 @@ def per_condition(rows: list[dict], *, by: str = "group") -> list[dict]:
             if med.get("n"):
                 out.append({"condition": cond, "method": method, **med})
     return out
+
+
+#: validation.json's note on the timing modes
+TIMING_MODES_NOTE = (
+    "no timing input: both from height, mass and chair height (the duration model); measured "
+    "rise time: both given the held-out rise's start -> standing, split at the template's "
+    "seat-off fraction; predicted_five_sts: the trial's 5xSTS time (4 cycle periods + the mean "
+    "rise) through the others' timing model; naive: the measured seat-off and standing (more "
+    "than either mode)"
+)
+#: validation.json's note on how the tables aggregate the rises
+AGGREGATION_NOTE = (
+    "validation.csv: per held-out subject (group) and method, the mean over its rises of every "
+    "per-rise number of validation_rises.csv (RMS: the mean of the rises' RMS errors; *_abs_*: "
+    "the mean absolute error, the signed column the bias); medians: over the subjects of those "
+    "means; medians_over_rises: over the rises"
+)
+#: validation.json's note on the bodies
+LENGTHS_NOTE = (
+    "the prediction's body is built from height and the others' length ratios; the naive and "
+    "baseline heads use the subject's measured model"
+)
+
+
+def motions_table(motions: list[dict], *, n: int = 120, margin_s: float = 0.3) -> pd.DataFrame:
+    """validation_motions.parquet: per motion (group, method) the predicted and measured link
+    angles on ``n`` samples from ``margin_s`` before the rise start to ``margin_s`` after
+    standing, time from the rise start (the report's figures)."""
+    frames = []
+    for m in motions:
+        r, mo = m["rise"], m["motion"]
+        tt = np.linspace(r.start_s - margin_s, r.standing_s + margin_s, n)
+        d = {"group": m["group"], "method": m["method"], "time_from_start_s": tt - r.start_s}
+        for i in range(4):
+            d[f"phi{i + 1}_rad"] = np.interp(tt, mo.t, mo.q[:, i])
+            d[f"phi{i + 1}_measured_rad"] = np.interp(tt, r.t, r.q[:, i])
+        frames.append(pd.DataFrame(d))
+    return pd.concat(frames, ignore_index=True)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Validation:
+    """One validation (``leave_one_out`` or ``against_template``) and what it writes.
+
+    Attributes
+    ----------
+    rows, motions : the per-rise rows and the motions compared
+    template : the template predicted from (its name; external validation), or None: leave
+        one out, grouped by ``group_by``
+    group_by : "subject" | "trial" (leave one out)
+    scaling, scaling_selection : the template scaling used and how it was chosen (or None)
+    durations, chair_fit, degree : the templates' duration model, chair fit and Bezier degree
+    """
+
+    rows: list[dict]
+    motions: list[dict]
+    template: str | None
+    group_by: str
+    scaling: str
+    scaling_selection: dict | None
+    durations: str
+    chair_fit: str
+    degree: int
+
+    @property
+    def by(self) -> str:
+        """The row key of a held-out subject: "group" (leave one out) or "subject"."""
+        return "group" if self.template is None else "subject"
+
+    def subjects(self) -> list[dict]:
+        """validation.csv: one row per held-out subject and method (``per_subject``)."""
+        return per_subject(self.rows, by=self.by)
+
+    def conditions(self) -> list[dict]:
+        """validation_conditions.csv (``per_condition``)."""
+        return per_condition(self.rows, by=self.by)
+
+    def motions_table(self) -> pd.DataFrame:
+        return motions_table(self.motions)
+
+    def to_json_dict(self) -> dict[str, Any]:
+        """validation.json without provenance."""
+        rows = self.rows
+        return {
+            "group_by": "template" if self.template is not None else self.group_by,
+            "template": self.template,
+            "scaling": self.scaling, "scaling_selection": self.scaling_selection,
+            "durations": self.durations, "chair_fit": self.chair_fit,
+            "degree": self.degree, "n_groups": len({r["group"] for r in rows}),
+            "n_rises": len({(r["group"], r["trial"], r["rise"]) for r in rows}),
+            "medians": medians(self.subjects()),
+            "medians_over_rises": medians(rows),
+            "timing_modes": {mode: {"prediction": p, "naive": n} for mode, (p, n) in
+                             TIMING_MODES.items()},
+            "timing_modes_note": TIMING_MODES_NOTE,
+            "conditions": sorted({r["condition"] for r in rows}),
+            "aggregation": AGGREGATION_NOTE,
+            "lengths_m": {m["group"]: m["rise"].model.l.tolist() for m in self.motions},
+            "lengths_m_note": LENGTHS_NOTE,
+        }  # fmt: skip

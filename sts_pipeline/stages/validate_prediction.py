@@ -102,33 +102,31 @@ def conditions_path(out: Path) -> Path:
     return out.with_name(f"{out.stem}_conditions{out.suffix}")
 
 
-def run(args: argparse.Namespace) -> None:
-    from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_parquet
-    from sts_pipeline.io.layout import ResultsLayout
-    from sts_pipeline.predict.prediction import prediction_settings, simulate_prediction
-    from sts_pipeline.predict.validation import (
-        METHODS,
-        TIMING_MODES,
-        MethodMotion,
-        leave_one_out,
-        medians,
-        per_condition,
-        per_subject,
-    )
-
-    if args.degree < 2:
-        raise InputError(None, f"--degree must be >= 2, got {args.degree}")
-    rises, read = read_rises(args)
-    layout = ResultsLayout(args.results_dir)
+def _torque_reader(rises, layout, *, optional: bool, read: list):
+    """The measured torques of a rise's trial (``invdyn/S/T.parquet``, each read once here);
+    ``optional`` (external validation): None where the trial has no inverse dynamics. The
+    files read are added to ``read``."""
     torques = {}
     for r in rises:
         p = layout.invdyn(r.subject, r.trial)
-        if args.template is not None and not p.is_file():
+        if optional and not p.is_file():
             torques[(r.subject, r.trial)] = None
             continue
         if (r.subject, r.trial) not in torques:
             torques[(r.subject, r.trial)] = _torques(p)
             read.append(p)
+
+    def tau_measured(r):
+        return torques[(r.subject.split("/")[0], r.trial)]
+
+    return tau_measured
+
+
+def _baseline_reader(layout, read: list):
+    """The reader of a rise's Bezier baseline (``baseline/S/T.parquet``) as a motion, None
+    where the workflow did not run it; the files read are added to ``read``."""
+    from sts_pipeline.io.files import read_parquet
+    from sts_pipeline.predict.validation import MethodMotion
 
     def baseline(r):
         p = layout.baseline(r.subject.split("/")[0], r.trial)
@@ -146,90 +144,65 @@ def run(args: argparse.Namespace) -> None:
             tau=tau,
         )
 
+    return baseline
+
+
+def run(args: argparse.Namespace) -> None:
+    from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json_as
+    from sts_pipeline.io.layout import ResultsLayout
+    from sts_pipeline.predict import validation
+    from sts_pipeline.predict.prediction import simulate_prediction
+    from sts_pipeline.predict.template import Template
+
+    if args.degree < 2:
+        raise InputError(None, f"--degree must be >= 2, got {args.degree}")
+    rises, read = read_rises(args)
+    layout = ResultsLayout(args.results_dir)
+    tau_measured = _torque_reader(rises, layout, optional=args.template is not None, read=read)
+    baseline = _baseline_reader(layout, read)
     selection = None
-    scaling = args.scaling
-
-    def simulate(ref):
-        return simulate_prediction(ref, prediction_settings(ref))
-
-    def tau_measured(r):
-        return torques[(r.subject.split("/")[0], r.trial)]
-
     if args.template is not None:
-        from sts_pipeline.io.files import read_json_as
-        from sts_pipeline.predict.template import Template
-        from sts_pipeline.predict.validation import against_template
-
         template = read_json_as(args.template, Template.from_json_dict, "rise template")
         read.append(args.template)
-        scaling = template.scaling
-        rows, motions = against_template(rises, template, simulate=simulate,
-                                         tau_measured=tau_measured, baseline=baseline,
-                                         progress=log.info)  # fmt: skip
+        scaling, durations, chair_fit = template.scaling, template.durations.method, (
+            template.chair_fit)  # fmt: skip
+        rows, motions = validation.against_template(
+            rises, template, simulate=simulate_prediction, tau_measured=tau_measured,
+            baseline=baseline, progress=log.info,
+        )  # fmt: skip
     else:
         scaling, selection = chosen_scaling(args, rises)
+        durations, chair_fit = args.durations, args.chair_fit
         try:
-            rows, motions = leave_one_out(
+            rows, motions = validation.leave_one_out(
                 rises, group_by=args.group_by, scaling=scaling, **template_options(args),
-                simulate=simulate, tau_measured=tau_measured, baseline=baseline,
+                simulate=simulate_prediction, tau_measured=tau_measured, baseline=baseline,
                 progress=log.info,
             )  # fmt: skip
         except ValueError as exc:
             raise InputError(None, f"--rise: {exc}") from None
-    subjects = per_subject(rows, by="group" if args.template is None else "subject")
-    table = pd.DataFrame(subjects)
-    frames = []
-    for m in motions:
-        r, mo = m["rise"], m["motion"]
-        tt = np.linspace(r.start_s - 0.3, r.standing_s + 0.3, 120)
-        d = {"group": m["group"], "method": m["method"], "time_from_start_s": tt - r.start_s}
-        for i in range(4):
-            d[f"phi{i + 1}_rad"] = np.interp(tt, mo.t, mo.q[:, i])
-            d[f"phi{i + 1}_measured_rad"] = np.interp(tt, r.t, r.q[:, i])
-        frames.append(pd.DataFrame(d))
-    motions_df = pd.concat(frames, ignore_index=True)
+    val = validation.Validation(
+        rows=rows, motions=motions, group_by=args.group_by, degree=args.degree,
+        template=None if args.template is None else str(args.template), scaling=scaling,
+        scaling_selection=selection, durations=durations, chair_fit=chair_fit,
+    )  # fmt: skip
+    subjects = val.subjects()
+    summary = {**val.to_json_dict(), "provenance": provenance(sorted(set(read)))}
     out = Path(args.out)
-    summary = {
-        "group_by": "template" if args.template is not None else args.group_by,
-        "template": None if args.template is None else str(args.template),
-        "scaling": scaling, "scaling_selection": selection,
-        "durations": template.durations.method if args.template is not None else args.durations,
-        "chair_fit": template.chair_fit if args.template is not None else args.chair_fit,
-        "degree": args.degree, "n_groups": len({r["group"] for r in rows}),
-        "n_rises": len({(r["group"], r["trial"], r["rise"]) for r in rows}),
-        "medians": medians(subjects),
-        "medians_over_rises": medians(rows),
-        "timing_modes": {mode: {"prediction": p, "naive": n} for mode, (p, n) in
-                         TIMING_MODES.items()},
-        "timing_modes_note": "no timing input: both from height, mass and chair height (the "
-        "duration model); measured rise time: both given the held-out rise's start -> "
-        "standing, split at the template's seat-off fraction; predicted_five_sts: the "
-        "trial's 5xSTS time (4 cycle periods + the mean rise) through the others' timing "
-        "model; naive: the measured seat-off and standing (more than either mode)",
-        "conditions": sorted({r["condition"] for r in rows}),
-        "aggregation": "validation.csv: per held-out subject (group) and method, the mean over "
-        "its rises of every per-rise number of validation_rises.csv (RMS: the mean of the "
-        "rises' RMS errors; *_abs_*: the mean absolute error, the signed column the bias); "
-        "medians: over the subjects of those means; medians_over_rises: over the rises",
-        "lengths_m": {m["group"]: m["rise"].model.l.tolist() for m in motions},
-        "lengths_m_note": "the prediction's body is built from height and the others' length "
-        "ratios; the naive and baseline heads use the subject's measured model",
-        "provenance": provenance(sorted(set(read))),
-    }  # fmt: skip
     with AtomicGroup() as group:
-        table.to_csv(group.path(out), index=False, float_format="%.6g")
+        pd.DataFrame(subjects).to_csv(group.path(out), index=False, float_format="%.6g")
         pd.DataFrame(rows).to_csv(group.path(rises_path(out)), index=False, float_format="%.6g")
-        pd.DataFrame(per_condition(rows, by="group" if args.template is None else "subject")
-                     ).to_csv(group.path(conditions_path(out)), index=False,
-                              float_format="%.6g")  # fmt: skip
+        pd.DataFrame(val.conditions()).to_csv(group.path(conditions_path(out)), index=False,
+                                              float_format="%.6g")  # fmt: skip
         group.path(out.with_suffix(".json")).write_text(dumps_json(summary))
         motions_path = out.with_name(ResultsLayout(".").validation_motions().name)
-        motions_df.to_parquet(group.path(motions_path), index=False)
+        val.motions_table().to_parquet(group.path(motions_path), index=False)
     med = summary["medians"]
-    for method in METHODS:
+    for method in validation.METHODS:
         m = med[method]
         if m.get("n"):
             log.info("%s: median over %d subjects of the joint-angle RMS %.2f deg (%d rises)",
                      method, m["n"], np.degrees(m["joint_rms_mean_rad"]),
                      m["n_rises"])  # fmt: skip
-    log.info("wrote %s (%d rows) and %s (%d rows)", out, len(table), rises_path(out), len(rows))
+    log.info("wrote %s (%d rows) and %s (%d rows)", out, len(subjects), rises_path(out),
+             len(rows))  # fmt: skip
