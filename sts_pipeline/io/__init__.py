@@ -11,6 +11,7 @@ __all__ = [
     "contracts",
     "files",
     "gaps",
+    "ingested",
     "labframe",
     "layout",
     "markerset",

@@ -4,6 +4,7 @@ seat-off (``sts sagittal --seat-off-event LABEL``, config ``seat_off_event``).
 
 Each lab event is paired with the nearest detected event of any rise (start, seat-off,
 standing, stand-to-sit onset, seat-on); the difference is lab minus detected [s].
+:func:`with_lab_events` gives the events document ``sts sagittal`` writes.
 """
 
 from __future__ import annotations
@@ -70,3 +71,27 @@ def lab_seat_off(
         out["seat_off_s"] = rises[int(sel)]["seat_off_s"]
     out["seat_off_from_lab_event"] = label
     return out, warnings
+
+
+def with_lab_events(
+    events: Mapping[str, Any],
+    lab_events: Sequence[Any] | None,
+    label: str | None,
+    *,
+    warnings: Sequence[str | None] = (),
+) -> dict[str, Any]:
+    """The events document: ``events`` with the lab's events (meta.json ``events``; entries
+    that are no mapping with a ``time_s`` skipped) beside the detected ones (``lab_events``),
+    with ``label`` each rise's seat-off set by that lab event (``lab_seat_off``; ValueError
+    when it cannot be), and ``warnings`` (None skipped), then those of ``lab_seat_off``,
+    appended to its ``warnings``."""
+    out = dict(events)
+    lab = [e for e in lab_events or [] if isinstance(e, dict) and "time_s" in e]
+    out["lab_events"] = compare_lab_events(lab, out["rises"])
+    lab_warnings: list[str] = []
+    if label is not None:
+        out, lab_warnings = lab_seat_off(out, lab, label)
+    for note in (*warnings, *lab_warnings):
+        if note is not None:
+            out["warnings"] = [*(out.get("warnings") or []), note]
+    return out

@@ -60,14 +60,15 @@ from pathlib import Path
 import pandas as pd
 
 from sts_pipeline.errors import InputError, check_options
-from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
+from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance
+from sts_pipeline.io.ingested import read_ingested
 from sts_pipeline.io.layout import events_path
 from sts_pipeline.io.markerset import first_fitting_map, read_marker_set, shipped_marker_sets
-from sts_pipeline.io.plausibility import check_recording, forward_axis_note
+from sts_pipeline.io.plausibility import forward_axis_note
 from sts_pipeline.kinematics import SagittalError
 from sts_pipeline.kinematics.events import KINEMATIC_SEAT_OFF_RULES
 from sts_pipeline.kinematics.joint_centres import MarkerError
-from sts_pipeline.kinematics.lab_events import compare_lab_events, lab_seat_off
+from sts_pipeline.kinematics.lab_events import with_lab_events
 from sts_pipeline.kinematics.markerset import MarkerSet, static_table
 from sts_pipeline.kinematics.sagittal import SagittalOptions, parse_axis, sagittal_trial
 from sts_pipeline.stages.options import optional_float, plate_list, rise_choice
@@ -208,19 +209,27 @@ def _marker_set(
                      "trial out")  # fmt: skip
 
 
-def _lab_events(
-    events: dict, meta: dict, label: str | None, meta_path: Path
-) -> tuple[dict, list[str]]:
-    """The events with the lab's own (meta.json ``events``) beside the detected ones
-    (``lab_events``) and, with ``label``, each rise's seat-off set by that lab event."""
-    lab = [e for e in meta.get("events") or [] if isinstance(e, dict) and "time_s" in e]
-    events["lab_events"] = compare_lab_events(lab, events["rises"])
-    if label is None:
-        return events, []
-    try:
-        return lab_seat_off(events, lab, label)
-    except ValueError as exc:
-        raise InputError(meta_path, f"--seat-off-event: {exc}") from None
+def options_from_args(args: argparse.Namespace) -> SagittalOptions:
+    """The projection's options (--forward-axis checked)."""
+    if args.forward_axis != "auto":
+        try:
+            parse_axis(args.forward_axis)
+        except SagittalError as exc:
+            raise InputError(None, str(exc)) from None
+    return SagittalOptions(
+        foot_length_m=args.foot_length_m,
+        head_offset_m=args.head_offset_m,
+        chair_plate=args.chair_plate,
+        feet_plate=args.feet_plate,
+        chair_height_m=args.chair_height_m,
+        body_mass_kg=args.body_mass_kg,
+        height_m=args.height_m,
+        rise=args.rise,
+        seat_off_threshold_bw=args.seat_off_threshold_bw,
+        kinematic_seat_off=args.kinematic_seat_off,
+        forward_axis=args.forward_axis,
+        mass_check_pct=args.mass_check_pct,
+    )
 
 
 def run(args: argparse.Namespace) -> None:
@@ -237,88 +246,37 @@ def run(args: argparse.Namespace) -> None:
         ),
     )
     d: Path = args.ingest_dir
-    meta_path, markers_path, forces_path = (
-        d / "meta.json",
-        d / "markers.parquet",
-        d / "forces.parquet",
-    )
-    meta = read_json(meta_path)
-    for key, kind in (("subject_data", dict), ("lab_frame", dict), ("plates", list)):
-        if meta.get(key) is not None and not isinstance(meta[key], kind):
-            raise InputError(
-                meta_path, f"{key} is a {type(meta[key]).__name__}, not a {kind.__name__}"
-            )
-    if args.chair_plate is None and args.feet_plate is None and meta.get("plates"):
-        log.warning("%s: %d force plate(s) recorded, none used (--chair-plate, --feet-plate)",
-                    meta_path, len(meta["plates"]))  # fmt: skip
-    markers = read_parquet(markers_path, columns=["time_s"])
-    forces = read_parquet(forces_path, columns=["time_s"])  # ingest always writes it
-    check_recording(d, meta, markers, forces, body_mass_kg=args.body_mass_kg,
-                    chair_plate=args.chair_plate, feet_plate=args.feet_plate)  # fmt: skip
-    static_path = d / "static.parquet"
-    static = read_parquet(static_path) if static_path.is_file() else None
-    marker_set, static_note = _marker_set(args, static_path, static, markers, meta)
-    if args.forward_axis != "auto":
-        try:
-            parse_axis(args.forward_axis)
-        except SagittalError as exc:
-            raise InputError(None, str(exc)) from None
-    axis_note = forward_axis_note(meta_path, meta.get("lab_frame"), args.forward_axis)
+    ing = read_ingested(d, body_mass_kg=args.body_mass_kg, chair_plate=args.chair_plate,
+                        feet_plate=args.feet_plate, warn=log.warning)  # fmt: skip
+    marker_set, static_note = _marker_set(args, ing.static_path, ing.static, ing.markers, ing.meta)
+    options = options_from_args(args)
+    axis_note = forward_axis_note(ing.meta_path, ing.meta.get("lab_frame"), args.forward_axis)
     if axis_note is not None:  # logged first: the projection may fail on it
         log.warning(axis_note)
-    options = SagittalOptions(
-        foot_length_m=args.foot_length_m,
-        head_offset_m=args.head_offset_m,
-        chair_plate=args.chair_plate,
-        feet_plate=args.feet_plate,
-        chair_height_m=args.chair_height_m,
-        body_mass_kg=args.body_mass_kg,
-        height_m=args.height_m,
-        rise=args.rise,
-        seat_off_threshold_bw=args.seat_off_threshold_bw,
-        kinematic_seat_off=args.kinematic_seat_off,
-        forward_axis=args.forward_axis,
-        mass_check_pct=args.mass_check_pct,
-    )
     try:
         result = sagittal_trial(
-            markers=markers,
-            forces=forces,
-            meta=meta,
-            options=options,
-            marker_set=marker_set,
-            static=static,
+            markers=ing.markers, forces=ing.forces, meta=ing.meta, options=options,
+            marker_set=marker_set, static=ing.static,
             arm_marker_sets=tuple(read_marker_set(n) for n in shipped_marker_sets()),
-        )
+        )  # fmt: skip
     except MarkerError as exc:
-        raise InputError(markers_path, str(exc)) from None
+        raise InputError(ing.markers_path, str(exc)) from None
     except SagittalError as exc:
         raise InputError(d, str(exc)) from None
-    events_out = args.events_out or events_path(args.out)
-    inputs = [p for p in (meta_path, markers_path, forces_path) if p.is_file()]
-    if static_table(static) is not None:
-        inputs.append(static_path)
-    if marker_set is not None:
-        inputs.append(Path(marker_set.origin))
-    events, lab_warnings = _lab_events(dict(result.events), meta, args.seat_off_event, meta_path)
-    # warnings the report shows (docs/cli_errors.md)
-    for note in (axis_note, static_note, *lab_warnings):
-        if note is not None:
-            events["warnings"] = [*(events.get("warnings") or []), note]
+    try:  # the warnings the report shows (docs/cli_errors.md)
+        events = with_lab_events(result.events, ing.meta.get("events"), args.seat_off_event,
+                                 warnings=(axis_note, static_note))  # fmt: skip
+    except ValueError as exc:
+        raise InputError(ing.meta_path, f"--seat-off-event: {exc}") from None
+    inputs = ing.inputs() + ([] if marker_set is None else [Path(marker_set.origin)])
     events["provenance"] = provenance(inputs)
     with AtomicGroup() as group:
         result.table.to_parquet(group.path(args.out), index=False)
-        group.path(events_out).write_text(dumps_json(events))
+        group.path(args.events_out or events_path(args.out)).write_text(dumps_json(events))
     for wmsg in result.warnings:
         log.warning(wmsg)
-    r = result.events["rises"][result.events["selected_rise"]]
-    log.info(
-        "%s: %d frames, %d rise(s), selected %d: seat-off %.3f s (%s); %.2f s",
-        d,
-        len(result.table),
-        len(result.events["rises"]),
-        result.events["selected_rise"],
-        r["seat_off_s"],
-        result.events["seat_off_method"],
-        time.perf_counter() - t0,
-    )
+    ev = result.events
+    r = ev["rises"][ev["selected_rise"]]
+    log.info("%s: %d frames, %d rise(s), selected %d: seat-off %.3f s (%s); %.2f s", d,
+             len(result.table), len(ev["rises"]), ev["selected_rise"], r["seat_off_s"],
+             ev["seat_off_method"], time.perf_counter() - t0)  # fmt: skip
