@@ -142,3 +142,35 @@ def test_ci_knee_strength_sweep_follows_the_strength(ci_inputs):
     strongest = done.sort_values("knee_strength").iloc[-1]
     assert strongest["stands"] and strongest["n_bound_active"] == 0
     assert summary["n_stands"] == int(table["stands"].sum())
+
+
+def _outcome(strength: float, *, stands: bool, success: bool = True) -> WhatIfOutcome:
+    return WhatIfOutcome(
+        knee_strength=strength, knee_limit_Nm_per_side=160.0 * strength, success=success,
+        stands=stands, head_lag_max_m=0.01 if success else None,
+        head_height_end_error_m=0.0 if success else None,
+        peak_knee_torque_Nm_per_side=160.0 * strength if success else None,
+        n_bound_active=1 if success else None, n_level1=0 if success else None,
+        failure_time_s=None if success else 0.4, message="ok" if success else "diverged",
+        wall_time_s=0.1,
+    )  # fmt: skip
+
+
+def test_the_sweep_summary_counts_the_points_that_stand():
+    """WhatIfSweep on hand-made points: the table has one row per point in the given order,
+    the JSON counts the standing points and names the weakest of them."""
+    osc = OscSettings.thesis_defaults(approach="one", posture="inertia", phi1_des_rad=3.0)
+    settings = SimulationSettings(osc=osc, controller="qp", qp=QpSettings())
+    points = (_outcome(0.3, stands=True), _outcome(0.1, stands=False, success=False),
+              _outcome(0.2, stands=True))  # fmt: skip
+    sweep = qp_whatif.WhatIfSweep(
+        outcomes=points, settings=settings, knee_strengths=(0.3, 0.1, 0.2), hip_strength=1.0,
+        stand_tolerance_m=0.05, window_s={"start_s": 0.0, "end_s": 3.0}, wall_time_s=1.5,
+    )  # fmt: skip
+    assert sweep.table()["knee_strength"].tolist() == [0.3, 0.1, 0.2]
+    s = sweep.to_json_dict()
+    assert s["n_stands"] == 2 and s["weakest_standing"] == 0.2
+    assert s["consistency"] == sweep_consistency(points) and s["consistency"]["consistent"]
+    assert s["settings"]["qp"]["backend"] == settings.qp.backend and s["wall_time_s"] == 1.5
+    none = qp_whatif.WhatIfSweep(**{**sweep.__dict__, "outcomes": points[1:2]})
+    assert none.to_json_dict()["weakest_standing"] is None

@@ -70,3 +70,21 @@ def test_sagittal_shows_the_lab_events_and_the_switch_makes_them_the_seat_off(tm
     assert _sagittal(tmp_path / "c", "--seat-off-event", "Foot Off")[0] == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "no lab event 'Foot Off'" in err[0]
+
+
+def test_the_events_document_carries_the_lab_events_and_the_warnings():
+    from sts_pipeline.kinematics.lab_events import with_lab_events
+
+    events = {"rises": RISES, "selected_rise": 0, "seat_off_s": 1.5, "warnings": ["w0"]}
+    lab = [*LAB, {"label": "no time"}, "not an event"]  # skipped
+    out = with_lab_events(events, lab, None, warnings=(None, "axis"))
+    assert out["lab_events"] == compare_lab_events(LAB, RISES)
+    assert out["warnings"] == ["w0", "axis"] and out["seat_off_s"] == 1.5
+    assert "lab_events" not in events  # the input is not changed
+    out = with_lab_events(events, LAB, "Seat off", warnings=("axis",))
+    assert out["seat_off_s"] == 1.62 and out["seat_off_from_lab_event"] == "Seat off"
+    # the given warnings first, then lab_seat_off's (rise 1 has no lab seat-off near it)
+    assert out["warnings"][:2] == ["w0", "axis"] and out["warnings"][2].startswith("rise 1:")
+    assert with_lab_events({"rises": RISES}, None, None)["lab_events"] == []
+    with pytest.raises(ValueError, match="no lab event"):
+        with_lab_events(events, [], "Seat off")
