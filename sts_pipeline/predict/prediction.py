@@ -20,7 +20,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sts_pipeline.control.settings import IntegratorSettings, OscSettings, SimulationSettings
+from sts_pipeline.control.settings import (
+    IntegratorSettings,
+    OscSettings,
+    QpSettings,
+    SimulationSettings,
+)
 from sts_pipeline.control.simulate import SimulationResult, simulate_trial
 from sts_pipeline.model.contact_geometry import calibrate_geometry
 from sts_pipeline.model.contact_laws import Gauss5, GaussianContact
@@ -285,8 +290,6 @@ def prediction_settings(
     its predicted range +- 2 deg, the knee at least ``knee_min_rad`` (None: free), and, where
     the QP offers it, the COP within ``cop_limits_m``, each step solved by ``qp_backend``
     (``QpSettings.backend``)."""
-    from sts_pipeline.control.qp import QpSettings  # cvxpy: only for a QP prediction
-
     osc = OscSettings.thesis_defaults(
         approach=approach, posture=posture, phi1_des_rad=float(ref.q[-1, 0])
     )
@@ -311,11 +314,14 @@ def prediction_settings(
     )  # fmt: skip
 
 
-def simulate_prediction(ref: PredictedReference, settings: SimulationSettings) -> SimulationResult:
-    """The OSC/QP simulation of a predicted reference (``simulate_trial``, unchanged)."""
+def simulate_prediction(
+    ref: PredictedReference, settings: SimulationSettings | None = None
+) -> SimulationResult:
+    """The OSC/QP simulation of a predicted reference (``simulate_trial``, unchanged); without
+    ``settings`` those of ``prediction_settings(ref)`` (the analytic triple pendulum)."""
     return simulate_trial(
         model=ref.model, contact=ref.contact, time_s=ref.t, q=ref.q, dq=ref.dq, ddq=ref.ddq,
-        settings=settings,
+        settings=prediction_settings(ref) if settings is None else settings,
     )  # fmt: skip
 
 
