@@ -25,10 +25,7 @@ import pandas as pd
 from sts_pipeline.control.integrate import Trajectory, integrate_continuous, integrate_zoh
 from sts_pipeline.control.osc import AnalyticController
 from sts_pipeline.control.reference import TaskReference, build_reference
-from sts_pipeline.control.settings import (
-    OscSettings,
-    SimulationSettings,
-)
+from sts_pipeline.control.settings import OscSettings, QpSettings, SimulationSettings
 from sts_pipeline.dynamics.ground import GroundReaction, ground_reaction
 from sts_pipeline.errors import SimulationError
 from sts_pipeline.metrics import head_errors, link_errors, reference_torque_errors
@@ -139,7 +136,7 @@ def _run_analytic(*, settings, sim_model, ctl, plant, ref, contact, q0, dq0, t_e
 def _run_qp(*, settings, sim_model, ctl, plant, ref, contact, q0, dq0, t_end):
     """The QP controller under a zero-order hold (the numba plant where it applies).
     Returns (trajectory, path, QP statistics)."""
-    from sts_pipeline.control.qp import QpController, QpSettings  # cvxpy: only for a QP run
+    from sts_pipeline.control.qp import QpController  # cvxpy: only for a QP run
 
     qps = settings.qp if settings.qp is not None else QpSettings()
     qpc = QpController(model=sim_model, reference=ref, settings=settings.osc, contact=contact,

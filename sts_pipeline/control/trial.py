@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pandas as pd
 
-from sts_pipeline.control.osc import THESIS_GAINS
+from sts_pipeline.control.settings import THESIS_GAINS
 from sts_pipeline.control.simulate import (
     SimulationResult,
     SimulationSettings,
