@@ -36,7 +36,6 @@ from sts_pipeline.report.html import (
     comparison_table_html,
     esc,
     fmt,
-    skip_html,
     sort_by_verdict,
     table,
 )
@@ -401,20 +400,19 @@ def stage_table(ctx: Context, s: SubjectData) -> str:
 def measurement(ctx: Context) -> str:
     from sts_pipeline.report import figures as rf
 
-    parts = []
+    subjects = []
     for s in ctx.subjects:
         trials = [
             (t.name, t.sagittal, t.seat_off_s) for t in s.trials.values() if t.sagittal is not None
         ]
         if not trials:
-            parts.append(skip_html(f"{s.name}: no sagittal table"))
+            subjects.append({"name": s.name, "skip": f"{s.name}: no sagittal table"})
             continue
         lengths = {}
         for g in (s.model or {}).get("segments", []):
             if g.get("name") in ("shank", "thigh"):
                 lengths[g["name"]] = float(g["length_m"])
-        parts.append(f"<h3>{esc(s.name)}</h3>")
-        parts.append(
+        figures = [
             ctx.fig(
                 f"{s.name}_segment_lengths.png",
                 "Frame-by-frame thigh and shank lengths (L/R mean of the joint centres) of "
@@ -423,27 +421,25 @@ def measurement(ctx: Context) -> str:
                 "The "
                 "variation is soft-tissue artefact and marker noise.",
                 lambda p, tr=trials, ln=lengths: rf.segment_lengths(tr, ln, p),
-            )
-        )
-        parts.append(
+            ),
             ctx.fig(
                 f"{s.name}_measured_angles.png",
                 "Measured clinical joint angles of every trial, aligned at seat-off. "
                 + CLINICAL_NOTE,
                 lambda p, tr=trials: rf.measured_angles(tr, p),
-            )
-        )
-    return "".join(parts)
+            ),
+        ]
+        subjects.append({"name": s.name, "skip": None, "figures": [Markup(f) for f in figures]})
+    return render("sections/measurement.html", subjects=subjects)
 
 
 def contact(ctx: Context) -> str:
     from sts_pipeline.report import figures as rf
 
-    parts = []
+    subjects = []
     for s in ctx.subjects:
-        parts.append(f"<h3>{esc(s.name)}</h3>")
         if "contact" in s.reasons:
-            parts.append(skip_html(f"contact skipped: {s.reasons['contact']}"))
+            subjects.append({"name": s.name, "skip": f"contact skipped: {s.reasons['contact']}"})
             continue
         g, kv, mean = (
             s.contact.get("gaussian") or {},
@@ -472,25 +468,18 @@ def contact(ctx: Context) -> str:
                         else "–",
                     ]
                 )
+        fits = ""
         if rows:
-            parts.append(
-                table(
-                    [
-                        "model",
-                        "direction",
-                        "RMSE [N]",
-                        "RMSE [% BW]",
-                        "R² [-]",
-                        "fitted range [-]",
-                    ],
-                    rows,
-                    left=2,
-                )
+            fits = table(
+                ["model", "direction", "RMSE [N]", "RMSE [% BW]", "R² [-]", "fitted range [-]"],
+                rows,
+                left=2,
             )
+        figures = []
         if mean is not None and s.model is not None:
             curves_t, curves_r = _contact_models(s, mean)
             bw = s.body_weight_n
-            parts.append(
+            figures.append(
                 ctx.fig(
                     f"{s.name}_contact_time.png",
                     "Mean chair force over the trials (± SD) with the fitted contact laws, "
@@ -501,7 +490,7 @@ def contact(ctx: Context) -> str:
                     lambda p, m=mean, c=curves_t, w=bw: rf.contact_time(m, c, w, p),
                 )
             )
-            parts.append(
+            figures.append(
                 ctx.fig(
                     f"{s.name}_contact_ratio.png",
                     "Chair force over λ (vertical) and η (horizontal) until seat-off: "
@@ -510,23 +499,25 @@ def contact(ctx: Context) -> str:
                     lambda p, m=mean, c=curves_r, w=bw: rf.contact_ratio(m, c, w, p),
                 )
             )
+        stage_figures = []
         figs = s.contact.get("figures") or []
         if figs:
             dest = ctx.plan.out_dir / "figures"
             dest.mkdir(parents=True, exist_ok=True)
-            blocks = []
             for f in figs:
                 name = f"{s.name}_contact_stage_{f.name}"
                 shutil.copyfile(f, dest / name)
-                blocks.append(
-                    f'<figure><img src="figures/{esc(name)}" alt="{esc(f.stem)}">'
-                    f"<figcaption>{esc(f.stem)}</figcaption></figure>"
-                )
-            parts.append(
-                f"<details><summary>Figures written by the contact stage ({len(figs)})"
-                f"</summary>{''.join(blocks)}</details>"
-            )
-    return "".join(parts)
+                stage_figures.append((name, f.stem))
+        subjects.append(
+            {
+                "name": s.name,
+                "skip": None,
+                "fits": Markup(fits),
+                "figures": [Markup(f) for f in figures],
+                "stage_figures": stage_figures,
+            }
+        )
+    return render("sections/contact.html", subjects=subjects)
 
 
 def _contact_models(s: SubjectData, mean: pd.DataFrame):
@@ -600,66 +591,36 @@ def invdyn(ctx: Context) -> str:
     from sts_pipeline.report import body, checks
     from sts_pipeline.report import figures as rf
 
-    parts = [
-        "<p>Inverse dynamics of the measured motion: physical joint torques per side, extension "
-        "positive (thesis fig. 5.8-5.10). Each trial says which chair force it had. The "
-        "<b>reported</b> torques are bottom-up (from the foot plates upward: what Plug-in Gait "
-        "and Visual3D compute, and what OpenSim's inverse dynamics gives at the leg joints of "
-        "a pelvis-rooted model) wherever the feet are on plates and the seat "
-        "load reaches neither the body unmeasured nor the foot plates, top-down (from the "
-        "head down with the chair force) elsewhere, e.g. while a chair plate measures the "
-        "seat (docs/model.md, “Which route is reported and why”).</p>",
-        body.route_gap_table(ctx),
-    ]
+    route_gaps = Markup(body.route_gap_table(ctx))
+    trials = []
     for s, tname, t in ctx.simulated_trials():
         if t is None:
             continue
-        parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
         if t.invdyn is None:
-            parts.append(skip_html(f"inverse dynamics: {t.reasons.get('invdyn', 'missing')}"))
+            reason = t.reasons.get("invdyn", "missing")
+            trials.append({"subject": s.name, "trial": tname,
+                           "skip": f"inverse dynamics: {reason}"})  # fmt: skip
             continue
         js = t.invdyn_summary or {}
         forces = js.get("forces_available") or {}
         measured = "e1/e3" not in t.reasons
         model_text = _chair_model_text(forces.get("chair_model"))
-        if measured:
-            parts.append(
-                "<p>With the measured chair force and with the modelled one "
-                f"({esc(model_text)}); e1 = measured - modelled.</p>"
-            )
-        else:
-            parts.append(
-                "<p>No chair plate: the chair force is not measured; it is "
-                f"{esc(model_text)}, so the top-down torques describe the rise from seat-off "
-                "on; there is no e1 (the simulations' e3 compares with the bottom-up torques "
-                "where the feet are on plates).</p>"
-            )
         facts = []
-        res = residual_sentence(js)
         e1 = js.get("e1_rms_Nm_per_side")
         if measured and isinstance(e1, Mapping) and any(v is not None for v in e1.values()):
             facts.append(
                 "RMS e1 per side: "
                 + ", ".join(f"{k} {fmt(v)} N·m" for k, v in e1.items() if v is not None)
             )
-        if res:
-            parts.append(f"<p>{esc(res)}</p>")
-        if facts:
-            parts.append(f"<p>{esc('; '.join(facts))}</p>")
-        notes = [str(n) for n in js.get("notes") or []]
-        if notes:
-            parts.append("<ul>" + "".join(f"<li>{esc(n)}</li>" for n in notes) + "</ul>")
         inv, bw = t.invdyn, s.body_weight_n
         kg = model_mass_kg(s.model, s.settings)  # the N m/kg axis
         so = trial_marks(t, [o for o in ctx.runs(s.name, tname).values() if o.status == "ok"])
-        parts.append(events_table_html(t.events, so.windows))
+        chair_figure = ""
         if measured:
-            parts.append(
-                ctx.fig(
-                    f"{s.name}_{tname}_chair_forces.png",
-                    "Chair reaction on the body, measured and modelled.",
-                    lambda p, i=inv, w=bw, so=so: rf.chair_forces(i, w, so, p),
-                )
+            chair_figure = ctx.fig(
+                f"{s.name}_{tname}_chair_forces.png",
+                "Chair reaction on the body, measured and modelled.",
+                lambda p, i=inv, w=bw, so=so: rf.chair_forces(i, w, so, p),
             )
         route = _route_text(inv, js)
         caption = (
@@ -670,15 +631,28 @@ def invdyn(ctx: Context) -> str:
             else f"Joint torques per side: {route}, and top-down with the chair force "
             f"{model_text}; lines: the events, shaded: the simulated windows."
         ) + f" Right axis: {PER_KG_NOTE}."
-        parts.append(
-            ctx.fig(
-                f"{s.name}_{tname}_invdyn.png",
-                caption,
-                lambda p, i=inv, so=so, kg=kg: rf.invdyn_torques(i, so, p, mass_kg=kg),
-            )
+        figure = ctx.fig(
+            f"{s.name}_{tname}_invdyn.png",
+            caption,
+            lambda p, i=inv, so=so, kg=kg: rf.invdyn_torques(i, so, p, mass_kg=kg),
         )
-    parts.append(checks.section(ctx))  # body mass, bottom-up vs top-down
-    return "".join(parts)
+        trials.append(
+            {
+                "subject": s.name,
+                "trial": tname,
+                "skip": None,
+                "measured": measured,
+                "model_text": model_text,
+                "residual": residual_sentence(js),
+                "facts": "; ".join(facts),
+                "notes": [str(n) for n in js.get("notes") or []],
+                "events": Markup(events_table_html(t.events, so.windows)),
+                "chair_figure": Markup(chair_figure),
+                "figure": Markup(figure),
+            }
+        )
+    checks_html = Markup(checks.section(ctx))  # body mass, bottom-up vs top-down
+    return render("sections/invdyn.html", route_gaps=route_gaps, trials=trials, checks=checks_html)
 
 
 def _route_text(inv, js: Mapping[str, Any]) -> str:
