@@ -7,12 +7,13 @@ figures are ``summary.THESIS_ROWS`` (the rows of the comparison table).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
 from sts_pipeline.model.joints import SCHULTZ_STRENGTH_NM_PER_SIDE
 from sts_pipeline.report.html import fmt
-from sts_pipeline.report.summary import THESIS_ROWS
+from sts_pipeline.report.summary import THESIS_ROWS, thesis_row_for
 
 
 def thesis_row(controller: str) -> Mapping[str, Any]:
@@ -22,6 +23,29 @@ def thesis_row(controller: str) -> Mapping[str, Any]:
 
 #: the thesis's Bezier baseline (6.2): cost before and after, iterations
 THESIS_BASELINE = thesis_row("bezier")
+#: the thesis's triple pendulum (5.1 and appendix F): its largest angle deviation
+THESIS_TRIPLE = thesis_row_for({"method": "triple"})
+
+#: figures of thesis 5.1 (approach one) the comparison table has no column for, SI units:
+#: head velocity and acceleration, HAT angular velocity and acceleration errors
+_THESIS_DETAIL_ONLY: Mapping[str, Mapping[str, float]] = {
+    "one": {
+        "head_vel_err_max_m_s": 0.016,
+        "head_acc_err_max_m_s2": 0.34,
+        "head_phi_rate_err_max_rad_s": math.radians(1.5),
+        "head_phi_acc_err_max_rad_s2": math.radians(31.0),
+    },
+}
+
+
+def thesis_detail(approach: str) -> Mapping[str, Any]:
+    """The thesis's figures for the error-metric table of an approach, SI units: its row of
+    the comparison table (``THESIS_ROWS``) and the figures of 5.1 without a column there."""
+    row = next(
+        (r for r in THESIS_ROWS if r["approach"] == approach and r["controller"] == "analytic"),
+        {},
+    )
+    return {**row, **_THESIS_DETAIL_ONLY.get(approach, {})}
 
 
 def strength(joint: str) -> str:

@@ -22,7 +22,7 @@ from sts_pipeline.report import figures as rf
 from sts_pipeline.report import quoted, verdicts
 from sts_pipeline.report.collect import Outcome, TrialData
 from sts_pipeline.report.context import Context
-from sts_pipeline.report.html import esc, fmt, skip_html, table
+from sts_pipeline.report.html import fmt, table
 from sts_pipeline.report.marks import trial_marks
 from sts_pipeline.report.motion import (
     control_curves,
@@ -32,6 +32,7 @@ from sts_pipeline.report.motion import (
     run_points,
     run_reference,
 )
+from sts_pipeline.report.render import Markup, render
 from sts_pipeline.report.summary import lookup, reduce_max, reduce_rms
 from sts_pipeline.report.units import CLINICAL_NOTE, PER_KG_NOTE, model_mass_kg
 
@@ -70,10 +71,7 @@ def rise_window(trial: TrialData, t_end: float) -> tuple[float, float]:
 
 
 def posture(ctx: Context) -> str:
-    parts = [
-        "<p>Link angles with each posture pseudo-inverse (thesis fig. 5.3 for approach "
-        "one, fig. 5.12 for approach two); grey: the measured reference.</p>"
-    ]
+    blocks = []
     for s, tname, t in ctx.simulated_trials():
         runs = ctx.runs(s.name, tname)
         for approach in ("one", "two"):
@@ -85,15 +83,12 @@ def posture(ctx: Context) -> str:
             if not sel:
                 continue
             marks = trial_marks(t, sel.values())
-            parts.append(f"<h3>{esc(s.name)} / {esc(tname)}: {esc(APPROACH_LABEL[approach])}</h3>")
             tables = {
                 POSTURE_LABEL.get(p, p): o.table
                 for p, o in sel.items()
                 if o.status == "ok" and o.table is not None
             }
-            for o in sel.values():
-                if o.status != "ok":
-                    parts.append(ctx.status_line(o, ""))
+            status = [Markup(ctx.status_line(o, "")) for o in sel.values() if o.status != "ok"]
             rows = []
             for p, o in sel.items():
                 r = ctx.row(o)
@@ -107,63 +102,49 @@ def posture(ctx: Context) -> str:
                         fmt(1e3 * r.get("head_pos_err_max_m", math.nan)),
                     ]
                 )
-            parts.append(
-                table(
-                    [
-                        "posture inverse",
-                        "max angle err. [deg]",
-                        "RMS angle err. [deg]",
-                        "head pos. err. [mm]",
-                    ],
-                    rows,
-                )
-            )
+            headers = ["posture inverse", "max angle err. [deg]", "RMS angle err. [deg]",
+                       "head pos. err. [mm]"]  # fmt: skip
+            figure = ""
             if tables and t is not None and t.sagittal is not None:
-                parts.append(
-                    ctx.fig(
-                        f"{s.name}_{tname}_posture_{approach}.png",
-                        f"{APPROACH_LABEL[approach]}: clinical joint angles per posture "
-                        "pseudo-inverse (left) and their error against the reference "
-                        f"(right). {CLINICAL_NOTE}",
-                        lambda p, r=t.sagittal, tb=tables, so=marks: rf.posture_comparison(
-                            r, tb, so, p
-                        ),
-                    )
+                figure = ctx.fig(
+                    f"{s.name}_{tname}_posture_{approach}.png",
+                    f"{APPROACH_LABEL[approach]}: clinical joint angles per posture "
+                    "pseudo-inverse (left) and their error against the reference "
+                    f"(right). {CLINICAL_NOTE}",
+                    lambda p, r=t.sagittal, tb=tables, so=marks: rf.posture_comparison(
+                        r, tb, so, p
+                    ),
                 )
-    return "".join(parts)
+            blocks.append(
+                {
+                    "subject": s.name,
+                    "trial": tname,
+                    "approach": APPROACH_LABEL[approach],
+                    "status": status,
+                    "table": Markup(table(headers, rows)),
+                    "figure": Markup(figure),
+                }
+            )
+    return render("sections/posture.html", blocks=blocks)
 
 
 def approach(ctx: Context, approach: str) -> str:
-    thesis = {"one": "fig. 5.5-5.7", "two": "fig. 5.14-5.16"}[approach]
-    parts = [
-        f"<p>{esc(APPROACH_LABEL[approach])} with the thesis's posture inverse "
-        f"({esc(POSTURE_LABEL[THESIS_POSTURE[approach]])}) where it ran (thesis {thesis}).</p>"
-    ]
+    deg = 180 / math.pi
+    trials = []
     for s, tname, t in ctx.simulated_trials():
         o = ctx.chosen(s.name, tname, approach)
-        parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
         if o is None or t is None or t.sagittal is None:
-            parts.append(skip_html(f"{APPROACH_LABEL[approach]}: no successful run"))
+            trials.append({"subject": s.name, "trial": tname,
+                           "skip": f"{APPROACH_LABEL[approach]}: no successful run"})  # fmt: skip
             continue
         r = ctx.row(o)
         verdict = str(r.get("verdict") or "no verdict")
         both = verdicts.full_text(r) if r.get("verdict") else ""
-        parts.append(
-            f"<p><b>{esc(o.method.label)}</b>: <i>{esc(verdict)}</i>"
-            + (f" ({esc(both)})" if both and both != verdict else "")
-            + "; max joint-angle error "
-            f"{fmt(180 / math.pi * r.get('joint_angle_err_max_rad', math.nan))} deg (link angles "
-            f"{fmt(180 / math.pi * r.get('angle_err_max_rad', math.nan))} deg), head "
-            f"position {fmt(1e3 * r.get('head_pos_err_max_m', math.nan))} mm, "
-            f"orientation {fmt(180 / math.pi * r.get('head_phi_err_max_rad', math.nan))} "
-            f"deg, simulation {fmt(r.get('compute_time_s', math.nan))} s.</p>"
-        )
-        parts.append(detail_table(o.summary or {}, approach))
         sim, so = o.table, trial_marks(t, [o])
         own = run_reference(sim)
         ref = own if own is not None else t.sagittal
         stem = f"{s.name}_{tname}_{o.method.key}"
-        parts.append(
+        figures = [
             ctx.fig(
                 f"{stem}_kinematics.png",
                 "Link angles, angular velocities and accelerations: reference "
@@ -176,28 +157,24 @@ def approach(ctx: Context, approach: str) -> str:
                     else "Reference: the sagittal table's angles, rates, accelerations."
                 ),
                 lambda p, r=ref, m=sim, so=so: rf.kinematics(r, m, so, p, errors=False),
-            )
-        )
-        parts.append(
+            ),
             ctx.fig(
                 f"{stem}_kinematics_err.png",
                 "Errors simulation - reference of the link angles, rates and accelerations.",
                 lambda p, r=ref, m=sim, so=so: rf.kinematics(r, m, so, p, errors=True),
-            )
-        )
-        parts.append(
+            ),
             ctx.fig(
                 f"{stem}_head.png",
                 "Head (end-effector) position and HAT orientation: desired and "
                 "simulated, and the tracking errors.",
                 lambda p, m=sim, so=so: rf.head_tracking(m, so, p),
-            )
-        )
+            ),
+        ]
         if "feet_Fy_N" in sim.columns:
             metrics = (o.summary or {}).get("metrics") or {}
             support = metrics.get("feet_support_m")
             frac = metrics.get("feet_cop_outside_fraction")
-            parts.append(
+            figures.append(
                 ctx.fig(
                     f"{stem}_ground.png",
                     "Floor reaction the simulated motion implies (whole-body Newton-Euler "
@@ -211,31 +188,45 @@ def approach(ctx: Context, approach: str) -> str:
                     ),
                 )
             )  # fmt: skip
-    return "".join(parts)
+        trials.append(
+            {
+                "subject": s.name,
+                "trial": tname,
+                "skip": None,
+                "label": o.method.label,
+                "verdict": verdict,
+                "both": both if both != verdict else "",
+                "joint": fmt(deg * r.get("joint_angle_err_max_rad", math.nan)),
+                "link": fmt(deg * r.get("angle_err_max_rad", math.nan)),
+                "head": fmt(1e3 * r.get("head_pos_err_max_m", math.nan)),
+                "phi": fmt(deg * r.get("head_phi_err_max_rad", math.nan)),
+                "time": fmt(r.get("compute_time_s", math.nan)),
+                "detail": Markup(detail_table(o.summary or {}, approach)),
+                "figures": [Markup(f) for f in figures],
+            }
+        )
+    return render(
+        "sections/approach.html",
+        approach=APPROACH_LABEL[approach],
+        posture=POSTURE_LABEL[THESIS_POSTURE[approach]],
+        thesis={"one": "fig. 5.5-5.7", "two": "fig. 5.14-5.16"}[approach],
+        trials=trials,
+    )
 
 
 def torques(ctx: Context) -> str:
-    parts = [
-        "<p>Physical joint torques per side (extension positive; thesis fig. 5.8, 5.17) "
-        "of the simulations against inverse dynamics of the measured motion (e2: with the "
-        "modelled chair force; e3: with the measured one, where a chair plate measured it; "
-        "fig. 5.10, 5.18), and the generalised forces Γ (both sides) the controller commands "
-        f"(eq. 4.25). Right-hand axes: {PER_KG_NOTE}.</p>"
-    ]
+    trials = []
     for s, tname, t in ctx.simulated_trials():
         mass = model_mass_kg(s.model, s.settings)  # the N m/kg axes
-        parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
         no_e3 = t is not None and "e1/e3" in t.reasons
-        if no_e3:
-            parts.append(skip_html(t.reasons["e1/e3"]))
-        sims, chosen = {}, []
+        sims, chosen, figures = {}, [], []
         for approach in ("one", "two"):
             o = ctx.chosen(s.name, tname, approach)
             if o is not None:
                 sims[o.method.label] = o.table
                 chosen.append(o)
                 marks = trial_marks(t, [o])
-                parts.append(
+                figures.append(
                     ctx.fig(
                         f"{s.name}_{tname}_{o.method.key}_torques.png",
                         f"{o.method.label}: joint torques per side and errors e2 "
@@ -245,41 +236,44 @@ def torques(ctx: Context) -> str:
                         ),
                     )
                 )
+        gamma = ""
         if sims:
             all_marks = trial_marks(t, chosen)
-            parts.append(
-                ctx.fig(
-                    f"{s.name}_{tname}_gamma.png",
-                    "Generalised forces Γ1..Γ4 (both sides) conjugate to the link angles.",
-                    lambda p, m=sims, so=all_marks, kg=mass: rf.generalised_forces(
-                        m, p, so, mass_kg=kg
-                    ),
-                )
+            gamma = ctx.fig(
+                f"{s.name}_{tname}_gamma.png",
+                "Generalised forces Γ1..Γ4 (both sides) conjugate to the link angles.",
+                lambda p, m=sims, so=all_marks, kg=mass: rf.generalised_forces(
+                    m, p, so, mass_kg=kg
+                ),
             )
-        else:
-            parts.append(skip_html("no successful OSC run"))
-    return "".join(parts)
+        trials.append(
+            {
+                "subject": s.name,
+                "trial": tname,
+                "no_e3": t.reasons["e1/e3"] if no_e3 else None,
+                "figures": [Markup(f) for f in figures],
+                "gamma": Markup(gamma),
+            }
+        )
+    return render("sections/torques.html", per_kg=PER_KG_NOTE, trials=trials)
 
 
 def sequences(ctx: Context) -> str:
-    parts = [
-        "<p>Snapshots of the simulated rise over the measured joint centres (thesis fig. "
-        "5.11 for approach one, 5.19 for approach two) and an animation.</p>"
-    ]
+    trials = []
     for s, tname, t in ctx.simulated_trials():
         if t is None or t.sagittal is None or s.model is None:
             continue
-        parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
+        approaches = []
         for approach in ("one", "two"):
             o = ctx.chosen(s.name, tname, approach)
             if o is None:
-                parts.append(skip_html(f"{APPROACH_LABEL[approach]}: no successful run"))
+                approaches.append({"skip": f"{APPROACH_LABEL[approach]}: no successful run"})
                 continue
             t_end = float(min(o.table["time_s"].iloc[-1], t.sagittal["time_s"].iloc[-1]))
             t0, t1 = rise_window(t, t_end)
             snaps = np.linspace(t0, t1, 9)
             stem = f"{s.name}_{tname}_{o.method.key}"
-            parts.append(
+            figures = [
                 ctx.fig(
                     f"{stem}_sequence.png",
                     f"{o.method.label}: stick-figure sequence "
@@ -291,13 +285,13 @@ def sequences(ctx: Context) -> str:
                         p,
                     ),
                 )
-            )
+            ]
             if approach == "one":
                 frames = np.arange(t0, t1 + 1e-9, 0.1)
                 seat = (s.model.get("contact_geometry") or {}).get(
                     "seat_height_m"
                 ) or s.settings.get("chair_height_m")
-                parts.append(
+                figures.append(
                     ctx.fig(
                         f"{stem}_rise.gif",
                         f"{o.method.label}: animation of the rise (0.1 s of trial "
@@ -311,44 +305,36 @@ def sequences(ctx: Context) -> str:
                         ),
                     )
                 )
-    return "".join(parts)
+            approaches.append({"skip": None, "figures": [Markup(f) for f in figures]})
+        trials.append({"subject": s.name, "trial": tname, "approaches": approaches})
+    return render("sections/sequences.html", trials=trials)
 
 
 def qp(ctx: Context) -> str:
-    parts = [
-        "<p>The QP controller (cvxpy + Clarabel) with inactive bounds should reproduce the "
-        "analytic controller; the what-if limits the knee to a fraction of the Schultz et "
-        f"al. strength (thesis 5.1: {quoted.strengths()} N·m per side), and the "
-        "knee-limit run keeps the knee out of hyperextension: bounds the analytic "
-        "controller cannot express.</p>"
-    ]
+    trials = []
     for s, tname, t in ctx.simulated_trials():
         mass = model_mass_kg(s.model, s.settings)  # the N m/kg axes
         runs = ctx.runs(s.name, tname)
         sel = [runs[k] for k in runs if runs[k].method.family in registry.families("qp")]
         if not sel:
             continue
-        parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
         base = runs.get("one_inertia_analytic")
         group = ([base] if base is not None else []) + sel
         marks = trial_marks(t, group)
-        for o in group:
-            if o.status != "ok":
-                parts.append(ctx.status_line(o, ""))
+        status = [Markup(ctx.status_line(o, "")) for o in group if o.status != "ok"]
         tables = {
             _short(o.method): o.table for o in group if o.status == "ok" and o.table is not None
         }
+        diffs, figures = [], []
         if len(tables) >= 1 and t is not None and t.sagittal is not None:
             qp_ok = [o for o in sel if o.status == "ok" and o.table is not None]
             if base is not None and base.status == "ok" and base.table is not None and qp_ok:
-                diffs = []
                 for o in qp_ok:
                     d = max_angle_diff(base.table, o.table)
                     diffs.append(
                         f"{o.method.label}: max |Δφ| vs analytic {fmt(180 / math.pi * d)} deg"
                     )
-                parts.append(f"<p>{esc('; '.join(diffs))}</p>")
-            parts.append(
+            figures.append(
                 ctx.fig(
                     f"{s.name}_{tname}_qp_angles.png",
                     "Clinical joint angles: analytic controller, QP and the weakened-knee "
@@ -360,7 +346,7 @@ def qp(ctx: Context) -> str:
             )
             limits = what_if_limits(sel)
             knee = limits["knee"] / SCHULTZ_STRENGTH_NM_PER_SIDE["knee"]
-            parts.append(
+            figures.append(
                 ctx.fig(
                     f"{s.name}_{tname}_qp_torques.png",
                     f"Joint torques per side; dotted red: the what-if's limits (knee at "
@@ -370,63 +356,63 @@ def qp(ctx: Context) -> str:
                     ),  # fmt: skip
                 )
             )
-    return "".join(parts) if len(parts) > 1 else parts[0] + skip_html("no QP output")
+        trials.append(
+            {
+                "subject": s.name,
+                "trial": tname,
+                "status": status,
+                "diffs": "; ".join(diffs),
+                "figures": [Markup(f) for f in figures],
+            }
+        )
+    return render("sections/qp.html", strengths=quoted.strengths(), trials=trials)
 
 
 def triple(ctx: Context) -> str:
-    parts = [
-        "<p>The same controller with the foot fixed at the measured initial φ1 (a "
-        "non-redundant triple pendulum, no posture control; thesis 5.1 discussion and "
-        "appendix F: ankle and knee angles deviate up to 8 deg).</p>"
-    ]
+    trials = []
     for s, tname, t, o in ctx.runs_of("triple_none_analytic"):
         mass = model_mass_kg(s.model, s.settings)  # the N m/kg axes
-        parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
+        row = {"subject": s.name, "trial": tname, "status": None}
+        trials.append(row)
         if o.status != "ok" or o.table is None or t is None or t.sagittal is None:
-            parts.append(ctx.status_line(o, "triple pendulum"))
+            row["status"] = Markup(ctx.status_line(o, "triple pendulum"))
             continue
         tables = {"triple pendulum": o.table}
         marks = trial_marks(t, [o])
         one = ctx.chosen(s.name, tname, "one")
         if one is not None:
             tables["OSC approach one"] = one.table
-        parts.append(
+        figures = [
             ctx.fig(
                 f"{s.name}_{tname}_triple_angles.png",
                 "Clinical joint angles of the triple pendulum (and approach one) against the "
                 f"reference. {CLINICAL_NOTE}",
                 lambda p, r=t.sagittal, tb=tables, so=marks: rf.posture_comparison(r, tb, so, p),
-            )
-        )
-        parts.append(
+            ),
             ctx.fig(
                 f"{s.name}_{tname}_triple_torques.png",
                 "Triple pendulum: joint torques per side and e2/e3.",
                 lambda p, m=o.table, i=t.invdyn, so=marks, kg=mass: rf.torques(
                     {"triple pendulum": m}, i, so, p, joints=("hip", "knee", "ankle"), mass_kg=kg
                 ),
-            )
-        )
-        parts.append(
+            ),
             ctx.fig(
                 f"{s.name}_{tname}_triple_head.png",
                 "Triple pendulum: head tracking.",
                 lambda p, m=o.table, so=marks: rf.head_tracking(m, so, p),
-            )
-        )
-    return "".join(parts) if len(parts) > 1 else parts[0] + skip_html("no triple-pendulum output")
+            ),
+        ]
+        row["figures"] = [Markup(f) for f in figures]
+    max_error = fmt(180 / math.pi * quoted.THESIS_TRIPLE["angle_err_max_rad"])
+    return render("sections/triple.html", max_error=max_error, trials=trials)
 
 
 def baseline(ctx: Context) -> str:
-    parts = [
-        "<p>The Norman-Gerum dynamic optimisation over composite Bezier curves of hip X, "
-        "Y (relative to the ankle) and HAT inclination, foot fixed (thesis chapter 6, fig. "
-        "6.5-6.7). The thesis's optimum stayed far from the human motion (cost "
-        f"{quoted.thesis_costs()} over {quoted.THESIS_BASELINE['n_iterations']} iterations).</p>"
-    ]
+    trials = []
     for s, tname, t, o in ctx.runs_of("baseline"):
         mass = model_mass_kg(s.model, s.settings)  # the N m/kg axes
-        parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
+        row: dict[str, Any] = {"subject": s.name, "trial": tname, "status": None}
+        trials.append(row)
         if (
             o.status != "ok"
             or o.table is None
@@ -434,19 +420,21 @@ def baseline(ctx: Context) -> str:
             or t.sagittal is None
             or s.model is None
         ):
-            parts.append(ctx.status_line(o, "baseline"))
+            row["status"] = Markup(ctx.status_line(o, "baseline"))
             continue
         r = ctx.row(o)
         summ = o.summary or {}
-        parts.append(
-            f"<p>{esc(summ.get('message', ''))}; iterations "
-            f"{fmt(r.get('n_iterations'))}, function evaluations {fmt(r.get('nfev'))}, "
-            f"cost {fmt(r.get('cost_initial'))} → {fmt(r.get('cost_final'))}, wall time "
-            f"{fmt(r.get('compute_time_s'))} s.</p>"
+        row.update(
+            message=summ.get("message", ""),
+            iterations=fmt(r.get("n_iterations")),
+            nfev=fmt(r.get("nfev")),
+            cost_initial=fmt(r.get("cost_initial")),
+            cost_final=fmt(r.get("cost_final")),
+            time=fmt(r.get("compute_time_s")),
         )
         model, ref, base = s.model, t.sagittal, o.table
         marks = trial_marks(t, [o])
-        parts.append(
+        figures = [
             ctx.fig(
                 f"{s.name}_{tname}_baseline_curves.png",
                 "Control paths: reference (dashed), initial (dash-dot, when written by "
@@ -460,9 +448,9 @@ def baseline(ctx: Context) -> str:
                     so,
                 ),
             )
-        )
+        ]
         tables = {"Bezier baseline": base}
-        parts.append(
+        figures.append(
             ctx.fig(
                 f"{s.name}_{tname}_baseline_angles.png",
                 "Clinical joint angles of the optimised motion against the measurement (thesis "
@@ -475,7 +463,7 @@ def baseline(ctx: Context) -> str:
             c = ctx.chosen(s.name, tname, approach)
             if c is not None:
                 sims[f"OSC {approach}"] = c.table
-        parts.append(
+        figures.append(
             ctx.fig(
                 f"{s.name}_{tname}_baseline_torques.png",
                 "Joint torques per side: inverse dynamics of the measurement, OSC "
@@ -489,30 +477,31 @@ def baseline(ctx: Context) -> str:
         if isinstance(hist, list) and len(hist) >= 1:
             flat = [float(h["cost"] if isinstance(h, Mapping) else h) for h in hist]
             units = str(summ.get("cost_units", ""))
-            parts.append(
+            figures.append(
                 ctx.fig(
                     f"{s.name}_{tname}_baseline_cost.png",
                     "Cost after each degree-elevation iteration.",
                     lambda p, h=flat, u=units: rf.cost_history(h, p, thesis=THESIS_COSTS, units=u),
                 )
             )
-    return "".join(parts) if len(parts) > 1 else parts[0] + skip_html("no baseline output")
-
-
-# Thesis figures quoted in 5.1 / 5.2 for the detail table (display units).
-_THESIS_DETAIL = {
-    "one": {"angle_err_max": 2.0, "rate_err_max": 17.0, "acc_err_max": 114.0,
-            "head_pos_err_max_m": 4.0, "head_vel_err_max_m_s": 16.0,
-            "head_acc_err_max_m_s2": 0.34, "head_phi_err_max_rad": 0.3,
-            "head_phi_rate_err_max_rad_s": 1.5, "head_phi_acc_err_max_rad_s2": 31.0},
-    "two": {"head_x_dev_max_m": 90.0, "head_phi_err_max_rad": 0.3},
-}  # fmt: skip
+        row["figures"] = [Markup(f) for f in figures]
+    return render(
+        "sections/baseline.html",
+        costs=quoted.thesis_costs(),
+        iterations=quoted.THESIS_BASELINE["n_iterations"],
+        trials=trials,
+    )
 
 
 def detail_table(summary: Mapping[str, Any], approach: str) -> str:
-    """Every error metric of one run in display units, per link where the JSON has them."""
+    """Every error metric of one run in display units, per link where the JSON has them, with
+    the thesis's figure (``quoted.thesis_detail``) beside it; "" when the JSON has none."""
     deg = 180 / math.pi
-    thesis = _THESIS_DETAIL.get(approach, {})
+    thesis = quoted.thesis_detail(approach)
+
+    def quote(key: str, scale: float) -> str:
+        return fmt(scale * thesis[key]) if thesis.get(key) is not None else "–"
+
     rows = []
     for key, suffix, name, unit in (
         ("angle_err", "_rad", "link angle", "deg"),
@@ -525,7 +514,7 @@ def detail_table(summary: Mapping[str, Any], approach: str) -> str:
         rms = lookup(summary, f"{key}_rms{suffix}")
         per_link = [fmt(deg * reduce_max(mx.get(f"phi{i}"))) for i in (4, 3, 2, 1)]
         overall = f"{fmt(deg * reduce_max(mx))} / {fmt(deg * reduce_rms(rms))}"
-        rows.append([f"{name} [{unit}]", *per_link, overall, fmt(thesis.get(f"{key}_max"))])
+        rows.append([f"{name} [{unit}]", *per_link, overall, quote(f"{key}_max{suffix}", deg)])
     for key, name, scale, unit in (
         ("head_pos_err_max_m", "head position", 1e3, "mm"),
         ("head_x_dev_max_m", "head x deviation", 1e3, "mm"),
@@ -539,15 +528,12 @@ def detail_table(summary: Mapping[str, Any], approach: str) -> str:
         v = lookup(summary, key)
         if isinstance(v, int | float):
             rows.append([f"{name} [{unit}]", "", "", "", "", fmt(scale * float(v)),
-                         fmt(thesis.get(key))])  # fmt: skip
+                         quote(key, scale)])  # fmt: skip
     if not rows:
         return ""
     headers = ["error (simulation - reference)", "φ4 HAT max", "φ3 thigh max", "φ2 shank max",
                "φ1 foot max", "max / RMS", "thesis max"]  # fmt: skip
-    return (
-        "<details open><summary>All error metrics of this run (from the stage's JSON)"
-        "</summary>" + table(headers, rows) + "</details>"
-    )
+    return table(headers, rows)
 
 
 def _short(method: Method) -> str:
