@@ -21,7 +21,8 @@ from sts_pipeline.io.layout import summary_path
 from sts_pipeline.model.joints import SCHULTZ_STRENGTH_NM_PER_SIDE
 from sts_pipeline.report import quoted
 from sts_pipeline.report.context import Context
-from sts_pipeline.report.html import esc, fmt, table
+from sts_pipeline.report.html import fmt, table
+from sts_pipeline.report.render import Markup, render
 from sts_pipeline.report.units import PER_KG_NOTE, add_per_kg_axis, model_mass_kg, per_kg
 
 COLUMNS = ("knee_strength", "knee_limit_Nm_per_side", "success", "stands", "head_lag_max_m",
@@ -48,22 +49,17 @@ def consistency_html(block: Mapping[str, Any] | None) -> str:
         return ""  # a sweep JSON from before the block, or none
     if block["consistent"]:
         checks = [k for k, v in block.items() if isinstance(v, bool) and k != "consistent"]
-        return (
-            "<p>Consistency: the outcomes follow the knee strength on all "
-            f"{len(checks)} checks ({esc(', '.join(k.replace('_', ' ') for k in checks))}).</p>"
+        return render(
+            "sections/whatif_consistency.html",
+            consistent=True,
+            n_checks=len(checks),
+            checks=", ".join(k.replace("_", " ") for k in checks),
         )
-    broken = list(block.get("inconsistent") or [])
-    items = "".join(
-        f"<li><code>{esc(name)}</code>: {esc(RULES.get(name, 'a check this report does not know'))}"
-        "</li>"
-        for name in broken
-    )
-    return (
-        '<div class="warn"><b>Inconsistent sweep</b>: the outcomes do not follow the knee '
-        f"strength on {len(broken)} check{'s' if len(broken) != 1 else ''} (monotonicity "
-        "expectations, not laws: a weaker knee can take a different path; read the table with "
-        f'care; tolerances in docs/osc.md, "Knee-strength sweep").<ul>{items}</ul></div>'
-    )
+    broken = [
+        (name, RULES.get(name, "a check this report does not know"))
+        for name in block.get("inconsistent") or []
+    ]
+    return render("sections/whatif_consistency.html", consistent=False, broken=broken)
 
 
 def sweep_curve(sweep: pd.DataFrame, path: Path, mass_kg: float | None = None) -> None:
@@ -115,7 +111,7 @@ def _row(r: pd.Series, mass_kg: float = float("nan")) -> list:
 
 def section(ctx: Context) -> str:
     """The sweep of every simulated trial that has one ("" when none has)."""
-    parts = []
+    sweeps = []
     for s, tname, _ in ctx.simulated_trials():
         file = ctx.results.layout.whatif(s.name, tname)
         sweep = ctx.results.table(file, required=COLUMNS, text=("message",))
@@ -128,22 +124,26 @@ def section(ctx: Context) -> str:
             f"of {quoted.strength('knee')} N·m" if len(weakest)
             else "the model stands at none of these strengths"
         )  # fmt: skip
-        parts.append(
-            f"<h3>{esc(s.name)} / {esc(tname)}: knee-strength sweep</h3><p>One QP run per "
-            f"knee strength (hip {quoted.strength('hip')} N·m per side, ankle free): "
-            f"{esc(verdict)}.</p>"
-        )
         summary = ctx.results.json(summary_path(file)) or {}
-        parts.append(consistency_html(summary.get("consistency")))
-        parts.append(table(
+        outcomes = table(
             ["knee strength", "bound [N·m/side]", "outcome", "max head lag [mm]",
              "peak |τ_knee| [N·m/side / N·m/kg]", "steps at a bound", "run [s]"],
             [_row(r, kg) for _, r in sweep.iterrows()],
-        ))  # fmt: skip
-        parts.append(ctx.fig(
+        )  # fmt: skip
+        figure = ctx.fig(
             f"{s.name}_{tname}_whatif_knee.png",
             "Knee-strength what-if: the head's lag behind its reference and the peak knee "
             f"torque over the knee's strength; dotted red: the bound; right axis: {PER_KG_NOTE}.",
             lambda p, sw=sweep, m=kg: sweep_curve(sw, p, m),
-        ))  # fmt: skip
-    return "".join(parts)
+        )
+        sweeps.append(
+            {
+                "subject": s.name,
+                "trial": tname,
+                "verdict": verdict,
+                "consistency": Markup(consistency_html(summary.get("consistency"))),
+                "table": Markup(outcomes),
+                "figure": Markup(figure),
+            }
+        )
+    return render("sections/whatif.html", hip=quoted.strength("hip"), sweeps=sweeps)
