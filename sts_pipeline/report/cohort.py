@@ -25,7 +25,8 @@ from sts_pipeline.io.torques import reported_torques
 from sts_pipeline.model.joints import EXTENSION_SIGN_BY_JOINT as EXTENSION_SIGN
 from sts_pipeline.model.joints import JOINT_NAMES
 from sts_pipeline.report.context import Context
-from sts_pipeline.report.html import esc, fmt, table
+from sts_pipeline.report.html import fmt, table
+from sts_pipeline.report.render import Markup, render
 
 #: Peak extension moments of self-paced rises [N m/kg per side], Yoshioka et al. 2007
 #: (BioMed Eng OnLine 6:26), the range over 5e6 computed rises built from 85 measured ones.
@@ -238,24 +239,13 @@ def cohort_figure(rows: Sequence[Mapping[str, Any]], path: Path) -> None:
 def section(ctx: Context) -> str:
     rows = subject_rows(ctx)
     if not rows:
-        return "<p>No synthetic subject with a ground truth (truth/S.json) in these results.</p>"
-    parts = [
-        "<p>Every synthetic subject's estimates beside its ground truth (docs/synth.md). "
-        "Segment lengths: the model stage's estimate from the markers vs the true links. "
-        "Peak torques: true per-kg peaks of every trial with the published range "
-        "(Yoshioka et al. 2007) and the mean of the inverse dynamics with the model's "
-        "estimate, its reported torques (route: "
-        + esc(", ".join(sorted({r["est_route"] for r in rows if r["est_route"]})) or "none")
-        + "; bottom-up wherever the feet are on plates, top-down while a chair plate "
-        "measures the seat). The model-error gap is RMS(body-estimate reported torque - "
-        "true torque) per side, over the trial and after seat-off (where no chair model "
-        "enters: the body-parameter error alone).</p>",
-        ctx.fig(
-            "cohort_peaks.png",
-            "Cohort: per-kg peak torques and phase durations",
-            lambda p: cohort_figure(rows, p),
-        ),  # fmt: skip
-    ]
+        return render("sections/cohort.html", empty=True)
+    routes = ", ".join(sorted({r["est_route"] for r in rows if r["est_route"]})) or "none"
+    figure = ctx.fig(
+        "cohort_peaks.png",
+        "Cohort: per-kg peak torques and phase durations",
+        lambda p: cohort_figure(rows, p),
+    )
     head = ["subject", "sex", "age", "body", "h m", "m kg", "chair m"]
     head += [f"{seg} est-true mm" for seg in ("shank", "thigh", "hat")]
     head += [f"peak {j} N m/kg (true)" for j in JOINTS]
@@ -276,7 +266,6 @@ def section(ctx: Context) -> str:
              *(fmt(d, 2) for d in diffs), *peaks,
              f"{min(so):.2f}-{max(so):.2f}", f"{min(rise):.2f}-{max(rise):.2f}"]
         )  # fmt: skip
-    parts.append(table(head, body))
     gap_head = ["subject"] + [f"{j} gap trial N m" for j in JOINTS]
     gap_head += [f"{j} gap after seat-off N m" for j in JOINTS]
     gap_rows = [
@@ -284,11 +273,15 @@ def section(ctx: Context) -> str:
          *(fmt(r["gap_after"][j], 2) for j in JOINTS)]
         for r in rows
     ]  # fmt: skip
-    title = "Model-error gap: the model's body estimate vs the true body (per side)"
-    parts.append(f"<h3>{esc(title)}</h3>")
-    parts.append(table(gap_head, gap_rows))
-    parts.append(true_body_table(rows))
-    return "".join(parts)
+    return render(
+        "sections/cohort.html",
+        empty=False,
+        routes=routes,
+        figure=Markup(figure),
+        subjects=Markup(table(head, body)),
+        gaps=Markup(table(gap_head, gap_rows)),
+        true_body=Markup(true_body_table(rows)),
+    )
 
 
 def true_body_table(rows: Sequence[Mapping[str, Any]]) -> str:
@@ -313,26 +306,13 @@ def true_body_table(rows: Sequence[Mapping[str, Any]]) -> str:
                  *(fmt(v, 2) for v in rms), verdict, worst,
                  *(fmt(e["gap"].get(j, math.nan), 2) for j in JOINTS)]
             )  # fmt: skip
+    bound = f"{TRUE_BODY_BOUND_NM:g}"
     if not body:
-        return (
-            "<p>No true-body inverse dynamics in these results (invdyn_true_body/; "
-            "config invdyn.true_body).</p>"
-        )
+        return render("sections/cohort_true_body.html", bound=bound, table="")
     head = ["subject", "trial", "route"]
     head += [f"{j} true-body RMS N m" for j in JOINTS]
     head += [f"all <= {TRUE_BODY_BOUND_NM:g} N m", "worst frame (t - seat-off)"]
     head += [f"{j} estimate gap N m" for j in JOINTS]
-    intro = (
-        "<p>Inverse dynamics of the same recordings with the TRUE body (true_model.json): "
-        "RMS(top-down torque - true torque) per side over the trial, the measured chair "
-        "force at its measured COP (bottom-up where no chair plate measured it). What is "
-        "left is the "
-        "recording (marker noise, soft-tissue artefact, plate noise, filtering), not the "
-        f"body; issue 17 bounds it by {TRUE_BODY_BOUND_NM:g} N m. The estimate gap is the "
-        "same trial with the model's body estimate (the model JSON's body).</p>"
-    )
-    return (
-        f"<h3>{esc('True-body inverse dynamics vs truth (per side)')}</h3>"
-        + intro
-        + table(head, body, left=3)
+    return render(
+        "sections/cohort_true_body.html", bound=bound, table=Markup(table(head, body, left=3))
     )
