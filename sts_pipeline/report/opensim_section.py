@@ -31,6 +31,7 @@ from sts_pipeline.report.collect import SubjectData
 from sts_pipeline.report.context import Context
 from sts_pipeline.report.html import fmt, skip_html, table
 from sts_pipeline.report.marks import TimeMarks, mark_events, trial_marks
+from sts_pipeline.report.render import Markup, render
 from sts_pipeline.report.units import CLINICAL_NOTE, PER_KG_NOTE, add_per_kg_axis, model_mass_kg
 
 DEG = 180 / math.pi
@@ -78,46 +79,27 @@ def moco_row(ctx: Context, o, mass_kg: float) -> list[Any]:
 
 
 def moco_part(ctx: Context) -> str:
-    parts = [
-        "<h3>Moco (MocoTrack)</h3>",
-        "<p>OpenSim Moco's MocoTrack on the exported model, the same measured rise and "
-        "window as the OSC run one/inertia (docs/opensim.md): states tracking of the "
-        "low-passed coordinates plus control effort, the chair force as an external load. "
-        "Errors and the verdict are computed as for every run (comparison table).</p>",
-    ]
     runs = [o for o in ctx.outcomes if o.method.key == MOCO_KEY]
     if not runs:
-        return "".join(parts) + skip_html(NOT_CONFIGURED_MOCO)
-    rows = []
+        return render("sections/opensim_moco.html", not_run=NOT_CONFIGURED_MOCO)
+    rows, status = [], []
     for o in runs:
         if o.status != "ok" or o.table is None or not len(o.table):
-            parts.append(ctx.status_line(o, "Moco"))
+            status.append(Markup(ctx.status_line(o, "Moco")))
             continue
         s = _subject(ctx, o.subject)
         rows.append((o, s, model_mass_kg(s.model if s else None, s.settings if s else None)))
+    solver = ""
     if rows:
-        parts.append(
-            table(
-                [
-                    "subject / trial",
-                    "success",
-                    "solver status",
-                    "iterations",
-                    "solver time [s]",
-                    "wall time [s]",
-                    "mesh intervals",
-                    "window [s]",
-                    "max joint-angle err. [deg]",
-                    "head err. max [mm]",
-                    "peak τ knee [N·m/side] (N·m/kg)",
-                    "verdict",
-                ],
-                [moco_row(ctx, o, kg) for o, _, kg in rows],
-            )  # fmt: skip
-        )
-    for o, s, kg in rows:
-        parts += moco_figures(ctx, o, s, kg)
-    return "".join(parts)
+        solver = table(
+            ["subject / trial", "success", "solver status", "iterations", "solver time [s]",
+             "wall time [s]", "mesh intervals", "window [s]", "max joint-angle err. [deg]",
+             "head err. max [mm]", "peak τ knee [N·m/side] (N·m/kg)", "verdict"],
+            [moco_row(ctx, o, kg) for o, _, kg in rows],
+        )  # fmt: skip
+    figures = [Markup(f) for o, s, kg in rows for f in moco_figures(ctx, o, s, kg)]
+    return render("sections/opensim_moco.html", not_run=None, status=status,
+                  table=Markup(solver), figures=figures)  # fmt: skip
 
 
 def moco_figures(ctx: Context, o, s: SubjectData | None, mass_kg: float) -> list[str]:
@@ -172,14 +154,6 @@ def _half(v: Any) -> str:
 
 
 def id_check_part(ctx: Context) -> str:
-    parts = [
-        "<h3>OpenSim inverse-dynamics check</h3>",
-        "<p>OpenSim's InverseDynamicsTool on the exported coordinates (.mot, splined and "
-        "differentiated by OpenSim) and loads, and InverseDynamicsSolver on our own rates "
-        "(the model and loads alone), against <code>sts invdyn</code> (docs/opensim.md). "
-        "Cells: max |OpenSim − ours| [N·m per side], the tool away from the first and last "
-        "frames (all frames) / the solver.</p>",
-    ]
     lay = ctx.results.layout
     rows, figs, lines = [], [], []
     for s in ctx.subjects:
@@ -190,7 +164,7 @@ def id_check_part(ctx: Context) -> str:
                 continue
             where = f"{s.name} / {name}"
             if js.get("skipped"):
-                lines.append(skip_html(f"{where}: check skipped: {js.get('reason') or '–'}"))
+                lines.append(f"{where}: check skipped: {js.get('reason') or '–'}")
                 continue
             rows.append(id_check_row(where, js))
             curves = ctx.results.table(lay.opensim_trial(s.name, name, "check_table"))
@@ -207,11 +181,13 @@ def id_check_part(ctx: Context) -> str:
                     )
                 )
     if not rows and not lines:
-        return "".join(parts) + skip_html(NOT_CONFIGURED_ID)
+        return render("sections/opensim_id_check.html", not_run=NOT_CONFIGURED_ID)
+    check = ""
     if rows:
         heads = [f"{j}: tool (all) / solver [N·m/side]" for j in JOINT_NAMES]
-        parts.append(table(["trial", "chair force", *heads], rows, left=2))
-    return "".join(parts + lines + figs)
+        check = table(["trial", "chair force", *heads], rows, left=2)
+    return render("sections/opensim_id_check.html", not_run=None, table=Markup(check),
+                  skipped=lines, figures=[Markup(f) for f in figs])  # fmt: skip
 
 
 def id_check_figure(
