@@ -28,8 +28,9 @@ from sts_pipeline.kinematics.body_load import G  # the g the plates' mass was fo
 from sts_pipeline.model.joints import JOINT_NAMES
 from sts_pipeline.report import verdicts
 from sts_pipeline.report.context import Context
-from sts_pipeline.report.html import esc, fmt, table
+from sts_pipeline.report.html import fmt, table
 from sts_pipeline.report.marks import TimeMarks, trial_marks
+from sts_pipeline.report.render import Markup, line, render
 from sts_pipeline.report.units import PER_KG_NOTE, add_per_kg_axis, model_mass_kg
 
 MOCO_KEY = "moco"
@@ -85,21 +86,17 @@ def mass_html(
     without a mass from the plates; ``settings``: the subject's, for the reason when the
     trial has no check at all (``unchecked_reason``)."""
     if check is None:
-        return (
-            f'<p class="muted">{esc(where)}: body mass not checked: '
-            f"{esc(unchecked_reason(settings))}</p>"
-        )
+        return render("sections/checks_mass.html", where=where, kind="unchecked",
+                      text=unchecked_reason(settings))  # fmt: skip
     if check.get("plates_kg") is None:
-        return f'<p class="muted">{esc(where)}: body mass not checked: {esc(mass_text(check))}</p>'
+        return render("sections/checks_mass.html", where=where, kind="unchecked",
+                      text=mass_text(check))  # fmt: skip
     if check.get("warning"):
         lo, hi = (check.get("window_s") or [math.nan, math.nan])[:2]
         how = str(check.get("method") or "the plates")
-        return (
-            f'<div class="warn"><b>Body mass warning, {esc(where)}</b>: {esc(mass_text(check))}'
-            f"; {esc(how)} ({fmt(lo)}–{fmt(hi)} s). The given mass scales every segment of "
-            "the model: check it, or the plates' calibration.</div>"
-        )
-    return f"<p>{esc(where)}: body mass {esc(mass_text(check))}.</p>"
+        return render("sections/checks_mass.html", where=where, kind="warning",
+                      text=mass_text(check), how=how, lo=fmt(lo), hi=fmt(hi))  # fmt: skip
+    return render("sections/checks_mass.html", where=where, kind="ok", text=mass_text(check))
 
 
 def _trials(ctx: Context):
@@ -114,10 +111,7 @@ def glance_items(ctx: Context) -> list[str]:
     for s, name, t in _trials(ctx):
         check = mass_check(t.events, t.invdyn_summary)
         if check is not None and check.get("warning"):
-            items.append(
-                f'<li class="warn"><b>Body mass warning</b> ({esc(s.name)} / {esc(name)}): '
-                f"{esc(mass_text(check))}</li>"
-            )
+            items.append(line("body_mass", subject=s.name, trial=name, text=mass_text(check)))
     return items + moco_items(ctx)
 
 
@@ -128,33 +122,36 @@ def moco_items(ctx: Context) -> list[str]:
     for o in ctx.outcomes:
         if o.method.family != "moco":
             continue
-        where = f"({esc(o.subject)} / {esc(o.trial)})"
+        where = {"subject": o.subject, "trial": o.trial}
         if o.status == "skipped":
             why = (
                 o.reason
                 if o.reason.startswith("Moco row not run")
                 else (f"Moco row not run: {o.reason}")
             )
-            items.append(f'<li class="muted">{esc(why)} {where}</li>')
+            items.append(line("moco_not_run", why=why, **where))
             continue
         if o.status != "ok":
-            items.append(f"<li>Moco row {esc(o.status)}: {esc(o.reason)} {where}</li>")
+            items.append(line("moco_status", status=o.status, reason=o.reason, **where))
             continue
         row = ctx.row(o)
         osc = ctx.runs(o.subject, o.trial).get(OSC_KEY)
         osc_row = ctx.row(osc) if osc is not None and osc.status == "ok" else {}
         t_moco, t_osc = row.get("compute_time_s", math.nan), osc_row.get("compute_time_s")
-        ratio = (
-            f", {fmt(t_moco / t_osc)} × the OSC run's {fmt(t_osc)} s"
-            if t_osc and np.isfinite(t_osc) and t_osc > 0
-            else ""
-        )
+        ratio = fmt(t_moco / t_osc) if t_osc and np.isfinite(t_osc) and t_osc > 0 else ""
         verdict = verdicts.glance_text(row) if row.get("verdict") else "not judged"
         items.append(
-            f"<li><b>{esc(o.method.label)}</b> {where}: {esc(verdict)}"
-            + f", max joint-angle error {fmt(deg * row.get('joint_angle_err_max_rad', math.nan))}"
-            f" deg, head error max {fmt(1e3 * row.get('head_pos_err_max_m', math.nan))} mm, "
-            f"compute time {fmt(t_moco)} s{ratio}</li>"
+            line(
+                "moco",
+                label=o.method.label,
+                verdict=verdict,
+                joint=fmt(deg * row.get("joint_angle_err_max_rad", math.nan)),
+                head=fmt(1e3 * row.get("head_pos_err_max_m", math.nan)),
+                time=fmt(t_moco),
+                ratio=ratio,
+                osc_time=fmt(t_osc) if ratio else "",
+                **where,
+            )
         )
     return items
 
@@ -185,42 +182,23 @@ def bottom_up_columns(inv: pd.DataFrame | None, source: str) -> bool:
 
 def section(ctx: Context) -> str:
     """The checks' part of the inverse-dynamics section."""
-    parts = [
-        "<h3>Checks of the data: body mass and bottom-up inverse dynamics</h3>",
-        "<p>The body mass the foot plates imply (a static trial's mean vertical load / g "
-        "where a static force file is given, else the least-squares slope of the vertical "
-        "plate force on g + a_com,y over the frames where the feet carry the body) against "
-        "the given body mass; a difference above the threshold (config "
-        "<code>sagittal.mass_check_pct</code>) is a warning.</p>",
-    ]
-    parts += [
-        mass_html(f"{s.name} / {name}", mass_check(t.events, t.invdyn_summary), s.settings)
+    masses = [
+        Markup(mass_html(f"{s.name} / {name}", mass_check(t.events, t.invdyn_summary), s.settings))
         for s, name, t in _trials(ctx)
     ]
     rows = _bottom_up_rows(ctx)
-    parts.append(
-        "<p>Bottom-up inverse dynamics (Newton-Euler from the measured foot reaction upward) "
-        "against top-down (from the head down with the chair force, thesis 5.1), both with "
-        "the subject's body; the reported torques, which the later stages use, are "
-        "bottom-up wherever the feet are on plates (top-down where a chair plate measures "
-        "the seat or no foot plate exists). The same body on both routes, so a large "
-        "difference points at the model, the mass or the plates (docs/contracts.md, "
-        "invdyn).</p>"
-    )
+    bottom_up = ""
     if rows:
-        parts.append(
-            table(
-                [
-                    "trial",
-                    "top-down chair force",
-                    *(f"{j}: RMS / max |bottom-up − top-down| [N·m per side]" for j in JOINT_NAMES),
-                ],
-                rows,
-                left=2,
-            )  # fmt: skip
-        )
-    else:
-        parts.append('<p class="muted">No trial has bottom-up torques (no foot plate).</p>')
+        bottom_up = table(
+            [
+                "trial",
+                "top-down chair force",
+                *(f"{j}: RMS / max |bottom-up − top-down| [N·m per side]" for j in JOINT_NAMES),
+            ],
+            rows,
+            left=2,
+        )  # fmt: skip
+    figures = []
     for s, name, t in ctx.simulated_trials():
         bu = ((t.invdyn_summary if t else None) or {}).get("bottom_up")
         source = str((bu or {}).get("top_down_source", ""))
@@ -228,7 +206,7 @@ def section(ctx: Context) -> str:
             continue
         kg = model_mass_kg(s.model, s.settings)  # the N m/kg axis
         marks = trial_marks(t, [o for o in ctx.runs(s.name, name).values() if o.status == "ok"])
-        parts.append(
+        figures.append(
             ctx.fig(
                 f"{s.name}_{name}_bottom_up.png",
                 f"{s.name} / {name}: joint torques per side from the foot plates upward "
@@ -241,7 +219,8 @@ def section(ctx: Context) -> str:
                 ),
             )
         )
-    return "".join(parts)
+    return render("sections/checks.html", masses=masses, bottom_up=Markup(bottom_up),
+                  figures=[Markup(f) for f in figures])  # fmt: skip
 
 
 def bottom_up_figure(
