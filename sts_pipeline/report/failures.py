@@ -18,8 +18,8 @@ from pathlib import Path
 
 from sts_pipeline.report.collect import Results, log_error_line, run_json
 from sts_pipeline.report.context import Context
-from sts_pipeline.report.html import esc, table
-from sts_pipeline.report.render import Markup, render
+from sts_pipeline.report.html import table
+from sts_pipeline.report.render import Markup, line, render
 
 #: the workflow's stages in pipeline order (the order of the rows)
 STAGE_ORDER = ("synth", "truth", "ingest", "sagittal", "model", "contact", "invdyn",
@@ -121,8 +121,7 @@ def glance_items(ctx: Context) -> list[str]:
     text = f"{len(found)} job(s) or run(s) failed ({stages})" if found else "no failure found"
     if ctx.partial:
         text += "; the workflow stopped on a failure, this page shows what exists"
-    return [f'<li class="warn"><b>What failed</b>: {esc(text)}: '
-            f'<a href="#failed">the list and their reasons</a>.</li>']  # fmt: skip
+    return [line("failed", text=text)]
 
 
 def section(ctx: Context) -> str:

@@ -16,6 +16,7 @@ from sts_pipeline.model.bodies import body_of
 from sts_pipeline.report import verdicts
 from sts_pipeline.report.context import Context
 from sts_pipeline.report.html import esc, fmt, skip_html, table
+from sts_pipeline.report.render import line
 from sts_pipeline.report.summary import verdict_columns
 
 DEG = 180.0 / math.pi
@@ -258,10 +259,8 @@ def _glance_line(val: dict, mode: str, ours: float, naive: float) -> str:
            f"does not beat the naive predictor ({what}: {fmt(DEG * naive)} deg): "
            f"{fmt(gap)} deg worse"
            + (f", {fmt(ours / naive)} x its error" if naive > 0 else ""))  # fmt: skip
-    cls = "" if gap < 0 else ' class="warn"'
     where = f"validation, {val.get('n_groups')} groups" + (f", {mode}" if mode else "")
-    return (f"<li{cls}><b>Prediction</b> ({esc(where)}): median joint RMS "
-            f"{fmt(DEG * ours)} deg; it {esc(how)}.</li>")  # fmt: skip
+    return line("prediction", warn=not gap < 0, where=where, ours=fmt(DEG * ours), how=how)
 
 
 def glance_items(ctx: Context) -> list[str]:

@@ -30,7 +30,7 @@ from markupsafe import Markup
 
 from sts_pipeline.report.text import cell_text
 
-__all__ = ["Markup", "render"]
+__all__ = ["Markup", "line", "render"]
 
 _LINE_BREAK = re.compile(r"\n[ \t]*")
 
@@ -68,3 +68,9 @@ def render(name: str, /, **context: Any) -> str:
     functions return; wrap it in ``Markup`` to pass it into another template (a ``Markup``
     plus a ``str`` would escape the ``str``, so none is returned)."""
     return _ENV.get_template(name).render(**context)
+
+
+def line(name: str, /, **context: Any) -> str:
+    """One line of "At a glance": the macro ``name`` of ``templates/glance_lines.html``
+    called with ``context`` (HTML, as ``render``)."""
+    return str(getattr(_ENV.get_template("glance_lines.html").module, name)(**context))

@@ -41,7 +41,7 @@ from sts_pipeline.report.html import (
 )
 from sts_pipeline.report.marks import events_table_html, trial_marks
 from sts_pipeline.report.motion import column, max_angle_diff
-from sts_pipeline.report.render import Markup, render
+from sts_pipeline.report.render import Markup, line, render
 from sts_pipeline.report.summary import thesis_row_for
 from sts_pipeline.report.units import CLINICAL_NOTE, PER_KG_NOTE, model_mass_kg
 
@@ -73,12 +73,15 @@ def glance(ctx: Context) -> str:
             mark = "✘" if not meets else "✔" if credible else "(not credited)"
             bits.append(f"{name} {fmt(scale * v)} {unit} (thesis {fmt(scale * rv)}) {mark}")
         if bits:
-            head = verdicts.glance_text(row)
-            cls = f' class="{verdict}"' if verdict else ""
             items.append(
-                f"<li{cls}><b>{esc(row['variant'])}</b> ({esc(row['trial'])})"
-                + (f" <i>{esc(head)}</i>" if head else "")
-                + f": {esc('; '.join(bits))}</li>"
+                line(
+                    "method",
+                    verdict=verdict,
+                    variant=row["variant"],
+                    trial=row["trial"],
+                    head=verdicts.glance_text(row),
+                    bits="; ".join(bits),
+                )
             )
     items += _glance_extras(ctx, ok)
     items += prediction.glance_items(ctx)  # the prediction against the naive predictor
@@ -107,18 +110,15 @@ def _glance_extras(ctx: Context, ok: pd.DataFrame) -> list[str]:
     deg = 180 / math.pi
     items = []
     for row in ok.to_dict("records"):
-        where = f" ({esc(row['trial'])})"
         angle = row.get("angle_err_max_rad", math.nan)
+        run = {"variant": row["variant"], "trial": row["trial"]}
         if row["method"] == "qp":
             base = ctx.outcome_of(row, "one_inertia_analytic")
             mine = ctx.outcome_of(row, f"{row['approach']}_{row['posture']}_qp")
             if base is not None and mine is not None:
                 d = max_angle_diff(base.table, mine.table)
-                items.append(
-                    f"<li><b>{esc(row['variant'])}</b>{where}: max |Δφ| against the analytic "
-                    f"controller {fmt(deg * d)} deg (inactive torque bounds); "
-                    f"{fmt(row.get('compute_time_s'))} s</li>"
-                )
+                items.append(line("qp", diff=fmt(deg * d), time=fmt(row.get("compute_time_s")),
+                                  **run))  # fmt: skip
         elif row["method"] == "qp_limit":
             base = ctx.outcome_of(row, "one_inertia_analytic")
             base_row = ctx.row(base) if base is not None else {}
@@ -127,30 +127,42 @@ def _glance_extras(ctx: Context, ok: pd.DataFrame) -> list[str]:
             meets = joint <= math.radians(2.0)
             mark = "✘" if not meets else "✔" if credible else "(not credited: implausible)"
             items.append(
-                f"<li><b>{esc(row['variant'])}</b>{where}: {esc(str(row.get('verdict') or ''))}"
-                f", max joint-angle error {fmt(deg * joint)} deg (thesis 2) {mark}, link angles "
-                f"{fmt(deg * angle)} deg (analytic controller, no joint limits: joint angles "
-                f"{fmt(deg * base_row.get('joint_angle_err_max_rad', math.nan))} deg, "
-                f"{esc(str(base_row.get('verdict') or '–'))}), head error max "
-                f"{fmt(1000 * row.get('head_pos_err_max_m', math.nan))} mm</li>"
+                line(
+                    "qp_limit",
+                    verdict=str(row.get("verdict") or ""),
+                    joint=fmt(deg * joint),
+                    mark=mark,
+                    link=fmt(deg * angle),
+                    base_joint=fmt(deg * base_row.get("joint_angle_err_max_rad", math.nan)),
+                    base_verdict=str(base_row.get("verdict") or "–"),
+                    head=fmt(1000 * row.get("head_pos_err_max_m", math.nan)),
+                    **run,
+                )
             )
         elif row["method"] == "qp_whatif":
-            items.append(_what_if_line(ctx, row, where))
+            items.append(line("what_if", text=_what_if_text(ctx, row), **run))
         elif row["method"] == "baseline":
             items.append(
-                f"<li class='{esc(row.get('verdict'))}'><b>{esc(row['variant'])}</b>{where}: "
-                f"<i>{esc(verdicts.glance_text(row))}</i>; cost {fmt(row.get('cost_initial'))}"
-                f" → {fmt(row.get('cost_final'))} over {fmt(row.get('n_iterations'))} "
-                f"iteration(s) (thesis {quoted.thesis_costs()} over "
-                f"{quoted.THESIS_BASELINE['n_iterations']}), max joint-angle error "
-                f"{fmt(deg * row.get('joint_angle_err_max_rad', math.nan))} deg, link angles "
-                f"{fmt(deg * angle)} deg, {fmt(row.get('compute_time_s'))} s</li>"
+                line(
+                    "baseline",
+                    verdict=row.get("verdict"),
+                    head=verdicts.glance_text(row),
+                    cost_initial=fmt(row.get("cost_initial")),
+                    cost_final=fmt(row.get("cost_final")),
+                    iterations=fmt(row.get("n_iterations")),
+                    thesis_costs=quoted.thesis_costs(),
+                    thesis_iterations=quoted.THESIS_BASELINE["n_iterations"],
+                    joint=fmt(deg * row.get("joint_angle_err_max_rad", math.nan)),
+                    link=fmt(deg * angle),
+                    time=fmt(row.get("compute_time_s")),
+                    **run,
+                )
             )
     items += _real_time_lines(ok)
     return items
 
 
-def _what_if_line(ctx: Context, row: Mapping[str, Any], where: str) -> str:
+def _what_if_text(ctx: Context, row: Mapping[str, Any]) -> str:
     """The knee-strength what-if, scaled to the subject: its knee torque per kg, and no
     judgement where the adult strengths it scales do not fit the subject (a child)."""
     from sts_pipeline.model.joints import SCHULTZ_STRENGTH_NM_PER_SIDE
@@ -164,17 +176,12 @@ def _what_if_line(ctx: Context, row: Mapping[str, Any], where: str) -> str:
     bound = float(bound.get("torque_max_Nm_per_kg", VerdictLimits().torque_max_Nm_per_kg))
     adult = SCHULTZ_STRENGTH_NM_PER_SIDE["knee"] / mass
     peak = abs(row.get("peak_tau_knee_Nm_per_side", math.nan))
-    head = f"<li><b>{esc(row['variant'])}</b>{where}: "
     if np.isfinite(adult) and adult > bound:
         return (
-            head
-            + esc(
-                f"not meaningful for this subject: the what-if weakens Schultz et al.'s adult knee "
-                f"strength ({quoted.strength('knee')} N·m per side), which is {fmt(adult)} "
-                f"N·m/kg for {fmt(mass)} kg, "
-                f"beyond the {fmt(bound)} N·m/kg human-strength bound; no judgement."
-            )
-            + "</li>"
+            f"not meaningful for this subject: the what-if weakens Schultz et al.'s adult knee "
+            f"strength ({quoted.strength('knee')} N·m per side), which is {fmt(adult)} "
+            f"N·m/kg for {fmt(mass)} kg, "
+            f"beyond the {fmt(bound)} N·m/kg human-strength bound; no judgement."
         )
     angle = row.get("joint_angle_err_max_rad", math.nan)
     outcome = (
@@ -184,12 +191,8 @@ def _what_if_line(ctx: Context, row: Mapping[str, Any], where: str) -> str:
     )
     per_kg = f" = {fmt(peak / mass)} N·m/kg" if np.isfinite(mass) else ""
     return (
-        head
-        + esc(
-            f"{outcome} ({row.get('verdict') or 'no verdict'}; max joint-angle error "
-            f"{fmt(deg * angle)} deg, peak knee torque {fmt(peak)} N·m per side{per_kg})"
-        )
-        + "</li>"
+        f"{outcome} ({row.get('verdict') or 'no verdict'}; max joint-angle error "
+        f"{fmt(deg * angle)} deg, peak knee torque {fmt(peak)} N·m per side{per_kg})"
     )
 
 
@@ -212,11 +215,7 @@ def _real_time_lines(ok: pd.DataFrame) -> list[str]:
         for r in THESIS_ROWS
         if r.get("real_time_factor") is not None
     )
-    return [
-        "<li><b>Real-time factor</b> (simulated seconds per compute second; 1 = real time): "
-        f"{esc(', '.join(parts))}. Thesis (MATLAB, which 5.1 calls 'real-time'): "
-        f"{esc(thesis)}.</li>"
-    ]
+    return [line("real_time", ours=", ".join(parts), thesis=thesis)]
 
 
 def data(ctx: Context) -> str:
