@@ -15,8 +15,8 @@ import pandas as pd
 from sts_pipeline.model.bodies import body_of
 from sts_pipeline.report import verdicts
 from sts_pipeline.report.context import Context
-from sts_pipeline.report.html import esc, fmt, skip_html, table
-from sts_pipeline.report.render import line
+from sts_pipeline.report.html import esc, fmt, table
+from sts_pipeline.report.render import Markup, line, render
 from sts_pipeline.report.summary import verdict_columns
 
 DEG = 180.0 / math.pi
@@ -40,26 +40,6 @@ SUBJECT_COLUMNS = (
 )
 COLOURS = {"predicted": "tab:blue", "naive": "0.55", "naive_predicted_timing": "tab:purple",
            "baseline": "tab:orange", "predicted_rise_time": "tab:green"}  # fmt: skip
-
-
-#: what the template's chair fit means, for the report (docs/predict.md, "Chair fit")
-CHAIR_FIT_TEXT = {
-    "seat_off": "chair fit <b>seat_off</b> (at seat-off the thighs on the seat and the trunk "
-    "leaning to keep the cohort's centre of mass over the feet: a lower chair leans the trunk "
-    "further)",
-    "start": "chair fit <b>start</b> (only the seated posture fits the chair; its offset is "
-    "blended away over the rise, so a chair-height scenario hardly changes the torques)",
-}
-
-
-def _no_slope(durations: dict) -> str:
-    """Why a template's phase durations do not depend on the chair (the JSON's method)."""
-    method = durations.get("method", "linear")
-    if method == "median":
-        return (" (the median over subjects, the model chosen by leave-one-subject-out "
-                "duration error: a chair-height scenario changes the posture and torques, "
-                "not the durations; --durations linear fits a slope, docs/predict.md)")  # fmt: skip
-    return f" ({esc(method)}: the cohort spans too few chair heights for a slope)"
 
 
 def _angles(q: np.ndarray) -> np.ndarray:
@@ -307,18 +287,17 @@ def real_subjects(path: Path | None, ctx: Context) -> str:
         return ""
     val = ctx.results.json(path)
     if not val or not isinstance(val.get("medians"), dict):
-        return skip_html(f"real-subject validation {path}: not found or without medians")
-    return (
-        f"<h3>Real held-out subjects ({val.get('n_groups')} subjects, {val.get('n_rises')} "
-        f"rises; {esc(str(path))})</h3><p>Leave-one-subject-out over real recordings: each "
-        "subject predicted from a template of the others, with no timing input (height, "
-        "mass and chair height: the duration model) and given the measured rise time; the "
-        "naive predictor gets the same information in each mode. Medians over the subjects "
-        "of each subject's mean over its rises (docs/predict.md, 'Real cohort and "
-        "timing').</p>"
-        + table(MEDIAN_HEADER, _median_rows(val["medians"]))
-        + _per_subject_table(path.with_suffix(".csv"))
-    )  # fmt: skip
+        missing = f"real-subject validation {path}: not found or without medians"
+        return render("sections/prediction_real.html", missing=missing)
+    return render(
+        "sections/prediction_real.html",
+        missing=None,
+        n_groups=str(val.get("n_groups")),
+        n_rises=str(val.get("n_rises")),
+        path=str(path),
+        medians=Markup(table(MEDIAN_HEADER, _median_rows(val["medians"]))),
+        subjects=Markup(_per_subject_table(path.with_suffix(".csv"))),
+    )
 
 
 MEDIAN_HEADER = ["method", "n", "joint RMS [deg]", "knee RMS [deg]", "hip RMS [deg]",
@@ -328,8 +307,9 @@ MEDIAN_HEADER = ["method", "n", "joint RMS [deg]", "knee RMS [deg]", "hip RMS [d
                  "peak knee τ vs bottom-up |err| (bias) [%]"]  # fmt: skip
 
 
-def _template_cohort(tpl: dict) -> str:
-    """The template's conditions and its timing model (issue 31), "" for older templates."""
+def _template_cohort(tpl: dict) -> Markup:
+    """The template's conditions and its timing model (issue 31) in words, escaped where a
+    name comes from the JSON; "" for older templates."""
     out = []
     conds = (tpl.get("cohort") or {}).get("conditions") or {}
     if conds:
@@ -345,7 +325,87 @@ def _template_cohort(tpl: dict) -> str:
             f"max {fmt(t['max_abs_residual_s'])} s), seat-off at {fmt(t['seat_off_fraction'])} "
             "of the rise"
         )  # fmt: skip
-    return f"<p>{'. '.join(out)}.</p>" if out else ""
+    return Markup(". ".join(out))
+
+
+def _template_context(tpl: dict) -> dict:
+    """The template paragraph's figures (``sts template``'s JSON)."""
+    sel = tpl.get("scaling_selection") or {}
+    errs = sel.get("median_head_path_rms_m") or {}
+    d = tpl["durations"]
+    return {
+        "n_rises": len(tpl["sources"]),
+        "n_subjects": len({s["subject"] for s in tpl["sources"]}),
+        "scaling": tpl["scaling"],
+        "cv": ", ".join(f"{k} {fmt(1e3 * v)} mm" for k, v in errs.items()),
+        "intercepts": [fmt(d["intercept_s"][0]), fmt(d["intercept_s"][1])],
+        "slopes": [fmt(d["slope_s"][0]), fmt(d["slope_s"][1])] if d["fitted_slope"] else None,
+        "durations_method": d.get("method", "linear"),
+        "chair_fit": tpl.get("chair_fit", "start"),
+        "body": body_of(tpl.get("body") or {}),
+        "cohort": _template_cohort(tpl),
+    }
+
+
+def _validation_context(ctx: Context, val: dict, val_file: Path) -> dict:
+    """The validation's heading, tables and figures (``sts validate-prediction``)."""
+    per_subject = "medians_over_rises" in val
+    v = {
+        "against": Path(val["template"]).name if val["group_by"] == "template" else None,
+        "group_by": val["group_by"],
+        "n_groups": val["n_groups"],
+        "per_subject": per_subject,
+        "medians": Markup(table(MEDIAN_HEADER, _median_rows(val["medians"]))),
+        "subjects": Markup(_per_subject_table(val_file) if per_subject else ""),
+        "unreadable": None,
+        "figures": [],
+    }
+    mfile = ctx.results.layout.validation_motions()
+    full = None
+    if mfile.is_file():  # string columns (group, method): not io.files.read_parquet
+        try:
+            full = pd.read_parquet(mfile)
+        except (OSError, ValueError) as exc:
+            v["unreadable"] = f"unreadable {mfile.name}: {exc}"
+    if full is not None and not full.empty:
+        v["figures"].append(ctx.fig(
+            "prediction_angles.png",
+            "Held-out rises: measured clinical joint angles (black) and each predictor's.",
+            lambda p, m=full: angle_figure(m, p),
+        ))  # fmt: skip
+        lengths = val.get("lengths_m") or {}
+        if lengths:
+            v["figures"].append(ctx.fig(
+                "prediction_sticks.png",
+                "Held-out rises: measured (black) and predicted (blue) stick figures at five "
+                "instants from the rise start (both drawn with the measured body's lengths).",
+                lambda p, m=full, ln=lengths: stick_figure(m, ln, p),
+            ))  # fmt: skip
+    v["figures"] = [Markup(f) for f in v["figures"]]
+    return v
+
+
+def _runs_context(ctx: Context, runs: list[dict]) -> dict:
+    """The predicted people's table and their scenario figures (``sts predict``)."""
+    scenarios = table(
+        ["person", "scenario", "verdict", "rise [s]", "timing from",
+         "peak hip / knee / ankle [N·m/kg]", "core [ms]", "reasons"],
+        [[r["person"], r["scenario"], r["verdict"], fmt(r["duration_s"]), r["timing"],
+          " / ".join(fmt(r["peak"][j]) for j in ("hip", "knee", "ankle")),
+          "–" if r["wall_time_s"] is None else fmt(1e3 * r["wall_time_s"]), r["reasons"]]
+         for r in runs],
+    )  # fmt: skip
+    figures = []
+    for person in dict.fromkeys(r["person"] for r in runs):
+        mine = [r for r in runs if r["person"] == person]
+        if len(mine) > 1:
+            figures.append(ctx.fig(
+                f"prediction_scenarios_{person}.png",
+                f"{person}: predicted peak joint torques per kg and rise duration against "
+                "each scenario variable (red x: not plausible).",
+                lambda p, rs=mine: scenario_figure(rs, p),
+            ))  # fmt: skip
+    return {"table": Markup(scenarios), "figures": [Markup(f) for f in figures]}
 
 
 def section(ctx: Context) -> str:
@@ -356,96 +416,12 @@ def section(ctx: Context) -> str:
     runs = _prediction_runs(ctx)
     real = real_subjects(getattr(ctx, "real_validation", None), ctx)
     if tpl is None and val is None and not runs and not real:
-        return skip_html("no prediction outputs (config predict.enabled; docs/predict.md)")
-    parts = ["<p>A rise nobody measured, predicted from height, mass and chair height: the "
-             "cohort's template (composite Bezier task variables between rise start, seat-off "
-             "and standing, scaled by a subject length; phase durations from the timing the "
-             "person gives, a rise duration, a 5xSTS time or a 30-s chair-stand count, or "
-             "without one the cohort's duration model), the seated posture and, by default, "
-             "the seat-off posture fitted to the chair by inverse kinematics, and the OSC "
-             "controller (docs/predict.md).</p>", real]  # fmt: skip
-    if tpl is not None:
-        sel = tpl.get("scaling_selection") or {}
-        errs = sel.get("median_head_path_rms_m") or {}
-        cv = ", ".join(f"{k} {fmt(1e3 * v)} mm" for k, v in errs.items())
-        d = tpl["durations"]
-        parts.append(
-            f"<p>Template: {len(tpl['sources'])} rises of "
-            f"{len({s['subject'] for s in tpl['sources']})} subject(s); head position scaled by "
-            f"<b>{esc(tpl['scaling'])}</b>"
-            + (f" (leave-one-out head-path error: {esc(cv)})" if cv else "")
-            + f"; phase durations {fmt(d['intercept_s'][0])} + {fmt(d['intercept_s'][1])} s"
-            + (f" + ({fmt(d['slope_s'][0])}, {fmt(d['slope_s'][1])}) s x chair/leg"
-               if d["fitted_slope"] else _no_slope(d))
-            + "; " + CHAIR_FIT_TEXT.get(tpl.get("chair_fit", "start"), esc(tpl.get("chair_fit")))
-            + f"; body model: the cohort's body "
-            f"{esc(body_of(tpl.get('body') or {}))}.</p>"
-        )  # fmt: skip
-        parts.append(_template_cohort(tpl))
-    if val is not None:
-        per_subject = "medians_over_rises" in val
-        parts.append(
-            (f"<h3>Validation against the template {esc(Path(val['template']).name)} "
-             f"({val['n_groups']} groups)</h3>" if val["group_by"] == "template" else
-             f"<h3>Leave-one-{esc(val['group_by'])}-out validation "
-             f"({val['n_groups']} groups)</h3>")
-            + ("<p>Medians over the held-out subjects of each subject's mean over its rises "
-               "(n: subjects, in brackets their rises). " if per_subject else
-               "<p>Medians over the held-out rises. ")
-            + "Timing and peak-torque errors: the median absolute error, in brackets the "
-            "median signed error (bias; +: the predicted event later, the predicted peak "
-            "larger). Peak torques against the inverse dynamics of the invdyn stage (its "
-            "reported route, with the subject's own body model); the last "
-            "column against the bottom-up knee torque from the floor reaction, which does not "
-            "depend on the HAT and thigh estimate (where the two columns differ, the body "
-            "model differs from the person; docs/predict.md). "
-            "The phase-aligned RMS maps each method's events onto the measured ones "
-            '(the shape without the timing). <a href="../predict/validation.csv">validation.csv</a>'
-            + (' (per subject), <a href="../predict/validation_rises.csv">'
-               "validation_rises.csv</a> (per rise)" if per_subject else "")
-            + ".</p>"
-        )  # fmt: skip
-        parts.append(table(MEDIAN_HEADER, _median_rows(val["medians"])))
-        if per_subject:
-            parts.append(_per_subject_table(val_file))
-        mfile = layout.validation_motions()
-        full = None
-        if mfile.is_file():  # string columns (group, method): not io.files.read_parquet
-            try:
-                full = pd.read_parquet(mfile)
-            except (OSError, ValueError) as exc:
-                parts.append(skip_html(f"unreadable {mfile.name}: {exc}"))
-        if full is not None and not full.empty:
-            parts.append(ctx.fig(
-                "prediction_angles.png",
-                "Held-out rises: measured clinical joint angles (black) and each predictor's.",
-                lambda p, m=full: angle_figure(m, p),
-            ))  # fmt: skip
-            lengths = val.get("lengths_m") or {}
-            if lengths:
-                parts.append(ctx.fig(
-                    "prediction_sticks.png",
-                    "Held-out rises: measured (black) and predicted (blue) stick figures at five "
-                    "instants from the rise start (both drawn with the measured body's lengths).",
-                    lambda p, m=full, ln=lengths: stick_figure(m, ln, p),
-                ))  # fmt: skip
-    if runs:
-        parts.append("<h3>Predicted people and scenarios</h3>")
-        parts.append(table(
-            ["person", "scenario", "verdict", "rise [s]", "timing from",
-             "peak hip / knee / ankle [N·m/kg]", "core [ms]", "reasons"],
-            [[r["person"], r["scenario"], r["verdict"], fmt(r["duration_s"]), r["timing"],
-              " / ".join(fmt(r["peak"][j]) for j in ("hip", "knee", "ankle")),
-              "–" if r["wall_time_s"] is None else fmt(1e3 * r["wall_time_s"]), r["reasons"]]
-             for r in runs],
-        ))  # fmt: skip
-        for person in dict.fromkeys(r["person"] for r in runs):
-            mine = [r for r in runs if r["person"] == person]
-            if len(mine) > 1:
-                parts.append(ctx.fig(
-                    f"prediction_scenarios_{person}.png",
-                    f"{person}: predicted peak joint torques per kg and rise duration against "
-                    "each scenario variable (red x: not plausible).",
-                    lambda p, rs=mine: scenario_figure(rs, p),
-                ))  # fmt: skip
-    return "".join(parts)
+        return render("sections/prediction.html", empty=True)
+    return render(
+        "sections/prediction.html",
+        empty=False,
+        real=Markup(real),
+        template=_template_context(tpl) if tpl is not None else None,
+        validation=_validation_context(ctx, val, val_file) if val is not None else None,
+        runs=_runs_context(ctx, runs) if runs else None,
+    )
