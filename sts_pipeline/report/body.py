@@ -32,6 +32,7 @@ from sts_pipeline.dynamics.routes import HEADLINE_JOINTS, ROUTE_GAP_NM
 from sts_pipeline.report.collect import SubjectData
 from sts_pipeline.report.context import Context
 from sts_pipeline.report.html import esc, fmt, table
+from sts_pipeline.report.render import Markup, render
 
 IDENTIFIED = "identified"
 IN_SAMPLE_NOTE = "in sample: proves little, the body was fitted to it"
@@ -64,40 +65,25 @@ def _triple(values: Mapping[str, Any] | None) -> str:
 
 # --------------------------------------------------------------------- body section
 def subject_html(s: SubjectData) -> str:
-    """The subject's Body block: the body used and why, the identified values with their
-    standard errors beside the table's, the pooled route difference, the configured mass
-    against the plates', after the model JSON's warnings (:func:`model_warnings_html`). Only
-    the warnings for a model JSON without ``body`` or ``identification``."""
+    """The subject's Body block (``templates/sections/body.html``): the body used and why,
+    the identified values with their standard errors beside the table's, the pooled route
+    difference, the configured mass against the plates', after the model JSON's warnings
+    (values not measured, such as the thesis subject's b_x and b_y; segment lengths out of
+    range). Only the warnings for a model JSON without ``body`` or ``identification``."""
     model = s.model or {}
-    notes = model_warnings_html(s.name, model)
+    warnings = [str(w) for w in model.get("warnings") or []]
     ident = model.get("identification")
     if not isinstance(ident, Mapping):
-        return notes
+        return render("sections/body.html", name=s.name, warnings=warnings, identification=None)
     body = str(model.get("body") or "–")
-    requested = str(model.get("body_requested") or body)
     used = bool(ident.get("used"))
     message = str(ident.get("message") or "")
-    parts = [f"<h4>Body of {esc(s.name)}</h4>", notes]
-    if used:
-        parts.append(
-            f"<p>Body used: <b>{esc(IDENTIFIED)}</b>: every segment's mass, centre of mass "
-            "(along and across its line) and inertia identified from the foot plates' "
-            "whole-body force and moment balance, the table as the prior (docs/model.md, "
-            f"“The identified body”); {esc(message)}.</p>"
-        )
-    else:
-        # without a foot plate there is nothing to identify from: a note, not a warning
-        kind = "muted" if message.startswith("no foot-plate data") else "warn"
-        tag = "p" if kind == "muted" else "div"
-        parts.append(
-            f'<{tag} class="{kind}">Body used: <b>{esc(body)}</b> (the table), not the requested '
-            f"{esc(requested)} body: {esc(message or 'no reason given')}.</{tag}>"
-        )
     values = ident.get("values") if isinstance(ident.get("values"), Mapping) else {}
     table_values = ident.get("table_values")
     table_values = table_values if isinstance(table_values, Mapping) else {}
     se = ident.get("standard_errors")
     se = se if isinstance(se, Mapping) else {}
+    values_table, fitted = "", ""
     if values and table_values:
         head = "identified ± standard error" if used else "identified (not used) ± standard error"
         rows = []
@@ -105,35 +91,33 @@ def subject_html(s: SubjectData) -> str:
             v, t, e = _num(values.get(key)), _num(table_values.get(key)), _num(se.get(key))
             cell = fmt(v) + (f" ± {fmt(e)}" if np.isfinite(e) else "")
             rows.append([f"{label} [{unit}]", cell, fmt(t), fmt(v - t)])
-        parts.append(table(["quantity", head, f"table ({body_table(model)})", "identified − table"],
-                           rows))  # fmt: skip
+        values_table = table(["quantity", head, f"table ({body_table(model)})",
+                              "identified − table"], rows)  # fmt: skip
         rms = ident.get("rms_residual") if isinstance(ident.get("rms_residual"), Mapping) else {}
         rises = ident.get("rises") or []
-        parts.append(
-            '<p class="muted">'
-            + esc(
-                f"Fitted on {ident.get('n_frames', '–')} frames of {len(rises)} rise(s) "
-                f"({', '.join(map(str, rises))}); residual RMS: horizontal force "
-                f"{fmt(rms.get('force_x_N'))} N, vertical force {fmt(rms.get('force_y_N'))} N, "
-                f"moment {fmt(rms.get('moment_Nm', rms.get('hip_moment_Nm')))} N·m. No standard "
-                "error for J4 and "
-                "the radius of gyration: they combine correlated estimates."
-            )
-            + "</p>"
+        fitted = (
+            f"Fitted on {ident.get('n_frames', '–')} frames of {len(rises)} rise(s) "
+            f"({', '.join(map(str, rises))}); residual RMS: horizontal force "
+            f"{fmt(rms.get('force_x_N'))} N, vertical force {fmt(rms.get('force_y_N'))} N, "
+            f"moment {fmt(rms.get('moment_Nm', rms.get('hip_moment_Nm')))} N·m. No standard "
+            "error for J4 and "
+            "the radius of gyration: they combine correlated estimates."
         )
-    parts.append(_pooled_html(ident))
-    parts.append(mass_table(s))
-    return "".join(parts)
-
-
-def model_warnings_html(name: str, model: Mapping[str, Any]) -> str:
-    """The model JSON's ``warnings`` (values not measured, such as the thesis subject's b_x
-    and b_y; segment lengths out of range) as a warning list; "" without any."""
-    warnings = [str(w) for w in model.get("warnings") or []]
-    if not warnings:
-        return ""
-    items = "".join(f"<li>{esc(w)}</li>" for w in warnings)
-    return f'<div class="warn"><b>Model warnings of {esc(name)}</b><ul>{items}</ul></div>'
+    identification = {
+        "used": used,
+        "identified": IDENTIFIED,
+        "message": message,
+        "body": body,
+        "requested": str(model.get("body_requested") or body),
+        # without a foot plate there is nothing to identify from: a note, not a warning
+        "kind": "muted" if message.startswith("no foot-plate data") else "warn",
+        "estimates": Markup(values_table),
+        "fitted": fitted,
+        "pooled": _pooled_text(ident),
+        "mass": _mass_context(s),
+    }
+    return render("sections/body.html", name=s.name, warnings=warnings,
+                  identification=identification)  # fmt: skip
 
 
 def body_table(model: Mapping[str, Any]) -> str:
@@ -142,7 +126,7 @@ def body_table(model: Mapping[str, Any]) -> str:
     return body if body and body != IDENTIFIED else "de_leva"
 
 
-def _pooled_html(ident: Mapping[str, Any]) -> str:
+def _pooled_text(ident: Mapping[str, Any]) -> str:
     """One line: the subject's route difference pooled over its rises, per body."""
     gap = ident.get("route_difference")
     if not isinstance(gap, Mapping):
@@ -157,18 +141,15 @@ def _pooled_html(ident: Mapping[str, Any]) -> str:
         else "no out-of-sample judgement (it needs two or more rises that identify a body)"
     )
     return (
-        "<p>"
-        + esc(
-            f"RMS(bottom-up − top-down) after seat-off, pooled over the subject's {n_rises} "
-            f"rise(s), hip / knee / ankle [N·m per side]: table body {_triple(pooled.get('table'))}"
-            f"; {out_text}; {IN_SAMPLE_NOTE}: {_triple(pooled.get('in_sample'))}."
-        )
-        + "</p>"
+        f"RMS(bottom-up − top-down) after seat-off, pooled over the subject's {n_rises} "
+        f"rise(s), hip / knee / ankle [N·m per side]: table body {_triple(pooled.get('table'))}"
+        f"; {out_text}; {IN_SAMPLE_NOTE}: {_triple(pooled.get('in_sample'))}."
     )
 
 
-def mass_table(s: SubjectData) -> str:
-    """The configured body mass against the plates' per trial (``body_mass_check``)."""
+def _mass_context(s: SubjectData) -> dict[str, Any] | None:
+    """The configured body mass against the plates' per trial (``body_mass_check``); None
+    without a trial."""
     from sts_pipeline.report.checks import mass_check, unchecked_reason
 
     model = s.model or {}
@@ -193,19 +174,13 @@ def mass_table(s: SubjectData) -> str:
             ]
         )
     if not rows:
-        return ""
-    used = _num(model.get("mass_kg"))
-    return (
-        f"<p>Body mass: configured {esc(fmt(_num(configured)))} kg, the model's "
-        f"{esc(fmt(used))} kg; the mass the foot plates imply per trial (a static trial's mean "
-        "load / g where one is given, else the slope of the vertical plate force on g + "
-        "a_com,y while the feet carry the body):</p>"
-        + table(
-            ["trial", "plates [kg] ± SE", "from", "configured [kg]", "difference [%]", "note"],
-            rows,
-            left=1,
-        )
-    )
+        return None
+    header = ["trial", "plates [kg] ± SE", "from", "configured [kg]", "difference [%]", "note"]
+    return {
+        "configured": fmt(_num(configured)),
+        "used": fmt(_num(model.get("mass_kg"))),
+        "table": Markup(table(header, rows, left=1)),
+    }
 
 
 # --------------------------------------------------------------------- headline
@@ -345,34 +320,24 @@ def route_gap_table(ctx: Context) -> str:
                 thresholds.add(str(gap.get("threshold_rule", "")))
     # the new table where any trial names its body (invdyn JSONs since issue 26)
     identified = any(h.judged_with for h in rows)
-    head = (
-        "<h3>Bottom-up vs top-down after seat-off (headline)</h3>"
-        "<p>RMS(bottom-up − top-down) per joint after seat-off, N·m per side, with its "
-        "threshold (" + esc("; ".join(sorted(thresholds)) or "none") + "; config "
-        "<code>invdyn.route_gap_Nm</code>, <code>invdyn.route_gap_fraction</code>). The two "
-        "routes share the body, so a difference over the threshold means the body model, "
-        "the mass or the plates are off and the top-down torques should not be trusted.</p>"
-    )
-    if any(h.table is not None or h.in_sample is not None for h in rows):
-        head += (
-            "<p>Where the body was identified from the foot plates, the identification makes "
-            "the two routes agree on the rises it was fitted to, so that agreement proves "
-            "little: the headline judges each rise with the body identified from the "
-            "subject's <i>other</i> rises (out of sample), beside the table body's figure; "
-            f"the in-sample figure is shown labelled ({esc(IN_SAMPLE_NOTE)}). A trial "
-            "judged with a table body shows that body's figure: the table was not fitted to "
-            "it.</p>"
-        )
+    context = {
+        "thresholds": "; ".join(sorted(thresholds)) or "none",
+        "identified": any(h.table is not None or h.in_sample is not None for h in rows),
+        "in_sample": IN_SAMPLE_NOTE,
+        "table": "",
+        "figure": "",
+    }
     if not rows:
-        return head + '<p class="muted">No trial has bottom-up torques (no foot plate).</p>'
+        return render("sections/route_gaps.html", **context)
     if not identified:
-        return head + table(
+        context["table"] = Markup(table(
             ["trial", *(f"{j}: RMS [N·m] (threshold)" for j in HEADLINE_JOINTS)],
             [[h.where, *headline_cells(h)] for h in rows],
             left=1,
-        )
+        ))  # fmt: skip
+        return render("sections/route_gaps.html", **context)
     joints = " / ".join(HEADLINE_JOINTS)
-    html = head + table(
+    context["table"] = Markup(table(
         [
             "trial",
             "judged with",
@@ -391,15 +356,15 @@ def route_gap_table(ctx: Context) -> str:
             for h in rows
         ],
         left=2,
-    )
+    ))  # fmt: skip
     bars = [h for h in rows if h.out_of_sample and h.table is not None]
     if bars:
-        html += ctx.fig(
+        context["figure"] = Markup(ctx.fig(
             "route_difference_out_of_sample.png",
             "RMS(bottom-up − top-down) after seat-off per joint and trial, N·m per side: the "
             "table body (grey) and the identified body judged out of sample (each rise with "
             "the body identified from the subject's other rises; red where over the "
             "threshold), the threshold as a black line.",
             lambda p, r=tuple(bars): route_bars(r, p),
-        )
-    return html
+        ))  # fmt: skip
+    return render("sections/route_gaps.html", **context)
