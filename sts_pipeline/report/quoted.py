@@ -23,6 +23,10 @@ def thesis_row(controller: str) -> Mapping[str, Any]:
 
 #: the thesis's Bezier baseline (6.2): cost before and after, iterations
 THESIS_BASELINE = thesis_row("bezier")
+#: the thesis's approach one (5.1): its link-angle error, the 2 deg the joint angles must meet
+THESIS_ANGLE_ERR_MAX_RAD: float = thesis_row_for(
+    {"method": "osc", "approach": "one", "posture": "inertia"}
+)["angle_err_max_rad"]
 #: the thesis's triple pendulum (5.1 and appendix F): its largest angle deviation
 THESIS_TRIPLE = thesis_row_for({"method": "triple"})
 
@@ -67,3 +71,8 @@ def sci(value: float) -> str:
 def thesis_costs() -> str:
     """The baseline's cost before and after, "8.7756e5 → 8.0016e5"."""
     return f"{sci(THESIS_BASELINE['cost_initial'])} → {sci(THESIS_BASELINE['cost_final'])}"
+
+
+def thesis_angle() -> str:
+    """The thesis's link-angle error [deg] as the page writes it: "2"."""
+    return fmt(math.degrees(THESIS_ANGLE_ERR_MAX_RAD))

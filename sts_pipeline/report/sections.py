@@ -97,7 +97,7 @@ def glance(ctx: Context) -> str:
         )
     return render(
         "sections/glance.html",
-        intro=Markup(verdicts.GLANCE_INTRO),
+        thesis_angle=quoted.thesis_angle(),
         items=[Markup(i) for i in items],
         n_skip=n_skip,
         table=Markup(comparison_table_html(ctx.summary, compact=True)),
@@ -124,7 +124,7 @@ def _glance_extras(ctx: Context, ok: pd.DataFrame) -> list[str]:
             base_row = ctx.row(base) if base is not None else {}
             joint = row.get("joint_angle_err_max_rad", math.nan)
             credible = str(row.get("verdict") or "") in ("plausible", "")
-            meets = joint <= math.radians(2.0)
+            meets = joint <= quoted.THESIS_ANGLE_ERR_MAX_RAD
             mark = "✘" if not meets else "✔" if credible else "(not credited: implausible)"
             items.append(
                 line(
@@ -132,6 +132,7 @@ def _glance_extras(ctx: Context, ok: pd.DataFrame) -> list[str]:
                     verdict=str(row.get("verdict") or ""),
                     joint=fmt(deg * joint),
                     mark=mark,
+                    thesis=quoted.thesis_angle(),
                     link=fmt(deg * angle),
                     base_joint=fmt(deg * base_row.get("joint_angle_err_max_rad", math.nan)),
                     base_verdict=str(base_row.get("verdict") or "–"),

@@ -15,27 +15,13 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from sts_pipeline.report.render import render
 from sts_pipeline.report.text import cell_text, esc
 
 #: (summary.csv column, the value that holds) of the two verdicts, in display order.
 PARTS: tuple[tuple[str, str], ...] = (
     ("verdict_possible", "possible"),
     ("verdict_reproduces", "reproduces"),
-)
-
-
-#: The opening paragraph of "At a glance".
-GLANCE_INTRO = (
-    "<p>How well each method reproduces the measured rise, whether what it produced is "
-    "humanly possible, at what cost, and how that compares with the thesis. Each run has "
-    "two verdicts (docs/report.md, 'Verdicts'): <i>possible</i> (joint limits, torque per "
-    "kg, centre of pressure, each relative to the measured motion where that motion itself "
-    "passes a limit) and <i>reproduces</i> the rise (joint-angle RMS and worst error, head "
-    "path, stood up); it is plausible (green) only when both hold, with its reasons in "
-    "numbers. ✔ marks a figure that meets the thesis's for the same method, ✘ one that "
-    "does not; an implausible run is never credited. Angles are clinical joint angles "
-    "(ankle, knee, hip, flexion positive); the thesis's 2 deg is of its link angles φ_i, "
-    "shown beside.</p>"
 )
 
 
@@ -102,16 +88,8 @@ def notes_html(notes: Sequence[tuple[int, Mapping[str, Any]]], prefix: str = "")
         where = " / ".join(
             x for x in (cell_text(row.get("subject")), cell_text(row.get("trial"))) if x
         )
-        text = full_text(row)
-        items.append(
-            f'<li id="why-{prefix}{number}">[{number}] <b>{esc(row.get("variant"))}</b> '
-            f"({esc(where)}): {esc(text)}</li>"
-        )
-    return (
-        '<p class="muted">Verdict reasons in full (the cells show the first, without its '
-        "limit):</p>"
-        f'<ul class="why">{"".join(items)}</ul>'
-    )
+        items.append((number, row.get("variant"), where, full_text(row)))
+    return render("verdict_notes.html", prefix=prefix, notes=items)
 
 
 def full_text(row: Mapping[str, Any]) -> str:
