@@ -36,13 +36,12 @@ from sts_pipeline.report.html import (
     comparison_table_html,
     esc,
     fmt,
-    skip_html,
     sort_by_verdict,
     table,
 )
 from sts_pipeline.report.marks import events_table_html, trial_marks
 from sts_pipeline.report.motion import column, max_angle_diff
-from sts_pipeline.report.render import Markup, render
+from sts_pipeline.report.render import Markup, line, render
 from sts_pipeline.report.summary import thesis_row_for
 from sts_pipeline.report.units import CLINICAL_NOTE, PER_KG_NOTE, model_mass_kg
 
@@ -74,12 +73,15 @@ def glance(ctx: Context) -> str:
             mark = "✘" if not meets else "✔" if credible else "(not credited)"
             bits.append(f"{name} {fmt(scale * v)} {unit} (thesis {fmt(scale * rv)}) {mark}")
         if bits:
-            head = verdicts.glance_text(row)
-            cls = f' class="{verdict}"' if verdict else ""
             items.append(
-                f"<li{cls}><b>{esc(row['variant'])}</b> ({esc(row['trial'])})"
-                + (f" <i>{esc(head)}</i>" if head else "")
-                + f": {esc('; '.join(bits))}</li>"
+                line(
+                    "method",
+                    verdict=verdict,
+                    variant=row["variant"],
+                    trial=row["trial"],
+                    head=verdicts.glance_text(row),
+                    bits="; ".join(bits),
+                )
             )
     items += _glance_extras(ctx, ok)
     items += prediction.glance_items(ctx)  # the prediction against the naive predictor
@@ -95,7 +97,7 @@ def glance(ctx: Context) -> str:
         )
     return render(
         "sections/glance.html",
-        intro=Markup(verdicts.GLANCE_INTRO),
+        thesis_angle=quoted.thesis_angle(),
         items=[Markup(i) for i in items],
         n_skip=n_skip,
         table=Markup(comparison_table_html(ctx.summary, compact=True)),
@@ -108,50 +110,60 @@ def _glance_extras(ctx: Context, ok: pd.DataFrame) -> list[str]:
     deg = 180 / math.pi
     items = []
     for row in ok.to_dict("records"):
-        where = f" ({esc(row['trial'])})"
         angle = row.get("angle_err_max_rad", math.nan)
+        run = {"variant": row["variant"], "trial": row["trial"]}
         if row["method"] == "qp":
             base = ctx.outcome_of(row, "one_inertia_analytic")
             mine = ctx.outcome_of(row, f"{row['approach']}_{row['posture']}_qp")
             if base is not None and mine is not None:
                 d = max_angle_diff(base.table, mine.table)
-                items.append(
-                    f"<li><b>{esc(row['variant'])}</b>{where}: max |Δφ| against the analytic "
-                    f"controller {fmt(deg * d)} deg (inactive torque bounds); "
-                    f"{fmt(row.get('compute_time_s'))} s</li>"
-                )
+                items.append(line("qp", diff=fmt(deg * d), time=fmt(row.get("compute_time_s")),
+                                  **run))  # fmt: skip
         elif row["method"] == "qp_limit":
             base = ctx.outcome_of(row, "one_inertia_analytic")
             base_row = ctx.row(base) if base is not None else {}
             joint = row.get("joint_angle_err_max_rad", math.nan)
             credible = str(row.get("verdict") or "") in ("plausible", "")
-            meets = joint <= math.radians(2.0)
+            meets = joint <= quoted.THESIS_ANGLE_ERR_MAX_RAD
             mark = "✘" if not meets else "✔" if credible else "(not credited: implausible)"
             items.append(
-                f"<li><b>{esc(row['variant'])}</b>{where}: {esc(str(row.get('verdict') or ''))}"
-                f", max joint-angle error {fmt(deg * joint)} deg (thesis 2) {mark}, link angles "
-                f"{fmt(deg * angle)} deg (analytic controller, no joint limits: joint angles "
-                f"{fmt(deg * base_row.get('joint_angle_err_max_rad', math.nan))} deg, "
-                f"{esc(str(base_row.get('verdict') or '–'))}), head error max "
-                f"{fmt(1000 * row.get('head_pos_err_max_m', math.nan))} mm</li>"
+                line(
+                    "qp_limit",
+                    verdict=str(row.get("verdict") or ""),
+                    joint=fmt(deg * joint),
+                    mark=mark,
+                    thesis=quoted.thesis_angle(),
+                    link=fmt(deg * angle),
+                    base_joint=fmt(deg * base_row.get("joint_angle_err_max_rad", math.nan)),
+                    base_verdict=str(base_row.get("verdict") or "–"),
+                    head=fmt(1000 * row.get("head_pos_err_max_m", math.nan)),
+                    **run,
+                )
             )
         elif row["method"] == "qp_whatif":
-            items.append(_what_if_line(ctx, row, where))
+            items.append(line("what_if", text=_what_if_text(ctx, row), **run))
         elif row["method"] == "baseline":
             items.append(
-                f"<li class='{esc(row.get('verdict'))}'><b>{esc(row['variant'])}</b>{where}: "
-                f"<i>{esc(verdicts.glance_text(row))}</i>; cost {fmt(row.get('cost_initial'))}"
-                f" → {fmt(row.get('cost_final'))} over {fmt(row.get('n_iterations'))} "
-                f"iteration(s) (thesis {quoted.thesis_costs()} over "
-                f"{quoted.THESIS_BASELINE['n_iterations']}), max joint-angle error "
-                f"{fmt(deg * row.get('joint_angle_err_max_rad', math.nan))} deg, link angles "
-                f"{fmt(deg * angle)} deg, {fmt(row.get('compute_time_s'))} s</li>"
+                line(
+                    "baseline",
+                    verdict=row.get("verdict"),
+                    head=verdicts.glance_text(row),
+                    cost_initial=fmt(row.get("cost_initial")),
+                    cost_final=fmt(row.get("cost_final")),
+                    iterations=fmt(row.get("n_iterations")),
+                    thesis_costs=quoted.thesis_costs(),
+                    thesis_iterations=quoted.THESIS_BASELINE["n_iterations"],
+                    joint=fmt(deg * row.get("joint_angle_err_max_rad", math.nan)),
+                    link=fmt(deg * angle),
+                    time=fmt(row.get("compute_time_s")),
+                    **run,
+                )
             )
     items += _real_time_lines(ok)
     return items
 
 
-def _what_if_line(ctx: Context, row: Mapping[str, Any], where: str) -> str:
+def _what_if_text(ctx: Context, row: Mapping[str, Any]) -> str:
     """The knee-strength what-if, scaled to the subject: its knee torque per kg, and no
     judgement where the adult strengths it scales do not fit the subject (a child)."""
     from sts_pipeline.model.joints import SCHULTZ_STRENGTH_NM_PER_SIDE
@@ -165,17 +177,12 @@ def _what_if_line(ctx: Context, row: Mapping[str, Any], where: str) -> str:
     bound = float(bound.get("torque_max_Nm_per_kg", VerdictLimits().torque_max_Nm_per_kg))
     adult = SCHULTZ_STRENGTH_NM_PER_SIDE["knee"] / mass
     peak = abs(row.get("peak_tau_knee_Nm_per_side", math.nan))
-    head = f"<li><b>{esc(row['variant'])}</b>{where}: "
     if np.isfinite(adult) and adult > bound:
         return (
-            head
-            + esc(
-                f"not meaningful for this subject: the what-if weakens Schultz et al.'s adult knee "
-                f"strength ({quoted.strength('knee')} N·m per side), which is {fmt(adult)} "
-                f"N·m/kg for {fmt(mass)} kg, "
-                f"beyond the {fmt(bound)} N·m/kg human-strength bound; no judgement."
-            )
-            + "</li>"
+            f"not meaningful for this subject: the what-if weakens Schultz et al.'s adult knee "
+            f"strength ({quoted.strength('knee')} N·m per side), which is {fmt(adult)} "
+            f"N·m/kg for {fmt(mass)} kg, "
+            f"beyond the {fmt(bound)} N·m/kg human-strength bound; no judgement."
         )
     angle = row.get("joint_angle_err_max_rad", math.nan)
     outcome = (
@@ -185,12 +192,8 @@ def _what_if_line(ctx: Context, row: Mapping[str, Any], where: str) -> str:
     )
     per_kg = f" = {fmt(peak / mass)} N·m/kg" if np.isfinite(mass) else ""
     return (
-        head
-        + esc(
-            f"{outcome} ({row.get('verdict') or 'no verdict'}; max joint-angle error "
-            f"{fmt(deg * angle)} deg, peak knee torque {fmt(peak)} N·m per side{per_kg})"
-        )
-        + "</li>"
+        f"{outcome} ({row.get('verdict') or 'no verdict'}; max joint-angle error "
+        f"{fmt(deg * angle)} deg, peak knee torque {fmt(peak)} N·m per side{per_kg})"
     )
 
 
@@ -213,11 +216,7 @@ def _real_time_lines(ok: pd.DataFrame) -> list[str]:
         for r in THESIS_ROWS
         if r.get("real_time_factor") is not None
     )
-    return [
-        "<li><b>Real-time factor</b> (simulated seconds per compute second; 1 = real time): "
-        f"{esc(', '.join(parts))}. Thesis (MATLAB, which 5.1 calls 'real-time'): "
-        f"{esc(thesis)}.</li>"
-    ]
+    return [line("real_time", ours=", ".join(parts), thesis=thesis)]
 
 
 def data(ctx: Context) -> str:
@@ -401,20 +400,19 @@ def stage_table(ctx: Context, s: SubjectData) -> str:
 def measurement(ctx: Context) -> str:
     from sts_pipeline.report import figures as rf
 
-    parts = []
+    subjects = []
     for s in ctx.subjects:
         trials = [
             (t.name, t.sagittal, t.seat_off_s) for t in s.trials.values() if t.sagittal is not None
         ]
         if not trials:
-            parts.append(skip_html(f"{s.name}: no sagittal table"))
+            subjects.append({"name": s.name, "skip": f"{s.name}: no sagittal table"})
             continue
         lengths = {}
         for g in (s.model or {}).get("segments", []):
             if g.get("name") in ("shank", "thigh"):
                 lengths[g["name"]] = float(g["length_m"])
-        parts.append(f"<h3>{esc(s.name)}</h3>")
-        parts.append(
+        figures = [
             ctx.fig(
                 f"{s.name}_segment_lengths.png",
                 "Frame-by-frame thigh and shank lengths (L/R mean of the joint centres) of "
@@ -423,27 +421,25 @@ def measurement(ctx: Context) -> str:
                 "The "
                 "variation is soft-tissue artefact and marker noise.",
                 lambda p, tr=trials, ln=lengths: rf.segment_lengths(tr, ln, p),
-            )
-        )
-        parts.append(
+            ),
             ctx.fig(
                 f"{s.name}_measured_angles.png",
                 "Measured clinical joint angles of every trial, aligned at seat-off. "
                 + CLINICAL_NOTE,
                 lambda p, tr=trials: rf.measured_angles(tr, p),
-            )
-        )
-    return "".join(parts)
+            ),
+        ]
+        subjects.append({"name": s.name, "skip": None, "figures": [Markup(f) for f in figures]})
+    return render("sections/measurement.html", subjects=subjects)
 
 
 def contact(ctx: Context) -> str:
     from sts_pipeline.report import figures as rf
 
-    parts = []
+    subjects = []
     for s in ctx.subjects:
-        parts.append(f"<h3>{esc(s.name)}</h3>")
         if "contact" in s.reasons:
-            parts.append(skip_html(f"contact skipped: {s.reasons['contact']}"))
+            subjects.append({"name": s.name, "skip": f"contact skipped: {s.reasons['contact']}"})
             continue
         g, kv, mean = (
             s.contact.get("gaussian") or {},
@@ -472,25 +468,18 @@ def contact(ctx: Context) -> str:
                         else "–",
                     ]
                 )
+        fits = ""
         if rows:
-            parts.append(
-                table(
-                    [
-                        "model",
-                        "direction",
-                        "RMSE [N]",
-                        "RMSE [% BW]",
-                        "R² [-]",
-                        "fitted range [-]",
-                    ],
-                    rows,
-                    left=2,
-                )
+            fits = table(
+                ["model", "direction", "RMSE [N]", "RMSE [% BW]", "R² [-]", "fitted range [-]"],
+                rows,
+                left=2,
             )
+        figures = []
         if mean is not None and s.model is not None:
             curves_t, curves_r = _contact_models(s, mean)
             bw = s.body_weight_n
-            parts.append(
+            figures.append(
                 ctx.fig(
                     f"{s.name}_contact_time.png",
                     "Mean chair force over the trials (± SD) with the fitted contact laws, "
@@ -501,7 +490,7 @@ def contact(ctx: Context) -> str:
                     lambda p, m=mean, c=curves_t, w=bw: rf.contact_time(m, c, w, p),
                 )
             )
-            parts.append(
+            figures.append(
                 ctx.fig(
                     f"{s.name}_contact_ratio.png",
                     "Chair force over λ (vertical) and η (horizontal) until seat-off: "
@@ -510,23 +499,25 @@ def contact(ctx: Context) -> str:
                     lambda p, m=mean, c=curves_r, w=bw: rf.contact_ratio(m, c, w, p),
                 )
             )
+        stage_figures = []
         figs = s.contact.get("figures") or []
         if figs:
             dest = ctx.plan.out_dir / "figures"
             dest.mkdir(parents=True, exist_ok=True)
-            blocks = []
             for f in figs:
                 name = f"{s.name}_contact_stage_{f.name}"
                 shutil.copyfile(f, dest / name)
-                blocks.append(
-                    f'<figure><img src="figures/{esc(name)}" alt="{esc(f.stem)}">'
-                    f"<figcaption>{esc(f.stem)}</figcaption></figure>"
-                )
-            parts.append(
-                f"<details><summary>Figures written by the contact stage ({len(figs)})"
-                f"</summary>{''.join(blocks)}</details>"
-            )
-    return "".join(parts)
+                stage_figures.append((name, f.stem))
+        subjects.append(
+            {
+                "name": s.name,
+                "skip": None,
+                "fits": Markup(fits),
+                "figures": [Markup(f) for f in figures],
+                "stage_figures": stage_figures,
+            }
+        )
+    return render("sections/contact.html", subjects=subjects)
 
 
 def _contact_models(s: SubjectData, mean: pd.DataFrame):
@@ -600,66 +591,36 @@ def invdyn(ctx: Context) -> str:
     from sts_pipeline.report import body, checks
     from sts_pipeline.report import figures as rf
 
-    parts = [
-        "<p>Inverse dynamics of the measured motion: physical joint torques per side, extension "
-        "positive (thesis fig. 5.8-5.10). Each trial says which chair force it had. The "
-        "<b>reported</b> torques are bottom-up (from the foot plates upward: what Plug-in Gait "
-        "and Visual3D compute, and what OpenSim's inverse dynamics gives at the leg joints of "
-        "a pelvis-rooted model) wherever the feet are on plates and the seat "
-        "load reaches neither the body unmeasured nor the foot plates, top-down (from the "
-        "head down with the chair force) elsewhere, e.g. while a chair plate measures the "
-        "seat (docs/model.md, “Which route is reported and why”).</p>",
-        body.route_gap_table(ctx),
-    ]
+    route_gaps = Markup(body.route_gap_table(ctx))
+    trials = []
     for s, tname, t in ctx.simulated_trials():
         if t is None:
             continue
-        parts.append(f"<h3>{esc(s.name)} / {esc(tname)}</h3>")
         if t.invdyn is None:
-            parts.append(skip_html(f"inverse dynamics: {t.reasons.get('invdyn', 'missing')}"))
+            reason = t.reasons.get("invdyn", "missing")
+            trials.append({"subject": s.name, "trial": tname,
+                           "skip": f"inverse dynamics: {reason}"})  # fmt: skip
             continue
         js = t.invdyn_summary or {}
         forces = js.get("forces_available") or {}
         measured = "e1/e3" not in t.reasons
         model_text = _chair_model_text(forces.get("chair_model"))
-        if measured:
-            parts.append(
-                "<p>With the measured chair force and with the modelled one "
-                f"({esc(model_text)}); e1 = measured - modelled.</p>"
-            )
-        else:
-            parts.append(
-                "<p>No chair plate: the chair force is not measured; it is "
-                f"{esc(model_text)}, so the top-down torques describe the rise from seat-off "
-                "on; there is no e1 (the simulations' e3 compares with the bottom-up torques "
-                "where the feet are on plates).</p>"
-            )
         facts = []
-        res = residual_sentence(js)
         e1 = js.get("e1_rms_Nm_per_side")
         if measured and isinstance(e1, Mapping) and any(v is not None for v in e1.values()):
             facts.append(
                 "RMS e1 per side: "
                 + ", ".join(f"{k} {fmt(v)} N·m" for k, v in e1.items() if v is not None)
             )
-        if res:
-            parts.append(f"<p>{esc(res)}</p>")
-        if facts:
-            parts.append(f"<p>{esc('; '.join(facts))}</p>")
-        notes = [str(n) for n in js.get("notes") or []]
-        if notes:
-            parts.append("<ul>" + "".join(f"<li>{esc(n)}</li>" for n in notes) + "</ul>")
         inv, bw = t.invdyn, s.body_weight_n
         kg = model_mass_kg(s.model, s.settings)  # the N m/kg axis
         so = trial_marks(t, [o for o in ctx.runs(s.name, tname).values() if o.status == "ok"])
-        parts.append(events_table_html(t.events, so.windows))
+        chair_figure = ""
         if measured:
-            parts.append(
-                ctx.fig(
-                    f"{s.name}_{tname}_chair_forces.png",
-                    "Chair reaction on the body, measured and modelled.",
-                    lambda p, i=inv, w=bw, so=so: rf.chair_forces(i, w, so, p),
-                )
+            chair_figure = ctx.fig(
+                f"{s.name}_{tname}_chair_forces.png",
+                "Chair reaction on the body, measured and modelled.",
+                lambda p, i=inv, w=bw, so=so: rf.chair_forces(i, w, so, p),
             )
         route = _route_text(inv, js)
         caption = (
@@ -670,15 +631,28 @@ def invdyn(ctx: Context) -> str:
             else f"Joint torques per side: {route}, and top-down with the chair force "
             f"{model_text}; lines: the events, shaded: the simulated windows."
         ) + f" Right axis: {PER_KG_NOTE}."
-        parts.append(
-            ctx.fig(
-                f"{s.name}_{tname}_invdyn.png",
-                caption,
-                lambda p, i=inv, so=so, kg=kg: rf.invdyn_torques(i, so, p, mass_kg=kg),
-            )
+        figure = ctx.fig(
+            f"{s.name}_{tname}_invdyn.png",
+            caption,
+            lambda p, i=inv, so=so, kg=kg: rf.invdyn_torques(i, so, p, mass_kg=kg),
         )
-    parts.append(checks.section(ctx))  # body mass, bottom-up vs top-down
-    return "".join(parts)
+        trials.append(
+            {
+                "subject": s.name,
+                "trial": tname,
+                "skip": None,
+                "measured": measured,
+                "model_text": model_text,
+                "residual": residual_sentence(js),
+                "facts": "; ".join(facts),
+                "notes": [str(n) for n in js.get("notes") or []],
+                "events": Markup(events_table_html(t.events, so.windows)),
+                "chair_figure": Markup(chair_figure),
+                "figure": Markup(figure),
+            }
+        )
+    checks_html = Markup(checks.section(ctx))  # body mass, bottom-up vs top-down
+    return render("sections/invdyn.html", route_gaps=route_gaps, trials=trials, checks=checks_html)
 
 
 def _route_text(inv, js: Mapping[str, Any]) -> str:
