@@ -259,9 +259,10 @@ def all_truth(config: Mapping, wildcards=None) -> list[str]:
 def all_true_body_invdyn(config: Mapping, wildcards=None) -> list[str]:
     """True-body inverse dynamics of every trial of every synthetic subject (and the JSON)."""
     files = []
+    out = layout(config)
     for entry in true_body_entries(config):
         for trial in config["subjects"][entry["subject"]]["trials"]:
-            table = layout(config).invdyn_true_body(entry["subject"], trial)
+            table = out.invdyn_true_body(entry["subject"], trial)
             files += [path(table), path(summary_path(table))]
     return files
 
@@ -275,11 +276,11 @@ def opensim_kinds(config: Mapping) -> list[str]:
 def all_opensim(config: Mapping, wildcards=None) -> list[str]:
     if not config["opensim"]["enabled"]:
         return []
-    out, files = layout(config), []
+    out, kinds, files = layout(config), opensim_kinds(config), []
     for subject, cfg in config["subjects"].items():
         files.append(path(out.opensim_model(subject)))
         for trial in cfg["trials"]:
-            files += [path(out.opensim_trial(subject, trial, k)) for k in opensim_kinds(config)]
+            files += [path(out.opensim_trial(subject, trial, k)) for k in kinds]
     return files
 
 
