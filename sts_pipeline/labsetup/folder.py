@@ -18,7 +18,7 @@ MARKER_SUFFIXES = (".c3d", ".trc")
 FORCE_SUFFIXES = (".mot", ".sto")
 #: A static (calibration) trial by its file name: static, standing calibration, cal01...
 STATIC_NAME = re.compile(r"(static|calib|(^|[_\-\s.])cal(\d|$|[_\-\s.]))", re.IGNORECASE)
-#: The characters a subject or trial name may hold (workflow/rules/common.smk NAME).
+#: The characters a subject or trial name may hold (sts_pipeline/workflow/plan.py NAME).
 _NOT_NAME = re.compile(r"[^\w\-]+")
 
 
