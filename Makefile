@@ -41,8 +41,13 @@ lint: venv
 	$(BIN)/snakefmt --check Snakefile workflow/
 	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/snakemake --lint --cores 1
 
+## pytest on $(PYTEST_WORKERS) workers (pytest-xdist): the tests that share a module- or
+## session-scoped fixture on one worker, the slow units first (tests/conftest.py).
+## `make pytest PYTEST_WORKERS=0` runs it in one process; a single file runs plainly with pytest.
+PYTEST_WORKERS ?= $(CORES)
 pytest: venv
-	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/python -m pytest
+	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/python -m pytest \
+	    -n $(PYTEST_WORKERS) --dist loadgroup --no-loadscope-reorder
 
 e2e: venv
 	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/snakemake --cores $(CORES) --configfile config/ci.yaml
@@ -66,4 +71,4 @@ wheel-e2e: venv
 	test -s results/ci-wheel/report/index.html && test -s results/ci-wheel/report/summary.csv
 
 clean:
-	rm -rf results logs raw/demo raw/ci .snakemake build
+	rm -rf results logs raw/demo raw/ci .snakemake build .numba-cache
