@@ -43,11 +43,12 @@ lint: venv
 
 ## pytest on $(PYTEST_WORKERS) workers (pytest-xdist): the tests that share a module- or
 ## session-scoped fixture on one worker, the slow units first (tests/conftest.py).
-## `make pytest PYTEST_WORKERS=0` runs it in one process; a single file runs plainly with pytest.
+## `make pytest PYTEST_WORKERS=0` runs it in one process; a single file runs plainly with pytest;
+## PYTEST_ARGS adds options (e.g. PYTEST_ARGS=--durations=10).
 PYTEST_WORKERS ?= $(CORES)
 pytest: venv
 	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/python -m pytest \
-	    -n $(PYTEST_WORKERS) --dist loadgroup --no-loadscope-reorder
+	    -n $(PYTEST_WORKERS) --dist loadgroup --no-loadscope-reorder $(PYTEST_ARGS)
 
 e2e: venv
 	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/snakemake --cores $(CORES) --configfile config/ci.yaml

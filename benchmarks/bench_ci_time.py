@@ -12,7 +12,7 @@ and pytest's last line; the ratio b / a of the walls; and the load average sampl
 30 s while they ran. Usage:
 
     python benchmarks/bench_ci_time.py --a main --b testtime30 [--target pytest] \\
-        [--repo .] [--shared ../shared] [--venv .venv] [--keep]
+        [--repo .] [--shared ../shared] [--venv .venv] [--var NAME=VALUE] [--keep]
 """
 
 from __future__ import annotations
@@ -41,11 +41,11 @@ def clone(repo: Path, ref: str, root: Path, shared: Path) -> Path:
     return root / "sts"
 
 
-def start(checkout: Path, target: str, venv: Path) -> subprocess.Popen:
+def start(checkout: Path, target: str, venv: Path, variables: list[str]) -> subprocess.Popen:
     env = {**os.environ, "PYTHONPATH": str(checkout), "STS_REQUIRE_SHARED_DATA": "1"}
     env.pop("STS_SHARED_DATA", None)  # ../shared beside the clone, as CI has it
     log = (checkout.parent / f"{target}.log").open("w")
-    argv = ["make", target, f"VENV={venv}", "-o", str(venv / "bin" / "sts")]
+    argv = ["make", target, f"VENV={venv}", "-o", str(venv / "bin" / "sts"), *variables]
     return subprocess.Popen(argv, cwd=checkout, env=env, stdout=log, stderr=subprocess.STDOUT)
 
 
@@ -57,6 +57,13 @@ def main() -> None:
     parser.add_argument("--repo", type=Path, default=Path("."))
     parser.add_argument("--shared", type=Path, default=Path("../shared"))
     parser.add_argument("--venv", type=Path, default=Path(".venv"))
+    parser.add_argument(
+        "--var",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="a make variable for both (e.g. PYTEST_ARGS=--durations=10)",
+    )
     parser.add_argument("--keep", action="store_true", help="keep the clones and their logs")
     args = parser.parse_args()
     venv = args.venv.resolve()
@@ -80,7 +87,7 @@ def main() -> None:
     sampler = threading.Thread(target=sample, daemon=True)
     sampler.start()
     begin = time.perf_counter()
-    procs = {name: start(path, args.target, venv) for name, path in checkouts.items()}
+    procs = {name: start(path, args.target, venv, args.var) for name, path in checkouts.items()}
     results = {}
     while len(results) < len(procs):
         pid, status, usage = os.wait4(-1, 0)
