@@ -56,7 +56,8 @@ e2e: venv
 	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/snakemake --cores 1 --configfile config/ci.yaml --report results/ci/snakemake_report.html
 	test -s results/ci/snakemake_report.html
 	$(BIN)/sts -q docs-tables --check --results results/ci --config config/ci.yaml docs/results.md
-	STS_E2E_CONFIG=config/ci.yaml PATH="$(abspath $(BIN)):$$PATH" $(BIN)/python -m pytest tests/workflow/test_e2e_rerun.py tests/workflow/test_check.py tests/doctables/test_truth_tables.py
+	STS_E2E_CONFIG=config/ci.yaml PATH="$(abspath $(BIN)):$$PATH" $(BIN)/python -m pytest tests/workflow/test_e2e_rerun.py tests/workflow/test_check.py \
+	    'tests/io/test_trial.py::test_every_sagittal_output_of_a_run_passes[results/ci]' tests/doctables/test_truth_tables.py
 
 ## The CI cohort with the package installed from its wheel, not the editable checkout: the
 ## package data (marker-set maps, body tables) must be inside the wheel (issue 28).
