@@ -12,6 +12,23 @@ import math
 PERSON_HEIGHT_M = (0.5, 2.5)
 PERSON_MASS_KG = (5.0, 300.0)
 SEGMENT_LENGTH_M = (0.0, 1.5)
+#: body-mass index [kg/m^2]: below the lowest recorded in survivors of starvation (~10-12) and
+#: above the heaviest (~80-100) it is no person's; a child of 1 m and 14.5 kg is 14.5, the
+#: thesis subject 19.0
+PERSON_BMI = (10.0, 100.0)
+
+
+def bmi_problem(height_m: float, mass_kg: float) -> str | None:
+    """Why a height and a mass cannot be one person's (one phrase), or None; each value is
+    checked on its own elsewhere (``PERSON_HEIGHT_M``, ``PERSON_MASS_KG``), NaN skips."""
+    if math.isnan(height_m) or math.isnan(mass_kg) or height_m <= 0:
+        return None
+    bmi = mass_kg / height_m**2
+    lo, hi = PERSON_BMI
+    if lo < bmi <= hi:
+        return None
+    return (f"a body-mass index of {bmi:.1f} kg/m^2 (mass / height^2), not a person's "
+            f"({lo:g}, {hi:g}]")  # fmt: skip
 
 
 def person_problem(height_m: float, mass_kg: float, lengths_m, segment_masses_kg) -> str | None:

@@ -42,6 +42,7 @@ import numpy as np
 
 from sts_pipeline.control import registry
 from sts_pipeline.errors import InputError
+from sts_pipeline.person import bmi_problem
 from sts_pipeline.stages.options import add_verdict_arguments, verdict_limits
 
 log = logging.getLogger(__name__)
@@ -182,6 +183,10 @@ def subject_from_args(args: argparse.Namespace):
     """The subject (``prediction.Subject``) and the scenario (``prediction.Scenario``)."""
     from sts_pipeline.predict.prediction import Scenario, Subject
 
+    problem = bmi_problem(args.height_m, args.mass_kg)
+    if problem is not None:
+        raise InputError(None, f"--height-m {args.height_m:g} with --mass-kg {args.mass_kg:g}: "
+                         f"{problem}")  # fmt: skip
     subject = Subject(
         height_m=args.height_m, mass_kg=args.mass_kg, chair_height_m=args.chair_height_m,
         lengths_m=None if args.lengths_m is None else tuple(args.lengths_m),

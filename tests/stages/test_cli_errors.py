@@ -1341,6 +1341,25 @@ def test_chair_above_the_leg_blames_the_chair_height(
     assert not (tmp_path / "fresh").exists()
 
 
+@pytest.mark.parametrize("height, mass", [("2.4", "48"), ("1.1", "130")])
+def test_a_height_and_mass_of_no_person_are_refused(
+    template_json: Path, tmp_path: Path, capsys, height: str, mass: str
+) -> None:
+    """Each in its range, together no person's (BMI 8.3 and 107 kg/m^2): one line naming
+    both options and the index, nothing written; the child of vaila (1.03 m, 14.5 kg, BMI
+    13.7) and the thesis subject (19.0) are people."""
+    argv = predict_argv(template_json, tmp_path / "fresh")
+    argv[argv.index("--height-m") + 1] = height
+    argv[argv.index("--mass-kg") + 1] = mass
+    outcome = run_inprocess(argv, capsys)
+    check_failure(outcome, "predict", [f"--height-m {height} with --mass-kg {mass}:"])
+    assert "body-mass index of" in outcome.stderr
+    assert not (tmp_path / "fresh").exists()
+    from sts_pipeline.person import bmi_problem
+
+    assert bmi_problem(1.03, 14.5) is None and bmi_problem(1.59, 48.0) is None
+
+
 def test_check_gives_snakemakes_reason(tmp_path: Path, capsys) -> None:
     """Class 8: ``sts check`` on a config that is not YAML gives Snakemake's reason and where
     the YAML breaks, on one line (it stopped at ``WorkflowError:``); a workflow that cannot
