@@ -78,6 +78,20 @@ def provenance(inputs: Sequence[str | Path] = ()) -> dict[str, Any]:
     }
 
 
+def git_head(where: Path, *, dirty: bool = False) -> str | None:
+    """The short commit of the git checkout holding the folder ``where``, "-dirty" appended
+    (with ``dirty``) when its tracked files differ from it; None outside a checkout."""
+    try:
+        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=where,
+                              capture_output=True, text=True, check=True)  # fmt: skip
+        changed = dirty and subprocess.run(["git", "diff", "--quiet", "HEAD", "--"], cwd=where,
+                                           capture_output=True).returncode == 1  # fmt: skip
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    commit = head.stdout.strip()
+    return (commit + ("-dirty" if changed else "")) if commit else None
+
+
 def source_commit() -> str | None:
     """The short git commit of the checkout this package runs from, "-dirty" appended when
     its tracked files differ from it; None outside a git checkout (an installed wheel).
@@ -87,15 +101,7 @@ def source_commit() -> str | None:
     root = Path(__file__).resolve().parents[2]
     if not (root / ".git").exists() or not (root / "sts_pipeline").is_dir():
         return None
-    try:
-        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=root,
-                              capture_output=True, text=True, check=True)  # fmt: skip
-        dirty = subprocess.run(["git", "diff", "--quiet", "HEAD", "--"], cwd=root,
-                               capture_output=True)  # fmt: skip
-    except (OSError, subprocess.CalledProcessError):
-        return None
-    commit = head.stdout.strip()
-    return (commit + ("-dirty" if dirty.returncode == 1 else "")) if commit else None
+    return git_head(root, dirty=True)
 
 
 def output_error(exc: OSError, target: str | Path, note: str = "") -> InputError:

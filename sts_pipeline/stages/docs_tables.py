@@ -43,7 +43,6 @@ import argparse
 import datetime
 import json
 import logging
-import subprocess
 import sys
 from pathlib import Path
 
@@ -60,7 +59,7 @@ from sts_pipeline.doctables.blocks import (
 from sts_pipeline.doctables.kinds import BUILDERS
 from sts_pipeline.doctables.tables import Table
 from sts_pipeline.errors import InputError
-from sts_pipeline.io.files import atomic_path
+from sts_pipeline.io.files import atomic_path, git_head
 from sts_pipeline.io.layout import REPORT_COMPLETE
 
 log = logging.getLogger(__name__)
@@ -103,17 +102,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def git_commit(where: Path) -> str:
     """The short commit of the checkout holding ``where`` ("unknown" outside git)."""
-    try:
-        out = subprocess.run(
-            ["git", "rev-parse", "--short", "HEAD"],
-            cwd=where if where.is_dir() else where.parent,
-            capture_output=True,
-            text=True,
-            check=True,
-        )
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
-    return out.stdout.strip() or "unknown"
+    return git_head(where if where.is_dir() else where.parent) or "unknown"
 
 
 def results_commit(results: Path) -> str | None:
