@@ -1,7 +1,8 @@
 """HTML of the report: the section list, tables, figure placeholders, the page.
 
-The page skeleton, tables and figure blocks are templates (``render``,
-``templates/``); the sections not yet converted still write HTML in Python. Figures are
+The page skeleton, tables, their laid-out cells (``render.Cell``: a macro of
+``templates/cells.html`` that ``table.html`` calls) and figure blocks are templates
+(``render``, ``templates/``); this module computes the rows and cells. Figures are
 collected as jobs while the sections are written (``FigurePlan``), run afterwards, and
 their placeholders replaced by ``<figure>`` blocks or by the reason they failed.
 """
@@ -23,7 +24,7 @@ from sts_pipeline import __version__
 from sts_pipeline.metrics import JOINT_ANGLE_NAMES
 from sts_pipeline.model.joints import JOINT_NAMES
 from sts_pipeline.report import verdicts
-from sts_pipeline.report.render import Markup, render
+from sts_pipeline.report.render import Cell, Markup, macro, render
 from sts_pipeline.report.summary import thesis_row_for
 from sts_pipeline.report.text import cell_text, esc, is_missing
 
@@ -74,15 +75,16 @@ class FigurePlan:
         return page
 
 
-def table(
+def table_context(
     headers: Sequence[str],
     rows: Sequence[Sequence[Any]],
     *,
     left: int = 1,
     row_classes: Sequence[str] | None = None,
-) -> str:
-    """The HTML of a table (``templates/table.html``): the first ``left`` columns left-aligned;
-    a cell is a value (escaped, "–" where missing) or ``(html, css class[, colspan])``."""
+) -> dict[str, Any]:
+    """The context of ``templates/table.html`` (``headers``, ``rows``): the first ``left``
+    columns left-aligned; a cell is a value (escaped, "–" where missing) or ``(content, css
+    class[, colspan])`` with HTML or a ``render.Cell`` (laid out by its macro) as content."""
     heads = [("l" if k < left else "", h) for k, h in enumerate(headers)]
     body = []
     for r, row in enumerate(rows):
@@ -90,12 +92,24 @@ def table(
         for k, cell in enumerate(row):
             if isinstance(cell, tuple):
                 css = f"{cell[1]}{' l' if k < left else ''}"
-                cells.append((css, Markup(cell[0]), cell[2] if len(cell) > 2 else None))
+                content = cell[0] if isinstance(cell[0], Cell) else Markup(cell[0])
+                cells.append((css, content, cell[2] if len(cell) > 2 else None))
             else:
                 shown = "–" if is_missing(cell) else cell
                 cells.append(("l" if k < left else "", shown, None))
         body.append((row_classes[r] if row_classes else "", cells))
-    return render("table.html", headers=heads, rows=body)
+    return {"headers": heads, "rows": body}
+
+
+def table(
+    headers: Sequence[str],
+    rows: Sequence[Sequence[Any]],
+    *,
+    left: int = 1,
+    row_classes: Sequence[str] | None = None,
+) -> str:
+    """The HTML of a table (``templates/table.html``, ``table_context``)."""
+    return render("table.html", **table_context(headers, rows, left=left, row_classes=row_classes))
 
 
 def fmt(v: Any, digits: int = 3) -> str:
@@ -113,7 +127,9 @@ def fmt(v: Any, digits: int = 3) -> str:
 
 
 def skip_html(text: str) -> str:
-    return f'<div class="skip">{esc(text)}</div>'
+    """A skip line (the ``skip`` macro of ``templates/macros.html``) for a helper that returns
+    a fragment outside any template (``Context.status_line``, the Moco figures)."""
+    return macro("macros.html", "skip", text=text)
 
 
 # Display columns of the comparison table: header, summary columns, scale, thesis comparison.
@@ -215,7 +231,7 @@ def window_cell(row: Mapping[str, Any]) -> Any:
         return "" if row.get("status") == "reference" else "–"
     why = window_phrase(cell_text(row.get("window_start_reason")),
                         cell_text(row.get("window_chair_force")))  # fmt: skip
-    return (f'{fmt(float(start))}–{fmt(float(end))}<br><span class="muted">{esc(why)}</span>', "l")
+    return (Cell("window", {"span": f"{fmt(float(start))}–{fmt(float(end))}", "why": why}), "l")
 
 
 def verdict_cell(row: Mapping[str, Any], note: int | None = None, prefix: str = "") -> Any:
@@ -270,9 +286,7 @@ def comparison_table_html(summary: pd.DataFrame, *, compact: bool = False) -> st
             folded.setdefault(where, []).append(f"{row['variant']} ({row['status']})")
         else:
             msg = f"{row['status']}: {cell_text(row['reason']) or 'no reason recorded'}"
-            rows.append(
-                [row["variant"], where, (f'<span class="muted">{esc(msg)}</span>', "l", n_metrics)]
-            )
+            rows.append([row["variant"], where, (Cell("muted", {"text": msg}), "l", n_metrics)])
             classes.append("na")
     for where, names in folded.items():
         line = f"no result for {len(names)} run(s): " + "; ".join(names)

@@ -17,6 +17,8 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from sts_pipeline.report.html import table_context
+from sts_pipeline.report.render import render
 from sts_pipeline.report.summary import run_window
 
 #: The events of a rise in the events JSON and their names on the figures, in time order.
@@ -141,12 +143,7 @@ def trial_marks(trial: Any, runs: Iterable[Any] = ()) -> TimeMarks:
 def events_table_html(
     events: Mapping[str, Any] | None, windows: Sequence[tuple[float, float]] = ()
 ) -> str:
-    """The trial's events per rise (``events_table_rows``) and the runs' analysed windows."""
-    from sts_pipeline.report.html import skip_html, table
-
+    """The trial's events per rise (``events_table_rows``) and the runs' analysed windows
+    (``templates/events_table.html``)."""
     rows = events_table_rows(events, windows)
-    if not rows:
-        return skip_html("no rise events detected")
-    return "<p>Events of the trial (sagittal stage) and the runs' analysed window:</p>" + table(
-        list(EVENTS_TABLE_HEADERS), rows
-    )
+    return render("events_table.html", **table_context(list(EVENTS_TABLE_HEADERS), rows))

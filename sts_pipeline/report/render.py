@@ -22,6 +22,8 @@ from __future__ import annotations
 
 import html
 import re
+from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import Any
 
 import jinja2
@@ -30,7 +32,7 @@ from markupsafe import Markup
 
 from sts_pipeline.report.text import cell_text
 
-__all__ = ["Markup", "line", "render"]
+__all__ = ["Cell", "Markup", "line", "macro", "render"]
 
 _LINE_BREAK = re.compile(r"\n[ \t]*")
 
@@ -51,6 +53,15 @@ def _finalize(value: Any) -> Any:
     return Markup(html.escape(cell_text(value)))
 
 
+@dataclass(frozen=True)
+class Cell:
+    """A table cell laid out by the macro ``macro`` of ``templates/cells.html`` with the
+    keyword arguments ``args`` (its data, escaped by the macro): ``table.html`` calls it."""
+
+    macro: str
+    args: Mapping[str, Any]
+
+
 _ENV = jinja2.Environment(
     loader=jinja2.PackageLoader("sts_pipeline.report", "templates"),
     autoescape=True,
@@ -61,6 +72,7 @@ _ENV = jinja2.Environment(
     finalize=_finalize,
     extensions=[JoinLines],
 )
+_ENV.tests["cell"] = lambda value: isinstance(value, Cell)
 
 
 def render(name: str, /, **context: Any) -> str:
@@ -70,7 +82,13 @@ def render(name: str, /, **context: Any) -> str:
     return _ENV.get_template(name).render(**context)
 
 
+def macro(template: str, name: str, /, **context: Any) -> str:
+    """The macro ``name`` of the template ``template`` called with ``context`` (HTML, as
+    ``render``): for a fragment a helper returns outside any template (``html.skip_html``)."""
+    return str(getattr(_ENV.get_template(template).module, name)(**context))
+
+
 def line(name: str, /, **context: Any) -> str:
     """One line of "At a glance": the macro ``name`` of ``templates/glance_lines.html``
     called with ``context`` (HTML, as ``render``)."""
-    return str(getattr(_ENV.get_template("glance_lines.html").module, name)(**context))
+    return macro("glance_lines.html", name, **context)

@@ -15,8 +15,8 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from sts_pipeline.report.render import render
-from sts_pipeline.report.text import cell_text, esc
+from sts_pipeline.report.render import Cell, render
+from sts_pipeline.report.text import cell_text
 
 #: (summary.csv column, the value that holds) of the two verdicts, in display order.
 PARTS: tuple[tuple[str, str], ...] = (
@@ -59,24 +59,23 @@ def has_reasons(row: Mapping[str, Any]) -> bool:
 
 
 def cell(row: Mapping[str, Any], note: int | None = None, prefix: str = "") -> Any:
-    """The verdict cell of a comparison-table row: (html, css class), "–" for a run without
-    a verdict, "" for a thesis row; ``note`` the footnote number of its full reasons (its
-    anchor ``why-<prefix><note>``)."""
+    """The verdict cell of a comparison-table row: (``Cell`` of the ``verdict`` macro of
+    ``templates/cells.html``, css class), "–" for a run without a verdict, "" for a thesis
+    row; ``note`` the footnote number of its full reasons (its anchor ``why-<prefix><note>``)."""
     verdict = cell_text(row.get("verdict"))
     if not verdict:
         return "–" if row.get("status") != "reference" else ""
-    lines = [f"<b>{esc(verdict)}</b>"]
     both = parts(row)
+    short, lines = "", []
     if verdict == "failed" or not both:
         short = _summary_line(split_reasons(row.get("verdict_reasons")))
-        if short:
-            lines.append(f'<span class="muted">{esc(short)}</span>')
     else:
-        for value, holds, reasons in both:
-            why = f": {_summary_line(reasons)}" if reasons else ""
-            lines.append(f"{'✔' if holds else '✘'} {esc(value)}{esc(why)}")
-    ref = f' <a class="note" href="#why-{prefix}{note}">[{note}]</a>' if note else ""
-    return ("<br>".join(lines) + ref, f"{verdict} l")
+        lines = [
+            (value, holds, f": {_summary_line(reasons)}" if reasons else "")
+            for value, holds, reasons in both
+        ]
+    args = {"verdict": verdict, "short": short, "parts": lines, "note": note, "prefix": prefix}
+    return (Cell("verdict", args), f"{verdict} l")
 
 
 def notes_html(notes: Sequence[tuple[int, Mapping[str, Any]]], prefix: str = "") -> str:

@@ -107,7 +107,7 @@ def test_events_table_per_rise():
 
 
 def test_summary_window_columns_and_table_cell():
-    from sts_pipeline.report.html import window_cell
+    from sts_pipeline.report.html import table, window_cell
     from sts_pipeline.report.summary import SUMMARY_COLUMNS, WINDOW_COLUMNS, run_window
 
     assert set(WINDOW_COLUMNS) <= set(SUMMARY_COLUMNS)
@@ -118,5 +118,5 @@ def test_summary_window_columns_and_table_cell():
     # a baseline JSON from before issue 29: its chair_force text, no reason recorded
     old = run_window({"window_s": {"start_s": 0.0, "end_s": 4.0}, "chair_force": "none"})
     assert old["window_chair_force"] == "none" and old["window_start_reason"] == ""
-    text, _ = window_cell({**row, "status": "ok"})
-    assert text.startswith("2.01–2.64") and "from seat-off: no chair force" in text
+    text = table(["window [s]"], [[window_cell({**row, "status": "ok"})]])
+    assert '">2.01–2.64<br><span class="muted">from seat-off: no chair force</span></td>' in text

@@ -71,5 +71,4 @@ def test_thesis_rows_read_from_csv_give_no_nan_in_the_comparison_table(tmp_path)
     assert page.count("thesis: ") == len(thesis_rows())
     assert not missing_words(page), missing_words(page)
     for row in back.to_dict("records"):
-        cell = verdict_cell(row)
-        assert not missing_words(cell if isinstance(cell, str) else cell[0])
+        assert not missing_words(table(["verdict"], [[verdict_cell(row)]]))

@@ -125,6 +125,27 @@ def test_verdict_cells_are_short_and_the_full_reasons_are_footnotes(judged):
     assert full is not None and "hip angle error up to 12.0 deg (limit 10 deg)" in full.group(1)
 
 
+def test_a_verdict_cell_as_the_page_writes_it():
+    """The cells' macros (templates/cells.html) write what the Python strings wrote before:
+    escaped as ``esc`` escapes (``&#x27;``), the footnote link after the last line."""
+    from sts_pipeline.report.html import table, verdict_cell
+
+    def td(row, note=None):
+        return re.search(r"<td[^>]*>(.*)</td>", table(["v"], [[verdict_cell(row, note, "c")]]))[1]
+
+    both = {"verdict": "implausible", "verdict_possible": "possible",
+            "verdict_reproduces": "deviates", "verdict_reasons": "x",
+            "verdict_reproduces_reasons": "hip <angle> 12.0 deg (limit 10 deg); b"}  # fmt: skip
+    note = '<a class="note" href="#why-c3">[3]</a>'
+    assert (
+        td(both, 3)
+        == f"<b>implausible</b><br>✔ possible<br>✘ deviates: hip &lt;angle&gt; 12.0 deg +1 {note}"
+    )
+    failed = {"verdict": "failed", "verdict_reasons": "solver 'x' & y"}
+    assert td(failed) == '<b>failed</b><br><span class="muted">solver &#x27;x&#x27; &amp; y</span>'
+    assert verdict_cell({"verdict": ""}) == "–" and verdict_cell({"status": "reference"}) == ""
+
+
 def test_the_verdict_columns_are_in_summary_csv_and_documented():
     """Every verdict column of summary.csv is named in docs/report.md's summary.csv section."""
     text = DOCS.read_text()
