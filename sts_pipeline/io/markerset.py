@@ -48,6 +48,17 @@ def marker_set_path(name_or_path: str | Path) -> Path:
     )
 
 
+def _origin(path: Path) -> str:
+    """Where a map was read from, as messages and the events JSON say it: a shipped map by its
+    place in the package (``sts_pipeline/data/markersets/opencap.yaml``), so that no output
+    depends on where the project is cloned; another map by its path as given."""
+    try:
+        inside = path.resolve().relative_to(MAPS_DIR)
+    except ValueError:
+        return str(path)
+    return (MAPS_DIR.relative_to(MAPS_DIR.parents[2]) / inside).as_posix()
+
+
 def read_marker_set(name_or_path: str | Path) -> MarkerSet:
     """Read and validate a marker-set map.
 
@@ -92,7 +103,7 @@ def read_marker_set(name_or_path: str | Path) -> MarkerSet:
         roles[name] = Role(source=spec, segment=segment, prefer_static=prefer, links=links)
     return MarkerSet(
         name=str(data["name"]),
-        origin=str(path),
+        origin=_origin(path),
         roles=roles,
         segments={k: tuple(v) for k, v in segments.items()},
         foot_markers=tuple(data.get("foot_markers") or ()),

@@ -5,19 +5,20 @@ against an independent computation from the raw .trc."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
-from sagittal_factory import DATA, LAT, _run, chain, make_trial, to_lab
+from sagittal_factory import LAT, _run, chain, make_trial, to_lab
+from shared_data import shared_folder
 
+import sts_pipeline
 from sts_pipeline import cli
 from sts_pipeline.io.markerset import read_marker_set
 from sts_pipeline.kinematics.arms import arm_angles
 from sts_pipeline.kinematics.sagittal import SagittalOptions, sagittal_trial
 from sts_pipeline.model.bodies import ARM_COLUMNS, mean_posture
-
-S4 = DATA / "opencap-s4"
 
 
 def _hat(phi4):
@@ -131,6 +132,9 @@ def test_no_arm_markers_no_columns():
     assert not set(ARM_COLUMNS) & set(res.table.columns)
     doc = res.events["arm_angles"]
     assert doc["available"] is False and "plug-in-gait" in doc["message"]
+    # the shipped map by its place in the package: the events do not say where it is cloned
+    assert "(sts_pipeline/data/markersets/plug-in-gait.yaml)" in doc["message"]
+    assert str(Path(sts_pipeline.__file__).resolve().parents[1]) not in json.dumps(res.events)
     # the leg roles of a map with arm roles are unaffected by the arm roles' absence
     assert "L shoulder" not in res.events["joint_centres"]
     assert _run(m, f, meta).events["arm_angles"]["available"] is False
@@ -149,10 +153,9 @@ def _trc(path):
 
 @pytest.mark.realdata
 def test_opencap_s4_arms_against_the_raw_trc(tmp_path):
-    if not S4.is_dir():
-        pytest.skip(f"{S4} absent (public recordings)")
-    argv = ["-q", "ingest", str(S4 / "STSAsym1.trc"), "--forces", str(S4 / "STSAsym1_grf.mot")]
-    argv += ["--static", str(S4 / "static1.trc"), "--static-forces", str(S4 / "static1_grf.mot")]
+    s4 = shared_folder("opencap-s4")
+    argv = ["-q", "ingest", str(s4 / "STSAsym1.trc"), "--forces", str(s4 / "STSAsym1_grf.mot")]
+    argv += ["--static", str(s4 / "static1.trc"), "--static-forces", str(s4 / "static1_grf.mot")]
     argv += ["--out", str(tmp_path / "ingest"), "--subject", "s4", "--trial", "STSAsym1"]
     assert cli.main(argv) == 0
     argv = ["-q", "sagittal", "--ingest-dir", str(tmp_path / "ingest")]
@@ -166,7 +169,7 @@ def test_opencap_s4_arms_against_the_raw_trc(tmp_path):
     assert np.isfinite(tab[list(ARM_COLUMNS)].to_numpy()).all()
     # independent: the raw trc (Y up, +X forward; data README), hip = mean HJC, the HAT line
     # through C7 (no head marker: the head is C7 extended along the hip line)
-    raw = _trc(S4 / "STSAsym1.trc")
+    raw = _trc(s4 / "STSAsym1.trc")
     t = tab["time_s"].to_numpy()
     idx = np.searchsorted(raw["time"] - raw["time"][0], t - 1e-6)
     xy = {k: v[idx][:, :2] for k, v in raw.items() if k != "time"}
