@@ -5,8 +5,6 @@ subject-model tests."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pandas as pd
 
@@ -16,7 +14,6 @@ G = 9.81
 LENGTHS = np.array([0.17, 0.3717, 0.3771, 0.7742])
 SEATED = np.deg2rad([0.0, 170.4704, 254.7995, 184.6103])
 HEAD_OFFSET = 0.1536
-DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data"
 
 
 def _minjerk(x):

@@ -9,12 +9,12 @@ divergence into a result (JSON success false, partial trajectory), exit 0.
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 from control_factory import contact_json_dict, demo_trial
+from shared_data import require
 
 from sts_pipeline.cli import main
 from sts_pipeline.io.files import write_json
@@ -295,22 +295,11 @@ def test_report_shows_a_recorded_divergence_with_its_time(tmp_path):
 
 
 # ------------------------------------------------------------------ the OpenCap recording
-OPENCAP = str(
-    Path(__file__).resolve().parents[2]
-    / ".."
-    / "shared"
-    / "data"
-    / "opencap-sts1"
-    / "STS1_markers.trc"
-)
-
-
 def test_opencap_window_is_the_selected_rise(tmp_path):
     """Real data (five rises): the window holds the selected rise and none of the others."""
-    if not Path(OPENCAP).is_file():
-        pytest.skip(f"{OPENCAP} absent (public recordings not available)")
+    (trc,) = require("opencap-sts1/STS1_markers.trc")
     ing = tmp_path / "ingest"
-    assert main(["ingest", OPENCAP, "--out", str(ing), "--subject", "s", "--trial", "t"]) == 0
+    assert main(["ingest", str(trc), "--out", str(ing), "--subject", "s", "--trial", "t"]) == 0
     sag = tmp_path / "t.parquet"
     assert main(["sagittal", "--ingest-dir", str(ing), "--out", str(sag), "--events-out",
                  str(tmp_path / "t.events.json"), "--foot-length-m", "0.17",

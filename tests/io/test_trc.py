@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 from c3d_factory import OPENSIM_AXES, standing_points
+from shared_data import shared_folder
 from trc_factory import write_mot, write_trc
 
 from sts_pipeline.errors import InputError
@@ -182,13 +181,10 @@ def test_addbiomechanics_layout_and_unloaded_samples(tmp_path):
     assert np.isnan(plates[2].cop_m).all()
 
 
-S4 = Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "opencap-s4"
-
-
-@pytest.mark.skipif(not S4.is_dir(), reason=f"{S4} absent (public recordings)")
 def test_opencap_s4_plates():
+    s4 = shared_folder("opencap-s4")
 
-    rec = read_trc(S4 / "STSAsym1.trc", mot=S4 / "STSAsym1_grf.mot")
+    rec = read_trc(s4 / "STSAsym1.trc", mot=s4 / "STSAsym1_grf.mot")
     assert len(rec.plates) == 3 and rec.analog_rate_hz == pytest.approx(100.0)
     assert any("plate(s) 3 read exactly zero throughout" in n for n in rec.notes)
     p1 = rec.plates[0]

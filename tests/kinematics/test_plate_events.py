@@ -12,15 +12,13 @@ import json
 import numpy as np
 import pandas as pd
 import pytest
-from sagittal_factory import DATA, G
+from sagittal_factory import G
 from scipy.signal import butter, filtfilt
+from shared_data import shared_folder
 
 from sts_pipeline import cli
 from sts_pipeline.kinematics import body_load
 from sts_pipeline.kinematics.events import RiseWindow, plate_seat_off, whole_body_com
-
-S4 = DATA / "opencap-s4"
-needs_s4 = pytest.mark.skipif(not S4.is_dir(), reason=f"{S4} absent (public recordings)")
 
 
 def test_mass_regression_recovers_a_known_mass():
@@ -99,11 +97,10 @@ def _lowpass(y, rate, fc=6.0):
 
 @pytest.fixture(scope="module")
 def s4(tmp_path_factory):
-    if not S4.is_dir():
-        pytest.skip(f"{S4} absent (public recordings)")
+    s4 = shared_folder("opencap-s4")
     out = tmp_path_factory.mktemp("s4")
-    argv = ["-q", "ingest", str(S4 / "STSAsym1.trc"), "--forces", str(S4 / "STSAsym1_grf.mot")]
-    argv += ["--static", str(S4 / "static1.trc"), "--static-forces", str(S4 / "static1_grf.mot")]
+    argv = ["-q", "ingest", str(s4 / "STSAsym1.trc"), "--forces", str(s4 / "STSAsym1_grf.mot")]
+    argv += ["--static", str(s4 / "static1.trc"), "--static-forces", str(s4 / "static1_grf.mot")]
     argv += ["--out", str(out / "ingest"), "--subject", "s4", "--trial", "STSAsym1"]
     assert cli.main(argv) == 0
     argv = ["-q", "sagittal", "--ingest-dir", str(out / "ingest"), "--out", str(out / "t.parquet")]
@@ -123,15 +120,14 @@ def _mot(path):
     return {c: data[:, i] for i, c in enumerate(cols)}
 
 
-@needs_s4
 def test_s4_seat_off_from_the_plates_against_an_independent_reference(s4):
     tab, ev = s4
     assert ev["seat_off_method"] == "foot_plates"
     # reference: the static trial's plates give the mass, the raw mot the feet's load
-    static = _mot(S4 / "static1_grf.mot")
+    static = _mot(shared_folder("opencap-s4") / "static1_grf.mot")
     mass = float(np.mean(static["ground_force_1_vy"] + static["ground_force_2_vy"]) / G)
     assert mass == pytest.approx(60.0, abs=0.1)
-    mot = _mot(S4 / "STSAsym1_grf.mot")
+    mot = _mot(shared_folder("opencap-s4") / "STSAsym1_grf.mot")
     t = tab["time_s"].to_numpy()
     fy = np.interp(t, mot["time"] - mot["time"][0],
                    mot["ground_force_1_vy"] + mot["ground_force_2_vy"])  # fmt: skip
@@ -153,11 +149,10 @@ def test_s4_seat_off_from_the_plates_against_an_independent_reference(s4):
         assert k["seat_off_s"] < r["seat_off_s"] and k["seat_force_bw"] > 0.3
 
 
-@needs_s4
 def test_s4_body_mass_from_the_clip_within_2_percent_of_the_static_plates(s4):
     _, ev = s4
     check = ev["body_mass_check"]
-    static = _mot(S4 / "static1_grf.mot")
+    static = _mot(shared_folder("opencap-s4") / "static1_grf.mot")
     ref = float(np.mean(static["ground_force_1_vy"] + static["ground_force_2_vy"]) / G)
     assert check["source"] == "static_trial"
     assert check["plates_kg"] == pytest.approx(ref, rel=1e-3)

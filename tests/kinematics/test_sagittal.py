@@ -14,7 +14,6 @@ import numpy as np
 import pandas as pd
 import pytest
 from sagittal_factory import (
-    DATA,
     FWD,
     LENGTHS,
     SEATED,
@@ -23,6 +22,7 @@ from sagittal_factory import (
     make_trial,
     true_angles,
 )
+from shared_data import require
 
 from sts_pipeline import cli
 from sts_pipeline.kinematics import SagittalError
@@ -158,9 +158,7 @@ def _load(folder: Path):
 
 @pytest.mark.realdata
 def test_vaila_child_starts_at_seat_off(tmp_path):
-    src = DATA / "vaila-child-pig" / "C3D_to_CSV_01.c3d"
-    if not src.is_file():
-        pytest.skip(f"real data absent: {src}")
+    (src,) = require("vaila-child-pig/C3D_to_CSV_01.c3d")
     m, f, meta = _load(_ingest(tmp_path, src, "vaila"))
     res = _run(m, f, meta, chair_plate=None, feet_plate=3, foot_length_m=0.115)
     ev = res.events
@@ -176,9 +174,7 @@ def test_vaila_child_starts_at_seat_off(tmp_path):
 
 @pytest.mark.realdata
 def test_opencap_five_rises_from_markers(tmp_path):
-    src = DATA / "opencap-sts1" / "STS1_markers.trc"
-    if not src.is_file():
-        pytest.skip(f"real data absent: {src}")
+    (src,) = require("opencap-sts1/STS1_markers.trc")
     m, f, meta = _load(_ingest(tmp_path, src, "opencap"))
     res = _run(m, f, meta, chair_plate=None, feet_plate=None, foot_length_m=0.16)
     ev = res.events

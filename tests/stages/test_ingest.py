@@ -9,12 +9,12 @@ import numpy as np
 import pandas as pd
 import pytest
 from c3d_factory import C3DSpec, standing_spec, write_c3d
+from shared_data import require
 
 from sts_pipeline import cli
 from sts_pipeline.io.recording import ingest_recording, read_recording
 
 G = 9.81
-SHARED_DATA = Path(__file__).resolve().parents[2] / ".." / "shared" / "data"
 META_KEYS = {
     "subject", "trial", "source_file", "format", "marker_rate_hz", "analog_rate_hz", "n_frames",
     "first_frame", "duration_s", "point_units", "lab_frame", "plates", "events", "subject_data",
@@ -41,9 +41,7 @@ def read_outputs(out: Path):
 
 @pytest.fixture(scope="module")
 def vaila(tmp_path_factory):
-    path = SHARED_DATA / "vaila-child-pig" / "C3D_to_CSV_01.c3d"
-    if not path.is_file():
-        pytest.skip(f"real recording not found: {path}")
+    (path,) = require("vaila-child-pig/C3D_to_CSV_01.c3d")
     out = tmp_path_factory.mktemp("vaila")
     assert run_ingest(path, "--out", out, "--subject", "child", "--trial", "t1") == 0
     return read_outputs(out)
@@ -51,9 +49,7 @@ def vaila(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def opencap(tmp_path_factory):
-    path = SHARED_DATA / "opencap-sts1" / "STS1_markers.trc"
-    if not path.is_file():
-        pytest.skip(f"real recording not found: {path}")
+    (path,) = require("opencap-sts1/STS1_markers.trc")
     out = tmp_path_factory.mktemp("opencap")
     assert run_ingest(path, "--out", out) == 0
     return read_outputs(out)
