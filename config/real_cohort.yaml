@@ -47,7 +47,7 @@ subjects:
   opencap_s4:
     height_m: 1.68          # estimated: about 1.68 m from C7 (../shared/data README: C7 1.463 m, 0.871 of it)
     mass_kg: 60.0           # the static trial's plates (588-591 N)
-    foot_length_m: 0.134    # as config/real.yaml
+    foot_length_m: 0.131    # measured, as config/real.yaml
     chair_height_m: 0.37    # estimated: seated hip joint centre 0.46 m above the toe joint - 0.09 m
     head_offset_m: 0.0
     marker_set: opencap

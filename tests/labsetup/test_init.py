@@ -127,6 +127,10 @@ def test_init_opencap_s4_mass_from_the_static_plates(tmp_path):
     # 0.134 m while the ankle rode a cluster with the lateral knee and ankle markers; 0.131 m
     # with the rigid shank cluster (issue 28, docs/real_data.md "OpenCap lab: static-only ...")
     assert sub["foot_length_m"] == pytest.approx(0.131, abs=0.003)
+    # the hand-kept configs of the same recording give the length it measures
+    for config in ("config/real.yaml", "config/real_cohort.yaml"):
+        kept = yaml.safe_load((REPO / config).read_text())["subjects"]["opencap_s4"]
+        assert kept["foot_length_m"] == pytest.approx(sub["foot_length_m"], abs=0.0015), config
     assert 1.55 < sub["height_m"] < 1.75  # about 1.68 m from C7 (data README)
     _commented(text, ("height_m", "mass_kg", "foot_length_m", "chair_height_m", "feet_plate"))
 

@@ -24,7 +24,7 @@ SUBJECTS = {
     "expert1": (1.63, 59.0, 0.13, 0.365, "opencap", ("opencap-expert1/static1.trc", None),
                 {"STS1": ("opencap-expert1/STS1.trc", None, "normal"),
                  "STSFast1": ("opencap-expert1/STSFast1.trc", None, "fast")}),
-    "s4": (1.68, 60.0, 0.134, 0.37, "opencap",
+    "s4": (1.68, 60.0, 0.131, 0.37, "opencap",
            ("opencap-s4/static1.trc", "opencap-s4/static1_grf.mot"),
            {"STSAsym1": ("opencap-s4/STSAsym1.trc", "opencap-s4/STSAsym1_grf.mot",
                          "asymmetric")}),
