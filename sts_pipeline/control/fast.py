@@ -48,9 +48,10 @@ def supports(osc: OscSettings, contact) -> bool:
 
 
 # --------------------------------------------------------------------------- small linalg
+# Only called from the kernels below (no cache of their own: they live in their callers').
 
 
-@njit(cache=True)
+@njit
 def _cholesky(M):
     n = M.shape[0]
     L = np.zeros((n, n))
@@ -69,7 +70,7 @@ def _cholesky(M):
     return L, True
 
 
-@njit(cache=True)
+@njit
 def _chol_solve(L, b):
     n = L.shape[0]
     y = np.empty(n)
@@ -87,7 +88,7 @@ def _chol_solve(L, b):
     return x
 
 
-@njit(cache=True)
+@njit
 def _mm(X, Y):
     """X @ Y for small matrices."""
     out = np.zeros((X.shape[0], Y.shape[1]))
@@ -100,7 +101,7 @@ def _mm(X, Y):
     return out
 
 
-@njit(cache=True)
+@njit
 def _mm_t(X, Y):
     """X @ Y.T for small matrices."""
     out = np.zeros((X.shape[0], Y.shape[0]))
@@ -113,7 +114,7 @@ def _mm_t(X, Y):
     return out
 
 
-@njit(cache=True)
+@njit
 def _mv(X, v):
     """X @ v for a small matrix."""
     out = np.zeros(X.shape[0])
@@ -125,11 +126,24 @@ def _mv(X, v):
     return out
 
 
-@njit(cache=True)
+@njit
 def _ppoly_eval(breaks, coefs, t, out):
-    """Value, first and second derivative of a PPoly (coefs (6, m, d)) at t -> out (3, d)."""
+    """Value, first and second derivative of a PPoly (coefs (6, m, d)) at t -> out (3, d).
+
+    The interval is ``np.searchsorted(breaks, t, side="right") - 1`` clipped to [0, m - 1]
+    (scipy's PPoly with extrapolation), found by bisection: numba's searchsorted is generic
+    over complex and NaN ordering, a second of compilation for one index.
+    """
     m = breaks.shape[0] - 1
-    i = np.searchsorted(breaks, t, side="right") - 1
+    lo = 0
+    hi = m + 1
+    while lo < hi:  # first index with breaks[i] > t (a NaN t sorts last, as in numpy)
+        mid = (lo + hi) // 2
+        if breaks[mid] > t:
+            hi = mid
+        else:
+            lo = mid + 1
+    i = lo - 1
     if i < 0:
         i = 0
     elif i > m - 1:
@@ -154,18 +168,40 @@ def _ppoly_eval(breaks, coefs, t, out):
 # --------------------------------------------------------------------------- controller
 
 
-@njit(cache=True)
-def osc_ddq(t, y, params, breaks, coefs, rows, K, Xi, posture, kp, xip, phi1_des, gen,
-            task_w, ref_buf):  # fmt: skip
-    """ddq* of eq. 4.24 at (t, q, dq); NaNs for a singular configuration.
+def _accel(t, y, args, ref_buf):
+    """Accelerations of the state y = (q, dq) at t for ``_dopri``; numba only.
 
-    ``task_w``: None-equivalent is an empty array (inertia-weighted task inverse, eq. 4.28);
-    otherwise the diagonal of W (eq. 4.29).
+    numba picks the implementation by the type of ``args`` (``_accel_kernel``).
     """
+    raise NotImplementedError("numba only (see _accel_kernel)")
+
+
+@overload(_accel)
+def _accel_kernel(t, y, args, ref_buf):
+    """The analytic closed loop (``pack_arguments``: 12 entries, 13 for a square task
+    Jacobian) or the plant under a held Gamma (``pack_plant``, 4 entries: the zero-order-hold
+    intervals of the QP controller).
+
+    The implementations are plain functions, compiled as part of their callers: each further
+    dispatcher level would optimise and generate the controller's code once more (issue 30).
+    """
+    if len(args) == 4:
+        return _held_accel
+    return _osc_accel
+
+
+def _osc_accel(t, y, args, ref_buf):
+    """ddq* of eq. 4.24 at (t, q, dq), y = (q, dq); NaNs for a singular configuration.
+
+    ``args`` is ``pack_arguments``'s tuple; its ``task_w`` empty means the inertia-weighted
+    task inverse (eq. 4.28), otherwise the diagonal of W (eq. 4.29). numba's implementation
+    of ``_accel`` (a plain function: compiled once, inside the kernels that call it).
+    """
+    params, breaks, coefs, rows, K, Xi, posture, kp, xip, phi1_des, gen, task_w = args[:12]
     n = y.shape[0] // 2
     q = y[:n]
     dq = y[n:]
-    A, b, g, Jb, Jt3, Jd3 = dynamics_terms(params, q, dq)
+    A, _, _, _, Jt3, Jd3 = dynamics_terms(params, q, dq)
     pose = head_pose(params, q)
     m = rows.shape[0]
     J = np.empty((m, n))
@@ -193,15 +229,8 @@ def osc_ddq(t, y, params, breaks, coefs, rows, K, Xi, posture, kp, xip, phi1_des
     if m < n and (not ok or small <= (SINGULAR_RTOL**2) * big):
         out[:] = np.nan
         return out
-    if m == n:
-        # triple pendulum: singularity-robust J^-1 (osc.square_task_inverse); s_min(J)^2 is
-        # the smallest eigenvalue of J J^T
-        s_min = np.sqrt(max(np.linalg.eigvalsh(JJt)[0], 0.0))
-        if s_min < DLS_EPS:
-            lam2 = DLS_LAMBDA_MAX**2 * (1.0 - (s_min / DLS_EPS) ** 2)
-            for a in range(m):
-                JJt[a, a] += lam2
-            LJ, ok = _cholesky(JJt)
+    if m == n:  # triple pendulum: singularity-robust J^-1 (osc.square_task_inverse)
+        LJ = _square_damping(JJt, LJ, args)
     # J^# r = J^T (J J^T)^-1 r, the Moore-Penrose (minimum-norm) task solution
     z = _chol_solve(LJ, r)
     mp = np.zeros(n)
@@ -266,22 +295,34 @@ def osc_ddq(t, y, params, breaks, coefs, rows, K, Xi, posture, kp, xip, phi1_des
     return out
 
 
-def _rhs(t, y, args, ref_buf, nfev):
-    """State derivative of ``_dopri``; numba picks the kernel by the type of ``args``."""
-    raise NotImplementedError("numba only (see _rhs_kernel)")
+def _square_damping(JJt, LJ, args):
+    """The Cholesky factor of J J^T + lambda^2 I for a square task Jacobian (the damping of
+    ``osc.dls_damping``; JJt is updated); numba only, see ``_square_damping_kernel``."""
+    raise NotImplementedError("numba only (see _square_damping_kernel)")
 
 
-@overload(_rhs, jit_options={"cache": True})
-def _rhs_kernel(t, y, args, ref_buf, nfev):
-    """The analytic closed loop (``pack_arguments``, 12 entries) or the plant under a held
-    Gamma (``pack_plant``, 4 entries: the zero-order-hold intervals of the QP controller)."""
-    if len(args) == 4:
-        return lambda t, y, args, ref_buf, nfev: _held_rhs(y, args, nfev)
-    return lambda t, y, args, ref_buf, nfev: _osc_rhs(t, y, args, ref_buf, nfev)
+@overload(_square_damping)
+def _square_damping_kernel(JJt, LJ, args):
+    """The damping for ``pack_arguments``'s 13-entry tuple (square J_t, the triple pendulum);
+    for the four-link tuple (12 entries, where J_t is never square) LJ as it is: the
+    eigenvalue solve (LAPACK) is compiled only where it can run."""
+    if len(args) == 13:
+        return _damped_factor
+    return lambda JJt, LJ, args: LJ
 
 
-@njit(cache=True)
-def _held_rhs(y, args, nfev):
+def _damped_factor(JJt, LJ, args):
+    # s_min(J)^2 is the smallest eigenvalue of J J^T
+    s_min = np.sqrt(max(np.linalg.eigvalsh(JJt)[0], 0.0))
+    if s_min < DLS_EPS:
+        lam2 = DLS_LAMBDA_MAX**2 * (1.0 - (s_min / DLS_EPS) ** 2)
+        for a in range(JJt.shape[0]):
+            JJt[a, a] += lam2
+        LJ, _ = _cholesky(JJt)
+    return LJ
+
+
+def _held_accel(t, y, args, ref_buf):
     """Forward dynamics (eq. 2.15) under the held Gamma with the Gaussian chair force."""
     params, gamma, contact, geom = args
     n = y.shape[0] // 2
@@ -293,112 +334,124 @@ def _held_rhs(y, args, nfev):
         F_bx, F_by = gaussian_forces_kernel(
             contact, (y_py - geom[0]) / geom[1], (x_px - geom[2]) / geom[3]
         )
-    f = np.empty(2 * n)
-    f[:n] = dq
-    f[n:] = forward_dynamics(params, q, dq, gamma, F_bx, F_by)
-    nfev[0] += 1
-    return f
+    return forward_dynamics(params, q, dq, gamma, F_bx, F_by)
 
 
-@njit(cache=True)
-def _osc_rhs(t, y, args, ref_buf, nfev):
-    params, breaks, coefs, rows, K, Xi, posture, kp, xip, phi1_des, gen, task_w = args
-    n = y.shape[0] // 2
-    ddq = osc_ddq(t, y, params, breaks, coefs, rows, K, Xi, posture, kp, xip, phi1_des, gen,
-                  task_w, ref_buf)  # fmt: skip
-    f = np.empty(2 * n)
-    f[:n] = y[n:]
-    f[n:] = ddq
-    nfev[0] += 1
-    return f
+@njit
+def _derivative(y, ddq, f):
+    """f = (dq, ddq) for y = (q, dq)."""
+    n = ddq.shape[0]
+    for i in range(n):
+        f[i] = y[n + i]
+        f[n + i] = ddq[i]
 
 
-@njit(cache=True)
-def _rms(x):
+@njit
+def _scaled_rms(x, scale):
+    """RMS of x / scale (scipy's error norm)."""
     s = 0.0
-    for v in x:
+    for i in range(x.shape[0]):
+        v = x[i] / scale[i]
         s += v * v
     return np.sqrt(s / x.shape[0])
 
 
 @njit(cache=True)
-def _dopri(y0, t_eval, rtol, atol, max_rate, max_steps, args, TA, TB, TC, TE, TP):
-    """scipy-RK45-identical integration; returns (ys, nfev, nsteps, status, t_fail).
+def _dopri(y0, t_eval, rtol, atol, max_rate, max_steps, args, TA, TB, TC, TE, TP, gamma):
+    """scipy-RK45-identical integration; returns (ys, nfev, nsteps, status, t_fail, G, J_b).
+
+    With ``gamma`` (the analytic closed loop), after a successful run, Gamma's state terms on
+    the grid: G = ``A ddq* + b - g`` (eq. 4.25 without the chair's Q), shape (k, n), and J_b
+    (eq. 3.2) with its two rows side by side, shape (k, 2 n), so that Gamma = G - J_b^T F_b
+    (``integrate_fast``); NaN after a failure, empty without ``gamma``.
 
     Cannot spin: a non-finite initial derivative or step size stops at once (a NaN
     never compares below the minimum step), and at most ``max_steps`` steps are taken
-    (accepted or rejected; a numba loop does not see SIGINT).
+    (accepted or rejected; a numba loop does not see SIGINT). Element-wise loops rather
+    than array expressions: the same doubles, and no broadcasting code to compile.
     """
     nn = y0.shape[0]
     n = nn // 2
     ref_buf = np.empty((3, args[3].shape[0]))
-    nfev = np.zeros(1, dtype=np.int64)
+    nfev = 1
     ys = np.full((t_eval.shape[0], nn), np.nan)
+    k_gamma = t_eval.shape[0] if gamma else 0
+    G = np.full((k_gamma, n), np.nan)
+    Jbs = np.full((k_gamma, 2 * n), np.nan)
     t = t_eval[0]
     t_bound = t_eval[-1]
     y = y0.copy()
-    f = _rhs(t, y, args, ref_buf, nfev)
+    f = np.empty(nn)
+    _derivative(y, _accel(t, y, args, ref_buf), f)
     for v in f:
         if not np.isfinite(v):
-            return ys, nfev[0], 0, _NONFINITE, t
+            return ys, nfev, 0, _NONFINITE, t, G, Jbs
     # initial step (scipy select_initial_step, order 4)
     interval = abs(t_bound - t)
-    scale = atol + np.abs(y) * rtol
-    d0 = _rms(y / scale)
-    d1 = _rms(f / scale)
+    scale = np.empty(nn)
+    for i in range(nn):
+        scale[i] = atol + abs(y[i]) * rtol
+    d0 = _scaled_rms(y, scale)
+    d1 = _scaled_rms(f, scale)
     h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
     h0 = min(h0, interval)
-    f1 = _rhs(t + h0, y + h0 * f, args, ref_buf, nfev)
-    d2 = _rms((f1 - f) / scale) / h0
+    ytmp = np.empty(nn)
+    for i in range(nn):
+        ytmp[i] = y[i] + h0 * f[i]
+    f1 = np.empty(nn)
+    _derivative(ytmp, _accel(t + h0, ytmp, args, ref_buf), f1)
+    nfev += 1
+    for i in range(nn):
+        f1[i] = f1[i] - f[i]
+    d2 = _scaled_rms(f1, scale) / h0
     if d1 <= 1e-15 and d2 <= 1e-15:
         h1 = max(1e-6, h0 * 1e-3)
     else:
         h1 = (0.01 / max(d1, d2)) ** (1.0 / 5.0)
-    h_abs = min(100 * h0, h1, interval)
+    h_abs = min(min(100 * h0, h1), interval)
     if not np.isfinite(h_abs):
-        return ys, nfev[0], 0, _NONFINITE, t
+        return ys, nfev, 0, _NONFINITE, t, G, Jbs
     tries = 0
     K = np.empty((7, nn))
-    ytmp = np.empty(nn)
+    Q = np.empty((nn, 4))
     i_out = 0
     nsteps = 0
     n_eval = t_eval.shape[0]
+    y_new = np.empty(nn)
     while t < t_bound:
         min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
         if h_abs < min_step:
             h_abs = min_step
         accepted = False
         rejected = False
-        y_new = y
-        f_new = f
         h = 0.0
         while not accepted:
             if not h_abs >= min_step:  # also catches a NaN step
-                return ys, nfev[0], nsteps, _TOO_SMALL, t
+                return ys, nfev, nsteps, _TOO_SMALL, t, G, Jbs
             tries += 1
             if tries > max_steps:
-                return ys, nfev[0], nsteps, _TOO_MANY, t
+                return ys, nfev, nsteps, _TOO_MANY, t, G, Jbs
             t_new = t + h_abs
             if t_new - t_bound > 0:
                 t_new = t_bound
             h = t_new - t
             h_abs = abs(h)
-            K[0] = f
+            for i in range(nn):
+                K[0, i] = f[i]
             for s in range(1, 6):
                 for i in range(nn):
                     acc = 0.0
                     for k in range(s):
                         acc += K[k, i] * TA[s, k]
                     ytmp[i] = y[i] + acc * h
-                K[s] = _rhs(t + TC[s] * h, ytmp, args, ref_buf, nfev)
-            y_new = np.empty(nn)
+                _derivative(ytmp, _accel(t + TC[s] * h, ytmp, args, ref_buf), K[s])
             for i in range(nn):
                 acc = 0.0
                 for k in range(6):
                     acc += K[k, i] * TB[k]
                 y_new[i] = y[i] + h * acc
-            f_new = _rhs(t + h, y_new, args, ref_buf, nfev)
-            K[6] = f_new
+            _derivative(y_new, _accel(t + h, y_new, args, ref_buf), K[6])
+            nfev += 6
             ss = 0.0
             for i in range(nn):
                 acc = 0.0
@@ -423,31 +476,54 @@ def _dopri(y0, t_eval, rtol, atol, max_rate, max_steps, args, TA, TB, TC, TE, TP
                     fac = 0.2
                 h_abs *= fac
                 rejected = True
-        # dense output on the grid points in (t_old, t_new]
-        Q = _mm(K.T.copy(), TP)
+        # dense output on the grid points in (t_old, t_new]: Q = K^T P
+        for i in range(nn):
+            for c in range(4):
+                acc = 0.0
+                for k in range(7):
+                    acc += K[k, i] * TP[k, c]
+                Q[i, c] = acc
         t_old = t
         t = t_new
         nsteps += 1
         j = i_out
         while j < n_eval and t_eval[j] <= t:
             x = (t_eval[j] - t_old) / h
-            p = x
-            yv = y.copy()
-            for c in range(4):
-                yv += h * Q[:, c] * p
-                p *= x
-            ys[j] = yv
+            for i in range(nn):
+                p = x
+                yv = y[i]
+                for c in range(4):
+                    yv += h * Q[i, c] * p
+                    p *= x
+                ys[j, i] = yv
             j += 1
         i_out = j
-        y = y_new
-        f = f_new
+        for i in range(nn):
+            y[i] = y_new[i]
+            f[i] = K[6, i]
         for v in y:
             if not np.isfinite(v):
-                return ys, nfev[0], nsteps, _NONFINITE, t
+                return ys, nfev, nsteps, _NONFINITE, t, G, Jbs
         for k in range(n, nn):
             if abs(y[k]) > max_rate:
-                return ys, nfev[0], nsteps, _DIVERGED, t
-    return ys, nfev[0], nsteps, _OK, t
+                return ys, nfev, nsteps, _DIVERGED, t, G, Jbs
+    # Gamma's state terms on the grid: A ddq* + b - g (eq. 4.25 without the chair's Q) and
+    # J_b (eq. 3.2); ddq* from the integration's controller (Cholesky solves and J^#)
+    # rather than the numpy controller's A^-1 and N N^T (osc.AnalyticController): the same
+    # Gamma to ~1e-12 relative (tests/control/test_fast.py)
+    for s in range(G.shape[0]):
+        for i in range(nn):
+            ytmp[i] = ys[s, i]
+        ddq = _accel(t_eval[s], ytmp, args, ref_buf)
+        A, b, g, Jb, _, _ = dynamics_terms(args[0], ytmp[:n], ytmp[n:])
+        for i in range(n):
+            acc = 0.0
+            for j in range(n):
+                acc += A[i, j] * ddq[j]
+            G[s, i] = acc + b[i] - g[i]
+            Jbs[s, i] = Jb[0, i]
+            Jbs[s, n + i] = Jb[1, i]
+    return ys, nfev, nsteps, _OK, t, G, Jbs
 
 
 def tableau() -> tuple[np.ndarray, ...]:
@@ -501,6 +577,8 @@ def pack_arguments(*, model, reference, osc: OscSettings) -> tuple:
     if osc.task_inverse == "weighted":
         task_w = np.ones(n) if osc.task_weights is None else np.asarray(osc.task_weights, float)[:n]
     posture = 0 if model.fixed_foot else _POSTURE_CODE[osc.posture]
+    # a 13th entry marks a square task Jacobian (the triple pendulum): _square_damping
+    square = (True,) if len(osc.task_rows) == n else ()
     return (
         np.asarray(model.params, dtype=float),
         np.ascontiguousarray(x.x, dtype=float),
@@ -514,6 +592,7 @@ def pack_arguments(*, model, reference, osc: OscSettings) -> tuple:
         float(osc.phi1_des_rad),
         gen,
         task_w,
+        *square,
     )
 
 
@@ -545,12 +624,17 @@ def integrate_fast(
     model,
     reference,
     osc: OscSettings,
+    contact,
     q0: np.ndarray,
     dq0: np.ndarray,
     t_end_s: float,
     settings: IntegratorSettings,
 ) -> Trajectory:
     """Integrate the analytic closed loop with the numba Dormand-Prince (see module doc).
+
+    The trajectory's ``gamma`` is Gamma of eq. 4.25 on the output grid, from the same
+    kernel call: ``A ddq* + b - g`` there minus ``J_b^T F_b`` with the chair force of
+    ``contact`` (any law's ``forces``; None: no chair) at the integrated states.
 
     Raises
     ------
@@ -562,16 +646,23 @@ def integrate_fast(
     tab = tableau()
     # warm-up on a 2-point grid: loads the numba cache (or compiles) outside the timing
     limits = (settings.rtol, settings.atol, settings.max_rate_rad_s, settings.max_steps)
-    _dopri(y0, t_eval[:2], *limits, args, *tab)
+    _dopri(y0, t_eval[:2], *limits, args, *tab, True)
     wall = time.perf_counter()
-    ys, nfev, nsteps, status, t_fail = _dopri(y0, t_eval, *limits, args, *tab)
+    ys, nfev, nsteps, status, t_fail, G, Jb = _dopri(y0, t_eval, *limits, args, *tab, True)
     wall = time.perf_counter() - wall
     _raise_for_status(status, t_fail, settings, nsteps)
     n = len(q0)
+    q, dq = ys[:, :n].copy(), ys[:, n:].copy()
+    if contact is None:
+        gamma = G
+    else:  # Q = J_b^T F_b (eq. 3.2), as the kernel's Gamma terms are summed
+        F_bx, F_by = contact.forces(model, q, dq)
+        gamma = G - (Jb[:, :n] * F_bx[:, None] + Jb[:, n:] * F_by[:, None])
     return Trajectory(
-        t=t_eval, q=ys[:, :n].copy(), dq=ys[:, n:].copy(), gamma_held=None, nfev=int(nfev),
-        n_steps=int(nsteps), n_control=0, wall_time_s=wall, success=True, status=0,
+        t=t_eval, q=q, dq=dq, gamma_held=None, nfev=int(nfev), n_steps=int(nsteps),
+        n_control=0, wall_time_s=wall, success=True, status=0,
         message="the solver successfully reached the end of the integration interval",
+        gamma=gamma,
     )  # fmt: skip
 
 
@@ -612,9 +703,9 @@ def held_interval(model, contact, settings: IntegratorSettings):
 
     def interval(y0: np.ndarray, t_eval: np.ndarray, gamma: np.ndarray):
         args[1][:] = gamma
-        ys, nfev, nsteps, status, t_fail = _dopri(
+        ys, nfev, nsteps, status, t_fail, _, _ = _dopri(
             np.asarray(y0, dtype=float), t_eval, settings.rtol, settings.atol, rate,
-            settings.max_steps, args, *tab,
+            settings.max_steps, args, *tab, False,
         )  # fmt: skip
         _raise_for_status(status, t_fail, settings, nsteps)
         return ys, int(nfev), int(nsteps)

@@ -48,6 +48,8 @@ class Trajectory:
     n_control : controller evaluations by the zero-order-hold driver (0 otherwise)
     wall_time_s : wall time of the integration [s]
     success, status, message : scipy vocabulary
+    gamma : generalised forces on the grid where the integrator computed them (the numba
+        fast path of the analytic controller), else None
     """
 
     t: np.ndarray
@@ -61,6 +63,7 @@ class Trajectory:
     success: bool
     status: int
     message: str
+    gamma: np.ndarray | None = None
 
 
 class _Abort(Exception):

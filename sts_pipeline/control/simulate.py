@@ -119,8 +119,8 @@ def _run_analytic(*, settings, sim_model, ctl, plant, ref, contact, q0, dq0, t_e
 
         if fast.supports(osc, contact):
             traj = fast.integrate_fast(
-                model=sim_model, reference=ref, osc=osc, q0=q0, dq0=dq0, t_end_s=t_end,
-                settings=settings.integrator,
+                model=sim_model, reference=ref, osc=osc, contact=contact, q0=q0, dq0=dq0,
+                t_end_s=t_end, settings=settings.integrator,
             )  # fmt: skip
             return traj, "fast", None
     traj = integrate_continuous(
@@ -221,6 +221,8 @@ def _post_process(*, model, sim_model, contact, ctl, plant, ref, traj, path, wal
     t = traj.t
     if traj.gamma_held is not None:
         gamma_s = traj.gamma_held
+    elif traj.gamma is not None:  # the fast path's, from its kernel
+        gamma_s = traj.gamma
     else:
         gamma_s = np.array(
             [ctl.torques(tk, qk, dk) for tk, qk, dk in zip(t, traj.q, traj.dq, strict=True)]
