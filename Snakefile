@@ -1,7 +1,10 @@
 # sts-pipeline workflow: raw c3d -> sagittal -> subject model -> chair contact -> inverse
 # dynamics -> OSC simulation (every approach and posture inverse) -> Bezier baseline -> report.
 # Every rule only calls `sts <stage>`; the logic lives in the sts_pipeline package.
-from snakemake.utils import min_version, validate
+from snakemake.exceptions import WorkflowError
+from snakemake.utils import min_version
+
+from sts_pipeline.workflow.schema import config_problem
 
 min_version("9.0")
 
@@ -13,7 +16,15 @@ if not workflow.overwrite_configfiles:
     configfile: "config/config.yaml"
 
 
-validate(config, "workflow/schemas/config.schema.yaml")
+# The schema file's structure plus every declared option (sts_pipeline/workflow/schema.py);
+# defaults filled in, the first problem as one line naming the config file and the key.
+CONFIG_PROBLEM = config_problem(
+    config,
+    "workflow/schemas/config.schema.yaml",
+    [str(f) for f in workflow.overwrite_configfiles] or ["config/config.yaml"],
+)
+if CONFIG_PROBLEM:
+    raise WorkflowError(CONFIG_PROBLEM)
 
 
 include: "workflow/rules/common.smk"

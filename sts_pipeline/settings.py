@@ -11,7 +11,10 @@ allowed range (:class:`Range`), command-line flag and config key. From those fie
   range is one line naming the flag and the range, exit 2;
 * :func:`config_flags` turns the validated workflow config into the same options (the
   rules call it through ``workflow/rules/common.smk``), so the config key, the flag and the
-  default are written once, in the field.
+  default are written once, in the field;
+* :func:`inject_schema` writes each field with a config key into the workflow's JSON schema
+  (type, choices, bounds from the range, default, description) before the config is
+  validated (``workflow.schema``), so the schema file holds no option.
 
 The module imports nothing of the package: the core's settings modules import it.
 """
@@ -84,6 +87,11 @@ class Option:
     cli_default : the option's default when it is not the field's (``SAME``); None: the
         stage decides (its help says how), e.g. the approach's thesis gains
     action : an argparse action instead of a typed value (``argparse.BooleanOptionalAction``)
+    schema : the config key's JSON-schema node when the field's type does not say it (e.g.
+        ``auto`` or a YAML boolean); default: from the type, choices, nargs and range
+    core : ``"module:Callable.param"`` of core functions that default the same value (a
+        keyword argument), so the drift test (tests/workflow/test_config_keys.py) holds them
+        to the field
     """
 
     help: str
@@ -97,6 +105,8 @@ class Option:
     choices: Sequence[str] | None = None
     cli_default: Any = SAME
     action: Any = None
+    schema: Mapping[str, Any] | None = None
+    core: tuple[str, ...] = ()
 
 
 def option(default: Any = MISSING, **declared: Any) -> Any:
@@ -149,17 +159,20 @@ def add_options(
     only: Iterable[str] | None = None,
     exclude: Iterable[str] = (),
     prefix: str = "",
+    what: str | None = None,
 ) -> None:
     """Add the declared fields of ``cls`` to ``group``: all in field order but ``exclude``,
     or ``only`` these in that order. Each action keeps the field's range (``action.range``)
-    and its declaration (``action.declared``: class, field name).
+    and its declaration (``action.declared``: class, field name). ``what`` fills the
+    ``{what}`` of a help shared by stages (what the stage builds).
     """
     fields = declared(cls)
     names = [n for n in fields if n not in set(exclude)] if only is None else only
     for name in names:
         f, opt = fields[name]
         default = default_of(f, opt)
-        kwargs: dict[str, Any] = {"dest": dest_of(name, opt, prefix), "help": opt.help}
+        text = opt.help if what is None else opt.help.replace("{what}", what)
+        kwargs: dict[str, Any] = {"dest": dest_of(name, opt, prefix), "help": text}
         if opt.action is not None:
             kwargs |= {"action": opt.action, "default": default}
         else:
@@ -253,3 +266,97 @@ def config_flags(
             continue
         words.append(f"{flag_of(name, opt, prefix)} {word(value)}")
     return " ".join(words)
+
+
+# ---------------------------------------------------------------- the workflow's schema
+def _number(x: float) -> float | int:
+    return int(x) if float(x).is_integer() else float(x)
+
+
+def _described(opt: Option, default: Any) -> str:
+    """The help as argparse shows it (``%(default)s`` filled), for the schema's description."""
+    text = opt.help.replace("{what}", "the stage differentiates them")
+    try:
+        text = text % {"default": default}
+    except (KeyError, TypeError, ValueError):
+        pass
+    return text + (f" [{opt.unit}]" if opt.unit and opt.unit != "1" else "")
+
+
+def schema_node(f: dataclasses.Field, opt: Option) -> dict[str, Any]:
+    """The JSON-schema node of the field's config key: type (or ``opt.schema``), choices,
+    the range as bounds (of each item of a list), the option's default, the help."""
+    default = default_of(f, opt)
+    if opt.schema is not None:
+        node: dict[str, Any] = dict(opt.schema)
+    else:
+        sample = f.default if f.default is not MISSING else default
+        kind = _type_of(f, opt, default)
+        if opt.choices is not None:
+            item: dict[str, Any] = {"enum": list(opt.choices)}
+        elif opt.action is not None or isinstance(sample, bool):
+            item = {"type": "boolean"}
+        elif kind is int:
+            item = {"type": "integer"}
+        elif kind is float:
+            item = {"type": "number"}
+        else:
+            item = {"type": "string"}
+        r = opt.range
+        if r is not None and "type" in item:
+            item[("exclusiveMinimum" if r.lo_open else "minimum")] = _number(r.lo)
+            item[("exclusiveMaximum" if r.hi_open else "maximum")] = _number(r.hi)
+        if opt.nargs is not None:
+            node = {"type": "array", "items": item}
+            if isinstance(opt.nargs, int):
+                node |= {"minItems": opt.nargs, "maxItems": opt.nargs}
+        else:
+            node = item
+        if default is None and "type" in node:  # null: the option is left off (the stage's)
+            node["type"] = [node["type"], "null"]
+    if default is not None:
+        node["default"] = list(default) if isinstance(default, tuple) else default
+    node["description"] = _described(opt, default)
+    return node
+
+
+def _child(node: dict, part: str) -> dict | None:
+    """The schema node under ``node`` for one part of a dotted key: a name (an object block
+    made when absent), ``[]`` (a list's items) or ``{name}`` (any name: the
+    ``additionalProperties`` node; None where the schema names them one by one)."""
+    if part == "[]":
+        return node["items"]
+    if part.startswith("{"):
+        sub = node.get("additionalProperties")
+        return sub if isinstance(sub, dict) else None
+    props = node["properties"] = node.get("properties") or {}
+    if part not in props:
+        props[part] = {"type": "object", "additionalProperties": False, "default": {}}
+    return props[part]
+
+
+def inject_schema(schema: dict, classes: Iterable[type]) -> dict:
+    """``schema`` (changed in place and returned) with a property per declared field with a
+    config key (:func:`schema_node`), the blocks on the way made as closed objects
+    (``additionalProperties: false``) where the schema has none. A key whose ``{name}`` part
+    the schema lists by name (``simulate.gains.{approach}``) is left to the schema. A key
+    the schema already has is declared twice: ``ValueError``."""
+    for cls in classes:
+        for name, (f, opt) in declared(cls).items():
+            key = config_key(name, opt)
+            if key is None:
+                continue
+            *parents, last = key.split(".")
+            node: dict | None = schema
+            for part in parents:
+                node = _child(node, part)
+                if node is None:
+                    break
+            if node is None:
+                continue
+            props = node["properties"] = node.get("properties") or {}
+            if last in props:
+                raise ValueError(f"config key {key}: in the schema and declared by "
+                                 f"{cls.__name__}.{name}")  # fmt: skip
+            props[last] = schema_node(f, opt)
+    return schema

@@ -41,6 +41,7 @@ class InvdynSettings:
     )  # fmt: skip
     chair_on_foot_plates: str = option(
         "auto", choices=CHAIR_ON_FEET_CHOICES, config="subjects.{subject}.chair_on_foot_plates",
+        schema={"oneOf": [{"const": "auto"}, {"type": "boolean"}]},  # YAML true/false
         help="whether the chair stands on (or the seat load otherwise reaches) the foot plates: "
         "then bottom-up torques while seated are invalid and not reported; auto (default) = "
         "detected from the seated feet load (>= 0.9 body weight) or the feet COP (>= 5 cm "

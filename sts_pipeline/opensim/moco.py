@@ -13,32 +13,14 @@ from __future__ import annotations
 
 import contextlib
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from sts_pipeline.opensim.mapping import COORDINATES
+from sts_pipeline.opensim.settings import MocoSettings  # declared there
 from sts_pipeline.progress import timestamped_stdout
-
-
-@dataclass(frozen=True)
-class MocoSettings:
-    """Solver settings of the MocoTrack run (all stated in the result JSON)."""
-
-    mesh_interval_s: float = 0.04  # docs/opensim.md: 0.04 s, demo trial05 160 intervals
-    tolerance: float = 1e-4  # Ipopt optimality and constraint tolerance
-    tracking_weight: float = 10.0
-    effort_weight: float = 1e-3
-    optimal_force_Nm: float = 250.0  # both sides, at control 1
-    max_control: float = 5.0
-    max_iterations: int = 1000
-    threads: int = 2
-    transcription: str = "hermite-simpson"
-    bound_margin_rad: float = 0.5  # state bounds: the reference's range +- this
-
-    def to_json_dict(self) -> dict:
-        return asdict(self)
 
 
 @dataclass(frozen=True)

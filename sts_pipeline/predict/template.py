@@ -30,6 +30,14 @@ from sts_pipeline.model.bodies import DEFAULT_ARMS, DEFAULT_BODY
 from sts_pipeline.model.contact_laws import gauss5
 from sts_pipeline.predict.body import BodyRatios
 from sts_pipeline.predict.rises import MeasuredRise
+from sts_pipeline.predict.settings import (  # the choices and defaults: declared there
+    CHAIR_FITS,
+    DEFAULT_CHAIR_FIT,
+    DEFAULT_DEGREE,
+    DEFAULT_DURATIONS,
+    DURATION_MODELS,
+    SCALINGS,
+)
 from sts_pipeline.predict.timing import TimingModel, fit_timing
 from sts_pipeline.verdict import VerdictLimits
 
@@ -38,8 +46,6 @@ log = logging.getLogger(__name__)
 #: template variables: head position (divided by the scale length), link angles [rad]
 VARIABLES = ("head_x", "head_y", "phi1", "phi2", "phi3", "phi4")
 POSITION_VARIABLES = ("head_x", "head_y")
-SCALINGS = ("none", "height", "leg")
-DEFAULT_DEGREE = 5
 SAMPLES_PER_PHASE = 60
 #: a duration slope is fitted only when the cohort's chair/leg ratios spread this much
 MIN_FEATURE_SPREAD = 0.02
@@ -120,21 +126,11 @@ def curve(control: np.ndarray, *, start_s: float, seat_off_s: float, standing_s:
     return CompositeCurve(segments=tuple(segs))
 
 
-#: phase-duration models (``fit_durations``); the default chosen by the leave-one-subject-out
-#: error of the durations on the demo cohort (docs/predict.md, "Phase durations")
-DURATION_MODELS = ("median", "linear", "subject_linear", "theil_sen")
-DEFAULT_DURATIONS = "median"
 #: the shortest phase a duration model may give [s]: below the shortest phase measured on a
 #: real rise (OpenCap sts1: rise start -> seat-off 0.18 s; docs/predict.md); a model below it
 #: (a negative intercept, a slope extrapolated far beyond the cohort's chairs) is refused
 #: rather than clamped
 MIN_PHASE_S = 0.1
-#: how a prediction fits the chair (docs/predict.md, "Chair fit"): ``start``, the seated
-#: posture at the rise start only (blended into the template's path over the rise);
-#: ``seat_off``, the seated posture and the seat-off posture (thighs on the seat, the trunk
-#: leaning to put the centre of mass where the template has it)
-CHAIR_FITS = ("start", "seat_off")
-DEFAULT_CHAIR_FIT = "seat_off"
 #: the chair fit of a template JSON written before the option (those were fitted at the start)
 LEGACY_CHAIR_FIT = "start"
 

@@ -41,6 +41,7 @@ import numpy as np
 import pandas as pd
 
 from sts_pipeline.contact.figures import draw_figures
+from sts_pipeline.contact.settings import ContactSettings
 from sts_pipeline.contact.subject import FIGURES, fit_subject, loaded_line
 from sts_pipeline.contact.trials import (
     CHAIR_COLUMNS,
@@ -50,12 +51,13 @@ from sts_pipeline.contact.trials import (
     check_chair_force,
     trial_contact,
 )
-from sts_pipeline.errors import DataError, InputError, check_options
+from sts_pipeline.errors import DataError, InputError
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json
 from sts_pipeline.io.layout import events_path
 from sts_pipeline.io.model_files import read_model
 from sts_pipeline.io.trial import read_trial
 from sts_pipeline.model import ContactGeometry, FourLinkModel
+from sts_pipeline.settings import add_options
 from sts_pipeline.signal import add_lowpass_argument
 
 log = logging.getLogger(__name__)
@@ -81,9 +83,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--figures-dir", type=Path, default=None, help="figures (default: OUT_DIR/figures)"
     )
-    parser.add_argument(
-        "--starts", type=int, default=8, help="deterministic starts per Gaussian fit (default 8)"
-    )
+    add_options(parser, ContactSettings, only=("starts",))
     parser.add_argument("--subject", default=None, help="subject name (default: model JSON)")
     add_lowpass_argument(
         parser, what="lambda, eta and their rates are computed (the forces are not filtered)"
@@ -132,7 +132,6 @@ def _has_chair_columns(path: Path) -> bool:
 
 def run(args: argparse.Namespace) -> None:
     t0 = time.perf_counter()
-    check_options(args, positive=("starts",), non_negative=("lowpass_hz",))
     model_json = read_json(args.model)
     model = read_model(args.model)
     geometry = model.contact_geometry
@@ -143,8 +142,6 @@ def run(args: argparse.Namespace) -> None:
         raise InputError(args.model, "model has no contact_geometry (needed for lambda, eta)")
     mass = float(model_json.get("mass_kg") or model.total_mass_kg)
     W = mass * model.g_m_s2
-    if args.starts < 1:
-        raise InputError(None, "--starts must be at least 1")
 
     trials: list[LoadedTrial] = []
     skipped: list[dict[str, str]] = []

@@ -29,27 +29,24 @@ import argparse
 import logging
 from pathlib import Path
 
-from sts_pipeline.errors import InputError, check_options
+from sts_pipeline.errors import InputError
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, read_json, read_parquet
 from sts_pipeline.io.model_files import read_model
 from sts_pipeline.io.trial import read_trial
 from sts_pipeline.methods import moco_method
 from sts_pipeline.opensim.export import INVDYN_COLUMNS, opensim_trial
 from sts_pipeline.opensim.mapping import opensim_available
+from sts_pipeline.opensim.settings import MocoSettings
 from sts_pipeline.opensim.storage import window_as_written
 from sts_pipeline.opensim.tracking import skipped_outcome, track_trial, tracking_outcome
+from sts_pipeline.settings import add_options, from_args
 from sts_pipeline.signal import add_lowpass_argument
 from sts_pipeline.stages.options import add_verdict_arguments, verdict_limits
 
 log = logging.getLogger(__name__)
-#: The MocoSettings fields set from the options of the same name.
-OPTIONS = ("mesh_interval_s", "tolerance", "tracking_weight", "effort_weight", "threads")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from sts_pipeline.opensim.moco import MocoSettings
-
-    d = MocoSettings()
     parser.add_argument("--sagittal", required=True, type=Path, help="sagittal table of the trial")
     parser.add_argument("--invdyn", required=True, type=Path, help="sts invdyn table of the trial")
     parser.add_argument("--model", required=True, type=Path, help="subject model JSON")
@@ -60,43 +57,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="a simulate summary JSON whose t_start_s / t_end_s are the window",
     )
     parser.add_argument("--out", required=True, type=Path, help="summary JSON (parquet beside)")
-    parser.add_argument(
-        "--mesh-interval-s",
-        type=float,
-        default=d.mesh_interval_s,
-        help="Moco mesh interval [s] (default %(default)s)",
-    )
-    parser.add_argument(
-        "--tolerance",
-        type=float,
-        default=d.tolerance,
-        help="Ipopt optimality and constraint tolerance (default %(default)s)",
-    )
-    parser.add_argument(
-        "--tracking-weight",
-        type=float,
-        default=d.tracking_weight,
-        help="global states-tracking weight (default %(default)s)",
-    )
-    parser.add_argument(
-        "--effort-weight",
-        type=float,
-        default=d.effort_weight,
-        help="control-effort weight (default %(default)s)",
-    )
-    parser.add_argument(
-        "--threads", type=int, default=d.threads, help="CasADi threads (default %(default)s)"
-    )
+    add_options(parser, MocoSettings)
     add_lowpass_argument(parser, what="the tracked coordinates (the value sts invdyn used)")
     add_verdict_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> None:
-    check_options(
-        args,
-        positive=("mesh_interval_s", "tolerance", "threads"),
-        non_negative=("lowpass_hz", "tracking_weight", "effort_weight"),
-    )
     limits = verdict_limits(args)
     window = read_json(args.window_from)
     try:
@@ -117,9 +83,7 @@ def run(args: argparse.Namespace) -> None:
         outcome = skipped_outcome(method)
         log.info("moco skipped: %s", outcome.summary["reason"])
     else:
-        from sts_pipeline.opensim.moco import MocoSettings
-
-        settings = MocoSettings(**{name: getattr(args, name) for name in OPTIONS})
+        settings = from_args(MocoSettings, args)
         log.info("MocoTrack %.3f-%.3f s, mesh %.3g s, tol %.0e ...",
                  t0, t1, settings.mesh_interval_s, settings.tolerance)  # fmt: skip
         res = track_trial(model, ex, t_start_s=t0, t_end_s=t1, settings=settings)

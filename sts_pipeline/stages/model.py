@@ -48,12 +48,14 @@ from pathlib import Path
 
 import numpy as np
 
+from sts_pipeline.contact.settings import ContactSettings
 from sts_pipeline.dynamics.subject_model import ModelSettings, subject_model
 from sts_pipeline.errors import DataError, InputError, check_options
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance
 from sts_pipeline.io.trial import need_rise, read_trial, seat_off_s
 from sts_pipeline.model.figures import segment_length_figure
 from sts_pipeline.model.subject import NEEDED, THESIS_B_X_M, THESIS_B_Y_M, TrialData
+from sts_pipeline.settings import add_options
 from sts_pipeline.signal import add_lowpass_argument
 from sts_pipeline.stages.options import (
     IDENTIFIED,
@@ -101,9 +103,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=THESIS_B_Y_M,
         help="F_by offset from the hip [m], used only without a chair plate (0.0403)",
     )
-    parser.add_argument(
-        "--eta-seated", type=float, default=0.5, help="displacement ratio of quiet sitting (0.5)"
-    )
+    add_options(parser, ContactSettings, only=("eta_seated",))
     parser.add_argument("--subject", default=None, help="subject name (default: from events)")
     add_body_arguments(parser, identified=True)
     parser.add_argument(

@@ -77,8 +77,6 @@ _CHAIR = Range(0.2, 1.0, "seat height above the floor (config schema)")
 
 RANGES: dict[str, dict[str, Range]] = {
     "synth": {
-        "trials": Range(1, 50, "trials per generated subject (config schema)"),
-        "seed": Range(0, 2**32 - 1, "numpy seeds are 32-bit unsigned"),
         "duration_s": Range(0, 60, "a sit-to-stand trial lasts seconds", lo_open=True),
     },
     "ingest": {
@@ -104,16 +102,13 @@ RANGES: dict[str, dict[str, Range]] = {
         "chair_height_m": _CHAIR,
         "b_x_m": Range(-1, 1, "chair-force point from the hip along the thigh [m]"),
         "b_y_m": Range(-1, 1, "chair-force point from the hip across the thigh [m]"),
-        "eta_seated": Range(0, 1, "a displacement ratio (config schema)", True, True),
     },
     "anthropometry": {
         "height_m": _HEIGHT,
         "mass_kg": _MASS,
         "lengths_m": Range(*SEGMENT_LENGTH_M, "a body segment length", lo_open=True),
     },
-    "contact": {
-        "starts": Range(1, 100, "least-squares starts, each a full fit (config schema)"),
-    },
+    "contact": {},  # ContactSettings declares its options
     "simulate": {  # and the declared fields of OscSettings, IntegratorSettings, QpSettings
         "window_pre_s": Range(0, 10, "margin before the rise"),
         "window_post_s": Range(0, 10, "margin after the rise"),
@@ -126,23 +121,12 @@ RANGES: dict[str, dict[str, Range]] = {
         "foot_angle_margin_rad": Range(0, 0.5, "margin of the foot-angle limits"),
     },
     "baseline": {},  # BaselineSettings declares its options
-    "moco": {
-        "mesh_interval_s": Range(
-            0.005, 1, "Moco mesh interval: finer meshes grow the NLP", lo_open=False
-        ),
-        "tolerance": Range(1e-8, 1e-1, "Ipopt optimality and constraint tolerance"),
-        "tracking_weight": Range(0, 1e6, "weight of the states-tracking cost"),
-        "effort_weight": Range(0, 1e6, "weight of the control-effort cost"),
-        "threads": Range(1, 64, "CasADi threads"),
-    },
+    "moco": {},  # MocoSettings declares its options
     "check": {"cores": Range(1, 1024, "--cores of the printed snakemake command")},
 }
 
 
-_DEGREE = Range(2, 12, "Bezier degree per phase: each raises the least-squares size")
 RANGES["docs-tables"] = {"rel_tol": Range(0, 1, "a fraction of the number's magnitude")}
-RANGES["template"] = {"degree": _DEGREE}
-RANGES["validate-prediction"] = {"degree": _DEGREE}
 RANGES["predict"] = {
     "height_m": _HEIGHT,
     "mass_kg": _MASS,

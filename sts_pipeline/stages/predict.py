@@ -41,8 +41,11 @@ from pathlib import Path
 import numpy as np
 
 from sts_pipeline.control import registry
+from sts_pipeline.control.settings import QpSettings
 from sts_pipeline.errors import InputError
 from sts_pipeline.person import bmi_problem
+from sts_pipeline.predict.settings import PredictSettings
+from sts_pipeline.settings import add_options
 from sts_pipeline.stages.options import add_verdict_arguments, verdict_limits
 
 log = logging.getLogger(__name__)
@@ -103,12 +106,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="mass added at the trunk's centre of mass (default 0 kg)",
     )
     k = parser.add_argument_group("controller")
-    k.add_argument(
-        "--controller",
-        choices=registry.names("controller"),
-        default="analytic",
-        help="analytic OSC (default) or the QP with the strength bounds",
-    )
+    add_options(k, PredictSettings)
     k.add_argument(
         "--approach",
         choices=registry.names("approach"),
@@ -125,9 +123,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="posture pseudo-inverse (default: none for triple, inertia for one and two)",
     )
-    k.add_argument("--qp-backend", choices=("clarabel", "cvxpy"), default="clarabel",
-                   help="QP: how each control step is solved (sts simulate --qp-backend; "
-                   "default clarabel)")  # fmt: skip
+    add_options(k, QpSettings, only=("backend",))
     k.add_argument("--knee-min-rad", type=float, default=0.0,
                    help="QP: knee-angle lower limit [rad] (default 0: no hyperextension); nan: "
                    "none")  # fmt: skip

@@ -20,6 +20,8 @@ from sts_pipeline.predict.rises import (
     measured_rise,
     one_seat_off_rule,
 )
+from sts_pipeline.predict.settings import TemplateSettings
+from sts_pipeline.settings import add_options
 from sts_pipeline.signal import add_lowpass_argument
 
 log = logging.getLogger(__name__)
@@ -55,40 +57,8 @@ def add_rise_arguments(parser: argparse.ArgumentParser) -> None:
 
 def add_template_arguments(group, *, what: str) -> None:
     """--scaling, --degree, --durations, --chair-fit, --group-by (shared by sts template and
-    sts validate-prediction)."""
-    from sts_pipeline.predict.template import (
-        CHAIR_FITS,
-        DEFAULT_CHAIR_FIT,
-        DEFAULT_DEGREE,
-        DEFAULT_DURATIONS,
-        DURATION_MODELS,
-        SCALINGS,
-    )
-
-    group.add_argument("--scaling", choices=("auto", *SCALINGS), default="auto",
-                       help=f"what the head position of {what} is divided by (default "
-                       "%(default)s: chosen by leave-one-group-out head-path error)")  # fmt: skip
-    group.add_argument(
-        "--degree",
-        type=int,
-        default=DEFAULT_DEGREE,
-        help="Bezier degree per phase, >= 2 (default %(default)s)",
-    )
-    group.add_argument("--durations", choices=DURATION_MODELS, default=DEFAULT_DURATIONS,
-                       help=f"phase-duration model of {what}: median (default; the median over "
-                       "subjects of their mean durations), linear (least squares over the rises "
-                       "in chair height / leg length), subject_linear (over the subjects' "
-                       "means), theil_sen (robust line through the subjects' means); "
-                       "docs/predict.md")  # fmt: skip
-    group.add_argument("--chair-fit", choices=CHAIR_FITS, default=DEFAULT_CHAIR_FIT,
-                       help=f"how the predictions of {what} fit the chair: seat_off (default: the "
-                       "seated posture and the seat-off posture, thighs on the seat and the trunk "
-                       "leaning to keep the template's centre of mass over the feet) or start "
-                       "(the seated posture only, blended into the template over the rise); "
-                       "docs/predict.md, 'Chair fit'")  # fmt: skip
-    group.add_argument("--group-by", choices=("subject", "trial"), default="subject",
-                       help="what is held out, in --scaling auto and the validation (default "
-                       "%(default)s; trial: a cohort of one subject)")  # fmt: skip
+    sts validate-prediction; declared by ``predict.settings.TemplateSettings``)."""
+    add_options(group, TemplateSettings, what=what)
 
 
 def template_options(args: argparse.Namespace) -> dict:

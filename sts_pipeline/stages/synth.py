@@ -47,10 +47,12 @@ from pathlib import Path
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.c3d_write import write_c3d
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, sha256_file
+from sts_pipeline.settings import add_options
 from sts_pipeline.synth import SynthTrial, build_subject, generate_trial
 from sts_pipeline.synth.cohort import SUBJECTS, draw_trial, trial_generators, with_duration
 from sts_pipeline.synth.opensim import opensim_files
 from sts_pipeline.synth.variants import VARIANTS, sit_back
+from sts_pipeline.synth_settings import SynthSettings
 
 log = logging.getLogger(__name__)
 
@@ -75,17 +77,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="built-in subject: 'thesis' (default, five trials), 'ci' (two short trials "
         "facing +X) or a cohort adult (docs/synth.md, 'Cohort')",
     )
-    parser.add_argument(
-        "--trials", type=int, default=None, help="number of trials (default: the cohort's)"
-    )
-    parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    add_options(parser, SynthSettings)
     parser.add_argument("--out", type=Path, required=True, help="output folder")
-    parser.add_argument(
-        "--layout",
-        choices=("plug-in-gait", "opensim"),
-        default="plug-in-gait",
-        help="recording layout: Plug-in Gait c3d (default) or OpenSim trc + mot + static trc",
-    )
     parser.add_argument(
         "--sit-back",
         action="store_true",
@@ -135,8 +128,6 @@ def run(args: argparse.Namespace) -> None:
     n_trials = spec.default_trials if args.trials is None else int(args.trials)
     if n_trials < 1 or n_trials > 99:
         raise InputError(None, f"--trials must be between 1 and 99, got {n_trials}")
-    if args.seed < 0:
-        raise InputError(None, f"--seed must be zero or positive, got {args.seed}")
     unknown = sorted(set(args.variants) - {f"trial{k:02d}" for k in range(1, n_trials + 1)})
     if unknown:
         raise InputError(None, f"--variants names unknown trial(s) {', '.join(unknown)}")

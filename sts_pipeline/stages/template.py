@@ -23,7 +23,6 @@ import argparse
 import logging
 from pathlib import Path
 
-from sts_pipeline.errors import InputError
 from sts_pipeline.predict.template import build_template
 from sts_pipeline.stages.predict_inputs import (
     add_rise_arguments,
@@ -48,8 +47,6 @@ def run(args: argparse.Namespace) -> None:
 
     from sts_pipeline.io.files import write_json
 
-    if args.degree < 2:
-        raise InputError(None, f"--degree must be >= 2, got {args.degree}")
     rises, read = read_rises(args)
     scaling, selection = chosen_scaling(args, rises)
     tpl = replace(build_template(rises, scaling=scaling, **template_options(args)),

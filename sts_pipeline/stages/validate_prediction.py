@@ -154,8 +154,6 @@ def run(args: argparse.Namespace) -> None:
     from sts_pipeline.predict.prediction import simulate_prediction
     from sts_pipeline.predict.template import Template
 
-    if args.degree < 2:
-        raise InputError(None, f"--degree must be >= 2, got {args.degree}")
     rises, read = read_rises(args)
     layout = ResultsLayout(args.results_dir)
     tau_measured = _torque_reader(rises, layout, optional=args.template is not None, read=read)

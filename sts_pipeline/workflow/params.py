@@ -15,9 +15,13 @@ from collections.abc import Callable, Mapping
 from typing import Any
 
 from sts_pipeline.control import registry
+from sts_pipeline.contact.settings import ContactSettings
 from sts_pipeline.control.settings import OscSettings, QpSettings
+from sts_pipeline.predict.settings import PredictSettings
 from sts_pipeline.settings import config_flags
+from sts_pipeline.signal import Lowpass
 from sts_pipeline.stages.options import VERDICT_PREFIX
+from sts_pipeline.synth_settings import SynthSettings
 from sts_pipeline.verdict import VerdictLimits
 from sts_pipeline.workflow.plan import (
     layout,
@@ -128,15 +132,17 @@ def model_params(config: Mapping, wildcards) -> str:
         f"--foot-length-m {cfg['foot_length_m']} --chair-height-m {cfg['chair_height_m']} "
         f"--b-x-m {cfg['b_x_m']} --b-y-m {cfg['b_y_m']} "
         f"--body {cfg['body']} --sex {cfg['sex']} --arms {cfg['arms']} "
-        f"--eta-seated {config['contact']['eta_seated']} "
         f"--subject {shlex.quote(wildcards.subject)} "
-        f"--lowpass-hz {config['kinematics']['lowpass_hz']}"
+        + config_flags(config, ContactSettings, ("eta_seated",))
+        + " "
+        + config_flags(config, Lowpass)
     )
 
 
 def synth_options(entry: Mapping) -> str:
-    """Layout and sit-back flags of an `sts synth` job."""
-    options = f"--layout {entry['layout']}"
+    """The options of an `sts synth` job from its config entry: the declared ones
+    (``SynthSettings``, keys ``synth.[].trials`` ...), the variants and the sit-back."""
+    options = config_flags({"synth": {"[]": entry}}, SynthSettings)
     variants = ",".join(f"{t}={v}" for t, v in (entry.get("variants") or {}).items())
     options += f" --variants {variants}" if variants else ""
     return options + (" --sit-back" if entry["sit_back"] else "")
@@ -189,15 +195,14 @@ def predict_options(config: Mapping, wildcards) -> str:
     the simulate runs solve it: simulate.qp.backend)."""
     predict = config.get("predict", {})
     p = predict["people"][wildcards.person]
-    controller = predict.get("controller", "analytic")
     opts = [
         f"--subject {shlex.quote(wildcards.person)} --height-m {p['height_m']}",
         f"--mass-kg {p['mass_kg']} --chair-height-m {p['chair_height_m']}",
         f"--scenario {wildcards.scenario} {predict_scenarios(config)[wildcards.scenario]}",
-        f"--controller {controller}",
+        config_flags(config, PredictSettings),
     ]
-    if controller == "qp":
-        opts.append(f"--qp-backend {config['simulate']['qp']['backend']}")
+    if predict.get("controller") == "qp":
+        opts.append(config_flags(config, QpSettings, ("backend",)))
     if p.get("lengths_m"):
         opts.append("--lengths-m " + " ".join(str(v) for v in p["lengths_m"]))
     if p.get("strength_nm"):

@@ -22,7 +22,7 @@ rule baseline:
         limits=JOB_LIMITS,
         contact=contact_arg,
         settings=flags(BaselineSettings),
-        lowpass=flags(Lowpass, "lowpass_hz"),
+        lowpass=LOWPASS,
         verdict=VERDICT,
     shell:
         # the events JSON is read beside --sagittal (io.layout.events_path): an input, no option

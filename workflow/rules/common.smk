@@ -11,6 +11,7 @@ from functools import partial
 from snakemake.exceptions import WorkflowError
 
 from sts_pipeline.baseline.settings import BaselineSettings
+from sts_pipeline.contact.settings import ContactSettings
 from sts_pipeline.control import registry
 from sts_pipeline.control.settings import (
     IntegratorSettings,
@@ -21,6 +22,8 @@ from sts_pipeline.control.settings import (
 from sts_pipeline.dynamics.settings import InvdynSettings
 from sts_pipeline.guards import WORKFLOW_ENV, workflow_token
 from sts_pipeline.io.layout import ResultsLayout, run_stem, summary_path
+from sts_pipeline.opensim.settings import MocoSettings
+from sts_pipeline.predict.settings import TemplateSettings
 from sts_pipeline.signal import Lowpass
 from sts_pipeline.workflow import params, plan
 from sts_pipeline.workflow.params import (
@@ -91,6 +94,7 @@ report_inputs = bound(plan.report_inputs)
 # options of one job: declared settings fields through flags(), the rest by hand
 flags = bound(params.flags)
 VERDICT = params.verdict(config)
+LOWPASS = flags(Lowpass, "lowpass_hz")
 sagittal_params = bound(params.sagittal_params)
 model_params = bound(params.model_params)
 controller_options = bound(params.controller_options)

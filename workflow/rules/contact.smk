@@ -28,9 +28,9 @@ rule contact:
     params:
         limits=JOB_LIMITS,
         out=output_folder,
-        starts=config["contact"]["starts"],
-        lowpass=config["kinematics"]["lowpass_hz"],
+        starts=flags(ContactSettings, "starts"),
+        lowpass=LOWPASS,
     shell:
         "sts contact --model {input.model:q} --sagittal {input.sagittal:q} "
         "--out-dir {params.out:q} --figures-dir {output.figures:q} "
-        "--starts {params.starts} --lowpass-hz {params.lowpass} {params.limits} > {log:q} 2>&1"
+        "{params.starts} {params.lowpass} {params.limits} > {log:q} 2>&1"

@@ -21,7 +21,7 @@ rule invdyn:
         "../envs/sts.yaml"
     params:
         contact=contact_arg,
-        lowpass=flags(Lowpass, "lowpass_hz"),
+        lowpass=LOWPASS,
         settings=INVDYN,
     shell:
         "sts invdyn --sagittal {input.sagittal:q} --model {input.model:q} {params.contact} "
@@ -45,7 +45,7 @@ rule invdyn_true_body:
     conda:
         "../envs/sts.yaml"
     params:
-        lowpass=flags(Lowpass, "lowpass_hz"),
+        lowpass=LOWPASS,
         settings=INVDYN,
     shell:
         "sts invdyn --sagittal {input.sagittal:q} --model {input.model:q} "

@@ -36,11 +36,11 @@ rule opensim_trial:
     params:
         out=output_folder,
         check=OPENSIM["check"],
-        lowpass=config["kinematics"]["lowpass_hz"],
+        lowpass=LOWPASS,
     shell:
         "sts export-opensim --model {input.model:q} --osim {input.osim:q} "
         "--sagittal {input.sagittal:q} --invdyn {input.invdyn:q} --out-dir {params.out:q} "
-        "--check {params.check} --lowpass-hz {params.lowpass} > {log:q} 2>&1"
+        "--check {params.check} {params.lowpass} > {log:q} 2>&1"
 
 
 # MocoTrack as a peer method (docs/opensim.md): the window of the simulate run
@@ -73,16 +73,11 @@ rule moco:
         runtime=JOB_RUNTIME_MIN,
     params:
         limits=JOB_LIMITS,
-        mesh=OPENSIM["moco"]["mesh_interval_s"],
-        tol=OPENSIM["moco"]["tolerance"],
-        track=OPENSIM["moco"]["tracking_weight"],
-        effort=OPENSIM["moco"]["effort_weight"],
-        lowpass=config["kinematics"]["lowpass_hz"],
+        settings=flags(MocoSettings),
+        lowpass=LOWPASS,
         verdict=VERDICT,
     shell:
         "sts moco --sagittal {input.sagittal:q} --invdyn {input.invdyn:q} "
         "--model {input.model:q} --window-from {input.window:q} --out {output.summary:q} "
-        "--mesh-interval-s {params.mesh} --tolerance {params.tol} "
-        "--tracking-weight {params.track} --effort-weight {params.effort} "
-        "--threads {threads} --lowpass-hz {params.lowpass} {params.verdict} {params.limits} "
+        "{params.settings} --threads {threads} {params.lowpass} {params.verdict} {params.limits} "
         "> {log:q} 2>&1"

@@ -1,6 +1,7 @@
 # Prediction (issue 20, docs/predict.md): the cohort's rise template, predicted people in
 # scenarios, and the leave-one-subject-out validation. Rises and options from config
-# predict: (helpers in common.smk); the stages read the results layout (io/layout.py).
+# predict: (sts_pipeline/workflow/params.py; the template's options are TemplateSettings's
+# fields); the stages read the results layout (io/layout.py).
 
 
 rule template:
@@ -17,18 +18,11 @@ rule template:
     params:
         results=results_root,
         rises=rise_options,
-        scaling=PREDICT.get("scaling", "auto"),
-        degree=PREDICT.get("degree", 5),
-        durations=PREDICT.get("durations", "median"),
-        chair_fit=PREDICT.get("chair_fit", "seat_off"),
-        group_by=PREDICT.get("group_by", "subject"),
-        lowpass=config["kinematics"]["lowpass_hz"],
+        settings=flags(TemplateSettings),
+        lowpass=LOWPASS,
     shell:
         "sts template --results-dir {params.results:q} {params.rises} "
-        "--scaling {params.scaling} --degree {params.degree} --durations {params.durations} "
-        "--chair-fit {params.chair_fit} "
-        "--group-by {params.group_by} "
-        "--lowpass-hz {params.lowpass} --out {output:q} > {log:q} 2>&1"
+        "{params.settings} {params.lowpass} --out {output:q} > {log:q} 2>&1"
 
 
 PREDICTION_TABLE = LAYOUT.prediction("{person}", "{scenario}")
@@ -53,11 +47,11 @@ rule predict:
         "../envs/sts.yaml"
     params:
         options=predict_options,
-        lowpass=config["kinematics"]["lowpass_hz"],
+        lowpass=LOWPASS,
         verdict=VERDICT,
     shell:
         "sts predict --template {input.template:q} {params.options} "
-        "--lowpass-hz {params.lowpass} {params.verdict} --out {output.table:q} "
+        "{params.lowpass} {params.verdict} --out {output.table:q} "
         "> {log:q} 2>&1"
 
 
@@ -80,15 +74,8 @@ rule validate_prediction:
     params:
         results=results_root,
         rises=rise_options,
-        scaling=PREDICT.get("scaling", "auto"),
-        degree=PREDICT.get("degree", 5),
-        durations=PREDICT.get("durations", "median"),
-        chair_fit=PREDICT.get("chair_fit", "seat_off"),
-        group_by=PREDICT.get("group_by", "subject"),
-        lowpass=config["kinematics"]["lowpass_hz"],
+        settings=flags(TemplateSettings),
+        lowpass=LOWPASS,
     shell:
         "sts validate-prediction --results-dir {params.results:q} {params.rises} "
-        "--scaling {params.scaling} --degree {params.degree} --durations {params.durations} "
-        "--chair-fit {params.chair_fit} "
-        "--group-by {params.group_by} "
-        "--lowpass-hz {params.lowpass} --out {output.table:q} > {log:q} 2>&1"
+        "{params.settings} {params.lowpass} --out {output.table:q} > {log:q} 2>&1"

@@ -39,7 +39,7 @@ rule simulate:
         backend=qp_backend_option,
         gains=controller_gains,
         run=flags(SimulationSettings, IntegratorSettings),
-        lowpass=flags(Lowpass, "lowpass_hz"),
+        lowpass=LOWPASS,
         verdict=VERDICT,
     shell:
         "sts simulate --sagittal {input.sagittal:q} --events {input.events:q} "

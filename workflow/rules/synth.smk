@@ -17,13 +17,11 @@ for _entry in config["synth"]:
             "../envs/sts.yaml"
         params:
             cohort=_entry["cohort"],
-            trials=_entry["trials"],
-            seed=_entry["seed"],
             out=output_folder,
             options=synth_options(_entry),
         shell:
-            "sts synth --subject {params.cohort} --trials {params.trials} "
-            "--seed {params.seed} {params.options} --out {params.out:q} > {log:q} 2>&1"
+            "sts synth --subject {params.cohort} {params.options} --out {params.out:q} "
+            "> {log:q} 2>&1"
 
     rule:
         name:

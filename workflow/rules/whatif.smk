@@ -29,7 +29,7 @@ rule whatif:
         strengths=whatif_strengths,
         qp=flags(QpSettings),
         run=flags(SimulationSettings, IntegratorSettings),
-        lowpass=flags(Lowpass, "lowpass_hz"),
+        lowpass=LOWPASS,
     shell:
         "sts whatif --sagittal {input.sagittal:q} --events {input.events:q} "
         "--model {input.model:q} {params.contact} --approach one --posture inertia "

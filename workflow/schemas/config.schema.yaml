@@ -1,4 +1,9 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
+# The structure of a config that is not a stage option: subjects, trials, paths, the run lists
+# and switches the workflow plans from, the prediction's people and scenarios. The options
+# (kinematics.lowpass_hz, contact.*, invdyn.*, verdict.*, ...) are added from their settings
+# fields before the config is validated (sts_pipeline/workflow/schema.py, config_schema):
+# type, choices, bounds, default and description each written once, in the field.
 description: >-
   Configuration of the sts-pipeline workflow. Paths are relative to the working
   directory. Units are SI and carried in the key names.
@@ -26,15 +31,7 @@ properties:
       properties:
         subject: {type: string, description: "Subject name in `subjects` that these files belong to."}
         cohort: {type: string, enum: [thesis, ci, f153, m178, f170, m193, o168], description: "Which built-in subject to generate (docs/synth.md, \"Cohort\")."}
-        trials: {type: integer, minimum: 1, maximum: 50, description: "Number of trials."}
-        seed: {type: integer, minimum: 0, maximum: 4294967295, description: "Seed of the random generator (same seed, same bytes)."}
         out: {type: string, description: "Output folder relative to raw_dir."}
-        layout:
-          enum: [plug-in-gait, opensim]
-          default: plug-in-gait
-          description: >-
-            Recording layout: Plug-in Gait c3d files, or a generic OpenSim lab (trc in m with
-            medial/lateral markers, one ground_force<k> set per foot in a .mot, a static.trc).
         sit_back: {type: boolean, default: false, description: "Each trial also sits back down (its time reversal appended)."}
         variants:
           type: object
@@ -88,17 +85,6 @@ properties:
             - {type: array, minItems: 1, uniqueItems: true, items: {type: integer, minimum: 1}}
             - {const: none}
           default: none
-        chair_on_foot_plates:
-          description: >-
-            Whether the chair stands on (or the seat load otherwise reaches) the foot plates:
-            then the bottom-up torques while seated are invalid and not reported (sts invdyn
-            --chair-on-foot-plates). auto = detected: the plates carry >= 0.9 body weight
-            (median while seated) or their COP lies >= 5 cm behind the heel (docs/model.md,
-            "Which route is reported and why").
-          oneOf:
-            - {const: auto}
-            - {type: boolean}
-          default: auto
         marker_set:
           type: string
           description: >-
@@ -241,59 +227,11 @@ properties:
         description: >-
           Warn when the body mass the plates imply in quiet standing differs from mass_kg by
           more than this [%].
-  kinematics:
-    type: object
-    additionalProperties: false
-    default: {}
-    properties:
-      lowpass_hz:
-        type: number
-        minimum: 0
-        maximum: 100
-        default: 3.5
-        description: >-
-          Cut-off of the zero-lag 4th-order Butterworth applied to the link angles before the
-          contact, invdyn and simulate stages differentiate them [Hz]; one value for all so that
-          simulated and inverse-dynamics torques share one bandwidth. 0 uses the thesis's
-          unsmoothed quintic splines (3.2.2), whose accelerations are dominated by marker noise.
-  contact:
-    type: object
-    additionalProperties: false
-    default: {}
-    properties:
-      eta_seated: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.5, description: "Displacement ratio assigned to quiet sitting (docs/contracts.md)."}
-      starts: {type: integer, minimum: 1, maximum: 100, default: 8, description: "Deterministic starts of the Gaussian least-squares fit."}
   invdyn:
     type: object
     additionalProperties: false
     default: {}
     properties:
-      chair_point:
-        enum: [cop, model]
-        default: cop
-        description: >-
-          Where the measured chair force acts in inverse dynamics: cop = at the chair plate's
-          measured COP on the seat (a couple on the thigh besides the force at the model
-          points; the nearest defined COP where the plate's COP is undefined), model = at the
-          model's fixed thigh points P_x, P_y (thesis eq. 3.2). The modelled force always acts
-          at P_x, P_y. docs/contact.md, "Where the measured chair force acts".
-      route_gap_Nm:
-        type: number
-        exclusiveMinimum: 0
-        maximum: 1000
-        default: 10.0
-        description: >-
-          Flag RMS(bottom-up - top-down) per joint after seat-off over this [N m per side] or
-          over route_gap_fraction x the joint's peak reported torque, whichever is smaller
-          (sts invdyn --route-gap-nm; docs/model.md, "Which route is reported and why").
-      route_gap_fraction:
-        type: number
-        exclusiveMinimum: 0
-        maximum: 1
-        default: 0.2
-        description: >-
-          The relative route-gap threshold: a fraction of the joint's peak |reported torque|
-          after seat-off (sts invdyn --route-gap-fraction).
       true_body:
         type: boolean
         default: true
@@ -326,7 +264,6 @@ properties:
         type: boolean
         default: true
         description: Also run the fixed-foot (triple pendulum) variant (thesis 5.1, appendix F).
-      t_end_s: {type: number, exclusiveMinimum: 0, maximum: 60, default: 7.0, description: "Simulated time, capped at the trial's length [s]."}
       gains:
         type: object
         additionalProperties: false
@@ -365,23 +302,12 @@ properties:
             properties:
               k_task_1_s2: {type: array, items: {type: number, minimum: 0, maximum: 10000}, minItems: 3, maxItems: 3, default: [50.0, 50.0, 50.0], description: "Task position gains, the diagonal of K_t (x, y, phi4) in the task law eq. 4.19 [1/s^2] (thesis Table 5.1); --k."}
               xi_task_1_s: {type: array, items: {type: number, minimum: 0, maximum: 10000}, minItems: 3, maxItems: 3, default: [20.0, 20.0, 20.0], description: "Task velocity gains, the diagonal of Xi_t (x, y, phi4) in eq. 4.19 [1/s] (Table 5.1); --xi."}
-      phi1_des_rad:
-        type: [number, "null"]
-        minimum: -3.141592653589793
-        maximum: 3.141592653589793
-        default: null
-        description: >-
-          Posture target: the foot angle phi1 [rad] that the posture law (eq. 4.30) drives to,
-          for every run; null (default) takes phi1 at the last sample of each run's simulated
-          window, the standing foot angle (thesis 5.1); --phi1-des-rad.
       qp:
         type: object
         additionalProperties: false
         default: {}
         properties:
           enabled: {type: boolean, default: true, description: "Run the QP controller (approach one, inertia posture) and its what-if."}
-          control_rate_hz: {type: number, minimum: 1, maximum: 10000, default: 1000, description: "Zero-order-hold control rate [Hz]."}
-          backend: {enum: [clarabel, cvxpy], default: clarabel, description: "How the QP runs solve each control step (--qp-backend): clarabel = closed-form KKT when no bound is active, else Clarabel's own API with in-place data updates; cvxpy = the cvxpy definition of the same problem (same result, ~30x slower; docs/osc.md)."}
           what_if_knee_strength: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.15, description: "Knee strength of the what-if run as a fraction of Schultz et al.'s 160 N m per side (hip at 126 N m, ankle unbounded, so that only the knee is weakened)."}
           knee_limit_run: {type: boolean, default: true, description: "Also run the QP (approach one, inertia posture) with a lower knee-angle limit: the analytic controller has no joint limits and lets a nearly straight standing knee pass into hyperextension (docs/osc.md)."}
           knee_strength_sweep:
@@ -401,8 +327,6 @@ properties:
     default: {}
     properties:
       enabled: {type: boolean, default: true, description: "Run the Bezier dynamic-optimisation baseline."}
-      max_iterations: {type: integer, minimum: 1, maximum: 50, default: 6, description: "Degree-elevation iterations."}
-      init: {enum: [thesis, measured], default: thesis, description: "Initial Bezier curves (fig. 6.2 or approximated to the measurement, fig. 6.8)."}
   opensim:
     type: object
     additionalProperties: false
@@ -416,10 +340,6 @@ properties:
         properties:
           enabled: {type: boolean, default: true, description: "Run OpenSim MocoTrack on each simulated trial as a peer method (results/simulate/S/T/moco.json + .parquet, method family moco); without the opensim package the JSON says skipped."}
           window_from: {type: string, default: one_inertia_analytic, description: "The simulate run (file stem) whose window Moco solves, so that both methods solve the same measured rise; it must be one of the configured runs."}
-          mesh_interval_s: {type: number, minimum: 0.005, maximum: 1, default: 0.04, description: "Moco mesh interval [s] (Hermite-Simpson)."}
-          tolerance: {type: number, minimum: 1.0e-8, maximum: 0.1, default: 1.0e-4, description: "Ipopt optimality and constraint tolerance (MocoTrack's own 1e-2 leaves torques off by up to ~100 N m; docs/opensim.md)."}
-          tracking_weight: {type: number, minimum: 0, maximum: 1000000, default: 10.0, description: "Global states-tracking weight."}
-          effort_weight: {type: number, minimum: 0, maximum: 1000000, default: 1.0e-3, description: "Control-effort weight."}
       check: {enum: [auto, "on", "off"], default: auto, description: "Run OpenSim's InverseDynamicsTool on each exported trial against sts invdyn: auto = when the opensim package is installed (else the check JSON says skipped, with the reason), on = fail without it, off = no check JSON."}
   predict:
     type: object
@@ -435,13 +355,7 @@ properties:
       chair_law_from: {type: string, pattern: "\\.json$", description: "Another run's rise template whose chair law (per N of body weight) the predictions use (sts predict --chair-law-from), for a template of rises without a chair plate (config/real_cohort.yaml); relative to the project root; run that config first."}
       real_validation: {type: string, pattern: "validation\\.json$", description: "A real cohort's validation.json (e.g. results/real_cohort/predict/validation.json from a run of config/real_cohort.yaml, relative to the project root): the report shows its held-out real subjects first in the prediction section (sts report --real-validation). The file is another run's output: run that config first."}
       all_rises: {type: boolean, default: false, description: "Every complete rise of each trial (sts template / validate-prediction --all-rises), not only the selected one: the real cohort's trials hold five rises each."}
-      scaling: {enum: [auto, none, height, leg], default: auto, description: "What the head position is divided by; auto: the smallest leave-one-out head-path error."}
-      degree: {type: integer, minimum: 2, maximum: 12, default: 5, description: "Bezier degree per phase."}
-      chair_fit: {enum: [seat_off, start], default: seat_off, description: "How predictions fit the chair (sts template and sts validate-prediction --chair-fit): seat_off, the seated and the seat-off postures (thighs on the seat, the trunk leaning to keep the template's centre of mass over the feet); start, the seated posture only, blended into the template over the rise. docs/predict.md, Chair fit."}
-      durations: {enum: [median, linear, subject_linear, theil_sen], default: median, description: "Phase-duration model of the template (sts template and sts validate-prediction --durations): median over subjects, least squares over rises or subjects in chair height / leg length, or Theil-Sen. docs/predict.md."}
-      group_by: {enum: [subject, trial], default: subject, description: "What the validation holds out (trial: a cohort of one subject, its trials standing in for subjects)."}
       validate: {type: boolean, default: true, description: "Run the leave-one-subject-out validation (validation.csv)."}
-      controller: {enum: [analytic, qp], default: analytic, description: "Controller of the predictions: analytic OSC (triple pendulum, fast) or the QP with the strengths as torque bounds and the balance constraint (approach one)."}
       people:
         type: object
         default: {}
@@ -488,17 +402,4 @@ properties:
       worst error, head path error, stood up), with reasons; a run is plausible (green)
       only when both hold. Defaults and sources in docs/report.md, "Verdicts". Passed to
       the stages as --verdict-* options.
-    properties:
-      knee_min_rad: {type: number, minimum: -1.6, maximum: 1.6, default: -0.0872665, description: "Knee flexion (phi3 - phi2) below this is hyperextension beyond normal [rad] (default -5 deg)."}
-      hip_min_rad: {type: number, minimum: -1.6, maximum: 1.6, default: -0.3490659, description: "Hip flexion (phi3 - phi4, thigh to the hip-head line) below this is extension beyond the normal range [rad] (default -20 deg)."}
-      torque_max_Nm_per_kg: {type: number, exclusiveMinimum: 0, maximum: 50, default: 4.0, description: "Per-side joint torque bound per kg of body mass [N m/kg] (default 4: the strongest Schultz et al. joint, 183 N m knee extension, over the thesis subject's 48 kg is 3.8)."}
-      cop_outside_max_fraction: {type: number, minimum: 0, maximum: 1, default: 0.1, description: "Largest fraction of the loaded samples on which the COP of the simulated ground reaction may lie off the foot beyond the fraction of the run's reference motion (the measured motion through the same model and chair-force law) [1]."}
-      cop_min_load_bw: {type: number, minimum: 0, maximum: 1, default: 0.25, description: "A sample is loaded (its COP judged) when the feet carry this fraction of body weight [1]."}
-      heel_behind_ankle_m: {type: number, minimum: 0, maximum: 0.3, default: 0.05, description: "The heel's distance behind the ankle: the back of the foot support [m]."}
-      toes_ahead_m: {type: number, minimum: 0, maximum: 0.3, default: 0.05, description: "The toes' reach ahead of the toe joint: the front of the foot support [m]."}
-      angle_margin_rad: {type: number, minimum: 0, maximum: 0.8, default: 0.0872665, description: "Possible: where the reference's own least knee or hip flexion is below its limit, the limit is that least flexion minus this margin [rad] (default 5 deg: the trial-to-trial error of sagittal joint angles, McGinley et al. 2009)."}
-      torque_margin_fraction: {type: number, minimum: 0, maximum: 10, default: 0.1, description: "Possible: where the reference motion's own peak torque of a joint (inverse dynamics, same model and chair-force law) is beyond the bound per kg, the bound is that peak times 1 + this [1]."}
-      joint_angle_rms_max_rad: {type: number, exclusiveMinimum: 0, maximum: 3.2, default: 0.0872665, description: "Reproduces: largest joint-angle RMS error (ankle, knee, hip) [rad] (default 5 deg: McGinley et al. 2009, errors above 5 deg are of concern)."}
-      joint_angle_err_max_rad: {type: number, exclusiveMinimum: 0, maximum: 3.2, default: 0.1745329, description: "Reproduces: largest worst-instant joint-angle error [rad] (default 10 deg, docs/report.md)."}
-      head_drift_max_m: {type: number, exclusiveMinimum: 0, maximum: 2, default: 0.15, description: "Reproduces: largest head position error [m] (the thesis accepts 9 cm of x deviation for approach two)."}
 required: [subjects]
