@@ -14,8 +14,8 @@ import shlex
 from collections.abc import Callable, Mapping
 from typing import Any
 
-from sts_pipeline.control import registry
 from sts_pipeline.contact.settings import ContactSettings
+from sts_pipeline.control import registry
 from sts_pipeline.control.settings import OscSettings, QpSettings
 from sts_pipeline.predict.settings import PredictSettings
 from sts_pipeline.settings import config_flags
