@@ -4,7 +4,7 @@
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import min_version
 
-from sts_pipeline.workflow.schema import config_problem
+from sts_pipeline.config_schema import config_problem
 
 min_version("9.0")
 
@@ -16,7 +16,7 @@ if not workflow.overwrite_configfiles:
     configfile: "config/config.yaml"
 
 
-# The schema file's structure plus every declared option (sts_pipeline/workflow/schema.py);
+# The schema file's structure plus every declared option (sts_pipeline/config_schema.py);
 # defaults filled in, the first problem as one line naming the config file and the key.
 CONFIG_PROBLEM = config_problem(
     config,

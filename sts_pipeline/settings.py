@@ -14,7 +14,7 @@ allowed range (:class:`Range`), command-line flag and config key. From those fie
   default are written once, in the field;
 * :func:`inject_schema` writes each field with a config key into the workflow's JSON schema
   (type, choices, bounds from the range, default, description) before the config is
-  validated (``workflow.schema``), so the schema file holds no option.
+  validated (``sts_pipeline.config_schema``), so the schema file holds no option.
 
 The module imports nothing of the package: the core's settings modules import it.
 """

@@ -1,6 +1,6 @@
 """The options of the rise template, its validation and the predictions (``TemplateSettings``,
 ``PredictSettings``), apart from the cores that use them: the standard library only, so that
-the workflow (``workflow/rules/common.smk``, ``workflow.schema``) reads their declarations
+the workflow (``workflow/rules/common.smk``, ``config_schema``) reads their declarations
 without loading numpy, scipy or pandas (``benchmarks/dryrun_time.py``);
 ``predict.template`` and ``predict.validation`` import the choices and defaults from here.
 """

@@ -1,9 +1,11 @@
 """Which stage option each config key becomes, and where the core states the same default.
 
 A settings field that declares its option (``sts_pipeline.settings.option``; the classes of
-``DECLARED``) names its config key itself: its flag, default and range are the CLI's and
-the core's by construction, and the workflow passes the key through them
-(``common.smk`` ``flags``). The table below is for the options not declared that way.
+``sts_pipeline.config_schema.DECLARED``) names its config key itself: its flag, default and
+range are the CLI's and the core's by construction, the schema's too (the workflow writes
+the field into the schema before validating), and the workflow passes the key through them
+(``common.smk`` ``flags``); a core function repeating its default is named in the field
+(``option(core=...)``). The table below is for the options not declared that way.
 
 The workflow passes a config key to ``sts <stage>`` as one option (workflow/rules/common.smk
 and the rule files build the command lines); the stage's argparse default and the core's
@@ -23,19 +25,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from sts_pipeline.control import registry
-
-#: The settings classes whose fields declare their options and config keys (module:Class);
-#: tests/workflow/test_config_keys.py compares each declared key with the schema.
-DECLARED = (
-    "sts_pipeline.control.osc:OscSettings",
-    "sts_pipeline.control.integrate:IntegratorSettings",
-    "sts_pipeline.control.simulate:SimulationSettings",
-    "sts_pipeline.control.qp:QpSettings",
-    "sts_pipeline.verdict:VerdictLimits",
-    "sts_pipeline.baseline.problem:BaselineSettings",
-    "sts_pipeline.dynamics.trial:InvdynSettings",
-    "sts_pipeline.signal:Lowpass",
-)
 
 
 @dataclass(frozen=True)
@@ -59,18 +48,10 @@ _LOWPASS_CORE = {
     "template": ("sts_pipeline.predict.rises:measured_rise.lowpass_hz",),
     "predict": ("sts_pipeline.predict.prediction:predicted_reference.lowpass_hz",),
 }
-_QP = "sts_pipeline.control.qp:QpSettings"
 _SAG = "sts_pipeline.kinematics.sagittal:SagittalOptions"
 _SUBJECT = "sts_pipeline.model.subject:build_subject_model"
-_MOCO = "sts_pipeline.opensim.moco:MocoSettings"
-_TEMPLATE = "sts_pipeline.predict.template"
-_VALIDATION = "sts_pipeline.predict.validation:select_scaling"
-_LOO = "sts_pipeline.predict.validation:leave_one_out"
 
 CONFIG_KEYS: tuple[ConfigKey, ...] = (
-    ConfigKey("synth.[].trials", "synth", "trials"),
-    ConfigKey("synth.[].seed", "synth", "seed"),
-    ConfigKey("synth.[].layout", "synth", "layout"),
     ConfigKey("subjects.*.height_m", "model", "height_m"),
     ConfigKey("subjects.*.mass_kg", "model", "mass_kg"),
     ConfigKey("subjects.*.mass_kg", "sagittal", "body_mass_kg"),
@@ -105,11 +86,6 @@ CONFIG_KEYS: tuple[ConfigKey, ...] = (
         for stage in ("model", "contact", "invdyn", "simulate", "whatif", "baseline", "template",
                       "predict", "validate-prediction", "export-opensim", "moco")
     ),
-    ConfigKey("contact.eta_seated", "model", "eta_seated",
-              (f"{_SUBJECT}.eta_seated",
-               "sts_pipeline.model.contact_geometry:ContactGeometry.eta_seated")),
-    ConfigKey("contact.starts", "contact", "starts"),
-    ConfigKey("simulate.qp.backend", "predict", "qp_backend", (f"{_QP}.backend",)),
     *(  # the QP variants' settings (control.registry)
         ConfigKey(f"simulate.qp.{key}", "simulate", dest,
                   unlike=f"an entry of the {v.name} run's --{dest.replace('_', '-')} "
@@ -121,27 +97,6 @@ CONFIG_KEYS: tuple[ConfigKey, ...] = (
     ),
     ConfigKey("simulate.qp.knee_strength_sweep.[]", "whatif", "knee_strengths"),
     ConfigKey("opensim.check", "export-opensim", "check"),
-    ConfigKey("opensim.moco.mesh_interval_s", "moco", "mesh_interval_s",
-              (f"{_MOCO}.mesh_interval_s",)),
-    ConfigKey("opensim.moco.tolerance", "moco", "tolerance", (f"{_MOCO}.tolerance",)),
-    ConfigKey("opensim.moco.tracking_weight", "moco", "tracking_weight",
-              (f"{_MOCO}.tracking_weight",)),
-    ConfigKey("opensim.moco.effort_weight", "moco", "effort_weight", (f"{_MOCO}.effort_weight",)),
-    *(
-        ConfigKey(f"predict.{key}", stage, key, core)
-        for stage in ("template", "validate-prediction")
-        for key, core in (
-            ("scaling", ()),
-            ("degree", (f"{_TEMPLATE}:build_template.degree", f"{_VALIDATION}.degree")),
-            ("durations", (f"{_TEMPLATE}:build_template.durations",
-                           f"{_VALIDATION}.durations", f"{_LOO}.durations")),
-            ("chair_fit", (f"{_TEMPLATE}:build_template.chair_fit",
-                           f"{_TEMPLATE}:Template.chair_fit", f"{_VALIDATION}.chair_fit",
-                           f"{_LOO}.chair_fit")),
-            ("group_by", (f"{_VALIDATION}.group_by",)),
-        )
-    ),
-    ConfigKey("predict.controller", "predict", "controller"),
     ConfigKey("predict.people.*.height_m", "predict", "height_m"),
     ConfigKey("predict.people.*.mass_kg", "predict", "mass_kg"),
     ConfigKey("predict.people.*.chair_height_m", "predict", "chair_height_m"),

@@ -83,7 +83,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--figures-dir", type=Path, default=None, help="figures (default: OUT_DIR/figures)"
     )
-    add_options(parser, ContactSettings, only=("starts",))
+    add_options(parser, ContactSettings, exclude=("eta_seated",))  # sts model's
     parser.add_argument("--subject", default=None, help="subject name (default: model JSON)")
     add_lowpass_argument(
         parser, what="lambda, eta and their rates are computed (the forces are not filtered)"

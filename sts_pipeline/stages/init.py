@@ -32,7 +32,6 @@ import shlex
 from pathlib import Path
 
 import jsonschema
-import yaml
 
 from sts_pipeline import __version__
 from sts_pipeline.errors import InputError
@@ -78,7 +77,9 @@ def _validate(document: dict, schema_path: Path) -> None:
     if not schema_path.is_file():
         log.warning("%s not found (run from the project root): config not validated", schema_path)
         return
-    schema = yaml.safe_load(schema_path.read_text())
+    from sts_pipeline.config_schema import config_schema  # the file + the declared options
+
+    schema = config_schema(schema_path)
     errors = sorted(jsonschema.Draft202012Validator(schema).iter_errors(document), key=str)
     if errors:
         e = errors[0]

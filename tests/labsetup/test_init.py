@@ -14,11 +14,12 @@ import yaml
 from shared_data import shared_folder
 
 from sts_pipeline.cli import main
+from sts_pipeline.config_schema import config_schema
 from sts_pipeline.labsetup.folder import find_recordings, group_subjects
 from sts_pipeline.labsetup.survey import plate_roles
 
 REPO = Path(__file__).resolve().parents[2]
-SCHEMA = yaml.safe_load((REPO / "workflow/schemas/config.schema.yaml").read_text())
+SCHEMA = config_schema(REPO / "workflow/schemas/config.schema.yaml")  # + declared options
 
 
 def test_plate_roles_from_load_pattern():

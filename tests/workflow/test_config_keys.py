@@ -1,10 +1,12 @@
 """Config keys against the options they become.
 
 A settings field that declares its option (sts_pipeline/settings.py; the classes of
-``config_keys.DECLARED``) is the one declaration of its default, range, flag and config key:
-the CLI and the core read it, so they cannot disagree; the tests below derive each declared
-key's default and bounds from the field and compare the schema with them. For the options
-not declared that way, one table (sts_pipeline/stages/config_keys.py) names, for every config
+``config_schema.DECLARED``) is the one declaration of its default, range, flag and config
+key: the CLI, the core and the workflow's schema (``config_schema.config_schema`` writes
+the field into it) read it; the tests below derive each declared key's default and bounds
+from the field and compare the built schema, every stage option offering it, the core
+defaults it names (``option(core=...)``) and the values of every config/*.yaml with them.
+For the options not declared that way, one table (sts_pipeline/stages/config_keys.py) names, for every config
 key, the stage option and the core defaults of the same thing. From both: the schema's bounds
 lie inside the option's range, so a config the schema accepts never fails a job's range
 check; the schema's default is the option's default and every core default is too, so a
@@ -25,11 +27,15 @@ import pytest
 import yaml
 
 from sts_pipeline import cli, guards, settings
-from sts_pipeline.stages.config_keys import CONFIG_KEYS, DECLARED, WORKFLOW_KEYS, ConfigKey
+from sts_pipeline.config_schema import DECLARED, config_schema
+from sts_pipeline.stages.config_keys import CONFIG_KEYS, WORKFLOW_KEYS, ConfigKey
 from sts_pipeline.stages.options import Range, stage_ranges
 
 REPO = Path(__file__).resolve().parents[2]
-SCHEMA = yaml.safe_load((REPO / "workflow/schemas/config.schema.yaml").read_text())
+SCHEMA_FILE = REPO / "workflow/schemas/config.schema.yaml"
+#: the schema the workflow validates with: the file plus every declared option
+SCHEMA = config_schema(SCHEMA_FILE)
+CONFIGS = sorted((REPO / "config").glob("*.yaml"))
 MODULES = {name: module for name, module, _ in cli.STAGES}
 
 
@@ -177,9 +183,7 @@ def test_core_default_is_the_option_default(entry, ref):
 def _declared_fields():
     """(class, field, Option) of every declared field of ``DECLARED`` with a config key."""
     out = []
-    for ref in DECLARED:
-        module, name = ref.split(":")
-        cls = getattr(importlib.import_module(module), name)
+    for cls in DECLARED:
         for field_name, (f, opt) in settings.declared(cls).items():
             if settings.config_key(field_name, opt) is not None:
                 out.append((cls, f, opt))
@@ -197,7 +201,9 @@ def schema_paths(key: str) -> list[tuple[str, ...]]:
         grown = []
         for path in paths:
             n = node(path)
-            if part.startswith("{"):
+            if part == "[]":
+                names = ["[]"] if isinstance(n.get("items"), dict) else []
+            elif part.startswith("{"):
                 names = list(n.get("properties", {}))
                 names += ["*"] if isinstance(n.get("additionalProperties"), dict) else []
             else:
@@ -340,3 +346,72 @@ def test_core_keyword_cut_offs_are_the_one_definition():
                 if not (isinstance(default, ast.Name) and default.id == "KINEMATICS_LOWPASS_HZ"):
                     literal.append(f"{path.relative_to(REPO)}:{fn.lineno} {fn.name}")
     assert literal == []
+
+
+CORE_OF_DECLARED = [(cls, f, opt, ref) for cls, f, opt in DECLARED_FIELDS for ref in opt.core]
+
+
+@pytest.mark.parametrize(
+    ("cls", "f", "opt", "ref"), CORE_OF_DECLARED,
+    ids=[f"{c.__name__}.{f.name}:{r}" for c, f, _, r in CORE_OF_DECLARED],
+)  # fmt: skip
+def test_core_default_is_the_declared_default(cls, f, opt, ref):
+    """A core keyword that repeats a declared option's default (named in ``option(core=)``)
+    defaults to the field's value."""
+    got, want = core_default(ref), settings.default_of(f, opt)
+    assert same(got, want), f"{ref} defaults to {got!r}, {cls.__name__}.{f.name} to {want!r}"
+
+
+def _config_values(config: dict, key: str) -> list[tuple[str, object]]:
+    """(dotted key, value) of every value a config gives the declared ``key`` (``{name}`` and
+    ``[]`` parts: each entry)."""
+    found: list[tuple[str, object]] = [("", config)]
+    for part in key.split("."):
+        grown = []
+        for where, n in found:
+            if part == "[]" and isinstance(n, list):
+                grown += [(f"{where}[{i}]", v) for i, v in enumerate(n)]
+            elif part.startswith("{") and isinstance(n, dict):
+                grown += [(f"{where}.{k}".lstrip("."), v) for k, v in n.items()]
+            elif isinstance(n, dict) and part in n:
+                grown.append((f"{where}.{part}".lstrip("."), n[part]))
+        found = grown
+    return found
+
+
+@pytest.mark.parametrize("config_file", CONFIGS, ids=lambda p: p.name)
+def test_config_values_lie_in_the_declared_ranges(config_file):
+    """Every value a shipped config gives a declared option is in the field's range and
+    choices (the schema holds them too; this reads the field itself)."""
+    config = yaml.safe_load(config_file.read_text())
+    bad = []
+    for cls, f, opt in DECLARED_FIELDS:
+        for where, value in _config_values(config, settings.config_key(f.name, opt)):
+            values = value if isinstance(value, list) else [value]
+            for v in values:
+                if v is None:
+                    continue
+                if opt.choices is not None and opt.schema is None and v not in opt.choices:
+                    bad.append(f"{where}: {v!r} not in {cls.__name__}.{f.name} choices")
+                if opt.range is not None and not isinstance(v, bool) and not opt.range.allows(v):
+                    bad.append(f"{where}: {v!r} outside {opt.range.text()}")
+    assert bad == [], f"{config_file.name}: {bad}"
+
+
+@pytest.mark.parametrize("config_file", CONFIGS, ids=lambda p: p.name)
+def test_shipped_configs_validate(config_file):
+    from sts_pipeline.config_schema import config_problem
+
+    config = yaml.safe_load(config_file.read_text())
+    assert config_problem(config, SCHEMA_FILE, [config_file.name]) is None
+
+
+def test_the_schema_file_holds_no_declared_option():
+    """The file keeps structure only: a declared key written there too is refused."""
+    from sts_pipeline.settings import inject_schema
+
+    raw = yaml.safe_load(SCHEMA_FILE.read_text())
+    assert "lowpass_hz" not in raw["properties"].get("kinematics", {}).get("properties", {})
+    raw["properties"]["contact"] = {"type": "object", "properties": {"starts": {}}}
+    with pytest.raises(ValueError, match="contact.starts: in the schema and declared by"):
+        inject_schema(raw, DECLARED)

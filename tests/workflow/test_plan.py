@@ -13,8 +13,8 @@ from pathlib import Path
 import pytest
 import yaml
 from snakemake.iocontainers import InputFiles, Wildcards
-from snakemake.utils import validate
 
+from sts_pipeline.config_schema import config_problem
 from sts_pipeline.workflow import params, plan
 
 REPO = Path(__file__).resolve().parents[2]
@@ -27,7 +27,8 @@ def wc(**values: str) -> Wildcards:
 def validated(config: dict) -> dict:
     """The config with the schema's defaults filled in, as the Snakefile sees it."""
     config = copy.deepcopy(config)
-    validate(config, str(REPO / "workflow/schemas/config.schema.yaml"))
+    problem = config_problem(config, REPO / "workflow/schemas/config.schema.yaml", ["test"])
+    assert problem is None, problem
     return config
 
 

@@ -2,7 +2,7 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 # The structure of a config that is not a stage option: subjects, trials, paths, the run lists
 # and switches the workflow plans from, the prediction's people and scenarios. The options
 # (kinematics.lowpass_hz, contact.*, invdyn.*, verdict.*, ...) are added from their settings
-# fields before the config is validated (sts_pipeline/workflow/schema.py, config_schema):
+# fields before the config is validated (sts_pipeline/config_schema.py, config_schema):
 # type, choices, bounds, default and description each written once, in the field.
 description: >-
   Configuration of the sts-pipeline workflow. Paths are relative to the working

@@ -7,7 +7,8 @@ config key (``DECLARED``, ``sts_pipeline.settings.option(..., config=...)``) is 
 by :func:`config_schema` (type, choices, bounds, default, description from the field), so
 a new numeric option with a config key is its field and its docs line. Unknown keys still
 fail: the blocks are closed (``additionalProperties: false``) and :func:`config_problem`
-says which key in one line. Light imports only (the declarations), like ``params``.
+says which key in one line. Light imports only (the declarations), like ``workflow.params``;
+beside the packages it reads, so that ``sts init`` (a stage) and the workflow share it.
 """
 
 from __future__ import annotations
@@ -60,10 +61,10 @@ def _built(path: str, classes: tuple[type, ...]) -> dict:
     return inject_schema(schema, classes)
 
 
-def config_schema(path: str | Path, classes: Iterable[type] = DECLARED) -> dict:
-    """The schema file at ``path`` with the declared options of ``classes`` (a fresh copy:
-    validation with defaults writes into the schema's ``default`` objects)."""
-    return copy.deepcopy(_built(str(path), tuple(classes)))
+def config_schema(path: str | Path, classes: Iterable[type] | None = None) -> dict:
+    """The schema file at ``path`` with the declared options of ``classes`` (default
+    ``DECLARED``; a fresh copy: validation with defaults writes into its ``default``s)."""
+    return copy.deepcopy(_built(str(path), tuple(DECLARED if classes is None else classes)))
 
 
 def _with_defaults(validator_class):
@@ -101,11 +102,12 @@ def config_problem(
     """Validate ``config`` against :func:`config_schema`, filling the defaults; the first
     problem as one line naming the config file(s) and the key, or None."""
     from jsonschema import Draft202012Validator
+    from jsonschema.exceptions import best_match
 
     schema = config_schema(schema_path)
     validator = _with_defaults(Draft202012Validator)(schema)
-    errors = sorted(validator.iter_errors(config), key=lambda e: list(e.absolute_path))
-    if not errors:
+    error = best_match(validator.iter_errors(config))
+    if error is None:
         return None
     files = ", ".join(str(s) for s in sources) or "the config"
-    return f"config error in {files}: {_where(errors[0])}"
+    return f"config error in {files}: {_where(error)}"
