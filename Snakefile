@@ -20,7 +20,7 @@ if not workflow.overwrite_configfiles:
 # defaults filled in, the first problem as one line naming the config file and the key.
 CONFIG_PROBLEM = config_problem(
     config,
-    "workflow/schemas/config.schema.yaml",
+    f"{workflow.basedir}/workflow/schemas/config.schema.yaml",  # beside this Snakefile
     [str(f) for f in workflow.overwrite_configfiles] or ["config/config.yaml"],
 )
 if CONFIG_PROBLEM:
