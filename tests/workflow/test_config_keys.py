@@ -7,8 +7,8 @@ the field into it) read it; the tests below derive each declared key's default a
 from the field and compare the built schema, every stage option offering it, the core
 defaults it names (``option(core=...)``) and the values of every config/*.yaml with them.
 For the options not declared that way, one table (sts_pipeline/stages/config_keys.py) names,
-for every config key, the stage option and the core defaults of the same thing. From both: the schema's bounds
-lie inside the option's range, so a config the schema accepts never fails a job's range
+for every config key, the stage option and the core defaults of the same thing. From both:
+the schema's bounds lie inside the option's range, so a config the schema accepts never fails a job's range
 check; the schema's default is the option's default and every core default is too, so a
 stand-alone ``sts <stage>`` run, a core call and the workflow agree. The values are read from
 their declarations, never copied here."""
