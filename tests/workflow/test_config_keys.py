@@ -2,16 +2,16 @@
 
 A settings field that declares its option (sts_pipeline/settings.py; the classes of
 ``config_schema.DECLARED``) is the one declaration of its default, range, flag and config
-key: the CLI, the core and the workflow's schema (``config_schema.config_schema`` writes
-the field into it) read it; the tests below derive each declared key's default and bounds
-from the field and compare the built schema, every stage option offering it, the core
-defaults it names (``option(core=...)``) and the values of every config/*.yaml with them.
-For the options not declared that way, one table (sts_pipeline/stages/config_keys.py) names,
-for every config key, the stage option and the core defaults of the same thing. From both:
-the schema's bounds lie inside the option's range, so a config the schema accepts never fails a job's range
-check; the schema's default is the option's default and every core default is too, so a
-stand-alone ``sts <stage>`` run, a core call and the workflow agree. The values are read from
-their declarations, never copied here."""
+key: the CLI, the core and the workflow's schema (``config_schema.config_schema`` writes the
+field into it) read it; the tests below derive each declared key's default and bounds from
+the field and compare the built schema, every stage option offering it, the core defaults it
+names (``option(core=...)``) and the values of every config/*.yaml with them. For the
+options not declared that way, one table (sts_pipeline/stages/config_keys.py) names, for
+every config key, the stage option and the core defaults of the same thing. From both: the
+schema's bounds lie inside the option's range, so a config the schema accepts never fails a
+job's range check; the schema's default is the option's default and every core default is
+too, so a stand-alone ``sts <stage>`` run, a core call and the workflow agree. The values
+are read from their declarations, never copied here."""
 
 from __future__ import annotations
 
