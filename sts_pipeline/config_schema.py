@@ -29,6 +29,7 @@ from sts_pipeline.control.settings import (
     SimulationSettings,
 )
 from sts_pipeline.dynamics.settings import InvdynSettings
+from sts_pipeline.io.settings import IngestSettings
 from sts_pipeline.opensim.settings import MocoSettings
 from sts_pipeline.predict.settings import PredictSettings, TemplateSettings
 from sts_pipeline.settings import inject_schema
@@ -40,6 +41,7 @@ from sts_pipeline.verdict import VerdictLimits
 #: their keys enter the schema.
 DECLARED: tuple[type, ...] = (
     SynthSettings,
+    IngestSettings,
     Lowpass,
     ContactSettings,
     InvdynSettings,

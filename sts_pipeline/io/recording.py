@@ -24,13 +24,15 @@ from sts_pipeline.errors import InputError
 from sts_pipeline.io.c3d import PlateRecord, Recording, read_c3d
 from sts_pipeline.io.gaps import check_required, fill_gaps
 from sts_pipeline.io.labframe import LabFrame, detect_lab_frame
+from sts_pipeline.io.settings import IngestSettings
 from sts_pipeline.io.trc import read_trc
 
 log = logging.getLogger(__name__)
 
-DEFAULT_MAX_GAP_S = 0.1
-DEFAULT_COP_MIN_FORCE_N = 20.0
-DEFAULT_COP_MARGIN_M = 0.05
+# the declared options' defaults (io.settings.IngestSettings)
+DEFAULT_MAX_GAP_S: float = IngestSettings.max_gap_s
+DEFAULT_COP_MIN_FORCE_N: float = IngestSettings.cop_min_force_n
+DEFAULT_COP_MARGIN_M: float = IngestSettings.cop_margin_m
 
 
 @dataclass(frozen=True)

@@ -36,18 +36,17 @@ import argparse
 import logging
 from pathlib import Path
 
-from sts_pipeline.errors import InputError, check_options
+from sts_pipeline.errors import InputError
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance
 from sts_pipeline.io.recording import (
-    DEFAULT_COP_MARGIN_M,
-    DEFAULT_COP_MIN_FORCE_N,
-    DEFAULT_MAX_GAP_S,
     empty_static_pose,
     ingest_recording,
     read_recording,
     static_meta,
     static_pose,
 )
+from sts_pipeline.io.settings import IngestSettings
+from sts_pipeline.settings import add_options
 
 log = logging.getLogger(__name__)
 
@@ -82,24 +81,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "plate's mean vertical load goes to meta.json static.forces (the body mass from the "
         "plates, docs/sagittal.md)",
     )
-    parser.add_argument(
-        "--max-gap-s",
-        type=float,
-        default=DEFAULT_MAX_GAP_S,
-        help="longest marker gap filled by cubic interpolation [s] (default %(default)s)",
-    )
-    parser.add_argument(
-        "--cop-min-force-n",
-        type=float,
-        default=DEFAULT_COP_MIN_FORCE_N,
-        help="COP is NaN where the vertical plate force is below this [N] (default %(default)s)",
-    )
-    parser.add_argument(
-        "--cop-margin-m",
-        type=float,
-        default=DEFAULT_COP_MARGIN_M,
-        help="COP is NaN farther than this outside its plate [m] (default %(default)s)",
-    )
+    add_options(parser, IngestSettings)
     parser.add_argument(
         "--required-markers",
         nargs="*",
@@ -112,7 +94,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> None:
     path = Path(args.file)
     out = Path(args.out)
-    check_options(args, non_negative=("max_gap_s", "cop_min_force_n", "cop_margin_m"))
     rec = read_recording(path, mot=args.mot, isolate=True)
     log.info(
         "%s: %s, %d frames at %g Hz, %d points, %d plates",

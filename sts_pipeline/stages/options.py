@@ -79,11 +79,7 @@ RANGES: dict[str, dict[str, Range]] = {
     "synth": {
         "duration_s": Range(0, 60, "a sit-to-stand trial lasts seconds", lo_open=True),
     },
-    "ingest": {
-        "max_gap_s": Range(0, 1, "longer gaps filled by a cubic would invent motion"),
-        "cop_min_force_n": Range(0, 1000, "above body weight no COP would be defined"),
-        "cop_margin_m": Range(0, 1, "margin around a force plate [m]"),
-    },
+    "ingest": {},  # IngestSettings declares its options
     "sagittal": {
         "foot_length_m": _FOOT,
         "head_offset_m": Range(0, 0.4, "head-top marker to head centre (config schema)"),

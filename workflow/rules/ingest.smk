@@ -14,10 +14,8 @@ rule ingest:
         "../envs/sts.yaml"
     params:
         out=output_folder,
-        max_gap=config["ingest"]["max_gap_s"],
-        cop_min=config["ingest"]["cop_min_force_N"],
+        settings=flags(IngestSettings),
         files=ingest_files,
     shell:
         "sts ingest {input.markers:q}{params.files} --out {params.out:q} --subject {wildcards.subject:q} "
-        "--trial {wildcards.trial:q} --max-gap-s {params.max_gap} "
-        "--cop-min-force-n {params.cop_min} > {log:q} 2>&1"
+        "--trial {wildcards.trial:q} {params.settings} > {log:q} 2>&1"

@@ -193,13 +193,6 @@ properties:
           type: array
           items: {type: string}
           description: Trials that are simulated and optimised (default all; an empty list, none).
-  ingest:
-    type: object
-    additionalProperties: false
-    default: {}
-    properties:
-      max_gap_s: {type: number, minimum: 0, maximum: 1, default: 0.1, description: "Longest marker gap filled by cubic interpolation [s]."}
-      cop_min_force_N: {type: number, minimum: 0, maximum: 1000, default: 20.0, description: "Vertical force below which the COP is undefined (NaN) [N]."}
   sagittal:
     type: object
     additionalProperties: false
