@@ -29,8 +29,10 @@ from sts_pipeline.control.settings import (
     SimulationSettings,
 )
 from sts_pipeline.dynamics.settings import InvdynSettings
+from sts_pipeline.guards import JobLimits
 from sts_pipeline.io.settings import IngestSettings
-from sts_pipeline.opensim.settings import MocoSettings
+from sts_pipeline.kinematics.settings import SagittalOptions
+from sts_pipeline.opensim.settings import ExportSettings, MocoSettings
 from sts_pipeline.predict.settings import PredictSettings, TemplateSettings
 from sts_pipeline.settings import inject_schema
 from sts_pipeline.signal import Lowpass
@@ -42,6 +44,7 @@ from sts_pipeline.verdict import VerdictLimits
 DECLARED: tuple[type, ...] = (
     SynthSettings,
     IngestSettings,
+    SagittalOptions,
     Lowpass,
     ContactSettings,
     InvdynSettings,
@@ -50,10 +53,12 @@ DECLARED: tuple[type, ...] = (
     SimulationSettings,
     QpSettings,
     BaselineSettings,
+    ExportSettings,
     MocoSettings,
     TemplateSettings,
     PredictSettings,
     VerdictLimits,
+    JobLimits,
 )
 
 

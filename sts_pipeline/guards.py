@@ -37,7 +37,10 @@ import threading
 import time
 import traceback
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
+
+from sts_pipeline.settings import Range, add_options, option
 
 WORKFLOW_ENV = "STS_WORKFLOW_PID"
 INTERVAL_ENV = "STS_WATCH_INTERVAL_S"  # tests shorten the poll
@@ -145,30 +148,42 @@ def _gone_line(stage: str, pid: int) -> str:
 # a grace period), what it staged is removed, and the job exits 2 with one line naming the
 # option. 0 switches a limit off; with both off the stage runs here, in this process.
 GUARDED_STAGES = ("contact", "simulate", "whatif", "baseline", "moco")
-DEFAULT_WALL_S = 7200.0  # the demo's longest job (baseline) takes minutes
-DEFAULT_MEMORY_GB = 8.0  # a simulation needs < 1 GB; the campaign's runaway grid took 5.8 GB
 KILL_GRACE_S = 5.0  # between SIGTERM and SIGKILL of a child past its limit
 
 
+@dataclass(frozen=True, kw_only=True)
+class JobLimits:
+    """The limits of one long job (config ``limits:``; 0 switches a limit off).
+
+    Attributes
+    ----------
+    wall_s : wall-clock limit [s] (default: the demo's longest job, baseline, takes minutes)
+    memory_gb : resident-memory limit [GB] (a simulation needs < 1 GB; the campaign's
+        runaway grid took 5.8 GB)
+    """
+
+    wall_s: float = option(
+        7200, unit="s", type=float, flag="--max-wall-s", metavar="S", config="limits.",
+        range=Range(0, 604800, "wall-clock limit of one job [s]: a week"),
+        help="stop the job after this wall-clock time [s]; 0: no limit (default %(default)g)",
+    )  # fmt: skip
+    memory_gb: float = option(
+        8, unit="GB", type=float, flag="--max-memory-gb", metavar="GB", config="limits.",
+        range=Range(0, 1024, "resident-memory limit of one job [GB]"),
+        help="stop the job when its resident memory exceeds this [GB]; 0: no limit "
+        "(default %(default)g)",
+    )  # fmt: skip
+
+
+DEFAULT_WALL_S: float = JobLimits.wall_s
+DEFAULT_MEMORY_GB: float = JobLimits.memory_gb
+
+
 def add_limit_arguments(parser: argparse.ArgumentParser) -> None:
-    """``--max-wall-s`` and ``--max-memory-gb`` (config ``limits:``) of a long stage."""
+    """``--max-wall-s`` and ``--max-memory-gb`` (``JobLimits``, config ``limits:``) of a
+    long stage."""
     g = parser.add_argument_group("job limits (docs/cli_errors.md, 'Job limits')")
-    g.add_argument(
-        "--max-wall-s",
-        type=float,
-        default=DEFAULT_WALL_S,
-        metavar="S",
-        help=f"stop the job after this wall-clock time [s]; 0: no limit "
-        f"(default {DEFAULT_WALL_S:g})",
-    )
-    g.add_argument(
-        "--max-memory-gb",
-        type=float,
-        default=DEFAULT_MEMORY_GB,
-        metavar="GB",
-        help=f"stop the job when its resident memory exceeds this [GB]; 0: no limit "
-        f"(default {DEFAULT_MEMORY_GB:g})",
-    )
+    add_options(g, JobLimits)
 
 
 class _Terminated(Exception):

@@ -18,14 +18,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from sts_pipeline.kinematics import SagittalError
+from sts_pipeline.kinematics.settings import KINEMATIC_SEAT_OFF_RULES
 from sts_pipeline.model.anthropometry import winter_segments
 from sts_pipeline.signal import lowpass
 
 EVENT_FILTER_HZ = 6.0  # low-pass for event detection only (not for the angles)
 KINEMATIC_SEAT_OFF_FRACTION = 0.1  # of the peak hip vertical velocity
-#: kinematic seat-off rules (no chair plate): the peak forward velocity of the whole-body
-#: centre of mass (default) or the hip's vertical velocity rising above a fraction of its peak
-KINEMATIC_SEAT_OFF_RULES = ("com_velocity", "hip_velocity")
 
 
 @dataclass(frozen=True)

@@ -58,12 +58,9 @@ from sts_pipeline.kinematics.plates import (
     seat_cop,
     static_fit_warnings,
 )
+from sts_pipeline.kinematics.settings import SagittalOptions
 from sts_pipeline.signal import quintic_derivatives
-from sts_pipeline.thesis_values import (
-    THESIS_CHAIR_HEIGHT_M,
-    THESIS_HEAD_OFFSET_M,
-    thesis_value_warnings,
-)
+from sts_pipeline.thesis_values import thesis_value_warnings
 
 G = 9.81  # [m/s^2], as in the model core
 JOINTS = ("toe", "ankle", "knee", "hip", "head")
@@ -214,39 +211,6 @@ def toe_ankle_distance_m(table: pd.DataFrame) -> float | None:
     d = np.hypot(table["ankle_x_m"] - table["toe_x_m"], table["ankle_y_m"] - table["toe_y_m"])
     d = d[np.isfinite(d)]
     return float(np.mean(d)) if len(d) else None
-
-
-@dataclass(frozen=True)
-class SagittalOptions:
-    """Options of the sagittal stage (CLI flags; see ``sts sagittal --help``).
-
-    Attributes
-    ----------
-    foot_length_m : l1 [m]; head_offset_m : HEDO shift toward the hip [m]
-    chair_plate, feet_plate : 1-based plate indices (a tuple: summed) or None
-    chair_height_m : seat surface above the floor [m] (COP transfer, thesis 3.2.3)
-    body_mass_kg : None -> meta subject_data
-    height_m : body height [m] (joint widths, the head stand-in); None -> meta subject_data
-    rise : ``"first_complete"`` or a 0-based rise index
-    seat_off_threshold_bw : chair-force threshold, fraction of body weight
-    kinematic_seat_off : seat-off rule without a chair plate (``events.KINEMATIC_SEAT_OFF_RULES``:
-        ``com_velocity``, the peak forward velocity of the body's centre of mass, or
-        ``hip_velocity``, the hip's vertical velocity above 10 % of its peak)
-    forward_axis : ``"auto"`` (meta.json) or ``"+x"``, ``"-y"``...
-    """
-
-    foot_length_m: float = 0.17
-    head_offset_m: float = THESIS_HEAD_OFFSET_M
-    chair_plate: int | tuple[int, ...] | None = None
-    feet_plate: int | tuple[int, ...] | None = None
-    chair_height_m: float = THESIS_CHAIR_HEIGHT_M
-    body_mass_kg: float | None = None
-    height_m: float | None = None
-    rise: str | int = "first_complete"
-    seat_off_threshold_bw: float = 0.02
-    kinematic_seat_off: str = "com_velocity"
-    forward_axis: str = "auto"
-    mass_check_pct: float = 5.0
 
 
 def _plate_body(

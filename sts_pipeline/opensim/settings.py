@@ -1,6 +1,7 @@
-"""MocoTrack's solver settings (``MocoSettings``: config ``opensim.moco.``), apart from the
-run that uses them: the standard library only, so that the workflow reads the declarations
-without loading numpy or opensim (``benchmarks/dryrun_time.py``); ``opensim.moco`` imports
+"""MocoTrack's solver settings (``MocoSettings``: config ``opensim.moco.``) and the export's
+check (``ExportSettings``: config ``opensim.check``), apart from the runs that use them: the
+standard library only, so that the workflow reads the declarations without loading numpy or
+opensim (``benchmarks/dryrun_time.py``); ``opensim.moco`` imports
 them from here.
 """
 
@@ -11,6 +12,26 @@ from dataclasses import asdict, dataclass
 from sts_pipeline.settings import Range, option
 
 _MOCO = "opensim.moco."
+
+#: --check of sts export-opensim: when OpenSim's InverseDynamicsTool checks the export
+CHECK_CHOICES = ("auto", "on", "off")
+
+
+@dataclass(frozen=True, kw_only=True)
+class ExportSettings:
+    """The options of ``sts export-opensim`` that a config sets.
+
+    Attributes
+    ----------
+    check : whether OpenSim's inverse dynamics checks the exported trial (``CHECK_CHOICES``)
+    """
+
+    check: str = option(
+        "auto", choices=CHECK_CHOICES, config="opensim.check",
+        help="run OpenSim's inverse dynamics on the export (default %(default)s): auto = when "
+        "opensim is installed (else the check JSON says skipped, with the reason), on = fail "
+        "without it, off = no check JSON",
+    )  # fmt: skip
 
 
 @dataclass(frozen=True)

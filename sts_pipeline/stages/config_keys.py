@@ -48,7 +48,7 @@ _LOWPASS_CORE = {
     "template": ("sts_pipeline.predict.rises:measured_rise.lowpass_hz",),
     "predict": ("sts_pipeline.predict.prediction:predicted_reference.lowpass_hz",),
 }
-_SAG = "sts_pipeline.kinematics.sagittal:SagittalOptions"
+_SAG = "sts_pipeline.kinematics.settings:SagittalOptions"
 _SUBJECT = "sts_pipeline.model.subject:build_subject_model"
 
 CONFIG_KEYS: tuple[ConfigKey, ...] = (
@@ -71,11 +71,6 @@ CONFIG_KEYS: tuple[ConfigKey, ...] = (
     ConfigKey("subjects.*.sex", "model", "sex", (f"{_SUBJECT}.sex",)),
     ConfigKey("subjects.*.arms", "model", "arms", (f"{_SUBJECT}.arms",)),
     ConfigKey("subjects.*.seat_off_event", "sagittal", "seat_off_event"),
-    ConfigKey("sagittal.seat_off_threshold_bw", "sagittal", "seat_off_threshold_bw",
-              (f"{_SAG}.seat_off_threshold_bw",)),
-    ConfigKey("sagittal.kinematic_seat_off", "sagittal", "kinematic_seat_off",
-              (f"{_SAG}.kinematic_seat_off",)),
-    ConfigKey("sagittal.mass_check_pct", "sagittal", "mass_check_pct", (f"{_SAG}.mass_check_pct",)),
     *(
         ConfigKey("kinematics.lowpass_hz", stage, "lowpass_hz", _LOWPASS_CORE.get(stage, ()))
         for stage in ("model", "contact", "invdyn", "simulate", "whatif", "baseline", "template",
@@ -91,7 +86,6 @@ CONFIG_KEYS: tuple[ConfigKey, ...] = (
         for key in dict.fromkeys(x for x in values or () if isinstance(x, str))
     ),
     ConfigKey("simulate.qp.knee_strength_sweep.[]", "whatif", "knee_strengths"),
-    ConfigKey("opensim.check", "export-opensim", "check"),
     ConfigKey("predict.people.*.height_m", "predict", "height_m"),
     ConfigKey("predict.people.*.mass_kg", "predict", "mass_kg"),
     ConfigKey("predict.people.*.chair_height_m", "predict", "chair_height_m"),
@@ -103,11 +97,6 @@ CONFIG_KEYS: tuple[ConfigKey, ...] = (
               unlike="a scenario's scale; the option's default is the base case's 1 1 1"),
     ConfigKey("predict.scenarios.added_mass_kg.[]", "predict", "added_mass_kg",
               unlike="a scenario's mass; the option's default is the base case's 0"),
-    *(
-        ConfigKey(f"limits.{key}", stage, dest)
-        for key, dest in (("wall_s", "max_wall_s"), ("memory_gb", "max_memory_gb"))
-        for stage in ("contact", "simulate", "whatif", "baseline", "moco")
-    ),
 )  # fmt: skip
 
 #: Schema keys with a default that no stage option carries (the workflow reads them itself:

@@ -49,6 +49,8 @@ from sts_pipeline.io.trial import read_trial
 from sts_pipeline.opensim.export import INVDYN_COLUMNS, opensim_trial, write_trial_files
 from sts_pipeline.opensim.mapping import opensim_available
 from sts_pipeline.opensim.model_xml import osim_document
+from sts_pipeline.opensim.settings import ExportSettings
+from sts_pipeline.settings import add_options
 from sts_pipeline.signal import add_lowpass_argument
 
 log = logging.getLogger(__name__)
@@ -66,14 +68,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="the subject's .osim for the check (default: --osim-out, else OUT_DIR/<subject>.osim)",
     )
     parser.add_argument("--out-dir", type=Path, default=None, help="folder of the trial's files")
-    parser.add_argument(
-        "--check",
-        choices=("auto", "on", "off"),
-        default="auto",
-        help="run OpenSim's inverse dynamics on the export (default auto): auto = when opensim "
-        "is installed "
-        "(else the check JSON says skipped), on = fail without it, off = no check JSON",
-    )
+    add_options(parser, ExportSettings)
     add_lowpass_argument(parser, what="the exported coordinates (use the value sts invdyn used)")
 
 

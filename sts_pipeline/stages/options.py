@@ -7,7 +7,6 @@ import math
 from pathlib import Path
 
 from sts_pipeline.errors import InputError
-from sts_pipeline.guards import GUARDED_STAGES
 from sts_pipeline.person import PERSON_HEIGHT_M, PERSON_MASS_KG, SEGMENT_LENGTH_M
 from sts_pipeline.settings import Range, add_options, declared_ranges, from_args
 
@@ -86,11 +85,7 @@ RANGES: dict[str, dict[str, Range]] = {
         "chair_height_m": _CHAIR,
         "body_mass_kg": _MASS,
         "height_m": _HEIGHT,
-        "seat_off_threshold_bw": Range(
-            0, 0.5, "chair load fraction of body weight (config schema)", lo_open=True
-        ),
-        "mass_check_pct": Range(0, 100, "plates-vs-given body mass warning level [%]"),
-    },
+    },  # and the declared fields of SagittalOptions
     "model": {
         "height_m": _HEIGHT,
         "mass_kg": _MASS,
@@ -146,11 +141,6 @@ RANGES["whatif"] = {
     "hip_strength": Range(0, 2, "fraction of the Schultz hip strength", lo_open=True, inf=True),
     "stand_tolerance_m": Range(0, 0.5, "head height short of its target that still stands"),
 }
-
-# the job limits of the long stages (sts_pipeline/guards.py); 0 switches a limit off
-for _stage in GUARDED_STAGES:
-    RANGES[_stage]["max_wall_s"] = Range(0, 604800, "wall-clock limit of one job [s]: a week")
-    RANGES[_stage]["max_memory_gb"] = Range(0, 1024, "resident-memory limit of one job [GB]")
 
 
 # Options that must not name the same thing (stage -> (dest, dest, why)).

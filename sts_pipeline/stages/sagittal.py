@@ -66,11 +66,12 @@ from sts_pipeline.io.layout import events_path
 from sts_pipeline.io.markerset import first_fitting_map, read_marker_set, shipped_marker_sets
 from sts_pipeline.io.plausibility import forward_axis_note
 from sts_pipeline.kinematics import SagittalError
-from sts_pipeline.kinematics.events import KINEMATIC_SEAT_OFF_RULES
 from sts_pipeline.kinematics.joint_centres import MarkerError
 from sts_pipeline.kinematics.lab_events import with_lab_events
 from sts_pipeline.kinematics.markerset import MarkerSet, static_table
-from sts_pipeline.kinematics.sagittal import SagittalOptions, parse_axis, sagittal_trial
+from sts_pipeline.kinematics.sagittal import parse_axis, sagittal_trial
+from sts_pipeline.kinematics.settings import SagittalOptions
+from sts_pipeline.settings import add_options
 from sts_pipeline.stages.options import optional_float, plate_list, rise_choice
 from sts_pipeline.thesis_values import THESIS_CHAIR_HEIGHT_M, THESIS_HEAD_OFFSET_M
 
@@ -146,27 +147,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default="first_complete",
         help="rise used downstream: 'first_complete' (default) or a 0-based index",
     )
-    parser.add_argument(
-        "--seat-off-threshold-bw",
-        type=float,
-        default=0.02,
-        help="chair vertical force threshold for seat-off, fraction of body weight (0.02)",
-    )
-    parser.add_argument(
-        "--kinematic-seat-off",
-        choices=KINEMATIC_SEAT_OFF_RULES,
-        default="com_velocity",
-        help="seat-off without a chair plate: com_velocity (default; the peak forward "
-        "velocity of the body's centre of mass) or hip_velocity (the hip's vertical "
-        "velocity above 10 %% of its peak; early on a soft seat, docs/sagittal.md)",
-    )
-    parser.add_argument(
-        "--mass-check-pct",
-        type=float,
-        default=5.0,
-        help="warn when the body mass the plates imply in quiet standing differs from "
-        "the given one by more than this [%%] (default %(default)s)",
-    )
+    add_options(parser, SagittalOptions)  # the declared ones: config sagittal:
     parser.add_argument(
         "--marker-set",
         default=None,
@@ -241,8 +222,6 @@ def run(args: argparse.Namespace) -> None:
             "chair_height_m",
             "body_mass_kg",
             "height_m",
-            "seat_off_threshold_bw",
-            "mass_check_pct",
         ),
     )
     d: Path = args.ingest_dir

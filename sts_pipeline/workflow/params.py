@@ -17,6 +17,8 @@ from typing import Any
 from sts_pipeline.contact.settings import ContactSettings
 from sts_pipeline.control import registry
 from sts_pipeline.control.settings import OscSettings, QpSettings
+from sts_pipeline.guards import JobLimits
+from sts_pipeline.kinematics.settings import SagittalOptions
 from sts_pipeline.predict.settings import PredictSettings
 from sts_pipeline.settings import config_flags
 from sts_pipeline.signal import Lowpass
@@ -70,9 +72,8 @@ def job_limits(config: Mapping) -> tuple[str, int, int]:
     (contact, simulate, whatif, baseline, moco), from config limits: the job stops with one
     line (sts_pipeline/guards.py) and a scheduler can plan the resources."""
     limits = config["limits"]
-    options = f"--max-wall-s {limits['wall_s']} --max-memory-gb {limits['memory_gb']}"
     return (
-        options,
+        config_flags(config, JobLimits),
         int(limits["memory_gb"] * 1024) or 1000,
         -(-int(limits["wall_s"]) // 60) or 10080,
     )
@@ -103,8 +104,9 @@ def contact_arg(wildcards, input) -> str:
 
 
 def sagittal_params(config: Mapping, wildcards) -> str:
-    """The subject's body and plates and config sagittal: as sts sagittal options."""
-    cfg, sag = config["subjects"][wildcards.subject], config["sagittal"]
+    """The subject's body and plates and the declared sagittal options (config sagittal:,
+    ``SagittalOptions``) as sts sagittal options."""
+    cfg = config["subjects"][wildcards.subject]
     return (
         f"--foot-length-m {cfg['foot_length_m']} --head-offset-m {cfg['head_offset_m']} "
         f"--chair-plate {plate_arg(cfg['chair_plate'])} "
@@ -112,9 +114,7 @@ def sagittal_params(config: Mapping, wildcards) -> str:
         f"--height-m {cfg['height_m']} "
         f"--chair-height-m {cfg['chair_height_m']} "
         f"--rise {cfg['rise']} --forward-axis {cfg['forward_axis']} "
-        f"--seat-off-threshold-bw {sag['seat_off_threshold_bw']} "
-        f"--kinematic-seat-off {sag['kinematic_seat_off']} "
-        f"--mass-check-pct {sag['mass_check_pct']}"
+        + config_flags(config, SagittalOptions)
         + (f" --marker-set '{cfg['marker_set']}'" if cfg.get("marker_set") else "")
         + (
             f" --seat-off-event {shlex.quote(cfg['seat_off_event'])}"

@@ -23,7 +23,7 @@ from sts_pipeline.dynamics.settings import InvdynSettings
 from sts_pipeline.guards import WORKFLOW_ENV, workflow_token
 from sts_pipeline.io.settings import IngestSettings
 from sts_pipeline.io.layout import ResultsLayout, run_stem, summary_path
-from sts_pipeline.opensim.settings import MocoSettings
+from sts_pipeline.opensim.settings import ExportSettings, MocoSettings
 from sts_pipeline.predict.settings import TemplateSettings
 from sts_pipeline.signal import Lowpass
 from sts_pipeline.workflow import params, plan

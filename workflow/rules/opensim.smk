@@ -35,12 +35,12 @@ rule opensim_trial:
         "../envs/sts.yaml"
     params:
         out=output_folder,
-        check=OPENSIM["check"],
+        check=flags(ExportSettings),
         lowpass=LOWPASS,
     shell:
         "sts export-opensim --model {input.model:q} --osim {input.osim:q} "
         "--sagittal {input.sagittal:q} --invdyn {input.invdyn:q} --out-dir {params.out:q} "
-        "--check {params.check} {params.lowpass} > {log:q} 2>&1"
+        "{params.check} {params.lowpass} > {log:q} 2>&1"
 
 
 # MocoTrack as a peer method (docs/opensim.md): the window of the simulate run

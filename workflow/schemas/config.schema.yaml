@@ -193,33 +193,6 @@ properties:
           type: array
           items: {type: string}
           description: Trials that are simulated and optimised (default all; an empty list, none).
-  sagittal:
-    type: object
-    additionalProperties: false
-    default: {}
-    properties:
-      seat_off_threshold_bw:
-        type: number
-        exclusiveMinimum: 0
-        maximum: 0.5
-        default: 0.02
-        description: Chair vertical force, as a fraction of body weight, below which the buttocks have left the seat.
-      kinematic_seat_off:
-        type: string
-        enum: [com_velocity, hip_velocity]
-        default: com_velocity
-        description: >-
-          Seat-off rule without a chair plate: com_velocity (the peak forward velocity of the
-          body's centre of mass) or hip_velocity (the hip's vertical velocity above 10 % of its
-          peak; early on a soft seat). docs/sagittal.md.
-      mass_check_pct:
-        type: number
-        exclusiveMinimum: 0
-        maximum: 100
-        default: 5.0
-        description: >-
-          Warn when the body mass the plates imply in quiet standing differs from mass_kg by
-          more than this [%].
   invdyn:
     type: object
     additionalProperties: false
@@ -333,7 +306,6 @@ properties:
         properties:
           enabled: {type: boolean, default: true, description: "Run OpenSim MocoTrack on each simulated trial as a peer method (results/simulate/S/T/moco.json + .parquet, method family moco); without the opensim package the JSON says skipped."}
           window_from: {type: string, default: one_inertia_analytic, description: "The simulate run (file stem) whose window Moco solves, so that both methods solve the same measured rise; it must be one of the configured runs."}
-      check: {enum: [auto, "on", "off"], default: auto, description: "Run OpenSim's InverseDynamicsTool on each exported trial against sts invdyn: auto = when the opensim package is installed (else the check JSON says skipped, with the reason), on = fail without it, off = no check JSON."}
   predict:
     type: object
     additionalProperties: false
@@ -381,9 +353,6 @@ properties:
       as --max-wall-s / --max-memory-gb and declared as the rules' Snakemake resources
       (runtime, mem_mb); a job beyond a limit stops with one line, exit 2 (docs/cli_errors.md,
       "Job limits").
-    properties:
-      wall_s: {type: number, minimum: 0, maximum: 604800, default: 7200, description: "Wall-clock limit of one job [s]; 0: none."}
-      memory_gb: {type: number, minimum: 0, maximum: 1024, default: 8, description: "Resident-memory limit of one job [GB]; 0: none."}
   verdict:
     type: object
     additionalProperties: false
