@@ -27,6 +27,7 @@ from sts_pipeline.control.settings import (
     OscSettings,
     QpSettings,
     SimulationSettings,
+    WhatIfSettings,
 )
 from sts_pipeline.dynamics.settings import InvdynSettings
 from sts_pipeline.guards import JobLimits
@@ -52,6 +53,7 @@ DECLARED: tuple[type, ...] = (
     IntegratorSettings,
     SimulationSettings,
     QpSettings,
+    WhatIfSettings,
     BaselineSettings,
     ExportSettings,
     MocoSettings,

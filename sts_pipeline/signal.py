@@ -285,6 +285,10 @@ class Lowpass:
     lowpass_hz: float = option(
         KINEMATICS_LOWPASS_HZ, unit="Hz", config="kinematics.lowpass_hz",
         range=Range(0, 100, "Butterworth cut-off; 0 = no filter; STS kinematics are < 10 Hz"),
+        core=("sts_pipeline.contact.trials:trial_contact.lowpass_hz",
+              "sts_pipeline.baseline.run:trial_reference.lowpass_hz",
+              "sts_pipeline.predict.rises:measured_rise.lowpass_hz",
+              "sts_pipeline.predict.prediction:predicted_reference.lowpass_hz"),
         help="zero-lag Butterworth cut-off on the measured link angles (rates re-derived by "
         "quintic spline) before {what} [Hz]; 0 uses the sagittal table's unsmoothed spline "
         "rates unchanged (default %(default)s, the same for every dynamics stage)",

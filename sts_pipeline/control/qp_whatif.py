@@ -32,12 +32,12 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from sts_pipeline.control.settings import SimulationSettings
+from sts_pipeline.control.settings import SimulationSettings, WhatIfSettings
 from sts_pipeline.control.simulate import simulate_trial
 from sts_pipeline.errors import SimulationError
 from sts_pipeline.model.joints import SCHULTZ_STRENGTH_NM_PER_SIDE
 
-STAND_TOLERANCE_M = 0.05
+STAND_TOLERANCE_M: float = WhatIfSettings.stand_tolerance_m  # the declared option's default
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -352,3 +352,44 @@ class SimulationSettings:
         "(default %(default)s s)",
     )  # fmt: skip
     qp: QpSettings | None = None
+
+
+_WHATIF = "sts_pipeline.control.qp_whatif"
+
+
+@dataclass(frozen=True, kw_only=True)
+class WhatIfSettings:
+    """The knee-strength sweep of ``sts whatif`` (``control.qp_whatif``; thesis 5.1, Schultz
+    et al.'s 160 N m knee and 126 N m hip per side, the ankle free).
+
+    Attributes
+    ----------
+    knee_strengths : knee bounds as fractions of 160 N m per side, one QP run each
+    hip_strength : hip bound as a fraction of 126 N m per side
+    stand_tolerance_m : "stands": the head ends at most this far below its target [m]
+    """
+
+    knee_strengths: tuple[float, ...] = option(
+        (0.05, 0.10, 0.15, 0.20, 0.25, 0.30, 0.35, 0.40, 0.45, 0.50), unit="1",
+        nargs="+", metavar="FRACTION", config="simulate.qp.knee_strength_sweep",
+        range=Range(0, 2, "fractions of the Schultz knee strength", lo_open=True),
+        help="knee strengths as fractions of Schultz et al.'s 160 N m per side, one run each "
+        "(default: 0.05 to 0.5 in steps of 0.05; hip at 126 N m, ankle free); the workflow "
+        "runs one sweep per simulated trial, none when empty",
+    )  # fmt: skip
+    hip_strength: float = option(
+        1.0, unit="1",
+        range=Range(0, 2, "fraction of the Schultz hip strength", lo_open=True, inf=True),
+        core=(f"{_WHATIF}:knee_strength_sweep.hip_strength",
+              f"{_WHATIF}:what_if_sweep.hip_strength"),
+        help="hip bound as a fraction of 126 N m per side (default %(default)s; the ankle is "
+        "free, so that only the knee is weakened)",
+    )  # fmt: skip
+    stand_tolerance_m: float = option(
+        0.05, unit="m",
+        range=Range(0, 0.5, "head height short of its target that still stands"),
+        core=(f"{_WHATIF}:knee_strength_sweep.stand_tolerance_m",
+              f"{_WHATIF}:what_if_sweep.stand_tolerance_m"),
+        help="'stands': the head ends at most this far below its desired final height "
+        "(default %(default)s m)",
+    )  # fmt: skip

@@ -42,12 +42,6 @@ class ConfigKey:
         return tuple(self.key.split("."))
 
 
-_LOWPASS_CORE = {
-    "contact": ("sts_pipeline.contact.trials:trial_contact.lowpass_hz",),
-    "baseline": ("sts_pipeline.baseline.run:trial_reference.lowpass_hz",),
-    "template": ("sts_pipeline.predict.rises:measured_rise.lowpass_hz",),
-    "predict": ("sts_pipeline.predict.prediction:predicted_reference.lowpass_hz",),
-}
 _SAG = "sts_pipeline.kinematics.settings:SagittalOptions"
 _SUBJECT = "sts_pipeline.model.subject:build_subject_model"
 
@@ -71,11 +65,6 @@ CONFIG_KEYS: tuple[ConfigKey, ...] = (
     ConfigKey("subjects.*.sex", "model", "sex", (f"{_SUBJECT}.sex",)),
     ConfigKey("subjects.*.arms", "model", "arms", (f"{_SUBJECT}.arms",)),
     ConfigKey("subjects.*.seat_off_event", "sagittal", "seat_off_event"),
-    *(
-        ConfigKey("kinematics.lowpass_hz", stage, "lowpass_hz", _LOWPASS_CORE.get(stage, ()))
-        for stage in ("model", "contact", "invdyn", "simulate", "whatif", "baseline", "template",
-                      "predict", "validate-prediction", "export-opensim", "moco")
-    ),
     *(  # the QP variants' settings (control.registry)
         ConfigKey(f"simulate.qp.{key}", "simulate", dest,
                   unlike=f"an entry of the {v.name} run's --{dest.replace('_', '-')} "
@@ -85,7 +74,6 @@ CONFIG_KEYS: tuple[ConfigKey, ...] = (
                              ("angle_limits", v.angle_limits))
         for key in dict.fromkeys(x for x in values or () if isinstance(x, str))
     ),
-    ConfigKey("simulate.qp.knee_strength_sweep.[]", "whatif", "knee_strengths"),
     ConfigKey("predict.people.*.height_m", "predict", "height_m"),
     ConfigKey("predict.people.*.mass_kg", "predict", "mass_kg"),
     ConfigKey("predict.people.*.chair_height_m", "predict", "chair_height_m"),

@@ -135,12 +135,7 @@ RANGES["predict"] = {
 }
 
 
-RANGES["whatif"] = {
-    **RANGES["simulate"],
-    "knee_strengths": Range(0, 2, "fractions of the Schultz knee strength", lo_open=True),
-    "hip_strength": Range(0, 2, "fraction of the Schultz hip strength", lo_open=True, inf=True),
-    "stand_tolerance_m": Range(0, 0.5, "head height short of its target that still stands"),
-}
+RANGES["whatif"] = {**RANGES["simulate"]}  # and the declared fields of WhatIfSettings
 
 
 # Options that must not name the same thing (stage -> (dest, dest, why)).

@@ -25,13 +25,14 @@ import argparse
 import logging
 from pathlib import Path
 
-from sts_pipeline.control.qp_whatif import STAND_TOLERANCE_M, WhatIfOutcome, what_if_sweep
-from sts_pipeline.control.settings import SimulationSettings
+from sts_pipeline.control.qp_whatif import WhatIfOutcome, what_if_sweep
+from sts_pipeline.control.settings import SimulationSettings, WhatIfSettings
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.layout import summary_path
 from sts_pipeline.io.trial import in_window
 from sts_pipeline.kinematics.windows import chair_force_of
 from sts_pipeline.model.joints import SCHULTZ_STRENGTH_NM_PER_SIDE
+from sts_pipeline.settings import add_options
 from sts_pipeline.stages.simulation_inputs import (
     add_controller_arguments,
     add_integration_arguments,
@@ -46,8 +47,6 @@ from sts_pipeline.stages.simulation_inputs import (
 
 log = logging.getLogger(__name__)
 
-DEFAULT_STRENGTHS = (0.05, 0.10, 0.15, 0.20, 0.25, 0.30, 0.35, 0.40, 0.45, 0.50)
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     io = parser.add_argument_group("inputs and output")
@@ -59,29 +58,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="output parquet (one row per strength); the JSON summary is written beside it",
     )
     w = parser.add_argument_group("what-if")
-    w.add_argument(
-        "--knee-strengths",
-        type=float,
-        nargs="+",
-        default=list(DEFAULT_STRENGTHS),
-        metavar="FRACTION",
-        help="knee strengths as fractions of Schultz et al.'s 160 N m per side, one run "
-        "each (default: 0.05 to 0.5 in steps of 0.05; workflow: whatif.knee_strengths)",
-    )
-    w.add_argument(
-        "--hip-strength",
-        type=float,
-        default=1.0,
-        help="hip bound as a fraction of 126 N m per side (default %(default)s; the ankle is "
-        "free, so that only the knee is weakened)",
-    )
-    w.add_argument(
-        "--stand-tolerance-m",
-        type=float,
-        default=STAND_TOLERANCE_M,
-        help="'stands': the head ends at most this far below its desired final height "
-        "(default %(default)s m)",
-    )
+    add_options(w, WhatIfSettings)
     add_controller_arguments(parser.add_argument_group("controller (thesis Tables 5.1, 5.2)"))
     add_integration_arguments(parser.add_argument_group("integration (thesis 4.5.3)"))
     add_qp_arguments(parser.add_argument_group("QP controller"))

@@ -171,10 +171,6 @@ def qp_backend_option(config: Mapping, wildcards) -> str:
     return flags(config, QpSettings, exclude=("control_rate_hz",))(wildcards)
 
 
-def whatif_strengths(config: Mapping, wildcards) -> str:
-    return " ".join(str(s) for s in config["simulate"]["qp"]["knee_strength_sweep"])
-
-
 # ---------------------------------------------------------------- prediction (issue 20)
 def rise_options(config: Mapping, wildcards=None) -> str:
     """--rise SUBJECT TRIAL for every template rise, --condition SUBJECT TRIAL CONDITION

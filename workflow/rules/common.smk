@@ -18,6 +18,7 @@ from sts_pipeline.control.settings import (
     OscSettings,
     QpSettings,
     SimulationSettings,
+    WhatIfSettings,
 )
 from sts_pipeline.dynamics.settings import InvdynSettings
 from sts_pipeline.guards import WORKFLOW_ENV, workflow_token
@@ -101,7 +102,6 @@ model_params = bound(params.model_params)
 controller_options = bound(params.controller_options)
 controller_gains = bound(params.controller_gains)
 qp_backend_option = bound(params.qp_backend_option)
-whatif_strengths = bound(params.whatif_strengths)
 rise_options = bound(params.rise_options)
 predict_options = bound(params.predict_options)
 

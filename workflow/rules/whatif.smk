@@ -26,12 +26,12 @@ rule whatif:
         limits=JOB_LIMITS,
         contact=contact_arg,
         gains=flags(OscSettings, *GAINS, "phi1_des_rad", approach="one"),
-        strengths=whatif_strengths,
+        strengths=flags(WhatIfSettings, "knee_strengths"),
         qp=flags(QpSettings),
         run=flags(SimulationSettings, IntegratorSettings),
         lowpass=LOWPASS,
     shell:
         "sts whatif --sagittal {input.sagittal:q} --events {input.events:q} "
         "--model {input.model:q} {params.contact} --approach one --posture inertia "
-        "{params.gains} --knee-strengths {params.strengths} {params.qp} {params.run} "
+        "{params.gains} {params.strengths} {params.qp} {params.run} "
         "{params.lowpass} --out {output.table:q} {params.limits} > {log:q} 2>&1"

@@ -276,16 +276,6 @@ properties:
           enabled: {type: boolean, default: true, description: "Run the QP controller (approach one, inertia posture) and its what-if."}
           what_if_knee_strength: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.15, description: "Knee strength of the what-if run as a fraction of Schultz et al.'s 160 N m per side (hip at 126 N m, ankle unbounded, so that only the knee is weakened)."}
           knee_limit_run: {type: boolean, default: true, description: "Also run the QP (approach one, inertia posture) with a lower knee-angle limit: the analytic controller has no joint limits and lets a nearly straight standing knee pass into hyperextension (docs/osc.md)."}
-          knee_strength_sweep:
-            type: array
-            items: {type: number, exclusiveMinimum: 0, maximum: 1}
-            default: [0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.45, 0.5]
-            description: >-
-              Knee strengths (fractions of Schultz et al.'s 160 N m per side; hip at 126 N m,
-              ankle free) of the what-if sweep, one QP run each per simulated trial (`sts
-              whatif`, results/whatif/{subject}/{trial}_knee.parquet: head lag, peak knee
-              torque, whether the model still stands); the report plots the curve. Empty: no
-              sweep.
           knee_min_rad: {type: number, minimum: -6.283185307179586, maximum: 6.283185307179586, default: 0.0, description: "Lower limit of the knee angle phi3 - phi2 in the knee-limit run [rad] (0: straight, no hyperextension; negative allows some)."}
   baseline:
     type: object
