@@ -29,6 +29,7 @@ CHAIR_FITS = ("start", "seat_off")
 DEFAULT_CHAIR_FIT = "seat_off"
 #: what the validation (and --scaling auto) holds out
 GROUPS = ("subject", "trial")
+DEFAULT_GROUP_BY = "subject"
 
 _T = "sts_pipeline.predict.template:build_template."
 _S = "sts_pipeline.predict.validation:select_scaling."
@@ -68,7 +69,7 @@ class TemplateSettings:
         "blended into the template over the rise); docs/predict.md, 'Chair fit'",
     )  # fmt: skip
     group_by: str = option(
-        "subject", choices=GROUPS, config="predict.", core=(_S + "group_by",),
+        DEFAULT_GROUP_BY, choices=GROUPS, config="predict.", core=(_S + "group_by",),
         help="what is held out, in --scaling auto and the validation (default %(default)s; "
         "trial: a cohort of one subject)",
     )  # fmt: skip

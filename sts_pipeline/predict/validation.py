@@ -54,6 +54,7 @@ from sts_pipeline.predict.prediction import (
     predicted_reference,
 )
 from sts_pipeline.predict.rises import MeasuredRise
+from sts_pipeline.predict.settings import DEFAULT_DEGREE, DEFAULT_GROUP_BY
 from sts_pipeline.predict.template import (
     DEFAULT_CHAIR_FIT,
     DEFAULT_DURATIONS,
@@ -259,8 +260,8 @@ def groups_of(rises: list[MeasuredRise], group_by: str) -> dict[str, list[Measur
 def select_scaling(
     rises: list[MeasuredRise],
     *,
-    group_by: str = "subject",
-    degree: int = 5,
+    group_by: str = DEFAULT_GROUP_BY,
+    degree: int = DEFAULT_DEGREE,
     durations: str = DEFAULT_DURATIONS,
     chair_fit: str = DEFAULT_CHAIR_FIT,
 ) -> dict:
