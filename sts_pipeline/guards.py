@@ -175,10 +175,6 @@ class JobLimits:
     )  # fmt: skip
 
 
-DEFAULT_WALL_S: float = JobLimits.wall_s
-DEFAULT_MEMORY_GB: float = JobLimits.memory_gb
-
-
 def add_limit_arguments(parser: argparse.ArgumentParser) -> None:
     """``--max-wall-s`` and ``--max-memory-gb`` (``JobLimits``, config ``limits:``) of a
     long stage."""

@@ -173,11 +173,10 @@ def test_schema_defaults_are_the_cli_defaults():
     """config verdict: (workflow schema) and sts simulate's --verdict-* defaults agree."""
     from pathlib import Path
 
-    import yaml
+    from sts_pipeline.config_schema import config_schema
 
-    schema = yaml.safe_load(
-        (Path(__file__).parents[1] / "workflow/schemas/config.schema.yaml").read_text()
-    )
+    # the file plus the declared options (VerdictLimits' fields)
+    schema = config_schema(Path(__file__).parents[1] / "workflow/schemas/config.schema.yaml")
     props = schema["properties"]["verdict"]["properties"]
     assert set(props) == set(VerdictLimits.__dataclass_fields__)
     for key, spec in props.items():

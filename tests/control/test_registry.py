@@ -14,15 +14,16 @@ import sys
 from pathlib import Path
 
 import pytest
-import yaml
 
 from sts_pipeline import cli
+from sts_pipeline.config_schema import config_schema
 from sts_pipeline.control import registry
 from sts_pipeline.methods import simulate_method
 from sts_pipeline.stages.config_keys import CONFIG_KEYS, WORKFLOW_KEYS
 
 REPO = Path(__file__).resolve().parents[2]
-SCHEMA = yaml.safe_load((REPO / "workflow/schemas/config.schema.yaml").read_text())
+#: the schema the workflow validates with: the file plus every declared option
+SCHEMA = config_schema(REPO / "workflow/schemas/config.schema.yaml")
 SIMULATE = SCHEMA["properties"]["simulate"]["properties"]
 
 # (stage, option, registry kind): every option whose value is a method name

@@ -263,13 +263,12 @@ def _settings(*argv: str):
 def test_config_defaults_are_the_thesis_gains_the_cli_defaults_to(approach, posture):
     """The schema's simulate.gains defaults, passed as options the way common.smk's
     controller_gains does, give the settings of a run without them (identical outputs)."""
-    import yaml
-
+    from sts_pipeline.config_schema import config_schema
     from sts_pipeline.control.settings import THESIS_GAINS, THESIS_GENERAL_INVERSE
 
     schema = Path(__file__).resolve().parents[2] / "workflow" / "schemas" / "config.schema.yaml"
-    sim = yaml.safe_load(schema.read_text())["properties"]["simulate"]["properties"]
-    assert sim["phi1_des_rad"]["default"] is None  # the trial's last foot angle
+    sim = config_schema(schema)["properties"]["simulate"]["properties"]  # + declared options
+    assert sim["phi1_des_rad"].get("default") is None  # the trial's last foot angle
     g = {k: v["default"] for k, v in sim["gains"]["properties"][approach]["properties"].items()}
     thesis = THESIS_GAINS[approach]
     assert (g["k_task_1_s2"], g["xi_task_1_s"]) == (list(thesis["k"]), list(thesis["xi"]))
