@@ -5,9 +5,10 @@ subject-model tests."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
-from shared_data import SHARED_DATA
 
 from sts_pipeline.kinematics.sagittal import SagittalOptions, sagittal_trial
 
@@ -15,7 +16,7 @@ G = 9.81
 LENGTHS = np.array([0.17, 0.3717, 0.3771, 0.7742])
 SEATED = np.deg2rad([0.0, 170.4704, 254.7995, 184.6103])
 HEAD_OFFSET = 0.1536
-DATA = SHARED_DATA  # STS_SHARED_DATA, else ../shared/data (tests/shared_data.py)
+DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data"
 
 
 def _minjerk(x):

@@ -15,7 +15,6 @@ import numpy as np
 import pandas as pd
 import pytest
 from control_factory import contact_json_dict, demo_trial
-from shared_data import SHARED_DATA
 
 from sts_pipeline.cli import main
 from sts_pipeline.io.files import write_json
@@ -296,7 +295,14 @@ def test_report_shows_a_recorded_divergence_with_its_time(tmp_path):
 
 
 # ------------------------------------------------------------------ the OpenCap recording
-OPENCAP = str(SHARED_DATA / "opencap-sts1" / "STS1_markers.trc")
+OPENCAP = str(
+    Path(__file__).resolve().parents[2]
+    / ".."
+    / "shared"
+    / "data"
+    / "opencap-sts1"
+    / "STS1_markers.trc"
+)
 
 
 def test_opencap_window_is_the_selected_rise(tmp_path):

@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from c3d_factory import OPENSIM_AXES, standing_points
-from shared_data import SHARED_DATA
 from trc_factory import write_mot, write_trc
 
 from sts_pipeline.errors import InputError
@@ -181,7 +182,7 @@ def test_addbiomechanics_layout_and_unloaded_samples(tmp_path):
     assert np.isnan(plates[2].cop_m).all()
 
 
-S4 = SHARED_DATA / "opencap-s4"
+S4 = Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "opencap-s4"
 
 
 @pytest.mark.skipif(not S4.is_dir(), reason=f"{S4} absent (public recordings)")

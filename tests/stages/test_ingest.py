@@ -9,12 +9,12 @@ import numpy as np
 import pandas as pd
 import pytest
 from c3d_factory import C3DSpec, standing_spec, write_c3d
-from shared_data import SHARED_DATA
 
 from sts_pipeline import cli
 from sts_pipeline.io.recording import ingest_recording, read_recording
 
 G = 9.81
+SHARED_DATA = Path(__file__).resolve().parents[2] / ".." / "shared" / "data"
 META_KEYS = {
     "subject", "trial", "source_file", "format", "marker_rate_hz", "analog_rate_hz", "n_frames",
     "first_frame", "duration_s", "point_units", "lab_frame", "plates", "events", "subject_data",
