@@ -22,8 +22,8 @@ from sts_pipeline.control.settings import (
 )
 from sts_pipeline.dynamics.settings import InvdynSettings
 from sts_pipeline.guards import WORKFLOW_ENV, workflow_token
-from sts_pipeline.io.settings import IngestSettings
 from sts_pipeline.io.layout import ResultsLayout, run_stem, summary_path
+from sts_pipeline.io.settings import IngestSettings
 from sts_pipeline.opensim.settings import ExportSettings, MocoSettings
 from sts_pipeline.predict.settings import TemplateSettings
 from sts_pipeline.signal import Lowpass
