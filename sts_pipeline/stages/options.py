@@ -7,7 +7,6 @@ import math
 from pathlib import Path
 
 from sts_pipeline.errors import InputError
-from sts_pipeline.guards import GUARDED_STAGES
 from sts_pipeline.person import PERSON_HEIGHT_M, PERSON_MASS_KG, SEGMENT_LENGTH_M
 from sts_pipeline.settings import Range, add_options, declared_ranges, from_args
 
@@ -77,26 +76,16 @@ _CHAIR = Range(0.2, 1.0, "seat height above the floor (config schema)")
 
 RANGES: dict[str, dict[str, Range]] = {
     "synth": {
-        "trials": Range(1, 50, "trials per generated subject (config schema)"),
-        "seed": Range(0, 2**32 - 1, "numpy seeds are 32-bit unsigned"),
         "duration_s": Range(0, 60, "a sit-to-stand trial lasts seconds", lo_open=True),
     },
-    "ingest": {
-        "max_gap_s": Range(0, 1, "longer gaps filled by a cubic would invent motion"),
-        "cop_min_force_n": Range(0, 1000, "above body weight no COP would be defined"),
-        "cop_margin_m": Range(0, 1, "margin around a force plate [m]"),
-    },
+    "ingest": {},  # IngestSettings declares its options
     "sagittal": {
         "foot_length_m": _FOOT,
         "head_offset_m": Range(0, 0.4, "head-top marker to head centre (config schema)"),
         "chair_height_m": _CHAIR,
         "body_mass_kg": _MASS,
         "height_m": _HEIGHT,
-        "seat_off_threshold_bw": Range(
-            0, 0.5, "chair load fraction of body weight (config schema)", lo_open=True
-        ),
-        "mass_check_pct": Range(0, 100, "plates-vs-given body mass warning level [%]"),
-    },
+    },  # and the declared fields of SagittalOptions
     "model": {
         "height_m": _HEIGHT,
         "mass_kg": _MASS,
@@ -104,16 +93,13 @@ RANGES: dict[str, dict[str, Range]] = {
         "chair_height_m": _CHAIR,
         "b_x_m": Range(-1, 1, "chair-force point from the hip along the thigh [m]"),
         "b_y_m": Range(-1, 1, "chair-force point from the hip across the thigh [m]"),
-        "eta_seated": Range(0, 1, "a displacement ratio (config schema)", True, True),
     },
     "anthropometry": {
         "height_m": _HEIGHT,
         "mass_kg": _MASS,
         "lengths_m": Range(*SEGMENT_LENGTH_M, "a body segment length", lo_open=True),
     },
-    "contact": {
-        "starts": Range(1, 100, "least-squares starts, each a full fit (config schema)"),
-    },
+    "contact": {},  # ContactSettings declares its options
     "simulate": {  # and the declared fields of OscSettings, IntegratorSettings, QpSettings
         "window_pre_s": Range(0, 10, "margin before the rise"),
         "window_post_s": Range(0, 10, "margin after the rise"),
@@ -126,23 +112,12 @@ RANGES: dict[str, dict[str, Range]] = {
         "foot_angle_margin_rad": Range(0, 0.5, "margin of the foot-angle limits"),
     },
     "baseline": {},  # BaselineSettings declares its options
-    "moco": {
-        "mesh_interval_s": Range(
-            0.005, 1, "Moco mesh interval: finer meshes grow the NLP", lo_open=False
-        ),
-        "tolerance": Range(1e-8, 1e-1, "Ipopt optimality and constraint tolerance"),
-        "tracking_weight": Range(0, 1e6, "weight of the states-tracking cost"),
-        "effort_weight": Range(0, 1e6, "weight of the control-effort cost"),
-        "threads": Range(1, 64, "CasADi threads"),
-    },
+    "moco": {},  # MocoSettings declares its options
     "check": {"cores": Range(1, 1024, "--cores of the printed snakemake command")},
 }
 
 
-_DEGREE = Range(2, 12, "Bezier degree per phase: each raises the least-squares size")
 RANGES["docs-tables"] = {"rel_tol": Range(0, 1, "a fraction of the number's magnitude")}
-RANGES["template"] = {"degree": _DEGREE}
-RANGES["validate-prediction"] = {"degree": _DEGREE}
 RANGES["predict"] = {
     "height_m": _HEIGHT,
     "mass_kg": _MASS,
@@ -160,17 +135,7 @@ RANGES["predict"] = {
 }
 
 
-RANGES["whatif"] = {
-    **RANGES["simulate"],
-    "knee_strengths": Range(0, 2, "fractions of the Schultz knee strength", lo_open=True),
-    "hip_strength": Range(0, 2, "fraction of the Schultz hip strength", lo_open=True, inf=True),
-    "stand_tolerance_m": Range(0, 0.5, "head height short of its target that still stands"),
-}
-
-# the job limits of the long stages (sts_pipeline/guards.py); 0 switches a limit off
-for _stage in GUARDED_STAGES:
-    RANGES[_stage]["max_wall_s"] = Range(0, 604800, "wall-clock limit of one job [s]: a week")
-    RANGES[_stage]["max_memory_gb"] = Range(0, 1024, "resident-memory limit of one job [GB]")
+RANGES["whatif"] = {**RANGES["simulate"]}  # and the declared fields of WhatIfSettings
 
 
 # Options that must not name the same thing (stage -> (dest, dest, why)).

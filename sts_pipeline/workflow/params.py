@@ -14,10 +14,16 @@ import shlex
 from collections.abc import Callable, Mapping
 from typing import Any
 
+from sts_pipeline.contact.settings import ContactSettings
 from sts_pipeline.control import registry
 from sts_pipeline.control.settings import OscSettings, QpSettings
+from sts_pipeline.guards import JobLimits
+from sts_pipeline.kinematics.settings import SagittalOptions
+from sts_pipeline.predict.settings import PredictSettings
 from sts_pipeline.settings import config_flags
+from sts_pipeline.signal import Lowpass
 from sts_pipeline.stages.options import VERDICT_PREFIX
+from sts_pipeline.synth_settings import SynthSettings
 from sts_pipeline.verdict import VerdictLimits
 from sts_pipeline.workflow.plan import (
     layout,
@@ -66,9 +72,8 @@ def job_limits(config: Mapping) -> tuple[str, int, int]:
     (contact, simulate, whatif, baseline, moco), from config limits: the job stops with one
     line (sts_pipeline/guards.py) and a scheduler can plan the resources."""
     limits = config["limits"]
-    options = f"--max-wall-s {limits['wall_s']} --max-memory-gb {limits['memory_gb']}"
     return (
-        options,
+        config_flags(config, JobLimits),
         int(limits["memory_gb"] * 1024) or 1000,
         -(-int(limits["wall_s"]) // 60) or 10080,
     )
@@ -99,8 +104,9 @@ def contact_arg(wildcards, input) -> str:
 
 
 def sagittal_params(config: Mapping, wildcards) -> str:
-    """The subject's body and plates and config sagittal: as sts sagittal options."""
-    cfg, sag = config["subjects"][wildcards.subject], config["sagittal"]
+    """The subject's body and plates and the declared sagittal options (config sagittal:,
+    ``SagittalOptions``) as sts sagittal options."""
+    cfg = config["subjects"][wildcards.subject]
     return (
         f"--foot-length-m {cfg['foot_length_m']} --head-offset-m {cfg['head_offset_m']} "
         f"--chair-plate {plate_arg(cfg['chair_plate'])} "
@@ -108,9 +114,7 @@ def sagittal_params(config: Mapping, wildcards) -> str:
         f"--height-m {cfg['height_m']} "
         f"--chair-height-m {cfg['chair_height_m']} "
         f"--rise {cfg['rise']} --forward-axis {cfg['forward_axis']} "
-        f"--seat-off-threshold-bw {sag['seat_off_threshold_bw']} "
-        f"--kinematic-seat-off {sag['kinematic_seat_off']} "
-        f"--mass-check-pct {sag['mass_check_pct']}"
+        + config_flags(config, SagittalOptions)
         + (f" --marker-set '{cfg['marker_set']}'" if cfg.get("marker_set") else "")
         + (
             f" --seat-off-event {shlex.quote(cfg['seat_off_event'])}"
@@ -128,15 +132,17 @@ def model_params(config: Mapping, wildcards) -> str:
         f"--foot-length-m {cfg['foot_length_m']} --chair-height-m {cfg['chair_height_m']} "
         f"--b-x-m {cfg['b_x_m']} --b-y-m {cfg['b_y_m']} "
         f"--body {cfg['body']} --sex {cfg['sex']} --arms {cfg['arms']} "
-        f"--eta-seated {config['contact']['eta_seated']} "
         f"--subject {shlex.quote(wildcards.subject)} "
-        f"--lowpass-hz {config['kinematics']['lowpass_hz']}"
+        + config_flags(config, ContactSettings, ("eta_seated",))
+        + " "
+        + config_flags(config, Lowpass)
     )
 
 
 def synth_options(entry: Mapping) -> str:
-    """Layout and sit-back flags of an `sts synth` job."""
-    options = f"--layout {entry['layout']}"
+    """The options of an `sts synth` job from its config entry: the declared ones
+    (``SynthSettings``, keys ``synth.[].trials`` ...), the variants and the sit-back."""
+    options = config_flags({"synth": {"[]": entry}}, SynthSettings)
     variants = ",".join(f"{t}={v}" for t, v in (entry.get("variants") or {}).items())
     options += f" --variants {variants}" if variants else ""
     return options + (" --sit-back" if entry["sit_back"] else "")
@@ -165,10 +171,6 @@ def qp_backend_option(config: Mapping, wildcards) -> str:
     return flags(config, QpSettings, exclude=("control_rate_hz",))(wildcards)
 
 
-def whatif_strengths(config: Mapping, wildcards) -> str:
-    return " ".join(str(s) for s in config["simulate"]["qp"]["knee_strength_sweep"])
-
-
 # ---------------------------------------------------------------- prediction (issue 20)
 def rise_options(config: Mapping, wildcards=None) -> str:
     """--rise SUBJECT TRIAL for every template rise, --condition SUBJECT TRIAL CONDITION
@@ -189,15 +191,14 @@ def predict_options(config: Mapping, wildcards) -> str:
     the simulate runs solve it: simulate.qp.backend)."""
     predict = config.get("predict", {})
     p = predict["people"][wildcards.person]
-    controller = predict.get("controller", "analytic")
     opts = [
         f"--subject {shlex.quote(wildcards.person)} --height-m {p['height_m']}",
         f"--mass-kg {p['mass_kg']} --chair-height-m {p['chair_height_m']}",
         f"--scenario {wildcards.scenario} {predict_scenarios(config)[wildcards.scenario]}",
-        f"--controller {controller}",
+        config_flags(config, PredictSettings),
     ]
-    if controller == "qp":
-        opts.append(f"--qp-backend {config['simulate']['qp']['backend']}")
+    if predict.get("controller") == "qp":
+        opts.append(config_flags(config, QpSettings, ("backend",)))
     if p.get("lengths_m"):
         opts.append("--lengths-m " + " ".join(str(v) for v in p["lengths_m"]))
     if p.get("strength_nm"):

@@ -13,8 +13,8 @@ from pathlib import Path
 import pytest
 import yaml
 from snakemake.iocontainers import InputFiles, Wildcards
-from snakemake.utils import validate
 
+from sts_pipeline.config_schema import config_problem
 from sts_pipeline.workflow import params, plan
 
 REPO = Path(__file__).resolve().parents[2]
@@ -27,7 +27,8 @@ def wc(**values: str) -> Wildcards:
 def validated(config: dict) -> dict:
     """The config with the schema's defaults filled in, as the Snakefile sees it."""
     config = copy.deepcopy(config)
-    validate(config, str(REPO / "workflow/schemas/config.schema.yaml"))
+    problem = config_problem(config, REPO / "workflow/schemas/config.schema.yaml", ["test"])
+    assert problem is None, problem
     return config
 
 
@@ -141,9 +142,11 @@ def test_synth_files_and_options_by_layout():
         "r/o/static.trc", "r/o/cohort.json", "r/o/true_model.json",
         "r/o/trial01.trc", "r/o/trial01.mot", "r/o/trial01.truth.json",
     ]  # fmt: skip
-    assert params.synth_options(entry) == "--layout opensim --variants trial01=slow --sit-back"
-    entry.update(layout="plug-in-gait", sit_back=False, variants=None)
-    assert params.synth_options(entry) == "--layout plug-in-gait"
+    # the declared options (SynthSettings: trials, seed, layout; a key left out: its default)
+    got = params.synth_options(entry)
+    assert got == "--trials 1 --seed 0 --layout opensim --variants trial01=slow --sit-back"
+    entry.update(layout="plug-in-gait", sit_back=False, variants=None, seed=7)
+    assert params.synth_options(entry) == "--trials 1 --seed 7 --layout plug-in-gait"
     assert plan.synth_outputs({"raw_dir": "r"}, entry)[-2:] == [
         "r/o/trial01.c3d",
         "r/o/trial01.truth.json",

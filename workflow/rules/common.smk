@@ -11,16 +11,21 @@ from functools import partial
 from snakemake.exceptions import WorkflowError
 
 from sts_pipeline.baseline.settings import BaselineSettings
+from sts_pipeline.contact.settings import ContactSettings
 from sts_pipeline.control import registry
 from sts_pipeline.control.settings import (
     IntegratorSettings,
     OscSettings,
     QpSettings,
     SimulationSettings,
+    WhatIfSettings,
 )
 from sts_pipeline.dynamics.settings import InvdynSettings
 from sts_pipeline.guards import WORKFLOW_ENV, workflow_token
 from sts_pipeline.io.layout import ResultsLayout, run_stem, summary_path
+from sts_pipeline.io.settings import IngestSettings
+from sts_pipeline.opensim.settings import ExportSettings, MocoSettings
+from sts_pipeline.predict.settings import TemplateSettings
 from sts_pipeline.signal import Lowpass
 from sts_pipeline.workflow import params, plan
 from sts_pipeline.workflow.params import (
@@ -91,12 +96,12 @@ report_inputs = bound(plan.report_inputs)
 # options of one job: declared settings fields through flags(), the rest by hand
 flags = bound(params.flags)
 VERDICT = params.verdict(config)
+LOWPASS = flags(Lowpass, "lowpass_hz")
 sagittal_params = bound(params.sagittal_params)
 model_params = bound(params.model_params)
 controller_options = bound(params.controller_options)
 controller_gains = bound(params.controller_gains)
 qp_backend_option = bound(params.qp_backend_option)
-whatif_strengths = bound(params.whatif_strengths)
 rise_options = bound(params.rise_options)
 predict_options = bound(params.predict_options)
 
