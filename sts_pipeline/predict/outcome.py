@@ -162,7 +162,7 @@ def run_prediction(
             "strengths_Nm_per_side": dict(zip(("hip", "knee", "ankle"), ref.strengths,
                                               strict=True)),
             "q_seated_rad": ref.q_seated.tolist(), "reach_shortfall_max_m": ref.shortfall_max_m,
-            "chair_fit": template.chair_fit,
+            "chair_fit": template.chair_fit, "head_path": template.head_path,
             "q_seat_off_rad": None if ref.q_seat_off is None else ref.q_seat_off.tolist(),
             "seat_off_com_miss_m": ref.seat_off_com_miss_m,
             "template_scaling": template.scaling, "template_sources": len(template.sources),

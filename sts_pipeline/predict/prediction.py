@@ -212,30 +212,42 @@ def predicted_reference(
     t = np.arange(0.0, st + post_s + 0.5 / RATE_HZ, 1.0 / RATE_HZ)
     v = {name: curve(c, start_s=start, seat_off_s=so, standing_s=st).evaluate(t)[0]
          for name, c in template.mean.items()}  # fmt: skip
-    head = np.column_stack([s * v["head_x"], s * v["head_y"], v["phi4"]])
     # the foot stays flat: its angle is held at the template's final value, which is also the
     # posture target (a varying reference foot angle would fight the posture law, eq. 4.30)
     phi1 = np.full_like(t, float(v["phi1"][-1]))
+    # the template's mean link angles (the foot held) and their head pose on this body
+    q_mean = np.column_stack([phi1, v["phi2"], v["phi3"], v["phi4"]])
+    if template.head_path == "template":
+        head = np.column_stack([s * v["head_x"], s * v["head_y"], v["phi4"]])
+    else:
+        head = model.head_pose(q_mean)
+    joint_space = template.head_path == "mean_angles_joint"
     hip_above = s * template.seated["hip_above_seat_mean"]
     q_seat = seated_posture(
         model, chair_height_m=chair, hip_above_seat_m=hip_above,
         phi1_rad=float(phi1[0]), phi2_rad=float(v["phi2"][0]), phi4_rad=float(v["phi4"][0]),
     )  # fmt: skip
-    seat_delta = np.r_[model.head_pose(q_seat)[:2] - head[0, :2], 0.0]
+    # an offset (seated, seat-off) in the head pose or, with mean_angles_joint, in the angles
+    seat_delta = (q_seat - q_mean[0] if joint_space
+                  else np.r_[model.head_pose(q_seat)[:2] - head[0, :2], 0.0])  # fmt: skip
     if template.chair_fit == "start":  # the seated offset blended away over the rise
         w = _smoothstep((t - start) / (st - start))
-        head += (1.0 - w)[:, None] * seat_delta
+        blend = (1.0 - w)[:, None] * seat_delta
         q_so, com_miss = None, 0.0
     else:  # "seat_off": the seated offset -> the seat-off offset -> the template's standing
         iso = int(round(so * RATE_HZ))
-        q_tso = np.array([phi1[iso], v["phi2"][iso], v["phi3"][iso], v["phi4"][iso]])
+        q_tso = q_mean[iso]
         above_so = s * template.seated["hip_above_seat_at_seat_off_mean"]
         q_so, com_miss = seat_off_posture(model, chair_height_m=chair,
                                           hip_above_seat_m=above_so, q_template=q_tso)  # fmt: skip
-        so_delta = model.head_pose(q_so) - head[iso]
+        so_delta = q_so - q_mean[iso] if joint_space else model.head_pose(q_so) - head[iso]
         w1 = _smoothstep((t - start) / (so - start))
         w2 = _smoothstep((t - so) / (st - so))
-        head += (1.0 - w1)[:, None] * seat_delta + (w1 - w2)[:, None] * so_delta
+        blend = (1.0 - w1)[:, None] * seat_delta + (w1 - w2)[:, None] * so_delta
+    if joint_space:
+        head = model.head_pose(q_mean + blend)
+    else:
+        head = head + blend
     q, shortfall = path_inverse_kinematics(model, head, phi1)
     if lowpass_hz > 0:
         q, dq, ddq, _ = smooth_trial(t, q, {}, cutoff_hz=lowpass_hz)

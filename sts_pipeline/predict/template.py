@@ -137,6 +137,21 @@ CHAIR_FITS = ("start", "seat_off")
 DEFAULT_CHAIR_FIT = "seat_off"
 #: the chair fit of a template JSON written before the option (those were fitted at the start)
 LEGACY_CHAIR_FIT = "start"
+#: what a prediction's head reference is made of (docs/predict.md, "Head path"):
+#: ``template``, the template's mean head x, y (times the person's scale length) and phi4,
+#: the chair fit's offsets added to the head pose; ``mean_angles``, the head pose of the
+#: template's mean link angles through the person's own body (forward kinematics), the chair
+#: fit's offsets added to the head pose; ``mean_angles_joint``, the same with the chair fit's
+#: offsets added to the link angles before the forward kinematics
+HEAD_PATHS = ("template", "mean_angles", "mean_angles_joint")
+DEFAULT_HEAD_PATH = "template"
+#: the head path of a template JSON written before the option
+LEGACY_HEAD_PATH = "template"
+
+
+def _check_head_path(head_path: str) -> None:
+    if head_path not in HEAD_PATHS:
+        raise ValueError(f"head_path must be one of {', '.join(HEAD_PATHS)}, got {head_path!r}")
 
 
 def _check_chair_fit(chair_fit: str) -> None:
@@ -339,6 +354,8 @@ class Template:
         the option are ``LEGACY_CHAIR_FIT``
     timing : the rise duration's model of the clinic's timing inputs (``timing.fit_timing``),
         or None (no trial with two rises; templates written before issue 31)
+    head_path : what its predictions' head reference is made of (``HEAD_PATHS``); templates
+        written before the option are ``LEGACY_HEAD_PATH``
     """
 
     scaling: str
@@ -354,9 +371,11 @@ class Template:
     scaling_selection: dict | None = None
     chair_fit: str = DEFAULT_CHAIR_FIT
     timing: TimingModel | None = None
+    head_path: str = DEFAULT_HEAD_PATH
 
     def __post_init__(self) -> None:
         _check_chair_fit(self.chair_fit)
+        _check_head_path(self.head_path)
         if self.chair_fit == "seat_off" and "hip_above_seat_at_seat_off_mean" not in self.seated:
             raise ValueError("chair_fit seat_off needs seated.hip_above_seat_at_seat_off_mean")
 
@@ -384,6 +403,7 @@ class Template:
             "cohort": cohort_of(self.sources),
             "scaling_selection": self.scaling_selection,
             "chair_fit": self.chair_fit,
+            "head_path": self.head_path,
             "timing": None if self.timing is None else self.timing.to_json_dict(),
         }
 
@@ -403,6 +423,7 @@ class Template:
             scaling_selection=d.get("scaling_selection"),
             chair_fit=str(d.get("chair_fit", LEGACY_CHAIR_FIT)),
             timing=TimingModel.from_json_dict(d["timing"]) if d.get("timing") else None,
+            head_path=str(d.get("head_path", LEGACY_HEAD_PATH)),
         )  # fmt: skip
 
 
@@ -413,14 +434,16 @@ def build_template(
     degree: int = DEFAULT_DEGREE,
     durations: str = DEFAULT_DURATIONS,
     chair_fit: str = DEFAULT_CHAIR_FIT,
+    head_path: str = DEFAULT_HEAD_PATH,
 ) -> Template:
     """The template of ``rises`` (one or more per subject; subjects weigh equally).
 
     Raises
     ------
-    ValueError : no rises, unknown scaling, durations model or chair fit, degree < 2
+    ValueError : no rises, unknown scaling, durations model, chair fit or head path, degree < 2
     """
     _check_chair_fit(chair_fit)
+    _check_head_path(head_path)
     if not rises:
         raise ValueError("a template needs at least one rise")
     if degree < 2:
@@ -488,5 +511,5 @@ def build_template(
         scaling=scaling, degree=degree, mean=mean, std=std,
         durations=fit_durations(rises, durations),
         seated=seated, body=ratios, contact=_mean_contact(rises), balance=balance,
-        sources=sources, chair_fit=chair_fit, timing=fit_timing(rises),
+        sources=sources, chair_fit=chair_fit, timing=fit_timing(rises), head_path=head_path,
     )  # fmt: skip

@@ -57,6 +57,7 @@ from sts_pipeline.predict.rises import MeasuredRise
 from sts_pipeline.predict.template import (
     DEFAULT_CHAIR_FIT,
     DEFAULT_DURATIONS,
+    DEFAULT_HEAD_PATH,
     SCALINGS,
     Template,
     build_template,
@@ -263,6 +264,7 @@ def select_scaling(
     degree: int = 5,
     durations: str = DEFAULT_DURATIONS,
     chair_fit: str = DEFAULT_CHAIR_FIT,
+    head_path: str = DEFAULT_HEAD_PATH,
 ) -> dict:
     """Leave-one-group-out head-path error of every scaling (kinematics only: the predicted
     reference, no simulation); returns {"chosen", "median_head_path_rms_m": {scaling: m},
@@ -277,7 +279,7 @@ def select_scaling(
         for g, held in groups.items():
             train = [r for k, rs in groups.items() if k != g for r in rs]
             tpl = build_template(train, scaling=scaling, degree=degree, durations=durations,
-                                 chair_fit=chair_fit)  # fmt: skip
+                                 chair_fit=chair_fit, head_path=head_path)  # fmt: skip
             for r in held:
                 ref = predicted_reference(tpl, subject_of(r))
                 shift = r.start_s - ref.events_s[0]
@@ -376,6 +378,7 @@ def leave_one_out(
     degree: int,
     durations: str = DEFAULT_DURATIONS,
     chair_fit: str = DEFAULT_CHAIR_FIT,
+    head_path: str = DEFAULT_HEAD_PATH,
     simulate: Callable[[PredictedReference], object],
     tau_measured: Callable[[MeasuredRise], MeasuredTorques | None],
     baseline: Callable[[MeasuredRise], MethodMotion | None],
@@ -396,7 +399,7 @@ def leave_one_out(
     for g, held in groups.items():
         train = [r for k, rs in groups.items() if k != g for r in rs]
         tpl = build_template(train, scaling=scaling, degree=degree, durations=durations,
-                             chair_fit=chair_fit)  # fmt: skip
+                             chair_fit=chair_fit, head_path=head_path)  # fmt: skip
         five = _five_sts_by_trial(held)
         for r in held:
             progress(f"held out {g}: template of {len(train)} rise(s)")
@@ -542,6 +545,7 @@ class Validation:
     group_by : "subject" | "trial" (leave one out)
     scaling, scaling_selection : the template scaling used and how it was chosen (or None)
     durations, chair_fit, degree : the templates' duration model, chair fit and Bezier degree
+    head_path : the templates' head path (``template.HEAD_PATHS``)
     """
 
     rows: list[dict]
@@ -553,6 +557,7 @@ class Validation:
     durations: str
     chair_fit: str
     degree: int
+    head_path: str = DEFAULT_HEAD_PATH
 
     @property
     def by(self) -> str:
@@ -578,7 +583,8 @@ class Validation:
             "template": self.template,
             "scaling": self.scaling, "scaling_selection": self.scaling_selection,
             "durations": self.durations, "chair_fit": self.chair_fit,
-            "degree": self.degree, "n_groups": len({r["group"] for r in rows}),
+            "head_path": self.head_path, "degree": self.degree,
+            "n_groups": len({r["group"] for r in rows}),
             "n_rises": len({(r["group"], r["trial"], r["rise"]) for r in rows}),
             "medians": medians(self.subjects()),
             "medians_over_rises": medians(rows),

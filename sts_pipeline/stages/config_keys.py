@@ -138,6 +138,9 @@ CONFIG_KEYS: tuple[ConfigKey, ...] = (
             ("chair_fit", (f"{_TEMPLATE}:build_template.chair_fit",
                            f"{_TEMPLATE}:Template.chair_fit", f"{_VALIDATION}.chair_fit",
                            f"{_LOO}.chair_fit")),
+            ("head_path", (f"{_TEMPLATE}:build_template.head_path",
+                           f"{_TEMPLATE}:Template.head_path", f"{_VALIDATION}.head_path",
+                           f"{_LOO}.head_path")),
             ("group_by", (f"{_VALIDATION}.group_by",)),
         )
     ),

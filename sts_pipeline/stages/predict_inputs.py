@@ -54,14 +54,16 @@ def add_rise_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def add_template_arguments(group, *, what: str) -> None:
-    """--scaling, --degree, --durations, --chair-fit, --group-by (shared by sts template and
-    sts validate-prediction)."""
+    """--scaling, --degree, --durations, --chair-fit, --head-path, --group-by (shared by sts
+    template and sts validate-prediction)."""
     from sts_pipeline.predict.template import (
         CHAIR_FITS,
         DEFAULT_CHAIR_FIT,
         DEFAULT_DEGREE,
         DEFAULT_DURATIONS,
+        DEFAULT_HEAD_PATH,
         DURATION_MODELS,
+        HEAD_PATHS,
         SCALINGS,
     )
 
@@ -86,6 +88,13 @@ def add_template_arguments(group, *, what: str) -> None:
                        "leaning to keep the template's centre of mass over the feet) or start "
                        "(the seated posture only, blended into the template over the rise); "
                        "docs/predict.md, 'Chair fit'")  # fmt: skip
+    group.add_argument("--head-path", choices=HEAD_PATHS, default=DEFAULT_HEAD_PATH,
+                       help=f"what the head reference of the predictions of {what} is made of: "
+                       "template (default: the template's mean head path times the person's "
+                       "scale length), mean_angles (the head pose of the template's mean link "
+                       "angles through the person's body) or mean_angles_joint (the same, the "
+                       "chair fit's offsets added to the angles); docs/predict.md, "
+                       "'Head path'")  # fmt: skip
     group.add_argument("--group-by", choices=("subject", "trial"), default="subject",
                        help="what is held out, in --scaling auto and the validation (default "
                        "%(default)s; trial: a cohort of one subject)")  # fmt: skip
@@ -94,7 +103,8 @@ def add_template_arguments(group, *, what: str) -> None:
 def template_options(args: argparse.Namespace) -> dict:
     """The options of :func:`add_template_arguments` as ``build_template`` keywords (besides
     the scaling)."""
-    return {"degree": args.degree, "durations": args.durations, "chair_fit": args.chair_fit}
+    return {"degree": args.degree, "durations": args.durations, "chair_fit": args.chair_fit,
+            "head_path": args.head_path}  # fmt: skip
 
 
 def chosen_scaling(args: argparse.Namespace, rises: list[MeasuredRise]) -> tuple[str, dict | None]:

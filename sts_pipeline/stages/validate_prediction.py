@@ -166,13 +166,14 @@ def run(args: argparse.Namespace) -> None:
         read.append(args.template)
         scaling, durations, chair_fit = template.scaling, template.durations.method, (
             template.chair_fit)  # fmt: skip
+        head_path = template.head_path
         rows, motions = validation.against_template(
             rises, template, simulate=simulate_prediction, tau_measured=tau_measured,
             baseline=baseline, progress=log.info,
         )  # fmt: skip
     else:
         scaling, selection = chosen_scaling(args, rises)
-        durations, chair_fit = args.durations, args.chair_fit
+        durations, chair_fit, head_path = args.durations, args.chair_fit, args.head_path
         try:
             rows, motions = validation.leave_one_out(
                 rises, group_by=args.group_by, scaling=scaling, **template_options(args),
@@ -185,6 +186,7 @@ def run(args: argparse.Namespace) -> None:
         rows=rows, motions=motions, group_by=args.group_by, degree=args.degree,
         template=None if args.template is None else str(args.template), scaling=scaling,
         scaling_selection=selection, durations=durations, chair_fit=chair_fit,
+        head_path=head_path,
     )  # fmt: skip
     subjects = val.subjects()
     summary = {**val.to_json_dict(), "provenance": provenance(sorted(set(read)))}

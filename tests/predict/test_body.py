@@ -161,3 +161,43 @@ def test_a_subject_scaled_by_k_gets_a_head_path_scaled_by_k(tmp_path, k):
     # the comparison can fail: a 5 cm higher chair lifts the seated head by more than 3 cm
     rc = predicted_reference(tpl, base, Scenario(chair_height_m=p.chair_height_m + 0.05))
     assert np.abs(rc.model.head_pose(rc.q)[:50, 1] - ra.model.head_pose(ra.q)[:50, 1]).min() > 0.03
+
+
+def _mean_angles(tpl, ref):
+    """The template's mean link angles on the reference's clock, the foot held as it is."""
+    from sts_pipeline.predict.template import curve
+
+    start, so, st = ref.events_s
+    q = np.column_stack([curve(tpl.mean[f"phi{i}"], start_s=start, seat_off_s=so,
+                               standing_s=st).evaluate(ref.t)[0] for i in range(1, 5)])  # fmt: skip
+    q[:, 0] = ref.q[:, 0]
+    return q
+
+
+@pytest.mark.parametrize("head_path", ["mean_angles", "mean_angles_joint"])
+def test_the_mean_angles_head_path_gives_the_mean_angles_on_another_body(tmp_path, head_path):
+    """Head path ``mean_angles`` (``_joint``): the head pose of the template's mean angles
+    through the person's own body, so the path inverse kinematics gives the mean angles back
+    wherever the chair fit's offsets are blended away (after standing), on a body whose
+    proportions are not the template's (thigh 15 % longer, trunk 15 % shorter); the
+    template's head path on that body does not (> 2 deg: the comparison can fail). With
+    ``mean_angles_joint`` the offsets are the angles' own: the reference passes through the
+    seated and the seat-off postures that fit the chair."""
+    pairs = write_cohort(tmp_path)
+    rises = [read_rise(tmp_path, s, t) for s, t in pairs]
+    h = 1.70
+    lengths = np.array(build_template(rises, scaling="leg").body.length_per_height) * h
+    lengths = lengths * np.array([1.0, 1.0, 1.15, 0.85])
+    subject = Subject(height_m=h, mass_kg=65.0, chair_height_m=0.45, lengths_m=tuple(lengths))
+    err = {}
+    for hp in ("template", head_path):
+        tpl = build_template(rises, scaling="leg", head_path=hp)
+        ref = predicted_reference(tpl, subject, lowpass_hz=0)
+        after = ref.t >= ref.events_s[2]
+        err[hp] = np.degrees(np.abs(ref.q - _mean_angles(tpl, ref))[after, 1:]).max()
+    assert err[head_path] < 0.05  # measured 0.015: the soft reach limit near the straight knee
+    assert err["template"] > 2.0
+    if head_path == "mean_angles_joint":
+        k0, kso = (int(round(e * 100)) for e in ref.events_s[:2])
+        np.testing.assert_allclose(ref.q[k0], ref.q_seated, atol=1e-9)
+        np.testing.assert_allclose(ref.q[kso], ref.q_seat_off, atol=1e-9)

@@ -59,6 +59,15 @@ def test_template_json_round_trip(tmp_path):
     assert Template.from_json_dict(old).chair_fit == "start"
     with pytest.raises(ValueError, match="chair_fit must be one of"):
         Template.from_json_dict({**old, "chair_fit": "knee"})
+    # the head path: recorded, a template written before the option predicts as it did then
+    assert again.head_path == tpl.head_path == "template"
+    joint = build_template([read_rise(tmp_path, s, t) for s, t in pairs], scaling="height",
+                           head_path="mean_angles_joint")  # fmt: skip
+    assert Template.from_json_dict(joint.to_json_dict()).head_path == "mean_angles_joint"
+    del old["head_path"]
+    assert Template.from_json_dict(old).head_path == "template"
+    with pytest.raises(ValueError, match="head_path must be one of"):
+        Template.from_json_dict({**old, "head_path": "knee"})
     with pytest.raises(ValueError, match="not a rise template"):
         Template.from_json_dict({"kind": "other"})
 

@@ -21,12 +21,13 @@ rule template:
         degree=PREDICT.get("degree", 5),
         durations=PREDICT.get("durations", "median"),
         chair_fit=PREDICT.get("chair_fit", "seat_off"),
+        head_path=PREDICT.get("head_path", "template"),
         group_by=PREDICT.get("group_by", "subject"),
         lowpass=config["kinematics"]["lowpass_hz"],
     shell:
         "sts template --results-dir {params.results:q} {params.rises} "
         "--scaling {params.scaling} --degree {params.degree} --durations {params.durations} "
-        "--chair-fit {params.chair_fit} "
+        "--chair-fit {params.chair_fit} --head-path {params.head_path} "
         "--group-by {params.group_by} "
         "--lowpass-hz {params.lowpass} --out {output:q} > {log:q} 2>&1"
 
@@ -84,11 +85,12 @@ rule validate_prediction:
         degree=PREDICT.get("degree", 5),
         durations=PREDICT.get("durations", "median"),
         chair_fit=PREDICT.get("chair_fit", "seat_off"),
+        head_path=PREDICT.get("head_path", "template"),
         group_by=PREDICT.get("group_by", "subject"),
         lowpass=config["kinematics"]["lowpass_hz"],
     shell:
         "sts validate-prediction --results-dir {params.results:q} {params.rises} "
         "--scaling {params.scaling} --degree {params.degree} --durations {params.durations} "
-        "--chair-fit {params.chair_fit} "
+        "--chair-fit {params.chair_fit} --head-path {params.head_path} "
         "--group-by {params.group_by} "
         "--lowpass-hz {params.lowpass} --out {output.table:q} > {log:q} 2>&1"
