@@ -5,7 +5,9 @@ Usage::
     .venv/bin/python benchmarks/prediction_head_paths.py --results-dir results/real_cohort \
         --config config/real_cohort.yaml [--scaling leg] [--head-path template ...]
 
-Leave-one-subject-out as ``sts validate-prediction`` (template of the others, the default
+``--config`` lists the rises as ``subjects.S.trials.T`` (``config/real_cohort.yaml``; not the
+synthetic configs, whose trials the workflow generates). Leave-one-subject-out as ``sts
+validate-prediction`` (template of the others, the default
 options but ``--scaling`` and the head path). For every held-out rise, both timing modes
 (no timing input; the measured rise time given) and every head path
 (``template.HEAD_PATHS``), the prediction at three stages of the pipeline:
