@@ -27,6 +27,14 @@ DEFAULT_DURATIONS = "median"
 #: leaning to put the centre of mass where the template has it)
 CHAIR_FITS = ("start", "seat_off")
 DEFAULT_CHAIR_FIT = "seat_off"
+#: what a prediction's head reference is made of (docs/predict.md, "Head path"):
+#: ``template``, the template's mean head x, y (times the person's scale length) and phi4,
+#: the chair fit's offsets added to the head pose; ``mean_angles``, the head pose of the
+#: template's mean link angles through the person's own body (forward kinematics), the chair
+#: fit's offsets added to the head pose; ``mean_angles_joint``, the same with the chair fit's
+#: offsets added to the link angles before the forward kinematics
+HEAD_PATHS = ("template", "mean_angles", "mean_angles_joint")
+DEFAULT_HEAD_PATH = "template"
 #: what the validation (and --scaling auto) holds out
 GROUPS = ("subject", "trial")
 DEFAULT_GROUP_BY = "subject"
@@ -67,6 +75,16 @@ class TemplateSettings:
         "posture and the seat-off posture, thighs on the seat and the trunk leaning to keep "
         "the template's centre of mass over the feet) or start (the seated posture only, "
         "blended into the template over the rise); docs/predict.md, 'Chair fit'",
+    )  # fmt: skip
+    head_path: str = option(
+        DEFAULT_HEAD_PATH, choices=HEAD_PATHS, config="predict.",
+        core=(_T + "head_path", "sts_pipeline.predict.template:Template.head_path",
+              _S + "head_path", _L + "head_path"),
+        help="what the head reference of the predictions of {what} is made of: template "
+        "(default: the template's mean head path times the person's scale length), "
+        "mean_angles (the head pose of the template's mean link angles through the person's "
+        "body) or mean_angles_joint (the same, the chair fit's offsets added to the angles); "
+        "docs/predict.md, 'Head path'",
     )  # fmt: skip
     group_by: str = option(
         DEFAULT_GROUP_BY, choices=GROUPS, config="predict.", core=(_S + "group_by",),

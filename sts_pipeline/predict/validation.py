@@ -58,6 +58,7 @@ from sts_pipeline.predict.settings import DEFAULT_DEGREE, DEFAULT_GROUP_BY
 from sts_pipeline.predict.template import (
     DEFAULT_CHAIR_FIT,
     DEFAULT_DURATIONS,
+    DEFAULT_HEAD_PATH,
     SCALINGS,
     Template,
     build_template,
@@ -264,6 +265,7 @@ def select_scaling(
     degree: int = DEFAULT_DEGREE,
     durations: str = DEFAULT_DURATIONS,
     chair_fit: str = DEFAULT_CHAIR_FIT,
+    head_path: str = DEFAULT_HEAD_PATH,
 ) -> dict:
     """Leave-one-group-out head-path error of every scaling (kinematics only: the predicted
     reference, no simulation); returns {"chosen", "median_head_path_rms_m": {scaling: m},
@@ -278,7 +280,7 @@ def select_scaling(
         for g, held in groups.items():
             train = [r for k, rs in groups.items() if k != g for r in rs]
             tpl = build_template(train, scaling=scaling, degree=degree, durations=durations,
-                                 chair_fit=chair_fit)  # fmt: skip
+                                 chair_fit=chair_fit, head_path=head_path)  # fmt: skip
             for r in held:
                 ref = predicted_reference(tpl, subject_of(r))
                 shift = r.start_s - ref.events_s[0]
@@ -377,6 +379,7 @@ def leave_one_out(
     degree: int,
     durations: str = DEFAULT_DURATIONS,
     chair_fit: str = DEFAULT_CHAIR_FIT,
+    head_path: str = DEFAULT_HEAD_PATH,
     simulate: Callable[[PredictedReference], object],
     tau_measured: Callable[[MeasuredRise], MeasuredTorques | None],
     baseline: Callable[[MeasuredRise], MethodMotion | None],
@@ -397,7 +400,7 @@ def leave_one_out(
     for g, held in groups.items():
         train = [r for k, rs in groups.items() if k != g for r in rs]
         tpl = build_template(train, scaling=scaling, degree=degree, durations=durations,
-                             chair_fit=chair_fit)  # fmt: skip
+                             chair_fit=chair_fit, head_path=head_path)  # fmt: skip
         five = _five_sts_by_trial(held)
         for r in held:
             progress(f"held out {g}: template of {len(train)} rise(s)")
@@ -543,6 +546,7 @@ class Validation:
     group_by : "subject" | "trial" (leave one out)
     scaling, scaling_selection : the template scaling used and how it was chosen (or None)
     durations, chair_fit, degree : the templates' duration model, chair fit and Bezier degree
+    head_path : the templates' head path (``template.HEAD_PATHS``)
     """
 
     rows: list[dict]
@@ -554,6 +558,7 @@ class Validation:
     durations: str
     chair_fit: str
     degree: int
+    head_path: str = DEFAULT_HEAD_PATH
 
     @property
     def by(self) -> str:
@@ -579,7 +584,8 @@ class Validation:
             "template": self.template,
             "scaling": self.scaling, "scaling_selection": self.scaling_selection,
             "durations": self.durations, "chair_fit": self.chair_fit,
-            "degree": self.degree, "n_groups": len({r["group"] for r in rows}),
+            "head_path": self.head_path, "degree": self.degree,
+            "n_groups": len({r["group"] for r in rows}),
             "n_rises": len({(r["group"], r["trial"], r["rise"]) for r in rows}),
             "medians": medians(self.subjects()),
             "medians_over_rises": medians(rows),

@@ -56,15 +56,16 @@ def add_rise_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def add_template_arguments(group, *, what: str) -> None:
-    """--scaling, --degree, --durations, --chair-fit, --group-by (shared by sts template and
-    sts validate-prediction; declared by ``predict.settings.TemplateSettings``)."""
+    """--scaling, --degree, --durations, --chair-fit, --head-path, --group-by (shared by sts
+    template and sts validate-prediction; declared by ``predict.settings.TemplateSettings``)."""
     add_options(group, TemplateSettings, what=what)
 
 
 def template_options(args: argparse.Namespace) -> dict:
     """The options of :func:`add_template_arguments` as ``build_template`` keywords (besides
     the scaling)."""
-    return {"degree": args.degree, "durations": args.durations, "chair_fit": args.chair_fit}
+    return {"degree": args.degree, "durations": args.durations, "chair_fit": args.chair_fit,
+            "head_path": args.head_path}  # fmt: skip
 
 
 def chosen_scaling(args: argparse.Namespace, rises: list[MeasuredRise]) -> tuple[str, dict | None]:
