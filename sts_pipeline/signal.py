@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sts_pipeline.settings import KEY, Range, option
+from sts_pipeline.splines import make_interp_spline
 
 # [Hz] zero-lag Butterworth cut-off on the link angles before they are differentiated.
 KINEMATICS_LOWPASS_HZ = 3.5
@@ -159,10 +160,9 @@ def quintic_derivatives(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.nd
 
     Thesis 3.2.2: the angles are "interpolated using splines of order five
     without any smoothing factor". ``make_interp_spline(t, y, k=5)`` with the
-    default not-a-knot conditions.
+    default not-a-knot conditions; ``splines.make_interp_spline`` gives scipy's doubles
+    without importing scipy.interpolate (issue 30).
     """
-    from scipy.interpolate import make_interp_spline  # here: only stages that differentiate
-
     spl = make_interp_spline(t, y, k=5)
     return spl.derivative(1)(t), spl.derivative(2)(t)
 
@@ -184,8 +184,6 @@ def joint_samples(
         or ddphi is None
         or not (np.all(np.isfinite(dphi)) and np.all(np.isfinite(ddphi)))
     ):
-        from scipy.interpolate import make_interp_spline  # heavy: only when differentiating
-
         spl = make_interp_spline(time_s, phi, k=5)
         dphi, ddphi = spl(time_s, 1), spl(time_s, 2)
     return phi, np.asarray(dphi, dtype=float), np.asarray(ddphi, dtype=float)

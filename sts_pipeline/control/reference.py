@@ -24,7 +24,8 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
-from scipy.interpolate import PPoly
+
+from sts_pipeline.splines import PPoly
 
 
 def quintic_hermite(t: np.ndarray, y: np.ndarray, dy: np.ndarray, ddy: np.ndarray) -> PPoly:
@@ -50,7 +51,7 @@ def quintic_hermite(t: np.ndarray, y: np.ndarray, dy: np.ndarray, ddy: np.ndarra
     c4 = (-30 * d + (16 * v0 + 14 * v1) * h + (3 * a0 - 2 * a1) * h**2) / (2 * h**4)
     c3 = (20 * d - (12 * v0 + 8 * v1) * h - (3 * a0 - a1) * h**2) / (2 * h**3)
     c = np.stack([c5, c4, c3, a0 / 2, v0, y0])
-    return PPoly(c, t, extrapolate=True)
+    return PPoly(c, t)
 
 
 @dataclass(frozen=True, kw_only=True)
