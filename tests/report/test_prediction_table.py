@@ -129,6 +129,21 @@ def test_real_held_out_subjects_come_first_with_both_timing_modes(tmp_path):
     html = section(_Context(tmp_path / "demo", real))
     assert html.index("Real held-out subjects") < html.index("Leave-one-subject-out validation")
     assert html.index("opencap_2") < html.index("synth_0")
+    # this run's template paragraph gets its own heading after the real subjects, so that it
+    # does not read as the real cohort's template; without a real cohort, no heading
+    from predict_factory import read_rise, write_cohort
+
+    from sts_pipeline.predict.template import build_template
+
+    pairs = write_cohort(tmp_path / "cohort")
+    doc = build_template([read_rise(tmp_path / "cohort", s, t) for s, t in pairs],
+                         scaling="height").to_json_dict()  # fmt: skip
+    (tmp_path / "demo" / "predict" / "template.json").write_text(json.dumps(doc))
+    html = section(_Context(tmp_path / "demo", real))
+    heading = html.index("<h3>This run's cohort</h3>")
+    assert html.index("opencap_2") < heading < html.index("Template: ")
+    assert "This run's cohort" not in section(_Context(tmp_path / "demo"))
+    assert "Template: " in section(_Context(tmp_path / "demo"))
     assert "prediction, given the measured rise time" in html and "10.7" in html
     assert "Real held-out subjects" not in section(_Context(tmp_path / "demo"))
     lines = glance_items(_Context(tmp_path / "real"))
