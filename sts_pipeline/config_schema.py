@@ -34,7 +34,7 @@ from sts_pipeline.guards import JobLimits
 from sts_pipeline.io.settings import IngestSettings
 from sts_pipeline.kinematics.settings import SagittalOptions
 from sts_pipeline.opensim.settings import ExportSettings, MocoSettings
-from sts_pipeline.predict.settings import PredictSettings, TemplateSettings
+from sts_pipeline.predict.settings import PredictSettings, RiseSelection, TemplateSettings
 from sts_pipeline.settings import inject_schema
 from sts_pipeline.signal import Lowpass
 from sts_pipeline.synth_settings import SynthSettings
@@ -58,6 +58,7 @@ DECLARED: tuple[type, ...] = (
     ExportSettings,
     MocoSettings,
     TemplateSettings,
+    RiseSelection,
     PredictSettings,
     VerdictLimits,
     JobLimits,

@@ -1,12 +1,17 @@
 """The physical ranges of a person: one definition for the command-line option ranges
 (stages/options.py) and the check of every model file a later stage reads
 (``FourLinkModel.from_json``). The config schema holds the same bounds
-(tests/workflow/test_schema_ranges.py). No imports (not even numpy): ``sts --help`` stays fast.
+(tests/workflow/test_schema_ranges.py), and ``AnthropometryOptions`` declares the options of
+``sts anthropometry``. The standard library and ``sts_pipeline.settings`` only (not even
+numpy): ``sts --help`` stays fast.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+
+from sts_pipeline.settings import Range, option
 
 # (low, high), low excluded
 PERSON_HEIGHT_M = (0.5, 2.5)
@@ -16,6 +21,27 @@ SEGMENT_LENGTH_M = (0.0, 1.5)
 #: above the heaviest (~80-100) it is no person's; a child of 1 m and 14.5 kg is 14.5, the
 #: thesis subject 19.0
 PERSON_BMI = (10.0, 100.0)
+
+#: the option ranges of a person's measures, shared by the stages that take them
+HEIGHT_RANGE = Range(*PERSON_HEIGHT_M, "body height of a person (config schema)", lo_open=True)
+MASS_RANGE = Range(*PERSON_MASS_KG, "body mass of a person (config schema)", lo_open=True)
+FOOT_RANGE = Range(0.03, 0.4, "toe-to-ankle length l1 of a foot (config schema)", lo_open=True)
+CHAIR_RANGE = Range(0.2, 1.0, "seat height above the floor (config schema)")
+
+
+@dataclass(frozen=True, kw_only=True)
+class AnthropometryOptions:
+    """The options of ``sts anthropometry`` (a person's measures; no config key)."""
+
+    height_m: float = option(required=True, unit="m", range=HEIGHT_RANGE,
+                             help="body height h [m]")  # fmt: skip
+    mass_kg: float = option(required=True, unit="kg", range=MASS_RANGE,
+                            help="body mass M [kg]")  # fmt: skip
+    lengths_m: tuple[float, ...] = option(
+        required=True, unit="m", nargs=4, metavar=("L_FOOT", "L_SHANK", "L_THIGH", "L_HAT"),
+        range=Range(*SEGMENT_LENGTH_M, "a body segment length", lo_open=True),
+        help="link lengths l1..l4 [m] (foot: toe to ankle; HAT: hip to head)",
+    )  # fmt: skip
 
 
 def bmi_problem(height_m: float, mass_kg: float) -> str | None:

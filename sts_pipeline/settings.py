@@ -86,7 +86,10 @@ class Option:
     nargs, metavar, choices : as argparse's
     cli_default : the option's default when it is not the field's (``SAME``); None: the
         stage decides (its help says how), e.g. the approach's thesis gains
-    action : an argparse action instead of a typed value (``argparse.BooleanOptionalAction``)
+    action : an argparse action instead of a typed value (``argparse.BooleanOptionalAction``,
+        or ``"store_true"``: a bare switch, which :func:`config_flags` writes as the flag alone
+        when the config says true and leaves off when false)
+    required : the option must be given (argparse's ``required``; no default then)
     schema : the config key's JSON-schema node when the field's type does not say it (e.g.
         ``auto`` or a YAML boolean); default: from the type, choices, nargs and range
     core : ``"module:Callable.param"`` of core functions that default the same value (a
@@ -105,8 +108,19 @@ class Option:
     choices: Sequence[str] | None = None
     cli_default: Any = SAME
     action: Any = None
+    required: bool = False
     schema: Mapping[str, Any] | None = None
     core: tuple[str, ...] = ()
+
+
+def optional_float(value: str) -> float | None:
+    """argparse type: a float, or None for 'none'/'null' (a config without the value)."""
+    if value.lower() in ("none", "null"):
+        return None
+    try:
+        return float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number or 'none', got {value!r}") from None
 
 
 def option(default: Any = MISSING, **declared: Any) -> Any:
@@ -173,6 +187,8 @@ def add_options(
         default = default_of(f, opt)
         text = opt.help if what is None else opt.help.replace("{what}", what)
         kwargs: dict[str, Any] = {"dest": dest_of(name, opt, prefix), "help": text}
+        if opt.required:
+            kwargs["required"] = True
         if opt.action is not None:
             kwargs |= {"action": opt.action, "default": default}
         else:
@@ -246,7 +262,8 @@ def config_flags(
 ) -> str:
     """The options ``names`` of ``cls`` (in that order; None: every field with a config key
     but ``exclude``, in field order) from their config keys: ``--flag value``; a key the
-    config lacks gives the option's default; a None value, no option.
+    config lacks gives the option's default; a None value, no option; a
+    ``"store_true"`` switch, its flag alone when true (nothing when false).
 
     ``keys`` fill the ``{name}`` fields of the config keys (a job's wildcards).
     """
@@ -263,6 +280,10 @@ def config_flags(
         if value is _ABSENT:
             value = default_of(f, opt)
         if value is None:
+            continue
+        if opt.action == "store_true":  # a switch: the flag alone, or nothing
+            if value:
+                words.append(flag_of(name, opt, prefix))
             continue
         words.append(f"{flag_of(name, opt, prefix)} {word(value)}")
     return " ".join(words)

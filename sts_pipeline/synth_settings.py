@@ -24,6 +24,7 @@ class SynthSettings:
     trials : number of trials (None: the cohort's)
     seed : seed of the random generator (same seed, same bytes)
     layout : the recording layout (``LAYOUTS``)
+    duration_s : every trial's duration (None: drawn; no config key)
     """
 
     trials: int | None = option(
@@ -40,4 +41,8 @@ class SynthSettings:
         help="recording layout: Plug-in Gait c3d (default) or a generic OpenSim lab (trc in m "
         "with medial/lateral markers, one ground_force<k> set per foot in a .mot, a static "
         "trc)",
+    )  # fmt: skip
+    duration_s: float | None = option(
+        None, unit="s", range=Range(0, 60, "a sit-to-stand trial lasts seconds", lo_open=True),
+        help="total duration of every trial [s]; the quiet phases are rescaled (default: drawn)",
     )  # fmt: skip

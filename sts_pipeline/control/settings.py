@@ -18,6 +18,7 @@ from functools import cached_property
 import numpy as np
 
 from sts_pipeline.control import registry
+from sts_pipeline.kinematics.windows import WINDOW_POST_S, WINDOW_PRE_S
 from sts_pipeline.settings import Range, option
 
 APPROACHES = registry.names("approach")
@@ -392,4 +393,50 @@ class WhatIfSettings:
               f"{_WHATIF}:what_if_sweep.stand_tolerance_m"),
         help="'stands': the head ends at most this far below its desired final height "
         "(default %(default)s m)",
+    )  # fmt: skip
+
+
+@dataclass(frozen=True, kw_only=True)
+class WindowOptions:
+    """The margins of the simulated window of ``sts simulate`` / ``sts whatif`` around the
+    selected rise (``kinematics.windows``; no config key): the options' one declaration."""
+
+    window_pre_s: float = option(
+        WINDOW_PRE_S, unit="s", range=Range(0, 10, "margin before the rise"),
+        help="window start before the selected rise's start_s (default %(default)s s; also "
+        "capped by the trial start and the end of the previous sit-down)",
+    )  # fmt: skip
+    window_post_s: float = option(
+        WINDOW_POST_S, unit="s", range=Range(0, 10, "margin after the rise"),
+        help="window end after the selected rise's standing_s (default %(default)s s; also "
+        "capped by --t-end-s, the next rise and the onset of the next sit-down)",
+    )  # fmt: skip
+
+
+@dataclass(frozen=True, kw_only=True)
+class LimitOptions:
+    """The QP's limits given on the command line (``sts simulate``; the workflow passes a
+    variant's from ``control.registry``): the options' one declaration. The stage turns
+    them into ``QpSettings``' torque, angle and foot limits."""
+
+    foot_angle_margin_rad: float = option(
+        0.035, unit="rad", range=Range(0, 0.5, "margin of the foot-angle limits"),
+        help="with torque or COP limits and no --angle-limits, keep the toe angle phi1 within "
+        "its measured range +- this margin (the foot stays on the floor; without it a bounded "
+        "ankle lets the light foot link spin); negative: off (default %(default)s rad)",
+    )  # fmt: skip
+    torque_limit_scale: tuple[float, ...] | None = option(
+        None, unit="1", nargs=3, metavar=("HIP", "KNEE", "ANKLE"),
+        range=Range(0, 1e3, "fraction of the joint strengths; inf: none", inf=True),
+        help="bound |tau_j| per side by these fractions of the Schultz et al. "
+        "strengths (hip 126, knee 160, ankle 44 N m; symmetric bounds); inf leaves a joint "
+        "unbounded; default: no bounds",
+    )  # fmt: skip
+    angle_limits: tuple[float, ...] | None = option(
+        None, unit="rad", nargs=8, metavar="RAD",
+        range=Range(-2 * np.pi, 2 * np.pi, "joint angles; nan: no limit", nan=True),
+        help="lower/upper joint-angle limits [rad] of toe (phi1), ankle "
+        "(phi2-phi1), knee (phi3-phi2), hip (phi4-phi3): lo hi lo hi ...; nan (or inf) "
+        "leaves that side unbounded (argparse would read -inf as an option), e.g. "
+        "'nan nan nan nan 0 nan nan nan' keeps the knee out of hyperextension",
     )  # fmt: skip

@@ -9,8 +9,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from sts_pipeline.dynamics.routes import CHAIR_ON_FEET_CHOICES, ROUTE_GAP_FRACTION, ROUTE_GAP_NM
-from sts_pipeline.settings import Range, option
+from sts_pipeline.person import CHAIR_RANGE, FOOT_RANGE, HEIGHT_RANGE, MASS_RANGE
+from sts_pipeline.settings import Range, option, optional_float
 from sts_pipeline.signal import KINEMATICS_LOWPASS_HZ
+from sts_pipeline.thesis_values import THESIS_B_X_M, THESIS_B_Y_M, THESIS_CHAIR_HEIGHT_M
 
 #: --chair-point choices (the config key invdyn.chair_point).
 CHAIR_POINTS = ("cop", "model")
@@ -60,3 +62,34 @@ class InvdynSettings:
         "whichever is smaller (default %(default)g)",
     )  # fmt: skip
     lowpass_hz: float = KINEMATICS_LOWPASS_HZ  # the option: signal.Lowpass
+
+
+@dataclass(frozen=True, kw_only=True)
+class ModelOptions:
+    """The subject's measures of ``sts model`` (config ``subjects.*``, passed by
+    ``workflow.params``; no config key here): the options' one declaration."""
+
+    height_m: float | None = option(
+        None, type=optional_float, unit="m", range=HEIGHT_RANGE,
+        help="body height h [m] (default: events)",
+    )  # fmt: skip
+    mass_kg: float | None = option(
+        None, type=optional_float, unit="kg", range=MASS_RANGE,
+        help="body mass [kg] (default: events)",
+    )  # fmt: skip
+    foot_length_m: float = option(required=True, unit="m", range=FOOT_RANGE,
+                                  help="l1 [m], measured")  # fmt: skip
+    chair_height_m: float = option(
+        THESIS_CHAIR_HEIGHT_M, unit="m", range=CHAIR_RANGE,
+        help="seat above the floor [m] (%(default)s, the thesis's chair)",
+    )  # fmt: skip
+    b_x_m: float = option(
+        THESIS_B_X_M, unit="m",
+        range=Range(-1, 1, "chair-force point from the hip along the thigh [m]"),
+        help="F_bx offset from the hip [m], used only without a chair plate (0.3156)",
+    )  # fmt: skip
+    b_y_m: float = option(
+        THESIS_B_Y_M, unit="m",
+        range=Range(-1, 1, "chair-force point from the hip across the thigh [m]"),
+        help="F_by offset from the hip [m], used only without a chair plate (0.0403)",
+    )  # fmt: skip

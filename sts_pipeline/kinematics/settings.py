@@ -10,7 +10,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from sts_pipeline.settings import Range, option
+from sts_pipeline.person import CHAIR_RANGE, FOOT_RANGE, HEIGHT_RANGE, MASS_RANGE
+from sts_pipeline.settings import Range, option, optional_float
 from sts_pipeline.thesis_values import THESIS_CHAIR_HEIGHT_M, THESIS_HEAD_OFFSET_M
 
 #: kinematic seat-off rules (no chair plate): the peak forward velocity of the whole-body
@@ -40,13 +41,31 @@ class SagittalOptions:
     mass_check_pct : warn above this plates-vs-given body-mass difference [%]
     """
 
-    foot_length_m: float = 0.17
-    head_offset_m: float = THESIS_HEAD_OFFSET_M
+    # the subject's (config subjects.*, passed by workflow.params.sagittal_params): no key here
+    foot_length_m: float = option(0.17, unit="m", range=FOOT_RANGE,
+                                  help="l1 [m] (default 0.17)")  # fmt: skip
+    head_offset_m: float = option(
+        THESIS_HEAD_OFFSET_M, unit="m",
+        range=Range(0, 0.4, "head-top marker to head centre (config schema)"),
+        help="shift of HEDO toward the hip [m] (thesis 3.2.2; default %(default)s, the thesis "
+        "subject's: a warning names it)",
+    )  # fmt: skip
     chair_plate: int | tuple[int, ...] | None = None
     feet_plate: int | tuple[int, ...] | None = None
-    chair_height_m: float = THESIS_CHAIR_HEIGHT_M
-    body_mass_kg: float | None = None
-    height_m: float | None = None
+    chair_height_m: float = option(
+        THESIS_CHAIR_HEIGHT_M, unit="m", range=CHAIR_RANGE,
+        help="seat surface above the floor [m], for the COP transfer (default %(default)s, the "
+        "thesis's chair: a warning names it)",
+    )  # fmt: skip
+    body_mass_kg: float | None = option(
+        None, type=optional_float, unit="kg", range=MASS_RANGE,
+        help="body mass [kg] (default: meta.json subject_data)",
+    )  # fmt: skip
+    height_m: float | None = option(
+        None, type=optional_float, unit="m", range=HEIGHT_RANGE,
+        help="body height [m], for default joint widths and the head stand-in without head "
+        "markers (default: meta.json subject_data, e.g. a c3d's Height)",
+    )  # fmt: skip
     rise: str | int = "first_complete"
     seat_off_threshold_bw: float = option(
         0.02, unit="1", config=_SAG,

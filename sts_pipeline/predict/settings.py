@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from sts_pipeline.control import registry
+from sts_pipeline.person import CHAIR_RANGE, HEIGHT_RANGE, MASS_RANGE
 from sts_pipeline.settings import Range, option
 
 #: what the head position is divided by
@@ -100,4 +101,97 @@ class PredictSettings:
     controller: str = option(
         "analytic", choices=registry.names("controller"), config="predict.",
         help="analytic OSC (default) or the QP with the strength bounds",
+    )  # fmt: skip
+
+
+@dataclass(frozen=True, kw_only=True)
+class RiseSelection:
+    """Which rises of a trial ``sts template`` and ``sts validate-prediction`` take."""
+
+    all_rises: bool = option(
+        False, action="store_true", config="predict.",
+        help="every complete rise of each trial's events, not only the selected one",
+    )  # fmt: skip
+
+
+# a predicted person and a scenario are per-person and per-scenario values of the config
+# (predict.people.*, predict.scenarios: structure, like the subjects, passed by
+# workflow.params.predict_options); their options are declared here, without a config key
+_STRENGTH = Range(0, 1000, "a joint strength per side [N m]", lo_open=True)
+
+
+@dataclass(frozen=True, kw_only=True)
+class PersonOptions:
+    """The person of ``sts predict``: the options' one declaration."""
+
+    height_m: float = option(required=True, unit="m", range=HEIGHT_RANGE,
+                             help="body height [m]")  # fmt: skip
+    mass_kg: float = option(required=True, unit="kg", range=MASS_RANGE,
+                            help="body mass [kg]")  # fmt: skip
+    chair_height_m: float = option(required=True, unit="m", range=CHAIR_RANGE,
+                                   help="seat height [m]")  # fmt: skip
+    lengths_m: tuple[float, ...] | None = option(
+        None, unit="m", nargs=4, metavar="L",
+        range=Range(0, 1.5, "a body segment length", lo_open=True),
+        help="measured link lengths foot shank thigh HAT [m] (default: the "
+        "template's length/height ratios x height)",
+    )  # fmt: skip
+    strength_nm: tuple[float, ...] | None = option(
+        None, unit="N m", nargs=3, metavar=("HIP", "KNEE", "ANKLE"), range=_STRENGTH,
+        help="joint strengths per side [N m] (default Schultz et al.: 126 160 44)",
+    )  # fmt: skip
+
+
+@dataclass(frozen=True, kw_only=True)
+class TimingOptions:
+    """The timing a person gave (at most one; docs/predict.md)."""
+
+    rise_duration_s: float | None = option(
+        None, unit="s", range=Range(0, 10, "a rise duration [s]", lo_open=True),
+        help="the measured rise duration, rise start -> standing [s]",
+    )  # fmt: skip
+    five_sts_s: float | None = option(
+        None, unit="s", range=Range(0, 120, "a five-times-sit-to-stand time [s]", lo_open=True),
+        help="a five-times-sit-to-stand time, seated to the fifth standing [s]; "
+        "mapped to the rise duration by the template's timing model",
+    )  # fmt: skip
+    chair_stands_30s: float | None = option(
+        None, unit="1", range=Range(1, 60, "full stands in 30 s"),
+        help="a 30-second chair-stand count (full stands by 30 s); mapped to the "
+        "rise duration by the template's timing model",
+    )  # fmt: skip
+
+
+@dataclass(frozen=True, kw_only=True)
+class ScenarioOptions:
+    """One scenario of ``sts predict`` (the base case by default)."""
+
+    scenario_chair_height_m: float | None = option(
+        None, unit="m", range=CHAIR_RANGE,
+        help="the scenario's seat height [m] (default: --chair-height-m)",
+    )  # fmt: skip
+    strength_scale: tuple[float, ...] = option(
+        (1.0, 1.0, 1.0), unit="1", nargs=3, metavar=("HIP", "KNEE", "ANKLE"),
+        range=Range(0, 10, "a fraction of the joint strength"),
+        help="scale of the strengths (default 1 1 1)",
+    )  # fmt: skip
+    added_mass_kg: float = option(
+        0.0, unit="kg", range=Range(0, 200, "mass carried on the trunk [kg]"),
+        help="mass added at the trunk's centre of mass (default 0 kg)",
+    )  # fmt: skip
+
+
+@dataclass(frozen=True, kw_only=True)
+class PredictLimits:
+    """The QP limits of ``sts predict`` (no config key)."""
+
+    knee_min_rad: float = option(
+        0.0, unit="rad", range=Range(-1.6, 1.6, "knee-angle limit [rad]; nan: none", nan=True),
+        help="QP: knee-angle lower limit [rad] (default 0: no hyperextension); nan: none",
+    )  # fmt: skip
+    cop_limits_m: tuple[float, ...] | None = option(
+        None, unit="m", nargs=2, metavar=("LO", "HI"),
+        range=Range(-1, 1, "COP x in K0 [m]: within a metre of the toes"),
+        help="QP: keep the feet COP x (K0, simulate's feet_COPx_m) in [LO, HI] m "
+        "instead of --balance's foot (default: --balance)",
     )  # fmt: skip

@@ -26,22 +26,15 @@ import sys
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.files import dumps_json, write_json
 from sts_pipeline.model.bodies import BodyCheckError, checked_segments
+from sts_pipeline.person import AnthropometryOptions
+from sts_pipeline.settings import add_options
 from sts_pipeline.stages.options import add_body_arguments, body_choice
 
 log = logging.getLogger(__name__)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--height-m", type=float, required=True, help="body height h [m]")
-    parser.add_argument("--mass-kg", type=float, required=True, help="body mass M [kg]")
-    parser.add_argument(
-        "--lengths-m",
-        type=float,
-        nargs=4,
-        required=True,
-        metavar=("L_FOOT", "L_SHANK", "L_THIGH", "L_HAT"),
-        help="link lengths l1..l4 [m] (foot: toe to ankle; HAT: hip to head)",
-    )
+    add_options(parser, AnthropometryOptions)
     add_body_arguments(parser)
     parser.add_argument("--out", default=None, help="write the JSON here instead of stdout")
 

@@ -42,6 +42,7 @@ from sts_pipeline.errors import InputError
 from sts_pipeline.io.contracts import missing_columns
 from sts_pipeline.io.files import settle
 from sts_pipeline.io.layout import REPORT_COMPLETE
+from sts_pipeline.settings import Range, add_options, option
 
 log = logging.getLogger(__name__)
 
@@ -59,9 +60,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=".",
         help="the workflow folder holding the Snakefile (default: the current folder)",
     )
-    parser.add_argument(
-        "--cores", type=int, default=2, help="--cores of the printed command (default 2)"
-    )
+    add_options(parser, CheckOptions)
+
+
+@dataclass(frozen=True)
+class CheckOptions:
+    """The numeric option of ``sts check`` (its one declaration; no config key)."""
+
+    cores: int = option(2, range=Range(1, 1024, "--cores of the printed snakemake command"),
+                        help="--cores of the printed command (default 2)")  # fmt: skip
 
 
 @dataclass(frozen=True)

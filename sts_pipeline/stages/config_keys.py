@@ -109,7 +109,6 @@ WORKFLOW_KEYS = (
     "predict.enabled",
     "predict.trials",
     "predict.validate",
-    "predict.all_rises",  # a flag (--all-rises of template and validate-prediction)
     "predict.scenarios.chair_height_m",
     "predict.scenarios.strength_scale",
     "predict.scenarios.added_mass_kg",

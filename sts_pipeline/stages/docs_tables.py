@@ -44,6 +44,7 @@ import datetime
 import json
 import logging
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 from sts_pipeline.doctables.blocks import (
@@ -61,9 +62,21 @@ from sts_pipeline.doctables.tables import Table
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.files import atomic_path, git_head
 from sts_pipeline.io.layout import REPORT_COMPLETE
+from sts_pipeline.settings import Range, add_options, option
 
 log = logging.getLogger(__name__)
 CHECK_FAILED = 3
+
+
+@dataclass(frozen=True)
+class DocsTablesOptions:
+    """The numeric option of ``sts docs-tables`` (its one declaration; no config key)."""
+
+    rel_tol: float = option(
+        DEFAULT_REL_TOL, unit="1", range=Range(0, 1, "a fraction of the number's magnitude"),
+        help="relative tolerance of a number (default %(default)s; one unit of the last "
+        "printed digit always passes)",
+    )  # fmt: skip
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -82,13 +95,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--check", action="store_true", help="only compare; exit 3 when a table differs"
     )
-    parser.add_argument(
-        "--rel-tol",
-        type=float,
-        default=DEFAULT_REL_TOL,
-        help="relative tolerance of a number (default %(default)s; one unit of the last "
-        "printed digit always passes)",
-    )
+    add_options(parser, DocsTablesOptions)
     parser.add_argument(
         "--force", action="store_true", help="rewrite every block whose text differs at all"
     )

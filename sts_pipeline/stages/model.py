@@ -49,21 +49,20 @@ from pathlib import Path
 import numpy as np
 
 from sts_pipeline.contact.settings import ContactSettings
+from sts_pipeline.dynamics.settings import ModelOptions
 from sts_pipeline.dynamics.subject_model import ModelSettings, subject_model
 from sts_pipeline.errors import DataError, InputError, check_options
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance
 from sts_pipeline.io.trial import need_rise, read_trial, seat_off_s
 from sts_pipeline.model.figures import segment_length_figure
-from sts_pipeline.model.subject import NEEDED, THESIS_B_X_M, THESIS_B_Y_M, TrialData
+from sts_pipeline.model.subject import NEEDED, TrialData
 from sts_pipeline.settings import add_options
 from sts_pipeline.signal import add_lowpass_argument
 from sts_pipeline.stages.options import (
     IDENTIFIED,
     add_body_arguments,
     body_choice,
-    optional_float,
 )
-from sts_pipeline.thesis_values import THESIS_CHAIR_HEIGHT_M
 
 log = logging.getLogger(__name__)
 
@@ -78,31 +77,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--out", required=True, type=Path, help="model JSON")
     parser.add_argument("--figure", type=Path, default=None, help="segment-length figure (PNG)")
-    parser.add_argument(
-        "--height-m", type=optional_float, default=None, help="body height h [m] (default: events)"
-    )
-    parser.add_argument(
-        "--mass-kg", type=optional_float, default=None, help="body mass [kg] (default: events)"
-    )
-    parser.add_argument("--foot-length-m", type=float, required=True, help="l1 [m], measured")
-    parser.add_argument(
-        "--chair-height-m",
-        type=float,
-        default=THESIS_CHAIR_HEIGHT_M,
-        help="seat above the floor [m] (%(default)s, the thesis's chair)",
-    )
-    parser.add_argument(
-        "--b-x-m",
-        type=float,
-        default=THESIS_B_X_M,
-        help="F_bx offset from the hip [m], used only without a chair plate (0.3156)",
-    )
-    parser.add_argument(
-        "--b-y-m",
-        type=float,
-        default=THESIS_B_Y_M,
-        help="F_by offset from the hip [m], used only without a chair plate (0.0403)",
-    )
+    add_options(parser, ModelOptions)
     add_options(parser, ContactSettings, only=("eta_seated",))
     parser.add_argument("--subject", default=None, help="subject name (default: from events)")
     add_body_arguments(parser, identified=True)

@@ -7,8 +7,13 @@ import math
 from pathlib import Path
 
 from sts_pipeline.errors import InputError
-from sts_pipeline.person import PERSON_HEIGHT_M, PERSON_MASS_KG, SEGMENT_LENGTH_M
-from sts_pipeline.settings import Range, add_options, declared_ranges, from_args
+from sts_pipeline.settings import (  # noqa: F401 (optional_float: the stages' type)
+    Range,
+    add_options,
+    declared_ranges,
+    from_args,
+    optional_float,
+)
 
 
 def plate_index(value: str) -> int | None:
@@ -39,16 +44,6 @@ def plate_list(value: str) -> int | tuple[int, ...] | None:
     return plates
 
 
-def optional_float(value: str) -> float | None:
-    """argparse type: a float, or None for 'none'/'null' (a config without the value)."""
-    if value.lower() in ("none", "null"):
-        return None
-    try:
-        return float(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number or 'none', got {value!r}") from None
-
-
 def rise_choice(value: str) -> str | int:
     """argparse type: 'first_complete' or the index of a detected rise."""
     if value == "first_complete":
@@ -60,82 +55,12 @@ def rise_choice(value: str) -> str | int:
 
 
 # --------------------------------------------------------------------------- ranges
-# Every numeric option of every stage not declared by a settings field (sts_pipeline/settings.py:
-# those carry their own ``Range``), with its physical or practical range and why
-# (docs/cli_errors.md "Option ranges" is this table and the declared ranges, ``stage_ranges``).
-# ``cli.main`` checks the parsed options against both before a stage runs, so no stage
-# repeats these checks. A value
-# outside its range, NaN, or an infinity (unless the option says what inf/NaN means)
-# is an ``InputError`` naming the option: exit 2, one line.
-
-
-_HEIGHT = Range(*PERSON_HEIGHT_M, "body height of a person (config schema)", lo_open=True)
-_MASS = Range(*PERSON_MASS_KG, "body mass of a person (config schema)", lo_open=True)
-_FOOT = Range(0.03, 0.4, "toe-to-ankle length l1 of a foot (config schema)", lo_open=True)
-_CHAIR = Range(0.2, 1.0, "seat height above the floor (config schema)")
-
-RANGES: dict[str, dict[str, Range]] = {
-    "synth": {
-        "duration_s": Range(0, 60, "a sit-to-stand trial lasts seconds", lo_open=True),
-    },
-    "ingest": {},  # IngestSettings declares its options
-    "sagittal": {
-        "foot_length_m": _FOOT,
-        "head_offset_m": Range(0, 0.4, "head-top marker to head centre (config schema)"),
-        "chair_height_m": _CHAIR,
-        "body_mass_kg": _MASS,
-        "height_m": _HEIGHT,
-    },  # and the declared fields of SagittalOptions
-    "model": {
-        "height_m": _HEIGHT,
-        "mass_kg": _MASS,
-        "foot_length_m": _FOOT,
-        "chair_height_m": _CHAIR,
-        "b_x_m": Range(-1, 1, "chair-force point from the hip along the thigh [m]"),
-        "b_y_m": Range(-1, 1, "chair-force point from the hip across the thigh [m]"),
-    },
-    "anthropometry": {
-        "height_m": _HEIGHT,
-        "mass_kg": _MASS,
-        "lengths_m": Range(*SEGMENT_LENGTH_M, "a body segment length", lo_open=True),
-    },
-    "contact": {},  # ContactSettings declares its options
-    "simulate": {  # and the declared fields of OscSettings, IntegratorSettings, QpSettings
-        "window_pre_s": Range(0, 10, "margin before the rise"),
-        "window_post_s": Range(0, 10, "margin after the rise"),
-        "torque_limit_scale": Range(
-            0, 1e3, "fraction of the joint strengths; inf: none", inf=True
-        ),  # fmt: skip
-        "angle_limits": Range(
-            -2 * math.pi, 2 * math.pi, "joint angles; nan: no limit", nan=True
-        ),  # fmt: skip
-        "foot_angle_margin_rad": Range(0, 0.5, "margin of the foot-angle limits"),
-    },
-    "baseline": {},  # BaselineSettings declares its options
-    "moco": {},  # MocoSettings declares its options
-    "check": {"cores": Range(1, 1024, "--cores of the printed snakemake command")},
-}
-
-
-RANGES["docs-tables"] = {"rel_tol": Range(0, 1, "a fraction of the number's magnitude")}
-RANGES["predict"] = {
-    "height_m": _HEIGHT,
-    "mass_kg": _MASS,
-    "chair_height_m": _CHAIR,
-    "scenario_chair_height_m": _CHAIR,
-    "lengths_m": Range(0, 1.5, "a body segment length", lo_open=True),
-    "strength_nm": Range(0, 1000, "a joint strength per side [N m]", lo_open=True),
-    "strength_scale": Range(0, 10, "a fraction of the joint strength"),
-    "added_mass_kg": Range(0, 200, "mass carried on the trunk [kg]"),
-    "knee_min_rad": Range(-1.6, 1.6, "knee-angle limit [rad]; nan: none", nan=True),
-    "cop_limits_m": Range(-1, 1, "COP x in K0 [m]: within a metre of the toes"),
-    "rise_duration_s": Range(0, 10, "a rise duration [s]", lo_open=True),
-    "five_sts_s": Range(0, 120, "a five-times-sit-to-stand time [s]", lo_open=True),
-    "chair_stands_30s": Range(1, 60, "full stands in 30 s"),
-}
-
-
-RANGES["whatif"] = {**RANGES["simulate"]}  # and the declared fields of WhatIfSettings
+# Every numeric option of every stage is declared by a settings field
+# (sts_pipeline/settings.py: ``option(..., range=Range(...))``), which carries its physical or
+# practical range and why (docs/cli_errors.md "Option ranges" lists them, ``stage_ranges``).
+# ``cli.main`` checks the parsed options against them before a stage runs, so no stage
+# repeats these checks. A value outside its range, NaN, or an infinity (unless the option
+# says what inf/NaN means) is an ``InputError`` naming the option: exit 2, one line.
 
 
 # Options that must not name the same thing (stage -> (dest, dest, why)).
@@ -145,16 +70,17 @@ DISTINCT: dict[str, tuple[tuple[str, str, str], ...]] = {
 
 
 def stage_ranges(stage: str, parser: argparse.ArgumentParser | None = None) -> dict[str, Range]:
-    """dest -> Range of every ranged option of ``sts <stage>``: the ``RANGES`` entries and
-    the declared fields' ranges of ``parser`` (``settings.declared_ranges``)."""
-    return {**RANGES.get(stage, {}), **(declared_ranges(parser) if parser is not None else {})}
+    """dest -> Range of every ranged option of ``sts <stage>``: the declared fields' ranges
+    of ``parser`` (``settings.declared_ranges``; ``stage`` names the stage for the callers'
+    tables, the ranges are the parser's)."""
+    return declared_ranges(parser) if parser is not None else {}
 
 
 def check_ranges(
     stage: str, args: argparse.Namespace, parser: argparse.ArgumentParser | None = None
 ) -> None:
     """Raise ``InputError`` naming the first option of ``args`` outside its range
-    (``stage_ranges``: ``RANGES`` and the declared options of ``parser``).
+    (``stage_ranges``: the declared options of ``parser``).
 
     None (an option left unset) passes. A float option without an entry must still be
     finite. A list value (``nargs``) must hold only allowed values. The ``DISTINCT``

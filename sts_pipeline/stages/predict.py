@@ -44,7 +44,13 @@ from sts_pipeline.control import registry
 from sts_pipeline.control.settings import QpSettings
 from sts_pipeline.errors import InputError
 from sts_pipeline.person import bmi_problem
-from sts_pipeline.predict.settings import PredictSettings
+from sts_pipeline.predict.settings import (
+    PersonOptions,
+    PredictLimits,
+    PredictSettings,
+    ScenarioOptions,
+    TimingOptions,
+)
 from sts_pipeline.settings import add_options
 from sts_pipeline.stages.options import add_verdict_arguments, verdict_limits
 
@@ -57,54 +63,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     s = parser.add_argument_group("template and subject")
     s.add_argument("--template", required=True, type=Path, help="the template JSON")
     s.add_argument("--subject", default="subject", help="the subject's name (informational)")
-    s.add_argument("--height-m", required=True, type=float, help="body height [m]")
-    s.add_argument("--mass-kg", required=True, type=float, help="body mass [kg]")
-    s.add_argument("--chair-height-m", required=True, type=float, help="seat height [m]")
-    s.add_argument("--lengths-m", type=float, nargs=4, default=None, metavar="L",
-                   help="measured link lengths foot shank thigh HAT [m] (default: the "
-                   "template's length/height ratios x height)")  # fmt: skip
-    s.add_argument(
-        "--strength-nm",
-        type=float,
-        nargs=3,
-        default=None,
-        metavar=("HIP", "KNEE", "ANKLE"),
-        help="joint strengths per side [N m] (default Schultz et al.: 126 160 44)",
-    )
+    add_options(s, PersonOptions)
     add_lowpass_argument(s, what="the predicted link angles are smoothed (as simulate does)")
     t = parser.add_argument_group(
         "timing the person gave (at most one; docs/predict.md, 'Timing the person can give')"
     ).add_mutually_exclusive_group()
-    t.add_argument("--rise-duration-s", type=float, default=None,
-                   help="the measured rise duration, rise start -> standing [s]")  # fmt: skip
-    t.add_argument("--five-sts-s", type=float, default=None,
-                   help="a five-times-sit-to-stand time, seated to the fifth standing [s]; "
-                   "mapped to the rise duration by the template's timing model")  # fmt: skip
+    add_options(t, TimingOptions, only=("rise_duration_s", "five_sts_s"))
     s.add_argument("--chair-law-from", type=Path, default=None, metavar="TEMPLATE",
                    help="take the chair law (per N of body weight) from this other template, "
                    "e.g. a cohort with chair plates, where --template has none (rises without "
                    "a chair plate, config/real_cohort.yaml); the JSON records it")  # fmt: skip
-    t.add_argument("--chair-stands-30s", type=float, default=None,
-                   help="a 30-second chair-stand count (full stands by 30 s); mapped to the "
-                   "rise duration by the template's timing model")  # fmt: skip
+    add_options(t, TimingOptions, only=("chair_stands_30s",))
     c = parser.add_argument_group("scenario")
     c.add_argument("--scenario", default="base",
                    help="the scenario's name (informational; default %(default)s)")  # fmt: skip
-    c.add_argument(
-        "--scenario-chair-height-m",
-        type=float,
-        default=None,
-        help="the scenario's seat height [m] (default: --chair-height-m)",
-    )
-    c.add_argument("--strength-scale", type=float, nargs=3, default=(1.0, 1.0, 1.0),
-                   metavar=("HIP", "KNEE", "ANKLE"),
-                   help="scale of the strengths (default 1 1 1)")  # fmt: skip
-    c.add_argument(
-        "--added-mass-kg",
-        type=float,
-        default=0.0,
-        help="mass added at the trunk's centre of mass (default 0 kg)",
-    )
+    add_options(c, ScenarioOptions)
     k = parser.add_argument_group("controller")
     add_options(k, PredictSettings)
     k.add_argument(
@@ -124,17 +97,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="posture pseudo-inverse (default: none for triple, inertia for one and two)",
     )
     add_options(k, QpSettings, only=("backend",))
-    k.add_argument("--knee-min-rad", type=float, default=0.0,
-                   help="QP: knee-angle lower limit [rad] (default 0: no hyperextension); nan: "
-                   "none")  # fmt: skip
+    add_options(k, PredictLimits, only=("knee_min_rad",))
     k.add_argument("--balance", choices=("foot", "none"), default="foot",
                    help="QP, approaches one and two: foot (default) keeps the feet COP on the "
                    "foot (0.5 mm inside: heel --verdict-heel-behind-ankle-m behind the ankle to "
                    "--verdict-toes-ahead-m ahead of the toe joint); none: no balance "
                    "constraint")  # fmt: skip
-    k.add_argument("--cop-limits-m", type=float, nargs=2, default=None, metavar=("LO", "HI"),
-                   help="QP: keep the feet COP x (K0, simulate's feet_COPx_m) in [LO, HI] m "
-                   "instead of --balance's foot (default: --balance)")  # fmt: skip
+    add_options(k, PredictLimits, only=("cop_limits_m",))
     add_verdict_arguments(parser)
     parser.add_argument(
         "--out", required=True, type=Path, help="output parquet; the JSON summary beside it (.json)"
@@ -170,7 +139,7 @@ def timing_input(args: argparse.Namespace):
     given = (("rise_duration", args.rise_duration_s), ("five_times_sts", args.five_sts_s),
              ("chair_stand_30s", args.chair_stands_30s))  # fmt: skip
     for kind, value in given:
-        if value is not None:  # its range is checked by sts (stages/options.py RANGES)
+        if value is not None:  # its range: TimingOptions' (checked by sts)
             return TimingInput(kind=kind, value=float(value))
     return None
 

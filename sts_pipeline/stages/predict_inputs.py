@@ -20,7 +20,7 @@ from sts_pipeline.predict.rises import (
     measured_rise,
     one_seat_off_rule,
 )
-from sts_pipeline.predict.settings import TemplateSettings
+from sts_pipeline.predict.settings import RiseSelection, TemplateSettings
 from sts_pipeline.settings import add_options
 from sts_pipeline.signal import add_lowpass_argument
 
@@ -42,9 +42,7 @@ def add_rise_arguments(parser: argparse.ArgumentParser) -> None:
         help="how the rises of a trial were asked for (normal, asymmetric, fast, weak_legs "
         "...; default normal): recorded in the template's sources and the validation's rows",
     )  # fmt: skip
-    g.add_argument("--all-rises", action="store_true",
-                   help="every complete rise of each trial's events, not only the selected "
-                   "one")  # fmt: skip
+    add_options(g, RiseSelection)
     g.add_argument("--conditions", nargs="+", default=None, metavar="CONDITION",
                    help="use only the rises of these conditions (default all)")  # fmt: skip
     g.add_argument("--seat-off", choices=SEAT_OFF_RULES, default="auto",

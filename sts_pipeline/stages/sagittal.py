@@ -72,8 +72,7 @@ from sts_pipeline.kinematics.markerset import MarkerSet, static_table
 from sts_pipeline.kinematics.sagittal import parse_axis, sagittal_trial
 from sts_pipeline.kinematics.settings import SagittalOptions
 from sts_pipeline.settings import add_options
-from sts_pipeline.stages.options import optional_float, plate_list, rise_choice
-from sts_pipeline.thesis_values import THESIS_CHAIR_HEIGHT_M, THESIS_HEAD_OFFSET_M
+from sts_pipeline.stages.options import plate_list, rise_choice
 
 log = logging.getLogger(__name__)
 
@@ -99,14 +98,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="events JSON (default: beside --out, <stem>.events.json)",
     )
-    parser.add_argument("--foot-length-m", type=float, default=0.17, help="l1 [m] (default 0.17)")
-    parser.add_argument(
-        "--head-offset-m",
-        type=float,
-        default=THESIS_HEAD_OFFSET_M,
-        help="shift of HEDO toward the hip [m] (thesis 3.2.2; default %(default)s, the thesis "
-        "subject's: a warning names it)",
-    )
+    add_options(parser, SagittalOptions, only=("foot_length_m", "head_offset_m"))
     parser.add_argument(
         "--chair-plate",
         type=plate_list,
@@ -121,33 +113,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="foot plate index (1-based), plates to sum (one per foot: '2,3') or 'none' "
         "(default none)",
     )
-    parser.add_argument(
-        "--chair-height-m",
-        type=float,
-        default=THESIS_CHAIR_HEIGHT_M,
-        help="seat surface above the floor [m], for the COP transfer (default %(default)s, the "
-        "thesis's chair: a warning names it)",
-    )
-    parser.add_argument(
-        "--body-mass-kg",
-        type=optional_float,
-        default=None,
-        help="body mass [kg] (default: meta.json subject_data)",
-    )
-    parser.add_argument(
-        "--height-m",
-        type=optional_float,
-        default=None,
-        help="body height [m], for default joint widths and the head stand-in without head "
-        "markers (default: meta.json subject_data, e.g. a c3d's Height)",
-    )
+    add_options(parser, SagittalOptions, only=SUBJECT_OPTIONS[2:])
     parser.add_argument(
         "--rise",
         type=rise_choice,
         default="first_complete",
         help="rise used downstream: 'first_complete' (default) or a 0-based index",
     )
-    add_options(parser, SagittalOptions)  # the declared ones: config sagittal:
+    add_options(parser, SagittalOptions, exclude=SUBJECT_OPTIONS)  # config sagittal:
     parser.add_argument(
         "--marker-set",
         default=None,
@@ -188,6 +161,10 @@ def _marker_set(
                      f"shipped map computes every role with it ({tried}): give --marker-set "
                      "(a map of the lab's markers, docs/real_data.md), or leave the static "
                      "trial out")  # fmt: skip
+
+
+#: the subject's options (config ``subjects.*``, by hand in ``workflow.params``)
+SUBJECT_OPTIONS = ("foot_length_m", "head_offset_m", "chair_height_m", "body_mass_kg", "height_m")
 
 
 def options_from_args(args: argparse.Namespace) -> SagittalOptions:

@@ -64,7 +64,7 @@ from pathlib import Path
 import numpy as np
 
 from sts_pipeline.control import registry
-from sts_pipeline.control.settings import SimulationSettings
+from sts_pipeline.control.settings import LimitOptions, SimulationSettings
 from sts_pipeline.control.trial import simulate_window
 from sts_pipeline.errors import InputError, SimulationError
 from sts_pipeline.io.layout import summary_path
@@ -127,27 +127,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_integration_arguments(parser.add_argument_group("integration (thesis 4.5.3)"))
     q = parser.add_argument_group("QP controller")
     add_qp_arguments(q)
-    q.add_argument(
-        "--torque-limit-scale",
-        type=float,
-        nargs=3,
-        default=None,
-        metavar=("HIP", "KNEE", "ANKLE"),
-        help="bound |tau_j| per side by these fractions of the Schultz et al. "
-        "strengths (hip 126, knee 160, ankle 44 N m; symmetric bounds); inf leaves a joint "
-        "unbounded; default: no bounds",
-    )
-    q.add_argument(
-        "--angle-limits",
-        type=float,
-        nargs=8,
-        default=None,
-        metavar="RAD",
-        help="lower/upper joint-angle limits [rad] of toe (phi1), ankle "
-        "(phi2-phi1), knee (phi3-phi2), hip (phi4-phi3): lo hi lo hi ...; nan (or inf) "
-        "leaves that side unbounded (argparse would read -inf as an option), e.g. "
-        "'nan nan nan nan 0 nan nan nan' keeps the knee out of hyperextension",
-    )
+    add_options(q, LimitOptions, only=("torque_limit_scale", "angle_limits"))
     add_verdict_arguments(parser)
 
 

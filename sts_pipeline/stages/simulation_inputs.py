@@ -16,14 +16,16 @@ from pathlib import Path
 
 from sts_pipeline.control.settings import (
     IntegratorSettings,
+    LimitOptions,
     OscSettings,
     QpSettings,
     SimulationSettings,
+    WindowOptions,
 )
 from sts_pipeline.errors import InputError
 from sts_pipeline.io.layout import events_path
 from sts_pipeline.io.trial import Trial, need_rise, read_trial, smoothed, trial_window
-from sts_pipeline.kinematics.windows import WINDOW_POST_S, WINDOW_PRE_S, SimulationWindow
+from sts_pipeline.kinematics.windows import SimulationWindow
 from sts_pipeline.model.fourlink import FourLinkModel
 from sts_pipeline.settings import add_options, from_args
 from sts_pipeline.signal import add_lowpass_argument, joint_samples
@@ -76,20 +78,7 @@ def add_integration_arguments(group) -> None:
         "sample; both start at seat-off (and end by seat-on) without --contact: no force "
         "holds the seated body then",
     )
-    group.add_argument(
-        "--window-pre-s",
-        type=float,
-        default=WINDOW_PRE_S,
-        help="window start before the selected rise's start_s (default %(default)s s; also "
-        "capped by the trial start and the end of the previous sit-down)",
-    )
-    group.add_argument(
-        "--window-post-s",
-        type=float,
-        default=WINDOW_POST_S,
-        help="window end after the selected rise's standing_s (default %(default)s s; also "
-        "capped by --t-end-s, the next rise and the onset of the next sit-down)",
-    )
+    add_options(group, WindowOptions)
     add_options(group, IntegratorSettings)
     add_options(group, SimulationSettings, only=("fast",))
 
@@ -99,14 +88,7 @@ def add_qp_arguments(group) -> None:
     --foot-angle-margin-rad."""
     first = ("backend", "control_rate_hz")
     add_options(group, QpSettings, only=first)
-    group.add_argument(
-        "--foot-angle-margin-rad",
-        type=float,
-        default=0.035,
-        help="with torque or COP limits and no --angle-limits, keep the toe angle phi1 within its "
-        "measured range +- this margin (the foot stays on the floor; without it a bounded "
-        "ankle lets the light foot link spin); negative: off (default %(default)s rad)",
-    )
+    add_options(group, LimitOptions, only=("foot_angle_margin_rad",))
     add_options(group, QpSettings, exclude=first)
 
 

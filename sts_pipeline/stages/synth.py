@@ -77,7 +77,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="built-in subject: 'thesis' (default, five trials), 'ci' (two short trials "
         "facing +X) or a cohort adult (docs/synth.md, 'Cohort')",
     )
-    add_options(parser, SynthSettings)
+    add_options(parser, SynthSettings, exclude=("duration_s",))
     parser.add_argument("--out", type=Path, required=True, help="output folder")
     parser.add_argument(
         "--sit-back",
@@ -92,12 +92,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="per-trial variants, e.g. trial02=sit_back,trial03=two_rises (rise, sit back "
         "down, rise again); default: none",
     )
-    parser.add_argument(
-        "--duration-s",
-        type=float,
-        default=None,
-        help="total duration of every trial [s]; the quiet phases are rescaled (default: drawn)",
-    )
+    add_options(parser, SynthSettings, only=("duration_s",))
 
 
 def _write_trial(

@@ -19,7 +19,7 @@ from sts_pipeline.control import registry
 from sts_pipeline.control.settings import OscSettings, QpSettings
 from sts_pipeline.guards import JobLimits
 from sts_pipeline.kinematics.settings import SagittalOptions
-from sts_pipeline.predict.settings import PredictSettings
+from sts_pipeline.predict.settings import PredictSettings, RiseSelection
 from sts_pipeline.settings import config_flags
 from sts_pipeline.signal import Lowpass
 from sts_pipeline.stages.options import VERDICT_PREFIX
@@ -181,9 +181,8 @@ def rise_options(config: Mapping, wildcards=None) -> str:
         cond = trial_condition(config, s, t)
         if cond:
             opts.append(f"--condition {shlex.quote(s)} {shlex.quote(t)} {shlex.quote(cond)}")
-    if config.get("predict", {}).get("all_rises", False):
-        opts.append("--all-rises")
-    return " ".join(opts)
+    switch = config_flags(config, RiseSelection)  # --all-rises when predict.all_rises
+    return " ".join([*opts, switch] if switch else opts)
 
 
 def predict_options(config: Mapping, wildcards) -> str:

@@ -309,7 +309,6 @@ properties:
       trials: {enum: [average, simulate, all], default: average, description: "The rises of the template: each subject's average_trials, simulate_trials or all trials."}
       chair_law_from: {type: string, pattern: "\\.json$", description: "Another run's rise template whose chair law (per N of body weight) the predictions use (sts predict --chair-law-from), for a template of rises without a chair plate (config/real_cohort.yaml); relative to the project root; run that config first."}
       real_validation: {type: string, pattern: "validation\\.json$", description: "A real cohort's validation.json (e.g. results/real_cohort/predict/validation.json from a run of config/real_cohort.yaml, relative to the project root): the report shows its held-out real subjects first in the prediction section (sts report --real-validation). The file is another run's output: run that config first."}
-      all_rises: {type: boolean, default: false, description: "Every complete rise of each trial (sts template / validate-prediction --all-rises), not only the selected one: the real cohort's trials hold five rises each."}
       validate: {type: boolean, default: true, description: "Run the leave-one-subject-out validation (validation.csv)."}
       people:
         type: object
