@@ -28,6 +28,7 @@ class Toy:
     )
     target: float = option(3.0, cli_default=None, config="toy.target", help="the stage's")
     strict: bool = option(False, config="toy.strict", choices=("true", "false"), help="y/n")
+    verbose: bool = option(False, action="store_true", config="toy.verbose", help="a switch")
     plain: int = 7  # not an option
 
 
@@ -40,7 +41,7 @@ def parser() -> argparse.ArgumentParser:
 def test_the_options_are_the_fields():
     p = parser()
     flags = [a.option_strings[0] for a in p._actions[1:]]
-    assert flags == ["--approach", "--rate-hz", "--k", "--target", "--strict"]
+    assert flags == ["--approach", "--rate-hz", "--k", "--target", "--strict", "--verbose"]
     args = p.parse_args([])
     assert (args.approach, args.rate_hz, args.k, args.target) == ("one", 100.0, [1.0, 2.0], None)
     assert "rate (default 100.0 Hz)" in p.format_help()
@@ -77,6 +78,31 @@ def test_config_flags():
     )
     with pytest.raises(KeyError, match="approach has no config key"):
         config_flags(config, Toy, ("approach",))
+
+
+def test_a_switch_is_its_flag_alone():
+    """A ``store_true`` option: the flag alone when the config says true, nothing when false
+    or absent (its default), and the parser reads it back."""
+    assert config_flags({"toy": {"verbose": True}}, Toy, ("verbose",)) == "--verbose"
+    assert config_flags({"toy": {"verbose": False}}, Toy, ("verbose",)) == ""
+    assert config_flags({}, Toy, ("verbose",)) == ""
+    p = parser()
+    assert p.parse_args(["--verbose"]).verbose is True
+    assert p.parse_args([]).verbose is False
+    node = settings.schema_node(*settings.declared(Toy)["verbose"])
+    assert node["type"] == "boolean" and node["default"] is False
+
+
+def test_a_required_option_has_no_default():
+    @dataclass(frozen=True, kw_only=True)
+    class Person:
+        height_m: float = option(required=True, range=Range(0.5, 2.5, "h"), help="height")
+
+    p = argparse.ArgumentParser()
+    add_options(p, Person)
+    assert p.parse_args(["--height-m", "1.7"]).height_m == 1.7
+    with pytest.raises(SystemExit):
+        p.parse_args([])
 
 
 def test_verdict_keys_end_in_the_field_name():

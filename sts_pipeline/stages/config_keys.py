@@ -12,7 +12,7 @@ and the rule files build the command lines); the stage's argparse default and th
 default (a settings field or a keyword argument) state the same value a second and third
 time. This table names the three places, never the values, so that one test
 (tests/workflow/test_config_keys.py) reads the schema's default and bounds, argparse's
-default and ``stages.options.RANGES`` and fails when they disagree.
+default and range (the option's declared ``Range``) and fails when they disagree.
 
 A key is a dotted schema path: ``*`` any name (a subject), ``[]`` the items of a list.
 ``core`` names ``"module:Callable.param"`` (a dataclass field is a parameter of the class).

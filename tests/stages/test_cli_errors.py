@@ -784,7 +784,7 @@ CASES: list[Case] = [
 
 # --------------------------------------------------------------------------- issue 15
 # The campaign's broken cases: hangs, unbounded work, silent garbage, tracebacks. Every
-# numeric option is checked against its range (stages/options.py RANGES, the table in
+# numeric option is checked against its range (its settings field's declared range, the table in
 # docs/cli_errors.md) and recordings against body weight (io/plausibility.py).
 ING = f"{INGEST}"
 

@@ -1,6 +1,7 @@
 """Nothing a user can type hangs or runs unbounded (issue 15).
 
-* the option ranges of stages/options.py are the table of docs/cli_errors.md;
+* the options' declared ranges (stages/options.py stage_ranges) are the table of
+  docs/cli_errors.md;
 * the integrators stop on a NaN/inf right-hand side and after ``max_steps`` steps, on the
   fast (numba) and the scipy path, whatever the option check lets through;
 * the residual plausibility check of io/plausibility.py: a warning note or nothing.
@@ -48,7 +49,7 @@ def _all_ranges() -> dict[str, dict[str, Range]]:
 
 
 def test_docs_table_is_the_ranges_table():
-    """docs/cli_errors.md's rows are RANGES and the declared fields' ranges, stage by stage."""
+    """docs/cli_errors.md's rows are the declared fields' ranges, stage by stage."""
     text = (REPO / "docs/cli_errors.md").read_text()
     rows = set(re.findall(r"^\| ([\w-]+) \| `--([\w-]+)` \| `([^`]+)` \|", text, re.MULTILINE))
     expected = {

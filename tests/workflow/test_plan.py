@@ -181,6 +181,8 @@ def test_prediction_rises_scenarios_and_options():
     assert params.rise_options(config) == (
         "--rise a t1 --rise a t2 --condition a t2 slow --rise a t3 --all-rises"
     )
+    off = {**config, "predict": {**config["predict"], "all_rises": False}}
+    assert params.rise_options(off) == "--rise a t1 --rise a t2 --condition a t2 slow --rise a t3"
     assert plan.predict_scenarios(config) == {
         "base": "",
         "chair400mm": "--scenario-chair-height-m 0.4",
