@@ -33,7 +33,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from sts_pipeline.errors import InputError, check_options
+from sts_pipeline.errors import InputError
 from sts_pipeline.io.files import (
     AtomicGroup,
     dumps_json,
@@ -78,7 +78,6 @@ def _write_xml(tree, path: Path) -> None:
 
 def run(args: argparse.Namespace) -> None:
     t0 = time.perf_counter()
-    check_options(args, non_negative=("lowpass_hz",))
     trial_mode = args.sagittal is not None or args.invdyn is not None
     if trial_mode and (args.sagittal is None or args.invdyn is None or args.out_dir is None):
         raise InputError(None, "a trial needs --sagittal, --invdyn and --out-dir together")

@@ -51,7 +51,7 @@ import numpy as np
 from sts_pipeline.contact.settings import ContactSettings
 from sts_pipeline.dynamics.settings import ModelOptions
 from sts_pipeline.dynamics.subject_model import ModelSettings, subject_model
-from sts_pipeline.errors import DataError, InputError, check_options
+from sts_pipeline.errors import DataError, InputError
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance
 from sts_pipeline.io.trial import need_rise, read_trial, seat_off_s
 from sts_pipeline.model.figures import segment_length_figure
@@ -93,11 +93,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> None:
     t0 = time.perf_counter()
-    check_options(args, non_negative=("lowpass_hz",))
-    for flag in ("height_m", "mass_kg", "foot_length_m", "chair_height_m"):
-        value = getattr(args, flag)
-        if value is not None and not value > 0:
-            raise InputError(None, f"--{flag.replace('_', '-')} must be positive, got {value}")
     trials = []
     inputs = []
     for p in args.sagittal:

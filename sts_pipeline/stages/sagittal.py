@@ -59,7 +59,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from sts_pipeline.errors import InputError, check_options
+from sts_pipeline.errors import InputError
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance
 from sts_pipeline.io.ingested import read_ingested
 from sts_pipeline.io.layout import events_path
@@ -192,15 +192,6 @@ def options_from_args(args: argparse.Namespace) -> SagittalOptions:
 
 def run(args: argparse.Namespace) -> None:
     t0 = time.perf_counter()
-    check_options(
-        args,
-        positive=(
-            "foot_length_m",
-            "chair_height_m",
-            "body_mass_kg",
-            "height_m",
-        ),
-    )
     d: Path = args.ingest_dir
     ing = read_ingested(d, body_mass_kg=args.body_mass_kg, chair_plate=args.chair_plate,
                         feet_plate=args.feet_plate, warn=log.warning)  # fmt: skip
