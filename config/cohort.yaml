@@ -3,6 +3,8 @@
 # (variants), marker gaps and a dropped-out marker (m178: RBAK), f170 on one plate per foot
 # beside the chair plate; m193 is recorded in the OpenSim-style layout (trc + mot per foot + static
 # trc, no chair plate). The demo (config/config.yaml) runs thesis, m178 and o168 of it.
+# motion: real: the rises fitted to the real rises (sts_pipeline/synth/real_rises.json; the
+# subjects without a fitted rise keep their designed one: docs/synth.md, "Motion design").
 #   snakemake --cores 2 --configfile config/cohort.yaml
 raw_dir: raw
 results_dir: results/cohort
@@ -12,34 +14,40 @@ synth:
     cohort: thesis
     trials: 5
     seed: 20240
+    motion: real
     out: demo/thesis
   - subject: m178
     cohort: m178
     trials: 3
     seed: 20241
+    motion: real
     out: demo/m178
     variants: {trial03: sit_back}
   - subject: o168
     cohort: o168
     trials: 3
     seed: 20242
+    motion: real
     out: demo/o168
     variants: {trial03: two_rises}
   - subject: f153
     cohort: f153
     trials: 4
     seed: 20243
+    motion: real
     out: demo/f153
     variants: {trial02: sit_back, trial04: two_rises}
   - subject: f170
     cohort: f170
     trials: 3
     seed: 20244
+    motion: real
     out: demo/f170
   - subject: m193
     cohort: m193
     trials: 3
     seed: 20245
+    motion: real
     out: demo/m193
     layout: opensim
 

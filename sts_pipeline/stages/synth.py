@@ -48,7 +48,14 @@ from sts_pipeline.errors import InputError
 from sts_pipeline.io.c3d_write import write_c3d
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, sha256_file
 from sts_pipeline.synth import SynthTrial, build_subject, generate_trial
-from sts_pipeline.synth.cohort import SUBJECTS, draw_trial, trial_generators, with_duration
+from sts_pipeline.synth.cohort import (
+    MOTIONS,
+    SUBJECTS,
+    draw_trial,
+    subject_specs,
+    trial_generators,
+    with_duration,
+)
 from sts_pipeline.synth.opensim import opensim_files
 from sts_pipeline.synth.variants import VARIANTS, sit_back
 
@@ -100,6 +107,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "down, rise again); default: none",
     )
     parser.add_argument(
+        "--motion",
+        choices=MOTIONS,
+        default="designed",
+        help="the designed rises (default) or the rises fitted to the real ones "
+        "(sts_pipeline/synth/real_rises.json; docs/synth.md, 'Motion design')",
+    )
+    parser.add_argument(
         "--duration-s",
         type=float,
         default=None,
@@ -131,7 +145,7 @@ def _write_trial(
 
 
 def run(args: argparse.Namespace) -> None:
-    spec = SUBJECTS[args.subject]
+    spec = subject_specs(getattr(args, "motion", "designed"))[args.subject]
     n_trials = spec.default_trials if args.trials is None else int(args.trials)
     if n_trials < 1 or n_trials > 99:
         raise InputError(None, f"--trials must be between 1 and 99, got {n_trials}")

@@ -346,7 +346,69 @@ def _designed(spec: SubjectSpec) -> SubjectSpec:
     )
 
 
-SUBJECTS = {name: _designed(spec) for name, spec in SUBJECTS.items()}
+#: The subjects' specifications before any design (``design.py`` starts from them).
+BASE_SUBJECTS = SUBJECTS
+SUBJECTS = {name: _designed(spec) for name, spec in BASE_SUBJECTS.items()}
+
+#: Rises fitted to the real rises (``python -m sts_pipeline.synth.design NAME --target real``,
+#: docs/synth.md, "Motion design"): the designed rise's parameters fitted to the real rises'
+#: phase durations, peak trunk flexion and link-angle curves (``real_rises.json``, the
+#: condition ``FITTED_TARGET``) under the same physics constraints, plus the range of the
+#: trials' rise durations [s] (the nominal one within the real rises' spread). A subject
+#: not here keeps its designed rise with ``--motion real`` (docs/synth.md names why).
+FITTED: dict[str, dict[str, float]] = {
+    "m178": {  # cost 108.5, 5369 evaluations (docs/synth.md, "Motion design")
+        "trunk_flexion_end_u": 0.7964,
+        "trunk_extension_start_u": 0.6,
+        "legs_final_u1": 0.9993,
+        "trunk_flexion_deg": 20.7655,
+        "trunk_extension_end_u": 0.9979,
+        "shank_forward_deg": 4.5097,
+        "thigh_lift_deg": 24.3442,
+        "legs_start_u": 0.1958,
+        "legs_end_u": 0.7706,
+        "rise_lo_s": 1.2981,
+        "rise_hi_s": 1.6017,
+    },
+}
+#: The real condition each subject's rise is fitted to (default ``normal``): the slow,
+#: strength-limited older riser to the real rises asked for with weak legs.
+FITTED_TARGET: dict[str, str] = {"o168": "weak_legs"}
+#: ``sts synth --motion``: the designed rises (default) or the rises fitted to the real ones.
+MOTIONS = ("designed", "real")
+
+
+def fitted_rise_range(rise_s: float, spread: float) -> tuple[float, float]:
+    """Trials' rise durations: ``rise_s`` (1 -+ ``spread``) [s]."""
+    return float(rise_s * (1.0 - spread)), float(rise_s * (1.0 + spread))
+
+
+def _fitted(spec: SubjectSpec) -> SubjectSpec:
+    entry = FITTED.get(spec.name)
+    if entry is None:
+        return _designed(spec)
+    flex = float(entry["trunk_flexion_deg"])
+    return replace(
+        spec,
+        leg_path=designed_leg_path(spec.leg_path, entry),
+        trunk_flexion_rad=(
+            float(np.deg2rad(flex - FLEXION_HALF_RANGE_DEG)),
+            float(np.deg2rad(flex + FLEXION_HALF_RANGE_DEG)),
+        ),
+        rise_s=(float(entry["rise_lo_s"]), float(entry["rise_hi_s"])),
+        seat_off_u=None,
+    )
+
+
+#: The subjects with ``--motion real``: fitted where ``FITTED`` has them, else designed.
+FITTED_SUBJECTS = {name: _fitted(spec) for name, spec in BASE_SUBJECTS.items()}
+
+
+def subject_specs(motion: str = "designed") -> dict[str, SubjectSpec]:
+    """The built-in subjects with the designed (default) or the fitted (``real``) rises."""
+    if motion not in MOTIONS:
+        raise ValueError(f"motion must be one of {', '.join(MOTIONS)}, got {motion!r}")
+    return SUBJECTS if motion == "designed" else FITTED_SUBJECTS
 
 
 def draw_trial(spec: SubjectSpec, rng: np.random.Generator) -> RiseParameters:

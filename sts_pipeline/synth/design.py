@@ -19,14 +19,28 @@ takes minutes, generating a trial milliseconds. Re-design a subject with
 from __future__ import annotations
 
 import sys
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.optimize import minimize
 
+from sts_pipeline.kinematics.events import (
+    EVENT_FILTER_HZ,
+    movement_onset,
+    rise_windows,
+    standing_time,
+)
+from sts_pipeline.signal import KINEMATICS_LOWPASS_HZ, lowpass
 from sts_pipeline.synth import SubjectModel, _nominal_params, _seat_off_time, build_subject
 from sts_pipeline.synth import forces as F
-from sts_pipeline.synth.cohort import FLEXION_HALF_RANGE_DEG, SUBJECTS, SubjectSpec
+from sts_pipeline.synth.cohort import (
+    BASE_SUBJECTS,
+    FITTED_TARGET,
+    FLEXION_HALF_RANGE_DEG,
+    SUBJECTS,
+    SubjectSpec,
+    fitted_rise_range,
+)
 from sts_pipeline.synth.motion import (
     DESIGN_PARAMETERS,
     LegPath,
@@ -167,17 +181,262 @@ def design(
     return best.x, float(best.fun), best
 
 
-def main(argv: list[str]) -> None:
-    name = argv[0]
-    flexion_min = float(argv[1]) if len(argv) > 1 else 30.0
-    legs_start_min = float(argv[2]) if len(argv) > 2 else 0.05
-    margin = float(argv[3]) if len(argv) > 3 else DESIGN_MARGIN_M
-    subject = build_subject(SUBJECTS[name])
-    x, fun, res = design(
-        subject, flexion_min_deg=flexion_min, legs_start_min_u=legs_start_min, margin_m=margin
+# ------------------------------------------------------------- fitted to the real rises
+@dataclass(frozen=True)
+class RealTarget:
+    """The real rises' statistics one subject's rise is fitted to (``real_rises.json``).
+
+    Attributes
+    ----------
+    condition : the real condition (``normal``, ``weak_legs`` ...)
+    phase_mean_s, phase_sd_s : rise start -> seat-off and seat-off -> standing [s]
+    flexion_mean_rad, flexion_sd_rad : peak trunk flexion [rad]
+    s : normalised time of the curves (0 start, 1 seat-off, 2 standing), (m,)
+    q_mean_rad, q_sd_rad : link angles over ``s``, (m, 4) [rad]
+    """
+
+    condition: str
+    phase_mean_s: tuple[float, float]
+    phase_sd_s: tuple[float, float]
+    flexion_mean_rad: float
+    flexion_sd_rad: float
+    s: np.ndarray
+    q_mean_rad: np.ndarray
+    q_sd_rad: np.ndarray
+
+    @property
+    def rise_spread(self) -> float:
+        """Half-width of the trials' rise-duration draw, as a fraction of the nominal: one
+        SD of the tighter phase relative to its mean (the real trial-to-trial spread)."""
+        return float(min(sd / m for m, sd in zip(self.phase_mean_s, self.phase_sd_s, strict=True)))
+
+
+def real_target(condition: str = "normal", doc: dict | None = None) -> RealTarget:
+    """The target of ``condition`` from the committed calibration data (or ``doc``)."""
+    from sts_pipeline.synth.real_rises import load
+
+    doc = load() if doc is None else doc
+    c = doc["conditions"][condition]
+    keys = ("start_to_seat_off_s", "seat_off_to_standing_s")
+    return RealTarget(
+        condition=condition,
+        phase_mean_s=tuple(float(c[k]["mean"]) for k in keys),
+        phase_sd_s=tuple(float(c[k]["sd"]) for k in keys),
+        flexion_mean_rad=float(c["peak_trunk_flexion_rad"]["mean"]),
+        flexion_sd_rad=float(c["peak_trunk_flexion_rad"]["sd"]),
+        s=np.asarray(doc["s"], dtype=float),
+        q_mean_rad=np.asarray(c["q_mean_rad"], dtype=float),
+        q_sd_rad=np.asarray(c["q_sd_rad"], dtype=float),
     )
-    entry = dict(zip(PARAMETERS, (round(float(v), 4) for v in x), strict=True))
-    print(f"{name!r}: {entry},  # cost {fun:.4g}, {res.nfev} evaluations")
+
+
+def measured_rise(
+    subject: SubjectModel, path: LegPath, params: RiseParameters, s: np.ndarray
+) -> dict:
+    """Events, peak trunk flexion and link-angle curves of a trial's true motion, found as
+    ``sts sagittal`` and ``real_rises`` find them on a recording: the rise start (trunk
+    flexion onset) and standing (the hip stops rising) on the 6 Hz low-passed hip height and
+    HAT angle at the marker rate, seat-off where the chair force vanishes (lambda = 1), the
+    angles low-passed at 3.5 Hz. Raises ValueError where an event is not found."""
+    spec, model = subject.spec, subject.model
+    motion = rise_motion(q_sit=subject.q_sit, params=params, leg_path=path)
+    so = _seat_off_time(model, motion, spec.seat_height_m + subject.geometry.L_m)
+    rate = spec.marker_rate_hz
+    t = np.arange(0.0, params.duration_s, 1.0 / rate)
+    q = motion.sample(t).q
+    hip_y = lowpass(model.joint_positions(q)[:, 3, 1], rate, EVENT_FILTER_HZ)
+    phi4 = lowpass(q[:, 3], rate, EVENT_FILTER_HZ)
+    w = rise_windows(hip_y)[0]
+    start, _ = movement_onset(t, np.gradient(phi4, t), w, so)
+    standing = standing_time(t, np.gradient(hip_y, t), w)
+    if standing is None or not start < so < standing:
+        raise ValueError("no rise start < seat-off < standing")
+    qf = lowpass(q, rate, KINEMATICS_LOWPASS_HZ)
+    inside = (t >= start) & (t <= standing)
+    ts = np.where(s <= 1.0, start + s * (so - start), so + (s - 1.0) * (standing - so))
+    return {
+        "phases_s": (so - start, standing - so),
+        "peak_flexion_rad": float(np.pi - qf[inside, 3].min()),
+        "q_rad": np.column_stack([np.interp(ts, t, qf[:, i]) for i in range(4)]),
+    }
+
+
+#: Scale of the curves' misfit: link-angle excursions (from the rise start) this far from
+#: the real mean count as one SD [rad].
+CURVE_SCALE_RAD = float(np.deg2rad(10.0))
+#: Extreme trials' phases beyond this many real SDs from the real mean are penalised.
+EXTREME_SD = 1.5
+#: Weight of the physics violation [1/m]: 1 mm beyond the margin outweighs ten real SDs.
+PHYSICS_WEIGHT = 1e4
+
+
+def fit_real(
+    subject: SubjectModel,
+    target: RealTarget,
+    *,
+    x0,
+    margin_m: float = DESIGN_MARGIN_M,
+    flexion_min_deg: float = 5.0,
+    restarts: int = 2,
+    maxiter: int = 2500,
+):
+    """Fit the rise (``motion.FIT_PARAMETERS``: the design vector and the nominal rise duration) to
+    ``target`` under the design's physics constraints; returns (x, cost, scipy result).
+
+    Cost: ``PHYSICS_WEIGHT`` x the physics violation of the extreme trials (``violations``:
+    feet COP beyond the margin [m], friction beyond 0.5; zero when they hold), plus, on the
+    nominal trial
+    (:func:`measured_rise`), the squared z-scores of the two phase durations and the peak
+    trunk flexion against the real mean and SD, plus the mean squared misfit of the shank,
+    thigh and HAT excursions over normalised time in units of ``CURVE_SCALE_RAD``, plus a
+    penalty where an extreme trial's phase is more than ``EXTREME_SD`` real SDs off.
+    """
+    spec = subject.spec
+    late = spec.leg_path.late_u
+    spread = target.rise_spread
+    real_exc = target.q_mean_rad - target.q_mean_rad[0]
+    h = FLEXION_HALF_RANGE_RAD
+    m, sd = np.asarray(target.phase_mean_s), np.asarray(target.phase_sd_s)
+
+    def feasible(x) -> bool:
+        f1, e0, legs1, flex, e1, shank, thigh, w0, w1, rise = x
+        return (
+            0.3 < f1 < 0.9
+            and late <= e0 < 0.9
+            and e0 + 0.1 < e1 <= 1.0
+            and late + 0.15 < legs1 <= 1.0
+            and flexion_min_deg < flex < 60
+            and 0 < shank < 30
+            and 3 < thigh < 45
+            and 0.02 < w0 < 0.45
+            and w0 + 0.15 < w1 < 0.8
+            and w0 + 0.1 < late
+            and 0.4 < rise < 3.0
+        )
+
+    def cost(x) -> float:
+        if not feasible(x):
+            return 1e12
+        path = leg_path(spec.leg_path, x[:9])
+        flex = float(np.deg2rad(x[3]))
+        lo, hi = fitted_rise_range(float(x[9]), spread)
+        sp = replace(spec, rise_s=(lo, hi), trunk_flexion_rad=(flex - h, flex + h))
+        physics, fit = 0.0, 0.0
+        for k, p in enumerate(extreme_trials(sp, flex)):
+            try:
+                u_so, excess, mu, sq = violations(subject, path, p, margin_m=margin_m)
+                got = measured_rise(subject, path, p, target.s)
+            except ValueError:  # no seat-off before late_u, or no events
+                return 1e11
+            # seat-off inside the fixed leg path (lambda = eta = 1 there for every trial)
+            off = max(0.0, 0.1 - u_so, u_so - (late - 0.03))
+            physics += max(0.0, excess, 0.3 * (mu - DESIGN_MU)) + sq + 10.0 * off
+            z = (np.asarray(got["phases_s"]) - m) / sd
+            if k == 0:
+                zf = (got["peak_flexion_rad"] - target.flexion_mean_rad) / target.flexion_sd_rad
+                exc = got["q_rad"] - got["q_rad"][0]
+                curves = np.mean(((exc - real_exc)[:, 1:] / CURVE_SCALE_RAD) ** 2)
+                fit += float(np.sum(z**2) + zf**2 + curves)
+            fit += float(np.sum(np.clip(np.abs(z) - EXTREME_SD, 0.0, None) ** 2)) * 10.0
+        return PHYSICS_WEIGHT * physics + fit
+
+    best = None
+    for _ in range(restarts):
+        start = x0 if best is None else best.x
+        r = minimize(
+            cost,
+            start,
+            method="Nelder-Mead",
+            options={"maxiter": maxiter, "xatol": 1e-4, "fatol": 1e-7, "adaptive": True},
+        )
+        if best is None or r.fun < best.fun:
+            best = r
+    return best.x, float(best.fun), best
+
+
+def fitted_report(subject: SubjectModel, target: RealTarget, x) -> dict:
+    """What the fitted rise ``x`` gives on its extreme trials: phases, flexion, COP margin."""
+    spec = subject.spec
+    path = leg_path(spec.leg_path, x[:9])
+    flex = float(np.deg2rad(x[3]))
+    h = FLEXION_HALF_RANGE_RAD
+    lo, hi = fitted_rise_range(float(x[9]), target.rise_spread)
+    sp = replace(spec, rise_s=(lo, hi), trunk_flexion_rad=(flex - h, flex + h))
+    rows = []
+    for p in extreme_trials(sp, flex):
+        u_so, excess, mu, _ = violations(subject, path, p, margin_m=0.0)
+        got = measured_rise(subject, path, p, target.s)
+        exc = got["q_rad"] - got["q_rad"][0]
+        rms = np.sqrt(np.mean((exc - (target.q_mean_rad - target.q_mean_rad[0])) ** 2, axis=0))
+        rows.append({
+            "rise_s": p.rise_s, "phases_s": [round(v, 3) for v in got["phases_s"]],
+            "peak_flexion_deg": round(float(np.rad2deg(got["peak_flexion_rad"])), 1),
+            "cop_inside_mm": round(-1e3 * excess, 1), "max_mu": round(mu, 3),
+            "excursion_rms_deg": [round(float(v), 1) for v in np.rad2deg(rms)],
+        })  # fmt: skip
+    return {"rise_range_s": (round(lo, 4), round(hi, 4)), "trials": rows}
+
+
+#: Start of the fits (``--target real``): m178's fitted rise.
+FIT_START = (0.7964, 0.6, 0.9993, 20.7655, 0.9979, 4.5097, 24.3442, 0.1958, 0.7706, 1.4499)
+
+
+def fitted_entry(subject: SubjectModel, target: RealTarget, x) -> dict[str, float]:
+    """The ``cohort.FITTED`` entry of a fitted vector ``x``."""
+    entry = dict(zip(PARAMETERS, (round(float(v), 4) for v in x[:9]), strict=True))
+    lo, hi = fitted_rise_range(round(float(x[9]), 4), target.rise_spread)
+    return {**entry, "rise_lo_s": round(lo, 4), "rise_hi_s": round(hi, 4)}
+
+
+def main(argv: list[str]) -> None:
+    import argparse
+    import json
+
+    parser = argparse.ArgumentParser(
+        prog="python -m sts_pipeline.synth.design",
+        description="Design a subject's rise (prints its cohort.DESIGNED entry) or, with "
+        "--target real, fit it to the real rises (prints its cohort.FITTED entry and what it "
+        "gives on the extreme trials); docs/synth.md, 'Motion design'.",
+    )
+    parser.add_argument("name", choices=sorted(BASE_SUBJECTS))
+    parser.add_argument("flexion_min_deg", nargs="?", type=float, default=None)
+    parser.add_argument("legs_start_min_u", nargs="?", type=float, default=0.05)
+    parser.add_argument("margin_m", nargs="?", type=float, default=DESIGN_MARGIN_M)
+    parser.add_argument("--target", choices=("designed", "real"), default="designed")
+    parser.add_argument(
+        "--condition",
+        default=None,
+        help="real condition fitted to (default: cohort.FITTED_TARGET or normal)",
+    )
+    parser.add_argument("--maxiter", type=int, default=4000)
+    args = parser.parse_args(argv)
+    name = args.name
+    if args.target == "designed":
+        subject = build_subject(SUBJECTS[name])
+        x, fun, res = design(
+            subject,
+            flexion_min_deg=30.0 if args.flexion_min_deg is None else args.flexion_min_deg,
+            legs_start_min_u=args.legs_start_min_u,
+            margin_m=args.margin_m,
+        )
+        entry = dict(zip(PARAMETERS, (round(float(v), 4) for v in x), strict=True))
+        print(f"{name!r}: {entry},  # cost {fun:.4g}, {res.nfev} evaluations")
+        return
+    subject = build_subject(BASE_SUBJECTS[name])
+    target = real_target(args.condition or FITTED_TARGET.get(name, "normal"))
+    x, fun, res = fit_real(
+        subject,
+        target,
+        x0=FIT_START,
+        margin_m=args.margin_m,
+        restarts=1,
+        maxiter=args.maxiter,
+        flexion_min_deg=5.0 if args.flexion_min_deg is None else args.flexion_min_deg,
+    )
+    print(
+        f"{name!r}: {fitted_entry(subject, target, x)},  # cost {fun:.4g}, {res.nfev} evaluations"
+    )
+    print(json.dumps(fitted_report(subject, target, x)))
 
 
 if __name__ == "__main__":

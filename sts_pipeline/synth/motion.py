@@ -269,6 +269,11 @@ DESIGN_PARAMETERS = (
 )
 
 
+#: Entries of a rise fitted to the real rises (``design.py --target real``): the designed
+#: rise's plus the nominal rise duration [s] (trials draw within ``rise_spread`` of it).
+FIT_PARAMETERS = (*DESIGN_PARAMETERS, "rise_s")
+
+
 def designed_leg_path(base: LegPath, entry: dict[str, float]) -> LegPath:
     """``base`` with the windows and amplitudes of a designed rise (``DESIGN_PARAMETERS``)."""
     legs1 = float(entry["legs_final_u1"])

@@ -135,8 +135,11 @@ def model_params(config: Mapping, wildcards) -> str:
 
 
 def synth_options(entry: Mapping) -> str:
-    """Layout and sit-back flags of an `sts synth` job."""
+    """Layout, motion and sit-back flags of an `sts synth` job (the designed motion adds
+    no flag, so the commands of the configs that keep it are unchanged)."""
     options = f"--layout {entry['layout']}"
+    if entry.get("motion", "designed") != "designed":
+        options += f" --motion {entry['motion']}"
     variants = ",".join(f"{t}={v}" for t, v in (entry.get("variants") or {}).items())
     options += f" --variants {variants}" if variants else ""
     return options + (" --sit-back" if entry["sit_back"] else "")

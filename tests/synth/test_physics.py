@@ -35,9 +35,12 @@ def _synth_entries(name: str) -> list[dict]:
 
 
 def test_demo_cohort_is_part_of_the_whole_cohort():
+    """The same subjects and seeds; the demo keeps the designed motion (docs/synth.md,
+    "Motion design": the chain is not yet measured on the fitted rises)."""
     whole = {e["subject"]: e for e in _synth_entries("cohort.yaml")}
     for entry in _synth_entries("config.yaml"):
-        assert whole[entry["subject"]] == entry
+        assert entry.get("motion", "designed") == "designed"
+        assert {k: v for k, v in whole[entry["subject"]].items() if k != "motion"} == entry
 
 
 @pytest.fixture(scope="module")
@@ -50,6 +53,7 @@ def cohort(tmp_path_factory) -> list[tuple[dict, Path]]:
         args = ["-q", "synth", "--subject", entry["cohort"], "--trials", str(entry["trials"])]
         args += ["--seed", str(entry["seed"]), "--out", str(out)]
         args += ["--layout", entry.get("layout", "plug-in-gait")]
+        args += ["--motion", entry.get("motion", "designed")]
         args += ["--sit-back"] if entry.get("sit_back") else []
         variants = ",".join(f"{t}={v}" for t, v in (entry.get("variants") or {}).items())
         args += ["--variants", variants] if variants else []

@@ -35,6 +35,14 @@ properties:
           description: >-
             Recording layout: Plug-in Gait c3d files, or a generic OpenSim lab (trc in m with
             medial/lateral markers, one ground_force<k> set per foot in a .mot, a static.trc).
+        motion:
+          enum: [designed, real]
+          default: designed
+          description: >-
+            The rises' motion: designed by hand with the physics constraints (docs/synth.md,
+            "Motion design"), or fitted to the real rises' phase durations, trunk flexion and
+            link-angle curves (sts_pipeline/synth/real_rises.json) under the same constraints;
+            a subject without a fitted rise keeps its designed one.
         sit_back: {type: boolean, default: false, description: "Each trial also sits back down (its time reversal appended)."}
         variants:
           type: object
