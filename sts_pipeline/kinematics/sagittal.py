@@ -358,6 +358,29 @@ def _plate_body(
     return detection, check, seat_at
 
 
+def _chair_at_kinematic(
+    t: np.ndarray, chair: PlateSagittal, detection, rise_args: dict, weight_n: float
+) -> list[dict] | None:
+    """The kinematic seat-off of every rise of a chair-plate trial (the rule a trial
+    without force plates gets, ``rise_args``' ``kinematic_rule``) and the chair's vertical
+    load above its unloaded baseline there, as ``_plate_body`` records it for a foot-plate
+    trial (the events' ``seat_off_threshold.kinematic_seat_off``): one seat-off definition
+    for comparing trials recorded with and without a chair plate. The recorded seat-off
+    stays the chair force's. None when the rises do not pair up (never on the same windows).
+    """
+    kinematic = detect_rises(t, **rise_args)
+    offs = detection.chair_seat_offs
+    if len(kinematic.rises) != len(offs):
+        return None
+    out = []
+    for r, so in zip(kinematic.rises, offs, strict=True):
+        load = float(np.interp(r.seat_off_s, chair.t_analog, chair.fy_analog)) - so.baseline_n
+        out.append(
+            {"seat_off_s": r.seat_off_s, "seat_force_N": load, "seat_force_bw": load / weight_n}
+        )
+    return out
+
+
 @dataclass(frozen=True)
 class SagittalResult:
     """Output of ``sagittal_trial``: the table and the events document (without provenance)."""
@@ -708,6 +731,8 @@ def sagittal_trial(
         threshold_bw=opt.seat_off_threshold_bw,
         weight_n=weight if detection.method != "foot_plates" else mass_check["seat_weight_N"],
     )
+    if chair is not None:
+        seat_at_kinematic = _chair_at_kinematic(t, chair, detection, rise_args, weight)
     if seat_at_kinematic is not None:
         threshold_doc["kinematic_seat_off"] = seat_at_kinematic
 

@@ -164,3 +164,35 @@ def test_s4_body_mass_from_the_clip_within_2_percent_of_the_static_plates(s4):
     assert check["clip"]["mass_kg"] == pytest.approx(ref, rel=0.02)
     assert 0 < check["clip"]["se_kg"] < 0.02 * ref
     assert check["warning"] is False
+
+
+def test_chair_plate_trials_record_the_kinematic_seat_off_too(tmp_path):
+    """A chair-plate trial keeps its chair-force seat-off and also records the kinematic one
+    (issue 31 item 3: one definition to compare with recordings without a chair plate),
+    where a foot-plate trial records it: the same instant the same trial gets with no plate
+    at all, and the chair's load there read back against the generator's truth."""
+    out = tmp_path / "synth"
+    assert cli.main(["-q", "synth", "--subject", "ci", "--trials", "1", "--seed", "7",
+                     "--out", str(out)]) == 0  # fmt: skip
+    assert cli.main(["-q", "ingest", str(out / "trial01.c3d"), "--out", str(tmp_path / "ing")]) == 0
+    argv = ["-q", "sagittal", "--ingest-dir", str(tmp_path / "ing"), "--height-m", "1.59"]
+    argv += ["--foot-length-m", "0.17", "--chair-height-m", "0.45", "--head-offset-m", "0.1536"]
+    runs = {}
+    for name, plates in (("chair", ["1", "2"]), ("none", ["none", "none"])):
+        t = tmp_path / f"{name}.parquet"
+        assert cli.main([*argv, "--out", str(t), "--chair-plate", plates[0],
+                         "--feet-plate", plates[1], "--body-mass-kg", "48"]) == 0  # fmt: skip
+        runs[name] = json.loads((tmp_path / f"{name}.events.json").read_text())
+    chair, none = runs["chair"], runs["none"]
+    assert chair["seat_off_method"] == "chair_force" and none["seat_off_method"] == "kinematic"
+    per = chair["seat_off_threshold"]["per_rise"]
+    assert [r["seat_off_s"] for r in chair["rises"]] == [p["seat_off_s"] for p in per]
+    kin = chair["seat_off_threshold"]["kinematic_seat_off"]
+    assert [k["seat_off_s"] for k in kin] == [r["seat_off_s"] for r in none["rises"]]
+    truth = pd.read_parquet(out / "trial01.truth.parquet")
+    for k, r in zip(kin, chair["rises"], strict=True):
+        # on the synthetic rise the chair still carries load at the kinematic seat-off
+        assert k["seat_off_s"] < r["seat_off_s"]
+        fy = float(np.interp(k["seat_off_s"], truth["time_s"], truth["chair_Fy_N"]))
+        assert k["seat_force_N"] == pytest.approx(fy, abs=10.0)  # plate noise + offset
+        assert k["seat_force_bw"] == pytest.approx(k["seat_force_N"] / (48.0 * G))
