@@ -115,6 +115,31 @@ def _to_k0(xyz: np.ndarray, lab: dict) -> np.ndarray:
     return np.stack([rel @ np.asarray(lab["forward_axis"]), rel @ lab["vertical_axis"]], -1)
 
 
+def _chair_unloads_to_noise(t: np.ndarray, cfy: np.ndarray, meta: dict, stem) -> None:
+    """The chair plate's vertical load read back, where the truth's chair force is zero:
+    the plates' noise model (``cohort.NoiseLevels``: white, ``plate_force_noise_N`` SD per channel
+    at the analog rate, an offset of at most ``plate_force_offset_N``) and nothing else.
+
+    A single sample is not bounded: over the cohort's ~60 000 unloaded samples the white
+    noise's extreme reaches ~5 SD (m178 trial02: -8.8 N, offset -1.8 N and a 4.7 SD sample,
+    its neighbours within 2 SD). A load the plate cannot follow (an undershoot of a fast
+    unloading, a chair-law overshoot, the plate's filtering) lasts longer than 10 ms: the
+    10 ms mean (the noise floor of ``chair_seat_off``) is bounded at the offset plus 6 of its
+    SDs, and the residual is white with the model's SD.
+    """
+    noise = meta["noise"]
+    sd, off = float(noise["plate_force_noise_N"]), float(noise["plate_force_offset_N"])
+    truth = pd.read_parquet(f"{stem}.truth.parquet")
+    unloaded = np.interp(t, truth["time_s"], truth["chair_Fy_N"]) == 0.0
+    assert unloaded.sum() > 500, stem
+    r = cfy[unloaded] - cfy[unloaded].mean()
+    assert abs(cfy[unloaded].mean()) <= off + 4 * sd / np.sqrt(unloaded.sum()), stem
+    assert r.std() == pytest.approx(sd, rel=0.1), stem
+    assert abs(np.corrcoef(r[:-1], r[1:])[0, 1]) < 0.1, stem  # white: no filtering, no lag
+    k = int(round(0.01 * float(meta["analog_rate_hz"])))
+    assert np.all(np.convolve(cfy, np.ones(k) / k, "valid") >= -(off + 6 * sd / np.sqrt(k))), stem
+
+
 def test_ingested_plates_are_physically_possible(cohort):
     """What `sts ingest` reads back: the same constraints up to the plates' noise."""
     n_checked = 0
@@ -141,7 +166,7 @@ def test_ingested_plates_are_physically_possible(cohort):
         c = roles["chair"]
         Fc = f[[f"fp{c}_F{k}_N" for k in "xyz"]].to_numpy()
         cfx, cfy = Fc @ fwd, Fc @ up
-        assert np.all(cfy >= -8.0), stem
+        _chair_unloads_to_noise(f["time_s"].to_numpy(), cfy, meta, stem)
         cop_k0 = _to_k0(f[[f"fp{c}_COP{k}_m" for k in "xyz"]].to_numpy(), lab)
         cop = cop_k0[:, 0]
         # every frame with more than the threshold load has its COP read back: on the
