@@ -3,7 +3,8 @@
 Reads a synthetic cohort's workflow results (sagittal tables, events, model JSONs: the
 selected rise of every trial, read as the template reads them) and the real rises'
 statistics (sts_pipeline/synth/real_rises.json), measures every synthetic rise with the
-same definitions (``real_rises.rise_features``: sts sagittal's events, pi - min phi4), prints
+same definitions (``real_rises.rise_features``: sts sagittal's events registered at the
+kinematic seat-off, the real rises' one, ``real_rises.kinematic_rises``; pi - min phi4), prints
 a markdown table per subject against the real normal rises' mean +- 2 SD, and draws the
 link angles over normalised time against the real mean +- SD band.
 
@@ -21,6 +22,7 @@ import numpy as np
 import yaml
 
 from sts_pipeline.synth import real_rises as R
+from sts_pipeline.synth.cohort import FITTED
 
 REPO = Path(__file__).resolve().parents[1]
 LINKS = ("phi1 feet", "phi2 shank", "phi3 thigh", "phi4 HAT")
@@ -35,12 +37,19 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     config = yaml.safe_load(args.config.read_text())
     rises, _ = R.cohort_rises(args.results_dir, config, all_rises=False)
+    rises = R.kinematic_rises(rises)  # one seat-off definition: the real rises' one
     real = R.load()
     ref = real["conditions"][args.condition]
     feats: dict[str, list[dict]] = {}
     for r in rises:
         feats.setdefault(r.subject, []).append(R.rise_features(r, real["samples_per_phase"]))
     keys = ("start_to_seat_off_s", "seat_off_to_standing_s", "rise_s")
+    motion = {e["subject"]: e.get("motion", "designed") for e in config.get("synth") or []}
+    cohort_of = {e["subject"]: e["cohort"] for e in config.get("synth") or []}
+
+    def kind(subject: str) -> str:
+        fitted = motion.get(subject) == "real" and cohort_of.get(subject) in FITTED
+        return "fitted" if fitted else "designed"
 
     def band(key: str, scale: float = 1.0) -> str:
         m, sd = ref[key]["mean"] * scale, ref[key]["sd"] * scale
@@ -61,7 +70,7 @@ def main(argv: list[str] | None = None) -> int:
             ok = bool(np.all(np.abs(x - m) <= 2 * sd))
             inside &= ok
             cells.append(f"{x.min():.2f}-{x.max():.2f}" + ("" if ok else " (out)"))
-        print(f"| synthetic {subject} | {len(fs)} | " + " | ".join(cells)
+        print(f"| synthetic {subject} ({kind(subject)}) | {len(fs)} | " + " | ".join(cells)
               + f" | {'yes' if inside else 'no'} |")  # fmt: skip
     if args.png:
         import matplotlib
@@ -78,7 +87,15 @@ def main(argv: list[str] | None = None) -> int:
             ax.plot(s, m[:, i], color="k", lw=2)
             for k, (subject, fs) in enumerate(feats.items()):
                 q = np.rad2deg(np.stack([f["q_rad"][:, i] for f in fs]))
-                ax.plot(s, q.mean(axis=0), color=f"C{k}", lw=1.2, label=f"synthetic {subject}")
+                ls = "-" if kind(subject) == "fitted" else "--"
+                ax.plot(
+                    s,
+                    q.mean(axis=0),
+                    color=f"C{k}",
+                    lw=1.2,
+                    ls=ls,
+                    label=f"synthetic {subject} ({kind(subject)})",
+                )
             ax.axvline(1.0, color="0.5", ls=":", lw=1)
             ax.set_title(LINKS[i])
             ax.set_xlabel("normalised time (0 start, 1 seat-off, 2 standing)")

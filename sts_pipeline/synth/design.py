@@ -26,9 +26,11 @@ from scipy.optimize import minimize
 
 from sts_pipeline.kinematics.events import (
     EVENT_FILTER_HZ,
+    com_velocity_seat_off,
     movement_onset,
     rise_windows,
     standing_time,
+    whole_body_com,
 )
 from sts_pipeline.signal import KINEMATICS_LOWPASS_HZ, lowpass
 from sts_pipeline.synth import SubjectModel, _nominal_params, _seat_off_time, build_subject
@@ -78,6 +80,33 @@ def extreme_trials(spec: SubjectSpec, flexion_rad: float) -> list[RiseParameters
         replace(base, rise_s=lo, trunk_flexion_rad=flexion_rad + h),
         replace(base, rise_s=hi, trunk_flexion_rad=flexion_rad - h),
     ]
+
+
+def corner_trials(spec: SubjectSpec) -> list[RiseParameters]:
+    """The corners of the trials' draw (``cohort.draw_trial`` draws each range
+    independently) that ``extreme_trials`` leaves out: the fastest and slowest rise with the
+    least and the most flexion, each with the standing posture's three final angles all at
+    their low, middle and high ends (the fastest with the most flexion and the slowest with
+    the least at the middle are ``extreme_trials``' own)."""
+    base = _nominal_params(spec)
+    out = []
+    for rise in spec.rise_s:
+        for flexion in spec.trunk_flexion_rad:
+            for end in (0, 1, None):
+                finals = {
+                    k: (0.5 * (b[0] + b[1]) if end is None else b[end])
+                    for k, b in (
+                        ("trunk_final_rad", spec.trunk_final_rad),
+                        ("shank_final_rad", spec.shank_final_rad),
+                        ("thigh_final_rad", spec.thigh_final_rad),
+                    )
+                }
+                fast_most = rise == spec.rise_s[0] and flexion == spec.trunk_flexion_rad[1]
+                slow_least = rise == spec.rise_s[1] and flexion == spec.trunk_flexion_rad[0]
+                if end is None and (fast_most or slow_least):
+                    continue
+                out.append(replace(base, rise_s=rise, trunk_flexion_rad=flexion, **finals))
+    return out
 
 
 def violations(
@@ -234,21 +263,28 @@ def measured_rise(
     subject: SubjectModel, path: LegPath, params: RiseParameters, s: np.ndarray
 ) -> dict:
     """Events, peak trunk flexion and link-angle curves of a trial's true motion, found as
-    ``sts sagittal`` and ``real_rises`` find them on a recording: the rise start (trunk
-    flexion onset) and standing (the hip stops rising) on the 6 Hz low-passed hip height and
-    HAT angle at the marker rate, seat-off where the chair force vanishes (lambda = 1), the
-    angles low-passed at 3.5 Hz. Raises ValueError where an event is not found."""
-    spec, model = subject.spec, subject.model
+    ``sts sagittal`` and ``real_rises`` find them on a recording without force plates (the
+    real rises' definition): the rise start (trunk flexion onset), the kinematic seat-off
+    (peak forward velocity of the whole-body centre of mass, ``com_velocity_seat_off``; the
+    events' ``seat_off_threshold.kinematic_seat_off``) and standing (the hip stops rising)
+    on the 6 Hz low-passed joint positions and HAT angle at the marker rate, the angles
+    low-passed at 3.5 Hz. Raises ValueError where an event is not found."""
+    model = subject.model
     motion = rise_motion(q_sit=subject.q_sit, params=params, leg_path=path)
-    so = _seat_off_time(model, motion, spec.seat_height_m + subject.geometry.L_m)
-    rate = spec.marker_rate_hz
+    rate = subject.spec.marker_rate_hz
     t = np.arange(0.0, params.duration_s, 1.0 / rate)
     q = motion.sample(t).q
-    hip_y = lowpass(model.joint_positions(q)[:, 3, 1], rate, EVENT_FILTER_HZ)
+    joints = model.joint_positions(q)
+    hip_y = lowpass(joints[:, 3, 1], rate, EVENT_FILTER_HZ)
+    vy_hip = np.gradient(hip_y, t)
+    vx_com = np.gradient(lowpass(whole_body_com(joints)[:, 0], rate, EVENT_FILTER_HZ), t)
     phi4 = lowpass(q[:, 3], rate, EVENT_FILTER_HZ)
     w = rise_windows(hip_y)[0]
+    so, observed = com_velocity_seat_off(t, vx_com, vy_hip, w)
+    if not observed:
+        raise ValueError("no kinematic seat-off")
     start, _ = movement_onset(t, np.gradient(phi4, t), w, so)
-    standing = standing_time(t, np.gradient(hip_y, t), w)
+    standing = standing_time(t, vy_hip, w)
     if standing is None or not start < so < standing:
         raise ValueError("no rise start < seat-off < standing")
     qf = lowpass(q, rate, KINEMATICS_LOWPASS_HZ)
@@ -283,9 +319,9 @@ def fit_real(
     """Fit the rise (``motion.FIT_PARAMETERS``: the design vector and the nominal rise duration) to
     ``target`` under the design's physics constraints; returns (x, cost, scipy result).
 
-    Cost: ``PHYSICS_WEIGHT`` x the physics violation of the extreme trials (``violations``:
-    feet COP beyond the margin [m], friction beyond 0.5; zero when they hold), plus, on the
-    nominal trial
+    Cost: ``PHYSICS_WEIGHT`` x the physics violation of the extreme trials and of every other
+    corner of the draw (``corner_trials``; ``violations``: feet COP beyond the margin [m],
+    friction beyond 0.5; zero when they hold), plus, on the nominal trial
     (:func:`measured_rise`), the squared z-scores of the two phase durations and the peak
     trunk flexion against the real mean and SD, plus the mean squared misfit of the shank,
     thigh and HAT excursions over normalised time in units of ``CURVE_SCALE_RAD``, plus a
@@ -338,6 +374,9 @@ def fit_real(
                 curves = np.mean(((exc - real_exc)[:, 1:] / CURVE_SCALE_RAD) ** 2)
                 fit += float(np.sum(z**2) + zf**2 + curves)
             fit += float(np.sum(np.clip(np.abs(z) - EXTREME_SD, 0.0, None) ** 2)) * 10.0
+        for p in corner_trials(sp):  # the physics on every corner of the draw
+            _, excess, mu, sq = violations(subject, path, p, margin_m=margin_m)
+            physics += max(0.0, excess, 0.3 * (mu - DESIGN_MU)) + sq
         return PHYSICS_WEIGHT * physics + fit
 
     best = None
@@ -374,10 +413,17 @@ def fitted_report(subject: SubjectModel, target: RealTarget, x) -> dict:
             "cop_inside_mm": round(-1e3 * excess, 1), "max_mu": round(mu, 3),
             "excursion_rms_deg": [round(float(v), 1) for v in np.rad2deg(rms)],
         })  # fmt: skip
-    return {"rise_range_s": (round(lo, 4), round(hi, 4)), "trials": rows}
+    corners = [violations(subject, path, p, margin_m=0.0) for p in corner_trials(sp)]
+    return {
+        "rise_range_s": (round(lo, 4), round(hi, 4)),
+        "trials": rows,
+        "corners_cop_inside_mm": round(-1e3 * max(c[1] for c in corners), 1),
+        "corners_max_mu": round(max(c[2] for c in corners), 3),
+    }
 
 
-#: Start of the fits (``--target real``): m178's fitted rise.
+#: Start of the fits (``--target real``; ``--start`` gives another): m178's first fitted
+#: rise (on the chair-force seat-off).
 FIT_START = (0.7964, 0.6, 0.9993, 20.7655, 0.9979, 4.5097, 24.3442, 0.1958, 0.7706, 1.4499)
 
 
@@ -386,6 +432,17 @@ def fitted_entry(subject: SubjectModel, target: RealTarget, x) -> dict[str, floa
     entry = dict(zip(PARAMETERS, (round(float(v), 4) for v in x[:9]), strict=True))
     lo, hi = fitted_rise_range(round(float(x[9]), 4), target.rise_spread)
     return {**entry, "rise_lo_s": round(lo, 4), "rise_hi_s": round(hi, 4)}
+
+
+def _start(text: str) -> tuple[float, ...]:
+    """``--start``: ten comma-separated numbers."""
+    try:
+        x = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        x = ()
+    if len(x) != len(FIT_START):
+        raise SystemExit(f"--start: {len(FIT_START)} comma-separated numbers, got {text!r}")
+    return x
 
 
 def main(argv: list[str]) -> None:
@@ -409,6 +466,13 @@ def main(argv: list[str]) -> None:
         help="real condition fitted to (default: cohort.FITTED_TARGET or normal)",
     )
     parser.add_argument("--maxiter", type=int, default=4000)
+    parser.add_argument(
+        "--start",
+        default=None,
+        help="with --target real: the fit's start, ten comma-separated values (the nine "
+        "design parameters in motion.DESIGN_PARAMETERS order, then the nominal rise [s]); "
+        "default FIT_START",
+    )
     args = parser.parse_args(argv)
     name = args.name
     if args.target == "designed":
@@ -427,7 +491,7 @@ def main(argv: list[str]) -> None:
     x, fun, res = fit_real(
         subject,
         target,
-        x0=FIT_START,
+        x0=FIT_START if args.start is None else _start(args.start),
         margin_m=args.margin_m,
         restarts=1,
         maxiter=args.maxiter,

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -126,6 +127,28 @@ def cohort_rises(
         lowpass_hz=float((config.get("kinematics") or {}).get("lowpass_hz", 3.5)),
     )
     return read_rises(args)
+
+
+def kinematic_rises(rises: list[MeasuredRise]) -> list[MeasuredRise]:
+    """The rises registered at their kinematic seat-off (the real rises' definition: the
+    events' ``seat_off_threshold.kinematic_seat_off``, which chair- and foot-plate trials
+    record beside their force seat-off), so that rises recorded with and without plates are
+    compared on one definition.
+
+    Raises
+    ------
+    ValueError : a rise without a kinematic seat-off, or with one outside its rise
+    """
+    out = []
+    for r in rises:
+        so = r.kinematic_seat_off_s
+        where = f"{r.subject}/{r.trial} rise {r.rise_index}"
+        if so is None:
+            raise ValueError(f"{where}: its events record no kinematic seat-off")
+        if not r.start_s < so < r.standing_s:
+            raise ValueError(f"{where}: its kinematic seat-off {so:.3f} s is outside its rise")
+        out.append(replace(r, seat_off_s=float(so), seat_off_rule="kinematic"))
+    return out
 
 
 def _raw_files(config: dict, raw_dir: Path) -> list[Path]:

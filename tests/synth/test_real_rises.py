@@ -40,6 +40,22 @@ def test_statistics_of_two_rises():
     np.testing.assert_allclose(st["q_sd_rad"], np.sqrt(0.5))
 
 
+def test_kinematic_rises_take_the_recorded_kinematic_seat_off():
+    from sts_pipeline.predict.rises import MeasuredRise
+
+    base = {f: None for f in MeasuredRise.__dataclass_fields__}
+    base.update(subject="s", trial="t", start_s=1.0, seat_off_s=1.6, standing_s=2.2,
+                seat_off_rule="chair_force", kinematic_seat_off_s=1.4, rise_index=0)  # fmt: skip
+    rise = MeasuredRise(**base)
+    (k,) = R.kinematic_rises([rise])
+    assert (k.seat_off_s, k.seat_off_rule) == (1.4, "kinematic")
+    assert k.durations_s == pytest.approx((0.4, 0.8))
+    with pytest.raises(ValueError, match="s/t rise 0: its events record no kinematic"):
+        R.kinematic_rises([MeasuredRise(**{**base, "kinematic_seat_off_s": None})])
+    with pytest.raises(ValueError, match="outside its rise"):
+        R.kinematic_rises([MeasuredRise(**{**base, "kinematic_seat_off_s": 2.5})])
+
+
 def test_committed_file_is_self_consistent():
     doc = R.load()
     normal = doc["conditions"]["normal"]
@@ -107,3 +123,47 @@ def test_check_mode_reports_a_difference(tmp_path, capsys):
         pytest.skip("no results/real_cohort in this checkout (run config/real_cohort.yaml)")
     assert R.main(["--check", "--out", str(bad)]) == 1
     assert "normal rise_s mean" in capsys.readouterr().out
+
+
+def test_fit_measures_a_rise_as_sts_sagittal_does(tmp_path):
+    """``design.measured_rise`` (what the fit to the real rises scores, on the true motion)
+    against the events ``sts sagittal`` finds in the generated c3d of the same trial: rise
+    start, kinematic seat-off (the definition of the real rises) and standing."""
+    from dataclasses import fields
+
+    from sts_pipeline import cli
+    from sts_pipeline.synth import build_subject
+    from sts_pipeline.synth.cohort import subject_specs
+    from sts_pipeline.synth.design import measured_rise
+    from sts_pipeline.synth.motion import RiseParameters
+
+    cfg = yaml.safe_load((REPO / "config" / "cohort.yaml").read_text())["subjects"]["m178"]
+    out = tmp_path / "m178"
+    argv = ["-q", "synth", "--subject", "m178", "--trials", "1", "--seed", "3", "--out"]
+    assert cli.main([*argv, str(out), "--motion", "real"]) == 0
+    assert cli.main(["-q", "ingest", str(out / "trial01.c3d"), "--out", str(tmp_path / "i")]) == 0
+    argv = [
+        "-q",
+        "sagittal",
+        "--ingest-dir",
+        str(tmp_path / "i"),
+        "--out",
+        str(tmp_path / "s.parquet"),
+    ]
+    for key in ("foot_length_m", "head_offset_m", "chair_plate", "feet_plate", "height_m",
+                "chair_height_m"):  # fmt: skip
+        argv += [f"--{key.replace('_', '-')}", str(cfg[key]).strip("[]").replace(" ", "")]
+    assert cli.main([*argv, "--body-mass-kg", str(cfg["mass_kg"])]) == 0
+    ev = yaml.safe_load((tmp_path / "s.events.json").read_text())
+    rise = ev["rises"][ev["selected_rise"]]
+    kin = ev["seat_off_threshold"]["kinematic_seat_off"][ev["selected_rise"]]["seat_off_s"]
+    truth = yaml.safe_load((out / "trial01.truth.json").read_text())
+    names = {f.name for f in fields(RiseParameters)}
+    params = RiseParameters(**{k: v for k, v in truth["rise_parameters"].items() if k in names})
+    subject = build_subject(subject_specs("real")["m178"])
+    got = measured_rise(subject, subject.spec.leg_path, params, R.normalised_time())
+    p1, p2 = got["phases_s"]
+    assert kin - rise["start_s"] == pytest.approx(p1, abs=0.03)
+    assert rise["standing_s"] - kin == pytest.approx(p2, abs=0.03)
+    # the recorded seat-off stays the chair force's (the truth's lambda = 1)
+    assert rise["seat_off_s"] == pytest.approx(truth["seat_off_s"], abs=0.01)
