@@ -357,18 +357,20 @@ SUBJECTS = {name: _designed(spec) for name, spec in BASE_SUBJECTS.items()}
 #: trials' rise durations [s] (the nominal one within the real rises' spread). A subject
 #: not here keeps its designed rise with ``--motion real`` (docs/synth.md names why).
 FITTED: dict[str, dict[str, float]] = {
-    "m178": {  # cost 108.5, 5369 evaluations (docs/synth.md, "Motion design")
-        "trunk_flexion_end_u": 0.7964,
-        "trunk_extension_start_u": 0.6,
-        "legs_final_u1": 0.9993,
-        "trunk_flexion_deg": 20.7655,
-        "trunk_extension_end_u": 0.9979,
-        "shank_forward_deg": 4.5097,
-        "thigh_lift_deg": 24.3442,
-        "legs_start_u": 0.1958,
-        "legs_end_u": 0.7706,
-        "rise_lo_s": 1.2981,
-        "rise_hi_s": 1.6017,
+    # f170: --start 0.8307,0.6223,0.9999,22.0613,0.9766,4.5492,21.1152,0.203,0.7607,1.4212
+    # --maxiter 2500 (its fit from FIT_START; cost 299.2, 4338 evaluations)
+    "f170": {
+        "trunk_flexion_end_u": 0.7355,
+        "trunk_extension_start_u": 0.6102,
+        "legs_final_u1": 0.9987,
+        "trunk_flexion_deg": 23.9722,
+        "trunk_extension_end_u": 0.98,
+        "shank_forward_deg": 4.4052,
+        "thigh_lift_deg": 22.2423,
+        "legs_start_u": 0.1785,
+        "legs_end_u": 0.8,
+        "rise_lo_s": 1.5418,
+        "rise_hi_s": 1.9026,
     },
 }
 #: The real condition each subject's rise is fitted to (default ``normal``): the slow,
