@@ -127,8 +127,8 @@ def test_check_mode_reports_a_difference(tmp_path, capsys):
 
 def test_fit_measures_a_rise_as_sts_sagittal_does(tmp_path):
     """``design.measured_rise`` (what the fit to the real rises scores, on the true motion)
-    against the events ``sts sagittal`` finds in the generated c3d of the same trial: rise
-    start, kinematic seat-off (the definition of the real rises) and standing."""
+    against the events ``sts sagittal`` finds in the generated c3d of the same trial (f170's
+    fitted rise): rise start, kinematic seat-off (the real rises' definition) and standing."""
     from dataclasses import fields
 
     from sts_pipeline import cli
@@ -137,9 +137,9 @@ def test_fit_measures_a_rise_as_sts_sagittal_does(tmp_path):
     from sts_pipeline.synth.design import measured_rise
     from sts_pipeline.synth.motion import RiseParameters
 
-    cfg = yaml.safe_load((REPO / "config" / "cohort.yaml").read_text())["subjects"]["m178"]
-    out = tmp_path / "m178"
-    argv = ["-q", "synth", "--subject", "m178", "--trials", "1", "--seed", "3", "--out"]
+    cfg = yaml.safe_load((REPO / "config" / "cohort.yaml").read_text())["subjects"]["f170"]
+    out = tmp_path / "f170"
+    argv = ["-q", "synth", "--subject", "f170", "--trials", "1", "--seed", "3", "--out"]
     assert cli.main([*argv, str(out), "--motion", "real"]) == 0
     assert cli.main(["-q", "ingest", str(out / "trial01.c3d"), "--out", str(tmp_path / "i")]) == 0
     argv = [
@@ -160,7 +160,7 @@ def test_fit_measures_a_rise_as_sts_sagittal_does(tmp_path):
     truth = yaml.safe_load((out / "trial01.truth.json").read_text())
     names = {f.name for f in fields(RiseParameters)}
     params = RiseParameters(**{k: v for k, v in truth["rise_parameters"].items() if k in names})
-    subject = build_subject(subject_specs("real")["m178"])
+    subject = build_subject(subject_specs("real")["f170"])
     got = measured_rise(subject, subject.spec.leg_path, params, R.normalised_time())
     p1, p2 = got["phases_s"]
     assert kin - rise["start_s"] == pytest.approx(p1, abs=0.03)
