@@ -20,6 +20,7 @@ import yaml
 
 from sts_pipeline import cli
 from sts_pipeline.io.recording import DEFAULT_COP_MARGIN_M
+from sts_pipeline.synth.cohort import FITTED
 
 ROOT = Path(__file__).resolve().parents[2]
 MU = 0.6
@@ -183,3 +184,23 @@ def test_ingested_plates_are_physically_possible(cohort):
         assert np.all(seat <= sp["seat_front_x_m"] + 0.01), stem
         n_checked += 1
     assert n_checked >= 15
+
+
+@pytest.mark.parametrize("name", sorted(FITTED))
+def test_fitted_rises_keep_the_feet_cop_on_the_foot_over_the_whole_draw(name):
+    """A fitted rise (``cohort.FITTED``) sits on its physics constraints, so the extreme
+    trials are not enough: every corner of the trials' draw (``design.corner_trials``: rise
+    duration x flexion x the standing posture's final angles) keeps the feet COP 5 mm inside
+    heel..toe and |Fx| <= 0.55 Fy with the stored (rounded) entry (docs/synth.md)."""
+    from sts_pipeline.synth import build_subject
+    from sts_pipeline.synth.cohort import subject_specs
+    from sts_pipeline.synth.design import corner_trials, extreme_trials, violations
+
+    spec = subject_specs("real")[name]
+    subject = build_subject(spec)
+    flexion = 0.5 * sum(spec.trunk_flexion_rad)
+    trials = [*extreme_trials(spec, flexion), *corner_trials(spec)]
+    assert len(trials) == 13
+    for p in trials:
+        _, excess, mu, _ = violations(subject, spec.leg_path, p, margin_m=0.005)
+        assert excess < 0.0 and mu < 0.55, (name, p, excess, mu)
