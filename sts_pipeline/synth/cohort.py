@@ -372,6 +372,36 @@ FITTED: dict[str, dict[str, float]] = {
         "rise_lo_s": 1.5418,
         "rise_hi_s": 1.9026,
     },
+    # f153: --start 0.8223,0.6164,0.9737,25.4485,0.9437,5.8491,21.9666,0.2656,0.7139,1.4126
+    # --maxiter 2500 (its fit from FIT_START; cost 249.8, 3918 evaluations)
+    "f153": {
+        "trunk_flexion_end_u": 0.8695,
+        "trunk_extension_start_u": 0.581,
+        "legs_final_u1": 0.9999,
+        "trunk_flexion_deg": 36.3103,
+        "trunk_extension_end_u": 0.9982,
+        "shank_forward_deg": 5.5948,
+        "thigh_lift_deg": 20.8169,
+        "legs_start_u": 0.266,
+        "legs_end_u": 0.7036,
+        "rise_lo_s": 1.501,
+        "rise_hi_s": 1.8522,
+    },
+    # m193: --start 0.866,0.5969,0.9948,20.4284,0.9866,4.1007,22.7123,0.2179,0.7657,1.3962
+    # --maxiter 2500 (its fit from FIT_START; cost 349.7, 4228 evaluations)
+    "m193": {
+        "trunk_flexion_end_u": 0.854,
+        "trunk_extension_start_u": 0.5879,
+        "legs_final_u1": 1.0,
+        "trunk_flexion_deg": 21.7817,
+        "trunk_extension_end_u": 0.9904,
+        "shank_forward_deg": 3.9204,
+        "thigh_lift_deg": 22.543,
+        "legs_start_u": 0.1883,
+        "legs_end_u": 0.7909,
+        "rise_lo_s": 1.5894,
+        "rise_hi_s": 1.9612,
+    },
 }
 #: The real condition each subject's rise is fitted to (default ``normal``): the slow,
 #: strength-limited older riser to the real rises asked for with weak legs.

@@ -37,7 +37,7 @@ def _synth_entries(name: str) -> list[dict]:
 
 def test_demo_cohort_is_part_of_the_whole_cohort():
     """The same subjects and seeds; the demo keeps the designed motion (docs/synth.md,
-    "Motion design": the chain is not yet measured on the fitted rises)."""
+    "With the fitted motion": one fitted subject, measured on the whole cohort only)."""
     whole = {e["subject"]: e for e in _synth_entries("cohort.yaml")}
     for entry in _synth_entries("config.yaml"):
         assert entry.get("motion", "designed") == "designed"
