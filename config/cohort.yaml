@@ -3,6 +3,10 @@
 # (variants), marker gaps and a dropped-out marker (m178: RBAK), f170 on one plate per foot
 # beside the chair plate; m193 is recorded in the OpenSim-style layout (trc + mot per foot + static
 # trc, no chair plate). The demo (config/config.yaml) runs thesis, m178 and o168 of it.
+# motion: real: the rises fitted to the real rises (sts_pipeline/synth/real_rises.json;
+# docs/synth.md, "Motion design"), set for the three subjects that have a fitted rise (f153,
+# f170, m193). thesis, m178 and o168 keep their designed rises, which the demo shares
+# (raw/demo/..., the same files for both configs).
 #   snakemake --cores 2 --configfile config/cohort.yaml
 raw_dir: raw
 results_dir: results/cohort
@@ -29,17 +33,20 @@ synth:
     cohort: f153
     trials: 4
     seed: 20243
+    motion: real
     out: demo/f153
     variants: {trial02: sit_back, trial04: two_rises}
   - subject: f170
     cohort: f170
     trials: 3
     seed: 20244
+    motion: real
     out: demo/f170
   - subject: m193
     cohort: m193
     trials: 3
     seed: 20245
+    motion: real
     out: demo/m193
     layout: opensim
 

@@ -305,3 +305,19 @@ def add_lowpass_argument(parser: argparse._ActionsContainer, *, what: str) -> No
         "--lowpass-hz", type=float, default=f.default, help=opt.help.replace("{what}", what)
     )
     action.range, action.declared = opt.range, (Lowpass, f.name)
+
+
+def smoothstep7(u) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """C3 smooth step S(u) = 35u^4 - 84u^5 + 70u^6 - 20u^7 on [0, 1], clamped outside.
+
+    Returns
+    -------
+    S, dS/du, d2S/du2, d3S/du3 : arrays of the shape of ``u``
+    """
+    u = np.clip(np.asarray(u, dtype=float), 0.0, 1.0)
+    u2, u3 = u * u, u * u * u
+    s = u2 * u2 * (35.0 - 84.0 * u + 70.0 * u2 - 20.0 * u3)
+    ds = 140.0 * u3 * (1.0 - u) ** 3
+    dds = 420.0 * u2 * (1.0 - u) ** 2 * (1.0 - 2.0 * u)
+    ddds = 840.0 * u * (1.0 - u) * (1.0 - 5.0 * u + 5.0 * u2)
+    return s, ds, dds, ddds

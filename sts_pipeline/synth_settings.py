@@ -14,6 +14,11 @@ from sts_pipeline.settings import Range, option
 #: the recording layouts ``sts synth`` writes
 LAYOUTS = ("plug-in-gait", "opensim")
 
+#: the rises' motion: ``designed`` by hand under the physics constraints, or ``real``, fitted
+#: to the real rises (``synth/real_rises.json``; a subject without a fitted rise keeps its
+#: designed one); docs/synth.md, "Motion design"
+MOTIONS = ("designed", "real")
+
 _ENTRY = "synth.[]."
 
 
@@ -24,6 +29,7 @@ class SynthSettings:
     trials : number of trials (None: the cohort's)
     seed : seed of the random generator (same seed, same bytes)
     layout : the recording layout (``LAYOUTS``)
+    motion : the rises' motion (``MOTIONS``)
     duration_s : every trial's duration (None: drawn; no config key)
     """
 
@@ -41,6 +47,12 @@ class SynthSettings:
         help="recording layout: Plug-in Gait c3d (default) or a generic OpenSim lab (trc in m "
         "with medial/lateral markers, one ground_force<k> set per foot in a .mot, a static "
         "trc)",
+    )  # fmt: skip
+    motion: str = option(
+        "designed", choices=MOTIONS, config=_ENTRY,
+        help="the designed rises (default) or the rises fitted to the real ones "
+        "(sts_pipeline/synth/real_rises.json; a subject without a fitted rise keeps its "
+        "designed one; docs/synth.md, 'Motion design')",
     )  # fmt: skip
     duration_s: float | None = option(
         None, unit="s", range=Range(0, 60, "a sit-to-stand trial lasts seconds", lo_open=True),

@@ -25,7 +25,7 @@ from sts_pipeline.errors import SimulationError
 from sts_pipeline.model import ContactGeometry, FourLinkModel, winter_segments
 from sts_pipeline.model.contact_laws import THESIS_GAUSSIAN, THESIS_KELVIN_VOIGT
 from sts_pipeline.progress import heartbeat
-from sts_pipeline.synth.motion import smoothstep7
+from sts_pipeline.signal import smoothstep7
 
 log = logging.getLogger(__name__)
 

@@ -9,16 +9,25 @@ so any cohort (demo, lab, OpenCap) works.
 
 from __future__ import annotations
 
+import logging
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from sts_pipeline.errors import InputError
+from sts_pipeline.io.files import read_json
+from sts_pipeline.io.layout import ResultsLayout
 from sts_pipeline.io.model_files import model_from_json
+from sts_pipeline.io.trial import read_trial
 from sts_pipeline.model.bodies import DEFAULT_ARMS, THESIS_BODY, body_of
 from sts_pipeline.model.fourlink import FourLinkModel
 from sts_pipeline.model.joints import phi_cols
 from sts_pipeline.signal import KINEMATICS_LOWPASS_HZ, joint_samples, smooth_trial
+
+log = logging.getLogger(__name__)
 
 ANGLES = tuple(phi_cols())
 
@@ -232,3 +241,77 @@ def measured_rise(
         cycle_period_s=trial_cycle_period_s(events),
         seat_off_rule=rule, kinematic_seat_off_s=_kinematic_seat_off(events, rule, int(sel), so),
     )  # fmt: skip
+
+
+def rise_files(layout: ResultsLayout, subject: str, trial: str) -> list[Path]:
+    """The files one rise is read from (the contact law only where it exists)."""
+    files = [layout.sagittal(subject, trial), layout.events(subject, trial), layout.model(subject)]
+    if layout.contact(subject).is_file():
+        files.append(layout.contact(subject))
+    return files
+
+
+def read_cohort_rises(
+    results_dir: Path,
+    rise: Sequence[Sequence[str]],
+    *,
+    condition: Sequence[Sequence[str]] = (),
+    conditions: Sequence[str] | None = None,
+    all_rises: bool = False,
+    lowpass_hz: float = KINEMATICS_LOWPASS_HZ,
+    seat_off: str = "auto",
+) -> tuple[list[MeasuredRise], list[Path]]:
+    """The rises of a results tree and the files read (for the provenance).
+
+    rise : (subject, trial) pairs; condition : (subject, trial, condition) triples (default
+    ``normal``); conditions : keep only these (None: all); all_rises : every complete rise
+    with an observed onset (else the selected one); seat_off : ``one_seat_off_rule``.
+
+    Raises
+    ------
+    InputError : a condition naming no rise, a trial without a complete rise, a rise the
+        files cannot give
+    """
+    layout = ResultsLayout(results_dir)
+    by_trial = {(s, t): c for s, t, c in condition}
+    unknown = sorted(set(by_trial) - {tuple(r) for r in rise})
+    if unknown:
+        raise InputError(None, f"--condition names trials that no --rise names: {unknown}")
+    rises, read = [], []
+    for subject, trial in rise:
+        cond = by_trial.get((subject, trial), "normal")
+        if conditions is not None and cond not in conditions:
+            continue
+        files = rise_files(layout, subject, trial)
+        sag = read_trial(files[0], events=files[1])
+        table, events, doc = sag.table, sag.events, read_json(files[2])
+        contact = read_json(files[3]) if len(files) > 3 else None
+        which = [None]
+        if all_rises:
+            every = events.get("rises") or []
+            complete = [k for k, r in enumerate(every) if r.get("complete", True)]
+            which = [k for k in complete if every[k].get("onset_observed", True)]
+            censored = sorted(set(complete) - set(which))
+            if censored:
+                log.warning(
+                    "%s/%s: rise(s) %s left out: the clip starts with the movement under way "
+                    "(censored rise start)", subject, trial, censored,
+                )  # fmt: skip
+        try:
+            for k in which:
+                rises.append(measured_rise(
+                    subject=subject, trial=trial, table=table, events=events, model_doc=doc,
+                    contact=contact, lowpass_hz=lowpass_hz, rise_index=k,
+                    condition=cond,
+                ))  # fmt: skip
+        except (ValueError, KeyError) as exc:
+            raise InputError(files[1], f"rise {subject}/{trial}: {exc}") from None
+        if not which:
+            raise InputError(files[1], f"rise {subject}/{trial}: no complete rise")
+        read += files
+    if not rises:
+        raise InputError(None, f"no --rise of the conditions {conditions}")
+    rises, note = one_seat_off_rule(rises, seat_off)
+    if note:
+        log.info("seat-off: %s", note)
+    return rises, read

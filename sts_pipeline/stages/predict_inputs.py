@@ -12,14 +12,7 @@ import argparse
 import logging
 from pathlib import Path
 
-from sts_pipeline.errors import InputError
-from sts_pipeline.io.layout import ResultsLayout
-from sts_pipeline.predict.rises import (
-    SEAT_OFF_RULES,
-    MeasuredRise,
-    measured_rise,
-    one_seat_off_rule,
-)
+from sts_pipeline.predict.rises import SEAT_OFF_RULES, MeasuredRise, read_cohort_rises
 from sts_pipeline.predict.settings import RiseSelection, TemplateSettings
 from sts_pipeline.settings import add_options
 from sts_pipeline.signal import add_lowpass_argument
@@ -78,59 +71,11 @@ def chosen_scaling(args: argparse.Namespace, rises: list[MeasuredRise]) -> tuple
     return selection["chosen"], selection
 
 
-def rise_files(layout: ResultsLayout, subject: str, trial: str) -> list[Path]:
-    """The files one rise is read from (the contact law only where it exists)."""
-    files = [layout.sagittal(subject, trial), layout.events(subject, trial), layout.model(subject)]
-    if layout.contact(subject).is_file():
-        files.append(layout.contact(subject))
-    return files
-
-
 def read_rises(args: argparse.Namespace) -> tuple[list[MeasuredRise], list[Path]]:
-    """The rises of ``--rise`` and the files read (for the provenance)."""
-    from sts_pipeline.io.files import read_json
-    from sts_pipeline.io.trial import read_trial
-
-    layout = ResultsLayout(args.results_dir)
-    conditions = {(s, t): c for s, t, c in args.condition}
-    unknown = sorted(set(conditions) - {tuple(r) for r in args.rise})
-    if unknown:
-        raise InputError(None, f"--condition names trials that no --rise names: {unknown}")
-    rises, read = [], []
-    for subject, trial in args.rise:
-        condition = conditions.get((subject, trial), "normal")
-        if args.conditions is not None and condition not in args.conditions:
-            continue
-        files = rise_files(layout, subject, trial)
-        sag = read_trial(files[0], events=files[1])
-        table, events, doc = sag.table, sag.events, read_json(files[2])
-        contact = read_json(files[3]) if len(files) > 3 else None
-        which = [None]
-        if args.all_rises:
-            every = events.get("rises") or []
-            complete = [k for k, r in enumerate(every) if r.get("complete", True)]
-            which = [k for k in complete if every[k].get("onset_observed", True)]
-            censored = sorted(set(complete) - set(which))
-            if censored:
-                log.warning(
-                    "%s/%s: rise(s) %s left out: the clip starts with the movement under way "
-                    "(censored rise start)", subject, trial, censored,
-                )  # fmt: skip
-        try:
-            for k in which:
-                rises.append(measured_rise(
-                    subject=subject, trial=trial, table=table, events=events, model_doc=doc,
-                    contact=contact, lowpass_hz=args.lowpass_hz, rise_index=k,
-                    condition=condition,
-                ))  # fmt: skip
-        except (ValueError, KeyError) as exc:
-            raise InputError(files[1], f"rise {subject}/{trial}: {exc}") from None
-        if not which:
-            raise InputError(files[1], f"rise {subject}/{trial}: no complete rise")
-        read += files
-    if not rises:
-        raise InputError(None, f"no --rise of the conditions {args.conditions}")
-    rises, note = one_seat_off_rule(rises, getattr(args, "seat_off", "auto"))
-    if note:
-        log.info("seat-off: %s", note)
-    return rises, read
+    """The rises of ``--rise`` and the files read (for the provenance): ``read_cohort_rises``
+    on the stage's options."""
+    return read_cohort_rises(
+        args.results_dir, args.rise, condition=args.condition, conditions=args.conditions,
+        all_rises=args.all_rises, lowpass_hz=args.lowpass_hz,
+        seat_off=getattr(args, "seat_off", "auto"),
+    )  # fmt: skip

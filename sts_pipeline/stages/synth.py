@@ -49,7 +49,13 @@ from sts_pipeline.io.c3d_write import write_c3d
 from sts_pipeline.io.files import AtomicGroup, dumps_json, provenance, sha256_file
 from sts_pipeline.settings import add_options
 from sts_pipeline.synth import SynthTrial, build_subject, generate_trial
-from sts_pipeline.synth.cohort import SUBJECTS, draw_trial, trial_generators, with_duration
+from sts_pipeline.synth.cohort import (
+    SUBJECTS,
+    draw_trial,
+    subject_specs,
+    trial_generators,
+    with_duration,
+)
 from sts_pipeline.synth.opensim import opensim_files
 from sts_pipeline.synth.variants import VARIANTS, sit_back
 from sts_pipeline.synth_settings import SynthSettings
@@ -77,7 +83,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="built-in subject: 'thesis' (default, five trials), 'ci' (two short trials "
         "facing +X) or a cohort adult (docs/synth.md, 'Cohort')",
     )
-    add_options(parser, SynthSettings, exclude=("duration_s",))
+    add_options(parser, SynthSettings, exclude=("motion", "duration_s"))
     parser.add_argument("--out", type=Path, required=True, help="output folder")
     parser.add_argument(
         "--sit-back",
@@ -92,7 +98,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="per-trial variants, e.g. trial02=sit_back,trial03=two_rises (rise, sit back "
         "down, rise again); default: none",
     )
-    add_options(parser, SynthSettings, only=("duration_s",))
+    add_options(parser, SynthSettings, only=("motion", "duration_s"))
 
 
 def _write_trial(
@@ -119,7 +125,7 @@ def _write_trial(
 
 
 def run(args: argparse.Namespace) -> None:
-    spec = SUBJECTS[args.subject]
+    spec = subject_specs(args.motion)[args.subject]
     n_trials = spec.default_trials if args.trials is None else int(args.trials)
     if n_trials < 1 or n_trials > 99:
         raise InputError(None, f"--trials must be between 1 and 99, got {n_trials}")

@@ -22,6 +22,7 @@ import numpy as np
 
 from sts_pipeline.synth.body import THESIS_PROPORTIONS, lengths_from_height
 from sts_pipeline.synth.motion import LegPath, RiseParameters, designed_leg_path
+from sts_pipeline.synth_settings import MOTIONS
 
 #: True vertical law F_by(lambda) [N]: a gauss5 fit (rms 0.1 N) to
 #: 0.89 BW cos(pi/2 (lambda - 0.58) / 0.42) for lambda > 0.58 (0.89 BW below): seated
@@ -346,7 +347,99 @@ def _designed(spec: SubjectSpec) -> SubjectSpec:
     )
 
 
-SUBJECTS = {name: _designed(spec) for name, spec in SUBJECTS.items()}
+#: The subjects' specifications before any design (``design.py`` starts from them).
+BASE_SUBJECTS = SUBJECTS
+SUBJECTS = {name: _designed(spec) for name, spec in BASE_SUBJECTS.items()}
+
+#: Rises fitted to the real rises (``python -m sts_pipeline.synth.design NAME --target real``,
+#: docs/synth.md, "Motion design"): the designed rise's parameters fitted to the real rises'
+#: phase durations, peak trunk flexion and link-angle curves (``real_rises.json``, the
+#: condition ``FITTED_TARGET``) under the same physics constraints, plus the range of the
+#: trials' rise durations [s] (the nominal one within the real rises' spread). A subject
+#: not here keeps its designed rise with ``--motion real`` (docs/synth.md names why).
+FITTED: dict[str, dict[str, float]] = {
+    # f170: --start 0.8307,0.6223,0.9999,22.0613,0.9766,4.5492,21.1152,0.203,0.7607,1.4212
+    # --maxiter 2500 (its fit from FIT_START; cost 299.2, 4338 evaluations)
+    "f170": {
+        "trunk_flexion_end_u": 0.7355,
+        "trunk_extension_start_u": 0.6102,
+        "legs_final_u1": 0.9987,
+        "trunk_flexion_deg": 23.9722,
+        "trunk_extension_end_u": 0.98,
+        "shank_forward_deg": 4.4052,
+        "thigh_lift_deg": 22.2423,
+        "legs_start_u": 0.1785,
+        "legs_end_u": 0.8,
+        "rise_lo_s": 1.5418,
+        "rise_hi_s": 1.9026,
+    },
+    # f153: --start 0.8223,0.6164,0.9737,25.4485,0.9437,5.8491,21.9666,0.2656,0.7139,1.4126
+    # --maxiter 2500 (its fit from FIT_START; cost 249.8, 3918 evaluations)
+    "f153": {
+        "trunk_flexion_end_u": 0.8695,
+        "trunk_extension_start_u": 0.581,
+        "legs_final_u1": 0.9999,
+        "trunk_flexion_deg": 36.3103,
+        "trunk_extension_end_u": 0.9982,
+        "shank_forward_deg": 5.5948,
+        "thigh_lift_deg": 20.8169,
+        "legs_start_u": 0.266,
+        "legs_end_u": 0.7036,
+        "rise_lo_s": 1.501,
+        "rise_hi_s": 1.8522,
+    },
+    # m193: --start 0.866,0.5969,0.9948,20.4284,0.9866,4.1007,22.7123,0.2179,0.7657,1.3962
+    # --maxiter 2500 (its fit from FIT_START; cost 349.7, 4228 evaluations)
+    "m193": {
+        "trunk_flexion_end_u": 0.854,
+        "trunk_extension_start_u": 0.5879,
+        "legs_final_u1": 1.0,
+        "trunk_flexion_deg": 21.7817,
+        "trunk_extension_end_u": 0.9904,
+        "shank_forward_deg": 3.9204,
+        "thigh_lift_deg": 22.543,
+        "legs_start_u": 0.1883,
+        "legs_end_u": 0.7909,
+        "rise_lo_s": 1.5894,
+        "rise_hi_s": 1.9612,
+    },
+}
+#: The real condition each subject's rise is fitted to (default ``normal``): the slow,
+#: strength-limited older riser to the real rises asked for with weak legs.
+FITTED_TARGET: dict[str, str] = {"o168": "weak_legs"}
+
+
+def fitted_rise_range(rise_s: float, spread: float) -> tuple[float, float]:
+    """Trials' rise durations: ``rise_s`` (1 -+ ``spread``) [s]."""
+    return float(rise_s * (1.0 - spread)), float(rise_s * (1.0 + spread))
+
+
+def _fitted(spec: SubjectSpec) -> SubjectSpec:
+    entry = FITTED.get(spec.name)
+    if entry is None:
+        return _designed(spec)
+    flex = float(entry["trunk_flexion_deg"])
+    return replace(
+        spec,
+        leg_path=designed_leg_path(spec.leg_path, entry),
+        trunk_flexion_rad=(
+            float(np.deg2rad(flex - FLEXION_HALF_RANGE_DEG)),
+            float(np.deg2rad(flex + FLEXION_HALF_RANGE_DEG)),
+        ),
+        rise_s=(float(entry["rise_lo_s"]), float(entry["rise_hi_s"])),
+        seat_off_u=None,
+    )
+
+
+#: The subjects with ``--motion real``: fitted where ``FITTED`` has them, else designed.
+FITTED_SUBJECTS = {name: _fitted(spec) for name, spec in BASE_SUBJECTS.items()}
+
+
+def subject_specs(motion: str = "designed") -> dict[str, SubjectSpec]:
+    """The built-in subjects with the designed (default) or the fitted (``real``) rises."""
+    if motion not in MOTIONS:
+        raise ValueError(f"motion must be one of {', '.join(MOTIONS)}, got {motion!r}")
+    return SUBJECTS if motion == "designed" else FITTED_SUBJECTS
 
 
 def draw_trial(spec: SubjectSpec, rng: np.random.Generator) -> RiseParameters:

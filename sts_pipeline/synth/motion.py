@@ -32,6 +32,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from sts_pipeline.signal import smoothstep7
+
 #: Thesis 5.1 initial configuration (phi2 shank/ankle, phi3 thigh/knee, phi4 HAT/hip) [rad].
 THESIS_PHI2_SIT = np.deg2rad(170.4704)
 THESIS_PHI3_SIT = np.deg2rad(254.7995)
@@ -39,22 +41,6 @@ THESIS_PHI4_SIT = np.deg2rad(184.6103)
 
 #: Normalised rise time after which per-trial variation of the legs may act.
 U_LATE = 0.54
-
-
-def smoothstep7(u) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """C3 smooth step S(u) = 35u^4 - 84u^5 + 70u^6 - 20u^7 on [0, 1], clamped outside.
-
-    Returns
-    -------
-    S, dS/du, d2S/du2, d3S/du3 : arrays of the shape of ``u``
-    """
-    u = np.clip(np.asarray(u, dtype=float), 0.0, 1.0)
-    u2, u3 = u * u, u * u * u
-    s = u2 * u2 * (35.0 - 84.0 * u + 70.0 * u2 - 20.0 * u3)
-    ds = 140.0 * u3 * (1.0 - u) ** 3
-    dds = 420.0 * u2 * (1.0 - u) ** 2 * (1.0 - 2.0 * u)
-    ddds = 840.0 * u * (1.0 - u) * (1.0 - 5.0 * u + 5.0 * u2)
-    return s, ds, dds, ddds
 
 
 @dataclass(frozen=True)
@@ -267,6 +253,11 @@ DESIGN_PARAMETERS = (
     "legs_start_u",
     "legs_end_u",
 )
+
+
+#: Entries of a rise fitted to the real rises (``design.py --target real``): the designed
+#: rise's plus the nominal rise duration [s] (trials draw within ``rise_spread`` of it).
+FIT_PARAMETERS = (*DESIGN_PARAMETERS, "rise_s")
 
 
 def designed_leg_path(base: LegPath, entry: dict[str, float]) -> LegPath:

@@ -20,6 +20,7 @@ import yaml
 
 from sts_pipeline import cli
 from sts_pipeline.io.recording import DEFAULT_COP_MARGIN_M
+from sts_pipeline.synth.cohort import FITTED
 
 ROOT = Path(__file__).resolve().parents[2]
 MU = 0.6
@@ -35,9 +36,12 @@ def _synth_entries(name: str) -> list[dict]:
 
 
 def test_demo_cohort_is_part_of_the_whole_cohort():
+    """The same subjects and seeds; the demo keeps the designed motion (docs/synth.md,
+    "With the fitted motion": one fitted subject, measured on the whole cohort only)."""
     whole = {e["subject"]: e for e in _synth_entries("cohort.yaml")}
     for entry in _synth_entries("config.yaml"):
-        assert whole[entry["subject"]] == entry
+        assert entry.get("motion", "designed") == "designed"
+        assert {k: v for k, v in whole[entry["subject"]].items() if k != "motion"} == entry
 
 
 @pytest.fixture(scope="module")
@@ -50,6 +54,7 @@ def cohort(tmp_path_factory) -> list[tuple[dict, Path]]:
         args = ["-q", "synth", "--subject", entry["cohort"], "--trials", str(entry["trials"])]
         args += ["--seed", str(entry["seed"]), "--out", str(out)]
         args += ["--layout", entry.get("layout", "plug-in-gait")]
+        args += ["--motion", entry.get("motion", "designed")]
         args += ["--sit-back"] if entry.get("sit_back") else []
         variants = ",".join(f"{t}={v}" for t, v in (entry.get("variants") or {}).items())
         args += ["--variants", variants] if variants else []
@@ -111,6 +116,31 @@ def _to_k0(xyz: np.ndarray, lab: dict) -> np.ndarray:
     return np.stack([rel @ np.asarray(lab["forward_axis"]), rel @ lab["vertical_axis"]], -1)
 
 
+def _chair_unloads_to_noise(t: np.ndarray, cfy: np.ndarray, meta: dict, stem) -> None:
+    """The chair plate's vertical load read back, where the truth's chair force is zero:
+    the plates' noise model (``cohort.NoiseLevels``: white, ``plate_force_noise_N`` SD per channel
+    at the analog rate, an offset of at most ``plate_force_offset_N``) and nothing else.
+
+    A single sample is not bounded: over the cohort's ~60 000 unloaded samples the white
+    noise's extreme reaches ~5 SD (m178 trial02: -8.8 N, offset -1.8 N and a 4.7 SD sample,
+    its neighbours within 2 SD). A load the plate cannot follow (an undershoot of a fast
+    unloading, a chair-law overshoot, the plate's filtering) lasts longer than 10 ms: the
+    10 ms mean (the noise floor of ``chair_seat_off``) is bounded at the offset plus 6 of its
+    SDs, and the residual is white with the model's SD.
+    """
+    noise = meta["noise"]
+    sd, off = float(noise["plate_force_noise_N"]), float(noise["plate_force_offset_N"])
+    truth = pd.read_parquet(f"{stem}.truth.parquet")
+    unloaded = np.interp(t, truth["time_s"], truth["chair_Fy_N"]) == 0.0
+    assert unloaded.sum() > 500, stem
+    r = cfy[unloaded] - cfy[unloaded].mean()
+    assert abs(cfy[unloaded].mean()) <= off + 4 * sd / np.sqrt(unloaded.sum()), stem
+    assert r.std() == pytest.approx(sd, rel=0.1), stem
+    assert abs(np.corrcoef(r[:-1], r[1:])[0, 1]) < 0.1, stem  # white: no filtering, no lag
+    k = int(round(0.01 * float(meta["analog_rate_hz"])))
+    assert np.all(np.convolve(cfy, np.ones(k) / k, "valid") >= -(off + 6 * sd / np.sqrt(k))), stem
+
+
 def test_ingested_plates_are_physically_possible(cohort):
     """What `sts ingest` reads back: the same constraints up to the plates' noise."""
     n_checked = 0
@@ -137,7 +167,7 @@ def test_ingested_plates_are_physically_possible(cohort):
         c = roles["chair"]
         Fc = f[[f"fp{c}_F{k}_N" for k in "xyz"]].to_numpy()
         cfx, cfy = Fc @ fwd, Fc @ up
-        assert np.all(cfy >= -8.0), stem
+        _chair_unloads_to_noise(f["time_s"].to_numpy(), cfy, meta, stem)
         cop_k0 = _to_k0(f[[f"fp{c}_COP{k}_m" for k in "xyz"]].to_numpy(), lab)
         cop = cop_k0[:, 0]
         # every frame with more than the threshold load has its COP read back: on the
@@ -154,3 +184,23 @@ def test_ingested_plates_are_physically_possible(cohort):
         assert np.all(seat <= sp["seat_front_x_m"] + 0.01), stem
         n_checked += 1
     assert n_checked >= 15
+
+
+@pytest.mark.parametrize("name", sorted(FITTED))
+def test_fitted_rises_keep_the_feet_cop_on_the_foot_over_the_whole_draw(name):
+    """A fitted rise (``cohort.FITTED``) sits on its physics constraints, so the extreme
+    trials are not enough: every corner of the trials' draw (``design.corner_trials``: rise
+    duration x flexion x the standing posture's final angles) keeps the feet COP 5 mm inside
+    heel..toe and |Fx| <= 0.55 Fy with the stored (rounded) entry (docs/synth.md)."""
+    from sts_pipeline.synth import build_subject
+    from sts_pipeline.synth.cohort import subject_specs
+    from sts_pipeline.synth.design import corner_trials, extreme_trials, violations
+
+    spec = subject_specs("real")[name]
+    subject = build_subject(spec)
+    flexion = 0.5 * sum(spec.trunk_flexion_rad)
+    trials = [*extreme_trials(spec, flexion), *corner_trials(spec)]
+    assert len(trials) == 13
+    for p in trials:
+        _, excess, mu, _ = violations(subject, spec.leg_path, p, margin_m=0.005)
+        assert excess < 0.0 and mu < 0.55, (name, p, excess, mu)
