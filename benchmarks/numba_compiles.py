@@ -3,12 +3,12 @@
 Runs ``sts <argv>`` in this process with ``NUMBA_CACHE_DIR`` a new folder and records
 numba's ``numba:compile`` events (one per dispatcher or overload signature compiled, nested
 when one is compiled while typing another) and ``numba:llvm_lock`` (the time inside LLVM:
-optimisation passes and machine code). Prints one line per compile, indented by nesting,
-with its inclusive and own CPU time [s] (``time.process_time``: the machine is shared) and
-the LLVM part of its own time, then the totals. Usage (the analytic simulate job of
-benchmarks/bench_startup.py):
+optimisation passes and machine code). Prints one line per compile, indented by nesting
+(with ``--signatures``, its argument types), with its inclusive and own CPU time [s]
+(``time.process_time``: the machine is shared) and the LLVM part of its own time, then
+the totals. Usage (the analytic simulate job of benchmarks/bench_startup.py):
 
-    python benchmarks/numba_compiles.py [--min-s 0.05] -- simulate --sagittal ... --out X
+    python benchmarks/numba_compiles.py [--min-s 0.05] [--signatures] -- simulate ... --out X
 
 Give ``--max-wall-s 0 --max-memory-gb 0`` to the stage so that it runs in this process
 (with limits it runs in a forked child, whose compiles are not seen here).
@@ -26,6 +26,7 @@ import time
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--min-s", type=float, default=0.05, help="shortest compile listed")
+    parser.add_argument("--signatures", action="store_true", help="each compile's argument types")
     parser.add_argument("sts_argv", nargs=argparse.REMAINDER, help="-- then the sts command")
     args = parser.parse_args(argv)
     sts_argv = args.sts_argv[1:] if args.sts_argv[:1] == ["--"] else args.sts_argv
@@ -48,6 +49,8 @@ def main(argv: list[str] | None = None) -> int:
         def on_start(self, ev) -> None:
             f = ev.data["dispatcher"].py_func
             name = f"{f.__module__.rsplit('.', 1)[-1]}.{f.__qualname__}"
+            if args.signatures:
+                name += f"{tuple(ev.data['args'])}"[:160]
             stack.append([name, time.process_time(), 0.0, llvm[0], 0.0])
 
         def on_end(self, ev) -> None:
