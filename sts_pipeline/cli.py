@@ -15,12 +15,16 @@ child process under their limits (``guards.run_limited``).
 from __future__ import annotations
 
 import argparse
+import atexit
+import contextlib
 import importlib
 import logging
 import os
 import sys
+import threading
 import traceback
 from collections.abc import Callable
+from typing import NoReturn
 
 from sts_pipeline import __version__, guards
 from sts_pipeline.errors import InputError, is_write_fault
@@ -132,7 +136,33 @@ def _announced(argv: list[str]) -> str | None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    argv = list(sys.argv[1:] if argv is None else argv)
+    """``sts``: run the stage ``argv`` names and return its exit code. Called without
+    ``argv`` (the ``sts`` script, ``python -m sts_pipeline.cli``: the process's entry) it
+    ends the process itself when the stage returns (:func:`end_process`)."""
+    if argv is None:
+        end_process(_main(sys.argv[1:]))
+    return _main(argv)
+
+
+def end_process(code: int) -> NoReturn:
+    """End this process with ``code`` as the interpreter's exit would, less its teardown of
+    every module object (~0.1 s with numpy, pandas and numba loaded, a tenth of a warm
+    analytic simulate job; issue 30, docs/results.md): the other non-daemon threads are
+    joined, the ``atexit`` handlers run (logging's flush, tempfile's and multiprocessing's
+    clean-ups), stdout and stderr are flushed, then ``os._exit``. The stages' files are
+    complete before this (``io.files`` commits them, closed and synced)."""
+    for thread in threading.enumerate():
+        if thread is not threading.current_thread() and not thread.daemon:
+            thread.join()
+    atexit._run_exitfuncs()  # what the interpreter runs at exit, before its teardown
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(Exception):
+            stream.flush()
+    os._exit(code)
+
+
+def _main(argv: list[str]) -> int:
+    argv = list(argv)
     announced = _announced(argv)
     if announced is None:
         parser, modules = _build_parser(argv)
