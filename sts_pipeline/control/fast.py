@@ -29,8 +29,8 @@ import numpy as np
 from numba import njit
 from numba.extending import overload
 
+from sts_pipeline.cache_load import cached_njit
 from sts_pipeline.control import registry
-from sts_pipeline.control.cache_load import lean_cache_load
 from sts_pipeline.control.integrate import Trajectory, output_grid
 from sts_pipeline.control.osc import DLS_EPS, DLS_LAMBDA_MAX, SINGULAR_RTOL
 from sts_pipeline.control.settings import IntegratorSettings, OscSettings
@@ -357,8 +357,7 @@ def _scaled_rms(x, scale):
     return np.sqrt(s / x.shape[0])
 
 
-@lean_cache_load  # a warm job loads it without numba's compiler set-up (cache_load.py)
-@njit(cache=True)
+@cached_njit  # njit(cache=True), loaded lean (sts_pipeline/cache_load.py)
 def _dopri(y0, t_eval, rtol, atol, max_rate, max_steps, args, TA, TB, TC, TE, TP, gamma):
     """scipy-RK45-identical integration; returns (ys, nfev, nsteps, status, t_fail, G, J_b).
 

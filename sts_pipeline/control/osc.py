@@ -37,8 +37,8 @@ from functools import cached_property
 
 import numpy as np
 import scipy.linalg
-from numba import njit
 
+from sts_pipeline.cache_load import cached_njit
 from sts_pipeline.control.settings import OscSettings
 
 # Rank threshold: a task Jacobian whose smallest singular value falls below this
@@ -151,7 +151,7 @@ _POSTURE_INVERSES: dict[str, Callable[..., np.ndarray]] = {
 }
 
 
-@njit(cache=True)
+@cached_njit  # njit(cache=True), loaded lean (sts_pipeline/cache_load.py)
 def _cross4(a, b, c):
     """The vector of R^4 orthogonal to a, b and c (generalised cross product).
 
@@ -173,7 +173,7 @@ def _cross4(a, b, c):
     return out
 
 
-@njit(cache=True)
+@cached_njit
 def _null_space_basis_4(J, rtol):
     """Orthonormal null-space basis of a (3, 4) or (2, 4) J in closed form.
 
@@ -242,7 +242,7 @@ def null_space_projector(J: np.ndarray) -> np.ndarray:
     return N @ N.T
 
 
-@njit(cache=True)
+@cached_njit
 def _symmetric_inverse(M):
     """(M^-1, smallest, largest eigenvalue) of a small symmetric M.
 
@@ -259,7 +259,7 @@ def _symmetric_inverse(M):
     return np.linalg.inv(M), s[0], s[-1]
 
 
-@njit(cache=True)
+@cached_njit
 def _mass_matrix_inverse(A):
     """A^-1 of the (positive definite) mass matrix; NaN for a non-finite A (LAPACK via numba)."""
     if not np.all(np.isfinite(A)):

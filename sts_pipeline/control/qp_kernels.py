@@ -12,8 +12,8 @@ step's cost; the numbers are the same to rounding (tests/control/test_qp_backend
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from sts_pipeline.cache_load import cached_njit
 from sts_pipeline.control import registry
 from sts_pipeline.model.kernels import dynamics_terms, head_pose
 
@@ -21,7 +21,7 @@ from sts_pipeline.model.kernels import dynamics_terms, head_pose
 POSTURE_CODE = {p.name: p.code for p in registry.POSTURES}
 
 
-@njit(cache=True)
+@cached_njit  # njit(cache=True), loaded lean (sts_pipeline/cache_load.py)
 def _reference(breaks, table, t):
     """x_des, dx_des, ddx_des at t from the power-basis table (``TaskReference.task``)."""
     k = breaks.shape[0]
@@ -33,7 +33,7 @@ def _reference(breaks, table, t):
     return powers @ table[i]
 
 
-@njit(cache=True)
+@cached_njit
 def step_numbers(params, q, dq, F_bx, F_by, t, breaks, table, r0, K, Xi, posture, kp, xip,
                  phi1_des, gen, task_w, fixed_phi1, D_lo, alim_lo, D_hi, alim_hi, horizon,
                  G_com, weight, cop_min_load, ddq_prev, use_cop):  # fmt: skip
@@ -92,7 +92,7 @@ def step_numbers(params, q, dq, F_bx, F_by, t, breaks, table, r0, K, Xi, posture
     return A, bias, J, r, Wsec, c, lo, hi, Fy_row, Fy0, cop_on, regular
 
 
-@njit(cache=True)
+@cached_njit
 def inequality_rows(A, bias, T_b, limits, Dh_hi, hi, Dh_lo, lo, use_cop, cop_on, cop_lo, cop_hi,
                     Fy_row, Fy0):  # fmt: skip
     """G, h of ``G ddq <= h``: torque bounds +-T_b (A ddq + bias) <= limit, angle bounds
@@ -131,7 +131,7 @@ def inequality_rows(A, bias, T_b, limits, Dh_hi, hi, Dh_lo, lo, use_cop, cop_on,
     return G, h
 
 
-@njit(cache=True)
+@cached_njit
 def closed_form(Wsec, c, J, rhs, G, h):
     """The equality-constrained level-2 optimum and whether it satisfies ``G ddq <= h``.
 

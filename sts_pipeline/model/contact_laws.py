@@ -26,8 +26,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
+from sts_pipeline.cache_load import cached_njit
 from sts_pipeline.model.contact_geometry import ContactGeometry
 from sts_pipeline.model.contact_ratios import displacement_ratio, ratio_rates, stretch_ratio
 from sts_pipeline.model.fourlink import FourLinkModel
@@ -254,7 +254,7 @@ THESIS_KELVIN_VOIGT = KelvinVoigtContact(
 
 
 # --------------------------------------------------------------------------- numba
-@njit(cache=True)
+@cached_njit  # njit(cache=True), loaded lean (sts_pipeline/cache_load.py)
 def gauss5_scalar(x, p, offset):
     """gauss5 at one ratio; ``p[offset:offset+15]`` = a(5), b(5), c(5)."""
     if x >= 1.0:
@@ -266,14 +266,14 @@ def gauss5_scalar(x, p, offset):
     return f
 
 
-@njit(cache=True)
+@cached_njit
 def gaussian_forces_kernel(packed, lam, eta):
     """(F_bx, F_by) from ``GaussianContact.packed()`` at one state's ratios [N]."""
     fx = gauss5_scalar(eta, packed, 15) if lam < 1.0 else 0.0
     return fx, gauss5_scalar(lam, packed, 0)
 
 
-@njit(cache=True)
+@cached_njit
 def kelvin_voigt_scalar(x, dx, mu1, mu2, c, length):
     """Kelvin-Voigt force at one ratio (see ``kelvin_voigt``)."""
     if x >= 1.0:
@@ -285,7 +285,7 @@ def kelvin_voigt_scalar(x, dx, mu1, mu2, c, length):
     return -spring + fd
 
 
-@njit(cache=True)
+@cached_njit
 def kelvin_voigt_forces_kernel(packed, lam, eta, dlam, deta, L, R):
     """(F_bx, F_by) from ``KelvinVoigtContact.packed()`` at one state [N]."""
     fy = kelvin_voigt_scalar(lam, dlam, packed[0], packed[1], packed[2], L)

@@ -14,10 +14,11 @@ tests/model/test_kernels.py checks every kernel against the numpy path.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from sts_pipeline.cache_load import cached_njit
 
 
-@njit(cache=True)
+@cached_njit  # njit(cache=True), loaded lean (sts_pipeline/cache_load.py)
 def _expand(params, q, dq):
     fixed = params[19] != 0.0
     qf = np.empty(4)
@@ -35,7 +36,7 @@ def _expand(params, q, dq):
     return qf, dqf, 1 if fixed else 0
 
 
-@njit(cache=True)
+@cached_njit
 def _coefficients(params):
     m = params[0:4]
     l = params[4:8]
@@ -62,7 +63,7 @@ def _coefficients(params):
     return C, D, G, H
 
 
-@njit(cache=True)
+@cached_njit
 def dynamics_terms(params, q, dq):
     """All state-dependent terms at one state (thesis eq. 2.14, 3.2, 5.2).
 
@@ -120,7 +121,7 @@ def dynamics_terms(params, q, dq):
     return A, b, g, Jb, Jt, Jdqd
 
 
-@njit(cache=True)
+@cached_njit
 def forward_dynamics(params, q, dq, Gamma, F_bx, F_by):
     """q'' = A^-1 (Gamma - b + g + J_b^T F_b) at one state (eq. 2.15), shape (n,)."""
     A, b, g, Jb, _, _ = dynamics_terms(params, q, dq)
@@ -128,14 +129,14 @@ def forward_dynamics(params, q, dq, Gamma, F_bx, F_by):
     return np.linalg.solve(A, rhs)
 
 
-@njit(cache=True)
+@cached_njit
 def inverse_dynamics(params, q, dq, ddq, F_bx, F_by):
     """Gamma = A q'' + b - g - J_b^T F_b at one state (eq. 2.14), shape (n,)."""
     A, b, g, Jb, _, _ = dynamics_terms(params, q, dq)
     return A @ ddq + b - g - Jb[0] * F_bx - Jb[1] * F_by
 
 
-@njit(cache=True)
+@cached_njit
 def chair_points(params, q):
     """(x(P_x), y(P_y)) of the chair-force points at one state [m] (eq. 3.2)."""
     qf, _, _ = _expand(params, q, q)
@@ -145,7 +146,7 @@ def chair_points(params, q):
     return x, y
 
 
-@njit(cache=True)
+@cached_njit
 def head_pose(params, q):
     """(x_head, y_head, phi4) at one state, shape (3,)."""
     qf, _, _ = _expand(params, q, q)

@@ -1,4 +1,5 @@
-"""A kernel with ``lean_cache_load`` loads from numba's cache without the contexts' refresh.
+"""A kernel with ``lean_cache_load`` (every ``@cached_njit`` one) loads from numba's cache
+without the contexts' refresh.
 
 Fresh processes on one empty ``NUMBA_CACHE_DIR``: the first compiles and saves a small
 kernel (an allocation and a tuple with an array, i.e. the NRT and array boxing, like
@@ -10,6 +11,7 @@ another kernel afterwards (numba's compiler refreshes the contexts itself).
 
 from __future__ import annotations
 
+import importlib
 import json
 import os
 import subprocess
@@ -17,14 +19,20 @@ import sys
 import textwrap
 from pathlib import Path
 
-from sts_pipeline.control import fast
-from sts_pipeline.control.cache_load import _LeanFunctionCache
+from numba.core.caching import FunctionCache
+from numba.core.registry import CPUDispatcher
+
+from sts_pipeline.cache_load import _LeanFunctionCache
+
+#: the modules with cached kernels (``@cached_njit``)
+KERNEL_MODULES = ("control.fast", "control.osc", "control.qp_kernels", "model.kernels",
+                  "model.contact_laws")  # fmt: skip
 
 KERNEL = textwrap.dedent(
     """
     import numpy as np
     from numba import njit
-    from sts_pipeline.control.cache_load import lean_cache_load
+    from sts_pipeline.cache_load import lean_cache_load
 
     @lean_cache_load
     @njit(cache=True)
@@ -88,5 +96,13 @@ def test_loads_without_refresh_and_gives_the_same_doubles(tmp_path: Path) -> Non
     assert second["solve"] == [0.5, 0.5]  # compiling after the lean load still works
 
 
-def test_the_analytic_kernel_loads_lean() -> None:
-    assert isinstance(fast._dopri._cache, _LeanFunctionCache)
+def test_every_cached_kernel_loads_lean() -> None:
+    cached = {}
+    for name in KERNEL_MODULES:
+        module = importlib.import_module(f"sts_pipeline.{name}")
+        for value in vars(module).values():
+            if isinstance(value, CPUDispatcher) and isinstance(value._cache, FunctionCache):
+                f = value.py_func
+                cached[f"{f.__module__.removeprefix('sts_pipeline.')}.{f.__name__}"] = value._cache
+    assert len(cached) == 20 and "control.fast._dopri" in cached  # 1 + 4 + 4 + 7 + 4
+    assert all(isinstance(c, _LeanFunctionCache) for c in cached.values())

@@ -9,17 +9,20 @@ a warm analytic job. A kernel loaded from the cache needs none of it: its librar
 code already linked, and the symbols it calls are numba's C helpers (installed when the
 target context is created) and the NRT, which :func:`rtsys.initialize` installs.
 
-:func:`lean_cache_load` gives a dispatcher a cache that loads this way. Nothing else
+:func:`lean_cache_load` gives a dispatcher a cache that loads this way; :func:`cached_njit`
+is ``@njit(cache=True)`` with it, the decorator of every cached kernel of the package (a job
+whose every kernel loads lean never runs the refresh). Nothing else
 changes: the index key, the files and what is loaded are numba's; on a miss the dispatcher
 compiles as before, and numba's compiler refreshes the contexts itself
 (``compiler.compile_extra``) before it types anything. numba's private ``FunctionCache``
 methods (``_load_overload``, ``_guard_against_spurious_io_errors``) are used as
 ``load_overload`` calls them (numba 0.68); tests/control/test_cache_load.py checks, in fresh
-processes, that the kernel loads without the refresh and gives the same doubles.
+processes, that a kernel loads without the refresh and gives the same doubles.
 """
 
 from __future__ import annotations
 
+from numba import njit
 from numba.core.caching import FunctionCache
 
 
@@ -40,3 +43,8 @@ def lean_cache_load(dispatcher):
         raise TypeError(f"{dispatcher.py_func.__qualname__}: not an @njit(cache=True) kernel")
     dispatcher._cache = _LeanFunctionCache(dispatcher.py_func)
     return dispatcher
+
+
+def cached_njit(fn):
+    """``@njit(cache=True)`` whose cache loads lean (:func:`lean_cache_load`)."""
+    return lean_cache_load(njit(cache=True)(fn))
