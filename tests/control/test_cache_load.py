@@ -14,6 +14,7 @@ from __future__ import annotations
 import importlib
 import json
 import os
+import re
 import subprocess
 import sys
 import textwrap
@@ -104,5 +105,9 @@ def test_every_cached_kernel_loads_lean() -> None:
             if isinstance(value, CPUDispatcher) and isinstance(value._cache, FunctionCache):
                 f = value.py_func
                 cached[f"{f.__module__.removeprefix('sts_pipeline.')}.{f.__name__}"] = value._cache
-    assert len(cached) == 20 and "control.fast._dopri" in cached  # 1 + 4 + 4 + 7 + 4
+    assert len(cached) >= 20 and "control.fast._dopri" in cached  # 1 + 4 + 4 + 7 + 4 today
     assert all(isinstance(c, _LeanFunctionCache) for c in cached.values())
+    package = Path(__file__).resolve().parents[2] / "sts_pipeline"
+    plain = [str(f.relative_to(package)) for f in package.rglob("*.py")
+             if re.search(r"^\s*@(numba\.)?n?jit\(.*cache=True", f.read_text(), re.M)]  # fmt: skip
+    assert plain == []  # a cached kernel elsewhere would load with the refresh
