@@ -25,6 +25,11 @@ from __future__ import annotations
 from numba import njit
 from numba.core.caching import FunctionCache
 
+#: the private ``FunctionCache`` methods the lean load calls (numba 0.68); a numba without
+#: them gets numba's own cache (the refresh again: slower start, the same kernels and doubles)
+_PRIVATE = ("_load_overload", "_guard_against_spurious_io_errors")
+LEAN_LOAD_AVAILABLE = all(callable(getattr(FunctionCache, name, None)) for name in _PRIVATE)
+
 
 class _LeanFunctionCache(FunctionCache):
     """numba's ``FunctionCache`` whose ``load_overload`` skips the contexts' refresh."""
@@ -38,10 +43,12 @@ class _LeanFunctionCache(FunctionCache):
 
 
 def lean_cache_load(dispatcher):
-    """Give ``dispatcher`` (an ``@njit(cache=True)`` function) the lean cache; returns it."""
+    """Give ``dispatcher`` (an ``@njit(cache=True)`` function) the lean cache where this
+    numba has the methods it calls (``LEAN_LOAD_AVAILABLE``); returns it."""
     if not isinstance(dispatcher._cache, FunctionCache):
         raise TypeError(f"{dispatcher.py_func.__qualname__}: not an @njit(cache=True) kernel")
-    dispatcher._cache = _LeanFunctionCache(dispatcher.py_func)
+    if LEAN_LOAD_AVAILABLE:
+        dispatcher._cache = _LeanFunctionCache(dispatcher.py_func)
     return dispatcher
 
 

@@ -111,3 +111,21 @@ def test_every_cached_kernel_loads_lean() -> None:
     plain = [str(f.relative_to(package)) for f in package.rglob("*.py")
              if re.search(r"^\s*@(numba\.)?n?jit\(.*cache=True", f.read_text(), re.M)]  # fmt: skip
     assert plain == []  # a cached kernel elsewhere would load with the refresh
+
+
+def test_a_numba_without_the_private_methods_keeps_its_own_cache(monkeypatch) -> None:
+    """A numba whose FunctionCache lacks ``_load_overload`` (a later release may rename it)
+    gets numba's own cache, not an AttributeError at the first cached call."""
+    import numba
+
+    from sts_pipeline import cache_load
+
+    assert cache_load.LEAN_LOAD_AVAILABLE  # this numba (the venv's) has them
+    monkeypatch.setattr(cache_load, "LEAN_LOAD_AVAILABLE", False)
+    kernel = cache_load.cached_njit(lambda x: x + 1.0)
+    assert type(kernel._cache) is FunctionCache and not isinstance(
+        kernel._cache, _LeanFunctionCache
+    )
+    monkeypatch.setattr(cache_load, "LEAN_LOAD_AVAILABLE", True)
+    lean = cache_load.lean_cache_load(numba.njit(cache=True)(lambda x: x - 1.0))
+    assert isinstance(lean._cache, _LeanFunctionCache)
