@@ -33,6 +33,7 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+from prediction_error_parts import rises_of  # the same rises of a config (benchmarks/)
 
 from sts_pipeline.predict.prediction import predicted_reference, simulate_prediction
 from sts_pipeline.predict.template import HEAD_PATHS, build_template
@@ -50,18 +51,6 @@ from sts_pipeline.stages.predict_inputs import read_rises
 
 STAGES = ("ik", "lowpass", "simulated")
 MODES = ("no timing input", "rise time given")
-
-
-def rises_of(config: Path) -> tuple[list, list]:
-    import yaml
-
-    cfg = yaml.safe_load(config.read_text())
-    rise, cond = [], []
-    for s, sub in cfg["subjects"].items():
-        for t, tr in sub["trials"].items():
-            rise.append([s, t])
-            cond.append([s, t, tr.get("condition", "normal")])
-    return rise, cond
 
 
 def _errors(r, motion, naive):

@@ -333,8 +333,11 @@ FLEXION_HALF_RANGE_DEG = 3.0
 
 def _designed(spec: SubjectSpec) -> SubjectSpec:
     entry = DESIGNED.get(spec.name)
-    if entry is None:
-        return spec
+    return spec if entry is None else _with_design(spec, entry)
+
+
+def _with_design(spec: SubjectSpec, entry: dict) -> SubjectSpec:
+    """``spec`` with a stored design's leg path and trunk flexion (``DESIGNED``, ``FITTED``)."""
     flex = float(entry["trunk_flexion_deg"])
     return replace(
         spec,
@@ -418,17 +421,8 @@ def _fitted(spec: SubjectSpec) -> SubjectSpec:
     entry = FITTED.get(spec.name)
     if entry is None:
         return _designed(spec)
-    flex = float(entry["trunk_flexion_deg"])
-    return replace(
-        spec,
-        leg_path=designed_leg_path(spec.leg_path, entry),
-        trunk_flexion_rad=(
-            float(np.deg2rad(flex - FLEXION_HALF_RANGE_DEG)),
-            float(np.deg2rad(flex + FLEXION_HALF_RANGE_DEG)),
-        ),
-        rise_s=(float(entry["rise_lo_s"]), float(entry["rise_hi_s"])),
-        seat_off_u=None,
-    )
+    fitted = _with_design(spec, entry)
+    return replace(fitted, rise_s=(float(entry["rise_lo_s"]), float(entry["rise_hi_s"])))
 
 
 #: The subjects with ``--motion real``: fitted where ``FITTED`` has them, else designed.
